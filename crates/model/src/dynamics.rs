@@ -1,0 +1,219 @@
+//! State vectors and the closed ODE systems ẋ = f(t, x) for a constant wrench
+//! (zero-order hold over a control period).
+//!
+//! * Euler-angle state, 12 values: x = [η; ν], η̇ = J(η)ν (paper Eq. 5–6).
+//! * Quaternion state, 13 values: x = [p_ned; q; ν], ṗ = R(q)ν₁,
+//!   q̇ = ½ q ⊗ (0, ω), for motions through θ = ±90°.
+
+use nalgebra::{Quaternion, SVector, Vector3, Vector6};
+
+use crate::attitude::AttitudeQuat;
+use crate::frames::{
+    Body, BodyVelocity, BodyWrench, EulerSingularity, EulerTrig, EulerZyx, Ned, NedPose, Vec3,
+    rotation_from_trig, stack, t_from_trig,
+};
+use crate::vehicle::{CurrentSample, Vehicle};
+
+/// The 12-value Euler-angle state [x y z φ θ ψ u v w p q r].
+pub type EulerStateVector = SVector<f64, 12>;
+/// The 13-value quaternion state [x y z q_w q_x q_y q_z u v w p q r].
+pub type QuatStateVector = SVector<f64, 13>;
+
+/// η and ν.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EulerState {
+    /// η, NED position and zyx Euler angles.
+    pub eta: NedPose,
+    /// ν, body velocity.
+    pub nu: BodyVelocity,
+}
+
+impl EulerState {
+    /// Packs into the ODE vector.
+    pub fn to_vector(&self) -> EulerStateVector {
+        let mut x = EulerStateVector::zeros();
+        x.fixed_rows_mut::<6>(0).copy_from(&self.eta.0);
+        x.fixed_rows_mut::<6>(6).copy_from(&self.nu.0);
+        x
+    }
+    /// Unpacks the ODE vector.
+    pub fn from_vector(x: &EulerStateVector) -> Self {
+        Self {
+            eta: NedPose(x.fixed_rows::<6>(0).into_owned()),
+            nu: BodyVelocity(x.fixed_rows::<6>(6).into_owned()),
+        }
+    }
+}
+
+/// NED position, attitude quaternion and ν.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuatState {
+    /// Position of CO in NED, m.
+    pub position_ned_m: Vec3<Ned>,
+    /// Attitude, body → NED.
+    pub attitude: AttitudeQuat,
+    /// ν, body velocity.
+    pub nu: BodyVelocity,
+}
+
+impl QuatState {
+    /// Packs into the ODE vector.
+    pub fn to_vector(&self) -> QuatStateVector {
+        let mut x = QuatStateVector::zeros();
+        x.fixed_rows_mut::<3>(0).copy_from(&self.position_ned_m.xyz);
+        let q = &self.attitude.q;
+        x[3] = q.w;
+        x[4] = q.i;
+        x[5] = q.j;
+        x[6] = q.k;
+        x.fixed_rows_mut::<6>(7).copy_from(&self.nu.0);
+        x
+    }
+    /// Unpacks the ODE vector.
+    pub fn from_vector(x: &QuatStateVector) -> Self {
+        Self {
+            position_ned_m: Vec3::new(x[0], x[1], x[2]),
+            attitude: AttitudeQuat {
+                q: Quaternion::new(x[3], x[4], x[5], x[6]),
+            },
+            nu: BodyVelocity(x.fixed_rows::<6>(7).into_owned()),
+        }
+    }
+    /// From an Euler-angle state.
+    pub fn from_euler(s: &EulerState) -> Self {
+        Self {
+            position_ned_m: s.eta.position_ned_m(),
+            attitude: AttitudeQuat::from_euler(&s.eta.attitude()),
+            nu: s.nu,
+        }
+    }
+    /// To an Euler-angle state (angles in (−π, π], θ in [−π/2, π/2]).
+    pub fn to_euler(&self) -> EulerState {
+        EulerState {
+            eta: NedPose::new(self.position_ned_m, self.attitude.to_euler()),
+            nu: self.nu,
+        }
+    }
+}
+
+/// Why a derivative could not be evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum DynamicsError {
+    /// θ reached ±90° in the Euler-angle state.
+    #[error("at t = {t} s: {source}")]
+    Singularity {
+        /// Simulation time, s.
+        t: f64,
+        /// The singularity.
+        source: EulerSingularity,
+    },
+}
+
+/// A first-order system ẋ = f(t, x) of fixed size.
+pub trait OdeSystem<const N: usize> {
+    /// Evaluation error.
+    type Error;
+    /// f(t, x).
+    fn derivative(&self, t: f64, x: &SVector<f64, N>) -> Result<SVector<f64, N>, Self::Error>;
+    /// Projects a state back onto its manifold after a step (quaternion
+    /// renormalisation); identity by default.
+    fn project(&self, _x: &mut SVector<f64, N>) {}
+}
+
+/// The vehicle under a constant body wrench and an optional current sample
+/// (held constant over the step), Euler-angle state.
+#[derive(Debug, Clone, Copy)]
+pub struct EulerDynamics<'a> {
+    /// The vehicle.
+    pub vehicle: &'a Vehicle,
+    /// τ, held over the step.
+    pub tau: BodyWrench,
+    /// Current seen over the step.
+    pub current: Option<CurrentSample>,
+}
+
+impl OdeSystem<12> for EulerDynamics<'_> {
+    type Error = DynamicsError;
+    /// [η̇; ν̇] = [J(η)ν; M⁻¹(τ − C(ν)ν − D(ν)ν − g(η))] (paper Eq. 5, 6, 14).
+    /// sin and cos of the three angles are evaluated once.
+    #[inline]
+    fn derivative(&self, t: f64, x: &EulerStateVector) -> Result<EulerStateVector, DynamicsError> {
+        let att = EulerZyx::new(x[3], x[4], x[5]);
+        let trig = EulerTrig::new(&att);
+        let r = rotation_from_trig(&trig);
+        let tm = t_from_trig(&trig, att.pitch_rad)
+            .map_err(|source| DynamicsError::Singularity { t, source })?;
+        let nu = BodyVelocity(x.fixed_rows::<6>(6).into_owned());
+        let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
+        let w = Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
+        let eta_dot = stack(&(r.matrix * v1), &(tm * w));
+        let nu_dot = self
+            .vehicle
+            .acceleration(&nu, &r, &self.tau, self.current.as_ref());
+        Ok(concat12(&eta_dot, &nu_dot))
+    }
+}
+
+#[inline]
+fn concat12(a: &Vector6<f64>, b: &Vector6<f64>) -> EulerStateVector {
+    let mut x = EulerStateVector::zeros();
+    x.fixed_rows_mut::<6>(0).copy_from(a);
+    x.fixed_rows_mut::<6>(6).copy_from(b);
+    x
+}
+
+/// The vehicle under a constant body wrench, quaternion state.
+#[derive(Debug, Clone, Copy)]
+pub struct QuatDynamics<'a> {
+    /// The vehicle.
+    pub vehicle: &'a Vehicle,
+    /// τ, held over the step.
+    pub tau: BodyWrench,
+    /// Current seen over the step.
+    pub current: Option<CurrentSample>,
+}
+
+impl OdeSystem<13> for QuatDynamics<'_> {
+    type Error = DynamicsError;
+    /// [ṗ; q̇; ν̇] = [R(q)ν₁; ½ q ⊗ (0, ω); M⁻¹(τ − C(ν)ν − D(ν)ν − g)].
+    /// R(q) is evaluated without renormalising q inside the stages; the step
+    /// renormalises afterwards ([`OdeSystem::project`]).
+    #[inline]
+    fn derivative(&self, _t: f64, x: &QuatStateVector) -> Result<QuatStateVector, DynamicsError> {
+        let att = AttitudeQuat {
+            q: Quaternion::new(x[3], x[4], x[5], x[6]),
+        };
+        let r = att.rotation_ned_from_body();
+        let nu = BodyVelocity(x.fixed_rows::<6>(7).into_owned());
+        let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
+        let w = Vec3::<Body>::new(nu.0[3], nu.0[4], nu.0[5]);
+        let p_dot = r.matrix * v1;
+        let q_dot = att.rate(&w);
+        let nu_dot = self
+            .vehicle
+            .acceleration(&nu, &r, &self.tau, self.current.as_ref());
+        let mut d = QuatStateVector::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&p_dot);
+        d[3] = q_dot.w;
+        d[4] = q_dot.i;
+        d[5] = q_dot.j;
+        d[6] = q_dot.k;
+        d.fixed_rows_mut::<6>(7).copy_from(&nu_dot);
+        Ok(d)
+    }
+
+    fn project(&self, x: &mut QuatStateVector) {
+        renormalize_quat_in_state(x);
+    }
+}
+
+/// Renormalises the quaternion entries 3..7 of a quaternion state vector.
+#[inline]
+pub fn renormalize_quat_in_state(x: &mut QuatStateVector) {
+    let n = (x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]).sqrt();
+    if n > 0.0 && n.is_finite() {
+        for i in 3..7 {
+            x[i] /= n;
+        }
+    }
+}

@@ -1,0 +1,510 @@
+//! Reference frames, frame-tagged vectors and the kinematic Jacobian J(η).
+//!
+//! Conventions (Fossen 2021, ch. 2):
+//! * **NED** earth frame `{n}`: x north, y east, z down, treated as inertial.
+//! * **Body** frame `{b}`: x forward, y starboard, z down, origin at the
+//!   body-fixed reference point CO (the paper places it at the CG).
+//! * Attitude: zyx Euler angles Θ = (φ, θ, ψ), R = R_z(ψ) R_y(θ) R_x(φ)
+//!   rotates body-frame vectors into NED (`ned_from_body`).
+//! * SI units throughout: m, s, rad, N, N·m, kg.
+//!
+//! ## The paper's names against ours
+//!
+//! The paper swaps the labels of the two kinematic blocks.
+//!
+//! | quantity | the paper | printed as | here |
+//! |---|---|---|---|
+//! | body linear velocity → NED position rate | J₂(η₂) | Eq. 4 | [`rotation_ned_from_body`] (Fossen's R(Θ), J₁) |
+//! | body angular rate → Euler-angle rate | J₁(η₁) | Eq. 6 | [`euler_rate_from_body_rate`] (Fossen's T(Θ), J₂) |
+//! | J(η) | `[J1, J2]ᵀ` (Eq. 15) | — | [`Jacobian`], block-diagonal diag(R, T) |
+//!
+//! The paper also says Eq. 4 transforms "rotational velocities" and Eq. 6
+//! "translational velocity"; it is the other way round, as the matrices
+//! themselves show (Eq. 4 is a rotation matrix, Eq. 6 contains tan θ).
+
+use core::marker::PhantomData;
+use core::ops::{Add, Mul, Neg, Sub};
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// Marker for the north-east-down earth frame `{n}`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Ned;
+/// Marker for the body-fixed frame `{b}` (x forward, y starboard, z down).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Body;
+
+/// A 3-vector whose coordinates are expressed in frame `F`.
+///
+/// Vectors of different frames do not add: `Vec3<Body> + Vec3<Ned>` does not
+/// compile. Cross the frames with a [`Rotation`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vec3<F> {
+    /// Raw coordinates in frame `F`.
+    pub xyz: Vector3<f64>,
+    frame: PhantomData<F>,
+}
+
+impl<F> Vec3<F> {
+    /// A vector from its three coordinates in frame `F`.
+    #[inline]
+    pub const fn new(x: f64, y: f64, z: f64) -> Self {
+        Self::from_vector(Vector3::new(x, y, z))
+    }
+    /// Wraps raw coordinates, declaring them to be in frame `F`.
+    #[inline]
+    pub const fn from_vector(xyz: Vector3<f64>) -> Self {
+        Self {
+            xyz,
+            frame: PhantomData,
+        }
+    }
+    /// The zero vector.
+    #[inline]
+    pub fn zeros() -> Self {
+        Self::from_vector(Vector3::zeros())
+    }
+    /// Cross product, both operands in the same frame.
+    #[inline]
+    pub fn cross(&self, other: &Self) -> Self {
+        Self::from_vector(self.xyz.cross(&other.xyz))
+    }
+    /// Dot product, both operands in the same frame.
+    #[inline]
+    pub fn dot(&self, other: &Self) -> f64 {
+        self.xyz.dot(&other.xyz)
+    }
+    /// Euclidean norm.
+    #[inline]
+    pub fn norm(&self) -> f64 {
+        self.xyz.norm()
+    }
+}
+
+impl<F> Add for Vec3<F> {
+    type Output = Self;
+    #[inline]
+    fn add(self, rhs: Self) -> Self {
+        Self::from_vector(self.xyz + rhs.xyz)
+    }
+}
+impl<F> Sub for Vec3<F> {
+    type Output = Self;
+    #[inline]
+    fn sub(self, rhs: Self) -> Self {
+        Self::from_vector(self.xyz - rhs.xyz)
+    }
+}
+impl<F> Neg for Vec3<F> {
+    type Output = Self;
+    #[inline]
+    fn neg(self) -> Self {
+        Self::from_vector(-self.xyz)
+    }
+}
+impl<F> Mul<f64> for Vec3<F> {
+    type Output = Self;
+    #[inline]
+    fn mul(self, rhs: f64) -> Self {
+        Self::from_vector(self.xyz * rhs)
+    }
+}
+
+/// A proper rotation taking coordinates in frame `From` to frame `To`.
+///
+/// `Rotation<Ned, Body>` is `ned_from_body` = R(Θ) of Fossen 2021 Eq. 2.18
+/// (the paper's Eq. 4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rotation<To, From> {
+    /// The orthonormal matrix, `v_to = matrix · v_from`.
+    pub matrix: Matrix3<f64>,
+    frames: PhantomData<(To, From)>,
+}
+
+impl<To, From> Rotation<To, From> {
+    /// Wraps a matrix the caller guarantees to be orthonormal with det = +1.
+    #[inline]
+    pub const fn from_matrix_unchecked(matrix: Matrix3<f64>) -> Self {
+        Self {
+            matrix,
+            frames: PhantomData,
+        }
+    }
+    /// The inverse rotation (the transpose).
+    #[inline]
+    pub fn inverse(&self) -> Rotation<From, To> {
+        Rotation::from_matrix_unchecked(self.matrix.transpose())
+    }
+}
+
+impl<To, From> Mul<Vec3<From>> for Rotation<To, From> {
+    type Output = Vec3<To>;
+    #[inline]
+    fn mul(self, rhs: Vec3<From>) -> Vec3<To> {
+        Vec3::from_vector(self.matrix * rhs.xyz)
+    }
+}
+
+/// zyx Euler angles Θ = (φ, θ, ψ): roll, pitch, yaw in radians.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EulerZyx {
+    /// Roll φ about body x, rad.
+    pub roll_rad: f64,
+    /// Pitch θ about the intermediate y axis, rad.
+    pub pitch_rad: f64,
+    /// Yaw ψ about NED z, rad.
+    pub yaw_rad: f64,
+}
+
+impl EulerZyx {
+    /// From (φ, θ, ψ) in radians.
+    #[inline]
+    pub const fn new(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Self {
+        Self {
+            roll_rad,
+            pitch_rad,
+            yaw_rad,
+        }
+    }
+}
+
+/// Generalised velocity ν = [u v w p q r]ᵀ in the body frame (paper Eq. 2),
+/// m/s and rad/s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyVelocity(pub Vector6<f64>);
+
+impl BodyVelocity {
+    /// ν = 0.
+    #[inline]
+    pub fn zeros() -> Self {
+        Self(Vector6::zeros())
+    }
+    /// ν₁ = [u v w]ᵀ, m/s, body frame.
+    #[inline]
+    pub fn linear_m_s(&self) -> Vec3<Body> {
+        Vec3::from_vector(self.0.fixed_rows::<3>(0).into_owned())
+    }
+    /// ν₂ = ω = [p q r]ᵀ, rad/s, body frame.
+    #[inline]
+    pub fn angular_rad_s(&self) -> Vec3<Body> {
+        Vec3::from_vector(self.0.fixed_rows::<3>(3).into_owned())
+    }
+    /// Stacks ν₁ and ν₂.
+    #[inline]
+    pub fn from_parts(linear_m_s: Vec3<Body>, angular_rad_s: Vec3<Body>) -> Self {
+        Self(stack(&linear_m_s.xyz, &angular_rad_s.xyz))
+    }
+}
+
+/// Generalised force τ = [X Y Z K M N]ᵀ in the body frame, N and N·m,
+/// about the body origin CO.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyWrench(pub Vector6<f64>);
+
+impl BodyWrench {
+    /// τ = 0.
+    #[inline]
+    pub fn zeros() -> Self {
+        Self(Vector6::zeros())
+    }
+    /// [X Y Z]ᵀ, N, body frame.
+    #[inline]
+    pub fn force_n(&self) -> Vec3<Body> {
+        Vec3::from_vector(self.0.fixed_rows::<3>(0).into_owned())
+    }
+    /// [K M N]ᵀ, N·m, body frame, about CO.
+    #[inline]
+    pub fn moment_nm(&self) -> Vec3<Body> {
+        Vec3::from_vector(self.0.fixed_rows::<3>(3).into_owned())
+    }
+    /// Stacks force and moment.
+    #[inline]
+    pub fn from_parts(force_n: Vec3<Body>, moment_nm: Vec3<Body>) -> Self {
+        Self(stack(&force_n.xyz, &moment_nm.xyz))
+    }
+}
+
+/// Generalised position η = [x y z φ θ ψ]ᵀ: NED position (m) and zyx Euler
+/// angles (rad) (paper Eq. 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NedPose(pub Vector6<f64>);
+
+impl NedPose {
+    /// From a NED position and Euler angles.
+    #[inline]
+    pub fn new(position_ned_m: Vec3<Ned>, attitude: EulerZyx) -> Self {
+        Self(stack(
+            &position_ned_m.xyz,
+            &Vector3::new(attitude.roll_rad, attitude.pitch_rad, attitude.yaw_rad),
+        ))
+    }
+    /// η₁ = [x y z]ᵀ, m, NED.
+    #[inline]
+    pub fn position_ned_m(&self) -> Vec3<Ned> {
+        Vec3::from_vector(self.0.fixed_rows::<3>(0).into_owned())
+    }
+    /// η₂ = Θ = (φ, θ, ψ).
+    #[inline]
+    pub fn attitude(&self) -> EulerZyx {
+        EulerZyx::new(self.0[3], self.0[4], self.0[5])
+    }
+}
+
+/// η̇ = [ẋ ẏ ż φ̇ θ̇ ψ̇]ᵀ: NED position rate (m/s) and Euler-angle rates (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NedPoseRate(pub Vector6<f64>);
+
+/// A generalised force expressed in the earth frame along η's coordinates
+/// (what the earth-frame PID of paper Eq. 16 produces before J(η)ᵀ maps it to
+/// the body frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NedGeneralizedForce(pub Vector6<f64>);
+
+#[inline]
+pub(crate) fn stack(top: &Vector3<f64>, bottom: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(top[0], top[1], top[2], bottom[0], bottom[1], bottom[2])
+}
+
+/// The skew-symmetric cross-product matrix S(λ), with S(λ)a = λ × a
+/// (Fossen 2021, Eq. 2.10).
+#[inline]
+pub fn skew(l: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -l[2], l[1], l[2], 0.0, -l[0], -l[1], l[0], 0.0)
+}
+
+/// Sines and cosines of the three Euler angles, computed once.
+#[derive(Debug, Clone, Copy)]
+pub struct EulerTrig {
+    /// sin φ, cos φ
+    pub sphi: f64,
+    /// cos φ
+    pub cphi: f64,
+    /// sin θ
+    pub sth: f64,
+    /// cos θ
+    pub cth: f64,
+    /// sin ψ
+    pub spsi: f64,
+    /// cos ψ
+    pub cpsi: f64,
+}
+
+impl EulerTrig {
+    /// Evaluates the six trigonometric values.
+    #[inline]
+    pub fn new(att: &EulerZyx) -> Self {
+        let (sphi, cphi) = att.roll_rad.sin_cos();
+        let (sth, cth) = att.pitch_rad.sin_cos();
+        let (spsi, cpsi) = att.yaw_rad.sin_cos();
+        Self {
+            sphi,
+            cphi,
+            sth,
+            cth,
+            spsi,
+            cpsi,
+        }
+    }
+}
+
+/// R(Θ) = R_z(ψ) R_y(θ) R_x(φ), body → NED (Fossen 2021 Eq. 2.18; the
+/// paper's Eq. 3–4, which it labels J₂).
+#[inline]
+pub fn rotation_ned_from_body(att: &EulerZyx) -> Rotation<Ned, Body> {
+    rotation_from_trig(&EulerTrig::new(att))
+}
+
+/// R(Θ) from precomputed sines and cosines; see [`rotation_ned_from_body`].
+#[inline]
+pub fn rotation_from_trig(t: &EulerTrig) -> Rotation<Ned, Body> {
+    let EulerTrig {
+        sphi,
+        cphi,
+        sth,
+        cth,
+        spsi,
+        cpsi,
+    } = *t;
+    Rotation::from_matrix_unchecked(Matrix3::new(
+        cpsi * cth,
+        -spsi * cphi + cpsi * sth * sphi,
+        spsi * sphi + cpsi * cphi * sth,
+        spsi * cth,
+        cpsi * cphi + sphi * sth * spsi,
+        -cpsi * sphi + sth * spsi * cphi,
+        -sth,
+        cth * sphi,
+        cth * cphi,
+    ))
+}
+
+/// How close to θ = ±90° the Euler-angle kinematics may go: T(Θ) is refused
+/// when |cos θ| < sin([`PITCH_SINGULARITY_MARGIN_RAD`]), i.e. within 1 mrad
+/// (0.057°) of the singularity, where |tan θ| would exceed 1000.
+pub const PITCH_SINGULARITY_MARGIN_RAD: f64 = 1.0e-3;
+
+/// The zyx Euler-angle kinematics are singular at θ = ±90° (gimbal lock).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error(
+    "Euler-angle kinematics singular: pitch {pitch_rad} rad is within {margin_rad} rad of ±90°; \
+     use the quaternion attitude state for motions through vertical"
+)]
+pub struct EulerSingularity {
+    /// The offending pitch angle, rad.
+    pub pitch_rad: f64,
+    /// The margin in force, rad.
+    pub margin_rad: f64,
+}
+
+#[inline]
+fn check_pitch(t: &EulerTrig, pitch_rad: f64) -> Result<(), EulerSingularity> {
+    // `is_some_and(Ge)` is false for NaN too, so a NaN pitch is refused.
+    let ok = t
+        .cth
+        .abs()
+        .partial_cmp(&PITCH_SINGULARITY_MARGIN_RAD.sin())
+        .is_some_and(|o| o.is_ge());
+    if !ok {
+        return Err(EulerSingularity {
+            pitch_rad,
+            margin_rad: PITCH_SINGULARITY_MARGIN_RAD,
+        });
+    }
+    Ok(())
+}
+
+/// T(Θ): body angular rate ω → Euler-angle rate Θ̇ (Fossen 2021 Eq. 2.41; the
+/// paper's Eq. 6, which it labels J₁):
+///
+/// ```text
+///        ⎡1  sφ tθ   cφ tθ ⎤
+/// T(Θ) = ⎢0  cφ      −sφ   ⎥
+///        ⎣0  sφ/cθ   cφ/cθ ⎦
+/// ```
+///
+/// Returns [`EulerSingularity`] within [`PITCH_SINGULARITY_MARGIN_RAD`] of
+/// θ = ±90°, never inf or NaN.
+#[inline]
+pub fn euler_rate_from_body_rate(att: &EulerZyx) -> Result<Matrix3<f64>, EulerSingularity> {
+    t_from_trig(&EulerTrig::new(att), att.pitch_rad)
+}
+
+/// T(Θ) from precomputed trigonometry; see [`euler_rate_from_body_rate`].
+#[inline]
+pub fn t_from_trig(t: &EulerTrig, pitch_rad: f64) -> Result<Matrix3<f64>, EulerSingularity> {
+    check_pitch(t, pitch_rad)?;
+    let tth = t.sth / t.cth;
+    Ok(Matrix3::new(
+        1.0,
+        t.sphi * tth,
+        t.cphi * tth,
+        0.0,
+        t.cphi,
+        -t.sphi,
+        0.0,
+        t.sphi / t.cth,
+        t.cphi / t.cth,
+    ))
+}
+
+/// T(Θ)⁻¹: Euler-angle rate → body angular rate (Fossen 2021 Eq. 2.42):
+///
+/// ```text
+///          ⎡1   0    −sθ  ⎤
+/// T(Θ)⁻¹ = ⎢0   cφ   cθ sφ⎥
+///          ⎣0  −sφ   cθ cφ⎦
+/// ```
+///
+/// Defined everywhere (it is singular, not infinite, at θ = ±90°).
+#[inline]
+pub fn body_rate_from_euler_rate(att: &EulerZyx) -> Matrix3<f64> {
+    t_inv_from_trig(&EulerTrig::new(att))
+}
+
+/// T(Θ)⁻¹ from precomputed trigonometry; see [`body_rate_from_euler_rate`].
+#[inline]
+pub fn t_inv_from_trig(t: &EulerTrig) -> Matrix3<f64> {
+    Matrix3::new(
+        1.0,
+        0.0,
+        -t.sth,
+        0.0,
+        t.cphi,
+        t.cth * t.sphi,
+        0.0,
+        -t.sphi,
+        t.cth * t.cphi,
+    )
+}
+
+/// The kinematic Jacobian J(η) = diag(R(Θ), T(Θ)) of Fossen 2021 Eq. 2.53,
+/// with η̇ = J(η) ν (paper Eq. 5–6 and the `J(η)` of Eq. 15–16).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Jacobian {
+    /// R(Θ), body → NED.
+    pub ned_from_body: Rotation<Ned, Body>,
+    /// T(Θ), body rates → Euler-angle rates.
+    pub euler_rate_from_body_rate: Matrix3<f64>,
+    /// T(Θ)⁻¹, Euler-angle rates → body rates (closed form, Fossen Eq. 2.42).
+    pub body_rate_from_euler_rate: Matrix3<f64>,
+}
+
+impl Jacobian {
+    /// J(η) at the pose's attitude; fails near θ = ±90° (see
+    /// [`euler_rate_from_body_rate`]).
+    #[inline]
+    pub fn new(att: &EulerZyx) -> Result<Self, EulerSingularity> {
+        let trig = EulerTrig::new(att);
+        Ok(Self {
+            ned_from_body: rotation_from_trig(&trig),
+            euler_rate_from_body_rate: t_from_trig(&trig, att.pitch_rad)?,
+            body_rate_from_euler_rate: t_inv_from_trig(&trig),
+        })
+    }
+
+    /// η̇ = J(η) ν.
+    #[inline]
+    pub fn pose_rate(&self, nu: &BodyVelocity) -> NedPoseRate {
+        let lin = self.ned_from_body.matrix * nu.0.fixed_rows::<3>(0);
+        let ang = self.euler_rate_from_body_rate * nu.0.fixed_rows::<3>(3);
+        NedPoseRate(stack(&lin, &ang))
+    }
+
+    /// ν = J(η)⁻¹ η̇, with J⁻¹ = diag(Rᵀ, T⁻¹).
+    pub fn body_velocity(&self, eta_dot: &NedPoseRate) -> BodyVelocity {
+        let lin = self.ned_from_body.matrix.transpose() * eta_dot.0.fixed_rows::<3>(0);
+        let ang = self.body_rate_from_euler_rate * eta_dot.0.fixed_rows::<3>(3);
+        BodyVelocity(stack(&lin, &ang))
+    }
+
+    /// τ = J(η)ᵀ τ_η: maps an earth-frame generalised force to the body
+    /// wrench (paper Eq. 16). Power is preserved: τᵀν = τ_ηᵀ η̇.
+    #[inline]
+    pub fn body_wrench(&self, tau_eta: &NedGeneralizedForce) -> BodyWrench {
+        let f = self.ned_from_body.matrix.transpose() * tau_eta.0.fixed_rows::<3>(0);
+        let m = self.euler_rate_from_body_rate.transpose() * tau_eta.0.fixed_rows::<3>(3);
+        BodyWrench(stack(&f, &m))
+    }
+
+    /// The full 6×6 matrix diag(R, T).
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let mut j = Matrix6::zeros();
+        j.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&self.ned_from_body.matrix);
+        j.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&self.euler_rate_from_body_rate);
+        j
+    }
+}
+
+/// Wraps an angle to (−π, π].
+#[inline]
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = core::f64::consts::TAU;
+    let mut w = a - two_pi * (a / two_pi).round();
+    // `round` leaves w in [−π, π]; move −π to +π.
+    if w <= -core::f64::consts::PI {
+        w += two_pi;
+    }
+    w
+}

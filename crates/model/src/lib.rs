@@ -1,0 +1,45 @@
+//! # hmauv-model
+//!
+//! The 6-DOF model of the HM-AUV paper (*Advancing the Control for a Highly
+//! Maneuverable Autonomous Underwater Vehicle*), Eq. 1–14 and 21, written
+//! against Fossen, *Handbook of Marine Craft Hydrodynamics and Motion
+//! Control*, 2nd ed. (2021):
+//!
+//! ```text
+//! η̇ = J(η) ν                                   (Eq. 5–6)
+//! M ν̇ + C(ν) ν + D(ν) ν + g(η) = τ             (Eq. 7, 14)
+//! ```
+//!
+//! * [`frames`]: NED/body frames, frame-tagged vectors, R(Θ), T(Θ), J(η).
+//!   **The paper swaps the J₁/J₂ labels**; see the table there.
+//! * [`attitude`]: unit quaternions, q̇ = ½ q ⊗ (0, ω).
+//! * [`params`]: vehicle TOML files and their validation.
+//! * [`hydro`]: Lamb's k-factors, Eq. 11 drag, the spheroid default vehicle.
+//! * [`mass`], [`coriolis`], [`damping`], [`restoring`]: the terms of Eq. 7.
+//! * [`vehicle`]: a validated vehicle with M⁻¹ precomputed; ν̇.
+//! * [`dynamics`]: the Euler-angle and quaternion ODE systems.
+//! * [`integrate`]: Euler, RK4, Dormand–Prince 5(4).
+//!
+//! This crate knows nothing of thrusters, control, scenarios or plotting.
+
+pub mod attitude;
+pub mod coriolis;
+pub mod damping;
+pub mod dynamics;
+pub mod frames;
+pub mod hydro;
+pub mod integrate;
+pub mod mass;
+pub mod params;
+pub mod restoring;
+pub mod vehicle;
+
+pub use attitude::AttitudeQuat;
+pub use dynamics::{EulerDynamics, EulerState, OdeSystem, QuatDynamics, QuatState};
+pub use frames::{
+    Body, BodyVelocity, BodyWrench, EulerZyx, Jacobian, Ned, NedGeneralizedForce, NedPose,
+    NedPoseRate, Rotation, Vec3,
+};
+pub use integrate::{DormandPrince45, FixedStep};
+pub use params::{ParamError, VehicleParams};
+pub use vehicle::{CoriolisModel, CurrentSample, Vehicle};
