@@ -254,6 +254,11 @@ impl NedPose {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NedPoseRate(pub Vector6<f64>);
 
+/// η̈ = [ẍ ÿ z̈ φ̈ θ̈ ψ̈]ᵀ: NED acceleration (m/s²) and Euler-angle
+/// accelerations (rad/s²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NedPoseAccel(pub Vector6<f64>);
+
 /// A generalised force expressed in the earth frame along η's coordinates
 /// (what the earth-frame PID of paper Eq. 16 produces before J(η)ᵀ maps it to
 /// the body frame).

@@ -38,7 +38,7 @@ pub use attitude::AttitudeQuat;
 pub use dynamics::{EulerDynamics, EulerState, OdeSystem, QuatDynamics, QuatState};
 pub use frames::{
     Body, BodyVelocity, BodyWrench, EulerZyx, Jacobian, Ned, NedGeneralizedForce, NedPose,
-    NedPoseRate, Rotation, Vec3,
+    NedPoseAccel, NedPoseRate, Rotation, Vec3,
 };
 pub use integrate::{DormandPrince45, FixedStep};
 pub use params::{ParamError, VehicleParams};
