@@ -1,0 +1,120 @@
+//! Vehicle files: the default against hand computation, and every error
+//! path naming its file and field.
+
+use approx::assert_relative_eq;
+use hmauv_model::hydro::{from_spheroid, lamb_factors, quadratic_drag_coefficient, SpheroidSpec};
+use hmauv_model::{ParamError, Vehicle, VehicleParams};
+use std::path::Path;
+
+fn default_file() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../vehicles/hm_auv.toml")
+}
+
+/// Lamb's k-factors at L/D = 5 against the values tabulated for that
+/// aspect ratio (Lamb 1932 §373; Imlay 1961: k₁ ≈ 0.059, k₂ ≈ 0.894,
+/// k′ ≈ 0.70), to the digits given.
+#[test]
+fn val_lamb_factors_at_aspect_ratio_five() {
+    let k = lamb_factors(0.5, 0.1).unwrap();
+    assert_relative_eq!(k.k1, 0.059, epsilon = 5e-4);
+    assert_relative_eq!(k.k2, 0.894, epsilon = 5e-4);
+    assert_relative_eq!(k.k_prime, 0.700, epsilon = 5e-3);
+    assert!(lamb_factors(0.1, 0.1).is_none());
+    assert!(lamb_factors(0.1, 0.0).is_none());
+}
+
+/// `from_spheroid` against values computed by hand from the formulas:
+/// V = 4/3·π·0.5·0.1² = 0.0209440 m³, m = 1025 V = 21.4675 kg,
+/// I_x = 0.4·m·0.01 = 0.0858702, I_y = 0.2·m·0.26 = 1.11631,
+/// X_u|u| = −½·1025·π·0.01·0.2 = −3.22013.
+#[test]
+fn val_spheroid_hand_computed() {
+    let p = from_spheroid(&SpheroidSpec::hm_auv()).unwrap();
+    assert_relative_eq!(p.rigid_body.mass_kg, 21.4675, epsilon = 1e-4);
+    assert_relative_eq!(p.rigid_body.inertia_kg_m2.ixx, 0.0858702, epsilon = 1e-6);
+    assert_relative_eq!(p.rigid_body.inertia_kg_m2.iyy, 1.11631, epsilon = 1e-5);
+    assert_relative_eq!(p.rigid_body.inertia_kg_m2.izz, 1.11631, epsilon = 1e-5);
+    assert_relative_eq!(p.damping.quadratic[0], -3.22013, epsilon = 1e-5);
+    assert_relative_eq!(quadratic_drag_coefficient(1025.0, 0.5, 1.0), -256.25);
+    assert_relative_eq!(p.added_mass.derivatives[0][0], -0.0591212 * 21.4675, epsilon = 1e-4);
+    assert_relative_eq!(p.weight_n(), p.buoyancy_n());
+}
+
+/// The committed default file is exactly `from_spheroid(hm_auv())` (the
+/// numbers in it are not typed by hand), plus its thruster section.
+#[test]
+fn regress_default_file_equals_spheroid_constructor() {
+    let file = VehicleParams::load(&default_file()).unwrap();
+    let built = from_spheroid(&SpheroidSpec::hm_auv()).unwrap();
+    assert_eq!(file.rigid_body, built.rigid_body);
+    assert_eq!(file.added_mass, built.added_mass);
+    assert_eq!(file.damping, built.damping);
+    assert_eq!(file.hydrostatics, built.hydrostatics);
+    assert!(file.thrusters.is_some());
+    Vehicle::new(file, "hm_auv.toml").unwrap();
+}
+
+fn with(edit: impl Fn(&mut toml::Table)) -> Result<VehicleParams, ParamError> {
+    let text = std::fs::read_to_string(default_file()).unwrap();
+    let mut t: toml::Table = toml::from_str(&text).unwrap();
+    edit(&mut t);
+    VehicleParams::from_toml_str(&toml::to_string(&t).unwrap(), "test.toml")
+}
+
+fn table<'a>(t: &'a mut toml::Table, k: &str) -> &'a mut toml::Table {
+    t.get_mut(k).unwrap().as_table_mut().unwrap()
+}
+
+fn expect_err(r: Result<VehicleParams, ParamError>, needles: &[&str]) {
+    let msg = r.expect_err("must be refused").to_string();
+    assert!(msg.starts_with("test.toml: "), "no file in: {msg}");
+    for n in needles {
+        assert!(msg.contains(n), "`{n}` not in: {msg}");
+    }
+    assert!(!msg.contains('\n'), "not one line: {msg}");
+}
+
+#[test]
+fn val_bad_input_names_file_and_field() {
+    expect_err(with(|t| { table(t, "rigid_body").insert("mass_kg".into(), (-1.0).into()); }), &["rigid_body.mass_kg", "positive"]);
+    expect_err(with(|t| { table(t, "rigid_body").insert("mass_kg".into(), f64::NAN.into()); }), &["rigid_body.mass_kg", "finite"]);
+    expect_err(with(|t| { table(t, "rigid_body").insert("mass_kgs".into(), 1.0.into()); }), &["mass_kgs"]);
+    expect_err(with(|t| { table(t, "rigid_body").remove("mass_kg"); }), &["mass_kg"]);
+    expect_err(with(|t| { t.insert("colour".into(), "red".into()); }), &["colour"]);
+    expect_err(with(|t| {
+        let i = table(table(t, "rigid_body"), "inertia_kg_m2");
+        i.insert("ixx".into(), 3.0.into());
+    }), &["rigid_body.inertia_kg_m2", "triangle"]);
+    expect_err(with(|t| {
+        let i = table(table(t, "rigid_body"), "inertia_kg_m2");
+        i.insert("iyy".into(), 0.0.into());
+    }), &["rigid_body.inertia_kg_m2.iyy"]);
+    expect_err(with(|t| {
+        let d = table(t, "damping");
+        d.insert("linear".into(), toml::Value::try_from([-1.0, 2.0, -1.0, -1.0, -1.0, -1.0]).unwrap());
+    }), &["damping.linear[1]", "≤ 0"]);
+    expect_err(with(|t| {
+        let a = table(t, "added_mass");
+        let mut d = [[0.0; 6]; 6];
+        d[0][0] = 1000.0; // M_A(0,0) = −1000 kg: M no longer positive-definite
+        a.insert("derivatives".into(), toml::Value::try_from(d).unwrap());
+    }), &["added_mass.derivatives", "positive-definite"]);
+    expect_err(with(|t| {
+        let a = table(t, "added_mass");
+        let mut d = [[0.0; 6]; 6];
+        d[0][1] = -1.0;
+        a.insert("derivatives".into(), toml::Value::try_from(d).unwrap());
+    }), &["added_mass.derivatives[0][1]", "symmetric"]);
+    let io = VehicleParams::load(Path::new("/nonexistent/v.toml")).unwrap_err().to_string();
+    assert!(io.starts_with("/nonexistent/v.toml: cannot read"), "{io}");
+    let syntax = VehicleParams::from_toml_str("[vehicle\nname=1", "bad.toml").unwrap_err().to_string();
+    assert!(syntax.starts_with("bad.toml: "), "{syntax}");
+}
+
+/// Serialising and re-reading gives the same parameters.
+#[test]
+fn regress_toml_round_trip() {
+    let p = VehicleParams::load(&default_file()).unwrap();
+    let again = VehicleParams::from_toml_str(&p.to_toml_string(), "<round-trip>").unwrap();
+    assert_eq!(p, again);
+}
