@@ -1,4 +1,186 @@
 //! # hmauv-control
 //!
-//! Earth-frame PID (paper Eq. 15–16) and stronger controllers. Not yet
-//! implemented (issue 4).
+//! Controllers for the HM-AUV: the paper's earth-frame PID (Eq. 15–16, with
+//! its as-published variant), PID plus model-based feedforward (computed
+//! torque), a quaternion sliding-mode controller, the pole-placement gain
+//! design rule and a Nelder–Mead optimiser for automatic tuning.
+//!
+//! Every controller implements [`Controller`]: it is called once per control
+//! period with the [`Reference`] (η_d, η̇_d, η̈_d from a trajectory) and the
+//! [`Measurement`] (perfect state feedback) and returns the commanded body
+//! wrench τ. Controllers are `Clone` and allocation-free in
+//! [`Controller::update`]; [`Controller::reset`] restores the freshly built
+//! state, so a rerun after `reset` is bit-identical.
+//!
+//! * [`pid`]: [`Pid`], [`PidConfig`], [`DerivativeForm`], [`PidLaw`],
+//!   [`AntiWindup`].
+//! * [`gains`]: [`PidGains`] (TOML load/save), [`PoleDesign`] and the
+//!   pole-placement rule.
+//! * [`feedforward`]: [`PidFeedforward`] and the kinematic terms J̇(η,ν)ν.
+//! * [`sliding`]: [`SlidingMode`], [`SlidingModeGains`].
+//! * [`nelder_mead`]: [`NelderMead`] and [`tune_pid`].
+
+pub mod feedforward;
+pub mod gains;
+pub mod model_terms;
+pub mod nelder_mead;
+pub mod pid;
+pub mod sliding;
+
+pub use feedforward::PidFeedforward;
+pub use gains::{DesignError, GainsError, GainsFile, PidGains, PoleDesign};
+pub use nelder_mead::{Bound, NelderMead, NelderMeadError, OptimResult, TuneResult, tune_pid};
+pub use pid::{AntiWindup, DerivativeForm, Pid, PidConfig, PidLaw, PoseErrorIntegral};
+pub use sliding::{SlidingMode, SlidingModeGains};
+
+use hmauv_model::frames::EulerSingularity;
+use hmauv_model::{AttitudeQuat, BodyVelocity, BodyWrench, NedPose, NedPoseAccel, NedPoseRate};
+
+/// Desired motion at one instant (from a trajectory): η_d, η̇_d, η̈_d in the
+/// earth frame (NED position in m, zyx Euler angles in rad, and their first
+/// and second time derivatives).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    /// η_d = [x_d y_d z_d φ_d θ_d ψ_d]ᵀ.
+    pub eta_d: NedPose,
+    /// η̇_d, m/s and rad/s.
+    pub eta_d_dot: NedPoseRate,
+    /// η̈_d, m/s² and rad/s².
+    pub eta_d_ddot: NedPoseAccel,
+}
+
+impl Reference {
+    /// A constant set point: η̇_d = η̈_d = 0.
+    pub fn hold(eta_d: NedPose) -> Self {
+        Self {
+            eta_d,
+            eta_d_dot: NedPoseRate(nalgebra::Vector6::zeros()),
+            eta_d_ddot: NedPoseAccel(nalgebra::Vector6::zeros()),
+        }
+    }
+}
+
+/// What the controller measures (perfect state feedback).
+///
+/// `eta` carries zyx Euler angles (converted from the quaternion when the
+/// runner integrates a quaternion state); `attitude` is the same attitude as
+/// a unit quaternion. The Euler-angle controllers ([`Pid`],
+/// [`PidFeedforward`]) read `eta`; [`SlidingMode`] reads the position from
+/// `eta` and the attitude from `attitude`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// η: NED position, m, and zyx Euler angles, rad.
+    pub eta: NedPose,
+    /// The attitude as a unit quaternion (body → NED).
+    pub attitude: AttitudeQuat,
+    /// ν: body velocity, m/s and rad/s.
+    pub nu: BodyVelocity,
+}
+
+impl Measurement {
+    /// From η and ν, with the quaternion computed from η's Euler angles.
+    pub fn from_euler(eta: NedPose, nu: BodyVelocity) -> Self {
+        Self {
+            eta,
+            attitude: AttitudeQuat::from_euler(&eta.attitude()),
+            nu,
+        }
+    }
+}
+
+/// Why a controller could not produce a wrench.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum ControlError {
+    /// The Euler-angle kinematics T(Θ) (needed for J(η)ᵀ and η̇ = J(η)ν) is
+    /// singular at the measured pitch (θ within 1 mrad of ±90°).
+    #[error("control at t = {t_s} s: {source}")]
+    Singularity {
+        /// Time of the call, s.
+        t_s: f64,
+        /// The singularity, with the offending pitch.
+        source: EulerSingularity,
+    },
+    /// An input (reference or measurement) or the computed wrench contains
+    /// NaN or an infinity.
+    #[error("control at t = {t_s} s: {quantity}[{index}] = {value} is not finite")]
+    NonFinite {
+        /// Time of the call, s.
+        t_s: f64,
+        /// Which quantity: `eta_d`, `eta_d_dot`, `eta_d_ddot`, `eta`, `nu`,
+        /// `attitude` or `tau` (the output).
+        quantity: &'static str,
+        /// Component index within that quantity.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// The control period is not finite and positive.
+    #[error("control at t = {t_s} s: control period dt_s = {dt_s} s must be finite and > 0")]
+    InvalidPeriod {
+        /// Time of the call, s.
+        t_s: f64,
+        /// The period given, s.
+        dt_s: f64,
+    },
+}
+
+/// A feedback controller called at a fixed control rate.
+pub trait Controller: Send {
+    /// A short name for logs and summaries (e.g. `pid`, `pid_ff`, `smc`).
+    fn name(&self) -> &str;
+
+    /// Clears integrators and every other memory; after `reset` the
+    /// controller behaves bit-identically to a freshly constructed one.
+    fn reset(&mut self);
+
+    /// Called once per control period `dt_s` at time `t_s`; returns the
+    /// commanded body wrench τ = [X Y Z K M N]ᵀ (N, N·m). Allocation-free.
+    fn update(
+        &mut self,
+        t_s: f64,
+        dt_s: f64,
+        reference: &Reference,
+        measured: &Measurement,
+    ) -> Result<BodyWrench, ControlError>;
+}
+
+/// Checks that every component of `v` is finite.
+#[inline]
+pub(crate) fn check_finite<const N: usize>(
+    t_s: f64,
+    quantity: &'static str,
+    v: &nalgebra::SVector<f64, N>,
+) -> Result<(), ControlError> {
+    for (index, &value) in v.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(ControlError::NonFinite {
+                t_s,
+                quantity,
+                index,
+                value,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Validates the period and every input of an `update` call.
+#[inline]
+pub(crate) fn check_inputs(
+    t_s: f64,
+    dt_s: f64,
+    reference: &Reference,
+    measured: &Measurement,
+) -> Result<(), ControlError> {
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(ControlError::InvalidPeriod { t_s, dt_s });
+    }
+    check_finite(t_s, "eta_d", &reference.eta_d.0)?;
+    check_finite(t_s, "eta_d_dot", &reference.eta_d_dot.0)?;
+    check_finite(t_s, "eta_d_ddot", &reference.eta_d_ddot.0)?;
+    check_finite(t_s, "eta", &measured.eta.0)?;
+    check_finite(t_s, "nu", &measured.nu.0)?;
+    let q = &measured.attitude.q;
+    check_finite(t_s, "attitude", &nalgebra::Vector4::new(q.w, q.i, q.j, q.k))?;
+    Ok(())
+}

@@ -1,0 +1,2 @@
+//! Benchmarks of the controllers (placeholder).
+fn main() {}

@@ -1,0 +1,189 @@
+//! Model terms the model-based controllers share: the nonlinear vector
+//! n(ν, η) = C(ν)ν + D(ν)ν + g(η), the kinematic acceleration term J̇(η,ν)ν,
+//! and the derivative of T(Θ)⁻¹.
+
+use hmauv_model::coriolis::{c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_times};
+use hmauv_model::frames::EulerTrig;
+use hmauv_model::{Body, BodyVelocity, CoriolisModel, Ned, Rotation, Vec3, Vehicle};
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+/// n(ν, η) = C(ν)ν + D(ν)ν + g(η) (paper Eq. 14 with g of Eq. 7), computed
+/// exactly as [`Vehicle::acceleration`] computes it without a current, so
+/// that M ν̇ = τ − n is the model's own equation: C from the vehicle's
+/// [`CoriolisModel`] (`coriolis_times(M, ν)` for the skew-symmetric form),
+/// `damping().times(ν)`, and `hydrostatic().g(Rᵀ e_z)` unless it vanishes.
+#[inline]
+pub fn nonlinear_terms(
+    vehicle: &Vehicle,
+    nu: &BodyVelocity,
+    ned_from_body: &Rotation<Ned, Body>,
+) -> Vector6<f64> {
+    let v = &nu.0;
+    let c = match vehicle.coriolis_model() {
+        CoriolisModel::SkewSymmetric => coriolis_times(vehicle.mass_matrix(), v),
+        CoriolisModel::AsPublishedEq10 => {
+            (c_rb_as_published_eq10(vehicle.params(), v)
+                + c_a_as_published_eq10(vehicle.params(), v))
+                * v
+        }
+    };
+    let mut n = c + vehicle.damping().times(v);
+    if !vehicle.hydrostatic().vanishes() {
+        let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
+        n += vehicle.hydrostatic().g(&down);
+    }
+    n
+}
+
+/// Ṫ(Θ, Θ̇), the time derivative of T(Θ) (Fossen 2021 Eq. 2.41) along Θ̇,
+/// entry by entry (t_θ = tan θ, valid for cos θ ≠ 0):
+///
+/// ```text
+/// Ṫ₁₂ = φ̇ cφ tθ + θ̇ sφ / cθ²        Ṫ₁₃ = −φ̇ sφ tθ + θ̇ cφ / cθ²
+/// Ṫ₂₂ = −φ̇ sφ                       Ṫ₂₃ = −φ̇ cφ
+/// Ṫ₃₂ = φ̇ cφ / cθ + θ̇ sφ sθ / cθ²    Ṫ₃₃ = −φ̇ sφ / cθ + θ̇ cφ sθ / cθ²
+/// ```
+///
+/// (first column zero). The caller guarantees cos θ ≠ 0 (it holds a valid
+/// T(Θ) from [`hmauv_model::Jacobian::new`]).
+#[inline]
+pub fn t_dot(trig: &EulerTrig, phi_dot: f64, theta_dot: f64) -> Matrix3<f64> {
+    let EulerTrig {
+        sphi,
+        cphi,
+        sth,
+        cth,
+        ..
+    } = *trig;
+    let tth = sth / cth;
+    let c2 = cth * cth;
+    Matrix3::new(
+        0.0,
+        phi_dot * cphi * tth + theta_dot * sphi / c2,
+        -phi_dot * sphi * tth + theta_dot * cphi / c2,
+        0.0,
+        -phi_dot * sphi,
+        -phi_dot * cphi,
+        0.0,
+        phi_dot * cphi / cth + theta_dot * sphi * sth / c2,
+        -phi_dot * sphi / cth + theta_dot * cphi * sth / c2,
+    )
+}
+
+/// d/dt T(Θ)⁻¹ along Θ̇ (Fossen 2021 Eq. 2.42 differentiated), defined
+/// everywhere:
+///
+/// ```text
+///            ⎡0     0          −cθ θ̇                 ⎤
+/// d/dt T⁻¹ = ⎢0  −sφ φ̇    −sθ sφ θ̇ + cθ cφ φ̇        ⎥
+///            ⎣0  −cφ φ̇    −sθ cφ θ̇ − cθ sφ φ̇        ⎦
+/// ```
+#[inline]
+pub fn t_inv_dot(trig: &EulerTrig, phi_dot: f64, theta_dot: f64) -> Matrix3<f64> {
+    let EulerTrig {
+        sphi,
+        cphi,
+        sth,
+        cth,
+        ..
+    } = *trig;
+    Matrix3::new(
+        0.0,
+        0.0,
+        -cth * theta_dot,
+        0.0,
+        -sphi * phi_dot,
+        -sth * sphi * theta_dot + cth * cphi * phi_dot,
+        0.0,
+        -cphi * phi_dot,
+        -sth * cphi * theta_dot - cth * sphi * phi_dot,
+    )
+}
+
+/// J̇(η, ν)ν, the velocity-dependent part of η̈ = J(η)ν̇ + J̇(η,ν)ν
+/// (differentiating η̇ = J(η)ν, paper Eq. 5–6):
+///
+/// ```text
+/// linear:  d/dt R = R S(ω)        ⇒ J̇₁ν₁ = R (ω × ν₁)
+/// angular: Θ̇ = T(Θ) ω             ⇒ J̇₂ω  = Ṫ(Θ, Θ̇) ω,  Θ̇ = T(Θ) ω
+/// ```
+///
+/// with Ṫ from [`t_dot`]. `t_matrix` is T(Θ) at the same attitude.
+#[inline]
+pub fn j_dot_nu(
+    trig: &EulerTrig,
+    ned_from_body: &Rotation<Ned, Body>,
+    t_matrix: &Matrix3<f64>,
+    nu: &BodyVelocity,
+) -> Vector6<f64> {
+    let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
+    let w = Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
+    let lin = ned_from_body.matrix * w.cross(&v1);
+    let theta_dot = t_matrix * w;
+    let ang = t_dot(trig, theta_dot[0], theta_dot[1]) * w;
+    Vector6::new(lin[0], lin[1], lin[2], ang[0], ang[1], ang[2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use hmauv_model::frames::{body_rate_from_euler_rate, euler_rate_from_body_rate};
+    use hmauv_model::{EulerZyx, Jacobian, NedPose};
+
+    #[test]
+    fn val_j_dot_nu_matches_central_difference() {
+        // Along the flow η̇ = J(η)ν at constant ν, d/dt (J(η)ν) = J̇(η,ν)ν;
+        // compare with a central difference of J(η(t))ν over ±h.
+        let att = EulerZyx::new(0.4, -0.7, 2.1);
+        let eta = NedPose::new(Vec3::new(1.0, -2.0, 3.0), att);
+        let nu = BodyVelocity(Vector6::new(0.8, -0.3, 0.5, 0.6, -0.9, 0.4));
+        let j = Jacobian::new(&att).unwrap();
+        let eta_dot = j.pose_rate(&nu).0;
+        let trig = EulerTrig::new(&att);
+        let got = j_dot_nu(&trig, &j.ned_from_body, &j.euler_rate_from_body_rate, &nu);
+        let h = 1e-5;
+        let at = |s: f64| {
+            let e = eta.0 + eta_dot * s;
+            let js = Jacobian::new(&EulerZyx::new(e[3], e[4], e[5])).unwrap();
+            js.pose_rate(&nu).0
+        };
+        let fd = (at(h) - at(-h)) / (2.0 * h);
+        // Central difference: truncation O(h²·|J⃛|) ≈ 1e-10, rounding
+        // O(ε/h) ≈ 1e-11; 1e-8 leaves margin.
+        for i in 0..6 {
+            assert!(
+                (got[i] - fd[i]).abs() < 1e-8,
+                "{i}: {} vs {}",
+                got[i],
+                fd[i]
+            );
+        }
+    }
+
+    #[test]
+    fn val_t_inv_dot_matches_central_difference() {
+        let att = EulerZyx::new(-1.1, 1.3, 0.2);
+        let rate = Vector3::new(0.7, -0.4, 1.5);
+        let trig = EulerTrig::new(&att);
+        let got = t_inv_dot(&trig, rate[0], rate[1]);
+        let h = 1e-6;
+        let at = |s: f64| {
+            body_rate_from_euler_rate(&EulerZyx::new(
+                att.roll_rad + rate[0] * s,
+                att.pitch_rad + rate[1] * s,
+                att.yaw_rad + rate[2] * s,
+            ))
+        };
+        let fd = (at(h) - at(-h)) / (2.0 * h);
+        // Same error budget as above.
+        assert!((got - fd).abs().max() < 1e-8);
+        // And Ṫ against T⁻¹'s derivative: d/dt (T T⁻¹) = 0 ⇒ Ṫ = −T (d/dt T⁻¹) T.
+        let t = euler_rate_from_body_rate(&att).unwrap();
+        let want = -t * got * t;
+        let td = t_dot(&trig, rate[0], rate[1]);
+        for (a, b) in td.iter().zip(want.iter()) {
+            assert_relative_eq!(*a, *b, epsilon = 1e-10, max_relative = 1e-10);
+        }
+    }
+}

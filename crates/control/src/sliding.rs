@@ -1,0 +1,248 @@
+//! A model-based sliding-mode controller with a boundary layer, on a
+//! body-frame sliding surface with a quaternion attitude error, so that it
+//! follows motions through θ = ±90° (the acrobatic loop) where the
+//! Euler-angle controllers stop at the singularity.
+//!
+//! ## Errors and surface
+//!
+//! Position (NED): e_p = p_d − p, ė_p = ṗ_d − R ν₁.
+//!
+//! Attitude: q_d = q(Θ_d) from the reference's Euler angles
+//! ([`hmauv_model::AttitudeQuat::from_euler`], valid for any Θ_d), and the
+//! desired body rate ω_d = T⁻¹(Θ_d) Θ̇_d (Fossen 2021 Eq. 2.42, defined
+//! everywhere), ω̇_d = T⁻¹(Θ_d)Θ̈_d + (d/dt T⁻¹)Θ̇_d. The error quaternion
+//! q_e = q* ⊗ q_d = (η_e, ε_e) is sign-fixed to η_e ≥ 0 (shortest rotation),
+//! and R_e = R(q_e) = RᵀR_d maps ω_d into the body frame. Its kinematics are
+//! ε̇_e = ½(η_e I − S(ε_e)) ω̃, ω̃ = R_e ω_d − ω.
+//!
+//! The reference velocity ν_r and the surface s = ν_r − ν (body frame):
+//!
+//! ```text
+//! ν_r = [ Rᵀ(ṗ_d + Λ_p e_p) ; R_e ω_d + 2 Λ_q ε_e ]
+//! ν̇_r = [ −ω × ν_r,₁ + Rᵀ(p̈_d + Λ_p ė_p) ; −ω × (R_e ω_d) + R_e ω̇_d + 2 Λ_q ε̇_e ]
+//! ```
+//!
+//! so s = 0 means ė_p = −Λ_p e_p and ε̇_e = −Λ_q η_e ε_e (the factor 2 makes
+//! the small-angle attitude error decay at the same rate Λ as position,
+//! since ε_e ≈ ½ × angle error).
+//!
+//! ## Law (Slotine & Li 1991 §7.2; Fossen 2021 §16.2)
+//!
+//! ```text
+//! τ = M̂ ν̇_r + n̂(ν, q) + K_s s + K_sw sat(s / Φ)      (component-wise sat)
+//! ```
+//!
+//! With the plant M ν̇ = τ − n: M ṡ = −K_s s − K_sw sat(s/Φ) + Δ, where
+//! Δ = (M − M̂)ν̇_r + (n − n̂) is the model error. Outside the boundary layer
+//! |s_i| > Φ_i the switching term dominates a bounded Δ and drives s into
+//! the layer; inside, the saturation is linear (gain K_sw/Φ), which removes
+//! the chattering of sign(s) at the price of a residual error of order
+//! Φ/Λ.
+
+use hmauv_model::frames::{EulerTrig, t_inv_from_trig};
+use hmauv_model::{AttitudeQuat, BodyWrench, Vehicle};
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+use crate::gains::GainsError;
+use crate::model_terms::{nonlinear_terms, t_inv_dot};
+use crate::{ControlError, Controller, Measurement, Reference, check_finite, check_inputs};
+
+/// Sliding-mode gains, body-frame DOF order (surge, sway, heave, roll,
+/// pitch, yaw).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlidingModeGains {
+    /// Λ, 1/s: the surface's error-decay rates (position x y z in NED, then
+    /// the attitude error's three body axes). > 0.
+    pub lambda: [f64; 6],
+    /// K_s: linear gain on s, N/(m/s) and N·m/(rad/s). ≥ 0.
+    pub k_s: [f64; 6],
+    /// K_sw: switching gain, N and N·m; must exceed the model error |Δ_i|
+    /// for the sliding condition to hold. ≥ 0.
+    pub k_switch: [f64; 6],
+    /// Φ: boundary-layer half-width, m/s and rad/s. > 0.
+    pub boundary_layer: [f64; 6],
+}
+
+impl SlidingModeGains {
+    /// A design rule from the vehicle's diagonal inertia m_ii = (M_RB+M_A)_ii:
+    /// Λ_i = λ, K_s,i = λ m_ii (so ṡ ≈ −λ s and the nominal error dynamics
+    /// have a double pole at −λ), K_sw,i = a_unc m_ii (covers an
+    /// acceleration-level model error up to `uncertainty_accel` m/s² or
+    /// rad/s²), Φ_i = `boundary_layer`.
+    pub fn design(
+        vehicle: &Vehicle,
+        lambda_rad_s: f64,
+        uncertainty_accel: f64,
+        boundary_layer: f64,
+    ) -> Self {
+        let m = vehicle.mass_matrix();
+        let mut g = Self {
+            lambda: [lambda_rad_s; 6],
+            k_s: [0.0; 6],
+            k_switch: [0.0; 6],
+            boundary_layer: [boundary_layer; 6],
+        };
+        for i in 0..6 {
+            g.k_s[i] = lambda_rad_s * m[(i, i)];
+            g.k_switch[i] = uncertainty_accel * m[(i, i)];
+        }
+        g
+    }
+
+    /// Checks the constraints above; fields are named `smc.lambda[i]` etc.
+    pub fn validate(&self) -> Result<(), GainsError> {
+        let file = "<smc config>";
+        for (name, arr, strict) in [
+            ("lambda", &self.lambda, true),
+            ("k_s", &self.k_s, false),
+            ("k_switch", &self.k_switch, false),
+            ("boundary_layer", &self.boundary_layer, true),
+        ] {
+            for (i, &value) in arr.iter().enumerate() {
+                let ok = value.is_finite() && if strict { value > 0.0 } else { value >= 0.0 };
+                if !ok {
+                    return Err(GainsError::Invalid {
+                        file: file.to_owned(),
+                        field: format!("smc.{name}[{i}]"),
+                        value,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The sliding-mode controller (module docs). `model` is the controller's
+/// copy of the vehicle; it may differ from the plant's.
+#[derive(Debug, Clone)]
+pub struct SlidingMode {
+    gains: SlidingModeGains,
+    model: Vehicle,
+    last_surface: Vector6<f64>,
+}
+
+impl SlidingMode {
+    /// Validates the gains.
+    pub fn new(gains: SlidingModeGains, model: Vehicle) -> Result<Self, GainsError> {
+        gains.validate()?;
+        Ok(Self {
+            gains,
+            model,
+            last_surface: Vector6::zeros(),
+        })
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &SlidingModeGains {
+        &self.gains
+    }
+
+    /// s = ν_r − ν of the last update (body frame, m/s and rad/s); zero
+    /// after a reset. Diagnostic only: it does not affect the next output.
+    pub fn last_surface(&self) -> Vector6<f64> {
+        self.last_surface
+    }
+
+    /// The error quaternion q_e = q* ⊗ q_d with η_e ≥ 0, from the measured
+    /// attitude and the reference's Euler angles.
+    pub fn attitude_error(reference: &Reference, measured: &Measurement) -> AttitudeQuat {
+        let mut q = measured.attitude;
+        q.renormalize();
+        let qd = AttitudeQuat::from_euler(&reference.eta_d.attitude());
+        let mut qe = q.q.conjugate() * qd.q;
+        if qe.w < 0.0 {
+            qe = -qe;
+        }
+        AttitudeQuat { q: qe }
+    }
+}
+
+#[inline]
+fn sat(x: f64) -> f64 {
+    x.clamp(-1.0, 1.0)
+}
+
+impl Controller for SlidingMode {
+    fn name(&self) -> &str {
+        "smc"
+    }
+
+    fn reset(&mut self) {
+        self.last_surface = Vector6::zeros();
+    }
+
+    fn update(
+        &mut self,
+        t_s: f64,
+        dt_s: f64,
+        reference: &Reference,
+        measured: &Measurement,
+    ) -> Result<BodyWrench, ControlError> {
+        check_inputs(t_s, dt_s, reference, measured)?;
+        let g = &self.gains;
+        let mut q = measured.attitude;
+        q.renormalize();
+        let rot = q.rotation_ned_from_body();
+        let r = rot.matrix;
+        let rt = r.transpose();
+
+        let eta_d = &reference.eta_d.0;
+        let eta_d_dot = &reference.eta_d_dot.0;
+        let eta_d_ddot = &reference.eta_d_ddot.0;
+        let v3 = |v: &Vector6<f64>, k: usize| Vector3::new(v[k], v[k + 1], v[k + 2]);
+
+        // Position.
+        let nu = &measured.nu.0;
+        let v1 = v3(nu, 0);
+        let w = v3(nu, 3);
+        let lam_p = Matrix3::from_diagonal(&Vector3::new(g.lambda[0], g.lambda[1], g.lambda[2]));
+        let lam_q = Matrix3::from_diagonal(&Vector3::new(g.lambda[3], g.lambda[4], g.lambda[5]));
+        let e_p = v3(eta_d, 0) - v3(&measured.eta.0, 0);
+        let e_p_dot = v3(eta_d_dot, 0) - r * v1;
+        let nu_r1 = rt * (v3(eta_d_dot, 0) + lam_p * e_p);
+        let nu_r1_dot = -w.cross(&nu_r1) + rt * (v3(eta_d_ddot, 0) + lam_p * e_p_dot);
+
+        // Attitude.
+        let att_d = reference.eta_d.attitude();
+        let trig_d = EulerTrig::new(&att_d);
+        let t_inv_d = t_inv_from_trig(&trig_d);
+        let th_d_dot = v3(eta_d_dot, 3);
+        let w_d = t_inv_d * th_d_dot;
+        let w_d_dot =
+            t_inv_d * v3(eta_d_ddot, 3) + t_inv_dot(&trig_d, th_d_dot[0], th_d_dot[1]) * th_d_dot;
+        let qd = AttitudeQuat::from_euler(&att_d);
+        let mut qe = q.q.conjugate() * qd.q;
+        if qe.w < 0.0 {
+            qe = -qe;
+        }
+        let eps = Vector3::new(qe.i, qe.j, qe.k);
+        let eta_e = qe.w;
+        let r_e = rt * qd.rotation_ned_from_body().matrix;
+        let w_db = r_e * w_d;
+        let w_tilde = w_db - w;
+        let eps_dot = (w_tilde * eta_e - eps.cross(&w_tilde)) * 0.5;
+        let nu_r2 = w_db + lam_q * eps * 2.0;
+        let nu_r2_dot = -w.cross(&w_db) + r_e * w_d_dot + lam_q * eps_dot * 2.0;
+
+        let nu_r = Vector6::new(nu_r1[0], nu_r1[1], nu_r1[2], nu_r2[0], nu_r2[1], nu_r2[2]);
+        let nu_r_dot = Vector6::new(
+            nu_r1_dot[0],
+            nu_r1_dot[1],
+            nu_r1_dot[2],
+            nu_r2_dot[0],
+            nu_r2_dot[1],
+            nu_r2_dot[2],
+        );
+        let s = nu_r - nu;
+        let robust = Vector6::from_fn(|i, _| {
+            g.k_s[i] * s[i] + g.k_switch[i] * sat(s[i] / g.boundary_layer[i])
+        });
+        let tau = self.model.mass_matrix() * nu_r_dot
+            + nonlinear_terms(&self.model, &measured.nu, &rot)
+            + robust;
+        check_finite(t_s, "tau", &tau)?;
+        self.last_surface = s;
+        Ok(BodyWrench(tau))
+    }
+}
