@@ -1,4 +1,45 @@
 //! # hmauv-alloc
 //!
 //! Thrust allocation for the HM-AUV's three tilting thrusters (paper
-//! Eq. 17–20) and actuator dynamics. Not yet implemented (issue 3).
+//! Eq. 17–20) and their actuator dynamics (issue 3).
+//!
+//! The right (1) and left (2) hull thrusters tilt about body y (force in the
+//! x–z plane); the tail thruster (3) tilts about body x (force in the y–z
+//! plane). The controller asks for τ = [X Y Z K M N]ᵀ; an [`Allocator`]
+//! returns three thrusts, three tilts and the wrench they produce.
+//!
+//! * [`layout`]: geometry and limits from the vehicle file's `[thrusters]`
+//!   table ([`ThrusterLayout::from_vehicle`]), validated.
+//! * [`matrix`]: the 6×6 configuration matrix B (τ = B u,
+//!   u = [f₁ₓ f₁_z f₂ₓ f₂_z f₃_y f₃_z]ᵀ), cond₂(B), and when B is singular:
+//!   det B = (y₁ − y₂)·Δ, Δ = twice the area of the thrusters' x–y triangle.
+//! * Allocators behind one trait:
+//!   [`AsPublished`] (Eq. 17–20 as printed, defects and NaN included; defect
+//!   table there), [`PaperCorrected`] (the superposition made consistent),
+//!   [`Exact`] (u = B⁻¹τ), [`Constrained`] (Clarabel SOCP within thrust and
+//!   tilt-rate limits, equal to `Exact` inside them).
+//! * [`actuator`]: first-order thrust lag, rate-limited servo with angle
+//!   wrapping, saturation; wrench from the states.
+//! * [`stats`]: seeded residual statistics ‖B u − τ‖/‖τ‖ and NaN rate.
+
+pub mod actuator;
+pub mod allocation;
+pub mod constrained;
+pub mod corrected;
+pub mod exact;
+pub mod layout;
+pub mod matrix;
+pub mod published;
+pub mod stats;
+
+pub use actuator::{ActuatorCommand, ActuatorError, ActuatorState, Actuators};
+pub use allocation::{
+    AllocError, AllocStatus, Allocation, Allocator, BindingLimits, relative_residual,
+};
+pub use constrained::{Constrained, TiltReach, within_limits};
+pub use corrected::PaperCorrected;
+pub use exact::Exact;
+pub use layout::{LayoutError, THRUSTER_NAMES, ThrusterLayout, ThrusterSpec, TiltAxis};
+pub use matrix::{ConfigMatrix, ThrustComponents};
+pub use published::{AsPublished, PaperSymbols};
+pub use stats::{ResidualStats, SplitMix64, WrenchBox, residual_stats};

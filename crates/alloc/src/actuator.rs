@@ -1,0 +1,200 @@
+//! Thruster and servo dynamics (issue 3 §4).
+//!
+//! Per thruster, over a step dt with the command held (zero-order hold):
+//!
+//! * **Saturation**: the thrust command is clamped to
+//!   [`thrust_min_n`, `thrust_max_n`]; with a limited tilt range the tilt
+//!   command is clamped to it.
+//! * **Thrust lag**: first order, T ḟ = f_cmd − f, discretised exactly:
+//!   f ← f_cmd + (f − f_cmd) e^{−dt/T} (T = 0: f ← f_cmd). Exact for a
+//!   constant command, so the result does not depend on how a period is
+//!   split into steps.
+//! * **Servo**: moves toward the commanded tilt at most
+//!   `tilt_rate_max_rad_s`·dt per step. A continuous servo goes the
+//!   shortest way round (the error is wrapped to (−π, π]; exactly π turns
+//!   positive) and its angle is kept in (−π, π]; a limited one moves
+//!   straight within its range (commands are absolute angles there).
+//!
+//! The wrench produced is B applied to the *states* (f cos α, f sin α), not
+//! to the commands. `step` allocates nothing.
+
+use hmauv_model::BodyWrench;
+use hmauv_model::frames::wrap_angle;
+
+use crate::allocation::Allocation;
+use crate::layout::ThrusterLayout;
+use crate::matrix::ThrustComponents;
+
+/// Commands to the three thrusters (right, left, tail).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorCommand {
+    /// Signed thrust command, N.
+    pub thrust_n: [f64; 3],
+    /// Tilt command, rad.
+    pub tilt_rad: [f64; 3],
+}
+
+impl From<&Allocation> for ActuatorCommand {
+    fn from(a: &Allocation) -> Self {
+        Self {
+            thrust_n: a.thrust_n,
+            tilt_rad: a.tilt_rad,
+        }
+    }
+}
+
+/// Actual thrusts and tilts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorState {
+    /// Signed thrust, N.
+    pub thrust_n: [f64; 3],
+    /// Tilt angle, rad.
+    pub tilt_rad: [f64; 3],
+}
+
+/// Bad input to the actuator model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ActuatorError {
+    /// dt must be positive and finite.
+    #[error("actuator step dt = {dt_s} s must be positive and finite")]
+    BadStep {
+        /// The step, s.
+        dt_s: f64,
+    },
+    /// A command (e.g. NaN from the as-published allocator) is not finite.
+    #[error("thruster {thruster}: {quantity} command is not finite: {value}")]
+    NonFiniteCommand {
+        /// 0 = right, 1 = left, 2 = tail.
+        thruster: usize,
+        /// `thrust_n` or `tilt_rad`.
+        quantity: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// An initial state is not finite or outside the thruster's limits.
+    #[error("thruster {thruster}: initial {quantity} = {value} is not finite or out of limits")]
+    BadState {
+        /// 0 = right, 1 = left, 2 = tail.
+        thruster: usize,
+        /// `thrust_n` or `tilt_rad`.
+        quantity: &'static str,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// The three actuators with their states.
+#[derive(Debug, Clone)]
+pub struct Actuators {
+    layout: ThrusterLayout,
+    state: ActuatorState,
+}
+
+impl Actuators {
+    /// At rest: zero thrust, zero tilt (clamped into a limited range).
+    pub fn new(layout: ThrusterLayout) -> Self {
+        let mut state = ActuatorState::default();
+        for (a, s) in state.tilt_rad.iter_mut().zip(layout.thrusters()) {
+            if let Some([lo, hi]) = s.tilt_range_rad {
+                *a = a.clamp(lo, hi);
+            }
+        }
+        Self { layout, state }
+    }
+
+    /// From a given state (finite, thrust within limits, tilt within a
+    /// limited range; a continuous tilt is wrapped).
+    pub fn with_state(layout: ThrusterLayout, state: ActuatorState) -> Result<Self, ActuatorError> {
+        let mut st = state;
+        for (i, s) in layout.thrusters().iter().enumerate() {
+            let f = st.thrust_n[i];
+            if !(f >= s.thrust_min_n && f <= s.thrust_max_n) {
+                return Err(ActuatorError::BadState {
+                    thruster: i,
+                    quantity: "thrust_n",
+                    value: f,
+                });
+            }
+            let a = st.tilt_rad[i];
+            let ok = a.is_finite() && s.tilt_range_rad.is_none_or(|[lo, hi]| a >= lo && a <= hi);
+            if !ok {
+                return Err(ActuatorError::BadState {
+                    thruster: i,
+                    quantity: "tilt_rad",
+                    value: a,
+                });
+            }
+            if s.is_continuous() {
+                st.tilt_rad[i] = wrap_angle(a);
+            }
+        }
+        Ok(Self { layout, state: st })
+    }
+
+    /// The current state.
+    #[inline]
+    pub fn state(&self) -> &ActuatorState {
+        &self.state
+    }
+
+    /// The layout.
+    #[inline]
+    pub fn layout(&self) -> &ThrusterLayout {
+        &self.layout
+    }
+
+    /// Advances every actuator by `dt_s` under `cmd` (module docs). On error
+    /// the state is unchanged.
+    pub fn step(&mut self, cmd: &ActuatorCommand, dt_s: f64) -> Result<(), ActuatorError> {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(ActuatorError::BadStep { dt_s });
+        }
+        for i in 0..3 {
+            for (quantity, value) in [("thrust_n", cmd.thrust_n[i]), ("tilt_rad", cmd.tilt_rad[i])]
+            {
+                if !value.is_finite() {
+                    return Err(ActuatorError::NonFiniteCommand {
+                        thruster: i,
+                        quantity,
+                        value,
+                    });
+                }
+            }
+        }
+        for (i, spec) in self.layout.thrusters().iter().enumerate() {
+            let f_cmd = cmd.thrust_n[i].clamp(spec.thrust_min_n, spec.thrust_max_n);
+            let t = spec.thrust_time_constant_s;
+            let f = &mut self.state.thrust_n[i];
+            *f = if t > 0.0 {
+                f_cmd + (*f - f_cmd) * (-dt_s / t).exp()
+            } else {
+                f_cmd
+            };
+            let max_move = spec.tilt_rate_max_rad_s * dt_s;
+            let a = &mut self.state.tilt_rad[i];
+            match spec.tilt_range_rad {
+                None => {
+                    let err = wrap_angle(cmd.tilt_rad[i] - *a);
+                    *a = wrap_angle(*a + err.clamp(-max_move, max_move));
+                }
+                Some([lo, hi]) => {
+                    let err = cmd.tilt_rad[i].clamp(lo, hi) - *a;
+                    *a = (*a + err.clamp(-max_move, max_move)).clamp(lo, hi);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// u from the states: (f cos α, f sin α) per thruster.
+    #[inline]
+    pub fn components(&self) -> ThrustComponents {
+        ThrustComponents::from_polar(&self.state.thrust_n, &self.state.tilt_rad)
+    }
+
+    /// τ = B u(states): the wrench the thrusters produce now.
+    #[inline]
+    pub fn produced_wrench(&self) -> BodyWrench {
+        self.layout.matrix().wrench(&self.components())
+    }
+}

@@ -1,0 +1,135 @@
+//! `paper_corrected`: the superposition of paper Eq. 17–20, made
+//! consistent (issue 3 §3.2).
+//!
+//! Same idea as the paper: each DOF is assigned to the thrusters the paper
+//! assigns it to, each contribution is written in closed form, the
+//! contributions are summed per component, and the thrust and tilt follow
+//! from the sums. The fixes (defect numbers of [`crate::AsPublished`]):
+//! moment arms and signs from the geometry (#2, #3, #8), a shared moment is
+//! split between its thrusters (#1), the heave split produces no pitch (#4),
+//! the sway–yaw compensation of Eq. 18 cancels the tail's yaw *moment* x₃Y
+//! with a force couple of the side thrusters (#5), components are summed
+//! before the magnitude is taken (#6, #7, #10) and the tilt uses the
+//! two-argument atan2 (#9).
+//!
+//! With w = (y₁ − y₂)/2, x_s = (x₁ + x₂)/2 (side thrusters), x_t = x₃ (tail):
+//!
+//! ```text
+//! f₁ₓ = X/2 + x_t Y/(2w) − N/(2w)          f₂ₓ = X/2 − x_t Y/(2w) + N/(2w)
+//! f₃_y = Y
+//! f₁_z = a_s Z + K/(2w) + p                f₂_z = a_s Z − K/(2w) + p
+//! f₃_z = a_t Z − 2p
+//! a_s = x_t / (2(x_t − x_s)),  a_t = −x_s / (x_t − x_s)     (heave: Σ = 1, no pitch)
+//! p   = M / (2(x_t − x_s))                                   (pitch couple: no heave)
+//! f_i = √(f_ia² + f_ib²),  θ_i = atan2(f_ib, f_ia)
+//! ```
+//!
+//! Substituting into B (see [`crate::matrix`]) shows B u = τ **exactly when
+//! the layout is the paper's idealisation**: port/starboard symmetric
+//! (y₂ = −y₁, x₁ = x₂, y₃ = 0) with every thruster in the body x–y plane
+//! (z_i = 0) — true of the default HM-AUV. Otherwise the residual is the
+//! couplings this superposition ignores: X and the side z-offsets → M,
+//! Y and z₃ → K, asymmetric arms. The residual statistics in
+//! [`crate::stats`] quantify it. Limits are ignored.
+
+use hmauv_model::BodyWrench;
+
+use crate::allocation::{
+    AllocError, AllocStatus, Allocation, Allocator, BindingLimits, check_inputs,
+};
+use crate::layout::ThrusterLayout;
+use crate::matrix::ThrustComponents;
+use crate::published::require_paper_arrangement;
+
+/// The corrected superposition (module docs).
+#[derive(Debug, Clone)]
+pub struct PaperCorrected {
+    layout: ThrusterLayout,
+    /// 1/(2w)
+    inv_2w: f64,
+    x_t: f64,
+    a_s: f64,
+    a_t: f64,
+    /// 1/(2(x_t − x_s))
+    inv_pitch: f64,
+}
+
+impl PaperCorrected {
+    /// Needs the paper's arrangement, y₁ > y₂ and x_t ≠ x_s.
+    pub fn new(layout: ThrusterLayout) -> Result<Self, AllocError> {
+        require_paper_arrangement(&layout, "paper_corrected")?;
+        let t = layout.thrusters();
+        let two_w = t[0].position_m[1] - t[1].position_m[1];
+        if !(two_w > 0.0) {
+            return Err(AllocError::BadParameter {
+                allocator: "paper_corrected",
+                name: "y1 - y2",
+                value: two_w,
+            });
+        }
+        let x_s = 0.5 * (t[0].position_m[0] + t[1].position_m[0]);
+        let x_t = t[2].position_m[0];
+        let d = x_t - x_s;
+        if d == 0.0 {
+            return Err(AllocError::BadParameter {
+                allocator: "paper_corrected",
+                name: "x_t - x_s",
+                value: d,
+            });
+        }
+        Ok(Self {
+            layout,
+            inv_2w: 1.0 / two_w,
+            x_t,
+            a_s: x_t / (2.0 * d),
+            a_t: -x_s / d,
+            inv_pitch: 1.0 / (2.0 * d),
+        })
+    }
+
+    /// The summed components u (module formulas).
+    #[inline]
+    pub fn components(&self, tau: &BodyWrench) -> ThrustComponents {
+        let t = &tau.0;
+        let (x_f, y_f, z_f, k, m, n) = (t[0], t[1], t[2], t[3], t[4], t[5]);
+        let yaw = (self.x_t * y_f - n) * self.inv_2w;
+        let roll = k * self.inv_2w;
+        let p = m * self.inv_pitch;
+        ThrustComponents(nalgebra::Vector6::new(
+            0.5 * x_f + yaw,
+            self.a_s * z_f + roll + p,
+            0.5 * x_f - yaw,
+            self.a_s * z_f - roll + p,
+            y_f,
+            self.a_t * z_f - 2.0 * p,
+        ))
+    }
+}
+
+impl Allocator for PaperCorrected {
+    fn name(&self) -> &'static str {
+        "paper_corrected"
+    }
+    fn layout(&self) -> &ThrusterLayout {
+        &self.layout
+    }
+    fn allocate(
+        &mut self,
+        tau: &BodyWrench,
+        current_tilt_rad: &[f64; 3],
+    ) -> Result<Allocation, AllocError> {
+        check_inputs(tau, current_tilt_rad)?;
+        let c = self.components(tau);
+        let (thrust_n, tilt_rad) = c.to_polar();
+        // Produced from the polar commands, as the actuators would realise them.
+        let components = ThrustComponents::from_polar(&thrust_n, &tilt_rad);
+        Ok(Allocation {
+            thrust_n,
+            tilt_rad,
+            components,
+            produced: self.layout.matrix().wrench(&components),
+            binding: [BindingLimits::default(); 3],
+            status: AllocStatus::Unconstrained,
+        })
+    }
+}
