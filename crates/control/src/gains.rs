@@ -330,6 +330,8 @@ impl GainsFile {
 }
 
 #[cfg(test)]
+// Tests index several parallel arrays per DOF.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;

@@ -125,6 +125,8 @@ pub fn j_dot_nu(
 }
 
 #[cfg(test)]
+// Tests index several parallel arrays per DOF.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;

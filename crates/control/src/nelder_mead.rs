@@ -363,6 +363,8 @@ pub fn tune_pid<F: FnMut(&PidGains) -> f64>(
 }
 
 #[cfg(test)]
+// Tests index several parallel arrays per DOF.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
