@@ -637,4 +637,37 @@ mod tests {
             "{e}"
         );
     }
+
+    proptest::proptest! {
+        /// Invariant: adding 2πk to any measured or desired Euler angle does
+        /// not change the PID's output (the error is wrapped and J(η) is
+        /// 2π-periodic). Tolerance: sin/cos and the wrap of angles up to
+        /// |2πk| ≈ 60 rad lose ~|angle|·ε ≈ 1e-14 rad; times gains ≤ 30 and
+        /// |J| ≤ 1/cos θ ≤ 4 (|θ| < 1.3), 1e-9 absolute is far above it.
+        #[test]
+        fn prop_pid_output_is_2pi_periodic_in_angles(
+            eta in proptest::array::uniform6(-1.3f64..1.3),
+            eta_d in proptest::array::uniform6(-3.0f64..3.0),
+            nu in proptest::array::uniform6(-1.0f64..1.0),
+            k in proptest::array::uniform6(-3i32..=3),
+        ) {
+            let mut a = pid(PidLaw::Corrected, DerivativeForm::Tracking, AntiWindup::None);
+            let mut b = a.clone();
+            let r = reference(eta_d, [0.1; 6]);
+            let m = measurement(eta, nu);
+            let mut eta_k = eta;
+            let mut eta_d_k = eta_d;
+            for i in 3..6 {
+                eta_k[i] += core::f64::consts::TAU * f64::from(k[i]);
+                eta_d_k[i] -= core::f64::consts::TAU * f64::from(k[i - 3]);
+            }
+            for _ in 0..2 {
+                let ta = a.update(0.0, 0.01, &r, &m).unwrap();
+                let tb = b.update(0.0, 0.01, &reference(eta_d_k, [0.1; 6]), &measurement(eta_k, nu)).unwrap();
+                for i in 0..6 {
+                    proptest::prop_assert!((ta.0[i] - tb.0[i]).abs() < 1e-9, "{i}: {} vs {}", ta.0[i], tb.0[i]);
+                }
+            }
+        }
+    }
 }

@@ -158,6 +158,69 @@ impl SlidingMode {
     }
 }
 
+/// ν_r and ν̇_r of the module docs, from the reference, the (unit) measured
+/// attitude, the measured position (first three entries of η) and ν.
+#[inline]
+fn reference_velocity(
+    g: &SlidingModeGains,
+    reference: &Reference,
+    q: &AttitudeQuat,
+    eta: &hmauv_model::NedPose,
+    nu: &hmauv_model::BodyVelocity,
+) -> (Vector6<f64>, Vector6<f64>) {
+    let r = q.rotation_ned_from_body().matrix;
+    let rt = r.transpose();
+    let eta_d = &reference.eta_d.0;
+    let eta_d_dot = &reference.eta_d_dot.0;
+    let eta_d_ddot = &reference.eta_d_ddot.0;
+    let v3 = |v: &Vector6<f64>, k: usize| Vector3::new(v[k], v[k + 1], v[k + 2]);
+
+    // Position.
+    let nu = &nu.0;
+    let v1 = v3(nu, 0);
+    let w = v3(nu, 3);
+    let lam_p = Matrix3::from_diagonal(&Vector3::new(g.lambda[0], g.lambda[1], g.lambda[2]));
+    let lam_q = Matrix3::from_diagonal(&Vector3::new(g.lambda[3], g.lambda[4], g.lambda[5]));
+    let e_p = v3(eta_d, 0) - v3(&eta.0, 0);
+    let e_p_dot = v3(eta_d_dot, 0) - r * v1;
+    let nu_r1 = rt * (v3(eta_d_dot, 0) + lam_p * e_p);
+    let nu_r1_dot = -w.cross(&nu_r1) + rt * (v3(eta_d_ddot, 0) + lam_p * e_p_dot);
+
+    // Attitude.
+    let att_d = reference.eta_d.attitude();
+    let trig_d = EulerTrig::new(&att_d);
+    let t_inv_d = t_inv_from_trig(&trig_d);
+    let th_d_dot = v3(eta_d_dot, 3);
+    let w_d = t_inv_d * th_d_dot;
+    let w_d_dot =
+        t_inv_d * v3(eta_d_ddot, 3) + t_inv_dot(&trig_d, th_d_dot[0], th_d_dot[1]) * th_d_dot;
+    let qd = AttitudeQuat::from_euler(&att_d);
+    let mut qe = q.q.conjugate() * qd.q;
+    if qe.w < 0.0 {
+        qe = -qe;
+    }
+    let eps = Vector3::new(qe.i, qe.j, qe.k);
+    let eta_e = qe.w;
+    let r_e = rt * qd.rotation_ned_from_body().matrix;
+    let w_db = r_e * w_d;
+    let w_tilde = w_db - w;
+    let eps_dot = (w_tilde * eta_e - eps.cross(&w_tilde)) * 0.5;
+    let nu_r2 = w_db + lam_q * eps * 2.0;
+    let nu_r2_dot = -w.cross(&w_db) + r_e * w_d_dot + lam_q * eps_dot * 2.0;
+
+    (
+        Vector6::new(nu_r1[0], nu_r1[1], nu_r1[2], nu_r2[0], nu_r2[1], nu_r2[2]),
+        Vector6::new(
+            nu_r1_dot[0],
+            nu_r1_dot[1],
+            nu_r1_dot[2],
+            nu_r2_dot[0],
+            nu_r2_dot[1],
+            nu_r2_dot[2],
+        ),
+    )
+}
+
 #[inline]
 fn sat(x: f64) -> f64 {
     x.clamp(-1.0, 1.0)
@@ -184,56 +247,8 @@ impl Controller for SlidingMode {
         let mut q = measured.attitude;
         q.renormalize();
         let rot = q.rotation_ned_from_body();
-        let r = rot.matrix;
-        let rt = r.transpose();
-
-        let eta_d = &reference.eta_d.0;
-        let eta_d_dot = &reference.eta_d_dot.0;
-        let eta_d_ddot = &reference.eta_d_ddot.0;
-        let v3 = |v: &Vector6<f64>, k: usize| Vector3::new(v[k], v[k + 1], v[k + 2]);
-
-        // Position.
+        let (nu_r, nu_r_dot) = reference_velocity(g, reference, &q, &measured.eta, &measured.nu);
         let nu = &measured.nu.0;
-        let v1 = v3(nu, 0);
-        let w = v3(nu, 3);
-        let lam_p = Matrix3::from_diagonal(&Vector3::new(g.lambda[0], g.lambda[1], g.lambda[2]));
-        let lam_q = Matrix3::from_diagonal(&Vector3::new(g.lambda[3], g.lambda[4], g.lambda[5]));
-        let e_p = v3(eta_d, 0) - v3(&measured.eta.0, 0);
-        let e_p_dot = v3(eta_d_dot, 0) - r * v1;
-        let nu_r1 = rt * (v3(eta_d_dot, 0) + lam_p * e_p);
-        let nu_r1_dot = -w.cross(&nu_r1) + rt * (v3(eta_d_ddot, 0) + lam_p * e_p_dot);
-
-        // Attitude.
-        let att_d = reference.eta_d.attitude();
-        let trig_d = EulerTrig::new(&att_d);
-        let t_inv_d = t_inv_from_trig(&trig_d);
-        let th_d_dot = v3(eta_d_dot, 3);
-        let w_d = t_inv_d * th_d_dot;
-        let w_d_dot =
-            t_inv_d * v3(eta_d_ddot, 3) + t_inv_dot(&trig_d, th_d_dot[0], th_d_dot[1]) * th_d_dot;
-        let qd = AttitudeQuat::from_euler(&att_d);
-        let mut qe = q.q.conjugate() * qd.q;
-        if qe.w < 0.0 {
-            qe = -qe;
-        }
-        let eps = Vector3::new(qe.i, qe.j, qe.k);
-        let eta_e = qe.w;
-        let r_e = rt * qd.rotation_ned_from_body().matrix;
-        let w_db = r_e * w_d;
-        let w_tilde = w_db - w;
-        let eps_dot = (w_tilde * eta_e - eps.cross(&w_tilde)) * 0.5;
-        let nu_r2 = w_db + lam_q * eps * 2.0;
-        let nu_r2_dot = -w.cross(&w_db) + r_e * w_d_dot + lam_q * eps_dot * 2.0;
-
-        let nu_r = Vector6::new(nu_r1[0], nu_r1[1], nu_r1[2], nu_r2[0], nu_r2[1], nu_r2[2]);
-        let nu_r_dot = Vector6::new(
-            nu_r1_dot[0],
-            nu_r1_dot[1],
-            nu_r1_dot[2],
-            nu_r2_dot[0],
-            nu_r2_dot[1],
-            nu_r2_dot[2],
-        );
         let s = nu_r - nu;
         let robust = Vector6::from_fn(|i, _| {
             g.k_s[i] * s[i] + g.k_switch[i] * sat(s[i] / g.boundary_layer[i])
@@ -244,5 +259,123 @@ impl Controller for SlidingMode {
         check_finite(t_s, "tau", &tau)?;
         self.last_surface = s;
         Ok(BodyWrench(tau))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
+    use hmauv_model::{BodyVelocity, NedPose, NedPoseAccel, NedPoseRate};
+    use nalgebra::Quaternion;
+
+    fn reference(t: f64) -> Reference {
+        // A smooth reference with all six DOF moving (pitch through ±90° is
+        // allowed: only T⁻¹(Θ_d) is used).
+        let (s, c) = (0.7 * t).sin_cos();
+        Reference {
+            eta_d: NedPose(Vector6::new(
+                s,
+                2.0 * c,
+                0.3 * t,
+                0.8 * s,
+                1.2 * c + 0.5,
+                0.4 * t,
+            )),
+            eta_d_dot: NedPoseRate(Vector6::new(
+                0.7 * c,
+                -1.4 * s,
+                0.3,
+                0.56 * c,
+                -0.84 * s,
+                0.4,
+            )),
+            eta_d_ddot: NedPoseAccel(Vector6::new(
+                -0.49 * s,
+                -0.98 * c,
+                0.0,
+                -0.392 * s,
+                -0.588 * c,
+                0.0,
+            )),
+        }
+    }
+
+    #[test]
+    fn val_reference_velocity_derivative_matches_central_difference() {
+        // The state moves with constant body velocity ν: q(t+s) = q ⊗
+        // exp(ωs/2) exactly, p(t+s) = p + R(s + s²/2 S(ω) + s³/6 S(ω)²)ν₁ +
+        // O(s⁴). ν_r depends on (t, p, q) only, so its central difference
+        // over ±h must equal the analytic ν̇_r.
+        let g = SlidingModeGains {
+            lambda: [0.8, 1.1, 1.3, 0.9, 1.7, 0.6],
+            k_s: [0.0; 6],
+            k_switch: [0.0; 6],
+            boundary_layer: [1.0; 6],
+        };
+        let t0 = 1.3;
+        let nu = BodyVelocity(Vector6::new(0.4, -0.2, 0.3, 0.5, -0.7, 0.9));
+        let w = Vector3::new(0.5, -0.7, 0.9);
+        let v1 = Vector3::new(0.4, -0.2, 0.3);
+        let q0 = AttitudeQuat::from_euler(&hmauv_model::EulerZyx::new(0.3, 0.9, -1.0));
+        let p0 = Vector3::new(0.2, 1.5, 0.1);
+        let state = |s: f64| -> (AttitudeQuat, NedPose) {
+            let a: f64 = w.norm() * s * 0.5;
+            let ax: Vector3<f64> = w * (a.sin() / w.norm());
+            let q = AttitudeQuat {
+                q: q0.q * Quaternion::new(a.cos(), ax[0], ax[1], ax[2]),
+            };
+            let sk = hmauv_model::frames::skew(&w);
+            let p = p0
+                + q0.rotation_ned_from_body().matrix
+                    * (v1 * s + sk * v1 * (s * s / 2.0) + sk * sk * v1 * (s * s * s / 6.0));
+            let eta = NedPose(Vector6::new(p[0], p[1], p[2], 0.0, 0.0, 0.0));
+            (q, eta)
+        };
+        let (q, eta) = state(0.0);
+        let (_, nu_r_dot) = reference_velocity(&g, &reference(t0), &q, &eta, &nu);
+        let h = 1e-4;
+        let at = |s: f64| {
+            let (q, eta) = state(s);
+            reference_velocity(&g, &reference(t0 + s), &q, &eta, &nu).0
+        };
+        let fd = (at(h) - at(-h)) / (2.0 * h);
+        // Central difference: truncation h²/6·|ν⃛_r| ≈ 1e-8·O(1), rounding
+        // ε/h ≈ 1e-12; position series error O(h⁵)/h. 1e-6 leaves margin.
+        for i in 0..6 {
+            assert!(
+                (nu_r_dot[i] - fd[i]).abs() < 1e-6,
+                "{i}: analytic {} vs fd {}",
+                nu_r_dot[i],
+                fd[i]
+            );
+        }
+    }
+
+    #[test]
+    fn val_quaternion_sign_does_not_matter() {
+        // q and −q are the same attitude: the outputs are bit-identical
+        // (the sign fix η_e ≥ 0 and R(q) are both even in q).
+        let v = Vehicle::new(from_spheroid(&SpheroidSpec::hm_auv()).unwrap(), "<s>").unwrap();
+        let mut a = SlidingMode::new(SlidingModeGains::design(&v, 1.0, 0.5, 0.1), v).unwrap();
+        let mut b = a.clone();
+        let m = Measurement::from_euler(
+            NedPose(Vector6::new(0.1, 0.2, 0.3, 0.4, 0.5, 0.6)),
+            BodyVelocity(Vector6::new(0.1, 0.0, 0.2, 0.3, 0.0, 0.1)),
+        );
+        let mut neg = m;
+        neg.attitude.q = -neg.attitude.q;
+        let ta = a.update(0.0, 0.01, &reference(0.5), &m).unwrap();
+        let tb = b.update(0.0, 0.01, &reference(0.5), &neg).unwrap();
+        assert_eq!(ta, tb);
+    }
+
+    #[test]
+    fn gains_are_validated() {
+        let v = Vehicle::new(from_spheroid(&SpheroidSpec::hm_auv()).unwrap(), "<s>").unwrap();
+        let mut g = SlidingModeGains::design(&v, 1.0, 0.5, 0.1);
+        g.boundary_layer[4] = 0.0;
+        let e = SlidingMode::new(g, v).unwrap_err();
+        assert!(e.to_string().contains("smc.boundary_layer[4]"), "{e}");
     }
 }
