@@ -1,1 +1,81 @@
-fn main() {}
+//! One criterion benchmark per allocator, plus the actuator step.
+//!
+//! Each iteration allocates one wrench from a fixed set of 64 drawn from
+//! `WrenchBox::default()` (SplitMix64 seed 1), cycling through the set.
+//! `constrained/inside` uses wrenches scaled to 0.3× (nearly always within
+//! the limits: the exact fast path); `constrained/saturated` 3× (QP).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use hmauv_alloc::{
+    ActuatorCommand, Actuators, Allocator, AsPublished, Constrained, Exact, PaperCorrected,
+    SplitMix64, ThrusterLayout, WrenchBox,
+};
+use hmauv_model::BodyWrench;
+
+fn wrenches(scale: f64) -> Vec<BodyWrench> {
+    let mut rng = SplitMix64::new(1);
+    let d = WrenchBox::default();
+    (0..64)
+        .map(|_| BodyWrench(d.sample(&mut rng).0 * scale))
+        .collect()
+}
+
+fn bench_allocator(c: &mut Criterion, name: &str, a: &mut dyn Allocator, scale: f64) {
+    let ws = wrenches(scale);
+    let tilts: Vec<[f64; 3]> = ws
+        .iter()
+        .map(|w| Exact::new(a.layout().clone()).solve(w).tilt_rad)
+        .collect();
+    let mut k = 0usize;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            k = (k + 1) & 63;
+            black_box(a.allocate(black_box(&ws[k]), &tilts[k]).unwrap())
+        })
+    });
+}
+
+fn benches(c: &mut Criterion) {
+    let l = ThrusterLayout::hm_auv();
+    bench_allocator(
+        c,
+        "as_published",
+        &mut AsPublished::new(l.clone()).unwrap(),
+        1.0,
+    );
+    bench_allocator(
+        c,
+        "paper_corrected",
+        &mut PaperCorrected::new(l.clone()).unwrap(),
+        1.0,
+    );
+    bench_allocator(c, "exact", &mut Exact::new(l.clone()), 1.0);
+    bench_allocator(
+        c,
+        "constrained/inside",
+        &mut Constrained::new(l.clone(), 0.01).unwrap(),
+        0.3,
+    );
+    bench_allocator(
+        c,
+        "constrained/saturated",
+        &mut Constrained::new(l.clone(), 0.01).unwrap(),
+        3.0,
+    );
+    let mut act = Actuators::new(l);
+    let cmd = ActuatorCommand {
+        thrust_n: [10.0, -5.0, 20.0],
+        tilt_rad: [1.0, -2.0, 3.0],
+    };
+    c.bench_function("actuators/step+wrench", |b| {
+        b.iter(|| {
+            act.step(black_box(&cmd), 0.01).unwrap();
+            black_box(act.produced_wrench())
+        })
+    });
+}
+
+criterion_group!(alloc_benches, benches);
+criterion_main!(alloc_benches);

@@ -173,11 +173,14 @@ impl Sector {
     /// Euclidean projection of v onto the sector (closed form).
     fn project(&self, v: [f64; 2]) -> [f64; 2] {
         let n = v[0].hypot(v[1]);
-        let inside_angle = self.full || {
-            n == 0.0 || wrap_angle(v[1].atan2(v[0]) - self.mid).abs() <= self.half
-        };
+        let inside_angle =
+            self.full || { n == 0.0 || wrap_angle(v[1].atan2(v[0]) - self.mid).abs() <= self.half };
         if inside_angle {
-            let s = if n > self.radius { self.radius / n } else { 1.0 };
+            let s = if n > self.radius {
+                self.radius / n
+            } else {
+                1.0
+            };
             return [v[0] * s, v[1] * s];
         }
         // Outside the wedge: nearest point is on one of the two edge segments.
@@ -405,7 +408,11 @@ impl Constrained {
         if n_lin > 0 {
             cones.push(NonnegativeConeT(n_lin));
         }
-        cones.extend([SecondOrderConeT(3), SecondOrderConeT(3), SecondOrderConeT(3)]);
+        cones.extend([
+            SecondOrderConeT(3),
+            SecondOrderConeT(3),
+            SecondOrderConeT(3),
+        ]);
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .tol_gap_abs(1e-10)

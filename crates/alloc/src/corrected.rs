@@ -60,7 +60,7 @@ impl PaperCorrected {
         require_paper_arrangement(&layout, "paper_corrected")?;
         let t = layout.thrusters();
         let two_w = t[0].position_m[1] - t[1].position_m[1];
-        if !(two_w > 0.0) {
+        if two_w.is_nan() || two_w <= 0.0 {
             return Err(AllocError::BadParameter {
                 allocator: "paper_corrected",
                 name: "y1 - y2",

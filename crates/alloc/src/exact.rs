@@ -2,7 +2,9 @@
 
 use hmauv_model::BodyWrench;
 
-use crate::allocation::{AllocError, AllocStatus, Allocation, Allocator, BindingLimits, check_inputs};
+use crate::allocation::{
+    AllocError, AllocStatus, Allocation, Allocator, BindingLimits, check_inputs,
+};
 use crate::layout::ThrusterLayout;
 
 /// u = B⁻¹ τ with B⁻¹ precomputed (LU), then f_i = ‖(f_ia, f_ib)‖ ≥ 0 and

@@ -276,7 +276,7 @@ impl ThrusterLayout {
         }
         let matrix = ConfigMatrix::new(&thrusters);
         let condition = matrix.condition_number();
-        if !(condition <= MAX_CONDITION_NUMBER) {
+        if condition.is_nan() || condition > MAX_CONDITION_NUMBER {
             return Err(LayoutError::Singular {
                 file: file.to_owned(),
                 condition,
@@ -336,12 +336,9 @@ impl ThrusterLayout {
                     ));
                 }
             }
-            let spec: ThrusterSpec = value
-                .clone()
-                .try_into()
-                .map_err(|e: toml::de::Error| {
-                    parse(field.clone(), e.message().trim_end().replace('\n', " "))
-                })?;
+            let spec: ThrusterSpec = value.clone().try_into().map_err(|e: toml::de::Error| {
+                parse(field.clone(), e.message().trim_end().replace('\n', " "))
+            })?;
             *slot = Some(spec);
         }
         let [Some(r), Some(l), Some(t)] = specs else {

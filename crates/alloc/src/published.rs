@@ -102,7 +102,10 @@ pub struct AsPublished {
     symbols: PaperSymbols,
 }
 
-pub(crate) fn require_paper_arrangement(layout: &ThrusterLayout, allocator: &'static str) -> Result<(), AllocError> {
+pub(crate) fn require_paper_arrangement(
+    layout: &ThrusterLayout,
+    allocator: &'static str,
+) -> Result<(), AllocError> {
     if layout.is_paper_arrangement() {
         Ok(())
     } else {
@@ -137,7 +140,11 @@ impl AsPublished {
     pub fn formulas(&self, tau: &BodyWrench) -> ([f64; 3], [f64; 3]) {
         let t = &tau.0;
         let (x_f, y_f, z_f, k, m, n) = (t[0], t[1], t[2], t[3], t[4], t[5]);
-        let PaperSymbols { w_m: w, x_m: x, l_m: l } = self.symbols;
+        let PaperSymbols {
+            w_m: w,
+            x_m: x,
+            l_m: l,
+        } = self.symbols;
         let sq = |v: f64| v * v;
         // Eq. 19, right-hand forms.
         let f1 = (sq(x_f / 2.0) + sq(n / (2.0 * x)) - sq(y_f / (2.0 * x))
