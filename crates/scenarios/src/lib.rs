@@ -1,4 +1,23 @@
 //! # hmauv-scenarios
 //!
-//! Trajectories (paper Eq. 22), the closed-loop runner, metrics and the
-//! `hmauv` command. Not yet implemented (issue 4).
+//! The paper's closed loop (Fig. 3) end to end, and what runs it:
+//!
+//! * [`trajectory`]: η_d(t), η̇_d, η̈_d analytically — the logarithmic spiral
+//!   of paper Eq. 22, station keeping, a helix, steps, an acrobatic loop.
+//! * [`current`]: constant and Gauss–Markov ocean currents (NED).
+//! * [`config`]: scenario TOML files.
+//! * [`runner`]: the zero-order-hold loop with divergence checks.
+//! * [`metrics`]: per-DOF RMS, max, NRMSE, ISE.
+//! * [`output`]: `timeseries.csv` and `summary.json`, written atomically.
+
+pub mod config;
+pub mod current;
+pub mod metrics;
+pub mod output;
+pub mod runner;
+pub mod trajectory;
+
+pub use config::{Scenario, ScenarioError};
+pub use metrics::{DofMetrics, Metrics};
+pub use runner::{run, LogRow, RunError, RunResult, Setup};
+pub use trajectory::{Trajectory, TrajectorySpec};

@@ -1,0 +1,511 @@
+//! Scenario files (TOML): which vehicle, trajectory, controller, allocation,
+//! actuators, current and simulation settings.
+//!
+//! ```toml
+//! [scenario]    # name, description, vehicle (path, relative to this file), duration_s, transient_s
+//! [trajectory]  # kind = "log_spiral" | "station_keeping" | "helix" | "step" | "acrobatic_loop", …
+//! [simulation]  # integrator, dt_s, control_period_s, attitude, initial, coriolis, bounds
+//! [controller]  # kind = "none" | "pid" | "pid_feedforward" | "sliding_mode", gains …
+//! [allocation]  # allocator, actuators, nan_policy
+//! [current]     # kind = "none" | "constant" | "gauss_markov"
+//! [open_loop]   # schedule = [{ start_s, tau }] (with controller.kind = "none")
+//! ```
+//!
+//! Errors name the file and the field.
+
+use std::path::{Path, PathBuf};
+
+use hmauv_model::FixedStep;
+use serde::{Deserialize, Serialize};
+
+use crate::current::CurrentSpec;
+use crate::trajectory::TrajectorySpec;
+
+/// A scenario could not be loaded or built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {message}")]
+    Io {
+        /// Path.
+        file: String,
+        /// OS error.
+        message: String,
+    },
+    /// Syntax, unknown or missing field, wrong type (the TOML parser names
+    /// the key).
+    #[error("{file}: {message}")]
+    Parse {
+        /// Path.
+        file: String,
+        /// Parser message.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("{file}: {field}: {message}")]
+    Invalid {
+        /// Path.
+        file: String,
+        /// Dotted field path.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The vehicle, thruster, gains or allocator set-up failed.
+    #[error("{0}")]
+    Component(String),
+}
+
+/// `[scenario]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioInfo {
+    /// Identifier.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Vehicle file, relative to the scenario file.
+    pub vehicle: PathBuf,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Start of the after-transient metrics window, s.
+    #[serde(default = "default_transient")]
+    pub transient_s: f64,
+}
+
+fn default_transient() -> f64 {
+    10.0
+}
+
+/// Attitude state of the integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttitudeMode {
+    /// η = [p; Θ] with zyx Euler angles (the paper's state); singular at
+    /// θ = ±90°.
+    #[default]
+    Euler,
+    /// Unit quaternion; no singularity.
+    Quaternion,
+}
+
+/// Initial state.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialCondition {
+    /// At rest (ν = 0) at η_d(0): the paper's "initial condition" with no
+    /// initial velocity.
+    #[default]
+    AtRest,
+    /// On the trajectory: η = η_d(0), ν = J(η)⁻¹ η̇_d(0).
+    OnTrajectory,
+}
+
+/// Which C_RB(ν).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CoriolisChoice {
+    /// Skew-symmetric (correct).
+    #[default]
+    SkewSymmetric,
+    /// Paper Eq. 10 as printed.
+    AsPublishedEq10,
+}
+
+/// `[simulation]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// `euler` (paper Eq. 21) or `rk4`.
+    #[serde(default)]
+    pub integrator: FixedStep,
+    /// Integration step, s.
+    #[serde(default = "default_dt")]
+    pub dt_s: f64,
+    /// Control period, s: a whole multiple of `dt_s`.
+    #[serde(default = "default_control")]
+    pub control_period_s: f64,
+    /// `euler` or `quaternion`.
+    #[serde(default)]
+    pub attitude: AttitudeMode,
+    /// `at_rest` or `on_trajectory`.
+    #[serde(default)]
+    pub initial: InitialCondition,
+    /// `skew_symmetric` or `as_published_eq10`.
+    #[serde(default)]
+    pub coriolis: CoriolisChoice,
+    /// Divergence bound on |position − desired position|, m.
+    #[serde(default = "default_pos_bound")]
+    pub max_position_error_m: f64,
+    /// Divergence bound on |ν| components, m/s and rad/s.
+    #[serde(default = "default_vel_bound")]
+    pub max_speed: f64,
+}
+
+fn default_dt() -> f64 {
+    0.001
+}
+fn default_control() -> f64 {
+    0.01
+}
+fn default_pos_bound() -> f64 {
+    1000.0
+}
+fn default_vel_bound() -> f64 {
+    100.0
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        Self {
+            integrator: FixedStep::Rk4,
+            dt_s: default_dt(),
+            control_period_s: default_control(),
+            attitude: AttitudeMode::Euler,
+            initial: InitialCondition::AtRest,
+            coriolis: CoriolisChoice::SkewSymmetric,
+            max_position_error_m: default_pos_bound(),
+            max_speed: default_vel_bound(),
+        }
+    }
+}
+
+/// PID gains in a scenario: explicit, from a file, or by the design rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", rename_all = "snake_case", deny_unknown_fields)]
+pub enum GainsSpec {
+    /// K_p, K_i, K_d given.
+    Explicit {
+        /// K_p per DOF.
+        kp: [f64; 6],
+        /// K_i per DOF.
+        ki: [f64; 6],
+        /// K_d per DOF.
+        kd: [f64; 6],
+    },
+    /// A gains file (`hmauv_control::GainsFile`), relative to the scenario.
+    File {
+        /// Path.
+        path: PathBuf,
+    },
+    /// Pole placement from the vehicle (`PidGains::pole_placement`).
+    PolePlacement {
+        /// ω_n, rad/s, for all DOF.
+        omega_n_rad_s: f64,
+        /// ζ.
+        #[serde(default = "one")]
+        zeta: f64,
+        /// Integral pole at −ω_n/α.
+        #[serde(default = "default_alpha")]
+        integral_ratio: f64,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_alpha() -> f64 {
+    5.0
+}
+
+/// `law` of the PID.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PidLawChoice {
+    /// K_p e + K_i ∫e + K_d ė.
+    #[default]
+    Corrected,
+    /// Eq. 16 as printed: K_p twice, no derivative.
+    AsPublishedEq16,
+}
+
+/// `derivative` of the PID.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DerivativeChoice {
+    /// ė = −J(η)ν (Eq. 15).
+    PaperEq15,
+    /// ė = η̇_d − J(η)ν.
+    #[default]
+    Tracking,
+}
+
+/// `[controller]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControllerSpec {
+    /// No controller (open-loop wrench schedule).
+    None,
+    /// The paper's PID (Eq. 15–16).
+    Pid {
+        /// Gains.
+        gains: GainsSpec,
+        /// Law.
+        #[serde(default)]
+        law: PidLawChoice,
+        /// Derivative form.
+        #[serde(default)]
+        derivative: DerivativeChoice,
+        /// |∫e_i| clamp (m·s, rad·s); absent = no anti-windup.
+        #[serde(default)]
+        integral_limit: Option<[f64; 6]>,
+    },
+    /// PID + computed-torque feedforward.
+    PidFeedforward {
+        /// Gains of the PID part.
+        gains: GainsSpec,
+        /// Derivative form.
+        #[serde(default)]
+        derivative: DerivativeChoice,
+        /// |∫e_i| clamp.
+        #[serde(default)]
+        integral_limit: Option<[f64; 6]>,
+    },
+    /// Sliding mode with a boundary layer (quaternion attitude error).
+    SlidingMode {
+        /// λ, 1/s.
+        lambda_rad_s: f64,
+        /// Acceleration-level uncertainty the switching gain covers.
+        #[serde(default = "default_unc")]
+        uncertainty_accel: f64,
+        /// Boundary layer half-width.
+        #[serde(default = "default_phi")]
+        boundary_layer: f64,
+    },
+}
+
+fn default_unc() -> f64 {
+    0.2
+}
+fn default_phi() -> f64 {
+    0.1
+}
+
+impl ControllerSpec {
+    /// Short name for logs and summaries.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerSpec::None => "none",
+            ControllerSpec::Pid { law: PidLawChoice::AsPublishedEq16, .. } => "pid_as_published_eq16",
+            ControllerSpec::Pid { .. } => "pid",
+            ControllerSpec::PidFeedforward { .. } => "pid_feedforward",
+            ControllerSpec::SlidingMode { .. } => "sliding_mode",
+        }
+    }
+}
+
+/// Allocator choice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AllocatorChoice {
+    /// No thrusters: the commanded wrench is applied as it is (a fully
+    /// actuated ideal vehicle; for checking the model and controllers).
+    None,
+    /// Eq. 17–20 as printed.
+    AsPublished,
+    /// The paper's superposition made consistent.
+    PaperCorrected,
+    /// u = B⁻¹τ.
+    #[default]
+    Exact,
+    /// Within thrust and tilt-rate limits (QP).
+    Constrained,
+}
+
+/// Actuator model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActuatorChoice {
+    /// Commands take effect at once: applied wrench = B u(τ).
+    #[default]
+    Ideal,
+    /// Thrust lag, tilt-rate limit and saturation (hmauv-alloc `Actuators`).
+    Dynamic,
+}
+
+/// What to do when the allocator returns NaN (only `as_published` can).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NanPolicy {
+    /// Stop the run with an error naming the time (the formula's NaN would
+    /// propagate into the state).
+    #[default]
+    Fail,
+    /// Keep the previous actuator command for that period and count it.
+    HoldLast,
+}
+
+/// `[allocation]`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AllocationSpec {
+    /// Allocator.
+    #[serde(default)]
+    pub allocator: AllocatorChoice,
+    /// Actuators.
+    #[serde(default)]
+    pub actuators: ActuatorChoice,
+    /// NaN handling.
+    #[serde(default)]
+    pub nan_policy: NanPolicy,
+}
+
+/// One piece of an open-loop schedule: τ from `start_s` until the next
+/// piece starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WrenchSegment {
+    /// Start, s.
+    pub start_s: f64,
+    /// Body wrench [X Y Z K M N], N and N·m.
+    pub tau: [f64; 6],
+}
+
+/// `[open_loop]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpenLoopSpec {
+    /// Pieces, by increasing `start_s`.
+    pub schedule: Vec<WrenchSegment>,
+}
+
+impl OpenLoopSpec {
+    /// τ at time t (zero before the first piece).
+    pub fn wrench_at(&self, t_s: f64) -> [f64; 6] {
+        self.schedule
+            .iter()
+            .rev()
+            .find(|s| s.start_s <= t_s)
+            .map_or([0.0; 6], |s| s.tau)
+    }
+}
+
+/// A whole scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// `[scenario]`.
+    pub scenario: ScenarioInfo,
+    /// `[trajectory]`: the reference. For open-loop runs it is only the
+    /// comparison signal of the metrics (station keeping at the origin when
+    /// absent).
+    #[serde(default)]
+    pub trajectory: Option<TrajectorySpec>,
+    /// `[simulation]`.
+    #[serde(default)]
+    pub simulation: SimulationSpec,
+    /// `[controller]`.
+    pub controller: ControllerSpec,
+    /// `[allocation]`.
+    #[serde(default)]
+    pub allocation: AllocationSpec,
+    /// `[current]`.
+    #[serde(default)]
+    pub current: CurrentSpec,
+    /// `[open_loop]`.
+    #[serde(default)]
+    pub open_loop: Option<OpenLoopSpec>,
+}
+
+/// A parsed scenario with the folder its relative paths start from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// The file's contents.
+    pub spec: ScenarioFile,
+    /// Where it came from (for messages).
+    pub file: String,
+    /// Folder of the file (relative paths resolve against it).
+    pub base_dir: PathBuf,
+}
+
+impl Scenario {
+    /// Parses and validates TOML text from `file`, resolving paths against
+    /// `base_dir`.
+    pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
+        let spec: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: file.to_owned(),
+            message: e.to_string().trim_end().replace('\n', " "),
+        })?;
+        let s = Self { spec, file: file.to_owned(), base_dir: base_dir.to_owned() };
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Reads a scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Io { file: file.clone(), message: e.to_string() })?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Self::from_toml_str(&text, &file, &base)
+    }
+
+    /// The vehicle file's path.
+    pub fn vehicle_path(&self) -> PathBuf {
+        self.base_dir.join(&self.spec.scenario.vehicle)
+    }
+
+    fn invalid(&self, field: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError::Invalid { file: self.file.clone(), field: field.to_owned(), message: message.into() }
+    }
+
+    /// Range checks that the types cannot express.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let sc = &self.spec.scenario;
+        let positive = |field: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err(self.invalid(field, format!("must be finite and > 0, got {x}")))
+            }
+        };
+        positive("scenario.duration_s", sc.duration_s)?;
+        if !(sc.transient_s.is_finite() && sc.transient_s >= 0.0) {
+            return Err(self.invalid("scenario.transient_s", format!("must be finite and ≥ 0, got {}", sc.transient_s)));
+        }
+        let sim = &self.spec.simulation;
+        positive("simulation.dt_s", sim.dt_s)?;
+        positive("simulation.control_period_s", sim.control_period_s)?;
+        positive("simulation.max_position_error_m", sim.max_position_error_m)?;
+        positive("simulation.max_speed", sim.max_speed)?;
+        let ratio = sim.control_period_s / sim.dt_s;
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
+            return Err(self.invalid(
+                "simulation.control_period_s",
+                format!("must be a whole multiple of dt_s = {} s, got {} s", sim.dt_s, sim.control_period_s),
+            ));
+        }
+        if let Some(t) = &self.spec.trajectory {
+            t.validate().map_err(|(f, m)| self.invalid(&f, m))?;
+        }
+        self.spec.current.validate().map_err(|(f, m)| self.invalid(&f, m))?;
+        match (&self.spec.controller, &self.spec.open_loop, &self.spec.trajectory) {
+            (ControllerSpec::None, None, _) => {
+                return Err(self.invalid("controller.kind", "`none` needs an [open_loop] schedule"));
+            }
+            (ControllerSpec::None, Some(ol), _) => {
+                if ol.schedule.is_empty() {
+                    return Err(self.invalid("open_loop.schedule", "is empty"));
+                }
+                for (i, s) in ol.schedule.iter().enumerate() {
+                    if !s.start_s.is_finite() || s.tau.iter().any(|x| !x.is_finite()) {
+                        return Err(self.invalid(&format!("open_loop.schedule[{i}]"), "values must be finite"));
+                    }
+                    if i > 0 && s.start_s <= ol.schedule[i - 1].start_s {
+                        return Err(self.invalid(&format!("open_loop.schedule[{i}].start_s"), "must increase"));
+                    }
+                }
+            }
+            (_, Some(_), _) => {
+                return Err(self.invalid("open_loop", "only with controller.kind = \"none\""));
+            }
+            (_, None, None) => return Err(self.invalid("trajectory", "a controller needs a [trajectory]")),
+            _ => {}
+        }
+        if let ControllerSpec::SlidingMode { lambda_rad_s, .. } = self.spec.controller {
+            positive("controller.lambda_rad_s", lambda_rad_s)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,161 @@
+//! `hmauv`: run scenarios, inspect vehicles, list the bundled scenarios.
+//!
+//! Errors are one line naming the file and the field, with a non-zero exit;
+//! no output file is written unless the run succeeds (and then atomically).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use hmauv_alloc::ThrusterLayout;
+use hmauv_model::Vehicle;
+use hmauv_scenarios::output::{timeseries_csv, write_atomic, Summary};
+use hmauv_scenarios::{run, Scenario, Setup};
+use nalgebra::Matrix6;
+use serde_json::json;
+
+#[derive(Parser)]
+#[command(name = "hmauv", version, about = "HM-AUV simulation: paper reproduction and beyond")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario; writes DIR/timeseries.csv and DIR/summary.json.
+    Run {
+        /// Scenario TOML file.
+        scenario: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Vehicle files.
+    Vehicle {
+        #[command(subcommand)]
+        command: VehicleCommand,
+    },
+    /// List the bundled scenarios.
+    List {
+        /// Folder to list (default: the workspace's `scenarios/`).
+        #[arg(long)]
+        dir: Option<PathBuf>,
+    },
+}
+
+#[derive(Subcommand)]
+enum VehicleCommand {
+    /// Print M_RB, M_A, M, damping, W, B, r_g, r_b and the thruster geometry.
+    Show {
+        /// Vehicle TOML file.
+        vehicle: PathBuf,
+        /// As JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn rows(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
+    (0..6).map(|i| (0..6).map(|j| m[(i, j)]).collect()).collect()
+}
+
+fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
+    let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+    let mut setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
+    let mut log = Vec::new();
+    let result = run(&mut setup, Some(&mut log)).map_err(|e| format!("{}: {e}", sc.file))?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    let csv_path = out.join("timeseries.csv");
+    write_atomic(&csv_path, &timeseries_csv(&log)).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    let summary = Summary::new(&sc, &result);
+    let json_path = out.join("summary.json");
+    write_atomic(&json_path, summary.to_json().as_bytes())
+        .map_err(|e| format!("{}: {e}", json_path.display()))?;
+    println!(
+        "{}: {} control steps; rotational NRMSE(range) max {:.4}, translational RMS max {:.4} m -> {}",
+        sc.spec.scenario.name,
+        result.control_steps,
+        summary.rotational_nrmse_range_max,
+        summary.translational_rms_max_m,
+        out.display()
+    );
+    Ok(())
+}
+
+fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
+    let v = Vehicle::load(path).map_err(|e| e.to_string())?;
+    let file = path.display().to_string();
+    let layout = match &v.params().thrusters {
+        Some(_) => Some(ThrusterLayout::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?),
+        None => None,
+    };
+    let p = v.params();
+    let hs = v.hydrostatic();
+    let doc = json!({
+        "file": file,
+        "name": p.vehicle.name,
+        "mass_kg": p.rigid_body.mass_kg,
+        "m_rb": rows(v.m_rb()),
+        "m_a": rows(v.m_a()),
+        "m": rows(v.mass_matrix()),
+        "damping_linear": p.damping.linear,
+        "damping_quadratic": p.damping.quadratic,
+        "weight_n": hs.weight_n,
+        "buoyancy_n": hs.buoyancy_n,
+        "r_g_m": [hs.cg_m.xyz[0], hs.cg_m.xyz[1], hs.cg_m.xyz[2]],
+        "r_b_m": [hs.cb_m.xyz[0], hs.cb_m.xyz[1], hs.cb_m.xyz[2]],
+        "thrusters": layout.as_ref().map(|l| serde_json::to_value(l.to_table()).unwrap_or_default()),
+        "thrust_config_condition_number": layout.as_ref().map(|l| l.matrix().condition_number()),
+    });
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&doc).expect("serialisable"));
+    } else {
+        println!("{} ({file})", p.vehicle.name);
+        println!("mass {:.4} kg, W = {:.3} N, B = {:.3} N", p.rigid_body.mass_kg, hs.weight_n, hs.buoyancy_n);
+        println!("M = M_RB + M_A ={:.5}", v.mass_matrix());
+        println!("linear damping    {:?}", p.damping.linear);
+        println!("quadratic damping {:?}", p.damping.quadratic);
+        if let Some(l) = &layout {
+            println!("thrusters: cond(B) = {:.3}", l.matrix().condition_number());
+        }
+    }
+    Ok(())
+}
+
+fn cmd_list(dir: Option<PathBuf>) -> Result<(), String> {
+    let dir = dir.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios"));
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| format!("{}: cannot list: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    entries.sort();
+    for p in entries {
+        match Scenario::load(&p) {
+            Ok(sc) => println!(
+                "{:<28} {}",
+                p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+                sc.spec.scenario.description
+            ),
+            Err(e) => println!("{:<28} (invalid: {e})", p.display()),
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run { scenario, out } => cmd_run(&scenario, &out),
+        Command::Vehicle { command: VehicleCommand::Show { vehicle, json } } => cmd_vehicle_show(&vehicle, json),
+        Command::List { dir } => cmd_list(dir),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("hmauv: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,167 @@
+//! Tracking-error metrics per DOF, accumulated online (no log needed).
+//!
+//! For each DOF i with error e_i = η_d,i − η_i (angles wrapped to (−π, π]),
+//! sampled at the control instants t_k:
+//!
+//! * RMS = √(mean e²), max |e|;
+//! * NRMSE_range = RMS / (max η_d − min η_d) — the range of the desired
+//!   signal (unwrapped), the metric this workspace uses for the paper's
+//!   "rotational error below 5 %";
+//! * NRMSE_rms = RMS / √(mean η_d²);
+//! * ISE = Σ e² Δt (integrated squared error, rectangle rule at the control
+//!   rate).
+//!
+//! The same are kept for the samples with t ≥ `transient_s` (the window
+//! after the initial transient; the scenario states it).
+
+use hmauv_model::frames::wrap_angle;
+use serde::{Deserialize, Serialize};
+
+/// DOF names in η order.
+pub const DOF_NAMES: [&str; 6] = ["x", "y", "z", "phi", "theta", "psi"];
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Acc {
+    n: u64,
+    sum_e2: f64,
+    max_abs_e: f64,
+    sum_d2: f64,
+    d_min: f64,
+    d_max: f64,
+}
+
+impl Acc {
+    fn push(&mut self, e: f64, d: f64) {
+        if self.n == 0 {
+            self.d_min = d;
+            self.d_max = d;
+        }
+        self.n += 1;
+        self.sum_e2 += e * e;
+        self.max_abs_e = self.max_abs_e.max(e.abs());
+        self.sum_d2 += d * d;
+        self.d_min = self.d_min.min(d);
+        self.d_max = self.d_max.max(d);
+    }
+
+    fn finish(&self, dt_s: f64) -> DofMetrics {
+        if self.n == 0 {
+            return DofMetrics::default();
+        }
+        let n = self.n as f64;
+        let rms = (self.sum_e2 / n).sqrt();
+        let range = self.d_max - self.d_min;
+        let d_rms = (self.sum_d2 / n).sqrt();
+        DofMetrics {
+            rms,
+            max_abs: self.max_abs_e,
+            nrmse_range: if range > 0.0 { rms / range } else { f64::NAN },
+            nrmse_rms: if d_rms > 0.0 { rms / d_rms } else { f64::NAN },
+            ise: self.sum_e2 * dt_s,
+            samples: self.n,
+        }
+    }
+}
+
+/// One DOF's metrics (m or rad; NRMSE dimensionless; ISE m²·s or rad²·s).
+/// NRMSE is NaN when the desired signal is constant (no scale to
+/// normalise by).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct DofMetrics {
+    /// Root-mean-square error.
+    pub rms: f64,
+    /// Largest |e|.
+    pub max_abs: f64,
+    /// RMS / range of η_d.
+    pub nrmse_range: f64,
+    /// RMS / RMS of η_d.
+    pub nrmse_rms: f64,
+    /// Σ e² Δt.
+    pub ise: f64,
+    /// Number of samples.
+    pub samples: u64,
+}
+
+/// All six DOFs, over the whole run and after the transient.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// Start of the after-transient window, s.
+    pub transient_s: f64,
+    /// Per DOF (x, y, z, φ, θ, ψ), whole run.
+    pub whole: [DofMetrics; 6],
+    /// Per DOF, t ≥ `transient_s`.
+    pub after_transient: [DofMetrics; 6],
+}
+
+impl Metrics {
+    /// The largest NRMSE_range over the three rotational DOFs, after the
+    /// transient: the number compared with the paper's 5 %.
+    pub fn rotational_nrmse_range_max(&self) -> f64 {
+        self.after_transient[3..]
+            .iter()
+            .map(|m| m.nrmse_range)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+    /// The largest RMS over the three translational DOFs after the
+    /// transient, m (the paper claims zero).
+    pub fn translational_rms_max_m(&self) -> f64 {
+        self.after_transient[..3]
+            .iter()
+            .map(|m| m.rms)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Online accumulator of [`Metrics`].
+#[derive(Debug, Clone)]
+pub struct MetricsAccumulator {
+    transient_s: f64,
+    dt_s: f64,
+    whole: [Acc; 6],
+    after: [Acc; 6],
+}
+
+impl MetricsAccumulator {
+    /// Samples every `dt_s` seconds; the window starts at `transient_s`.
+    pub fn new(dt_s: f64, transient_s: f64) -> Self {
+        Self {
+            transient_s,
+            dt_s,
+            whole: [Acc::default(); 6],
+            after: [Acc::default(); 6],
+        }
+    }
+
+    /// The error e = η_d − η with angles wrapped to (−π, π].
+    #[inline]
+    pub fn pose_error(eta_d: &[f64; 6], eta: &[f64; 6]) -> [f64; 6] {
+        let mut e = [0.0; 6];
+        for i in 0..6 {
+            let d = eta_d[i] - eta[i];
+            e[i] = if i >= 3 { wrap_angle(d) } else { d };
+        }
+        e
+    }
+
+    /// Adds the sample at time t.
+    #[inline]
+    pub fn push(&mut self, t_s: f64, eta_d: &[f64; 6], eta: &[f64; 6]) {
+        let e = Self::pose_error(eta_d, eta);
+        let after = t_s >= self.transient_s;
+        for i in 0..6 {
+            self.whole[i].push(e[i], eta_d[i]);
+            if after {
+                self.after[i].push(e[i], eta_d[i]);
+            }
+        }
+    }
+
+    /// The metrics so far.
+    pub fn finish(&self) -> Metrics {
+        Metrics {
+            transient_s: self.transient_s,
+            whole: self.whole.map(|a| a.finish(self.dt_s)),
+            after_transient: self.after.map(|a| a.finish(self.dt_s)),
+        }
+    }
+}

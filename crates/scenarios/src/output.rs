@@ -1,0 +1,148 @@
+//! Run outputs: `timeseries.csv` and `summary.json`, written atomically
+//! (a temporary file in the same folder, then a rename), so an interrupted
+//! run never leaves a half-written file.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::config::Scenario;
+use crate::metrics::{Metrics, DOF_NAMES};
+use crate::runner::{LogRow, RunResult};
+
+/// CSV header: the columns the issue fixes, then thrusts and tilts, then
+/// the commanded wrench.
+pub const CSV_HEADER: [&str; 37] = [
+    "t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "x_d", "y_d", "z_d",
+    "phi_d", "theta_d", "psi_d", "tau_x", "tau_y", "tau_z", "tau_k", "tau_m", "tau_n",
+    "thrust_1", "thrust_2", "thrust_3", "tilt_1", "tilt_2", "tilt_3", "tau_cmd_x", "tau_cmd_y",
+    "tau_cmd_z", "tau_cmd_k", "tau_cmd_m", "tau_cmd_n",
+];
+
+/// Writes `bytes` to `path` atomically: `path.tmp-<pid>` then rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!(
+        "{}tmp-{}",
+        path.extension().map(|e| format!("{}.", e.to_string_lossy())).unwrap_or_default(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The time series as CSV text (SI units, radians; shortest round-trip
+/// float formatting, so the text is deterministic and lossless).
+pub fn timeseries_csv(rows: &[LogRow]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(CSV_HEADER).expect("in-memory write");
+    let mut rec: Vec<String> = Vec::with_capacity(CSV_HEADER.len());
+    for r in rows {
+        rec.clear();
+        rec.push(r.t_s.to_string());
+        for v in r.eta.iter().chain(&r.nu).chain(&r.eta_d).chain(&r.tau_applied) {
+            rec.push(v.to_string());
+        }
+        for v in r.thrust_n.iter().chain(&r.tilt_rad).chain(&r.tau_cmd) {
+            rec.push(v.to_string());
+        }
+        w.write_record(&rec).expect("in-memory write");
+    }
+    w.into_inner().expect("in-memory flush")
+}
+
+/// `summary.json`: the run's settings and its metrics.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario file.
+    pub scenario_file: String,
+    /// Vehicle file.
+    pub vehicle_file: String,
+    /// Integrator (`euler`, `rk4`).
+    pub integrator: String,
+    /// Integration step, s.
+    pub dt_s: f64,
+    /// Control period, s.
+    pub control_period_s: f64,
+    /// Attitude state (`euler`, `quaternion`).
+    pub attitude: String,
+    /// Controller.
+    pub controller: String,
+    /// Allocator.
+    pub allocator: String,
+    /// Actuators.
+    pub actuators: String,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// DOF order of the metric arrays.
+    pub dof: [&'static str; 6],
+    /// Metrics.
+    pub metrics: Metrics,
+    /// The paper's "rotational error below 5 %", evaluated as the largest
+    /// after-transient NRMSE (by range of the desired signal) of φ, θ, ψ.
+    pub rotational_nrmse_range_max: f64,
+    /// The paper's "zero translational deviation", as the largest
+    /// after-transient RMS of x, y, z, m.
+    pub translational_rms_max_m: f64,
+    /// Control periods in which as-published allocation gave NaN.
+    pub alloc_nan_periods: u64,
+    /// Control periods in which a thruster limit bound.
+    pub alloc_limited_periods: u64,
+    /// Mean ‖τ_applied − τ_cmd‖/‖τ_cmd‖.
+    pub mean_wrench_residual: f64,
+    /// Control periods.
+    pub control_steps: u64,
+    /// Integration steps.
+    pub integration_steps: u64,
+}
+
+fn snake<T: Serialize>(x: &T) -> String {
+    serde_json::to_value(x)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default()
+}
+
+impl Summary {
+    /// From a scenario and its result.
+    pub fn new(sc: &Scenario, r: &RunResult) -> Self {
+        let s = &sc.spec;
+        Self {
+            scenario: s.scenario.name.clone(),
+            scenario_file: sc.file.clone(),
+            vehicle_file: sc.vehicle_path().display().to_string(),
+            integrator: snake(&s.simulation.integrator),
+            dt_s: s.simulation.dt_s,
+            control_period_s: s.simulation.control_period_s,
+            attitude: snake(&s.simulation.attitude),
+            controller: s.controller.name().to_owned(),
+            allocator: snake(&s.allocation.allocator),
+            actuators: snake(&s.allocation.actuators),
+            duration_s: s.scenario.duration_s,
+            dof: DOF_NAMES,
+            metrics: r.metrics.clone(),
+            rotational_nrmse_range_max: r.metrics.rotational_nrmse_range_max(),
+            translational_rms_max_m: r.metrics.translational_rms_max_m(),
+            alloc_nan_periods: r.alloc_nan_periods,
+            alloc_limited_periods: r.alloc_limited_periods,
+            mean_wrench_residual: r.mean_wrench_residual,
+            control_steps: r.control_steps,
+            integration_steps: r.integration_steps,
+        }
+    }
+
+    /// Pretty JSON (NaN, which JSON lacks, becomes null).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("summary serialises")
+    }
+}

@@ -1,0 +1,322 @@
+//! Desired trajectories η_d(t) with analytic η̇_d and η̈_d.
+
+use core::f64::consts::{PI, TAU};
+
+use hmauv_control::Reference;
+use hmauv_model::{NedPose, NedPoseAccel, NedPoseRate};
+use nalgebra::Vector6;
+use serde::{Deserialize, Serialize};
+
+/// A desired motion: η_d(t), η̇_d(t), η̈_d(t), all analytic.
+pub trait Trajectory: Send + Sync {
+    /// The reference at time t (s).
+    fn reference(&self, t_s: f64) -> Reference;
+}
+
+fn reference(p: [f64; 6], v: [f64; 6], a: [f64; 6]) -> Reference {
+    Reference {
+        eta_d: NedPose(Vector6::from_column_slice(&p)),
+        eta_d_dot: NedPoseRate(Vector6::from_column_slice(&v)),
+        eta_d_ddot: NedPoseAccel(Vector6::from_column_slice(&a)),
+    }
+}
+
+/// The logarithmic spiral of paper Eq. 22:
+///
+/// ```text
+/// x = e^(−a t) cos ωt,  y = e^(−a t) sin ωt,  z = c t,
+/// φ = A_φ sin ωt,       θ = A_θ cos ωt,       ψ = r_ψ t
+/// ```
+///
+/// with the paper's a = 0.01 s⁻¹, c = 0.25 m/s, A_φ = π, A_θ = π/3,
+/// r_ψ = 0.25 rad/s. The printed ω is garbled between π/16 and π/10, so
+/// ω is a parameter. Derivatives, with E = e^(−a t), C = cos ωt, S = sin ωt:
+/// ẋ = E(−aC − ωS), ẍ = E((a² − ω²)C + 2aωS); ẏ = E(−aS + ωC),
+/// ÿ = E((a² − ω²)S − 2aωC).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LogSpiral {
+    /// ω, rad/s.
+    pub omega_rad_s: f64,
+    /// a, 1/s.
+    #[serde(default = "LogSpiral::default_decay")]
+    pub decay_per_s: f64,
+    /// c, m/s (positive = diving).
+    #[serde(default = "LogSpiral::default_dive")]
+    pub dive_rate_m_s: f64,
+    /// A_φ, rad.
+    #[serde(default = "LogSpiral::default_roll")]
+    pub roll_amplitude_rad: f64,
+    /// A_θ, rad.
+    #[serde(default = "LogSpiral::default_pitch")]
+    pub pitch_amplitude_rad: f64,
+    /// r_ψ, rad/s.
+    #[serde(default = "LogSpiral::default_yaw_rate")]
+    pub yaw_rate_rad_s: f64,
+}
+
+impl LogSpiral {
+    fn default_decay() -> f64 {
+        0.01
+    }
+    fn default_dive() -> f64 {
+        0.25
+    }
+    fn default_roll() -> f64 {
+        PI
+    }
+    fn default_pitch() -> f64 {
+        PI / 3.0
+    }
+    fn default_yaw_rate() -> f64 {
+        0.25
+    }
+    /// Paper Eq. 22 with the given ω.
+    pub fn paper(omega_rad_s: f64) -> Self {
+        Self {
+            omega_rad_s,
+            decay_per_s: 0.01,
+            dive_rate_m_s: 0.25,
+            roll_amplitude_rad: PI,
+            pitch_amplitude_rad: PI / 3.0,
+            yaw_rate_rad_s: 0.25,
+        }
+    }
+}
+
+impl Trajectory for LogSpiral {
+    fn reference(&self, t: f64) -> Reference {
+        let (a, w) = (self.decay_per_s, self.omega_rad_s);
+        let e = (-a * t).exp();
+        let (s, c) = (w * t).sin_cos();
+        let (ar, ap) = (self.roll_amplitude_rad, self.pitch_amplitude_rad);
+        reference(
+            [e * c, e * s, self.dive_rate_m_s * t, ar * s, ap * c, self.yaw_rate_rad_s * t],
+            [
+                e * (-a * c - w * s),
+                e * (-a * s + w * c),
+                self.dive_rate_m_s,
+                ar * w * c,
+                -ap * w * s,
+                self.yaw_rate_rad_s,
+            ],
+            [
+                e * ((a * a - w * w) * c + 2.0 * a * w * s),
+                e * ((a * a - w * w) * s - 2.0 * a * w * c),
+                0.0,
+                -ar * w * w * s,
+                -ap * w * w * c,
+                0.0,
+            ],
+        )
+    }
+}
+
+/// Hold a fixed pose.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StationKeeping {
+    /// η_d = [x y z φ θ ψ], m and rad.
+    pub pose: [f64; 6],
+}
+
+impl Trajectory for StationKeeping {
+    fn reference(&self, _t: f64) -> Reference {
+        reference(self.pose, [0.0; 6], [0.0; 6])
+    }
+}
+
+/// A helix about the NED z axis with the heading along the tangent:
+/// x = R cos ωt, y = R sin ωt, z = c t, ψ = ωt + π/2, φ = θ = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Helix {
+    /// R, m.
+    pub radius_m: f64,
+    /// ω, rad/s.
+    pub omega_rad_s: f64,
+    /// c, m/s (positive = diving).
+    pub dive_rate_m_s: f64,
+}
+
+impl Trajectory for Helix {
+    fn reference(&self, t: f64) -> Reference {
+        let (r, w) = (self.radius_m, self.omega_rad_s);
+        let (s, c) = (w * t).sin_cos();
+        reference(
+            [r * c, r * s, self.dive_rate_m_s * t, 0.0, 0.0, w * t + PI / 2.0],
+            [-r * w * s, r * w * c, self.dive_rate_m_s, 0.0, 0.0, w],
+            [-r * w * w * c, -r * w * w * s, 0.0, 0.0, 0.0, 0.0],
+        )
+    }
+}
+
+/// A smoothed step of one DOF: from 0 to `amplitude` between `start_s` and
+/// `start_s + rise_s` along the quintic s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero
+/// velocity and acceleration at both ends, so η̈_d stays bounded).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Step {
+    /// 0..6: x, y, z, φ, θ, ψ.
+    pub dof: usize,
+    /// Step size, m or rad.
+    pub amplitude: f64,
+    /// Start time, s.
+    #[serde(default)]
+    pub start_s: f64,
+    /// Rise time, s (> 0).
+    pub rise_s: f64,
+}
+
+/// Quintic blend s(τ), ds/dτ, d²s/dτ² on τ ∈ [0, 1], constant outside.
+fn quintic(tau: f64) -> (f64, f64, f64) {
+    if tau <= 0.0 {
+        (0.0, 0.0, 0.0)
+    } else if tau >= 1.0 {
+        (1.0, 0.0, 0.0)
+    } else {
+        let t2 = tau * tau;
+        let t3 = t2 * tau;
+        (
+            t3 * (10.0 - 15.0 * tau + 6.0 * t2),
+            30.0 * t2 * (1.0 - tau) * (1.0 - tau),
+            60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau),
+        )
+    }
+}
+
+impl Trajectory for Step {
+    fn reference(&self, t: f64) -> Reference {
+        let (s, ds, dds) = quintic((t - self.start_s) / self.rise_s);
+        let mut p = [0.0; 6];
+        let mut v = [0.0; 6];
+        let mut a = [0.0; 6];
+        let i = self.dof.min(5);
+        p[i] = self.amplitude * s;
+        v[i] = self.amplitude * ds / self.rise_s;
+        a[i] = self.amplitude * dds / (self.rise_s * self.rise_s);
+        reference(p, v, a)
+    }
+}
+
+/// An acrobatic vertical loop: the vehicle pitches through a full turn
+/// (θ_d from 0 to 2π, through ±90°) while its CO flies a circle of radius R
+/// in the NED x–z plane, nose along the path:
+/// x = R sin θ_d, z = −R(1 − cos θ_d), θ_d = 2π s((t − t₀)/T) with the
+/// quintic blend s. Only the quaternion attitude state can follow it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AcrobaticLoop {
+    /// R, m.
+    pub radius_m: f64,
+    /// Start time t₀, s.
+    #[serde(default)]
+    pub start_s: f64,
+    /// Duration T of the loop, s.
+    pub loop_s: f64,
+}
+
+impl Trajectory for AcrobaticLoop {
+    fn reference(&self, t: f64) -> Reference {
+        let (s, ds, dds) = quintic((t - self.start_s) / self.loop_s);
+        let th = TAU * s;
+        let thd = TAU * ds / self.loop_s;
+        let thdd = TAU * dds / (self.loop_s * self.loop_s);
+        let r = self.radius_m;
+        let (st, ct) = th.sin_cos();
+        reference(
+            [r * st, 0.0, -r * (1.0 - ct), 0.0, th, 0.0],
+            [r * ct * thd, 0.0, -r * st * thd, 0.0, thd, 0.0],
+            [
+                r * (ct * thdd - st * thd * thd),
+                0.0,
+                -r * (st * thdd + ct * thd * thd),
+                0.0,
+                thdd,
+                0.0,
+            ],
+        )
+    }
+}
+
+/// Every trajectory a scenario file can name (`kind = "..."`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TrajectorySpec {
+    /// [`LogSpiral`].
+    LogSpiral(LogSpiral),
+    /// [`StationKeeping`].
+    StationKeeping(StationKeeping),
+    /// [`Helix`].
+    Helix(Helix),
+    /// [`Step`].
+    Step(Step),
+    /// [`AcrobaticLoop`].
+    AcrobaticLoop(AcrobaticLoop),
+}
+
+impl Trajectory for TrajectorySpec {
+    fn reference(&self, t: f64) -> Reference {
+        match self {
+            TrajectorySpec::LogSpiral(x) => x.reference(t),
+            TrajectorySpec::StationKeeping(x) => x.reference(t),
+            TrajectorySpec::Helix(x) => x.reference(t),
+            TrajectorySpec::Step(x) => x.reference(t),
+            TrajectorySpec::AcrobaticLoop(x) => x.reference(t),
+        }
+    }
+}
+
+impl TrajectorySpec {
+    /// Checks the parameters; the error names the field.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let pos = |name: &str, x: f64| {
+            if x.is_finite() && x > 0.0 {
+                Ok(())
+            } else {
+                Err((format!("trajectory.{name}"), format!("must be finite and > 0, got {x}")))
+            }
+        };
+        let fin = |name: &str, x: f64| {
+            if x.is_finite() {
+                Ok(())
+            } else {
+                Err((format!("trajectory.{name}"), format!("must be finite, got {x}")))
+            }
+        };
+        match self {
+            TrajectorySpec::LogSpiral(s) => {
+                fin("omega_rad_s", s.omega_rad_s)?;
+                fin("decay_per_s", s.decay_per_s)?;
+                fin("dive_rate_m_s", s.dive_rate_m_s)?;
+                fin("roll_amplitude_rad", s.roll_amplitude_rad)?;
+                fin("pitch_amplitude_rad", s.pitch_amplitude_rad)?;
+                fin("yaw_rate_rad_s", s.yaw_rate_rad_s)
+            }
+            TrajectorySpec::StationKeeping(s) => {
+                for (i, x) in s.pose.iter().enumerate() {
+                    fin(&format!("pose[{i}]"), *x)?;
+                }
+                Ok(())
+            }
+            TrajectorySpec::Helix(h) => {
+                pos("radius_m", h.radius_m)?;
+                fin("omega_rad_s", h.omega_rad_s)?;
+                fin("dive_rate_m_s", h.dive_rate_m_s)
+            }
+            TrajectorySpec::Step(s) => {
+                if s.dof > 5 {
+                    return Err(("trajectory.dof".into(), format!("must be 0..=5 (x y z φ θ ψ), got {}", s.dof)));
+                }
+                fin("amplitude", s.amplitude)?;
+                fin("start_s", s.start_s)?;
+                pos("rise_s", s.rise_s)
+            }
+            TrajectorySpec::AcrobaticLoop(l) => {
+                pos("radius_m", l.radius_m)?;
+                fin("start_s", l.start_s)?;
+                pos("loop_s", l.loop_s)
+            }
+        }
+    }
+}
