@@ -15,6 +15,7 @@
 //! after the initial transient; the scenario states it).
 
 use hmauv_model::frames::wrap_angle;
+use hmauv_model::{AttitudeQuat, EulerZyx};
 use serde::{Deserialize, Serialize};
 
 /// DOF names in η order.
@@ -91,24 +92,28 @@ pub struct Metrics {
     pub whole: [DofMetrics; 6],
     /// Per DOF, t ≥ `transient_s`.
     pub after_transient: [DofMetrics; 6],
+    /// The attitude error as one angle, 2·acos|q_d·q| (rad), whole run:
+    /// independent of the Euler representation, so meaningful through
+    /// θ = ±90° where the per-angle errors are not. NRMSE fields are NaN.
+    pub attitude_angle: DofMetrics,
+    /// The same, t ≥ `transient_s`.
+    pub attitude_angle_after_transient: DofMetrics,
 }
 
 impl Metrics {
     /// The largest NRMSE_range over the three rotational DOFs, after the
-    /// transient: the number compared with the paper's 5 %.
+    /// transient: the number compared with the paper's 5 %. DOFs with a
+    /// constant desired signal (NaN) are skipped; NaN if all are.
     pub fn rotational_nrmse_range_max(&self) -> f64 {
         self.after_transient[3..]
             .iter()
             .map(|m| m.nrmse_range)
-            .fold(f64::NEG_INFINITY, f64::max)
+            .fold(f64::NAN, f64::max)
     }
     /// The largest RMS over the three translational DOFs after the
     /// transient, m (the paper claims zero).
     pub fn translational_rms_max_m(&self) -> f64 {
-        self.after_transient[..3]
-            .iter()
-            .map(|m| m.rms)
-            .fold(f64::NEG_INFINITY, f64::max)
+        self.after_transient[..3].iter().map(|m| m.rms).fold(f64::NAN, f64::max)
     }
 }
 
@@ -119,6 +124,8 @@ pub struct MetricsAccumulator {
     dt_s: f64,
     whole: [Acc; 6],
     after: [Acc; 6],
+    angle: Acc,
+    angle_after: Acc,
 }
 
 impl MetricsAccumulator {
@@ -129,6 +136,8 @@ impl MetricsAccumulator {
             dt_s,
             whole: [Acc::default(); 6],
             after: [Acc::default(); 6],
+            angle: Acc::default(),
+            angle_after: Acc::default(),
         }
     }
 
@@ -143,9 +152,10 @@ impl MetricsAccumulator {
         e
     }
 
-    /// Adds the sample at time t.
+    /// Adds the sample at time t: desired and actual η, and the attitude
+    /// error angle (rad, see [`attitude_error_angle`]).
     #[inline]
-    pub fn push(&mut self, t_s: f64, eta_d: &[f64; 6], eta: &[f64; 6]) {
+    pub fn push(&mut self, t_s: f64, eta_d: &[f64; 6], eta: &[f64; 6], angle_rad: f64) {
         let e = Self::pose_error(eta_d, eta);
         let after = t_s >= self.transient_s;
         for i in 0..6 {
@@ -153,6 +163,10 @@ impl MetricsAccumulator {
             if after {
                 self.after[i].push(e[i], eta_d[i]);
             }
+        }
+        self.angle.push(angle_rad, 0.0);
+        if after {
+            self.angle_after.push(angle_rad, 0.0);
         }
     }
 
@@ -162,6 +176,18 @@ impl MetricsAccumulator {
             transient_s: self.transient_s,
             whole: self.whole.map(|a| a.finish(self.dt_s)),
             after_transient: self.after.map(|a| a.finish(self.dt_s)),
+            attitude_angle: self.angle.finish(self.dt_s),
+            attitude_angle_after_transient: self.angle_after.finish(self.dt_s),
         }
     }
+}
+
+/// The rotation angle between the desired attitude (zyx Euler η_d) and the
+/// actual one (a unit quaternion): 2·acos|q_d · q| ∈ [0, π] (the geodesic
+/// distance on SO(3); |·| because q and −q are the same attitude).
+#[inline]
+pub fn attitude_error_angle(desired: &EulerZyx, actual: &AttitudeQuat) -> f64 {
+    let qd = AttitudeQuat::from_euler(desired).q;
+    let d = qd.coords.dot(&actual.q.coords).abs().min(1.0);
+    2.0 * d.acos()
 }

@@ -32,7 +32,7 @@ use crate::config::{
     Scenario, ScenarioError, SimulationSpec,
 };
 use crate::current::{CurrentProcess, CurrentSpec};
-use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::metrics::{attitude_error_angle, Metrics, MetricsAccumulator};
 use crate::trajectory::{StationKeeping, Trajectory, TrajectorySpec};
 
 /// Why a run stopped early.
@@ -447,13 +447,13 @@ fn run_with<const N: usize, R: StateRep<N>>(
     let mut residual_sum = 0.0;
     let mut residual_n = 0_u64;
     let mut k_int = 0_u64;
-    let mut meas = R::measure(&x);
 
     for k in 0..n_control {
         let t = step_time(0.0, tc, k);
         let reference = setup.trajectory.reference(t);
-        meas = R::measure(&x);
-        metrics.push(t, &reference.eta_d.0.into(), &meas.eta.0.into());
+        let meas = R::measure(&x);
+        let angle = attitude_error_angle(&reference.eta_d.attitude(), &meas.attitude);
+        metrics.push(t, &reference.eta_d.0.into(), &meas.eta.0.into(), angle);
         let tau_cmd = setup.controller.update(t, tc, &reference, &meas)?;
 
         // Allocation and actuators.
@@ -535,8 +535,8 @@ fn run_with<const N: usize, R: StateRep<N>>(
     let t_end = step_time(0.0, tc, n_control);
     let r_end = setup.trajectory.reference(t_end);
     let m_end = R::measure(&x);
-    metrics.push(t_end, &r_end.eta_d.0.into(), &m_end.eta.0.into());
-    let _ = meas;
+    let angle = attitude_error_angle(&r_end.eta_d.attitude(), &m_end.attitude);
+    metrics.push(t_end, &r_end.eta_d.0.into(), &m_end.eta.0.into(), angle);
     Ok(RunResult {
         metrics: metrics.finish(),
         alloc_nan_periods: nan_periods,
