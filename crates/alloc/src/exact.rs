@@ -11,7 +11,8 @@ use crate::layout::ThrusterLayout;
 /// α_i = atan2(f_ib, f_ia). Reproduces τ to rounding (B u = τ with relative
 /// error ≲ cond₂(B)·ε), ignores every limit and the current tilt.
 ///
-/// Hot path: one 6×6 matrix–vector product, three `hypot`, three `atan2`;
+/// Hot path: two 6×6 matrix–vector products (B⁻¹τ, then B u), three square
+/// roots, three `atan2`;
 /// no heap allocation. `produced` is B u from the Cartesian u (the polar
 /// form rebuilds the same u to within an ulp).
 #[derive(Debug, Clone)]

@@ -80,14 +80,16 @@ impl ThrustComponents {
     }
 
     /// Polar form with non-negative thrust: f_i = ‖(f_ia, f_ib)‖,
-    /// α_i = atan2(f_ib, f_ia) ∈ (−π, π] (issue 3 §3.3).
+    /// α_i = atan2(f_ib, f_ia) ∈ (−π, π] (issue 3 §3.3). The norm is
+    /// √(a² + b²) rather than `hypot` (cheaper; overflow would need
+    /// forces beyond 1e154 N).
     #[inline]
     pub fn to_polar(&self) -> ([f64; 3], [f64; 3]) {
         let mut f = [0.0; 3];
         let mut a = [0.0; 3];
         for i in 0..3 {
             let (fa, fb) = self.pair(i);
-            f[i] = fa.hypot(fb);
+            f[i] = (fa * fa + fb * fb).sqrt();
             a[i] = fb.atan2(fa);
         }
         (f, a)
