@@ -39,11 +39,17 @@ fn total(v: &Vehicle, x: &QuatStateVector) -> f64 {
 
 /// Unforced RK4 over `t_end` seconds: the trajectory's states.
 fn run(v: &Vehicle, x0: &QuatStateVector, h: f64, t_end: f64) -> Vec<QuatStateVector> {
-    let sys = QuatDynamics { vehicle: v, tau: BodyWrench::zeros(), current: None };
+    let sys = QuatDynamics {
+        vehicle: v,
+        tau: BodyWrench::zeros(),
+        current: None,
+    };
     let n = (t_end / h).round() as u64;
     let mut xs = vec![*x0];
     for k in 0..n {
-        let x = FixedStep::Rk4.step(&sys, step_time(0.0, h, k), h, xs.last().unwrap()).unwrap();
+        let x = FixedStep::Rk4
+            .step(&sys, step_time(0.0, h, k), h, xs.last().unwrap())
+            .unwrap();
         xs.push(x);
     }
     xs
@@ -146,7 +152,10 @@ fn val_printed_c_rb_breaks_energy_conservation() {
     );
     let good = Vehicle::new(p, "<spheroid>").unwrap();
     let bad = good.clone().with_coriolis(CoriolisModel::AsPublishedEq10);
-    let x0 = state(EulerZyx::default(), Vector6::new(0.5, 0.2, 0.1, 0.3, 0.2, 0.4));
+    let x0 = state(
+        EulerZyx::default(),
+        Vector6::new(0.5, 0.2, 0.1, 0.3, 0.2, 0.4),
+    );
     let d_good = drift(&good, &x0, 0.001, 10.0);
     let d_bad = drift(&bad, &x0, 0.001, 10.0);
     assert!(d_good < 1e-9, "correct model drift {d_good:e}");

@@ -5,8 +5,8 @@ mod common;
 use approx::assert_relative_eq;
 use common::{arb_euler, arb_nu, hm_auv};
 use hmauv_model::frames::{
-    body_rate_from_euler_rate, euler_rate_from_body_rate, rotation_ned_from_body, wrap_angle,
-    PITCH_SINGULARITY_MARGIN_RAD,
+    PITCH_SINGULARITY_MARGIN_RAD, body_rate_from_euler_rate, euler_rate_from_body_rate,
+    rotation_ned_from_body, wrap_angle,
 };
 use hmauv_model::integrate::step_time;
 use hmauv_model::{
@@ -104,13 +104,25 @@ proptest! {
 #[test]
 fn val_t_singularity_is_an_error() {
     let half_pi = std::f64::consts::FRAC_PI_2;
-    for pitch in [half_pi, -half_pi, half_pi - 0.5 * PITCH_SINGULARITY_MARGIN_RAD, f64::NAN] {
+    for pitch in [
+        half_pi,
+        -half_pi,
+        half_pi - 0.5 * PITCH_SINGULARITY_MARGIN_RAD,
+        f64::NAN,
+    ] {
         let e = euler_rate_from_body_rate(&EulerZyx::new(0.1, pitch, 0.2));
         assert!(e.is_err(), "pitch {pitch} accepted");
     }
-    let ok = euler_rate_from_body_rate(&EulerZyx::new(0.1, half_pi - 2.0 * PITCH_SINGULARITY_MARGIN_RAD, 0.2)).unwrap();
+    let ok = euler_rate_from_body_rate(&EulerZyx::new(
+        0.1,
+        half_pi - 2.0 * PITCH_SINGULARITY_MARGIN_RAD,
+        0.2,
+    ))
+    .unwrap();
     assert!(ok.iter().all(|x| x.is_finite()));
-    let msg = Jacobian::new(&EulerZyx::new(0.0, half_pi, 0.0)).unwrap_err().to_string();
+    let msg = Jacobian::new(&EulerZyx::new(0.0, half_pi, 0.0))
+        .unwrap_err()
+        .to_string();
     assert!(msg.contains("quaternion"), "{msg}");
 }
 
@@ -120,7 +132,11 @@ fn val_t_singularity_is_an_error() {
 fn val_jacobian_matches_finite_difference_of_eta() {
     let v = hm_auv();
     let tau = BodyWrench(Vector6::new(5.0, 2.0, -3.0, 0.3, 0.5, -0.4));
-    let sys = EulerDynamics { vehicle: &v, tau, current: None };
+    let sys = EulerDynamics {
+        vehicle: &v,
+        tau,
+        current: None,
+    };
     let h = 1e-3;
     let x0 = EulerState {
         eta: NedPose::new(Vec3::new(1.0, 2.0, 3.0), EulerZyx::new(0.3, -0.4, 1.0)),
@@ -129,7 +145,11 @@ fn val_jacobian_matches_finite_difference_of_eta() {
     .to_vector();
     let mut xs = vec![x0];
     for k in 0..2000 {
-        xs.push(FixedStep::Rk4.step(&sys, step_time(0.0, h, k), h, xs.last().unwrap()).unwrap());
+        xs.push(
+            FixedStep::Rk4
+                .step(&sys, step_time(0.0, h, k), h, xs.last().unwrap())
+                .unwrap(),
+        );
     }
     for k in (1..1999).step_by(97) {
         let s = EulerState::from_vector(&xs[k]);
@@ -153,15 +173,39 @@ fn val_euler_and_quaternion_states_agree() {
     };
     let h = 1e-3;
     let xe = FixedStep::Rk4
-        .integrate(&EulerDynamics { vehicle: &v, tau, current: None }, 0.0, h, 5000, &e0.to_vector())
+        .integrate(
+            &EulerDynamics {
+                vehicle: &v,
+                tau,
+                current: None,
+            },
+            0.0,
+            h,
+            5000,
+            &e0.to_vector(),
+        )
         .unwrap();
     let xq = FixedStep::Rk4
-        .integrate(&QuatDynamics { vehicle: &v, tau, current: None }, 0.0, h, 5000, &QuatState::from_euler(&e0).to_vector())
+        .integrate(
+            &QuatDynamics {
+                vehicle: &v,
+                tau,
+                current: None,
+            },
+            0.0,
+            h,
+            5000,
+            &QuatState::from_euler(&e0).to_vector(),
+        )
         .unwrap();
     let se = EulerState::from_vector(&xe);
     let sq = QuatState::from_vector(&xq).to_euler();
     assert!(se.eta.0[4].abs() < 1.2, "stays clear of the singularity");
-    assert_relative_eq!(se.eta.0.fixed_rows::<3>(0), sq.eta.0.fixed_rows::<3>(0), epsilon = 1e-8);
+    assert_relative_eq!(
+        se.eta.0.fixed_rows::<3>(0),
+        sq.eta.0.fixed_rows::<3>(0),
+        epsilon = 1e-8
+    );
     for i in 3..6 {
         assert_relative_eq!(wrap_angle(se.eta.0[i] - sq.eta.0[i]), 0.0, epsilon = 1e-8);
     }

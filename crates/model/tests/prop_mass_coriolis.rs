@@ -77,7 +77,8 @@ fn val_printed_c_rb_is_not_skew_symmetric() {
 /// M_RB against the printed Eq. 13 entries, by hand, for a CG offset.
 #[test]
 fn val_m_rb_matches_eq13() {
-    let mut p = hmauv_model::hydro::from_spheroid(&hmauv_model::hydro::SpheroidSpec::hm_auv()).unwrap();
+    let mut p =
+        hmauv_model::hydro::from_spheroid(&hmauv_model::hydro::SpheroidSpec::hm_auv()).unwrap();
     p.rigid_body.cg_m = [0.01, -0.02, 0.03];
     p.rigid_body.inertia_kg_m2.ixy = 0.001;
     let m = p.rigid_body.mass_kg;

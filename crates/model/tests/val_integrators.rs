@@ -6,7 +6,7 @@ mod common;
 
 use approx::assert_relative_eq;
 use hmauv_model::dynamics::OdeSystem;
-use hmauv_model::integrate::{step_time, AdaptiveError};
+use hmauv_model::integrate::{AdaptiveError, step_time};
 use hmauv_model::{
     BodyVelocity, BodyWrench, DormandPrince45, EulerDynamics, EulerState, EulerZyx, FixedStep,
     NedPose, Vec3,
@@ -37,7 +37,11 @@ impl OdeSystem<1> for Forced {
 }
 
 /// One test problem: the final-time error of `scheme` at step h.
-type Problem = (&'static str, Box<dyn Fn(FixedStep, f64) -> f64>, Box<dyn Fn(&DormandPrince45) -> f64>);
+type Problem = (
+    &'static str,
+    Box<dyn Fn(FixedStep, f64) -> f64>,
+    Box<dyn Fn(&DormandPrince45) -> f64>,
+);
 
 fn problems() -> Vec<Problem> {
     vec![
@@ -46,12 +50,16 @@ fn problems() -> Vec<Problem> {
             Box::new(|s, h| {
                 let sys = Oscillator { omega: 2.0 };
                 let n = (10.0 / h).round() as u64;
-                let x = s.integrate(&sys, 0.0, h, n, &Vector2::new(1.0, 0.0)).unwrap();
+                let x = s
+                    .integrate(&sys, 0.0, h, n, &Vector2::new(1.0, 0.0))
+                    .unwrap();
                 (x[0] - (2.0 * 10.0_f64).cos()).abs()
             }),
             Box::new(|dp| {
                 let sys = Oscillator { omega: 2.0 };
-                let (x, _) = dp.integrate(&sys, 0.0, 10.0, &Vector2::new(1.0, 0.0)).unwrap();
+                let (x, _) = dp
+                    .integrate(&sys, 0.0, 10.0, &Vector2::new(1.0, 0.0))
+                    .unwrap();
                 (x[0] - (20.0_f64).cos()).abs()
             }),
         ),
@@ -59,12 +67,16 @@ fn problems() -> Vec<Problem> {
             "forced",
             Box::new(|s, h| {
                 let n = (5.0 / h).round() as u64;
-                let x = s.integrate(&Forced, 0.0, h, n, &SVector::<f64, 1>::new(1.0)).unwrap();
+                let x = s
+                    .integrate(&Forced, 0.0, h, n, &SVector::<f64, 1>::new(1.0))
+                    .unwrap();
                 let exact = (5.0_f64.sin() - 5.0_f64.cos()) / 2.0 + 1.5 * (-5.0_f64).exp();
                 (x[0] - exact).abs()
             }),
             Box::new(|dp| {
-                let (x, _) = dp.integrate(&Forced, 0.0, 5.0, &SVector::<f64, 1>::new(1.0)).unwrap();
+                let (x, _) = dp
+                    .integrate(&Forced, 0.0, 5.0, &SVector::<f64, 1>::new(1.0))
+                    .unwrap();
                 let exact = (5.0_f64.sin() - 5.0_f64.cos()) / 2.0 + 1.5 * (-5.0_f64).exp();
                 (x[0] - exact).abs()
             }),
@@ -81,7 +93,10 @@ fn val_convergence_order_on_exact_problems() {
         for (scheme, h) in [(FixedStep::Euler, 1e-3), (FixedStep::Rk4, 2e-2)] {
             let ratio = fixed(scheme, h) / fixed(scheme, h / 2.0);
             let ideal = 2f64.powi(scheme.order() as i32);
-            assert!(ratio > ideal / 1.5 && ratio < ideal * 1.5, "{name} {scheme:?}: ratio {ratio}");
+            assert!(
+                ratio > ideal / 1.5 && ratio < ideal * 1.5,
+                "{name} {scheme:?}: ratio {ratio}"
+            );
         }
     }
 }
@@ -91,7 +106,11 @@ fn val_convergence_order_on_exact_problems() {
 /// the steps).
 #[test]
 fn val_dormand_prince_is_accurate() {
-    let dp = DormandPrince45 { rtol: 1e-10, atol: 1e-12, ..Default::default() };
+    let dp = DormandPrince45 {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    };
     for (name, _, adaptive) in problems() {
         let err = adaptive(&dp);
         assert!(err < 1e-8, "{name}: DP45 error {err:e}");
@@ -104,14 +123,22 @@ fn val_dormand_prince_is_accurate() {
 fn val_vehicle_convergence_against_adaptive_reference() {
     let v = common::hm_auv();
     let tau = BodyWrench(Vector6::new(8.0, 3.0, -4.0, 0.1, 0.6, -0.5));
-    let sys = EulerDynamics { vehicle: &v, tau, current: None };
+    let sys = EulerDynamics {
+        vehicle: &v,
+        tau,
+        current: None,
+    };
     let x0 = EulerState {
         eta: NedPose::new(Vec3::zeros(), EulerZyx::new(0.1, 0.2, 0.3)),
         nu: BodyVelocity(Vector6::new(0.5, 0.1, 0.0, 0.2, 0.1, -0.1)),
     }
     .to_vector();
     let t_end = 4.0;
-    let dp = DormandPrince45 { rtol: 1e-12, atol: 1e-14, ..Default::default() };
+    let dp = DormandPrince45 {
+        rtol: 1e-12,
+        atol: 1e-14,
+        ..Default::default()
+    };
     let (reference, stats) = dp.integrate(&sys, 0.0, t_end, &x0).unwrap();
     assert!(stats.accepted > 10);
     let err = |s: FixedStep, h: f64| {
@@ -128,12 +155,20 @@ fn val_vehicle_convergence_against_adaptive_reference() {
 /// representable t = 1000 s (accumulating `t += h` would be off by ~1e-9).
 #[test]
 fn val_time_from_step_index() {
-    assert_relative_eq!(step_time(0.0, 1e-4, 10_000_000), 1000.0, max_relative = 1e-15);
+    assert_relative_eq!(
+        step_time(0.0, 1e-4, 10_000_000),
+        1000.0,
+        max_relative = 1e-15
+    );
     let mut acc = 0.0;
     for _ in 0..10_000_000 {
         acc += 1e-4;
     }
-    assert!((acc - 1000.0_f64).abs() > 1e-10, "the accumulation drift this avoids: {}", acc - 1000.0);
+    assert!(
+        (acc - 1000.0_f64).abs() > 1e-10,
+        "the accumulation drift this avoids: {}",
+        acc - 1000.0
+    );
 }
 
 /// A system that blows up in finite time (ẋ = x², x₀ = 1, singular at
@@ -148,7 +183,10 @@ fn val_adaptive_reports_failure_with_time() {
             Ok(SVector::<f64, 1>::new(x[0] * x[0]))
         }
     }
-    let dp = DormandPrince45 { h_min: 1e-9, ..Default::default() };
+    let dp = DormandPrince45 {
+        h_min: 1e-9,
+        ..Default::default()
+    };
     match dp.integrate(&Blowup, 0.0, 2.0, &SVector::<f64, 1>::new(1.0)) {
         Err(AdaptiveError::StepTooSmall { t, .. }) | Err(AdaptiveError::NonFinite { t }) => {
             assert!(t > 0.99 && t <= 1.0, "stopped at t = {t}");

@@ -2,7 +2,7 @@
 //! path naming its file and field.
 
 use approx::assert_relative_eq;
-use hmauv_model::hydro::{from_spheroid, lamb_factors, quadratic_drag_coefficient, SpheroidSpec};
+use hmauv_model::hydro::{SpheroidSpec, from_spheroid, lamb_factors, quadratic_drag_coefficient};
 use hmauv_model::{ParamError, Vehicle, VehicleParams};
 use std::path::Path;
 
@@ -36,7 +36,11 @@ fn val_spheroid_hand_computed() {
     assert_relative_eq!(p.rigid_body.inertia_kg_m2.izz, 1.11631, epsilon = 1e-5);
     assert_relative_eq!(p.damping.quadratic[0], -3.22013, epsilon = 1e-5);
     assert_relative_eq!(quadratic_drag_coefficient(1025.0, 0.5, 1.0), -256.25);
-    assert_relative_eq!(p.added_mass.derivatives[0][0], -0.0591212 * 21.4675, epsilon = 1e-4);
+    assert_relative_eq!(
+        p.added_mass.derivatives[0][0],
+        -0.0591212 * 21.4675,
+        epsilon = 1e-4
+    );
     assert_relative_eq!(p.weight_n(), p.buoyancy_n());
 }
 
@@ -76,38 +80,85 @@ fn expect_err(r: Result<VehicleParams, ParamError>, needles: &[&str]) {
 
 #[test]
 fn val_bad_input_names_file_and_field() {
-    expect_err(with(|t| { table(t, "rigid_body").insert("mass_kg".into(), (-1.0).into()); }), &["rigid_body.mass_kg", "positive"]);
-    expect_err(with(|t| { table(t, "rigid_body").insert("mass_kg".into(), f64::NAN.into()); }), &["rigid_body.mass_kg", "finite"]);
-    expect_err(with(|t| { table(t, "rigid_body").insert("mass_kgs".into(), 1.0.into()); }), &["mass_kgs"]);
-    expect_err(with(|t| { table(t, "rigid_body").remove("mass_kg"); }), &["mass_kg"]);
-    expect_err(with(|t| { t.insert("colour".into(), "red".into()); }), &["colour"]);
-    expect_err(with(|t| {
-        let i = table(table(t, "rigid_body"), "inertia_kg_m2");
-        i.insert("ixx".into(), 3.0.into());
-    }), &["rigid_body.inertia_kg_m2", "triangle"]);
-    expect_err(with(|t| {
-        let i = table(table(t, "rigid_body"), "inertia_kg_m2");
-        i.insert("iyy".into(), 0.0.into());
-    }), &["rigid_body.inertia_kg_m2.iyy"]);
-    expect_err(with(|t| {
-        let d = table(t, "damping");
-        d.insert("linear".into(), toml::Value::try_from([-1.0, 2.0, -1.0, -1.0, -1.0, -1.0]).unwrap());
-    }), &["damping.linear[1]", "≤ 0"]);
-    expect_err(with(|t| {
-        let a = table(t, "added_mass");
-        let mut d = [[0.0; 6]; 6];
-        d[0][0] = 1000.0; // M_A(0,0) = −1000 kg: M no longer positive-definite
-        a.insert("derivatives".into(), toml::Value::try_from(d).unwrap());
-    }), &["added_mass.derivatives", "positive-definite"]);
-    expect_err(with(|t| {
-        let a = table(t, "added_mass");
-        let mut d = [[0.0; 6]; 6];
-        d[0][1] = -1.0;
-        a.insert("derivatives".into(), toml::Value::try_from(d).unwrap());
-    }), &["added_mass.derivatives[0][1]", "symmetric"]);
-    let io = VehicleParams::load(Path::new("/nonexistent/v.toml")).unwrap_err().to_string();
+    expect_err(
+        with(|t| {
+            table(t, "rigid_body").insert("mass_kg".into(), (-1.0).into());
+        }),
+        &["rigid_body.mass_kg", "positive"],
+    );
+    expect_err(
+        with(|t| {
+            table(t, "rigid_body").insert("mass_kg".into(), f64::NAN.into());
+        }),
+        &["rigid_body.mass_kg", "finite"],
+    );
+    expect_err(
+        with(|t| {
+            table(t, "rigid_body").insert("mass_kgs".into(), 1.0.into());
+        }),
+        &["mass_kgs"],
+    );
+    expect_err(
+        with(|t| {
+            table(t, "rigid_body").remove("mass_kg");
+        }),
+        &["mass_kg"],
+    );
+    expect_err(
+        with(|t| {
+            t.insert("colour".into(), "red".into());
+        }),
+        &["colour"],
+    );
+    expect_err(
+        with(|t| {
+            let i = table(table(t, "rigid_body"), "inertia_kg_m2");
+            i.insert("ixx".into(), 3.0.into());
+        }),
+        &["rigid_body.inertia_kg_m2", "triangle"],
+    );
+    expect_err(
+        with(|t| {
+            let i = table(table(t, "rigid_body"), "inertia_kg_m2");
+            i.insert("iyy".into(), 0.0.into());
+        }),
+        &["rigid_body.inertia_kg_m2.iyy"],
+    );
+    expect_err(
+        with(|t| {
+            let d = table(t, "damping");
+            d.insert(
+                "linear".into(),
+                toml::Value::try_from([-1.0, 2.0, -1.0, -1.0, -1.0, -1.0]).unwrap(),
+            );
+        }),
+        &["damping.linear[1]", "≤ 0"],
+    );
+    expect_err(
+        with(|t| {
+            let a = table(t, "added_mass");
+            let mut d = [[0.0; 6]; 6];
+            d[0][0] = 1000.0; // M_A(0,0) = −1000 kg: M no longer positive-definite
+            a.insert("derivatives".into(), toml::Value::try_from(d).unwrap());
+        }),
+        &["added_mass.derivatives", "positive-definite"],
+    );
+    expect_err(
+        with(|t| {
+            let a = table(t, "added_mass");
+            let mut d = [[0.0; 6]; 6];
+            d[0][1] = -1.0;
+            a.insert("derivatives".into(), toml::Value::try_from(d).unwrap());
+        }),
+        &["added_mass.derivatives[0][1]", "symmetric"],
+    );
+    let io = VehicleParams::load(Path::new("/nonexistent/v.toml"))
+        .unwrap_err()
+        .to_string();
     assert!(io.starts_with("/nonexistent/v.toml: cannot read"), "{io}");
-    let syntax = VehicleParams::from_toml_str("[vehicle\nname=1", "bad.toml").unwrap_err().to_string();
+    let syntax = VehicleParams::from_toml_str("[vehicle\nname=1", "bad.toml")
+        .unwrap_err()
+        .to_string();
     assert!(syntax.starts_with("bad.toml: "), "{syntax}");
 }
 

@@ -287,7 +287,10 @@ impl ControllerSpec {
     pub fn name(&self) -> &'static str {
         match self {
             ControllerSpec::None => "none",
-            ControllerSpec::Pid { law: PidLawChoice::AsPublishedEq16, .. } => "pid_as_published_eq16",
+            ControllerSpec::Pid {
+                law: PidLawChoice::AsPublishedEq16,
+                ..
+            } => "pid_as_published_eq16",
             ControllerSpec::Pid { .. } => "pid",
             ControllerSpec::PidFeedforward { .. } => "pid_feedforward",
             ControllerSpec::SlidingMode { .. } => "sliding_mode",
@@ -427,7 +430,11 @@ impl Scenario {
             file: file.to_owned(),
             message: e.to_string().trim_end().replace('\n', " "),
         })?;
-        let s = Self { spec, file: file.to_owned(), base_dir: base_dir.to_owned() };
+        let s = Self {
+            spec,
+            file: file.to_owned(),
+            base_dir: base_dir.to_owned(),
+        };
         s.validate()?;
         Ok(s)
     }
@@ -435,8 +442,10 @@ impl Scenario {
     /// Reads a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ScenarioError::Io { file: file.clone(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Self::from_toml_str(&text, &file, &base)
     }
@@ -447,7 +456,11 @@ impl Scenario {
     }
 
     fn invalid(&self, field: &str, message: impl Into<String>) -> ScenarioError {
-        ScenarioError::Invalid { file: self.file.clone(), field: field.to_owned(), message: message.into() }
+        ScenarioError::Invalid {
+            file: self.file.clone(),
+            field: field.to_owned(),
+            message: message.into(),
+        }
     }
 
     /// Range checks that the types cannot express.
@@ -462,7 +475,10 @@ impl Scenario {
         };
         positive("scenario.duration_s", sc.duration_s)?;
         if !(sc.transient_s.is_finite() && sc.transient_s >= 0.0) {
-            return Err(self.invalid("scenario.transient_s", format!("must be finite and ≥ 0, got {}", sc.transient_s)));
+            return Err(self.invalid(
+                "scenario.transient_s",
+                format!("must be finite and ≥ 0, got {}", sc.transient_s),
+            ));
         }
         let sim = &self.spec.simulation;
         positive("simulation.dt_s", sim.dt_s)?;
@@ -473,14 +489,24 @@ impl Scenario {
         if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
             return Err(self.invalid(
                 "simulation.control_period_s",
-                format!("must be a whole multiple of dt_s = {} s, got {} s", sim.dt_s, sim.control_period_s),
+                format!(
+                    "must be a whole multiple of dt_s = {} s, got {} s",
+                    sim.dt_s, sim.control_period_s
+                ),
             ));
         }
         if let Some(t) = &self.spec.trajectory {
             t.validate().map_err(|(f, m)| self.invalid(&f, m))?;
         }
-        self.spec.current.validate().map_err(|(f, m)| self.invalid(&f, m))?;
-        match (&self.spec.controller, &self.spec.open_loop, &self.spec.trajectory) {
+        self.spec
+            .current
+            .validate()
+            .map_err(|(f, m)| self.invalid(&f, m))?;
+        match (
+            &self.spec.controller,
+            &self.spec.open_loop,
+            &self.spec.trajectory,
+        ) {
             (ControllerSpec::None, None, _) => {
                 return Err(self.invalid("controller.kind", "`none` needs an [open_loop] schedule"));
             }
@@ -490,17 +516,25 @@ impl Scenario {
                 }
                 for (i, s) in ol.schedule.iter().enumerate() {
                     if !s.start_s.is_finite() || s.tau.iter().any(|x| !x.is_finite()) {
-                        return Err(self.invalid(&format!("open_loop.schedule[{i}]"), "values must be finite"));
+                        return Err(self.invalid(
+                            &format!("open_loop.schedule[{i}]"),
+                            "values must be finite",
+                        ));
                     }
                     if i > 0 && s.start_s <= ol.schedule[i - 1].start_s {
-                        return Err(self.invalid(&format!("open_loop.schedule[{i}].start_s"), "must increase"));
+                        return Err(self.invalid(
+                            &format!("open_loop.schedule[{i}].start_s"),
+                            "must increase",
+                        ));
                     }
                 }
             }
             (_, Some(_), _) => {
                 return Err(self.invalid("open_loop", "only with controller.kind = \"none\""));
             }
-            (_, None, None) => return Err(self.invalid("trajectory", "a controller needs a [trajectory]")),
+            (_, None, None) => {
+                return Err(self.invalid("trajectory", "a controller needs a [trajectory]"));
+            }
             _ => {}
         }
         if let ControllerSpec::SlidingMode { lambda_rad_s, .. } = self.spec.controller {

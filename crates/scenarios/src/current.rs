@@ -52,12 +52,22 @@ impl CurrentSpec {
             CurrentSpec::Constant { velocity_ned_m_s } => {
                 for (i, v) in velocity_ned_m_s.iter().enumerate() {
                     if !v.is_finite() {
-                        return bad(&format!("velocity_ned_m_s[{i}]"), format!("must be finite, got {v}"));
+                        return bad(
+                            &format!("velocity_ned_m_s[{i}]"),
+                            format!("must be finite, got {v}"),
+                        );
                     }
                 }
                 Ok(())
             }
-            CurrentSpec::GaussMarkov { mean_speed_m_s, direction_rad, mu_per_s, sigma, max_speed_m_s, .. } => {
+            CurrentSpec::GaussMarkov {
+                mean_speed_m_s,
+                direction_rad,
+                mu_per_s,
+                sigma,
+                max_speed_m_s,
+                ..
+            } => {
                 for (f, v) in [
                     ("mean_speed_m_s", mean_speed_m_s),
                     ("direction_rad", direction_rad),
@@ -69,10 +79,16 @@ impl CurrentSpec {
                     }
                 }
                 if !(mu_per_s.is_finite() && mu_per_s > 0.0) {
-                    return bad("mu_per_s", format!("must be finite and > 0, got {mu_per_s}"));
+                    return bad(
+                        "mu_per_s",
+                        format!("must be finite and > 0, got {mu_per_s}"),
+                    );
                 }
                 if sigma < 0.0 || mean_speed_m_s < 0.0 || max_speed_m_s < mean_speed_m_s {
-                    return bad("sigma", "need sigma ≥ 0 and 0 ≤ mean_speed_m_s ≤ max_speed_m_s".into());
+                    return bad(
+                        "sigma",
+                        "need sigma ≥ 0 and 0 ≤ mean_speed_m_s ≤ max_speed_m_s".into(),
+                    );
                 }
                 Ok(())
             }
@@ -84,9 +100,15 @@ impl CurrentSpec {
         match *self {
             CurrentSpec::None => [0.0; 3],
             CurrentSpec::Constant { velocity_ned_m_s } => velocity_ned_m_s,
-            CurrentSpec::GaussMarkov { mean_speed_m_s, direction_rad, .. } => {
-                [mean_speed_m_s * direction_rad.cos(), mean_speed_m_s * direction_rad.sin(), 0.0]
-            }
+            CurrentSpec::GaussMarkov {
+                mean_speed_m_s,
+                direction_rad,
+                ..
+            } => [
+                mean_speed_m_s * direction_rad.cos(),
+                mean_speed_m_s * direction_rad.sin(),
+                0.0,
+            ],
         }
     }
 }
@@ -103,10 +125,18 @@ impl CurrentProcess {
     /// Starts at the mean.
     pub fn new(spec: CurrentSpec) -> Self {
         let (speed, seed) = match spec {
-            CurrentSpec::GaussMarkov { mean_speed_m_s, seed, .. } => (mean_speed_m_s, seed),
+            CurrentSpec::GaussMarkov {
+                mean_speed_m_s,
+                seed,
+                ..
+            } => (mean_speed_m_s, seed),
             _ => (0.0, 0),
         };
-        Self { spec, speed_m_s: speed, rng: SplitMix64::new(seed) }
+        Self {
+            spec,
+            speed_m_s: speed,
+            rng: SplitMix64::new(seed),
+        }
     }
 
     fn normal(&mut self) -> f64 {
@@ -121,11 +151,20 @@ impl CurrentProcess {
     pub fn next(&mut self, period_s: f64) -> Option<CurrentSample> {
         match self.spec {
             CurrentSpec::None => None,
-            CurrentSpec::Constant { velocity_ned_m_s: v } => Some(CurrentSample {
+            CurrentSpec::Constant {
+                velocity_ned_m_s: v,
+            } => Some(CurrentSample {
                 velocity_ned_m_s: Vec3::<Ned>::new(v[0], v[1], v[2]),
                 acceleration_ned_m_s2: Vec3::zeros(),
             }),
-            CurrentSpec::GaussMarkov { mean_speed_m_s, direction_rad, mu_per_s, sigma, max_speed_m_s, .. } => {
+            CurrentSpec::GaussMarkov {
+                mean_speed_m_s,
+                direction_rad,
+                mu_per_s,
+                sigma,
+                max_speed_m_s,
+                ..
+            } => {
                 let v0 = self.speed_m_s;
                 let phi = (-mu_per_s * period_s).exp();
                 let sd = sigma * ((1.0 - phi * phi) / (2.0 * mu_per_s)).sqrt();

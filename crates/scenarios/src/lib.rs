@@ -19,5 +19,5 @@ pub mod trajectory;
 
 pub use config::{Scenario, ScenarioError};
 pub use metrics::{DofMetrics, Metrics};
-pub use runner::{run, LogRow, RunError, RunResult, Setup};
+pub use runner::{LogRow, RunError, RunResult, Setup, run};
 pub use trajectory::{Trajectory, TrajectorySpec};

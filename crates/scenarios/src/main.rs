@@ -9,13 +9,17 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use hmauv_alloc::ThrusterLayout;
 use hmauv_model::Vehicle;
-use hmauv_scenarios::output::{timeseries_csv, write_atomic, Summary};
-use hmauv_scenarios::{run, Scenario, Setup};
+use hmauv_scenarios::output::{Summary, timeseries_csv, write_atomic};
+use hmauv_scenarios::{Scenario, Setup, run};
 use nalgebra::Matrix6;
 use serde_json::json;
 
 #[derive(Parser)]
-#[command(name = "hmauv", version, about = "HM-AUV simulation: paper reproduction and beyond")]
+#[command(
+    name = "hmauv",
+    version,
+    about = "HM-AUV simulation: paper reproduction and beyond"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -57,7 +61,9 @@ enum VehicleCommand {
 }
 
 fn rows(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
-    (0..6).map(|i| (0..6).map(|j| m[(i, j)]).collect()).collect()
+    (0..6)
+        .map(|i| (0..6).map(|j| m[(i, j)]).collect())
+        .collect()
 }
 
 fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
@@ -67,7 +73,8 @@ fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
     let result = run(&mut setup, Some(&mut log)).map_err(|e| format!("{}: {e}", sc.file))?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
     let csv_path = out.join("timeseries.csv");
-    write_atomic(&csv_path, &timeseries_csv(&log)).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    write_atomic(&csv_path, &timeseries_csv(&log))
+        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
     let summary = Summary::new(&sc, &result);
     let json_path = out.join("summary.json");
     write_atomic(&json_path, summary.to_json().as_bytes())
@@ -87,7 +94,9 @@ fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
     let v = Vehicle::load(path).map_err(|e| e.to_string())?;
     let file = path.display().to_string();
     let layout = match &v.params().thrusters {
-        Some(_) => Some(ThrusterLayout::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?),
+        Some(_) => {
+            Some(ThrusterLayout::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?)
+        }
         None => None,
     };
     let p = v.params();
@@ -109,10 +118,16 @@ fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
         "thrust_config_condition_number": layout.as_ref().map(|l| l.matrix().condition_number()),
     });
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&doc).expect("serialisable"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).expect("serialisable")
+        );
     } else {
         println!("{} ({file})", p.vehicle.name);
-        println!("mass {:.4} kg, W = {:.3} N, B = {:.3} N", p.rigid_body.mass_kg, hs.weight_n, hs.buoyancy_n);
+        println!(
+            "mass {:.4} kg, W = {:.3} N, B = {:.3} N",
+            p.rigid_body.mass_kg, hs.weight_n, hs.buoyancy_n
+        );
         println!("M = M_RB + M_A ={:.5}", v.mass_matrix());
         println!("linear damping    {:?}", p.damping.linear);
         println!("quadratic damping {:?}", p.damping.quadratic);
@@ -135,7 +150,9 @@ fn cmd_list(dir: Option<PathBuf>) -> Result<(), String> {
         match Scenario::load(&p) {
             Ok(sc) => println!(
                 "{:<28} {}",
-                p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+                p.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
                 sc.spec.scenario.description
             ),
             Err(e) => println!("{:<28} (invalid: {e})", p.display()),
@@ -148,7 +165,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run { scenario, out } => cmd_run(&scenario, &out),
-        Command::Vehicle { command: VehicleCommand::Show { vehicle, json } } => cmd_vehicle_show(&vehicle, json),
+        Command::Vehicle {
+            command: VehicleCommand::Show { vehicle, json },
+        } => cmd_vehicle_show(&vehicle, json),
         Command::List { dir } => cmd_list(dir),
     };
     match result {

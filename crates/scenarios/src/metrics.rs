@@ -113,7 +113,10 @@ impl Metrics {
     /// The largest RMS over the three translational DOFs after the
     /// transient, m (the paper claims zero).
     pub fn translational_rms_max_m(&self) -> f64 {
-        self.after_transient[..3].iter().map(|m| m.rms).fold(f64::NAN, f64::max)
+        self.after_transient[..3]
+            .iter()
+            .map(|m| m.rms)
+            .fold(f64::NAN, f64::max)
     }
 }
 

@@ -8,23 +8,58 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::config::Scenario;
-use crate::metrics::{Metrics, DOF_NAMES};
+use crate::metrics::{DOF_NAMES, Metrics};
 use crate::runner::{LogRow, RunResult};
 
 /// CSV header: the columns the issue fixes, then thrusts and tilts, then
 /// the commanded wrench.
 pub const CSV_HEADER: [&str; 37] = [
-    "t", "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r", "x_d", "y_d", "z_d",
-    "phi_d", "theta_d", "psi_d", "tau_x", "tau_y", "tau_z", "tau_k", "tau_m", "tau_n",
-    "thrust_1", "thrust_2", "thrust_3", "tilt_1", "tilt_2", "tilt_3", "tau_cmd_x", "tau_cmd_y",
-    "tau_cmd_z", "tau_cmd_k", "tau_cmd_m", "tau_cmd_n",
+    "t",
+    "x",
+    "y",
+    "z",
+    "phi",
+    "theta",
+    "psi",
+    "u",
+    "v",
+    "w",
+    "p",
+    "q",
+    "r",
+    "x_d",
+    "y_d",
+    "z_d",
+    "phi_d",
+    "theta_d",
+    "psi_d",
+    "tau_x",
+    "tau_y",
+    "tau_z",
+    "tau_k",
+    "tau_m",
+    "tau_n",
+    "thrust_1",
+    "thrust_2",
+    "thrust_3",
+    "tilt_1",
+    "tilt_2",
+    "tilt_3",
+    "tau_cmd_x",
+    "tau_cmd_y",
+    "tau_cmd_z",
+    "tau_cmd_k",
+    "tau_cmd_m",
+    "tau_cmd_n",
 ];
 
 /// Writes `bytes` to `path` atomically: `path.tmp-<pid>` then rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let tmp = path.with_extension(format!(
         "{}tmp-{}",
-        path.extension().map(|e| format!("{}.", e.to_string_lossy())).unwrap_or_default(),
+        path.extension()
+            .map(|e| format!("{}.", e.to_string_lossy()))
+            .unwrap_or_default(),
         std::process::id()
     ));
     let result = (|| {
@@ -48,7 +83,13 @@ pub fn timeseries_csv(rows: &[LogRow]) -> Vec<u8> {
     for r in rows {
         rec.clear();
         rec.push(r.t_s.to_string());
-        for v in r.eta.iter().chain(&r.nu).chain(&r.eta_d).chain(&r.tau_applied) {
+        for v in r
+            .eta
+            .iter()
+            .chain(&r.nu)
+            .chain(&r.eta_d)
+            .chain(&r.tau_applied)
+        {
             rec.push(v.to_string());
         }
         for v in r.thrust_n.iter().chain(&r.tilt_rad).chain(&r.tau_cmd) {

@@ -28,11 +28,11 @@ use nalgebra::{SVector, Vector6};
 
 use crate::config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
-    DerivativeChoice, GainsSpec, InitialCondition, NanPolicy, OpenLoopSpec, PidLawChoice,
-    Scenario, ScenarioError, SimulationSpec,
+    DerivativeChoice, GainsSpec, InitialCondition, NanPolicy, OpenLoopSpec, PidLawChoice, Scenario,
+    ScenarioError, SimulationSpec,
 };
 use crate::current::{CurrentProcess, CurrentSpec};
-use crate::metrics::{attitude_error_angle, Metrics, MetricsAccumulator};
+use crate::metrics::{Metrics, MetricsAccumulator, attitude_error_angle};
 use crate::trajectory::{StationKeeping, Trajectory, TrajectorySpec};
 
 /// Why a run stopped early.
@@ -178,14 +178,17 @@ pub fn make_allocator(
 ) -> Result<AllocatorBox, AllocError> {
     Ok(match choice {
         AllocatorChoice::None => AllocatorBox::None,
-        AllocatorChoice::AsPublished => AllocatorBox::Some(Box::new(AsPublished::new(layout.clone())?)),
+        AllocatorChoice::AsPublished => {
+            AllocatorBox::Some(Box::new(AsPublished::new(layout.clone())?))
+        }
         AllocatorChoice::PaperCorrected => {
             AllocatorBox::Some(Box::new(PaperCorrected::new(layout.clone())?))
         }
         AllocatorChoice::Exact => AllocatorBox::Some(Box::new(Exact::new(layout.clone()))),
-        AllocatorChoice::Constrained => {
-            AllocatorBox::Some(Box::new(Constrained::new(layout.clone(), control_period_s)?))
-        }
+        AllocatorChoice::Constrained => AllocatorBox::Some(Box::new(Constrained::new(
+            layout.clone(),
+            control_period_s,
+        )?)),
     })
 }
 
@@ -215,7 +218,8 @@ fn pid_config(
 impl Setup {
     /// Loads the vehicle and builds every component the scenario names.
     pub fn from_scenario(sc: &Scenario) -> Result<Self, ScenarioError> {
-        let comp = |e: &dyn std::fmt::Display| ScenarioError::Component(format!("{}: {e}", sc.file));
+        let comp =
+            |e: &dyn std::fmt::Display| ScenarioError::Component(format!("{}: {e}", sc.file));
         let vpath = sc.vehicle_path();
         let vfile = vpath.display().to_string();
         let vehicle = Vehicle::load(&vpath).map_err(|e| ScenarioError::Component(e.to_string()))?;
@@ -235,14 +239,22 @@ impl Setup {
         let gains = |g: &GainsSpec| -> Result<PidGains, ScenarioError> {
             match g {
                 GainsSpec::Explicit { kp, ki, kd } => {
-                    let g = PidGains { kp: *kp, ki: *ki, kd: *kd };
+                    let g = PidGains {
+                        kp: *kp,
+                        ki: *ki,
+                        kd: *kd,
+                    };
                     g.validate(&sc.file).map_err(|e| comp(&e))?;
                     Ok(g)
                 }
                 GainsSpec::File { path } => GainsFile::load(&sc.base_dir.join(path))
                     .map(|f| f.pid)
                     .map_err(|e| ScenarioError::Component(e.to_string())),
-                GainsSpec::PolePlacement { omega_n_rad_s, zeta, integral_ratio } => PidGains::pole_placement(
+                GainsSpec::PolePlacement {
+                    omega_n_rad_s,
+                    zeta,
+                    integral_ratio,
+                } => PidGains::pole_placement(
                     &vehicle,
                     &PoleDesign::uniform(*omega_n_rad_s, *zeta, *integral_ratio),
                 )
@@ -250,18 +262,49 @@ impl Setup {
             }
         };
         let controller = match &sc.spec.controller {
-            ControllerSpec::None => ControllerBox::None(sc.spec.open_loop.clone().unwrap_or(OpenLoopSpec { schedule: vec![] })),
-            ControllerSpec::Pid { gains: g, law, derivative, integral_limit } => ControllerBox::Pid(
-                Pid::new(pid_config(gains(g)?, *law, *derivative, *integral_limit)).map_err(|e| comp(&e))?,
+            ControllerSpec::None => ControllerBox::None(
+                sc.spec
+                    .open_loop
+                    .clone()
+                    .unwrap_or(OpenLoopSpec { schedule: vec![] }),
             ),
-            ControllerSpec::PidFeedforward { gains: g, derivative, integral_limit } => {
-                let pid = Pid::new(pid_config(gains(g)?, PidLawChoice::Corrected, *derivative, *integral_limit))
-                    .map_err(|e| comp(&e))?;
+            ControllerSpec::Pid {
+                gains: g,
+                law,
+                derivative,
+                integral_limit,
+            } => ControllerBox::Pid(
+                Pid::new(pid_config(gains(g)?, *law, *derivative, *integral_limit))
+                    .map_err(|e| comp(&e))?,
+            ),
+            ControllerSpec::PidFeedforward {
+                gains: g,
+                derivative,
+                integral_limit,
+            } => {
+                let pid = Pid::new(pid_config(
+                    gains(g)?,
+                    PidLawChoice::Corrected,
+                    *derivative,
+                    *integral_limit,
+                ))
+                .map_err(|e| comp(&e))?;
                 ControllerBox::PidFeedforward(PidFeedforward::new(pid, vehicle.clone()))
             }
-            ControllerSpec::SlidingMode { lambda_rad_s, uncertainty_accel, boundary_layer } => {
-                let g = SlidingModeGains::design(&vehicle, *lambda_rad_s, *uncertainty_accel, *boundary_layer);
-                ControllerBox::SlidingMode(SlidingMode::new(g, vehicle.clone()).map_err(|e| comp(&e))?)
+            ControllerSpec::SlidingMode {
+                lambda_rad_s,
+                uncertainty_accel,
+                boundary_layer,
+            } => {
+                let g = SlidingModeGains::design(
+                    &vehicle,
+                    *lambda_rad_s,
+                    *uncertainty_accel,
+                    *boundary_layer,
+                );
+                ControllerBox::SlidingMode(
+                    SlidingMode::new(g, vehicle.clone()).map_err(|e| comp(&e))?,
+                )
             }
         };
         let allocator = match &layout {
@@ -269,10 +312,12 @@ impl Setup {
             Some(l) => make_allocator(alloc_choice, l, sc.spec.simulation.control_period_s)
                 .map_err(|e| comp(&e))?,
         };
-        let trajectory = sc
-            .spec
-            .trajectory
-            .unwrap_or(TrajectorySpec::StationKeeping(StationKeeping { pose: [0.0; 6] }));
+        let trajectory =
+            sc.spec
+                .trajectory
+                .unwrap_or(TrajectorySpec::StationKeeping(StationKeeping {
+                    pose: [0.0; 6],
+                }));
         Ok(Self {
             vehicle,
             layout,
@@ -368,7 +413,11 @@ impl StateRep<12> for EulerRep {
         h: f64,
         x: &EulerStateVector,
     ) -> Result<EulerStateVector, RunError> {
-        let sys = EulerDynamics { vehicle, tau, current };
+        let sys = EulerDynamics {
+            vehicle,
+            tau,
+            current,
+        };
         integrator.step(&sys, t, h, x).map_err(|e| match e {
             hmauv_model::dynamics::DynamicsError::Singularity { t, source } => {
                 RunError::Singularity { t_s: t, source }
@@ -386,7 +435,11 @@ impl StateRep<13> for QuatRep {
     fn measure(x: &QuatStateVector) -> Measurement {
         let s = QuatState::from_vector(x);
         let e = s.to_euler();
-        Measurement { eta: e.eta, attitude: s.attitude, nu: s.nu }
+        Measurement {
+            eta: e.eta,
+            attitude: s.attitude,
+            nu: s.nu,
+        }
     }
     #[inline]
     fn step(
@@ -398,7 +451,11 @@ impl StateRep<13> for QuatRep {
         h: f64,
         x: &QuatStateVector,
     ) -> Result<QuatStateVector, RunError> {
-        let sys = QuatDynamics { vehicle, tau, current };
+        let sys = QuatDynamics {
+            vehicle,
+            tau,
+            current,
+        };
         let out: Result<_, hmauv_model::dynamics::DynamicsError> = integrator.step(&sys, t, h, x);
         out.map_err(|e| match e {
             hmauv_model::dynamics::DynamicsError::Singularity { t, source } => {
@@ -408,7 +465,21 @@ impl StateRep<13> for QuatRep {
     }
 }
 
-const STATE_NAMES: [&str; 13] = ["x", "y", "z", "phi|q_w", "theta|q_x", "psi|q_y", "u|q_z", "v", "w", "p", "q", "r", "-"];
+const STATE_NAMES: [&str; 13] = [
+    "x",
+    "y",
+    "z",
+    "phi|q_w",
+    "theta|q_x",
+    "psi|q_y",
+    "u|q_z",
+    "v",
+    "w",
+    "p",
+    "q",
+    "r",
+    "-",
+];
 
 /// Runs the setup from t = 0 to its duration. `log` receives one row per
 /// control period when given.
@@ -492,16 +563,26 @@ fn run_with<const N: usize, R: StateRep<N>>(
                         cmd.tilt_rad,
                     ),
                     ActuatorChoice::Dynamic => {
-                        act.step(&cmd, tc)
-                            .map_err(|e| RunError::Diverged { t_s: t, what: e.to_string() })?;
-                        (act.produced_wrench(), act.state().thrust_n, act.state().tilt_rad)
+                        act.step(&cmd, tc).map_err(|e| RunError::Diverged {
+                            t_s: t,
+                            what: e.to_string(),
+                        })?;
+                        (
+                            act.produced_wrench(),
+                            act.state().thrust_n,
+                            act.state().tilt_rad,
+                        )
                     }
                 }
             }
         };
         for (i, v) in tau_applied.0.iter().enumerate() {
             if !v.is_finite() {
-                return Err(RunError::NonFiniteWrench { t_s: t, index: i, value: *v });
+                return Err(RunError::NonFiniteWrench {
+                    t_s: t,
+                    index: i,
+                    value: *v,
+                });
             }
         }
         let cmd_norm = tau_cmd.0.norm();
@@ -541,7 +622,11 @@ fn run_with<const N: usize, R: StateRep<N>>(
         metrics: metrics.finish(),
         alloc_nan_periods: nan_periods,
         alloc_limited_periods: limited,
-        mean_wrench_residual: if residual_n > 0 { residual_sum / residual_n as f64 } else { 0.0 },
+        mean_wrench_residual: if residual_n > 0 {
+            residual_sum / residual_n as f64
+        } else {
+            0.0
+        },
         control_steps: n_control,
         integration_steps: k_int,
         final_eta: m_end.eta.0.into(),

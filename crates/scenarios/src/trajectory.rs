@@ -91,7 +91,14 @@ impl Trajectory for LogSpiral {
         let (s, c) = (w * t).sin_cos();
         let (ar, ap) = (self.roll_amplitude_rad, self.pitch_amplitude_rad);
         reference(
-            [e * c, e * s, self.dive_rate_m_s * t, ar * s, ap * c, self.yaw_rate_rad_s * t],
+            [
+                e * c,
+                e * s,
+                self.dive_rate_m_s * t,
+                ar * s,
+                ap * c,
+                self.yaw_rate_rad_s * t,
+            ],
             [
                 e * (-a * c - w * s),
                 e * (-a * s + w * c),
@@ -144,7 +151,14 @@ impl Trajectory for Helix {
         let (r, w) = (self.radius_m, self.omega_rad_s);
         let (s, c) = (w * t).sin_cos();
         reference(
-            [r * c, r * s, self.dive_rate_m_s * t, 0.0, 0.0, w * t + PI / 2.0],
+            [
+                r * c,
+                r * s,
+                self.dive_rate_m_s * t,
+                0.0,
+                0.0,
+                w * t + PI / 2.0,
+            ],
             [-r * w * s, r * w * c, self.dive_rate_m_s, 0.0, 0.0, w],
             [-r * w * w * c, -r * w * w * s, 0.0, 0.0, 0.0, 0.0],
         )
@@ -274,14 +288,20 @@ impl TrajectorySpec {
             if x.is_finite() && x > 0.0 {
                 Ok(())
             } else {
-                Err((format!("trajectory.{name}"), format!("must be finite and > 0, got {x}")))
+                Err((
+                    format!("trajectory.{name}"),
+                    format!("must be finite and > 0, got {x}"),
+                ))
             }
         };
         let fin = |name: &str, x: f64| {
             if x.is_finite() {
                 Ok(())
             } else {
-                Err((format!("trajectory.{name}"), format!("must be finite, got {x}")))
+                Err((
+                    format!("trajectory.{name}"),
+                    format!("must be finite, got {x}"),
+                ))
             }
         };
         match self {
@@ -306,7 +326,10 @@ impl TrajectorySpec {
             }
             TrajectorySpec::Step(s) => {
                 if s.dof > 5 {
-                    return Err(("trajectory.dof".into(), format!("must be 0..=5 (x y z φ θ ψ), got {}", s.dof)));
+                    return Err((
+                        "trajectory.dof".into(),
+                        format!("must be 0..=5 (x y z φ θ ψ), got {}", s.dof),
+                    ));
                 }
                 fin("amplitude", s.amplitude)?;
                 fin("start_s", s.start_s)?;

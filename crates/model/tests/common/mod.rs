@@ -12,7 +12,10 @@ use proptest::prelude::*;
 /// files written (the failing input is printed instead). Set
 /// `PROPTEST_RNG_SEED` to explore other cases.
 pub fn config(cases: u32) -> ProptestConfig {
-    let seed = std::env::var("PROPTEST_RNG_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x4855_4d41_5556);
+    let seed = std::env::var("PROPTEST_RNG_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x4855_4d41_5556);
     ProptestConfig {
         cases,
         failure_persistence: None,
@@ -23,7 +26,11 @@ pub fn config(cases: u32) -> ProptestConfig {
 
 /// The default HM-AUV (spheroid), built in code.
 pub fn hm_auv() -> Vehicle {
-    Vehicle::new(from_spheroid(&SpheroidSpec::hm_auv()).unwrap(), "<spheroid>").unwrap()
+    Vehicle::new(
+        from_spheroid(&SpheroidSpec::hm_auv()).unwrap(),
+        "<spheroid>",
+    )
+    .unwrap()
 }
 
 /// A random physically valid vehicle:
@@ -55,7 +62,9 @@ pub fn arb_params() -> impl Strategy<Value = VehicleParams> {
             let hi = l1 + l2;
             let l3 = lo + f * (hi - lo);
             let rot = Rotation3::from_euler_angles(a, b, c);
-            let i_c = rot.matrix() * Matrix3::from_diagonal(&Vector3::new(l1, l2, l3)) * rot.matrix().transpose();
+            let i_c = rot.matrix()
+                * Matrix3::from_diagonal(&Vector3::new(l1, l2, l3))
+                * rot.matrix().transpose();
             // Shift to CO by the parallel-axis theorem so the tensor about CO
             // stays a physical one: I_o = I_c − m S(r_g)².
             let rg = Vector3::new(cg[0], cg[1], cg[2]);
@@ -70,7 +79,12 @@ pub fn arb_params() -> impl Strategy<Value = VehicleParams> {
                 }
             }
             let scale = Matrix6::from_diagonal(&Vector6::new(
-                m.sqrt(), m.sqrt(), m.sqrt(), l1.sqrt(), l2.sqrt(), l3.sqrt(),
+                m.sqrt(),
+                m.sqrt(),
+                m.sqrt(),
+                l1.sqrt(),
+                l2.sqrt(),
+                l3.sqrt(),
             ));
             let sl = scale * l;
             let ma = sl * sl.transpose();
@@ -83,7 +97,10 @@ pub fn arb_params() -> impl Strategy<Value = VehicleParams> {
                 }
             }
             VehicleParams {
-                vehicle: VehicleInfo { name: "random".into(), description: String::new() },
+                vehicle: VehicleInfo {
+                    name: "random".into(),
+                    description: String::new(),
+                },
                 rigid_body: RigidBody {
                     mass_kg: m,
                     cg_m: cg,
@@ -114,12 +131,15 @@ pub fn arb_nu() -> impl Strategy<Value = Vector6<f64>> {
 
 /// Euler angles with |θ| ≤ 80° (away from the singularity).
 pub fn arb_euler() -> impl Strategy<Value = hmauv_model::EulerZyx> {
-    (-3.14..3.14_f64, -1.396..1.396_f64, -3.14..3.14_f64)
+    (-3.1..3.1_f64, -1.396..1.396_f64, -3.1..3.1_f64)
         .prop_map(|(a, b, c)| hmauv_model::EulerZyx::new(a, b, c))
 }
 
 /// The same parameters with all damping removed.
 pub fn undamped(mut p: VehicleParams) -> VehicleParams {
-    p.damping = Damping { linear: [0.0; 6], quadratic: [0.0; 6] };
+    p.damping = Damping {
+        linear: [0.0; 6],
+        quadratic: [0.0; 6],
+    };
     p
 }
