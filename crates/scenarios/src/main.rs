@@ -40,6 +40,18 @@ enum Command {
         #[command(subcommand)]
         command: VehicleCommand,
     },
+    /// Tune a scenario's PID gains (Nelder–Mead on the normalised ISE) and
+    /// write them as a gains file.
+    Tune {
+        /// Scenario TOML file (controller `pid` or `pid_feedforward`).
+        scenario: PathBuf,
+        /// Gains file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Closed-loop runs allowed.
+        #[arg(long, default_value_t = 400)]
+        max_evals: usize,
+    },
     /// List the bundled scenarios.
     List {
         /// Folder to list (default: the workspace's `scenarios/`).
@@ -138,6 +150,28 @@ fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
     Ok(())
 }
 
+fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<(), String> {
+    let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+    let outcome = hmauv_scenarios::tune::tune(&sc, max_evals).map_err(|e| e.to_string())?;
+    let command = format!(
+        "hmauv tune {} --out {} --max-evals {max_evals}",
+        scenario.display(),
+        out.display()
+    );
+    let file = hmauv_scenarios::tune::gains_file(&outcome, &command);
+    let text = file.to_toml_string().map_err(|e| e.to_string())?;
+    write_atomic(out, text.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))?;
+    println!(
+        "{}: J {:.4e} -> {:.4e} in {} runs -> {}",
+        sc.spec.scenario.name,
+        outcome.initial_cost,
+        outcome.result.optim.value,
+        outcome.result.optim.evaluations,
+        out.display()
+    );
+    Ok(())
+}
+
 fn cmd_list(dir: Option<PathBuf>) -> Result<(), String> {
     let dir = dir.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios"));
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -168,6 +202,11 @@ fn main() -> ExitCode {
         Command::Vehicle {
             command: VehicleCommand::Show { vehicle, json },
         } => cmd_vehicle_show(&vehicle, json),
+        Command::Tune {
+            scenario,
+            out,
+            max_evals,
+        } => cmd_tune(&scenario, &out, max_evals),
         Command::List { dir } => cmd_list(dir),
     };
     match result {

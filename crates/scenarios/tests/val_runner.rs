@@ -148,3 +148,20 @@ fn val_open_loop_surge_terminal_speed() {
     let u_term = (-dl + (dl * dl + 4.0 * dq * 10.0).sqrt()) / (2.0 * dq);
     approx::assert_relative_eq!(r.final_nu[0], u_term, max_relative = 1e-6);
 }
+
+/// The tuner never returns worse gains than it started from (Nelder–Mead
+/// keeps its best vertex) and, on the yaw step, improves the normalised ISE.
+#[test]
+fn val_tuner_reduces_cost() {
+    let sc = scenario("step_yaw.toml");
+    let out = hmauv_scenarios::tune::tune(&sc, 40).unwrap();
+    assert!(
+        out.result.optim.value < out.initial_cost,
+        "{} !< {}",
+        out.result.optim.value,
+        out.initial_cost
+    );
+    assert!(out.result.optim.evaluations <= 40 + 19);
+    let f = hmauv_scenarios::tune::gains_file(&out, "hmauv tune …");
+    assert!(f.produced_by.is_some());
+}
