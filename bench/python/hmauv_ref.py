@@ -15,7 +15,8 @@ Supported (anything else is refused with a message naming the file and field):
   (K_p = m w^2 (1 + 2 z/a), K_i = m w^3/a, K_d = m w (2 z + 1/a) - d),
   `explicit` or `file`; optional `integral_limit` clamp (forward-Euler
   integral I_{k+1} = clamp(I_k + e_k T_c), used from the next call on)
-* allocation  `exact` (u = B^-1 tau, polar form f = hypot, alpha = atan2)
+* allocation  `exact` (u = B^-1 tau, polar form f = sqrt(a^2 + b^2),
+  alpha = atan2)
   or `none` (tau applied as commanded); actuators `ideal` (tau = B u(cmd))
   or `dynamic` (exact first-order thrust lag, saturation, rate-limited
   servo with wrapping)
@@ -37,10 +38,9 @@ close to it:
 * M^-1 is computed with nalgebra's Cholesky algorithm and its two triangular
   solves, B^-1 with nalgebra's LU with partial pivoting and its solves, in
   pure Python, so both inverses are the same bits as in Rust.
-* hypot is libm's `hypot` (numpy.hypot calls it; Python's math.hypot is a
-  different, more accurate algorithm and differs in ~0.2 % of last bits).
-  sin, cos, exp, atan2, asin, sqrt are libm's through the math module, as in
-  Rust's std.
+* sin, cos, exp, atan2, asin, sqrt are libm's through the math module, as in
+  Rust's std. (Should hypot come back: Python's math.hypot is not libm's and
+  differs in ~0.2 % of last bits; `hypot` below calls libm through numpy.)
 * f64::round (half away from zero) is emulated; Python's round() is
   half-to-even.
 
@@ -898,12 +898,13 @@ def from_polar(thrust, tilt) -> np.ndarray:
 
 
 def exact_allocate(lay: Layout, tau: np.ndarray, t: float):
-    """exact.rs Exact::solve: u = B^-1 tau; f = hypot, alpha = atan2."""
+    """exact.rs Exact::solve: u = B^-1 tau; f = sqrt(a^2 + b^2), alpha = atan2
+    (matrix.rs to_polar; it used hypot before commit 7e520dc)."""
     for i, v in enumerate(tau.tolist()):
         if not math.isfinite(v):
             raise RefError(f"allocation at t = {t} s: wrench component {i} is not finite: {v}")
     u = mv(lay.b_inv_t, tau).tolist()
-    f = [hypot(u[2 * i], u[2 * i + 1]) for i in range(3)]
+    f = [math.sqrt(u[2 * i] * u[2 * i] + u[2 * i + 1] * u[2 * i + 1]) for i in range(3)]
     a = [math.atan2(u[2 * i + 1], u[2 * i]) for i in range(3)]
     return f, a
 
