@@ -10,7 +10,7 @@ use proptest::prelude::*;
 proptest! {
     /// Invariant: B·u(τ) = τ, u rebuilt from the *polar* commands
     /// (f cos α, f sin α). Tolerance: the backward error of u = B⁻¹τ is
-    /// ≲ c·cond₂(B)·ε·‖τ‖ with cond₂(B) ≈ 8 for the default layout and
+    /// ≲ c·cond₂(B)·ε·‖τ‖ with cond₂(B) ≈ 9.0 for the default layout and
     /// ε = 2.2e-16; the polar round trip adds a few ulp; so the relative
     /// residual is ~1e-14 at worst. 1e-12 leaves two decades of margin yet
     /// fails for any wrong entry of B⁻¹ (which gives O(1) errors).

@@ -127,7 +127,7 @@ fn val_paper_formulas_need_paper_arrangement() {
 proptest! {
     /// Invariant: on the default (symmetric, planar) layout the corrected
     /// superposition is exact: B·u = τ. Tolerance as for `exact`: a handful
-    /// of roundings per component, amplified by cond₂(B) ≈ 8 → ~1e-14;
+    /// of roundings per component, amplified by cond₂(B) ≈ 9.0 → ~1e-14;
     /// 1e-12 still catches any wrong arm or sign (O(1) errors).
     #[test]
     fn prop_paper_corrected_exact_on_default(v in proptest::array::uniform6(-1.0f64..1.0)) {

@@ -6,7 +6,9 @@
 
 mod common;
 
-use hmauv_alloc::{AsPublished, Exact, PaperCorrected, ThrusterLayout, WrenchBox, residual_stats};
+use hmauv_alloc::{
+    AsPublished, Constrained, Exact, PaperCorrected, ThrusterLayout, WrenchBox, residual_stats,
+};
 
 const N: usize = 10_000;
 const SEED: u64 = 3;
@@ -47,6 +49,16 @@ fn val_residual_statistics() {
     println!("as_published    (default): {ap}");
     println!("paper_corrected (default): {pc}");
     println!("exact           (default): {ex}");
+    // Constrained with dt = 0.5 s (Δ = π: any tilt reachable), so only the
+    // ±40 N thrust limits bind: how much of the box is attainable.
+    let co = residual_stats(
+        &mut Constrained::new(layout.clone(), 0.5).unwrap(),
+        N,
+        SEED,
+        &dist,
+    )
+    .unwrap();
+    println!("constrained     (default, dt = 0.5 s): {co}");
     println!("as_published    (offset) : {ap_off}");
     println!("paper_corrected (offset) : {pc_off}");
 
@@ -57,6 +69,9 @@ fn val_residual_statistics() {
     assert_eq!(pc.nan_count, 0);
     assert!(pc.max < 1e-13, "{pc}");
     assert!(ex.max < 1e-13, "{ex}");
+    // W = I here, so the zero command (residual 1) bounds the QP optimum;
+    // 1e-6 covers the solver tolerance.
+    assert!(co.nan_count == 0 && co.max <= 1.0 + 1e-6, "{co}");
     // ... and not off it (ignored z/asymmetry couplings), yet far better than
     // as published.
     assert!(
