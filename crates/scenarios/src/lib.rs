@@ -9,6 +9,7 @@
 //! * [`runner`]: the zero-order-hold loop with divergence checks.
 //! * [`metrics`]: per-DOF RMS, max, NRMSE, ISE.
 //! * [`output`]: `timeseries.csv` and `summary.json`, written atomically.
+//! * [`sweep`]: seeded Monte Carlo sweeps, sharding, CSV and summaries.
 //! * [`tune`]: Nelder–Mead PID tuning on a scenario's normalised ISE.
 
 pub mod config;
@@ -16,6 +17,7 @@ pub mod current;
 pub mod metrics;
 pub mod output;
 pub mod runner;
+pub mod sweep;
 pub mod trajectory;
 pub mod tune;
 

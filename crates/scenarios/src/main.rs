@@ -52,6 +52,22 @@ enum Command {
         #[arg(long, default_value_t = 400)]
         max_evals: usize,
     },
+    /// Run a Monte Carlo sweep; writes DIR/runs.csv and DIR/summary.json
+    /// (with --shard i/n: runs-IIII-of-NNNN.csv, the header only in shard 0,
+    /// so the shards' CSVs concatenate to the whole sweep's).
+    Sweep {
+        /// Sweep TOML file.
+        sweep: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// This machine's part, `i/n` with 0 ≤ i < n.
+        #[arg(long)]
+        shard: Option<String>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// List the bundled scenarios.
     List {
         /// Folder to list (default: the workspace's `scenarios/`).
@@ -172,6 +188,76 @@ fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<(), String>
     Ok(())
 }
 
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard: expected i/n with 0 <= i < n, got `{s}`");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+fn cmd_sweep(path: &Path, out: &Path, shard: Option<&str>, quiet: bool) -> Result<(), String> {
+    use hmauv_scenarios::sweep::{Sweep, rows_csv, run_indices, shard_range, summarize};
+    let sweep = Sweep::load(path).map_err(|e| e.to_string())?;
+    let total = sweep.spec.sweep.runs;
+    let (i, n) = match shard {
+        Some(s) => parse_shard(s)?,
+        None => (0, 1),
+    };
+    let range = shard_range(total, i, n);
+    let bar = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(range.len() as u64)
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(sweep.spec.sweep.name.clone());
+    let started = std::time::Instant::now();
+    let rows = run_indices(&sweep, range.clone(), &|| bar.inc(1)).map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let elapsed = started.elapsed().as_secs_f64();
+    let threshold = sweep.spec.sweep.claim_threshold;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    let (csv_name, json_name) = if shard.is_some() {
+        (
+            format!("runs-{i:04}-of-{n:04}.csv"),
+            format!("summary-{i:04}-of-{n:04}.json"),
+        )
+    } else {
+        ("runs.csv".to_owned(), "summary.json".to_owned())
+    };
+    let csv_path = out.join(csv_name);
+    write_atomic(&csv_path, &rows_csv(&rows, threshold, i == 0))
+        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    let summary = summarize(&sweep.spec.sweep.name, &rows, threshold);
+    let json_path = out.join(json_name);
+    let text = serde_json::to_string_pretty(&summary).expect("serialisable");
+    write_atomic(&json_path, text.as_bytes())
+        .map_err(|e| format!("{}: {e}", json_path.display()))?;
+    println!(
+        "{}: runs {}..{} of {total}: {} completed, pass rate {:.3} (rotational NRMSE < {threshold}), {:.1} s -> {}",
+        sweep.spec.sweep.name,
+        range.start,
+        range.end,
+        summary.completed,
+        summary.pass_rate,
+        elapsed,
+        out.display()
+    );
+    Ok(())
+}
+
 fn cmd_list(dir: Option<PathBuf>) -> Result<(), String> {
     let dir = dir.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios"));
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -207,6 +293,12 @@ fn main() -> ExitCode {
             out,
             max_evals,
         } => cmd_tune(&scenario, &out, max_evals),
+        Command::Sweep {
+            sweep,
+            out,
+            shard,
+            quiet,
+        } => cmd_sweep(&sweep, &out, shard.as_deref(), quiet),
         Command::List { dir } => cmd_list(dir),
     };
     match result {

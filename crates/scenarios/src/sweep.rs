@@ -1,0 +1,502 @@
+//! Monte Carlo robustness sweeps over model, actuator and current
+//! uncertainty.
+//!
+//! A sweep file names a base scenario and the spread of each uncertain
+//! quantity. Run i draws its parameters from a generator seeded by
+//! (seed, i) alone, so any subset of runs — a shard — gives exactly the rows
+//! the whole sweep gives for those runs, in any order of execution.
+//!
+//! The *plant* is perturbed; the controller and allocator keep the nominal
+//! model (they were designed for it), which is what robustness means here.
+//!
+//! ```toml
+//! [sweep]
+//! name = "robustness"
+//! scenario = "../scenarios/spiral.toml"  # relative to this file
+//! runs = 1000
+//! seed = 1
+//! claim_threshold = 0.05                 # the paper's 5 %
+//!
+//! [uncertainty]                          # all optional, default 0
+//! added_mass_rel = 0.1                   # each M_A entry × (1 + U(−a, a))
+//! damping_rel = 0.1                      # each damping derivative × (1 + U(−a, a))
+//! cg_offset_m = 0.005                    # r_g = nominal + U(−c, c) per axis
+//! cb_offset_m = 0.005                    # r_b likewise (independent)
+//! thrust_time_constant_rel = 0.2
+//! tilt_rate_rel = 0.2
+//! thrust_limit_rel = 0.2
+//! current_speed_m_s = [0.0, 0.3]         # U(lo, hi), horizontal, constant
+//! current_direction_rad = [0.0, 6.283185307179586]
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use hmauv_alloc::{SplitMix64, ThrusterLayout};
+use hmauv_model::Vehicle;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{Scenario, ScenarioError};
+use crate::current::CurrentSpec;
+use crate::metrics::DOF_NAMES;
+use crate::runner::{RunResult, Setup, run};
+
+/// `[sweep]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepInfo {
+    /// Identifier.
+    pub name: String,
+    /// Base scenario, relative to the sweep file.
+    pub scenario: PathBuf,
+    /// Number of runs.
+    pub runs: usize,
+    /// Generator seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// A run passes when its rotational NRMSE (range, after the transient)
+    /// is below this.
+    #[serde(default = "default_threshold")]
+    pub claim_threshold: f64,
+}
+
+fn default_threshold() -> f64 {
+    0.05
+}
+
+/// `[uncertainty]`: half-widths of uniform distributions.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Uncertainty {
+    /// Relative spread of every added-mass derivative.
+    #[serde(default)]
+    pub added_mass_rel: f64,
+    /// Relative spread of every damping derivative.
+    #[serde(default)]
+    pub damping_rel: f64,
+    /// CG offset spread per axis, m.
+    #[serde(default)]
+    pub cg_offset_m: f64,
+    /// CB offset spread per axis, m.
+    #[serde(default)]
+    pub cb_offset_m: f64,
+    /// Relative spread of each thruster's time constant.
+    #[serde(default)]
+    pub thrust_time_constant_rel: f64,
+    /// Relative spread of each servo's rate limit.
+    #[serde(default)]
+    pub tilt_rate_rel: f64,
+    /// Relative spread of each thrust limit (both directions together).
+    #[serde(default)]
+    pub thrust_limit_rel: f64,
+    /// Current speed range [lo, hi], m/s.
+    #[serde(default)]
+    pub current_speed_m_s: [f64; 2],
+    /// Current direction range [lo, hi], rad from north.
+    #[serde(default)]
+    pub current_direction_rad: [f64; 2],
+}
+
+/// A whole sweep file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// `[sweep]`.
+    pub sweep: SweepInfo,
+    /// `[uncertainty]`.
+    #[serde(default)]
+    pub uncertainty: Uncertainty,
+}
+
+/// A loaded sweep.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    /// Contents.
+    pub spec: SweepFile,
+    /// The base scenario.
+    pub scenario: Scenario,
+    /// File name for messages.
+    pub file: String,
+}
+
+impl Sweep {
+    /// Parses and validates; `base_dir` resolves the scenario path.
+    pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
+        let spec: SweepFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: file.to_owned(),
+            message: e.to_string().trim_end().replace('\n', " "),
+        })?;
+        let bad = |field: &str, message: String| ScenarioError::Invalid {
+            file: file.to_owned(),
+            field: field.to_owned(),
+            message,
+        };
+        if spec.sweep.runs == 0 {
+            return Err(bad("sweep.runs", "must be ≥ 1".into()));
+        }
+        if !(spec.sweep.claim_threshold.is_finite() && spec.sweep.claim_threshold > 0.0) {
+            return Err(bad(
+                "sweep.claim_threshold",
+                format!("must be finite and > 0, got {}", spec.sweep.claim_threshold),
+            ));
+        }
+        let u = &spec.uncertainty;
+        for (name, v, max) in [
+            ("added_mass_rel", u.added_mass_rel, 0.9),
+            ("damping_rel", u.damping_rel, 0.9),
+            ("cg_offset_m", u.cg_offset_m, 1.0),
+            ("cb_offset_m", u.cb_offset_m, 1.0),
+            ("thrust_time_constant_rel", u.thrust_time_constant_rel, 0.9),
+            ("tilt_rate_rel", u.tilt_rate_rel, 0.9),
+            ("thrust_limit_rel", u.thrust_limit_rel, 0.9),
+        ] {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                return Err(bad(
+                    &format!("uncertainty.{name}"),
+                    format!("must be in [0, {max}], got {v}"),
+                ));
+            }
+        }
+        for (name, r) in [
+            ("current_speed_m_s", u.current_speed_m_s),
+            ("current_direction_rad", u.current_direction_rad),
+        ] {
+            if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
+                return Err(bad(
+                    &format!("uncertainty.{name}"),
+                    format!("must be a finite range [lo, hi] with lo ≤ hi, got {r:?}"),
+                ));
+            }
+        }
+        if u.current_speed_m_s[0] < 0.0 {
+            return Err(bad(
+                "uncertainty.current_speed_m_s",
+                "speeds must be ≥ 0".into(),
+            ));
+        }
+        let scenario = Scenario::load(&base_dir.join(&spec.sweep.scenario))?;
+        Ok(Self {
+            spec,
+            scenario,
+            file: file.to_owned(),
+        })
+    }
+
+    /// Reads a sweep file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Self::from_toml_str(&text, &file, &base)
+    }
+}
+
+/// The parameters drawn for one run (multipliers are 1 at nominal).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Draw {
+    /// Run index.
+    pub run: usize,
+    /// M_A multiplier per DOF (applied to row and column, keeping symmetry).
+    pub added_mass_scale: [f64; 6],
+    /// Damping multiplier per DOF (linear and quadratic together).
+    pub damping_scale: [f64; 6],
+    /// CG offset added, m.
+    pub cg_offset_m: [f64; 3],
+    /// CB offset added, m.
+    pub cb_offset_m: [f64; 3],
+    /// Thruster time-constant multipliers.
+    pub time_constant_scale: [f64; 3],
+    /// Tilt-rate-limit multipliers.
+    pub tilt_rate_scale: [f64; 3],
+    /// Thrust-limit multipliers.
+    pub thrust_limit_scale: [f64; 3],
+    /// Current speed, m/s.
+    pub current_speed_m_s: f64,
+    /// Current direction, rad.
+    pub current_direction_rad: f64,
+}
+
+/// Draws run `run`'s parameters: the generator is seeded by
+/// SplitMix64(seed ⊕ golden·(run + 1)), independent of every other run.
+pub fn draw(u: &Uncertainty, seed: u64, run: usize) -> Draw {
+    let mut rng = SplitMix64::new(seed ^ (run as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut sym = |a: f64| rng.symmetric(a);
+    let added_mass_scale = std::array::from_fn(|_| 1.0 + sym(u.added_mass_rel));
+    let damping_scale = std::array::from_fn(|_| 1.0 + sym(u.damping_rel));
+    let cg_offset_m = std::array::from_fn(|_| sym(u.cg_offset_m));
+    let cb_offset_m = std::array::from_fn(|_| sym(u.cb_offset_m));
+    let time_constant_scale = std::array::from_fn(|_| 1.0 + sym(u.thrust_time_constant_rel));
+    let tilt_rate_scale = std::array::from_fn(|_| 1.0 + sym(u.tilt_rate_rel));
+    let thrust_limit_scale = std::array::from_fn(|_| 1.0 + sym(u.thrust_limit_rel));
+    let lerp = |r: [f64; 2], s: f64| r[0] + (r[1] - r[0]) * 0.5 * (s + 1.0);
+    let s1 = sym(1.0);
+    let s2 = sym(1.0);
+    Draw {
+        run,
+        added_mass_scale,
+        damping_scale,
+        cg_offset_m,
+        cb_offset_m,
+        time_constant_scale,
+        tilt_rate_scale,
+        thrust_limit_scale,
+        current_speed_m_s: lerp(u.current_speed_m_s, s1),
+        current_direction_rad: lerp(u.current_direction_rad, s2),
+    }
+}
+
+/// Applies a draw to a nominal setup's plant (vehicle, actuators, current).
+pub fn perturb(setup: &mut Setup, d: &Draw) -> Result<(), String> {
+    let mut p = setup.vehicle.params().clone();
+    for i in 0..6 {
+        for j in 0..6 {
+            // √(s_i s_j) keeps M_A symmetric and scales the diagonal by s_i.
+            p.added_mass.derivatives[i][j] *=
+                (d.added_mass_scale[i] * d.added_mass_scale[j]).sqrt();
+        }
+        p.damping.linear[i] *= d.damping_scale[i];
+        p.damping.quadratic[i] *= d.damping_scale[i];
+    }
+    let cg0 = p.rigid_body.cg_m;
+    let cb0 = p.cb_m();
+    p.rigid_body.cg_m = std::array::from_fn(|i| cg0[i] + d.cg_offset_m[i]);
+    p.hydrostatics.cb_m = Some(std::array::from_fn(|i| cb0[i] + d.cb_offset_m[i]));
+    let model = setup.vehicle.coriolis_model();
+    setup.vehicle = Vehicle::new(p, "<sweep draw>")
+        .map_err(|e| e.to_string())?
+        .with_coriolis(model);
+    if let Some(layout) = &setup.layout {
+        let mut specs = *layout.thrusters();
+        for (k, s) in specs.iter_mut().enumerate() {
+            s.thrust_time_constant_s *= d.time_constant_scale[k];
+            s.tilt_rate_max_rad_s *= d.tilt_rate_scale[k];
+            s.thrust_max_n *= d.thrust_limit_scale[k];
+            s.thrust_min_n *= d.thrust_limit_scale[k];
+        }
+        setup.layout = Some(ThrusterLayout::new(specs, "<sweep draw>").map_err(|e| e.to_string())?);
+    }
+    if d.current_speed_m_s > 0.0 {
+        let (s, c) = d.current_direction_rad.sin_cos();
+        setup.current = CurrentSpec::Constant {
+            velocity_ned_m_s: [d.current_speed_m_s * c, d.current_speed_m_s * s, 0.0],
+        };
+    }
+    Ok(())
+}
+
+/// One run's outcome.
+#[derive(Debug, Clone)]
+pub struct SweepRow {
+    /// The parameters drawn.
+    pub draw: Draw,
+    /// The result, or why the run failed.
+    pub outcome: Result<RunResult, String>,
+}
+
+/// Runs `runs` (indices into the sweep) in parallel, in index order.
+/// `progress` is called once per finished run (from worker threads).
+pub fn run_indices(
+    sweep: &Sweep,
+    runs: std::ops::Range<usize>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<SweepRow>, ScenarioError> {
+    // Fail fast on a scenario that cannot even be built.
+    Setup::from_scenario(&sweep.scenario)?;
+    let u = sweep.spec.uncertainty;
+    let seed = sweep.spec.sweep.seed;
+    Ok(runs
+        .into_par_iter()
+        .map(|i| {
+            let d = draw(&u, seed, i);
+            let outcome = Setup::from_scenario(&sweep.scenario)
+                .map_err(|e| e.to_string())
+                .and_then(|mut s| {
+                    perturb(&mut s, &d)?;
+                    run(&mut s, None).map_err(|e| e.to_string())
+                });
+            progress();
+            SweepRow { draw: d, outcome }
+        })
+        .collect())
+}
+
+/// The shard `i` of `n` (0-based): runs ⌊i·N/n⌋ .. ⌊(i+1)·N/n⌋.
+pub fn shard_range(total: usize, shard: usize, shards: usize) -> std::ops::Range<usize> {
+    (shard * total / shards)..((shard + 1) * total / shards)
+}
+
+fn fmt(x: f64) -> String {
+    // Shortest round-trip form: deterministic and lossless.
+    format!("{x:?}")
+}
+
+/// The CSV header.
+pub fn csv_header() -> Vec<String> {
+    let mut h: Vec<String> = vec!["run".into(), "status".into(), "error".into()];
+    for (name, n) in [
+        ("added_mass_scale", 6),
+        ("damping_scale", 6),
+        ("cg_offset_m", 3),
+        ("cb_offset_m", 3),
+        ("time_constant_scale", 3),
+        ("tilt_rate_scale", 3),
+        ("thrust_limit_scale", 3),
+    ] {
+        for k in 0..n {
+            h.push(format!("{name}_{k}"));
+        }
+    }
+    h.push("current_speed_m_s".into());
+    h.push("current_direction_rad".into());
+    for d in DOF_NAMES {
+        h.push(format!("rms_{d}"));
+    }
+    for d in DOF_NAMES {
+        h.push(format!("nrmse_range_{d}"));
+    }
+    h.push("rotational_nrmse_range_max".into());
+    h.push("translational_rms_max_m".into());
+    h.push("attitude_angle_rms_rad".into());
+    h.push("pass".into());
+    h
+}
+
+/// CSV text for rows; with `header` the header line first. Concatenating the
+/// shard outputs (header only in shard 0) gives the whole sweep's CSV.
+pub fn rows_csv(rows: &[SweepRow], threshold: f64, header: bool) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    if header {
+        w.write_record(csv_header()).expect("in-memory");
+    }
+    for r in rows {
+        let d = &r.draw;
+        let mut rec: Vec<String> = vec![d.run.to_string()];
+        match &r.outcome {
+            Ok(_) => {
+                rec.push("ok".into());
+                rec.push(String::new());
+            }
+            Err(e) => {
+                rec.push("failed".into());
+                rec.push(e.clone());
+            }
+        }
+        for v in d
+            .added_mass_scale
+            .iter()
+            .chain(&d.damping_scale)
+            .chain(&d.cg_offset_m)
+            .chain(&d.cb_offset_m)
+            .chain(&d.time_constant_scale)
+            .chain(&d.tilt_rate_scale)
+            .chain(&d.thrust_limit_scale)
+        {
+            rec.push(fmt(*v));
+        }
+        rec.push(fmt(d.current_speed_m_s));
+        rec.push(fmt(d.current_direction_rad));
+        match &r.outcome {
+            Ok(res) => {
+                let m = &res.metrics;
+                for x in &m.after_transient {
+                    rec.push(fmt(x.rms));
+                }
+                for x in &m.after_transient {
+                    rec.push(fmt(x.nrmse_range));
+                }
+                let rot = m.rotational_nrmse_range_max();
+                rec.push(fmt(rot));
+                rec.push(fmt(m.translational_rms_max_m()));
+                rec.push(fmt(m.attitude_angle_after_transient.rms));
+                rec.push((rot < threshold).to_string());
+            }
+            Err(_) => {
+                for _ in 0..15 {
+                    rec.push(String::new());
+                }
+                rec.push("false".into());
+            }
+        }
+        w.write_record(&rec).expect("in-memory");
+    }
+    w.into_inner().expect("in-memory")
+}
+
+/// Sweep summary: pass rate of the claim and percentiles.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SweepSummary {
+    /// Sweep name.
+    pub name: String,
+    /// Runs in this summary.
+    pub runs: usize,
+    /// Runs that completed.
+    pub completed: usize,
+    /// Runs that failed, with their reasons (run index, message).
+    pub failures: Vec<(usize, String)>,
+    /// The threshold of the claim.
+    pub claim_threshold: f64,
+    /// Fraction of all runs (failures count as fails) with rotational
+    /// NRMSE(range) below the threshold.
+    pub pass_rate: f64,
+    /// Percentiles 5, 50, 95 and the max of the rotational NRMSE(range).
+    pub rotational_nrmse_percentiles: [f64; 4],
+    /// Percentiles 5, 50, 95 and the max of the translational RMS, m.
+    pub translational_rms_percentiles_m: [f64; 4],
+}
+
+/// Nearest-rank percentile of sorted data.
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((p / 100.0) * sorted.len() as f64).ceil().max(1.0) as usize;
+    sorted[k.min(sorted.len()) - 1]
+}
+
+/// Summarises rows.
+pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary {
+    let mut rot = Vec::new();
+    let mut tr = Vec::new();
+    let mut failures = Vec::new();
+    let mut pass = 0;
+    for r in rows {
+        match &r.outcome {
+            Ok(res) => {
+                let v = res.metrics.rotational_nrmse_range_max();
+                if v < threshold {
+                    pass += 1;
+                }
+                rot.push(v);
+                tr.push(res.metrics.translational_rms_max_m());
+            }
+            Err(e) => failures.push((r.draw.run, e.clone())),
+        }
+    }
+    rot.sort_by(f64::total_cmp);
+    tr.sort_by(f64::total_cmp);
+    let pct = |v: &[f64]| {
+        [
+            percentile(v, 5.0),
+            percentile(v, 50.0),
+            percentile(v, 95.0),
+            percentile(v, 100.0),
+        ]
+    };
+    SweepSummary {
+        name: name.to_owned(),
+        runs: rows.len(),
+        completed: rows.len() - failures.len(),
+        failures,
+        claim_threshold: threshold,
+        pass_rate: if rows.is_empty() {
+            f64::NAN
+        } else {
+            pass as f64 / rows.len() as f64
+        },
+        rotational_nrmse_percentiles: pct(&rot),
+        translational_rms_percentiles_m: pct(&tr),
+    }
+}

@@ -1,0 +1,159 @@
+//! Hardening: every loader fed arbitrary TOML text and arbitrary numbers
+//! returns a value or a clear error, and never panics; a NaN injected into
+//! the wrench mid-run is caught at that step with the time named.
+
+use std::path::Path;
+
+use hmauv_alloc::ThrusterLayout;
+use hmauv_control::GainsFile;
+use hmauv_model::VehicleParams;
+use hmauv_scenarios::Scenario;
+use hmauv_scenarios::config::OpenLoopSpec;
+use hmauv_scenarios::runner::{ControllerBox, RunError, Setup, run};
+use hmauv_scenarios::sweep::Sweep;
+use proptest::prelude::*;
+
+fn root() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+}
+
+/// Feeds `text` to every loader; each must return (Ok or Err), not panic,
+/// and an error must name its source.
+fn all_loaders(text: &str) {
+    let dir = root().join("scenarios");
+    if let Err(e) = VehicleParams::from_toml_str(text, "f.toml") {
+        assert!(e.to_string().starts_with("f.toml"), "{e}");
+    }
+    if let Err(e) = Scenario::from_toml_str(text, "f.toml", &dir) {
+        let s = e.to_string();
+        assert!(s.contains(".toml"), "{s}");
+    }
+    let _ = Sweep::from_toml_str(text, "f.toml", &dir);
+    let _ = ThrusterLayout::from_toml_str(text, "f.toml");
+    let _ = GainsFile::from_toml_str(text, "f.toml");
+}
+
+/// The real files with one number replaced by an arbitrary value
+/// (NaN, ±inf, 0, negatives, huge), at every numeric position.
+fn mutate_numbers(text: &str, pick: usize, value: f64) -> String {
+    let mut count = 0;
+    let mut out = String::new();
+    for line in text.lines() {
+        let mut l = line.to_owned();
+        if let Some((k, v)) = line.split_once('=') {
+            let v = v.trim();
+            if v.parse::<f64>().is_ok() {
+                if count == pick {
+                    l = format!("{k}= {}", toml_float(value));
+                }
+                count += 1;
+            }
+        }
+        out.push_str(&l);
+        out.push('\n');
+    }
+    out
+}
+
+fn toml_float(v: f64) -> String {
+    if v.is_nan() {
+        "nan".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{v:?}")
+    }
+}
+
+fn numbers() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(0.0),
+        Just(-1.0),
+        Just(1e300),
+        -1e6..1e6_f64,
+    ]
+}
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5EED),
+        ..ProptestConfig::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config(512))]
+
+    /// Arbitrary text (mostly not TOML) never panics a loader.
+    #[test]
+    fn prop_arbitrary_text_never_panics(text in "\\PC{0,200}") {
+        all_loaders(&text);
+    }
+
+    /// TOML-shaped text with random keys and values never panics a loader.
+    #[test]
+    fn prop_toml_shaped_text_never_panics(
+        sections in prop::collection::vec(("[a-z_]{1,12}", prop::collection::vec(("[a-z_]{1,12}", numbers()), 0..5)), 0..5)
+    ) {
+        let mut text = String::new();
+        for (name, kvs) in &sections {
+            text.push_str(&format!("[{name}]\n"));
+            for (k, v) in kvs {
+                text.push_str(&format!("{k} = {}\n", toml_float(*v)));
+            }
+        }
+        all_loaders(&text);
+    }
+
+    /// Real vehicle and scenario files with one number replaced: the loaders
+    /// either accept the value or name the field; building and (briefly)
+    /// running never panics.
+    #[test]
+    fn prop_mutated_real_files_never_panic(pick in 0usize..60, value in numbers()) {
+        let vehicle = std::fs::read_to_string(root().join("vehicles/hm_auv.toml")).unwrap();
+        let v = mutate_numbers(&vehicle, pick, value);
+        match VehicleParams::from_toml_str(&v, "v.toml") {
+            Ok(p) => { let _ = ThrusterLayout::from_vehicle(&p, "v.toml"); }
+            Err(e) => prop_assert!(e.to_string().starts_with("v.toml: "), "{e}"),
+        }
+        let scenario = std::fs::read_to_string(root().join("scenarios/spiral.toml")).unwrap();
+        let s = mutate_numbers(&scenario, pick % 12, value);
+        if let Ok(mut sc) = Scenario::from_toml_str(&s, "s.toml", &root().join("scenarios")) {
+            sc.spec.scenario.duration_s = sc.spec.scenario.duration_s.min(0.2);
+            if let Ok(mut setup) = Setup::from_scenario(&sc) {
+                let _ = run(&mut setup, None);
+            }
+        }
+    }
+}
+
+/// A NaN in the wrench at t = 0.5 s is caught at that control step, with
+/// the time and the component named, before it reaches the state.
+#[test]
+fn val_nan_wrench_mid_run_is_caught() {
+    let sc = Scenario::load(&root().join("scenarios/open_loop_model_check.toml")).unwrap();
+    let mut setup = Setup::from_scenario(&sc).unwrap();
+    let mut ol = match &setup.controller {
+        ControllerBox::None(ol) => ol.clone(),
+        _ => unreachable!(),
+    };
+    ol.schedule.push(hmauv_scenarios::config::WrenchSegment {
+        start_s: 0.5,
+        tau: [1.0, 0.0, f64::NAN, 0.0, 0.0, 0.0],
+    });
+    setup.controller = ControllerBox::None(OpenLoopSpec {
+        schedule: ol.schedule,
+    });
+    match run(&mut setup, None) {
+        Err(RunError::NonFiniteWrench { t_s, index, .. }) => {
+            approx::assert_relative_eq!(t_s, 0.5, epsilon = 1e-12);
+            assert_eq!(index, 2);
+        }
+        other => panic!("expected NonFiniteWrench, got {other:?}"),
+    }
+}
