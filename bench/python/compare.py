@@ -115,6 +115,9 @@ def main(argv=None) -> int:
             print(f"worst relative difference per time window ({args.windows} windows), column {worst['column']}:")
             print("  " + " ".join(f"{w:.2e}" for w in worst.get("windows", [])))
         print(f"rows {a.shape[0]}, bit-identical values {n_ident}/{n_values}")
+        if worst["max_rel_diff"] == 0.0:
+            print(f"all {len(cols)} columns agree exactly (worst relative difference 0); rtol {args.rtol:g}: PASS")
+            return 0
         print(f"worst column: {worst['column']}: relative difference {worst['max_rel_diff']:.3e} "
               f"(abs {worst['max_abs_diff']:.3e}, scale {worst['scale']:.4g}) at t = {worst_t} s; "
               f"rtol {args.rtol:g}: {'PASS' if ok else 'FAIL'}")

@@ -151,13 +151,13 @@ def mv(at: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.add.reduce(at * x[:, None], axis=0)
 
 
-def ncross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product of numpy 3-vectors with nalgebra's operation order."""
-    return a[[1, 2, 0]] * b[[2, 0, 1]] - a[[2, 0, 1]] * b[[1, 2, 0]]
-
-
-_I120 = [1, 2, 0]
-_I201 = [2, 0, 1]
+# Index arrays for the three cross products of C(nu) nu, (a x b) with
+# (a, b) = (v2, p1), (v1, p1), (v2, p2), nu = [v1; v2], p = M nu = [p1; p2]:
+# component i of a x b is a[i+1] b[i+2] - a[i+2] b[i+1] (indices mod 3).
+_CA1 = np.array([4, 5, 3, 1, 2, 0, 4, 5, 3], dtype=np.intp)
+_CB2 = np.array([2, 0, 1, 2, 0, 1, 5, 3, 4], dtype=np.intp)
+_CA2 = np.array([5, 3, 4, 2, 0, 1, 5, 3, 4], dtype=np.intp)
+_CB1 = np.array([1, 2, 0, 1, 2, 0, 4, 5, 3], dtype=np.intp)
 
 
 # --------------------------------------------------------------------------
@@ -734,9 +734,10 @@ class Plant:
         """nu_dot = M^-1 (tau - (C(nu) nu + D(nu) nu) - g(eta))."""
         v = self.v
         p = mv(v.m_t, nu)
-        v1, v2 = nu[:3], nu[3:]
-        p1, p2 = p[:3], p[3:]
-        c = np.concatenate((ncross(v2, p1), ncross(v1, p1) + ncross(v2, p2)))
+        # coriolis.rs coriolis_times: [v2 x p1 ; v1 x p1 + v2 x p2], the three
+        # cross products as one 9-vector a_y b_z - a_z b_y, ... (same operations)
+        cr = nu[_CA1] * p[_CB2] - nu[_CA2] * p[_CB1]
+        c = np.concatenate((cr[:3], cr[3:6] + cr[6:]))
         d = (v.lin + v.quad * np.abs(nu)) * nu
         rhs = tau - (c + d)
         if self.lever is not None:
@@ -951,6 +952,7 @@ class RunResult:
     control_steps: int
     integration_steps: int
     wall_s: float
+    cpu_s: float = 0.0
 
 
 def simulate(c: Config, log: bool = True) -> RunResult:
@@ -978,6 +980,7 @@ def simulate(c: Config, log: bool = True) -> RunResult:
     rows = [] if log else None
     k_int = 0
     t0 = time.perf_counter()
+    c0 = time.process_time()
     for k in range(n_control):
         t = 0.0 + float(k) * tc
         eta_d, eta_d_dot = spiral_reference(c, t)
@@ -1023,7 +1026,8 @@ def simulate(c: Config, log: bool = True) -> RunResult:
                 if abs(xl[i]) > maxspd:
                     raise RefError(f"diverged at t = {tn} s: nu[{i + 6 - nst}] = {xl[i]} exceeds simulation.max_speed")
     wall = time.perf_counter() - t0
-    return RunResult(rows, n_control, k_int, wall)
+    cpu = time.process_time() - c0
+    return RunResult(rows, n_control, k_int, wall, cpu)
 
 
 def write_csv(path: Path, rows) -> None:

@@ -15,6 +15,8 @@ Fields:
                    includes 1/(T_c/h) of a control update: PID, allocation)
   steps_per_s      integration steps per second
   real_time_factor simulated seconds per wall-clock second
+  cpu_s, cpu_ns_per_step  the same from the process CPU time (less sensitive
+                   to other jobs on a shared machine)
   control_steps, integration_steps, wall_s, wall_s_all (every repeat)
 
 A Rust xtask can run this and the Rust loop on the same scenario and print
@@ -47,11 +49,12 @@ def main(argv=None) -> int:
         return 2
     try:
         cfg = hmauv_ref.load_scenario(args.scenario)
-        walls = []
+        walls, cpus = [], []
         res = None
         for _ in range(args.repeats):
             res = hmauv_ref.simulate(cfg, log=args.log)
             walls.append(res.wall_s)
+            cpus.append(res.cpu_s)
     except hmauv_ref.RefError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -69,6 +72,8 @@ def main(argv=None) -> int:
         "simulated_s": sim_s,
         "wall_s": best,
         "wall_s_all": walls,
+        "cpu_s": min(cpus),
+        "cpu_ns_per_step": min(cpus) / steps * 1e9,
         "ns_per_step": best / steps * 1e9,
         "steps_per_s": steps / best,
         "real_time_factor": sim_s / best,
