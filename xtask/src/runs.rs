@@ -1,0 +1,362 @@
+//! The closed-loop runs of the report: the spiral ablations, the Eq. 18
+//! ablation and the per-DOF steps of claim 1. Every run starts from a
+//! bundled scenario file and changes one thing; a run that fails (diverges,
+//! NaN, singularity) is kept as a finding with its error message.
+
+use std::path::Path;
+
+use hmauv_model::FixedStep;
+use hmauv_scenarios::config::{
+    ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
+    DerivativeChoice, InitialCondition, NanPolicy, PidLawChoice, ScenarioFile,
+};
+use hmauv_scenarios::current::CurrentSpec;
+use hmauv_scenarios::runner::AllocatorBox;
+use hmauv_scenarios::trajectory::Step;
+use hmauv_scenarios::{LogRow, RunResult, Scenario, Setup, TrajectorySpec};
+use rayon::prelude::*;
+
+use crate::variants::{AsPublishedWithoutEq18, PaperCorrectedWithoutEq18};
+
+/// An allocator the scenario files cannot name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AllocOverride {
+    /// [`AsPublishedWithoutEq18`].
+    AsPublishedWithoutEq18,
+    /// [`PaperCorrectedWithoutEq18`].
+    PaperCorrectedWithoutEq18,
+}
+
+/// One run: a base scenario and a change.
+#[derive(Debug, Clone)]
+pub struct RunSpec {
+    /// Identifier (CSV key, snapshot key).
+    pub id: &'static str,
+    /// Ablation group (table section).
+    pub group: &'static str,
+    /// What differs from the base, for the table.
+    pub label: &'static str,
+    /// Base scenario file, relative to the workspace root.
+    pub base: &'static str,
+    /// The change.
+    pub modify: fn(&mut ScenarioFile),
+    /// An allocator built here instead of the scenario's.
+    pub alloc_override: Option<AllocOverride>,
+    /// Keep the time series (for figures).
+    pub keep_log: bool,
+}
+
+/// What a run gave.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    /// Finished.
+    Done(Box<RunResult>),
+    /// Stopped with this error (a finding, not a crash).
+    Failed(String),
+}
+
+/// A run and its outcome.
+#[derive(Debug, Clone)]
+pub struct RunRecord {
+    /// What was run.
+    pub spec: RunSpec,
+    /// Scenario as run (for the conditions columns).
+    pub scenario: Option<ScenarioFile>,
+    /// Outcome.
+    pub outcome: Outcome,
+    /// Time series, when asked for and the run finished.
+    pub log: Vec<LogRow>,
+}
+
+impl RunRecord {
+    /// The result, if the run finished.
+    pub fn result(&self) -> Option<&RunResult> {
+        match &self.outcome {
+            Outcome::Done(r) => Some(r),
+            Outcome::Failed(_) => None,
+        }
+    }
+}
+
+/// The primary spiral (ω = π/10).
+pub const SPIRAL: &str = "scenarios/spiral.toml";
+/// Everything as printed.
+pub const SPIRAL_AS_PUBLISHED: &str = "scenarios/spiral_as_published.toml";
+
+fn nothing(_: &mut ScenarioFile) {}
+
+fn as_published_alloc(s: &mut ScenarioFile) {
+    s.allocation.allocator = AllocatorChoice::AsPublished;
+    s.allocation.nan_policy = NanPolicy::HoldLast;
+}
+
+/// The spiral ablations, one factor at a time from `scenarios/spiral.toml`,
+/// plus the all-as-printed loop.
+pub fn ablation_specs() -> Vec<RunSpec> {
+    let s = |id, group, label, modify: fn(&mut ScenarioFile)| RunSpec {
+        id,
+        group,
+        label,
+        base: SPIRAL,
+        modify,
+        alloc_override: None,
+        keep_log: false,
+    };
+    let mut v = vec![
+        RunSpec {
+            keep_log: true,
+            ..s(
+                "baseline",
+                "baseline",
+                "baseline: corrected PID, exact allocation, dynamic actuators, RK4, Euler angles, ω = π/10",
+                nothing,
+            )
+        },
+        s(
+            "alloc_as_published",
+            "allocation",
+            "allocation: Eq. 17–20 as printed (NaN periods hold the last command)",
+            as_published_alloc,
+        ),
+        s(
+            "alloc_paper_corrected",
+            "allocation",
+            "allocation: paper's superposition corrected",
+            |f| f.allocation.allocator = AllocatorChoice::PaperCorrected,
+        ),
+        s(
+            "alloc_constrained",
+            "allocation",
+            "allocation: constrained (thrust and tilt-rate limits)",
+            |f| f.allocation.allocator = AllocatorChoice::Constrained,
+        ),
+        s(
+            "actuators_ideal",
+            "actuators",
+            "actuators: ideal (no lag, no limits)",
+            |f| f.allocation.actuators = ActuatorChoice::Ideal,
+        ),
+        s(
+            "pid_eq16_as_printed",
+            "PID law",
+            "PID: Eq. 16 as printed (K_p twice, no derivative)",
+            |f| {
+                if let ControllerSpec::Pid { law, .. } = &mut f.controller {
+                    *law = PidLawChoice::AsPublishedEq16;
+                }
+            },
+        ),
+        s(
+            "pid_eq15_derivative",
+            "PID law",
+            "PID: derivative of Eq. 15 (ė = −Jν)",
+            |f| {
+                if let ControllerSpec::Pid { derivative, .. } = &mut f.controller {
+                    *derivative = DerivativeChoice::PaperEq15;
+                }
+            },
+        ),
+        RunSpec {
+            base: "scenarios/spiral_pi16.toml",
+            ..s(
+                "omega_pi16",
+                "ω",
+                "ω = π/16 (the other reading of Eq. 22)",
+                nothing,
+            )
+        },
+        s(
+            "integrator_euler",
+            "integrator",
+            "integrator: explicit Euler (Eq. 21), h = 1 ms",
+            |f| f.simulation.integrator = FixedStep::Euler,
+        ),
+        s(
+            "integrator_euler_quaternion",
+            "integrator",
+            "integrator: explicit Euler, h = 1 ms, with the quaternion attitude state",
+            |f| {
+                f.simulation.integrator = FixedStep::Euler;
+                f.simulation.attitude = AttitudeMode::Quaternion;
+            },
+        ),
+        s(
+            "initial_on_trajectory",
+            "initial state",
+            "initial state: on the trajectory (η = η_d(0), ν = J⁻¹η̇_d(0)) instead of at rest",
+            |f| f.simulation.initial = InitialCondition::OnTrajectory,
+        ),
+        s(
+            "attitude_quaternion",
+            "attitude",
+            "attitude state: unit quaternion",
+            |f| f.simulation.attitude = AttitudeMode::Quaternion,
+        ),
+        RunSpec {
+            base: "scenarios/spiral_feedforward.toml",
+            ..s(
+                "controller_pid_ff",
+                "controller",
+                "controller: PID + computed-torque feedforward",
+                nothing,
+            )
+        },
+        RunSpec {
+            base: "scenarios/spiral_sliding_mode.toml",
+            ..s(
+                "controller_smc",
+                "controller",
+                "controller: sliding mode (quaternion state, constrained allocation)",
+                nothing,
+            )
+        },
+        s(
+            "current_constant",
+            "current",
+            "current: constant 0.2 m/s towards north",
+            |f| {
+                f.current = CurrentSpec::Constant {
+                    velocity_ned_m_s: [0.2, 0.0, 0.0],
+                }
+            },
+        ),
+        s(
+            "coriolis_eq10",
+            "model",
+            "model: C_RB of Eq. 10 as printed",
+            |f| f.simulation.coriolis = CoriolisChoice::AsPublishedEq10,
+        ),
+        RunSpec {
+            base: SPIRAL_AS_PUBLISHED,
+            keep_log: true,
+            ..s(
+                "all_as_published",
+                "as printed",
+                "everything as printed: Eq. 10, 15, 16, 17–20, 21",
+                nothing,
+            )
+        },
+    ];
+    v.extend(eq18_specs());
+    v
+}
+
+/// The Eq. 18 ablation: the allocation with and without its sway–yaw term,
+/// as printed and corrected, all else the baseline.
+pub fn eq18_specs() -> Vec<RunSpec> {
+    let base = RunSpec {
+        id: "",
+        group: "Eq. 18",
+        label: "",
+        base: SPIRAL,
+        modify: as_published_alloc,
+        alloc_override: None,
+        keep_log: false,
+    };
+    vec![
+        RunSpec {
+            id: "eq18_as_published_without",
+            label: "allocation: Eq. 17–20 as printed without the Eq. 18 term",
+            alloc_override: Some(AllocOverride::AsPublishedWithoutEq18),
+            ..base.clone()
+        },
+        RunSpec {
+            id: "eq18_corrected_without",
+            label: "allocation: corrected superposition without its sway–yaw couple",
+            modify: |f| f.allocation.allocator = AllocatorChoice::PaperCorrected,
+            alloc_override: Some(AllocOverride::PaperCorrectedWithoutEq18),
+            ..base
+        },
+    ]
+}
+
+/// Step amplitudes of claim 1: 1 m in x, y, z; 0.5 rad in φ, θ, ψ.
+pub const STEP_AMPLITUDE: [f64; 6] = [1.0, 1.0, 1.0, 0.5, 0.5, 0.5];
+
+/// One smoothed step per DOF (1 s start, 2 s rise, 20 s long, metrics after
+/// 10 s), the baseline's controller, allocation and actuators.
+pub fn step_specs() -> Vec<RunSpec> {
+    fn step(f: &mut ScenarioFile, dof: usize) {
+        f.trajectory = Some(TrajectorySpec::Step(Step {
+            dof,
+            amplitude: STEP_AMPLITUDE[dof],
+            start_s: 1.0,
+            rise_s: 2.0,
+        }));
+        f.scenario.duration_s = 20.0;
+        f.scenario.transient_s = 10.0;
+    }
+    let s = |id, label, modify: fn(&mut ScenarioFile)| RunSpec {
+        id,
+        group: "step",
+        label,
+        base: SPIRAL,
+        modify,
+        alloc_override: None,
+        keep_log: false,
+    };
+    vec![
+        s("step_x", "x step 1 m", |f| step(f, 0)),
+        s("step_y", "y step 1 m", |f| step(f, 1)),
+        s("step_z", "z step 1 m", |f| step(f, 2)),
+        s("step_phi", "φ step 0.5 rad", |f| step(f, 3)),
+        s("step_theta", "θ step 0.5 rad", |f| step(f, 4)),
+        s("step_psi", "ψ step 0.5 rad", |f| step(f, 5)),
+    ]
+}
+
+fn execute(root: &Path, spec: &RunSpec) -> RunRecord {
+    let mut record = RunRecord {
+        spec: spec.clone(),
+        scenario: None,
+        outcome: Outcome::Failed(String::new()),
+        log: Vec::new(),
+    };
+    let mut sc = match Scenario::load(&root.join(spec.base)) {
+        Ok(sc) => sc,
+        Err(e) => {
+            record.outcome = Outcome::Failed(format!("scenario: {e}"));
+            return record;
+        }
+    };
+    (spec.modify)(&mut sc.spec);
+    record.scenario = Some(sc.spec.clone());
+    let built = sc.validate().and_then(|()| Setup::from_scenario(&sc));
+    let mut setup = match built {
+        Ok(s) => s,
+        Err(e) => {
+            record.outcome = Outcome::Failed(format!("set-up: {e}"));
+            return record;
+        }
+    };
+    if let (Some(o), Some(layout)) = (spec.alloc_override, setup.layout.clone()) {
+        setup.allocator = match o {
+            AllocOverride::AsPublishedWithoutEq18 => {
+                AllocatorBox::Some(Box::new(AsPublishedWithoutEq18::new(layout)))
+            }
+            AllocOverride::PaperCorrectedWithoutEq18 => {
+                match PaperCorrectedWithoutEq18::new(layout) {
+                    Ok(a) => AllocatorBox::Some(Box::new(a)),
+                    Err(e) => {
+                        record.outcome = Outcome::Failed(format!("set-up: {e}"));
+                        return record;
+                    }
+                }
+            }
+        };
+    }
+    let mut log = Vec::new();
+    let out = hmauv_scenarios::run(&mut setup, spec.keep_log.then_some(&mut log));
+    record.outcome = match out {
+        Ok(r) => Outcome::Done(Box::new(r)),
+        Err(e) => Outcome::Failed(e.to_string()),
+    };
+    record.log = log;
+    record
+}
+
+/// Runs every spec (in parallel; the order of the result is the order of
+/// `specs`, and each run is independent, so the output is deterministic).
+pub fn run_all(root: &Path, specs: &[RunSpec]) -> Vec<RunRecord> {
+    specs.par_iter().map(|s| execute(root, s)).collect()
+}
