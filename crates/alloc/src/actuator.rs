@@ -88,6 +88,9 @@ pub enum ActuatorError {
 pub struct Actuators {
     layout: ThrusterLayout,
     state: ActuatorState,
+    /// e^(−dt/T_i) for the last dt seen (the runner's dt never changes, so
+    /// the three exponentials are computed once per run).
+    decay: Option<(f64, [f64; 3])>,
 }
 
 impl Actuators {
@@ -99,7 +102,11 @@ impl Actuators {
                 *a = a.clamp(lo, hi);
             }
         }
-        Self { layout, state }
+        Self {
+            layout,
+            state,
+            decay: None,
+        }
     }
 
     /// From a given state (finite, thrust within limits, tilt within a
@@ -128,7 +135,11 @@ impl Actuators {
                 st.tilt_rad[i] = wrap_angle(a);
             }
         }
-        Ok(Self { layout, state: st })
+        Ok(Self {
+            layout,
+            state: st,
+            decay: None,
+        })
     }
 
     /// The current state.
@@ -161,12 +172,23 @@ impl Actuators {
                 }
             }
         }
+        let decay = match self.decay {
+            Some((dt, d)) if dt.to_bits() == dt_s.to_bits() => d,
+            _ => {
+                let specs = self.layout.thrusters();
+                let d: [f64; 3] = std::array::from_fn(|i| {
+                    let t = specs[i].thrust_time_constant_s;
+                    if t > 0.0 { (-dt_s / t).exp() } else { 0.0 }
+                });
+                self.decay = Some((dt_s, d));
+                d
+            }
+        };
         for (i, spec) in self.layout.thrusters().iter().enumerate() {
             let f_cmd = cmd.thrust_n[i].clamp(spec.thrust_min_n, spec.thrust_max_n);
-            let t = spec.thrust_time_constant_s;
             let f = &mut self.state.thrust_n[i];
-            *f = if t > 0.0 {
-                f_cmd + (*f - f_cmd) * (-dt_s / t).exp()
+            *f = if spec.thrust_time_constant_s > 0.0 {
+                f_cmd + (*f - f_cmd) * decay[i]
             } else {
                 f_cmd
             };

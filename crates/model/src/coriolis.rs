@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 
-use crate::frames::{skew, stack};
+use crate::frames::{matvec6, skew, stack};
 use crate::params::VehicleParams;
 
 /// C(ν) of any symmetric 6×6 inertia matrix M in the skew-symmetric form of
@@ -33,7 +33,7 @@ pub fn coriolis_matrix(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
 /// C is linear in M, so (C_RB + C_A)(ν)ν = this with M = M_RB + M_A.
 #[inline]
 pub fn coriolis_times(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
-    let p = m * nu;
+    let p = matvec6(m, nu);
     let p1 = Vector3::new(p[0], p[1], p[2]);
     let p2 = Vector3::new(p[3], p[4], p[5]);
     let v1 = Vector3::new(nu[0], nu[1], nu[2]);

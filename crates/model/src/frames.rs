@@ -265,6 +265,27 @@ pub struct NedPoseAccel(pub Vector6<f64>);
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NedGeneralizedForce(pub Vector6<f64>);
 
+/// y = M x for a 6×6 matrix, accumulated column by column
+/// (y = Σ_j M[:, j] x_j in j order, the order nalgebra's own product uses,
+/// so results are bit-identical to `m * x`), written out so it inlines into
+/// the derivative evaluation.
+#[inline(always)]
+pub fn matvec6(m: &Matrix6<f64>, x: &Vector6<f64>) -> Vector6<f64> {
+    let a = m.as_slice();
+    let mut y = [0.0; 6];
+    for (i, yi) in y.iter_mut().enumerate() {
+        *yi = a[i] * x[0];
+    }
+    for j in 1..6 {
+        let xj = x[j];
+        let col = &a[6 * j..6 * j + 6];
+        for (yi, c) in y.iter_mut().zip(col) {
+            *yi += c * xj;
+        }
+    }
+    Vector6::from(y)
+}
+
 #[inline]
 pub(crate) fn stack(top: &Vector3<f64>, bottom: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(top[0], top[1], top[2], bottom[0], bottom[1], bottom[2])
@@ -502,9 +523,14 @@ impl Jacobian {
     }
 }
 
-/// Wraps an angle to (−π, π].
+/// Wraps an angle to (−π, π]: a − 2π·round(a/2π), with −π moved to +π.
+/// Angles already in (−π, π] return unchanged without the division and
+/// rounding (the common case; bit-identical to the general formula there).
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
+    if a > -core::f64::consts::PI && a <= core::f64::consts::PI {
+        return a;
+    }
     let two_pi = core::f64::consts::TAU;
     let mut w = a - two_pi * (a / two_pi).round();
     // `round` leaves w in [−π, π]; move −π to +π.

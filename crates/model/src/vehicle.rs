@@ -5,7 +5,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 
 use crate::coriolis::{c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_times};
 use crate::damping::DampingCoefficients;
-use crate::frames::{Body, BodyVelocity, BodyWrench, Ned, Rotation, Vec3, stack};
+use crate::frames::{Body, BodyVelocity, BodyWrench, Ned, Rotation, Vec3, matvec6, stack};
 use crate::mass::{m_a, m_rb};
 use crate::params::{ParamError, VehicleParams};
 use crate::restoring::Hydrostatic;
@@ -42,6 +42,8 @@ pub struct Vehicle {
     m_inv: Matrix6<f64>,
     damping: DampingCoefficients,
     hydrostatic: Hydrostatic,
+    /// g(η) ≡ 0 (W = B, r_g = r_b): the term is skipped.
+    g_vanishes: bool,
     coriolis: CoriolisModel,
 }
 
@@ -78,6 +80,7 @@ impl Vehicle {
             m,
             m_inv,
             damping,
+            g_vanishes: hydrostatic.vanishes(),
             hydrostatic,
             coriolis: CoriolisModel::SkewSymmetric,
         })
@@ -184,13 +187,13 @@ impl Vehicle {
                     CoriolisModel::AsPublishedEq10 => c_rb_as_published_eq10(&self.params, nu) * nu,
                 };
                 rhs -= c_rb_nu + coriolis_times(&self.m_a, &nu_r) + self.damping.times(&nu_r);
-                rhs += self.m_a * stack(&vc_dot, &Vector3::zeros());
+                rhs += matvec6(&self.m_a, &stack(&vc_dot, &Vector3::zeros()));
             }
         }
-        if !self.hydrostatic.vanishes() {
+        if !self.g_vanishes {
             let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
             rhs -= self.hydrostatic.g(&down);
         }
-        self.m_inv * rhs
+        matvec6(&self.m_inv, &rhs)
     }
 }

@@ -48,6 +48,18 @@ proptest! {
         }
     }
 
+    /// The hot path's hand-written 6×6 product is bit-identical to
+    /// nalgebra's (same summation order): tolerance 0, compared as bits.
+    #[test]
+    fn prop_matvec6_bit_identical_to_nalgebra(p in arb_params(), nu in arb_nu()) {
+        let m = m_rb(&p) + m_a(&p);
+        let ours = hmauv_model::frames::matvec6(&m, &nu);
+        let theirs = m * nu;
+        for i in 0..6 {
+            prop_assert_eq!(ours[i].to_bits(), theirs[i].to_bits());
+        }
+    }
+
     /// The paper's C_ADD (Eq. 10, printed from the derivatives) equals the
     /// Theorem 3.2 form of M_A: the printed C_A is right. Same float
     /// operations up to reordering, so 1e-12 relative.
