@@ -621,3 +621,36 @@ impl Figure for AblationFigure<'_> {
         )
     }
 }
+
+/// Panels of lines stacked vertically (titles, axis descriptions, lines).
+pub struct PanelsFigure {
+    /// Figure title.
+    pub title: String,
+    /// (panel title, x description, y description, lines).
+    pub panels: Vec<(String, String, String, Vec<Line>)>,
+}
+
+impl Figure for PanelsFigure {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
+        let area = area.titled(&self.title, (FONT, 24)).map_err(e)?;
+        let parts = area.split_evenly((self.panels.len().max(1), 1));
+        for (p, (t, x, y, lines)) in parts.iter().zip(&self.panels) {
+            line_panel(p, t, x, y, lines)?;
+        }
+        Ok(())
+    }
+}
+
+/// θ error over time of a run, deg (wrapped), every 5th sample.
+pub fn pitch_error_line(name: &str, log: &[LogRow], color_index: usize) -> Line {
+    let deg = 180.0 / std::f64::consts::PI;
+    let pts = decimate(log, 5)
+        .map(|r| {
+            (
+                r.t_s,
+                deg * hmauv_model::frames::wrap_angle(r.eta_d[4] - r.eta[4]),
+            )
+        })
+        .collect();
+    Line::new(name, pts, PALETTE[color_index % PALETTE.len()]).break_over(180.0)
+}

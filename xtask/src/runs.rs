@@ -238,8 +238,23 @@ pub fn ablation_specs() -> Vec<RunSpec> {
         },
     ];
     v.extend(eq18_specs());
+    for r in &mut v {
+        if LOGGED.contains(&r.id) {
+            r.keep_log = true;
+        }
+    }
     v
 }
+
+/// Runs whose time series the figures need.
+const LOGGED: [&str; 6] = [
+    "baseline",
+    "all_as_published",
+    "alloc_as_published",
+    "alloc_paper_corrected",
+    "eq18_as_published_without",
+    "eq18_corrected_without",
+];
 
 /// The Eq. 18 ablation: the allocation with and without its sway–yaw term,
 /// as printed and corrected, all else the baseline.
@@ -251,7 +266,7 @@ pub fn eq18_specs() -> Vec<RunSpec> {
         base: SPIRAL,
         modify: as_published_alloc,
         alloc_override: None,
-        keep_log: false,
+        keep_log: true,
     };
     vec![
         RunSpec {

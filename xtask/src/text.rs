@@ -245,6 +245,18 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
     let ablations = all;
     for r in ablations.iter().chain(&steps) {
         let status = match &r.outcome {
+            runs::Outcome::Done(res) if r.spec.group == "step" => {
+                let i = steps
+                    .iter()
+                    .position(|s| s.spec.id == r.spec.id)
+                    .unwrap_or(0);
+                let e = res.metrics.after_transient[i].max_abs;
+                format!(
+                    "stepped DOF max |e| after 10 s: {} ({} of the step)",
+                    sig(e, 3),
+                    pct(e / STEP_AMPLITUDE[i])
+                )
+            }
             runs::Outcome::Done(res) => format!(
                 "rot NRMSE {}, trans RMS {} m",
                 pct(rot_nrmse(res)),
@@ -379,6 +391,41 @@ fn figures(d: &Data) -> Result<Vec<ReportFile>, ReportError> {
             plots::render(&ActuatorFigure { log, title: &t4 }),
         )?;
     }
+    let lines = |pairs: [(&str, &str); 2]| -> Vec<plots::Line> {
+        pairs
+            .iter()
+            .enumerate()
+            .filter_map(|(k, (id, name))| {
+                d.run(id)
+                    .filter(|r| !r.log.is_empty())
+                    .map(|r| plots::pitch_error_line(name, &r.log, if k == 0 { 0 } else { 1 }))
+            })
+            .collect()
+    };
+    let eq18 = plots::PanelsFigure {
+        title: "Claim 5: pitch error with and without the sway–yaw term of Eq. 18".into(),
+        panels: vec![
+            (
+                "allocation as printed (Eq. 17–20)".into(),
+                "time t, s".into(),
+                "pitch error e_θ, deg".into(),
+                lines([
+                    ("alloc_as_published", "with Eq. 18"),
+                    ("eq18_as_published_without", "without Eq. 18"),
+                ]),
+            ),
+            (
+                "corrected superposition".into(),
+                "time t, s".into(),
+                "pitch error e_θ, deg".into(),
+                lines([
+                    ("alloc_paper_corrected", "with the sway–yaw couple"),
+                    ("eq18_corrected_without", "without"),
+                ]),
+            ),
+        ],
+    };
+    push("eq18_pitch", plots::render(&eq18))?;
     let bars: Vec<Bar> = d
         .ablations
         .iter()
@@ -756,6 +803,13 @@ fn errata(d: &Data) -> (String, String) {
         ["Eq. 15, ė".into(), "ė = −η̇ = −J(η)ν".into(), "ė = η̇_d − J(η)ν (the desired signal moves)".into(), format!("`pid_eq15_derivative`: {} (baseline {})", run("pid_eq15_derivative"), base), "control".into()],
         ["Eq. 16".into(), "τ_c = Jᵀ(K_p e + K_i ∫e + K_p e): K_p twice, no derivative term; text \"K_p, K_i and K_p\"".into(), "τ_c = Jᵀ(K_p e + K_i ∫e + K_d ė)".into(), format!("`pid_eq16_as_printed`: {} (baseline {})", run("pid_eq16_as_printed"), base), "control".into()],
         ["Eq. 17 (text)".into(), "moments \"(K, M, and M)\"".into(), "K, M, N".into(), "—".into(), "text only".into()],
+        [
+            "Eq. 17 (text)".into(),
+            "\"only the right and left thrusters contribute to the rolling and yawing motion\"".into(),
+            "the tail's sway force f₃ᵧ at x₃ also yaws the vehicle (the very coupling Eq. 18 is meant to cancel)".into(),
+            format!("B's yaw row, tail column: ∂N/∂f₃ᵧ = {} m", sig(d.layout.matrix().b()[(5, 4)], 3)),
+            "allocation".into(),
+        ],
         [
             "Eq. 17–20".into(),
             "roll K/w on each side (2K in total); yaw N/2x with equal signs (cancels); pitch arms 2l/l with the wrong sign; heave Z/3 makes pitch; √ of sums of squares of collinear parts; minus signs under √; N/w, M/2x, M/t mixed up; one-argument atan2; (Z − K)/3, (Z − M)/3; stray `)²`".into(),
@@ -1164,6 +1218,7 @@ fn report_md(d: &Data, claims: &str, errata: &str, abl: &str, steps: &str, alloc
          ![trajectory](figures/baseline_trajectory.png)\n\n![translation](figures/baseline_translation.png)\n\n![rotation](figures/baseline_rotation.png)\n\n![actuators](figures/baseline_actuators.png)\n\n\
          Everything as printed (`scenarios/spiral_as_published.toml`), when the run finishes:\n\n\
          ![trajectory](figures/as_published_trajectory.png)\n\n![rotation](figures/as_published_rotation.png)\n\n![actuators](figures/as_published_actuators.png)\n\n\
+         Claim 5, the pitch error with and without Eq. 18:\n\n![eq18](figures/eq18_pitch.png)\n\n\
          SVG versions sit next to each PNG.\n\n\
          ## 5. Vehicle parameters\n\n\
          The paper's Table 2 is empty; every number is derived from stated geometry or is a stated assumption (`vehicles/hm_auv.toml`, reproduced below).\n\n{}\n\

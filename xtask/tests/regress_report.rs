@@ -1,7 +1,11 @@
 //! Regression of the generated report: the metric tables against the
 //! committed insta snapshot, and the committed `reports/` against what the
 //! code produces now. Generating the report runs every closed-loop
-//! configuration once (shared by the tests of this file).
+//! configuration once (shared by the tests of this file): ~5 s in release,
+//! ~4.5 min unoptimised, so in debug builds these tests are ignored with a
+//! reason (the workspace runs integration tests with `--release`; in debug
+//! `cargo test -p xtask -- --ignored` runs them). Debug and release give
+//! the same bytes (checked once by hand).
 
 use std::sync::OnceLock;
 
@@ -16,6 +20,10 @@ fn report() -> &'static Report {
 /// `tests/snapshots/regress_report__metric_tables.snap`: any change in the
 /// model, allocation, controllers or scenarios shows up as a snapshot diff.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "runs 25 closed loops: ~4.5 min unoptimised; use cargo test -p xtask --release"
+)]
 fn regress_metric_tables() {
     insta::assert_snapshot!("metric_tables", report().snapshot);
 }
@@ -24,6 +32,10 @@ fn regress_metric_tables() {
 /// generation is deterministic); a stale or missing file fails with the
 /// command that fixes it.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "runs 25 closed loops: ~4.5 min unoptimised; use cargo test -p xtask --release"
+)]
 fn regress_committed_report_is_current() {
     let dir = workspace_root().join("reports");
     let mut stale = Vec::new();
@@ -45,6 +57,10 @@ fn regress_committed_report_is_current() {
 
 /// The report holds every section the issue asks for, and no figure is empty.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "runs 25 closed loops: ~4.5 min unoptimised; use cargo test -p xtask --release"
+)]
 fn val_report_has_all_sections() {
     let r = report();
     let md = r
