@@ -10,6 +10,16 @@ use serde::{Deserialize, Serialize};
 
 use crate::dynamics::OdeSystem;
 
+/// x + k·a, element by element.
+#[inline(always)]
+fn axpy<const N: usize>(x: &SVector<f64, N>, k: &SVector<f64, N>, a: f64) -> SVector<f64, N> {
+    let mut out = *x;
+    for i in 0..N {
+        out[i] = x[i] + k[i] * a;
+    }
+    out
+}
+
 /// t_k = t₀ + k·h.
 #[inline]
 pub fn step_time(t0: f64, h: f64, k: u64) -> f64 {
@@ -50,11 +60,20 @@ impl FixedStep {
             FixedStep::Euler => x + sys.derivative(t, x)? * h,
             FixedStep::Rk4 => {
                 // Butcher tableau: c = (0, ½, ½, 1), b = (1/6, 1/3, 1/3, 1/6).
+                // The stage sums are written element-wise (`axpy`) so they
+                // inline; the arithmetic is the same as the vector form
+                // x + (k1 + (k2 + k3)·2 + k4)·(h/6), operation for operation.
+                let half = 0.5 * h;
                 let k1 = sys.derivative(t, x)?;
-                let k2 = sys.derivative(t + 0.5 * h, &(x + k1 * (0.5 * h)))?;
-                let k3 = sys.derivative(t + 0.5 * h, &(x + k2 * (0.5 * h)))?;
-                let k4 = sys.derivative(t + h, &(x + k3 * h))?;
-                x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
+                let k2 = sys.derivative(t + half, &axpy(x, &k1, half))?;
+                let k3 = sys.derivative(t + half, &axpy(x, &k2, half))?;
+                let k4 = sys.derivative(t + h, &axpy(x, &k3, h))?;
+                let sixth = h / 6.0;
+                let mut out = *x;
+                for i in 0..N {
+                    out[i] = x[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth;
+                }
+                out
             }
         };
         sys.project(&mut next);
