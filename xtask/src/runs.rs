@@ -238,23 +238,13 @@ pub fn ablation_specs() -> Vec<RunSpec> {
         },
     ];
     v.extend(eq18_specs());
+    // Every spiral run keeps its time series: the figures need some, and
+    // the t ≥ 20 s window of the table is computed from them.
     for r in &mut v {
-        if LOGGED.contains(&r.id) {
-            r.keep_log = true;
-        }
+        r.keep_log = true;
     }
     v
 }
-
-/// Runs whose time series the figures need.
-const LOGGED: [&str; 6] = [
-    "baseline",
-    "all_as_published",
-    "alloc_as_published",
-    "alloc_paper_corrected",
-    "eq18_as_published_without",
-    "eq18_corrected_without",
-];
 
 /// The Eq. 18 ablation: the allocation with and without its sway–yaw term,
 /// as printed and corrected, all else the baseline.

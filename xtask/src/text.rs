@@ -892,8 +892,8 @@ fn errata(d: &Data) -> (String, String) {
 
 fn ablation_table(d: &Data) -> (String, String) {
     let mut md = String::from(
-        "RMS error per DOF for t ≥ 10 s (x, y, z in m; φ, θ, ψ in degrees), the largest rotational NRMSE (by range of η_d), the RMS attitude angle 2·acos|q_d·q|, and the allocator's NaN periods. Each row changes one thing from the baseline unless it says otherwise.\n\n\
-         | run | change | x | y | z | φ | θ | ψ | rot NRMSE max | att. angle | NaN periods | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "RMS error per DOF for t ≥ 10 s (x, y, z in m; φ, θ, ψ in degrees), the largest rotational NRMSE (by range of η_d), the RMS attitude angle 2·acos|q_d·q|, and the allocator's NaN periods. Each row changes one thing from the baseline unless it says otherwise. The start from rest makes the first ~12 s violent (see the figures), and small changes move the t ≥ 10 s numbers by several times; the last column, over t ≥ 20 s (computed from the time series), compares the configurations once they track.\n\n\
+         | run | change | x | y | z | φ | θ | ψ | rot NRMSE max | att. angle | NaN periods | t ≥ 20 s: trans RMS max, rot NRMSE max | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut header = vec![
         "id".to_owned(),
@@ -914,6 +914,8 @@ fn ablation_table(d: &Data) -> (String, String) {
             "alloc_nan_periods",
             "alloc_limited_periods",
             "mean_wrench_residual",
+            "trans_rms_max_m_t_ge_20s",
+            "rot_nrmse_range_max_t_ge_20s",
             "conditions",
         ]
         .map(String::from),
@@ -924,9 +926,10 @@ fn ablation_table(d: &Data) -> (String, String) {
         match &r.outcome {
             runs::Outcome::Done(x) => {
                 let a = &x.metrics.after_transient;
+                let w20 = window_metrics(&r.log, 20.0);
                 let _ = writeln!(
                     md,
-                    "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {}° | {} | ok |",
+                    "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {}° | {} | {} m, {} | ok |",
                     r.spec.id,
                     cell(r.spec.label),
                     sig(rms_disp(&a[0], 0), 3),
@@ -937,7 +940,9 @@ fn ablation_table(d: &Data) -> (String, String) {
                     sig(rms_disp(&a[5], 5), 3),
                     pct(rot_nrmse(x)),
                     sig(x.metrics.attitude_angle_after_transient.rms * DEG, 3),
-                    x.alloc_nan_periods
+                    x.alloc_nan_periods,
+                    sig(w20[..3].iter().map(|m| m.0).fold(f64::NAN, f64::max), 3),
+                    pct(w20[3..].iter().map(|m| m.1).fold(f64::NAN, f64::max))
                 );
                 let mut f = vec![
                     r.spec.id.to_owned(),
@@ -957,6 +962,8 @@ fn ablation_table(d: &Data) -> (String, String) {
                     x.alloc_nan_periods.to_string(),
                     x.alloc_limited_periods.to_string(),
                     sig(x.mean_wrench_residual, 6),
+                    sig(w20[..3].iter().map(|m| m.0).fold(f64::NAN, f64::max), 6),
+                    sig(w20[3..].iter().map(|m| m.1).fold(f64::NAN, f64::max), 6),
                     cond,
                 ]);
                 csv.push_str(&csv_line(&f));
@@ -964,7 +971,7 @@ fn ablation_table(d: &Data) -> (String, String) {
             runs::Outcome::Failed(m) => {
                 let _ = writeln!(
                     md,
-                    "| `{}` | {} | — | — | — | — | — | — | — | — | — | **failed**: {} |",
+                    "| `{}` | {} | — | — | — | — | — | — | — | — | — | — | **failed**: {} |",
                     r.spec.id,
                     cell(r.spec.label),
                     cell(m)
@@ -975,7 +982,7 @@ fn ablation_table(d: &Data) -> (String, String) {
                     r.spec.label.into(),
                     format!("failed: {m}"),
                 ];
-                f.extend(std::iter::repeat_n(String::new(), 24 + 6));
+                f.extend(std::iter::repeat_n(String::new(), 24 + 8));
                 f.push(cond);
                 csv.push_str(&csv_line(&f));
             }
