@@ -1236,6 +1236,17 @@ fn report_md(d: &Data, claims: &str, errata: &str, abl: &str, steps: &str, alloc
     md
 }
 
+/// 3 significant figures, with round-off-sized values (|x| < 1e-12)
+/// shown as `~0` so that a reordering of floating-point operations does
+/// not change the snapshot.
+fn snap(x: f64, n: usize) -> String {
+    if x.abs() < 1e-12 {
+        "~0".into()
+    } else {
+        sig(x, n)
+    }
+}
+
 fn snapshot(d: &Data) -> String {
     let mut s = String::from(
         "# metric tables, 3 significant figures (regenerate: cargo xtask report; review with cargo insta review)\n\n## ablations: id status | rms after transient x y z (m) phi theta psi (rad) | rot_nrmse_max trans_rms_max nan_periods\n",
@@ -1249,11 +1260,11 @@ fn snapshot(d: &Data) -> String {
                     "{} ok | {} | {} {} {}",
                     r.spec.id,
                     a.iter()
-                        .map(|m| sig(m.rms, 3))
+                        .map(|m| snap(m.rms, 3))
                         .collect::<Vec<_>>()
                         .join(" "),
-                    sig(rot_nrmse(x), 3),
-                    sig(trans_rms(x), 3),
+                    snap(rot_nrmse(x), 3),
+                    snap(trans_rms(x), 3),
                     x.alloc_nan_periods
                 );
             }
@@ -1266,23 +1277,23 @@ fn snapshot(d: &Data) -> String {
     let _ = writeln!(
         s,
         "\n## energy drift: correct_rk4 eq10_rk4 correct_euler eq10_euler\n{} {} {} {}",
-        sig(e.correct_rk4, 3),
-        sig(e.eq10_rk4, 3),
-        sig(e.correct_euler, 3),
-        sig(e.eq10_euler, 3)
+        snap(e.correct_rk4, 3),
+        snap(e.eq10_rk4, 3),
+        snap(e.correct_euler, 3),
+        snap(e.eq10_euler, 3)
     );
     let _ = writeln!(
         s,
         "\n## J label swap: mean max\n{} {}",
-        sig(d.swap.mean, 3),
-        sig(d.swap.max, 3)
+        snap(d.swap.mean, 3),
+        snap(d.swap.max, 3)
     );
     let _ = writeln!(
         s,
         "\n## B: rank cond sigma_min\n{} {} {}",
         d.ctrl.rank,
-        sig(d.ctrl.cond, 3),
-        sig(d.ctrl.sigma_min, 3)
+        snap(d.ctrl.cond, 3),
+        snap(d.ctrl.sigma_min, 3)
     );
     let _ = writeln!(s, "\n## allocation: name nan_count mean median");
     for (n, st) in &d.alloc {
@@ -1290,8 +1301,8 @@ fn snapshot(d: &Data) -> String {
             s,
             "{n} {} {} {}",
             st.nan_count,
-            sig(st.mean, 3),
-            sig(st.median, 3)
+            snap(st.mean, 3),
+            snap(st.median, 3)
         );
     }
     s
