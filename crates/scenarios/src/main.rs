@@ -202,59 +202,12 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 }
 
 fn cmd_sweep(path: &Path, out: &Path, shard: Option<&str>, quiet: bool) -> Result<(), String> {
-    use hmauv_scenarios::sweep::{Sweep, rows_csv, run_indices, shard_range, summarize};
-    let sweep = Sweep::load(path).map_err(|e| e.to_string())?;
-    let total = sweep.spec.sweep.runs;
     let (i, n) = match shard {
         Some(s) => parse_shard(s)?,
         None => (0, 1),
     };
-    let range = shard_range(total, i, n);
-    let bar = if quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(range.len() as u64)
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_message(sweep.spec.sweep.name.clone());
-    let started = std::time::Instant::now();
-    let rows = run_indices(&sweep, range.clone(), &|| bar.inc(1)).map_err(|e| e.to_string())?;
-    bar.finish_and_clear();
-    let elapsed = started.elapsed().as_secs_f64();
-    let threshold = sweep.spec.sweep.claim_threshold;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-    let (csv_name, json_name) = if shard.is_some() {
-        (
-            format!("runs-{i:04}-of-{n:04}.csv"),
-            format!("summary-{i:04}-of-{n:04}.json"),
-        )
-    } else {
-        ("runs.csv".to_owned(), "summary.json".to_owned())
-    };
-    let csv_path = out.join(csv_name);
-    write_atomic(&csv_path, &rows_csv(&rows, threshold, i == 0))
-        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
-    let summary = summarize(&sweep.spec.sweep.name, &rows, threshold);
-    let json_path = out.join(json_name);
-    let text = serde_json::to_string_pretty(&summary).expect("serialisable");
-    write_atomic(&json_path, text.as_bytes())
-        .map_err(|e| format!("{}: {e}", json_path.display()))?;
-    println!(
-        "{}: runs {}..{} of {total}: {} completed, pass rate {:.3} (rotational NRMSE < {threshold}), {:.1} s -> {}",
-        sweep.spec.sweep.name,
-        range.start,
-        range.end,
-        summary.completed,
-        summary.pass_rate,
-        elapsed,
-        out.display()
-    );
+    let done = hmauv_scenarios::sweep::run_to_dir(path, out, shard.map(|_| (i, n)), !quiet)?;
+    println!("{}", done.line);
     Ok(())
 }
 

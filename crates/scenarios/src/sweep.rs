@@ -500,3 +500,84 @@ pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary 
         translational_rms_percentiles_m: pct(&tr),
     }
 }
+
+/// What [`run_to_dir`] did.
+#[derive(Debug, Clone)]
+pub struct SweepDone {
+    /// The summary of the runs done.
+    pub summary: SweepSummary,
+    /// Wall-clock time of the runs, s.
+    pub elapsed_s: f64,
+    /// A one-line account for the terminal.
+    pub line: String,
+}
+
+/// Loads a sweep file, runs it (or shard (i, n) of it) in parallel with an
+/// indicatif progress bar (ETA) when `progress`, and writes `runs.csv` and
+/// `summary.json` to `out` — with a shard, `runs-IIII-of-NNNN.csv` (header
+/// only in shard 0, so the shards concatenate to the whole sweep's CSV) and
+/// `summary-IIII-of-NNNN.json`. Files are written atomically.
+pub fn run_to_dir(
+    path: &Path,
+    out: &Path,
+    shard: Option<(usize, usize)>,
+    progress: bool,
+) -> Result<SweepDone, String> {
+    let sweep = Sweep::load(path).map_err(|e| e.to_string())?;
+    let total = sweep.spec.sweep.runs;
+    let (i, n) = shard.unwrap_or((0, 1));
+    if n == 0 || i >= n {
+        return Err(format!("shard {i}/{n}: need 0 <= i < n"));
+    }
+    let range = shard_range(total, i, n);
+    let bar = if progress {
+        indicatif::ProgressBar::new(range.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(sweep.spec.sweep.name.clone());
+    let started = std::time::Instant::now();
+    let rows = run_indices(&sweep, range.clone(), &|| bar.inc(1)).map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let elapsed_s = started.elapsed().as_secs_f64();
+    let threshold = sweep.spec.sweep.claim_threshold;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    let (csv_name, json_name) = if shard.is_some() {
+        (
+            format!("runs-{i:04}-of-{n:04}.csv"),
+            format!("summary-{i:04}-of-{n:04}.json"),
+        )
+    } else {
+        ("runs.csv".to_owned(), "summary.json".to_owned())
+    };
+    let csv_path = out.join(csv_name);
+    crate::output::write_atomic(&csv_path, &rows_csv(&rows, threshold, i == 0))
+        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    let summary = summarize(&sweep.spec.sweep.name, &rows, threshold);
+    let json_path = out.join(json_name);
+    let text = serde_json::to_string_pretty(&summary).expect("serialisable");
+    crate::output::write_atomic(&json_path, text.as_bytes())
+        .map_err(|e| format!("{}: {e}", json_path.display()))?;
+    let line = format!(
+        "{}: runs {}..{} of {total}: {} completed, pass rate {:.3} (rotational NRMSE < {threshold}), {:.1} s -> {}",
+        sweep.spec.sweep.name,
+        range.start,
+        range.end,
+        summary.completed,
+        summary.pass_rate,
+        elapsed_s,
+        out.display()
+    );
+    Ok(SweepDone {
+        summary,
+        elapsed_s,
+        line,
+    })
+}
