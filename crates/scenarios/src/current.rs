@@ -25,8 +25,8 @@ pub enum CurrentSpec {
     /// with intensity σ, discretised exactly at the control period:
     /// V_{k+1} = V̄ + e^{−μT}(V_k − V̄) + σ√((1 − e^{−2μT})/(2μ)) n_k,
     /// n_k ~ N(0, 1) from a seeded generator (Box–Muller on SplitMix64),
-    /// clamped to [0, max]. The current rate fed to the dynamics is the
-    /// finite difference over the period.
+    /// clamped to [0, max]. Over each control period the dynamics see the
+    /// mean of the two samples and the finite-difference rate.
     GaussMarkov {
         /// Mean speed V̄, m/s.
         mean_speed_m_s: f64,
@@ -172,9 +172,13 @@ impl CurrentProcess {
                     .clamp(0.0, max_speed_m_s);
                 self.speed_m_s = v1;
                 let (s, c) = direction_rad.sin_cos();
+                // Over the period the speed is taken to move linearly from
+                // v0 to v1: the dynamics see its mean (v0 + v1)/2 and its
+                // slope (v1 − v0)/T, consistently.
                 let rate = (v1 - v0) / period_s;
+                let mid = 0.5 * (v0 + v1);
                 Some(CurrentSample {
-                    velocity_ned_m_s: Vec3::new(v0 * c, v0 * s, 0.0),
+                    velocity_ned_m_s: Vec3::new(mid * c, mid * s, 0.0),
                     acceleration_ned_m_s2: Vec3::new(rate * c, rate * s, 0.0),
                 })
             }

@@ -145,6 +145,11 @@ pub struct Summary {
     pub control_steps: u64,
     /// Integration steps.
     pub integration_steps: u64,
+    /// η at the end of the run (t = duration; the CSV's last row is the
+    /// last control instant before it).
+    pub final_eta: [f64; 6],
+    /// ν at the end of the run.
+    pub final_nu: [f64; 6],
 }
 
 fn snake<T: Serialize>(x: &T) -> String {
@@ -179,6 +184,8 @@ impl Summary {
             mean_wrench_residual: r.mean_wrench_residual,
             control_steps: r.control_steps,
             integration_steps: r.integration_steps,
+            final_eta: r.final_eta,
+            final_nu: r.final_nu,
         }
     }
 

@@ -87,6 +87,16 @@ pub enum RunError {
     },
 }
 
+impl From<hmauv_model::dynamics::DynamicsError> for RunError {
+    fn from(e: hmauv_model::dynamics::DynamicsError) -> Self {
+        match e {
+            hmauv_model::dynamics::DynamicsError::Singularity { t, source } => {
+                RunError::Singularity { t_s: t, source }
+            }
+        }
+    }
+}
+
 /// The controller, chosen at run time.
 #[derive(Debug, Clone)]
 pub enum ControllerBox {
@@ -418,11 +428,7 @@ impl StateRep<12> for EulerRep {
             tau,
             current,
         };
-        integrator.step(&sys, t, h, x).map_err(|e| match e {
-            hmauv_model::dynamics::DynamicsError::Singularity { t, source } => {
-                RunError::Singularity { t_s: t, source }
-            }
-        })
+        integrator.step(&sys, t, h, x).map_err(RunError::from)
     }
 }
 
@@ -456,12 +462,7 @@ impl StateRep<13> for QuatRep {
             tau,
             current,
         };
-        let out: Result<_, hmauv_model::dynamics::DynamicsError> = integrator.step(&sys, t, h, x);
-        out.map_err(|e| match e {
-            hmauv_model::dynamics::DynamicsError::Singularity { t, source } => {
-                RunError::Singularity { t_s: t, source }
-            }
-        })
+        integrator.step(&sys, t, h, x).map_err(RunError::from)
     }
 }
 
