@@ -52,6 +52,8 @@ pub struct PaperCorrected {
     a_t: f64,
     /// 1/(2(x_t − x_s))
     inv_pitch: f64,
+    /// 1.0 with the Eq. 18 sway–yaw couple, 0.0 without.
+    eq18: f64,
 }
 
 impl PaperCorrected {
@@ -84,7 +86,16 @@ impl PaperCorrected {
             a_s: x_t / (2.0 * d),
             a_t: -x_s / d,
             inv_pitch: 1.0 / (2.0 * d),
+            eq18: 1.0,
         })
+    }
+
+    /// With (`true`, the default) or without the consistent form of Eq. 18,
+    /// the side-thruster couple ∓x₃Y/(y₁ − y₂) that cancels the tail's yaw
+    /// moment, for measuring what it does.
+    pub fn with_eq18(mut self, on: bool) -> Self {
+        self.eq18 = if on { 1.0 } else { 0.0 };
+        self
     }
 
     /// The summed components u (module formulas).
@@ -92,7 +103,7 @@ impl PaperCorrected {
     pub fn components(&self, tau: &BodyWrench) -> ThrustComponents {
         let t = &tau.0;
         let (x_f, y_f, z_f, k, m, n) = (t[0], t[1], t[2], t[3], t[4], t[5]);
-        let yaw = (self.x_t * y_f - n) * self.inv_2w;
+        let yaw = (self.eq18 * (self.x_t * y_f) - n) * self.inv_2w;
         let roll = k * self.inv_2w;
         let p = m * self.inv_pitch;
         ThrustComponents(nalgebra::Vector6::new(

@@ -100,6 +100,8 @@ impl PaperSymbols {
 pub struct AsPublished {
     layout: ThrusterLayout,
     symbols: PaperSymbols,
+    /// 1.0 with the Eq. 18 sway–yaw terms, 0.0 without ([`AsPublished::with_eq18`]).
+    eq18: f64,
 }
 
 pub(crate) fn require_paper_arrangement(
@@ -127,7 +129,20 @@ impl AsPublished {
     pub fn with_symbols(layout: ThrusterLayout, symbols: PaperSymbols) -> Result<Self, AllocError> {
         require_paper_arrangement(&layout, "as_published")?;
         symbols.check("as_published")?;
-        Ok(Self { layout, symbols })
+        Ok(Self {
+            layout,
+            symbols,
+            eq18: 1.0,
+        })
+    }
+
+    /// With (`true`, the default) or without the f_addsway = Y/2x terms of
+    /// Eq. 18 in Eq. 19–20, for measuring what that term does. Without
+    /// them the formulas are those of the printed Eq. 19–20 with every
+    /// (Y/2x) deleted; with them they are unchanged, bit for bit.
+    pub fn with_eq18(mut self, on: bool) -> Self {
+        self.eq18 = if on { 1.0 } else { 0.0 };
+        self
     }
 
     /// The symbol values in use.
@@ -146,23 +161,24 @@ impl AsPublished {
             l_m: l,
         } = self.symbols;
         let sq = |v: f64| v * v;
+        let e = self.eq18;
         // Eq. 19, right-hand forms.
-        let f1 = (sq(x_f / 2.0) + sq(n / (2.0 * x)) - sq(y_f / (2.0 * x))
+        let f1 = (sq(x_f / 2.0) + sq(n / (2.0 * x)) - e * sq(y_f / (2.0 * x))
             + sq(z_f / 3.0)
             + sq(n / w)
             + sq(m / (2.0 * x)))
         .sqrt();
-        let f2 = (sq(x_f / 2.0) - sq(n / (2.0 * x)) + sq(y_f / (2.0 * x)) + sq(z_f / 3.0)
+        let f2 = (sq(x_f / 2.0) - sq(n / (2.0 * x)) + e * sq(y_f / (2.0 * x)) + sq(z_f / 3.0)
             - sq(n / w)
             + sq(m / (2.0 * x)))
         .sqrt();
         let f3 = (sq(y_f) + sq(z_f / 3.0) - sq(m / l)).sqrt();
         // Eq. 20, right-hand forms; the one-argument atan2 is atan of the quotient.
         let th1 = ((z_f / 3.0 + k / w + m / (2.0 * l))
-            / (x_f / 2.0 + n / (2.0 * x) - y_f / (2.0 * x)))
+            / (x_f / 2.0 + n / (2.0 * x) - e * (y_f / (2.0 * x))))
             .atan();
         let th2 = (((z_f - k) / 3.0 + m / (2.0 * l))
-            / (x_f / 2.0 - n / (2.0 * x) + y_f / (2.0 * x)))
+            / (x_f / 2.0 - n / (2.0 * x) + e * (y_f / (2.0 * x))))
             .atan();
         let th3 = (((z_f - m) / 3.0) / y_f).atan();
         ([f1, f2, f3], [th1, th2, th3])
