@@ -11,8 +11,10 @@
 //! format, there are no timestamps); the binary writes them atomically, and
 //! the regression test compares them with the committed `reports/`.
 
+pub mod bench;
 pub mod checks;
 pub mod plots;
+pub mod robustness;
 pub mod runs;
 pub mod text;
 pub mod variants;

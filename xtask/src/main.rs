@@ -4,13 +4,37 @@
 //!   library docs. Every file is written atomically (temporary file in the
 //!   same folder, then rename); files of an older report that this one no
 //!   longer produces are removed.
+//! * `sweep [SWEEP.toml…] [--out DIR] [--shard i/n]`: runs Monte Carlo
+//!   sweeps (default `sweeps/spiral_1000.toml`) with
+//!   `hmauv_scenarios::sweep::run_to_dir` (progress bar with ETA; `runs.csv`
+//!   and `summary.json` in `target/sweeps/<name>` unless `--out`) and prints
+//!   the wall time and runs per second.
+//! * `bench [--repeats N] [--parallel-runs N] [--numpy-repeats N]`: times
+//!   the Rust closed loop (quaternion and Euler attitude), the parallel
+//!   throughput and the numpy reference on the same scenario; prints the
+//!   ratio (see the `bench` module).
 //! * `help`: lists the tasks.
 
 use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
-const USAGE: &str = "usage: cargo xtask <task>\n\ntasks:\n  report   regenerate reports/ (REPORT.md, figures/*.png|svg, *.csv) from the paper's claims, errata and ablations\n  help     this list";
+const USAGE: &str = "usage: cargo xtask <task> [options]
+
+tasks:
+  report   regenerate reports/ (REPORT.md, figures/*.png|svg, *.csv) from the paper's claims,
+           errata, ablations, robustness sweeps and sensitivity
+  sweep    [SWEEP.toml...] [--out DIR] [--shard i/n]
+           run Monte Carlo sweeps (default sweeps/spiral_1000.toml) with a progress bar;
+           writes runs.csv and summary.json to DIR (default target/sweeps/<name>; with
+           several sweeps DIR/<name>); prints the wall time and runs/s
+  bench    [--repeats N] [--parallel-runs N] [--numpy-repeats N]
+           time the Rust closed loop on bench/python/spiral_check.toml (quaternion and Euler
+           attitude, no logging, median of N = 15 runs after a warm-up), the rayon throughput
+           over 64 runs, and the numpy reference (python3 bench/python/speed.py); prints
+           ns/step, steps/s, real-time factor and the Rust/numpy ratio
+  help     this list
+";
 
 fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
@@ -36,7 +60,7 @@ fn report() -> Result<(), String> {
     let root = xtask::workspace_root();
     let out = root.join("reports");
     println!("xtask report: workspace {}", root.display());
-    let progress = |s: &str| println!("  {s}");
+    let progress = |s: &str| println!("  [{:5.1} s] {s}", start.elapsed().as_secs_f64());
     let report = xtask::generate(&root, &progress).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(out.join("figures")).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut changed = 0;
@@ -76,11 +100,152 @@ fn report() -> Result<(), String> {
     Ok(())
 }
 
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("--shard {s}: expected i/n"))?;
+    let i = i
+        .parse()
+        .map_err(|_| format!("--shard {s}: i is not a number"))?;
+    let n = n
+        .parse()
+        .map_err(|_| format!("--shard {s}: n is not a number"))?;
+    if n == 0 || i >= n {
+        return Err(format!("--shard {s}: need 0 <= i < n"));
+    }
+    Ok((i, n))
+}
+
+fn sweep(args: &[String]) -> Result<(), String> {
+    let root = xtask::workspace_root();
+    let mut files = Vec::new();
+    let mut out = None;
+    let mut shard = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => {
+                out = Some(std::path::PathBuf::from(
+                    it.next().ok_or("--out needs a directory")?,
+                ))
+            }
+            "--shard" => shard = Some(parse_shard(it.next().ok_or("--shard needs i/n")?)?),
+            s if s.starts_with("--") => return Err(format!("unknown option `{s}`")),
+            f => files.push(std::path::PathBuf::from(f)),
+        }
+    }
+    if files.is_empty() {
+        files.push(root.join("sweeps/spiral_1000.toml"));
+    }
+    let several = files.len() > 1;
+    for f in &files {
+        let name = f
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "sweep".into());
+        let dir = match &out {
+            Some(d) if several => d.join(&name),
+            Some(d) => d.clone(),
+            None => root.join("target/sweeps").join(&name),
+        };
+        let start = Instant::now();
+        let done = hmauv_scenarios::sweep::run_to_dir(f, &dir, shard, true)
+            .map_err(|e| format!("{}: {e}", f.display()))?;
+        let wall = start.elapsed().as_secs_f64();
+        println!("{}", done.line);
+        println!(
+            "xtask sweep: {} runs in {:.2} s wall ({:.2} s in the runs) = {:.1} runs/s on {} threads",
+            done.summary.runs,
+            wall,
+            done.elapsed_s,
+            done.summary.runs as f64 / done.elapsed_s,
+            rayon::current_num_threads()
+        );
+    }
+    Ok(())
+}
+
+fn bench(args: &[String]) -> Result<(), String> {
+    use hmauv_scenarios::config::AttitudeMode;
+    use xtask::bench;
+    let mut repeats = 15;
+    let mut par_runs = 64;
+    let mut np_repeats = 3;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut num = |what: &str| -> Result<usize, String> {
+            it.next()
+                .and_then(|v| v.parse().ok())
+                .filter(|v: &usize| *v >= 1)
+                .ok_or_else(|| format!("{what} needs a whole number >= 1"))
+        };
+        match a.as_str() {
+            "--repeats" => repeats = num("--repeats")?,
+            "--parallel-runs" => par_runs = num("--parallel-runs")?,
+            "--numpy-repeats" => np_repeats = num("--numpy-repeats")?,
+            s => return Err(format!("unknown option `{s}`")),
+        }
+    }
+    let root = xtask::workspace_root();
+    println!(
+        "xtask bench: {} (80 s spiral, RK4 h = 1 ms, 100 Hz control, no logging)",
+        bench::BENCH_SCENARIO
+    );
+    let mut euler = None;
+    for (name, mode) in [
+        ("quaternion", AttitudeMode::Quaternion),
+        ("euler", AttitudeMode::Euler),
+    ] {
+        let t = bench::time_loop(&root, mode, repeats)?;
+        println!(
+            "  rust serial, {name:<10}: {:.1} ns/step, {:.3e} steps/s, real-time factor {:.0} ({} steps; run median {:.2} ms, min {:.2} ms, {repeats} runs after a warm-up)",
+            t.ns_per_step(),
+            t.steps_per_s(),
+            t.real_time_factor(),
+            t.steps,
+            1e3 * t.median_s,
+            1e3 * t.min_s
+        );
+        if mode == AttitudeMode::Euler {
+            euler = Some(t);
+        }
+    }
+    let (steps, wall) = bench::throughput(&root, AttitudeMode::Quaternion, par_runs)?;
+    println!(
+        "  rust parallel, quaternion: {par_runs} runs on {} threads in {:.3} s: {:.3e} closed-loop RK4 steps/s",
+        rayon::current_num_threads(),
+        wall,
+        steps as f64 / wall
+    );
+    match bench::numpy(&root, np_repeats) {
+        Ok(v) => {
+            let ns = v["ns_per_step"].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "  numpy ({} attitude, python {}, numpy {}): {:.0} ns/step, {:.3e} steps/s, real-time factor {:.2} (fastest of {np_repeats})",
+                v["attitude"].as_str().unwrap_or("?"),
+                v["python"].as_str().unwrap_or("?"),
+                v["numpy"].as_str().unwrap_or("?"),
+                ns,
+                v["steps_per_s"].as_f64().unwrap_or(f64::NAN),
+                v["real_time_factor"].as_f64().unwrap_or(f64::NAN)
+            );
+            if let Some(e) = euler {
+                println!(
+                    "  ratio numpy/rust (same scenario, Euler attitude, ns per step): {:.0}x",
+                    ns / e.ns_per_step()
+                );
+            }
+        }
+        Err(e) => println!("  numpy: skipped ({e})"),
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let task = std::env::args().nth(1);
     match task.as_deref() {
         None | Some("help") | Some("--help") | Some("-h") => {
-            println!("{USAGE}");
+            print!("{USAGE}");
             ExitCode::SUCCESS
         }
         Some("report") => match report() {
@@ -90,8 +255,23 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
+        Some(t @ ("sweep" | "bench")) => {
+            let rest: Vec<String> = std::env::args().skip(2).collect();
+            let r = if t == "sweep" {
+                sweep(&rest)
+            } else {
+                bench(&rest)
+            };
+            match r {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("xtask {t}: error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         Some(other) => {
-            eprintln!("xtask: unknown task `{other}`\n\n{USAGE}");
+            eprint!("xtask: unknown task `{other}`\n\n{USAGE}");
             ExitCode::from(2)
         }
     }

@@ -202,6 +202,15 @@ pub fn ablation_specs() -> Vec<RunSpec> {
             )
         },
         RunSpec {
+            base: "scenarios/spiral_tuned.toml",
+            ..s(
+                "controller_pid_tuned",
+                "controller",
+                "controller: PID with Nelder–Mead-tuned gains (gains/spiral_pid_tuned.toml; the paper tuned with Simulink's tuner)",
+                nothing,
+            )
+        },
+        RunSpec {
             base: "scenarios/spiral_sliding_mode.toml",
             ..s(
                 "controller_smc",

@@ -12,6 +12,9 @@ use hmauv_scenarios::{DofMetrics, RunResult, TrajectorySpec};
 
 use crate::checks::{self, Controllability, EnergyDrift, LabelSwap};
 use crate::plots::{self, AblationFigure, ActuatorFigure, Bar, DofFigure, TrajectoryFigure};
+use crate::robustness::{
+    self, HistogramFigure, SensKind, SensPoint, SensitivityFigure, SweepResult,
+};
 use crate::runs::{self, RunRecord, STEP_AMPLITUDE};
 use crate::{REPORT_COMMAND, Report, ReportError, ReportFile};
 
@@ -198,6 +201,8 @@ struct Data {
     params: VehicleParams,
     layout: ThrusterLayout,
     vehicle_text: String,
+    sweeps: Vec<SweepResult>,
+    sens: Vec<SensPoint>,
 }
 
 impl Data {
@@ -231,54 +236,85 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
     let layout = ThrusterLayout::from_vehicle(&params, "vehicles/hm_auv.toml")
         .map_err(|e| inp(e.to_string()))?;
 
-    let abl_specs = runs::ablation_specs();
-    let step_specs = runs::step_specs();
-    progress(&format!(
-        "running {} spiral configurations and {} step responses (in parallel)",
-        abl_specs.len(),
-        step_specs.len()
-    ));
-    let mut all_specs = abl_specs.clone();
-    all_specs.extend(step_specs.iter().cloned());
-    let mut all = runs::run_all(root, &all_specs);
-    let steps = all.split_off(abl_specs.len());
-    let ablations = all;
-    for r in ablations.iter().chain(&steps) {
-        let status = match &r.outcome {
-            runs::Outcome::Done(res) if r.spec.group == "step" => {
-                let i = steps
-                    .iter()
-                    .position(|s| s.spec.id == r.spec.id)
-                    .unwrap_or(0);
-                let e = res.metrics.after_transient[i].max_abs;
-                format!(
-                    "stepped DOF max |e| after 10 s: {} ({} of the step)",
-                    sig(e, 3),
-                    pct(e / STEP_AMPLITUDE[i])
-                )
+    // The nominal runs and checks and the robustness sweeps run side by side
+    // (the checks are serial; the sweeps fill the other core meanwhile).
+    let (nominal, (sweeps, sens)) = rayon::join(
+        || -> Result<_, ReportError> {
+            let abl_specs = runs::ablation_specs();
+            let step_specs = runs::step_specs();
+            progress(&format!(
+                "running {} spiral configurations and {} step responses (in parallel)",
+                abl_specs.len(),
+                step_specs.len()
+            ));
+            let mut all_specs = abl_specs.clone();
+            all_specs.extend(step_specs.iter().cloned());
+            let mut all = runs::run_all(root, &all_specs);
+            let steps = all.split_off(abl_specs.len());
+            let ablations = all;
+            for r in ablations.iter().chain(&steps) {
+                let status = match &r.outcome {
+                    runs::Outcome::Done(res) if r.spec.group == "step" => {
+                        let i = steps
+                            .iter()
+                            .position(|s| s.spec.id == r.spec.id)
+                            .unwrap_or(0);
+                        let e = res.metrics.after_transient[i].max_abs;
+                        format!(
+                            "stepped DOF max |e| after 10 s: {} ({} of the step)",
+                            sig(e, 3),
+                            pct(e / STEP_AMPLITUDE[i])
+                        )
+                    }
+                    runs::Outcome::Done(res) => format!(
+                        "rot NRMSE {}, trans RMS {} m",
+                        pct(rot_nrmse(res)),
+                        sig(trans_rms(res), 3)
+                    ),
+                    runs::Outcome::Failed(m) => format!("FAILED: {m}"),
+                };
+                progress(&format!("  {:<28} {status}", r.spec.id));
             }
-            runs::Outcome::Done(res) => format!(
-                "rot NRMSE {}, trans RMS {} m",
-                pct(rot_nrmse(res)),
-                sig(trans_rms(res), 3)
-            ),
-            runs::Outcome::Failed(m) => format!("FAILED: {m}"),
-        };
-        progress(&format!("  {:<28} {status}", r.spec.id));
-    }
-    progress(
-        "open-loop checks: energy drift (Eq. 10, 21), J labels (Eq. 4/6), allocation residuals (Eq. 17–20)",
+            progress(
+                "open-loop checks: energy drift (Eq. 10, 21), J labels (Eq. 4/6), allocation residuals (Eq. 17–20)",
+            );
+            let energy = checks::energy_drift(root).map_err(inp)?;
+            let spiral = ablations
+                .iter()
+                .find(|r| r.spec.id == "baseline")
+                .and_then(|r| r.scenario.as_ref())
+                .and_then(|s| s.trajectory)
+                .ok_or_else(|| inp("baseline scenario has no trajectory".into()))?;
+            let swap = checks::label_swap(&spiral);
+            let alloc = checks::alloc_stats(&layout).map_err(inp)?;
+            let ctrl = checks::controllability(&layout);
+            Ok((ablations, steps, energy, swap, alloc, ctrl))
+        },
+        || {
+            let n_sweep_runs: usize = robustness::cases().len() * 100;
+            progress(&format!(
+                "robustness: {} Monte Carlo sweeps (~{n_sweep_runs} runs) and {} sensitivity runs (in parallel)",
+                robustness::cases().len(),
+                robustness::BANDWIDTHS.len() + robustness::THRUST_SCALES.len()
+            ));
+            let sweeps = robustness::run_sweeps(root);
+            for s in &sweeps {
+                let line = match &s.summary {
+                    Ok(m) => format!(
+                        "pass rate {} ({} of {} completed)",
+                        pct(m.pass_rate),
+                        m.completed,
+                        m.runs
+                    ),
+                    Err(e) => format!("FAILED: {e}"),
+                };
+                progress(&format!("  {:<28} {line}", s.case.file));
+            }
+            let sens = robustness::sensitivity(root);
+            (sweeps, sens)
+        },
     );
-    let energy = checks::energy_drift(root).map_err(inp)?;
-    let spiral = ablations
-        .iter()
-        .find(|r| r.spec.id == "baseline")
-        .and_then(|r| r.scenario.as_ref())
-        .and_then(|s| s.trajectory)
-        .ok_or_else(|| inp("baseline scenario has no trajectory".into()))?;
-    let swap = checks::label_swap(&spiral);
-    let alloc = checks::alloc_stats(&layout).map_err(inp)?;
-    let ctrl = checks::controllability(&layout);
+    let (ablations, steps, energy, swap, alloc, ctrl) = nominal?;
     let data = Data {
         ablations,
         steps,
@@ -289,6 +325,8 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
         params,
         layout,
         vehicle_text,
+        sweeps,
+        sens,
     };
 
     let mut files = Vec::new();
@@ -300,7 +338,21 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
     let (abl_md, abl_csv) = ablation_table(&data);
     let steps_md = steps_table(&data);
     let alloc_md = alloc_table(&data);
-    let md = report_md(&data, &claims_md, &errata_md, &abl_md, &steps_md, &alloc_md);
+    let (rob_md, rob_csv, sens_csv) = robustness_md(&data);
+    let md = report_md(
+        &data,
+        &[
+            &claims_md, &errata_md, &abl_md, &steps_md, &alloc_md, &rob_md,
+        ],
+    );
+    files.push(ReportFile {
+        path: "robustness.csv".into(),
+        bytes: rob_csv.into_bytes(),
+    });
+    files.push(ReportFile {
+        path: "sensitivity.csv".into(),
+        bytes: sens_csv.into_bytes(),
+    });
     files.push(ReportFile {
         path: "REPORT.md".into(),
         bytes: md.into_bytes(),
@@ -436,6 +488,14 @@ fn figures(d: &Data) -> Result<Vec<ReportFile>, ReportError> {
         })
         .collect();
     push("ablations", plots::render(&AblationFigure { bars: &bars }))?;
+    push(
+        "robustness_histograms",
+        plots::render(&HistogramFigure { sweeps: &d.sweeps }),
+    )?;
+    push(
+        "sensitivity",
+        plots::render(&SensitivityFigure { points: &d.sens }),
+    )?;
     Ok(out)
 }
 
@@ -1198,7 +1258,8 @@ fn vehicle_md(d: &Data) -> String {
     md
 }
 
-fn report_md(d: &Data, claims: &str, errata: &str, abl: &str, steps: &str, alloc: &str) -> String {
+fn report_md(d: &Data, parts: &[&str; 6]) -> String {
+    let [claims, errata, abl, steps, alloc, rob] = *parts;
     let base = d
         .run("baseline")
         .and_then(|r| r.scenario.as_ref())
@@ -1220,20 +1281,277 @@ fn report_md(d: &Data, claims: &str, errata: &str, abl: &str, steps: &str, alloc
          ### Allocation residuals (Eq. 17–20)\n\n{alloc}\n\
          ## 3. Ablations of the spiral\n\n{abl}\n\
          ![ablations](figures/ablations.png)\n\n\
-         ## 4. Figures\n\n\
+         ## 4. Robustness and sensitivity\n\n{rob}\n\
+         ## 5. Figures\n\n\
          Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red):\n\n\
          ![trajectory](figures/baseline_trajectory.png)\n\n![translation](figures/baseline_translation.png)\n\n![rotation](figures/baseline_rotation.png)\n\n![actuators](figures/baseline_actuators.png)\n\n\
          Everything as printed (`scenarios/spiral_as_published.toml`), when the run finishes:\n\n\
          ![trajectory](figures/as_published_trajectory.png)\n\n![rotation](figures/as_published_rotation.png)\n\n![actuators](figures/as_published_actuators.png)\n\n\
          Claim 5, the pitch error with and without Eq. 18:\n\n![eq18](figures/eq18_pitch.png)\n\n\
          SVG versions sit next to each PNG.\n\n\
-         ## 5. Vehicle parameters\n\n\
+         ## 6. Vehicle parameters\n\n\
          The paper's Table 2 is empty; every number is derived from stated geometry or is a stated assumption (`vehicles/hm_auv.toml`, reproduced below).\n\n{}\n\
          <details><summary>vehicles/hm_auv.toml</summary>\n\n```toml\n{}```\n\n</details>\n",
         vehicle_md(d),
         d.vehicle_text
     );
     md
+}
+
+/// Section 4: the sweeps' table, the histograms, the sensitivity; and the
+/// two CSVs (robustness.csv, sensitivity.csv).
+fn robustness_md(d: &Data) -> (String, String, String) {
+    let thr = robustness::CLAIM_THRESHOLD;
+    let mut md = String::new();
+    let mut csv = csv_line(
+        &[
+            "controller",
+            "condition",
+            "sweep",
+            "scenario",
+            "runs",
+            "completed",
+            "failed",
+            "pass_rate",
+            "rot_nrmse_p5",
+            "rot_nrmse_p50",
+            "rot_nrmse_p95",
+            "rot_nrmse_max",
+            "median_nrmse_phi",
+            "median_nrmse_theta",
+            "median_nrmse_psi",
+            "trans_rms_p5_m",
+            "trans_rms_p50_m",
+            "trans_rms_p95_m",
+            "trans_rms_max_m",
+            "error",
+        ]
+        .map(String::from),
+    );
+    let _ = write!(
+        md,
+        "Monte Carlo sweeps (`sweeps/*.toml`, 100 seeded runs each, run in-process with `hmauv_scenarios::sweep`; \
+         `cargo xtask sweep sweeps/<name>.toml` writes the per-run CSV). The *plant* is perturbed — every added-mass and damping derivative × (1 + U(−a, a)), \
+         CG and CB moved by up to 5 mm per axis, or a constant horizontal current from a uniformly random direction — while the controller and allocator keep the nominal model. \
+         Controllers: the PID with Nelder–Mead-tuned gains (`scenarios/spiral_tuned.toml`; the paper also tuned its gains, in Simulink) and the strongest controller, sliding mode \
+         (`scenarios/spiral_sliding_mode.toml`). Pass: the largest rotational NRMSE (by range of η_d, t ≥ 10 s) below {}; a failed run counts as not passing.\n\n\
+         | controller | condition | runs | completed | failed | pass rate (rot. NRMSE < {}) | rot. NRMSE p50 | p95 | max | median NRMSE φ, θ, ψ | trans. RMS p50 | p95 | max |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        pct(thr),
+        pct(thr)
+    );
+    let mut failures = Vec::new();
+    for s in &d.sweeps {
+        let c = &s.case;
+        match &s.summary {
+            Ok(m) => {
+                let r = &m.rotational_nrmse_percentiles;
+                let t = &m.translational_rms_percentiles_m;
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} | {} | **{}** | {} | {} | {} | {} | {} m | {} m | {} m |",
+                    c.controller,
+                    c.condition,
+                    m.runs,
+                    m.completed,
+                    m.failures.len(),
+                    pct(m.pass_rate),
+                    pct(r[1]),
+                    pct(r[2]),
+                    pct(r[3]),
+                    s.median_rot_dof().map(pct).join(", "),
+                    sig(t[1], 3),
+                    sig(t[2], 3),
+                    sig(t[3], 3)
+                );
+                for (run, msg) in m.failures.iter().take(3) {
+                    failures.push(format!("{} run {run}: {}", c.file, msg));
+                }
+                if m.failures.len() > 3 {
+                    failures.push(format!("{}: {} more", c.file, m.failures.len() - 3));
+                }
+                let mut f = vec![
+                    c.controller.to_owned(),
+                    c.condition.to_owned(),
+                    c.file.to_owned(),
+                    s.scenario.clone(),
+                    m.runs.to_string(),
+                    m.completed.to_string(),
+                    m.failures.len().to_string(),
+                    format!("{:?}", m.pass_rate),
+                ];
+                f.extend(
+                    r.iter()
+                        .chain(&s.median_rot_dof())
+                        .chain(t)
+                        .map(|v| format!("{v:?}")),
+                );
+                f.push(String::new());
+                csv.push_str(&csv_line(&f));
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | — | — | — | **sweep failed**: {} | — | — | — | — | — | — | — |",
+                    c.controller,
+                    c.condition,
+                    cell(e)
+                );
+                let mut f = vec![
+                    c.controller.to_owned(),
+                    c.condition.to_owned(),
+                    c.file.to_owned(),
+                    s.scenario.clone(),
+                ];
+                f.extend(std::iter::repeat_n(String::new(), 15));
+                f.push(e.clone());
+                csv.push_str(&csv_line(&f));
+            }
+        }
+    }
+    md.push('\n');
+    if failures.is_empty() {
+        md.push_str("No run of any sweep failed.\n\n");
+    } else {
+        let _ = writeln!(md, "Failed runs (reason as recorded):\n");
+        for f in &failures {
+            let _ = writeln!(md, "- {}", cell(f));
+        }
+        md.push('\n');
+    }
+    let model_dofs: Vec<String> = d
+        .sweeps
+        .iter()
+        .filter(|s| s.case.condition.contains("model") && !s.rot_dof.is_empty())
+        .map(|s| {
+            let m = s.median_rot_dof();
+            let k = (0..3).max_by(|&a, &b| m[a].total_cmp(&m[b])).unwrap_or(0);
+            format!("{}: {}", s.case.file, DOF_NAMES[3 + k])
+        })
+        .collect();
+    let _ = write!(
+        md,
+        "The median-per-DOF column shows which angle decides. Largest median under model uncertainty — {}. \
+         A plausible cause (not isolated here): the CG and CB offsets add a restoring roll moment that the controllers' nominal model lacks, \
+         acting on the vehicle's smallest inertia (I_x, K_ṗ = 0).\n\n",
+        model_dofs.join("; ")
+    );
+    md.push_str("![robustness histograms](figures/robustness_histograms.png)\n\n");
+
+    // Sensitivity.
+    let mut scsv = csv_line(
+        &[
+            "parameter",
+            "value",
+            "status",
+            "rot_nrmse_range_max",
+            "trans_rms_max_m",
+            "claim3_holds",
+            "error",
+        ]
+        .map(String::from),
+    );
+    let _ = write!(
+        md,
+        "### Sensitivity\n\n\
+         The baseline spiral (`{}`, PID, exact allocation, dynamic actuators) with one thing changed: the PID's pole-placement bandwidth ω_n \
+         (ζ = 1, integral pole at −ω_n/5; baseline 2 rad/s), or every thruster's thrust limit scaled from the nominal ±40 N \
+         (the plant's actuators saturate at the scaled limit; the allocator keeps the nominal layout, as in the sweeps). Errors after the 10 s transient.\n\n\
+         | parameter | value | rot. NRMSE max | trans. RMS max | claim 3 (< {}) |\n|---|---|---|---|---|\n",
+        robustness::SENS_BASE,
+        pct(thr)
+    );
+    for p in &d.sens {
+        let (name, val) = match p.kind {
+            SensKind::Bandwidth => ("PID ω_n", format!("{} rad/s", sig(p.x, 3))),
+            SensKind::ThrustLimit => (
+                "thrust limit",
+                format!("× {} (±{} N)", sig(p.x, 3), sig(40.0 * p.x, 3)),
+            ),
+        };
+        match &p.outcome {
+            Ok((rot, tr)) => {
+                let _ = writeln!(
+                    md,
+                    "| {name} | {val} | {} | {} m | {} |",
+                    pct(*rot),
+                    sig(*tr, 3),
+                    if *rot < thr { "holds" } else { "fails" }
+                );
+                scsv.push_str(&csv_line(&[
+                    p.kind.key().to_owned(),
+                    format!("{:?}", p.x),
+                    "ok".into(),
+                    format!("{rot:?}"),
+                    format!("{tr:?}"),
+                    (*rot < thr).to_string(),
+                    String::new(),
+                ]));
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    md,
+                    "| {name} | {val} | — | — | **run failed**: {} |",
+                    cell(e)
+                );
+                scsv.push_str(&csv_line(&[
+                    p.kind.key().to_owned(),
+                    format!("{:?}", p.x),
+                    "failed".into(),
+                    String::new(),
+                    String::new(),
+                    "false".into(),
+                    e.clone(),
+                ]));
+            }
+        }
+    }
+    md.push('\n');
+    for (kind, what, unit) in [
+        (SensKind::Bandwidth, "PID bandwidth ω_n", " rad/s"),
+        (SensKind::ThrustLimit, "thrust-limit scale", ""),
+    ] {
+        let cr = robustness::crossings(&d.sens, kind);
+        let txt = if cr.is_empty() {
+            let all = d
+                .sens
+                .iter()
+                .filter(|p| p.kind == kind)
+                .all(|p| p.outcome.as_ref().is_ok_and(|v| v.0 < thr));
+            if all {
+                "the claim holds at every value tried".to_owned()
+            } else {
+                "the claim fails at every value tried".to_owned()
+            }
+        } else {
+            cr.iter()
+                .map(|(a, b, x, up)| {
+                    let at = x.map_or("a failed run".to_owned(), |x| {
+                        format!("≈ {}{unit} (interpolated)", sig(x, 3))
+                    });
+                    format!(
+                        "between {}{unit} and {}{unit} the claim {} ({at})",
+                        sig(*a, 3),
+                        sig(*b, 3),
+                        if *up {
+                            "starts to hold"
+                        } else {
+                            "stops holding"
+                        }
+                    )
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        let _ = writeln!(md, "- **{what}**: {txt}.");
+    }
+    md.push_str(
+        "\nThe curves are not monotonic: as in the ablations, the violent start from rest decides the t ≥ 10 s numbers, \
+         and a small change (ω_n, a thrust limit that clips the first seconds) can move them several times over; \
+         the crossings above are those of this grid, not smooth thresholds.\n",
+    );
+    md.push_str("\n![sensitivity](figures/sensitivity.png)\n\nValues: `robustness.csv`, `sensitivity.csv`.\n");
+    (md, csv, scsv)
 }
 
 /// 3 significant figures, with round-off-sized values (|x| < 1e-12)
@@ -1295,6 +1613,48 @@ fn snapshot(d: &Data) -> String {
         snap(d.ctrl.cond, 3),
         snap(d.ctrl.sigma_min, 3)
     );
+    let _ = writeln!(
+        s,
+        "\n## robustness: sweep completed failed pass_rate rot_p50 rot_p95 trans_p50"
+    );
+    for r in &d.sweeps {
+        match &r.summary {
+            Ok(m) => {
+                let _ = writeln!(
+                    s,
+                    "{} {} {} {} {} {} {}",
+                    r.case.file,
+                    m.completed,
+                    m.failures.len(),
+                    snap(m.pass_rate, 3),
+                    snap(m.rotational_nrmse_percentiles[1], 3),
+                    snap(m.rotational_nrmse_percentiles[2], 3),
+                    snap(m.translational_rms_percentiles_m[1], 3)
+                );
+            }
+            Err(_) => {
+                let _ = writeln!(s, "{} failed", r.case.file);
+            }
+        }
+    }
+    let _ = writeln!(s, "\n## sensitivity: parameter value rot trans");
+    for p in &d.sens {
+        match &p.outcome {
+            Ok((rot, tr)) => {
+                let _ = writeln!(
+                    s,
+                    "{} {} {} {}",
+                    p.kind.key(),
+                    p.x,
+                    snap(*rot, 3),
+                    snap(*tr, 3)
+                );
+            }
+            Err(_) => {
+                let _ = writeln!(s, "{} {} failed", p.kind.key(), p.x);
+            }
+        }
+    }
     let _ = writeln!(s, "\n## allocation: name nan_count mean median");
     for (n, st) in &d.alloc {
         let _ = writeln!(

@@ -73,8 +73,9 @@ fn val_report_has_all_sections() {
         "## 1. Claims",
         "## 2. Errata",
         "## 3. Ablations",
-        "## 4. Figures",
-        "## 5. Vehicle parameters",
+        "## 4. Robustness and sensitivity",
+        "## 5. Figures",
+        "## 6. Vehicle parameters",
         "cargo xtask report",
     ] {
         assert!(md.contains(needle), "REPORT.md lacks {needle:?}");

@@ -1,0 +1,117 @@
+//! `cargo xtask bench` (issue 7, "Speed"): the Rust closed loop timed on
+//! one scenario with the quaternion and the Euler-angle attitude state (no
+//! logging; median of repeated runs after a warm-up), the parallel
+//! throughput (rayon over independent runs on all cores), and the numpy
+//! reference (`bench/python/speed.py`) on the same scenario, with the
+//! Rust/numpy speed ratio.
+//!
+//! This is a wall-clock measurement on a shared machine for the terminal;
+//! the criterion benchmarks of the crates are the reference medians.
+
+use std::path::Path;
+use std::time::Instant;
+
+use hmauv_scenarios::config::AttitudeMode;
+use hmauv_scenarios::{Scenario, Setup};
+use rayon::prelude::*;
+
+/// The benchmark scenario (the numpy reference supports it).
+pub const BENCH_SCENARIO: &str = "bench/python/spiral_check.toml";
+
+/// Timing of one configuration of the serial loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopTiming {
+    /// Median wall time of one whole run (set-up excluded), s.
+    pub median_s: f64,
+    /// Fastest run, s.
+    pub min_s: f64,
+    /// Integration steps of one run.
+    pub steps: u64,
+    /// Simulated time of one run, s.
+    pub simulated_s: f64,
+}
+
+impl LoopTiming {
+    /// Median ns per integration step (a step includes 1/(T_c/h) of a
+    /// control update).
+    pub fn ns_per_step(&self) -> f64 {
+        self.median_s / self.steps as f64 * 1e9
+    }
+    /// Integration steps per second (median).
+    pub fn steps_per_s(&self) -> f64 {
+        self.steps as f64 / self.median_s
+    }
+    /// Simulated seconds per wall-clock second (median).
+    pub fn real_time_factor(&self) -> f64 {
+        self.simulated_s / self.median_s
+    }
+}
+
+fn load(root: &Path, attitude: AttitudeMode) -> Result<Scenario, String> {
+    let mut sc = Scenario::load(&root.join(BENCH_SCENARIO)).map_err(|e| e.to_string())?;
+    sc.spec.simulation.attitude = attitude;
+    sc.validate().map_err(|e| e.to_string())?;
+    Ok(sc)
+}
+
+/// One run without logging; returns (wall s, integration steps).
+fn timed_run(sc: &Scenario) -> Result<(f64, u64), String> {
+    let mut setup = Setup::from_scenario(sc).map_err(|e| e.to_string())?;
+    let t = Instant::now();
+    let r = hmauv_scenarios::run(&mut setup, None).map_err(|e| e.to_string())?;
+    Ok((t.elapsed().as_secs_f64(), r.integration_steps))
+}
+
+/// Median of `repeats` serial runs after one warm-up run.
+pub fn time_loop(
+    root: &Path,
+    attitude: AttitudeMode,
+    repeats: usize,
+) -> Result<LoopTiming, String> {
+    let sc = load(root, attitude)?;
+    let (_, steps) = timed_run(&sc)?;
+    let mut walls = Vec::with_capacity(repeats.max(1));
+    for _ in 0..repeats.max(1) {
+        walls.push(timed_run(&sc)?.0);
+    }
+    walls.sort_by(f64::total_cmp);
+    Ok(LoopTiming {
+        median_s: walls[walls.len() / 2],
+        min_s: walls[0],
+        steps,
+        simulated_s: sc.spec.scenario.duration_s,
+    })
+}
+
+/// Parallel throughput: `runs` independent runs with rayon on all cores;
+/// returns (total integration steps, wall s including set-up).
+pub fn throughput(root: &Path, attitude: AttitudeMode, runs: usize) -> Result<(u64, f64), String> {
+    let sc = load(root, attitude)?;
+    timed_run(&sc)?; // warm-up
+    let t = Instant::now();
+    let steps: Result<Vec<u64>, String> = (0..runs)
+        .into_par_iter()
+        .map(|_| timed_run(&sc).map(|r| r.1))
+        .collect();
+    let wall = t.elapsed().as_secs_f64();
+    Ok((steps?.iter().sum(), wall))
+}
+
+/// The numpy reference's JSON line, or why it was skipped.
+pub fn numpy(root: &Path, repeats: usize) -> Result<serde_json::Value, String> {
+    let out = std::process::Command::new("python3")
+        .arg(root.join("bench/python/speed.py"))
+        .arg(root.join(BENCH_SCENARIO))
+        .arg("--repeats")
+        .arg(repeats.max(1).to_string())
+        .output()
+        .map_err(|e| format!("python3 not runnable: {e}"))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let last = err.lines().last().unwrap_or("").trim().to_owned();
+        return Err(format!("speed.py exited with {}: {last}", out.status));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().last().unwrap_or("");
+    serde_json::from_str(line).map_err(|e| format!("speed.py output not JSON ({e}): {line}"))
+}

@@ -1,0 +1,559 @@
+//! The robustness section of the report (issue 6 §2): the eight Monte Carlo
+//! sweeps of `sweeps/` (the tuned PID and the sliding-mode controller under
+//! ±10 %, ±20 % model uncertainty and 0.1, 0.3 m/s currents), run
+//! in-process with `hmauv_scenarios::sweep`, and the sensitivity of the
+//! spiral's errors to the PID bandwidth and to the thrust limit.
+//!
+//! Every number comes from a run; a failed run is counted (and shown) as
+//! failed, never dropped. Runs are independent and collected in index
+//! order, so the output is deterministic.
+
+use std::path::Path;
+
+use hmauv_alloc::ThrusterLayout;
+use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
+use hmauv_scenarios::sweep::{Sweep, SweepSummary, run_indices, summarize};
+use hmauv_scenarios::{Scenario, Setup};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rayon::prelude::*;
+
+use crate::plots::Figure;
+
+/// The paper's claim: rotational NRMSE (by range of η_d, after 10 s) < 5 %.
+pub const CLAIM_THRESHOLD: f64 = 0.05;
+
+/// One robustness sweep of the report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SweepCase {
+    /// Controller (table row).
+    pub controller: &'static str,
+    /// Condition (table column).
+    pub condition: &'static str,
+    /// Sweep file, relative to the workspace root.
+    pub file: &'static str,
+}
+
+/// Controllers of the table, in order.
+pub const CONTROLLERS: [&str; 2] = ["PID (tuned gains)", "sliding mode"];
+/// Conditions of the table, in order.
+pub const CONDITIONS: [&str; 4] = [
+    "±10 % model",
+    "±20 % model",
+    "current 0.1 m/s",
+    "current 0.3 m/s",
+];
+
+const FILES: [[&str; 4]; 2] = [
+    [
+        "sweeps/pid_model_10pct.toml",
+        "sweeps/pid_model_20pct.toml",
+        "sweeps/pid_current_0p1.toml",
+        "sweeps/pid_current_0p3.toml",
+    ],
+    [
+        "sweeps/smc_model_10pct.toml",
+        "sweeps/smc_model_20pct.toml",
+        "sweeps/smc_current_0p1.toml",
+        "sweeps/smc_current_0p3.toml",
+    ],
+];
+
+/// The eight sweeps: controller × condition, row by row.
+pub fn cases() -> Vec<SweepCase> {
+    let mut v = Vec::new();
+    for (ci, row) in FILES.iter().enumerate() {
+        for (ki, file) in row.iter().enumerate() {
+            v.push(SweepCase {
+                controller: CONTROLLERS[ci],
+                condition: CONDITIONS[ki],
+                file,
+            });
+        }
+    }
+    v
+}
+
+/// What one sweep gave.
+#[derive(Debug, Clone)]
+pub struct SweepResult {
+    /// Which sweep.
+    pub case: SweepCase,
+    /// Base scenario file (as named in the sweep file).
+    pub scenario: String,
+    /// The summary, or why the sweep could not start.
+    pub summary: Result<SweepSummary, String>,
+    /// Rotational NRMSE (range) of every completed run, in run order.
+    pub rot: Vec<f64>,
+    /// Translational RMS (m) of every completed run, in run order.
+    pub trans: Vec<f64>,
+    /// NRMSE (range) of φ, θ, ψ of every completed run, in run order.
+    pub rot_dof: Vec<[f64; 3]>,
+}
+
+impl SweepResult {
+    /// Median (nearest rank) NRMSE of φ, θ, ψ over the completed runs.
+    pub fn median_rot_dof(&self) -> [f64; 3] {
+        std::array::from_fn(|k| {
+            let mut v: Vec<f64> = self.rot_dof.iter().map(|r| r[k]).collect();
+            v.sort_by(f64::total_cmp);
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v[v.len().div_ceil(2) - 1]
+            }
+        })
+    }
+}
+
+/// Runs the eight sweeps (all runs in parallel; results in a fixed order).
+pub fn run_sweeps(root: &Path) -> Vec<SweepResult> {
+    cases()
+        .par_iter()
+        .map(|case| {
+            let mut res = SweepResult {
+                case: *case,
+                scenario: String::new(),
+                summary: Err(String::new()),
+                rot: Vec::new(),
+                trans: Vec::new(),
+                rot_dof: Vec::new(),
+            };
+            let sweep = match Sweep::load(&root.join(case.file)) {
+                Ok(s) => s,
+                Err(e) => {
+                    res.summary = Err(e.to_string());
+                    return res;
+                }
+            };
+            res.scenario = sweep.spec.sweep.scenario.display().to_string();
+            let n = sweep.spec.sweep.runs;
+            match run_indices(&sweep, 0..n, &|| {}) {
+                Ok(rows) => {
+                    for r in &rows {
+                        if let Ok(x) = &r.outcome {
+                            res.rot.push(x.metrics.rotational_nrmse_range_max());
+                            res.trans.push(x.metrics.translational_rms_max_m());
+                            let a = &x.metrics.after_transient;
+                            res.rot_dof.push([
+                                a[3].nrmse_range,
+                                a[4].nrmse_range,
+                                a[5].nrmse_range,
+                            ]);
+                        }
+                    }
+                    res.summary = Ok(summarize(
+                        &sweep.spec.sweep.name,
+                        &rows,
+                        sweep.spec.sweep.claim_threshold,
+                    ));
+                }
+                Err(e) => res.summary = Err(e.to_string()),
+            }
+            res
+        })
+        .collect()
+}
+
+/// Which parameter a sensitivity point varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SensKind {
+    /// Pole-placement ω_n of the PID, rad/s.
+    Bandwidth,
+    /// Thrust-limit multiplier of every thruster (nominal ±40 N).
+    ThrustLimit,
+}
+
+impl SensKind {
+    /// CSV key.
+    pub fn key(self) -> &'static str {
+        match self {
+            SensKind::Bandwidth => "pid_omega_n_rad_s",
+            SensKind::ThrustLimit => "thrust_limit_scale",
+        }
+    }
+}
+
+/// One sensitivity run.
+#[derive(Debug, Clone)]
+pub struct SensPoint {
+    /// What is varied.
+    pub kind: SensKind,
+    /// Its value.
+    pub x: f64,
+    /// (rotational NRMSE by range, translational RMS m) after the
+    /// transient, or why the run failed.
+    pub outcome: Result<(f64, f64), String>,
+}
+
+/// PID bandwidths of the sensitivity, ω_n in rad/s (baseline 2).
+pub const BANDWIDTHS: [f64; 10] = [1.1, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0];
+/// Thrust-limit multipliers (1 = ±40 N).
+pub const THRUST_SCALES: [f64; 9] = [0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0, 1.25, 1.5];
+
+/// The base of the sensitivity runs: the baseline spiral.
+pub const SENS_BASE: &str = "scenarios/spiral.toml";
+
+fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), String> {
+    let mut sc = Scenario::load(&root.join(SENS_BASE)).map_err(|e| e.to_string())?;
+    if kind == SensKind::Bandwidth {
+        match &mut sc.spec.controller {
+            ControllerSpec::Pid { gains, .. } => {
+                *gains = GainsSpec::PolePlacement {
+                    omega_n_rad_s: x,
+                    zeta: 1.0,
+                    integral_ratio: 5.0,
+                }
+            }
+            _ => return Err(format!("{SENS_BASE}: controller is not a PID")),
+        }
+    }
+    sc.validate().map_err(|e| format!("set-up: {e}"))?;
+    let mut setup = Setup::from_scenario(&sc).map_err(|e| format!("set-up: {e}"))?;
+    if kind == SensKind::ThrustLimit {
+        // The plant's thrusters saturate at the scaled limits; the
+        // allocator keeps the nominal layout (as `sweep::perturb` does).
+        let layout = setup
+            .layout
+            .as_ref()
+            .ok_or_else(|| format!("{SENS_BASE}: no thrusters"))?;
+        let mut specs = *layout.thrusters();
+        for s in &mut specs {
+            s.thrust_max_n *= x;
+            s.thrust_min_n *= x;
+        }
+        setup.layout =
+            Some(ThrusterLayout::new(specs, "<sensitivity>").map_err(|e| format!("set-up: {e}"))?);
+    }
+    let r = hmauv_scenarios::run(&mut setup, None).map_err(|e| e.to_string())?;
+    Ok((
+        r.metrics.rotational_nrmse_range_max(),
+        r.metrics.translational_rms_max_m(),
+    ))
+}
+
+/// Runs the sensitivity points (in parallel; fixed order).
+pub fn sensitivity(root: &Path) -> Vec<SensPoint> {
+    let pts: Vec<(SensKind, f64)> = BANDWIDTHS
+        .iter()
+        .map(|&x| (SensKind::Bandwidth, x))
+        .chain(THRUST_SCALES.iter().map(|&x| (SensKind::ThrustLimit, x)))
+        .collect();
+    pts.par_iter()
+        .map(|&(kind, x)| SensPoint {
+            kind,
+            x,
+            outcome: sens_run(root, kind, x),
+        })
+        .collect()
+}
+
+/// Where the claim changes along a sensitivity axis: for each pair of
+/// neighbouring points on opposite sides of the threshold (a failed run
+/// counts as not holding), (x₀, x₁, x*) with x* the linear interpolation of
+/// the rotational NRMSE to the threshold (None when one side failed).
+pub fn crossings(points: &[SensPoint], kind: SensKind) -> Vec<(f64, f64, Option<f64>, bool)> {
+    let p: Vec<&SensPoint> = points.iter().filter(|p| p.kind == kind).collect();
+    let holds = |p: &SensPoint| p.outcome.as_ref().is_ok_and(|v| v.0 < CLAIM_THRESHOLD);
+    let mut out = Vec::new();
+    for w in p.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        if holds(a) != holds(b) {
+            // One side below the threshold, the other not: va.0 ≠ vb.0.
+            let x = match (&a.outcome, &b.outcome) {
+                (Ok(va), Ok(vb)) => {
+                    Some(a.x + (CLAIM_THRESHOLD - va.0) * (b.x - a.x) / (vb.0 - va.0))
+                }
+                _ => None,
+            };
+            // true: holds above the crossing.
+            out.push((a.x, b.x, x, holds(b)));
+        }
+    }
+    out
+}
+
+const FONT: &str = "sans-serif";
+const BLUE: RGBColor = RGBColor(31, 90, 200);
+const RED: RGBColor = RGBColor(210, 40, 40);
+
+type R = Result<(), String>;
+
+fn e<T: std::fmt::Debug>(err: T) -> String {
+    format!("plotting: {err:?}")
+}
+
+/// Histograms of the rotational NRMSE, one panel per sweep (rows:
+/// controllers, columns: conditions), with the 5 % line.
+pub struct HistogramFigure<'a> {
+    /// The sweeps, in [`cases`] order.
+    pub sweeps: &'a [SweepResult],
+}
+
+fn histogram_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &SweepResult) -> R {
+    let thr = 100.0 * CLAIM_THRESHOLD;
+    let vals: Vec<f64> = s.rot.iter().map(|v| 100.0 * v).collect();
+    let vmax = vals
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
+    let x1 = (vmax.max(thr) * 1.08).max(1e-3);
+    const BINS: usize = 25;
+    let w = x1 / BINS as f64;
+    let mut counts = [0_u32; BINS];
+    for v in &vals {
+        let k = ((v / w) as usize).min(BINS - 1);
+        counts[k] += 1;
+    }
+    let cmax = counts.iter().copied().max().unwrap_or(0).max(1);
+    let (runs, failed, pass) = match &s.summary {
+        Ok(m) => (m.runs, m.failures.len(), m.pass_rate),
+        Err(_) => (0, 0, f64::NAN),
+    };
+    let short = if s.case.controller.starts_with("PID") {
+        "PID"
+    } else {
+        "SMC"
+    };
+    let title = match &s.summary {
+        Ok(_) => format!(
+            "{short}, {}: pass {:.0} %, {failed}/{runs} failed",
+            s.case.condition,
+            100.0 * pass,
+        ),
+        Err(_) => format!("{short}, {}: sweep failed", s.case.condition),
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, 13))
+        .margin(8)
+        .x_label_area_size(34)
+        .y_label_area_size(40)
+        .build_cartesian_2d(0.0..x1, 0.0..(cmax as f64 * 1.1))
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("rot. NRMSE, %")
+        .y_desc("runs")
+        .x_labels(5)
+        .y_labels(5)
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .label_style((FONT, 11))
+        .axis_desc_style((FONT, 12))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(e)?;
+    chart
+        .draw_series(
+            counts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| **c > 0)
+                .map(|(k, c)| {
+                    let x0 = k as f64 * w;
+                    let color = if x0 + w <= thr { BLUE } else { RED };
+                    Rectangle::new([(x0, 0.0), (x0 + w, *c as f64)], color.filled())
+                }),
+        )
+        .map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(
+            [(thr, 0.0), (thr, cmax as f64 * 1.1)],
+            BLACK.stroke_width(2),
+        ))
+        .map_err(e)?;
+    if failed > 0 || s.summary.is_err() {
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{failed} failed (not shown)"),
+                (x1 * 0.45, cmax as f64 * 1.0),
+                (FONT, 12).into_font().color(&RED),
+            )))
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+impl Figure for HistogramFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
+        let area = area
+            .titled(
+                "Monte Carlo sweeps: largest rotational NRMSE (range, t ≥ 10 s) per run; black line: the paper's 5 %; top PID (tuned), bottom sliding mode",
+                (FONT, 18),
+            )
+            .map_err(e)?;
+        let parts = area.split_evenly((CONTROLLERS.len(), CONDITIONS.len()));
+        for (p, s) in parts.iter().zip(self.sweeps) {
+            histogram_panel(p, s)?;
+        }
+        Ok(())
+    }
+}
+
+/// Sensitivity: rotational NRMSE and translational RMS against PID
+/// bandwidth and thrust limit; 5 % line and the crossings.
+pub struct SensitivityFigure<'a> {
+    /// Points, as [`sensitivity`] gives them.
+    pub points: &'a [SensPoint],
+}
+
+fn sens_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    points: &[SensPoint],
+    kind: SensKind,
+    rot: bool,
+) -> R {
+    let p: Vec<&SensPoint> = points.iter().filter(|p| p.kind == kind).collect();
+    let val = |q: &SensPoint| {
+        q.outcome
+            .as_ref()
+            .ok()
+            .map(|v| if rot { 100.0 * v.0 } else { v.1 })
+    };
+    let ok: Vec<(f64, f64)> = p
+        .iter()
+        .filter_map(|q| val(q).map(|v| (q.x, v)))
+        .filter(|(_, v)| v.is_finite() && *v > 0.0)
+        .collect();
+    let xs = p.iter().map(|q| q.x);
+    let x0 = xs.clone().fold(f64::INFINITY, f64::min);
+    let x1 = xs.fold(f64::NEG_INFINITY, f64::max);
+    let pad = 0.04 * (x1 - x0).max(1e-9);
+    let mut lo = ok.iter().map(|v| v.1).fold(f64::INFINITY, f64::min);
+    let mut hi = ok.iter().map(|v| v.1).fold(f64::NEG_INFINITY, f64::max);
+    if rot {
+        lo = lo.min(100.0 * CLAIM_THRESHOLD);
+        hi = hi.max(100.0 * CLAIM_THRESHOLD);
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (1e-3, 1.0);
+    }
+    let (lo, hi) = (lo / 1.5, hi * 1.5);
+    let (xd, title) = match kind {
+        SensKind::Bandwidth => ("PID pole-placement ω_n, rad/s", "against PID bandwidth"),
+        SensKind::ThrustLimit => (
+            "thrust limit / nominal (±40 N)",
+            "against thrust limit (baseline PID)",
+        ),
+    };
+    let (yd, what) = if rot {
+        ("rot. NRMSE max, %", "rotational NRMSE")
+    } else {
+        ("trans. RMS max, m", "translational RMS")
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("{what} {title}"), (FONT, 16))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(64)
+        .build_cartesian_2d((x0 - pad)..(x1 + pad), (lo..hi).log_scale())
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(xd)
+        .y_desc(yd)
+        .y_label_formatter(&|v| crate::text::sig(*v, 2))
+        .label_style((FONT, 12))
+        .axis_desc_style((FONT, 13))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(e)?;
+    chart
+        .draw_series(LineSeries::new(ok.iter().copied(), BLUE.stroke_width(2)))
+        .map_err(e)?;
+    chart
+        .draw_series(ok.iter().map(|&(x, y)| {
+            let holds = !rot || y < 100.0 * CLAIM_THRESHOLD;
+            Circle::new((x, y), 4, if holds { BLUE } else { RED }.filled())
+        }))
+        .map_err(e)?;
+    for q in p.iter().filter(|q| q.outcome.is_err()) {
+        chart
+            .draw_series(std::iter::once(Text::new(
+                "✕ failed",
+                (q.x, lo * 1.3),
+                (FONT, 12).into_font().color(&RED),
+            )))
+            .map_err(e)?;
+    }
+    if rot {
+        let thr = 100.0 * CLAIM_THRESHOLD;
+        chart
+            .draw_series(LineSeries::new(
+                [(x0 - pad, thr), (x1 + pad, thr)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(e)?;
+    }
+    for (a, b, x, _) in crossings(points, kind) {
+        let xc = x.unwrap_or(0.5 * (a + b));
+        chart
+            .draw_series(LineSeries::new(
+                [(xc, lo), (xc, hi)],
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+impl Figure for SensitivityFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
+        let area = area
+            .titled(
+                "Sensitivity of the spiral (t ≥ 10 s; red points: claim 3 fails; grey line: where it changes)",
+                (FONT, 18),
+            )
+            .map_err(e)?;
+        let parts = area.split_evenly((2, 2));
+        sens_panel(&parts[0], self.points, SensKind::Bandwidth, true)?;
+        sens_panel(&parts[1], self.points, SensKind::ThrustLimit, true)?;
+        sens_panel(&parts[2], self.points, SensKind::Bandwidth, false)?;
+        sens_panel(&parts[3], self.points, SensKind::ThrustLimit, false)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(x: f64, rot: Option<f64>) -> SensPoint {
+        SensPoint {
+            kind: SensKind::Bandwidth,
+            x,
+            outcome: rot.map(|r| (r, 0.0)).ok_or_else(|| "failed".to_owned()),
+        }
+    }
+
+    /// Hand values: 0.06 at x = 2 and 0.04 at x = 3 cross 0.05 at x = 2.5
+    /// (holds above); 0.04 then a failed run is a crossing without an
+    /// interpolated value (holds below).
+    #[test]
+    fn val_crossings_hand() {
+        let p = [
+            pt(1.0, Some(0.08)),
+            pt(2.0, Some(0.06)),
+            pt(3.0, Some(0.04)),
+            pt(4.0, None),
+        ];
+        let c = crossings(&p, SensKind::Bandwidth);
+        assert_eq!(c.len(), 2);
+        approx::assert_relative_eq!(c[0].2.unwrap(), 2.5, max_relative = 1e-12);
+        assert!(c[0].3);
+        approx::assert_relative_eq!(c[1].0, 3.0);
+        approx::assert_relative_eq!(c[1].1, 4.0);
+        assert!(c[1].2.is_none() && !c[1].3);
+        assert!(crossings(&p, SensKind::ThrustLimit).is_empty());
+    }
+
+    /// The eight sweep files exist and are named controller × condition.
+    #[test]
+    fn val_cases_are_the_eight_sweeps() {
+        let root = crate::workspace_root();
+        let c = cases();
+        assert_eq!(c.len(), 8);
+        for k in &c {
+            assert!(root.join(k.file).is_file(), "{} missing", k.file);
+        }
+    }
+}
