@@ -17,8 +17,6 @@ use hmauv_model::{
 use hmauv_scenarios::{Trajectory, TrajectorySpec};
 use nalgebra::{Vector3, Vector6};
 
-use crate::variants::{AsPublishedWithoutEq18, PaperCorrectedWithoutEq18};
-
 /// Initial body velocity of the energy test: [u v w p q r] in m/s, rad/s
 /// (every DOF moving, so every block of C(ν) is exercised).
 pub const ENERGY_NU0: [f64; 6] = [0.5, 0.2, 0.1, 0.3, 0.2, 0.4];
@@ -148,7 +146,11 @@ pub fn alloc_stats(layout: &ThrusterLayout) -> Result<Vec<(&'static str, Residua
         ),
         (
             "as_published_without_eq18",
-            Box::new(AsPublishedWithoutEq18::new(layout.clone())),
+            Box::new(
+                AsPublished::new(layout.clone())
+                    .map_err(|e| e.to_string())?
+                    .with_eq18(false),
+            ),
         ),
         (
             "paper_corrected",
@@ -156,7 +158,11 @@ pub fn alloc_stats(layout: &ThrusterLayout) -> Result<Vec<(&'static str, Residua
         ),
         (
             "paper_corrected_without_eq18",
-            Box::new(PaperCorrectedWithoutEq18::new(layout.clone()).map_err(|e| e.to_string())?),
+            Box::new(
+                PaperCorrected::new(layout.clone())
+                    .map_err(|e| e.to_string())?
+                    .with_eq18(false),
+            ),
         ),
         ("exact", Box::new(Exact::new(layout.clone()))),
         (

@@ -17,7 +17,6 @@ pub mod plots;
 pub mod robustness;
 pub mod runs;
 pub mod text;
-pub mod variants;
 
 use std::path::Path;
 

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use hmauv_alloc::{AsPublished, PaperCorrected};
 use hmauv_model::FixedStep;
 use hmauv_scenarios::config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
@@ -16,14 +17,12 @@ use hmauv_scenarios::trajectory::Step;
 use hmauv_scenarios::{LogRow, RunResult, Scenario, Setup, TrajectorySpec};
 use rayon::prelude::*;
 
-use crate::variants::{AsPublishedWithoutEq18, PaperCorrectedWithoutEq18};
-
 /// An allocator the scenario files cannot name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AllocOverride {
-    /// [`AsPublishedWithoutEq18`].
+    /// `AsPublished::with_eq18(false)`.
     AsPublishedWithoutEq18,
-    /// [`PaperCorrectedWithoutEq18`].
+    /// `PaperCorrected::with_eq18(false)`.
     PaperCorrectedWithoutEq18,
 }
 
@@ -345,18 +344,20 @@ fn execute(root: &Path, spec: &RunSpec) -> RunRecord {
     };
     if let (Some(o), Some(layout)) = (spec.alloc_override, setup.layout.clone()) {
         setup.allocator = match o {
-            AllocOverride::AsPublishedWithoutEq18 => {
-                AllocatorBox::Some(Box::new(AsPublishedWithoutEq18::new(layout)))
-            }
-            AllocOverride::PaperCorrectedWithoutEq18 => {
-                match PaperCorrectedWithoutEq18::new(layout) {
-                    Ok(a) => AllocatorBox::Some(Box::new(a)),
-                    Err(e) => {
-                        record.outcome = Outcome::Failed(format!("set-up: {e}"));
-                        return record;
-                    }
+            AllocOverride::AsPublishedWithoutEq18 => match AsPublished::new(layout) {
+                Ok(a) => AllocatorBox::Some(Box::new(a.with_eq18(false))),
+                Err(e) => {
+                    record.outcome = Outcome::Failed(format!("set-up: {e}"));
+                    return record;
                 }
-            }
+            },
+            AllocOverride::PaperCorrectedWithoutEq18 => match PaperCorrected::new(layout) {
+                Ok(a) => AllocatorBox::Some(Box::new(a.with_eq18(false))),
+                Err(e) => {
+                    record.outcome = Outcome::Failed(format!("set-up: {e}"));
+                    return record;
+                }
+            },
         };
     }
     let mut log = Vec::new();

@@ -1330,9 +1330,9 @@ fn robustness_md(d: &Data) -> (String, String, String) {
     );
     let _ = write!(
         md,
-        "Monte Carlo sweeps (`sweeps/*.toml`, 100 seeded runs each, run in-process with `hmauv_scenarios::sweep`; \
+        "Monte Carlo sweeps (`sweeps/*.toml`, seeded, the number of runs in the table's `runs` column, run in-process with `hmauv_scenarios::sweep`; \
          `cargo xtask sweep sweeps/<name>.toml` writes the per-run CSV). The *plant* is perturbed — every added-mass and damping derivative × (1 + U(−a, a)), \
-         CG and CB moved by up to 5 mm per axis, or a constant horizontal current from a uniformly random direction — while the controller and allocator keep the nominal model. \
+         CG and CB each moved by up to a/20 m per axis (5 mm at ±10 %, 10 mm at ±20 %; as set in each sweep file), or a constant horizontal current from a uniformly random direction — while the controller and allocator keep the nominal model. \
          Controllers: the PID with Nelder–Mead-tuned gains (`scenarios/spiral_tuned.toml`; the paper also tuned its gains, in Simulink) and the strongest controller, sliding mode \
          (`scenarios/spiral_sliding_mode.toml`). Pass: the largest rotational NRMSE (by range of η_d, t ≥ 10 s) below {}; a failed run counts as not passing.\n\n\
          | controller | condition | runs | completed | failed | pass rate (rot. NRMSE < {}) | rot. NRMSE p50 | p95 | max | median NRMSE φ, θ, ψ | trans. RMS p50 | p95 | max |\n\
