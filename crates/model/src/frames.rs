@@ -301,7 +301,7 @@ pub fn skew(l: &Vector3<f64>) -> Matrix3<f64> {
 /// Sines and cosines of the three Euler angles, computed once.
 #[derive(Debug, Clone, Copy)]
 pub struct EulerTrig {
-    /// sin φ, cos φ
+    /// sin φ
     pub sphi: f64,
     /// cos φ
     pub cphi: f64,
