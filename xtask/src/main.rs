@@ -15,7 +15,6 @@
 //!   ratio (see the `bench` module).
 //! * `help`: lists the tasks.
 
-use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -36,25 +35,6 @@ tasks:
   help     this list
 ";
 
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::io::Write;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
 fn report() -> Result<(), String> {
     let start = Instant::now();
     let root = xtask::workspace_root();
@@ -69,7 +49,8 @@ fn report() -> Result<(), String> {
         if std::fs::read(&path).ok().as_deref() == Some(f.bytes.as_slice()) {
             continue;
         }
-        write_atomic(&path, &f.bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        hmauv_scenarios::output::write_atomic(&path, &f.bytes)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         changed += 1;
     }
     // Remove stale outputs of an earlier version (only the kinds we write).
