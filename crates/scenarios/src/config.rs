@@ -411,6 +411,30 @@ pub struct ScenarioFile {
     pub open_loop: Option<OpenLoopSpec>,
 }
 
+/// Parses TOML into `T`; the error names `file` and (through the TOML
+/// parser's message) the key, on one line.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &str,
+) -> Result<T, ScenarioError> {
+    toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        file: file.to_owned(),
+        message: e.to_string().trim_end().replace('\n', " "),
+    })
+}
+
+/// Reads an input file: its text, its name for messages, and the folder
+/// its relative paths resolve against.
+pub(crate) fn read_input(path: &Path) -> Result<(String, String, PathBuf), ScenarioError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    Ok((text, file, base))
+}
+
 /// A parsed scenario with the folder its relative paths start from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
@@ -426,10 +450,7 @@ impl Scenario {
     /// Parses and validates TOML text from `file`, resolving paths against
     /// `base_dir`.
     pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
-        let spec: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            file: file.to_owned(),
-            message: e.to_string().trim_end().replace('\n', " "),
-        })?;
+        let spec: ScenarioFile = parse_toml(text, file)?;
         let s = Self {
             spec,
             file: file.to_owned(),
@@ -441,12 +462,7 @@ impl Scenario {
 
     /// Reads a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let (text, file, base) = read_input(path)?;
         Self::from_toml_str(&text, &file, &base)
     }
 

@@ -21,8 +21,8 @@ use hmauv_model::dynamics::{EulerStateVector, QuatStateVector};
 use hmauv_model::frames::EulerSingularity;
 use hmauv_model::integrate::step_time;
 use hmauv_model::{
-    BodyVelocity, BodyWrench, CoriolisModel, EulerDynamics, EulerState, FixedStep, Jacobian,
-    NedPose, QuatDynamics, QuatState, Vehicle,
+    BodyVelocity, BodyWrench, CoriolisModel, EulerDynamics, EulerState, Jacobian, NedPose,
+    OdeSystem, QuatDynamics, QuatState, Vehicle,
 };
 use nalgebra::{SVector, Vector6};
 
@@ -388,23 +388,23 @@ pub struct RunResult {
     pub final_nu: [f64; 6],
 }
 
-/// How the integrator's state vector maps to what the controller sees.
+/// How the integrator's state vector maps to what the controller sees, and
+/// which ODE system integrates it.
 trait StateRep<const N: usize> {
+    /// The dynamics under a held wrench and current.
+    type Sys<'a>: OdeSystem<N, Error = hmauv_model::dynamics::DynamicsError>;
     fn initial(eta: &NedPose, nu: &BodyVelocity) -> SVector<f64, N>;
     fn measure(x: &SVector<f64, N>) -> Measurement;
-    fn step(
-        integrator: FixedStep,
+    fn system(
         vehicle: &Vehicle,
         tau: BodyWrench,
         current: Option<hmauv_model::CurrentSample>,
-        t: f64,
-        h: f64,
-        x: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, RunError>;
+    ) -> Self::Sys<'_>;
 }
 
 struct EulerRep;
 impl StateRep<12> for EulerRep {
+    type Sys<'a> = EulerDynamics<'a>;
     fn initial(eta: &NedPose, nu: &BodyVelocity) -> EulerStateVector {
         EulerState { eta: *eta, nu: *nu }.to_vector()
     }
@@ -414,26 +414,22 @@ impl StateRep<12> for EulerRep {
         Measurement::from_euler(s.eta, s.nu)
     }
     #[inline]
-    fn step(
-        integrator: FixedStep,
+    fn system(
         vehicle: &Vehicle,
         tau: BodyWrench,
         current: Option<hmauv_model::CurrentSample>,
-        t: f64,
-        h: f64,
-        x: &EulerStateVector,
-    ) -> Result<EulerStateVector, RunError> {
-        let sys = EulerDynamics {
+    ) -> EulerDynamics<'_> {
+        EulerDynamics {
             vehicle,
             tau,
             current,
-        };
-        integrator.step(&sys, t, h, x).map_err(RunError::from)
+        }
     }
 }
 
 struct QuatRep;
 impl StateRep<13> for QuatRep {
+    type Sys<'a> = QuatDynamics<'a>;
     fn initial(eta: &NedPose, nu: &BodyVelocity) -> QuatStateVector {
         QuatState::from_euler(&EulerState { eta: *eta, nu: *nu }).to_vector()
     }
@@ -448,21 +444,16 @@ impl StateRep<13> for QuatRep {
         }
     }
     #[inline]
-    fn step(
-        integrator: FixedStep,
+    fn system(
         vehicle: &Vehicle,
         tau: BodyWrench,
         current: Option<hmauv_model::CurrentSample>,
-        t: f64,
-        h: f64,
-        x: &QuatStateVector,
-    ) -> Result<QuatStateVector, RunError> {
-        let sys = QuatDynamics {
+    ) -> QuatDynamics<'_> {
+        QuatDynamics {
             vehicle,
             tau,
             current,
-        };
-        integrator.step(&sys, t, h, x).map_err(RunError::from)
+        }
     }
 }
 
@@ -608,7 +599,8 @@ fn run_with<const N: usize, R: StateRep<N>>(
         let cur = current.next(tc);
         for _ in 0..substeps {
             let ti = step_time(0.0, h, k_int);
-            x = R::step(sim.integrator, &setup.vehicle, tau_applied, cur, ti, h, &x)?;
+            let sys = R::system(&setup.vehicle, tau_applied, cur);
+            x = sim.integrator.step(&sys, ti, h, &x)?;
             k_int += 1;
             check_state(&x, step_time(0.0, h, k_int), &reference, &sim)?;
         }

@@ -122,10 +122,7 @@ pub struct Sweep {
 impl Sweep {
     /// Parses and validates; `base_dir` resolves the scenario path.
     pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
-        let spec: SweepFile = toml::from_str(text).map_err(|e| ScenarioError::Parse {
-            file: file.to_owned(),
-            message: e.to_string().trim_end().replace('\n', " "),
-        })?;
+        let spec: SweepFile = crate::config::parse_toml(text, file)?;
         let bad = |field: &str, message: String| ScenarioError::Invalid {
             file: file.to_owned(),
             field: field.to_owned(),
@@ -184,12 +181,7 @@ impl Sweep {
 
     /// Reads a sweep file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let (text, file, base) = crate::config::read_input(path)?;
         Self::from_toml_str(&text, &file, &base)
     }
 }
