@@ -1273,7 +1273,7 @@ fn report_md(d: &Data, parts: &[&str; 6]) -> String {
          Every number below comes from the run that wrote this file (the test `regress_committed_report_is_current` fails when it is stale).*\n\n\
          Paper: *Advancing the Control for a Highly Maneuverable Autonomous Underwater Vehicle (HM-AUV)*; equation numbers refer to it.\n\n\
          ## Reproduce\n\n```sh\n{REPORT_COMMAND}\n```\n\n\
-         (`.cargo/config.toml` aliases `xtask` to `run --package xtask --release --`.) Inputs: `vehicles/hm_auv.toml` and the bundled `scenarios/*.toml`; outputs: this file, `figures/*.png|svg`, `*.csv`.\n\n\
+         (`.cargo/config.toml` aliases `xtask` to `run --package xtask --profile xtask --`, a release build with thin LTO.) Inputs: `vehicles/hm_auv.toml` and the bundled `scenarios/*.toml`; outputs: this file, `figures/*.png|svg`, `*.csv`.\n\n\
          **Baseline** (`scenarios/spiral.toml`, 80 s, metrics after a 10 s transient): {base}. Gains by pole placement (ω_n = 2 rad/s, ζ = 1).\n\n\
          ## 1. Claims\n\n{claims}\n\
          ### Claim 1: per-DOF steps\n\n{steps}\n\
@@ -1281,6 +1281,11 @@ fn report_md(d: &Data, parts: &[&str; 6]) -> String {
          ### Allocation residuals (Eq. 17–20)\n\n{alloc}\n\
          ## 3. Ablations of the spiral\n\n{abl}\n\
          ![ablations](figures/ablations.png)\n\n\
+         **How precise these figures are.** The configurations that do not track (the as-printed allocation and PID, and the PID above ω_n ≈ 2.5 rad/s) are chaotic: \
+         a change of the code that alters results only in the last bit of rounding (the hot-path optimisation of issue 7) changes their figures at the percent level or more, \
+         and can move a run across the divergence limits. Read them as qualitative (does not track, or fails), not as precise values. \
+         The configurations that track forget rounding: they are checked against the unoptimised evaluation to 1e-12 relative, with a stated, measured exception for the start from rest \
+         (`crates/scenarios/tests/val_fast_path.rs`).\n\n\
          ## 4. Robustness and sensitivity\n\n{rob}\n\
          ## 5. Figures\n\n\
          Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red):\n\n\

@@ -17,6 +17,13 @@
 //!
 //! The wrench produced is B applied to the *states* (f cos α, f sin α), not
 //! to the commands. `step` allocates nothing.
+//!
+//! A servo that can reach its command within the step lands on it exactly.
+//! The actuators keep (cos α, sin α) of each tilt state, so the produced
+//! wrench costs no trigonometry: it is computed in `step` when a servo
+//! moves, or taken from the allocation's Cartesian components
+//! (u_a, u_b)/f when [`Actuators::step_allocation`] lands a servo on the
+//! allocation's tilt (equal to (cos α, sin α) to rounding).
 
 use hmauv_model::BodyWrench;
 use hmauv_model::frames::wrap_angle;
@@ -91,6 +98,15 @@ pub struct Actuators {
     /// e^(−dt/T_i) for the last dt seen (the runner's dt never changes, so
     /// the three exponentials are computed once per run).
     decay: Option<(f64, [f64; 3])>,
+    /// (cos α_i, sin α_i) of the tilt states.
+    tilt_dir: [(f64, f64); 3],
+}
+
+/// (cos α, sin α).
+#[inline]
+fn direction(tilt_rad: f64) -> (f64, f64) {
+    let (s, c) = tilt_rad.sin_cos();
+    (c, s)
 }
 
 impl Actuators {
@@ -104,6 +120,7 @@ impl Actuators {
         }
         Self {
             layout,
+            tilt_dir: state.tilt_rad.map(direction),
             state,
             decay: None,
         }
@@ -137,6 +154,7 @@ impl Actuators {
         }
         Ok(Self {
             layout,
+            tilt_dir: st.tilt_rad.map(direction),
             state: st,
             decay: None,
         })
@@ -157,6 +175,28 @@ impl Actuators {
     /// Advances every actuator by `dt_s` under `cmd` (module docs). On error
     /// the state is unchanged.
     pub fn step(&mut self, cmd: &ActuatorCommand, dt_s: f64) -> Result<(), ActuatorError> {
+        self.step_with_directions(cmd, &[None; 3], dt_s)
+    }
+
+    /// [`Actuators::step`] toward an allocation's commands. Where a servo
+    /// lands on its command, (cos α, sin α) is taken from the allocation's
+    /// components u/f instead of being evaluated (for f ≠ 0; the allocators
+    /// return u = (f cos α, f sin α) to rounding).
+    pub fn step_allocation(&mut self, a: &Allocation, dt_s: f64) -> Result<(), ActuatorError> {
+        let dirs: [Option<(f64, f64)>; 3] = std::array::from_fn(|i| {
+            let f = a.thrust_n[i];
+            let (ua, ub) = a.components.pair(i);
+            (f != 0.0 && f.is_finite()).then(|| (ua / f, ub / f))
+        });
+        self.step_with_directions(&ActuatorCommand::from(a), &dirs, dt_s)
+    }
+
+    fn step_with_directions(
+        &mut self,
+        cmd: &ActuatorCommand,
+        cmd_dirs: &[Option<(f64, f64)>; 3],
+        dt_s: f64,
+    ) -> Result<(), ActuatorError> {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(ActuatorError::BadStep { dt_s });
         }
@@ -194,15 +234,33 @@ impl Actuators {
             };
             let max_move = spec.tilt_rate_max_rad_s * dt_s;
             let a = &mut self.state.tilt_rad[i];
-            match spec.tilt_range_rad {
-                None => {
-                    let err = wrap_angle(cmd.tilt_rad[i] - *a);
-                    *a = wrap_angle(*a + err.clamp(-max_move, max_move));
-                }
+            let tilt_cmd = cmd.tilt_rad[i];
+            // The command the servo heads for, and whether it is the
+            // allocation's own tilt (then its direction may be reused).
+            let (target, unclamped) = match spec.tilt_range_rad {
+                None => (wrap_angle(tilt_cmd), true),
                 Some([lo, hi]) => {
-                    let err = cmd.tilt_rad[i].clamp(lo, hi) - *a;
-                    *a = (*a + err.clamp(-max_move, max_move)).clamp(lo, hi);
+                    let c = tilt_cmd.clamp(lo, hi);
+                    (c, c.to_bits() == tilt_cmd.to_bits())
                 }
+            };
+            let err = match spec.tilt_range_rad {
+                None => wrap_angle(target - *a),
+                Some(_) => target - *a,
+            };
+            if err.abs() <= max_move {
+                *a = target;
+                self.tilt_dir[i] = match cmd_dirs[i] {
+                    Some(d) if unclamped => d,
+                    _ => direction(target),
+                };
+            } else {
+                let moved = *a + err.clamp(-max_move, max_move);
+                *a = match spec.tilt_range_rad {
+                    None => wrap_angle(moved),
+                    Some([lo, hi]) => moved.clamp(lo, hi),
+                };
+                self.tilt_dir[i] = direction(*a);
             }
         }
         Ok(())
@@ -211,7 +269,13 @@ impl Actuators {
     /// u from the states: (f cos α, f sin α) per thruster.
     #[inline]
     pub fn components(&self) -> ThrustComponents {
-        ThrustComponents::from_polar(&self.state.thrust_n, &self.state.tilt_rad)
+        let mut u = nalgebra::Vector6::zeros();
+        for i in 0..3 {
+            let (c, s) = self.tilt_dir[i];
+            u[2 * i] = self.state.thrust_n[i] * c;
+            u[2 * i + 1] = self.state.thrust_n[i] * s;
+        }
+        ThrustComponents(u)
     }
 
     /// τ = B u(states): the wrench the thrusters produce now.

@@ -157,3 +157,54 @@ fn val_actuator_errors() {
     };
     assert!(Actuators::with_state(ThrusterLayout::hm_auv(), bad).is_err());
 }
+
+/// Stepping toward an allocation (direction reused from its components
+/// where a servo lands on its command) gives the same states and wrench as
+/// stepping toward its commands (direction from sin/cos), to rounding:
+/// the states are bit-identical (same arithmetic), the wrench agrees to
+/// 1e-14 relative (cos(atan2(b, a)) and a/√(a²+b²) differ by an ulp or two,
+/// times cond(B) ≈ 9 in the sum). Exercised over a sequence of wrenches
+/// with servos both landing and rate-limited.
+#[test]
+fn val_step_allocation_matches_step() {
+    use hmauv_alloc::{Allocator, Exact};
+    use hmauv_model::BodyWrench;
+    use nalgebra::Vector6;
+    let layout = ThrusterLayout::hm_auv();
+    let mut exact = Exact::new(layout.clone());
+    let mut by_cmd = Actuators::new(layout.clone());
+    let mut by_alloc = Actuators::new(layout);
+    let mut landed_and_limited = (0, 0);
+    for k in 0..400 {
+        let t = k as f64 * 0.01;
+        let tau = BodyWrench(Vector6::new(
+            20.0 * (0.3 * t).sin(),
+            8.0 * (0.7 * t).cos(),
+            -5.0 + 3.0 * (1.3 * t).sin(),
+            0.4 * (0.9 * t).sin(),
+            1.5 * (0.5 * t).cos(),
+            -0.8 * (2.1 * t).sin(),
+        ));
+        let a = exact.allocate(&tau, &by_cmd.state().tilt_rad).unwrap();
+        let before = by_cmd.state().tilt_rad;
+        by_cmd.step(&ActuatorCommand::from(&a), 0.01).unwrap();
+        by_alloc.step_allocation(&a, 0.01).unwrap();
+        assert_eq!(by_cmd.state(), by_alloc.state(), "step {k}");
+        // A servo that lands takes the command bit for bit.
+        let same = |x: f64, y: f64| x.to_bits() == y.to_bits();
+        for i in 0..3 {
+            let landed = same(by_cmd.state().tilt_rad[i], a.tilt_rad[i]);
+            if landed && !same(before[i], a.tilt_rad[i]) {
+                landed_and_limited.0 += 1;
+            } else if !landed {
+                landed_and_limited.1 += 1;
+            }
+        }
+        let (w1, w2) = (by_cmd.produced_wrench().0, by_alloc.produced_wrench().0);
+        assert_relative_eq!(w1, w2, epsilon = 1e-14 * w1.abs().max().max(1.0));
+    }
+    assert!(
+        landed_and_limited.0 > 100 && landed_and_limited.1 > 10,
+        "both servo regimes exercised: {landed_and_limited:?}"
+    );
+}

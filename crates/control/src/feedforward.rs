@@ -112,7 +112,7 @@ impl Controller for PidFeedforward {
         measured: &Measurement,
     ) -> Result<BodyWrench, ControlError> {
         let ev = self.pid.eval(t_s, dt_s, reference, measured)?;
-        let trig = EulerTrig::new(&measured.eta.attitude());
+        let trig = EulerTrig::from_rotation(&ev.jacobian.ned_from_body);
         let ff = self.feedforward_with(&ev.jacobian, &trig, reference, measured);
         let tau = BodyWrench(ff.0 + ev.tau.0);
         check_finite(t_s, "tau", &tau.0)?;

@@ -34,7 +34,9 @@ pub use pid::{AntiWindup, DerivativeForm, Pid, PidConfig, PidLaw, PoseErrorInteg
 pub use sliding::{SlidingMode, SlidingModeGains};
 
 use hmauv_model::frames::EulerSingularity;
-use hmauv_model::{AttitudeQuat, BodyVelocity, BodyWrench, NedPose, NedPoseAccel, NedPoseRate};
+use hmauv_model::{
+    AttitudeQuat, BodyVelocity, BodyWrench, Jacobian, NedPose, NedPoseAccel, NedPoseRate,
+};
 
 /// Desired motion at one instant (from a trajectory): η_d, η̇_d, η̈_d in the
 /// earth frame (NED position in m, zyx Euler angles in rad, and their first
@@ -85,6 +87,14 @@ impl Measurement {
             attitude: AttitudeQuat::from_euler(&eta.attitude()),
             nu,
         }
+    }
+
+    /// J(η) at the measured attitude, from the quaternion (R(q) and T(Θ)
+    /// read off it, [`AttitudeQuat::jacobian`]): no trigonometric call.
+    /// Equal to `Jacobian::new(&eta.attitude())` to a few ulps.
+    #[inline]
+    pub fn jacobian(&self) -> Result<Jacobian, EulerSingularity> {
+        self.attitude.jacobian()
     }
 }
 

@@ -170,7 +170,8 @@ impl Pid {
         measured: &Measurement,
     ) -> Result<PidEval, ControlError> {
         check_inputs(t_s, dt_s, reference, measured)?;
-        let jacobian = Jacobian::new(&measured.eta.attitude())
+        let jacobian = measured
+            .jacobian()
             .map_err(|source| ControlError::Singularity { t_s, source })?;
         let g = &self.config.gains;
         let kp = Vector6::from_column_slice(&g.kp);

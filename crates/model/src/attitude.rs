@@ -6,7 +6,7 @@
 
 use nalgebra::{Matrix3, Quaternion, Vector3};
 
-use crate::frames::{Body, EulerZyx, Ned, Rotation, Vec3};
+use crate::frames::{Body, EulerSingularity, EulerZyx, Jacobian, Ned, Rotation, Vec3};
 
 /// Unit quaternion for the rotation body → NED.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,6 +63,13 @@ impl AttitudeQuat {
             2.0 * (yz + wx),
             1.0 - 2.0 * (xx + yy),
         ))
+    }
+
+    /// J(η) at this attitude from R(q) ([`Jacobian::from_rotation`]): no
+    /// trigonometric call; fails near θ = ±90° like [`Jacobian::new`].
+    #[inline]
+    pub fn jacobian(&self) -> Result<Jacobian, EulerSingularity> {
+        Jacobian::from_rotation(&self.rotation_ned_from_body())
     }
 
     /// The body-frame unit vector pointing down in NED, Rᵀ e_z = third row of

@@ -33,7 +33,13 @@ pub fn coriolis_matrix(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
 /// C is linear in M, so (C_RB + C_A)(ν)ν = this with M = M_RB + M_A.
 #[inline]
 pub fn coriolis_times(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
-    let p = matvec6(m, nu);
+    coriolis_times_momentum(&matvec6(m, nu), nu)
+}
+
+/// C(ν)ν from the generalised momentum p = Mν (see [`coriolis_times`]):
+/// [ν₂ × p₁ ; ν₁ × p₁ + ν₂ × p₂].
+#[inline(always)]
+pub fn coriolis_times_momentum(p: &Vector6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
     let p1 = Vector3::new(p[0], p[1], p[2]);
     let p2 = Vector3::new(p[3], p[4], p[5]);
     let v1 = Vector3::new(nu[0], nu[1], nu[2]);

@@ -10,9 +10,10 @@ use nalgebra::{Quaternion, SVector, Vector3, Vector6};
 use crate::attitude::AttitudeQuat;
 use crate::frames::{
     Body, BodyVelocity, BodyWrench, EulerSingularity, EulerTrig, EulerZyx, Ned, NedPose, Vec3,
-    rotation_from_trig, stack, t_from_trig,
+    euler_rate_from_body_rate, rotation_from_trig, rotation_ned_from_body, stack, t_from_trig,
 };
-use crate::vehicle::{CurrentSample, Vehicle};
+use crate::integrate::{axpy, rk4_combine, rk4_step_classical};
+use crate::vehicle::{CurrentSample, Evaluation, Vehicle};
 
 /// The 12-value Euler-angle state [x y z φ θ ψ u v w p q r].
 pub type EulerStateVector = SVector<f64, 12>;
@@ -118,6 +119,18 @@ pub trait OdeSystem<const N: usize> {
     /// Projects a state back onto its manifold after a step (quaternion
     /// renormalisation); identity by default.
     fn project(&self, _x: &mut SVector<f64, N>) {}
+    /// One classical RK4 step without the projection. A system may override
+    /// it with an evaluation that shares work between the four stages, equal
+    /// to [`rk4_step_classical`] up to rounding.
+    #[inline]
+    fn rk4_step(
+        &self,
+        t: f64,
+        h: f64,
+        x: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, Self::Error> {
+        rk4_step_classical(self, t, h, x)
+    }
 }
 
 /// The vehicle under a constant body wrench and an optional current sample
@@ -132,17 +145,20 @@ pub struct EulerDynamics<'a> {
     pub current: Option<CurrentSample>,
 }
 
-impl OdeSystem<12> for EulerDynamics<'_> {
-    type Error = DynamicsError;
-    /// [η̇; ν̇] = [J(η)ν; M⁻¹(τ − C(ν)ν − D(ν)ν − g(η))] (paper Eq. 5, 6, 14).
-    /// sin and cos of the three angles are evaluated once.
-    #[inline]
-    fn derivative(&self, t: f64, x: &EulerStateVector) -> Result<EulerStateVector, DynamicsError> {
-        let att = EulerZyx::new(x[3], x[4], x[5]);
-        let trig = EulerTrig::new(&att);
-        let r = rotation_from_trig(&trig);
-        let tm = t_from_trig(&trig, att.pitch_rad)
-            .map_err(|source| DynamicsError::Singularity { t, source })?;
+impl EulerDynamics<'_> {
+    /// The derivative of [`OdeSystem::derivative`] with the sines and
+    /// cosines of x's Euler angles given (the pitch singularity is checked
+    /// on x's θ).
+    #[inline(always)]
+    fn derivative_with_trig(
+        &self,
+        t: f64,
+        x: &EulerStateVector,
+        trig: &EulerTrig,
+    ) -> Result<EulerStateVector, DynamicsError> {
+        let r = rotation_from_trig(trig);
+        let tm =
+            t_from_trig(trig, x[4]).map_err(|source| DynamicsError::Singularity { t, source })?;
         let nu = BodyVelocity(x.fixed_rows::<6>(6).into_owned());
         let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
         let w = Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
@@ -151,6 +167,68 @@ impl OdeSystem<12> for EulerDynamics<'_> {
             .vehicle
             .acceleration(&nu, &r, &self.tau, self.current.as_ref());
         Ok(concat12(&eta_dot, &nu_dot))
+    }
+
+    /// The trigonometry of y's angles from that of x's (`base`), shifted
+    /// by y − x ([`EulerTrig::shifted`]), or evaluated when the shift is
+    /// too large.
+    #[inline(always)]
+    fn stage_trig(base: &EulerTrig, x: &EulerStateVector, y: &EulerStateVector) -> EulerTrig {
+        base.shifted([y[3] - x[3], y[4] - x[4], y[5] - x[5]])
+            .unwrap_or_else(|| EulerTrig::new(&EulerZyx::new(y[3], y[4], y[5])))
+    }
+}
+
+impl OdeSystem<12> for EulerDynamics<'_> {
+    type Error = DynamicsError;
+    /// [η̇; ν̇] = [J(η)ν; M⁻¹(τ − C(ν)ν − D(ν)ν − g(η))] (paper Eq. 5, 6, 14).
+    /// sin and cos of the three angles are evaluated once (twice, for R and
+    /// T separately, under [`Evaluation::Reference`]).
+    #[inline]
+    fn derivative(&self, t: f64, x: &EulerStateVector) -> Result<EulerStateVector, DynamicsError> {
+        let att = EulerZyx::new(x[3], x[4], x[5]);
+        if self.vehicle.evaluation() == Evaluation::Reference {
+            let r = rotation_ned_from_body(&att);
+            let tm = euler_rate_from_body_rate(&att)
+                .map_err(|source| DynamicsError::Singularity { t, source })?;
+            let nu = BodyVelocity(x.fixed_rows::<6>(6).into_owned());
+            let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
+            let w = Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
+            let eta_dot = stack(&(r.matrix * v1), &(tm * w));
+            let nu_dot = self
+                .vehicle
+                .acceleration(&nu, &r, &self.tau, self.current.as_ref());
+            return Ok(concat12(&eta_dot, &nu_dot));
+        }
+        self.derivative_with_trig(t, x, &EulerTrig::new(&att))
+    }
+
+    /// Classical RK4 with sin/cos of the Euler angles evaluated once, at the
+    /// step's start: each stage's trigonometry follows from it by the
+    /// addition theorems ([`EulerTrig::shifted`]), which saves nine of the
+    /// twelve `sin_cos` calls. Equal to [`rk4_step_classical`] to a few ulps
+    /// of the trigonometric values; the classical step under
+    /// [`Evaluation::Reference`].
+    #[inline]
+    fn rk4_step(
+        &self,
+        t: f64,
+        h: f64,
+        x: &EulerStateVector,
+    ) -> Result<EulerStateVector, DynamicsError> {
+        if self.vehicle.evaluation() == Evaluation::Reference {
+            return rk4_step_classical(self, t, h, x);
+        }
+        let half = 0.5 * h;
+        let trig = EulerTrig::new(&EulerZyx::new(x[3], x[4], x[5]));
+        let k1 = self.derivative_with_trig(t, x, &trig)?;
+        let x2 = axpy(x, &k1, half);
+        let k2 = self.derivative_with_trig(t + half, &x2, &Self::stage_trig(&trig, x, &x2))?;
+        let x3 = axpy(x, &k2, half);
+        let k3 = self.derivative_with_trig(t + half, &x3, &Self::stage_trig(&trig, x, &x3))?;
+        let x4 = axpy(x, &k3, h);
+        let k4 = self.derivative_with_trig(t + h, &x4, &Self::stage_trig(&trig, x, &x4))?;
+        Ok(rk4_combine(x, &k1, &k2, &k3, &k4, h))
     }
 }
 
@@ -178,7 +256,7 @@ impl OdeSystem<13> for QuatDynamics<'_> {
     /// [ṗ; q̇; ν̇] = [R(q)ν₁; ½ q ⊗ (0, ω); M⁻¹(τ − C(ν)ν − D(ν)ν − g)].
     /// R(q) is evaluated without renormalising q inside the stages; the step
     /// renormalises afterwards ([`OdeSystem::project`]).
-    #[inline]
+    #[inline(always)]
     fn derivative(&self, _t: f64, x: &QuatStateVector) -> Result<QuatStateVector, DynamicsError> {
         let att = AttitudeQuat {
             q: Quaternion::new(x[3], x[4], x[5], x[6]),

@@ -331,7 +331,105 @@ impl EulerTrig {
             cpsi,
         }
     }
+
+    /// The sines and cosines of the zyx Euler angles of a rotation matrix,
+    /// read off its entries without a trigonometric call (Fossen 2021
+    /// Eq. 2.18 with θ ∈ [−π/2, π/2], so cos θ ≥ 0):
+    ///
+    /// ```text
+    /// sθ = −R₃₁,  cθ = √(R₃₂² + R₃₃²),
+    /// sφ = R₃₂/cθ,  cφ = R₃₃/cθ,  sψ = R₂₁/cθ,  cψ = R₁₁/cθ.
+    /// ```
+    ///
+    /// Agrees with [`EulerTrig::new`] of the angles [`AttitudeQuat::to_euler`]
+    /// reads off R to a few ulps. At cθ = 0 exactly (θ = ±90°, where φ and ψ
+    /// are not separable) it takes φ = 0: sψ = −R₁₂, cψ = R₂₂.
+    ///
+    /// [`AttitudeQuat::to_euler`]: crate::AttitudeQuat::to_euler
+    #[inline]
+    pub fn from_rotation(r: &Rotation<Ned, Body>) -> Self {
+        let m = &r.matrix;
+        let sth = -m[(2, 0)];
+        let cth = (m[(2, 1)] * m[(2, 1)] + m[(2, 2)] * m[(2, 2)]).sqrt();
+        if cth > 0.0 {
+            Self {
+                sphi: m[(2, 1)] / cth,
+                cphi: m[(2, 2)] / cth,
+                sth,
+                cth,
+                spsi: m[(1, 0)] / cth,
+                cpsi: m[(0, 0)] / cth,
+            }
+        } else {
+            Self {
+                sphi: 0.0,
+                cphi: 1.0,
+                sth,
+                cth,
+                spsi: -m[(0, 1)],
+                cpsi: m[(1, 1)],
+            }
+        }
+    }
+
+    /// The trigonometry of the angles shifted by small increments
+    /// δ = (δφ, δθ, δψ), from these values by the addition theorems
+    ///
+    /// ```text
+    /// sin(a + δ) = sin a cos δ + cos a sin δ,
+    /// cos(a + δ) = cos a cos δ − sin a sin δ,
+    /// sin δ = δ − δ³/3! + δ⁵/5! − δ⁷/7!,   cos δ = 1 − δ²/2! + δ⁴/4! − δ⁶/6! + δ⁸/8!,
+    /// ```
+    ///
+    /// with no call to `sin`/`cos`. The truncated series are exact to
+    /// |δ|⁹/9! ≤ 1.6e-22 (sin) and |δ|¹⁰/10! ≤ 3e-25 (cos) for
+    /// |δ| ≤ [`SHIFT_MAX_RAD`] = 2⁻⁶, far below one ulp of the values, so
+    /// the result agrees with [`EulerTrig::new`] of the shifted angles to a
+    /// few ulps (rounding of the products). Returns `None` when some |δ|
+    /// exceeds the bound (or is not finite); evaluate directly then.
+    ///
+    /// Used by the Euler-angle RK4 step, whose stage angles differ from the
+    /// step's start by h/2·η̇ or h·η̇ (about 1e-3 rad at h = 1 ms).
+    #[inline(always)]
+    pub fn shifted(&self, delta_rad: [f64; 3]) -> Option<Self> {
+        if !delta_rad.iter().all(|d| d.abs() <= SHIFT_MAX_RAD) {
+            return None;
+        }
+        // Horner form with the reciprocal factorials as constants (their
+        // rounding touches only the correction terms, ≤ 1e-16·δ³).
+        const S3: f64 = -1.0 / 6.0;
+        const S5: f64 = 1.0 / 120.0;
+        const S7: f64 = -1.0 / 5040.0;
+        const C2: f64 = -0.5;
+        const C4: f64 = 1.0 / 24.0;
+        const C6: f64 = -1.0 / 720.0;
+        const C8: f64 = 1.0 / 40320.0;
+        let sc = |d: f64| {
+            let d2 = d * d;
+            let s = d + d * d2 * (S3 + d2 * (S5 + d2 * S7));
+            let c = 1.0 + d2 * (C2 + d2 * (C4 + d2 * (C6 + d2 * C8)));
+            (s, c)
+        };
+        let shift = |sa: f64, ca: f64, d: f64| {
+            let (sd, cd) = sc(d);
+            (sa * cd + ca * sd, ca * cd - sa * sd)
+        };
+        let (sphi, cphi) = shift(self.sphi, self.cphi, delta_rad[0]);
+        let (sth, cth) = shift(self.sth, self.cth, delta_rad[1]);
+        let (spsi, cpsi) = shift(self.spsi, self.cpsi, delta_rad[2]);
+        Some(Self {
+            sphi,
+            cphi,
+            sth,
+            cth,
+            spsi,
+            cpsi,
+        })
+    }
 }
+
+/// The largest angle increment [`EulerTrig::shifted`] accepts, rad (2⁻⁶).
+pub const SHIFT_MAX_RAD: f64 = 0.015625;
 
 /// R(Θ) = R_z(ψ) R_y(θ) R_x(φ), body → NED (Fossen 2021 Eq. 2.18; the
 /// paper's Eq. 3–4, which it labels J₂).
@@ -484,6 +582,26 @@ impl Jacobian {
         Ok(Self {
             ned_from_body: rotation_from_trig(&trig),
             euler_rate_from_body_rate: t_from_trig(&trig, att.pitch_rad)?,
+            body_rate_from_euler_rate: t_inv_from_trig(&trig),
+        })
+    }
+
+    /// J(η) from the rotation matrix itself (for example R(q) of a
+    /// quaternion): R is used as given and T(Θ), T(Θ)⁻¹ come from
+    /// [`EulerTrig::from_rotation`], so no trigonometric function is called.
+    /// Equal to [`Jacobian::new`] of R's Euler angles to a few ulps; fails
+    /// near θ = ±90° in the same way.
+    #[inline]
+    pub fn from_rotation(ned_from_body: &Rotation<Ned, Body>) -> Result<Self, EulerSingularity> {
+        let trig = EulerTrig::from_rotation(ned_from_body);
+        // The pitch angle itself is needed only for the error message.
+        let t = t_from_trig(&trig, f64::NAN).map_err(|e| EulerSingularity {
+            pitch_rad: (-ned_from_body.matrix[(2, 0)]).clamp(-1.0, 1.0).asin(),
+            ..e
+        })?;
+        Ok(Self {
+            ned_from_body: *ned_from_body,
+            euler_rate_from_body_rate: t,
             body_rate_from_euler_rate: t_inv_from_trig(&trig),
         })
     }

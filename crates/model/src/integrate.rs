@@ -12,7 +12,11 @@ use crate::dynamics::OdeSystem;
 
 /// x + k·a, element by element.
 #[inline(always)]
-fn axpy<const N: usize>(x: &SVector<f64, N>, k: &SVector<f64, N>, a: f64) -> SVector<f64, N> {
+pub(crate) fn axpy<const N: usize>(
+    x: &SVector<f64, N>,
+    k: &SVector<f64, N>,
+    a: f64,
+) -> SVector<f64, N> {
     let mut out = *x;
     for i in 0..N {
         out[i] = x[i] + k[i] * a;
@@ -24,6 +28,50 @@ fn axpy<const N: usize>(x: &SVector<f64, N>, k: &SVector<f64, N>, a: f64) -> SVe
 #[inline]
 pub fn step_time(t0: f64, h: f64, k: u64) -> f64 {
     t0 + (k as f64) * h
+}
+
+/// One classical fourth-order Runge–Kutta step (Butcher tableau
+/// c = (0, ½, ½, 1), b = (1/6, 1/3, 1/3, 1/6)), without the projection:
+///
+/// ```text
+/// k₁ = f(t, x),            k₂ = f(t + h/2, x + h/2·k₁),
+/// k₃ = f(t + h/2, x + h/2·k₂),  k₄ = f(t + h, x + h·k₃),
+/// x⁺ = x + h/6·(k₁ + 2k₂ + 2k₃ + k₄)
+/// ```
+///
+/// The default of [`OdeSystem::rk4_step`].
+#[inline]
+pub fn rk4_step_classical<const N: usize, S: OdeSystem<N> + ?Sized>(
+    sys: &S,
+    t: f64,
+    h: f64,
+    x: &SVector<f64, N>,
+) -> Result<SVector<f64, N>, S::Error> {
+    let half = 0.5 * h;
+    let k1 = sys.derivative(t, x)?;
+    let k2 = sys.derivative(t + half, &axpy(x, &k1, half))?;
+    let k3 = sys.derivative(t + half, &axpy(x, &k2, half))?;
+    let k4 = sys.derivative(t + h, &axpy(x, &k3, h))?;
+    Ok(rk4_combine(x, &k1, &k2, &k3, &k4, h))
+}
+
+/// x + (k₁ + (k₂ + k₃)·2 + k₄)·(h/6), element-wise so it inlines (the
+/// arithmetic is that of the vector form, operation for operation).
+#[inline(always)]
+pub(crate) fn rk4_combine<const N: usize>(
+    x: &SVector<f64, N>,
+    k1: &SVector<f64, N>,
+    k2: &SVector<f64, N>,
+    k3: &SVector<f64, N>,
+    k4: &SVector<f64, N>,
+    h: f64,
+) -> SVector<f64, N> {
+    let sixth = h / 6.0;
+    let mut out = *x;
+    for i in 0..N {
+        out[i] = x[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth;
+    }
+    out
 }
 
 /// A fixed-step explicit scheme.
@@ -58,23 +106,7 @@ impl FixedStep {
     ) -> Result<SVector<f64, N>, S::Error> {
         let mut next = match self {
             FixedStep::Euler => x + sys.derivative(t, x)? * h,
-            FixedStep::Rk4 => {
-                // Butcher tableau: c = (0, ½, ½, 1), b = (1/6, 1/3, 1/3, 1/6).
-                // The stage sums are written element-wise (`axpy`) so they
-                // inline; the arithmetic is the same as the vector form
-                // x + (k1 + (k2 + k3)·2 + k4)·(h/6), operation for operation.
-                let half = 0.5 * h;
-                let k1 = sys.derivative(t, x)?;
-                let k2 = sys.derivative(t + half, &axpy(x, &k1, half))?;
-                let k3 = sys.derivative(t + half, &axpy(x, &k2, half))?;
-                let k4 = sys.derivative(t + h, &axpy(x, &k3, h))?;
-                let sixth = h / 6.0;
-                let mut out = *x;
-                for i in 0..N {
-                    out[i] = x[i] + (k1[i] + (k2[i] + k3[i]) * 2.0 + k4[i]) * sixth;
-                }
-                out
-            }
+            FixedStep::Rk4 => sys.rk4_step(t, h, x)?,
         };
         sys.project(&mut next);
         Ok(next)

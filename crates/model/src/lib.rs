@@ -16,6 +16,7 @@
 //! * [`params`]: vehicle TOML files and their validation.
 //! * [`hydro`]: Lamb's k-factors, Eq. 11 drag, the spheroid default vehicle.
 //! * [`mass`], [`coriolis`], [`damping`], [`restoring`]: the terms of Eq. 7.
+//! * [`structured`]: 6×6 products specialised to diagonal matrices.
 //! * [`vehicle`]: a validated vehicle with M⁻¹ precomputed; ν̇.
 //! * [`dynamics`]: the Euler-angle and quaternion ODE systems.
 //! * [`integrate`]: Euler, RK4, Dormand–Prince 5(4).
@@ -32,6 +33,7 @@ pub mod integrate;
 pub mod mass;
 pub mod params;
 pub mod restoring;
+pub mod structured;
 pub mod vehicle;
 
 pub use attitude::AttitudeQuat;
@@ -42,4 +44,4 @@ pub use frames::{
 };
 pub use integrate::{DormandPrince45, FixedStep};
 pub use params::{ParamError, VehicleParams};
-pub use vehicle::{CoriolisModel, CurrentSample, Vehicle};
+pub use vehicle::{CoriolisModel, CurrentSample, Evaluation, Vehicle};

@@ -3,12 +3,15 @@
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 
-use crate::coriolis::{c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_times};
+use crate::coriolis::{
+    c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_matrix, coriolis_times_momentum,
+};
 use crate::damping::DampingCoefficients;
-use crate::frames::{Body, BodyVelocity, BodyWrench, Ned, Rotation, Vec3, matvec6, stack};
+use crate::frames::{Body, BodyVelocity, BodyWrench, Ned, Rotation, Vec3, stack};
 use crate::mass::{m_a, m_rb};
 use crate::params::{ParamError, VehicleParams};
 use crate::restoring::Hydrostatic;
+use crate::structured::Matrix6Product;
 
 /// Which C_RB(ν) the dynamics use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -19,6 +22,22 @@ pub enum CoriolisModel {
     /// C_RB exactly as printed in paper Eq. 10 (not skew-symmetric), with the
     /// correct C_A; for measuring the defect only.
     AsPublishedEq10,
+}
+
+/// How the equations of motion are evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Evaluation {
+    /// The optimised hot path: C(ν)ν without forming C, element-wise
+    /// products for diagonal matrices, out-of-line rare cases, and in the
+    /// Euler-angle RK4 step sin/cos once per step (the stages shift them by
+    /// the addition theorems, [`crate::frames::EulerTrig::shifted`]).
+    #[default]
+    Fast,
+    /// The textbook evaluation, term by term: C_RB(ν), C_A(ν_r) and D(ν_r)
+    /// formed as matrices, dense nalgebra products, sin/cos of the Euler
+    /// angles evaluated in every RK4 stage. Slower; the yardstick the tests
+    /// hold [`Evaluation::Fast`] to (1e-12 relative).
+    Reference,
 }
 
 /// An ocean current as the dynamics see it at one instant (Fossen 2021
@@ -32,19 +51,22 @@ pub struct CurrentSample {
 }
 
 /// A vehicle ready to simulate: parameters plus M_RB, M_A, M and M⁻¹
-/// (computed once, through a Cholesky factorisation).
+/// (computed once, through a Cholesky factorisation). The products with
+/// them use element-wise arithmetic when a matrix is diagonal (see
+/// [`Matrix6Product`]; bit-identical to the dense product).
 #[derive(Debug, Clone)]
 pub struct Vehicle {
     params: VehicleParams,
-    m_rb: Matrix6<f64>,
-    m_a: Matrix6<f64>,
-    m: Matrix6<f64>,
-    m_inv: Matrix6<f64>,
+    m_rb: Matrix6Product,
+    m_a: Matrix6Product,
+    m: Matrix6Product,
+    m_inv: Matrix6Product,
     damping: DampingCoefficients,
     hydrostatic: Hydrostatic,
     /// g(η) ≡ 0 (W = B, r_g = r_b): the term is skipped.
     g_vanishes: bool,
     coriolis: CoriolisModel,
+    evaluation: Evaluation,
 }
 
 impl Vehicle {
@@ -75,14 +97,15 @@ impl Vehicle {
         );
         Ok(Self {
             params,
-            m_rb,
-            m_a,
-            m,
-            m_inv,
+            m_rb: Matrix6Product::new(m_rb),
+            m_a: Matrix6Product::new(m_a),
+            m: Matrix6Product::new(m),
+            m_inv: Matrix6Product::new(m_inv),
             damping,
             g_vanishes: hydrostatic.vanishes(),
             hydrostatic,
             coriolis: CoriolisModel::SkewSymmetric,
+            evaluation: Evaluation::Fast,
         })
     }
 
@@ -98,25 +121,36 @@ impl Vehicle {
         self
     }
 
+    /// The same vehicle evaluated another way (see [`Evaluation`]).
+    pub fn with_evaluation(mut self, evaluation: Evaluation) -> Self {
+        self.evaluation = evaluation;
+        self
+    }
+
+    /// How the dynamics are evaluated.
+    pub fn evaluation(&self) -> Evaluation {
+        self.evaluation
+    }
+
     /// The parameters it was built from.
     pub fn params(&self) -> &VehicleParams {
         &self.params
     }
     /// M_RB (paper Eq. 13).
     pub fn m_rb(&self) -> &Matrix6<f64> {
-        &self.m_rb
+        self.m_rb.matrix()
     }
     /// M_A (paper Eq. 13).
     pub fn m_a(&self) -> &Matrix6<f64> {
-        &self.m_a
+        self.m_a.matrix()
     }
     /// M = M_RB + M_A.
     pub fn mass_matrix(&self) -> &Matrix6<f64> {
-        &self.m
+        self.m.matrix()
     }
     /// M⁻¹ (from the Cholesky factor).
     pub fn mass_matrix_inverse(&self) -> &Matrix6<f64> {
-        &self.m_inv
+        self.m_inv.matrix()
     }
     /// Damping magnitudes.
     pub fn damping(&self) -> &DampingCoefficients {
@@ -134,20 +168,52 @@ impl Vehicle {
     /// Kinetic energy T = ½ νᵀ M ν, J, with M = M_RB + M_A (fluid kinetic
     /// energy included); conserved by the undamped, unforced dynamics.
     pub fn kinetic_energy_j(&self, nu: &BodyVelocity) -> f64 {
-        0.5 * nu.0.dot(&(self.m * nu.0))
+        0.5 * nu.0.dot(&(self.m.matrix() * nu.0))
     }
 
-    /// C(ν)ν + D(ν)ν with no current, the model's selected C_RB.
-    #[inline]
-    fn coriolis_damping(&self, nu: &Vector6<f64>) -> Vector6<f64> {
-        let c = match self.coriolis {
-            CoriolisModel::SkewSymmetric => coriolis_times(&self.m, nu),
-            CoriolisModel::AsPublishedEq10 => {
-                (c_rb_as_published_eq10(&self.params, nu) + c_a_as_published_eq10(&self.params, nu))
-                    * nu
+    /// τ − C(ν)ν − D(ν)ν for every case but the common one (a current, or
+    /// the as-published C_RB); kept out of line so the still-water path of
+    /// [`Vehicle::acceleration`] stays small.
+    #[inline(never)]
+    fn forcing_general(
+        &self,
+        nu: &Vector6<f64>,
+        ned_from_body: &Rotation<Ned, Body>,
+        tau: &BodyWrench,
+        current: Option<&CurrentSample>,
+    ) -> Vector6<f64> {
+        let mut rhs = tau.0;
+        match current {
+            None => {
+                let c = match self.coriolis {
+                    CoriolisModel::SkewSymmetric => coriolis_times_momentum(&self.m.mul(nu), nu),
+                    CoriolisModel::AsPublishedEq10 => {
+                        (c_rb_as_published_eq10(&self.params, nu)
+                            + c_a_as_published_eq10(&self.params, nu))
+                            * nu
+                    }
+                };
+                rhs -= c + self.damping.times(nu);
             }
-        };
-        c + self.damping.times(nu)
+            Some(cur) => {
+                let body_from_ned = ned_from_body.inverse();
+                let vc_body = (body_from_ned * cur.velocity_ned_m_s).xyz;
+                let omega = Vector3::new(nu[3], nu[4], nu[5]);
+                let vc_dot =
+                    -omega.cross(&vc_body) + (body_from_ned * cur.acceleration_ned_m_s2).xyz;
+                let nu_c = stack(&vc_body, &Vector3::zeros());
+                let nu_r = nu - nu_c;
+                let c_rb_nu = match self.coriolis {
+                    CoriolisModel::SkewSymmetric => coriolis_times_momentum(&self.m_rb.mul(nu), nu),
+                    CoriolisModel::AsPublishedEq10 => c_rb_as_published_eq10(&self.params, nu) * nu,
+                };
+                rhs -= c_rb_nu
+                    + coriolis_times_momentum(&self.m_a.mul(&nu_r), &nu_r)
+                    + self.damping.times(&nu_r);
+                rhs += self.m_a.mul(&stack(&vc_dot, &Vector3::zeros()));
+            }
+        }
+        rhs
     }
 
     /// ν̇ = M⁻¹(τ − C(ν)ν − D(ν)ν − g(η)) (paper Eq. 14 and 21, with g as in
@@ -161,8 +227,12 @@ impl Vehicle {
     /// ```
     ///
     /// so the fluid's motion enters only through added mass and damping.
-    /// Allocation-free (fixed-size types).
-    #[inline]
+    ///
+    /// Cost: without a current and with the skew-symmetric C, C(ν)ν comes
+    /// from one product p = Mν (C is linear in M, so C_RB + C_A = C of
+    /// M_RB + M_A) without forming C, D(ν)ν element-wise, and ν̇ from the
+    /// precomputed M⁻¹; the other cases run out of line. Allocation-free.
+    #[inline(always)]
     pub fn acceleration(
         &self,
         nu: &BodyVelocity,
@@ -170,30 +240,71 @@ impl Vehicle {
         tau: &BodyWrench,
         current: Option<&CurrentSample>,
     ) -> Vector6<f64> {
-        let nu = &nu.0;
-        let mut rhs = tau.0;
-        match current {
-            None => rhs -= self.coriolis_damping(nu),
-            Some(cur) => {
-                let body_from_ned = ned_from_body.inverse();
-                let vc_body = (body_from_ned * cur.velocity_ned_m_s).xyz;
-                let omega = Vector3::new(nu[3], nu[4], nu[5]);
-                let vc_dot =
-                    -omega.cross(&vc_body) + (body_from_ned * cur.acceleration_ned_m_s2).xyz;
-                let nu_c = stack(&vc_body, &Vector3::zeros());
-                let nu_r = nu - nu_c;
-                let c_rb_nu = match self.coriolis {
-                    CoriolisModel::SkewSymmetric => coriolis_times(&self.m_rb, nu),
-                    CoriolisModel::AsPublishedEq10 => c_rb_as_published_eq10(&self.params, nu) * nu,
-                };
-                rhs -= c_rb_nu + coriolis_times(&self.m_a, &nu_r) + self.damping.times(&nu_r);
-                rhs += matvec6(&self.m_a, &stack(&vc_dot, &Vector3::zeros()));
+        let mut rhs = match (current, self.coriolis, self.evaluation) {
+            (_, _, Evaluation::Reference) => {
+                return self.acceleration_reference(nu, ned_from_body, tau, current);
             }
-        }
+            (None, CoriolisModel::SkewSymmetric, Evaluation::Fast) => {
+                let nu = &nu.0;
+                tau.0 - (coriolis_times_momentum(&self.m.mul(nu), nu) + self.damping.times(nu))
+            }
+            (_, _, Evaluation::Fast) => self.forcing_general(&nu.0, ned_from_body, tau, current),
+        };
         if !self.g_vanishes {
             let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
             rhs -= self.hydrostatic.g(&down);
         }
-        matvec6(&self.m_inv, &rhs)
+        self.m_inv.mul(&rhs)
+    }
+
+    /// ν̇ evaluated the textbook way ([`Evaluation::Reference`]), the same
+    /// equation as [`Vehicle::acceleration`]:
+    ///
+    /// ```text
+    /// ν̇ = M⁻¹ (τ − C_RB(ν)ν − C_A(ν_r)ν_r − D(ν_r)ν_r − g(η) + M_A ν̇_c)
+    /// ```
+    ///
+    /// with C_RB and C_A formed by [`crate::coriolis::coriolis_matrix`] (or
+    /// as printed in Eq. 10 under [`CoriolisModel::AsPublishedEq10`]), D(ν_r)
+    /// by [`DampingCoefficients::matrix`], and nalgebra's dense products.
+    #[inline(never)]
+    pub fn acceleration_reference(
+        &self,
+        nu: &BodyVelocity,
+        ned_from_body: &Rotation<Ned, Body>,
+        tau: &BodyWrench,
+        current: Option<&CurrentSample>,
+    ) -> Vector6<f64> {
+        let nu = &nu.0;
+        let body_from_ned = ned_from_body.inverse();
+        let (nu_c, nu_c_dot) = match current {
+            None => (Vector6::zeros(), Vector6::zeros()),
+            Some(cur) => {
+                let vc_body = (body_from_ned * cur.velocity_ned_m_s).xyz;
+                let omega = Vector3::new(nu[3], nu[4], nu[5]);
+                let vc_dot =
+                    -omega.cross(&vc_body) + (body_from_ned * cur.acceleration_ned_m_s2).xyz;
+                (
+                    stack(&vc_body, &Vector3::zeros()),
+                    stack(&vc_dot, &Vector3::zeros()),
+                )
+            }
+        };
+        let nu_r = nu - nu_c;
+        let (c_rb, c_a) = match self.coriolis {
+            CoriolisModel::SkewSymmetric => (
+                coriolis_matrix(self.m_rb.matrix(), nu),
+                coriolis_matrix(self.m_a.matrix(), &nu_r),
+            ),
+            CoriolisModel::AsPublishedEq10 => (
+                c_rb_as_published_eq10(&self.params, nu),
+                c_a_as_published_eq10(&self.params, &nu_r),
+            ),
+        };
+        let d = self.damping.matrix(&nu_r);
+        let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
+        let g = self.hydrostatic.g(&down);
+        let rhs = tau.0 - c_rb * nu - c_a * nu_r - d * nu_r - g + self.m_a.matrix() * nu_c_dot;
+        self.m_inv.matrix() * rhs
     }
 }

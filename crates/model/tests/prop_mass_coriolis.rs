@@ -8,6 +8,7 @@ use hmauv_model::coriolis::{
     c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_matrix, coriolis_times,
 };
 use hmauv_model::mass::{m_a, m_rb};
+use hmauv_model::structured::Matrix6Product;
 use hmauv_model::{BodyVelocity, Vehicle};
 use nalgebra::Vector6;
 use proptest::prelude::*;
@@ -60,6 +61,33 @@ proptest! {
         }
     }
 
+    /// The diagonal fast path of [`Matrix6Product`] is bit-identical to the
+    /// dense product for a diagonal matrix and finite x (the dense sum only
+    /// adds exact zeros): tolerance 0, compared as bits. A dense matrix is
+    /// not mistaken for a diagonal one.
+    #[test]
+    fn prop_diagonal_product_bit_identical_to_dense(
+        d in prop::array::uniform6(-1e3..1e3_f64),
+        p in arb_params(),
+        nu in arb_nu(),
+    ) {
+        let diag = nalgebra::Matrix6::from_diagonal(&Vector6::from(d));
+        let op = Matrix6Product::new(diag);
+        prop_assert!(op.is_diagonal());
+        let (ours, dense) = (op.mul(&nu), diag * nu);
+        for i in 0..6 {
+            prop_assert_eq!(ours[i].to_bits(), dense[i].to_bits());
+        }
+        // Random vehicles have full inertia tensors: the dense path is used.
+        let m = m_rb(&p) + m_a(&p);
+        let op = Matrix6Product::new(m);
+        prop_assert!(!op.is_diagonal());
+        let (ours, dense) = (op.mul(&nu), m * nu);
+        for i in 0..6 {
+            prop_assert_eq!(ours[i].to_bits(), dense[i].to_bits());
+        }
+    }
+
     /// The paper's C_ADD (Eq. 10, printed from the derivatives) equals the
     /// Theorem 3.2 form of M_A: the printed C_A is right. Same float
     /// operations up to reordering, so 1e-12 relative.
@@ -104,4 +132,15 @@ fn val_m_rb_matches_eq13() {
     assert_relative_eq!(mrb[(2, 4)], -m * xg);
     assert_relative_eq!(mrb[(3, 4)], -0.001);
     assert_relative_eq!(mrb, mrb.transpose());
+}
+
+/// The default HM-AUV (spheroid, CG at the origin) has diagonal M and M⁻¹
+/// (the Cholesky inverse of a diagonal matrix has exact zeros off the
+/// diagonal), so its derivative takes the element-wise products.
+#[test]
+fn val_hm_auv_mass_matrices_are_diagonal() {
+    let v = common::hm_auv();
+    for (name, m) in [("M", v.mass_matrix()), ("M^-1", v.mass_matrix_inverse())] {
+        assert!(Matrix6Product::new(*m).is_diagonal(), "{name} = {m}");
+    }
 }

@@ -530,32 +530,39 @@ fn run_with<const N: usize, R: StateRep<N>>(
                 let a = alloc
                     .allocate(&tau_cmd, &tilt_now)
                     .map_err(|source| RunError::Alloc { t_s: t, source })?;
-                let cmd = if a.is_nan() {
+                // The commands, and the allocation they come from unless
+                // the last commands are held.
+                let (cmd, fresh) = if a.is_nan() {
                     match setup.nan_policy {
                         NanPolicy::Fail => return Err(RunError::AllocNan { t_s: t }),
                         NanPolicy::HoldLast => {
                             nan_periods += 1;
-                            last_cmd
+                            (last_cmd, None)
                         }
                     }
                 } else {
                     if a.binding.iter().any(|b| b.any()) {
                         limited += 1;
                     }
-                    ActuatorCommand::from(&a)
+                    (ActuatorCommand::from(&a), Some(&a))
                 };
                 last_cmd = cmd;
                 match setup.actuators {
-                    // Commands take effect at once, unsaturated: τ = B u(cmd).
-                    ActuatorChoice::Ideal => (
-                        act.layout()
-                            .matrix()
-                            .wrench(&ThrustComponents::from_polar(&cmd.thrust_n, &cmd.tilt_rad)),
-                        cmd.thrust_n,
-                        cmd.tilt_rad,
-                    ),
+                    // Commands take effect at once, unsaturated: τ = B u(cmd),
+                    // u the allocation's own Cartesian components.
+                    ActuatorChoice::Ideal => {
+                        let u = match fresh {
+                            Some(a) => a.components,
+                            None => ThrustComponents::from_polar(&cmd.thrust_n, &cmd.tilt_rad),
+                        };
+                        (act.layout().matrix().wrench(&u), cmd.thrust_n, cmd.tilt_rad)
+                    }
                     ActuatorChoice::Dynamic => {
-                        act.step(&cmd, tc).map_err(|e| RunError::Diverged {
+                        match fresh {
+                            Some(a) => act.step_allocation(a, tc),
+                            None => act.step(&cmd, tc),
+                        }
+                        .map_err(|e| RunError::Diverged {
                             t_s: t,
                             what: e.to_string(),
                         })?;

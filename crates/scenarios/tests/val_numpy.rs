@@ -1,8 +1,8 @@
 //! Cross-implementation check (issue 7): the numpy reference in
 //! `bench/python/` runs the same closed loop (`spiral_check.toml`: PID,
 //! exact allocation, ideal actuators, RK4, 80 s) and must agree with the
-//! Rust `hmauv run` to 1e-9 relative in every CSV column (it agrees bit for
-//! bit today). Skipped, saying so, when python3 or numpy is missing.
+//! Rust `hmauv run` to 1e-9 relative in every CSV column (4e-13 measured;
+//! see `bench/python/README.md`). Skipped, saying so, when python3 or numpy is missing.
 
 use std::path::Path;
 use std::process::Command;

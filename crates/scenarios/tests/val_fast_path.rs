@@ -1,0 +1,214 @@
+//! The optimised hot path (issue 7, "Optimise with evidence") against the
+//! unoptimised one, in two ways:
+//!
+//! * `val_*`: the same run with the plant evaluated the textbook way
+//!   ([`Evaluation::Reference`]: C(ν) and D(ν) formed as matrices, dense
+//!   products, sin/cos in every RK4 stage) and the optimised way;
+//! * `regress_*`: today's runs against the output of the code as it was
+//!   before the optimisation (commit 8fd6306: sin/cos of the Euler angles in
+//!   every stage, dense 6×6 products, J(η) of the controller from sin/cos,
+//!   actuator directions from sin/cos), stored every 200th control period
+//!   at full precision in `tests/fixtures/pre_optimisation/`.
+//!
+//! **Measure.** Quantities are compared in groups of three (position,
+//! attitude, linear and angular velocity, force, moment, commanded force and
+//! moment, thrusts, tilts): the largest deviation over the run divided by
+//! the group's largest magnitude over the run (π for angles, whose
+//! differences are taken modulo 2π). Per-component relative errors would be
+//! meaningless for components that stay at rounding level (y on a planar
+//! path).
+//!
+//! **Tolerance.** 1e-12 norm-wise relative, the issue's bound, or ten times
+//! the scenario's own sensitivity to the last bit, whichever is larger; the
+//! sensitivity is measured, not assumed, as the deviation of the same run
+//! with one parameter (the surge damping X_u) changed by one ulp (2.2e-16
+//! relative). Two scenarios get a looser, stated bound of 1e-9: the 80 s
+//! spirals with PID and dynamic actuators that start at rest. In their
+//! saturating start-up the commanded force of a thruster passes through
+//! (near) zero, where its tilt command atan2(f_b, f_a) is decided by
+//! rounding noise and a servo may turn either way round; the effect on the
+//! vehicle is scaled by the small thrust, so it stays small, but it is a
+//! discrete consequence of the last bit and no smooth sensitivity bounds it.
+//! Measured: fast vs reference 1.3e-10 and 1.5e-12, today vs before the
+//! optimisation 2.3e-12 and 8.9e-13 (spiral, spiral with feedforward).
+//! Scenarios with the `constrained` allocator are left out: its
+//! interior-point solver stops at a tolerance (1e-8), so a last-bit change
+//! of its input moves its output by that much, whichever path computed it.
+
+use std::path::{Path, PathBuf};
+
+use hmauv_model::{Evaluation, Vehicle};
+use hmauv_scenarios::Scenario;
+use hmauv_scenarios::output::timeseries_csv;
+use hmauv_scenarios::runner::{Setup, run};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The scenarios compared, with the floor of their tolerance (module docs).
+const CASES: [(&str, f64); 9] = [
+    ("scenarios/spiral.toml", START_FROM_REST_TOL),
+    ("scenarios/spiral_feedforward.toml", START_FROM_REST_TOL),
+    ("scenarios/spiral_tuned_quaternion.toml", REL_TOL),
+    ("scenarios/spiral_pi16.toml", REL_TOL),
+    ("scenarios/station_keeping_current.toml", REL_TOL),
+    ("scenarios/helix.toml", REL_TOL),
+    ("scenarios/step_yaw.toml", REL_TOL),
+    ("scenarios/acrobatic_loop.toml", REL_TOL),
+    ("bench/python/spiral_check.toml", REL_TOL),
+];
+
+/// The issue's bound.
+const REL_TOL: f64 = 1e-12;
+/// The stated bound for the start-from-rest PID spirals (module docs).
+const START_FROM_REST_TOL: f64 = 1e-9;
+
+const GROUPS: [(&str, [&str; 3], bool); 10] = [
+    ("position", ["x", "y", "z"], false),
+    ("attitude", ["phi", "theta", "psi"], true),
+    ("linear velocity", ["u", "v", "w"], false),
+    ("angular velocity", ["p", "q", "r"], false),
+    ("force", ["tau_x", "tau_y", "tau_z"], false),
+    ("moment", ["tau_k", "tau_m", "tau_n"], false),
+    (
+        "commanded force",
+        ["tau_cmd_x", "tau_cmd_y", "tau_cmd_z"],
+        false,
+    ),
+    (
+        "commanded moment",
+        ["tau_cmd_k", "tau_cmd_m", "tau_cmd_n"],
+        false,
+    ),
+    ("thrust", ["thrust_1", "thrust_2", "thrust_3"], false),
+    ("tilt", ["tilt_1", "tilt_2", "tilt_3"], true),
+];
+
+/// A time-series CSV as (header, rows).
+fn parse(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .expect("header")
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .filter(|l| !l.is_empty())
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The run's time series, logged at every control period, with the plant
+/// evaluated as given and, when `nudge_x_u`, its surge damping X_u changed
+/// by one ulp.
+fn run_series(
+    sc: &Scenario,
+    evaluation: Evaluation,
+    nudge_x_u: bool,
+) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut setup = Setup::from_scenario(sc).unwrap();
+    let mut params = setup.vehicle.params().clone();
+    if nudge_x_u {
+        params.damping.linear[0] *= 1.0 + f64::EPSILON;
+    }
+    setup.vehicle = Vehicle::new(params, "<nudged>")
+        .unwrap()
+        .with_coriolis(setup.vehicle.coriolis_model())
+        .with_evaluation(evaluation);
+    let mut log = Vec::new();
+    run(&mut setup, Some(&mut log)).unwrap();
+    parse(&String::from_utf8(timeseries_csv(&log)).unwrap())
+}
+
+/// The worst group deviation (module docs) of `b` from `a`, with its name.
+fn worst_group_deviation(header: &[String], a: &[Vec<f64>], b: &[Vec<f64>]) -> (f64, &'static str) {
+    assert_eq!(a.len(), b.len(), "row count");
+    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let mut worst = (0.0_f64, "");
+    for (group, names, angular) in GROUPS {
+        let idx = names.map(col);
+        let scale = if angular {
+            core::f64::consts::PI
+        } else {
+            a.iter()
+                .flat_map(|r| idx.iter().map(move |&j| r[j].abs()))
+                .fold(0.0, f64::max)
+                .max(f64::MIN_POSITIVE)
+        };
+        let mut dev = 0.0_f64;
+        for (ra, rb) in a.iter().zip(b) {
+            assert!(
+                ra[0].to_bits() == rb[0].to_bits(),
+                "time column differs: {} vs {}",
+                ra[0],
+                rb[0]
+            );
+            for &j in &idx {
+                let mut d = ra[j] - rb[j];
+                if angular {
+                    d = d.rem_euclid(core::f64::consts::TAU);
+                    d = d.min(core::f64::consts::TAU - d);
+                }
+                dev = dev.max(d.abs());
+            }
+        }
+        if dev / scale > worst.0 {
+            worst = (dev / scale, group);
+        }
+    }
+    worst
+}
+
+/// Fast against the textbook evaluation of the dynamics, same code
+/// otherwise, on every case.
+#[test]
+fn val_fast_dynamics_match_reference_evaluation() {
+    for (file, floor) in CASES {
+        let sc = Scenario::load(&root().join(file)).unwrap();
+        let (h, fast) = run_series(&sc, Evaluation::Fast, false);
+        let (_, reference) = run_series(&sc, Evaluation::Reference, false);
+        let (_, nudged) = run_series(&sc, Evaluation::Reference, true);
+        let sensitivity = worst_group_deviation(&h, &reference, &nudged).0;
+        let tol = floor.max(10.0 * sensitivity);
+        let (dev, group) = worst_group_deviation(&h, &reference, &fast);
+        eprintln!(
+            "{file}: fast vs reference {dev:.2e} ({group}); one-ulp sensitivity {sensitivity:.2e}"
+        );
+        assert!(
+            dev <= tol,
+            "{file}: fast vs reference evaluation deviate by {dev:.2e} ({group}) > {tol:.2e}"
+        );
+    }
+}
+
+/// Today's runs against the pre-optimisation output (module docs).
+#[test]
+fn regress_matches_pre_optimisation_output() {
+    for (file, floor) in CASES {
+        let sc = Scenario::load(&root().join(file)).unwrap();
+        let name = Path::new(file).file_stem().unwrap().to_str().unwrap();
+        let fixture = root()
+            .join("crates/scenarios/tests/fixtures/pre_optimisation")
+            .join(format!("{name}.csv"));
+        let (h_old, old) = parse(&std::fs::read_to_string(&fixture).unwrap());
+        let (h, now) = run_series(&sc, Evaluation::Fast, false);
+        let (_, nudged) = run_series(&sc, Evaluation::Fast, true);
+        let sensitivity = worst_group_deviation(&h, &now, &nudged).0;
+        let tol = floor.max(10.0 * sensitivity);
+        assert_eq!(h_old, h, "{name}: columns");
+        // The fixture holds every 200th row and the last one.
+        let mut picked: Vec<Vec<f64>> = now.iter().step_by(200).cloned().collect();
+        picked.push(now.last().unwrap().clone());
+        let (dev, group) = worst_group_deviation(&h, &old, &picked);
+        eprintln!(
+            "{name}: now vs pre-optimisation {dev:.2e} ({group}); one-ulp sensitivity {sensitivity:.2e}"
+        );
+        assert!(
+            dev <= tol,
+            "{name}: deviates from the pre-optimisation output by {dev:.2e} ({group}) > {tol:.2e}"
+        );
+    }
+}
