@@ -1,6 +1,14 @@
-//! Criterion benchmarks of the closed loop: one closed-loop step (PID,
-//! exact allocation, actuator update, one RK4 step) for each attitude state,
-//! and the whole 80 s spiral at 1 kHz without logging.
+//! Criterion benchmarks of the closed loop:
+//!
+//! * `closed_loop_step/*`: one closed-loop step exactly as issue 7 defines
+//!   it: PID, exact allocation, actuator update and one RK4 step, composed
+//!   from the crates' parts, with the spiral's reference at one instant held
+//!   (no trajectory evaluation, metrics or divergence checks);
+//! * `closed_loop_1000_steps/*`: the runner with control at the integration
+//!   rate (1 kHz) over 1 s, per 1000 steps: the same plus the trajectory,
+//!   the metrics, the state checks and the run's set-up;
+//! * `spiral_80s/*`: the whole 80 s spiral (100 Hz control, RK4 at 1 kHz)
+//!   without logging.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -18,6 +26,99 @@ fn spiral(attitude: AttitudeMode, control_period_s: f64, duration_s: f64) -> Set
     sc.spec.scenario.duration_s = duration_s;
     sc.spec.allocation.actuators = ActuatorChoice::Dynamic;
     Setup::from_scenario(&sc).unwrap()
+}
+
+/// Issue 7's closed-loop step, composed from the parts.
+fn step_parts(c: &mut Criterion) {
+    use hmauv_alloc::{Actuators, Allocator, Exact};
+    use hmauv_control::{Controller, Measurement};
+    use hmauv_model::dynamics::{EulerDynamics, QuatDynamics};
+    use hmauv_model::{EulerState, FixedStep, QuatState};
+    use hmauv_scenarios::Trajectory;
+    use hmauv_scenarios::runner::ControllerBox;
+
+    let s = spiral(AttitudeMode::Euler, 0.001, 1.0);
+    let layout = s.layout.clone().expect("spiral has thrusters");
+    let ControllerBox::Pid(pid) = s.controller.clone() else {
+        panic!("spiral.toml uses the PID")
+    };
+    let reference = s.trajectory.reference(30.0);
+    // On the reference, moving with it; restarted every 200 steps so the
+    // state stays near the held reference instant.
+    let start = EulerState {
+        eta: reference.eta_d,
+        nu: hmauv_model::Jacobian::new(&reference.eta_d.attitude())
+            .unwrap()
+            .body_velocity(&reference.eta_d_dot),
+    };
+    let h = 0.001;
+    let mut g = c.benchmark_group("closed_loop_step");
+    {
+        let (mut pid, mut alloc, mut act) = (
+            pid.clone(),
+            Exact::new(layout.clone()),
+            Actuators::new(layout.clone()),
+        );
+        let mut x = start.to_vector();
+        let mut k = 0_u64;
+        g.bench_function("euler", |b| {
+            b.iter(|| {
+                let st = EulerState::from_vector(&x);
+                let m = Measurement::from_euler(st.eta, st.nu);
+                let tau = pid.update(k as f64 * h, h, &reference, &m).unwrap();
+                let a = alloc.allocate(&tau, &act.state().tilt_rad).unwrap();
+                act.step_allocation(&a, h).unwrap();
+                let sys = EulerDynamics {
+                    vehicle: &s.vehicle,
+                    tau: act.produced_wrench(),
+                    current: None,
+                };
+                x = FixedStep::Rk4
+                    .step(&sys, k as f64 * h, h, black_box(&x))
+                    .unwrap();
+                k += 1;
+                if k % 200 == 0 {
+                    x = start.to_vector();
+                }
+            })
+        });
+    }
+    {
+        let (mut pid, mut alloc, mut act) = (
+            pid.clone(),
+            Exact::new(layout.clone()),
+            Actuators::new(layout.clone()),
+        );
+        let x0 = QuatState::from_euler(&start).to_vector();
+        let mut x = x0;
+        let mut k = 0_u64;
+        g.bench_function("quaternion", |b| {
+            b.iter(|| {
+                let st = QuatState::from_vector(&x);
+                let m = Measurement {
+                    eta: st.to_euler().eta,
+                    attitude: st.attitude,
+                    nu: st.nu,
+                };
+                let tau = pid.update(k as f64 * h, h, &reference, &m).unwrap();
+                let a = alloc.allocate(&tau, &act.state().tilt_rad).unwrap();
+                act.step_allocation(&a, h).unwrap();
+                let sys = QuatDynamics {
+                    vehicle: &s.vehicle,
+                    tau: act.produced_wrench(),
+                    current: None,
+                };
+                x = FixedStep::Rk4
+                    .step(&sys, k as f64 * h, h, black_box(&x))
+                    .unwrap();
+                k += 1;
+                if k % 200 == 0 {
+                    x = x0;
+                }
+            })
+        });
+    }
+    g.finish();
 }
 
 fn bench(c: &mut Criterion) {
@@ -45,5 +146,5 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, step_parts, bench);
 criterion_main!(benches);
