@@ -77,7 +77,7 @@ fn step_parts(c: &mut Criterion) {
                     .step(&sys, k as f64 * h, h, black_box(&x))
                     .unwrap();
                 k += 1;
-                if k % 200 == 0 {
+                if k.is_multiple_of(200) {
                     x = start.to_vector();
                 }
             })
@@ -112,7 +112,7 @@ fn step_parts(c: &mut Criterion) {
                     .step(&sys, k as f64 * h, h, black_box(&x))
                     .unwrap();
                 k += 1;
-                if k % 200 == 0 {
+                if k.is_multiple_of(200) {
                     x = x0;
                 }
             })
