@@ -54,25 +54,52 @@ fn load(root: &Path, attitude: AttitudeMode) -> Result<Scenario, String> {
     Ok(sc)
 }
 
-/// One run without logging; returns (wall s, integration steps).
-fn timed_run(sc: &Scenario) -> Result<(f64, u64), String> {
+/// One run; returns (wall s, integration steps). With `csv_log`, every
+/// control period is logged and the log is serialised to the CSV that
+/// `hmauv run` writes (in memory: the disk is not timed).
+fn timed_run(sc: &Scenario, csv_log: bool) -> Result<(f64, u64), String> {
     let mut setup = Setup::from_scenario(sc).map_err(|e| e.to_string())?;
     let t = Instant::now();
-    let r = hmauv_scenarios::run(&mut setup, None).map_err(|e| e.to_string())?;
+    let r = if csv_log {
+        let mut log = Vec::new();
+        let r = hmauv_scenarios::run(&mut setup, Some(&mut log)).map_err(|e| e.to_string())?;
+        std::hint::black_box(hmauv_scenarios::output::timeseries_csv(&log));
+        r
+    } else {
+        hmauv_scenarios::run(&mut setup, None).map_err(|e| e.to_string())?
+    };
     Ok((t.elapsed().as_secs_f64(), r.integration_steps))
 }
 
-/// Median of `repeats` serial runs after one warm-up run.
+/// Median of `repeats` serial runs after one warm-up run, without logging.
 pub fn time_loop(
     root: &Path,
     attitude: AttitudeMode,
     repeats: usize,
 ) -> Result<LoopTiming, String> {
+    time_runs(root, attitude, repeats, false)
+}
+
+/// [`time_loop`] with the CSV log written (in memory) as well.
+pub fn time_logged_loop(
+    root: &Path,
+    attitude: AttitudeMode,
+    repeats: usize,
+) -> Result<LoopTiming, String> {
+    time_runs(root, attitude, repeats, true)
+}
+
+fn time_runs(
+    root: &Path,
+    attitude: AttitudeMode,
+    repeats: usize,
+    csv_log: bool,
+) -> Result<LoopTiming, String> {
     let sc = load(root, attitude)?;
-    let (_, steps) = timed_run(&sc)?;
+    let (_, steps) = timed_run(&sc, csv_log)?;
     let mut walls = Vec::with_capacity(repeats.max(1));
     for _ in 0..repeats.max(1) {
-        walls.push(timed_run(&sc)?.0);
+        walls.push(timed_run(&sc, csv_log)?.0);
     }
     walls.sort_by(f64::total_cmp);
     Ok(LoopTiming {
@@ -84,14 +111,23 @@ pub fn time_loop(
 }
 
 /// Parallel throughput: `runs` independent runs with rayon on all cores;
-/// returns (total integration steps, wall s including set-up).
+/// returns (total integration steps, wall s). As for the serial timing, the
+/// set-up (vehicle file, gains, allocator) is excluded: the runs' setups are
+/// built first, then only the runs are timed.
 pub fn throughput(root: &Path, attitude: AttitudeMode, runs: usize) -> Result<(u64, f64), String> {
     let sc = load(root, attitude)?;
-    timed_run(&sc)?; // warm-up
+    timed_run(&sc, false)?; // warm-up
+    let mut setups = (0..runs)
+        .map(|_| Setup::from_scenario(&sc).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, String>>()?;
     let t = Instant::now();
-    let steps: Result<Vec<u64>, String> = (0..runs)
-        .into_par_iter()
-        .map(|_| timed_run(&sc).map(|r| r.1))
+    let steps: Result<Vec<u64>, String> = setups
+        .par_iter_mut()
+        .map(|s| {
+            hmauv_scenarios::run(s, None)
+                .map(|r| r.integration_steps)
+                .map_err(|e| e.to_string())
+        })
         .collect();
     let wall = t.elapsed().as_secs_f64();
     Ok((steps?.iter().sum(), wall))

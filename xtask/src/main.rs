@@ -191,6 +191,14 @@ fn bench(args: &[String]) -> Result<(), String> {
             euler = Some(t);
         }
     }
+    let logged = bench::time_logged_loop(&root, AttitudeMode::Quaternion, repeats)?;
+    let unlogged = bench::time_loop(&root, AttitudeMode::Quaternion, repeats)?;
+    println!(
+        "  rust serial, quaternion, with the CSV log (in memory): run median {:.2} ms, {:.2}x the same run without logging ({:.2} ms, measured alongside)",
+        1e3 * logged.median_s,
+        logged.median_s / unlogged.median_s,
+        1e3 * unlogged.median_s
+    );
     let (steps, wall) = bench::throughput(&root, AttitudeMode::Quaternion, par_runs)?;
     println!(
         "  rust parallel, quaternion: {par_runs} runs on {} threads in {:.3} s: {:.3e} closed-loop RK4 steps/s",

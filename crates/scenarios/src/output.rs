@@ -74,30 +74,38 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
-/// The time series as CSV text (SI units, radians; shortest round-trip
-/// float formatting, so the text is deterministic and lossless).
+/// The time series as CSV text (SI units, radians). Floats are written in
+/// their shortest round-trip form by `ryu` (`0.0`, `-0.25`, `1.5e-7`,
+/// `NaN`), so the text is deterministic and lossless, and cheap: formatting
+/// is most of the cost of a logged run.
+///
+/// Every field is a number, so nothing needs quoting: the text is written
+/// directly (comma-separated, `\n`-terminated, as the `csv` crate writes
+/// such records) into one buffer, with no allocation per value.
 pub fn timeseries_csv(rows: &[LogRow]) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(CSV_HEADER).expect("in-memory write");
-    let mut rec: Vec<String> = Vec::with_capacity(CSV_HEADER.len());
+    // ~20 characters per value.
+    let mut out = Vec::with_capacity((rows.len() + 1) * CSV_HEADER.len() * 20);
+    out.extend_from_slice(CSV_HEADER.join(",").as_bytes());
+    out.push(b'\n');
+    let mut buf = ryu::Buffer::new();
     for r in rows {
-        rec.clear();
-        rec.push(r.t_s.to_string());
+        out.extend_from_slice(buf.format(r.t_s).as_bytes());
         for v in r
             .eta
             .iter()
             .chain(&r.nu)
             .chain(&r.eta_d)
             .chain(&r.tau_applied)
+            .chain(&r.thrust_n)
+            .chain(&r.tilt_rad)
+            .chain(&r.tau_cmd)
         {
-            rec.push(v.to_string());
+            out.push(b',');
+            out.extend_from_slice(buf.format(*v).as_bytes());
         }
-        for v in r.thrust_n.iter().chain(&r.tilt_rad).chain(&r.tau_cmd) {
-            rec.push(v.to_string());
-        }
-        w.write_record(&rec).expect("in-memory write");
+        out.push(b'\n');
     }
-    w.into_inner().expect("in-memory flush")
+    out
 }
 
 /// `summary.json`: the run's settings and its metrics.

@@ -510,6 +510,10 @@ fn run_with<const N: usize, R: StateRep<N>>(
     let mut residual_sum = 0.0;
     let mut residual_n = 0_u64;
     let mut k_int = 0_u64;
+    if let Some(log) = log.as_deref_mut() {
+        // One row per control period: no reallocation while running.
+        log.reserve(usize::try_from(n_control).unwrap_or(0));
+    }
 
     for k in 0..n_control {
         let t = step_time(0.0, tc, k);
