@@ -66,9 +66,12 @@ impl Reference {
 ///
 /// `eta` carries zyx Euler angles (converted from the quaternion when the
 /// runner integrates a quaternion state); `attitude` is the same attitude as
-/// a unit quaternion. The Euler-angle controllers ([`Pid`],
-/// [`PidFeedforward`]) read `eta`; [`SlidingMode`] reads the position from
-/// `eta` and the attitude from `attitude`.
+/// a unit quaternion. The two must describe the same attitude (the runner
+/// builds both from the state). The Euler-angle controllers ([`Pid`],
+/// [`PidFeedforward`]) take their errors from `eta` and J(η) from
+/// `attitude` ([`Measurement::jacobian`], no trigonometric call);
+/// [`SlidingMode`] reads the position from `eta` and the attitude from
+/// `attitude`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
     /// η: NED position, m, and zyx Euler angles, rad.
