@@ -66,7 +66,7 @@ pub enum AntiWindup {
     /// η order); a limit must be ≥ 0 (`f64::INFINITY` disables it for that
     /// DOF).
     Clamp {
-        /// |∫e_i| ≤ integral_limit[i].
+        /// |∫e_i| ≤ integral_limit\[i\].
         integral_limit: [f64; 6],
     },
 }
