@@ -5,12 +5,13 @@
 //! * Quaternion state, 13 values: x = [p_ned; q; ν], ṗ = R(q)ν₁,
 //!   q̇ = ½ q ⊗ (0, ω), for motions through θ = ±90°.
 
-use nalgebra::{Quaternion, SVector, Vector3, Vector6};
+use nalgebra::{Matrix3, Quaternion, SVector, Vector3, Vector6};
 
 use crate::attitude::AttitudeQuat;
 use crate::frames::{
-    Body, BodyVelocity, BodyWrench, EulerSingularity, EulerTrig, EulerZyx, Ned, NedPose, Vec3,
-    euler_rate_from_body_rate, rotation_from_trig, rotation_ned_from_body, stack, t_from_trig,
+    Body, BodyVelocity, BodyWrench, EulerSingularity, EulerTrig, EulerZyx, Ned, NedPose, Rotation,
+    Vec3, euler_rate_from_body_rate, rotation_from_trig, rotation_ned_from_body, stack,
+    t_from_trig,
 };
 use crate::integrate::{axpy, rk4_combine, rk4_step_classical};
 use crate::vehicle::{CurrentSample, Evaluation, Vehicle};
@@ -159,14 +160,25 @@ impl EulerDynamics<'_> {
         let r = rotation_from_trig(trig);
         let tm =
             t_from_trig(trig, x[4]).map_err(|source| DynamicsError::Singularity { t, source })?;
+        Ok(self.derivative_with_kinematics(x, &r, &tm))
+    }
+
+    /// [R ν₁; T ν₂; ν̇] given R(Θ) and T(Θ) of x's angles.
+    #[inline(always)]
+    fn derivative_with_kinematics(
+        &self,
+        x: &EulerStateVector,
+        r: &Rotation<Ned, Body>,
+        tm: &Matrix3<f64>,
+    ) -> EulerStateVector {
         let nu = BodyVelocity(x.fixed_rows::<6>(6).into_owned());
         let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
         let w = Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
         let eta_dot = stack(&(r.matrix * v1), &(tm * w));
         let nu_dot = self
             .vehicle
-            .acceleration(&nu, &r, &self.tau, self.current.as_ref());
-        Ok(concat12(&eta_dot, &nu_dot))
+            .acceleration(&nu, r, &self.tau, self.current.as_ref());
+        concat12(&eta_dot, &nu_dot)
     }
 
     /// The trigonometry of y's angles from that of x's (`base`), shifted
@@ -191,14 +203,7 @@ impl OdeSystem<12> for EulerDynamics<'_> {
             let r = rotation_ned_from_body(&att);
             let tm = euler_rate_from_body_rate(&att)
                 .map_err(|source| DynamicsError::Singularity { t, source })?;
-            let nu = BodyVelocity(x.fixed_rows::<6>(6).into_owned());
-            let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
-            let w = Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
-            let eta_dot = stack(&(r.matrix * v1), &(tm * w));
-            let nu_dot = self
-                .vehicle
-                .acceleration(&nu, &r, &self.tau, self.current.as_ref());
-            return Ok(concat12(&eta_dot, &nu_dot));
+            return Ok(self.derivative_with_kinematics(x, &r, &tm));
         }
         self.derivative_with_trig(t, x, &EulerTrig::new(&att))
     }

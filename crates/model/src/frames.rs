@@ -319,16 +319,23 @@ impl EulerTrig {
     /// Evaluates the six trigonometric values.
     #[inline]
     pub fn new(att: &EulerZyx) -> Self {
-        let (sphi, cphi) = att.roll_rad.sin_cos();
-        let (sth, cth) = att.pitch_rad.sin_cos();
-        let (spsi, cpsi) = att.yaw_rad.sin_cos();
+        Self::from_pairs(
+            att.roll_rad.sin_cos(),
+            att.pitch_rad.sin_cos(),
+            att.yaw_rad.sin_cos(),
+        )
+    }
+
+    /// From (sin, cos) of φ, θ and ψ.
+    #[inline(always)]
+    fn from_pairs(phi: (f64, f64), theta: (f64, f64), psi: (f64, f64)) -> Self {
         Self {
-            sphi,
-            cphi,
-            sth,
-            cth,
-            spsi,
-            cpsi,
+            sphi: phi.0,
+            cphi: phi.1,
+            sth: theta.0,
+            cth: theta.1,
+            spsi: psi.0,
+            cpsi: psi.1,
         }
     }
 
@@ -414,17 +421,11 @@ impl EulerTrig {
             let (sd, cd) = sc(d);
             (sa * cd + ca * sd, ca * cd - sa * sd)
         };
-        let (sphi, cphi) = shift(self.sphi, self.cphi, delta_rad[0]);
-        let (sth, cth) = shift(self.sth, self.cth, delta_rad[1]);
-        let (spsi, cpsi) = shift(self.spsi, self.cpsi, delta_rad[2]);
-        Some(Self {
-            sphi,
-            cphi,
-            sth,
-            cth,
-            spsi,
-            cpsi,
-        })
+        Some(Self::from_pairs(
+            shift(self.sphi, self.cphi, delta_rad[0]),
+            shift(self.sth, self.cth, delta_rad[1]),
+            shift(self.spsi, self.cpsi, delta_rad[2]),
+        ))
     }
 }
 

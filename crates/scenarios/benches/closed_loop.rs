@@ -28,12 +28,61 @@ fn spiral(attitude: AttitudeMode, control_period_s: f64, duration_s: f64) -> Set
     Setup::from_scenario(&sc).unwrap()
 }
 
+/// The parts of issue 7's closed-loop step and the step count.
+struct StepParts {
+    reference: hmauv_control::Reference,
+    pid: hmauv_control::Pid,
+    alloc: hmauv_alloc::Exact,
+    act: hmauv_alloc::Actuators,
+    h: f64,
+    k: u64,
+}
+
+impl StepParts {
+    /// One closed-loop step from x: measure, PID, exact allocation,
+    /// actuator update, one RK4 step; `measure` and `system` give the
+    /// attitude representation. Every 200 steps the state restarts at `x0`
+    /// so that it stays near the held reference instant.
+    #[inline(always)]
+    fn step<const N: usize, S>(
+        &mut self,
+        x: &nalgebra::SVector<f64, N>,
+        x0: &nalgebra::SVector<f64, N>,
+        measure: impl Fn(&nalgebra::SVector<f64, N>) -> hmauv_control::Measurement,
+        system: impl Fn(hmauv_model::BodyWrench) -> S,
+    ) -> nalgebra::SVector<f64, N>
+    where
+        S: hmauv_model::OdeSystem<N, Error = hmauv_model::dynamics::DynamicsError>,
+    {
+        use hmauv_alloc::Allocator;
+        use hmauv_control::Controller;
+        let t = self.k as f64 * self.h;
+        let m = measure(x);
+        let tau = self.pid.update(t, self.h, &self.reference, &m).unwrap();
+        let a = self
+            .alloc
+            .allocate(&tau, &self.act.state().tilt_rad)
+            .unwrap();
+        self.act.step_allocation(&a, self.h).unwrap();
+        let sys = system(self.act.produced_wrench());
+        let next = hmauv_model::FixedStep::Rk4
+            .step(&sys, t, self.h, black_box(x))
+            .unwrap();
+        self.k += 1;
+        if self.k.is_multiple_of(200) {
+            *x0
+        } else {
+            next
+        }
+    }
+}
+
 /// Issue 7's closed-loop step, composed from the parts.
 fn step_parts(c: &mut Criterion) {
-    use hmauv_alloc::{Actuators, Allocator, Exact};
-    use hmauv_control::{Controller, Measurement};
+    use hmauv_alloc::{Actuators, Exact};
+    use hmauv_control::Measurement;
     use hmauv_model::dynamics::{EulerDynamics, QuatDynamics};
-    use hmauv_model::{EulerState, FixedStep, QuatState};
+    use hmauv_model::{EulerState, QuatState};
     use hmauv_scenarios::Trajectory;
     use hmauv_scenarios::runner::ControllerBox;
 
@@ -43,81 +92,59 @@ fn step_parts(c: &mut Criterion) {
         panic!("spiral.toml uses the PID")
     };
     let reference = s.trajectory.reference(30.0);
-    // On the reference, moving with it; restarted every 200 steps so the
-    // state stays near the held reference instant.
+    // On the reference, moving with it.
     let start = EulerState {
         eta: reference.eta_d,
         nu: hmauv_model::Jacobian::new(&reference.eta_d.attitude())
             .unwrap()
             .body_velocity(&reference.eta_d_dot),
     };
-    let h = 0.001;
+    let parts = || StepParts {
+        reference,
+        pid: pid.clone(),
+        alloc: Exact::new(layout.clone()),
+        act: Actuators::new(layout.clone()),
+        h: 0.001,
+        k: 0,
+    };
     let mut g = c.benchmark_group("closed_loop_step");
-    {
-        let (mut pid, mut alloc, mut act) = (
-            pid.clone(),
-            Exact::new(layout.clone()),
-            Actuators::new(layout.clone()),
-        );
-        let mut x = start.to_vector();
-        let mut k = 0_u64;
-        g.bench_function("euler", |b| {
-            b.iter(|| {
-                let st = EulerState::from_vector(&x);
-                let m = Measurement::from_euler(st.eta, st.nu);
-                let tau = pid.update(k as f64 * h, h, &reference, &m).unwrap();
-                let a = alloc.allocate(&tau, &act.state().tilt_rad).unwrap();
-                act.step_allocation(&a, h).unwrap();
-                let sys = EulerDynamics {
-                    vehicle: &s.vehicle,
-                    tau: act.produced_wrench(),
-                    current: None,
-                };
-                x = FixedStep::Rk4
-                    .step(&sys, k as f64 * h, h, black_box(&x))
-                    .unwrap();
-                k += 1;
-                if k.is_multiple_of(200) {
-                    x = start.to_vector();
-                }
-            })
-        });
-    }
-    {
-        let (mut pid, mut alloc, mut act) = (
-            pid.clone(),
-            Exact::new(layout.clone()),
-            Actuators::new(layout.clone()),
-        );
-        let x0 = QuatState::from_euler(&start).to_vector();
-        let mut x = x0;
-        let mut k = 0_u64;
-        g.bench_function("quaternion", |b| {
-            b.iter(|| {
-                let st = QuatState::from_vector(&x);
-                let m = Measurement {
-                    eta: st.to_euler().eta,
+    let (mut p, x0) = (parts(), start.to_vector());
+    let mut x = x0;
+    g.bench_function("euler", |b| {
+        b.iter(|| {
+            let measure = |x: &_| {
+                let st = EulerState::from_vector(x);
+                Measurement::from_euler(st.eta, st.nu)
+            };
+            let system = |tau| EulerDynamics {
+                vehicle: &s.vehicle,
+                tau,
+                current: None,
+            };
+            x = p.step(&x, &x0, measure, system);
+        })
+    });
+    let (mut p, x0) = (parts(), QuatState::from_euler(&start).to_vector());
+    let mut x = x0;
+    g.bench_function("quaternion", |b| {
+        b.iter(|| {
+            let measure = |x: &_| {
+                let st = QuatState::from_vector(x);
+                let eta = st.to_euler().eta;
+                Measurement {
+                    eta,
                     attitude: st.attitude,
                     nu: st.nu,
-                };
-                let tau = pid.update(k as f64 * h, h, &reference, &m).unwrap();
-                let a = alloc.allocate(&tau, &act.state().tilt_rad).unwrap();
-                act.step_allocation(&a, h).unwrap();
-                let sys = QuatDynamics {
-                    vehicle: &s.vehicle,
-                    tau: act.produced_wrench(),
-                    current: None,
-                };
-                x = FixedStep::Rk4
-                    .step(&sys, k as f64 * h, h, black_box(&x))
-                    .unwrap();
-                k += 1;
-                if k.is_multiple_of(200) {
-                    x = x0;
                 }
-            })
-        });
-    }
+            };
+            let system = |tau| QuatDynamics {
+                vehicle: &s.vehicle,
+                tau,
+                current: None,
+            };
+            x = p.step(&x, &x0, measure, system);
+        })
+    });
     g.finish();
 }
 
