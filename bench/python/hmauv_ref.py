@@ -112,11 +112,6 @@ def clamp(x: float, lo: float, hi: float) -> float:
     return x
 
 
-def hypot(a: float, b: float) -> float:
-    """libm hypot, as Rust's f64::hypot (numpy.hypot calls libm)."""
-    return float(np.hypot(a, b))
-
-
 def mv3(a, v):
     """3x3 (row-major 9-tuple) times 3-vector, nalgebra's column order."""
     v0, v1, v2 = v

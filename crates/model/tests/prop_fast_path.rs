@@ -7,12 +7,14 @@ mod common;
 
 use approx::assert_relative_eq;
 use common::{arb_euler, arb_nu, arb_params};
+use hmauv_model::coriolis::{c_rb_as_published_eq10, coriolis_matrix};
 use hmauv_model::frames::{EulerTrig, SHIFT_MAX_RAD, rotation_from_trig};
 use hmauv_model::integrate::rk4_step_classical;
 use hmauv_model::{
     AttitudeQuat, BodyVelocity, BodyWrench, CoriolisModel, CurrentSample, EulerDynamics,
     EulerState, EulerZyx, Evaluation, Jacobian, NedPose, OdeSystem, Vec3, Vehicle,
 };
+use nalgebra::Vector6;
 use proptest::prelude::*;
 
 fn trig_values(t: &EulerTrig) -> [f64; 6] {
@@ -70,9 +72,13 @@ proptest! {
     /// ν̇ on the fast path equals the textbook evaluation (C_RB, C_A, D
     /// formed as matrices, dense products) for random vehicles with full
     /// inertia tensors, with and without a current, for both C_RB models.
-    /// The two differ only in summation order, so the difference is a few
-    /// ulps of the largest term: 1e-12 relative to ‖M⁻¹‖·(|τ| + |C(ν)ν| +
-    /// |D(ν)ν| + |g|) bounds it.
+    /// The two evaluate the same terms in another summation order, so the
+    /// right-hand sides differ by a few ulps of the largest term, and ν̇ by
+    /// at most six times ‖M⁻¹‖_max that: the bound is
+    /// 6‖M⁻¹‖_max · S · 1e-12 with S the sum of the terms' largest
+    /// components (|τ|, |C_RB(ν)ν|, |C_A(ν_r)ν_r|, |D(ν_r)ν_r|, |g|,
+    /// |M_A ν̇_c|, evaluated here from the model's own matrices), 1e-12 being
+    /// ~4500 ε of headroom over "a few ulps".
     #[test]
     fn prop_fast_acceleration_matches_reference(
         p in arb_params(),
@@ -95,10 +101,34 @@ proptest! {
         let (nu, tau) = (BodyVelocity(nu), BodyWrench(tau * 10.0));
         let a = fast.acceleration(&nu, &r, &tau, cur);
         let b = reference.acceleration(&nu, &r, &tau, cur);
-        let m = fast.mass_matrix();
-        let scale = fast.mass_matrix_inverse().abs().max()
-            * (tau.0.abs().max() + m.abs().max() * (nu.0.norm_squared() + 1.0) * 10.0);
-        assert_relative_eq!(a, b, epsilon = 1e-12 * scale);
+        // The terms' magnitudes (Fossen 2021 §10.3 for the current terms).
+        let body_from_ned = r.inverse();
+        let (nu_c, nu_c_dot) = match cur {
+            None => (Vector6::zeros(), Vector6::zeros()),
+            Some(c) => {
+                let vc = (body_from_ned * c.velocity_ned_m_s).xyz;
+                let w = nalgebra::Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
+                let vc_dot = -w.cross(&vc) + (body_from_ned * c.acceleration_ned_m_s2).xyz;
+                (
+                    Vector6::new(vc[0], vc[1], vc[2], 0.0, 0.0, 0.0),
+                    Vector6::new(vc_dot[0], vc_dot[1], vc_dot[2], 0.0, 0.0, 0.0),
+                )
+            }
+        };
+        let nu_r = nu.0 - nu_c;
+        let c_rb = match model {
+            CoriolisModel::SkewSymmetric => coriolis_matrix(fast.m_rb(), &nu.0),
+            CoriolisModel::AsPublishedEq10 => c_rb_as_published_eq10(fast.params(), &nu.0),
+        };
+        let down = Vec3::from_vector(r.matrix.row(2).transpose());
+        let terms = tau.0.abs().max()
+            + (c_rb * nu.0).abs().max()
+            + (coriolis_matrix(fast.m_a(), &nu_r) * nu_r).abs().max()
+            + (fast.damping().matrix(&nu_r) * nu_r).abs().max()
+            + fast.hydrostatic().g(&down).abs().max()
+            + (fast.m_a() * nu_c_dot).abs().max();
+        let bound = 6.0 * fast.mass_matrix_inverse().abs().max() * terms * 1e-12;
+        assert_relative_eq!(a, b, epsilon = bound);
     }
 
     /// The Euler-angle RK4 step with sin/cos once per step equals the

@@ -552,14 +552,19 @@ fn run_with<const N: usize, R: StateRep<N>>(
                 };
                 last_cmd = cmd;
                 match setup.actuators {
-                    // Commands take effect at once, unsaturated: τ = B u(cmd),
-                    // u the allocation's own Cartesian components.
+                    // Commands take effect at once, unsaturated: τ = B u(cmd).
+                    // A fresh allocation has computed B u of its own
+                    // components already (`produced`); held commands are
+                    // turned back into components.
                     ActuatorChoice::Ideal => {
-                        let u = match fresh {
-                            Some(a) => a.components,
-                            None => ThrustComponents::from_polar(&cmd.thrust_n, &cmd.tilt_rad),
+                        let tau = match fresh {
+                            Some(a) => a.produced,
+                            None => act.layout().matrix().wrench(&ThrustComponents::from_polar(
+                                &cmd.thrust_n,
+                                &cmd.tilt_rad,
+                            )),
                         };
-                        (act.layout().matrix().wrench(&u), cmd.thrust_n, cmd.tilt_rad)
+                        (tau, cmd.thrust_n, cmd.tilt_rad)
                     }
                     ActuatorChoice::Dynamic => {
                         match fresh {
