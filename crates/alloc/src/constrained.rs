@@ -413,26 +413,35 @@ impl Constrained {
             SecondOrderConeT(3),
             SecondOrderConeT(3),
         ]);
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .tol_gap_abs(1e-10)
-            .tol_gap_rel(1e-10)
-            .tol_feas(1e-10)
-            .build()
-            .ok()?;
-        let mut solver = DefaultSolver::new(&self.p, &q, &a, &b, &cones, settings).ok()?;
-        solver.solve();
-        self.qp_solves += 1;
-        self.last_iterations = solver.solution.iterations;
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let x = &solver.solution.x;
-                x.iter()
-                    .all(|v| v.is_finite())
-                    .then(|| ThrustComponents(Vector6::from_column_slice(x)))
+        // Clarabel's default step (0.99 of the way to the cone boundary)
+        // stalls on rare instances (about 1 in 20,000 random wrenches: the
+        // duality gap stops closing and the iteration limit is hit); a more
+        // cautious step of 0.9 solves those. It is tried only then, so the
+        // common path is Clarabel's default.
+        for max_step_fraction in [None, Some(0.9)] {
+            let mut builder = DefaultSettingsBuilder::default();
+            builder
+                .verbose(false)
+                .tol_gap_abs(1e-10)
+                .tol_gap_rel(1e-10)
+                .tol_feas(1e-10);
+            if let Some(f) = max_step_fraction {
+                builder.max_step_fraction(f);
             }
-            _ => None,
+            let settings = builder.build().ok()?;
+            let mut solver = DefaultSolver::new(&self.p, &q, &a, &b, &cones, settings).ok()?;
+            solver.solve();
+            self.qp_solves += 1;
+            self.last_iterations = solver.solution.iterations;
+            if let SolverStatus::Solved | SolverStatus::AlmostSolved = solver.solution.status {
+                let x = &solver.solution.x;
+                return x
+                    .iter()
+                    .all(|v| v.is_finite())
+                    .then(|| ThrustComponents(Vector6::from_column_slice(x)));
+            }
         }
+        None
     }
 
     /// Step 5: (f, α) per thruster from a point of each sector, clamped.

@@ -27,7 +27,7 @@ fn weighted_residual(c: &Constrained, produced: &[f64; 6], tau: &[f64; 6]) -> f6
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #![proptest_config(common::config(96))]
 
     /// Invariant: whatever τ (up to 5× beyond what the thrusters can give)
     /// and current tilts, every command respects the thrust limits exactly
@@ -268,4 +268,33 @@ fn val_bad_period_refused() {
         )
         .is_err()
     );
+}
+
+/// Regression: a wrench a random seed once drew, on which Clarabel's
+/// default step stalled (the iteration limit hit with the duality gap
+/// stuck), so the per-thruster fallback answered with a wrench worse than
+/// commanding nothing. The retry with a shorter step must solve it: status
+/// `Optimized` and no worse than the zero command (tolerance as in
+/// `prop_constrained_never_violates_a_limit`).
+#[test]
+fn regress_rare_solver_stall_is_solved() {
+    let v = [
+        -0.07723848480880617,
+        0.5118652263801047,
+        0.29679349275861167,
+        -0.15411060188774278,
+        -0.6065968935127831,
+        -0.19230385240438472,
+    ];
+    let scale = 4.015227324892937;
+    let tilt = [1.0277147419876382, 0.05200318060123112, -1.6567625634308851];
+    let mut c = Constrained::new(ThrusterLayout::hm_auv(), 0.05).unwrap();
+    let t = [120.0, 120.0, 120.0, 18.0, 18.0, 18.0];
+    let tau = common::wrench(core::array::from_fn(|i| t[i] * scale * v[i]));
+    let a = c.allocate(&tau, &tilt).unwrap();
+    assert_eq!(a.status, AllocStatus::Optimized);
+    let tau_a: [f64; 6] = tau.0.into();
+    let prod: [f64; 6] = a.produced.0.into();
+    let zero = weighted_residual(&c, &[0.0; 6], &tau_a);
+    assert!(weighted_residual(&c, &prod, &tau_a) <= zero + 1e-6 * tau.0.norm());
 }

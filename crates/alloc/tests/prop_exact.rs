@@ -8,6 +8,8 @@ use hmauv_alloc::{Allocator, Exact, ThrustComponents, ThrusterLayout};
 use proptest::prelude::*;
 
 proptest! {
+    #![proptest_config(common::config(256))]
+
     /// Invariant: B·u(τ) = τ, u rebuilt from the *polar* commands
     /// (f cos α, f sin α). Tolerance: the backward error of u = B⁻¹τ is
     /// ≲ c·cond₂(B)·ε·‖τ‖ with cond₂(B) ≈ 9.0 for the default layout and

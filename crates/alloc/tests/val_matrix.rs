@@ -69,6 +69,8 @@ fn val_singular_when_projections_collinear() {
 }
 
 proptest! {
+    #![proptest_config(common::config(256))]
+
     /// Invariant: det B (LU) = (y1 − y2)·Δ, the closed form derived in
     /// matrix.rs, for any positions (z included, which must not matter).
     /// Tolerance: LU's determinant has relative error ~ n·cond·ε ≈ 1e-13 for

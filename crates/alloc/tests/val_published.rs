@@ -125,6 +125,8 @@ fn val_paper_formulas_need_paper_arrangement() {
 }
 
 proptest! {
+    #![proptest_config(common::config(256))]
+
     /// Invariant: on the default (symmetric, planar) layout the corrected
     /// superposition is exact: B·u = τ. Tolerance as for `exact`: a handful
     /// of roundings per component, amplified by cond₂(B) ≈ 9.0 → ~1e-14;

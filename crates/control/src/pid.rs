@@ -640,6 +640,13 @@ mod tests {
     }
 
     proptest::proptest! {
+        // A fixed seed: CI runs exactly the cases a developer ran.
+        #![proptest_config(proptest::test_runner::Config {
+            failure_persistence: None,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0x4855_4d41_5556),
+            ..proptest::test_runner::Config::default()
+        })]
+
         /// Invariant: adding 2πk to any measured or desired Euler angle does
         /// not change the PID's output (the error is wrapped and J(η) is
         /// 2π-periodic). Tolerance: sin/cos and the wrap of angles up to
