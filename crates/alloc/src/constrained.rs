@@ -45,8 +45,10 @@
 //!    [`crate::BindingLimits`] reports thrust at its limit, tilt moved the
 //!    full Δ, tilt at a range end.
 //!
-//! If Clarabel fails, v*_i is projected onto C_i thruster by thruster
-//! ([`AllocStatus::SolverFallback`]), which also respects every limit.
+//! If Clarabel stalls with its default step, the QP is solved again with a
+//! step of 0.9 of the way to the cone boundary. If that fails too, v*_i is
+//! projected onto C_i thruster by thruster ([`AllocStatus::SolverFallback`]),
+//! which also respects every limit.
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
