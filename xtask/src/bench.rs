@@ -58,15 +58,15 @@ fn load(root: &Path, attitude: AttitudeMode) -> Result<Scenario, String> {
 /// control period is logged and the log is serialised to the CSV that
 /// `hmauv run` writes (in memory: the disk is not timed).
 fn timed_run(sc: &Scenario, csv_log: bool) -> Result<(f64, u64), String> {
-    let mut setup = Setup::from_scenario(sc).map_err(|e| e.to_string())?;
+    let setup = Setup::from_scenario(sc).map_err(|e| e.to_string())?;
     let t = Instant::now();
     let r = if csv_log {
         let mut log = Vec::new();
-        let r = hmauv_scenarios::run(&mut setup, Some(&mut log)).map_err(|e| e.to_string())?;
+        let r = hmauv_scenarios::run(&setup, Some(&mut log)).map_err(|e| e.to_string())?;
         std::hint::black_box(hmauv_scenarios::output::timeseries_csv(&log));
         r
     } else {
-        hmauv_scenarios::run(&mut setup, None).map_err(|e| e.to_string())?
+        hmauv_scenarios::run(&setup, None).map_err(|e| e.to_string())?
     };
     Ok((t.elapsed().as_secs_f64(), r.integration_steps))
 }

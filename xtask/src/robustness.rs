@@ -10,10 +10,9 @@
 
 use std::path::Path;
 
-use hmauv_alloc::ThrusterLayout;
 use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
 use hmauv_scenarios::sweep::{Sweep, SweepSummary, run_indices, summarize};
-use hmauv_scenarios::{Scenario, Setup};
+use hmauv_scenarios::{PlantPerturbation, Scenario, Setup};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
@@ -212,20 +211,19 @@ fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), String> {
     let mut setup = Setup::from_scenario(&sc).map_err(|e| format!("set-up: {e}"))?;
     if kind == SensKind::ThrustLimit {
         // The plant's thrusters saturate at the scaled limits; the
-        // allocator keeps the nominal layout (as `sweep::perturb` does).
-        let layout = setup
-            .layout
-            .as_ref()
-            .ok_or_else(|| format!("{SENS_BASE}: no thrusters"))?;
-        let mut specs = *layout.thrusters();
-        for s in &mut specs {
-            s.thrust_max_n *= x;
-            s.thrust_min_n *= x;
+        // allocator keeps the nominal layout, as in the sweeps.
+        if setup.plant().thrusters().is_none() {
+            return Err(format!("{SENS_BASE}: no thrusters"));
         }
-        setup.layout =
-            Some(ThrusterLayout::new(specs, "<sensitivity>").map_err(|e| format!("set-up: {e}"))?);
+        let plant = setup
+            .plant()
+            .perturbed(&PlantPerturbation::thrust_limits(x))
+            .map_err(|e| format!("set-up: {e}"))?;
+        setup = setup
+            .with_plant(plant)
+            .map_err(|e| format!("set-up: {e}"))?;
     }
-    let r = hmauv_scenarios::run(&mut setup, None).map_err(|e| e.to_string())?;
+    let r = hmauv_scenarios::run(&setup, None).map_err(|e| e.to_string())?;
     Ok((
         r.metrics.rotational_nrmse_range_max(),
         r.metrics.translational_rms_max_m(),

@@ -12,7 +12,6 @@ use hmauv_scenarios::config::{
     DerivativeChoice, InitialCondition, NanPolicy, PidLawChoice, ScenarioFile,
 };
 use hmauv_scenarios::current::CurrentSpec;
-use hmauv_scenarios::runner::AllocatorBox;
 use hmauv_scenarios::trajectory::Step;
 use hmauv_scenarios::{LogRow, RunResult, Scenario, Setup, TrajectorySpec};
 use rayon::prelude::*;
@@ -342,26 +341,28 @@ fn execute(root: &Path, spec: &RunSpec) -> RunRecord {
             return record;
         }
     };
-    if let (Some(o), Some(layout)) = (spec.alloc_override, setup.layout.clone()) {
-        setup.allocator = match o {
-            AllocOverride::AsPublishedWithoutEq18 => match AsPublished::new(layout) {
-                Ok(a) => AllocatorBox::Some(Box::new(a.with_eq18(false))),
-                Err(e) => {
-                    record.outcome = Outcome::Failed(format!("set-up: {e}"));
-                    return record;
-                }
-            },
-            AllocOverride::PaperCorrectedWithoutEq18 => match PaperCorrected::new(layout) {
-                Ok(a) => AllocatorBox::Some(Box::new(a.with_eq18(false))),
-                Err(e) => {
-                    record.outcome = Outcome::Failed(format!("set-up: {e}"));
-                    return record;
-                }
-            },
+    if let (Some(o), Some(layout)) = (spec.alloc_override, setup.plant().thrusters().cloned()) {
+        let allocator: Result<hmauv_alloc::BoxedAllocator, _> = match o {
+            AllocOverride::AsPublishedWithoutEq18 => {
+                AsPublished::new(layout).map(|a| Box::new(a.with_eq18(false)) as _)
+            }
+            AllocOverride::PaperCorrectedWithoutEq18 => {
+                PaperCorrected::new(layout).map(|a| Box::new(a.with_eq18(false)) as _)
+            }
+        };
+        let replaced = allocator
+            .map_err(|e| e.to_string())
+            .and_then(|a| setup.with_allocator(a).map_err(|e| e.to_string()));
+        setup = match replaced {
+            Ok(s) => s,
+            Err(e) => {
+                record.outcome = Outcome::Failed(format!("set-up: {e}"));
+                return record;
+            }
         };
     }
     let mut log = Vec::new();
-    let out = hmauv_scenarios::run(&mut setup, spec.keep_log.then_some(&mut log));
+    let out = hmauv_scenarios::run(&setup, spec.keep_log.then_some(&mut log));
     record.outcome = match out {
         Ok(r) => Outcome::Done(Box::new(r)),
         Err(e) => Outcome::Failed(e.to_string()),

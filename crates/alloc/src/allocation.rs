@@ -81,8 +81,10 @@ impl Allocation {
 /// [`crate::Constrained`] uses it for the tilt-rate limit and to choose
 /// between the equivalent commands (f, α) and (−f, α + π).
 ///
-/// The trait is object safe: `&mut dyn Allocator` works.
-pub trait Allocator {
+/// The trait is object safe: `&mut dyn Allocator` works, and a boxed
+/// allocator clones (every `Clone + Send + Sync` allocator gets [`CloneAllocator`]
+/// for free), so one nominal design can serve many runs.
+pub trait Allocator: CloneAllocator {
     /// Short identifier (`as_published`, `paper_corrected`, `exact`,
     /// `constrained`).
     fn name(&self) -> &'static str;
@@ -98,6 +100,29 @@ pub trait Allocator {
         tau: &BodyWrench,
         current_tilt_rad: &[f64; 3],
     ) -> Result<Allocation, AllocError>;
+}
+
+/// An allocator chosen at run time, shareable between the threads of a
+/// sweep.
+pub type BoxedAllocator = Box<dyn Allocator + Send + Sync>;
+
+/// Cloning behind a box: implemented for every `Allocator + Clone + Send +
+/// Sync`.
+pub trait CloneAllocator {
+    /// A boxed copy.
+    fn clone_box(&self) -> BoxedAllocator;
+}
+
+impl<T: Allocator + Clone + Send + Sync + 'static> CloneAllocator for T {
+    fn clone_box(&self) -> BoxedAllocator {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for BoxedAllocator {
+    fn clone(&self) -> Self {
+        self.as_ref().clone_box()
+    }
 }
 
 /// Bad input to an allocator, or an allocator that cannot be built.

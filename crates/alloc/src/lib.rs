@@ -20,6 +20,9 @@
 //!   tilt-rate limits, equal to `Exact` inside them).
 //! * [`actuator`]: first-order thrust lag, rate-limited servo with angle
 //!   wrapping, saturation; wrench from the states.
+//! * [`thrusters`]: the closed loop's thruster stage — a wrench or thruster
+//!   commands in, the applied wrench out (allocator, actuators, NaN policy,
+//!   held command).
 //! * [`stats`]: seeded residual statistics ‖B u − τ‖/‖τ‖ and NaN rate.
 
 pub mod actuator;
@@ -31,10 +34,12 @@ pub mod layout;
 pub mod matrix;
 pub mod published;
 pub mod stats;
+pub mod thrusters;
 
 pub use actuator::{ActuatorCommand, ActuatorError, ActuatorState, Actuators};
 pub use allocation::{
-    AllocError, AllocStatus, Allocation, Allocator, BindingLimits, relative_residual,
+    AllocError, AllocStatus, Allocation, Allocator, BindingLimits, BoxedAllocator, CloneAllocator,
+    relative_residual,
 };
 pub use constrained::{Constrained, TiltReach, within_limits};
 pub use corrected::PaperCorrected;
@@ -43,3 +48,4 @@ pub use layout::{LayoutError, THRUSTER_NAMES, ThrusterLayout, ThrusterSpec, Tilt
 pub use matrix::{ConfigMatrix, ThrustComponents};
 pub use published::{AsPublished, PaperSymbols};
 pub use stats::{ResidualStats, SplitMix64, WrenchBox, residual_stats};
+pub use thrusters::{ActuatorModel, Applied, Demand, NanPolicy, ThrusterError, Thrusters};

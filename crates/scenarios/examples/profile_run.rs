@@ -27,10 +27,10 @@ fn main() -> Result<(), String> {
         Some("quaternion") => sc.spec.simulation.attitude = AttitudeMode::Quaternion,
         Some(other) => return Err(format!("attitude {other}: expected euler or quaternion")),
     }
-    let mut setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
+    let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
     let (mut steps, mut control) = (0, 0);
     for _ in 0..runs {
-        let r = run(&mut setup, None).map_err(|e| e.to_string())?;
+        let r = run(&setup, None).map_err(|e| e.to_string())?;
         steps += r.integration_steps;
         control += r.control_steps;
     }

@@ -51,9 +51,55 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
-    /// The vehicle, thruster, gains or allocator set-up failed.
+    /// The vehicle file was refused.
     #[error("{0}")]
-    Component(String),
+    Vehicle(#[from] hmauv_model::ParamError),
+    /// The vehicle's `[thrusters]` table was refused.
+    #[error("{0}")]
+    Thrusters(#[from] hmauv_alloc::LayoutError),
+    /// Explicit gains or a gains file were refused.
+    #[error("{0}")]
+    Gains(#[from] hmauv_control::GainsError),
+    /// The pole-placement design failed.
+    #[error("{file}: {source}")]
+    Design {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_control::DesignError,
+    },
+    /// The controller refused its configuration.
+    #[error("{file}: {source}")]
+    Controller {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_control::GainsError,
+    },
+    /// The allocator could not be built for the vehicle's thrusters.
+    #[error("{file}: {source}")]
+    Allocator {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_alloc::AllocError,
+    },
+    /// The plant and the autopilot do not fit together.
+    #[error("{file}: {source}")]
+    Setup {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: crate::setup::SetupError,
+    },
+    /// Tuning failed.
+    #[error("{file}: tuning: {source}")]
+    Tuning {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_control::NelderMeadError,
+    },
 }
 
 /// `[scenario]`.

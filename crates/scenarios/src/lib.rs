@@ -6,22 +6,39 @@
 //!   of paper Eq. 22, station keeping, a helix, steps, an acrobatic loop.
 //! * [`current`]: constant and Gauss–Markov ocean currents (NED).
 //! * [`config`]: scenario TOML files.
-//! * [`runner`]: the zero-order-hold loop with divergence checks.
+//! * [`plant`]: the vehicle, its thrusters and the current as they are;
+//!   [`Plant::perturbed`] is the one way to change them.
+//! * [`autopilot`]: the controller and allocator, designed on the nominal
+//!   model.
+//! * [`setup`]: plant + autopilot + trajectory + settings, from a scenario.
+//! * [`closed_loop`]: [`ClosedLoop::step`], one zero-order-hold control
+//!   period with divergence checks; [`record`]: its log row, result, error.
+//! * [`runner`]: [`run`], a whole run, logged or not.
 //! * [`metrics`]: per-DOF RMS, max, NRMSE, ISE.
 //! * [`output`]: `timeseries.csv` and `summary.json`, written atomically.
 //! * [`sweep`]: seeded Monte Carlo sweeps, sharding, CSV and summaries.
 //! * [`tune`]: Nelder–Mead PID tuning on a scenario's normalised ISE.
 
+pub mod autopilot;
+pub mod closed_loop;
 pub mod config;
 pub mod current;
 pub mod metrics;
 pub mod output;
+pub mod plant;
+pub mod record;
 pub mod runner;
+pub mod setup;
 pub mod sweep;
 pub mod trajectory;
 pub mod tune;
 
+pub use autopilot::{Autopilot, ControllerBox};
+pub use closed_loop::{ClosedLoop, EulerLoop, QuatLoop};
 pub use config::{Scenario, ScenarioError};
 pub use metrics::{DofMetrics, Metrics};
-pub use runner::{LogRow, RunError, RunResult, Setup, run};
+pub use plant::{Plant, PlantPerturbation};
+pub use record::{LogRow, RunError, RunResult};
+pub use runner::run;
+pub use setup::{Setup, SetupError};
 pub use trajectory::{Trajectory, TrajectorySpec};

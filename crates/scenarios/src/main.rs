@@ -96,9 +96,9 @@ fn rows(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
 
 fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
     let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
-    let mut setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
+    let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
     let mut log = Vec::new();
-    let result = run(&mut setup, Some(&mut log)).map_err(|e| format!("{}: {e}", sc.file))?;
+    let result = run(&setup, Some(&mut log)).map_err(|e| format!("{}: {e}", sc.file))?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
     let csv_path = out.join("timeseries.csv");
     write_atomic(&csv_path, &timeseries_csv(&log))

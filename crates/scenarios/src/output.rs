@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::config::Scenario;
 use crate::metrics::{DOF_NAMES, Metrics};
-use crate::runner::{LogRow, RunResult};
+use crate::record::{LogRow, RunResult};
 
 /// CSV header: the columns the issue fixes, then thrusts and tilts, then
 /// the commanded wrench.

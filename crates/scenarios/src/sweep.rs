@@ -31,15 +31,16 @@
 
 use std::path::{Path, PathBuf};
 
-use hmauv_alloc::{SplitMix64, ThrusterLayout};
-use hmauv_model::Vehicle;
+use hmauv_alloc::SplitMix64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Scenario, ScenarioError};
-use crate::current::CurrentSpec;
 use crate::metrics::DOF_NAMES;
-use crate::runner::{RunResult, Setup, run};
+use crate::plant::{PerturbError, PlantPerturbation};
+use crate::record::{RunError, RunResult};
+use crate::runner::run;
+use crate::setup::{Setup, SetupError};
 
 /// `[sweep]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -240,43 +241,45 @@ pub fn draw(u: &Uncertainty, seed: u64, run: usize) -> Draw {
     }
 }
 
-/// Applies a draw to a nominal setup's plant (vehicle, actuators, current).
-pub fn perturb(setup: &mut Setup, d: &Draw) -> Result<(), String> {
-    let mut p = setup.vehicle.params().clone();
-    for i in 0..6 {
-        for j in 0..6 {
-            // √(s_i s_j) keeps M_A symmetric and scales the diagonal by s_i.
-            p.added_mass.derivatives[i][j] *=
-                (d.added_mass_scale[i] * d.added_mass_scale[j]).sqrt();
+impl Draw {
+    /// The plant perturbation this draw stands for (a current only when its
+    /// speed is positive).
+    pub fn perturbation(&self) -> PlantPerturbation {
+        PlantPerturbation {
+            added_mass_scale: self.added_mass_scale,
+            damping_scale: self.damping_scale,
+            cg_offset_m: self.cg_offset_m,
+            cb_offset_m: self.cb_offset_m,
+            time_constant_scale: self.time_constant_scale,
+            tilt_rate_scale: self.tilt_rate_scale,
+            thrust_limit_scale: self.thrust_limit_scale,
+            current_ned_m_s: (self.current_speed_m_s > 0.0).then(|| {
+                let (s, c) = self.current_direction_rad.sin_cos();
+                [self.current_speed_m_s * c, self.current_speed_m_s * s, 0.0]
+            }),
         }
-        p.damping.linear[i] *= d.damping_scale[i];
-        p.damping.quadratic[i] *= d.damping_scale[i];
     }
-    let cg0 = p.rigid_body.cg_m;
-    let cb0 = p.cb_m();
-    p.rigid_body.cg_m = std::array::from_fn(|i| cg0[i] + d.cg_offset_m[i]);
-    p.hydrostatics.cb_m = Some(std::array::from_fn(|i| cb0[i] + d.cb_offset_m[i]));
-    let model = setup.vehicle.coriolis_model();
-    setup.vehicle = Vehicle::new(p, "<sweep draw>")
-        .map_err(|e| e.to_string())?
-        .with_coriolis(model);
-    if let Some(layout) = &setup.layout {
-        let mut specs = *layout.thrusters();
-        for (k, s) in specs.iter_mut().enumerate() {
-            s.thrust_time_constant_s *= d.time_constant_scale[k];
-            s.tilt_rate_max_rad_s *= d.tilt_rate_scale[k];
-            s.thrust_max_n *= d.thrust_limit_scale[k];
-            s.thrust_min_n *= d.thrust_limit_scale[k];
-        }
-        setup.layout = Some(ThrusterLayout::new(specs, "<sweep draw>").map_err(|e| e.to_string())?);
-    }
-    if d.current_speed_m_s > 0.0 {
-        let (s, c) = d.current_direction_rad.sin_cos();
-        setup.current = CurrentSpec::Constant {
-            velocity_ned_m_s: [d.current_speed_m_s * c, d.current_speed_m_s * s, 0.0],
-        };
-    }
-    Ok(())
+}
+
+/// Why one sweep run gave no result.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepRunError {
+    /// The drawn plant is not physical.
+    #[error("{0}")]
+    Perturb(#[from] PerturbError),
+    /// The perturbed plant does not fit the autopilot.
+    #[error("{0}")]
+    Setup(#[from] SetupError),
+    /// The run stopped early.
+    #[error("{0}")]
+    Run(#[from] RunError),
+}
+
+/// One run of a sweep: the nominal set-up with draw `d` applied to its plant.
+pub fn run_draw(nominal: &Setup, d: &Draw) -> Result<RunResult, SweepRunError> {
+    let plant = nominal.plant().perturbed(&d.perturbation())?;
+    let setup = nominal.clone().with_plant(plant)?;
+    Ok(run(&setup, None)?)
 }
 
 /// One run's outcome.
@@ -285,7 +288,7 @@ pub struct SweepRow {
     /// The parameters drawn.
     pub draw: Draw,
     /// The result, or why the run failed.
-    pub outcome: Result<RunResult, String>,
+    pub outcome: Result<RunResult, SweepRunError>,
 }
 
 /// Runs `runs` (indices into the sweep) in parallel, in index order.
@@ -295,20 +298,16 @@ pub fn run_indices(
     runs: std::ops::Range<usize>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<SweepRow>, ScenarioError> {
-    // Fail fast on a scenario that cannot even be built.
-    Setup::from_scenario(&sweep.scenario)?;
+    // The files are read once; every run perturbs a copy of the nominal
+    // plant.
+    let nominal = Setup::from_scenario(&sweep.scenario)?;
     let u = sweep.spec.uncertainty;
     let seed = sweep.spec.sweep.seed;
     Ok(runs
         .into_par_iter()
         .map(|i| {
             let d = draw(&u, seed, i);
-            let outcome = Setup::from_scenario(&sweep.scenario)
-                .map_err(|e| e.to_string())
-                .and_then(|mut s| {
-                    perturb(&mut s, &d)?;
-                    run(&mut s, None).map_err(|e| e.to_string())
-                });
+            let outcome = run_draw(&nominal, &d);
             progress();
             SweepRow { draw: d, outcome }
         })
@@ -373,7 +372,7 @@ pub fn rows_csv(rows: &[SweepRow], threshold: f64, header: bool) -> Vec<u8> {
             }
             Err(e) => {
                 rec.push("failed".into());
-                rec.push(e.clone());
+                rec.push(e.to_string());
             }
         }
         for v in d
@@ -464,7 +463,7 @@ pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary 
                 rot.push(v);
                 tr.push(res.metrics.translational_rms_max_m());
             }
-            Err(e) => failures.push((r.draw.run, e.clone())),
+            Err(e) => failures.push((r.draw.run, e.to_string())),
         }
     }
     rot.sort_by(f64::total_cmp);

@@ -11,8 +11,10 @@
 
 use hmauv_control::{GainsFile, NelderMead, Pid, PidFeedforward, PidGains, TuneResult};
 
+use crate::autopilot::ControllerBox;
 use crate::config::{Scenario, ScenarioError};
-use crate::runner::{ControllerBox, Setup, run};
+use crate::runner::run;
+use crate::setup::Setup;
 
 /// What a tuning run found.
 #[derive(Debug, Clone)]
@@ -54,7 +56,7 @@ fn range_of(setup: &Setup, dof: usize) -> f64 {
 }
 
 fn set_gains(setup: &mut Setup, gains: &PidGains) -> bool {
-    match &mut setup.controller {
+    match setup.controller_mut() {
         ControllerBox::Pid(pid) => {
             let mut cfg = *pid.config();
             cfg.gains = *gains;
@@ -82,7 +84,7 @@ fn set_gains(setup: &mut Setup, gains: &PidGains) -> bool {
 }
 
 fn gains_of(setup: &Setup) -> Option<PidGains> {
-    match &setup.controller {
+    match setup.autopilot().controller() {
         ControllerBox::Pid(pid) => Some(pid.config().gains),
         ControllerBox::PidFeedforward(ff) => Some(ff.pid().config().gains),
         _ => None,
@@ -112,7 +114,10 @@ pub fn tune(sc: &Scenario, max_evaluations: usize) -> Result<TuneOutcome, Scenar
             f64::INFINITY
         }
     })
-    .map_err(|e| ScenarioError::Component(format!("{}: tuning: {e}", sc.file)))?;
+    .map_err(|source| ScenarioError::Tuning {
+        file: sc.file.clone(),
+        source,
+    })?;
     Ok(TuneOutcome {
         initial_cost,
         result,

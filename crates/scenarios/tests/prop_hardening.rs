@@ -9,8 +9,8 @@ use hmauv_control::GainsFile;
 use hmauv_model::VehicleParams;
 use hmauv_scenarios::Scenario;
 use hmauv_scenarios::config::OpenLoopSpec;
-use hmauv_scenarios::runner::{ControllerBox, RunError, Setup, run};
 use hmauv_scenarios::sweep::Sweep;
+use hmauv_scenarios::{ControllerBox, RunError, Setup, run};
 use proptest::prelude::*;
 
 fn root() -> &'static Path {
@@ -125,8 +125,8 @@ proptest! {
         let s = mutate_numbers(&scenario, pick % 12, value);
         if let Ok(mut sc) = Scenario::from_toml_str(&s, "s.toml", &root().join("scenarios")) {
             sc.spec.scenario.duration_s = sc.spec.scenario.duration_s.min(0.2);
-            if let Ok(mut setup) = Setup::from_scenario(&sc) {
-                let _ = run(&mut setup, None);
+            if let Ok(setup) = Setup::from_scenario(&sc) {
+                let _ = run(&setup, None);
             }
         }
     }
@@ -138,7 +138,7 @@ proptest! {
 fn val_nan_wrench_mid_run_is_caught() {
     let sc = Scenario::load(&root().join("scenarios/open_loop_model_check.toml")).unwrap();
     let mut setup = Setup::from_scenario(&sc).unwrap();
-    let mut ol = match &setup.controller {
+    let mut ol = match setup.autopilot().controller() {
         ControllerBox::None(ol) => ol.clone(),
         _ => unreachable!(),
     };
@@ -146,10 +146,10 @@ fn val_nan_wrench_mid_run_is_caught() {
         start_s: 0.5,
         tau: [1.0, 0.0, f64::NAN, 0.0, 0.0, 0.0],
     });
-    setup.controller = ControllerBox::None(OpenLoopSpec {
+    *setup.controller_mut() = ControllerBox::None(OpenLoopSpec {
         schedule: ol.schedule,
     });
-    match run(&mut setup, None) {
+    match run(&setup, None) {
         Err(RunError::NonFiniteWrench { t_s, index, .. }) => {
             approx::assert_relative_eq!(t_s, 0.5, epsilon = 1e-12);
             assert_eq!(index, 2);

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use hmauv_scenarios::Scenario;
 use hmauv_scenarios::current::{CurrentProcess, CurrentSpec};
-use hmauv_scenarios::runner::{Setup, run};
+use hmauv_scenarios::{Setup, run};
 
 /// The exact discretisation of V̇ + μ(V − V̄) = w has the stationary
 /// variance σ²/(2μ) (Ornstein–Uhlenbeck). 200 000 samples at T = 0.1 s with
@@ -48,8 +48,8 @@ fn val_station_keeping_rejects_constant_current() {
     let p =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/station_keeping_current.toml");
     let sc = Scenario::load(&p).unwrap();
-    let mut setup = Setup::from_scenario(&sc).unwrap();
-    let r = run(&mut setup, None).unwrap();
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let r = run(&setup, None).unwrap();
     assert!(
         r.metrics.translational_rms_max_m() < 0.01,
         "{}",
@@ -60,7 +60,7 @@ fn val_station_keeping_rejects_constant_current() {
     assert!(r.mean_wrench_residual.is_finite());
     let mut sc0 = sc.clone();
     sc0.spec.current = CurrentSpec::None;
-    let mut s0 = Setup::from_scenario(&sc0).unwrap();
-    let r0 = run(&mut s0, None).unwrap();
+    let s0 = Setup::from_scenario(&sc0).unwrap();
+    let r0 = run(&s0, None).unwrap();
     assert!(r.metrics.whole[0].max_abs > 10.0 * r0.metrics.whole[0].max_abs.max(1e-9));
 }

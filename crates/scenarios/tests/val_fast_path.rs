@@ -40,7 +40,7 @@ use std::path::{Path, PathBuf};
 use hmauv_model::{Evaluation, Vehicle};
 use hmauv_scenarios::Scenario;
 use hmauv_scenarios::output::timeseries_csv;
-use hmauv_scenarios::runner::{Setup, run};
+use hmauv_scenarios::{Setup, run};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -109,17 +109,20 @@ fn run_series(
     evaluation: Evaluation,
     nudge_x_u: bool,
 ) -> (Vec<String>, Vec<Vec<f64>>) {
-    let mut setup = Setup::from_scenario(sc).unwrap();
-    let mut params = setup.vehicle.params().clone();
+    let setup = Setup::from_scenario(sc).unwrap();
+    let nominal = setup.plant().vehicle();
+    let mut params = nominal.params().clone();
     if nudge_x_u {
         params.damping.linear[0] *= 1.0 + f64::EPSILON;
     }
-    setup.vehicle = Vehicle::new(params, "<nudged>")
+    let vehicle = Vehicle::new(params, "<nudged>")
         .unwrap()
-        .with_coriolis(setup.vehicle.coriolis_model())
+        .with_coriolis(nominal.coriolis_model())
         .with_evaluation(evaluation);
+    let plant = setup.plant().clone().with_vehicle(vehicle);
+    let setup = setup.with_plant(plant).unwrap();
     let mut log = Vec::new();
-    run(&mut setup, Some(&mut log)).unwrap();
+    run(&setup, Some(&mut log)).unwrap();
     parse(&String::from_utf8(timeseries_csv(&log)).unwrap())
 }
 

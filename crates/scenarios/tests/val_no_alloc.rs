@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use hmauv_scenarios::Scenario;
 use hmauv_scenarios::config::{ActuatorChoice, AllocatorChoice, AttitudeMode};
-use hmauv_scenarios::runner::{Setup, run};
+use hmauv_scenarios::{Setup, run};
 
 struct Counting;
 
@@ -50,9 +50,9 @@ fn allocations_for(duration_s: f64, attitude: AttitudeMode, file: &str) -> usize
     // Constrained allocation solves QPs when limits bind, and Clarabel
     // allocates there; the loop itself is checked with exact allocation.
     sc.spec.allocation.allocator = AllocatorChoice::Exact;
-    let mut setup = Setup::from_scenario(&sc).unwrap();
+    let setup = Setup::from_scenario(&sc).unwrap();
     let before = ALLOCATIONS.load(Ordering::Relaxed);
-    run(&mut setup, None).unwrap();
+    run(&setup, None).unwrap();
     ALLOCATIONS.load(Ordering::Relaxed) - before
 }
 

@@ -8,7 +8,7 @@ use hmauv_scenarios::config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, NanPolicy,
 };
 use hmauv_scenarios::output::timeseries_csv;
-use hmauv_scenarios::runner::{RunError, Setup, run};
+use hmauv_scenarios::{RunError, Setup, run};
 
 fn scenario(name: &str) -> Scenario {
     let p: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -18,9 +18,9 @@ fn scenario(name: &str) -> Scenario {
 }
 
 fn run_csv(sc: &Scenario) -> Vec<u8> {
-    let mut setup = Setup::from_scenario(sc).unwrap();
+    let setup = Setup::from_scenario(sc).unwrap();
     let mut log = Vec::new();
-    run(&mut setup, Some(&mut log)).unwrap();
+    run(&setup, Some(&mut log)).unwrap();
     timeseries_csv(&log)
 }
 
@@ -33,9 +33,9 @@ fn regress_runner_is_deterministic() {
     let a = run_csv(&sc);
     let b = run_csv(&sc);
     assert!(a == b, "two runs differ");
-    let mut setup = Setup::from_scenario(&sc).unwrap();
-    let r1 = run(&mut setup, None).unwrap();
-    let r2 = run(&mut setup, None).unwrap();
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let r1 = run(&setup, None).unwrap();
+    let r2 = run(&setup, None).unwrap();
     // Debug output prints every float in shortest round-trip form, so equal
     // strings mean bit-identical results (NaN fields included, which `==`
     // would call unequal).
@@ -58,8 +58,8 @@ fn val_feedforward_tracks_spiral_with_ideal_actuators() {
             s.omega_rad_s = omega;
         }
         sc.spec.simulation.initial = hmauv_scenarios::config::InitialCondition::OnTrajectory;
-        let mut setup = Setup::from_scenario(&sc).unwrap();
-        let r = run(&mut setup, None).unwrap();
+        let setup = Setup::from_scenario(&sc).unwrap();
+        let r = run(&setup, None).unwrap();
         for (i, m) in r.metrics.after_transient.iter().enumerate() {
             assert!(
                 m.max_abs < 2e-3,
@@ -83,14 +83,14 @@ fn val_euler_singularity_is_reported() {
         sc.spec.controller,
         ControllerSpec::SlidingMode { .. }
     ));
-    let mut setup = Setup::from_scenario(&sc).unwrap();
-    let err = run(&mut setup, None).unwrap_err();
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let err = run(&setup, None).unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains("quaternion"), "{msg}");
     assert!(msg.contains("t = "), "{msg}");
     let sc = scenario("acrobatic_loop.toml");
-    let mut setup = Setup::from_scenario(&sc).unwrap();
-    let r = run(&mut setup, None).unwrap();
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let r = run(&setup, None).unwrap();
     assert!(
         r.metrics.attitude_angle.max_abs < 0.05,
         "loop attitude error {}",
@@ -104,8 +104,8 @@ fn val_euler_singularity_is_reported() {
 fn val_divergence_names_time_and_state() {
     let mut sc = scenario("open_loop_model_check.toml");
     sc.spec.simulation.max_speed = 0.5;
-    let mut setup = Setup::from_scenario(&sc).unwrap();
-    match run(&mut setup, None) {
+    let setup = Setup::from_scenario(&sc).unwrap();
+    match run(&setup, None) {
         Err(RunError::Diverged { t_s, what }) => {
             assert!(t_s > 0.0 && t_s < 30.0);
             assert!(what.contains("max_speed"), "{what}");
@@ -122,12 +122,21 @@ fn val_as_published_nan_is_counted_or_fatal() {
     sc.spec.scenario.duration_s = 20.0;
     sc.spec.allocation.nan_policy = NanPolicy::Fail;
     assert_eq!(sc.spec.allocation.allocator, AllocatorChoice::AsPublished);
-    let mut setup = Setup::from_scenario(&sc).unwrap();
-    let err = run(&mut setup, None).unwrap_err();
-    assert!(matches!(err, RunError::AllocNan { .. }), "{err}");
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let err = run(&setup, None).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            RunError::Thrusters {
+                source: hmauv_alloc::ThrusterError::AllocationNan,
+                ..
+            }
+        ),
+        "{err}"
+    );
     sc.spec.allocation.nan_policy = NanPolicy::HoldLast;
-    let mut setup = Setup::from_scenario(&sc).unwrap();
-    let r = run(&mut setup, None).unwrap();
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let r = run(&setup, None).unwrap();
     assert!(r.alloc_nan_periods > 0);
 }
 
@@ -141,9 +150,9 @@ fn val_open_loop_surge_terminal_speed() {
     let mut sc = scenario("open_loop_model_check.toml");
     sc.spec.scenario.duration_s = 60.0;
     sc.spec.open_loop.as_mut().unwrap().schedule.truncate(1);
-    let mut setup = Setup::from_scenario(&sc).unwrap();
-    let r = run(&mut setup, None).unwrap();
-    let p = setup.vehicle.params();
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let r = run(&setup, None).unwrap();
+    let p = setup.plant().vehicle().params();
     let (dl, dq) = (-p.damping.linear[0], -p.damping.quadratic[0]);
     let u_term = (-dl + (dl * dl + 4.0 * dq * 10.0).sqrt()) / (2.0 * dq);
     approx::assert_relative_eq!(r.final_nu[0], u_term, max_relative = 1e-6);

@@ -1,0 +1,155 @@
+//! The autopilot of the closed loop: the controller and the allocator, both
+//! designed on the nominal model (paper Fig. 3, "controller" and
+//! "allocation"). The plant they drive is [`crate::plant::Plant`].
+
+use hmauv_alloc::{
+    AllocError, Allocator, AsPublished, BoxedAllocator, Constrained, Demand, Exact, NanPolicy,
+    PaperCorrected, ThrusterLayout,
+};
+use hmauv_control::{
+    AntiWindup, ControlError, Controller, DerivativeForm, Measurement, Pid, PidConfig,
+    PidFeedforward, PidGains, PidLaw, Reference, SlidingMode,
+};
+use hmauv_model::BodyWrench;
+use nalgebra::Vector6;
+
+use crate::config::{AllocatorChoice, DerivativeChoice, OpenLoopSpec, PidLawChoice};
+
+/// The controller, chosen at run time.
+#[derive(Debug, Clone)]
+pub enum ControllerBox {
+    /// Open loop: a wrench schedule.
+    None(OpenLoopSpec),
+    /// PID.
+    Pid(Pid),
+    /// PID + feedforward.
+    PidFeedforward(PidFeedforward),
+    /// Sliding mode.
+    SlidingMode(SlidingMode),
+}
+
+impl ControllerBox {
+    /// Restores the freshly built state.
+    pub fn reset(&mut self) {
+        match self {
+            ControllerBox::None(_) => {}
+            ControllerBox::Pid(c) => c.reset(),
+            ControllerBox::PidFeedforward(c) => c.reset(),
+            ControllerBox::SlidingMode(c) => c.reset(),
+        }
+    }
+
+    /// The demand on the thrusters for the period starting at `t_s`.
+    #[inline]
+    pub fn update(
+        &mut self,
+        t_s: f64,
+        dt_s: f64,
+        reference: &Reference,
+        measured: &Measurement,
+    ) -> Result<Demand, ControlError> {
+        let tau = match self {
+            ControllerBox::None(ol) => BodyWrench(Vector6::from_column_slice(&ol.wrench_at(t_s))),
+            ControllerBox::Pid(c) => c.update(t_s, dt_s, reference, measured)?,
+            ControllerBox::PidFeedforward(c) => c.update(t_s, dt_s, reference, measured)?,
+            ControllerBox::SlidingMode(c) => c.update(t_s, dt_s, reference, measured)?,
+        };
+        Ok(Demand::Wrench(tau))
+    }
+}
+
+/// The controller and allocator (module docs).
+///
+/// Without an allocator the controller's wrench is applied as it is (a
+/// fully actuated ideal vehicle); a plant with thrusters needs one
+/// (checked by [`crate::Setup::new`]).
+#[derive(Debug, Clone)]
+pub struct Autopilot {
+    controller: ControllerBox,
+    allocator: Option<BoxedAllocator>,
+    nan_policy: NanPolicy,
+}
+
+impl Autopilot {
+    /// A controller with an allocator (or none) and the NaN policy for the
+    /// as-published allocator.
+    pub fn new(
+        controller: ControllerBox,
+        allocator: Option<BoxedAllocator>,
+        nan_policy: NanPolicy,
+    ) -> Self {
+        Self {
+            controller,
+            allocator,
+            nan_policy,
+        }
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &ControllerBox {
+        &self.controller
+    }
+
+    /// The controller, to change its gains (tuning).
+    pub fn controller_mut(&mut self) -> &mut ControllerBox {
+        &mut self.controller
+    }
+
+    /// The allocator, if any.
+    pub fn allocator(&self) -> Option<&(dyn Allocator + Send + Sync)> {
+        self.allocator.as_deref()
+    }
+
+    /// The NaN policy.
+    pub fn nan_policy(&self) -> NanPolicy {
+        self.nan_policy
+    }
+
+    /// Splits into its parts (for building a closed loop).
+    pub(crate) fn into_parts(self) -> (ControllerBox, Option<BoxedAllocator>) {
+        (self.controller, self.allocator)
+    }
+}
+
+/// Builds the allocator named by `choice` for `layout` (`None` for
+/// [`AllocatorChoice::None`]).
+pub fn make_allocator(
+    choice: AllocatorChoice,
+    layout: &ThrusterLayout,
+    control_period_s: f64,
+) -> Result<Option<BoxedAllocator>, AllocError> {
+    Ok(match choice {
+        AllocatorChoice::None => None,
+        AllocatorChoice::AsPublished => Some(Box::new(AsPublished::new(layout.clone())?)),
+        AllocatorChoice::PaperCorrected => Some(Box::new(PaperCorrected::new(layout.clone())?)),
+        AllocatorChoice::Exact => Some(Box::new(Exact::new(layout.clone()))),
+        AllocatorChoice::Constrained => Some(Box::new(Constrained::new(
+            layout.clone(),
+            control_period_s,
+        )?)),
+    })
+}
+
+/// The PID configuration a scenario's `[controller]` names.
+pub(crate) fn pid_config(
+    gains: PidGains,
+    law: PidLawChoice,
+    derivative: DerivativeChoice,
+    integral_limit: Option<[f64; 6]>,
+) -> PidConfig {
+    PidConfig {
+        gains,
+        derivative: match derivative {
+            DerivativeChoice::PaperEq15 => DerivativeForm::PaperEq15,
+            DerivativeChoice::Tracking => DerivativeForm::Tracking,
+        },
+        law: match law {
+            PidLawChoice::Corrected => PidLaw::Corrected,
+            PidLawChoice::AsPublishedEq16 => PidLaw::AsPublishedEq16,
+        },
+        anti_windup: match integral_limit {
+            None => AntiWindup::None,
+            Some(l) => AntiWindup::Clamp { integral_limit: l },
+        },
+    }
+}

@@ -1,0 +1,392 @@
+//! The closed loop of the paper's Fig. 3, one control period at a time:
+//! reference → controller → thrusters → integration → metrics.
+//!
+//! Timing (zero-order hold): at each control instant t_k = k·T_c the
+//! controller sees the state, the thruster stage turns its demand into the
+//! wrench the thrusters apply over the period ([`hmauv_alloc::Thrusters`]),
+//! and the dynamics integrate T_c/h steps of size h under that wrench and
+//! the period's current. Time is always t₀ + k·h from an integer index.
+//! Every integration step checks the state; a NaN, an infinity or a state
+//! beyond the stated bounds stops the run with an error naming the time and
+//! the state.
+//!
+//! [`ClosedLoop::step`] is the only place the sequence is written: the
+//! runner, the logged run, the sweeps and the benchmarks all drive it.
+
+use hmauv_alloc::{ActuatorState, Demand, Thrusters};
+use hmauv_control::{Measurement, Reference};
+use hmauv_model::dynamics::{DynamicsError, EulerStateVector, QuatStateVector};
+use hmauv_model::integrate::step_time;
+use hmauv_model::{
+    BodyVelocity, BodyWrench, CurrentSample, EulerDynamics, EulerState, Jacobian, NedPose,
+    OdeSystem, QuatDynamics, QuatState, Vehicle,
+};
+use nalgebra::SVector;
+
+use crate::autopilot::ControllerBox;
+use crate::config::{InitialCondition, SimulationSpec};
+use crate::current::CurrentProcess;
+use crate::metrics::{MetricsAccumulator, attitude_error_angle};
+use crate::record::{LogRow, RunError, RunResult};
+use crate::setup::Setup;
+use crate::trajectory::{Trajectory, TrajectorySpec};
+
+/// How the integrator's state vector maps to what the controller sees, and
+/// which ODE system integrates it.
+pub trait StateRep<const N: usize> {
+    /// The dynamics under a held wrench and current.
+    type Sys<'a>: OdeSystem<N, Error = DynamicsError>;
+    /// The state vector of η and ν.
+    fn initial(eta: &NedPose, nu: &BodyVelocity) -> SVector<f64, N>;
+    /// What the controller measures of the state.
+    fn measure(x: &SVector<f64, N>) -> Measurement;
+    /// The dynamics with τ and the current held.
+    fn system(vehicle: &Vehicle, tau: BodyWrench, current: Option<CurrentSample>) -> Self::Sys<'_>;
+    /// The name of state component `i` for messages.
+    fn state_name(i: usize) -> &'static str;
+}
+
+/// Zyx Euler angles in the state (12 states; singular at θ = ±90°).
+#[derive(Debug, Clone, Copy)]
+pub struct EulerRep;
+
+impl StateRep<12> for EulerRep {
+    type Sys<'a> = EulerDynamics<'a>;
+    fn initial(eta: &NedPose, nu: &BodyVelocity) -> EulerStateVector {
+        EulerState { eta: *eta, nu: *nu }.to_vector()
+    }
+    #[inline]
+    fn measure(x: &EulerStateVector) -> Measurement {
+        let s = EulerState::from_vector(x);
+        Measurement::from_euler(s.eta, s.nu)
+    }
+    #[inline]
+    fn system(
+        vehicle: &Vehicle,
+        tau: BodyWrench,
+        current: Option<CurrentSample>,
+    ) -> EulerDynamics<'_> {
+        EulerDynamics {
+            vehicle,
+            tau,
+            current,
+        }
+    }
+    fn state_name(i: usize) -> &'static str {
+        [
+            "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+        ][i.min(11)]
+    }
+}
+
+/// A unit quaternion in the state (13 states; no singularity).
+#[derive(Debug, Clone, Copy)]
+pub struct QuatRep;
+
+impl StateRep<13> for QuatRep {
+    type Sys<'a> = QuatDynamics<'a>;
+    fn initial(eta: &NedPose, nu: &BodyVelocity) -> QuatStateVector {
+        QuatState::from_euler(&EulerState { eta: *eta, nu: *nu }).to_vector()
+    }
+    #[inline]
+    fn measure(x: &QuatStateVector) -> Measurement {
+        let s = QuatState::from_vector(x);
+        let e = s.to_euler();
+        Measurement {
+            eta: e.eta,
+            attitude: s.attitude,
+            nu: s.nu,
+        }
+    }
+    #[inline]
+    fn system(
+        vehicle: &Vehicle,
+        tau: BodyWrench,
+        current: Option<CurrentSample>,
+    ) -> QuatDynamics<'_> {
+        QuatDynamics {
+            vehicle,
+            tau,
+            current,
+        }
+    }
+    fn state_name(i: usize) -> &'static str {
+        [
+            "x", "y", "z", "q_w", "q_x", "q_y", "q_z", "u", "v", "w", "p", "q", "r",
+        ][i.min(12)]
+    }
+}
+
+/// The closed loop with the Euler-angle state.
+pub type EulerLoop<'a> = ClosedLoop<'a, 12, EulerRep>;
+/// The closed loop with the quaternion state.
+pub type QuatLoop<'a> = ClosedLoop<'a, 13, QuatRep>;
+
+/// Where the controller's demand goes.
+#[derive(Debug, Clone)]
+enum Stage {
+    /// No thrusters: the demanded wrench is applied as it is.
+    Direct,
+    /// The thruster stage.
+    Thrusters(Box<Thrusters>),
+}
+
+/// Counts of one run that the result reports.
+#[derive(Debug, Clone, Copy, Default)]
+struct Tally {
+    residual_sum: f64,
+    residual_n: u64,
+}
+
+/// One run in progress: the state, the controller's and the thrusters'
+/// memory, the current process and the metrics, over a borrowed set-up.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop<'a, const N: usize, R: StateRep<N>> {
+    vehicle: &'a Vehicle,
+    trajectory: &'a TrajectorySpec,
+    simulation: &'a SimulationSpec,
+    controller: ControllerBox,
+    stage: Stage,
+    current: CurrentProcess,
+    metrics: MetricsAccumulator,
+    /// Integration step h, s.
+    h_s: f64,
+    /// Control period T_c = h · substeps, s.
+    period_s: f64,
+    substeps: u64,
+    control_steps: u64,
+    /// Control periods done.
+    k: u64,
+    /// Integration steps done.
+    k_int: u64,
+    x: SVector<f64, N>,
+    tally: Tally,
+    _rep: std::marker::PhantomData<R>,
+}
+
+impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
+    /// The loop at t = 0: the vehicle at η_d(0), at rest or moving with the
+    /// trajectory (`simulation.initial`); the controller and thrusters as
+    /// built.
+    pub fn new(setup: &'a Setup) -> Result<Self, RunError> {
+        let sim = &setup.simulation;
+        let h_s = sim.dt_s;
+        let substeps = (sim.control_period_s / h_s).round() as u64;
+        let period_s = h_s * substeps as f64;
+        let control_steps = (setup.duration_s / period_s).round() as u64;
+        let (mut controller, allocator) = setup.autopilot().clone().into_parts();
+        controller.reset();
+        let plant = setup.plant();
+        let stage = match (allocator, plant.thrusters()) {
+            (Some(a), Some(layout)) => Stage::Thrusters(Box::new(Thrusters::new(
+                a,
+                layout.clone(),
+                plant.actuators(),
+                setup.autopilot().nan_policy(),
+            ))),
+            _ => Stage::Direct,
+        };
+        let r0 = setup.trajectory.reference(0.0);
+        let nu0 = match sim.initial {
+            InitialCondition::AtRest => BodyVelocity::zeros(),
+            InitialCondition::OnTrajectory => Jacobian::new(&r0.eta_d.attitude())
+                .map_err(|source| RunError::Singularity { t_s: 0.0, source })?
+                .body_velocity(&r0.eta_d_dot),
+        };
+        Ok(Self {
+            vehicle: plant.vehicle(),
+            trajectory: &setup.trajectory,
+            simulation: sim,
+            controller,
+            stage,
+            current: CurrentProcess::new(*plant.current()),
+            metrics: MetricsAccumulator::new(period_s, setup.transient_s),
+            h_s,
+            period_s,
+            substeps,
+            control_steps,
+            k: 0,
+            k_int: 0,
+            x: R::initial(&r0.eta_d, &nu0),
+            tally: Tally::default(),
+            _rep: std::marker::PhantomData,
+        })
+    }
+
+    /// Control periods in the run (duration / T_c, rounded).
+    pub fn control_steps(&self) -> u64 {
+        self.control_steps
+    }
+
+    /// Whether every control period of the run is done.
+    pub fn is_done(&self) -> bool {
+        self.k >= self.control_steps
+    }
+
+    /// The time of the next control instant, s.
+    pub fn time_s(&self) -> f64 {
+        step_time(0.0, self.period_s, self.k)
+    }
+
+    /// One control period (module docs): returns the state at its start,
+    /// the reference, the demand and the wrench applied over it.
+    #[inline]
+    pub fn step(&mut self) -> Result<LogRow, RunError> {
+        let t = self.time_s();
+        let reference = self.trajectory.reference(t);
+        let meas = R::measure(&self.x);
+        let angle = attitude_error_angle(&reference.eta_d.attitude(), &meas.attitude);
+        self.metrics
+            .push(t, &reference.eta_d.0.into(), &meas.eta.0.into(), angle);
+        let demand = self
+            .controller
+            .update(t, self.period_s, &reference, &meas)?;
+        let (tau_cmd, tau_applied, actuators) = self.thrusters(&demand, t)?;
+        check_wrench(&tau_applied, t)?;
+        self.tally_residual(&tau_cmd, &tau_applied);
+        self.integrate(&tau_applied, &reference)?;
+        self.k += 1;
+        Ok(LogRow {
+            t_s: t,
+            eta: meas.eta.0.into(),
+            eta_d: reference.eta_d.0.into(),
+            nu: meas.nu.0.into(),
+            tau_cmd: tau_cmd.0.into(),
+            tau_applied: tau_applied.0.into(),
+            thrust_n: actuators.thrust_n,
+            tilt_rad: actuators.tilt_rad,
+        })
+    }
+
+    /// The demanded and the applied wrench of the period, and the thrusters'
+    /// state (zeros without thrusters).
+    #[inline]
+    fn thrusters(
+        &mut self,
+        demand: &Demand,
+        t_s: f64,
+    ) -> Result<(BodyWrench, BodyWrench, ActuatorState), RunError> {
+        match (&mut self.stage, demand) {
+            (Stage::Direct, Demand::Wrench(tau)) => Ok((*tau, *tau, ActuatorState::default())),
+            (Stage::Direct, Demand::Commands(_)) => Err(RunError::NoThrusters { t_s }),
+            (Stage::Thrusters(th), demand) => {
+                let a = th
+                    .apply(demand, self.period_s)
+                    .map_err(|source| RunError::Thrusters { t_s, source })?;
+                Ok((a.demanded, a.wrench, a.state))
+            }
+        }
+    }
+
+    /// Adds ‖τ_applied − τ_cmd‖/‖τ_cmd‖ to the mean (τ_cmd ≠ 0 only).
+    #[inline]
+    fn tally_residual(&mut self, tau_cmd: &BodyWrench, tau_applied: &BodyWrench) {
+        let cmd_norm = tau_cmd.0.norm();
+        if cmd_norm > 0.0 {
+            self.tally.residual_sum += (tau_applied.0 - tau_cmd.0).norm() / cmd_norm;
+            self.tally.residual_n += 1;
+        }
+    }
+
+    /// The dynamics over the control period, wrench and current held.
+    #[inline]
+    fn integrate(&mut self, tau: &BodyWrench, reference: &Reference) -> Result<(), RunError> {
+        let cur = self.current.next(self.period_s);
+        let h = self.h_s;
+        for _ in 0..self.substeps {
+            let ti = step_time(0.0, h, self.k_int);
+            let sys = R::system(self.vehicle, *tau, cur);
+            self.x = self.simulation.integrator.step(&sys, ti, h, &self.x)?;
+            self.k_int += 1;
+            self.check_state(step_time(0.0, h, self.k_int), reference)?;
+        }
+        Ok(())
+    }
+
+    /// Finite, within `max_position_error_m` of the reference and within
+    /// `max_speed`.
+    #[inline]
+    fn check_state(&self, t: f64, reference: &Reference) -> Result<(), RunError> {
+        let (x, sim) = (&self.x, self.simulation);
+        for (i, v) in x.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(RunError::Diverged {
+                    t_s: t,
+                    what: format!("state[{i}] ({}) = {v}", R::state_name(i)),
+                });
+            }
+        }
+        for i in 0..3 {
+            let e = (x[i] - reference.eta_d.0[i]).abs();
+            if e > sim.max_position_error_m {
+                return Err(RunError::Diverged {
+                    t_s: t,
+                    what: format!(
+                        "|{} − {}_d| = {e:.3e} m exceeds simulation.max_position_error_m = {}",
+                        R::state_name(i),
+                        R::state_name(i),
+                        sim.max_position_error_m
+                    ),
+                });
+            }
+        }
+        for i in (N - 6)..N {
+            if x[i].abs() > sim.max_speed {
+                return Err(RunError::Diverged {
+                    t_s: t,
+                    what: format!(
+                        "ν[{}] = {:.3e} exceeds simulation.max_speed = {}",
+                        i + 6 - N,
+                        x[i],
+                        sim.max_speed
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Ends the run: the final state joins the metrics.
+    pub fn finish(mut self) -> RunResult {
+        let t_end = self.time_s();
+        let r_end = self.trajectory.reference(t_end);
+        let m_end = R::measure(&self.x);
+        let angle = attitude_error_angle(&r_end.eta_d.attitude(), &m_end.attitude);
+        self.metrics
+            .push(t_end, &r_end.eta_d.0.into(), &m_end.eta.0.into(), angle);
+        let (nan, limited) = match &self.stage {
+            Stage::Direct => (0, 0),
+            Stage::Thrusters(th) => (th.nan_periods(), th.limited_periods()),
+        };
+        let t = self.tally;
+        RunResult {
+            metrics: self.metrics.finish(),
+            alloc_nan_periods: nan,
+            alloc_limited_periods: limited,
+            mean_wrench_residual: if t.residual_n > 0 {
+                t.residual_sum / t.residual_n as f64
+            } else {
+                0.0
+            },
+            control_steps: self.k,
+            integration_steps: self.k_int,
+            final_eta: m_end.eta.0.into(),
+            final_nu: m_end.nu.0.into(),
+        }
+    }
+}
+
+/// Every component of the applied wrench is finite.
+#[inline]
+fn check_wrench(tau: &BodyWrench, t_s: f64) -> Result<(), RunError> {
+    for (i, v) in tau.0.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(RunError::NonFiniteWrench {
+                t_s,
+                index: i,
+                value: *v,
+            });
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,111 @@
+//! What a run produces: one log row per control period, the result, or the
+//! error that stopped it.
+
+use hmauv_alloc::ThrusterError;
+use hmauv_control::ControlError;
+use hmauv_model::frames::EulerSingularity;
+
+use crate::metrics::Metrics;
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// The state became non-finite or left the stated bounds.
+    #[error("diverged at t = {t_s} s: {what}")]
+    Diverged {
+        /// Time, s.
+        t_s: f64,
+        /// Which quantity, with its value and the bound it broke.
+        what: String,
+    },
+    /// The Euler-angle state reached θ = ±90°.
+    #[error("at t = {t_s} s: {source}; set simulation.attitude = \"quaternion\"")]
+    Singularity {
+        /// Time, s.
+        t_s: f64,
+        /// Details.
+        source: EulerSingularity,
+    },
+    /// The controller failed.
+    #[error("{0}")]
+    Control(#[from] ControlError),
+    /// The thruster stage refused the period (allocation, NaN policy,
+    /// actuators).
+    #[error("at t = {t_s} s: {source}")]
+    Thrusters {
+        /// Time, s.
+        t_s: f64,
+        /// Details.
+        source: ThrusterError,
+    },
+    /// The controller commanded thrusters that the plant does not have.
+    #[error("at t = {t_s} s: the controller commands thrusters, but the plant has none")]
+    NoThrusters {
+        /// Time, s.
+        t_s: f64,
+    },
+    /// The wrench to be applied is not finite.
+    #[error("at t = {t_s} s: applied wrench component {index} is {value}")]
+    NonFiniteWrench {
+        /// Time, s.
+        t_s: f64,
+        /// X Y Z K M N index.
+        index: usize,
+        /// Value.
+        value: f64,
+    },
+}
+
+impl From<hmauv_model::dynamics::DynamicsError> for RunError {
+    fn from(e: hmauv_model::dynamics::DynamicsError) -> Self {
+        match e {
+            hmauv_model::dynamics::DynamicsError::Singularity { t, source } => {
+                RunError::Singularity { t_s: t, source }
+            }
+        }
+    }
+}
+
+/// One row of the time-series log: the state at a control instant and the
+/// wrench applied over the following control period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogRow {
+    /// t, s.
+    pub t_s: f64,
+    /// η (Euler angles; from the quaternion in quaternion mode).
+    pub eta: [f64; 6],
+    /// η_d.
+    pub eta_d: [f64; 6],
+    /// ν.
+    pub nu: [f64; 6],
+    /// Commanded wrench (controller output).
+    pub tau_cmd: [f64; 6],
+    /// Applied wrench, held over [t, t + T_c).
+    pub tau_applied: [f64; 6],
+    /// Actual thrusts, N (zeros without thrusters).
+    pub thrust_n: [f64; 3],
+    /// Actual tilts, rad.
+    pub tilt_rad: [f64; 3],
+}
+
+/// What a run reports.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    /// Tracking metrics.
+    pub metrics: Metrics,
+    /// Control periods in which the allocator gave NaN (held instead).
+    pub alloc_nan_periods: u64,
+    /// Control periods in which `constrained` hit a limit.
+    pub alloc_limited_periods: u64,
+    /// Mean relative wrench residual ‖τ_applied − τ_cmd‖/‖τ_cmd‖ over the
+    /// control periods with τ_cmd ≠ 0.
+    pub mean_wrench_residual: f64,
+    /// Control periods run.
+    pub control_steps: u64,
+    /// Integration steps run.
+    pub integration_steps: u64,
+    /// Final η.
+    pub final_eta: [f64; 6],
+    /// Final ν.
+    pub final_nu: [f64; 6],
+}

@@ -1,0 +1,276 @@
+//! A run's set-up: the plant, the autopilot, the reference trajectory and
+//! the simulation settings, built from a scenario file (or by hand).
+
+use hmauv_alloc::{ActuatorModel, BoxedAllocator, NanPolicy, ThrusterLayout};
+use hmauv_control::{
+    GainsFile, Pid, PidFeedforward, PidGains, PoleDesign, SlidingMode, SlidingModeGains,
+};
+use hmauv_model::{CoriolisModel, Vehicle};
+
+use crate::autopilot::{Autopilot, ControllerBox, make_allocator, pid_config};
+use crate::config::{
+    ActuatorChoice, AllocatorChoice, ControllerSpec, CoriolisChoice, GainsSpec, OpenLoopSpec,
+    PidLawChoice, Scenario, ScenarioError, SimulationSpec,
+};
+use crate::plant::Plant;
+use crate::trajectory::{StationKeeping, TrajectorySpec};
+
+/// Everything a run needs. The plant and autopilot agree on whether there
+/// are thrusters ([`Setup::new`] checks it).
+#[derive(Debug, Clone)]
+pub struct Setup {
+    plant: Plant,
+    autopilot: Autopilot,
+    /// η_d(t).
+    pub trajectory: TrajectorySpec,
+    /// Simulation settings (integrator, steps, attitude state, bounds).
+    pub simulation: SimulationSpec,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Metrics window start, s.
+    pub transient_s: f64,
+}
+
+/// A plant and an autopilot that do not fit together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum SetupError {
+    /// The plant has thrusters but the autopilot has no allocator, or the
+    /// reverse.
+    #[error(
+        "the plant {plant} thrusters but the autopilot {autopilot} an allocator \
+         (allocation.allocator = \"none\" needs a vehicle driven by its wrench directly)"
+    )]
+    ThrustersMismatch {
+        /// "has" or "has no".
+        plant: &'static str,
+        /// "has" or "has no".
+        autopilot: &'static str,
+    },
+}
+
+fn has(b: bool) -> &'static str {
+    if b { "has" } else { "has no" }
+}
+
+impl Setup {
+    /// A set-up from its parts; refuses a plant with thrusters and an
+    /// autopilot without allocator (or the reverse).
+    pub fn new(
+        plant: Plant,
+        autopilot: Autopilot,
+        trajectory: TrajectorySpec,
+        simulation: SimulationSpec,
+        duration_s: f64,
+        transient_s: f64,
+    ) -> Result<Self, SetupError> {
+        let (p, a) = (plant.thrusters().is_some(), autopilot.allocator().is_some());
+        if p != a {
+            return Err(SetupError::ThrustersMismatch {
+                plant: has(p),
+                autopilot: has(a),
+            });
+        }
+        Ok(Self {
+            plant,
+            autopilot,
+            trajectory,
+            simulation,
+            duration_s,
+            transient_s,
+        })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The autopilot.
+    pub fn autopilot(&self) -> &Autopilot {
+        &self.autopilot
+    }
+
+    /// The controller, to change its gains (tuning).
+    pub fn controller_mut(&mut self) -> &mut ControllerBox {
+        self.autopilot.controller_mut()
+    }
+
+    /// The same set-up on another plant (a perturbed one); refuses a plant
+    /// that differs in having thrusters.
+    pub fn with_plant(self, plant: Plant) -> Result<Self, SetupError> {
+        Self::new(
+            plant,
+            self.autopilot,
+            self.trajectory,
+            self.simulation,
+            self.duration_s,
+            self.transient_s,
+        )
+    }
+
+    /// The same set-up with another allocator (one the scenario files cannot
+    /// name); refuses it for a plant without thrusters.
+    pub fn with_allocator(self, allocator: BoxedAllocator) -> Result<Self, SetupError> {
+        let autopilot = Autopilot::new(
+            self.autopilot.controller().clone(),
+            Some(allocator),
+            self.autopilot.nan_policy(),
+        );
+        Self::new(
+            self.plant,
+            autopilot,
+            self.trajectory,
+            self.simulation,
+            self.duration_s,
+            self.transient_s,
+        )
+    }
+
+    /// Loads the vehicle (and gains file) and builds every component the
+    /// scenario names.
+    pub fn from_scenario(sc: &Scenario) -> Result<Self, ScenarioError> {
+        let vehicle =
+            Vehicle::load(&sc.vehicle_path())?.with_coriolis(match sc.spec.simulation.coriolis {
+                CoriolisChoice::SkewSymmetric => CoriolisModel::SkewSymmetric,
+                CoriolisChoice::AsPublishedEq10 => CoriolisModel::AsPublishedEq10,
+            });
+        let alloc_choice = sc.spec.allocation.allocator;
+        let layout = if alloc_choice == AllocatorChoice::None {
+            None
+        } else {
+            let vfile = sc.vehicle_path().display().to_string();
+            Some(ThrusterLayout::from_vehicle(vehicle.params(), &vfile)?)
+        };
+        let controller = build_controller(sc, &vehicle)?;
+        let allocator = match &layout {
+            None => None,
+            Some(l) => make_allocator(alloc_choice, l, sc.spec.simulation.control_period_s)
+                .map_err(|source| ScenarioError::Allocator {
+                    file: sc.file.clone(),
+                    source,
+                })?,
+        };
+        let trajectory =
+            sc.spec
+                .trajectory
+                .unwrap_or(TrajectorySpec::StationKeeping(StationKeeping {
+                    pose: [0.0; 6],
+                }));
+        let allocation = &sc.spec.allocation;
+        let plant = Plant::new(
+            vehicle,
+            layout,
+            match allocation.actuators {
+                ActuatorChoice::Ideal => ActuatorModel::Ideal,
+                ActuatorChoice::Dynamic => ActuatorModel::Dynamic,
+            },
+            sc.spec.current,
+        );
+        let autopilot = Autopilot::new(
+            controller,
+            allocator,
+            match allocation.nan_policy {
+                crate::config::NanPolicy::Fail => NanPolicy::Fail,
+                crate::config::NanPolicy::HoldLast => NanPolicy::HoldLast,
+            },
+        );
+        Self::new(
+            plant,
+            autopilot,
+            trajectory,
+            sc.spec.simulation.clone(),
+            sc.spec.scenario.duration_s,
+            sc.spec.scenario.transient_s,
+        )
+        .map_err(|source| ScenarioError::Setup {
+            file: sc.file.clone(),
+            source,
+        })
+    }
+}
+
+/// The PID gains a `[controller]` names: explicit, from a gains file, or by
+/// pole placement on the nominal vehicle.
+fn gains(sc: &Scenario, spec: &GainsSpec, vehicle: &Vehicle) -> Result<PidGains, ScenarioError> {
+    match spec {
+        GainsSpec::Explicit { kp, ki, kd } => {
+            let g = PidGains {
+                kp: *kp,
+                ki: *ki,
+                kd: *kd,
+            };
+            g.validate(&sc.file)?;
+            Ok(g)
+        }
+        GainsSpec::File { path } => Ok(GainsFile::load(&sc.base_dir.join(path))?.pid),
+        GainsSpec::PolePlacement {
+            omega_n_rad_s,
+            zeta,
+            integral_ratio,
+        } => PidGains::pole_placement(
+            vehicle,
+            &PoleDesign::uniform(*omega_n_rad_s, *zeta, *integral_ratio),
+        )
+        .map_err(|source| ScenarioError::Design {
+            file: sc.file.clone(),
+            source,
+        }),
+    }
+}
+
+/// The controller a scenario's `[controller]` names, designed on `vehicle`.
+fn build_controller(sc: &Scenario, vehicle: &Vehicle) -> Result<ControllerBox, ScenarioError> {
+    let refused = |source| ScenarioError::Controller {
+        file: sc.file.clone(),
+        source,
+    };
+    Ok(match &sc.spec.controller {
+        ControllerSpec::None => ControllerBox::None(
+            sc.spec
+                .open_loop
+                .clone()
+                .unwrap_or(OpenLoopSpec { schedule: vec![] }),
+        ),
+        ControllerSpec::Pid {
+            gains: g,
+            law,
+            derivative,
+            integral_limit,
+        } => ControllerBox::Pid(
+            Pid::new(pid_config(
+                gains(sc, g, vehicle)?,
+                *law,
+                *derivative,
+                *integral_limit,
+            ))
+            .map_err(refused)?,
+        ),
+        ControllerSpec::PidFeedforward {
+            gains: g,
+            derivative,
+            integral_limit,
+        } => {
+            let pid = Pid::new(pid_config(
+                gains(sc, g, vehicle)?,
+                PidLawChoice::Corrected,
+                *derivative,
+                *integral_limit,
+            ))
+            .map_err(refused)?;
+            ControllerBox::PidFeedforward(PidFeedforward::new(pid, vehicle.clone()))
+        }
+        ControllerSpec::SlidingMode {
+            lambda_rad_s,
+            uncertainty_accel,
+            boundary_layer,
+        } => {
+            let g = SlidingModeGains::design(
+                vehicle,
+                *lambda_rad_s,
+                *uncertainty_accel,
+                *boundary_layer,
+            );
+            ControllerBox::SlidingMode(SlidingMode::new(g, vehicle.clone()).map_err(refused)?)
+        }
+    })
+}
