@@ -8,8 +8,8 @@
 //!
 //! with J̇(η,ν)ν from [`crate::model_terms::j_dot_nu`] (d/dt R = R S(ω),
 //! Ṫ(Θ, Θ̇) written out) and the model terms from
-//! [`crate::model_terms::nonlinear_terms`], which reproduce
-//! [`hmauv_model::Vehicle::acceleration`] without a current.
+//! [`hmauv_model::Vehicle::forcing`], the terms
+//! [`hmauv_model::Vehicle::acceleration`] subtracts without a current.
 //!
 //! With a perfect model and ideal actuators, the plant M ν̇ = τ − n gives
 //! ν̇ = ν̇_ref + M⁻¹Jᵀτ_η and, from η̈ = Jν̇ + J̇ν,
@@ -26,7 +26,7 @@
 use hmauv_model::frames::EulerTrig;
 use hmauv_model::{BodyWrench, NedPoseRate, Vehicle};
 
-use crate::model_terms::{j_dot_nu, nonlinear_terms};
+use crate::model_terms::j_dot_nu;
 use crate::pid::Pid;
 use crate::{ControlError, Controller, Measurement, Reference, check_finite};
 
@@ -90,7 +90,7 @@ impl PidFeedforward {
             .0;
         BodyWrench(
             self.model.mass_matrix() * nu_dot_ref
-                + nonlinear_terms(&self.model, &measured.nu, &j.ned_from_body),
+                + self.model.forcing(&measured.nu, &j.ned_from_body),
         )
     }
 }

@@ -1,39 +1,10 @@
-//! Model terms the model-based controllers share: the nonlinear vector
-//! n(ν, η) = C(ν)ν + D(ν)ν + g(η), the kinematic acceleration term J̇(η,ν)ν,
-//! and the derivative of T(Θ)⁻¹.
+//! Kinematic terms the model-based controllers share: J̇(η,ν)ν and the
+//! derivatives of T(Θ) and T(Θ)⁻¹. The kinetic terms n(ν, η) come from the
+//! model itself ([`hmauv_model::Vehicle::forcing`]).
 
-use hmauv_model::coriolis::{c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_times};
 use hmauv_model::frames::EulerTrig;
-use hmauv_model::{Body, BodyVelocity, CoriolisModel, Ned, Rotation, Vec3, Vehicle};
+use hmauv_model::{Body, BodyVelocity, Ned, Rotation};
 use nalgebra::{Matrix3, Vector3, Vector6};
-
-/// n(ν, η) = C(ν)ν + D(ν)ν + g(η) (paper Eq. 14 with g of Eq. 7), computed
-/// exactly as [`Vehicle::acceleration`] computes it without a current, so
-/// that M ν̇ = τ − n is the model's own equation: C from the vehicle's
-/// [`CoriolisModel`] (`coriolis_times(M, ν)` for the skew-symmetric form),
-/// `damping().times(ν)`, and `hydrostatic().g(Rᵀ e_z)` unless it vanishes.
-#[inline]
-pub fn nonlinear_terms(
-    vehicle: &Vehicle,
-    nu: &BodyVelocity,
-    ned_from_body: &Rotation<Ned, Body>,
-) -> Vector6<f64> {
-    let v = &nu.0;
-    let c = match vehicle.coriolis_model() {
-        CoriolisModel::SkewSymmetric => coriolis_times(vehicle.mass_matrix(), v),
-        CoriolisModel::AsPublishedEq10 => {
-            (c_rb_as_published_eq10(vehicle.params(), v)
-                + c_a_as_published_eq10(vehicle.params(), v))
-                * v
-        }
-    };
-    let mut n = c + vehicle.damping().times(v);
-    if !vehicle.hydrostatic().vanishes() {
-        let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
-        n += vehicle.hydrostatic().g(&down);
-    }
-    n
-}
 
 /// Ṫ(Θ, Θ̇), the time derivative of T(Θ) (Fossen 2021 Eq. 2.41) along Θ̇,
 /// entry by entry (t_θ = tan θ, valid for cos θ ≠ 0):
@@ -131,7 +102,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use hmauv_model::frames::{body_rate_from_euler_rate, euler_rate_from_body_rate};
-    use hmauv_model::{EulerZyx, Jacobian, NedPose};
+    use hmauv_model::{EulerZyx, Jacobian, NedPose, Vec3};
 
     #[test]
     fn val_j_dot_nu_matches_central_difference() {

@@ -44,7 +44,7 @@ use hmauv_model::{AttitudeQuat, BodyWrench, Vehicle};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::gains::GainsError;
-use crate::model_terms::{nonlinear_terms, t_inv_dot};
+use crate::model_terms::t_inv_dot;
 use crate::{ControlError, Controller, Measurement, Reference, check_finite, check_inputs};
 
 /// Sliding-mode gains, body-frame DOF order (surge, sway, heave, roll,
@@ -253,9 +253,8 @@ impl Controller for SlidingMode {
         let robust = Vector6::from_fn(|i, _| {
             g.k_s[i] * s[i] + g.k_switch[i] * sat(s[i] / g.boundary_layer[i])
         });
-        let tau = self.model.mass_matrix() * nu_r_dot
-            + nonlinear_terms(&self.model, &measured.nu, &rot)
-            + robust;
+        let tau =
+            self.model.mass_matrix() * nu_r_dot + self.model.forcing(&measured.nu, &rot) + robust;
         check_finite(t_s, "tau", &tau)?;
         self.last_surface = s;
         Ok(BodyWrench(tau))

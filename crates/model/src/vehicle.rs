@@ -171,48 +171,76 @@ impl Vehicle {
         0.5 * nu.0.dot(&(self.m.matrix() * nu.0))
     }
 
-    /// τ − C(ν)ν − D(ν)ν for every case but the common one (a current, or
-    /// the as-published C_RB); kept out of line so the still-water path of
+    /// C(ν)ν + D(ν)ν in still water (paper Eq. 14): C of the vehicle's
+    /// [`CoriolisModel`] — for the skew-symmetric form from one product
+    /// p = Mν without forming C (Fossen 2021 Thm 3.2, C is linear in M) —
+    /// and D(ν)ν element-wise.
+    #[inline(always)]
+    fn coriolis_damping(&self, nu: &Vector6<f64>) -> Vector6<f64> {
+        let c = match self.coriolis {
+            CoriolisModel::SkewSymmetric => coriolis_times_momentum(&self.m.mul(nu), nu),
+            CoriolisModel::AsPublishedEq10 => self.coriolis_as_published(nu),
+        };
+        c + self.damping.times(nu)
+    }
+
+    /// (C_RB + C_A)(ν)ν as printed in Eq. 10; out of line, off the hot path.
+    #[inline(never)]
+    fn coriolis_as_published(&self, nu: &Vector6<f64>) -> Vector6<f64> {
+        (c_rb_as_published_eq10(&self.params, nu) + c_a_as_published_eq10(&self.params, nu)) * nu
+    }
+
+    /// g(η) (paper Eq. 7, Fossen 2021 Eq. 4.6) from R(Θ)'s third row
+    /// (the NED down axis in body coordinates); `None` when W = B and
+    /// r_g = r_b, where it vanishes identically.
+    #[inline(always)]
+    fn restoring(&self, ned_from_body: &Rotation<Ned, Body>) -> Option<Vector6<f64>> {
+        (!self.g_vanishes).then(|| {
+            let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
+            self.hydrostatic.g(&down)
+        })
+    }
+
+    /// The still-water forcing n(ν, η) = C(ν)ν + D(ν)ν + g(η) (paper Eq. 14
+    /// with g of Eq. 7), so that M ν̇ = τ − n: the very terms
+    /// [`Vehicle::acceleration`] subtracts without a current. Model-based
+    /// controllers (computed torque, sliding mode) call this instead of
+    /// re-deriving the model.
+    #[inline]
+    pub fn forcing(&self, nu: &BodyVelocity, ned_from_body: &Rotation<Ned, Body>) -> Vector6<f64> {
+        let mut n = self.coriolis_damping(&nu.0);
+        if let Some(g) = self.restoring(ned_from_body) {
+            n += g;
+        }
+        n
+    }
+
+    /// τ − C_RB(ν)ν − C_A(ν_r)ν_r − D(ν_r)ν_r + M_A ν̇_c in a current (Fossen
+    /// 2021 §10.3); kept out of line so the still-water path of
     /// [`Vehicle::acceleration`] stays small.
     #[inline(never)]
-    fn forcing_general(
+    fn forcing_in_current(
         &self,
         nu: &Vector6<f64>,
         ned_from_body: &Rotation<Ned, Body>,
         tau: &BodyWrench,
-        current: Option<&CurrentSample>,
+        cur: &CurrentSample,
     ) -> Vector6<f64> {
         let mut rhs = tau.0;
-        match current {
-            None => {
-                let c = match self.coriolis {
-                    CoriolisModel::SkewSymmetric => coriolis_times_momentum(&self.m.mul(nu), nu),
-                    CoriolisModel::AsPublishedEq10 => {
-                        (c_rb_as_published_eq10(&self.params, nu)
-                            + c_a_as_published_eq10(&self.params, nu))
-                            * nu
-                    }
-                };
-                rhs -= c + self.damping.times(nu);
-            }
-            Some(cur) => {
-                let body_from_ned = ned_from_body.inverse();
-                let vc_body = (body_from_ned * cur.velocity_ned_m_s).xyz;
-                let omega = Vector3::new(nu[3], nu[4], nu[5]);
-                let vc_dot =
-                    -omega.cross(&vc_body) + (body_from_ned * cur.acceleration_ned_m_s2).xyz;
-                let nu_c = stack(&vc_body, &Vector3::zeros());
-                let nu_r = nu - nu_c;
-                let c_rb_nu = match self.coriolis {
-                    CoriolisModel::SkewSymmetric => coriolis_times_momentum(&self.m_rb.mul(nu), nu),
-                    CoriolisModel::AsPublishedEq10 => c_rb_as_published_eq10(&self.params, nu) * nu,
-                };
-                rhs -= c_rb_nu
-                    + coriolis_times_momentum(&self.m_a.mul(&nu_r), &nu_r)
-                    + self.damping.times(&nu_r);
-                rhs += self.m_a.mul(&stack(&vc_dot, &Vector3::zeros()));
-            }
-        }
+        let body_from_ned = ned_from_body.inverse();
+        let vc_body = (body_from_ned * cur.velocity_ned_m_s).xyz;
+        let omega = Vector3::new(nu[3], nu[4], nu[5]);
+        let vc_dot = -omega.cross(&vc_body) + (body_from_ned * cur.acceleration_ned_m_s2).xyz;
+        let nu_c = stack(&vc_body, &Vector3::zeros());
+        let nu_r = nu - nu_c;
+        let c_rb_nu = match self.coriolis {
+            CoriolisModel::SkewSymmetric => coriolis_times_momentum(&self.m_rb.mul(nu), nu),
+            CoriolisModel::AsPublishedEq10 => c_rb_as_published_eq10(&self.params, nu) * nu,
+        };
+        rhs -= c_rb_nu
+            + coriolis_times_momentum(&self.m_a.mul(&nu_r), &nu_r)
+            + self.damping.times(&nu_r);
+        rhs += self.m_a.mul(&stack(&vc_dot, &Vector3::zeros()));
         rhs
     }
 
@@ -240,19 +268,17 @@ impl Vehicle {
         tau: &BodyWrench,
         current: Option<&CurrentSample>,
     ) -> Vector6<f64> {
-        let mut rhs = match (current, self.coriolis, self.evaluation) {
-            (_, _, Evaluation::Reference) => {
+        let mut rhs = match (current, self.evaluation) {
+            (_, Evaluation::Reference) => {
                 return self.acceleration_reference(nu, ned_from_body, tau, current);
             }
-            (None, CoriolisModel::SkewSymmetric, Evaluation::Fast) => {
-                let nu = &nu.0;
-                tau.0 - (coriolis_times_momentum(&self.m.mul(nu), nu) + self.damping.times(nu))
+            (None, Evaluation::Fast) => tau.0 - self.coriolis_damping(&nu.0),
+            (Some(cur), Evaluation::Fast) => {
+                self.forcing_in_current(&nu.0, ned_from_body, tau, cur)
             }
-            (_, _, Evaluation::Fast) => self.forcing_general(&nu.0, ned_from_body, tau, current),
         };
-        if !self.g_vanishes {
-            let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
-            rhs -= self.hydrostatic.g(&down);
+        if let Some(g) = self.restoring(ned_from_body) {
+            rhs -= g;
         }
         self.m_inv.mul(&rhs)
     }
