@@ -2,6 +2,9 @@
 //! allocator and the actuators give on their own, for wrench and command
 //! demands, ideal and dynamic actuators, and the NaN policy.
 
+// The stage must reproduce its parts bit for bit: exact comparisons.
+#![allow(clippy::float_cmp)]
+
 mod common;
 
 use hmauv_alloc::{
