@@ -39,10 +39,11 @@
 //! right-handed rotation about −y; the issue's `tilt = atan2(f_b, f_a)` fixes
 //! it.) Thrust f and tilt α give the same force as −f and α + π.
 
-use hmauv_model::{Body, Vec3, VehicleParams};
+use hmauv_model::VehicleParams;
 use serde::{Deserialize, Serialize};
 
 use crate::matrix::ConfigMatrix;
+pub use crate::spec::{ThrusterSpec, TiltAxis};
 
 /// Names of the three thrusters in the `[thrusters]` table, in the paper's
 /// index order i = 1, 2, 3 (right, left, tail).
@@ -109,145 +110,73 @@ pub enum LayoutError {
     },
 }
 
-/// Body axis a thruster's servo turns about.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TiltAxis {
-    /// Body x: force in the y–z plane (the paper's tail thruster).
-    X,
-    /// Body y: force in the x–z plane (the paper's side thrusters).
-    Y,
-    /// Body z: force in the x–y plane.
-    Z,
-}
-
-impl TiltAxis {
-    /// In-plane basis (ê_a, ê_b) of the module table, body frame.
-    pub fn basis(self) -> (Vec3<Body>, Vec3<Body>) {
-        match self {
-            TiltAxis::X => (Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)),
-            TiltAxis::Y => (Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 1.0)),
-            TiltAxis::Z => (Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)),
-        }
-    }
-}
-
-/// One thruster: geometry, limits and dynamics (one `[thrusters.<name>]`
-/// table).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ThrusterSpec {
-    /// Thrust application point r_i, body frame, m, relative to CO.
-    pub position_m: [f64; 3],
-    /// Servo axis.
-    pub tilt_axis: TiltAxis,
-    /// Forward thrust limit, N (> 0).
-    pub thrust_max_n: f64,
-    /// Reverse thrust limit, N (≤ 0; need not equal −`thrust_max_n`).
-    pub thrust_min_n: f64,
-    /// Mechanical tilt range [lo, hi], rad, lo < hi, hi − lo < 2π.
-    /// `None`: continuous rotation (the default HM-AUV: 360° servos).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tilt_range_rad: Option<[f64; 2]>,
-    /// Servo rate limit, rad/s (> 0; `inf` = ideal servo).
-    pub tilt_rate_max_rad_s: f64,
-    /// First-order thrust time constant T, s (≥ 0; 0 = ideal).
-    pub thrust_time_constant_s: f64,
-}
-
-impl ThrusterSpec {
-    /// r_i as a frame-tagged vector.
-    pub fn position(&self) -> Vec3<Body> {
-        Vec3::new(self.position_m[0], self.position_m[1], self.position_m[2])
-    }
-
-    /// Largest force magnitude with signed thrust of sign `s` (`true` =
-    /// forward): `thrust_max_n` or `−thrust_min_n`.
-    #[inline]
-    pub fn reach_n(&self, forward: bool) -> f64 {
-        if forward {
-            self.thrust_max_n
-        } else {
-            -self.thrust_min_n
-        }
-    }
-
-    /// Whether the servo turns continuously (no `tilt_range_rad`).
-    #[inline]
-    pub fn is_continuous(&self) -> bool {
-        self.tilt_range_rad.is_none()
-    }
-
-    /// Checks every field; `prefix` is e.g. `thrusters.right`.
-    fn validate(&self, file: &str, prefix: &str) -> Result<(), LayoutError> {
-        let bad = |key: &str, message: String| LayoutError::Invalid {
-            file: file.to_owned(),
-            field: format!("{prefix}.{key}"),
-            message,
-        };
-        for (i, x) in self.position_m.iter().enumerate() {
-            if !x.is_finite() {
-                return Err(bad(
-                    &format!("position_m[{i}]"),
-                    format!("must be finite, got {x}"),
-                ));
-            }
-        }
-        let fmax = self.thrust_max_n;
-        if !fmax.is_finite() || fmax <= 0.0 {
+/// Checks every field of `spec`; `prefix` is e.g. `thrusters.right`.
+fn validate(spec: &ThrusterSpec, file: &str, prefix: &str) -> Result<(), LayoutError> {
+    let bad = |key: &str, message: String| LayoutError::Invalid {
+        file: file.to_owned(),
+        field: format!("{prefix}.{key}"),
+        message,
+    };
+    for (i, x) in spec.position_m.iter().enumerate() {
+        if !x.is_finite() {
             return Err(bad(
-                "thrust_max_n",
-                format!("forward thrust limit must be finite and positive, got {fmax}"),
+                &format!("position_m[{i}]"),
+                format!("must be finite, got {x}"),
             ));
         }
-        let fmin = self.thrust_min_n;
-        if !fmin.is_finite() || fmin > 0.0 {
+    }
+    let fmax = spec.thrust_max_n;
+    if !fmax.is_finite() || fmax <= 0.0 {
+        return Err(bad(
+            "thrust_max_n",
+            format!("forward thrust limit must be finite and positive, got {fmax}"),
+        ));
+    }
+    let fmin = spec.thrust_min_n;
+    if !fmin.is_finite() || fmin > 0.0 {
+        return Err(bad(
+            "thrust_min_n",
+            format!("reverse thrust limit must be finite and <= 0 (0: not reversible), got {fmin}"),
+        ));
+    }
+    let rate = spec.tilt_rate_max_rad_s;
+    if rate.is_nan() || rate <= 0.0 {
+        return Err(bad(
+            "tilt_rate_max_rad_s",
+            format!("must be positive (inf: ideal servo), got {rate}"),
+        ));
+    }
+    let t = spec.thrust_time_constant_s;
+    if !t.is_finite() || t < 0.0 {
+        return Err(bad(
+            "thrust_time_constant_s",
+            format!("must be finite and >= 0 (0: ideal thruster), got {t}"),
+        ));
+    }
+    if let Some([lo, hi]) = spec.tilt_range_rad {
+        if !lo.is_finite() || !hi.is_finite() {
             return Err(bad(
-                "thrust_min_n",
+                "tilt_range_rad",
+                format!("bounds must be finite, got [{lo}, {hi}]"),
+            ));
+        }
+        if lo >= hi {
+            return Err(bad(
+                "tilt_range_rad",
+                format!("needs lo < hi, got [{lo}, {hi}]"),
+            ));
+        }
+        if hi - lo >= core::f64::consts::TAU {
+            return Err(bad(
+                "tilt_range_rad",
                 format!(
-                    "reverse thrust limit must be finite and <= 0 (0: not reversible), got {fmin}"
+                    "spans {} rad >= 2π: omit the key for a continuous servo",
+                    hi - lo
                 ),
             ));
         }
-        let rate = self.tilt_rate_max_rad_s;
-        if rate.is_nan() || rate <= 0.0 {
-            return Err(bad(
-                "tilt_rate_max_rad_s",
-                format!("must be positive (inf: ideal servo), got {rate}"),
-            ));
-        }
-        let t = self.thrust_time_constant_s;
-        if !t.is_finite() || t < 0.0 {
-            return Err(bad(
-                "thrust_time_constant_s",
-                format!("must be finite and >= 0 (0: ideal thruster), got {t}"),
-            ));
-        }
-        if let Some([lo, hi]) = self.tilt_range_rad {
-            if !lo.is_finite() || !hi.is_finite() {
-                return Err(bad(
-                    "tilt_range_rad",
-                    format!("bounds must be finite, got [{lo}, {hi}]"),
-                ));
-            }
-            if lo >= hi {
-                return Err(bad(
-                    "tilt_range_rad",
-                    format!("needs lo < hi, got [{lo}, {hi}]"),
-                ));
-            }
-            if hi - lo >= core::f64::consts::TAU {
-                return Err(bad(
-                    "tilt_range_rad",
-                    format!(
-                        "spans {} rad >= 2π: omit the key for a continuous servo",
-                        hi - lo
-                    ),
-                ));
-            }
-        }
-        Ok(())
     }
+    Ok(())
 }
 
 /// The three thrusters (paper order: right, left, tail) with B precomputed.
@@ -272,7 +201,7 @@ impl ThrusterLayout {
     /// errors.
     pub fn new(thrusters: [ThrusterSpec; 3], file: &str) -> Result<Self, LayoutError> {
         for (spec, name) in thrusters.iter().zip(THRUSTER_NAMES) {
-            spec.validate(file, &format!("thrusters.{name}"))?;
+            validate(spec, file, &format!("thrusters.{name}"))?;
         }
         let matrix = ConfigMatrix::new(&thrusters);
         let condition = matrix.condition_number();

@@ -33,6 +33,7 @@ pub mod exact;
 pub mod layout;
 pub mod matrix;
 pub mod published;
+pub mod spec;
 pub mod stats;
 pub mod thrusters;
 

@@ -45,7 +45,7 @@ use nalgebra::{Matrix6, Vector3, Vector6};
 
 use hmauv_model::BodyWrench;
 
-use crate::layout::{ThrusterSpec, TiltAxis};
+use crate::spec::{ThrusterSpec, TiltAxis};
 
 /// Thrust components u = [f₁ₐ f₁ᵦ f₂ₐ f₂ᵦ f₃ₐ f₃ᵦ]ᵀ, N, each pair in its
 /// thruster's tilt plane (for the HM-AUV [f₁ₓ f₁_z f₂ₓ f₂_z f₃_y f₃_z]ᵀ,

@@ -13,6 +13,7 @@ use crate::frames::{
     Vec3, euler_rate_from_body_rate, rotation_from_trig, rotation_ned_from_body, stack,
     t_from_trig,
 };
+pub use crate::integrate::OdeSystem;
 use crate::integrate::{axpy, rk4_combine, rk4_step_classical};
 use crate::vehicle::{CurrentSample, Evaluation, Vehicle};
 
@@ -109,29 +110,6 @@ pub enum DynamicsError {
         /// The singularity.
         source: EulerSingularity,
     },
-}
-
-/// A first-order system ẋ = f(t, x) of fixed size.
-pub trait OdeSystem<const N: usize> {
-    /// Evaluation error.
-    type Error;
-    /// f(t, x).
-    fn derivative(&self, t: f64, x: &SVector<f64, N>) -> Result<SVector<f64, N>, Self::Error>;
-    /// Projects a state back onto its manifold after a step (quaternion
-    /// renormalisation); identity by default.
-    fn project(&self, _x: &mut SVector<f64, N>) {}
-    /// One classical RK4 step without the projection. A system may override
-    /// it with an evaluation that shares work between the four stages, equal
-    /// to [`rk4_step_classical`] up to rounding.
-    #[inline]
-    fn rk4_step(
-        &self,
-        t: f64,
-        h: f64,
-        x: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, Self::Error> {
-        rk4_step_classical(self, t, h, x)
-    }
 }
 
 /// The vehicle under a constant body wrench and an optional current sample

@@ -8,7 +8,28 @@
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::OdeSystem;
+/// A first-order system ẋ = f(t, x) of fixed size.
+pub trait OdeSystem<const N: usize> {
+    /// Evaluation error.
+    type Error;
+    /// f(t, x).
+    fn derivative(&self, t: f64, x: &SVector<f64, N>) -> Result<SVector<f64, N>, Self::Error>;
+    /// Projects a state back onto its manifold after a step (quaternion
+    /// renormalisation); identity by default.
+    fn project(&self, _x: &mut SVector<f64, N>) {}
+    /// One classical RK4 step without the projection. A system may override
+    /// it with an evaluation that shares work between the four stages, equal
+    /// to [`rk4_step_classical`] up to rounding.
+    #[inline]
+    fn rk4_step(
+        &self,
+        t: f64,
+        h: f64,
+        x: &SVector<f64, N>,
+    ) -> Result<SVector<f64, N>, Self::Error> {
+        rk4_step_classical(self, t, h, x)
+    }
+}
 
 /// x + k·a, element by element.
 #[inline(always)]

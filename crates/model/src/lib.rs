@@ -37,11 +37,12 @@ pub mod structured;
 pub mod vehicle;
 
 pub use attitude::AttitudeQuat;
-pub use dynamics::{EulerDynamics, EulerState, OdeSystem, QuatDynamics, QuatState};
+pub use dynamics::{EulerDynamics, EulerState, QuatDynamics, QuatState};
 pub use frames::{
     Body, BodyVelocity, BodyWrench, EulerZyx, Jacobian, Ned, NedGeneralizedForce, NedPose,
     NedPoseAccel, NedPoseRate, Rotation, Vec3,
 };
+pub use integrate::OdeSystem;
 pub use integrate::{DormandPrince45, FixedStep};
 pub use params::{ParamError, VehicleParams};
 pub use vehicle::{CoriolisModel, CurrentSample, Evaluation, Vehicle};

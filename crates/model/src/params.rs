@@ -353,7 +353,7 @@ impl VehicleParams {
                 }
             }
         }
-        let m = crate::mass::m_rb(self) + crate::mass::m_a(self);
+        let m = self.m_rb() + self.m_a();
         if m.cholesky().is_none() {
             let eig = SymmetricEigen::new(m).eigenvalues;
             return Err(bad(
@@ -369,6 +369,17 @@ impl VehicleParams {
 
     /// M = M_RB + M_A (paper Eq. 13–14).
     pub fn mass_matrix(&self) -> Matrix6<f64> {
-        crate::mass::m_rb(self) + crate::mass::m_a(self)
+        self.m_rb() + self.m_a()
+    }
+
+    /// M_RB of these parameters ([`crate::mass::m_rb`]).
+    pub fn m_rb(&self) -> Matrix6<f64> {
+        let rb = &self.rigid_body;
+        crate::mass::m_rb(rb.mass_kg, rb.cg_m, &rb.inertia_kg_m2.matrix())
+    }
+
+    /// M_A of these parameters ([`crate::mass::m_a`]).
+    pub fn m_a(&self) -> Matrix6<f64> {
+        crate::mass::m_a(&self.added_mass.derivatives)
     }
 }

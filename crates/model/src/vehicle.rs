@@ -8,7 +8,6 @@ use crate::coriolis::{
 };
 use crate::damping::DampingCoefficients;
 use crate::frames::{Body, BodyVelocity, BodyWrench, Ned, Rotation, Vec3, stack};
-use crate::mass::{m_a, m_rb};
 use crate::params::{ParamError, VehicleParams};
 use crate::restoring::Hydrostatic;
 use crate::structured::Matrix6Product;
@@ -74,8 +73,8 @@ impl Vehicle {
     /// precomputes the matrices. `file` names the source in errors.
     pub fn new(params: VehicleParams, file: &str) -> Result<Self, ParamError> {
         params.validate(file)?;
-        let m_rb = m_rb(&params);
-        let m_a = m_a(&params);
+        let m_rb = params.m_rb();
+        let m_a = params.m_a();
         let m = m_rb + m_a;
         let chol = m.cholesky().ok_or_else(|| ParamError::Invalid {
             file: file.to_owned(),

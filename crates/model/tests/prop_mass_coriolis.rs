@@ -7,7 +7,6 @@ use common::{arb_nu, arb_params};
 use hmauv_model::coriolis::{
     c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_matrix, coriolis_times,
 };
-use hmauv_model::mass::{m_a, m_rb};
 use hmauv_model::structured::Matrix6Product;
 use hmauv_model::{BodyVelocity, Vehicle};
 use nalgebra::Vector6;
@@ -38,7 +37,7 @@ proptest! {
     /// so it vanishes to rounding: ≤ 1e-12 · |ν|²‖M‖.
     #[test]
     fn prop_coriolis_skew_symmetric(p in arb_params(), nu in arb_nu()) {
-        for m in [m_rb(&p), m_a(&p)] {
+        for m in [p.m_rb(), p.m_a()] {
             let c = coriolis_matrix(&m, &nu);
             prop_assert!((c + c.transpose()).abs().max() == 0.0);
             let work = nu.dot(&(c * nu));
@@ -53,7 +52,7 @@ proptest! {
     /// nalgebra's (same summation order): tolerance 0, compared as bits.
     #[test]
     fn prop_matvec6_bit_identical_to_nalgebra(p in arb_params(), nu in arb_nu()) {
-        let m = m_rb(&p) + m_a(&p);
+        let m = p.m_rb() + p.m_a();
         let ours = hmauv_model::frames::matvec6(&m, &nu);
         let theirs = m * nu;
         for i in 0..6 {
@@ -79,7 +78,7 @@ proptest! {
             prop_assert_eq!(ours[i].to_bits(), dense[i].to_bits());
         }
         // Random vehicles have full inertia tensors: the dense path is used.
-        let m = m_rb(&p) + m_a(&p);
+        let m = p.m_rb() + p.m_a();
         let op = Matrix6Product::new(m);
         prop_assert!(!op.is_diagonal());
         let (ours, dense) = (op.mul(&nu), m * nu);
@@ -94,8 +93,8 @@ proptest! {
     #[test]
     fn val_printed_c_add_equals_theorem_form(p in arb_params(), nu in arb_nu()) {
         let printed = c_a_as_published_eq10(&p, &nu);
-        let ours = coriolis_matrix(&m_a(&p), &nu);
-        assert_relative_eq!(printed, ours, epsilon = 1e-12 * m_a(&p).abs().max().max(1.0) * nu.norm().max(1.0));
+        let ours = coriolis_matrix(&p.m_a(), &nu);
+        assert_relative_eq!(printed, ours, epsilon = 1e-12 * p.m_a().abs().max().max(1.0) * nu.norm().max(1.0));
     }
 }
 
@@ -123,7 +122,7 @@ fn val_m_rb_matches_eq13() {
     p.rigid_body.inertia_kg_m2.ixy = 0.001;
     let m = p.rigid_body.mass_kg;
     let (xg, yg, zg) = (0.01, -0.02, 0.03);
-    let mrb = m_rb(&p);
+    let mrb = p.m_rb();
     assert_relative_eq!(mrb[(0, 4)], m * zg);
     assert_relative_eq!(mrb[(0, 5)], -m * yg);
     assert_relative_eq!(mrb[(1, 3)], -m * zg);

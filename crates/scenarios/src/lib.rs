@@ -23,6 +23,7 @@ pub mod autopilot;
 pub mod closed_loop;
 pub mod config;
 pub mod current;
+pub mod error;
 pub mod metrics;
 pub mod output;
 pub mod plant;

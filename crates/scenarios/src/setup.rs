@@ -12,6 +12,7 @@ use crate::config::{
     ActuatorChoice, AllocatorChoice, ControllerSpec, CoriolisChoice, GainsSpec, OpenLoopSpec,
     PidLawChoice, Scenario, ScenarioError, SimulationSpec,
 };
+pub use crate::error::SetupError;
 use crate::plant::Plant;
 use crate::trajectory::{StationKeeping, TrajectorySpec};
 
@@ -29,23 +30,6 @@ pub struct Setup {
     pub duration_s: f64,
     /// Metrics window start, s.
     pub transient_s: f64,
-}
-
-/// A plant and an autopilot that do not fit together.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-pub enum SetupError {
-    /// The plant has thrusters but the autopilot has no allocator, or the
-    /// reverse.
-    #[error(
-        "the plant {plant} thrusters but the autopilot {autopilot} an allocator \
-         (allocation.allocator = \"none\" needs a vehicle driven by its wrench directly)"
-    )]
-    ThrustersMismatch {
-        /// "has" or "has no".
-        plant: &'static str,
-        /// "has" or "has no".
-        autopilot: &'static str,
-    },
 }
 
 fn has(b: bool) -> &'static str {

@@ -1,0 +1,100 @@
+//! The errors of loading and building a run: every variant names the file
+//! (and the field, where there is one) and keeps its source error.
+
+/// A scenario could not be loaded or built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {message}")]
+    Io {
+        /// Path.
+        file: String,
+        /// OS error.
+        message: String,
+    },
+    /// Syntax, unknown or missing field, wrong type (the TOML parser names
+    /// the key).
+    #[error("{file}: {message}")]
+    Parse {
+        /// Path.
+        file: String,
+        /// Parser message.
+        message: String,
+    },
+    /// A value is out of range.
+    #[error("{file}: {field}: {message}")]
+    Invalid {
+        /// Path.
+        file: String,
+        /// Dotted field path.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The vehicle file was refused.
+    #[error("{0}")]
+    Vehicle(#[from] hmauv_model::ParamError),
+    /// The vehicle's `[thrusters]` table was refused.
+    #[error("{0}")]
+    Thrusters(#[from] hmauv_alloc::LayoutError),
+    /// Explicit gains or a gains file were refused.
+    #[error("{0}")]
+    Gains(#[from] hmauv_control::GainsError),
+    /// The pole-placement design failed.
+    #[error("{file}: {source}")]
+    Design {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_control::DesignError,
+    },
+    /// The controller refused its configuration.
+    #[error("{file}: {source}")]
+    Controller {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_control::GainsError,
+    },
+    /// The allocator could not be built for the vehicle's thrusters.
+    #[error("{file}: {source}")]
+    Allocator {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_alloc::AllocError,
+    },
+    /// The plant and the autopilot do not fit together.
+    #[error("{file}: {source}")]
+    Setup {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: SetupError,
+    },
+    /// Tuning failed.
+    #[error("{file}: tuning: {source}")]
+    Tuning {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_control::NelderMeadError,
+    },
+}
+
+/// A plant and an autopilot that do not fit together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum SetupError {
+    /// The plant has thrusters but the autopilot has no allocator, or the
+    /// reverse.
+    #[error(
+        "the plant {plant} thrusters but the autopilot {autopilot} an allocator \
+         (allocation.allocator = \"none\" needs a vehicle driven by its wrench directly)"
+    )]
+    ThrustersMismatch {
+        /// "has" or "has no".
+        plant: &'static str,
+        /// "has" or "has no".
+        autopilot: &'static str,
+    },
+}
