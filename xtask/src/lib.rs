@@ -13,10 +13,12 @@
 
 pub mod bench;
 pub mod checks;
+pub mod format;
 pub mod plots;
 pub mod robustness;
 pub mod runs;
 pub mod text;
+pub mod thresholds;
 
 use std::path::Path;
 

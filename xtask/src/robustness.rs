@@ -19,9 +19,7 @@ use plotters::prelude::*;
 use rayon::prelude::*;
 
 use crate::plots::Figure;
-
-/// The paper's claim: rotational NRMSE (by range of η_d, after 10 s) < 5 %.
-pub const CLAIM_THRESHOLD: f64 = 0.05;
+use crate::thresholds::CLAIM_THRESHOLD;
 
 /// One robustness sweep of the report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -452,7 +450,7 @@ fn sens_panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(xd)
         .y_desc(yd)
-        .y_label_formatter(&|v| crate::text::sig(*v, 2))
+        .y_label_formatter(&|v| crate::format::sig(*v, 2))
         .label_style((FONT, 12))
         .axis_desc_style((FONT, 13))
         .light_line_style(RGBColor(235, 235, 235))

@@ -11,83 +11,14 @@ use hmauv_scenarios::metrics::DOF_NAMES;
 use hmauv_scenarios::{DofMetrics, RunResult, TrajectorySpec};
 
 use crate::checks::{self, Controllability, EnergyDrift, LabelSwap};
+use crate::format::{DEG_PER_RAD as DEG, cell, csv_line, omega_name, pct, sig, snake, snap};
 use crate::plots::{self, AblationFigure, ActuatorFigure, Bar, DofFigure, TrajectoryFigure};
 use crate::robustness::{
     self, HistogramFigure, SensKind, SensPoint, SensitivityFigure, SweepResult,
 };
 use crate::runs::{self, RunRecord, STEP_AMPLITUDE};
+use crate::thresholds::{CLAIM_THRESHOLD as ROT_BOUND, STEP_TOL, ZERO_DEVIATION_M};
 use crate::{REPORT_COMMAND, Report, ReportError, ReportFile};
-
-const DEG: f64 = 180.0 / std::f64::consts::PI;
-/// "Zero" translational deviation: RMS below 1 cm (1 % of the spiral's
-/// initial 1 m radius).
-pub const ZERO_DEVIATION_M: f64 = 0.01;
-/// The paper's rotational bound.
-pub const ROT_BOUND: f64 = 0.05;
-/// A step counts as tracked when max |e| after 10 s is below 5 % of it
-/// (the paper's own error bound).
-pub const STEP_TOL: f64 = 0.05;
-
-/// `x` to `n` significant figures, fixed notation for 1e-3 ≤ |x| < 1e5,
-/// else scientific; "NaN", "inf" spelled out.
-pub fn sig(x: f64, n: usize) -> String {
-    debug_assert!(n >= 1);
-    if x.is_nan() {
-        return "NaN".into();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 {
-            "inf".into()
-        } else {
-            "−inf".into()
-        };
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let e = x.abs().log10().floor() as i32;
-    if !(-3..5).contains(&e) {
-        format!("{:.*e}", n.saturating_sub(1), x)
-    } else {
-        let d = (n as i32 - 1 - e).max(0) as usize;
-        format!("{x:.d$}")
-    }
-}
-
-/// Escapes `|` for a Markdown table cell.
-fn cell(s: &str) -> String {
-    s.replace('|', "\\|")
-}
-
-fn pct(x: f64) -> String {
-    format!("{} %", sig(100.0 * x, 3))
-}
-
-fn omega_name(w: f64) -> String {
-    let pi = std::f64::consts::PI;
-    for d in [10.0, 16.0] {
-        if (w - pi / d).abs() < 1e-12 {
-            return format!("π/{d}");
-        }
-    }
-    format!("{} rad/s", sig(w, 4))
-}
-
-fn snake<T: std::fmt::Debug>(x: &T) -> String {
-    let s = format!("{x:?}");
-    let mut out = String::new();
-    for (i, c) in s.chars().enumerate() {
-        if c.is_uppercase() {
-            if i > 0 {
-                out.push('_');
-            }
-            out.extend(c.to_lowercase());
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
 
 /// Short conditions of a run: controller, allocation, actuators,
 /// integrator, step, attitude state, ω, current.
@@ -497,24 +428,6 @@ fn figures(d: &Data) -> Result<Vec<ReportFile>, ReportError> {
         plots::render(&SensitivityFigure { points: &d.sens }),
     )?;
     Ok(out)
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_owned()
-    }
-}
-
-fn csv_line(fields: &[String]) -> String {
-    let mut l = fields
-        .iter()
-        .map(|f| csv_field(f))
-        .collect::<Vec<_>>()
-        .join(",");
-    l.push('\n');
-    l
 }
 
 /// A claims-table row.
@@ -1306,7 +1219,7 @@ fn report_md(d: &Data, parts: &[&str; 6]) -> String {
 /// Section 4: the sweeps' table, the histograms, the sensitivity; and the
 /// two CSVs (robustness.csv, sensitivity.csv).
 fn robustness_md(d: &Data) -> (String, String, String) {
-    let thr = robustness::CLAIM_THRESHOLD;
+    let thr = ROT_BOUND;
     let mut md = String::new();
     let mut csv = csv_line(
         &[
@@ -1559,17 +1472,6 @@ fn robustness_md(d: &Data) -> (String, String, String) {
     (md, csv, scsv)
 }
 
-/// 3 significant figures, with round-off-sized values (|x| < 1e-12)
-/// shown as `~0` so that a reordering of floating-point operations does
-/// not change the snapshot.
-fn snap(x: f64, n: usize) -> String {
-    if x.abs() < 1e-12 {
-        "~0".into()
-    } else {
-        sig(x, n)
-    }
-}
-
 fn snapshot(d: &Data) -> String {
     let mut s = String::from(
         "# metric tables, 3 significant figures (regenerate: cargo xtask report; review with cargo insta review)\n\n## ablations: id status | rms after transient x y z (m) phi theta psi (rad) | rot_nrmse_max trans_rms_max nan_periods\n",
@@ -1676,24 +1578,6 @@ fn snapshot(d: &Data) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Hand-checked renderings of the number format every table uses.
-    #[test]
-    fn val_sig_formatting() {
-        assert_eq!(sig(0.063_24, 3), "0.0632");
-        assert_eq!(sig(13.649, 3), "13.6");
-        assert_eq!(sig(123_456.0, 3), "1.23e5");
-        assert_eq!(sig(-6.36e-15, 3), "-6.36e-15");
-        assert_eq!(sig(0.0, 3), "0");
-        assert_eq!(sig(f64::NAN, 3), "NaN");
-        assert_eq!(pct(0.0632), "6.32 %");
-    }
-
-    /// Pipes inside a cell would split a Markdown table row.
-    #[test]
-    fn val_cell_escapes_pipes() {
-        assert_eq!(cell("max |e|"), "max \\|e\\|");
-    }
 
     /// Window metrics against a hand computation: constant error 0.1 m in
     /// x over a desired range of 2 m gives RMS 0.1, NRMSE 0.05; samples

@@ -1,0 +1,144 @@
+//! Number and table formatting shared by the report's text, its CSV files
+//! and the figures' axis labels. Every number in the report passes through
+//! here, so a value prints the same wherever it appears. Imports nothing
+//! from the rest of the crate.
+
+/// Degrees per radian.
+pub const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
+
+/// `x` to `n` significant figures, fixed notation for 1e-3 ≤ |x| < 1e5,
+/// else scientific; "NaN", "inf" spelled out.
+pub fn sig(x: f64, n: usize) -> String {
+    debug_assert!(n >= 1);
+    if x.is_nan() {
+        return "NaN".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 {
+            "inf".into()
+        } else {
+            "−inf".into()
+        };
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-3..5).contains(&e) {
+        format!("{:.*e}", n.saturating_sub(1), x)
+    } else {
+        let d = (n as i32 - 1 - e).max(0) as usize;
+        format!("{x:.d$}")
+    }
+}
+
+/// A fraction as a percentage to 3 significant figures ("6.32 %").
+pub fn pct(x: f64) -> String {
+    format!("{} %", sig(100.0 * x, 3))
+}
+
+/// [`sig`], with round-off-sized values (|x| < 1e-12) shown as `~0` so
+/// that a reordering of floating-point operations does not change the
+/// snapshot.
+pub fn snap(x: f64, n: usize) -> String {
+    if x.abs() < 1e-12 {
+        "~0".into()
+    } else {
+        sig(x, n)
+    }
+}
+
+/// Escapes `|` for a Markdown table cell.
+pub fn cell(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// One CSV field, quoted when it holds a comma, a quote or a newline.
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_owned()
+    }
+}
+
+/// One CSV record, newline-terminated.
+pub fn csv_line(fields: &[String]) -> String {
+    let mut l = fields
+        .iter()
+        .map(|f| csv_field(f))
+        .collect::<Vec<_>>()
+        .join(",");
+    l.push('\n');
+    l
+}
+
+/// The spiral's ω as the paper writes it (π/10, π/16), else in rad/s.
+pub fn omega_name(w: f64) -> String {
+    let pi = std::f64::consts::PI;
+    for d in [10.0, 16.0] {
+        if (w - pi / d).abs() < 1e-12 {
+            return format!("π/{d}");
+        }
+    }
+    format!("{} rad/s", sig(w, 4))
+}
+
+/// A unit enum variant's `Debug` name in snake case (the spelling of the
+/// scenario files): `AsPublished` → `as_published`.
+pub fn snake<T: std::fmt::Debug>(x: &T) -> String {
+    let s = format!("{x:?}");
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if c.is_uppercase() {
+            if i > 0 {
+                out.push('_');
+            }
+            out.extend(c.to_lowercase());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Hand-checked renderings of the number format every table uses.
+    #[test]
+    fn val_sig_formatting() {
+        assert_eq!(sig(0.063_24, 3), "0.0632");
+        assert_eq!(sig(13.649, 3), "13.6");
+        assert_eq!(sig(123_456.0, 3), "1.23e5");
+        assert_eq!(sig(-6.36e-15, 3), "-6.36e-15");
+        assert_eq!(sig(0.0, 3), "0");
+        assert_eq!(sig(f64::NAN, 3), "NaN");
+        assert_eq!(pct(0.0632), "6.32 %");
+    }
+
+    /// Pipes inside a cell would split a Markdown table row.
+    #[test]
+    fn val_cell_escapes_pipes() {
+        assert_eq!(cell("max |e|"), "max \\|e\\|");
+    }
+
+    /// Quotes, commas and newlines are quoted; quotes doubled.
+    #[test]
+    fn val_csv_quoting() {
+        assert_eq!(csv_field("a,b"), "\"a,b\"");
+        assert_eq!(csv_field("say \"x\""), "\"say \"\"x\"\"\"");
+        assert_eq!(csv_line(&["a".into(), "b c".into()]), "a,b c\n");
+    }
+
+    /// Variant names as the scenario files spell them.
+    #[test]
+    fn val_snake_case() {
+        #[derive(Debug)]
+        enum E {
+            AsPublished,
+        }
+        assert_eq!(snake(&E::AsPublished), "as_published");
+    }
+}
