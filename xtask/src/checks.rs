@@ -17,6 +17,8 @@ use hmauv_model::{
 use hmauv_scenarios::{Trajectory, TrajectorySpec};
 use nalgebra::{Vector3, Vector6};
 
+use crate::runs::VEHICLE;
+
 /// Initial body velocity of the energy test: [u v w p q r] in m/s, rad/s
 /// (every DOF moving, so every block of C(ν) is exercised).
 pub const ENERGY_NU0: [f64; 6] = [0.5, 0.2, 0.1, 0.3, 0.2, 0.4];
@@ -42,7 +44,7 @@ pub struct EnergyDrift {
 }
 
 fn undamped(root: &Path) -> Result<VehicleParams, String> {
-    let path = root.join("vehicles/hm_auv.toml");
+    let path = root.join(VEHICLE);
     let mut p = VehicleParams::load(&path).map_err(|e| e.to_string())?;
     p.damping.linear = [0.0; 6];
     p.damping.quadratic = [0.0; 6];
@@ -50,7 +52,7 @@ fn undamped(root: &Path) -> Result<VehicleParams, String> {
 }
 
 fn drift(params: &VehicleParams, model: CoriolisModel, scheme: FixedStep) -> Result<f64, String> {
-    let vehicle = Vehicle::new(params.clone(), "vehicles/hm_auv.toml (damping zeroed)")
+    let vehicle = Vehicle::new(params.clone(), &format!("{VEHICLE} (damping zeroed)"))
         .map_err(|e| e.to_string())?
         .with_coriolis(model);
     let nu0 = BodyVelocity(Vector6::from_column_slice(&ENERGY_NU0));

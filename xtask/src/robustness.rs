@@ -190,7 +190,7 @@ pub const BANDWIDTHS: [f64; 10] = [1.1, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 
 pub const THRUST_SCALES: [f64; 9] = [0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0, 1.25, 1.5];
 
 /// The base of the sensitivity runs: the baseline spiral.
-pub const SENS_BASE: &str = "scenarios/spiral.toml";
+pub const SENS_BASE: &str = crate::runs::SPIRAL;
 
 fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), String> {
     let mut sc = Scenario::load(&root.join(SENS_BASE)).map_err(|e| e.to_string())?;

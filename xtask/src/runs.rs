@@ -77,6 +77,8 @@ impl RunRecord {
     }
 }
 
+/// The vehicle of every run, relative to the workspace root.
+pub const VEHICLE: &str = "vehicles/hm_auv.toml";
 /// The primary spiral (ω = π/10).
 pub const SPIRAL: &str = "scenarios/spiral.toml";
 /// Everything as printed.

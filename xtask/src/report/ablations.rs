@@ -1,0 +1,118 @@
+//! Section 3 of the report: the spiral ablations, one factor changed at a
+//! time from the baseline, with the errors after the transient and over
+//! the late window.
+
+use std::fmt::Write as _;
+
+use hmauv_scenarios::metrics::DOF_NAMES;
+
+use super::Section;
+use super::conditions::conditions;
+use super::data::ReportData;
+use super::metrics::{
+    late_window, rms_disp, rot_nrmse, trans_rms, window_rot_nrmse, window_trans_rms,
+};
+use crate::format::{DEG_PER_RAD as DEG, cell, csv_line, pct, sig};
+use crate::runs;
+
+/// Section 3: one row per spiral configuration.
+pub fn section(d: &ReportData) -> Section {
+    let mut md = String::from(
+        "RMS error per DOF for t ≥ 10 s (x, y, z in m; φ, θ, ψ in degrees), the largest rotational NRMSE (by range of η_d), the RMS attitude angle 2·acos|q_d·q|, and the allocator's NaN periods. Each row changes one thing from the baseline unless it says otherwise. The start from rest makes the first ~12 s violent (see the figures), and small changes move the t ≥ 10 s numbers by several times; the last column, over t ≥ 20 s (computed from the time series), compares the configurations once they track.\n\n\
+         | run | change | x | y | z | φ | θ | ψ | rot NRMSE max | att. angle | NaN periods | t ≥ 20 s: trans RMS max, rot NRMSE max | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut header = vec![
+        "id".to_owned(),
+        "group".into(),
+        "label".into(),
+        "status".into(),
+    ];
+    for n in DOF_NAMES {
+        for m in ["rms", "max_abs", "nrmse_range", "nrmse_rms"] {
+            header.push(format!("{n}_{m}"));
+        }
+    }
+    header.extend(
+        [
+            "rot_nrmse_range_max",
+            "trans_rms_max_m",
+            "attitude_angle_rms_rad",
+            "alloc_nan_periods",
+            "alloc_limited_periods",
+            "mean_wrench_residual",
+            "trans_rms_max_m_t_ge_20s",
+            "rot_nrmse_range_max_t_ge_20s",
+            "conditions",
+        ]
+        .map(String::from),
+    );
+    let mut csv = csv_line(&header);
+    for r in &d.ablations {
+        let cond = r.scenario.as_ref().map(conditions).unwrap_or_default();
+        match &r.outcome {
+            runs::Outcome::Done(x) => {
+                let a = &x.metrics.after_transient;
+                let w20 = late_window(r);
+                let _ = writeln!(
+                    md,
+                    "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {}° | {} | {} m, {} | ok |",
+                    r.spec.id,
+                    cell(r.spec.label),
+                    sig(rms_disp(&a[0], 0), 3),
+                    sig(rms_disp(&a[1], 1), 3),
+                    sig(rms_disp(&a[2], 2), 3),
+                    sig(rms_disp(&a[3], 3), 3),
+                    sig(rms_disp(&a[4], 4), 3),
+                    sig(rms_disp(&a[5], 5), 3),
+                    pct(rot_nrmse(x)),
+                    sig(x.metrics.attitude_angle_after_transient.rms * DEG, 3),
+                    x.alloc_nan_periods,
+                    sig(window_trans_rms(&w20), 3),
+                    pct(window_rot_nrmse(&w20))
+                );
+                let mut f = vec![
+                    r.spec.id.to_owned(),
+                    r.spec.group.into(),
+                    r.spec.label.into(),
+                    "ok".into(),
+                ];
+                for m in a {
+                    f.extend([m.rms, m.max_abs, m.nrmse_range, m.nrmse_rms].map(|v| sig(v, 6)));
+                }
+                f.extend([
+                    sig(rot_nrmse(x), 6),
+                    sig(trans_rms(x), 6),
+                    sig(x.metrics.attitude_angle_after_transient.rms, 6),
+                ]);
+                f.extend([
+                    x.alloc_nan_periods.to_string(),
+                    x.alloc_limited_periods.to_string(),
+                    sig(x.mean_wrench_residual, 6),
+                    sig(window_trans_rms(&w20), 6),
+                    sig(window_rot_nrmse(&w20), 6),
+                    cond,
+                ]);
+                csv.push_str(&csv_line(&f));
+            }
+            runs::Outcome::Failed(m) => {
+                let _ = writeln!(
+                    md,
+                    "| `{}` | {} | — | — | — | — | — | — | — | — | — | — | **failed**: {} |",
+                    r.spec.id,
+                    cell(r.spec.label),
+                    cell(m)
+                );
+                let mut f = vec![
+                    r.spec.id.to_owned(),
+                    r.spec.group.into(),
+                    r.spec.label.into(),
+                    format!("failed: {m}"),
+                ];
+                f.extend(std::iter::repeat_n(String::new(), 24 + 8));
+                f.push(cond);
+                csv.push_str(&csv_line(&f));
+            }
+        }
+    }
+    Section { markdown: md, csv }
+}

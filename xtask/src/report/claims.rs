@@ -1,0 +1,285 @@
+//! Section 1 of the report: the paper's five claims, each with what was
+//! measured, the metric, the conditions and a verdict.
+
+use std::fmt::Write as _;
+
+use hmauv_scenarios::metrics::DOF_NAMES;
+
+use super::Section;
+use super::data::ReportData;
+use super::metrics::{
+    NO_METRICS, late_window, rot_argmax, rot_argmax_nrmse, rot_nrmse, rot_nrmse_rms, trans_rms,
+    window_rot_nrmse, window_trans_rms,
+};
+use crate::format::{DEG_PER_RAD as DEG, cell, csv_line, pct, sig};
+use crate::runs::STEP_AMPLITUDE;
+use crate::thresholds::{CLAIM_THRESHOLD, STEP_TOL, ZERO_DEVIATION_M};
+
+/// A claims-table row.
+struct Claim {
+    no: usize,
+    claim: &'static str,
+    measured: String,
+    metric: String,
+    conditions: String,
+    verdict: String,
+}
+
+fn list_or_none(ids: &[&str]) -> String {
+    if ids.is_empty() {
+        "none".into()
+    } else {
+        ids.iter()
+            .map(|s| format!("`{s}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// Section 1: the five claims, measured.
+pub fn section(d: &ReportData) -> Section {
+    let mut rows = Vec::new();
+    let base_cond = d.baseline_conditions();
+
+    // (1) six DOF from three tilting thrusters.
+    let mut worst = (0.0_f64, "none");
+    let mut failed_steps = Vec::new();
+    for (i, r) in d.steps.iter().enumerate() {
+        match r.result() {
+            Some(res) => {
+                let rel = res.metrics.after_transient[i].max_abs / STEP_AMPLITUDE[i];
+                if rel > worst.0 {
+                    worst = (rel, DOF_NAMES[i]);
+                }
+            }
+            None => failed_steps.push(r.spec.id),
+        }
+    }
+    let c = &d.ctrl;
+    let steps_ok = failed_steps.is_empty() && worst.0 < STEP_TOL;
+    rows.push(Claim {
+        no: 1,
+        claim: "three tilting thrusters control all six DOF",
+        measured: format!(
+            "rank B = {}, cond₂(B) = {}, σ_min = {}; worst step: max |e| after 10 s = {} of the step ({})",
+            c.rank,
+            sig(c.cond, 3),
+            sig(c.sigma_min, 3),
+            pct(worst.0),
+            worst.1
+        ),
+        metric: "rank and 2-norm condition number of the 6×6 configuration matrix B (τ = B u, u = thrust components); per-DOF smoothed step (1 m / 0.5 rad, 2 s rise), max |e| of the stepped DOF for t ≥ 10 s relative to the step".into(),
+        conditions: format!("vehicles/hm_auv.toml thruster layout; steps with {base_cond}"),
+        verdict: if c.rank == 6 && steps_ok {
+            format!("holds: B has full rank, every DOF's step is tracked to < {}", pct(STEP_TOL))
+        } else if c.rank == 6 {
+            format!("holds for B (full rank) but not every step settles: {}", if failed_steps.is_empty() { format!("worst {} ({})", pct(worst.0), worst.1) } else { list_or_none(&failed_steps) })
+        } else {
+            "fails: B is rank-deficient".into()
+        },
+    });
+
+    let w20 = d.run("baseline").map_or([NO_METRICS; 6], late_window);
+    // (2) zero translational deviation.
+    let zero_ok: Vec<&str> = d
+        .ablations
+        .iter()
+        .filter(|r| r.result().is_some_and(|x| trans_rms(x) < ZERO_DEVIATION_M))
+        .map(|r| r.spec.id)
+        .collect();
+    let best = d
+        .ablations
+        .iter()
+        .filter_map(|r| r.result().map(|x| (trans_rms(x), r.spec.id)))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    rows.push(match d.res("baseline") {
+        Some(b) => {
+            let tr = trans_rms(b);
+            let a = &b.metrics.after_transient;
+            Claim {
+                no: 2,
+                claim: "zero translational deviation on the spiral (Fig. 4–5)",
+                measured: format!(
+                    "RMS x, y, z = {}, {}, {} m (max |e| {} m); whole run incl. transient {} m; for t ≥ 20 s: {} m",
+                    sig(a[0].rms, 3),
+                    sig(a[1].rms, 3),
+                    sig(a[2].rms, 3),
+                    sig(a[..3].iter().map(|m| m.max_abs).fold(0.0, f64::max), 3),
+                    sig(b.metrics.whole[..3].iter().map(|m| m.rms).fold(0.0, f64::max), 3),
+                    sig(window_trans_rms(&w20), 3)
+                ),
+                metric: format!("largest per-axis RMS position error for t ≥ 10 s; \"zero\" read as < {} m", sig(ZERO_DEVIATION_M, 1)),
+                conditions: base_cond.clone(),
+                verdict: if tr < ZERO_DEVIATION_M {
+                    "holds".into()
+                } else if zero_ok.is_empty() {
+                    format!("fails ({} m); in no configuration tried (best `{}`: {} m)", sig(tr, 3), best.map_or("-", |b| b.1), sig(best.map_or(f64::NAN, |b| b.0), 3))
+                } else {
+                    format!("fails in the baseline ({} m); holds only with {}", sig(tr, 3), list_or_none(&zero_ok))
+                },
+            }
+        }
+        None => Claim { no: 2, claim: "zero translational deviation", measured: d.failure("baseline"), metric: String::new(), conditions: base_cond.clone(), verdict: "not measured".into() },
+    });
+
+    // (3) rotational error below 5 %.
+    let rot_ok: Vec<&str> = d
+        .ablations
+        .iter()
+        .filter(|r| r.result().is_some_and(|x| rot_nrmse(x) < CLAIM_THRESHOLD))
+        .map(|r| r.spec.id)
+        .collect();
+    rows.push(match d.res("baseline") {
+        Some(b) => {
+            let a = &b.metrics.after_transient;
+            let v = rot_nrmse(b);
+            let pi16 = d.res("omega_pi16").map_or("failed".to_owned(), |x| pct(rot_nrmse(x)));
+            Claim {
+                no: 3,
+                claim: "rotational error below 5 % (Fig. 6)",
+                measured: format!(
+                    "NRMSE_range φ, θ, ψ = {}, {}, {} (max {}); other normalisations: NRMSE by RMS of η_d max {}, RMS attitude angle {}°; for t ≥ 20 s: NRMSE_range max {}; ω = π/16: {}",
+                    pct(a[3].nrmse_range),
+                    pct(a[4].nrmse_range),
+                    pct(a[5].nrmse_range),
+                    pct(v),
+                    pct(rot_nrmse_rms(b)),
+                    sig(b.metrics.attitude_angle_after_transient.rms * DEG, 3),
+                    pct(window_rot_nrmse(&w20)),
+                    pi16
+                ),
+                metric: "largest over φ, θ, ψ of RMS(e)/(max η_d − min η_d), t ≥ 10 s (the paper states no metric)".into(),
+                conditions: base_cond.clone(),
+                verdict: {
+                    let late = window_rot_nrmse(&w20);
+                    let late_txt = if late < CLAIM_THRESHOLD { format!("; holds for t ≥ 20 s ({}), so the start-up transient decides", pct(late)) } else { String::new() };
+                    if v < CLAIM_THRESHOLD {
+                        "holds".into()
+                    } else if rot_ok.is_empty() {
+                        format!("fails ({}) in every configuration tried{late_txt}", pct(v))
+                    } else {
+                        format!("fails in the baseline ({}){late_txt}; holds after 10 s only with {}", pct(v), list_or_none(&rot_ok))
+                    }
+                },
+            }
+        }
+        None => Claim { no: 3, claim: "rotational error below 5 %", measured: d.failure("baseline"), metric: String::new(), conditions: base_cond.clone(), verdict: "not measured".into() },
+    });
+
+    // (4) most deviation in pitch.
+    let pitch_max: Vec<&str> = d
+        .ablations
+        .iter()
+        .filter(|r| r.result().is_some_and(|x| rot_argmax(x) == 4))
+        .map(|r| r.spec.id)
+        .collect();
+    let pitch_max_n: Vec<&str> = d
+        .ablations
+        .iter()
+        .filter(|r| r.result().is_some_and(|x| rot_argmax_nrmse(x) == 4))
+        .map(|r| r.spec.id)
+        .collect();
+    let n_done = d.ablations.iter().filter(|r| r.result().is_some()).count();
+    rows.push(match d.res("baseline") {
+        Some(b) => {
+            let a = &b.metrics.after_transient;
+            let k = rot_argmax(b);
+            let kn = rot_argmax_nrmse(b);
+            let pub_txt = d.res("all_as_published").map_or_else(|| "failed".to_owned(), |p| format!("{} by RMS, {} by NRMSE", DOF_NAMES[rot_argmax(p)], DOF_NAMES[rot_argmax_nrmse(p)]));
+            Claim {
+                no: 4,
+                claim: "most of the deviation is in pitch",
+                measured: format!(
+                    "RMS φ, θ, ψ = {}°, {}°, {}° → largest {}; NRMSE_range {}, {}, {} → largest {}; all as printed: largest {}; pitch largest in {} (RMS) and {} (NRMSE) of {} finished configurations",
+                    sig(a[3].rms * DEG, 3),
+                    sig(a[4].rms * DEG, 3),
+                    sig(a[5].rms * DEG, 3),
+                    DOF_NAMES[k],
+                    pct(a[3].nrmse_range),
+                    pct(a[4].nrmse_range),
+                    pct(a[5].nrmse_range),
+                    DOF_NAMES[kn],
+                    pub_txt,
+                    pitch_max.len(),
+                    pitch_max_n.len(),
+                    n_done
+                ),
+                metric: "argmax over φ, θ, ψ of the RMS angle error, and of the NRMSE by range of η_d (φ_d spans 2π, θ_d only 2π/3), t ≥ 10 s".into(),
+                conditions: base_cond.clone(),
+                verdict: match (k == 4, kn == 4) {
+                    (true, true) => "holds by both metrics".into(),
+                    (false, true) => format!("holds only when normalised by the desired range (θ largest in {} of {} configurations); in absolute RMS the largest is {}", pitch_max_n.len(), n_done, DOF_NAMES[k]),
+                    (true, false) => format!("holds only in absolute RMS; normalised by range the largest is {}", DOF_NAMES[kn]),
+                    (false, false) => format!("fails: the largest deviation is in {} (RMS) / {} (NRMSE)", DOF_NAMES[k], DOF_NAMES[kn]),
+                },
+            }
+        }
+        None => Claim { no: 4, claim: "most deviation in pitch", measured: d.failure("baseline"), metric: String::new(), conditions: base_cond.clone(), verdict: "not measured".into() },
+    });
+
+    // (5) Eq. 18 reduces the pitch deviation.
+    let th = |id: &str| d.res(id).map(|r| r.metrics.after_transient[4].rms * DEG);
+    let pair = |with: &str, without: &str| -> String {
+        match (th(with), th(without)) {
+            (Some(a), Some(b)) => format!("θ RMS {}° with, {}° without", sig(a, 3), sig(b, 3)),
+            _ => format!(
+                "{} / {}",
+                th(with).map_or(d.failure(with), |v| sig(v, 3)),
+                th(without).map_or(d.failure(without), |v| sig(v, 3))
+            ),
+        }
+    };
+    let printed = (th("alloc_as_published"), th("eq18_as_published_without"));
+    let corrected = (th("alloc_paper_corrected"), th("eq18_corrected_without"));
+    let reduces = |p: (Option<f64>, Option<f64>)| matches!(p, (Some(a), Some(b)) if a < b);
+    rows.push(Claim {
+        no: 5,
+        claim: "the sway–yaw term of Eq. 18 reduces the pitch deviation",
+        measured: format!(
+            "as printed (Eq. 17–20): {}; corrected superposition: {}",
+            pair("alloc_as_published", "eq18_as_published_without"),
+            pair("alloc_paper_corrected", "eq18_corrected_without")
+        ),
+        metric: "RMS pitch error, t ≥ 10 s, allocation with and without the Eq. 18 term (everything else the baseline)".into(),
+        conditions: "baseline loop; allocator as printed (NaN periods hold the last command) or corrected, with/without Eq. 18".into(),
+        verdict: match (reduces(printed), reduces(corrected)) {
+            (true, true) => match d.res("alloc_as_published") {
+                Some(p) if rot_nrmse(p) > CLAIM_THRESHOLD => format!(
+                    "holds, as printed and corrected; but the printed allocation tracks nothing either way (rot NRMSE {} with the term)",
+                    pct(rot_nrmse(p))
+                ),
+                _ => "holds, as printed and corrected".into(),
+            },
+            (true, false) => "holds only for the printed allocation; with the corrected allocation the term does not reduce pitch".into(),
+            (false, true) => "fails as printed; holds only with the corrected form of the term".into(),
+            (false, false) => "fails: the term does not reduce the pitch deviation, printed or corrected".into(),
+        },
+    });
+
+    let mut md = String::from(
+        "| # | claim (paper) | measured | metric | conditions | verdict |\n|---|---|---|---|---|---|\n",
+    );
+    let mut csv =
+        csv_line(&["no", "claim", "measured", "metric", "conditions", "verdict"].map(String::from));
+    for r in &rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | **{}** |",
+            r.no,
+            cell(r.claim),
+            cell(&r.measured),
+            cell(&r.metric),
+            cell(&r.conditions),
+            cell(&r.verdict)
+        );
+        csv.push_str(&csv_line(&[
+            r.no.to_string(),
+            r.claim.into(),
+            r.measured.clone(),
+            r.metric.clone(),
+            r.conditions.clone(),
+            r.verdict.clone(),
+        ]));
+    }
+    Section { markdown: md, csv }
+}

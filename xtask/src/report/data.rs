@@ -1,0 +1,189 @@
+//! The report's data: every closed-loop run, open-loop check, sweep and
+//! sensitivity point, collected once into a typed [`ReportData`] that the
+//! section modules only read. This is the one place of the report that
+//! starts simulations (through `runs`, `checks` and `robustness`).
+
+use std::path::Path;
+
+use hmauv_alloc::{ResidualStats, ThrusterLayout};
+use hmauv_model::VehicleParams;
+use hmauv_scenarios::RunResult;
+
+use super::ReportError;
+use super::metrics::{rot_nrmse, trans_rms};
+use crate::checks::{self, Controllability, EnergyDrift, LabelSwap};
+use crate::format::{pct, sig};
+use crate::robustness::{self, SensPoint, SweepResult};
+use crate::runs::{self, RunRecord, STEP_AMPLITUDE, VEHICLE};
+
+/// Everything the report shows, before any formatting.
+#[derive(Debug, Clone)]
+pub struct ReportData {
+    /// The spiral configurations ([`runs::ablation_specs`] order).
+    pub ablations: Vec<RunRecord>,
+    /// The per-DOF steps of claim 1, x … ψ.
+    pub steps: Vec<RunRecord>,
+    /// Energy drift of the printed C_RB and of explicit Euler.
+    pub energy: EnergyDrift,
+    /// The swapped J labels of Eq. 4/6.
+    pub swap: LabelSwap,
+    /// Residual statistics per allocator name.
+    pub alloc: Vec<(&'static str, ResidualStats)>,
+    /// Rank and conditioning of B.
+    pub ctrl: Controllability,
+    /// The vehicle's parameters.
+    pub params: VehicleParams,
+    /// The vehicle's thruster layout.
+    pub layout: ThrusterLayout,
+    /// The vehicle file as written (reproduced in the appendix).
+    pub vehicle_text: String,
+    /// The Monte Carlo sweeps ([`robustness::cases`] order).
+    pub sweeps: Vec<SweepResult>,
+    /// The sensitivity points ([`robustness::sensitivity`] order).
+    pub sens: Vec<SensPoint>,
+}
+
+impl ReportData {
+    /// The run with this id (ablation or step).
+    pub fn run(&self, id: &str) -> Option<&RunRecord> {
+        self.ablations
+            .iter()
+            .chain(&self.steps)
+            .find(|r| r.spec.id == id)
+    }
+    /// The result of the run with this id, if it finished.
+    pub fn res(&self, id: &str) -> Option<&RunResult> {
+        self.run(id).and_then(RunRecord::result)
+    }
+    /// Why the run with this id has no result, for a table cell.
+    pub fn failure(&self, id: &str) -> String {
+        match self.run(id).map(|r| &r.outcome) {
+            Some(runs::Outcome::Failed(m)) => format!("run `{id}` failed: {m}"),
+            _ => format!("run `{id}` missing"),
+        }
+    }
+    /// The residual statistics of the allocator with this name.
+    pub fn alloc_stat(&self, name: &str) -> Option<&ResidualStats> {
+        self.alloc.iter().find(|(n, _)| *n == name).map(|(_, s)| s)
+    }
+    /// The baseline scenario's conditions (see [`super::conditions`]).
+    pub fn baseline_conditions(&self) -> String {
+        self.run("baseline")
+            .and_then(|r| r.scenario.as_ref())
+            .map(super::conditions::conditions)
+            .unwrap_or_default()
+    }
+    /// The nominal thrust limit, N: the largest |thrust| any thruster of
+    /// the vehicle may give (the sensitivity scales it).
+    pub fn nominal_thrust_limit_n(&self) -> f64 {
+        self.layout
+            .thrusters()
+            .iter()
+            .map(|t| t.thrust_max_n.max(-t.thrust_min_n))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Runs everything the report needs. `progress` receives a line per stage
+/// and per run.
+pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportData, ReportError> {
+    let inp = |e: String| ReportError::Input(e);
+    let vpath = root.join(VEHICLE);
+    let vehicle_text =
+        std::fs::read_to_string(&vpath).map_err(|e| inp(format!("{}: {e}", vpath.display())))?;
+    let params = VehicleParams::load(&vpath).map_err(|e| inp(e.to_string()))?;
+    let layout = ThrusterLayout::from_vehicle(&params, VEHICLE).map_err(|e| inp(e.to_string()))?;
+
+    // The nominal runs and checks and the robustness sweeps run side by side
+    // (the checks are serial; the sweeps fill the other core meanwhile).
+    let (nominal, (sweeps, sens)) = rayon::join(
+        || -> Result<_, ReportError> {
+            let abl_specs = runs::ablation_specs();
+            let step_specs = runs::step_specs();
+            progress(&format!(
+                "running {} spiral configurations and {} step responses (in parallel)",
+                abl_specs.len(),
+                step_specs.len()
+            ));
+            let mut all_specs = abl_specs.clone();
+            all_specs.extend(step_specs.iter().cloned());
+            let mut all = runs::run_all(root, &all_specs);
+            let steps = all.split_off(abl_specs.len());
+            let ablations = all;
+            for r in ablations.iter().chain(&steps) {
+                let status = match &r.outcome {
+                    runs::Outcome::Done(res) if r.spec.group == "step" => {
+                        let i = steps
+                            .iter()
+                            .position(|s| s.spec.id == r.spec.id)
+                            .unwrap_or(0);
+                        let e = res.metrics.after_transient[i].max_abs;
+                        format!(
+                            "stepped DOF max |e| after 10 s: {} ({} of the step)",
+                            sig(e, 3),
+                            pct(e / STEP_AMPLITUDE[i])
+                        )
+                    }
+                    runs::Outcome::Done(res) => format!(
+                        "rot NRMSE {}, trans RMS {} m",
+                        pct(rot_nrmse(res)),
+                        sig(trans_rms(res), 3)
+                    ),
+                    runs::Outcome::Failed(m) => format!("FAILED: {m}"),
+                };
+                progress(&format!("  {:<28} {status}", r.spec.id));
+            }
+            progress(
+                "open-loop checks: energy drift (Eq. 10, 21), J labels (Eq. 4/6), allocation residuals (Eq. 17–20)",
+            );
+            let energy = checks::energy_drift(root).map_err(inp)?;
+            let spiral = ablations
+                .iter()
+                .find(|r| r.spec.id == "baseline")
+                .and_then(|r| r.scenario.as_ref())
+                .and_then(|s| s.trajectory)
+                .ok_or_else(|| inp("baseline scenario has no trajectory".into()))?;
+            let swap = checks::label_swap(&spiral);
+            let alloc = checks::alloc_stats(&layout).map_err(inp)?;
+            let ctrl = checks::controllability(&layout);
+            Ok((ablations, steps, energy, swap, alloc, ctrl))
+        },
+        || {
+            let n_sweep_runs: usize = robustness::cases().len() * 100;
+            progress(&format!(
+                "robustness: {} Monte Carlo sweeps (~{n_sweep_runs} runs) and {} sensitivity runs (in parallel)",
+                robustness::cases().len(),
+                robustness::BANDWIDTHS.len() + robustness::THRUST_SCALES.len()
+            ));
+            let sweeps = robustness::run_sweeps(root);
+            for s in &sweeps {
+                let line = match &s.summary {
+                    Ok(m) => format!(
+                        "pass rate {} ({} of {} completed)",
+                        pct(m.pass_rate),
+                        m.completed,
+                        m.runs
+                    ),
+                    Err(e) => format!("FAILED: {e}"),
+                };
+                progress(&format!("  {:<28} {line}", s.case.file));
+            }
+            let sens = robustness::sensitivity(root);
+            (sweeps, sens)
+        },
+    );
+    let (ablations, steps, energy, swap, alloc, ctrl) = nominal?;
+    Ok(ReportData {
+        ablations,
+        steps,
+        energy,
+        swap,
+        alloc,
+        ctrl,
+        params,
+        layout,
+        vehicle_text,
+        sweeps,
+        sens,
+    })
+}

@@ -1,0 +1,126 @@
+//! The report's figures, drawn with `crate::plots` from the report data:
+//! the paper's Fig. 4–6 for the baseline and the as-printed loop, claim 5's
+//! pitch error, the ablation bars, the sweep histograms and the
+//! sensitivity.
+
+use super::data::ReportData;
+use super::metrics::{rot_nrmse, trans_rms};
+use super::{ReportError, ReportFile};
+use crate::plots::{self, AblationFigure, ActuatorFigure, Bar, DofFigure, TrajectoryFigure};
+use crate::robustness::{HistogramFigure, SensitivityFigure};
+
+/// Every figure as PNG and SVG files.
+pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
+    let mut out = Vec::new();
+    let mut push = |name: &str, r: Result<(Vec<u8>, Vec<u8>), String>| -> Result<(), ReportError> {
+        let (png, svg) = r.map_err(|message| ReportError::Figure {
+            name: name.into(),
+            message,
+        })?;
+        out.push(ReportFile {
+            path: format!("figures/{name}.png"),
+            bytes: png,
+        });
+        out.push(ReportFile {
+            path: format!("figures/{name}.svg"),
+            bytes: svg,
+        });
+        Ok(())
+    };
+    for (id, stem, what) in [
+        (
+            "baseline",
+            "baseline",
+            "baseline (corrected PID, exact allocation)",
+        ),
+        ("all_as_published", "as_published", "everything as printed"),
+    ] {
+        let Some(rec) = d.run(id) else { continue };
+        if rec.log.is_empty() {
+            continue;
+        }
+        let log = &rec.log;
+        let t1 = format!("Fig. 4: spiral, desired vs simulated — {what}");
+        push(
+            &format!("{stem}_trajectory"),
+            plots::render(&TrajectoryFigure { log, title: &t1 }),
+        )?;
+        let t2 = format!("Fig. 5: surge, sway, heave — {what}");
+        push(
+            &format!("{stem}_translation"),
+            plots::render(&DofFigure {
+                log,
+                first_dof: 0,
+                title: &t2,
+            }),
+        )?;
+        let t3 = format!("Fig. 6: roll, pitch, yaw — {what}");
+        push(
+            &format!("{stem}_rotation"),
+            plots::render(&DofFigure {
+                log,
+                first_dof: 3,
+                title: &t3,
+            }),
+        )?;
+        let t4 = format!("Thrusts and tilt angles — {what}");
+        push(
+            &format!("{stem}_actuators"),
+            plots::render(&ActuatorFigure { log, title: &t4 }),
+        )?;
+    }
+    let lines = |pairs: [(&str, &str); 2]| -> Vec<plots::Line> {
+        pairs
+            .iter()
+            .enumerate()
+            .filter_map(|(k, (id, name))| {
+                d.run(id)
+                    .filter(|r| !r.log.is_empty())
+                    .map(|r| plots::pitch_error_line(name, &r.log, if k == 0 { 0 } else { 1 }))
+            })
+            .collect()
+    };
+    let eq18 = plots::PanelsFigure {
+        title: "Claim 5: pitch error with and without the sway–yaw term of Eq. 18".into(),
+        panels: vec![
+            (
+                "allocation as printed (Eq. 17–20)".into(),
+                "time t, s".into(),
+                "pitch error e_θ, deg".into(),
+                lines([
+                    ("alloc_as_published", "with Eq. 18"),
+                    ("eq18_as_published_without", "without Eq. 18"),
+                ]),
+            ),
+            (
+                "corrected superposition".into(),
+                "time t, s".into(),
+                "pitch error e_θ, deg".into(),
+                lines([
+                    ("alloc_paper_corrected", "with the sway–yaw couple"),
+                    ("eq18_corrected_without", "without"),
+                ]),
+            ),
+        ],
+    };
+    push("eq18_pitch", plots::render(&eq18))?;
+    let bars: Vec<Bar> = d
+        .ablations
+        .iter()
+        .map(|r| Bar {
+            label: r.spec.id.to_owned(),
+            rot_pct: r.result().map(|x| 100.0 * rot_nrmse(x)),
+            trans_m: r.result().map(trans_rms),
+        })
+        .collect();
+    push("ablations", plots::render(&AblationFigure { bars: &bars }))?;
+    push(
+        "robustness_histograms",
+        plots::render(&HistogramFigure { sweeps: &d.sweeps }),
+    )?;
+    push(
+        "sensitivity",
+        plots::render(&SensitivityFigure { points: &d.sens }),
+    )?;
+    Ok(out)
+}

@@ -1,0 +1,144 @@
+//! Numbers derived from a run's metrics for the tables (no simulation):
+//! the report's summary figures of a [`RunResult`], and per-DOF metrics
+//! over a later window than the runner's, computed from the time series.
+
+use hmauv_scenarios::metrics::MetricsAccumulator;
+use hmauv_scenarios::{DofMetrics, LogRow, RunResult};
+
+use crate::format::DEG_PER_RAD;
+use crate::runs::RunRecord;
+
+/// Start of the tables' late window ("t ≥ 20 s"), s: the configurations
+/// compared once the start-up transient is over.
+pub const LATE_WINDOW_S: f64 = 20.0;
+
+/// RMS of DOF i after the transient, in m or deg.
+pub fn rms_disp(m: &DofMetrics, i: usize) -> f64 {
+    if i >= 3 { m.rms * DEG_PER_RAD } else { m.rms }
+}
+
+/// The rotational DOF (3, 4, 5) with the largest RMS after the transient.
+pub fn rot_argmax(r: &RunResult) -> usize {
+    let a = &r.metrics.after_transient;
+    (3..6)
+        .max_by(|&i, &j| a[i].rms.total_cmp(&a[j].rms))
+        .unwrap_or(4)
+}
+
+/// The rotational DOF with the largest NRMSE by range after the transient.
+pub fn rot_argmax_nrmse(r: &RunResult) -> usize {
+    let a = &r.metrics.after_transient;
+    (3..6)
+        .max_by(|&i, &j| a[i].nrmse_range.total_cmp(&a[j].nrmse_range))
+        .unwrap_or(4)
+}
+
+/// Largest translational RMS after the transient, m.
+pub fn trans_rms(r: &RunResult) -> f64 {
+    r.metrics.translational_rms_max_m()
+}
+
+/// Largest rotational NRMSE by range after the transient (claim 3).
+pub fn rot_nrmse(r: &RunResult) -> f64 {
+    r.metrics.rotational_nrmse_range_max()
+}
+
+/// Largest rotational NRMSE by the RMS of η_d after the transient.
+pub fn rot_nrmse_rms(r: &RunResult) -> f64 {
+    r.metrics.after_transient[3..]
+        .iter()
+        .map(|m| m.nrmse_rms)
+        .fold(f64::NAN, f64::max)
+}
+
+/// The metrics of an empty window: NaN (a zero would read as perfect
+/// tracking).
+pub const NO_METRICS: DofMetrics = DofMetrics {
+    rms: f64::NAN,
+    max_abs: f64::NAN,
+    nrmse_range: f64::NAN,
+    nrmse_rms: f64::NAN,
+    ise: f64::NAN,
+    samples: 0,
+};
+
+/// Per-DOF metrics over t ≥ `t0_s` from a log, for the windows the runner
+/// does not keep: the scenarios crate's own accumulator fed with the log's
+/// rows, the window start as its transient (so the error, the wrapping of
+/// the angles and the order of summation are the runner's). Every field is
+/// NaN when no sample lies in the window (no run, or a run that stopped
+/// before `t0_s`).
+pub fn window_metrics(log: &[LogRow], control_period_s: f64, t0_s: f64) -> [DofMetrics; 6] {
+    let mut acc = MetricsAccumulator::new(control_period_s, t0_s);
+    for r in log {
+        // The attitude-angle metrics are not read from this window.
+        acc.push(r.t_s, &r.eta_d, &r.eta, 0.0);
+    }
+    acc.finish()
+        .after_transient
+        .map(|m| if m.samples == 0 { NO_METRICS } else { m })
+}
+
+/// [`window_metrics`] of a run's log over t ≥ [`LATE_WINDOW_S`] (NaN
+/// without a log).
+pub fn late_window(r: &RunRecord) -> [DofMetrics; 6] {
+    let period = r
+        .scenario
+        .as_ref()
+        .map_or(f64::NAN, |s| s.simulation.control_period_s);
+    window_metrics(&r.log, period, LATE_WINDOW_S)
+}
+
+/// The largest RMS over x, y, z of a window, m (NaN if none).
+pub fn window_trans_rms(w: &[DofMetrics; 6]) -> f64 {
+    w[..3].iter().map(|m| m.rms).fold(f64::NAN, f64::max)
+}
+
+/// The largest NRMSE by range over φ, θ, ψ of a window (NaN if none).
+pub fn window_rot_nrmse(w: &[DofMetrics; 6]) -> f64 {
+    w[3..]
+        .iter()
+        .map(|m| m.nrmse_range)
+        .fold(f64::NAN, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(t: f64, xd: f64, x: f64) -> LogRow {
+        LogRow {
+            t_s: t,
+            eta: [x, 0.0, 0.0, 0.0, 0.0, 0.0],
+            eta_d: [xd, 0.0, 0.0, 0.0, 0.0, 0.0],
+            nu: [0.0; 6],
+            tau_cmd: [0.0; 6],
+            tau_applied: [0.0; 6],
+            thrust_n: [0.0; 3],
+            tilt_rad: [0.0; 3],
+        }
+    }
+
+    /// Window metrics against a hand computation: constant error 0.1 m in
+    /// x over a desired range of 2 m gives RMS 0.1, NRMSE 0.05; samples
+    /// before t0 are ignored; a constant desired signal has no NRMSE.
+    #[test]
+    fn val_window_metrics_hand() {
+        let log = [row(0.0, 0.0, 5.0), row(1.0, -1.0, -1.1), row(2.0, 1.0, 0.9)];
+        let w = window_metrics(&log, 0.01, 1.0);
+        approx::assert_relative_eq!(w[0].rms, 0.1, max_relative = 1e-12);
+        approx::assert_relative_eq!(w[0].nrmse_range, 0.05, max_relative = 1e-12);
+        assert!(w[4].nrmse_range.is_nan());
+        approx::assert_relative_eq!(window_trans_rms(&w), 0.1, max_relative = 1e-12);
+    }
+
+    /// An empty window gives NaN, not zero (a zero would read as perfect
+    /// tracking).
+    #[test]
+    fn val_window_metrics_empty_is_nan() {
+        let w = window_metrics(&[row(0.0, 0.0, 1.0)], 0.01, 20.0);
+        assert!(w.iter().all(|m| m.rms.is_nan() && m.nrmse_range.is_nan()));
+        assert!(window_trans_rms(&w).is_nan() && window_rot_nrmse(&w).is_nan());
+        assert!(window_metrics(&[], 0.01, 0.0)[0].rms.is_nan());
+    }
+}

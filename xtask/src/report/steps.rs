@@ -1,0 +1,98 @@
+//! Claim 1's per-DOF steps: the stepped DOF's error and the largest
+//! coupling into the others.
+
+use std::fmt::Write as _;
+
+use hmauv_scenarios::metrics::DOF_NAMES;
+
+use super::Section;
+use super::data::ReportData;
+use crate::format::{csv_line, pct, sig};
+use crate::runs::STEP_AMPLITUDE;
+
+/// The steps' table and CSV.
+pub fn section(d: &ReportData) -> Section {
+    Section {
+        markdown: table(d),
+        csv: csv(d),
+    }
+}
+
+/// The steps' table (REPORT.md, under claim 1).
+fn table(d: &ReportData) -> String {
+    let mut md = String::from(
+        "| step | max \\|e\\| of the stepped DOF for t ≥ 10 s | relative to the step | largest other-DOF RMS for t ≥ 10 s | status |\n|---|---|---|---|---|\n",
+    );
+    for (i, r) in d.steps.iter().enumerate() {
+        let unit = if i < 3 { "m" } else { "rad" };
+        match r.result() {
+            Some(x) => {
+                let a = &x.metrics.after_transient;
+                let (j, other) = (0..6)
+                    .filter(|&j| j != i)
+                    .map(|j| (j, a[j].rms))
+                    .max_by(|p, q| p.1.total_cmp(&q.1))
+                    .unwrap_or((0, 0.0));
+                let _ = writeln!(
+                    md,
+                    "| {} | {} {unit} | {} | {} {} ({}) | ok |",
+                    r.spec.label,
+                    sig(a[i].max_abs, 3),
+                    pct(a[i].max_abs / STEP_AMPLITUDE[i]),
+                    sig(other, 3),
+                    if j < 3 { "m" } else { "rad" },
+                    DOF_NAMES[j]
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    md,
+                    "| {} | — | — | — | **{}** |",
+                    r.spec.label,
+                    d.failure(r.spec.id)
+                );
+            }
+        }
+    }
+    md
+}
+
+/// steps.csv.
+fn csv(d: &ReportData) -> String {
+    let mut csv = csv_line(
+        &[
+            "id",
+            "dof",
+            "amplitude",
+            "status",
+            "rms_x",
+            "rms_y",
+            "rms_z",
+            "rms_phi",
+            "rms_theta",
+            "rms_psi",
+            "max_abs_stepped",
+        ]
+        .map(String::from),
+    );
+    for (i, r) in d.steps.iter().enumerate() {
+        let mut f = vec![
+            r.spec.id.to_owned(),
+            DOF_NAMES[i].into(),
+            sig(STEP_AMPLITUDE[i], 6),
+        ];
+        match r.result() {
+            Some(x) => {
+                f.push("ok".into());
+                f.extend(x.metrics.after_transient.iter().map(|m| sig(m.rms, 6)));
+                f.push(sig(x.metrics.after_transient[i].max_abs, 6));
+            }
+            None => {
+                f.push(d.failure(r.spec.id));
+                f.extend(std::iter::repeat_n(String::new(), 7));
+            }
+        }
+        csv.push_str(&csv_line(&f));
+    }
+    csv
+}
