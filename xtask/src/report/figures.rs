@@ -6,27 +6,30 @@
 use super::data::ReportData;
 use super::metrics::{rot_nrmse, trans_rms};
 use super::{ReportError, ReportFile};
-use crate::plots::{self, AblationFigure, ActuatorFigure, Bar, DofFigure, TrajectoryFigure};
-use crate::robustness::{HistogramFigure, SensitivityFigure};
+use crate::plots::{
+    self, AblationFigure, ActuatorFigure, Bar, DofFigure, HistogramFigure, PlotError,
+    SensitivityFigure, TrajectoryFigure,
+};
 
 /// Every figure as PNG and SVG files.
 pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
     let mut out = Vec::new();
-    let mut push = |name: &str, r: Result<(Vec<u8>, Vec<u8>), String>| -> Result<(), ReportError> {
-        let (png, svg) = r.map_err(|message| ReportError::Figure {
-            name: name.into(),
-            message,
-        })?;
-        out.push(ReportFile {
-            path: format!("figures/{name}.png"),
-            bytes: png,
-        });
-        out.push(ReportFile {
-            path: format!("figures/{name}.svg"),
-            bytes: svg,
-        });
-        Ok(())
-    };
+    let mut push =
+        |name: &str, r: Result<(Vec<u8>, Vec<u8>), PlotError>| -> Result<(), ReportError> {
+            let (png, svg) = r.map_err(|source| ReportError::Figure {
+                name: name.into(),
+                source,
+            })?;
+            out.push(ReportFile {
+                path: format!("figures/{name}.png"),
+                bytes: png,
+            });
+            out.push(ReportFile {
+                path: format!("figures/{name}.svg"),
+                bytes: svg,
+            });
+            Ok(())
+        };
     for (id, stem, what) in [
         (
             "baseline",
@@ -120,7 +123,10 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
     )?;
     push(
         "sensitivity",
-        plots::render(&SensitivityFigure { points: &d.sens }),
+        plots::render(&SensitivityFigure {
+            points: &d.sens,
+            nominal_thrust_n: d.nominal_thrust_limit_n(),
+        }),
     )?;
     Ok(out)
 }

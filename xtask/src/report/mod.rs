@@ -46,18 +46,19 @@ pub struct Report {
 
 /// Why the report could not be generated (a failing *run* is not an error:
 /// it is a finding in the tables).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     /// A bundled input (vehicle, layout) could not be read.
     #[error("input: {0}")]
     Input(String),
     /// A figure could not be drawn.
-    #[error("figure {name}: {message}")]
+    #[error("figure {name}: {source}")]
     Figure {
         /// Figure file stem.
         name: String,
         /// What failed.
-        message: String,
+        #[source]
+        source: crate::plots::PlotError,
     },
 }
 
