@@ -1,4 +1,4 @@
-//! `cargo xtask bench` (issue 7, "Speed"): the Rust closed loop timed on
+//! `cargo xtask bench`: the Rust closed loop timed on
 //! one scenario with the quaternion and the Euler-angle attitude state (no
 //! logging; median of repeated runs after a warm-up), the parallel
 //! throughput (rayon over independent runs on all cores), and the numpy
@@ -12,8 +12,39 @@ use std::path::Path;
 use std::time::Instant;
 
 use hmauv_scenarios::config::AttitudeMode;
-use hmauv_scenarios::{Scenario, Setup};
+use hmauv_scenarios::{RunError, Scenario, ScenarioError, Setup};
 use rayon::prelude::*;
+
+/// Why a benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// The benchmark scenario could not be loaded or set up.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A timed run stopped early.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// `python3` could not be started.
+    #[error("python3 not runnable: {0}")]
+    PythonNotRunnable(#[source] std::io::Error),
+    /// The numpy reference exited with an error.
+    #[error("speed.py exited with {status}: {last_line}")]
+    PythonFailed {
+        /// Its exit status.
+        status: std::process::ExitStatus,
+        /// The last line of its standard error.
+        last_line: String,
+    },
+    /// The numpy reference printed no JSON line.
+    #[error("speed.py output not JSON ({source}): {line}")]
+    NotJson {
+        /// The parser's error.
+        #[source]
+        source: serde_json::Error,
+        /// The line it printed last.
+        line: String,
+    },
+}
 
 /// The benchmark scenario (the numpy reference supports it).
 pub const BENCH_SCENARIO: &str = "bench/python/spiral_check.toml";
@@ -47,26 +78,26 @@ impl LoopTiming {
     }
 }
 
-fn load(root: &Path, attitude: AttitudeMode) -> Result<Scenario, String> {
-    let mut sc = Scenario::load(&root.join(BENCH_SCENARIO)).map_err(|e| e.to_string())?;
+fn load(root: &Path, attitude: AttitudeMode) -> Result<Scenario, BenchError> {
+    let mut sc = Scenario::load(&root.join(BENCH_SCENARIO))?;
     sc.spec.simulation.attitude = attitude;
-    sc.validate().map_err(|e| e.to_string())?;
+    sc.validate()?;
     Ok(sc)
 }
 
 /// One run; returns (wall s, integration steps). With `csv_log`, every
 /// control period is logged and the log is serialised to the CSV that
 /// `hmauv run` writes (in memory: the disk is not timed).
-fn timed_run(sc: &Scenario, csv_log: bool) -> Result<(f64, u64), String> {
-    let mut setup = Setup::from_scenario(sc).map_err(|e| e.to_string())?;
+fn timed_run(sc: &Scenario, csv_log: bool) -> Result<(f64, u64), BenchError> {
+    let mut setup = Setup::from_scenario(sc)?;
     let t = Instant::now();
     let r = if csv_log {
         let mut log = Vec::new();
-        let r = hmauv_scenarios::run(&mut setup, Some(&mut log)).map_err(|e| e.to_string())?;
+        let r = hmauv_scenarios::run(&mut setup, Some(&mut log))?;
         std::hint::black_box(hmauv_scenarios::output::timeseries_csv(&log));
         r
     } else {
-        hmauv_scenarios::run(&mut setup, None).map_err(|e| e.to_string())?
+        hmauv_scenarios::run(&mut setup, None)?
     };
     Ok((t.elapsed().as_secs_f64(), r.integration_steps))
 }
@@ -76,7 +107,7 @@ pub fn time_loop(
     root: &Path,
     attitude: AttitudeMode,
     repeats: usize,
-) -> Result<LoopTiming, String> {
+) -> Result<LoopTiming, BenchError> {
     time_runs(root, attitude, repeats, false)
 }
 
@@ -85,7 +116,7 @@ pub fn time_logged_loop(
     root: &Path,
     attitude: AttitudeMode,
     repeats: usize,
-) -> Result<LoopTiming, String> {
+) -> Result<LoopTiming, BenchError> {
     time_runs(root, attitude, repeats, true)
 }
 
@@ -94,7 +125,7 @@ fn time_runs(
     attitude: AttitudeMode,
     repeats: usize,
     csv_log: bool,
-) -> Result<LoopTiming, String> {
+) -> Result<LoopTiming, BenchError> {
     let sc = load(root, attitude)?;
     let (_, steps) = timed_run(&sc, csv_log)?;
     let mut walls = Vec::with_capacity(repeats.max(1));
@@ -114,40 +145,46 @@ fn time_runs(
 /// returns (total integration steps, wall s). As for the serial timing, the
 /// set-up (vehicle file, gains, allocator) is excluded: the runs' setups are
 /// built first, then only the runs are timed.
-pub fn throughput(root: &Path, attitude: AttitudeMode, runs: usize) -> Result<(u64, f64), String> {
+pub fn throughput(
+    root: &Path,
+    attitude: AttitudeMode,
+    runs: usize,
+) -> Result<(u64, f64), BenchError> {
     let sc = load(root, attitude)?;
     timed_run(&sc, false)?; // warm-up
     let mut setups = (0..runs)
-        .map(|_| Setup::from_scenario(&sc).map_err(|e| e.to_string()))
-        .collect::<Result<Vec<_>, String>>()?;
+        .map(|_| Setup::from_scenario(&sc))
+        .collect::<Result<Vec<_>, _>>()?;
     let t = Instant::now();
-    let steps: Result<Vec<u64>, String> = setups
+    let steps: Result<Vec<u64>, RunError> = setups
         .par_iter_mut()
-        .map(|s| {
-            hmauv_scenarios::run(s, None)
-                .map(|r| r.integration_steps)
-                .map_err(|e| e.to_string())
-        })
+        .map(|s| hmauv_scenarios::run(s, None).map(|r| r.integration_steps))
         .collect();
     let wall = t.elapsed().as_secs_f64();
     Ok((steps?.iter().sum(), wall))
 }
 
 /// The numpy reference's JSON line, or why it was skipped.
-pub fn numpy(root: &Path, repeats: usize) -> Result<serde_json::Value, String> {
+pub fn numpy(root: &Path, repeats: usize) -> Result<serde_json::Value, BenchError> {
     let out = std::process::Command::new("python3")
         .arg(root.join("bench/python/speed.py"))
         .arg(root.join(BENCH_SCENARIO))
         .arg("--repeats")
         .arg(repeats.max(1).to_string())
         .output()
-        .map_err(|e| format!("python3 not runnable: {e}"))?;
+        .map_err(BenchError::PythonNotRunnable)?;
     if !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr);
         let last = err.lines().last().unwrap_or("").trim().to_owned();
-        return Err(format!("speed.py exited with {}: {last}", out.status));
+        return Err(BenchError::PythonFailed {
+            status: out.status,
+            last_line: last,
+        });
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let line = text.lines().last().unwrap_or("");
-    serde_json::from_str(line).map_err(|e| format!("speed.py output not JSON ({e}): {line}"))
+    serde_json::from_str(line).map_err(|source| BenchError::NotJson {
+        source,
+        line: line.to_owned(),
+    })
 }

@@ -5,19 +5,33 @@
 use std::path::Path;
 
 use hmauv_alloc::{
-    Allocator, AsPublished, Constrained, Exact, PaperCorrected, ResidualStats, ThrusterLayout,
-    WrenchBox, residual_stats,
+    AllocError, Allocator, AsPublished, Constrained, Exact, PaperCorrected, ResidualStats,
+    ThrusterLayout, WrenchBox, residual_stats,
 };
-use hmauv_model::dynamics::QuatState;
+use hmauv_model::dynamics::{DynamicsError, QuatState};
 use hmauv_model::frames::{euler_rate_from_body_rate, rotation_ned_from_body};
 use hmauv_model::{
     BodyVelocity, BodyWrench, CoriolisModel, EulerState, EulerZyx, FixedStep, Jacobian, NedPose,
-    QuatDynamics, Vehicle, VehicleParams,
+    ParamError, QuatDynamics, Vehicle, VehicleParams,
 };
 use hmauv_scenarios::{Trajectory, TrajectorySpec};
 use nalgebra::{Vector3, Vector6};
 
 use crate::runs::VEHICLE;
+
+/// Why an open-loop check could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CheckError {
+    /// The vehicle file could not be read or the vehicle built.
+    #[error(transparent)]
+    Vehicle(#[from] ParamError),
+    /// The open-loop integration failed.
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// An allocator could not be built or refused a wrench.
+    #[error(transparent)]
+    Alloc(#[from] AllocError),
+}
 
 /// Initial body velocity of the energy test: [u v w p q r] in m/s, rad/s
 /// (every DOF moving, so every block of C(ν) is exercised).
@@ -43,18 +57,21 @@ pub struct EnergyDrift {
     pub eq10_euler: f64,
 }
 
-fn undamped(root: &Path) -> Result<VehicleParams, String> {
+fn undamped(root: &Path) -> Result<VehicleParams, CheckError> {
     let path = root.join(VEHICLE);
-    let mut p = VehicleParams::load(&path).map_err(|e| e.to_string())?;
+    let mut p = VehicleParams::load(&path)?;
     p.damping.linear = [0.0; 6];
     p.damping.quadratic = [0.0; 6];
     Ok(p)
 }
 
-fn drift(params: &VehicleParams, model: CoriolisModel, scheme: FixedStep) -> Result<f64, String> {
-    let vehicle = Vehicle::new(params.clone(), &format!("{VEHICLE} (damping zeroed)"))
-        .map_err(|e| e.to_string())?
-        .with_coriolis(model);
+fn drift(
+    params: &VehicleParams,
+    model: CoriolisModel,
+    scheme: FixedStep,
+) -> Result<f64, CheckError> {
+    let vehicle =
+        Vehicle::new(params.clone(), &format!("{VEHICLE} (damping zeroed)"))?.with_coriolis(model);
     let nu0 = BodyVelocity(Vector6::from_column_slice(&ENERGY_NU0));
     let x0 = QuatState::from_euler(&EulerState {
         eta: NedPose(Vector6::zeros()),
@@ -67,16 +84,14 @@ fn drift(params: &VehicleParams, model: CoriolisModel, scheme: FixedStep) -> Res
         current: None,
     };
     let n = (ENERGY_DURATION_S / ENERGY_STEP_S).round() as u64;
-    let x = scheme
-        .integrate(&sys, 0.0, ENERGY_STEP_S, n, &x0)
-        .map_err(|e| e.to_string())?;
+    let x = scheme.integrate(&sys, 0.0, ENERGY_STEP_S, n, &x0)?;
     let nu1 = QuatState::from_vector(&x).nu;
     let t0 = vehicle.kinetic_energy_j(&nu0);
     Ok((vehicle.kinetic_energy_j(&nu1) - t0) / t0)
 }
 
 /// The energy test (see [`EnergyDrift`]).
-pub fn energy_drift(root: &Path) -> Result<EnergyDrift, String> {
+pub fn energy_drift(root: &Path) -> Result<EnergyDrift, CheckError> {
     let p = undamped(root)?;
     Ok(EnergyDrift {
         correct_rk4: drift(&p, CoriolisModel::SkewSymmetric, FixedStep::Rk4)?,
@@ -139,42 +154,32 @@ pub const ALLOC_SEED: u64 = 5;
 pub const ALLOC_SAMPLES: usize = 20_000;
 
 /// Residual statistics of every allocator over the default wrench box.
-pub fn alloc_stats(layout: &ThrusterLayout) -> Result<Vec<(&'static str, ResidualStats)>, String> {
+pub fn alloc_stats(
+    layout: &ThrusterLayout,
+) -> Result<Vec<(&'static str, ResidualStats)>, CheckError> {
     let mut out = Vec::new();
     let mut list: Vec<(&'static str, Box<dyn Allocator>)> = vec![
-        (
-            "as_published",
-            Box::new(AsPublished::new(layout.clone()).map_err(|e| e.to_string())?),
-        ),
+        ("as_published", Box::new(AsPublished::new(layout.clone())?)),
         (
             "as_published_without_eq18",
-            Box::new(
-                AsPublished::new(layout.clone())
-                    .map_err(|e| e.to_string())?
-                    .with_eq18(false),
-            ),
+            Box::new(AsPublished::new(layout.clone())?.with_eq18(false)),
         ),
         (
             "paper_corrected",
-            Box::new(PaperCorrected::new(layout.clone()).map_err(|e| e.to_string())?),
+            Box::new(PaperCorrected::new(layout.clone())?),
         ),
         (
             "paper_corrected_without_eq18",
-            Box::new(
-                PaperCorrected::new(layout.clone())
-                    .map_err(|e| e.to_string())?
-                    .with_eq18(false),
-            ),
+            Box::new(PaperCorrected::new(layout.clone())?.with_eq18(false)),
         ),
         ("exact", Box::new(Exact::new(layout.clone()))),
         (
             "constrained",
-            Box::new(Constrained::new(layout.clone(), 0.01).map_err(|e| e.to_string())?),
+            Box::new(Constrained::new(layout.clone(), 0.01)?),
         ),
     ];
     for (name, a) in list.iter_mut() {
-        let s = residual_stats(a.as_mut(), ALLOC_SAMPLES, ALLOC_SEED, &WrenchBox::default())
-            .map_err(|e| e.to_string())?;
+        let s = residual_stats(a.as_mut(), ALLOC_SAMPLES, ALLOC_SEED, &WrenchBox::default())?;
         out.push((*name, s));
     }
     Ok(out)

@@ -15,8 +15,57 @@
 //!   ratio (see the `bench` module).
 //! * `help`: lists the tasks.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
+
+/// Why a task failed.
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    /// An option the task does not know.
+    #[error("unknown option `{0}`")]
+    UnknownOption(String),
+    /// An option given without its value, or with one that does not parse.
+    #[error("{option} needs {what}")]
+    MissingValue {
+        /// The option.
+        option: &'static str,
+        /// What it needs.
+        what: &'static str,
+    },
+    /// `--shard i/n` that is not two numbers with 0 <= i < n.
+    #[error("--shard {arg}: {why}")]
+    Shard {
+        /// As given.
+        arg: String,
+        /// What is wrong.
+        why: &'static str,
+    },
+    /// The report could not be generated.
+    #[error(transparent)]
+    Report(#[from] xtask::ReportError),
+    /// A report file or folder could not be written.
+    #[error("{}: {source}", path.display())]
+    Write {
+        /// The file or folder.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A sweep failed (`hmauv_scenarios::sweep::run_to_dir` reports its
+    /// error as text).
+    #[error("{}: {message}", path.display())]
+    Sweep {
+        /// The sweep file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+    /// A benchmark could not run.
+    #[error(transparent)]
+    Bench(#[from] xtask::bench::BenchError),
+}
 
 const USAGE: &str = "usage: cargo xtask <task> [options]
 
@@ -35,14 +84,17 @@ tasks:
   help     this list
 ";
 
-fn report() -> Result<(), String> {
+fn report() -> Result<(), CliError> {
     let start = Instant::now();
     let root = xtask::workspace_root();
     let out = root.join("reports");
     println!("xtask report: workspace {}", root.display());
     let progress = |s: &str| println!("  [{:5.1} s] {s}", start.elapsed().as_secs_f64());
-    let report = xtask::generate(&root, &progress).map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(out.join("figures")).map_err(|e| format!("{}: {e}", out.display()))?;
+    let report = xtask::generate(&root, &progress)?;
+    std::fs::create_dir_all(out.join("figures")).map_err(|source| CliError::Write {
+        path: out.clone(),
+        source,
+    })?;
     let mut changed = 0;
     for f in &report.files {
         let path = out.join(&f.path);
@@ -50,7 +102,7 @@ fn report() -> Result<(), String> {
             continue;
         }
         hmauv_scenarios::output::write_atomic(&path, &f.bytes)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|source| CliError::Write { path, source })?;
         changed += 1;
     }
     // Remove stale outputs of an earlier version (only the kinds we write).
@@ -81,23 +133,21 @@ fn report() -> Result<(), String> {
     Ok(())
 }
 
-fn parse_shard(s: &str) -> Result<(usize, usize), String> {
-    let (i, n) = s
-        .split_once('/')
-        .ok_or_else(|| format!("--shard {s}: expected i/n"))?;
-    let i = i
-        .parse()
-        .map_err(|_| format!("--shard {s}: i is not a number"))?;
-    let n = n
-        .parse()
-        .map_err(|_| format!("--shard {s}: n is not a number"))?;
+fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
+    let bad = |why| CliError::Shard {
+        arg: s.to_owned(),
+        why,
+    };
+    let (i, n) = s.split_once('/').ok_or_else(|| bad("expected i/n"))?;
+    let i = i.parse().map_err(|_| bad("i is not a number"))?;
+    let n = n.parse().map_err(|_| bad("n is not a number"))?;
     if n == 0 || i >= n {
-        return Err(format!("--shard {s}: need 0 <= i < n"));
+        return Err(bad("need 0 <= i < n"));
     }
     Ok((i, n))
 }
 
-fn sweep(args: &[String]) -> Result<(), String> {
+fn sweep(args: &[String]) -> Result<(), CliError> {
     let root = xtask::workspace_root();
     let mut files = Vec::new();
     let mut out = None;
@@ -106,13 +156,20 @@ fn sweep(args: &[String]) -> Result<(), String> {
     while let Some(a) = it.next() {
         match a.as_str() {
             "--out" => {
-                out = Some(std::path::PathBuf::from(
-                    it.next().ok_or("--out needs a directory")?,
-                ))
+                out = Some(PathBuf::from(it.next().ok_or(CliError::MissingValue {
+                    option: "--out",
+                    what: "a directory",
+                })?))
             }
-            "--shard" => shard = Some(parse_shard(it.next().ok_or("--shard needs i/n")?)?),
-            s if s.starts_with("--") => return Err(format!("unknown option `{s}`")),
-            f => files.push(std::path::PathBuf::from(f)),
+            "--shard" => {
+                let arg = it.next().ok_or(CliError::MissingValue {
+                    option: "--shard",
+                    what: "i/n",
+                })?;
+                shard = Some(parse_shard(arg)?);
+            }
+            s if s.starts_with("--") => return Err(CliError::UnknownOption(s.to_owned())),
+            f => files.push(PathBuf::from(f)),
         }
     }
     if files.is_empty() {
@@ -130,8 +187,12 @@ fn sweep(args: &[String]) -> Result<(), String> {
             None => root.join("target/sweeps").join(&name),
         };
         let start = Instant::now();
-        let done = hmauv_scenarios::sweep::run_to_dir(f, &dir, shard, true)
-            .map_err(|e| format!("{}: {e}", f.display()))?;
+        let done = hmauv_scenarios::sweep::run_to_dir(f, &dir, shard, true).map_err(|message| {
+            CliError::Sweep {
+                path: f.clone(),
+                message,
+            }
+        })?;
         let wall = start.elapsed().as_secs_f64();
         println!("{}", done.line);
         println!(
@@ -146,7 +207,7 @@ fn sweep(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-fn bench(args: &[String]) -> Result<(), String> {
+fn bench(args: &[String]) -> Result<(), CliError> {
     use hmauv_scenarios::config::AttitudeMode;
     use xtask::bench;
     let mut repeats = 15;
@@ -154,17 +215,20 @@ fn bench(args: &[String]) -> Result<(), String> {
     let mut np_repeats = 3;
     let mut it = args.iter();
     while let Some(a) = it.next() {
-        let mut num = |what: &str| -> Result<usize, String> {
+        let mut num = |option: &'static str| -> Result<usize, CliError> {
             it.next()
                 .and_then(|v| v.parse().ok())
                 .filter(|v: &usize| *v >= 1)
-                .ok_or_else(|| format!("{what} needs a whole number >= 1"))
+                .ok_or(CliError::MissingValue {
+                    option,
+                    what: "a whole number >= 1",
+                })
         };
         match a.as_str() {
             "--repeats" => repeats = num("--repeats")?,
             "--parallel-runs" => par_runs = num("--parallel-runs")?,
             "--numpy-repeats" => np_repeats = num("--numpy-repeats")?,
-            s => return Err(format!("unknown option `{s}`")),
+            s => return Err(CliError::UnknownOption(s.to_owned())),
         }
     }
     let root = xtask::workspace_root();

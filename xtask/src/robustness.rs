@@ -1,5 +1,4 @@
-//! The robustness section of the report (issue 6 §2): the eight Monte Carlo
-//! sweeps of `sweeps/` (the tuned PID and the sliding-mode controller under
+//! The robustness runs of the report: the eight Monte Carlo sweeps of `sweeps/` (the tuned PID and the sliding-mode controller under
 //! ±10 %, ±20 % model uncertainty and 0.1, 0.3 m/s currents), run
 //! in-process with `hmauv_scenarios::sweep`, and the sensitivity of the
 //! spiral's errors to the PID bandwidth and to the thrust limit.
@@ -10,10 +9,10 @@
 
 use std::path::Path;
 
-use hmauv_alloc::ThrusterLayout;
+use hmauv_alloc::{LayoutError, ThrusterLayout};
 use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
 use hmauv_scenarios::sweep::{Sweep, SweepSummary, run_indices, summarize};
-use hmauv_scenarios::{Scenario, Setup};
+use hmauv_scenarios::{RunError, Scenario, ScenarioError, Setup};
 use rayon::prelude::*;
 
 use crate::thresholds::CLAIM_THRESHOLD;
@@ -77,7 +76,7 @@ pub struct SweepResult {
     /// Base scenario file (as named in the sweep file).
     pub scenario: String,
     /// The summary, or why the sweep could not start.
-    pub summary: Result<SweepSummary, String>,
+    pub summary: Result<SweepSummary, ScenarioError>,
     /// Rotational NRMSE (range) of every completed run, in run order.
     pub rot: Vec<f64>,
     /// Translational RMS (m) of every completed run, in run order.
@@ -106,46 +105,34 @@ pub fn run_sweeps(root: &Path) -> Vec<SweepResult> {
     cases()
         .par_iter()
         .map(|case| {
-            let mut res = SweepResult {
-                case: *case,
-                scenario: String::new(),
-                summary: Err(String::new()),
-                rot: Vec::new(),
-                trans: Vec::new(),
-                rot_dof: Vec::new(),
-            };
-            let sweep = match Sweep::load(&root.join(case.file)) {
-                Ok(s) => s,
-                Err(e) => {
-                    res.summary = Err(e.to_string());
-                    return res;
-                }
-            };
-            res.scenario = sweep.spec.sweep.scenario.display().to_string();
-            let n = sweep.spec.sweep.runs;
-            match run_indices(&sweep, 0..n, &|| {}) {
-                Ok(rows) => {
-                    for r in &rows {
-                        if let Ok(x) = &r.outcome {
-                            res.rot.push(x.metrics.rotational_nrmse_range_max());
-                            res.trans.push(x.metrics.translational_rms_max_m());
-                            let a = &x.metrics.after_transient;
-                            res.rot_dof.push([
-                                a[3].nrmse_range,
-                                a[4].nrmse_range,
-                                a[5].nrmse_range,
-                            ]);
-                        }
+            let (mut rot, mut trans, mut rot_dof) = (Vec::new(), Vec::new(), Vec::new());
+            let mut scenario = String::new();
+            let summary = Sweep::load(&root.join(case.file)).and_then(|sweep| {
+                scenario = sweep.spec.sweep.scenario.display().to_string();
+                let n = sweep.spec.sweep.runs;
+                let rows = run_indices(&sweep, 0..n, &|| {})?;
+                for r in &rows {
+                    if let Ok(x) = &r.outcome {
+                        rot.push(x.metrics.rotational_nrmse_range_max());
+                        trans.push(x.metrics.translational_rms_max_m());
+                        let a = &x.metrics.after_transient;
+                        rot_dof.push([a[3].nrmse_range, a[4].nrmse_range, a[5].nrmse_range]);
                     }
-                    res.summary = Ok(summarize(
-                        &sweep.spec.sweep.name,
-                        &rows,
-                        sweep.spec.sweep.claim_threshold,
-                    ));
                 }
-                Err(e) => res.summary = Err(e.to_string()),
+                Ok(summarize(
+                    &sweep.spec.sweep.name,
+                    &rows,
+                    sweep.spec.sweep.claim_threshold,
+                ))
+            });
+            SweepResult {
+                case: *case,
+                scenario,
+                summary,
+                rot,
+                trans,
+                rot_dof,
             }
-            res
         })
         .collect()
 }
@@ -178,19 +165,48 @@ pub struct SensPoint {
     pub x: f64,
     /// (rotational NRMSE by range, translational RMS m) after the
     /// transient, or why the run failed.
-    pub outcome: Result<(f64, f64), String>,
+    pub outcome: Result<(f64, f64), SensError>,
+}
+
+/// Why a sensitivity run gave no numbers (a finding in the table).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SensError {
+    /// The base scenario could not be loaded.
+    #[error(transparent)]
+    Load(ScenarioError),
+    /// The base scenario's controller has no bandwidth to vary.
+    #[error("{file}: controller is not a PID")]
+    NotPid {
+        /// The base scenario.
+        file: &'static str,
+    },
+    /// The changed scenario could not be set up.
+    #[error("set-up: {0}")]
+    SetUp(#[source] ScenarioError),
+    /// The base scenario has no thrusters whose limits could be scaled.
+    #[error("{file}: no thrusters")]
+    NoThrusters {
+        /// The base scenario.
+        file: &'static str,
+    },
+    /// The scaled thruster layout is invalid.
+    #[error("set-up: {0}")]
+    Layout(#[source] LayoutError),
+    /// The run stopped early.
+    #[error(transparent)]
+    Run(#[from] RunError),
 }
 
 /// PID bandwidths of the sensitivity, ω_n in rad/s (baseline 2).
 pub const BANDWIDTHS: [f64; 10] = [1.1, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0];
-/// Thrust-limit multipliers (1 = ±40 N).
+/// Thrust-limit multipliers (1 = the vehicle file's limits).
 pub const THRUST_SCALES: [f64; 9] = [0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0, 1.25, 1.5];
 
 /// The base of the sensitivity runs: the baseline spiral.
 pub const SENS_BASE: &str = crate::runs::SPIRAL;
 
-fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), String> {
-    let mut sc = Scenario::load(&root.join(SENS_BASE)).map_err(|e| e.to_string())?;
+fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), SensError> {
+    let mut sc = Scenario::load(&root.join(SENS_BASE)).map_err(SensError::Load)?;
     if kind == SensKind::Bandwidth {
         match &mut sc.spec.controller {
             ControllerSpec::Pid { gains, .. } => {
@@ -200,27 +216,27 @@ fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), String> {
                     integral_ratio: 5.0,
                 }
             }
-            _ => return Err(format!("{SENS_BASE}: controller is not a PID")),
+            _ => return Err(SensError::NotPid { file: SENS_BASE }),
         }
     }
-    sc.validate().map_err(|e| format!("set-up: {e}"))?;
-    let mut setup = Setup::from_scenario(&sc).map_err(|e| format!("set-up: {e}"))?;
+    sc.validate().map_err(SensError::SetUp)?;
+    let mut setup = Setup::from_scenario(&sc).map_err(SensError::SetUp)?;
     if kind == SensKind::ThrustLimit {
         // The plant's thrusters saturate at the scaled limits; the
         // allocator keeps the nominal layout (as `sweep::perturb` does).
         let layout = setup
             .layout
             .as_ref()
-            .ok_or_else(|| format!("{SENS_BASE}: no thrusters"))?;
+            .ok_or(SensError::NoThrusters { file: SENS_BASE })?;
         let mut specs = *layout.thrusters();
         for s in &mut specs {
             s.thrust_max_n *= x;
             s.thrust_min_n *= x;
         }
         setup.layout =
-            Some(ThrusterLayout::new(specs, "<sensitivity>").map_err(|e| format!("set-up: {e}"))?);
+            Some(ThrusterLayout::new(specs, "<sensitivity>").map_err(SensError::Layout)?);
     }
-    let r = hmauv_scenarios::run(&mut setup, None).map_err(|e| e.to_string())?;
+    let r = hmauv_scenarios::run(&mut setup, None)?;
     Ok((
         r.metrics.rotational_nrmse_range_max(),
         r.metrics.translational_rms_max_m(),
@@ -276,7 +292,9 @@ mod tests {
         SensPoint {
             kind: SensKind::Bandwidth,
             x,
-            outcome: rot.map(|r| (r, 0.0)).ok_or_else(|| "failed".to_owned()),
+            outcome: rot
+                .map(|r| (r, 0.0))
+                .ok_or(SensError::NoThrusters { file: "test" }),
         }
     }
 

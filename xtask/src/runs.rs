@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use hmauv_alloc::{AsPublished, PaperCorrected};
+use hmauv_alloc::{AllocError, AsPublished, PaperCorrected};
 use hmauv_model::FixedStep;
 use hmauv_scenarios::config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
@@ -14,7 +14,9 @@ use hmauv_scenarios::config::{
 use hmauv_scenarios::current::CurrentSpec;
 use hmauv_scenarios::runner::AllocatorBox;
 use hmauv_scenarios::trajectory::Step;
-use hmauv_scenarios::{LogRow, RunResult, Scenario, Setup, TrajectorySpec};
+use hmauv_scenarios::{
+    LogRow, RunError, RunResult, Scenario, ScenarioError, Setup, TrajectorySpec,
+};
 use rayon::prelude::*;
 
 /// An allocator the scenario files cannot name.
@@ -51,7 +53,24 @@ pub enum Outcome {
     /// Finished.
     Done(Box<RunResult>),
     /// Stopped with this error (a finding, not a crash).
-    Failed(String),
+    Failed(RunFailure),
+}
+
+/// Why a run gave no result.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunFailure {
+    /// The base scenario could not be loaded.
+    #[error("scenario: {0}")]
+    Scenario(#[source] ScenarioError),
+    /// The changed scenario could not be set up.
+    #[error("set-up: {0}")]
+    SetUp(#[source] ScenarioError),
+    /// The replacement allocator could not be built.
+    #[error("set-up: {0}")]
+    Allocator(#[source] AllocError),
+    /// The run stopped early (diverged, NaN, singularity).
+    #[error(transparent)]
+    Run(#[from] RunError),
 }
 
 /// A run and its outcome.
@@ -321,55 +340,53 @@ pub fn step_specs() -> Vec<RunSpec> {
 }
 
 fn execute(root: &Path, spec: &RunSpec) -> RunRecord {
-    let mut record = RunRecord {
+    let mut scenario = None;
+    let mut log = Vec::new();
+    let outcome = match attempt(root, spec, &mut scenario, &mut log) {
+        Ok(r) => Outcome::Done(Box::new(r)),
+        Err(e) => Outcome::Failed(e),
+    };
+    RunRecord {
         spec: spec.clone(),
-        scenario: None,
-        outcome: Outcome::Failed(String::new()),
-        log: Vec::new(),
-    };
-    let mut sc = match Scenario::load(&root.join(spec.base)) {
-        Ok(sc) => sc,
-        Err(e) => {
-            record.outcome = Outcome::Failed(format!("scenario: {e}"));
-            return record;
-        }
-    };
+        scenario,
+        outcome,
+        log,
+    }
+}
+
+/// Loads, changes, sets up and runs `spec`; the scenario as run and the
+/// time series (when kept) go to `scenario` and `log` even if it fails.
+fn attempt(
+    root: &Path,
+    spec: &RunSpec,
+    scenario: &mut Option<ScenarioFile>,
+    log: &mut Vec<LogRow>,
+) -> Result<RunResult, RunFailure> {
+    let mut sc = Scenario::load(&root.join(spec.base)).map_err(RunFailure::Scenario)?;
     (spec.modify)(&mut sc.spec);
-    record.scenario = Some(sc.spec.clone());
-    let built = sc.validate().and_then(|()| Setup::from_scenario(&sc));
-    let mut setup = match built {
-        Ok(s) => s,
-        Err(e) => {
-            record.outcome = Outcome::Failed(format!("set-up: {e}"));
-            return record;
-        }
-    };
+    *scenario = Some(sc.spec.clone());
+    let mut setup = sc
+        .validate()
+        .and_then(|()| Setup::from_scenario(&sc))
+        .map_err(RunFailure::SetUp)?;
     if let (Some(o), Some(layout)) = (spec.alloc_override, setup.layout.clone()) {
         setup.allocator = match o {
-            AllocOverride::AsPublishedWithoutEq18 => match AsPublished::new(layout) {
-                Ok(a) => AllocatorBox::Some(Box::new(a.with_eq18(false))),
-                Err(e) => {
-                    record.outcome = Outcome::Failed(format!("set-up: {e}"));
-                    return record;
-                }
-            },
-            AllocOverride::PaperCorrectedWithoutEq18 => match PaperCorrected::new(layout) {
-                Ok(a) => AllocatorBox::Some(Box::new(a.with_eq18(false))),
-                Err(e) => {
-                    record.outcome = Outcome::Failed(format!("set-up: {e}"));
-                    return record;
-                }
-            },
+            AllocOverride::AsPublishedWithoutEq18 => AllocatorBox::Some(Box::new(
+                AsPublished::new(layout)
+                    .map_err(RunFailure::Allocator)?
+                    .with_eq18(false),
+            )),
+            AllocOverride::PaperCorrectedWithoutEq18 => AllocatorBox::Some(Box::new(
+                PaperCorrected::new(layout)
+                    .map_err(RunFailure::Allocator)?
+                    .with_eq18(false),
+            )),
         };
     }
-    let mut log = Vec::new();
-    let out = hmauv_scenarios::run(&mut setup, spec.keep_log.then_some(&mut log));
-    record.outcome = match out {
-        Ok(r) => Outcome::Done(Box::new(r)),
-        Err(e) => Outcome::Failed(e.to_string()),
-    };
-    record.log = log;
-    record
+    Ok(hmauv_scenarios::run(
+        &mut setup,
+        spec.keep_log.then_some(log),
+    )?)
 }
 
 /// Runs every spec (in parallel; the order of the result is the order of

@@ -100,7 +100,7 @@ pub fn section(d: &ReportData) -> Section {
                     "| `{}` | {} | — | — | — | — | — | — | — | — | — | — | **failed**: {} |",
                     r.spec.id,
                     cell(r.spec.label),
-                    cell(m)
+                    cell(&m.to_string())
                 );
                 let mut f = vec![
                     r.spec.id.to_owned(),

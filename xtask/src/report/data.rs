@@ -87,12 +87,14 @@ impl ReportData {
 /// Runs everything the report needs. `progress` receives a line per stage
 /// and per run.
 pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportData, ReportError> {
-    let inp = |e: String| ReportError::Input(e);
     let vpath = root.join(VEHICLE);
     let vehicle_text =
-        std::fs::read_to_string(&vpath).map_err(|e| inp(format!("{}: {e}", vpath.display())))?;
-    let params = VehicleParams::load(&vpath).map_err(|e| inp(e.to_string()))?;
-    let layout = ThrusterLayout::from_vehicle(&params, VEHICLE).map_err(|e| inp(e.to_string()))?;
+        std::fs::read_to_string(&vpath).map_err(|source| ReportError::ReadVehicle {
+            path: vpath.clone(),
+            source,
+        })?;
+    let params = VehicleParams::load(&vpath)?;
+    let layout = ThrusterLayout::from_vehicle(&params, VEHICLE)?;
 
     // The nominal runs and checks and the robustness sweeps run side by side
     // (the checks are serial; the sweeps fill the other core meanwhile).
@@ -136,15 +138,15 @@ pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportDa
             progress(
                 "open-loop checks: energy drift (Eq. 10, 21), J labels (Eq. 4/6), allocation residuals (Eq. 17–20)",
             );
-            let energy = checks::energy_drift(root).map_err(inp)?;
+            let energy = checks::energy_drift(root)?;
             let spiral = ablations
                 .iter()
                 .find(|r| r.spec.id == "baseline")
                 .and_then(|r| r.scenario.as_ref())
                 .and_then(|s| s.trajectory)
-                .ok_or_else(|| inp("baseline scenario has no trajectory".into()))?;
+                .ok_or(ReportError::NoBaselineTrajectory)?;
             let swap = checks::label_swap(&spiral);
-            let alloc = checks::alloc_stats(&layout).map_err(inp)?;
+            let alloc = checks::alloc_stats(&layout)?;
             let ctrl = checks::controllability(&layout);
             Ok((ablations, steps, energy, swap, alloc, ctrl))
         },

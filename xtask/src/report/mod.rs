@@ -48,9 +48,27 @@ pub struct Report {
 /// it is a finding in the tables).
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
-    /// A bundled input (vehicle, layout) could not be read.
+    /// The vehicle file could not be read.
+    #[error("input: {path}: {source}")]
+    ReadVehicle {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The vehicle's parameters are invalid.
     #[error("input: {0}")]
-    Input(String),
+    Vehicle(#[from] hmauv_model::ParamError),
+    /// The vehicle's thruster layout is invalid.
+    #[error("input: {0}")]
+    Layout(#[from] hmauv_alloc::LayoutError),
+    /// An open-loop check (energy drift, allocation residuals) failed.
+    #[error("input: {0}")]
+    Check(#[from] crate::checks::CheckError),
+    /// The baseline run has no spiral to check the J labels on.
+    #[error("input: baseline scenario has no trajectory")]
+    NoBaselineTrajectory,
     /// A figure could not be drawn.
     #[error("figure {name}: {source}")]
     Figure {

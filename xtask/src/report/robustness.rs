@@ -107,7 +107,7 @@ pub fn section(d: &ReportData) -> Section {
                     "| {} | {} | — | — | — | **sweep failed**: {} | — | — | — | — | — | — | — |",
                     c.controller,
                     c.condition,
-                    cell(e)
+                    cell(&e.to_string())
                 );
                 let mut f = vec![
                     c.controller.to_owned(),
@@ -116,7 +116,7 @@ pub fn section(d: &ReportData) -> Section {
                     s.scenario.clone(),
                 ];
                 f.extend(std::iter::repeat_n(String::new(), 15));
-                f.push(e.clone());
+                f.push(e.to_string());
                 csv.push_str(&csv_line(&f));
             }
         }

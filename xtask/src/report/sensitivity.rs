@@ -68,7 +68,7 @@ pub fn section(d: &ReportData) -> Section {
                 let _ = writeln!(
                     md,
                     "| {name} | {val} | — | — | **run failed**: {} |",
-                    cell(e)
+                    cell(&e.to_string())
                 );
                 scsv.push_str(&csv_line(&[
                     p.kind.key().to_owned(),
@@ -77,7 +77,7 @@ pub fn section(d: &ReportData) -> Section {
                     String::new(),
                     String::new(),
                     "false".into(),
-                    e.clone(),
+                    e.to_string(),
                 ]));
             }
         }
