@@ -10,6 +10,32 @@
 //! independent and collected in a fixed order, numbers have a fixed
 //! format, there are no timestamps); the binary writes them atomically, and
 //! the regression test compares them with the committed `reports/`.
+//!
+//! ## Code map
+//!
+//! Layers, each importing only from the layers above it:
+//!
+//! * [`format`] — number and table formatting (`sig`, `pct`, `snap`, CSV
+//!   quoting, …); imports nothing from the crate. [`thresholds`] — the
+//!   claim bounds (5 %, 1 cm), each defined once.
+//! * Simulation: [`runs`] (the closed-loop spiral ablations and per-DOF
+//!   steps), [`checks`] (open-loop checks of the errata: energy drift, J
+//!   labels, allocation residuals, B's rank), [`robustness`] (the Monte
+//!   Carlo sweeps and the sensitivity runs). Only these and
+//!   [`report::data`] start simulations.
+//! * [`plots`] — every figure: `mod.rs` (the `Figure` trait, `render`, the
+//!   font, the colours, lines), `timeseries` (Fig. 4–6, actuators),
+//!   `bars` (ablations), `robustness` (sweep histograms, sensitivity).
+//! * [`report`] — `data` collects every run and check into a typed
+//!   `ReportData`; one module per section turns it into Markdown and CSV
+//!   (`claims`, `errata`, `ablations`, `steps`, `allocation`,
+//!   `robustness`, `sensitivity`, `vehicle`), helped by `metrics` (numbers
+//!   derived from a run, the t ≥ 20 s window) and `conditions` (a run's
+//!   one-line conditions); `figures` draws the figures, `assemble` writes
+//!   REPORT.md, `snapshot` the regression snapshot, `types` holds the
+//!   output and error types.
+//! * [`bench`] — `cargo xtask bench`; the binary (`main.rs`) parses the
+//!   command line and writes the files.
 
 pub mod bench;
 pub mod checks;

@@ -55,7 +55,7 @@ fn regress_committed_report_is_current() {
     );
 }
 
-/// The report holds every section the issue asks for, and no figure is empty.
+/// The report holds every section it must have, and no figure is empty.
 #[test]
 #[cfg_attr(
     debug_assertions,

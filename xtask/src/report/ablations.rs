@@ -6,12 +6,12 @@ use std::fmt::Write as _;
 
 use hmauv_scenarios::metrics::DOF_NAMES;
 
-use super::Section;
 use super::conditions::conditions;
 use super::data::ReportData;
 use super::metrics::{
     late_window, rms_disp, rot_nrmse, trans_rms, window_rot_nrmse, window_trans_rms,
 };
+use super::types::Section;
 use crate::format::{DEG_PER_RAD as DEG, cell, csv_line, pct, sig};
 use crate::runs;
 

@@ -3,8 +3,8 @@
 
 use std::fmt::Write as _;
 
-use super::Section;
 use super::data::ReportData;
+use super::types::Section;
 use crate::checks;
 use crate::format::{csv_line, pct, sig};
 

@@ -4,7 +4,8 @@
 use std::fmt::Write as _;
 
 use super::data::ReportData;
-use super::{REPORT_COMMAND, vehicle};
+use super::types::REPORT_COMMAND;
+use super::vehicle;
 
 /// The sections' Markdown, as placed into REPORT.md.
 #[derive(Debug, Clone, Copy)]

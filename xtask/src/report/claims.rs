@@ -5,12 +5,12 @@ use std::fmt::Write as _;
 
 use hmauv_scenarios::metrics::DOF_NAMES;
 
-use super::Section;
 use super::data::ReportData;
 use super::metrics::{
     NO_METRICS, late_window, rot_argmax, rot_argmax_nrmse, rot_nrmse, rot_nrmse_rms, trans_rms,
     window_rot_nrmse, window_trans_rms,
 };
+use super::types::Section;
 use crate::format::{DEG_PER_RAD as DEG, cell, csv_line, pct, sig};
 use crate::runs::STEP_AMPLITUDE;
 use crate::thresholds::{CLAIM_THRESHOLD, STEP_TOL, ZERO_DEVIATION_M};

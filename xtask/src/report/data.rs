@@ -9,8 +9,9 @@ use hmauv_alloc::{ResidualStats, ThrusterLayout};
 use hmauv_model::VehicleParams;
 use hmauv_scenarios::RunResult;
 
-use super::ReportError;
+use super::conditions::conditions;
 use super::metrics::{rot_nrmse, trans_rms};
+use super::types::ReportError;
 use crate::checks::{self, Controllability, EnergyDrift, LabelSwap};
 use crate::format::{pct, sig};
 use crate::robustness::{self, SensPoint, SweepResult};
@@ -66,11 +67,11 @@ impl ReportData {
     pub fn alloc_stat(&self, name: &str) -> Option<&ResidualStats> {
         self.alloc.iter().find(|(n, _)| *n == name).map(|(_, s)| s)
     }
-    /// The baseline scenario's conditions (see [`super::conditions`]).
+    /// The baseline scenario's conditions (see [`conditions`]).
     pub fn baseline_conditions(&self) -> String {
         self.run("baseline")
             .and_then(|r| r.scenario.as_ref())
-            .map(super::conditions::conditions)
+            .map(conditions)
             .unwrap_or_default()
     }
     /// The nominal thrust limit, N: the largest |thrust| any thruster of

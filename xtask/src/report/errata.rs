@@ -6,9 +6,9 @@ use std::fmt::Write as _;
 use hmauv_alloc::ResidualStats;
 use hmauv_scenarios::RunResult;
 
-use super::Section;
 use super::data::ReportData;
 use super::metrics::{rot_nrmse, trans_rms};
+use super::types::Section;
 use crate::checks;
 use crate::format::{DEG_PER_RAD as DEG, cell, csv_line, pct, sig};
 

@@ -5,7 +5,7 @@
 
 use super::data::ReportData;
 use super::metrics::{rot_nrmse, trans_rms};
-use super::{ReportError, ReportFile};
+use super::types::{ReportError, ReportFile};
 use crate::plots::{
     self, AblationFigure, ActuatorFigure, Bar, DofFigure, HistogramFigure, PlotError,
     SensitivityFigure, TrajectoryFigure,

@@ -17,77 +17,13 @@ pub mod robustness;
 pub mod sensitivity;
 pub mod snapshot;
 pub mod steps;
+pub mod types;
 pub mod vehicle;
 
 use std::path::Path;
 
 pub use data::ReportData;
-
-/// The command that regenerates the report.
-pub const REPORT_COMMAND: &str = "cargo xtask report";
-
-/// One generated file.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ReportFile {
-    /// Path relative to `reports/`.
-    pub path: String,
-    /// Contents.
-    pub bytes: Vec<u8>,
-}
-
-/// The whole report, in memory.
-#[derive(Debug, Clone)]
-pub struct Report {
-    /// Files, sorted by path.
-    pub files: Vec<ReportFile>,
-    /// The metric tables rounded to 3 significant figures (insta snapshot).
-    pub snapshot: String,
-}
-
-/// Why the report could not be generated (a failing *run* is not an error:
-/// it is a finding in the tables).
-#[derive(Debug, thiserror::Error)]
-pub enum ReportError {
-    /// The vehicle file could not be read.
-    #[error("input: {path}: {source}")]
-    ReadVehicle {
-        /// The file.
-        path: std::path::PathBuf,
-        /// Why.
-        #[source]
-        source: std::io::Error,
-    },
-    /// The vehicle's parameters are invalid.
-    #[error("input: {0}")]
-    Vehicle(#[from] hmauv_model::ParamError),
-    /// The vehicle's thruster layout is invalid.
-    #[error("input: {0}")]
-    Layout(#[from] hmauv_alloc::LayoutError),
-    /// An open-loop check (energy drift, allocation residuals) failed.
-    #[error("input: {0}")]
-    Check(#[from] crate::checks::CheckError),
-    /// The baseline run has no spiral to check the J labels on.
-    #[error("input: baseline scenario has no trajectory")]
-    NoBaselineTrajectory,
-    /// A figure could not be drawn.
-    #[error("figure {name}: {source}")]
-    Figure {
-        /// Figure file stem.
-        name: String,
-        /// What failed.
-        #[source]
-        source: crate::plots::PlotError,
-    },
-}
-
-/// A section's Markdown (placed into REPORT.md) and its CSV table.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Section {
-    /// Markdown.
-    pub markdown: String,
-    /// CSV, header first.
-    pub csv: String,
-}
+pub use types::{REPORT_COMMAND, Report, ReportError, ReportFile, Section};
 
 /// Runs everything and assembles the files.
 pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, ReportError> {

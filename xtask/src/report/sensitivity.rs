@@ -4,8 +4,8 @@
 
 use std::fmt::Write as _;
 
-use super::Section;
 use super::data::ReportData;
+use super::types::Section;
 use crate::format::{cell, csv_line, pct, sig};
 use crate::robustness::{self, SensKind};
 use crate::thresholds::CLAIM_THRESHOLD;

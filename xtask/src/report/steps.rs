@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 
 use hmauv_scenarios::metrics::DOF_NAMES;
 
-use super::Section;
 use super::data::ReportData;
+use super::types::Section;
 use crate::format::{csv_line, pct, sig};
 use crate::runs::STEP_AMPLITUDE;
 
