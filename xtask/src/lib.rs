@@ -10,58 +10,50 @@
 //! independent and collected in a fixed order, numbers have a fixed
 //! format, there are no timestamps); the binary writes them atomically, and
 //! the regression test compares them with the committed `reports/`.
+//!
+//! ## Code map
+//!
+//! Layers, each importing only from the layers above it:
+//!
+//! * [`format`] — number and table formatting (`sig`, `pct`, `snap`, CSV
+//!   quoting, …); imports nothing from the crate. [`thresholds`] — the
+//!   claim bounds (5 %, 1 cm), each defined once.
+//! * Simulation: [`runs`] (the closed-loop spiral ablations and per-DOF
+//!   steps), [`checks`] (open-loop checks of the errata: energy drift, J
+//!   labels, allocation residuals, B's rank), [`robustness`] (the Monte
+//!   Carlo sweeps and the sensitivity runs). Only these and
+//!   [`report::data`] start simulations.
+//! * [`plots`] — every figure: `mod.rs` (the `Figure` trait, `render`, the
+//!   font, the colours, lines), `timeseries` (Fig. 4–6, actuators),
+//!   `bars` (ablations), `robustness` (sweep histograms, sensitivity).
+//! * [`report`] — `data` collects every run and check into a typed
+//!   `ReportData`; one module per section turns it into Markdown and CSV
+//!   (`claims`, `errata`, `ablations`, `steps`, `allocation`,
+//!   `robustness`, `sensitivity`, `vehicle`), helped by `metrics` (numbers
+//!   derived from a run, the t ≥ 20 s window) and `conditions` (a run's
+//!   one-line conditions); `figures` draws the figures, `assemble` writes
+//!   REPORT.md, `snapshot` the regression snapshot, `types` holds the
+//!   output and error types.
+//! * [`bench`] — `cargo xtask bench`; the binary (`main.rs`) parses the
+//!   command line and writes the files.
 
 pub mod bench;
 pub mod checks;
+pub mod format;
 pub mod plots;
+pub mod report;
 pub mod robustness;
 pub mod runs;
-pub mod text;
+pub mod thresholds;
 
 use std::path::Path;
 
-/// One generated file.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ReportFile {
-    /// Path relative to `reports/`.
-    pub path: String,
-    /// Contents.
-    pub bytes: Vec<u8>,
-}
-
-/// The whole report, in memory.
-#[derive(Debug, Clone)]
-pub struct Report {
-    /// Files, sorted by path.
-    pub files: Vec<ReportFile>,
-    /// The metric tables rounded to 3 significant figures (insta snapshot).
-    pub snapshot: String,
-}
-
-/// Why the report could not be generated (a failing *run* is not an error:
-/// it is a finding in the tables).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ReportError {
-    /// A bundled input (vehicle, layout) could not be read.
-    #[error("input: {0}")]
-    Input(String),
-    /// A figure could not be drawn.
-    #[error("figure {name}: {message}")]
-    Figure {
-        /// Figure file stem.
-        name: String,
-        /// What failed.
-        message: String,
-    },
-}
-
-/// The command that regenerates the report.
-pub const REPORT_COMMAND: &str = "cargo xtask report";
+pub use report::{REPORT_COMMAND, Report, ReportError, ReportFile};
 
 /// Generates every report file from the workspace at `root`. `progress`
 /// receives a line per stage.
 pub fn generate(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, ReportError> {
-    text::build(root, progress)
+    report::build(root, progress)
 }
 
 /// Workspace root (the parent of this crate's manifest folder).

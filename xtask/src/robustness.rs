@@ -1,5 +1,4 @@
-//! The robustness section of the report (issue 6 §2): the eight Monte Carlo
-//! sweeps of `sweeps/` (the tuned PID and the sliding-mode controller under
+//! The robustness runs of the report: the eight Monte Carlo sweeps of `sweeps/` (the tuned PID and the sliding-mode controller under
 //! ±10 %, ±20 % model uncertainty and 0.1, 0.3 m/s currents), run
 //! in-process with `hmauv_scenarios::sweep`, and the sensitivity of the
 //! spiral's errors to the PID bandwidth and to the thrust limit.
@@ -12,15 +11,12 @@ use std::path::Path;
 
 use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
 use hmauv_scenarios::sweep::{Sweep, SweepSummary, run_indices, summarize};
-use hmauv_scenarios::{PlantPerturbation, Scenario, Setup};
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use hmauv_scenarios::{
+    PerturbError, PlantPerturbation, RunError, Scenario, ScenarioError, Setup, SetupError,
+};
 use rayon::prelude::*;
 
-use crate::plots::Figure;
-
-/// The paper's claim: rotational NRMSE (by range of η_d, after 10 s) < 5 %.
-pub const CLAIM_THRESHOLD: f64 = 0.05;
+use crate::thresholds::CLAIM_THRESHOLD;
 
 /// One robustness sweep of the report.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -81,7 +77,7 @@ pub struct SweepResult {
     /// Base scenario file (as named in the sweep file).
     pub scenario: String,
     /// The summary, or why the sweep could not start.
-    pub summary: Result<SweepSummary, String>,
+    pub summary: Result<SweepSummary, ScenarioError>,
     /// Rotational NRMSE (range) of every completed run, in run order.
     pub rot: Vec<f64>,
     /// Translational RMS (m) of every completed run, in run order.
@@ -110,46 +106,34 @@ pub fn run_sweeps(root: &Path) -> Vec<SweepResult> {
     cases()
         .par_iter()
         .map(|case| {
-            let mut res = SweepResult {
-                case: *case,
-                scenario: String::new(),
-                summary: Err(String::new()),
-                rot: Vec::new(),
-                trans: Vec::new(),
-                rot_dof: Vec::new(),
-            };
-            let sweep = match Sweep::load(&root.join(case.file)) {
-                Ok(s) => s,
-                Err(e) => {
-                    res.summary = Err(e.to_string());
-                    return res;
-                }
-            };
-            res.scenario = sweep.spec.sweep.scenario.display().to_string();
-            let n = sweep.spec.sweep.runs;
-            match run_indices(&sweep, 0..n, &|| {}) {
-                Ok(rows) => {
-                    for r in &rows {
-                        if let Ok(x) = &r.outcome {
-                            res.rot.push(x.metrics.rotational_nrmse_range_max());
-                            res.trans.push(x.metrics.translational_rms_max_m());
-                            let a = &x.metrics.after_transient;
-                            res.rot_dof.push([
-                                a[3].nrmse_range,
-                                a[4].nrmse_range,
-                                a[5].nrmse_range,
-                            ]);
-                        }
+            let (mut rot, mut trans, mut rot_dof) = (Vec::new(), Vec::new(), Vec::new());
+            let mut scenario = String::new();
+            let summary = Sweep::load(&root.join(case.file)).and_then(|sweep| {
+                scenario = sweep.spec.sweep.scenario.display().to_string();
+                let n = sweep.spec.sweep.runs;
+                let rows = run_indices(&sweep, 0..n, &|| {})?;
+                for r in &rows {
+                    if let Ok(x) = &r.outcome {
+                        rot.push(x.metrics.rotational_nrmse_range_max());
+                        trans.push(x.metrics.translational_rms_max_m());
+                        let a = &x.metrics.after_transient;
+                        rot_dof.push([a[3].nrmse_range, a[4].nrmse_range, a[5].nrmse_range]);
                     }
-                    res.summary = Ok(summarize(
-                        &sweep.spec.sweep.name,
-                        &rows,
-                        sweep.spec.sweep.claim_threshold,
-                    ));
                 }
-                Err(e) => res.summary = Err(e.to_string()),
+                Ok(summarize(
+                    &sweep.spec.sweep.name,
+                    &rows,
+                    sweep.spec.sweep.claim_threshold,
+                ))
+            });
+            SweepResult {
+                case: *case,
+                scenario,
+                summary,
+                rot,
+                trans,
+                rot_dof,
             }
-            res
         })
         .collect()
 }
@@ -182,19 +166,51 @@ pub struct SensPoint {
     pub x: f64,
     /// (rotational NRMSE by range, translational RMS m) after the
     /// transient, or why the run failed.
-    pub outcome: Result<(f64, f64), String>,
+    pub outcome: Result<(f64, f64), SensError>,
+}
+
+/// Why a sensitivity run gave no numbers (a finding in the table).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SensError {
+    /// The base scenario could not be loaded.
+    #[error(transparent)]
+    Load(ScenarioError),
+    /// The base scenario's controller has no bandwidth to vary.
+    #[error("{file}: controller is not a PID")]
+    NotPid {
+        /// The base scenario.
+        file: &'static str,
+    },
+    /// The changed scenario could not be set up.
+    #[error("set-up: {0}")]
+    SetUp(#[source] ScenarioError),
+    /// The base scenario has no thrusters whose limits could be scaled.
+    #[error("{file}: no thrusters")]
+    NoThrusters {
+        /// The base scenario.
+        file: &'static str,
+    },
+    /// The scaled plant is invalid.
+    #[error("set-up: {0}")]
+    Perturb(#[source] PerturbError),
+    /// The scaled plant does not fit the autopilot.
+    #[error("set-up: {0}")]
+    Replace(#[source] SetupError),
+    /// The run stopped early.
+    #[error(transparent)]
+    Run(#[from] RunError),
 }
 
 /// PID bandwidths of the sensitivity, ω_n in rad/s (baseline 2).
 pub const BANDWIDTHS: [f64; 10] = [1.1, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0];
-/// Thrust-limit multipliers (1 = ±40 N).
+/// Thrust-limit multipliers (1 = the vehicle file's limits).
 pub const THRUST_SCALES: [f64; 9] = [0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0, 1.25, 1.5];
 
 /// The base of the sensitivity runs: the baseline spiral.
-pub const SENS_BASE: &str = "scenarios/spiral.toml";
+pub const SENS_BASE: &str = crate::runs::SPIRAL;
 
-fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), String> {
-    let mut sc = Scenario::load(&root.join(SENS_BASE)).map_err(|e| e.to_string())?;
+fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), SensError> {
+    let mut sc = Scenario::load(&root.join(SENS_BASE)).map_err(SensError::Load)?;
     if kind == SensKind::Bandwidth {
         match &mut sc.spec.controller {
             ControllerSpec::Pid { gains, .. } => {
@@ -204,26 +220,24 @@ fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), String> {
                     integral_ratio: 5.0,
                 }
             }
-            _ => return Err(format!("{SENS_BASE}: controller is not a PID")),
+            _ => return Err(SensError::NotPid { file: SENS_BASE }),
         }
     }
-    sc.validate().map_err(|e| format!("set-up: {e}"))?;
-    let mut setup = Setup::from_scenario(&sc).map_err(|e| format!("set-up: {e}"))?;
+    sc.validate().map_err(SensError::SetUp)?;
+    let mut setup = Setup::from_scenario(&sc).map_err(SensError::SetUp)?;
     if kind == SensKind::ThrustLimit {
         // The plant's thrusters saturate at the scaled limits; the
         // allocator keeps the nominal layout, as in the sweeps.
         if setup.plant().thrusters().is_none() {
-            return Err(format!("{SENS_BASE}: no thrusters"));
+            return Err(SensError::NoThrusters { file: SENS_BASE });
         }
         let plant = setup
             .plant()
             .perturbed(&PlantPerturbation::thrust_limits(x))
-            .map_err(|e| format!("set-up: {e}"))?;
-        setup = setup
-            .with_plant(plant)
-            .map_err(|e| format!("set-up: {e}"))?;
+            .map_err(SensError::Perturb)?;
+        setup = setup.with_plant(plant).map_err(SensError::Replace)?;
     }
-    let r = hmauv_scenarios::run(&setup, None).map_err(|e| e.to_string())?;
+    let r = hmauv_scenarios::run(&setup, None)?;
     Ok((
         r.metrics.rotational_nrmse_range_max(),
         r.metrics.translational_rms_max_m(),
@@ -271,246 +285,6 @@ pub fn crossings(points: &[SensPoint], kind: SensKind) -> Vec<(f64, f64, Option<
     out
 }
 
-const FONT: &str = "sans-serif";
-const BLUE: RGBColor = RGBColor(31, 90, 200);
-const RED: RGBColor = RGBColor(210, 40, 40);
-
-type R = Result<(), String>;
-
-fn e<T: std::fmt::Debug>(err: T) -> String {
-    format!("plotting: {err:?}")
-}
-
-/// Histograms of the rotational NRMSE, one panel per sweep (rows:
-/// controllers, columns: conditions), with the 5 % line.
-pub struct HistogramFigure<'a> {
-    /// The sweeps, in [`cases`] order.
-    pub sweeps: &'a [SweepResult],
-}
-
-fn histogram_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &SweepResult) -> R {
-    let thr = 100.0 * CLAIM_THRESHOLD;
-    let vals: Vec<f64> = s.rot.iter().map(|v| 100.0 * v).collect();
-    let vmax = vals
-        .iter()
-        .copied()
-        .filter(|v| v.is_finite())
-        .fold(0.0, f64::max);
-    let x1 = (vmax.max(thr) * 1.08).max(1e-3);
-    const BINS: usize = 25;
-    let w = x1 / BINS as f64;
-    let mut counts = [0_u32; BINS];
-    for v in &vals {
-        let k = ((v / w) as usize).min(BINS - 1);
-        counts[k] += 1;
-    }
-    let cmax = counts.iter().copied().max().unwrap_or(0).max(1);
-    let (runs, failed, pass) = match &s.summary {
-        Ok(m) => (m.runs, m.failures.len(), m.pass_rate),
-        Err(_) => (0, 0, f64::NAN),
-    };
-    let short = if s.case.controller.starts_with("PID") {
-        "PID"
-    } else {
-        "SMC"
-    };
-    let title = match &s.summary {
-        Ok(_) => format!(
-            "{short}, {}: pass {:.0} %, {failed}/{runs} failed",
-            s.case.condition,
-            100.0 * pass,
-        ),
-        Err(_) => format!("{short}, {}: sweep failed", s.case.condition),
-    };
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, 13))
-        .margin(8)
-        .x_label_area_size(34)
-        .y_label_area_size(40)
-        .build_cartesian_2d(0.0..x1, 0.0..(cmax as f64 * 1.1))
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc("rot. NRMSE, %")
-        .y_desc("runs")
-        .x_labels(5)
-        .y_labels(5)
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .label_style((FONT, 11))
-        .axis_desc_style((FONT, 12))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(e)?;
-    chart
-        .draw_series(
-            counts
-                .iter()
-                .enumerate()
-                .filter(|(_, c)| **c > 0)
-                .map(|(k, c)| {
-                    let x0 = k as f64 * w;
-                    let color = if x0 + w <= thr { BLUE } else { RED };
-                    Rectangle::new([(x0, 0.0), (x0 + w, *c as f64)], color.filled())
-                }),
-        )
-        .map_err(e)?;
-    chart
-        .draw_series(LineSeries::new(
-            [(thr, 0.0), (thr, cmax as f64 * 1.1)],
-            BLACK.stroke_width(2),
-        ))
-        .map_err(e)?;
-    if failed > 0 || s.summary.is_err() {
-        chart
-            .draw_series(std::iter::once(Text::new(
-                format!("{failed} failed (not shown)"),
-                (x1 * 0.45, cmax as f64 * 1.0),
-                (FONT, 12).into_font().color(&RED),
-            )))
-            .map_err(e)?;
-    }
-    Ok(())
-}
-
-impl Figure for HistogramFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
-        let area = area
-            .titled(
-                "Monte Carlo sweeps: largest rotational NRMSE (range, t ≥ 10 s) per run; black line: the paper's 5 %; top PID (tuned), bottom sliding mode",
-                (FONT, 18),
-            )
-            .map_err(e)?;
-        let parts = area.split_evenly((CONTROLLERS.len(), CONDITIONS.len()));
-        for (p, s) in parts.iter().zip(self.sweeps) {
-            histogram_panel(p, s)?;
-        }
-        Ok(())
-    }
-}
-
-/// Sensitivity: rotational NRMSE and translational RMS against PID
-/// bandwidth and thrust limit; 5 % line and the crossings.
-pub struct SensitivityFigure<'a> {
-    /// Points, as [`sensitivity`] gives them.
-    pub points: &'a [SensPoint],
-}
-
-fn sens_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    points: &[SensPoint],
-    kind: SensKind,
-    rot: bool,
-) -> R {
-    let p: Vec<&SensPoint> = points.iter().filter(|p| p.kind == kind).collect();
-    let val = |q: &SensPoint| {
-        q.outcome
-            .as_ref()
-            .ok()
-            .map(|v| if rot { 100.0 * v.0 } else { v.1 })
-    };
-    let ok: Vec<(f64, f64)> = p
-        .iter()
-        .filter_map(|q| val(q).map(|v| (q.x, v)))
-        .filter(|(_, v)| v.is_finite() && *v > 0.0)
-        .collect();
-    let xs = p.iter().map(|q| q.x);
-    let x0 = xs.clone().fold(f64::INFINITY, f64::min);
-    let x1 = xs.fold(f64::NEG_INFINITY, f64::max);
-    let pad = 0.04 * (x1 - x0).max(1e-9);
-    let mut lo = ok.iter().map(|v| v.1).fold(f64::INFINITY, f64::min);
-    let mut hi = ok.iter().map(|v| v.1).fold(f64::NEG_INFINITY, f64::max);
-    if rot {
-        lo = lo.min(100.0 * CLAIM_THRESHOLD);
-        hi = hi.max(100.0 * CLAIM_THRESHOLD);
-    }
-    if !lo.is_finite() {
-        (lo, hi) = (1e-3, 1.0);
-    }
-    let (lo, hi) = (lo / 1.5, hi * 1.5);
-    let (xd, title) = match kind {
-        SensKind::Bandwidth => ("PID pole-placement ω_n, rad/s", "against PID bandwidth"),
-        SensKind::ThrustLimit => (
-            "thrust limit / nominal (±40 N)",
-            "against thrust limit (baseline PID)",
-        ),
-    };
-    let (yd, what) = if rot {
-        ("rot. NRMSE max, %", "rotational NRMSE")
-    } else {
-        ("trans. RMS max, m", "translational RMS")
-    };
-    let mut chart = ChartBuilder::on(area)
-        .caption(format!("{what} {title}"), (FONT, 16))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(64)
-        .build_cartesian_2d((x0 - pad)..(x1 + pad), (lo..hi).log_scale())
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc(xd)
-        .y_desc(yd)
-        .y_label_formatter(&|v| crate::text::sig(*v, 2))
-        .label_style((FONT, 12))
-        .axis_desc_style((FONT, 13))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(e)?;
-    chart
-        .draw_series(LineSeries::new(ok.iter().copied(), BLUE.stroke_width(2)))
-        .map_err(e)?;
-    chart
-        .draw_series(ok.iter().map(|&(x, y)| {
-            let holds = !rot || y < 100.0 * CLAIM_THRESHOLD;
-            Circle::new((x, y), 4, if holds { BLUE } else { RED }.filled())
-        }))
-        .map_err(e)?;
-    for q in p.iter().filter(|q| q.outcome.is_err()) {
-        chart
-            .draw_series(std::iter::once(Text::new(
-                "✕ failed",
-                (q.x, lo * 1.3),
-                (FONT, 12).into_font().color(&RED),
-            )))
-            .map_err(e)?;
-    }
-    if rot {
-        let thr = 100.0 * CLAIM_THRESHOLD;
-        chart
-            .draw_series(LineSeries::new(
-                [(x0 - pad, thr), (x1 + pad, thr)],
-                BLACK.stroke_width(1),
-            ))
-            .map_err(e)?;
-    }
-    for (a, b, x, _) in crossings(points, kind) {
-        let xc = x.unwrap_or(0.5 * (a + b));
-        chart
-            .draw_series(LineSeries::new(
-                [(xc, lo), (xc, hi)],
-                RGBColor(120, 120, 120).stroke_width(1),
-            ))
-            .map_err(e)?;
-    }
-    Ok(())
-}
-
-impl Figure for SensitivityFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
-        let area = area
-            .titled(
-                "Sensitivity of the spiral (t ≥ 10 s; red points: claim 3 fails; grey line: where it changes)",
-                (FONT, 18),
-            )
-            .map_err(e)?;
-        let parts = area.split_evenly((2, 2));
-        sens_panel(&parts[0], self.points, SensKind::Bandwidth, true)?;
-        sens_panel(&parts[1], self.points, SensKind::ThrustLimit, true)?;
-        sens_panel(&parts[2], self.points, SensKind::Bandwidth, false)?;
-        sens_panel(&parts[3], self.points, SensKind::ThrustLimit, false)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -519,7 +293,9 @@ mod tests {
         SensPoint {
             kind: SensKind::Bandwidth,
             x,
-            outcome: rot.map(|r| (r, 0.0)).ok_or_else(|| "failed".to_owned()),
+            outcome: rot
+                .map(|r| (r, 0.0))
+                .ok_or(SensError::NoThrusters { file: "test" }),
         }
     }
 

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use hmauv_alloc::{AsPublished, PaperCorrected};
+use hmauv_alloc::{AllocError, AsPublished, BoxedAllocator, PaperCorrected};
 use hmauv_model::FixedStep;
 use hmauv_scenarios::config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
@@ -13,7 +13,9 @@ use hmauv_scenarios::config::{
 };
 use hmauv_scenarios::current::CurrentSpec;
 use hmauv_scenarios::trajectory::Step;
-use hmauv_scenarios::{LogRow, RunResult, Scenario, Setup, TrajectorySpec};
+use hmauv_scenarios::{
+    LogRow, RunError, RunResult, Scenario, ScenarioError, Setup, SetupError, TrajectorySpec,
+};
 use rayon::prelude::*;
 
 /// An allocator the scenario files cannot name.
@@ -50,7 +52,27 @@ pub enum Outcome {
     /// Finished.
     Done(Box<RunResult>),
     /// Stopped with this error (a finding, not a crash).
-    Failed(String),
+    Failed(RunFailure),
+}
+
+/// Why a run gave no result.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunFailure {
+    /// The base scenario could not be loaded.
+    #[error("scenario: {0}")]
+    Scenario(#[source] ScenarioError),
+    /// The changed scenario could not be set up.
+    #[error("set-up: {0}")]
+    SetUp(#[source] ScenarioError),
+    /// The replacement allocator could not be built.
+    #[error("set-up: {0}")]
+    Allocator(#[source] AllocError),
+    /// The replacement allocator does not fit the plant.
+    #[error("set-up: {0}")]
+    Replace(#[source] SetupError),
+    /// The run stopped early (diverged, NaN, singularity).
+    #[error(transparent)]
+    Run(#[from] RunError),
 }
 
 /// A run and its outcome.
@@ -76,6 +98,8 @@ impl RunRecord {
     }
 }
 
+/// The vehicle of every run, relative to the workspace root.
+pub const VEHICLE: &str = "vehicles/hm_auv.toml";
 /// The primary spiral (ω = π/10).
 pub const SPIRAL: &str = "scenarios/spiral.toml";
 /// Everything as printed.
@@ -318,57 +342,53 @@ pub fn step_specs() -> Vec<RunSpec> {
 }
 
 fn execute(root: &Path, spec: &RunSpec) -> RunRecord {
-    let mut record = RunRecord {
-        spec: spec.clone(),
-        scenario: None,
-        outcome: Outcome::Failed(String::new()),
-        log: Vec::new(),
-    };
-    let mut sc = match Scenario::load(&root.join(spec.base)) {
-        Ok(sc) => sc,
-        Err(e) => {
-            record.outcome = Outcome::Failed(format!("scenario: {e}"));
-            return record;
-        }
-    };
-    (spec.modify)(&mut sc.spec);
-    record.scenario = Some(sc.spec.clone());
-    let built = sc.validate().and_then(|()| Setup::from_scenario(&sc));
-    let mut setup = match built {
-        Ok(s) => s,
-        Err(e) => {
-            record.outcome = Outcome::Failed(format!("set-up: {e}"));
-            return record;
-        }
-    };
-    if let (Some(o), Some(layout)) = (spec.alloc_override, setup.plant().thrusters().cloned()) {
-        let allocator: Result<hmauv_alloc::BoxedAllocator, _> = match o {
-            AllocOverride::AsPublishedWithoutEq18 => {
-                AsPublished::new(layout).map(|a| Box::new(a.with_eq18(false)) as _)
-            }
-            AllocOverride::PaperCorrectedWithoutEq18 => {
-                PaperCorrected::new(layout).map(|a| Box::new(a.with_eq18(false)) as _)
-            }
-        };
-        let replaced = allocator
-            .map_err(|e| e.to_string())
-            .and_then(|a| setup.with_allocator(a).map_err(|e| e.to_string()));
-        setup = match replaced {
-            Ok(s) => s,
-            Err(e) => {
-                record.outcome = Outcome::Failed(format!("set-up: {e}"));
-                return record;
-            }
-        };
-    }
+    let mut scenario = None;
     let mut log = Vec::new();
-    let out = hmauv_scenarios::run(&setup, spec.keep_log.then_some(&mut log));
-    record.outcome = match out {
+    let outcome = match attempt(root, spec, &mut scenario, &mut log) {
         Ok(r) => Outcome::Done(Box::new(r)),
-        Err(e) => Outcome::Failed(e.to_string()),
+        Err(e) => Outcome::Failed(e),
     };
-    record.log = log;
-    record
+    RunRecord {
+        spec: spec.clone(),
+        scenario,
+        outcome,
+        log,
+    }
+}
+
+/// Loads, changes, sets up and runs `spec`; the scenario as run and the
+/// time series (when kept) go to `scenario` and `log` even if it fails.
+fn attempt(
+    root: &Path,
+    spec: &RunSpec,
+    scenario: &mut Option<ScenarioFile>,
+    log: &mut Vec<LogRow>,
+) -> Result<RunResult, RunFailure> {
+    let mut sc = Scenario::load(&root.join(spec.base)).map_err(RunFailure::Scenario)?;
+    (spec.modify)(&mut sc.spec);
+    *scenario = Some(sc.spec.clone());
+    let mut setup = sc
+        .validate()
+        .and_then(|()| Setup::from_scenario(&sc))
+        .map_err(RunFailure::SetUp)?;
+    if let (Some(o), Some(layout)) = (spec.alloc_override, setup.plant().thrusters().cloned()) {
+        let allocator: BoxedAllocator = match o {
+            AllocOverride::AsPublishedWithoutEq18 => Box::new(
+                AsPublished::new(layout)
+                    .map_err(RunFailure::Allocator)?
+                    .with_eq18(false),
+            ),
+            AllocOverride::PaperCorrectedWithoutEq18 => Box::new(
+                PaperCorrected::new(layout)
+                    .map_err(RunFailure::Allocator)?
+                    .with_eq18(false),
+            ),
+        };
+        setup = setup
+            .with_allocator(allocator)
+            .map_err(RunFailure::Replace)?;
+    }
+    Ok(hmauv_scenarios::run(&setup, spec.keep_log.then_some(log))?)
 }
 
 /// Runs every spec (in parallel; the order of the result is the order of
