@@ -134,7 +134,7 @@ pub fn label_swap(spiral: &TrajectorySpec) -> LabelSwap {
             singular += 1;
             continue;
         };
-        let right = rotation_ned_from_body(&att).matrix * v;
+        let right = rotation_ned_from_body(&att).matrix() * v;
         let e = (t * v - right).norm() / right.norm();
         sum += e;
         max = max.max(e);

@@ -72,24 +72,58 @@ impl Reference {
 /// `attitude` ([`Measurement::jacobian`], no trigonometric call);
 /// [`SlidingMode`] reads the position from `eta` and the attitude from
 /// `attitude`.
+///
+/// The fields are private so that η's angles and the quaternion always
+/// agree: a measurement is built from one of them and the other is derived.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measurement {
-    /// η: NED position, m, and zyx Euler angles, rad.
-    pub eta: NedPose,
-    /// The attitude as a unit quaternion (body → NED).
-    pub attitude: AttitudeQuat,
-    /// ν: body velocity, m/s and rad/s.
-    pub nu: BodyVelocity,
+    eta: NedPose,
+    attitude: AttitudeQuat,
+    nu: BodyVelocity,
 }
 
 impl Measurement {
     /// From η and ν, with the quaternion computed from η's Euler angles.
+    #[inline]
     pub fn from_euler(eta: NedPose, nu: BodyVelocity) -> Self {
         Self {
             eta,
             attitude: AttitudeQuat::from_euler(&eta.attitude()),
             nu,
         }
+    }
+
+    /// From the NED position, the attitude quaternion and ν, with η's Euler
+    /// angles read off R(q) ([`AttitudeQuat::to_euler`]).
+    #[inline]
+    pub fn from_quaternion(
+        position_ned_m: hmauv_model::Vec3<hmauv_model::Ned>,
+        attitude: AttitudeQuat,
+        nu: BodyVelocity,
+    ) -> Self {
+        Self {
+            eta: NedPose::new(position_ned_m, attitude.to_euler()),
+            attitude,
+            nu,
+        }
+    }
+
+    /// η: NED position, m, and zyx Euler angles, rad.
+    #[inline(always)]
+    pub fn eta(&self) -> &NedPose {
+        &self.eta
+    }
+
+    /// The attitude as a unit quaternion (body → NED).
+    #[inline(always)]
+    pub fn attitude(&self) -> &AttitudeQuat {
+        &self.attitude
+    }
+
+    /// ν: body velocity, m/s and rad/s.
+    #[inline(always)]
+    pub fn nu(&self) -> &BodyVelocity {
+        &self.nu
     }
 
     /// J(η) at the measured attitude, from the quaternion (R(q) and T(Θ)
@@ -191,9 +225,9 @@ pub(crate) fn check_inputs(
     check_finite(t_s, "eta_d", &reference.eta_d.0)?;
     check_finite(t_s, "eta_d_dot", &reference.eta_d_dot.0)?;
     check_finite(t_s, "eta_d_ddot", &reference.eta_d_ddot.0)?;
-    check_finite(t_s, "eta", &measured.eta.0)?;
-    check_finite(t_s, "nu", &measured.nu.0)?;
-    let q = &measured.attitude.q;
+    check_finite(t_s, "eta", &measured.eta().0)?;
+    check_finite(t_s, "nu", &measured.nu().0)?;
+    let q = measured.attitude().quaternion();
     check_finite(t_s, "attitude", &nalgebra::Vector4::new(q.w, q.i, q.j, q.k))?;
     Ok(())
 }

@@ -89,7 +89,7 @@ pub fn j_dot_nu(
 ) -> Vector6<f64> {
     let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
     let w = Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
-    let lin = ned_from_body.matrix * w.cross(&v1);
+    let lin = ned_from_body.matrix() * w.cross(&v1);
     let theta_dot = t_matrix * w;
     let ang = t_dot(trig, theta_dot[0], theta_dot[1]) * w;
     Vector6::new(lin[0], lin[1], lin[2], ang[0], ang[1], ang[2])

@@ -153,7 +153,7 @@ impl Pid {
     /// e = η_d − η with the three angle errors wrapped to (−π, π] (Eq. 15).
     #[inline]
     pub fn pose_error(reference: &Reference, measured: &Measurement) -> Vector6<f64> {
-        let mut e = reference.eta_d.0 - measured.eta.0;
+        let mut e = reference.eta_d.0 - measured.eta().0;
         for i in 3..6 {
             e[i] = wrap_angle(e[i]);
         }
@@ -183,7 +183,7 @@ impl Pid {
         let tau_eta = match self.config.law {
             PidLaw::AsPublishedEq16 => p + i + p,
             PidLaw::Corrected => {
-                let eta_dot = jacobian.pose_rate(&measured.nu).0;
+                let eta_dot = jacobian.pose_rate(&measured.nu()).0;
                 let e_dot = match self.config.derivative {
                     DerivativeForm::PaperEq15 => -eta_dot,
                     DerivativeForm::Tracking => reference.eta_d_dot.0 - eta_dot,

@@ -147,14 +147,15 @@ impl SlidingMode {
     /// The error quaternion q_e = q* ⊗ q_d with η_e ≥ 0, from the measured
     /// attitude and the reference's Euler angles.
     pub fn attitude_error(reference: &Reference, measured: &Measurement) -> AttitudeQuat {
-        let mut q = measured.attitude;
+        let mut q = *measured.attitude();
         q.renormalize();
         let qd = AttitudeQuat::from_euler(&reference.eta_d.attitude());
-        let mut qe = q.q.conjugate() * qd.q;
+        let mut qe = q.quaternion().conjugate() * qd.quaternion();
         if qe.w < 0.0 {
             qe = -qe;
         }
-        AttitudeQuat { q: qe }
+        // A product of unit quaternions: unit to rounding.
+        AttitudeQuat::from_quaternion_unchecked(qe)
     }
 }
 
@@ -168,7 +169,7 @@ fn reference_velocity(
     eta: &hmauv_model::NedPose,
     nu: &hmauv_model::BodyVelocity,
 ) -> (Vector6<f64>, Vector6<f64>) {
-    let r = q.rotation_ned_from_body().matrix;
+    let r = *q.rotation_ned_from_body().matrix();
     let rt = r.transpose();
     let eta_d = &reference.eta_d.0;
     let eta_d_dot = &reference.eta_d_dot.0;
@@ -195,13 +196,13 @@ fn reference_velocity(
     let w_d_dot =
         t_inv_d * v3(eta_d_ddot, 3) + t_inv_dot(&trig_d, th_d_dot[0], th_d_dot[1]) * th_d_dot;
     let qd = AttitudeQuat::from_euler(&att_d);
-    let mut qe = q.q.conjugate() * qd.q;
+    let mut qe = q.quaternion().conjugate() * qd.quaternion();
     if qe.w < 0.0 {
         qe = -qe;
     }
     let eps = Vector3::new(qe.i, qe.j, qe.k);
     let eta_e = qe.w;
-    let r_e = rt * qd.rotation_ned_from_body().matrix;
+    let r_e = rt * qd.rotation_ned_from_body().matrix();
     let w_db = r_e * w_d;
     let w_tilde = w_db - w;
     let eps_dot = (w_tilde * eta_e - eps.cross(&w_tilde)) * 0.5;
@@ -244,17 +245,18 @@ impl Controller for SlidingMode {
     ) -> Result<BodyWrench, ControlError> {
         check_inputs(t_s, dt_s, reference, measured)?;
         let g = &self.gains;
-        let mut q = measured.attitude;
+        let mut q = *measured.attitude();
         q.renormalize();
         let rot = q.rotation_ned_from_body();
-        let (nu_r, nu_r_dot) = reference_velocity(g, reference, &q, &measured.eta, &measured.nu);
-        let nu = &measured.nu.0;
+        let (nu_r, nu_r_dot) =
+            reference_velocity(g, reference, &q, &measured.eta(), &measured.nu());
+        let nu = &measured.nu().0;
         let s = nu_r - nu;
         let robust = Vector6::from_fn(|i, _| {
             g.k_s[i] * s[i] + g.k_switch[i] * sat(s[i] / g.boundary_layer[i])
         });
         let tau =
-            self.model.mass_matrix() * nu_r_dot + self.model.forcing(&measured.nu, &rot) + robust;
+            self.model.mass_matrix() * nu_r_dot + self.model.forcing(&measured.nu(), &rot) + robust;
         check_finite(t_s, "tau", &tau)?;
         self.last_surface = s;
         Ok(BodyWrench(tau))
@@ -321,12 +323,12 @@ mod tests {
         let state = |s: f64| -> (AttitudeQuat, NedPose) {
             let a: f64 = w.norm() * s * 0.5;
             let ax: Vector3<f64> = w * (a.sin() / w.norm());
-            let q = AttitudeQuat {
-                q: q0.q * Quaternion::new(a.cos(), ax[0], ax[1], ax[2]),
-            };
+            let q = AttitudeQuat::from_quaternion_unchecked(
+                q0.quaternion() * Quaternion::new(a.cos(), ax[0], ax[1], ax[2]),
+            );
             let sk = hmauv_model::frames::skew(&w);
             let p = p0
-                + q0.rotation_ned_from_body().matrix
+                + q0.rotation_ned_from_body().matrix()
                     * (v1 * s + sk * v1 * (s * s / 2.0) + sk * sk * v1 * (s * s * s / 6.0));
             let eta = NedPose(Vector6::new(p[0], p[1], p[2], 0.0, 0.0, 0.0));
             (q, eta)
@@ -362,8 +364,12 @@ mod tests {
             NedPose(Vector6::new(0.1, 0.2, 0.3, 0.4, 0.5, 0.6)),
             BodyVelocity(Vector6::new(0.1, 0.0, 0.2, 0.3, 0.0, 0.1)),
         );
-        let mut neg = m;
-        neg.attitude.q = -neg.attitude.q;
+        // −q is the same attitude: R(−q) = R(q) exactly, so η is unchanged.
+        let neg = Measurement::from_quaternion(
+            m.eta().position_ned_m(),
+            AttitudeQuat::from_quaternion_unchecked(-*m.attitude().quaternion()),
+            *m.nu(),
+        );
         let ta = a.update(0.0, 0.01, &reference(0.5), &m).unwrap();
         let tb = b.update(0.0, 0.01, &reference(0.5), &neg).unwrap();
         assert_eq!(ta, tb);

@@ -89,7 +89,7 @@ struct Stats {
 
 fn att_angle(reference: &Reference, q: &AttitudeQuat) -> f64 {
     let qd = AttitudeQuat::from_euler(&reference.eta_d.attitude());
-    let qe = q.q.conjugate() * qd.q;
+    let qe = q.quaternion().conjugate() * qd.quaternion();
     let v = (qe.i * qe.i + qe.j * qe.j + qe.k * qe.k).sqrt();
     2.0 * v.atan2(qe.w.abs())
 }
@@ -119,13 +119,8 @@ fn run(
         let t = k as f64 * dt_ctrl;
         let (meas, q) = if quat {
             let s = QuatState::from_vector(&xq);
-            let e = s.to_euler();
             (
-                Measurement {
-                    eta: e.eta,
-                    attitude: s.attitude,
-                    nu: s.nu,
-                },
+                Measurement::from_quaternion(s.position_ned_m, s.attitude, s.nu),
                 s.attitude,
             )
         } else {
@@ -137,7 +132,7 @@ fn run(
         };
         let r = traj(t);
         if t >= t_from - 1e-9 {
-            let mut e = r.eta_d.0 - meas.eta.0;
+            let mut e = r.eta_d.0 - meas.eta().0;
             for i in 3..6 {
                 e[i] = wrap_angle(e[i]);
             }

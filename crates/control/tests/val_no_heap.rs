@@ -61,8 +61,9 @@ fn val_update_does_not_allocate() {
         NedPose(Vector6::new(0.98, 0.52, 1.99, 0.75, -0.38, 1.12)),
         BodyVelocity(Vector6::new(0.3, -0.05, 0.1, 0.85, -0.15, 0.3)),
     );
-    let mut singular = m;
-    singular.eta.0[4] = core::f64::consts::FRAC_PI_2;
+    let mut eta_singular = *m.eta();
+    eta_singular.0[4] = core::f64::consts::FRAC_PI_2;
+    let singular = Measurement::from_euler(eta_singular, *m.nu());
     let before = ALLOCS.load(Ordering::SeqCst);
     let mut sink = 0.0;
     for k in 0..100 {

@@ -9,13 +9,37 @@ use nalgebra::{Matrix3, Quaternion, Vector3};
 use crate::frames::{Body, EulerSingularity, EulerZyx, Jacobian, Ned, Rotation, Vec3};
 
 /// Unit quaternion for the rotation body → NED.
+///
+/// The components are private: a value is built from Euler angles, by
+/// normalising ([`AttitudeQuat::new_normalize`]), or — where the caller
+/// holds a quaternion that is unit up to integration drift, as inside an
+/// RK4 stage — with [`AttitudeQuat::from_quaternion_unchecked`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AttitudeQuat {
     /// Components, `w` scalar; ‖q‖ = 1 up to integration drift.
-    pub q: Quaternion<f64>,
+    q: Quaternion<f64>,
 }
 
 impl AttitudeQuat {
+    /// Wraps a quaternion the caller guarantees to be of unit norm (up to
+    /// integration drift, which [`AttitudeQuat::normalize`] removes).
+    #[inline(always)]
+    pub const fn from_quaternion_unchecked(q: Quaternion<f64>) -> Self {
+        Self { q }
+    }
+
+    /// q/‖q‖; `None` for a zero or non-finite quaternion.
+    pub fn new_normalize(q: Quaternion<f64>) -> Option<Self> {
+        let n = q.norm();
+        (n.is_finite() && n > 0.0).then(|| Self { q: q / n })
+    }
+
+    /// The components (`w` scalar first).
+    #[inline(always)]
+    pub fn quaternion(&self) -> &Quaternion<f64> {
+        &self.q
+    }
+
     /// The identity attitude (body axes aligned with NED).
     pub fn identity() -> Self {
         Self {
@@ -88,7 +112,7 @@ impl AttitudeQuat {
     /// φ = atan2(R₃₂, R₃₃), θ = −asin(R₃₁), ψ = atan2(R₂₁, R₁₁).
     /// R₃₁ is clamped to [−1, 1] so rounding near θ = ±90° gives ±90°, not NaN.
     pub fn to_euler(&self) -> EulerZyx {
-        let r = self.rotation_ned_from_body().matrix;
+        let r = *self.rotation_ned_from_body().matrix();
         EulerZyx::new(
             r[(2, 1)].atan2(r[(2, 2)]),
             -r[(2, 0)].clamp(-1.0, 1.0).asin(),

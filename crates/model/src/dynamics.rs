@@ -64,7 +64,7 @@ impl QuatState {
     pub fn to_vector(&self) -> QuatStateVector {
         let mut x = QuatStateVector::zeros();
         x.fixed_rows_mut::<3>(0).copy_from(&self.position_ned_m.xyz);
-        let q = &self.attitude.q;
+        let q = self.attitude.quaternion();
         x[3] = q.w;
         x[4] = q.i;
         x[5] = q.j;
@@ -76,9 +76,9 @@ impl QuatState {
     pub fn from_vector(x: &QuatStateVector) -> Self {
         Self {
             position_ned_m: Vec3::new(x[0], x[1], x[2]),
-            attitude: AttitudeQuat {
-                q: Quaternion::new(x[3], x[4], x[5], x[6]),
-            },
+            attitude: AttitudeQuat::from_quaternion_unchecked(Quaternion::new(
+                x[3], x[4], x[5], x[6],
+            )),
             nu: BodyVelocity(x.fixed_rows::<6>(7).into_owned()),
         }
     }
@@ -152,7 +152,7 @@ impl EulerDynamics<'_> {
         let nu = BodyVelocity(x.fixed_rows::<6>(6).into_owned());
         let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
         let w = Vector3::new(nu.0[3], nu.0[4], nu.0[5]);
-        let eta_dot = stack(&(r.matrix * v1), &(tm * w));
+        let eta_dot = stack(&(r.matrix() * v1), &(tm * w));
         let nu_dot = self
             .vehicle
             .acceleration(&nu, r, &self.tau, self.current.as_ref());
@@ -241,14 +241,12 @@ impl OdeSystem<13> for QuatDynamics<'_> {
     /// renormalises afterwards ([`OdeSystem::project`]).
     #[inline(always)]
     fn derivative(&self, _t: f64, x: &QuatStateVector) -> Result<QuatStateVector, DynamicsError> {
-        let att = AttitudeQuat {
-            q: Quaternion::new(x[3], x[4], x[5], x[6]),
-        };
+        let att = AttitudeQuat::from_quaternion_unchecked(Quaternion::new(x[3], x[4], x[5], x[6]));
         let r = att.rotation_ned_from_body();
         let nu = BodyVelocity(x.fixed_rows::<6>(7).into_owned());
         let v1 = Vector3::new(nu.0[0], nu.0[1], nu.0[2]);
         let w = Vec3::<Body>::new(nu.0[3], nu.0[4], nu.0[5]);
-        let p_dot = r.matrix * v1;
+        let p_dot = r.matrix() * v1;
         let q_dot = att.rate(&w);
         let nu_dot = self
             .vehicle

@@ -116,12 +116,19 @@ impl<F> Mul<f64> for Vec3<F> {
 /// (the paper's Eq. 4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rotation<To, From> {
-    /// The orthonormal matrix, `v_to = matrix · v_from`.
-    pub matrix: Matrix3<f64>,
+    /// The orthonormal matrix, `v_to = matrix · v_from` (private: only the
+    /// constructors may promise orthonormality).
+    matrix: Matrix3<f64>,
     frames: PhantomData<(To, From)>,
 }
 
 impl<To, From> Rotation<To, From> {
+    /// The orthonormal matrix, `v_to = matrix · v_from`.
+    #[inline(always)]
+    pub fn matrix(&self) -> &Matrix3<f64> {
+        &self.matrix
+    }
+
     /// Wraps a matrix the caller guarantees to be orthonormal with det = +1.
     #[inline]
     pub const fn from_matrix_unchecked(matrix: Matrix3<f64>) -> Self {
@@ -355,7 +362,7 @@ impl EulerTrig {
     /// [`AttitudeQuat::to_euler`]: crate::AttitudeQuat::to_euler
     #[inline]
     pub fn from_rotation(r: &Rotation<Ned, Body>) -> Self {
-        let m = &r.matrix;
+        let m = &r.matrix();
         let sth = -m[(2, 0)];
         let cth = (m[(2, 1)] * m[(2, 1)] + m[(2, 2)] * m[(2, 2)]).sqrt();
         if cth > 0.0 {
@@ -597,7 +604,7 @@ impl Jacobian {
         let trig = EulerTrig::from_rotation(ned_from_body);
         // The pitch angle itself is needed only for the error message.
         let t = t_from_trig(&trig, f64::NAN).map_err(|e| EulerSingularity {
-            pitch_rad: (-ned_from_body.matrix[(2, 0)]).clamp(-1.0, 1.0).asin(),
+            pitch_rad: (-ned_from_body.matrix()[(2, 0)]).clamp(-1.0, 1.0).asin(),
             ..e
         })?;
         Ok(Self {
@@ -610,14 +617,14 @@ impl Jacobian {
     /// η̇ = J(η) ν.
     #[inline]
     pub fn pose_rate(&self, nu: &BodyVelocity) -> NedPoseRate {
-        let lin = self.ned_from_body.matrix * nu.0.fixed_rows::<3>(0);
+        let lin = self.ned_from_body.matrix() * nu.0.fixed_rows::<3>(0);
         let ang = self.euler_rate_from_body_rate * nu.0.fixed_rows::<3>(3);
         NedPoseRate(stack(&lin, &ang))
     }
 
     /// ν = J(η)⁻¹ η̇, with J⁻¹ = diag(Rᵀ, T⁻¹).
     pub fn body_velocity(&self, eta_dot: &NedPoseRate) -> BodyVelocity {
-        let lin = self.ned_from_body.matrix.transpose() * eta_dot.0.fixed_rows::<3>(0);
+        let lin = self.ned_from_body.matrix().transpose() * eta_dot.0.fixed_rows::<3>(0);
         let ang = self.body_rate_from_euler_rate * eta_dot.0.fixed_rows::<3>(3);
         BodyVelocity(stack(&lin, &ang))
     }
@@ -626,7 +633,7 @@ impl Jacobian {
     /// wrench (paper Eq. 16). Power is preserved: τᵀν = τ_ηᵀ η̇.
     #[inline]
     pub fn body_wrench(&self, tau_eta: &NedGeneralizedForce) -> BodyWrench {
-        let f = self.ned_from_body.matrix.transpose() * tau_eta.0.fixed_rows::<3>(0);
+        let f = self.ned_from_body.matrix().transpose() * tau_eta.0.fixed_rows::<3>(0);
         let m = self.euler_rate_from_body_rate.transpose() * tau_eta.0.fixed_rows::<3>(3);
         BodyWrench(stack(&f, &m))
     }
@@ -635,7 +642,7 @@ impl Jacobian {
     pub fn matrix(&self) -> Matrix6<f64> {
         let mut j = Matrix6::zeros();
         j.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&self.ned_from_body.matrix);
+            .copy_from(self.ned_from_body.matrix());
         j.fixed_view_mut::<3, 3>(3, 3)
             .copy_from(&self.euler_rate_from_body_rate);
         j

@@ -195,7 +195,7 @@ impl Vehicle {
     #[inline(always)]
     fn restoring(&self, ned_from_body: &Rotation<Ned, Body>) -> Option<Vector6<f64>> {
         (!self.g_vanishes).then(|| {
-            let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
+            let down = Vec3::<Body>::from_vector(ned_from_body.matrix().row(2).transpose());
             self.hydrostatic.g(&down)
         })
     }
@@ -327,7 +327,7 @@ impl Vehicle {
             ),
         };
         let d = self.damping.matrix(&nu_r);
-        let down = Vec3::<Body>::from_vector(ned_from_body.matrix.row(2).transpose());
+        let down = Vec3::<Body>::from_vector(ned_from_body.matrix().row(2).transpose());
         let g = self.hydrostatic.g(&down);
         let rhs = tau.0 - c_rb * nu - c_a * nu_r - d * nu_r - g + self.m_a.matrix() * nu_c_dot;
         self.m_inv.matrix() * rhs

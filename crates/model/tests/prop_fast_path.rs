@@ -120,7 +120,7 @@ proptest! {
             CoriolisModel::SkewSymmetric => coriolis_matrix(fast.m_rb(), &nu.0),
             CoriolisModel::AsPublishedEq10 => c_rb_as_published_eq10(fast.params(), &nu.0),
         };
-        let down = Vec3::from_vector(r.matrix.row(2).transpose());
+        let down = Vec3::from_vector(r.matrix().row(2).transpose());
         let terms = tau.0.abs().max()
             + (c_rb * nu.0).abs().max()
             + (coriolis_matrix(fast.m_a(), &nu_r) * nu_r).abs().max()

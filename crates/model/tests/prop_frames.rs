@@ -23,7 +23,7 @@ proptest! {
     /// of a few ulps, so 1e-14.
     #[test]
     fn prop_rotation_orthonormal(att in arb_euler()) {
-        let r = rotation_ned_from_body(&att).matrix;
+        let r = *rotation_ned_from_body(&att).matrix();
         assert_relative_eq!(r.transpose() * r, Matrix3::identity(), epsilon = 1e-14);
         assert_relative_eq!(r.determinant(), 1.0, epsilon = 1e-14);
     }
@@ -38,7 +38,7 @@ proptest! {
         let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cf, -sf, 0.0, sf, cf);
         let ry = Matrix3::new(ct, 0.0, st, 0.0, 1.0, 0.0, -st, 0.0, ct);
         let rz = Matrix3::new(cp, -sp, 0.0, sp, cp, 0.0, 0.0, 0.0, 1.0);
-        assert_relative_eq!(rotation_ned_from_body(&att).matrix, rz * ry * rx, epsilon = 1e-14);
+        assert_relative_eq!(*rotation_ned_from_body(&att).matrix(), rz * ry * rx, epsilon = 1e-14);
     }
 
     /// T·T⁻¹ = I away from the singularity. |θ| ≤ 80° so ‖T‖ ≤ 1/cos 80° ≈ 6;
@@ -69,21 +69,21 @@ proptest! {
     #[test]
     fn prop_quaternion_euler_round_trip(att in arb_euler()) {
         let q = AttitudeQuat::from_euler(&att);
-        assert_relative_eq!(q.q.norm(), 1.0, epsilon = 1e-15);
+        assert_relative_eq!(q.quaternion().norm(), 1.0, epsilon = 1e-15);
         let back = q.to_euler();
         assert_relative_eq!(wrap_angle(back.roll_rad - att.roll_rad), 0.0, epsilon = 1e-12);
         assert_relative_eq!(back.pitch_rad, att.pitch_rad, epsilon = 1e-12);
         assert_relative_eq!(wrap_angle(back.yaw_rad - att.yaw_rad), 0.0, epsilon = 1e-12);
-        assert_relative_eq!(q.rotation_ned_from_body().matrix, rotation_ned_from_body(&att).matrix, epsilon = 1e-14);
+        assert_relative_eq!(q.rotation_ned_from_body().matrix(), rotation_ned_from_body(&att).matrix(), epsilon = 1e-14);
         let down = q.down_in_body();
-        assert_relative_eq!(down.xyz, rotation_ned_from_body(&att).matrix.row(2).transpose(), epsilon = 1e-14);
+        assert_relative_eq!(down.xyz, rotation_ned_from_body(&att).matrix().row(2).transpose(), epsilon = 1e-14);
     }
 
     /// Against an independent reference: nalgebra's own zyx Euler
     /// conversion (same convention, R = R_z R_y R_x), q up to sign.
     #[test]
     fn val_quaternion_matches_nalgebra(att in arb_euler()) {
-        let ours = AttitudeQuat::from_euler(&att).q;
+        let ours = *AttitudeQuat::from_euler(&att).quaternion();
         let theirs = *nalgebra::UnitQuaternion::from_euler_angles(att.roll_rad, att.pitch_rad, att.yaw_rad).quaternion();
         let s = if ours.dot(&theirs) < 0.0 { -1.0 } else { 1.0 };
         assert_relative_eq!(ours.coords * s, theirs.coords, epsilon = 1e-14);

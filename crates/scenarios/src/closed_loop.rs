@@ -91,12 +91,7 @@ impl StateRep<13> for QuatRep {
     #[inline]
     fn measure(x: &QuatStateVector) -> Measurement {
         let s = QuatState::from_vector(x);
-        let e = s.to_euler();
-        Measurement {
-            eta: e.eta,
-            attitude: s.attitude,
-            nu: s.nu,
-        }
+        Measurement::from_quaternion(s.position_ned_m, s.attitude, s.nu)
     }
     #[inline]
     fn system(
@@ -235,9 +230,9 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let t = self.time_s();
         let reference = self.trajectory.reference(t);
         let meas = R::measure(&self.x);
-        let angle = attitude_error_angle(&reference.eta_d.attitude(), &meas.attitude);
+        let angle = attitude_error_angle(&reference.eta_d.attitude(), &meas.attitude());
         self.metrics
-            .push(t, &reference.eta_d.0.into(), &meas.eta.0.into(), angle);
+            .push(t, &reference.eta_d.0.into(), &meas.eta().0.into(), angle);
         let demand = self
             .controller
             .update(t, self.period_s, &reference, &meas)?;
@@ -248,9 +243,9 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         self.k += 1;
         Ok(LogRow {
             t_s: t,
-            eta: meas.eta.0.into(),
+            eta: meas.eta().0.into(),
             eta_d: reference.eta_d.0.into(),
-            nu: meas.nu.0.into(),
+            nu: meas.nu().0.into(),
             tau_cmd: tau_cmd.0.into(),
             tau_applied: tau_applied.0.into(),
             thrust_n: actuators.thrust_n,
@@ -351,9 +346,9 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let t_end = self.time_s();
         let r_end = self.trajectory.reference(t_end);
         let m_end = R::measure(&self.x);
-        let angle = attitude_error_angle(&r_end.eta_d.attitude(), &m_end.attitude);
+        let angle = attitude_error_angle(&r_end.eta_d.attitude(), &m_end.attitude());
         self.metrics
-            .push(t_end, &r_end.eta_d.0.into(), &m_end.eta.0.into(), angle);
+            .push(t_end, &r_end.eta_d.0.into(), &m_end.eta().0.into(), angle);
         let (nan, limited) = match &self.stage {
             Stage::Direct => (0, 0),
             Stage::Thrusters(th) => (th.nan_periods(), th.limited_periods()),
@@ -370,8 +365,8 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             },
             control_steps: self.k,
             integration_steps: self.k_int,
-            final_eta: m_end.eta.0.into(),
-            final_nu: m_end.nu.0.into(),
+            final_eta: m_end.eta().0.into(),
+            final_nu: m_end.nu().0.into(),
         }
     }
 }

@@ -190,7 +190,12 @@ impl MetricsAccumulator {
 /// distance on SO(3); |·| because q and −q are the same attitude).
 #[inline]
 pub fn attitude_error_angle(desired: &EulerZyx, actual: &AttitudeQuat) -> f64 {
-    let qd = AttitudeQuat::from_euler(desired).q;
-    let d = qd.coords.dot(&actual.q.coords).abs().min(1.0);
+    let qd = AttitudeQuat::from_euler(desired);
+    let d = qd
+        .quaternion()
+        .coords
+        .dot(&actual.quaternion().coords)
+        .abs()
+        .min(1.0);
     2.0 * d.acos()
 }
