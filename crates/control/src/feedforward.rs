@@ -82,7 +82,7 @@ impl PidFeedforward {
             trig,
             &j.ned_from_body,
             &j.euler_rate_from_body_rate,
-            &measured.nu(),
+            measured.nu(),
         );
         // J⁻¹ applied to η̈_d − J̇ν (Jacobian::body_velocity is that linear map).
         let nu_dot_ref = j
@@ -90,7 +90,7 @@ impl PidFeedforward {
             .0;
         BodyWrench(
             self.model.mass_matrix() * nu_dot_ref
-                + self.model.forcing(&measured.nu(), &j.ned_from_body),
+                + self.model.forcing(measured.nu(), &j.ned_from_body),
         )
     }
 }

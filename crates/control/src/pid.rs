@@ -183,7 +183,7 @@ impl Pid {
         let tau_eta = match self.config.law {
             PidLaw::AsPublishedEq16 => p + i + p,
             PidLaw::Corrected => {
-                let eta_dot = jacobian.pose_rate(&measured.nu()).0;
+                let eta_dot = jacobian.pose_rate(measured.nu()).0;
                 let e_dot = match self.config.derivative {
                     DerivativeForm::PaperEq15 => -eta_dot,
                     DerivativeForm::Tracking => reference.eta_d_dot.0 - eta_dot,

@@ -248,15 +248,14 @@ impl Controller for SlidingMode {
         let mut q = *measured.attitude();
         q.renormalize();
         let rot = q.rotation_ned_from_body();
-        let (nu_r, nu_r_dot) =
-            reference_velocity(g, reference, &q, &measured.eta(), &measured.nu());
+        let (nu_r, nu_r_dot) = reference_velocity(g, reference, &q, measured.eta(), measured.nu());
         let nu = &measured.nu().0;
         let s = nu_r - nu;
         let robust = Vector6::from_fn(|i, _| {
             g.k_s[i] * s[i] + g.k_switch[i] * sat(s[i] / g.boundary_layer[i])
         });
         let tau =
-            self.model.mass_matrix() * nu_r_dot + self.model.forcing(&measured.nu(), &rot) + robust;
+            self.model.mass_matrix() * nu_r_dot + self.model.forcing(measured.nu(), &rot) + robust;
         check_finite(t_s, "tau", &tau)?;
         self.last_surface = s;
         Ok(BodyWrench(tau))

@@ -230,7 +230,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let t = self.time_s();
         let reference = self.trajectory.reference(t);
         let meas = R::measure(&self.x);
-        let angle = attitude_error_angle(&reference.eta_d.attitude(), &meas.attitude());
+        let angle = attitude_error_angle(&reference.eta_d.attitude(), meas.attitude());
         self.metrics
             .push(t, &reference.eta_d.0.into(), &meas.eta().0.into(), angle);
         let demand = self
@@ -346,7 +346,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let t_end = self.time_s();
         let r_end = self.trajectory.reference(t_end);
         let m_end = R::measure(&self.x);
-        let angle = attitude_error_angle(&r_end.eta_d.attitude(), &m_end.attitude());
+        let angle = attitude_error_angle(&r_end.eta_d.attitude(), m_end.attitude());
         self.metrics
             .push(t_end, &r_end.eta_d.0.into(), &m_end.eta().0.into(), angle);
         let (nan, limited) = match &self.stage {
