@@ -27,7 +27,7 @@ fn weighted_residual(c: &Constrained, produced: &[f64; 6], tau: &[f64; 6]) -> f6
 }
 
 proptest! {
-    #![proptest_config(common::config(96))]
+    #![proptest_config(hmauv_testkit::proptest_config(96))]
 
     /// Invariant: whatever τ (up to 5× beyond what the thrusters can give)
     /// and current tilts, every command respects the thrust limits exactly

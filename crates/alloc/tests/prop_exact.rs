@@ -8,7 +8,7 @@ use hmauv_alloc::{Allocator, Exact, ThrustComponents, ThrusterLayout};
 use proptest::prelude::*;
 
 proptest! {
-    #![proptest_config(common::config(256))]
+    #![proptest_config(hmauv_testkit::proptest_config(256))]
 
     /// Invariant: B·u(τ) = τ, u rebuilt from the *polar* commands
     /// (f cos α, f sin α). Tolerance: the backward error of u = B⁻¹τ is

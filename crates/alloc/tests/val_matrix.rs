@@ -69,7 +69,7 @@ fn val_singular_when_projections_collinear() {
 }
 
 proptest! {
-    #![proptest_config(common::config(256))]
+    #![proptest_config(hmauv_testkit::proptest_config(256))]
 
     /// Invariant: det B (LU) = (y1 − y2)·Δ, the closed form derived in
     /// matrix.rs, for any positions (z included, which must not matter).

@@ -125,7 +125,7 @@ fn val_paper_formulas_need_paper_arrangement() {
 }
 
 proptest! {
-    #![proptest_config(common::config(256))]
+    #![proptest_config(hmauv_testkit::proptest_config(256))]
 
     /// Invariant: on the default (symmetric, planar) layout the corrected
     /// superposition is exact: B·u = τ. Tolerance as for `exact`: a handful

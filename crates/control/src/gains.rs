@@ -408,7 +408,7 @@ mod tests {
     }
 
     #[test]
-    fn pole_placement_refuses_negative_kd() {
+    fn val_pole_placement_refuses_negative_kd() {
         let v = vehicle();
         // roll: m = I_x = 0.0859, d = 0.2; at ω_n = 1, m ω(2ζ + 1/α) = 0.18 < 0.2.
         let err = PidGains::pole_placement(&v, &PoleDesign::uniform(1.0, 1.0, 10.0)).unwrap_err();
@@ -449,7 +449,7 @@ mod tests {
     }
 
     #[test]
-    fn gains_errors_name_file_and_field() {
+    fn val_gains_errors_name_file_and_field() {
         let text = "[pid]\nkp = [1.0, 1.0, 1.0, -1.0, 1.0, 1.0]\nki = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\nkd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
         let e = GainsFile::from_toml_str(text, "g.toml").unwrap_err();
         assert_eq!(

@@ -443,7 +443,7 @@ mod tests {
     }
 
     #[test]
-    fn non_finite_objective_is_worst() {
+    fn val_non_finite_objective_is_worst() {
         // NaN for x < 0: the search must stay in x ≥ 0 and find x = 2.
         let f = |x: &[f64]| {
             if x[0] < 0.0 {
@@ -460,7 +460,7 @@ mod tests {
     }
 
     #[test]
-    fn errors_are_reported() {
+    fn val_errors_are_reported() {
         let nm = NelderMead::default();
         let f = |_: &[f64]| 0.0;
         assert_eq!(nm.minimize(f, &[], &[]), Err(NelderMeadError::Empty));

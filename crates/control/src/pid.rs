@@ -576,7 +576,7 @@ mod tests {
     }
 
     #[test]
-    fn errors_name_time_and_quantity() {
+    fn val_errors_name_time_and_quantity() {
         let mut c = pid(
             PidLaw::Corrected,
             DerivativeForm::Tracking,
@@ -616,7 +616,7 @@ mod tests {
     }
 
     #[test]
-    fn config_is_validated() {
+    fn val_config_is_validated() {
         let mut g = gains();
         g.kd[2] = -1.0;
         let e = Pid::new(PidConfig {
@@ -640,12 +640,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        // A fixed seed: CI runs exactly the cases a developer ran.
-        #![proptest_config(proptest::test_runner::Config {
-            failure_persistence: None,
-            rng_seed: proptest::test_runner::RngSeed::Fixed(0x4855_4d41_5556),
-            ..proptest::test_runner::Config::default()
-        })]
+        #![proptest_config(hmauv_testkit::proptest_config(256))]
 
         /// Invariant: adding 2πk to any measured or desired Euler angle does
         /// not change the PID's output (the error is wrapped and J(η) is

@@ -375,7 +375,7 @@ mod tests {
     }
 
     #[test]
-    fn gains_are_validated() {
+    fn val_gains_are_validated() {
         let v = Vehicle::new(from_spheroid(&SpheroidSpec::hm_auv()).unwrap(), "<s>").unwrap();
         let mut g = SlidingModeGains::design(&v, 1.0, 0.5, 0.1);
         g.boundary_layer[4] = 0.0;

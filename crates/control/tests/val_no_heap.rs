@@ -1,10 +1,6 @@
 //! `Controller::update` allocates nothing: a counting global allocator
 //! around many calls of each controller (errors included: `ControlError` is
 //! `Copy`).
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use hmauv_control::{
     AntiWindup, Controller, Measurement, Pid, PidConfig, PidFeedforward, PidGains, PoleDesign,
@@ -14,24 +10,8 @@ use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
 use hmauv_model::{BodyVelocity, NedPose, NedPoseAccel, NedPoseRate, Vehicle};
 use nalgebra::Vector6;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: hmauv_testkit::alloc_count::Counting = hmauv_testkit::alloc_count::Counting;
 
 #[test]
 fn val_update_does_not_allocate() {
@@ -64,24 +44,21 @@ fn val_update_does_not_allocate() {
     let mut eta_singular = *m.eta();
     eta_singular.0[4] = core::f64::consts::FRAC_PI_2;
     let singular = Measurement::from_euler(eta_singular, *m.nu());
-    let before = ALLOCS.load(Ordering::SeqCst);
-    let mut sink = 0.0;
-    for k in 0..100 {
-        let t = f64::from(k) * 0.01;
-        sink += pid_c.update(t, 0.01, &r, &m).unwrap().0[0];
-        sink += ff.update(t, 0.01, &r, &m).unwrap().0[1];
-        sink += smc.update(t, 0.01, &r, &m).unwrap().0[2];
-        sink += f64::from(u8::from(ff.update(t, 0.01, &r, &singular).is_err()));
-    }
-    pid_c.reset();
-    ff.reset();
-    smc.reset();
-    let after = ALLOCS.load(Ordering::SeqCst);
+    assert!(hmauv_testkit::alloc_count::counting_is_installed());
+    let (sink, allocations) = hmauv_testkit::alloc_count::allocations_in(|| {
+        let mut sink = 0.0;
+        for k in 0..100 {
+            let t = f64::from(k) * 0.01;
+            sink += pid_c.update(t, 0.01, &r, &m).unwrap().0[0];
+            sink += ff.update(t, 0.01, &r, &m).unwrap().0[1];
+            sink += smc.update(t, 0.01, &r, &m).unwrap().0[2];
+            sink += f64::from(u8::from(ff.update(t, 0.01, &r, &singular).is_err()));
+        }
+        pid_c.reset();
+        ff.reset();
+        smc.reset();
+        sink
+    });
     assert!(sink.is_finite());
-    assert_eq!(
-        after - before,
-        0,
-        "update allocated {} times",
-        after - before
-    );
+    assert_eq!(allocations, 0, "update allocated {allocations} times");
 }

@@ -63,7 +63,7 @@ fn drift(v: &Vehicle, x0: &QuatStateVector, h: f64, t_end: f64) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(common::config(24))]
+    #![proptest_config(hmauv_testkit::proptest_config(24))]
 
     /// Undamped, unforced, g = 0: T is a first integral (C skew-symmetric),
     /// so RK4's drift is its truncation error, O(h⁴). The generated vehicles

@@ -22,7 +22,7 @@ fn trig_values(t: &EulerTrig) -> [f64; 6] {
 }
 
 proptest! {
-    #![proptest_config(common::config(256))]
+    #![proptest_config(hmauv_testkit::proptest_config(256))]
 
     /// sin/cos of a + δ from those of a (addition theorems, truncated
     /// series) equal the direct evaluation at the same angle: the series

@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, Vector6};
 use proptest::prelude::*;
 
 proptest! {
-    #![proptest_config(common::config(256))]
+    #![proptest_config(hmauv_testkit::proptest_config(256))]
 
     /// RᵀR = I and det R = 1. Nine products of unit-bounded terms: rounding
     /// of a few ulps, so 1e-14.

@@ -13,7 +13,7 @@ use nalgebra::Vector6;
 use proptest::prelude::*;
 
 proptest! {
-    #![proptest_config(common::config(256))]
+    #![proptest_config(hmauv_testkit::proptest_config(256))]
 
     /// M = Mᵀ exactly and M > 0. Symmetry is exact (the generator mirrors
     /// entries bit for bit and M_RB is built symmetric), so the tolerance is 0;

@@ -2,8 +2,6 @@
 //! returns a value or a clear error, and never panics; a NaN injected into
 //! the wrench mid-run is caught at that step with the time named.
 
-use std::path::Path;
-
 use hmauv_alloc::ThrusterLayout;
 use hmauv_control::GainsFile;
 use hmauv_model::VehicleParams;
@@ -13,9 +11,7 @@ use hmauv_scenarios::sweep::Sweep;
 use hmauv_scenarios::{ControllerBox, RunError, Setup, run};
 use proptest::prelude::*;
 
-fn root() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-}
+use hmauv_testkit::paths::workspace_root as root;
 
 /// Feeds `text` to every loader; each must return (Ok or Err), not panic,
 /// and an error must name its source.
@@ -77,17 +73,8 @@ fn numbers() -> impl Strategy<Value = f64> {
     ]
 }
 
-fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5EED),
-        ..ProptestConfig::default()
-    }
-}
-
 proptest! {
-    #![proptest_config(config(512))]
+    #![proptest_config(hmauv_testkit::proptest_config(512))]
 
     /// Arbitrary text (mostly not TOML) never panics a loader.
     #[test]

@@ -1,11 +1,9 @@
 //! The `hmauv` command: outputs and error paths.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use hmauv_testkit::paths::workspace_root as root;
 
 fn hmauv(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_hmauv"))

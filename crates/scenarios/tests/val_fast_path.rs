@@ -35,16 +35,14 @@
 //! interior-point solver stops at a tolerance (1e-8), so a last-bit change
 //! of its input moves its output by that much, whichever path computed it.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use hmauv_model::{Evaluation, Vehicle};
 use hmauv_scenarios::Scenario;
 use hmauv_scenarios::output::timeseries_csv;
 use hmauv_scenarios::{Setup, run};
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use hmauv_testkit::paths::workspace_root as root;
 
 /// The scenarios compared, with the floor of their tolerance (module docs).
 const CASES: [(&str, f64); 9] = [

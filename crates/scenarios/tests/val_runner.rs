@@ -1,21 +1,14 @@
 //! The closed-loop runner: determinism, tracking with a perfect model,
 //! divergence and singularity reporting.
 
-use std::path::{Path, PathBuf};
-
 use hmauv_scenarios::Scenario;
 use hmauv_scenarios::config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, NanPolicy,
 };
 use hmauv_scenarios::output::timeseries_csv;
 use hmauv_scenarios::{RunError, Setup, run};
-
-fn scenario(name: &str) -> Scenario {
-    let p: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(name);
-    Scenario::load(&p).unwrap()
-}
+use hmauv_testkit::load::scenario;
+use hmauv_testkit::{Expectation, check_run};
 
 fn run_csv(sc: &Scenario) -> Vec<u8> {
     let setup = Setup::from_scenario(sc).unwrap();
@@ -58,15 +51,15 @@ fn val_feedforward_tracks_spiral_with_ideal_actuators() {
             s.omega_rad_s = omega;
         }
         sc.spec.simulation.initial = hmauv_scenarios::config::InitialCondition::OnTrajectory;
-        let setup = Setup::from_scenario(&sc).unwrap();
-        let r = run(&setup, None).unwrap();
-        for (i, m) in r.metrics.after_transient.iter().enumerate() {
-            assert!(
-                m.max_abs < 2e-3,
-                "ω = {omega}: DOF {i} max error {}",
-                m.max_abs
-            );
-        }
+        check_run(
+            &sc,
+            &Expectation {
+                max_abs_error: Some(2e-3),
+                ..Expectation::completes(
+                    "zero-order-hold error of a perfect model: measured 5.4e-4, bound 4x",
+                )
+            },
+        );
     }
 }
 

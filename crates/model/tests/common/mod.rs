@@ -7,23 +7,6 @@ use hmauv_model::{Vehicle, VehicleParams};
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use proptest::prelude::*;
 
-/// Proptest settings: `cases` cases from a fixed seed (the suite is
-/// deterministic: CI sees exactly the cases a developer saw), no failure
-/// files written (the failing input is printed instead). Set
-/// `PROPTEST_RNG_SEED` to explore other cases.
-pub fn config(cases: u32) -> ProptestConfig {
-    let seed = std::env::var("PROPTEST_RNG_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0x4855_4d41_5556);
-    ProptestConfig {
-        cases,
-        failure_persistence: None,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
-        ..ProptestConfig::default()
-    }
-}
-
 /// The default HM-AUV (spheroid), built in code.
 pub fn hm_auv() -> Vehicle {
     Vehicle::new(
