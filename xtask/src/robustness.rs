@@ -7,6 +7,7 @@
 //! failed, never dropped. Runs are independent and collected in index
 //! order, so the output is deterministic.
 
+use hmauv_model::Dof;
 use std::path::Path;
 
 use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
@@ -117,7 +118,11 @@ pub fn run_sweeps(root: &Path) -> Vec<SweepResult> {
                         rot.push(x.metrics.rotational_nrmse_range_max());
                         trans.push(x.metrics.translational_rms_max_m());
                         let a = &x.metrics.after_transient;
-                        rot_dof.push([a[3].nrmse_range, a[4].nrmse_range, a[5].nrmse_range]);
+                        rot_dof.push([
+                            a[Dof::Roll].nrmse_range,
+                            a[Dof::Pitch].nrmse_range,
+                            a[Dof::Yaw].nrmse_range,
+                        ]);
                     }
                 }
                 Ok(summarize(

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use hmauv_alloc::{AllocError, AsPublished, BoxedAllocator, PaperCorrected};
-use hmauv_model::FixedStep;
+use hmauv_model::{FixedStep, PerDof};
 use hmauv_scenarios::config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
     DerivativeChoice, InitialCondition, NanPolicy, PidLawChoice, ScenarioFile,
@@ -307,7 +307,7 @@ pub fn eq18_specs() -> Vec<RunSpec> {
 }
 
 /// Step amplitudes of claim 1: 1 m in x, y, z; 0.5 rad in φ, θ, ψ.
-pub const STEP_AMPLITUDE: [f64; 6] = [1.0, 1.0, 1.0, 0.5, 0.5, 0.5];
+pub const STEP_AMPLITUDE: PerDof<f64> = PerDof([1.0, 1.0, 1.0, 0.5, 0.5, 0.5]);
 
 /// One smoothed step per DOF (1 s start, 2 s rise, 20 s long, metrics after
 /// 10 s), the baseline's controller, allocation and actuators.
@@ -315,7 +315,7 @@ pub fn step_specs() -> Vec<RunSpec> {
     fn step(f: &mut ScenarioFile, dof: usize) {
         f.trajectory = Some(TrajectorySpec::Step(Step {
             dof,
-            amplitude: STEP_AMPLITUDE[dof],
+            amplitude: STEP_AMPLITUDE.0[dof],
             start_s: 1.0,
             rise_s: 2.0,
         }));

@@ -10,6 +10,7 @@
 //! M ν̇ + C(ν) ν + D(ν) ν + g(η) = τ             (Eq. 7, 14)
 //! ```
 //!
+//! * [`dof`]: the six degrees of freedom by name ([`Dof`]) and [`PerDof`].
 //! * [`frames`]: NED/body frames, frame-tagged vectors, R(Θ), T(Θ), J(η).
 //!   **The paper swaps the J₁/J₂ labels**; see the table there.
 //! * [`attitude`]: unit quaternions, q̇ = ½ q ⊗ (0, ω).
@@ -26,6 +27,7 @@
 pub mod attitude;
 pub mod coriolis;
 pub mod damping;
+pub mod dof;
 pub mod dynamics;
 pub mod frames;
 pub mod hydro;
@@ -37,6 +39,7 @@ pub mod structured;
 pub mod vehicle;
 
 pub use attitude::AttitudeQuat;
+pub use dof::{Dof, PerDof};
 pub use dynamics::{EulerDynamics, EulerState, QuatDynamics, QuatState};
 pub use frames::{
     Body, BodyVelocity, BodyWrench, EulerZyx, Jacobian, Ned, NedGeneralizedForce, NedPose,

@@ -231,8 +231,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let reference = self.trajectory.reference(t);
         let meas = R::measure(&self.x);
         let angle = attitude_error_angle(&reference.eta_d.attitude(), meas.attitude());
-        self.metrics
-            .push(t, &reference.eta_d.0.into(), &meas.eta().0.into(), angle);
+        self.metrics.push(t, &reference.eta_d, meas.eta(), angle);
         let demand = self
             .controller
             .update(t, self.period_s, &reference, &meas)?;
@@ -243,13 +242,12 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         self.k += 1;
         Ok(LogRow {
             t_s: t,
-            eta: meas.eta().0.into(),
-            eta_d: reference.eta_d.0.into(),
-            nu: meas.nu().0.into(),
-            tau_cmd: tau_cmd.0.into(),
-            tau_applied: tau_applied.0.into(),
-            thrust_n: actuators.thrust_n,
-            tilt_rad: actuators.tilt_rad,
+            eta: *meas.eta(),
+            eta_d: reference.eta_d,
+            nu: *meas.nu(),
+            tau_cmd,
+            tau_applied,
+            actuators,
         })
     }
 
@@ -347,8 +345,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let r_end = self.trajectory.reference(t_end);
         let m_end = R::measure(&self.x);
         let angle = attitude_error_angle(&r_end.eta_d.attitude(), m_end.attitude());
-        self.metrics
-            .push(t_end, &r_end.eta_d.0.into(), &m_end.eta().0.into(), angle);
+        self.metrics.push(t_end, &r_end.eta_d, m_end.eta(), angle);
         let (nan, limited) = match &self.stage {
             Stage::Direct => (0, 0),
             Stage::Thrusters(th) => (th.nan_periods(), th.limited_periods()),
@@ -365,8 +362,8 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             },
             control_steps: self.k,
             integration_steps: self.k_int,
-            final_eta: m_end.eta().0.into(),
-            final_nu: m_end.nu().0.into(),
+            final_eta: *m_end.eta(),
+            final_nu: *m_end.nu(),
         }
     }
 }

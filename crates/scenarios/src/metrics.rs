@@ -15,11 +15,8 @@
 //! after the initial transient; the scenario states it).
 
 use hmauv_model::frames::wrap_angle;
-use hmauv_model::{AttitudeQuat, EulerZyx};
+use hmauv_model::{AttitudeQuat, Dof, EulerZyx, NedPose, PerDof};
 use serde::{Deserialize, Serialize};
-
-/// DOF names in η order.
-pub const DOF_NAMES: [&str; 6] = ["x", "y", "z", "phi", "theta", "psi"];
 
 #[derive(Debug, Clone, Copy, Default)]
 struct Acc {
@@ -89,9 +86,9 @@ pub struct Metrics {
     /// Start of the after-transient window, s.
     pub transient_s: f64,
     /// Per DOF (x, y, z, φ, θ, ψ), whole run.
-    pub whole: [DofMetrics; 6],
+    pub whole: PerDof<DofMetrics>,
     /// Per DOF, t ≥ `transient_s`.
-    pub after_transient: [DofMetrics; 6],
+    pub after_transient: PerDof<DofMetrics>,
     /// The attitude error as one angle, 2·acos|q_d·q| (rad), whole run:
     /// independent of the Euler representation, so meaningful through
     /// θ = ±90° where the per-angle errors are not. NRMSE fields are NaN.
@@ -105,19 +102,31 @@ impl Metrics {
     /// transient: the number compared with the paper's 5 %. DOFs with a
     /// constant desired signal (NaN) are skipped; NaN if all are.
     pub fn rotational_nrmse_range_max(&self) -> f64 {
-        self.after_transient[3..]
-            .iter()
-            .map(|m| m.nrmse_range)
-            .fold(f64::NAN, f64::max)
+        rotational_nrmse_range_max(&self.after_transient)
     }
     /// The largest RMS over the three translational DOFs after the
     /// transient, m (the paper claims zero).
     pub fn translational_rms_max_m(&self) -> f64 {
-        self.after_transient[..3]
-            .iter()
-            .map(|m| m.rms)
-            .fold(f64::NAN, f64::max)
+        translational_rms_max_m(&self.after_transient)
     }
+}
+
+/// The largest NRMSE_range over φ, θ, ψ of a window's metrics (a DOF whose
+/// NRMSE is NaN, i.e. whose desired signal is constant, is skipped; NaN if
+/// all are).
+pub fn rotational_nrmse_range_max(w: &PerDof<DofMetrics>) -> f64 {
+    Dof::ROTATIONAL
+        .iter()
+        .map(|&d| w[d].nrmse_range)
+        .fold(f64::NAN, f64::max)
+}
+
+/// The largest RMS over x, y, z of a window's metrics, m.
+pub fn translational_rms_max_m(w: &PerDof<DofMetrics>) -> f64 {
+    Dof::TRANSLATIONAL
+        .iter()
+        .map(|&d| w[d].rms)
+        .fold(f64::NAN, f64::max)
 }
 
 /// Online accumulator of [`Metrics`].
@@ -146,25 +155,24 @@ impl MetricsAccumulator {
 
     /// The error e = η_d − η with angles wrapped to (−π, π].
     #[inline]
-    pub fn pose_error(eta_d: &[f64; 6], eta: &[f64; 6]) -> [f64; 6] {
-        let mut e = [0.0; 6];
-        for i in 0..6 {
-            let d = eta_d[i] - eta[i];
-            e[i] = if i >= 3 { wrap_angle(d) } else { d };
-        }
-        e
+    pub fn pose_error(eta_d: &NedPose, eta: &NedPose) -> PerDof<f64> {
+        PerDof(Dof::ALL.map(|d| {
+            let e = eta_d[d] - eta[d];
+            if d.is_rotational() { wrap_angle(e) } else { e }
+        }))
     }
 
     /// Adds the sample at time t: desired and actual η, and the attitude
     /// error angle (rad, see [`attitude_error_angle`]).
     #[inline]
-    pub fn push(&mut self, t_s: f64, eta_d: &[f64; 6], eta: &[f64; 6], angle_rad: f64) {
+    pub fn push(&mut self, t_s: f64, eta_d: &NedPose, eta: &NedPose, angle_rad: f64) {
         let e = Self::pose_error(eta_d, eta);
         let after = t_s >= self.transient_s;
-        for i in 0..6 {
-            self.whole[i].push(e[i], eta_d[i]);
+        for d in Dof::ALL {
+            let i = d.index();
+            self.whole[i].push(e[d], eta_d[d]);
             if after {
-                self.after[i].push(e[i], eta_d[i]);
+                self.after[i].push(e[d], eta_d[d]);
             }
         }
         self.angle.push(angle_rad, 0.0);
@@ -177,8 +185,8 @@ impl MetricsAccumulator {
     pub fn finish(&self) -> Metrics {
         Metrics {
             transient_s: self.transient_s,
-            whole: self.whole.map(|a| a.finish(self.dt_s)),
-            after_transient: self.after.map(|a| a.finish(self.dt_s)),
+            whole: PerDof(self.whole.map(|a| a.finish(self.dt_s))),
+            after_transient: PerDof(self.after.map(|a| a.finish(self.dt_s))),
             attitude_angle: self.angle.finish(self.dt_s),
             attitude_angle_after_transient: self.angle_after.finish(self.dt_s),
         }

@@ -8,7 +8,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::config::Scenario;
-use crate::metrics::{DOF_NAMES, Metrics};
+use hmauv_model::Dof;
+
+use crate::metrics::Metrics;
 use crate::record::{LogRow, RunResult};
 
 /// CSV header: the columns the issue fixes, then thrusts and tilts, then
@@ -92,13 +94,14 @@ pub fn timeseries_csv(rows: &[LogRow]) -> Vec<u8> {
         out.extend_from_slice(buf.format(r.t_s).as_bytes());
         for v in r
             .eta
+            .0
             .iter()
-            .chain(&r.nu)
-            .chain(&r.eta_d)
-            .chain(&r.tau_applied)
-            .chain(&r.thrust_n)
-            .chain(&r.tilt_rad)
-            .chain(&r.tau_cmd)
+            .chain(&r.nu.0)
+            .chain(&r.eta_d.0)
+            .chain(&r.tau_applied.0)
+            .chain(&r.actuators.thrust_n)
+            .chain(&r.actuators.tilt_rad)
+            .chain(&r.tau_cmd.0)
         {
             out.push(b',');
             out.extend_from_slice(buf.format(*v).as_bytes());
@@ -183,7 +186,7 @@ impl Summary {
             allocator: snake(&s.allocation.allocator),
             actuators: snake(&s.allocation.actuators),
             duration_s: s.scenario.duration_s,
-            dof: DOF_NAMES,
+            dof: Dof::ALL.map(Dof::name),
             metrics: r.metrics.clone(),
             rotational_nrmse_range_max: r.metrics.rotational_nrmse_range_max(),
             translational_rms_max_m: r.metrics.translational_rms_max_m(),
@@ -192,8 +195,8 @@ impl Summary {
             mean_wrench_residual: r.mean_wrench_residual,
             control_steps: r.control_steps,
             integration_steps: r.integration_steps,
-            final_eta: r.final_eta,
-            final_nu: r.final_nu,
+            final_eta: r.final_eta.0.into(),
+            final_nu: r.final_nu.0.into(),
         }
     }
 

@@ -1,9 +1,10 @@
 //! What a run produces: one log row per control period, the result, or the
 //! error that stopped it.
 
-use hmauv_alloc::ThrusterError;
+use hmauv_alloc::{ActuatorState, ThrusterError};
 use hmauv_control::ControlError;
 use hmauv_model::frames::EulerSingularity;
+use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
 
 use crate::metrics::Metrics;
 
@@ -73,19 +74,18 @@ pub struct LogRow {
     /// t, s.
     pub t_s: f64,
     /// η (Euler angles; from the quaternion in quaternion mode).
-    pub eta: [f64; 6],
+    pub eta: NedPose,
     /// η_d.
-    pub eta_d: [f64; 6],
+    pub eta_d: NedPose,
     /// ν.
-    pub nu: [f64; 6],
-    /// Commanded wrench (controller output).
-    pub tau_cmd: [f64; 6],
+    pub nu: BodyVelocity,
+    /// The wrench the controller asked for (for a controller that commands
+    /// the thrusters, B u of its commands).
+    pub tau_cmd: BodyWrench,
     /// Applied wrench, held over [t, t + T_c).
-    pub tau_applied: [f64; 6],
-    /// Actual thrusts, N (zeros without thrusters).
-    pub thrust_n: [f64; 3],
-    /// Actual tilts, rad.
-    pub tilt_rad: [f64; 3],
+    pub tau_applied: BodyWrench,
+    /// Actual thrusts (N) and tilts (rad); zeros without thrusters.
+    pub actuators: ActuatorState,
 }
 
 /// What a run reports.
@@ -105,7 +105,7 @@ pub struct RunResult {
     /// Integration steps run.
     pub integration_steps: u64,
     /// Final η.
-    pub final_eta: [f64; 6],
+    pub final_eta: NedPose,
     /// Final ν.
-    pub final_nu: [f64; 6],
+    pub final_nu: BodyVelocity,
 }

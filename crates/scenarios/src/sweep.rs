@@ -32,11 +32,11 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_alloc::SplitMix64;
+use hmauv_model::Dof;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Scenario, ScenarioError};
-use crate::metrics::DOF_NAMES;
 use crate::plant::{PerturbError, PlantPerturbation};
 use crate::record::{RunError, RunResult};
 use crate::runner::run;
@@ -342,10 +342,10 @@ pub fn csv_header() -> Vec<String> {
     }
     h.push("current_speed_m_s".into());
     h.push("current_direction_rad".into());
-    for d in DOF_NAMES {
+    for d in Dof::ALL {
         h.push(format!("rms_{d}"));
     }
-    for d in DOF_NAMES {
+    for d in Dof::ALL {
         h.push(format!("nrmse_range_{d}"));
     }
     h.push("rotational_nrmse_range_max".into());

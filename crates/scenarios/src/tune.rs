@@ -10,6 +10,7 @@
 //! scale. A run that fails (diverges, hits the Euler singularity) scores +∞.
 
 use hmauv_control::{GainsFile, NelderMead, Pid, PidFeedforward, PidGains, TuneResult};
+use hmauv_model::Dof;
 
 use crate::autopilot::ControllerBox;
 use crate::config::{Scenario, ScenarioError};
@@ -31,10 +32,9 @@ pub fn normalised_ise(setup: &mut Setup) -> f64 {
         Ok(r) => r
             .metrics
             .whole
-            .iter()
-            .enumerate()
-            .map(|(i, m)| {
-                let range = range_of(setup, i);
+            .pairs()
+            .map(|(dof, m)| {
+                let range = range_of(setup, dof);
                 m.ise / (range * range)
             })
             .sum(),
@@ -42,13 +42,13 @@ pub fn normalised_ise(setup: &mut Setup) -> f64 {
     }
 }
 
-fn range_of(setup: &Setup, dof: usize) -> f64 {
+fn range_of(setup: &Setup, dof: Dof) -> f64 {
     use crate::trajectory::Trajectory;
     let n = 801;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 0..n {
         let t = setup.duration_s * k as f64 / (n - 1) as f64;
-        let v = setup.trajectory.reference(t).eta_d.0[dof];
+        let v = setup.trajectory.reference(t).eta_d[dof];
         lo = lo.min(v);
         hi = hi.max(v);
     }

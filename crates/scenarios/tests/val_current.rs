@@ -1,5 +1,6 @@
 //! Ocean currents.
 
+use hmauv_model::Dof;
 use std::path::Path;
 
 use hmauv_scenarios::Scenario;
@@ -62,5 +63,5 @@ fn val_station_keeping_rejects_constant_current() {
     sc0.spec.current = CurrentSpec::None;
     let s0 = Setup::from_scenario(&sc0).unwrap();
     let r0 = run(&s0, None).unwrap();
-    assert!(r.metrics.whole[0].max_abs > 10.0 * r0.metrics.whole[0].max_abs.max(1e-9));
+    assert!(r.metrics.whole[Dof::X].max_abs > 10.0 * r0.metrics.whole[Dof::X].max_abs.max(1e-9));
 }

@@ -148,7 +148,7 @@ fn val_open_loop_surge_terminal_speed() {
     let p = setup.plant().vehicle().params();
     let (dl, dq) = (-p.damping.linear[0], -p.damping.quadratic[0]);
     let u_term = (-dl + (dl * dl + 4.0 * dq * 10.0).sqrt()) / (2.0 * dq);
-    approx::assert_relative_eq!(r.final_nu[0], u_term, max_relative = 1e-6);
+    approx::assert_relative_eq!(r.final_nu.0[0], u_term, max_relative = 1e-6);
 }
 
 /// The tuner never returns worse gains than it started from (Nelder–Mead

@@ -1,6 +1,7 @@
 //! Time-series figures: the paper's Fig. 4 (path), 5 and 6 (DOFs desired
 //! against simulated), the actuators, and stacked line panels.
 
+use hmauv_model::Dof;
 use hmauv_model::frames::wrap_angle;
 use hmauv_scenarios::LogRow;
 use plotters::coord::Shift;
@@ -16,8 +17,8 @@ use crate::format::DEG_PER_RAD;
 pub struct DofFigure<'a> {
     /// The run's time series.
     pub log: &'a [LogRow],
-    /// 0 = translation (m), 3 = rotation (deg).
-    pub first_dof: usize,
+    /// The three DOFs shown: `Dof::TRANSLATIONAL` (m) or `Dof::ROTATIONAL` (deg).
+    pub dofs: [Dof; 3],
     /// Figure title.
     pub title: &'a str,
 }
@@ -26,7 +27,7 @@ impl Figure for DofFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
         let area = area.titled(self.title, (FONT, 24)).map_err(e)?;
         let panels = area.split_evenly((2, 2));
-        let rot = self.first_dof >= 3;
+        let rot = self.dofs[0].is_rotational();
         let names = if rot {
             ["roll φ", "pitch θ", "yaw ψ"]
         } else {
@@ -35,7 +36,7 @@ impl Figure for DofFigure<'_> {
         let unit = if rot { "deg" } else { "m" };
         let k = if rot { DEG_PER_RAD } else { 1.0 };
         for (j, name) in names.iter().enumerate() {
-            let i = self.first_dof + j;
+            let i = self.dofs[j];
             let des: Vec<_> = decimate(self.log, 5)
                 .map(|r| (r.t_s, k * r.eta_d[i]))
                 .collect();
@@ -75,7 +76,7 @@ impl Figure for DofFigure<'_> {
         // Fourth panel: the errors of the three.
         let mut lines = Vec::new();
         for (j, name) in names.iter().enumerate() {
-            let i = self.first_dof + j;
+            let i = self.dofs[j];
             let pts = decimate(self.log, 5)
                 .map(|r| {
                     let d = r.eta_d[i] - r.eta[i];
@@ -109,10 +110,10 @@ impl Figure for TrajectoryFigure<'_> {
         let (left, right) = area.split_horizontally(640);
         let right = right.split_evenly((2, 1));
         let des: Vec<[f64; 3]> = decimate(self.log, 5)
-            .map(|r| [r.eta_d[0], r.eta_d[1], r.eta_d[2]])
+            .map(|r| Dof::TRANSLATIONAL.map(|d| r.eta_d[d]))
             .collect();
         let sim: Vec<[f64; 3]> = decimate(self.log, 5)
-            .map(|r| [r.eta[0], r.eta[1], r.eta[2]])
+            .map(|r| Dof::TRANSLATIONAL.map(|d| r.eta[d]))
             .collect();
         let both = [Line::new(
             "",
@@ -229,7 +230,7 @@ impl Figure for ActuatorFigure<'_> {
                 Line::new(
                     names[i],
                     decimate(self.log, 2)
-                        .map(|r| (r.t_s, r.thrust_n[i]))
+                        .map(|r| (r.t_s, r.actuators.thrust_n[i]))
                         .collect(),
                     PALETTE[i],
                 )
@@ -242,7 +243,7 @@ impl Figure for ActuatorFigure<'_> {
                 Line::new(
                     names[i],
                     decimate(self.log, 2)
-                        .map(|r| (r.t_s, deg * wrap_angle(r.tilt_rad[i])))
+                        .map(|r| (r.t_s, deg * wrap_angle(r.actuators.tilt_rad[i])))
                         .collect(),
                     PALETTE[i],
                 )
@@ -282,7 +283,12 @@ impl Figure for PanelsFigure {
 pub fn pitch_error_line(name: &str, log: &[LogRow], color_index: usize) -> Line {
     let deg = DEG_PER_RAD;
     let pts = decimate(log, 5)
-        .map(|r| (r.t_s, deg * wrap_angle(r.eta_d[4] - r.eta[4])))
+        .map(|r| {
+            (
+                r.t_s,
+                deg * wrap_angle(r.eta_d[Dof::Pitch] - r.eta[Dof::Pitch]),
+            )
+        })
         .collect();
     Line::new(name, pts, PALETTE[color_index % PALETTE.len()]).break_over(180.0)
 }

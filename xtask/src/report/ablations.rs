@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use hmauv_scenarios::metrics::DOF_NAMES;
+use hmauv_model::Dof;
 
 use super::conditions::conditions;
 use super::data::ReportData;
@@ -27,7 +27,7 @@ pub fn section(d: &ReportData) -> Section {
         "label".into(),
         "status".into(),
     ];
-    for n in DOF_NAMES {
+    for n in Dof::ALL.map(Dof::name) {
         for m in ["rms", "max_abs", "nrmse_range", "nrmse_rms"] {
             header.push(format!("{n}_{m}"));
         }
@@ -58,12 +58,12 @@ pub fn section(d: &ReportData) -> Section {
                     "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {}° | {} | {} m, {} | ok |",
                     r.spec.id,
                     cell(r.spec.label),
-                    sig(rms_disp(&a[0], 0), 3),
-                    sig(rms_disp(&a[1], 1), 3),
-                    sig(rms_disp(&a[2], 2), 3),
-                    sig(rms_disp(&a[3], 3), 3),
-                    sig(rms_disp(&a[4], 4), 3),
-                    sig(rms_disp(&a[5], 5), 3),
+                    sig(rms_disp(&a[Dof::X], Dof::X), 3),
+                    sig(rms_disp(&a[Dof::Y], Dof::Y), 3),
+                    sig(rms_disp(&a[Dof::Z], Dof::Z), 3),
+                    sig(rms_disp(&a[Dof::Roll], Dof::Roll), 3),
+                    sig(rms_disp(&a[Dof::Pitch], Dof::Pitch), 3),
+                    sig(rms_disp(&a[Dof::Yaw], Dof::Yaw), 3),
                     pct(rot_nrmse(x)),
                     sig(x.metrics.attitude_angle_after_transient.rms * DEG, 3),
                     x.alloc_nan_periods,

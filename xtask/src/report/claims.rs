@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use hmauv_scenarios::metrics::DOF_NAMES;
+use hmauv_model::{Dof, PerDof};
 
 use super::data::ReportData;
 use super::metrics::{
@@ -47,9 +47,10 @@ pub fn section(d: &ReportData) -> Section {
     for (i, r) in d.steps.iter().enumerate() {
         match r.result() {
             Some(res) => {
-                let rel = res.metrics.after_transient[i].max_abs / STEP_AMPLITUDE[i];
+                let dof = Dof::ALL[i];
+                let rel = res.metrics.after_transient[dof].max_abs / STEP_AMPLITUDE[dof];
                 if rel > worst.0 {
-                    worst = (rel, DOF_NAMES[i]);
+                    worst = (rel, dof.name());
                 }
             }
             None => failed_steps.push(r.spec.id),
@@ -79,7 +80,9 @@ pub fn section(d: &ReportData) -> Section {
         },
     });
 
-    let w20 = d.run("baseline").map_or([NO_METRICS; 6], late_window);
+    let w20 = d
+        .run("baseline")
+        .map_or(PerDof([NO_METRICS; 6]), late_window);
     // (2) zero translational deviation.
     let zero_ok: Vec<&str> = d
         .ablations
@@ -101,11 +104,11 @@ pub fn section(d: &ReportData) -> Section {
                 claim: "zero translational deviation on the spiral (Fig. 4–5)",
                 measured: format!(
                     "RMS x, y, z = {}, {}, {} m (max |e| {} m); whole run incl. transient {} m; for t ≥ 20 s: {} m",
-                    sig(a[0].rms, 3),
-                    sig(a[1].rms, 3),
-                    sig(a[2].rms, 3),
-                    sig(a[..3].iter().map(|m| m.max_abs).fold(0.0, f64::max), 3),
-                    sig(b.metrics.whole[..3].iter().map(|m| m.rms).fold(0.0, f64::max), 3),
+                    sig(a[Dof::X].rms, 3),
+                    sig(a[Dof::Y].rms, 3),
+                    sig(a[Dof::Z].rms, 3),
+                    sig(Dof::TRANSLATIONAL.iter().map(|&d| &a[d]).map(|m| m.max_abs).fold(0.0, f64::max), 3),
+                    sig(Dof::TRANSLATIONAL.iter().map(|&d| b.metrics.whole[d].rms).fold(0.0, f64::max), 3),
                     sig(window_trans_rms(&w20), 3)
                 ),
                 metric: format!("largest per-axis RMS position error for t ≥ 10 s; \"zero\" read as < {} m", sig(ZERO_DEVIATION_M, 1)),
@@ -139,9 +142,9 @@ pub fn section(d: &ReportData) -> Section {
                 claim: "rotational error below 5 % (Fig. 6)",
                 measured: format!(
                     "NRMSE_range φ, θ, ψ = {}, {}, {} (max {}); other normalisations: NRMSE by RMS of η_d max {}, RMS attitude angle {}°; for t ≥ 20 s: NRMSE_range max {}; ω = π/16: {}",
-                    pct(a[3].nrmse_range),
-                    pct(a[4].nrmse_range),
-                    pct(a[5].nrmse_range),
+                    pct(a[Dof::Roll].nrmse_range),
+                    pct(a[Dof::Pitch].nrmse_range),
+                    pct(a[Dof::Yaw].nrmse_range),
                     pct(v),
                     pct(rot_nrmse_rms(b)),
                     sig(b.metrics.attitude_angle_after_transient.rms * DEG, 3),
@@ -170,13 +173,16 @@ pub fn section(d: &ReportData) -> Section {
     let pitch_max: Vec<&str> = d
         .ablations
         .iter()
-        .filter(|r| r.result().is_some_and(|x| rot_argmax(x) == 4))
+        .filter(|r| r.result().is_some_and(|x| rot_argmax(x) == Dof::Pitch))
         .map(|r| r.spec.id)
         .collect();
     let pitch_max_n: Vec<&str> = d
         .ablations
         .iter()
-        .filter(|r| r.result().is_some_and(|x| rot_argmax_nrmse(x) == 4))
+        .filter(|r| {
+            r.result()
+                .is_some_and(|x| rot_argmax_nrmse(x) == Dof::Pitch)
+        })
         .map(|r| r.spec.id)
         .collect();
     let n_done = d.ablations.iter().filter(|r| r.result().is_some()).count();
@@ -185,20 +191,20 @@ pub fn section(d: &ReportData) -> Section {
             let a = &b.metrics.after_transient;
             let k = rot_argmax(b);
             let kn = rot_argmax_nrmse(b);
-            let pub_txt = d.res("all_as_published").map_or_else(|| "failed".to_owned(), |p| format!("{} by RMS, {} by NRMSE", DOF_NAMES[rot_argmax(p)], DOF_NAMES[rot_argmax_nrmse(p)]));
+            let pub_txt = d.res("all_as_published").map_or_else(|| "failed".to_owned(), |p| format!("{} by RMS, {} by NRMSE", rot_argmax(p).name(), rot_argmax_nrmse(p).name()));
             Claim {
                 no: 4,
                 claim: "most of the deviation is in pitch",
                 measured: format!(
                     "RMS φ, θ, ψ = {}°, {}°, {}° → largest {}; NRMSE_range {}, {}, {} → largest {}; all as printed: largest {}; pitch largest in {} (RMS) and {} (NRMSE) of {} finished configurations",
-                    sig(a[3].rms * DEG, 3),
-                    sig(a[4].rms * DEG, 3),
-                    sig(a[5].rms * DEG, 3),
-                    DOF_NAMES[k],
-                    pct(a[3].nrmse_range),
-                    pct(a[4].nrmse_range),
-                    pct(a[5].nrmse_range),
-                    DOF_NAMES[kn],
+                    sig(a[Dof::Roll].rms * DEG, 3),
+                    sig(a[Dof::Pitch].rms * DEG, 3),
+                    sig(a[Dof::Yaw].rms * DEG, 3),
+                    k.name(),
+                    pct(a[Dof::Roll].nrmse_range),
+                    pct(a[Dof::Pitch].nrmse_range),
+                    pct(a[Dof::Yaw].nrmse_range),
+                    kn.name(),
                     pub_txt,
                     pitch_max.len(),
                     pitch_max_n.len(),
@@ -206,11 +212,11 @@ pub fn section(d: &ReportData) -> Section {
                 ),
                 metric: "argmax over φ, θ, ψ of the RMS angle error, and of the NRMSE by range of η_d (φ_d spans 2π, θ_d only 2π/3), t ≥ 10 s".into(),
                 conditions: base_cond.clone(),
-                verdict: match (k == 4, kn == 4) {
+                verdict: match (k == Dof::Pitch, kn == Dof::Pitch) {
                     (true, true) => "holds by both metrics".into(),
-                    (false, true) => format!("holds only when normalised by the desired range (θ largest in {} of {} configurations); in absolute RMS the largest is {}", pitch_max_n.len(), n_done, DOF_NAMES[k]),
-                    (true, false) => format!("holds only in absolute RMS; normalised by range the largest is {}", DOF_NAMES[kn]),
-                    (false, false) => format!("fails: the largest deviation is in {} (RMS) / {} (NRMSE)", DOF_NAMES[k], DOF_NAMES[kn]),
+                    (false, true) => format!("holds only when normalised by the desired range (θ largest in {} of {} configurations); in absolute RMS the largest is {}", pitch_max_n.len(), n_done, k.name()),
+                    (true, false) => format!("holds only in absolute RMS; normalised by range the largest is {}", kn.name()),
+                    (false, false) => format!("fails: the largest deviation is in {} (RMS) / {} (NRMSE)", k.name(), kn.name()),
                 },
             }
         }
@@ -218,7 +224,10 @@ pub fn section(d: &ReportData) -> Section {
     });
 
     // (5) Eq. 18 reduces the pitch deviation.
-    let th = |id: &str| d.res(id).map(|r| r.metrics.after_transient[4].rms * DEG);
+    let th = |id: &str| {
+        d.res(id)
+            .map(|r| r.metrics.after_transient[Dof::Pitch].rms * DEG)
+    };
     let pair = |with: &str, without: &str| -> String {
         match (th(with), th(without)) {
             (Some(a), Some(b)) => format!("θ RMS {}° with, {}° without", sig(a, 3), sig(b, 3)),

@@ -2,9 +2,9 @@
 //! integrator, steps, attitude state, trajectory, current) shown in the
 //! claims and ablation tables.
 
+use hmauv_model::Dof;
 use hmauv_scenarios::TrajectorySpec;
 use hmauv_scenarios::config::ScenarioFile;
-use hmauv_scenarios::metrics::DOF_NAMES;
 
 use crate::format::{omega_name, sig, snake};
 
@@ -15,7 +15,7 @@ pub fn conditions(s: &ScenarioFile) -> String {
         Some(TrajectorySpec::LogSpiral(l)) => format!("ω = {}", omega_name(l.omega_rad_s)),
         Some(TrajectorySpec::Step(st)) => format!(
             "step of {} by {}",
-            DOF_NAMES[st.dof.min(5)],
+            Dof::ALL[st.dof.min(5)].name(),
             sig(st.amplitude, 3)
         ),
         Some(_) => "other trajectory".into(),

@@ -3,6 +3,7 @@
 //! section modules only read. This is the one place of the report that
 //! starts simulations (through `runs`, `checks` and `robustness`).
 
+use hmauv_model::Dof;
 use std::path::Path;
 
 use hmauv_alloc::{ResidualStats, ThrusterLayout};
@@ -116,10 +117,10 @@ pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportDa
             for r in ablations.iter().chain(&steps) {
                 let status = match &r.outcome {
                     runs::Outcome::Done(res) if r.spec.group == "step" => {
-                        let i = steps
+                        let i = Dof::ALL[steps
                             .iter()
                             .position(|s| s.spec.id == r.spec.id)
-                            .unwrap_or(0);
+                            .unwrap_or(0)];
                         let e = res.metrics.after_transient[i].max_abs;
                         format!(
                             "stepped DOF max |e| after 10 s: {} ({} of the step)",

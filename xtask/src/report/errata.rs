@@ -1,6 +1,7 @@
 //! Section 2 of the report: the paper's errata, each with the printed and
 //! the correct form and, where one can be measured, its effect.
 
+use hmauv_model::Dof;
 use std::fmt::Write as _;
 
 use hmauv_alloc::ResidualStats;
@@ -17,7 +18,7 @@ fn short(r: Option<&RunResult>, failure: impl FnOnce() -> String) -> String {
         Some(x) => format!(
             "rot NRMSE max {}, θ RMS {}°, trans RMS max {} m",
             pct(rot_nrmse(x)),
-            sig(x.metrics.after_transient[4].rms * DEG, 3),
+            sig(x.metrics.after_transient[Dof::Pitch].rms * DEG, 3),
             sig(trans_rms(x), 3)
         ),
         None => failure(),

@@ -10,6 +10,7 @@ use crate::plots::{
     self, AblationFigure, ActuatorFigure, Bar, DofFigure, HistogramFigure, PlotError,
     SensitivityFigure, TrajectoryFigure,
 };
+use hmauv_model::Dof;
 
 /// Every figure as PNG and SVG files.
 pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
@@ -53,7 +54,7 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
             &format!("{stem}_translation"),
             plots::render(&DofFigure {
                 log,
-                first_dof: 0,
+                dofs: Dof::TRANSLATIONAL,
                 title: &t2,
             }),
         )?;
@@ -62,7 +63,7 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
             &format!("{stem}_rotation"),
             plots::render(&DofFigure {
                 log,
-                first_dof: 3,
+                dofs: Dof::ROTATIONAL,
                 title: &t3,
             }),
         )?;

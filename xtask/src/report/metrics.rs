@@ -2,6 +2,7 @@
 //! the report's summary figures of a [`RunResult`], and per-DOF metrics
 //! over a later window than the runner's, computed from the time series.
 
+use hmauv_model::{Dof, PerDof};
 use hmauv_scenarios::metrics::MetricsAccumulator;
 use hmauv_scenarios::{DofMetrics, LogRow, RunResult};
 
@@ -12,25 +13,32 @@ use crate::runs::RunRecord;
 /// compared once the start-up transient is over.
 pub const LATE_WINDOW_S: f64 = 20.0;
 
-/// RMS of DOF i after the transient, in m or deg.
-pub fn rms_disp(m: &DofMetrics, i: usize) -> f64 {
-    if i >= 3 { m.rms * DEG_PER_RAD } else { m.rms }
+/// RMS of DOF `d` after the transient, in m or deg.
+pub fn rms_disp(m: &DofMetrics, d: Dof) -> f64 {
+    if d.is_rotational() {
+        m.rms * DEG_PER_RAD
+    } else {
+        m.rms
+    }
 }
 
-/// The rotational DOF (3, 4, 5) with the largest RMS after the transient.
-pub fn rot_argmax(r: &RunResult) -> usize {
+/// The rotational DOF with the largest RMS after the transient (the last
+/// of equals).
+pub fn rot_argmax(r: &RunResult) -> Dof {
     let a = &r.metrics.after_transient;
-    (3..6)
+    Dof::ROTATIONAL
+        .into_iter()
         .max_by(|&i, &j| a[i].rms.total_cmp(&a[j].rms))
-        .unwrap_or(4)
+        .unwrap_or(Dof::Pitch)
 }
 
 /// The rotational DOF with the largest NRMSE by range after the transient.
-pub fn rot_argmax_nrmse(r: &RunResult) -> usize {
+pub fn rot_argmax_nrmse(r: &RunResult) -> Dof {
     let a = &r.metrics.after_transient;
-    (3..6)
+    Dof::ROTATIONAL
+        .into_iter()
         .max_by(|&i, &j| a[i].nrmse_range.total_cmp(&a[j].nrmse_range))
-        .unwrap_or(4)
+        .unwrap_or(Dof::Pitch)
 }
 
 /// Largest translational RMS after the transient, m.
@@ -45,9 +53,9 @@ pub fn rot_nrmse(r: &RunResult) -> f64 {
 
 /// Largest rotational NRMSE by the RMS of η_d after the transient.
 pub fn rot_nrmse_rms(r: &RunResult) -> f64 {
-    r.metrics.after_transient[3..]
+    Dof::ROTATIONAL
         .iter()
-        .map(|m| m.nrmse_rms)
+        .map(|&d| r.metrics.after_transient[d].nrmse_rms)
         .fold(f64::NAN, f64::max)
 }
 
@@ -68,7 +76,7 @@ pub const NO_METRICS: DofMetrics = DofMetrics {
 /// the angles and the order of summation are the runner's). Every field is
 /// NaN when no sample lies in the window (no run, or a run that stopped
 /// before `t0_s`).
-pub fn window_metrics(log: &[LogRow], control_period_s: f64, t0_s: f64) -> [DofMetrics; 6] {
+pub fn window_metrics(log: &[LogRow], control_period_s: f64, t0_s: f64) -> PerDof<DofMetrics> {
     let mut acc = MetricsAccumulator::new(control_period_s, t0_s);
     for r in log {
         // The attitude-angle metrics are not read from this window.
@@ -81,7 +89,7 @@ pub fn window_metrics(log: &[LogRow], control_period_s: f64, t0_s: f64) -> [DofM
 
 /// [`window_metrics`] of a run's log over t ≥ [`LATE_WINDOW_S`] (NaN
 /// without a log).
-pub fn late_window(r: &RunRecord) -> [DofMetrics; 6] {
+pub fn late_window(r: &RunRecord) -> PerDof<DofMetrics> {
     let period = r
         .scenario
         .as_ref()
@@ -89,33 +97,25 @@ pub fn late_window(r: &RunRecord) -> [DofMetrics; 6] {
     window_metrics(&r.log, period, LATE_WINDOW_S)
 }
 
-/// The largest RMS over x, y, z of a window, m (NaN if none).
-pub fn window_trans_rms(w: &[DofMetrics; 6]) -> f64 {
-    w[..3].iter().map(|m| m.rms).fold(f64::NAN, f64::max)
-}
-
-/// The largest NRMSE by range over φ, θ, ψ of a window (NaN if none).
-pub fn window_rot_nrmse(w: &[DofMetrics; 6]) -> f64 {
-    w[3..]
-        .iter()
-        .map(|m| m.nrmse_range)
-        .fold(f64::NAN, f64::max)
-}
+pub use hmauv_scenarios::metrics::{
+    rotational_nrmse_range_max as window_rot_nrmse, translational_rms_max_m as window_trans_rms,
+};
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn row(t: f64, xd: f64, x: f64) -> LogRow {
+        use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
+        let pose = |x| NedPose(nalgebra::Vector6::new(x, 0.0, 0.0, 0.0, 0.0, 0.0));
         LogRow {
             t_s: t,
-            eta: [x, 0.0, 0.0, 0.0, 0.0, 0.0],
-            eta_d: [xd, 0.0, 0.0, 0.0, 0.0, 0.0],
-            nu: [0.0; 6],
-            tau_cmd: [0.0; 6],
-            tau_applied: [0.0; 6],
-            thrust_n: [0.0; 3],
-            tilt_rad: [0.0; 3],
+            eta: pose(x),
+            eta_d: pose(xd),
+            nu: BodyVelocity::zeros(),
+            tau_cmd: BodyWrench::zeros(),
+            tau_applied: BodyWrench::zeros(),
+            actuators: Default::default(),
         }
     }
 
@@ -126,9 +126,9 @@ mod tests {
     fn val_window_metrics_hand() {
         let log = [row(0.0, 0.0, 5.0), row(1.0, -1.0, -1.1), row(2.0, 1.0, 0.9)];
         let w = window_metrics(&log, 0.01, 1.0);
-        approx::assert_relative_eq!(w[0].rms, 0.1, max_relative = 1e-12);
-        approx::assert_relative_eq!(w[0].nrmse_range, 0.05, max_relative = 1e-12);
-        assert!(w[4].nrmse_range.is_nan());
+        approx::assert_relative_eq!(w[Dof::X].rms, 0.1, max_relative = 1e-12);
+        approx::assert_relative_eq!(w[Dof::X].nrmse_range, 0.05, max_relative = 1e-12);
+        assert!(w[Dof::Pitch].nrmse_range.is_nan());
         approx::assert_relative_eq!(window_trans_rms(&w), 0.1, max_relative = 1e-12);
     }
 
@@ -139,6 +139,6 @@ mod tests {
         let w = window_metrics(&[row(0.0, 0.0, 1.0)], 0.01, 20.0);
         assert!(w.iter().all(|m| m.rms.is_nan() && m.nrmse_range.is_nan()));
         assert!(window_trans_rms(&w).is_nan() && window_rot_nrmse(&w).is_nan());
-        assert!(window_metrics(&[], 0.01, 0.0)[0].rms.is_nan());
+        assert!(window_metrics(&[], 0.01, 0.0)[Dof::X].rms.is_nan());
     }
 }

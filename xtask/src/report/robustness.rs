@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use hmauv_scenarios::metrics::DOF_NAMES;
+use hmauv_model::Dof;
 
 use super::data::ReportData;
 use super::types::Section;
@@ -138,7 +138,7 @@ pub fn section(d: &ReportData) -> Section {
         .map(|s| {
             let m = s.median_rot_dof();
             let k = (0..3).max_by(|&a, &b| m[a].total_cmp(&m[b])).unwrap_or(0);
-            format!("{}: {}", s.case.file, DOF_NAMES[3 + k])
+            format!("{}: {}", s.case.file, Dof::ALL[3 + k].name())
         })
         .collect();
     let _ = write!(

@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use hmauv_scenarios::metrics::DOF_NAMES;
+use hmauv_model::Dof;
 
 use super::data::ReportData;
 use super::types::Section;
@@ -23,16 +23,18 @@ fn table(d: &ReportData) -> String {
     let mut md = String::from(
         "| step | max \\|e\\| of the stepped DOF for t ≥ 10 s | relative to the step | largest other-DOF RMS for t ≥ 10 s | status |\n|---|---|---|---|---|\n",
     );
-    for (i, r) in d.steps.iter().enumerate() {
-        let unit = if i < 3 { "m" } else { "rad" };
+    // The steps run in η order, one per DOF.
+    for (&i, r) in Dof::ALL.iter().zip(&d.steps) {
+        let unit = if i.is_rotational() { "rad" } else { "m" };
         match r.result() {
             Some(x) => {
                 let a = &x.metrics.after_transient;
-                let (j, other) = (0..6)
+                let (j, other) = Dof::ALL
+                    .into_iter()
                     .filter(|&j| j != i)
                     .map(|j| (j, a[j].rms))
                     .max_by(|p, q| p.1.total_cmp(&q.1))
-                    .unwrap_or((0, 0.0));
+                    .unwrap_or((Dof::X, 0.0));
                 let _ = writeln!(
                     md,
                     "| {} | {} {unit} | {} | {} {} ({}) | ok |",
@@ -40,8 +42,8 @@ fn table(d: &ReportData) -> String {
                     sig(a[i].max_abs, 3),
                     pct(a[i].max_abs / STEP_AMPLITUDE[i]),
                     sig(other, 3),
-                    if j < 3 { "m" } else { "rad" },
-                    DOF_NAMES[j]
+                    if j.is_rotational() { "rad" } else { "m" },
+                    j.name()
                 );
             }
             None => {
@@ -75,10 +77,10 @@ fn csv(d: &ReportData) -> String {
         ]
         .map(String::from),
     );
-    for (i, r) in d.steps.iter().enumerate() {
+    for (&i, r) in Dof::ALL.iter().zip(&d.steps) {
         let mut f = vec![
             r.spec.id.to_owned(),
-            DOF_NAMES[i].into(),
+            i.name().into(),
             sig(STEP_AMPLITUDE[i], 6),
         ];
         match r.result() {
