@@ -13,6 +13,9 @@
 //! * [`frames`]: NED/body frames, frame-tagged vectors, R(Θ), T(Θ), J(η).
 //!   **The paper swaps the J₁/J₂ labels**; see the table there.
 //! * [`attitude`]: unit quaternions, q̇ = ½ q ⊗ (0, ω).
+//! * [`input`]: reading and parsing input files (TOML) and range-checking
+//!   named fields; errors name the file and the field. Generic: every
+//!   crate's input files go through it.
 //! * [`params`]: vehicle TOML files and their validation.
 //! * [`hydro`]: Lamb's k-factors, Eq. 11 drag, the spheroid default vehicle.
 //! * [`mass`], [`coriolis`], [`damping`], [`restoring`]: the terms of Eq. 7.
@@ -29,6 +32,7 @@ pub mod damping;
 pub mod dynamics;
 pub mod frames;
 pub mod hydro;
+pub mod input;
 pub mod integrate;
 pub mod mass;
 pub mod params;
@@ -42,6 +46,7 @@ pub use frames::{
     Body, BodyVelocity, BodyWrench, EulerZyx, Jacobian, Ned, NedGeneralizedForce, NedPose,
     NedPoseAccel, NedPoseRate, Rotation, Vec3,
 };
+pub use input::{Field, InputError};
 pub use integrate::OdeSystem;
 pub use integrate::{DormandPrince45, FixedStep};
 pub use params::{ParamError, VehicleParams};
