@@ -40,6 +40,7 @@
 //! it.) Thrust f and tilt α give the same force as −f and α + π.
 
 use hmauv_model::VehicleParams;
+use hmauv_model::input::{Field, InputError, parse_toml, parse_value};
 use serde::{Deserialize, Serialize};
 
 use crate::matrix::ConfigMatrix;
@@ -73,26 +74,12 @@ pub enum LayoutError {
         /// File path as given.
         file: String,
     },
-    /// Wrong type, missing or unknown key.
-    #[error("{file}: {field}: {message}")]
-    Parse {
-        /// File path as given.
-        file: String,
-        /// Dotted path, e.g. `thrusters.right` or `thrusters.right.foo`.
-        field: String,
-        /// The deserialiser's message.
-        message: String,
-    },
-    /// A value parsed but is physically invalid.
-    #[error("{file}: {field}: {message}")]
-    Invalid {
-        /// File path as given.
-        file: String,
-        /// Dotted path, e.g. `thrusters.tail.thrust_max_n`.
-        field: String,
-        /// What is wrong, with the value.
-        message: String,
-    },
+    /// The file could not be parsed, or a field of the table is missing,
+    /// unknown, of the wrong type or physically invalid
+    /// ([`InputError::Invalid`] names it, e.g. `thrusters.right.foo` or
+    /// `thrusters.tail.thrust_max_n`).
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// The geometry makes B (nearly) singular: some wrench cannot be produced.
     #[error(
         "{file}: thrusters: configuration matrix B is singular (condition number {condition:.3e}, \
@@ -111,70 +98,34 @@ pub enum LayoutError {
 }
 
 /// Checks every field of `spec`; `prefix` is e.g. `thrusters.right`.
-fn validate(spec: &ThrusterSpec, file: &str, prefix: &str) -> Result<(), LayoutError> {
-    let bad = |key: &str, message: String| LayoutError::Invalid {
-        file: file.to_owned(),
-        field: format!("{prefix}.{key}"),
-        message,
-    };
-    for (i, x) in spec.position_m.iter().enumerate() {
-        if !x.is_finite() {
-            return Err(bad(
-                &format!("position_m[{i}]"),
-                format!("must be finite, got {x}"),
-            ));
-        }
-    }
-    let fmax = spec.thrust_max_n;
-    if !fmax.is_finite() || fmax <= 0.0 {
-        return Err(bad(
-            "thrust_max_n",
-            format!("forward thrust limit must be finite and positive, got {fmax}"),
-        ));
-    }
-    let fmin = spec.thrust_min_n;
-    if !fmin.is_finite() || fmin > 0.0 {
-        return Err(bad(
-            "thrust_min_n",
-            format!("reverse thrust limit must be finite and <= 0 (0: not reversible), got {fmin}"),
-        ));
-    }
-    let rate = spec.tilt_rate_max_rad_s;
-    if rate.is_nan() || rate <= 0.0 {
-        return Err(bad(
-            "tilt_rate_max_rad_s",
-            format!("must be positive (inf: ideal servo), got {rate}"),
-        ));
-    }
-    let t = spec.thrust_time_constant_s;
-    if !t.is_finite() || t < 0.0 {
-        return Err(bad(
-            "thrust_time_constant_s",
-            format!("must be finite and >= 0 (0: ideal thruster), got {t}"),
-        ));
-    }
+fn validate(spec: &ThrusterSpec, file: &str, prefix: &str) -> Result<(), InputError> {
+    let field = |key: &str| Field::new(file, format!("{prefix}.{key}"));
+    field("position_m").all_finite(&spec.position_m)?;
+    field("thrust_max_n")
+        .note("the forward thrust limit")
+        .positive(spec.thrust_max_n)?;
+    field("thrust_min_n")
+        .note("the reverse thrust limit; 0: not reversible")
+        .non_positive(spec.thrust_min_n)?;
+    field("tilt_rate_max_rad_s")
+        .note("inf: ideal servo")
+        .or_infinite()
+        .positive(spec.tilt_rate_max_rad_s)?;
+    field("thrust_time_constant_s")
+        .note("0: ideal thruster")
+        .non_negative(spec.thrust_time_constant_s)?;
     if let Some([lo, hi]) = spec.tilt_range_rad {
-        if !lo.is_finite() || !hi.is_finite() {
-            return Err(bad(
-                "tilt_range_rad",
-                format!("bounds must be finite, got [{lo}, {hi}]"),
-            ));
-        }
-        if lo >= hi {
-            return Err(bad(
-                "tilt_range_rad",
-                format!("needs lo < hi, got [{lo}, {hi}]"),
-            ));
-        }
-        if hi - lo >= core::f64::consts::TAU {
-            return Err(bad(
-                "tilt_range_rad",
-                format!(
-                    "spans {} rad >= 2π: omit the key for a continuous servo",
-                    hi - lo
-                ),
-            ));
-        }
+        let range = field("tilt_range_rad");
+        range.require(lo.is_finite() && hi.is_finite(), || {
+            format!("bounds must be finite, got [{lo}, {hi}]")
+        })?;
+        range.require(lo < hi, || format!("needs lo < hi, got [{lo}, {hi}]"))?;
+        range.require(hi - lo < core::f64::consts::TAU, || {
+            format!(
+                "spans {} rad >= 2π: omit the key for a continuous servo",
+                hi - lo
+            )
+        })?;
     }
     Ok(())
 }
@@ -229,45 +180,34 @@ impl ThrusterLayout {
 
     /// Parses and validates a `[thrusters]` table.
     pub fn from_table(table: &toml::Table, file: &str) -> Result<Self, LayoutError> {
-        let parse = |field: String, message: String| LayoutError::Parse {
-            file: file.to_owned(),
-            field,
-            message,
-        };
         for key in table.keys() {
-            if !THRUSTER_NAMES.contains(&key.as_str()) {
-                return Err(parse(
-                    format!("thrusters.{key}"),
-                    format!("unknown thruster `{key}`, expected one of `right`, `left`, `tail`"),
-                ));
-            }
+            Field::new(file, format!("thrusters.{key}"))
+                .require(THRUSTER_NAMES.contains(&key.as_str()), || {
+                    format!("unknown thruster `{key}`, expected one of `right`, `left`, `tail`")
+                })?;
         }
         let mut specs = [None; 3];
         for (slot, name) in specs.iter_mut().zip(THRUSTER_NAMES) {
             let field = format!("thrusters.{name}");
+            let thruster = Field::new(file, field.as_str());
             let value = table
                 .get(name)
-                .ok_or_else(|| parse(field.clone(), "missing thruster table".to_owned()))?;
+                .ok_or_else(|| thruster.invalid("missing thruster table"))?;
             let sub = value.as_table().ok_or_else(|| {
-                parse(
-                    field.clone(),
-                    format!("must be a table, got {}", value.type_str()),
-                )
+                thruster.invalid(format!("must be a table, got {}", value.type_str()))
             })?;
             for key in sub.keys() {
-                if !THRUSTER_KEYS.contains(&key.as_str()) {
-                    return Err(parse(
-                        format!("{field}.{key}"),
+                Field::new(file, format!("{field}.{key}")).require(
+                    THRUSTER_KEYS.contains(&key.as_str()),
+                    || {
                         format!(
                             "unknown field `{key}`, expected one of {}",
                             THRUSTER_KEYS.join(", ")
-                        ),
-                    ));
-                }
+                        )
+                    },
+                )?;
             }
-            let spec: ThrusterSpec = value.clone().try_into().map_err(|e: toml::de::Error| {
-                parse(field.clone(), e.message().trim_end().replace('\n', " "))
-            })?;
+            let spec: ThrusterSpec = parse_value(value.clone(), file, &field)?;
             *slot = Some(spec);
         }
         let [Some(r), Some(l), Some(t)] = specs else {
@@ -279,21 +219,15 @@ impl ThrusterLayout {
     /// Parses a TOML document whose only table is `[thrusters]` (or a whole
     /// vehicle file: other tables are ignored here).
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, LayoutError> {
-        let doc: toml::Table = toml::from_str(text).map_err(|e| LayoutError::Parse {
-            file: file.to_owned(),
-            field: "thrusters".to_owned(),
-            message: e.to_string().trim_end().replace('\n', " "),
-        })?;
+        let doc: toml::Table = parse_toml(text, file)?;
         match doc.get("thrusters") {
             None => Err(LayoutError::Missing {
                 file: file.to_owned(),
             }),
             Some(toml::Value::Table(t)) => Self::from_table(t, file),
-            Some(v) => Err(LayoutError::Parse {
-                file: file.to_owned(),
-                field: "thrusters".to_owned(),
-                message: format!("must be a table, got {}", v.type_str()),
-            }),
+            Some(v) => Err(Field::new(file, "thrusters")
+                .invalid(format!("must be a table, got {}", v.type_str()))
+                .into()),
         }
     }
 

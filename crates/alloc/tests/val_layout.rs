@@ -5,6 +5,7 @@ use std::path::Path;
 use approx::assert_relative_eq;
 use hmauv_alloc::{LayoutError, ThrusterLayout};
 use hmauv_model::VehicleParams;
+use hmauv_model::input::InputError;
 
 const GOOD: &str = r#"
 [thrusters.right]
@@ -38,7 +39,7 @@ fn load(text: &str) -> Result<ThrusterLayout, LayoutError> {
 
 fn invalid_field(e: LayoutError) -> String {
     match e {
-        LayoutError::Invalid { field, file, .. } | LayoutError::Parse { field, file, .. } => {
+        LayoutError::Input(InputError::Invalid { field, file, .. }) => {
             assert_eq!(file, "t.toml");
             field
         }

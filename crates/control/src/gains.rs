@@ -34,6 +34,7 @@
 use std::path::Path;
 
 use hmauv_model::Vehicle;
+use hmauv_model::input::{Field, InputError, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
 /// Names of the six DOF in η order, for error messages.
@@ -79,34 +80,24 @@ pub struct GainsFile {
     pub pid: PidGains,
 }
 
-/// Why a gains file or a gain set was refused.
+/// Why a gains file or a gain set was refused, or a gains file could not
+/// be written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GainsError {
-    /// The file could not be read or written.
-    #[error("{file}: {message}")]
-    Io {
+    /// The file could not be read or parsed, or a gain is negative, NaN or
+    /// infinite ([`InputError::Invalid`] names the field, e.g. `pid.kd[3]`,
+    /// index in η order x y z φ θ ψ).
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// The file could not be written.
+    #[error("{file}: cannot write: {message}")]
+    Write {
         /// File path as given.
         file: String,
-        /// The OS error.
+        /// The OS error's kind.
+        kind: std::io::ErrorKind,
+        /// The OS error's message.
         message: String,
-    },
-    /// TOML syntax, an unknown or missing field, or a wrong type.
-    #[error("{file}: {message}")]
-    Parse {
-        /// File path as given (or `<string>`).
-        file: String,
-        /// The TOML parser's message, which names the key and line.
-        message: String,
-    },
-    /// A gain is negative, NaN or infinite.
-    #[error("{file}: {field} = {value}: gains must be finite and >= 0")]
-    Invalid {
-        /// File path as given (or `<string>`).
-        file: String,
-        /// The offending field, e.g. `pid.kd[3]` (index in η order x y z φ θ ψ).
-        field: String,
-        /// The offending value.
-        value: f64,
     },
 }
 
@@ -197,14 +188,9 @@ impl PidGains {
     /// Checks every gain is finite and ≥ 0; `file` names the source in errors.
     pub fn validate(&self, file: &str) -> Result<(), GainsError> {
         for (name, arr) in [("kp", &self.kp), ("ki", &self.ki), ("kd", &self.kd)] {
+            let field = Field::new(file, format!("pid.{name}")).note("a gain");
             for (i, &value) in arr.iter().enumerate() {
-                if !(value.is_finite() && value >= 0.0) {
-                    return Err(GainsError::Invalid {
-                        file: file.to_owned(),
-                        field: format!("pid.{name}[{i}]"),
-                        value,
-                    });
-                }
+                field.element(i).non_negative(value)?;
             }
         }
         Ok(())
@@ -284,47 +270,38 @@ impl GainsFile {
 
     /// Parses and validates TOML text; `file` names the source in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, GainsError> {
-        let parsed: Self = toml::from_str(text).map_err(|e| GainsError::Parse {
-            file: file.to_owned(),
-            message: e.to_string().trim_end().replace('\n', " "),
-        })?;
+        let parsed: Self = parse_toml(text, file)?;
         parsed.pid.validate(file)?;
         Ok(parsed)
     }
 
     /// Reads, parses and validates a gains file.
     pub fn load(path: &Path) -> Result<Self, GainsError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| GainsError::Io {
-            file: file.clone(),
-            message: format!("cannot read: {e}"),
-        })?;
-        Self::from_toml_str(&text, &file)
+        let (parsed, file): (Self, _) = read_toml(path)?;
+        parsed.pid.validate(&file)?;
+        Ok(parsed)
     }
 
     /// Serialises to TOML (validating first, so a file written can be read).
     pub fn to_toml_string(&self) -> Result<String, GainsError> {
-        self.pid.validate("<gains>")?;
-        toml::to_string(self).map_err(|e| GainsError::Parse {
-            file: "<gains>".to_owned(),
-            message: e.to_string(),
-        })
+        self.to_toml_for("<gains>")
+    }
+
+    /// Validates, naming `file` in errors, and serialises.
+    fn to_toml_for(&self, file: &str) -> Result<String, GainsError> {
+        self.pid.validate(file)?;
+        // Finite numbers and strings: always representable in TOML.
+        Ok(toml::to_string(self).expect("validated gains are representable in TOML"))
     }
 
     /// Validates and writes to `path`.
     pub fn save(&self, path: &Path) -> Result<(), GainsError> {
         let file = path.display().to_string();
-        let text = self.to_toml_string().map_err(|e| match e {
-            GainsError::Invalid { field, value, .. } => GainsError::Invalid {
-                file: file.clone(),
-                field,
-                value,
-            },
-            other => other,
-        })?;
-        std::fs::write(path, text).map_err(|e| GainsError::Io {
+        let text = self.to_toml_for(&file)?;
+        std::fs::write(path, text).map_err(|e| GainsError::Write {
             file,
-            message: format!("cannot write: {e}"),
+            kind: e.kind(),
+            message: e.to_string(),
         })
     }
 }
@@ -454,7 +431,7 @@ mod tests {
         let e = GainsFile::from_toml_str(text, "g.toml").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "g.toml: pid.kp[3] = -1: gains must be finite and >= 0"
+            "g.toml: pid.kp[3]: must be finite and ≥ 0 (a gain), got -1"
         );
         let text =
             "[pid]\nkp = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\nki = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
@@ -467,7 +444,7 @@ mod tests {
             .to_string();
         assert!(msg.starts_with("g.toml: ") && msg.contains("kp"), "{msg}");
         let e = GainsFile::load(Path::new("/nonexistent/g.toml")).unwrap_err();
-        assert!(matches!(e, GainsError::Io { .. }));
+        assert!(matches!(e, GainsError::Input(InputError::Io { .. })));
         let mut bad = GainsFile::new(PidGains::zeros());
         bad.pid.ki[5] = f64::INFINITY;
         let msg = bad.to_toml_string().unwrap_err().to_string();

@@ -27,6 +27,7 @@
 //! [`AntiWindup::None`] integrates without bound.
 
 use hmauv_model::frames::wrap_angle;
+use hmauv_model::input::Field;
 use hmauv_model::{BodyWrench, Jacobian, NedGeneralizedForce};
 use nalgebra::Vector6;
 
@@ -119,14 +120,10 @@ impl Pid {
     pub fn new(config: PidConfig) -> Result<Self, GainsError> {
         config.gains.validate("<pid config>")?;
         if let AntiWindup::Clamp { integral_limit } = &config.anti_windup {
+            // +inf: no clamp on that DOF.
+            let field = Field::new("<pid config>", "anti_windup.integral_limit").or_infinite();
             for (i, &value) in integral_limit.iter().enumerate() {
-                if value.is_nan() || value < 0.0 {
-                    return Err(GainsError::Invalid {
-                        file: "<pid config>".to_owned(),
-                        field: format!("anti_windup.integral_limit[{i}]"),
-                        value,
-                    });
-                }
+                field.element(i).non_negative(value)?;
             }
         }
         let name = match config.law {

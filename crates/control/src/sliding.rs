@@ -40,6 +40,7 @@
 //! Φ/Λ.
 
 use hmauv_model::frames::{EulerTrig, t_inv_from_trig};
+use hmauv_model::input::Field;
 use hmauv_model::{AttitudeQuat, BodyWrench, Vehicle};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
@@ -98,14 +99,12 @@ impl SlidingModeGains {
             ("k_switch", &self.k_switch, false),
             ("boundary_layer", &self.boundary_layer, true),
         ] {
+            let field = Field::new(file, format!("smc.{name}"));
             for (i, &value) in arr.iter().enumerate() {
-                let ok = value.is_finite() && if strict { value > 0.0 } else { value >= 0.0 };
-                if !ok {
-                    return Err(GainsError::Invalid {
-                        file: file.to_owned(),
-                        field: format!("smc.{name}[{i}]"),
-                        value,
-                    });
+                if strict {
+                    field.element(i).positive(value)?;
+                } else {
+                    field.element(i).non_negative(value)?;
                 }
             }
         }

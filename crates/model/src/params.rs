@@ -18,38 +18,21 @@ use std::path::Path;
 use nalgebra::{Matrix3, Matrix6, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
+use crate::input::{Field, InputError, parse_toml, read_toml};
+
 /// Standard gravity, m/s² (used when a file gives none).
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.81;
 
-/// Why a vehicle description was refused.
+/// Why a vehicle description was refused: every failure is an input error
+/// naming the file and the field (the vehicle schema has no failure of its
+/// own beyond a refused field).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamError {
-    /// The file could not be read.
-    #[error("{file}: cannot read: {message}")]
-    Io {
-        /// File path as given.
-        file: String,
-        /// The OS error.
-        message: String,
-    },
-    /// TOML syntax, an unknown or missing field, or a wrong type.
-    #[error("{file}: {message}")]
-    Parse {
-        /// File path as given (or `<string>`).
-        file: String,
-        /// The TOML parser's message, which names the key and line.
-        message: String,
-    },
-    /// A value parsed but is physically invalid.
-    #[error("{file}: {field}: {message}")]
-    Invalid {
-        /// File path as given (or `<string>`).
-        file: String,
-        /// Dotted path of the offending field, e.g. `rigid_body.mass_kg`.
-        field: String,
-        /// What is wrong, with the value.
-        message: String,
-    },
+    /// The file could not be read or parsed, or a value is physically
+    /// invalid ([`InputError::Invalid`] names the field, e.g.
+    /// `rigid_body.mass_kg`).
+    #[error(transparent)]
+    Input(#[from] InputError),
 }
 
 /// `[vehicle]`: identification only.
@@ -186,22 +169,16 @@ const REL_TOL: f64 = 1e-9;
 impl VehicleParams {
     /// Parses and validates TOML text; `file` names the source in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ParamError> {
-        let params: Self = toml::from_str(text).map_err(|e| ParamError::Parse {
-            file: file.to_owned(),
-            message: e.to_string().trim_end().replace('\n', " "),
-        })?;
+        let params: Self = parse_toml(text, file)?;
         params.validate(file)?;
         Ok(params)
     }
 
     /// Reads, parses and validates a vehicle file.
     pub fn load(path: &Path) -> Result<Self, ParamError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ParamError::Io {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
-        Self::from_toml_str(&text, &file)
+        let (params, file): (Self, _) = read_toml(path)?;
+        params.validate(&file)?;
+        Ok(params)
     }
 
     /// Serialises to TOML.
@@ -227,29 +204,10 @@ impl VehicleParams {
     /// Checks every physical constraint; the first failure names its field.
     /// M = M_RB + M_A symmetric positive-definite is checked here too.
     pub fn validate(&self, file: &str) -> Result<(), ParamError> {
-        let bad = |field: &str, message: String| ParamError::Invalid {
-            file: file.to_owned(),
-            field: field.to_owned(),
-            message,
-        };
-        let finite = |field: &str, x: f64| {
-            if x.is_finite() {
-                Ok(())
-            } else {
-                Err(bad(field, format!("must be finite, got {x}")))
-            }
-        };
+        let field = |name: &str| Field::new(file, name);
         let rb = &self.rigid_body;
-        finite("rigid_body.mass_kg", rb.mass_kg)?;
-        if rb.mass_kg <= 0.0 {
-            return Err(bad(
-                "rigid_body.mass_kg",
-                format!("must be positive, got {}", rb.mass_kg),
-            ));
-        }
-        for (i, x) in rb.cg_m.iter().enumerate() {
-            finite(&format!("rigid_body.cg_m[{i}]"), *x)?;
-        }
+        field("rigid_body.mass_kg").positive(rb.mass_kg)?;
+        field("rigid_body.cg_m").all_finite(&rb.cg_m)?;
         let inr = &rb.inertia_kg_m2;
         for (name, x) in [
             ("ixx", inr.ixx),
@@ -259,66 +217,42 @@ impl VehicleParams {
             ("ixz", inr.ixz),
             ("iyz", inr.iyz),
         ] {
-            finite(&format!("rigid_body.inertia_kg_m2.{name}"), x)?;
+            field(&format!("rigid_body.inertia_kg_m2.{name}")).finite(x)?;
         }
         for (name, x) in [("ixx", inr.ixx), ("iyy", inr.iyy), ("izz", inr.izz)] {
-            if x <= 0.0 {
-                return Err(bad(
-                    &format!("rigid_body.inertia_kg_m2.{name}"),
-                    format!("principal moment must be positive, got {x}"),
-                ));
-            }
+            field(&format!("rigid_body.inertia_kg_m2.{name}"))
+                .note("a principal moment")
+                .positive(x)?;
         }
         // A physical inertia tensor has positive principal moments obeying
         // λ₁ + λ₂ ≥ λ₃ (each is ∫(a² + b²) dm over the other two axes).
         let eig = SymmetricEigen::new(inr.matrix()).eigenvalues;
         let mut lam = [eig[0], eig[1], eig[2]];
         lam.sort_by(f64::total_cmp);
-        if lam[0] <= 0.0 {
-            return Err(bad(
-                "rigid_body.inertia_kg_m2",
-                format!(
-                    "tensor is not positive-definite (principal moments {:.6e}, {:.6e}, {:.6e})",
-                    lam[0], lam[1], lam[2]
-                ),
-            ));
-        }
-        if lam[0] + lam[1] < lam[2] * (1.0 - REL_TOL) {
-            return Err(bad(
-                "rigid_body.inertia_kg_m2",
-                format!(
-                    "violates the triangle inequality: principal moments {:.6e} + {:.6e} < {:.6e}",
-                    lam[0], lam[1], lam[2]
-                ),
-            ));
-        }
+        let tensor = field("rigid_body.inertia_kg_m2");
+        tensor.require(lam[0] > 0.0, || {
+            format!(
+                "tensor is not positive-definite (principal moments {:.6e}, {:.6e}, {:.6e})",
+                lam[0], lam[1], lam[2]
+            )
+        })?;
+        tensor.require(lam[0] + lam[1] >= lam[2] * (1.0 - REL_TOL), || {
+            format!(
+                "violates the triangle inequality: principal moments {:.6e} + {:.6e} < {:.6e}",
+                lam[0], lam[1], lam[2]
+            )
+        })?;
         let hs = &self.hydrostatics;
-        finite("hydrostatics.gravity_m_s2", hs.gravity_m_s2)?;
-        if hs.gravity_m_s2 < 0.0 {
-            return Err(bad(
-                "hydrostatics.gravity_m_s2",
-                format!("must be non-negative, got {}", hs.gravity_m_s2),
-            ));
-        }
+        field("hydrostatics.gravity_m_s2").non_negative(hs.gravity_m_s2)?;
         if let Some(b) = hs.buoyancy_n {
-            finite("hydrostatics.buoyancy_n", b)?;
-            if b < 0.0 {
-                return Err(bad(
-                    "hydrostatics.buoyancy_n",
-                    format!("must be non-negative, got {b}"),
-                ));
-            }
+            field("hydrostatics.buoyancy_n").non_negative(b)?;
         }
         if let Some(cb) = hs.cb_m {
-            for (i, x) in cb.iter().enumerate() {
-                finite(&format!("hydrostatics.cb_m[{i}]"), *x)?;
-            }
+            field("hydrostatics.cb_m").all_finite(&cb)?;
         }
         let d = &self.added_mass.derivatives;
         for (i, row) in d.iter().enumerate() {
-            for (j, x) in row.iter().enumerate() {
-                finite(&format!("added_mass.derivatives[{i}][{j}]"), *x)?;
-            }
+            field(&format!("added_mass.derivatives[{i}]")).all_finite(row)?;
         }
         let scale = d
             .iter()
@@ -326,43 +260,36 @@ impl VehicleParams {
             .fold(0.0_f64, |a, x| a.max(x.abs()))
             .max(f64::MIN_POSITIVE);
         for (i, j) in (0..6).flat_map(|i| ((i + 1)..6).map(move |j| (i, j))) {
-            if (d[i][j] - d[j][i]).abs() > REL_TOL * scale {
-                return Err(bad(
-                    &format!("added_mass.derivatives[{i}][{j}]"),
+            field(&format!("added_mass.derivatives[{i}][{j}]")).require(
+                (d[i][j] - d[j][i]).abs() <= REL_TOL * scale,
+                || {
                     format!(
                         "added mass must be symmetric (ideal fluid, Fossen 2021 §6.3): {} ≠ [{j}][{i}] = {}",
                         d[i][j], d[j][i]
-                    ),
-                ));
-            }
+                    )
+                },
+            )?;
         }
         for (name, arr) in [
             ("damping.linear", &self.damping.linear),
             ("damping.quadratic", &self.damping.quadratic),
         ] {
             for (i, x) in arr.iter().enumerate() {
-                let field = format!("{name}[{i}]");
-                finite(&field, *x)?;
-                if *x > 0.0 {
-                    return Err(bad(
-                        &field,
-                        format!(
-                            "hydrodynamic damping derivative must be ≤ 0 (D(ν) ≥ 0, Eq. 12), got {x}"
-                        ),
-                    ));
-                }
+                field(name)
+                    .element(i)
+                    .note("a hydrodynamic damping derivative: D(ν) ≥ 0, Eq. 12")
+                    .non_positive(*x)?;
             }
         }
         let m = self.m_rb() + self.m_a();
         if m.cholesky().is_none() {
             let eig = SymmetricEigen::new(m).eigenvalues;
-            return Err(bad(
-                "added_mass.derivatives",
-                format!(
+            return Err(field("added_mass.derivatives")
+                .invalid(format!(
                     "M = M_RB + M_A is not positive-definite (smallest eigenvalue {:.6e})",
                     eig.min()
-                ),
-            ));
+                ))
+                .into());
         }
         Ok(())
     }

@@ -76,10 +76,9 @@ impl Vehicle {
         let m_rb = params.m_rb();
         let m_a = params.m_a();
         let m = m_rb + m_a;
-        let chol = m.cholesky().ok_or_else(|| ParamError::Invalid {
-            file: file.to_owned(),
-            field: "added_mass.derivatives".to_owned(),
-            message: "M = M_RB + M_A is not positive-definite".to_owned(),
+        let chol = m.cholesky().ok_or_else(|| {
+            crate::input::Field::new(file, "added_mass.derivatives")
+                .invalid("M = M_RB + M_A is not positive-definite")
         })?;
         let m_inv = chol.inverse();
         let [xg, yg, zg] = params.rigid_body.cg_m;

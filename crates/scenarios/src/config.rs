@@ -16,6 +16,7 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_model::FixedStep;
+use hmauv_model::input::{Field, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
 use crate::current::CurrentSpec;
@@ -378,28 +379,9 @@ pub struct ScenarioFile {
     pub open_loop: Option<OpenLoopSpec>,
 }
 
-/// Parses TOML into `T`; the error names `file` and (through the TOML
-/// parser's message) the key, on one line.
-pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
-    text: &str,
-    file: &str,
-) -> Result<T, ScenarioError> {
-    toml::from_str(text).map_err(|e| ScenarioError::Parse {
-        file: file.to_owned(),
-        message: e.to_string().trim_end().replace('\n', " "),
-    })
-}
-
-/// Reads an input file: its text, its name for messages, and the folder
-/// its relative paths resolve against.
-pub(crate) fn read_input(path: &Path) -> Result<(String, String, PathBuf), ScenarioError> {
-    let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
-    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    Ok((text, file, base))
+/// The folder an input file's relative paths resolve against.
+pub(crate) fn folder_of(path: &Path) -> PathBuf {
+    path.parent().map(Path::to_path_buf).unwrap_or_default()
 }
 
 /// A parsed scenario with the folder its relative paths start from.
@@ -417,20 +399,24 @@ impl Scenario {
     /// Parses and validates TOML text from `file`, resolving paths against
     /// `base_dir`.
     pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
-        let spec: ScenarioFile = parse_toml(text, file)?;
-        let s = Self {
-            spec,
-            file: file.to_owned(),
-            base_dir: base_dir.to_owned(),
-        };
-        s.validate()?;
-        Ok(s)
+        Self::from_spec(parse_toml(text, file)?, file.to_owned(), base_dir)
     }
 
     /// Reads a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let (text, file, base) = read_input(path)?;
-        Self::from_toml_str(&text, &file, &base)
+        let (spec, file) = read_toml(path)?;
+        Self::from_spec(spec, file, &folder_of(path))
+    }
+
+    /// Validates a parsed file.
+    fn from_spec(spec: ScenarioFile, file: String, base_dir: &Path) -> Result<Self, ScenarioError> {
+        let s = Self {
+            spec,
+            file,
+            base_dir: base_dir.to_owned(),
+        };
+        s.validate()?;
+        Ok(s)
     }
 
     /// The vehicle file's path.
@@ -438,90 +424,69 @@ impl Scenario {
         self.base_dir.join(&self.spec.scenario.vehicle)
     }
 
-    fn invalid(&self, field: &str, message: impl Into<String>) -> ScenarioError {
-        ScenarioError::Invalid {
-            file: self.file.clone(),
-            field: field.to_owned(),
-            message: message.into(),
-        }
-    }
-
     /// Range checks that the types cannot express.
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        let field = |name: &str| Field::new(&self.file, name);
         let sc = &self.spec.scenario;
-        let positive = |field: &str, x: f64| {
-            if x.is_finite() && x > 0.0 {
-                Ok(())
-            } else {
-                Err(self.invalid(field, format!("must be finite and > 0, got {x}")))
-            }
-        };
-        positive("scenario.duration_s", sc.duration_s)?;
-        if !(sc.transient_s.is_finite() && sc.transient_s >= 0.0) {
-            return Err(self.invalid(
-                "scenario.transient_s",
-                format!("must be finite and ≥ 0, got {}", sc.transient_s),
-            ));
-        }
+        field("scenario.duration_s").positive(sc.duration_s)?;
+        field("scenario.transient_s").non_negative(sc.transient_s)?;
         let sim = &self.spec.simulation;
-        positive("simulation.dt_s", sim.dt_s)?;
-        positive("simulation.control_period_s", sim.control_period_s)?;
-        positive("simulation.max_position_error_m", sim.max_position_error_m)?;
-        positive("simulation.max_speed", sim.max_speed)?;
+        field("simulation.dt_s").positive(sim.dt_s)?;
+        field("simulation.control_period_s").positive(sim.control_period_s)?;
+        field("simulation.max_position_error_m").positive(sim.max_position_error_m)?;
+        field("simulation.max_speed").positive(sim.max_speed)?;
         let ratio = sim.control_period_s / sim.dt_s;
-        if (ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0 {
-            return Err(self.invalid(
-                "simulation.control_period_s",
+        field("simulation.control_period_s").require(
+            !((ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0),
+            || {
                 format!(
                     "must be a whole multiple of dt_s = {} s, got {} s",
                     sim.dt_s, sim.control_period_s
-                ),
-            ));
-        }
+                )
+            },
+        )?;
         if let Some(t) = &self.spec.trajectory {
-            t.validate().map_err(|(f, m)| self.invalid(&f, m))?;
+            t.validate(&self.file)?;
         }
-        self.spec
-            .current
-            .validate()
-            .map_err(|(f, m)| self.invalid(&f, m))?;
+        self.spec.current.validate(&self.file)?;
         match (
             &self.spec.controller,
             &self.spec.open_loop,
             &self.spec.trajectory,
         ) {
             (ControllerSpec::None, None, _) => {
-                return Err(self.invalid("controller.kind", "`none` needs an [open_loop] schedule"));
+                return Err(field("controller.kind")
+                    .invalid("`none` needs an [open_loop] schedule")
+                    .into());
             }
             (ControllerSpec::None, Some(ol), _) => {
-                if ol.schedule.is_empty() {
-                    return Err(self.invalid("open_loop.schedule", "is empty"));
-                }
+                field("open_loop.schedule")
+                    .require(!ol.schedule.is_empty(), || "is empty".into())?;
                 for (i, s) in ol.schedule.iter().enumerate() {
-                    if !s.start_s.is_finite() || s.tau.iter().any(|x| !x.is_finite()) {
-                        return Err(self.invalid(
-                            &format!("open_loop.schedule[{i}]"),
-                            "values must be finite",
-                        ));
-                    }
-                    if i > 0 && s.start_s <= ol.schedule[i - 1].start_s {
-                        return Err(self.invalid(
-                            &format!("open_loop.schedule[{i}].start_s"),
-                            "must increase",
-                        ));
-                    }
+                    field(&format!("open_loop.schedule[{i}]")).require(
+                        s.start_s.is_finite() && s.tau.iter().all(|x| x.is_finite()),
+                        || "values must be finite".into(),
+                    )?;
+                    field(&format!("open_loop.schedule[{i}].start_s"))
+                        .require(i == 0 || s.start_s > ol.schedule[i - 1].start_s, || {
+                            "must increase".into()
+                        })?;
                 }
             }
             (_, Some(_), _) => {
-                return Err(self.invalid("open_loop", "only with controller.kind = \"none\""));
+                return Err(field("open_loop")
+                    .invalid("only with controller.kind = \"none\"")
+                    .into());
             }
             (_, None, None) => {
-                return Err(self.invalid("trajectory", "a controller needs a [trajectory]"));
+                return Err(field("trajectory")
+                    .invalid("a controller needs a [trajectory]")
+                    .into());
             }
             _ => {}
         }
         if let ControllerSpec::SlidingMode { lambda_rad_s, .. } = self.spec.controller {
-            positive("controller.lambda_rad_s", lambda_rad_s)?;
+            field("controller.lambda_rad_s").positive(lambda_rad_s)?;
         }
         Ok(())
     }

@@ -5,6 +5,7 @@
 //! added-mass Coriolis (see `hmauv_model::Vehicle::acceleration`).
 
 use hmauv_alloc::SplitMix64;
+use hmauv_model::input::{Field, InputError};
 use hmauv_model::{CurrentSample, Ned, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -44,21 +45,14 @@ pub enum CurrentSpec {
 }
 
 impl CurrentSpec {
-    /// Checks the parameters; the error names the field.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let bad = |f: &str, m: String| Err((format!("current.{f}"), m));
+    /// Checks the parameters; `file` names the scenario file in errors, the
+    /// field is `current.…`.
+    pub fn validate(&self, file: &str) -> Result<(), InputError> {
+        let field = |name: &str| Field::new(file, format!("current.{name}"));
         match *self {
             CurrentSpec::None => Ok(()),
             CurrentSpec::Constant { velocity_ned_m_s } => {
-                for (i, v) in velocity_ned_m_s.iter().enumerate() {
-                    if !v.is_finite() {
-                        return bad(
-                            &format!("velocity_ned_m_s[{i}]"),
-                            format!("must be finite, got {v}"),
-                        );
-                    }
-                }
-                Ok(())
+                field("velocity_ned_m_s").all_finite(&velocity_ned_m_s)
             }
             CurrentSpec::GaussMarkov {
                 mean_speed_m_s,
@@ -74,23 +68,13 @@ impl CurrentSpec {
                     ("sigma", sigma),
                     ("max_speed_m_s", max_speed_m_s),
                 ] {
-                    if !v.is_finite() {
-                        return bad(f, format!("must be finite, got {v}"));
-                    }
+                    field(f).finite(v)?;
                 }
-                if !(mu_per_s.is_finite() && mu_per_s > 0.0) {
-                    return bad(
-                        "mu_per_s",
-                        format!("must be finite and > 0, got {mu_per_s}"),
-                    );
-                }
-                if sigma < 0.0 || mean_speed_m_s < 0.0 || max_speed_m_s < mean_speed_m_s {
-                    return bad(
-                        "sigma",
-                        "need sigma ≥ 0 and 0 ≤ mean_speed_m_s ≤ max_speed_m_s".into(),
-                    );
-                }
-                Ok(())
+                field("mu_per_s").positive(mu_per_s)?;
+                field("sigma").require(
+                    !(sigma < 0.0 || mean_speed_m_s < 0.0 || max_speed_m_s < mean_speed_m_s),
+                    || "need sigma ≥ 0 and 0 ≤ mean_speed_m_s ≤ max_speed_m_s".into(),
+                )
             }
         }
     }

@@ -1,36 +1,15 @@
 //! The errors of loading and building a run: every variant names the file
 //! (and the field, where there is one) and keeps its source error.
 
+use hmauv_model::input::InputError;
+
 /// A scenario could not be loaded or built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("{file}: cannot read: {message}")]
-    Io {
-        /// Path.
-        file: String,
-        /// OS error.
-        message: String,
-    },
-    /// Syntax, unknown or missing field, wrong type (the TOML parser names
-    /// the key).
-    #[error("{file}: {message}")]
-    Parse {
-        /// Path.
-        file: String,
-        /// Parser message.
-        message: String,
-    },
-    /// A value is out of range.
-    #[error("{file}: {field}: {message}")]
-    Invalid {
-        /// Path.
-        file: String,
-        /// Dotted field path.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
+    /// The scenario or sweep file could not be read or parsed, or a value
+    /// is out of range ([`InputError::Invalid`] names the field).
+    #[error(transparent)]
+    Input(#[from] InputError),
     /// The vehicle file was refused.
     #[error("{0}")]
     Vehicle(#[from] hmauv_model::ParamError),

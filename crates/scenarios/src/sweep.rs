@@ -32,10 +32,11 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_alloc::SplitMix64;
+use hmauv_model::input::{Field, parse_toml, read_toml};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Scenario, ScenarioError};
+use crate::config::{Scenario, ScenarioError, folder_of};
 use crate::metrics::DOF_NAMES;
 use crate::plant::{PerturbError, PlantPerturbation};
 use crate::record::{RunError, RunResult};
@@ -123,21 +124,20 @@ pub struct Sweep {
 impl Sweep {
     /// Parses and validates; `base_dir` resolves the scenario path.
     pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
-        let spec: SweepFile = crate::config::parse_toml(text, file)?;
-        let bad = |field: &str, message: String| ScenarioError::Invalid {
-            file: file.to_owned(),
-            field: field.to_owned(),
-            message,
-        };
-        if spec.sweep.runs == 0 {
-            return Err(bad("sweep.runs", "must be ≥ 1".into()));
-        }
-        if !(spec.sweep.claim_threshold.is_finite() && spec.sweep.claim_threshold > 0.0) {
-            return Err(bad(
-                "sweep.claim_threshold",
-                format!("must be finite and > 0, got {}", spec.sweep.claim_threshold),
-            ));
-        }
+        Self::from_spec(parse_toml(text, file)?, file.to_owned(), base_dir)
+    }
+
+    /// Reads a sweep file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let (spec, file) = read_toml(path)?;
+        Self::from_spec(spec, file, &folder_of(path))
+    }
+
+    /// Validates a parsed file and loads its base scenario.
+    fn from_spec(spec: SweepFile, file: String, base_dir: &Path) -> Result<Self, ScenarioError> {
+        let field = |name: &str| Field::new(&file, name);
+        field("sweep.runs").require(spec.sweep.runs >= 1, || "must be ≥ 1".into())?;
+        field("sweep.claim_threshold").positive(spec.sweep.claim_threshold)?;
         let u = &spec.uncertainty;
         for (name, v, max) in [
             ("added_mass_rel", u.added_mass_rel, 0.9),
@@ -148,42 +148,19 @@ impl Sweep {
             ("tilt_rate_rel", u.tilt_rate_rel, 0.9),
             ("thrust_limit_rel", u.thrust_limit_rel, 0.9),
         ] {
-            if !(v.is_finite() && (0.0..=max).contains(&v)) {
-                return Err(bad(
-                    &format!("uncertainty.{name}"),
-                    format!("must be in [0, {max}], got {v}"),
-                ));
-            }
+            field(&format!("uncertainty.{name}")).in_range(v, 0.0, max)?;
         }
-        for (name, r) in [
-            ("current_speed_m_s", u.current_speed_m_s),
-            ("current_direction_rad", u.current_direction_rad),
-        ] {
-            if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
-                return Err(bad(
-                    &format!("uncertainty.{name}"),
-                    format!("must be a finite range [lo, hi] with lo ≤ hi, got {r:?}"),
-                ));
-            }
-        }
-        if u.current_speed_m_s[0] < 0.0 {
-            return Err(bad(
-                "uncertainty.current_speed_m_s",
-                "speeds must be ≥ 0".into(),
-            ));
-        }
+        field("uncertainty.current_speed_m_s").finite_range(u.current_speed_m_s)?;
+        field("uncertainty.current_direction_rad").finite_range(u.current_direction_rad)?;
+        field("uncertainty.current_speed_m_s").require(u.current_speed_m_s[0] >= 0.0, || {
+            "speeds must be ≥ 0".into()
+        })?;
         let scenario = Scenario::load(&base_dir.join(&spec.sweep.scenario))?;
         Ok(Self {
             spec,
             scenario,
-            file: file.to_owned(),
+            file,
         })
-    }
-
-    /// Reads a sweep file.
-    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let (text, file, base) = crate::config::read_input(path)?;
-        Self::from_toml_str(&text, &file, &base)
     }
 }
 

@@ -3,6 +3,7 @@
 use core::f64::consts::{PI, TAU};
 
 use hmauv_control::Reference;
+use hmauv_model::input::{Field, InputError};
 use hmauv_model::{NedPose, NedPoseAccel, NedPoseRate};
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
@@ -282,28 +283,12 @@ impl Trajectory for TrajectorySpec {
 }
 
 impl TrajectorySpec {
-    /// Checks the parameters; the error names the field.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let pos = |name: &str, x: f64| {
-            if x.is_finite() && x > 0.0 {
-                Ok(())
-            } else {
-                Err((
-                    format!("trajectory.{name}"),
-                    format!("must be finite and > 0, got {x}"),
-                ))
-            }
-        };
-        let fin = |name: &str, x: f64| {
-            if x.is_finite() {
-                Ok(())
-            } else {
-                Err((
-                    format!("trajectory.{name}"),
-                    format!("must be finite, got {x}"),
-                ))
-            }
-        };
+    /// Checks the parameters; `file` names the scenario file in errors, the
+    /// field is `trajectory.…`.
+    pub fn validate(&self, file: &str) -> Result<(), InputError> {
+        let field = |name: &str| Field::new(file, format!("trajectory.{name}"));
+        let pos = |name: &str, x: f64| field(name).positive(x).map(drop);
+        let fin = |name: &str, x: f64| field(name).finite(x).map(drop);
         match self {
             TrajectorySpec::LogSpiral(s) => {
                 fin("omega_rad_s", s.omega_rad_s)?;
@@ -313,24 +298,16 @@ impl TrajectorySpec {
                 fin("pitch_amplitude_rad", s.pitch_amplitude_rad)?;
                 fin("yaw_rate_rad_s", s.yaw_rate_rad_s)
             }
-            TrajectorySpec::StationKeeping(s) => {
-                for (i, x) in s.pose.iter().enumerate() {
-                    fin(&format!("pose[{i}]"), *x)?;
-                }
-                Ok(())
-            }
+            TrajectorySpec::StationKeeping(s) => field("pose").all_finite(&s.pose),
             TrajectorySpec::Helix(h) => {
                 pos("radius_m", h.radius_m)?;
                 fin("omega_rad_s", h.omega_rad_s)?;
                 fin("dive_rate_m_s", h.dive_rate_m_s)
             }
             TrajectorySpec::Step(s) => {
-                if s.dof > 5 {
-                    return Err((
-                        "trajectory.dof".into(),
-                        format!("must be 0..=5 (x y z φ θ ψ), got {}", s.dof),
-                    ));
-                }
+                field("dof").require(s.dof <= 5, || {
+                    format!("must be 0..=5 (x y z φ θ ψ), got {}", s.dof)
+                })?;
                 fin("amplitude", s.amplitude)?;
                 fin("start_s", s.start_s)?;
                 pos("rise_s", s.rise_s)

@@ -10,6 +10,7 @@
 //! scale. A run that fails (diverges, hits the Euler singularity) scores +∞.
 
 use hmauv_control::{GainsFile, NelderMead, Pid, PidFeedforward, PidGains, TuneResult};
+use hmauv_model::input::Field;
 
 use crate::autopilot::ControllerBox;
 use crate::config::{Scenario, ScenarioError};
@@ -95,10 +96,9 @@ fn gains_of(setup: &Setup) -> Option<PidGains> {
 /// configured gains, with at most `max_evaluations` closed-loop runs.
 pub fn tune(sc: &Scenario, max_evaluations: usize) -> Result<TuneOutcome, ScenarioError> {
     let mut setup = Setup::from_scenario(sc)?;
-    let initial = gains_of(&setup).ok_or_else(|| ScenarioError::Invalid {
-        file: sc.file.clone(),
-        field: "controller.kind".into(),
-        message: "tuning needs a `pid` or `pid_feedforward` controller".into(),
+    let initial = gains_of(&setup).ok_or_else(|| {
+        Field::new(&sc.file, "controller.kind")
+            .invalid("tuning needs a `pid` or `pid_feedforward` controller")
     })?;
     let initial_cost = normalised_ise(&mut setup);
     let nm = NelderMead {
