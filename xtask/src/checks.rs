@@ -6,7 +6,7 @@ use std::path::Path;
 
 use hmauv_alloc::{
     AllocError, Allocator, AsPublished, Constrained, Exact, PaperCorrected, ResidualStats,
-    ThrusterLayout, WrenchBox, residual_stats,
+    ThrusterLayout, residual_stats,
 };
 use hmauv_model::dynamics::{DynamicsError, QuatState};
 use hmauv_model::frames::{euler_rate_from_body_rate, rotation_ned_from_body};
@@ -14,6 +14,7 @@ use hmauv_model::{
     BodyVelocity, BodyWrench, CoriolisModel, EulerState, EulerZyx, FixedStep, Jacobian, NedPose,
     ParamError, QuatDynamics, Vehicle, VehicleParams,
 };
+use hmauv_scenarios::random::WrenchBox;
 use hmauv_scenarios::{Trajectory, TrajectorySpec};
 use nalgebra::{Vector3, Vector6};
 
@@ -179,7 +180,10 @@ pub fn alloc_stats(
         ),
     ];
     for (name, a) in list.iter_mut() {
-        let s = residual_stats(a.as_mut(), ALLOC_SAMPLES, ALLOC_SEED, &WrenchBox::default())?;
+        let s = residual_stats(
+            a.as_mut(),
+            WrenchBox::default().samples(ALLOC_SEED, ALLOC_SAMPLES),
+        )?;
         out.push((*name, s));
     }
     Ok(out)

@@ -10,15 +10,15 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use hmauv_alloc::{
     ActuatorCommand, Actuators, Allocator, AsPublished, Constrained, Exact, PaperCorrected,
-    SplitMix64, ThrusterLayout, WrenchBox,
+    ThrusterLayout,
 };
 use hmauv_model::BodyWrench;
+use hmauv_scenarios::random::WrenchBox;
 
 fn wrenches(scale: f64) -> Vec<BodyWrench> {
-    let mut rng = SplitMix64::new(1);
-    let d = WrenchBox::default();
-    (0..64)
-        .map(|_| BodyWrench(d.sample(&mut rng).0 * scale))
+    WrenchBox::default()
+        .samples(1, 64)
+        .map(|w| BodyWrench(w.0 * scale))
         .collect()
 }
 

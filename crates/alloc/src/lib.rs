@@ -23,7 +23,8 @@
 //! * [`thrusters`]: the closed loop's thruster stage — a wrench or thruster
 //!   commands in, the applied wrench out (allocator, actuators, NaN policy,
 //!   held command).
-//! * [`stats`]: seeded residual statistics ‖B u − τ‖/‖τ‖ and NaN rate.
+//! * [`stats`]: residual statistics ‖B u − τ‖/‖τ‖ and NaN rate over the
+//!   caller's wrenches (this crate draws no random numbers).
 
 pub mod actuator;
 pub mod allocation;
@@ -48,5 +49,5 @@ pub use exact::Exact;
 pub use layout::{LayoutError, THRUSTER_NAMES, ThrusterLayout, ThrusterSpec, TiltAxis};
 pub use matrix::{ConfigMatrix, ThrustComponents};
 pub use published::{AsPublished, PaperSymbols};
-pub use stats::{ResidualStats, SplitMix64, WrenchBox, residual_stats};
+pub use stats::{ResidualStats, residual_stats};
 pub use thrusters::{ActuatorModel, Applied, Demand, NanPolicy, ThrusterError, Thrusters};

@@ -1,74 +1,21 @@
-//! Residual statistics of an allocator over seeded random wrenches
-//! (issue 3 §5), reusable by the report crate.
+//! Residual statistics of an allocator over a sample of wrenches (issue 3
+//! §5), reusable by the report crate.
 //!
-//! The wrenches are drawn independently and uniformly from the box
-//! [`WrenchBox`] (default: |X|, |Y|, |Z| ≤ 40 N — one thruster's limit —
-//! and |K|, |M|, |N| ≤ 6 N·m — 40 N on the 0.15 m roll arm) by a SplitMix64
-//! generator (Steele, Lea & Flood 2014), so a seed gives the same wrenches
-//! on every machine. The residual is ‖B u − τ‖₂ / ‖τ‖₂ (unweighted, N and
-//! N·m mixed), u from the allocator's thrust and tilt commands. NaN results
-//! are counted and excluded from the residual statistics.
+//! The caller supplies the wrenches: this crate draws nothing itself (the
+//! workspace's seeded generator and the uniform wrench box live in
+//! `hmauv_scenarios::random`, so that a seed gives the same wrenches on
+//! every machine). The residual is ‖B u − τ‖₂ / ‖τ‖₂ (unweighted, N and N·m
+//! mixed), u from the allocator's thrust and tilt commands. NaN results are
+//! counted and excluded from the residual statistics.
 
 use hmauv_model::BodyWrench;
-use nalgebra::Vector6;
 
 use crate::allocation::{AllocError, Allocator, relative_residual};
-
-/// SplitMix64 (Steele, Lea & Flood, OOPSLA 2014): a tiny, fast, fully
-/// deterministic 64-bit generator; adequate for test-input sampling.
-#[derive(Debug, Clone)]
-pub struct SplitMix64 {
-    state: u64,
-}
-
-impl SplitMix64 {
-    /// Seeds the generator.
-    pub fn new(seed: u64) -> Self {
-        Self { state: seed }
-    }
-
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1) with 53 random bits.
-    pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// Uniform in [−a, a).
-    pub fn symmetric(&mut self, a: f64) -> f64 {
-        a * (2.0 * self.next_f64() - 1.0)
-    }
-}
-
-/// Half-widths of the uniform wrench box, X Y Z in N, K M N in N·m.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WrenchBox(pub [f64; 6]);
-
-impl Default for WrenchBox {
-    /// ±40 N forces, ±6 N·m moments (module docs).
-    fn default() -> Self {
-        Self([40.0, 40.0, 40.0, 6.0, 6.0, 6.0])
-    }
-}
-
-impl WrenchBox {
-    /// One wrench drawn from the box.
-    pub fn sample(&self, rng: &mut SplitMix64) -> BodyWrench {
-        BodyWrench(Vector6::from_fn(|i, _| rng.symmetric(self.0[i])))
-    }
-}
 
 /// Summary of relative residuals over a sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ResidualStats {
-    /// Number of wrenches drawn.
+    /// Number of wrenches allocated.
     pub n: usize,
     /// How many allocations contained NaN.
     pub nan_count: usize,
@@ -100,20 +47,19 @@ impl core::fmt::Display for ResidualStats {
     }
 }
 
-/// Allocates `n` wrenches from `dist` (seeded with `seed`, current tilts
-/// zero) and summarises ‖B u − τ‖/‖τ‖ (module docs). Residual fields are
-/// NaN if every allocation was NaN.
+/// Allocates every wrench of `wrenches` in turn (current tilts zero) and
+/// summarises ‖B u − τ‖/‖τ‖ (module docs); `n` is the number of wrenches.
+/// Residual fields are NaN if every allocation was NaN.
 pub fn residual_stats(
     allocator: &mut dyn Allocator,
-    n: usize,
-    seed: u64,
-    dist: &WrenchBox,
+    wrenches: impl IntoIterator<Item = BodyWrench>,
 ) -> Result<ResidualStats, AllocError> {
-    let mut rng = SplitMix64::new(seed);
-    let mut res = Vec::with_capacity(n);
+    let wrenches = wrenches.into_iter();
+    let mut res = Vec::with_capacity(wrenches.size_hint().0);
+    let mut n = 0;
     let mut nan_count = 0;
-    for _ in 0..n {
-        let tau = dist.sample(&mut rng);
+    for tau in wrenches {
+        n += 1;
         let a = allocator.allocate(&tau, &[0.0; 3])?;
         let r = relative_residual(&tau, &a);
         if a.is_nan() || r.is_nan() {

@@ -7,8 +7,9 @@
 mod common;
 
 use hmauv_alloc::{
-    AsPublished, Constrained, Exact, PaperCorrected, ThrusterLayout, WrenchBox, residual_stats,
+    AsPublished, Constrained, Exact, PaperCorrected, ThrusterLayout, residual_stats,
 };
+use hmauv_scenarios::random::WrenchBox;
 
 const N: usize = 10_000;
 const SEED: u64 = 3;
@@ -19,19 +20,15 @@ fn val_residual_statistics() {
     let dist = WrenchBox::default();
     let ap = residual_stats(
         &mut AsPublished::new(layout.clone()).unwrap(),
-        N,
-        SEED,
-        &dist,
+        dist.samples(SEED, N),
     )
     .unwrap();
     let pc = residual_stats(
         &mut PaperCorrected::new(layout.clone()).unwrap(),
-        N,
-        SEED,
-        &dist,
+        dist.samples(SEED, N),
     )
     .unwrap();
-    let ex = residual_stats(&mut Exact::new(layout.clone()), N, SEED, &dist).unwrap();
+    let ex = residual_stats(&mut Exact::new(layout.clone()), dist.samples(SEED, N)).unwrap();
     // A layout off the paper's idealisation: side thrusters 5 cm below CO,
     // tail 3 cm above it and 2 cm to starboard.
     let off = common::modified(|i, s| match i {
@@ -40,12 +37,11 @@ fn val_residual_statistics() {
     });
     let pc_off = residual_stats(
         &mut PaperCorrected::new(off.clone()).unwrap(),
-        N,
-        SEED,
-        &dist,
+        dist.samples(SEED, N),
     )
     .unwrap();
-    let ap_off = residual_stats(&mut AsPublished::new(off).unwrap(), N, SEED, &dist).unwrap();
+    let ap_off =
+        residual_stats(&mut AsPublished::new(off).unwrap(), dist.samples(SEED, N)).unwrap();
     println!("as_published    (default): {ap}");
     println!("paper_corrected (default): {pc}");
     println!("exact           (default): {ex}");
@@ -53,9 +49,7 @@ fn val_residual_statistics() {
     // ±40 N thrust limits bind: how much of the box is attainable.
     let co = residual_stats(
         &mut Constrained::new(layout.clone(), 0.5).unwrap(),
-        N,
-        SEED,
-        &dist,
+        dist.samples(SEED, N),
     )
     .unwrap();
     println!("constrained     (default, dt = 0.5 s): {co}");
@@ -87,12 +81,10 @@ fn regress_stats_deterministic() {
     let dist = WrenchBox::default();
     let a = residual_stats(
         &mut AsPublished::new(layout.clone()).unwrap(),
-        500,
-        9,
-        &dist,
+        dist.samples(9, 500),
     )
     .unwrap();
-    let b = residual_stats(&mut AsPublished::new(layout).unwrap(), 500, 9, &dist).unwrap();
+    let b = residual_stats(&mut AsPublished::new(layout).unwrap(), dist.samples(9, 500)).unwrap();
     assert_eq!(a.nan_count, b.nan_count);
     assert!(a.mean.to_bits() == b.mean.to_bits() && a.max.to_bits() == b.max.to_bits());
 }

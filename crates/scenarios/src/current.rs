@@ -4,10 +4,11 @@
 //! dynamics through the relative velocity ν_r = ν − ν_c in damping and
 //! added-mass Coriolis (see `hmauv_model::Vehicle::acceleration`).
 
-use hmauv_alloc::SplitMix64;
 use hmauv_model::input::{Field, InputError};
 use hmauv_model::{CurrentSample, Ned, Vec3};
 use serde::{Deserialize, Serialize};
+
+use crate::random::SplitMix64;
 
 /// A scenario's current (`kind = "..."`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -123,13 +124,6 @@ impl CurrentProcess {
         }
     }
 
-    fn normal(&mut self) -> f64 {
-        // Box–Muller; 1 − U keeps the logarithm's argument in (0, 1].
-        let u1 = 1.0 - self.rng.next_f64();
-        let u2 = self.rng.next_f64();
-        (-2.0 * u1.ln()).sqrt() * (core::f64::consts::TAU * u2).cos()
-    }
-
     /// The current over the next control period of length `period_s`, and
     /// advances the process. `None` for still water.
     pub fn next(&mut self, period_s: f64) -> Option<CurrentSample> {
@@ -152,7 +146,7 @@ impl CurrentProcess {
                 let v0 = self.speed_m_s;
                 let phi = (-mu_per_s * period_s).exp();
                 let sd = sigma * ((1.0 - phi * phi) / (2.0 * mu_per_s)).sqrt();
-                let v1 = (mean_speed_m_s + phi * (v0 - mean_speed_m_s) + sd * self.normal())
+                let v1 = (mean_speed_m_s + phi * (v0 - mean_speed_m_s) + sd * self.rng.normal())
                     .clamp(0.0, max_speed_m_s);
                 self.speed_m_s = v1;
                 let (s, c) = direction_rad.sin_cos();

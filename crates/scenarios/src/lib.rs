@@ -16,6 +16,8 @@
 //! * [`runner`]: [`run`], a whole run, logged or not.
 //! * [`metrics`]: per-DOF RMS, max, NRMSE, ISE.
 //! * [`output`]: `timeseries.csv` and `summary.json`, written atomically.
+//! * [`random`]: the seeded generator (SplitMix64) and the uniform wrench
+//!   box; every random number of the workspace comes from it.
 //! * [`sweep`]: seeded Monte Carlo sweeps, sharding, CSV and summaries.
 //! * [`tune`]: Nelder–Mead PID tuning on a scenario's normalised ISE.
 
@@ -27,6 +29,7 @@ pub mod error;
 pub mod metrics;
 pub mod output;
 pub mod plant;
+pub mod random;
 pub mod record;
 pub mod runner;
 pub mod setup;

@@ -31,7 +31,6 @@
 
 use std::path::{Path, PathBuf};
 
-use hmauv_alloc::SplitMix64;
 use hmauv_model::input::{Field, parse_toml, read_toml};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -39,6 +38,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{Scenario, ScenarioError, folder_of};
 use crate::metrics::DOF_NAMES;
 use crate::plant::{PerturbError, PlantPerturbation};
+use crate::random::SplitMix64;
 use crate::record::{RunError, RunResult};
 use crate::runner::run;
 use crate::setup::{Setup, SetupError};
