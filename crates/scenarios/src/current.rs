@@ -4,9 +4,11 @@
 //! dynamics through the relative velocity ν_r = ν − ν_c in damping and
 //! added-mass Coriolis (see `hmauv_model::Vehicle::acceleration`).
 
-use hmauv_alloc::SplitMix64;
+use hmauv_model::input::{Field, InputError};
 use hmauv_model::{CurrentSample, Ned, Vec3};
 use serde::{Deserialize, Serialize};
+
+use crate::random::SplitMix64;
 
 /// A scenario's current (`kind = "..."`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -44,21 +46,14 @@ pub enum CurrentSpec {
 }
 
 impl CurrentSpec {
-    /// Checks the parameters; the error names the field.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let bad = |f: &str, m: String| Err((format!("current.{f}"), m));
+    /// Checks the parameters; `file` names the scenario file in errors, the
+    /// field is `current.…`.
+    pub fn validate(&self, file: &str) -> Result<(), InputError> {
+        let field = |name: &str| Field::new(file, format!("current.{name}"));
         match *self {
             CurrentSpec::None => Ok(()),
             CurrentSpec::Constant { velocity_ned_m_s } => {
-                for (i, v) in velocity_ned_m_s.iter().enumerate() {
-                    if !v.is_finite() {
-                        return bad(
-                            &format!("velocity_ned_m_s[{i}]"),
-                            format!("must be finite, got {v}"),
-                        );
-                    }
-                }
-                Ok(())
+                field("velocity_ned_m_s").all_finite(&velocity_ned_m_s)
             }
             CurrentSpec::GaussMarkov {
                 mean_speed_m_s,
@@ -74,23 +69,13 @@ impl CurrentSpec {
                     ("sigma", sigma),
                     ("max_speed_m_s", max_speed_m_s),
                 ] {
-                    if !v.is_finite() {
-                        return bad(f, format!("must be finite, got {v}"));
-                    }
+                    field(f).finite(v)?;
                 }
-                if !(mu_per_s.is_finite() && mu_per_s > 0.0) {
-                    return bad(
-                        "mu_per_s",
-                        format!("must be finite and > 0, got {mu_per_s}"),
-                    );
-                }
-                if sigma < 0.0 || mean_speed_m_s < 0.0 || max_speed_m_s < mean_speed_m_s {
-                    return bad(
-                        "sigma",
-                        "need sigma ≥ 0 and 0 ≤ mean_speed_m_s ≤ max_speed_m_s".into(),
-                    );
-                }
-                Ok(())
+                field("mu_per_s").positive(mu_per_s)?;
+                field("sigma").require(
+                    !(sigma < 0.0 || mean_speed_m_s < 0.0 || max_speed_m_s < mean_speed_m_s),
+                    || "need sigma ≥ 0 and 0 ≤ mean_speed_m_s ≤ max_speed_m_s".into(),
+                )
             }
         }
     }
@@ -139,13 +124,6 @@ impl CurrentProcess {
         }
     }
 
-    fn normal(&mut self) -> f64 {
-        // Box–Muller; 1 − U keeps the logarithm's argument in (0, 1].
-        let u1 = 1.0 - self.rng.next_f64();
-        let u2 = self.rng.next_f64();
-        (-2.0 * u1.ln()).sqrt() * (core::f64::consts::TAU * u2).cos()
-    }
-
     /// The current over the next control period of length `period_s`, and
     /// advances the process. `None` for still water.
     pub fn next(&mut self, period_s: f64) -> Option<CurrentSample> {
@@ -168,7 +146,7 @@ impl CurrentProcess {
                 let v0 = self.speed_m_s;
                 let phi = (-mu_per_s * period_s).exp();
                 let sd = sigma * ((1.0 - phi * phi) / (2.0 * mu_per_s)).sqrt();
-                let v1 = (mean_speed_m_s + phi * (v0 - mean_speed_m_s) + sd * self.normal())
+                let v1 = (mean_speed_m_s + phi * (v0 - mean_speed_m_s) + sd * self.rng.normal())
                     .clamp(0.0, max_speed_m_s);
                 self.speed_m_s = v1;
                 let (s, c) = direction_rad.sin_cos();
