@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Run the Rust `hmauv run` and the numpy reference on one scenario and
-compare the two time series (issue 7, cross-implementation check).
+compare the two time series (cross-implementation check).
 
     python3 crosscheck.py [SCENARIO.toml] [--hmauv PATH] [--rtol 1e-9] [--keep DIR]
 

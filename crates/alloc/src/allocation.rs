@@ -1,4 +1,4 @@
-//! The allocator trait and its result type (issue 3 §3).
+//! The allocator trait and its result type.
 
 use hmauv_model::BodyWrench;
 

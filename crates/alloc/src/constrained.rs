@@ -1,6 +1,6 @@
 //! `constrained`: never exceeds a thrust, tilt-rate or tilt-range limit;
 //! equals [`crate::Exact`] inside them; otherwise the attainable wrench
-//! closest to τ (issue 3 §3.4).
+//! closest to τ.
 //!
 //! ## What is attainable in one control period
 //!

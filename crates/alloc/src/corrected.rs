@@ -1,5 +1,5 @@
 //! `paper_corrected`: the superposition of paper Eq. 17–20, made
-//! consistent (issue 3 §3.2).
+//! consistent.
 //!
 //! Same idea as the paper: each DOF is assigned to the thrusters the paper
 //! assigns it to, each contribution is written in closed form, the

@@ -1,4 +1,4 @@
-//! `exact`: u = B⁻¹ τ, then the polar form (issue 3 §3.3).
+//! `exact`: u = B⁻¹ τ, then the polar form.
 
 use hmauv_model::BodyWrench;
 

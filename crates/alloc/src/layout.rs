@@ -36,7 +36,7 @@
 //! so α = atan2(f_b, f_a) for f > 0. For the side thrusters (axis y) α = 0
 //! pushes forward and α = +π/2 pushes down (body z); for the tail (axis x)
 //! α = 0 pushes to starboard and α = +π/2 down. (For axis y this is a
-//! right-handed rotation about −y; the issue's `tilt = atan2(f_b, f_a)` fixes
+//! right-handed rotation about −y; `tilt = atan2(f_b, f_a)` fixes
 //! it.) Thrust f and tilt α give the same force as −f and α + π.
 
 use hmauv_model::VehicleParams;

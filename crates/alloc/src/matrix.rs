@@ -1,4 +1,4 @@
-//! The extended thrust configuration matrix B (issue 3 §2).
+//! The extended thrust configuration matrix B.
 //!
 //! Thruster i at r_i with in-plane basis (ê_a, ê_b) (see [`crate::layout`])
 //! contributes the force f_ia ê_a + f_ib ê_b at r_i, i.e. the wrench
@@ -80,7 +80,7 @@ impl ThrustComponents {
     }
 
     /// Polar form with non-negative thrust: f_i = ‖(f_ia, f_ib)‖,
-    /// α_i = atan2(f_ib, f_ia) ∈ (−π, π] (issue 3 §3.3). The norm is
+    /// α_i = atan2(f_ib, f_ia) ∈ (−π, π]. The norm is
     /// √(a² + b²) rather than `hypot` (cheaper; overflow would need
     /// forces beyond 1e154 N).
     #[inline]

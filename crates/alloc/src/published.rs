@@ -1,5 +1,5 @@
 //! `as_published`: paper Eq. 17–20 exactly as printed, defects included
-//! (issue 3 §3.1).
+//!.
 //!
 //! The implemented formulas are the right-hand ("solution") forms of
 //! Eq. 19 and Eq. 20, the ones a reader would code:

@@ -1,5 +1,5 @@
-//! Residual statistics of an allocator over a sample of wrenches (issue 3
-//! §5), reusable by the report crate.
+//! Residual statistics of an allocator over a sample of wrenches, reusable
+//! by the report crate.
 //!
 //! The caller supplies the wrenches: this crate draws nothing itself (the
 //! workspace's seeded generator and the uniform wrench box live in

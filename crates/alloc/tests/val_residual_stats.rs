@@ -1,4 +1,4 @@
-//! Measures ‖B u − τ‖/‖τ‖ over 10 000 seeded random wrenches (issue 3 §5).
+//! Measures ‖B u − τ‖/‖τ‖ over 10 000 seeded random wrenches.
 //!
 //! `cargo test -p hmauv-alloc --release -- --nocapture residual` prints the
 //! numbers. Wrenches: uniform, |X|,|Y|,|Z| ≤ 40 N, |K|,|M|,|N| ≤ 6 N·m,

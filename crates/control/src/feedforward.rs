@@ -1,4 +1,4 @@
-//! PID plus model-based feedforward (computed torque), the issue's first
+//! PID plus model-based feedforward (computed torque), the first
 //! controller beyond the paper:
 //!
 //! ```text

@@ -37,7 +37,6 @@ use hmauv_model::Vehicle;
 use hmauv_model::input::{Field, InputError, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
-
 /// Diagonal PID gains, one triple per DOF in η order (x, y, z, φ, θ, ψ).
 ///
 /// Units: K_p in N/m (translation) and N·m/rad (rotation), K_i in N/(m·s) and
@@ -67,8 +66,8 @@ pub struct PidGains {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GainsFile {
-    /// The command line that produced these gains (the issue asks that tuned
-    /// gains be stored with it).
+    /// The command line that produced these gains (tuned gains must say how
+    /// they were made, so they can be reproduced).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub produced_by: Option<String>,
     /// Free-form note (objective value, design parameters, ...).

@@ -1,5 +1,5 @@
 //! The optimised evaluations of the hot path equal the straightforward ones
-//! (issue 7): trigonometry shifted by the addition theorems or read off a
+//!: trigonometry shifted by the addition theorems or read off a
 //! rotation matrix, J(η) from R, ν̇ without forming C(ν) and D(ν), and the
 //! Euler-angle RK4 step that evaluates sin/cos once.
 

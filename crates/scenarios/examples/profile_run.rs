@@ -6,7 +6,7 @@
 //! ```
 //!
 //! `callgrind` counts instructions, so its totals repeat exactly on a noisy
-//! machine (issue 7's profiling); divide by the printed step count.
+//! machine (profiling); divide by the printed step count.
 
 use hmauv_scenarios::config::AttitudeMode;
 use hmauv_scenarios::{Scenario, Setup, run};

@@ -13,7 +13,7 @@ use hmauv_model::Dof;
 use crate::metrics::Metrics;
 use crate::record::{LogRow, RunResult};
 
-/// CSV header: the columns the issue fixes, then thrusts and tilts, then
+/// CSV header: t, η, ν, η_d and the applied wrench, then thrusts and tilts, then
 /// the commanded wrench.
 pub const CSV_HEADER: [&str; 37] = [
     "t",

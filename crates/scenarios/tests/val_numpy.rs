@@ -1,4 +1,4 @@
-//! Cross-implementation check (issue 7): the numpy reference in
+//! Cross-implementation check: the numpy reference in
 //! `bench/python/` runs the same closed loop (`spiral_check.toml`: PID,
 //! exact allocation, ideal actuators, RK4, 80 s) and must agree with the
 //! Rust `hmauv run` to 1e-9 relative in every CSV column (4e-13 measured;
