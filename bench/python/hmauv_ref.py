@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reference implementation of ONE hmauv closed loop in Python + numpy.
 
-Cross-implementation check of issue 7: the same closed loop as the Rust
+Cross-implementation check: the same closed loop as the Rust
 `hmauv run` (crates/scenarios/src/runner.rs), written again from the same
 equations, reading the same vehicle and scenario TOML files, so that the two
 trajectories can be compared (compare.py) and timed (speed.py).
@@ -995,7 +995,9 @@ def simulate(c: Config, log: bool = True) -> RunResult:
                 tau_app = mv(lay.b_t, from_polar(f_cmd, a_cmd))
                 thrust, tilt = f_cmd, a_cmd
             else:
-                act.step(f_cmd, a_cmd, tc, t)
+                # thrusters.rs: the commands are held over the period; the
+                # actuators move on with the integration steps, each step
+                # under the wrench of the states at its start.
                 tau_app = mv(lay.b_t, from_polar(act.thrust, act.tilt))
                 thrust, tilt = list(act.thrust), list(act.tilt)
         for i, v in enumerate(tau_app.tolist()):
@@ -1006,7 +1008,11 @@ def simulate(c: Config, log: bool = True) -> RunResult:
                         + list(thrust) + list(tilt) + tau_cmd.tolist())
         for _ in range(substeps):
             ti = 0.0 + float(k_int) * h
+            if act is not None:
+                tau_app = mv(lay.b_t, from_polar(act.thrust, act.tilt))
             x = step(ti, h, x, tau_app)
+            if act is not None:
+                act.step(f_cmd, a_cmd, h, ti)
             k_int += 1
             # runner.rs check_state
             xl = x.tolist()

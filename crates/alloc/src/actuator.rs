@@ -1,4 +1,4 @@
-//! Thruster and servo dynamics (issue 3 §4).
+//! Thruster and servo dynamics.
 //!
 //! Per thruster, over a step dt with the command held (zero-order hold):
 //!
@@ -39,6 +39,27 @@ pub struct ActuatorCommand {
     pub thrust_n: [f64; 3],
     /// Tilt command, rad.
     pub tilt_rad: [f64; 3],
+}
+
+impl ActuatorCommand {
+    /// Every thrust and tilt is finite (the actuators refuse NaN and ∞).
+    pub fn check_finite(&self) -> Result<(), ActuatorError> {
+        for i in 0..3 {
+            for (quantity, value) in [
+                ("thrust_n", self.thrust_n[i]),
+                ("tilt_rad", self.tilt_rad[i]),
+            ] {
+                if !value.is_finite() {
+                    return Err(ActuatorError::NonFiniteCommand {
+                        thruster: i,
+                        quantity,
+                        value,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 impl From<&Allocation> for ActuatorCommand {
@@ -200,18 +221,7 @@ impl Actuators {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(ActuatorError::BadStep { dt_s });
         }
-        for i in 0..3 {
-            for (quantity, value) in [("thrust_n", cmd.thrust_n[i]), ("tilt_rad", cmd.tilt_rad[i])]
-            {
-                if !value.is_finite() {
-                    return Err(ActuatorError::NonFiniteCommand {
-                        thruster: i,
-                        quantity,
-                        value,
-                    });
-                }
-            }
-        }
+        cmd.check_finite()?;
         let decay = match self.decay {
             Some((dt, d)) if dt.to_bits() == dt_s.to_bits() => d,
             _ => {

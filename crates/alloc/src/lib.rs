@@ -1,7 +1,7 @@
 //! # hmauv-alloc
 //!
 //! Thrust allocation for the HM-AUV's three tilting thrusters (paper
-//! Eq. 17–20) and their actuator dynamics (issue 3).
+//! Eq. 17–20) and their actuator dynamics.
 //!
 //! The right (1) and left (2) hull thrusters tilt about body y (force in the
 //! x–z plane); the tail thruster (3) tilts about body x (force in the y–z
@@ -50,4 +50,4 @@ pub use layout::{LayoutError, THRUSTER_NAMES, ThrusterLayout, ThrusterSpec, Tilt
 pub use matrix::{ConfigMatrix, ThrustComponents};
 pub use published::{AsPublished, PaperSymbols};
 pub use stats::{ResidualStats, residual_stats};
-pub use thrusters::{ActuatorModel, Applied, Demand, NanPolicy, ThrusterError, Thrusters};
+pub use thrusters::{ActuatorModel, Demand, NanPolicy, ThrusterError, Thrusters};

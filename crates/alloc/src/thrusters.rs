@@ -16,12 +16,17 @@
 //! thrust and tilt commands ([`Demand::Commands`], for a controller that
 //! plans the thrusters itself and skips allocation).
 //!
-//! Timing (zero-order hold over one control period T_c): the actuators
-//! advance over the period towards the commands and their end-of-period
-//! wrench τ = B u(states) is returned, to be held over the period. Ideal
-//! actuators apply τ = B u(commands) at once. The wrench is always computed
-//! from the actuators' states (or the commands, when ideal), never copied
-//! from the demand.
+//! Timing (zero-order hold of the commands over one control period T_c):
+//! [`Thrusters::command`] turns the period's demand into commands and holds
+//! them; the integrator then alternates [`Thrusters::wrench`] — the wrench
+//! τ = B u(states) the thrusters produce at the start of each integration
+//! step, held over that step — and [`Thrusters::advance`], which moves the
+//! actuators on by the step under the held commands (exactly, for a
+//! constant command: see [`crate::actuator`]). So the plant sees the
+//! actuators as they are, step by step, neither a period early nor late.
+//! Ideal actuators apply τ = B u(commands) from the moment of the command.
+//! The wrench is always computed from the actuators' states (or the
+//! commands, when ideal), never copied from the demand.
 
 use hmauv_model::BodyWrench;
 
@@ -61,19 +66,6 @@ pub enum Demand {
     Commands(ActuatorCommand),
 }
 
-/// What the thrusters apply over one control period.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Applied {
-    /// The wrench held over the period, body frame, N and N·m.
-    pub wrench: BodyWrench,
-    /// The wrench asked for: the demand's wrench, or B u(commands) for a
-    /// command demand.
-    pub demanded: BodyWrench,
-    /// The thrusts and tilts that produce `wrench` (the actuator states, or
-    /// the commands when ideal).
-    pub state: ActuatorState,
-}
-
 /// Why the thruster stage refused a period.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ThrusterError {
@@ -99,9 +91,15 @@ pub struct Thrusters {
     actuators: Actuators,
     model: ActuatorModel,
     nan_policy: NanPolicy,
-    /// The command of the last period (held under [`NanPolicy::HoldLast`];
-    /// the servos' angle for the allocator when ideal).
-    last_command: ActuatorCommand,
+    /// The commands held over the current period (under
+    /// [`NanPolicy::HoldLast`] the last finite ones; the servos' angle for
+    /// the allocator when ideal).
+    held: ActuatorCommand,
+    /// The allocation `held` comes from, when it is fresh: the actuators
+    /// reuse its components' directions where a servo lands on its tilt.
+    held_allocation: Option<Allocation>,
+    /// The wrench the thrusters produce now.
+    wrench: BodyWrench,
     nan_periods: u64,
     limited_periods: u64,
 }
@@ -114,19 +112,22 @@ impl std::fmt::Debug for dyn Allocator + Send + Sync {
 
 impl Thrusters {
     /// The stage with `allocator` driving the plant's thrusters `plant`
-    /// (at rest: zero thrust, zero tilt).
+    /// (at rest: zero thrust, zero tilt, zero wrench).
     pub fn new(
         allocator: BoxedAllocator,
         plant: ThrusterLayout,
         model: ActuatorModel,
         nan_policy: NanPolicy,
     ) -> Self {
+        let actuators = Actuators::new(plant);
         Self {
             allocator,
-            actuators: Actuators::new(plant),
+            wrench: actuators.produced_wrench(),
+            actuators,
             model,
             nan_policy,
-            last_command: ActuatorCommand::default(),
+            held: ActuatorCommand::default(),
+            held_allocation: None,
             nan_periods: 0,
             limited_periods: 0,
         }
@@ -158,92 +159,109 @@ impl Thrusters {
         self.limited_periods
     }
 
+    /// The wrench the thrusters produce now, body frame, N and N·m: B u of
+    /// the actuator states (of the held commands when ideal).
+    #[inline]
+    pub fn wrench(&self) -> BodyWrench {
+        self.wrench
+    }
+
+    /// The thrusts (N) and tilts (rad) now: the actuator states, or the held
+    /// commands when ideal.
+    #[inline]
+    pub fn state(&self) -> ActuatorState {
+        match self.model {
+            ActuatorModel::Ideal => ActuatorState {
+                thrust_n: self.held.thrust_n,
+                tilt_rad: self.held.tilt_rad,
+            },
+            ActuatorModel::Dynamic => *self.actuators.state(),
+        }
+    }
+
     /// The servos' present angles as the allocator should see them: the
     /// actuator states, or the last command when ideal.
     fn tilt_now(&self) -> [f64; 3] {
         match self.model {
-            ActuatorModel::Ideal => self.last_command.tilt_rad,
+            ActuatorModel::Ideal => self.held.tilt_rad,
             ActuatorModel::Dynamic => self.actuators.state().tilt_rad,
         }
     }
 
-    /// Serves one control period of `period_s` seconds (module docs). On
-    /// error the stage may have counted the period but holds no NaN.
-    pub fn apply(&mut self, demand: &Demand, period_s: f64) -> Result<Applied, ThrusterError> {
+    /// Starts a control period of `period_s` seconds: allocates the demand
+    /// (or takes its commands) under the NaN policy and holds the commands
+    /// until the next call. Returns the wrench asked for: the demand's, or
+    /// B u of its commands. On error nothing is held anew.
+    pub fn command(&mut self, demand: &Demand, period_s: f64) -> Result<BodyWrench, ThrusterError> {
         match demand {
-            Demand::Wrench(tau) => self.apply_wrench(tau, period_s),
+            Demand::Wrench(tau) => {
+                self.command_wrench(tau)?;
+                Ok(*tau)
+            }
             Demand::Commands(cmd) => {
-                let demanded = self.command_wrench(cmd);
-                self.last_command = *cmd;
-                self.actuate(cmd, None, demanded, period_s)
+                cmd.check_finite()?;
+                if !(period_s.is_finite() && period_s > 0.0) {
+                    return Err(ActuatorError::BadStep { dt_s: period_s }.into());
+                }
+                self.hold(*cmd, None);
+                Ok(self.command_b_u(cmd))
             }
         }
     }
 
-    fn apply_wrench(&mut self, tau: &BodyWrench, period_s: f64) -> Result<Applied, ThrusterError> {
+    fn command_wrench(&mut self, tau: &BodyWrench) -> Result<(), ThrusterError> {
         let allocation = self.allocator.allocate(tau, &self.tilt_now())?;
-        // The commands, and the allocation they come from unless the last
-        // commands are held.
-        let (cmd, fresh) = if allocation.is_nan() {
-            match self.nan_policy {
-                NanPolicy::Fail => return Err(ThrusterError::AllocationNan),
+        if allocation.is_nan() {
+            return match self.nan_policy {
+                NanPolicy::Fail => Err(ThrusterError::AllocationNan),
                 NanPolicy::HoldLast => {
                     self.nan_periods += 1;
-                    (self.last_command, None)
+                    self.hold(self.held, None);
+                    Ok(())
                 }
-            }
-        } else {
-            if allocation.binding.iter().any(|b| b.any()) {
-                self.limited_periods += 1;
-            }
-            (ActuatorCommand::from(&allocation), Some(&allocation))
-        };
-        self.last_command = cmd;
-        self.actuate(&cmd, fresh, *tau, period_s)
+            };
+        }
+        if allocation.binding.iter().any(|b| b.any()) {
+            self.limited_periods += 1;
+        }
+        self.hold(ActuatorCommand::from(&allocation), Some(allocation));
+        Ok(())
+    }
+
+    /// Holds `cmd` (from `fresh` when it is a new allocation); ideal
+    /// actuators take it at once.
+    fn hold(&mut self, cmd: ActuatorCommand, fresh: Option<Allocation>) {
+        self.held = cmd;
+        self.held_allocation = fresh;
+        if self.model == ActuatorModel::Ideal {
+            // A fresh allocation has computed B u of its own components
+            // already (`produced`); held or direct commands are turned back
+            // into components.
+            self.wrench = match &fresh {
+                Some(a) => a.produced,
+                None => self.command_b_u(&cmd),
+            };
+        }
     }
 
     /// B u(commands) on the plant's layout.
-    fn command_wrench(&self, cmd: &ActuatorCommand) -> BodyWrench {
+    fn command_b_u(&self, cmd: &ActuatorCommand) -> BodyWrench {
         self.layout()
             .matrix()
             .wrench(&ThrustComponents::from_polar(&cmd.thrust_n, &cmd.tilt_rad))
     }
 
-    /// Drives the actuators with `cmd` (from `fresh` when it is a new
-    /// allocation) and returns the wrench they apply.
-    fn actuate(
-        &mut self,
-        cmd: &ActuatorCommand,
-        fresh: Option<&Allocation>,
-        demanded: BodyWrench,
-        period_s: f64,
-    ) -> Result<Applied, ThrusterError> {
-        match self.model {
-            // A fresh allocation has computed B u of its own components
-            // already (`produced`); held or direct commands are turned
-            // back into components.
-            ActuatorModel::Ideal => Ok(Applied {
-                wrench: match fresh {
-                    Some(a) => a.produced,
-                    None => self.command_wrench(cmd),
-                },
-                demanded,
-                state: ActuatorState {
-                    thrust_n: cmd.thrust_n,
-                    tilt_rad: cmd.tilt_rad,
-                },
-            }),
-            ActuatorModel::Dynamic => {
-                match fresh {
-                    Some(a) => self.actuators.step_allocation(a, period_s),
-                    None => self.actuators.step(cmd, period_s),
-                }?;
-                Ok(Applied {
-                    wrench: self.actuators.produced_wrench(),
-                    demanded,
-                    state: *self.actuators.state(),
-                })
-            }
+    /// Moves the actuators on by `dt_s` under the held commands (a no-op
+    /// for ideal actuators) and updates [`Thrusters::wrench`].
+    #[inline]
+    pub fn advance(&mut self, dt_s: f64) -> Result<(), ThrusterError> {
+        if self.model == ActuatorModel::Dynamic {
+            match &self.held_allocation {
+                Some(a) => self.actuators.step_allocation(a, dt_s),
+                None => self.actuators.step(&self.held, dt_s),
+            }?;
+            self.wrench = self.actuators.produced_wrench();
         }
+        Ok(())
     }
 }

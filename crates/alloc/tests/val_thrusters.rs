@@ -1,6 +1,7 @@
 //! The thruster stage against its parts: what it applies must be what the
 //! allocator and the actuators give on their own, for wrench and command
-//! demands, ideal and dynamic actuators, and the NaN policy.
+//! demands, ideal and dynamic actuators, the NaN policy, and the timing
+//! within a control period.
 
 // The stage must reproduce its parts bit for bit: exact comparisons.
 #![allow(clippy::float_cmp)]
@@ -13,41 +14,53 @@ use hmauv_alloc::{
 };
 
 const PERIOD_S: f64 = 0.01;
+const STEP_S: f64 = 0.001;
 
 fn stage(model: ActuatorModel, nan: NanPolicy) -> Thrusters {
     let layout = ThrusterLayout::hm_auv();
     Thrusters::new(Box::new(Exact::new(layout.clone())), layout, model, nan)
 }
 
-/// Ideal actuators apply exactly the allocation's own B u (bit for bit).
+/// Ideal actuators apply exactly the allocation's own B u (bit for bit),
+/// from the moment of the command, and advancing changes nothing.
 #[test]
 fn val_ideal_wrench_is_the_allocation() {
     let tau = common::wrench([3.0, -1.0, 2.0, 0.1, -0.4, 0.2]);
     let mut th = stage(ActuatorModel::Ideal, NanPolicy::Fail);
-    let applied = th.apply(&Demand::Wrench(tau), PERIOD_S).unwrap();
+    let demanded = th.command(&Demand::Wrench(tau), PERIOD_S).unwrap();
     let mut exact = Exact::new(ThrusterLayout::hm_auv());
     let a = exact.allocate(&tau, &[0.0; 3]).unwrap();
-    assert_eq!(applied.wrench, a.produced);
-    assert_eq!(applied.demanded, tau);
-    assert_eq!(applied.state.thrust_n, a.thrust_n);
-    assert_eq!(applied.state.tilt_rad, a.tilt_rad);
+    assert_eq!(demanded, tau);
+    assert_eq!(th.wrench(), a.produced);
+    assert_eq!(th.state().thrust_n, a.thrust_n);
+    assert_eq!(th.state().tilt_rad, a.tilt_rad);
+    th.advance(STEP_S).unwrap();
+    assert_eq!(th.wrench(), a.produced);
 }
 
-/// Dynamic actuators apply the wrench of their states after one period,
-/// the same as driving `Actuators` by hand with the allocation.
+/// Dynamic actuators: the wrench at the start of the period is that of the
+/// states before they respond (at rest: zero); after each integration step
+/// it is that of `Actuators` driven by hand with the same allocation over
+/// the same steps.
 #[test]
-fn val_dynamic_wrench_is_the_actuator_states() {
+fn val_dynamic_wrench_follows_the_states_within_the_period() {
     let tau = common::wrench([3.0, -1.0, 2.0, 0.1, -0.4, 0.2]);
     let mut th = stage(ActuatorModel::Dynamic, NanPolicy::Fail);
     let layout = ThrusterLayout::hm_auv();
     let mut exact = Exact::new(layout.clone());
     let mut act = Actuators::new(layout);
-    for _ in 0..5 {
-        let applied = th.apply(&Demand::Wrench(tau), PERIOD_S).unwrap();
+    for period in 0..3 {
+        th.command(&Demand::Wrench(tau), PERIOD_S).unwrap();
+        if period == 0 {
+            assert_eq!(th.wrench().0.norm(), 0.0, "at rest nothing is applied yet");
+        }
         let a = exact.allocate(&tau, &act.state().tilt_rad).unwrap();
-        act.step_allocation(&a, PERIOD_S).unwrap();
-        assert_eq!(applied.wrench, act.produced_wrench());
-        assert_eq!(applied.state, *act.state());
+        for _ in 0..10 {
+            th.advance(STEP_S).unwrap();
+            act.step_allocation(&a, STEP_S).unwrap();
+            assert_eq!(th.wrench(), act.produced_wrench());
+            assert_eq!(th.state(), *act.state());
+        }
     }
 }
 
@@ -60,16 +73,16 @@ fn val_command_demand_applies_b_u() {
         tilt_rad: [0.3, -0.2, 1.0],
     };
     let mut th = stage(ActuatorModel::Ideal, NanPolicy::Fail);
-    let applied = th.apply(&Demand::Commands(cmd), PERIOD_S).unwrap();
+    let demanded = th.command(&Demand::Commands(cmd), PERIOD_S).unwrap();
     let expected = ThrusterLayout::hm_auv()
         .matrix()
         .wrench(&ThrustComponents::from_polar(&cmd.thrust_n, &cmd.tilt_rad));
-    assert_eq!(applied.wrench, expected);
-    assert_eq!(applied.demanded, expected);
+    assert_eq!(th.wrench(), expected);
+    assert_eq!(demanded, expected);
     assert_eq!(th.nan_periods(), 0);
 }
 
-/// A non-finite command is refused by the actuators, not applied.
+/// A non-finite command is refused when it is given, not applied.
 #[test]
 fn val_non_finite_command_is_refused() {
     let cmd = ActuatorCommand {
@@ -77,13 +90,13 @@ fn val_non_finite_command_is_refused() {
         tilt_rad: [0.0; 3],
     };
     let mut th = stage(ActuatorModel::Dynamic, NanPolicy::Fail);
-    let err = th.apply(&Demand::Commands(cmd), PERIOD_S).unwrap_err();
+    let err = th.command(&Demand::Commands(cmd), PERIOD_S).unwrap_err();
     assert!(matches!(err, ThrusterError::Actuator(_)), "{err}");
 }
 
-/// The as-published Eq. 19 gives NaN for a pure heave demand with negative
-/// surge (negative radicand): `fail` refuses the period, `hold_last` holds
-/// the previous command and counts the period.
+/// The as-published Eq. 19 gives NaN for this wrench (negative radicand):
+/// `fail` refuses the period, `hold_last` holds the previous command and
+/// counts the period.
 #[test]
 fn val_nan_policy() {
     let layout = ThrusterLayout::hm_auv();
@@ -103,14 +116,16 @@ fn val_nan_policy() {
     };
     let mut fail = make(NanPolicy::Fail);
     assert_eq!(
-        fail.apply(&Demand::Wrench(nan_tau), PERIOD_S).unwrap_err(),
+        fail.command(&Demand::Wrench(nan_tau), PERIOD_S)
+            .unwrap_err(),
         ThrusterError::AllocationNan
     );
     let mut hold = make(NanPolicy::HoldLast);
     let good = common::wrench([5.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
-    let first = hold.apply(&Demand::Wrench(good), PERIOD_S).unwrap();
-    let held = hold.apply(&Demand::Wrench(nan_tau), PERIOD_S).unwrap();
+    hold.command(&Demand::Wrench(good), PERIOD_S).unwrap();
+    let first = hold.state();
+    hold.command(&Demand::Wrench(nan_tau), PERIOD_S).unwrap();
     assert_eq!(hold.nan_periods(), 1);
-    assert_eq!(held.state, first.state);
-    assert!(held.wrench.0.iter().all(|v| v.is_finite()));
+    assert_eq!(hold.state(), first);
+    assert!(hold.wrench().0.iter().all(|v| v.is_finite()));
 }

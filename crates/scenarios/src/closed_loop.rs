@@ -2,10 +2,12 @@
 //! reference → controller → thrusters → integration → metrics.
 //!
 //! Timing (zero-order hold): at each control instant t_k = k·T_c the
-//! controller sees the state, the thruster stage turns its demand into the
-//! wrench the thrusters apply over the period ([`hmauv_alloc::Thrusters`]),
-//! and the dynamics integrate T_c/h steps of size h under that wrench and
-//! the period's current. Time is always t₀ + k·h from an integer index.
+//! controller sees the state and the thruster stage turns its demand into
+//! commands held over the period ([`hmauv_alloc::Thrusters`]); the dynamics
+//! then integrate T_c/h steps of size h under the period's current, each
+//! step under the wrench of the actuator states at its start, the actuators
+//! moving on with the steps (ideal actuators: the commands' wrench from
+//! t_k). Time is always t₀ + k·h from an integer index.
 //! Every integration step checks the state; a NaN, an infinity or a state
 //! beyond the stated bounds stops the run with an error naming the time and
 //! the state.
@@ -13,7 +15,7 @@
 //! [`ClosedLoop::step`] is the only place the sequence is written: the
 //! runner, the logged run, the sweeps and the benchmarks all drive it.
 
-use hmauv_alloc::{ActuatorState, Demand, Thrusters};
+use hmauv_alloc::{ActuatorModel, ActuatorState, Demand, Thrusters};
 use hmauv_control::{Measurement, Reference};
 use hmauv_model::dynamics::{DynamicsError, EulerStateVector, QuatStateVector};
 use hmauv_model::integrate::step_time;
@@ -120,8 +122,8 @@ pub type QuatLoop<'a> = ClosedLoop<'a, 13, QuatRep>;
 /// Where the controller's demand goes.
 #[derive(Debug, Clone)]
 enum Stage {
-    /// No thrusters: the demanded wrench is applied as it is.
-    Direct,
+    /// No thrusters: the demanded wrench is applied as it is (held here).
+    Direct(BodyWrench),
     /// The thruster stage.
     Thrusters(Box<Thrusters>),
 }
@@ -179,7 +181,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
                 plant.actuators(),
                 setup.autopilot().nan_policy(),
             ))),
-            _ => Stage::Direct,
+            _ => Stage::Direct(BodyWrench::zeros()),
         };
         let r0 = setup.trajectory.reference(0.0);
         let nu0 = match sim.initial {
@@ -224,7 +226,8 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     }
 
     /// One control period (module docs): returns the state at its start,
-    /// the reference, the demand and the wrench applied over it.
+    /// the reference, the demand, and the wrench and actuator state at its
+    /// start.
     #[inline]
     pub fn step(&mut self) -> Result<LogRow, RunError> {
         let t = self.time_s();
@@ -235,10 +238,10 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let demand = self
             .controller
             .update(t, self.period_s, &reference, &meas)?;
-        let (tau_cmd, tau_applied, actuators) = self.thrusters(&demand, t)?;
-        check_wrench(&tau_applied, t)?;
-        self.tally_residual(&tau_cmd, &tau_applied);
-        self.integrate(&tau_applied, &reference)?;
+        let tau_cmd = self.command(&demand, t)?;
+        let (tau_now, actuators) = self.applied();
+        let tau_mean = self.integrate(&reference)?;
+        self.tally_residual(&tau_cmd, &tau_mean);
         self.k += 1;
         Ok(LogRow {
             t_s: t,
@@ -246,32 +249,38 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             eta_d: reference.eta_d,
             nu: *meas.nu(),
             tau_cmd,
-            tau_applied,
+            tau_applied: tau_now,
             actuators,
         })
     }
 
-    /// The demanded and the applied wrench of the period, and the thrusters'
-    /// state (zeros without thrusters).
+    /// Hands the period's demand to the thrusters; returns the wrench asked
+    /// for.
     #[inline]
-    fn thrusters(
-        &mut self,
-        demand: &Demand,
-        t_s: f64,
-    ) -> Result<(BodyWrench, BodyWrench, ActuatorState), RunError> {
+    fn command(&mut self, demand: &Demand, t_s: f64) -> Result<BodyWrench, RunError> {
         match (&mut self.stage, demand) {
-            (Stage::Direct, Demand::Wrench(tau)) => Ok((*tau, *tau, ActuatorState::default())),
-            (Stage::Direct, Demand::Commands(_)) => Err(RunError::NoThrusters { t_s }),
-            (Stage::Thrusters(th), demand) => {
-                let a = th
-                    .apply(demand, self.period_s)
-                    .map_err(|source| RunError::Thrusters { t_s, source })?;
-                Ok((a.demanded, a.wrench, a.state))
+            (Stage::Direct(held), Demand::Wrench(tau)) => {
+                *held = *tau;
+                Ok(*tau)
             }
+            (Stage::Direct(_), Demand::Commands(_)) => Err(RunError::NoThrusters { t_s }),
+            (Stage::Thrusters(th), demand) => th
+                .command(demand, self.period_s)
+                .map_err(|source| RunError::Thrusters { t_s, source }),
         }
     }
 
-    /// Adds ‖τ_applied − τ_cmd‖/‖τ_cmd‖ to the mean (τ_cmd ≠ 0 only).
+    /// The wrench applied now and the thrusters' state (zeros without
+    /// thrusters).
+    #[inline]
+    fn applied(&self) -> (BodyWrench, ActuatorState) {
+        match &self.stage {
+            Stage::Direct(tau) => (*tau, ActuatorState::default()),
+            Stage::Thrusters(th) => (th.wrench(), th.state()),
+        }
+    }
+
+    /// Adds ‖τ̄_applied − τ_cmd‖/‖τ_cmd‖ to the mean (τ_cmd ≠ 0 only).
     #[inline]
     fn tally_residual(&mut self, tau_cmd: &BodyWrench, tau_applied: &BodyWrench) {
         let cmd_norm = tau_cmd.0.norm();
@@ -281,19 +290,35 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         }
     }
 
-    /// The dynamics over the control period, wrench and current held.
+    /// The dynamics over the control period with the period's current: each
+    /// integration step sees the thrusters' wrench at its start, then the
+    /// actuators move on by the step. Returns the period's mean applied
+    /// wrench (the held wrench itself when it cannot change within the
+    /// period: no thrusters, or ideal actuators).
     #[inline]
-    fn integrate(&mut self, tau: &BodyWrench, reference: &Reference) -> Result<(), RunError> {
+    fn integrate(&mut self, reference: &Reference) -> Result<BodyWrench, RunError> {
         let cur = self.current.next(self.period_s);
         let h = self.h_s;
+        let held = match &self.stage {
+            Stage::Direct(tau) => Some(*tau),
+            Stage::Thrusters(th) => (th.model() == ActuatorModel::Ideal).then(|| th.wrench()),
+        };
+        let mut sum = BodyWrench::zeros();
         for _ in 0..self.substeps {
             let ti = step_time(0.0, h, self.k_int);
-            let sys = R::system(self.vehicle, *tau, cur);
+            let (tau, _) = self.applied();
+            check_wrench(&tau, ti)?;
+            sum.0 += tau.0;
+            let sys = R::system(self.vehicle, tau, cur);
             self.x = self.simulation.integrator.step(&sys, ti, h, &self.x)?;
+            if let Stage::Thrusters(th) = &mut self.stage {
+                th.advance(h)
+                    .map_err(|source| RunError::Thrusters { t_s: ti, source })?;
+            }
             self.k_int += 1;
             self.check_state(step_time(0.0, h, self.k_int), reference)?;
         }
-        Ok(())
+        Ok(held.unwrap_or(BodyWrench(sum.0 / self.substeps as f64)))
     }
 
     /// Finite, within `max_position_error_m` of the reference and within
@@ -347,7 +372,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let angle = attitude_error_angle(&r_end.eta_d.attitude(), m_end.attitude());
         self.metrics.push(t_end, &r_end.eta_d, m_end.eta(), angle);
         let (nan, limited) = match &self.stage {
-            Stage::Direct => (0, 0),
+            Stage::Direct(_) => (0, 0),
             Stage::Thrusters(th) => (th.nan_periods(), th.limited_periods()),
         };
         let t = self.tally;

@@ -67,8 +67,9 @@ impl From<hmauv_model::dynamics::DynamicsError> for RunError {
     }
 }
 
-/// One row of the time-series log: the state at a control instant and the
-/// wrench applied over the following control period.
+/// One row of the time-series log: the state at a control instant t, the
+/// demand of the period that starts there, and the thrusters' wrench and
+/// state at t (dynamic actuators then move on within the period).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LogRow {
     /// t, s.
@@ -82,7 +83,8 @@ pub struct LogRow {
     /// The wrench the controller asked for (for a controller that commands
     /// the thrusters, B u of its commands).
     pub tau_cmd: BodyWrench,
-    /// Applied wrench, held over [t, t + T_c).
+    /// The wrench the thrusters apply at t (ideal actuators or no
+    /// thrusters: held over [t, t + T_c)).
     pub tau_applied: BodyWrench,
     /// Actual thrusts (N) and tilts (rad); zeros without thrusters.
     pub actuators: ActuatorState,
@@ -97,8 +99,9 @@ pub struct RunResult {
     pub alloc_nan_periods: u64,
     /// Control periods in which `constrained` hit a limit.
     pub alloc_limited_periods: u64,
-    /// Mean relative wrench residual ‖τ_applied − τ_cmd‖/‖τ_cmd‖ over the
-    /// control periods with τ_cmd ≠ 0.
+    /// Mean relative wrench residual ‖τ̄_applied − τ_cmd‖/‖τ_cmd‖ over the
+    /// control periods with τ_cmd ≠ 0, τ̄_applied the period's mean applied
+    /// wrench.
     pub mean_wrench_residual: f64,
     /// Control periods run.
     pub control_steps: u64,

@@ -1,14 +1,19 @@
-//! The optimised hot path (issue 7, "Optimise with evidence") against the
+//! The optimised hot path against the
 //! unoptimised one, in two ways:
 //!
 //! * `val_*`: the same run with the plant evaluated the textbook way
 //!   ([`Evaluation::Reference`]: C(ν) and D(ν) formed as matrices, dense
 //!   products, sin/cos in every RK4 stage) and the optimised way;
-//! * `regress_*`: today's runs against the output of the code as it was
-//!   before the optimisation (commit 8fd6306: sin/cos of the Euler angles in
-//!   every stage, dense 6×6 products, J(η) of the controller from sin/cos,
-//!   actuator directions from sin/cos), stored every 200th control period
-//!   at full precision in `tests/fixtures/pre_optimisation/`.
+//! * `regress_*`: today's runs against stored output, every 200th control
+//!   period at full precision: for the scenarios with ideal actuators, the
+//!   output of the code as it was before the optimisation (sin/cos of the
+//!   Euler angles in every stage, dense 6×6 products, J(η) of the
+//!   controller from sin/cos; `tests/fixtures/pre_optimisation/`); for
+//!   those with dynamic actuators, the output of the code at the change of
+//!   the actuator timing (the actuators follow the integration steps within
+//!   a control period; `tests/fixtures/actuator_timing/`), the last change
+//!   meant to move their results. `tests/fixtures/write_fixtures.py` writes
+//!   them.
 //!
 //! **Measure.** Quantities are compared in groups of three (position,
 //! attitude, linear and angular velocity, force, moment, commanded force and
@@ -18,19 +23,14 @@
 //! meaningless for components that stay at rounding level (y on a planar
 //! path).
 //!
-//! **Tolerance.** 1e-12 norm-wise relative, the issue's bound, or ten times
-//! the scenario's own sensitivity to the last bit, whichever is larger; the
+//! **Tolerance.** 1e-12 norm-wise relative, the required bound, or ten times
+//! the scenario's own sensitivity to the last bit (capped at 1e-9),
+//! whichever is larger; the
 //! sensitivity is measured, not assumed, as the deviation of the same run
 //! with one parameter (the surge damping X_u) changed by one ulp (2.2e-16
-//! relative). Two scenarios get a looser, stated bound of 1e-9: the 80 s
-//! spirals with PID and dynamic actuators that start at rest. In their
-//! saturating start-up the commanded force of a thruster passes through
-//! (near) zero, where its tilt command atan2(f_b, f_a) is decided by
-//! rounding noise and a servo may turn either way round; the effect on the
-//! vehicle is scaled by the small thrust, so it stays small, but it is a
-//! discrete consequence of the last bit and no smooth sensitivity bounds it.
-//! Measured: fast vs reference 1.3e-10 and 1.5e-12, today vs before the
-//! optimisation 2.3e-12 and 8.9e-13 (spiral, spiral with feedforward).
+//! relative). Measured at the actuator-timing change: fast vs reference at
+//! most 9.3e-13 (the 80 s spiral from rest, tilts), stored vs now at most
+//! 2.3e-14 for the pre-optimisation fixtures.
 //! Scenarios with the `constrained` allocator are left out: its
 //! interior-point solver stops at a tolerance (1e-8), so a last-bit change
 //! of its input moves its output by that much, whichever path computed it.
@@ -44,23 +44,32 @@ use hmauv_scenarios::{Setup, run};
 
 use hmauv_testkit::paths::workspace_root as root;
 
-/// The scenarios compared, with the floor of their tolerance (module docs).
-const CASES: [(&str, f64); 9] = [
-    ("scenarios/spiral.toml", START_FROM_REST_TOL),
-    ("scenarios/spiral_feedforward.toml", START_FROM_REST_TOL),
-    ("scenarios/spiral_tuned_quaternion.toml", REL_TOL),
-    ("scenarios/spiral_pi16.toml", REL_TOL),
-    ("scenarios/station_keeping_current.toml", REL_TOL),
-    ("scenarios/helix.toml", REL_TOL),
-    ("scenarios/step_yaw.toml", REL_TOL),
-    ("scenarios/acrobatic_loop.toml", REL_TOL),
-    ("bench/python/spiral_check.toml", REL_TOL),
+/// The scenarios compared, with the floor of their tolerance and the
+/// folder of their fixture (module docs).
+const CASES: [(&str, f64, &str); 9] = [
+    ("scenarios/spiral.toml", REL_TOL, TIMING),
+    ("scenarios/spiral_feedforward.toml", REL_TOL, TIMING),
+    ("scenarios/spiral_tuned_quaternion.toml", REL_TOL, TIMING),
+    ("scenarios/spiral_pi16.toml", REL_TOL, TIMING),
+    ("scenarios/station_keeping_current.toml", REL_TOL, TIMING),
+    ("scenarios/helix.toml", REL_TOL, TIMING),
+    ("scenarios/step_yaw.toml", REL_TOL, TIMING),
+    ("scenarios/acrobatic_loop.toml", REL_TOL, PRE_OPTIMISATION),
+    ("bench/python/spiral_check.toml", REL_TOL, PRE_OPTIMISATION),
 ];
 
-/// The issue's bound.
+/// The cap on the measured part of the tolerance: a run that moves by more
+/// than 1e-9 under a one-ulp change of one parameter cannot tell a
+/// regression from rounding, and fails rather than loosen its bound.
+const SENSITIVITY_CAP: f64 = 1e-9;
+
+/// Output of the code before the hot-path optimisation (ideal actuators).
+const PRE_OPTIMISATION: &str = "pre_optimisation";
+/// Output of the code at the actuator-timing change (dynamic actuators).
+const TIMING: &str = "actuator_timing";
+
+/// The required agreement of the fast path with the reference.
 const REL_TOL: f64 = 1e-12;
-/// The stated bound for the start-from-rest PID spirals (module docs).
-const START_FROM_REST_TOL: f64 = 1e-9;
 
 const GROUPS: [(&str, [&str; 3], bool); 10] = [
     ("position", ["x", "y", "z"], false),
@@ -167,13 +176,13 @@ fn worst_group_deviation(header: &[String], a: &[Vec<f64>], b: &[Vec<f64>]) -> (
 /// otherwise, on every case.
 #[test]
 fn val_fast_dynamics_match_reference_evaluation() {
-    for (file, floor) in CASES {
+    for (file, floor, _) in CASES {
         let sc = Scenario::load(&root().join(file)).unwrap();
         let (h, fast) = run_series(&sc, Evaluation::Fast, false);
         let (_, reference) = run_series(&sc, Evaluation::Reference, false);
         let (_, nudged) = run_series(&sc, Evaluation::Reference, true);
         let sensitivity = worst_group_deviation(&h, &reference, &nudged).0;
-        let tol = floor.max(10.0 * sensitivity);
+        let tol = floor.max((10.0 * sensitivity).min(SENSITIVITY_CAP));
         let (dev, group) = worst_group_deviation(&h, &reference, &fast);
         eprintln!(
             "{file}: fast vs reference {dev:.2e} ({group}); one-ulp sensitivity {sensitivity:.2e}"
@@ -185,31 +194,32 @@ fn val_fast_dynamics_match_reference_evaluation() {
     }
 }
 
-/// Today's runs against the pre-optimisation output (module docs).
+/// Today's runs against the stored output (module docs).
 #[test]
-fn regress_matches_pre_optimisation_output() {
-    for (file, floor) in CASES {
+fn regress_matches_stored_output() {
+    for (file, floor, folder) in CASES {
         let sc = Scenario::load(&root().join(file)).unwrap();
         let name = Path::new(file).file_stem().unwrap().to_str().unwrap();
         let fixture = root()
-            .join("crates/scenarios/tests/fixtures/pre_optimisation")
+            .join("crates/scenarios/tests/fixtures")
+            .join(folder)
             .join(format!("{name}.csv"));
         let (h_old, old) = parse(&std::fs::read_to_string(&fixture).unwrap());
         let (h, now) = run_series(&sc, Evaluation::Fast, false);
         let (_, nudged) = run_series(&sc, Evaluation::Fast, true);
         let sensitivity = worst_group_deviation(&h, &now, &nudged).0;
-        let tol = floor.max(10.0 * sensitivity);
+        let tol = floor.max((10.0 * sensitivity).min(SENSITIVITY_CAP));
         assert_eq!(h_old, h, "{name}: columns");
         // The fixture holds every 200th row and the last one.
         let mut picked: Vec<Vec<f64>> = now.iter().step_by(200).cloned().collect();
         picked.push(now.last().unwrap().clone());
         let (dev, group) = worst_group_deviation(&h, &old, &picked);
         eprintln!(
-            "{name}: now vs pre-optimisation {dev:.2e} ({group}); one-ulp sensitivity {sensitivity:.2e}"
+            "{name}: now vs {folder} {dev:.2e} ({group}); one-ulp sensitivity {sensitivity:.2e}"
         );
         assert!(
             dev <= tol,
-            "{name}: deviates from the pre-optimisation output by {dev:.2e} ({group}) > {tol:.2e}"
+            "{name}: deviates from the {folder} output by {dev:.2e} ({group}) > {tol:.2e}"
         );
     }
 }
