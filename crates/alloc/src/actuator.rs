@@ -71,6 +71,28 @@ impl From<&Allocation> for ActuatorCommand {
     }
 }
 
+/// (cos α, sin α) of an allocation's tilt commands, per thruster, read off
+/// its Cartesian components as u/f (for f ≠ 0; the allocators return
+/// u = (f cos α, f sin α) to rounding), so that a servo landing on its
+/// command needs no trigonometry.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TiltDirections([Option<(f64, f64)>; 3]);
+
+impl TiltDirections {
+    /// None known: every direction is evaluated from its angle.
+    pub const NONE: Self = Self([None; 3]);
+
+    /// The directions of an allocation's commands.
+    #[inline]
+    pub fn of(a: &Allocation) -> Self {
+        Self(std::array::from_fn(|i| {
+            let f = a.thrust_n[i];
+            let (ua, ub) = a.components.pair(i);
+            (f != 0.0 && f.is_finite()).then(|| (ua / f, ub / f))
+        }))
+    }
+}
+
 /// Actual thrusts and tilts.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ActuatorState {
@@ -196,7 +218,7 @@ impl Actuators {
     /// Advances every actuator by `dt_s` under `cmd` (module docs). On error
     /// the state is unchanged.
     pub fn step(&mut self, cmd: &ActuatorCommand, dt_s: f64) -> Result<(), ActuatorError> {
-        self.step_with_directions(cmd, &[None; 3], dt_s)
+        self.step_with_directions(cmd, &TiltDirections::NONE, dt_s)
     }
 
     /// [`Actuators::step`] toward an allocation's commands. Where a servo
@@ -204,20 +226,29 @@ impl Actuators {
     /// components u/f instead of being evaluated (for f ≠ 0; the allocators
     /// return u = (f cos α, f sin α) to rounding).
     pub fn step_allocation(&mut self, a: &Allocation, dt_s: f64) -> Result<(), ActuatorError> {
-        let dirs: [Option<(f64, f64)>; 3] = std::array::from_fn(|i| {
-            let f = a.thrust_n[i];
-            let (ua, ub) = a.components.pair(i);
-            (f != 0.0 && f.is_finite()).then(|| (ua / f, ub / f))
-        });
-        self.step_with_directions(&ActuatorCommand::from(a), &dirs, dt_s)
+        self.step_with_directions(&ActuatorCommand::from(a), &TiltDirections::of(a), dt_s)
+    }
+
+    /// [`Actuators::step`] toward `cmd`, taking (cos α, sin α) from `dirs`
+    /// where a servo lands on its command (for commands held over several
+    /// steps: the directions are computed once, [`TiltDirections::of`]).
+    #[inline]
+    pub fn step_toward(
+        &mut self,
+        cmd: &ActuatorCommand,
+        dirs: &TiltDirections,
+        dt_s: f64,
+    ) -> Result<(), ActuatorError> {
+        self.step_with_directions(cmd, dirs, dt_s)
     }
 
     fn step_with_directions(
         &mut self,
         cmd: &ActuatorCommand,
-        cmd_dirs: &[Option<(f64, f64)>; 3],
+        cmd_dirs: &TiltDirections,
         dt_s: f64,
     ) -> Result<(), ActuatorError> {
+        let cmd_dirs = &cmd_dirs.0;
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(ActuatorError::BadStep { dt_s });
         }

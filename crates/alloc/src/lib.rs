@@ -38,7 +38,7 @@ pub mod spec;
 pub mod stats;
 pub mod thrusters;
 
-pub use actuator::{ActuatorCommand, ActuatorError, ActuatorState, Actuators};
+pub use actuator::{ActuatorCommand, ActuatorError, ActuatorState, Actuators, TiltDirections};
 pub use allocation::{
     AllocError, AllocStatus, Allocation, Allocator, BindingLimits, BoxedAllocator, CloneAllocator,
     relative_residual,

@@ -30,7 +30,7 @@
 
 use hmauv_model::BodyWrench;
 
-use crate::actuator::{ActuatorCommand, ActuatorError, ActuatorState, Actuators};
+use crate::actuator::{ActuatorCommand, ActuatorError, ActuatorState, Actuators, TiltDirections};
 use crate::allocation::{AllocError, Allocation, Allocator, BoxedAllocator};
 use crate::layout::ThrusterLayout;
 use crate::matrix::ThrustComponents;
@@ -95,9 +95,9 @@ pub struct Thrusters {
     /// [`NanPolicy::HoldLast`] the last finite ones; the servos' angle for
     /// the allocator when ideal).
     held: ActuatorCommand,
-    /// The allocation `held` comes from, when it is fresh: the actuators
-    /// reuse its components' directions where a servo lands on its tilt.
-    held_allocation: Option<Allocation>,
+    /// The directions of `held` when it is a fresh allocation: the
+    /// actuators reuse them where a servo lands on its tilt.
+    held_directions: TiltDirections,
     /// The wrench the thrusters produce now.
     wrench: BodyWrench,
     nan_periods: u64,
@@ -127,7 +127,7 @@ impl Thrusters {
             model,
             nan_policy,
             held: ActuatorCommand::default(),
-            held_allocation: None,
+            held_directions: TiltDirections::NONE,
             nan_periods: 0,
             limited_periods: 0,
         }
@@ -224,23 +224,27 @@ impl Thrusters {
         if allocation.binding.iter().any(|b| b.any()) {
             self.limited_periods += 1;
         }
-        self.hold(ActuatorCommand::from(&allocation), Some(allocation));
+        self.hold(ActuatorCommand::from(&allocation), Some(&allocation));
         Ok(())
     }
 
     /// Holds `cmd` (from `fresh` when it is a new allocation); ideal
     /// actuators take it at once.
-    fn hold(&mut self, cmd: ActuatorCommand, fresh: Option<Allocation>) {
+    fn hold(&mut self, cmd: ActuatorCommand, fresh: Option<&Allocation>) {
         self.held = cmd;
-        self.held_allocation = fresh;
-        if self.model == ActuatorModel::Ideal {
+        match self.model {
             // A fresh allocation has computed B u of its own components
             // already (`produced`); held or direct commands are turned back
             // into components.
-            self.wrench = match &fresh {
-                Some(a) => a.produced,
-                None => self.command_b_u(&cmd),
-            };
+            ActuatorModel::Ideal => {
+                self.wrench = match fresh {
+                    Some(a) => a.produced,
+                    None => self.command_b_u(&cmd),
+                };
+            }
+            ActuatorModel::Dynamic => {
+                self.held_directions = fresh.map_or(TiltDirections::NONE, TiltDirections::of);
+            }
         }
     }
 
@@ -256,10 +260,8 @@ impl Thrusters {
     #[inline]
     pub fn advance(&mut self, dt_s: f64) -> Result<(), ThrusterError> {
         if self.model == ActuatorModel::Dynamic {
-            match &self.held_allocation {
-                Some(a) => self.actuators.step_allocation(a, dt_s),
-                None => self.actuators.step(&self.held, dt_s),
-            }?;
+            self.actuators
+                .step_toward(&self.held, &self.held_directions, dt_s)?;
             self.wrench = self.actuators.produced_wrench();
         }
         Ok(())

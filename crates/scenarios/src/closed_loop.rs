@@ -270,6 +270,15 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         }
     }
 
+    /// The wrench applied now.
+    #[inline(always)]
+    fn wrench_now(&self) -> BodyWrench {
+        match &self.stage {
+            Stage::Direct(tau) => *tau,
+            Stage::Thrusters(th) => th.wrench(),
+        }
+    }
+
     /// The wrench applied now and the thrusters' state (zeros without
     /// thrusters).
     #[inline]
@@ -306,7 +315,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let mut sum = BodyWrench::zeros();
         for _ in 0..self.substeps {
             let ti = step_time(0.0, h, self.k_int);
-            let (tau, _) = self.applied();
+            let tau = self.wrench_now();
             check_wrench(&tau, ti)?;
             sum.0 += tau.0;
             let sys = R::system(self.vehicle, tau, cur);

@@ -18,16 +18,21 @@ pub fn run(setup: &Setup, log: Option<&mut Vec<LogRow>>) -> Result<RunResult, Ru
 
 fn run_loop<const N: usize, R: StateRep<N>>(
     mut cl: ClosedLoop<'_, N, R>,
-    mut log: Option<&mut Vec<LogRow>>,
+    log: Option<&mut Vec<LogRow>>,
 ) -> Result<RunResult, RunError> {
-    if let Some(log) = log.as_deref_mut() {
-        // One row per control period: no reallocation while running.
-        log.reserve(usize::try_from(cl.control_steps()).unwrap_or(0));
-    }
-    while !cl.is_done() {
-        let row = cl.step()?;
-        if let Some(log) = log.as_deref_mut() {
-            log.push(row);
+    match log {
+        Some(log) => {
+            // One row per control period: no reallocation while running.
+            log.reserve(usize::try_from(cl.control_steps()).unwrap_or(0));
+            while !cl.is_done() {
+                log.push(cl.step()?);
+            }
+        }
+        // A loop of its own, so that the unused rows need not be built.
+        None => {
+            while !cl.is_done() {
+                cl.step()?;
+            }
         }
     }
     Ok(cl.finish())
