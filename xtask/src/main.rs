@@ -53,14 +53,14 @@ enum CliError {
         #[source]
         source: std::io::Error,
     },
-    /// A sweep failed (`hmauv_scenarios::sweep::run_to_dir` reports its
-    /// error as text).
-    #[error("{}: {message}", path.display())]
+    /// A sweep failed.
+    #[error("{}: {source}", path.display())]
     Sweep {
         /// The sweep file.
         path: PathBuf,
-        /// What failed.
-        message: String,
+        /// What failed (boxed: the error is large and rare).
+        #[source]
+        source: Box<hmauv_scenarios::sweep::SweepError>,
     },
     /// A benchmark could not run.
     #[error(transparent)]
@@ -187,10 +187,10 @@ fn sweep(args: &[String]) -> Result<(), CliError> {
             None => root.join("target/sweeps").join(&name),
         };
         let start = Instant::now();
-        let done = hmauv_scenarios::sweep::run_to_dir(f, &dir, shard, true).map_err(|message| {
+        let done = hmauv_scenarios::sweep::run_to_dir(f, &dir, shard, true).map_err(|source| {
             CliError::Sweep {
                 path: f.clone(),
-                message,
+                source: Box::new(source),
             }
         })?;
         let wall = start.elapsed().as_secs_f64();

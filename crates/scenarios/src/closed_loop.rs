@@ -166,11 +166,11 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// trajectory (`simulation.initial`); the controller and thrusters as
     /// built.
     pub fn new(setup: &'a Setup) -> Result<Self, RunError> {
-        let sim = &setup.simulation;
+        let sim = setup.simulation();
         let h_s = sim.dt_s;
         let substeps = (sim.control_period_s / h_s).round() as u64;
         let period_s = h_s * substeps as f64;
-        let control_steps = (setup.duration_s / period_s).round() as u64;
+        let control_steps = (setup.duration_s() / period_s).round() as u64;
         let (mut controller, allocator) = setup.autopilot().clone().into_parts();
         controller.reset();
         let plant = setup.plant();
@@ -183,7 +183,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             ))),
             _ => Stage::Direct(BodyWrench::zeros()),
         };
-        let r0 = setup.trajectory.reference(0.0);
+        let r0 = setup.trajectory().reference(0.0);
         let nu0 = match sim.initial {
             InitialCondition::AtRest => BodyVelocity::zeros(),
             InitialCondition::OnTrajectory => Jacobian::new(&r0.eta_d.attitude())
@@ -192,12 +192,12 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         };
         Ok(Self {
             vehicle: plant.vehicle(),
-            trajectory: &setup.trajectory,
+            trajectory: setup.trajectory(),
             simulation: sim,
             controller,
             stage,
             current: CurrentProcess::new(*plant.current()),
-            metrics: MetricsAccumulator::new(period_s, setup.transient_s),
+            metrics: MetricsAccumulator::new(period_s, setup.transient_s()),
             h_s,
             period_s,
             substeps,

@@ -16,7 +16,7 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_model::FixedStep;
-use hmauv_model::input::{Field, parse_toml, read_toml};
+use hmauv_model::input::{Field, InputError, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
 use crate::current::CurrentSpec;
@@ -384,6 +384,35 @@ pub(crate) fn folder_of(path: &Path) -> PathBuf {
     path.parent().map(Path::to_path_buf).unwrap_or_default()
 }
 
+/// The checks of a run's settings that the types cannot express: positive
+/// duration, non-negative metrics window, positive steps and bounds, and a
+/// control period that is a whole multiple of the integration step. Shared
+/// by scenario files and by set-ups built by hand; `file` names the source.
+pub fn validate_run_settings(
+    file: &str,
+    sim: &SimulationSpec,
+    duration_s: f64,
+    transient_s: f64,
+) -> Result<(), InputError> {
+    let field = |name: &str| Field::new(file, name);
+    field("scenario.duration_s").positive(duration_s)?;
+    field("scenario.transient_s").non_negative(transient_s)?;
+    field("simulation.dt_s").positive(sim.dt_s)?;
+    field("simulation.control_period_s").positive(sim.control_period_s)?;
+    field("simulation.max_position_error_m").positive(sim.max_position_error_m)?;
+    field("simulation.max_speed").positive(sim.max_speed)?;
+    let ratio = sim.control_period_s / sim.dt_s;
+    field("simulation.control_period_s").require(
+        !((ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0),
+        || {
+            format!(
+                "must be a whole multiple of dt_s = {} s, got {} s",
+                sim.dt_s, sim.control_period_s
+            )
+        },
+    )
+}
+
 /// A parsed scenario with the folder its relative paths start from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
@@ -428,22 +457,11 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let field = |name: &str| Field::new(&self.file, name);
         let sc = &self.spec.scenario;
-        field("scenario.duration_s").positive(sc.duration_s)?;
-        field("scenario.transient_s").non_negative(sc.transient_s)?;
-        let sim = &self.spec.simulation;
-        field("simulation.dt_s").positive(sim.dt_s)?;
-        field("simulation.control_period_s").positive(sim.control_period_s)?;
-        field("simulation.max_position_error_m").positive(sim.max_position_error_m)?;
-        field("simulation.max_speed").positive(sim.max_speed)?;
-        let ratio = sim.control_period_s / sim.dt_s;
-        field("simulation.control_period_s").require(
-            !((ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0),
-            || {
-                format!(
-                    "must be a whole multiple of dt_s = {} s, got {} s",
-                    sim.dt_s, sim.control_period_s
-                )
-            },
+        validate_run_settings(
+            &self.file,
+            &self.spec.simulation,
+            sc.duration_s,
+            sc.transient_s,
         )?;
         if let Some(t) = &self.spec.trajectory {
             t.validate(&self.file)?;

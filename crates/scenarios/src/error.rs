@@ -61,9 +61,14 @@ pub enum ScenarioError {
     },
 }
 
-/// A plant and an autopilot that do not fit together.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+/// A set-up that cannot run: a plant and an autopilot that do not fit
+/// together, or settings out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SetupError {
+    /// A run setting (duration, window, steps, bounds) or the trajectory is
+    /// out of range.
+    #[error("{0}")]
+    Settings(#[from] hmauv_model::input::InputError),
     /// The plant has thrusters but the autopilot has no allocator, or the
     /// reverse.
     #[error(

@@ -206,7 +206,8 @@ fn cmd_sweep(path: &Path, out: &Path, shard: Option<&str>, quiet: bool) -> Resul
         Some(s) => parse_shard(s)?,
         None => (0, 1),
     };
-    let done = hmauv_scenarios::sweep::run_to_dir(path, out, shard.map(|_| (i, n)), !quiet)?;
+    let done = hmauv_scenarios::sweep::run_to_dir(path, out, shard.map(|_| (i, n)), !quiet)
+        .map_err(|e| e.to_string())?;
     println!("{}", done.line);
     Ok(())
 }

@@ -10,7 +10,7 @@ use crate::setup::Setup;
 /// Runs the set-up from t = 0 to its duration. `log` receives one row per
 /// control period when given.
 pub fn run(setup: &Setup, log: Option<&mut Vec<LogRow>>) -> Result<RunResult, RunError> {
-    match setup.simulation.attitude {
+    match setup.simulation().attitude {
         AttitudeMode::Euler => run_loop(EulerLoop::new(setup)?, log),
         AttitudeMode::Quaternion => run_loop(QuatLoop::new(setup)?, log),
     }

@@ -10,26 +10,23 @@ use hmauv_model::{CoriolisModel, Vehicle};
 use crate::autopilot::{Autopilot, ControllerBox, make_allocator, pid_config};
 use crate::config::{
     ActuatorChoice, AllocatorChoice, ControllerSpec, CoriolisChoice, GainsSpec, OpenLoopSpec,
-    PidLawChoice, Scenario, ScenarioError, SimulationSpec,
+    PidLawChoice, Scenario, ScenarioError, SimulationSpec, validate_run_settings,
 };
 pub use crate::error::SetupError;
 use crate::plant::Plant;
 use crate::trajectory::{StationKeeping, TrajectorySpec};
 
 /// Everything a run needs. The plant and autopilot agree on whether there
-/// are thrusters ([`Setup::new`] checks it).
+/// are thrusters, and the settings are in range ([`Setup::new`] checks
+/// both), so the fields are private.
 #[derive(Debug, Clone)]
 pub struct Setup {
     plant: Plant,
     autopilot: Autopilot,
-    /// η_d(t).
-    pub trajectory: TrajectorySpec,
-    /// Simulation settings (integrator, steps, attitude state, bounds).
-    pub simulation: SimulationSpec,
-    /// Simulated time, s.
-    pub duration_s: f64,
-    /// Metrics window start, s.
-    pub transient_s: f64,
+    trajectory: TrajectorySpec,
+    simulation: SimulationSpec,
+    duration_s: f64,
+    transient_s: f64,
 }
 
 fn has(b: bool) -> &'static str {
@@ -37,8 +34,11 @@ fn has(b: bool) -> &'static str {
 }
 
 impl Setup {
-    /// A set-up from its parts; refuses a plant with thrusters and an
-    /// autopilot without allocator (or the reverse).
+    /// A set-up from its parts: the plant, the autopilot, the reference η_d(t),
+    /// the simulation settings, the simulated time and the start of the
+    /// metrics window (s). Refuses settings out of range (as a scenario
+    /// file's are checked) and a plant with thrusters with an autopilot
+    /// without allocator (or the reverse).
     pub fn new(
         plant: Plant,
         autopilot: Autopilot,
@@ -47,6 +47,30 @@ impl Setup {
         duration_s: f64,
         transient_s: f64,
     ) -> Result<Self, SetupError> {
+        Self::checked(
+            "<set-up>",
+            plant,
+            autopilot,
+            trajectory,
+            simulation,
+            duration_s,
+            transient_s,
+        )
+    }
+
+    /// [`Setup::new`] with `source` naming where the settings came from in
+    /// errors.
+    fn checked(
+        source: &str,
+        plant: Plant,
+        autopilot: Autopilot,
+        trajectory: TrajectorySpec,
+        simulation: SimulationSpec,
+        duration_s: f64,
+        transient_s: f64,
+    ) -> Result<Self, SetupError> {
+        validate_run_settings(source, &simulation, duration_s, transient_s)?;
+        trajectory.validate(source)?;
         let (p, a) = (plant.thrusters().is_some(), autopilot.allocator().is_some());
         if p != a {
             return Err(SetupError::ThrustersMismatch {
@@ -62,6 +86,26 @@ impl Setup {
             duration_s,
             transient_s,
         })
+    }
+
+    /// η_d(t).
+    pub fn trajectory(&self) -> &TrajectorySpec {
+        &self.trajectory
+    }
+
+    /// Simulation settings (integrator, steps, attitude state, bounds).
+    pub fn simulation(&self) -> &SimulationSpec {
+        &self.simulation
+    }
+
+    /// Simulated time, s.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// Start of the metrics window, s.
+    pub fn transient_s(&self) -> f64 {
+        self.transient_s
     }
 
     /// The plant.
@@ -158,7 +202,8 @@ impl Setup {
                 crate::config::NanPolicy::HoldLast => NanPolicy::HoldLast,
             },
         );
-        Self::new(
+        Self::checked(
+            &sc.file,
             plant,
             autopilot,
             trajectory,
@@ -166,9 +211,13 @@ impl Setup {
             sc.spec.scenario.duration_s,
             sc.spec.scenario.transient_s,
         )
-        .map_err(|source| ScenarioError::Setup {
-            file: sc.file.clone(),
-            source,
+        .map_err(|source| match source {
+            // Already names the file and the field.
+            SetupError::Settings(e) => ScenarioError::Input(e),
+            source => ScenarioError::Setup {
+                file: sc.file.clone(),
+                source,
+            },
         })
     }
 }

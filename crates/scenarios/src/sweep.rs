@@ -469,6 +469,30 @@ pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary 
     }
 }
 
+/// Why [`run_to_dir`] wrote nothing (or not everything).
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The sweep file, its scenario or its nominal set-up was refused.
+    #[error("{0}")]
+    Load(#[from] ScenarioError),
+    /// The shard is not one of the sweep's shards.
+    #[error("shard {shard}/{shards}: need 0 <= i < n")]
+    Shard {
+        /// i.
+        shard: usize,
+        /// n.
+        shards: usize,
+    },
+    /// An output could not be written.
+    #[error("{}: {source}", path.display())]
+    Write {
+        /// The folder or file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+}
+
 /// What [`run_to_dir`] did.
 #[derive(Debug, Clone)]
 pub struct SweepDone {
@@ -490,12 +514,15 @@ pub fn run_to_dir(
     out: &Path,
     shard: Option<(usize, usize)>,
     progress: bool,
-) -> Result<SweepDone, String> {
-    let sweep = Sweep::load(path).map_err(|e| e.to_string())?;
+) -> Result<SweepDone, SweepError> {
+    let sweep = Sweep::load(path)?;
     let total = sweep.spec.sweep.runs;
     let (i, n) = shard.unwrap_or((0, 1));
     if n == 0 || i >= n {
-        return Err(format!("shard {i}/{n}: need 0 <= i < n"));
+        return Err(SweepError::Shard {
+            shard: i,
+            shards: n,
+        });
     }
     let range = shard_range(total, i, n);
     let bar = if progress {
@@ -512,11 +539,15 @@ pub fn run_to_dir(
     );
     bar.set_message(sweep.spec.sweep.name.clone());
     let started = std::time::Instant::now();
-    let rows = run_indices(&sweep, range.clone(), &|| bar.inc(1)).map_err(|e| e.to_string())?;
+    let rows = run_indices(&sweep, range.clone(), &|| bar.inc(1))?;
     bar.finish_and_clear();
     let elapsed_s = started.elapsed().as_secs_f64();
     let threshold = sweep.spec.sweep.claim_threshold;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SweepError::Write { path, source }
+    };
+    std::fs::create_dir_all(out).map_err(io(out))?;
     let (csv_name, json_name) = if shard.is_some() {
         (
             format!("runs-{i:04}-of-{n:04}.csv"),
@@ -527,12 +558,11 @@ pub fn run_to_dir(
     };
     let csv_path = out.join(csv_name);
     crate::output::write_atomic(&csv_path, &rows_csv(&rows, threshold, i == 0))
-        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+        .map_err(io(&csv_path))?;
     let summary = summarize(&sweep.spec.sweep.name, &rows, threshold);
     let json_path = out.join(json_name);
     let text = serde_json::to_string_pretty(&summary).expect("serialisable");
-    crate::output::write_atomic(&json_path, text.as_bytes())
-        .map_err(|e| format!("{}: {e}", json_path.display()))?;
+    crate::output::write_atomic(&json_path, text.as_bytes()).map_err(io(&json_path))?;
     let line = format!(
         "{}: runs {}..{} of {total}: {} completed, pass rate {:.3} (rotational NRMSE < {threshold}), {:.1} s -> {}",
         sweep.spec.sweep.name,

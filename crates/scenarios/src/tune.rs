@@ -48,8 +48,8 @@ fn range_of(setup: &Setup, dof: Dof) -> f64 {
     let n = 801;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 0..n {
-        let t = setup.duration_s * k as f64 / (n - 1) as f64;
-        let v = setup.trajectory.reference(t).eta_d[dof];
+        let t = setup.duration_s() * k as f64 / (n - 1) as f64;
+        let v = setup.trajectory().reference(t).eta_d[dof];
         lo = lo.min(v);
         hi = hi.max(v);
     }
