@@ -80,8 +80,8 @@ impl PidFeedforward {
     ) -> BodyWrench {
         let jdn = j_dot_nu(
             trig,
-            &j.ned_from_body,
-            &j.euler_rate_from_body_rate,
+            j.ned_from_body(),
+            j.euler_rate_from_body_rate(),
             measured.nu(),
         );
         // J⁻¹ applied to η̈_d − J̇ν (Jacobian::body_velocity is that linear map).
@@ -90,7 +90,7 @@ impl PidFeedforward {
             .0;
         BodyWrench(
             self.model.mass_matrix() * nu_dot_ref
-                + self.model.forcing(measured.nu(), &j.ned_from_body),
+                + self.model.forcing(measured.nu(), j.ned_from_body()),
         )
     }
 }
@@ -112,7 +112,7 @@ impl Controller for PidFeedforward {
         measured: &Measurement,
     ) -> Result<BodyWrench, ControlError> {
         let ev = self.pid.eval(t_s, dt_s, reference, measured)?;
-        let trig = EulerTrig::from_rotation(&ev.jacobian.ned_from_body);
+        let trig = EulerTrig::from_rotation(ev.jacobian.ned_from_body());
         let ff = self.feedforward_with(&ev.jacobian, &trig, reference, measured);
         let tau = BodyWrench(ff.0 + ev.tau.0);
         check_finite(t_s, "tau", &tau.0)?;

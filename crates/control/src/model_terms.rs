@@ -19,13 +19,7 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 /// T(Θ) from [`hmauv_model::Jacobian::new`]).
 #[inline]
 pub fn t_dot(trig: &EulerTrig, phi_dot: f64, theta_dot: f64) -> Matrix3<f64> {
-    let EulerTrig {
-        sphi,
-        cphi,
-        sth,
-        cth,
-        ..
-    } = *trig;
+    let ((sphi, cphi), (sth, cth)) = (trig.roll(), trig.pitch());
     let tth = sth / cth;
     let c2 = cth * cth;
     Matrix3::new(
@@ -51,13 +45,7 @@ pub fn t_dot(trig: &EulerTrig, phi_dot: f64, theta_dot: f64) -> Matrix3<f64> {
 /// ```
 #[inline]
 pub fn t_inv_dot(trig: &EulerTrig, phi_dot: f64, theta_dot: f64) -> Matrix3<f64> {
-    let EulerTrig {
-        sphi,
-        cphi,
-        sth,
-        cth,
-        ..
-    } = *trig;
+    let ((sphi, cphi), (sth, cth)) = (trig.roll(), trig.pitch());
     Matrix3::new(
         0.0,
         0.0,
@@ -114,7 +102,7 @@ mod tests {
         let j = Jacobian::new(&att).unwrap();
         let eta_dot = j.pose_rate(&nu).0;
         let trig = EulerTrig::new(&att);
-        let got = j_dot_nu(&trig, &j.ned_from_body, &j.euler_rate_from_body_rate, &nu);
+        let got = j_dot_nu(&trig, j.ned_from_body(), j.euler_rate_from_body_rate(), &nu);
         let h = 1e-5;
         let at = |s: f64| {
             let e = eta.0 + eta_dot * s;

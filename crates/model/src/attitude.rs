@@ -6,7 +6,8 @@
 
 use nalgebra::{Matrix3, Quaternion, Vector3};
 
-use crate::frames::{Body, EulerSingularity, EulerZyx, Jacobian, Ned, Rotation, Vec3};
+use crate::frames::{Body, EulerSingularity, EulerZyx, Ned, Rotation, Vec3};
+use crate::jacobian::Jacobian;
 
 /// Unit quaternion for the rotation body → NED.
 ///

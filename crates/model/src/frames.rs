@@ -305,24 +305,43 @@ pub fn skew(l: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -l[2], l[1], l[2], 0.0, -l[0], -l[1], l[0], 0.0)
 }
 
-/// Sines and cosines of the three Euler angles, computed once.
+/// Sines and cosines of the three Euler angles, computed once (private:
+/// each pair belongs to one angle; the constructors keep them so).
 #[derive(Debug, Clone, Copy)]
 pub struct EulerTrig {
     /// sin φ
-    pub sphi: f64,
+    sphi: f64,
     /// cos φ
-    pub cphi: f64,
+    cphi: f64,
     /// sin θ
-    pub sth: f64,
+    sth: f64,
     /// cos θ
-    pub cth: f64,
+    cth: f64,
     /// sin ψ
-    pub spsi: f64,
+    spsi: f64,
     /// cos ψ
-    pub cpsi: f64,
+    cpsi: f64,
 }
 
 impl EulerTrig {
+    /// (sin φ, cos φ).
+    #[inline(always)]
+    pub fn roll(&self) -> (f64, f64) {
+        (self.sphi, self.cphi)
+    }
+
+    /// (sin θ, cos θ).
+    #[inline(always)]
+    pub fn pitch(&self) -> (f64, f64) {
+        (self.sth, self.cth)
+    }
+
+    /// (sin ψ, cos ψ).
+    #[inline(always)]
+    pub fn yaw(&self) -> (f64, f64) {
+        (self.spsi, self.cpsi)
+    }
+
     /// Evaluates the six trigonometric values.
     #[inline]
     pub fn new(att: &EulerZyx) -> Self {
@@ -567,86 +586,6 @@ pub fn t_inv_from_trig(t: &EulerTrig) -> Matrix3<f64> {
         -t.sphi,
         t.cth * t.cphi,
     )
-}
-
-/// The kinematic Jacobian J(η) = diag(R(Θ), T(Θ)) of Fossen 2021 Eq. 2.53,
-/// with η̇ = J(η) ν (paper Eq. 5–6 and the `J(η)` of Eq. 15–16).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Jacobian {
-    /// R(Θ), body → NED.
-    pub ned_from_body: Rotation<Ned, Body>,
-    /// T(Θ), body rates → Euler-angle rates.
-    pub euler_rate_from_body_rate: Matrix3<f64>,
-    /// T(Θ)⁻¹, Euler-angle rates → body rates (closed form, Fossen Eq. 2.42).
-    pub body_rate_from_euler_rate: Matrix3<f64>,
-}
-
-impl Jacobian {
-    /// J(η) at the pose's attitude; fails near θ = ±90° (see
-    /// [`euler_rate_from_body_rate`]).
-    #[inline]
-    pub fn new(att: &EulerZyx) -> Result<Self, EulerSingularity> {
-        let trig = EulerTrig::new(att);
-        Ok(Self {
-            ned_from_body: rotation_from_trig(&trig),
-            euler_rate_from_body_rate: t_from_trig(&trig, att.pitch_rad)?,
-            body_rate_from_euler_rate: t_inv_from_trig(&trig),
-        })
-    }
-
-    /// J(η) from the rotation matrix itself (for example R(q) of a
-    /// quaternion): R is used as given and T(Θ), T(Θ)⁻¹ come from
-    /// [`EulerTrig::from_rotation`], so no trigonometric function is called.
-    /// Equal to [`Jacobian::new`] of R's Euler angles to a few ulps; fails
-    /// near θ = ±90° in the same way.
-    #[inline]
-    pub fn from_rotation(ned_from_body: &Rotation<Ned, Body>) -> Result<Self, EulerSingularity> {
-        let trig = EulerTrig::from_rotation(ned_from_body);
-        // The pitch angle itself is needed only for the error message.
-        let t = t_from_trig(&trig, f64::NAN).map_err(|e| EulerSingularity {
-            pitch_rad: (-ned_from_body.matrix()[(2, 0)]).clamp(-1.0, 1.0).asin(),
-            ..e
-        })?;
-        Ok(Self {
-            ned_from_body: *ned_from_body,
-            euler_rate_from_body_rate: t,
-            body_rate_from_euler_rate: t_inv_from_trig(&trig),
-        })
-    }
-
-    /// η̇ = J(η) ν.
-    #[inline]
-    pub fn pose_rate(&self, nu: &BodyVelocity) -> NedPoseRate {
-        let lin = self.ned_from_body.matrix() * nu.0.fixed_rows::<3>(0);
-        let ang = self.euler_rate_from_body_rate * nu.0.fixed_rows::<3>(3);
-        NedPoseRate(stack(&lin, &ang))
-    }
-
-    /// ν = J(η)⁻¹ η̇, with J⁻¹ = diag(Rᵀ, T⁻¹).
-    pub fn body_velocity(&self, eta_dot: &NedPoseRate) -> BodyVelocity {
-        let lin = self.ned_from_body.matrix().transpose() * eta_dot.0.fixed_rows::<3>(0);
-        let ang = self.body_rate_from_euler_rate * eta_dot.0.fixed_rows::<3>(3);
-        BodyVelocity(stack(&lin, &ang))
-    }
-
-    /// τ = J(η)ᵀ τ_η: maps an earth-frame generalised force to the body
-    /// wrench (paper Eq. 16). Power is preserved: τᵀν = τ_ηᵀ η̇.
-    #[inline]
-    pub fn body_wrench(&self, tau_eta: &NedGeneralizedForce) -> BodyWrench {
-        let f = self.ned_from_body.matrix().transpose() * tau_eta.0.fixed_rows::<3>(0);
-        let m = self.euler_rate_from_body_rate.transpose() * tau_eta.0.fixed_rows::<3>(3);
-        BodyWrench(stack(&f, &m))
-    }
-
-    /// The full 6×6 matrix diag(R, T).
-    pub fn matrix(&self) -> Matrix6<f64> {
-        let mut j = Matrix6::zeros();
-        j.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(self.ned_from_body.matrix());
-        j.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&self.euler_rate_from_body_rate);
-        j
-    }
 }
 
 /// Wraps an angle to (−π, π]: a − 2π·round(a/2π), with −π moved to +π.

@@ -13,6 +13,7 @@
 //! * [`dof`]: the six degrees of freedom by name ([`Dof`]) and [`PerDof`].
 //! * [`frames`]: NED/body frames, frame-tagged vectors, R(Θ), T(Θ), J(η).
 //!   **The paper swaps the J₁/J₂ labels**; see the table there.
+//! * [`jacobian`]: J(η) = diag(R(Θ), T(Θ)) and its uses.
 //! * [`attitude`]: unit quaternions, q̇ = ½ q ⊗ (0, ω).
 //! * [`input`]: reading and parsing input files (TOML) and range-checking
 //!   named fields; errors name the file and the field. Generic: every
@@ -36,6 +37,7 @@ pub mod frames;
 pub mod hydro;
 pub mod input;
 pub mod integrate;
+pub mod jacobian;
 pub mod mass;
 pub mod params;
 pub mod restoring;
@@ -46,11 +48,12 @@ pub use attitude::AttitudeQuat;
 pub use dof::{Dof, PerDof};
 pub use dynamics::{EulerDynamics, EulerState, QuatDynamics, QuatState};
 pub use frames::{
-    Body, BodyVelocity, BodyWrench, EulerZyx, Jacobian, Ned, NedGeneralizedForce, NedPose,
-    NedPoseAccel, NedPoseRate, Rotation, Vec3,
+    Body, BodyVelocity, BodyWrench, EulerZyx, Ned, NedGeneralizedForce, NedPose, NedPoseAccel,
+    NedPoseRate, Rotation, Vec3,
 };
 pub use input::{Field, InputError};
 pub use integrate::OdeSystem;
 pub use integrate::{DormandPrince45, FixedStep};
+pub use jacobian::Jacobian;
 pub use params::{ParamError, VehicleParams};
 pub use vehicle::{CoriolisModel, CurrentSample, Evaluation, Vehicle};

@@ -18,7 +18,14 @@ use nalgebra::Vector6;
 use proptest::prelude::*;
 
 fn trig_values(t: &EulerTrig) -> [f64; 6] {
-    [t.sphi, t.cphi, t.sth, t.cth, t.spsi, t.cpsi]
+    [
+        t.roll().0,
+        t.roll().1,
+        t.pitch().0,
+        t.pitch().1,
+        t.yaw().0,
+        t.yaw().1,
+    ]
 }
 
 proptest! {
@@ -66,7 +73,7 @@ proptest! {
         let from_q = AttitudeQuat::from_euler(&a).jacobian().unwrap();
         let from_angles = Jacobian::new(&a).unwrap();
         assert_relative_eq!(from_q.matrix(), from_angles.matrix(), epsilon = 1e-14 * from_angles.matrix().abs().max());
-        assert_relative_eq!(from_q.body_rate_from_euler_rate, from_angles.body_rate_from_euler_rate, epsilon = 1e-14);
+        assert_relative_eq!(from_q.body_rate_from_euler_rate(), from_angles.body_rate_from_euler_rate(), epsilon = 1e-14);
     }
 
     /// ν̇ on the fast path equals the textbook evaluation (C_RB, C_A, D
