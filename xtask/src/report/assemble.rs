@@ -55,9 +55,9 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          ## 3. Ablations of the spiral\n\n{abl}\n\
          ![ablations](figures/ablations.png)\n\n\
          **How precise these figures are.** The configurations that do not track (the as-printed allocation and PID, and the PID above ω_n ≈ 2.5 rad/s) are chaotic: \
-         a change of the code that alters results only in the last bit of rounding (the hot-path optimisation of issue 7) changes their figures at the percent level or more, \
+         a change of the code that alters results only in the last bit of rounding (such as the hot-path optimisation) changes their figures at the percent level or more, \
          and can move a run across the divergence limits. Read them as qualitative (does not track, or fails), not as precise values. \
-         The configurations that track forget rounding: they are checked against the unoptimised evaluation to 1e-12 relative, with a stated, measured exception for the start from rest \
+         The configurations that track forget rounding: they are checked against the unoptimised evaluation to 1e-12 relative, or to ten times their measured sensitivity to a one-ulp change of a parameter where that is larger \
          (`crates/scenarios/tests/val_fast_path.rs`).\n\n\
          ## 4. Robustness and sensitivity\n\n{robustness}{sensitivity}\n\
          ## 5. Figures\n\n\
