@@ -25,7 +25,7 @@ pub struct Plant {
 
 /// A change of the plant away from its nominal parameters (multipliers are 1
 /// and offsets 0 at nominal; applying the identity gives the same bits).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct PlantPerturbation {
     /// M_A multiplier per DOF, applied to row and column as √(s_i s_j) so
     /// that M_A stays symmetric and its diagonal scales by s_i.

@@ -164,28 +164,18 @@ impl Sweep {
     }
 }
 
-/// The parameters drawn for one run (multipliers are 1 at nominal).
+/// The parameters drawn for one run: the plant perturbation (multipliers
+/// are 1 at nominal) and the current as drawn, speed and direction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Draw {
     /// Run index.
     pub run: usize,
-    /// M_A multiplier per DOF (applied to row and column, keeping symmetry).
-    pub added_mass_scale: [f64; 6],
-    /// Damping multiplier per DOF (linear and quadratic together).
-    pub damping_scale: [f64; 6],
-    /// CG offset added, m.
-    pub cg_offset_m: [f64; 3],
-    /// CB offset added, m.
-    pub cb_offset_m: [f64; 3],
-    /// Thruster time-constant multipliers.
-    pub time_constant_scale: [f64; 3],
-    /// Tilt-rate-limit multipliers.
-    pub tilt_rate_scale: [f64; 3],
-    /// Thrust-limit multipliers.
-    pub thrust_limit_scale: [f64; 3],
+    /// The perturbation of the plant; its current is the drawn one (none
+    /// when the drawn speed is 0).
+    pub plant: PlantPerturbation,
     /// Current speed, m/s.
     pub current_speed_m_s: f64,
-    /// Current direction, rad.
+    /// Current direction, rad from north.
     pub current_direction_rad: f64,
 }
 
@@ -204,37 +194,25 @@ pub fn draw(u: &Uncertainty, seed: u64, run: usize) -> Draw {
     let lerp = |r: [f64; 2], s: f64| r[0] + (r[1] - r[0]) * 0.5 * (s + 1.0);
     let s1 = sym(1.0);
     let s2 = sym(1.0);
+    let speed = lerp(u.current_speed_m_s, s1);
+    let direction = lerp(u.current_direction_rad, s2);
     Draw {
         run,
-        added_mass_scale,
-        damping_scale,
-        cg_offset_m,
-        cb_offset_m,
-        time_constant_scale,
-        tilt_rate_scale,
-        thrust_limit_scale,
-        current_speed_m_s: lerp(u.current_speed_m_s, s1),
-        current_direction_rad: lerp(u.current_direction_rad, s2),
-    }
-}
-
-impl Draw {
-    /// The plant perturbation this draw stands for (a current only when its
-    /// speed is positive).
-    pub fn perturbation(&self) -> PlantPerturbation {
-        PlantPerturbation {
-            added_mass_scale: self.added_mass_scale,
-            damping_scale: self.damping_scale,
-            cg_offset_m: self.cg_offset_m,
-            cb_offset_m: self.cb_offset_m,
-            time_constant_scale: self.time_constant_scale,
-            tilt_rate_scale: self.tilt_rate_scale,
-            thrust_limit_scale: self.thrust_limit_scale,
-            current_ned_m_s: (self.current_speed_m_s > 0.0).then(|| {
-                let (s, c) = self.current_direction_rad.sin_cos();
-                [self.current_speed_m_s * c, self.current_speed_m_s * s, 0.0]
+        plant: PlantPerturbation {
+            added_mass_scale,
+            damping_scale,
+            cg_offset_m,
+            cb_offset_m,
+            time_constant_scale,
+            tilt_rate_scale,
+            thrust_limit_scale,
+            current_ned_m_s: (speed > 0.0).then(|| {
+                let (s, c) = direction.sin_cos();
+                [speed * c, speed * s, 0.0]
             }),
-        }
+        },
+        current_speed_m_s: speed,
+        current_direction_rad: direction,
     }
 }
 
@@ -254,7 +232,7 @@ pub enum SweepRunError {
 
 /// One run of a sweep: the nominal set-up with draw `d` applied to its plant.
 pub fn run_draw(nominal: &Setup, d: &Draw) -> Result<RunResult, SweepRunError> {
-    let plant = nominal.plant().perturbed(&d.perturbation())?;
+    let plant = nominal.plant().perturbed(&d.plant)?;
     let setup = nominal.clone().with_plant(plant)?;
     Ok(run(&setup, None)?)
 }
@@ -341,6 +319,7 @@ pub fn rows_csv(rows: &[SweepRow], threshold: f64, header: bool) -> Vec<u8> {
     }
     for r in rows {
         let d = &r.draw;
+        let p = &d.plant;
         let mut rec: Vec<String> = vec![d.run.to_string()];
         match &r.outcome {
             Ok(_) => {
@@ -352,15 +331,15 @@ pub fn rows_csv(rows: &[SweepRow], threshold: f64, header: bool) -> Vec<u8> {
                 rec.push(e.to_string());
             }
         }
-        for v in d
+        for v in p
             .added_mass_scale
             .iter()
-            .chain(&d.damping_scale)
-            .chain(&d.cg_offset_m)
-            .chain(&d.cb_offset_m)
-            .chain(&d.time_constant_scale)
-            .chain(&d.tilt_rate_scale)
-            .chain(&d.thrust_limit_scale)
+            .chain(&p.damping_scale)
+            .chain(&p.cg_offset_m)
+            .chain(&p.cb_offset_m)
+            .chain(&p.time_constant_scale)
+            .chain(&p.tilt_rate_scale)
+            .chain(&p.thrust_limit_scale)
         {
             rec.push(fmt(*v));
         }
