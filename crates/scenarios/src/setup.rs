@@ -29,8 +29,18 @@ pub struct Setup {
     transient_s: f64,
 }
 
-fn has(b: bool) -> &'static str {
-    if b { "has" } else { "has no" }
+/// The plant has thrusters exactly when the autopilot has an allocator.
+fn check_thrusters(plant: &Plant, autopilot: &Autopilot) -> Result<(), SetupError> {
+    let has = |b: bool| if b { "has" } else { "has no" };
+    let (p, a) = (plant.thrusters().is_some(), autopilot.allocator().is_some());
+    if p == a {
+        Ok(())
+    } else {
+        Err(SetupError::ThrustersMismatch {
+            plant: has(p),
+            autopilot: has(a),
+        })
+    }
 }
 
 impl Setup {
@@ -47,37 +57,10 @@ impl Setup {
         duration_s: f64,
         transient_s: f64,
     ) -> Result<Self, SetupError> {
-        Self::checked(
-            "<set-up>",
-            plant,
-            autopilot,
-            trajectory,
-            simulation,
-            duration_s,
-            transient_s,
-        )
-    }
-
-    /// [`Setup::new`] with `source` naming where the settings came from in
-    /// errors.
-    fn checked(
-        source: &str,
-        plant: Plant,
-        autopilot: Autopilot,
-        trajectory: TrajectorySpec,
-        simulation: SimulationSpec,
-        duration_s: f64,
-        transient_s: f64,
-    ) -> Result<Self, SetupError> {
-        validate_run_settings(source, &simulation, duration_s, transient_s)?;
-        trajectory.validate(source)?;
-        let (p, a) = (plant.thrusters().is_some(), autopilot.allocator().is_some());
-        if p != a {
-            return Err(SetupError::ThrustersMismatch {
-                plant: has(p),
-                autopilot: has(a),
-            });
-        }
+        const SOURCE: &str = "<set-up>";
+        validate_run_settings(SOURCE, &simulation, duration_s, transient_s)?;
+        trajectory.validate(SOURCE)?;
+        check_thrusters(&plant, &autopilot)?;
         Ok(Self {
             plant,
             autopilot,
@@ -125,38 +108,31 @@ impl Setup {
 
     /// The same set-up on another plant (a perturbed one); refuses a plant
     /// that differs in having thrusters.
-    pub fn with_plant(self, plant: Plant) -> Result<Self, SetupError> {
-        Self::new(
-            plant,
-            self.autopilot,
-            self.trajectory,
-            self.simulation,
-            self.duration_s,
-            self.transient_s,
-        )
+    pub fn with_plant(mut self, plant: Plant) -> Result<Self, SetupError> {
+        check_thrusters(&plant, &self.autopilot)?;
+        self.plant = plant;
+        Ok(self)
     }
 
     /// The same set-up with another allocator (one the scenario files cannot
     /// name); refuses it for a plant without thrusters.
-    pub fn with_allocator(self, allocator: BoxedAllocator) -> Result<Self, SetupError> {
+    pub fn with_allocator(mut self, allocator: BoxedAllocator) -> Result<Self, SetupError> {
         let autopilot = Autopilot::new(
             self.autopilot.controller().clone(),
             Some(allocator),
             self.autopilot.nan_policy(),
         );
-        Self::new(
-            self.plant,
-            autopilot,
-            self.trajectory,
-            self.simulation,
-            self.duration_s,
-            self.transient_s,
-        )
+        check_thrusters(&self.plant, &autopilot)?;
+        self.autopilot = autopilot;
+        Ok(self)
     }
 
     /// Loads the vehicle (and gains file) and builds every component the
     /// scenario names.
     pub fn from_scenario(sc: &Scenario) -> Result<Self, ScenarioError> {
+        // The file's own checks first, so that errors name it and its field
+        // (a scenario changed in code since it was loaded is checked too).
+        sc.validate()?;
         let vehicle =
             Vehicle::load(&sc.vehicle_path())?.with_coriolis(match sc.spec.simulation.coriolis {
                 CoriolisChoice::SkewSymmetric => CoriolisModel::SkewSymmetric,
@@ -202,8 +178,7 @@ impl Setup {
                 crate::config::NanPolicy::HoldLast => NanPolicy::HoldLast,
             },
         );
-        Self::checked(
-            &sc.file,
+        Self::new(
             plant,
             autopilot,
             trajectory,
@@ -211,13 +186,9 @@ impl Setup {
             sc.spec.scenario.duration_s,
             sc.spec.scenario.transient_s,
         )
-        .map_err(|source| match source {
-            // Already names the file and the field.
-            SetupError::Settings(e) => ScenarioError::Input(e),
-            source => ScenarioError::Setup {
-                file: sc.file.clone(),
-                source,
-            },
+        .map_err(|source| ScenarioError::Setup {
+            file: sc.file.clone(),
+            source,
         })
     }
 }
