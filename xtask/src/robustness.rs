@@ -110,8 +110,8 @@ pub fn run_sweeps(root: &Path) -> Vec<SweepResult> {
             let (mut rot, mut trans, mut rot_dof) = (Vec::new(), Vec::new(), Vec::new());
             let mut scenario = String::new();
             let summary = Sweep::load(&root.join(case.file)).and_then(|sweep| {
-                scenario = sweep.spec.sweep.scenario.display().to_string();
-                let n = sweep.spec.sweep.runs;
+                scenario = sweep.spec().sweep.scenario.display().to_string();
+                let n = sweep.spec().sweep.runs;
                 let rows = run_indices(&sweep, 0..n, &|| {})?;
                 for r in &rows {
                     if let Ok(x) = &r.outcome {
@@ -126,9 +126,9 @@ pub fn run_sweeps(root: &Path) -> Vec<SweepResult> {
                     }
                 }
                 Ok(summarize(
-                    &sweep.spec.sweep.name,
+                    &sweep.spec().sweep.name,
                     &rows,
-                    sweep.spec.sweep.claim_threshold,
+                    sweep.spec().sweep.claim_threshold,
                 ))
             });
             SweepResult {
@@ -228,7 +228,7 @@ fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), SensError
             _ => return Err(SensError::NotPid { file: SENS_BASE }),
         }
     }
-    sc.validate().map_err(SensError::SetUp)?;
+    // `from_scenario` checks the changed scenario first.
     let mut setup = Setup::from_scenario(&sc).map_err(SensError::SetUp)?;
     if kind == SensKind::ThrustLimit {
         // The plant's thrusters saturate at the scaled limits; the

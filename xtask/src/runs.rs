@@ -367,10 +367,8 @@ fn attempt(
     let mut sc = Scenario::load(&root.join(spec.base)).map_err(RunFailure::Scenario)?;
     (spec.modify)(&mut sc.spec);
     *scenario = Some(sc.spec.clone());
-    let mut setup = sc
-        .validate()
-        .and_then(|()| Setup::from_scenario(&sc))
-        .map_err(RunFailure::SetUp)?;
+    // `from_scenario` checks the changed scenario first.
+    let mut setup = Setup::from_scenario(&sc).map_err(RunFailure::SetUp)?;
     if let (Some(o), Some(layout)) = (spec.alloc_override, setup.plant().thrusters().cloned()) {
         let allocator: BoxedAllocator = match o {
             AllocOverride::AsPublishedWithoutEq18 => Box::new(

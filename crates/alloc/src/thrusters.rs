@@ -133,11 +133,6 @@ impl Thrusters {
         }
     }
 
-    /// The allocator.
-    pub fn allocator(&self) -> &dyn Allocator {
-        self.allocator.as_ref()
-    }
-
     /// The plant's thruster layout (what the actuators obey).
     pub fn layout(&self) -> &ThrusterLayout {
         self.actuators.layout()
@@ -188,11 +183,15 @@ impl Thrusters {
         }
     }
 
-    /// Starts a control period of `period_s` seconds: allocates the demand
-    /// (or takes its commands) under the NaN policy and holds the commands
-    /// until the next call. Returns the wrench asked for: the demand's, or
-    /// B u of its commands. On error nothing is held anew.
-    pub fn command(&mut self, demand: &Demand, period_s: f64) -> Result<BodyWrench, ThrusterError> {
+    /// Starts a control period: allocates the demand (or takes its
+    /// commands) under the NaN policy and holds the commands until the next
+    /// call. Returns the wrench asked for: the demand's, or B u of its
+    /// commands. On error nothing is held anew.
+    ///
+    /// Under [`NanPolicy::HoldLast`] a NaN allocation re-holds the previous
+    /// commands as commands (their wrench from B u, the servos' directions
+    /// evaluated), as a period without an allocation behind it.
+    pub fn command(&mut self, demand: &Demand) -> Result<BodyWrench, ThrusterError> {
         match demand {
             Demand::Wrench(tau) => {
                 self.command_wrench(tau)?;
@@ -200,9 +199,6 @@ impl Thrusters {
             }
             Demand::Commands(cmd) => {
                 cmd.check_finite()?;
-                if !(period_s.is_finite() && period_s > 0.0) {
-                    return Err(ActuatorError::BadStep { dt_s: period_s }.into());
-                }
                 self.hold(*cmd, None);
                 Ok(self.command_b_u(cmd))
             }

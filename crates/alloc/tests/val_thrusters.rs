@@ -13,7 +13,6 @@ use hmauv_alloc::{
     ThrustComponents, ThrusterError, ThrusterLayout, Thrusters,
 };
 
-const PERIOD_S: f64 = 0.01;
 const STEP_S: f64 = 0.001;
 
 fn stage(model: ActuatorModel, nan: NanPolicy) -> Thrusters {
@@ -27,7 +26,7 @@ fn stage(model: ActuatorModel, nan: NanPolicy) -> Thrusters {
 fn val_ideal_wrench_is_the_allocation() {
     let tau = common::wrench([3.0, -1.0, 2.0, 0.1, -0.4, 0.2]);
     let mut th = stage(ActuatorModel::Ideal, NanPolicy::Fail);
-    let demanded = th.command(&Demand::Wrench(tau), PERIOD_S).unwrap();
+    let demanded = th.command(&Demand::Wrench(tau)).unwrap();
     let mut exact = Exact::new(ThrusterLayout::hm_auv());
     let a = exact.allocate(&tau, &[0.0; 3]).unwrap();
     assert_eq!(demanded, tau);
@@ -50,7 +49,7 @@ fn val_dynamic_wrench_follows_the_states_within_the_period() {
     let mut exact = Exact::new(layout.clone());
     let mut act = Actuators::new(layout);
     for period in 0..3 {
-        th.command(&Demand::Wrench(tau), PERIOD_S).unwrap();
+        th.command(&Demand::Wrench(tau)).unwrap();
         if period == 0 {
             assert_eq!(th.wrench().0.norm(), 0.0, "at rest nothing is applied yet");
         }
@@ -73,7 +72,7 @@ fn val_command_demand_applies_b_u() {
         tilt_rad: [0.3, -0.2, 1.0],
     };
     let mut th = stage(ActuatorModel::Ideal, NanPolicy::Fail);
-    let demanded = th.command(&Demand::Commands(cmd), PERIOD_S).unwrap();
+    let demanded = th.command(&Demand::Commands(cmd)).unwrap();
     let expected = ThrusterLayout::hm_auv()
         .matrix()
         .wrench(&ThrustComponents::from_polar(&cmd.thrust_n, &cmd.tilt_rad));
@@ -90,7 +89,7 @@ fn val_non_finite_command_is_refused() {
         tilt_rad: [0.0; 3],
     };
     let mut th = stage(ActuatorModel::Dynamic, NanPolicy::Fail);
-    let err = th.command(&Demand::Commands(cmd), PERIOD_S).unwrap_err();
+    let err = th.command(&Demand::Commands(cmd)).unwrap_err();
     assert!(matches!(err, ThrusterError::Actuator(_)), "{err}");
 }
 
@@ -116,16 +115,21 @@ fn val_nan_policy() {
     };
     let mut fail = make(NanPolicy::Fail);
     assert_eq!(
-        fail.command(&Demand::Wrench(nan_tau), PERIOD_S)
-            .unwrap_err(),
+        fail.command(&Demand::Wrench(nan_tau)).unwrap_err(),
         ThrusterError::AllocationNan
     );
     let mut hold = make(NanPolicy::HoldLast);
     let good = common::wrench([5.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
-    hold.command(&Demand::Wrench(good), PERIOD_S).unwrap();
-    let first = hold.state();
-    hold.command(&Demand::Wrench(nan_tau), PERIOD_S).unwrap();
+    hold.command(&Demand::Wrench(good)).unwrap();
+    let (first, first_wrench) = (hold.state(), hold.wrench());
+    hold.command(&Demand::Wrench(nan_tau)).unwrap();
     assert_eq!(hold.nan_periods(), 1);
     assert_eq!(hold.state(), first);
-    assert!(hold.wrench().0.iter().all(|v| v.is_finite()));
+    // The held commands' wrench is B u(commands), the allocation's was B u of
+    // its own components: equal to rounding (a few ulps of the 5 N wrench).
+    let d = (hold.wrench().0 - first_wrench.0).norm();
+    assert!(
+        d <= 1e-13 * first_wrench.0.norm(),
+        "held wrench moved by {d}"
+    );
 }

@@ -5,8 +5,8 @@
 //!   allocation, dynamic actuators, one RK4 step, the metrics and the state
 //!   checks (the loop's set-up amortised over 60,000 steps);
 //! * `closed_loop_1000_steps/*`: the runner with control at the integration
-//!   rate (1 kHz) over 1 s, per 1000 steps: the same plus the trajectory,
-//!   the metrics, the state checks and the run's set-up;
+//!   rate (1 kHz) over 1 s from rest, per 1000 steps: the same steps plus
+//!   the run's set-up;
 //! * `spiral_80s/*`: the whole 80 s spiral (100 Hz control, RK4 at 1 kHz)
 //!   without logging.
 

@@ -164,7 +164,8 @@ pub struct ClosedLoop<'a, const N: usize, R: StateRep<N>> {
 impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// The loop at t = 0: the vehicle at η_d(0), at rest or moving with the
     /// trajectory (`simulation.initial`); the controller and thrusters as
-    /// built.
+    /// built. The attitude state is the type's (`EulerLoop`, `QuatLoop`);
+    /// [`crate::run`] picks it from `simulation.attitude`.
     pub fn new(setup: &'a Setup) -> Result<Self, RunError> {
         let sim = setup.simulation();
         let h_s = sim.dt_s;
@@ -174,6 +175,8 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let (mut controller, allocator) = setup.autopilot().clone().into_parts();
         controller.reset();
         let plant = setup.plant();
+        // `Setup` guarantees that both or neither are there.
+        debug_assert_eq!(allocator.is_some(), plant.thrusters().is_some());
         let stage = match (allocator, plant.thrusters()) {
             (Some(a), Some(layout)) => Stage::Thrusters(Box::new(Thrusters::new(
                 a,
@@ -265,7 +268,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             }
             (Stage::Direct(_), Demand::Commands(_)) => Err(RunError::NoThrusters { t_s }),
             (Stage::Thrusters(th), demand) => th
-                .command(demand, self.period_s)
+                .command(demand)
                 .map_err(|source| RunError::Thrusters { t_s, source }),
         }
     }
@@ -283,10 +286,11 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// thrusters).
     #[inline]
     fn applied(&self) -> (BodyWrench, ActuatorState) {
-        match &self.stage {
-            Stage::Direct(tau) => (*tau, ActuatorState::default()),
-            Stage::Thrusters(th) => (th.wrench(), th.state()),
-        }
+        let state = match &self.stage {
+            Stage::Direct(_) => ActuatorState::default(),
+            Stage::Thrusters(th) => th.state(),
+        };
+        (self.wrench_now(), state)
     }
 
     /// Adds ‖τ̄_applied − τ_cmd‖/‖τ_cmd‖ to the mean (τ_cmd ≠ 0 only).

@@ -81,4 +81,8 @@ pub enum SetupError {
         /// "has" or "has no".
         autopilot: &'static str,
     },
+    /// The allocator was designed for thrusters in other places or tilting
+    /// about other axes than the plant's.
+    #[error("the allocator's thruster geometry (positions, tilt axes) differs from the plant's")]
+    GeometryMismatch,
 }

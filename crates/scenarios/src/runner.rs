@@ -28,7 +28,8 @@ fn run_loop<const N: usize, R: StateRep<N>>(
                 log.push(cl.step()?);
             }
         }
-        // A loop of its own, so that the unused rows need not be built.
+        // A loop of its own: the rows are dropped as soon as they are made,
+        // and never moved into a log.
         None => {
             while !cl.is_done() {
                 cl.step()?;

@@ -29,17 +29,35 @@ pub struct Setup {
     transient_s: f64,
 }
 
-/// The plant has thrusters exactly when the autopilot has an allocator.
+/// The plant has thrusters exactly when the autopilot has an allocator, and
+/// the allocator was designed for the same geometry (positions and tilt
+/// axes; limits and time constants may differ: that is what robustness
+/// studies perturb), so that B u means the same wrench on both sides.
 fn check_thrusters(plant: &Plant, autopilot: &Autopilot) -> Result<(), SetupError> {
     let has = |b: bool| if b { "has" } else { "has no" };
-    let (p, a) = (plant.thrusters().is_some(), autopilot.allocator().is_some());
-    if p == a {
-        Ok(())
-    } else {
-        Err(SetupError::ThrustersMismatch {
-            plant: has(p),
-            autopilot: has(a),
-        })
+    match (plant.thrusters(), autopilot.allocator()) {
+        (None, None) => Ok(()),
+        (Some(p), Some(a)) => {
+            let same = p
+                .thrusters()
+                .iter()
+                .zip(a.layout().thrusters())
+                .all(|(x, y)| {
+                    // The same numbers, not nearly the same: a copy of the
+                    // plant's layout, perturbed in its limits only.
+                    x.position_m.map(f64::to_bits) == y.position_m.map(f64::to_bits)
+                        && x.tilt_axis == y.tilt_axis
+                });
+            if same {
+                Ok(())
+            } else {
+                Err(SetupError::GeometryMismatch)
+            }
+        }
+        (p, a) => Err(SetupError::ThrustersMismatch {
+            plant: has(p.is_some()),
+            autopilot: has(a.is_some()),
+        }),
     }
 }
 

@@ -110,18 +110,37 @@ pub struct SweepFile {
     pub uncertainty: Uncertainty,
 }
 
-/// A loaded sweep.
+/// A loaded sweep. Its contents were validated when it was read, so they
+/// are read through accessors; the base scenario may be changed
+/// ([`Sweep::scenario_mut`]): it is checked again when the set-up is built.
 #[derive(Debug, Clone)]
 pub struct Sweep {
-    /// Contents.
-    pub spec: SweepFile,
-    /// The base scenario.
-    pub scenario: Scenario,
-    /// File name for messages.
-    pub file: String,
+    spec: SweepFile,
+    scenario: Scenario,
+    file: String,
 }
 
 impl Sweep {
+    /// The sweep file's contents.
+    pub fn spec(&self) -> &SweepFile {
+        &self.spec
+    }
+
+    /// The base scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The base scenario, to change (checked again when the runs are set up).
+    pub fn scenario_mut(&mut self) -> &mut Scenario {
+        &mut self.scenario
+    }
+
+    /// The sweep file, for messages.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
     /// Parses and validates; `base_dir` resolves the scenario path.
     pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
         Self::from_spec(parse_toml(text, file)?, file.to_owned(), base_dir)

@@ -23,7 +23,8 @@
 //! meaningless for components that stay at rounding level (y on a planar
 //! path).
 //!
-//! **Tolerance.** 1e-12 norm-wise relative, the required bound, or ten times
+//! **Tolerance.** 1e-12 relative (per group, as measured above), the
+//! required bound, or ten times
 //! the scenario's own sensitivity to the last bit (capped at 1e-9),
 //! whichever is larger; the
 //! sensitivity is measured, not assumed, as the deviation of the same run
@@ -44,23 +45,23 @@ use hmauv_scenarios::{Setup, run};
 
 use hmauv_testkit::paths::workspace_root as root;
 
-/// The scenarios compared, with the floor of their tolerance and the
-/// folder of their fixture (module docs).
-const CASES: [(&str, f64, &str); 9] = [
-    ("scenarios/spiral.toml", REL_TOL, TIMING),
-    ("scenarios/spiral_feedforward.toml", REL_TOL, TIMING),
-    ("scenarios/spiral_tuned_quaternion.toml", REL_TOL, TIMING),
-    ("scenarios/spiral_pi16.toml", REL_TOL, TIMING),
-    ("scenarios/station_keeping_current.toml", REL_TOL, TIMING),
-    ("scenarios/helix.toml", REL_TOL, TIMING),
-    ("scenarios/step_yaw.toml", REL_TOL, TIMING),
-    ("scenarios/acrobatic_loop.toml", REL_TOL, PRE_OPTIMISATION),
-    ("bench/python/spiral_check.toml", REL_TOL, PRE_OPTIMISATION),
+/// The scenarios compared, with the folder of their fixture (module docs).
+const CASES: [(&str, &str); 9] = [
+    ("scenarios/spiral.toml", TIMING),
+    ("scenarios/spiral_feedforward.toml", TIMING),
+    ("scenarios/spiral_tuned_quaternion.toml", TIMING),
+    ("scenarios/spiral_pi16.toml", TIMING),
+    ("scenarios/station_keeping_current.toml", TIMING),
+    ("scenarios/helix.toml", TIMING),
+    ("scenarios/step_yaw.toml", TIMING),
+    ("scenarios/acrobatic_loop.toml", PRE_OPTIMISATION),
+    ("bench/python/spiral_check.toml", PRE_OPTIMISATION),
 ];
 
 /// The cap on the measured part of the tolerance: a run that moves by more
 /// than 1e-9 under a one-ulp change of one parameter cannot tell a
-/// regression from rounding, and fails rather than loosen its bound.
+/// regression from rounding, so its bound stops loosening there (and such a
+/// run fails unless it agrees to 1e-9 anyway).
 const SENSITIVITY_CAP: f64 = 1e-9;
 
 /// Output of the code before the hot-path optimisation (ideal actuators).
@@ -176,13 +177,13 @@ fn worst_group_deviation(header: &[String], a: &[Vec<f64>], b: &[Vec<f64>]) -> (
 /// otherwise, on every case.
 #[test]
 fn val_fast_dynamics_match_reference_evaluation() {
-    for (file, floor, _) in CASES {
+    for (file, _) in CASES {
         let sc = Scenario::load(&root().join(file)).unwrap();
         let (h, fast) = run_series(&sc, Evaluation::Fast, false);
         let (_, reference) = run_series(&sc, Evaluation::Reference, false);
         let (_, nudged) = run_series(&sc, Evaluation::Reference, true);
         let sensitivity = worst_group_deviation(&h, &reference, &nudged).0;
-        let tol = floor.max((10.0 * sensitivity).min(SENSITIVITY_CAP));
+        let tol = REL_TOL.max((10.0 * sensitivity).min(SENSITIVITY_CAP));
         let (dev, group) = worst_group_deviation(&h, &reference, &fast);
         eprintln!(
             "{file}: fast vs reference {dev:.2e} ({group}); one-ulp sensitivity {sensitivity:.2e}"
@@ -197,7 +198,7 @@ fn val_fast_dynamics_match_reference_evaluation() {
 /// Today's runs against the stored output (module docs).
 #[test]
 fn regress_matches_stored_output() {
-    for (file, floor, folder) in CASES {
+    for (file, folder) in CASES {
         let sc = Scenario::load(&root().join(file)).unwrap();
         let name = Path::new(file).file_stem().unwrap().to_str().unwrap();
         let fixture = root()
@@ -208,7 +209,7 @@ fn regress_matches_stored_output() {
         let (h, now) = run_series(&sc, Evaluation::Fast, false);
         let (_, nudged) = run_series(&sc, Evaluation::Fast, true);
         let sensitivity = worst_group_deviation(&h, &now, &nudged).0;
-        let tol = floor.max((10.0 * sensitivity).min(SENSITIVITY_CAP));
+        let tol = REL_TOL.max((10.0 * sensitivity).min(SENSITIVITY_CAP));
         assert_eq!(h_old, h, "{name}: columns");
         // The fixture holds every 200th row and the last one.
         let mut picked: Vec<Vec<f64>> = now.iter().step_by(200).cloned().collect();

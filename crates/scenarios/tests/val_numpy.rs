@@ -1,17 +1,26 @@
 //! Cross-implementation check: the numpy reference in
-//! `bench/python/` runs the same closed loop (`spiral_check.toml`: PID,
-//! exact allocation, ideal actuators, RK4, 80 s) and must agree with the
-//! Rust `hmauv run` to 1e-9 relative in every CSV column (4e-13 measured;
-//! see `bench/python/README.md`). Skipped, saying so, when python3 or numpy is missing.
+//! `bench/python/` runs the same closed loop (PID, exact allocation, RK4,
+//! 80 s; `spiral_check.toml` with ideal actuators and
+//! `spiral_check_dynamic.toml` with dynamic ones) and must agree with the
+//! Rust `hmauv run` to 1e-9 relative in every CSV column (4e-13 and 1.3e-12
+//! measured; see `bench/python/README.md`). Skipped, saying so, when
+//! python3 or numpy is missing.
 
 use std::path::Path;
 use std::process::Command;
 
 #[test]
 fn val_numpy_reference_agrees() {
+    for scenario in ["spiral_check.toml", "spiral_check_dynamic.toml"] {
+        cross_check(scenario);
+    }
+}
+
+fn cross_check(scenario: &str) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let out = Command::new("python3")
         .arg(root.join("bench/python/crosscheck.py"))
+        .arg(root.join("bench/python").join(scenario))
         .args(["--hmauv", env!("CARGO_BIN_EXE_hmauv"), "--rtol", "1e-9"])
         .current_dir(&root)
         .output();
@@ -29,7 +38,7 @@ fn val_numpy_reference_agrees() {
     }
     assert!(
         out.status.success(),
-        "Rust and numpy disagree:\n{stdout}\n{}",
+        "{scenario}: Rust and numpy disagree:\n{stdout}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
 }

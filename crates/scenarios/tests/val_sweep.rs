@@ -18,7 +18,7 @@ fn sweep(runs: usize) -> Sweep {
 #[test]
 fn regress_shards_concatenate_to_whole_sweep() {
     let s = sweep(7);
-    let thr = s.spec.sweep.claim_threshold;
+    let thr = s.spec().sweep.claim_threshold;
     let whole = rows_csv(&run_indices(&s, 0..7, &|| ()).unwrap(), thr, true);
     for n in [2, 3, 7, 9] {
         let mut cat = Vec::new();
@@ -37,7 +37,7 @@ fn regress_shards_concatenate_to_whole_sweep() {
 #[test]
 fn val_failures_are_recorded_not_fatal() {
     let mut s = sweep(4);
-    s.scenario.spec.simulation.max_speed = 0.3; // the yaw step exceeds this
+    s.scenario_mut().spec.simulation.max_speed = 0.3; // the yaw step exceeds this
     let rows = run_indices(&s, 0..4, &|| ()).unwrap();
     let summary = summarize("t", &rows, 0.05);
     assert_eq!(summary.runs, 4);

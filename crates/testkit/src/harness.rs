@@ -66,15 +66,22 @@ pub fn check_run(scenario: &Scenario, expect: &Expectation) -> RunResult {
         ),
         (
             "largest |e| of any DOF",
+            // A NaN in any DOF makes the maximum NaN (and the check fail).
             m.after_transient
                 .iter()
                 .map(|d| d.max_abs)
-                .fold(f64::NAN, f64::max),
+                .fold(0.0, |a: f64, x| {
+                    if a.is_nan() || x.is_nan() {
+                        f64::NAN
+                    } else {
+                        a.max(x)
+                    }
+                }),
             expect.max_abs_error,
         ),
     ] {
         if let Some(b) = bound {
-            // `!(value > b)` would let a NaN pass: a NaN metric fails.
+            // `value <= b` is false for NaN: a NaN metric fails.
             assert!(
                 value <= b,
                 "{}: {name} = {value:e} exceeds {b:e} ({})",

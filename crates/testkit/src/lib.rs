@@ -31,10 +31,13 @@ pub use harness::{Expectation, check_run};
 /// failing input is printed). Set `PROPTEST_RNG_SEED` (a decimal u64) to
 /// explore others.
 pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
-    let seed = std::env::var("PROPTEST_RNG_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0x4855_4d41_5556);
+    let seed = match std::env::var("PROPTEST_RNG_SEED") {
+        Ok(s) => s
+            .trim()
+            .parse()
+            .unwrap_or_else(|_| panic!("PROPTEST_RNG_SEED = {s:?}: expected a decimal u64")),
+        Err(_) => 0x4855_4d41_5556,
+    };
     proptest::test_runner::Config {
         cases,
         failure_persistence: None,
