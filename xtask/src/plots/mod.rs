@@ -251,6 +251,14 @@ pub(crate) fn line_panel_y<DB: DrawingBackend>(
             }
         }
     }
+    legend(&mut chart)
+}
+
+/// The legend every figure uses: upper right, 14 px, on a translucent white
+/// box.
+fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+) -> R {
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)

@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{
-    DESIRED, FONT, Figure, GRID_3D, Line, PALETTE, R, SIMULATED, decimate, e, line_panel,
+    DESIRED, FONT, Figure, GRID_3D, Line, PALETTE, R, SIMULATED, decimate, e, legend, line_panel,
     line_panel_y, range,
 };
 use crate::format::DEG_PER_RAD;
@@ -171,14 +171,7 @@ impl Figure for TrajectoryFigure<'_> {
                 Text::new("y, m", (x0, -z1, y1), lab),
             ])
             .map_err(e)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .draw()
-            .map_err(e)?;
+        legend(&mut chart)?;
         let proj = |a: usize, b: usize| {
             [
                 Line::new(
