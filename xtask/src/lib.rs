@@ -37,6 +37,7 @@
 //! * [`bench`] — `cargo xtask bench`; the binary (`main.rs`) parses the
 //!   command line and writes the files.
 
+pub mod attribution;
 pub mod bench;
 pub mod checks;
 pub mod format;
@@ -44,6 +45,7 @@ pub mod plots;
 pub mod report;
 pub mod robustness;
 pub mod runs;
+pub mod study;
 pub mod thresholds;
 
 use std::path::Path;

@@ -4,6 +4,8 @@
 //!   library docs. Every file is written atomically (temporary file in the
 //!   same folder, then rename); files of an older report that this one no
 //!   longer produces are removed.
+//! * `robustness`: runs the report's robustness study (`study` module) and
+//!   writes it to `reports/robustness/`.
 //! * `sweep [SWEEP.toml…] [--out DIR] [--shard i/n]`: runs Monte Carlo
 //!   sweeps (default `sweeps/spiral_1000.toml`) with
 //!   `hmauv_scenarios::sweep::run_to_dir` (progress bar with ETA; `runs.csv`
@@ -65,6 +67,9 @@ enum CliError {
     /// A benchmark could not run.
     #[error(transparent)]
     Bench(#[from] xtask::bench::BenchError),
+    /// The robustness study failed.
+    #[error(transparent)]
+    Study(#[from] xtask::study::StudyError),
 }
 
 const USAGE: &str = "usage: cargo xtask <task> [options]
@@ -72,6 +77,10 @@ const USAGE: &str = "usage: cargo xtask <task> [options]
 tasks:
   report   regenerate reports/ (REPORT.md, figures/*.png|svg, *.csv) from the paper's claims,
            errata, ablations, robustness sweeps and sensitivity
+  robustness
+           run the report's robustness study (every sweep of xtask::study, 200+ runs each,
+           and a one-at-a-time run at each drawn parameter's bounds) and write it to
+           reports/robustness/ (minutes; the report reads it and re-checks its first runs)
   sweep    [SWEEP.toml...] [--out DIR] [--shard i/n]
            run Monte Carlo sweeps (default sweeps/spiral_1000.toml) with a progress bar;
            writes runs.csv and summary.json to DIR (default target/sweeps/<name>; with
@@ -128,6 +137,23 @@ fn report() -> Result<(), CliError> {
         "xtask report: {} files in {} ({changed} changed) in {:.1} s",
         report.files.len(),
         out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn robustness(args: &[String]) -> Result<(), CliError> {
+    if let Some(a) = args.first() {
+        return Err(CliError::UnknownOption(a.clone()));
+    }
+    let start = Instant::now();
+    let root = xtask::workspace_root();
+    let progress = |s: &str| println!("  [{:6.1} s] {s}", start.elapsed().as_secs_f64());
+    xtask::study::run_study(&root, &progress)?;
+    println!(
+        "xtask robustness: {} sweeps -> {} in {:.1} s",
+        xtask::study::cases().len(),
+        root.join(xtask::study::STUDY_DIR).display(),
         start.elapsed().as_secs_f64()
     );
     Ok(())
@@ -308,12 +334,12 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
-        Some(t @ ("sweep" | "bench")) => {
+        Some(t @ ("sweep" | "bench" | "robustness")) => {
             let rest: Vec<String> = std::env::args().skip(2).collect();
-            let r = if t == "sweep" {
-                sweep(&rest)
-            } else {
-                bench(&rest)
+            let r = match t {
+                "sweep" => sweep(&rest),
+                "bench" => bench(&rest),
+                _ => robustness(&rest),
             };
             match r {
                 Ok(()) => ExitCode::SUCCESS,

@@ -1,147 +1,20 @@
-//! The robustness runs of the report: the eight Monte Carlo sweeps of `sweeps/` (the tuned PID and the sliding-mode controller under
-//! ±10 %, ±20 % model uncertainty and 0.1, 0.3 m/s currents), run
-//! in-process with `hmauv_scenarios::sweep`, and the sensitivity of the
-//! spiral's errors to the PID bandwidth and to the thrust limit.
+//! The sensitivity runs of the report: the spiral's errors against the PID
+//! bandwidth and against the thrust limit (the Monte Carlo sweeps are the
+//! `study` module's).
 //!
 //! Every number comes from a run; a failed run is counted (and shown) as
-//! failed, never dropped. Runs are independent and collected in index
+//! failed, never dropped. Runs are independent and collected in a fixed
 //! order, so the output is deterministic.
 
-use hmauv_model::Dof;
 use std::path::Path;
 
 use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
-use hmauv_scenarios::sweep::{Sweep, SweepSummary, run_indices, summarize};
 use hmauv_scenarios::{
     PerturbError, PlantPerturbation, RunError, Scenario, ScenarioError, Setup, SetupError,
 };
 use rayon::prelude::*;
 
 use crate::thresholds::CLAIM_THRESHOLD;
-
-/// One robustness sweep of the report.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SweepCase {
-    /// Controller (table row).
-    pub controller: &'static str,
-    /// Condition (table column).
-    pub condition: &'static str,
-    /// Sweep file, relative to the workspace root.
-    pub file: &'static str,
-}
-
-/// Controllers of the table, in order.
-pub const CONTROLLERS: [&str; 2] = ["PID (tuned gains)", "sliding mode"];
-/// Conditions of the table, in order.
-pub const CONDITIONS: [&str; 4] = [
-    "±10 % model",
-    "±20 % model",
-    "current 0.1 m/s",
-    "current 0.3 m/s",
-];
-
-const FILES: [[&str; 4]; 2] = [
-    [
-        "sweeps/pid_model_10pct.toml",
-        "sweeps/pid_model_20pct.toml",
-        "sweeps/pid_current_0p1.toml",
-        "sweeps/pid_current_0p3.toml",
-    ],
-    [
-        "sweeps/smc_model_10pct.toml",
-        "sweeps/smc_model_20pct.toml",
-        "sweeps/smc_current_0p1.toml",
-        "sweeps/smc_current_0p3.toml",
-    ],
-];
-
-/// The eight sweeps: controller × condition, row by row.
-pub fn cases() -> Vec<SweepCase> {
-    let mut v = Vec::new();
-    for (ci, row) in FILES.iter().enumerate() {
-        for (ki, file) in row.iter().enumerate() {
-            v.push(SweepCase {
-                controller: CONTROLLERS[ci],
-                condition: CONDITIONS[ki],
-                file,
-            });
-        }
-    }
-    v
-}
-
-/// What one sweep gave.
-#[derive(Debug, Clone)]
-pub struct SweepResult {
-    /// Which sweep.
-    pub case: SweepCase,
-    /// Base scenario file (as named in the sweep file).
-    pub scenario: String,
-    /// The summary, or why the sweep could not start.
-    pub summary: Result<SweepSummary, ScenarioError>,
-    /// Rotational NRMSE (range) of every completed run, in run order.
-    pub rot: Vec<f64>,
-    /// Translational RMS (m) of every completed run, in run order.
-    pub trans: Vec<f64>,
-    /// NRMSE (range) of φ, θ, ψ of every completed run, in run order.
-    pub rot_dof: Vec<[f64; 3]>,
-}
-
-impl SweepResult {
-    /// Median (nearest rank) NRMSE of φ, θ, ψ over the completed runs.
-    pub fn median_rot_dof(&self) -> [f64; 3] {
-        std::array::from_fn(|k| {
-            let mut v: Vec<f64> = self.rot_dof.iter().map(|r| r[k]).collect();
-            v.sort_by(f64::total_cmp);
-            if v.is_empty() {
-                f64::NAN
-            } else {
-                v[v.len().div_ceil(2) - 1]
-            }
-        })
-    }
-}
-
-/// Runs the eight sweeps (all runs in parallel; results in a fixed order).
-pub fn run_sweeps(root: &Path) -> Vec<SweepResult> {
-    cases()
-        .par_iter()
-        .map(|case| {
-            let (mut rot, mut trans, mut rot_dof) = (Vec::new(), Vec::new(), Vec::new());
-            let mut scenario = String::new();
-            let summary = Sweep::load(&root.join(case.file)).and_then(|sweep| {
-                scenario = sweep.spec().sweep.scenario.display().to_string();
-                let n = sweep.spec().sweep.runs;
-                let rows = run_indices(&sweep, 0..n, &|| {})?;
-                for r in &rows {
-                    if let Ok(x) = &r.outcome {
-                        rot.push(x.metrics.rotational_nrmse_range_max());
-                        trans.push(x.metrics.translational_rms_max_m());
-                        let a = &x.metrics.after_transient;
-                        rot_dof.push([
-                            a[Dof::Roll].nrmse_range,
-                            a[Dof::Pitch].nrmse_range,
-                            a[Dof::Yaw].nrmse_range,
-                        ]);
-                    }
-                }
-                Ok(summarize(
-                    &sweep.spec().sweep.name,
-                    &rows,
-                    sweep.spec().sweep.claim_threshold,
-                ))
-            });
-            SweepResult {
-                case: *case,
-                scenario,
-                summary,
-                rot,
-                trans,
-                rot_dof,
-            }
-        })
-        .collect()
-}
 
 /// Which parameter a sensitivity point varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -323,16 +196,5 @@ mod tests {
         approx::assert_relative_eq!(c[1].1, 4.0);
         assert!(c[1].2.is_none() && !c[1].3);
         assert!(crossings(&p, SensKind::ThrustLimit).is_empty());
-    }
-
-    /// The eight sweep files exist and are named controller × condition.
-    #[test]
-    fn val_cases_are_the_eight_sweeps() {
-        let root = crate::workspace_root();
-        let c = cases();
-        assert_eq!(c.len(), 8);
-        for k in &c {
-            assert!(root.join(k.file).is_file(), "{} missing", k.file);
-        }
     }
 }

@@ -1,7 +1,7 @@
 //! One criterion benchmark per allocator, plus the actuator step.
 //!
 //! Each iteration allocates one wrench from a fixed set of 64 drawn from
-//! `WrenchBox::default()` (SplitMix64 seed 1), cycling through the set.
+//! `WrenchBox::default()` (ChaCha8 stream 0 of seed 1), cycling through the set.
 //! `constrained/inside` uses wrenches scaled to 0.3× (nearly always within
 //! the limits: the exact fast path); `constrained/saturated` 3× (QP).
 

@@ -2,7 +2,7 @@
 //!
 //! `cargo test -p hmauv-alloc --release -- --nocapture residual` prints the
 //! numbers. Wrenches: uniform, |X|,|Y|,|Z| ≤ 40 N, |K|,|M|,|N| ≤ 6 N·m,
-//! SplitMix64 seed 3.
+//! ChaCha8 stream 0 of seed 3.
 
 mod common;
 
@@ -76,7 +76,7 @@ fn val_residual_statistics() {
 
 #[test]
 fn regress_stats_deterministic() {
-    // Same seed → same numbers, bit for bit (SplitMix64, no global state).
+    // Same seed → same numbers, bit for bit (ChaCha8, no global state).
     let layout = ThrusterLayout::hm_auv();
     let dist = WrenchBox::default();
     let a = residual_stats(

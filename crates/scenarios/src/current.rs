@@ -8,7 +8,7 @@ use hmauv_model::input::{Field, InputError};
 use hmauv_model::{CurrentSample, Ned, Vec3};
 use serde::{Deserialize, Serialize};
 
-use crate::random::SplitMix64;
+use crate::random::Stream;
 
 /// A scenario's current (`kind = "..."`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -26,7 +26,7 @@ pub enum CurrentSpec {
     /// Gauss–Markov V̇ + μV = w (Fossen 2021 §10.3.1), w white
     /// with intensity σ, discretised exactly at the control period:
     /// V_{k+1} = V̄ + e^{−μT}(V_k − V̄) + σ√((1 − e^{−2μT})/(2μ)) n_k,
-    /// n_k ~ N(0, 1) from a seeded generator (Box–Muller on SplitMix64),
+    /// n_k ~ N(0, 1) from a seeded generator (ChaCha8 stream 0 of the seed, `crate::random::Stream::normal`),
     /// clamped to [0, max]. Over each control period the dynamics see the
     /// mean of the two samples and the finite-difference rate.
     GaussMarkov {
@@ -103,7 +103,7 @@ impl CurrentSpec {
 pub struct CurrentProcess {
     spec: CurrentSpec,
     speed_m_s: f64,
-    rng: SplitMix64,
+    rng: Stream,
 }
 
 impl CurrentProcess {
@@ -120,7 +120,7 @@ impl CurrentProcess {
         Self {
             spec,
             speed_m_s: speed,
-            rng: SplitMix64::new(seed),
+            rng: Stream::new(seed, 0),
         }
     }
 

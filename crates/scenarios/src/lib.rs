@@ -16,8 +16,10 @@
 //! * [`runner`]: [`run`], a whole run, logged or not.
 //! * [`metrics`]: per-DOF RMS, max, NRMSE, ISE.
 //! * [`output`]: `timeseries.csv` and `summary.json`, written atomically.
-//! * [`random`]: the seeded generator (SplitMix64) and the uniform wrench
-//!   box; every random number of the workspace comes from it.
+//! * [`random`]: the seeded generator (ChaCha8 streams) and the uniform
+//!   wrench box; every random number of the workspace comes from it.
+//! * [`stats`]: Wilson intervals of pass rates, Spearman rank correlations.
+//! * [`draw`]: what a sweep draws per run, and each drawn parameter by name.
 //! * [`sweep`]: seeded Monte Carlo sweeps, sharding, CSV and summaries.
 //! * [`tune`]: Nelder–Mead PID tuning on a scenario's normalised ISE.
 
@@ -25,6 +27,7 @@ pub mod autopilot;
 pub mod closed_loop;
 pub mod config;
 pub mod current;
+pub mod draw;
 pub mod error;
 pub mod metrics;
 pub mod output;
@@ -33,6 +36,7 @@ pub mod random;
 pub mod record;
 pub mod runner;
 pub mod setup;
+pub mod stats;
 pub mod sweep;
 pub mod trajectory;
 pub mod tune;

@@ -4,38 +4,46 @@
 //! sweep ([`crate::sweep::draw`]), the Gauss–Markov current
 //! ([`crate::current`]) and the wrench samples of the allocation residual
 //! statistics ([`WrenchBox`], for [`hmauv_alloc::residual_stats`]) — comes
-//! from [`SplitMix64`] (Steele, Lea & Flood 2014), so a seed gives the same
-//! numbers on every machine, with no global state. Replacing the generator
-//! changes every seeded result; it is done here or nowhere.
+//! from [`Stream`]: ChaCha with 8 rounds (`rand_chacha::ChaCha8Rng`,
+//! Bernstein 2008), keyed by a 64-bit seed and numbered by a 64-bit stream
+//! id. Distinct stream ids of one seed are distinct keystreams of the cipher
+//! (2⁶⁴ streams of 2⁷⁰ bytes each), so run i's numbers depend on (seed, i)
+//! alone and never repeat another run's — which a hand-seeded generator
+//! (seed ⊕ f(i) into a counter-based mixer) does not guarantee. A seed gives
+//! the same numbers on every machine, with no global state. Replacing the
+//! generator changes every seeded result; it is done here or nowhere.
 
 use hmauv_model::BodyWrench;
 use nalgebra::Vector6;
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 
-/// SplitMix64 (Steele, Lea & Flood, OOPSLA 2014): a tiny, fast, fully
-/// deterministic 64-bit generator; adequate for test-input sampling.
+/// One seeded stream of random numbers (module docs).
 #[derive(Debug, Clone)]
-pub struct SplitMix64 {
-    state: u64,
+pub struct Stream {
+    rng: ChaCha8Rng,
 }
 
-impl SplitMix64 {
-    /// Seeds the generator.
-    pub fn new(seed: u64) -> Self {
-        Self { state: seed }
+impl Stream {
+    /// Stream `id` of `seed`. The 64-bit seed is expanded to ChaCha's
+    /// 256-bit key by `SeedableRng::seed_from_u64` (PCG32, as documented by
+    /// `rand_core`); `id` is ChaCha's stream number.
+    pub fn new(seed: u64, id: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(id);
+        Self { rng }
     }
 
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.rng.next_u64()
     }
 
-    /// Uniform in [0, 1) with 53 random bits.
+    /// Uniform in [0, 1) with 53 random bits (`rand`'s `StandardUniform`
+    /// for `f64`: the high 53 bits of a `u64` × 2⁻⁵³).
     pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        self.rng.random::<f64>()
     }
 
     /// Uniform in [−a, a).
@@ -43,13 +51,15 @@ impl SplitMix64 {
         a * (2.0 * self.next_f64() - 1.0)
     }
 
-    /// Standard normal N(0, 1) by Box–Muller, from two uniforms (one value
-    /// per pair; the sine half is not kept, so every call draws twice).
+    /// Uniform in [lo, hi) (lo when lo = hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+
+    /// Standard normal N(0, 1) (`rand_distr::StandardNormal`, the ziggurat
+    /// method of Marsaglia & Tsang 2000).
     pub fn normal(&mut self) -> f64 {
-        // 1 − U keeps the logarithm's argument in (0, 1].
-        let u1 = 1.0 - self.next_f64();
-        let u2 = self.next_f64();
-        (-2.0 * u1.ln()).sqrt() * (core::f64::consts::TAU * u2).cos()
+        self.rng.sample(StandardNormal)
     }
 }
 
@@ -67,14 +77,34 @@ impl Default for WrenchBox {
 
 impl WrenchBox {
     /// One wrench drawn from the box, components in the order X Y Z K M N.
-    pub fn sample(&self, rng: &mut SplitMix64) -> BodyWrench {
+    pub fn sample(&self, rng: &mut Stream) -> BodyWrench {
         BodyWrench(Vector6::from_fn(|i, _| rng.symmetric(self.0[i])))
     }
 
-    /// `n` wrenches drawn independently from the box by a generator seeded
-    /// with `seed`.
+    /// `n` wrenches drawn independently from the box by stream 0 of `seed`.
     pub fn samples(self, seed: u64, n: usize) -> impl Iterator<Item = BodyWrench> {
-        let mut rng = SplitMix64::new(seed);
+        let mut rng = Stream::new(seed, 0);
         (0..n).map(move |_| self.sample(&mut rng))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Same (seed, id) → the same numbers bit for bit; another id or seed →
+    /// other numbers (a stream is not a shifted copy of another: none of
+    /// the first 1000 values of stream 1 occurs among the first 1000 of
+    /// stream 0).
+    #[test]
+    fn val_streams_reproducible_and_distinct() {
+        let take = |seed, id| {
+            let mut s = Stream::new(seed, id);
+            (0..1000).map(|_| s.next_u64()).collect::<Vec<_>>()
+        };
+        assert_eq!(take(1, 0), take(1, 0));
+        let a: std::collections::HashSet<u64> = take(1, 0).into_iter().collect();
+        assert!(take(1, 1).iter().all(|v| !a.contains(v)));
+        assert!(take(2, 0).iter().all(|v| !a.contains(v)));
     }
 }

@@ -22,6 +22,7 @@
 //! damping_rel = 0.1                      # each damping derivative × (1 + U(−a, a))
 //! cg_offset_m = 0.005                    # r_g = nominal + U(−c, c) per axis
 //! cb_offset_m = 0.005                    # r_b likewise (independent)
+//! cg_cb_stability = "any"                # or "bottom_heavy" / "top_heavy" (see `draw`)
 //! thrust_time_constant_rel = 0.2
 //! tilt_rate_rel = 0.2
 //! thrust_limit_rel = 0.2
@@ -37,11 +38,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Scenario, ScenarioError, folder_of};
-use crate::plant::{PerturbError, PlantPerturbation};
-use crate::random::SplitMix64;
+pub use crate::draw::{Draw, Parameter, Stability, Uncertainty, draw};
+use crate::plant::PerturbError;
 use crate::record::{RunError, RunResult};
 use crate::runner::run;
 use crate::setup::{Setup, SetupError};
+use crate::stats::{Z95, wilson_interval};
 
 /// `[sweep]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -64,39 +66,6 @@ pub struct SweepInfo {
 
 fn default_threshold() -> f64 {
     0.05
-}
-
-/// `[uncertainty]`: half-widths of uniform distributions.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Uncertainty {
-    /// Relative spread of every added-mass derivative.
-    #[serde(default)]
-    pub added_mass_rel: f64,
-    /// Relative spread of every damping derivative.
-    #[serde(default)]
-    pub damping_rel: f64,
-    /// CG offset spread per axis, m.
-    #[serde(default)]
-    pub cg_offset_m: f64,
-    /// CB offset spread per axis, m.
-    #[serde(default)]
-    pub cb_offset_m: f64,
-    /// Relative spread of each thruster's time constant.
-    #[serde(default)]
-    pub thrust_time_constant_rel: f64,
-    /// Relative spread of each servo's rate limit.
-    #[serde(default)]
-    pub tilt_rate_rel: f64,
-    /// Relative spread of each thrust limit (both directions together).
-    #[serde(default)]
-    pub thrust_limit_rel: f64,
-    /// Current speed range [lo, hi], m/s.
-    #[serde(default)]
-    pub current_speed_m_s: [f64; 2],
-    /// Current direction range [lo, hi], rad from north.
-    #[serde(default)]
-    pub current_direction_rad: [f64; 2],
 }
 
 /// A whole sweep file.
@@ -169,6 +138,19 @@ impl Sweep {
         ] {
             field(&format!("uncertainty.{name}")).in_range(v, 0.0, max)?;
         }
+        field("uncertainty.cg_cb_stability").require(
+            // Ordering two draws keeps each uniform on its half only when both
+            // have the same law: the same number, bit for bit.
+            u.cg_cb_stability == Stability::Any || u.cg_offset_m.to_bits() == u.cb_offset_m.to_bits(),
+            || {
+                format!(
+                    "{} needs cg_offset_m = cb_offset_m (the two vertical draws are ordered), got {} and {}",
+                    u.cg_cb_stability.name(),
+                    u.cg_offset_m,
+                    u.cb_offset_m
+                )
+            },
+        )?;
         field("uncertainty.current_speed_m_s").finite_range(u.current_speed_m_s)?;
         field("uncertainty.current_direction_rad").finite_range(u.current_direction_rad)?;
         field("uncertainty.current_speed_m_s").require(u.current_speed_m_s[0] >= 0.0, || {
@@ -180,58 +162,6 @@ impl Sweep {
             scenario,
             file,
         })
-    }
-}
-
-/// The parameters drawn for one run: the plant perturbation (multipliers
-/// are 1 at nominal) and the current as drawn, speed and direction.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Draw {
-    /// Run index.
-    pub run: usize,
-    /// The perturbation of the plant; its current is the drawn one (none
-    /// when the drawn speed is 0).
-    pub plant: PlantPerturbation,
-    /// Current speed, m/s.
-    pub current_speed_m_s: f64,
-    /// Current direction, rad from north.
-    pub current_direction_rad: f64,
-}
-
-/// Draws run `run`'s parameters: the generator is seeded by
-/// SplitMix64(seed ⊕ golden·(run + 1)), independent of every other run.
-pub fn draw(u: &Uncertainty, seed: u64, run: usize) -> Draw {
-    let mut rng = SplitMix64::new(seed ^ (run as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    let mut sym = |a: f64| rng.symmetric(a);
-    let added_mass_scale = std::array::from_fn(|_| 1.0 + sym(u.added_mass_rel));
-    let damping_scale = std::array::from_fn(|_| 1.0 + sym(u.damping_rel));
-    let cg_offset_m = std::array::from_fn(|_| sym(u.cg_offset_m));
-    let cb_offset_m = std::array::from_fn(|_| sym(u.cb_offset_m));
-    let time_constant_scale = std::array::from_fn(|_| 1.0 + sym(u.thrust_time_constant_rel));
-    let tilt_rate_scale = std::array::from_fn(|_| 1.0 + sym(u.tilt_rate_rel));
-    let thrust_limit_scale = std::array::from_fn(|_| 1.0 + sym(u.thrust_limit_rel));
-    let lerp = |r: [f64; 2], s: f64| r[0] + (r[1] - r[0]) * 0.5 * (s + 1.0);
-    let s1 = sym(1.0);
-    let s2 = sym(1.0);
-    let speed = lerp(u.current_speed_m_s, s1);
-    let direction = lerp(u.current_direction_rad, s2);
-    Draw {
-        run,
-        plant: PlantPerturbation {
-            added_mass_scale,
-            damping_scale,
-            cg_offset_m,
-            cb_offset_m,
-            time_constant_scale,
-            tilt_rate_scale,
-            thrust_limit_scale,
-            current_ned_m_s: (speed > 0.0).then(|| {
-                let (s, c) = direction.sin_cos();
-                [speed * c, speed * s, 0.0]
-            }),
-        },
-        current_speed_m_s: speed,
-        current_direction_rad: direction,
     }
 }
 
@@ -301,21 +231,7 @@ fn fmt(x: f64) -> String {
 /// The CSV header.
 pub fn csv_header() -> Vec<String> {
     let mut h: Vec<String> = vec!["run".into(), "status".into(), "error".into()];
-    for (name, n) in [
-        ("added_mass_scale", 6),
-        ("damping_scale", 6),
-        ("cg_offset_m", 3),
-        ("cb_offset_m", 3),
-        ("time_constant_scale", 3),
-        ("tilt_rate_scale", 3),
-        ("thrust_limit_scale", 3),
-    ] {
-        for k in 0..n {
-            h.push(format!("{name}_{k}"));
-        }
-    }
-    h.push("current_speed_m_s".into());
-    h.push("current_direction_rad".into());
+    h.extend(Parameter::all().into_iter().map(Parameter::name));
     for d in Dof::ALL {
         h.push(format!("rms_{d}"));
     }
@@ -338,7 +254,6 @@ pub fn rows_csv(rows: &[SweepRow], threshold: f64, header: bool) -> Vec<u8> {
     }
     for r in rows {
         let d = &r.draw;
-        let p = &d.plant;
         let mut rec: Vec<String> = vec![d.run.to_string()];
         match &r.outcome {
             Ok(_) => {
@@ -350,20 +265,7 @@ pub fn rows_csv(rows: &[SweepRow], threshold: f64, header: bool) -> Vec<u8> {
                 rec.push(e.to_string());
             }
         }
-        for v in p
-            .added_mass_scale
-            .iter()
-            .chain(&p.damping_scale)
-            .chain(&p.cg_offset_m)
-            .chain(&p.cb_offset_m)
-            .chain(&p.time_constant_scale)
-            .chain(&p.tilt_rate_scale)
-            .chain(&p.thrust_limit_scale)
-        {
-            rec.push(fmt(*v));
-        }
-        rec.push(fmt(d.current_speed_m_s));
-        rec.push(fmt(d.current_direction_rad));
+        rec.extend(Parameter::all().into_iter().map(|q| fmt(q.value(d))));
         match &r.outcome {
             Ok(res) => {
                 let m = &res.metrics;
@@ -392,7 +294,7 @@ pub fn rows_csv(rows: &[SweepRow], threshold: f64, header: bool) -> Vec<u8> {
 }
 
 /// Sweep summary: pass rate of the claim and percentiles.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepSummary {
     /// Sweep name.
     pub name: String,
@@ -404,9 +306,14 @@ pub struct SweepSummary {
     pub failures: Vec<(usize, String)>,
     /// The threshold of the claim.
     pub claim_threshold: f64,
-    /// Fraction of all runs (failures count as fails) with rotational
-    /// NRMSE(range) below the threshold.
+    /// Runs (of all, failures count as fails) with rotational NRMSE(range)
+    /// below the threshold.
+    pub passes: usize,
+    /// passes / runs (NaN without runs).
     pub pass_rate: f64,
+    /// The 95 % Wilson score interval of the pass rate
+    /// ([`crate::stats::wilson_interval`]); `null` without runs.
+    pub pass_rate_ci95: Option<[f64; 2]>,
     /// Percentiles 5, 50, 95 and the max of the rotational NRMSE(range).
     pub rotational_nrmse_percentiles: [f64; 4],
     /// Percentiles 5, 50, 95 and the max of the translational RMS, m.
@@ -457,13 +364,26 @@ pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary 
         completed: rows.len() - failures.len(),
         failures,
         claim_threshold: threshold,
+        passes: pass,
         pass_rate: if rows.is_empty() {
             f64::NAN
         } else {
             pass as f64 / rows.len() as f64
         },
+        pass_rate_ci95: wilson_interval(pass, rows.len(), Z95),
         rotational_nrmse_percentiles: pct(&rot),
         translational_rms_percentiles_m: pct(&tr),
+    }
+}
+
+/// "k/n = p [lo, hi] (95 % Wilson)" for the terminal.
+pub fn pass_rate_text(s: &SweepSummary) -> String {
+    match s.pass_rate_ci95 {
+        Some([lo, hi]) => format!(
+            "{}/{} = {:.3} [{lo:.3}, {hi:.3}] (95 % Wilson interval)",
+            s.passes, s.runs, s.pass_rate
+        ),
+        None => format!("{}/{} (no runs, no rate)", s.passes, s.runs),
     }
 }
 
@@ -562,12 +482,12 @@ pub fn run_to_dir(
     let text = serde_json::to_string_pretty(&summary).expect("serialisable");
     crate::output::write_atomic(&json_path, text.as_bytes()).map_err(io(&json_path))?;
     let line = format!(
-        "{}: runs {}..{} of {total}: {} completed, pass rate {:.3} (rotational NRMSE < {threshold}), {:.1} s -> {}",
+        "{}: runs {}..{} of {total}: {} completed, pass rate {} (rotational NRMSE < {threshold}), {:.1} s -> {}",
         sweep.spec.sweep.name,
         range.start,
         range.end,
         summary.completed,
-        summary.pass_rate,
+        pass_rate_text(&summary),
         elapsed_s,
         out.display()
     );

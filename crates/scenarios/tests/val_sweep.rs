@@ -42,6 +42,12 @@ fn val_failures_are_recorded_not_fatal() {
     let summary = summarize("t", &rows, 0.05);
     assert_eq!(summary.runs, 4);
     assert_eq!(summary.failures.len(), 4);
+    // Failures count as fails: 0 of 4, Wilson [0, z²/(4 + z²)].
+    assert_eq!(summary.passes, 0);
+    let z2 = hmauv_scenarios::stats::Z95.powi(2);
+    let [lo, hi] = summary.pass_rate_ci95.unwrap();
+    assert_eq!(lo.to_bits(), 0.0f64.to_bits());
+    approx::assert_relative_eq!(hi, z2 / (4.0 + z2), max_relative = 1e-12);
     assert!(
         summary.failures[0].1.contains("max_speed"),
         "{:?}",
@@ -67,6 +73,10 @@ fn val_bad_sweep_files() {
             "uncertainty.current_speed_m_s",
         ),
         ("runs = 3\nbogus = 1", "bogus"),
+        (
+            "runs = 3\n[uncertainty]\ncg_offset_m = 0.01\ncb_offset_m = 0.005\ncg_cb_stability = \"top_heavy\"",
+            "uncertainty.cg_cb_stability",
+        ),
     ];
     for (body, needle) in cases {
         let text = format!("[sweep]\nname = \"t\"\nscenario = \"step_yaw.toml\"\n{body}\n");

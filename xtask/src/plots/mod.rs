@@ -11,7 +11,7 @@ pub mod robustness;
 pub mod timeseries;
 
 pub use bars::{AblationFigure, Bar};
-pub use robustness::{HistogramFigure, SensitivityFigure};
+pub use robustness::{HistogramFigure, SensitivityFigure, TornadoFigure};
 pub use timeseries::{ActuatorFigure, DofFigure, PanelsFigure, TrajectoryFigure, pitch_error_line};
 
 use std::sync::OnceLock;

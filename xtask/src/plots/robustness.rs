@@ -5,20 +5,24 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{BLUE, FONT, Figure, GREY, GRID, R, RED, e};
+use crate::attribution::bars_by_span;
 use crate::format::sig;
-use crate::robustness::{CONDITIONS, CONTROLLERS, SensKind, SensPoint, SweepResult, crossings};
+use crate::robustness::{SensKind, SensPoint, crossings};
+use crate::study::CaseResult;
 use crate::thresholds::CLAIM_THRESHOLD;
 
-/// Histograms of the rotational NRMSE, one panel per sweep (rows:
-/// controllers, columns: conditions), with the 5 % line.
+/// Histograms of the rotational NRMSE, one panel per sweep, `columns`
+/// panels per row, with the 5 % line.
 pub struct HistogramFigure<'a> {
-    /// The sweeps, in [`crate::robustness::cases`] order.
-    pub sweeps: &'a [SweepResult],
+    /// The sweeps, in panel order.
+    pub sweeps: Vec<&'a CaseResult>,
+    /// Panels per row.
+    pub columns: usize,
 }
 
-fn histogram_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &SweepResult) -> R {
+fn histogram_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &CaseResult) -> R {
     let thr = 100.0 * CLAIM_THRESHOLD;
-    let vals: Vec<f64> = s.rot.iter().map(|v| 100.0 * v).collect();
+    let vals: Vec<f64> = s.rot().iter().map(|v| 100.0 * v).collect();
     let vmax = vals
         .iter()
         .copied()
@@ -33,23 +37,15 @@ fn histogram_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &SweepR
         counts[k] += 1;
     }
     let cmax = counts.iter().copied().max().unwrap_or(0).max(1);
-    let (runs, failed, pass) = match &s.summary {
-        Ok(m) => (m.runs, m.failures.len(), m.pass_rate),
-        Err(_) => (0, 0, f64::NAN),
-    };
-    let short = if s.case.controller.starts_with("PID") {
-        "PID"
-    } else {
-        "SMC"
-    };
-    let title = match &s.summary {
-        Ok(_) => format!(
-            "{short}, {}: pass {:.0} %, {failed}/{runs} failed",
-            s.case.condition,
-            100.0 * pass,
-        ),
-        Err(_) => format!("{short}, {}: sweep failed", s.case.condition),
-    };
+    let m = &s.summary;
+    let failed = m.failures.len();
+    let title = format!(
+        "{}, {}: pass {:.0} %, {failed}/{} failed",
+        s.case.controller.prefix.to_uppercase(),
+        s.case.condition.label,
+        100.0 * m.pass_rate,
+        m.runs
+    );
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 13))
         .margin(8)
@@ -88,7 +84,7 @@ fn histogram_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &SweepR
             BLACK.stroke_width(2),
         ))
         .map_err(e)?;
-    if failed > 0 || s.summary.is_err() {
+    if failed > 0 {
         chart
             .draw_series(std::iter::once(Text::new(
                 format!("{failed} failed (not shown)"),
@@ -104,13 +100,119 @@ impl Figure for HistogramFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
         let area = area
             .titled(
-                "Monte Carlo sweeps: largest rotational NRMSE (range, t ≥ 10 s) per run; black line: the paper's 5 %; top PID (tuned), bottom sliding mode",
+                "Monte Carlo sweeps: largest rotational NRMSE (range, after the transient) per run; black line: the paper's 5 %",
                 (FONT, 18),
             )
             .map_err(e)?;
-        let parts = area.split_evenly((CONTROLLERS.len(), CONDITIONS.len()));
-        for (p, s) in parts.iter().zip(self.sweeps) {
+        let rows = self.sweeps.len().div_ceil(self.columns.max(1));
+        let parts = area.split_evenly((rows, self.columns.max(1)));
+        for (p, s) in parts.iter().zip(&self.sweeps) {
             histogram_panel(p, s)?;
+        }
+        Ok(())
+    }
+}
+
+/// One-at-a-time bars of sweeps, one panel each: each parameter alone at
+/// its lower (blue) and upper (red) bound, from the midpoint's error, with
+/// the 5 % line.
+pub struct TornadoFigure<'a> {
+    /// The sweeps, one panel each.
+    pub sweeps: Vec<&'a CaseResult>,
+    /// Bars per panel (the largest spans).
+    pub bars: usize,
+}
+
+fn tornado_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: &CaseResult,
+    n_bars: usize,
+) -> R {
+    let thr = 100.0 * CLAIM_THRESHOLD;
+    let bars: Vec<_> = bars_by_span(s).into_iter().take(n_bars).collect();
+    let mid = s.tornado.mid.map(|v| 100.0 * v);
+    let finite_max = bars
+        .iter()
+        .flat_map(|b| b.rot)
+        .flatten()
+        .map(|v| 100.0 * v)
+        .chain(mid)
+        .fold(thr, f64::max);
+    let x1 = finite_max * 1.15;
+    let n = bars.len().max(1) as f64;
+    let labels: Vec<String> = bars.iter().map(|b| b.parameter.label()).collect();
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            format!(
+                "{}, {}: midpoint {}",
+                s.case.controller.label,
+                s.case.condition.label,
+                mid.map(|v| format!("{} %", sig(v, 3)))
+                    .unwrap_or_else(|| "failed".into())
+            ),
+            (FONT, 14),
+        )
+        .margin(8)
+        .x_label_area_size(34)
+        .y_label_area_size(120)
+        .build_cartesian_2d(0.0..x1, -0.5..(n - 0.5))
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("rot. NRMSE, % (blue: lower bound, red: upper bound)")
+        .y_labels(bars.len().max(1))
+        .y_label_formatter(&|y| {
+            let k = y.round();
+            if (y - k).abs() < 1e-6 && k >= 0.0 {
+                labels.get(k as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .label_style((FONT, 11))
+        .axis_desc_style((FONT, 12))
+        .light_line_style(GRID)
+        .draw()
+        .map_err(e)?;
+    let base = mid.unwrap_or(0.0);
+    for (k, b) in bars.iter().enumerate() {
+        let y = k as f64;
+        for (end, color, dy) in [(b.rot[0], BLUE, -0.2), (b.rot[1], RED, 0.2)] {
+            // A failed end is drawn to the axis' end.
+            let x = end.map(|v| 100.0 * v).unwrap_or(x1);
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(base.min(x), y + dy - 0.18), (base.max(x), y + dy + 0.18)],
+                    color.filled(),
+                )))
+                .map_err(e)?;
+        }
+    }
+    let lines = [
+        (Some(thr), BLACK.stroke_width(2)),
+        (mid, GREY.stroke_width(1)),
+    ];
+    for (x, style) in lines {
+        if let Some(x) = x {
+            chart
+                .draw_series(LineSeries::new([(x, -0.5), (x, n - 0.5)], style))
+                .map_err(e)?;
+        }
+    }
+    Ok(())
+}
+
+impl Figure for TornadoFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
+        let area = area
+            .titled(
+                "One parameter at a time at its bounds (others at the sweep's midpoint, grey line); black line: the paper's 5 %",
+                (FONT, 18),
+            )
+            .map_err(e)?;
+        let parts = area.split_evenly((1, self.sweeps.len().max(1)));
+        for (p, s) in parts.iter().zip(&self.sweeps) {
+            tornado_panel(p, s, self.bars)?;
         }
         Ok(())
     }

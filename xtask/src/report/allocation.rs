@@ -19,7 +19,7 @@ pub fn section(d: &ReportData) -> Section {
 /// The residuals' table (REPORT.md, under the errata).
 fn table(d: &ReportData) -> String {
     let mut md = format!(
-        "{} wrenches drawn uniformly from |X|, |Y|, |Z| ≤ 40 N, |K|, |M|, |N| ≤ 6 N·m (SplitMix64 seed {}), tilts starting at 0; residual ‖B u − τ‖/‖τ‖ over the non-NaN results (`hmauv_alloc::residual_stats`).\n\n\
+        "{} wrenches drawn uniformly from |X|, |Y|, |Z| ≤ 40 N, |K|, |M|, |N| ≤ 6 N·m (ChaCha8 stream 0 of seed {}), tilts starting at 0; residual ‖B u − τ‖/‖τ‖ over the non-NaN results (`hmauv_alloc::residual_stats`).\n\n\
          | allocator | NaN | NaN rate | residual mean | median | p95 | max |\n|---|---|---|---|---|---|---|\n",
         checks::ALLOC_SAMPLES,
         checks::ALLOC_SEED

@@ -15,8 +15,9 @@ use super::metrics::{rot_nrmse, trans_rms};
 use super::types::ReportError;
 use crate::checks::{self, Controllability, EnergyDrift, LabelSwap};
 use crate::format::{pct, sig};
-use crate::robustness::{self, SensPoint, SweepResult};
+use crate::robustness::{self, SensPoint};
 use crate::runs::{self, RunRecord, STEP_AMPLITUDE, VEHICLE};
+use crate::study::{self, CaseResult};
 
 /// Everything the report shows, before any formatting.
 #[derive(Debug, Clone)]
@@ -39,8 +40,9 @@ pub struct ReportData {
     pub layout: ThrusterLayout,
     /// The vehicle file as written (reproduced in the appendix).
     pub vehicle_text: String,
-    /// The Monte Carlo sweeps ([`robustness::cases`] order).
-    pub sweeps: Vec<SweepResult>,
+    /// The robustness study, read from its committed results after the
+    /// spot check ([`study::cases`] order).
+    pub study: Vec<CaseResult>,
     /// The sensitivity points ([`robustness::sensitivity`] order).
     pub sens: Vec<SensPoint>,
 }
@@ -153,30 +155,29 @@ pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportDa
             Ok((ablations, steps, energy, swap, alloc, ctrl))
         },
         || {
-            let n_sweep_runs: usize = robustness::cases().len() * 100;
             progress(&format!(
-                "robustness: {} Monte Carlo sweeps (~{n_sweep_runs} runs) and {} sensitivity runs (in parallel)",
-                robustness::cases().len(),
+                "robustness: the committed study ({} sweeps in {}, re-running runs 0..{} of each) and {} sensitivity runs (in parallel)",
+                study::cases().len(),
+                study::STUDY_DIR,
+                study::SPOT_CHECK_RUNS,
                 robustness::BANDWIDTHS.len() + robustness::THRUST_SCALES.len()
             ));
-            let sweeps = robustness::run_sweeps(root);
-            for s in &sweeps {
-                let line = match &s.summary {
-                    Ok(m) => format!(
-                        "pass rate {} ({} of {} completed)",
-                        pct(m.pass_rate),
-                        m.completed,
-                        m.runs
-                    ),
-                    Err(e) => format!("FAILED: {e}"),
-                };
-                progress(&format!("  {:<28} {line}", s.case.file));
+            let sweeps = study::load_study(root);
+            if let Ok(cases) = &sweeps {
+                for s in cases {
+                    progress(&format!(
+                        "  {:<28} {}",
+                        s.case.name(),
+                        hmauv_scenarios::sweep::pass_rate_text(&s.summary)
+                    ));
+                }
             }
             let sens = robustness::sensitivity(root);
             (sweeps, sens)
         },
     );
     let (ablations, steps, energy, swap, alloc, ctrl) = nominal?;
+    let study = sweeps?;
     Ok(ReportData {
         ablations,
         steps,
@@ -187,7 +188,7 @@ pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportDa
         params,
         layout,
         vehicle_text,
-        sweeps,
+        study,
         sens,
     })
 }

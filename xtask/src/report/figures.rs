@@ -8,8 +8,15 @@ use super::metrics::{rot_nrmse, trans_rms};
 use super::types::{ReportError, ReportFile};
 use crate::plots::{
     self, AblationFigure, ActuatorFigure, Bar, DofFigure, HistogramFigure, PlotError,
-    SensitivityFigure, TrajectoryFigure,
+    SensitivityFigure, TornadoFigure, TrajectoryFigure,
 };
+use crate::study::{CaseResult, Group};
+
+/// The condition whose one-at-a-time study the figure shows (one panel per
+/// controller); every sweep's is in its `tornado.csv`.
+const TORNADO_CONDITION: &str = "coef_10pct_cgcb_5mm";
+/// Bars per tornado panel.
+const TORNADO_BARS: usize = 10;
 use hmauv_model::Dof;
 
 /// Every figure as PNG and SVG files.
@@ -118,9 +125,30 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
         })
         .collect();
     push("ablations", plots::render(&AblationFigure { bars: &bars }))?;
+    let shown = |groups: &[Group]| -> Vec<&CaseResult> {
+        d.study
+            .iter()
+            .filter(|c| groups.contains(&c.case.condition.group))
+            .collect()
+    };
+    let hist = shown(&[Group::Current, Group::Combined]);
     push(
         "robustness_histograms",
-        plots::render(&HistogramFigure { sweeps: &d.sweeps }),
+        plots::render(&HistogramFigure {
+            columns: hist.len().div_ceil(2).max(1),
+            sweeps: hist,
+        }),
+    )?;
+    push(
+        "robustness_tornado",
+        plots::render(&TornadoFigure {
+            sweeps: d
+                .study
+                .iter()
+                .filter(|c| c.case.condition.key == TORNADO_CONDITION)
+                .collect(),
+            bars: TORNADO_BARS,
+        }),
     )?;
     push(
         "sensitivity",

@@ -37,7 +37,7 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
     let ablations = ablations::section(&data);
     let steps = steps::section(&data);
     let allocation = allocation::section(&data);
-    let robustness = robustness::section(&data);
+    let (robustness, attribution) = robustness::section(&data);
     let sensitivity = sensitivity::section(&data);
     let md = assemble::report_md(
         &data,
@@ -62,6 +62,7 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
         ("steps", steps),
         ("allocation", allocation),
         ("robustness", robustness),
+        ("attribution", attribution),
         ("sensitivity", sensitivity),
     ] {
         files.push(ReportFile {

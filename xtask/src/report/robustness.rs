@@ -1,30 +1,337 @@
-//! Section 4 of the report, first part: the Monte Carlo sweeps (plant
-//! perturbed, controller and allocator nominal) and their pass rates.
+//! Section 4 of the report, first part: the robustness study (plant
+//! perturbed, controller and allocator nominal) — pass rates with their
+//! Wilson intervals, condition by condition, the controllers compared where
+//! the intervals separate them, and the parameters that drive the error.
+//! Every sentence is computed from the study's results.
 
 use std::fmt::Write as _;
 
-use hmauv_model::Dof;
+use hmauv_scenarios::sweep::SweepSummary;
 
 use super::data::ReportData;
 use super::types::Section;
+use crate::attribution::{correlations, crossing_bars};
 use crate::format::{cell, csv_line, pct, sig};
+use crate::study::{CONDITIONS, CONTROLLERS, CaseResult, Condition, Group, SPOT_CHECK_RUNS};
 use crate::thresholds::CLAIM_THRESHOLD;
 
-/// The sweeps' table, their failures, the deciding angle and the
-/// histograms; robustness.csv.
-pub fn section(d: &ReportData) -> Section {
-    let thr = CLAIM_THRESHOLD;
+/// Rank correlations shown per sweep (the strongest with an interval
+/// excluding 0).
+const SHOWN_CORRELATIONS: usize = 3;
+/// One-at-a-time bars named per sweep.
+const SHOWN_BARS: usize = 3;
+
+/// "k/n (p)" of a summary.
+fn pass_cell(m: &SweepSummary) -> String {
+    format!("{}/{} ({})", m.passes, m.runs, pct(m.pass_rate))
+}
+
+/// "[lo, hi]" of a summary's Wilson interval.
+fn interval_cell(m: &SweepSummary) -> String {
+    match m.pass_rate_ci95 {
+        Some([lo, hi]) => format!("[{}, {}]", pct(lo), pct(hi)),
+        None => "—".into(),
+    }
+}
+
+/// The sweep of `controller` (index into [`CONTROLLERS`]) under `condition`.
+fn find<'a>(d: &'a ReportData, controller: usize, condition: &Condition) -> Option<&'a CaseResult> {
+    d.study
+        .iter()
+        .find(|c| c.case.controller == CONTROLLERS[controller] && c.case.condition == *condition)
+}
+
+/// Both controllers' sweeps of every condition draw the same plants (same
+/// seed, same spreads): `true` when the files say so.
+fn paired(d: &ReportData) -> bool {
+    CONDITIONS
+        .iter()
+        .all(|k| match (find(d, 0, k), find(d, 1, k)) {
+            (Some(a), Some(b)) => a.uncertainty == b.uncertainty && a.runs.len() == b.runs.len(),
+            _ => false,
+        })
+}
+
+fn intro(d: &ReportData, md: &mut String) {
+    let runs: Vec<usize> = d.study.iter().map(|c| c.summary.runs).collect();
+    let (rmin, rmax) = (
+        runs.iter().copied().min().unwrap_or(0),
+        runs.iter().copied().max().unwrap_or(0),
+    );
+    let half_max = d
+        .study
+        .iter()
+        .filter_map(|c| c.summary.pass_rate_ci95.map(|[lo, hi]| 0.5 * (hi - lo)))
+        .fold(0.0, f64::max);
+    let count = if rmin == rmax {
+        format!("{rmin} runs each")
+    } else {
+        format!("{rmin} to {rmax} runs each")
+    };
+    let _ = write!(
+        md,
+        "### Monte Carlo study\n\nThe robustness study: {} Monte Carlo sweeps (`sweeps/<controller>_<condition>.toml`), {count}, {} runs in all. \
+         `cargo xtask robustness` runs them and writes `{}/<sweep>/` (`runs.csv`, `summary.json`, `tornado.csv`); this report reads those files \
+         after re-running runs 0..{SPOT_CHECK_RUNS} of every sweep and finding the committed rows bit for bit. \
+         Run i of a sweep draws its parameters from ChaCha8 stream i of the sweep's seed (`hmauv_scenarios::random`), so its draws depend on (seed, i) alone. \
+         The *plant* is perturbed; the controller and allocator keep the nominal model. Pass: the largest rotational NRMSE (by range of η_d, after the transient) below {}; a failed run counts as not passing. \
+         A pass rate is shown with its 95 % Wilson score interval; the widest interval here has a half-width of {} points. ",
+        d.study.len(),
+        runs.iter().sum::<usize>(),
+        crate::study::STUDY_DIR,
+        pct(CLAIM_THRESHOLD),
+        sig(100.0 * half_max, 2),
+    );
+    if paired(d) {
+        md.push_str(
+            "Both controllers' sweeps of a condition have the same seed and spreads, so they fly the same drawn plants.\n\n",
+        );
+    } else {
+        md.push_str(
+            "The two controllers' sweeps of a condition do not all draw the same plants.\n\n",
+        );
+    }
+}
+
+fn pass_table(d: &ReportData, md: &mut String, csv: &mut String) {
+    let _ = write!(
+        md,
+        "| moves | condition | {} pass | 95 % interval | rot. NRMSE p50 | p95 | {} pass | 95 % interval | rot. NRMSE p50 | p95 |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+        CONTROLLERS[0].label, CONTROLLERS[1].label
+    );
+    for k in &CONDITIONS {
+        let mut row = format!("| {} | {} |", k.group.label(), k.label);
+        for ci in 0..CONTROLLERS.len() {
+            match find(d, ci, k) {
+                Some(c) => {
+                    let m = &c.summary;
+                    let r = &m.rotational_nrmse_percentiles;
+                    let _ = write!(
+                        row,
+                        " **{}** | {} | {} | {} |",
+                        pass_cell(m),
+                        interval_cell(m),
+                        pct(r[1]),
+                        pct(r[2])
+                    );
+                    let [lo, hi] = m.pass_rate_ci95.unwrap_or([f64::NAN; 2]);
+                    let mut f = vec![
+                        c.case.controller.label.to_owned(),
+                        k.label.to_owned(),
+                        k.group.label().to_owned(),
+                        c.case.file(),
+                        c.scenario.clone(),
+                        m.runs.to_string(),
+                        m.completed.to_string(),
+                        m.failures.len().to_string(),
+                        m.passes.to_string(),
+                        format!("{:?}", m.pass_rate),
+                        format!("{lo:?}"),
+                        format!("{hi:?}"),
+                    ];
+                    f.extend(
+                        r.iter()
+                            .chain(&c.median_rot_dof())
+                            .chain(&m.translational_rms_percentiles_m)
+                            .map(|v| format!("{v:?}")),
+                    );
+                    csv.push_str(&csv_line(&f));
+                }
+                None => row.push_str(" — | — | — | — |"),
+            }
+        }
+        md.push_str(&row);
+        md.push('\n');
+    }
+    md.push('\n');
+}
+
+/// Which controller's interval lies above the other's, condition by
+/// condition.
+fn comparison(d: &ReportData, md: &mut String) {
+    let mut above: [Vec<&str>; 2] = [Vec::new(), Vec::new()];
+    let mut overlap = Vec::new();
+    for k in &CONDITIONS {
+        let (Some(a), Some(b)) = (find(d, 0, k), find(d, 1, k)) else {
+            continue;
+        };
+        match (a.summary.pass_rate_ci95, b.summary.pass_rate_ci95) {
+            (Some(ia), Some(ib)) if ia[0] > ib[1] => above[0].push(k.label),
+            (Some(ia), Some(ib)) if ib[0] > ia[1] => above[1].push(k.label),
+            _ => overlap.push(k.label),
+        }
+    }
+    let list = |v: &[&str]| {
+        if v.is_empty() {
+            "none".to_owned()
+        } else {
+            v.join("; ")
+        }
+    };
+    let _ = write!(
+        md,
+        "Compared by their intervals: {}'s pass rate lies above {}'s in {} of {} conditions ({}), below it in {} ({}); the intervals overlap in {} ({}).\n\n",
+        CONTROLLERS[1].label,
+        CONTROLLERS[0].label,
+        above[1].len(),
+        CONDITIONS.len(),
+        list(&above[1]),
+        above[0].len(),
+        list(&above[0]),
+        overlap.len(),
+        list(&overlap)
+    );
+    for (ci, ctl) in CONTROLLERS.iter().enumerate() {
+        let mut parts = Vec::new();
+        for g in [
+            Group::Coefficients,
+            Group::Offsets,
+            Group::Thrusters,
+            Group::Current,
+            Group::Combined,
+        ] {
+            let worst = CONDITIONS
+                .iter()
+                .filter(|k| k.group == g)
+                .filter_map(|k| find(d, ci, k))
+                .min_by(|a, b| a.summary.pass_rate.total_cmp(&b.summary.pass_rate));
+            if let Some(c) = worst {
+                parts.push(format!(
+                    "{}: {} {} ({})",
+                    g.label(),
+                    pct(c.summary.pass_rate),
+                    interval_cell(&c.summary),
+                    c.case.condition.label
+                ));
+            }
+        }
+        let _ = writeln!(
+            md,
+            "- {}, lowest pass rate per group — {}.",
+            ctl.label,
+            parts.join("; ")
+        );
+    }
+    md.push('\n');
+}
+
+fn failures(d: &ReportData, md: &mut String) {
+    let mut lines = Vec::new();
+    for c in &d.study {
+        let m = &c.summary;
+        for (run, msg) in m.failures.iter().take(2) {
+            lines.push(format!("{} run {run}: {msg}", c.case.file()));
+        }
+        if m.failures.len() > 2 {
+            lines.push(format!("{}: {} more", c.case.file(), m.failures.len() - 2));
+        }
+    }
+    let total: usize = d.study.iter().map(|c| c.summary.failures.len()).sum();
+    if total == 0 {
+        md.push_str("No run of any sweep failed.\n\n");
+    } else {
+        let _ = writeln!(
+            md,
+            "{total} runs failed (reasons as recorded, at most two per sweep):\n"
+        );
+        for f in &lines {
+            let _ = writeln!(md, "- {}", cell(f));
+        }
+        md.push('\n');
+    }
+}
+
+fn attribution_table(d: &ReportData, md: &mut String, csv: &mut String) {
+    let _ = write!(
+        md,
+        "Which parameter drives the error: for every sweep, Spearman's rank correlation ρ of each drawn quantity with the run's rotational NRMSE \
+         (a failed run ranks worst; 95 % interval by the Fisher transform), showing the {SHOWN_CORRELATIONS} strongest whose interval excludes 0; \
+         and the one-at-a-time study (`tornado.csv`): each drawn parameter alone at its bounds, everything else at the sweep's midpoint, \
+         naming up to {SHOWN_BARS} parameters (largest effect first) that alone move the error across {} from the midpoint's side.\n\n\
+         | sweep | midpoint rot. NRMSE | strongest rank correlations | alone across {} at a bound |\n|---|---|---|---|\n",
+        pct(CLAIM_THRESHOLD),
+        pct(CLAIM_THRESHOLD)
+    );
+    for c in &d.study {
+        let cors = correlations(c);
+        for k in &cors {
+            csv.push_str(&csv_line(&[
+                c.case.name(),
+                k.quantity.label(),
+                format!("{:?}", k.rho),
+                format!("{:?}", k.ci95[0]),
+                format!("{:?}", k.ci95[1]),
+            ]));
+        }
+        let shown: Vec<String> = cors
+            .iter()
+            .filter(|k| k.significant())
+            .take(SHOWN_CORRELATIONS)
+            .map(|k| {
+                format!(
+                    "{} {} [{}, {}]",
+                    k.quantity.label(),
+                    sig(k.rho, 2),
+                    sig(k.ci95[0], 2),
+                    sig(k.ci95[1], 2)
+                )
+            })
+            .collect();
+        let crossing: Vec<String> = crossing_bars(c, CLAIM_THRESHOLD)
+            .into_iter()
+            .take(SHOWN_BARS)
+            .map(|b| {
+                let end = |v: Option<f64>| v.map(pct).unwrap_or_else(|| "failed".into());
+                format!(
+                    "{} ({} at {}, {} at {})",
+                    b.parameter.label(),
+                    end(b.rot[0]),
+                    sig(b.bounds[0], 3),
+                    end(b.rot[1]),
+                    sig(b.bounds[1], 3)
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "| `{}` | {} | {} | {} |",
+            c.case.name(),
+            c.tornado.mid.map(pct).unwrap_or_else(|| "failed".into()),
+            if shown.is_empty() {
+                "none significant".to_owned()
+            } else {
+                shown.join("; ")
+            },
+            if crossing.is_empty() {
+                "none".to_owned()
+            } else {
+                crossing.join("; ")
+            }
+        );
+    }
+    md.push('\n');
+}
+
+/// The study's pass table, comparison, failures, attribution and figures;
+/// robustness.csv (one row per sweep) and attribution.csv (one row per
+/// sweep and quantity).
+pub fn section(d: &ReportData) -> (Section, Section) {
     let mut md = String::new();
     let mut csv = csv_line(
         &[
             "controller",
             "condition",
+            "moves",
             "sweep",
             "scenario",
             "runs",
             "completed",
             "failed",
+            "passes",
             "pass_rate",
+            "pass_rate_ci95_lo",
+            "pass_rate_ci95_hi",
             "rot_nrmse_p5",
             "rot_nrmse_p50",
             "rot_nrmse_p95",
@@ -36,119 +343,23 @@ pub fn section(d: &ReportData) -> Section {
             "trans_rms_p50_m",
             "trans_rms_p95_m",
             "trans_rms_max_m",
-            "error",
         ]
         .map(String::from),
     );
-    let _ = write!(
-        md,
-        "Monte Carlo sweeps (`sweeps/*.toml`, seeded, the number of runs in the table's `runs` column, run in-process with `hmauv_scenarios::sweep`; \
-         `cargo xtask sweep sweeps/<name>.toml` writes the per-run CSV). The *plant* is perturbed — every added-mass and damping derivative × (1 + U(−a, a)), \
-         CG and CB each moved by up to a/20 m per axis (5 mm at ±10 %, 10 mm at ±20 %; as set in each sweep file), or a constant horizontal current from a uniformly random direction — while the controller and allocator keep the nominal model. \
-         Controllers: the PID with Nelder–Mead-tuned gains (`scenarios/spiral_tuned.toml`; the paper also tuned its gains, in Simulink) and the strongest controller, sliding mode \
-         (`scenarios/spiral_sliding_mode.toml`). Pass: the largest rotational NRMSE (by range of η_d, t ≥ 10 s) below {}; a failed run counts as not passing.\n\n\
-         | controller | condition | runs | completed | failed | pass rate (rot. NRMSE < {}) | rot. NRMSE p50 | p95 | max | median NRMSE φ, θ, ψ | trans. RMS p50 | p95 | max |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-        pct(thr),
-        pct(thr)
-    );
-    let mut failures = Vec::new();
-    for s in &d.sweeps {
-        let c = &s.case;
-        match &s.summary {
-            Ok(m) => {
-                let r = &m.rotational_nrmse_percentiles;
-                let t = &m.translational_rms_percentiles_m;
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | {} | {} | {} | **{}** | {} | {} | {} | {} | {} m | {} m | {} m |",
-                    c.controller,
-                    c.condition,
-                    m.runs,
-                    m.completed,
-                    m.failures.len(),
-                    pct(m.pass_rate),
-                    pct(r[1]),
-                    pct(r[2]),
-                    pct(r[3]),
-                    s.median_rot_dof().map(pct).join(", "),
-                    sig(t[1], 3),
-                    sig(t[2], 3),
-                    sig(t[3], 3)
-                );
-                for (run, msg) in m.failures.iter().take(3) {
-                    failures.push(format!("{} run {run}: {}", c.file, msg));
-                }
-                if m.failures.len() > 3 {
-                    failures.push(format!("{}: {} more", c.file, m.failures.len() - 3));
-                }
-                let mut f = vec![
-                    c.controller.to_owned(),
-                    c.condition.to_owned(),
-                    c.file.to_owned(),
-                    s.scenario.clone(),
-                    m.runs.to_string(),
-                    m.completed.to_string(),
-                    m.failures.len().to_string(),
-                    format!("{:?}", m.pass_rate),
-                ];
-                f.extend(
-                    r.iter()
-                        .chain(&s.median_rot_dof())
-                        .chain(t)
-                        .map(|v| format!("{v:?}")),
-                );
-                f.push(String::new());
-                csv.push_str(&csv_line(&f));
-            }
-            Err(e) => {
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | — | — | — | **sweep failed**: {} | — | — | — | — | — | — | — |",
-                    c.controller,
-                    c.condition,
-                    cell(&e.to_string())
-                );
-                let mut f = vec![
-                    c.controller.to_owned(),
-                    c.condition.to_owned(),
-                    c.file.to_owned(),
-                    s.scenario.clone(),
-                ];
-                f.extend(std::iter::repeat_n(String::new(), 15));
-                f.push(e.to_string());
-                csv.push_str(&csv_line(&f));
-            }
-        }
-    }
-    md.push('\n');
-    if failures.is_empty() {
-        md.push_str("No run of any sweep failed.\n\n");
-    } else {
-        let _ = writeln!(md, "Failed runs (reason as recorded):\n");
-        for f in &failures {
-            let _ = writeln!(md, "- {}", cell(f));
-        }
-        md.push('\n');
-    }
-    let model_dofs: Vec<String> = d
-        .sweeps
-        .iter()
-        .filter(|s| s.case.condition.contains("model") && !s.rot_dof.is_empty())
-        .map(|s| {
-            let m = s.median_rot_dof();
-            let k = (0..3).max_by(|&a, &b| m[a].total_cmp(&m[b])).unwrap_or(0);
-            format!("{}: {}", s.case.file, Dof::ALL[3 + k].name())
-        })
-        .collect();
-    let _ = write!(
-        md,
-        "The median-per-DOF column shows which angle decides. Largest median under model uncertainty — {}. \
-         A plausible cause (not isolated here): the CG and CB offsets add a restoring roll moment that the controllers' nominal model lacks, \
-         acting on the vehicle's smallest inertia (I_x, K_ṗ = 0).\n\n",
-        model_dofs.join("; ")
-    );
+    let mut attr_csv =
+        csv_line(&["sweep", "quantity", "spearman_rho", "ci95_lo", "ci95_hi"].map(String::from));
+    intro(d, &mut md);
+    pass_table(d, &mut md, &mut csv);
+    comparison(d, &mut md);
+    failures(d, &mut md);
+    attribution_table(d, &mut md, &mut attr_csv);
+    md.push_str("![one-at-a-time study](figures/robustness_tornado.png)\n\n");
     md.push_str("![robustness histograms](figures/robustness_histograms.png)\n\n");
-
-    Section { markdown: md, csv }
+    (
+        Section { markdown: md, csv },
+        Section {
+            markdown: String::new(),
+            csv: attr_csv,
+        },
+    )
 }

@@ -126,7 +126,7 @@ pub fn section(d: &ReportData) -> Section {
          and a small change (ω_n, a thrust limit that clips the first seconds) can move them several times over; \
          the crossings above are those of this grid, not smooth thresholds.\n",
     );
-    md.push_str("\n![sensitivity](figures/sensitivity.png)\n\nValues: `robustness.csv`, `sensitivity.csv`.\n");
+    md.push_str("\n![sensitivity](figures/sensitivity.png)\n\nValues: `robustness.csv`, `attribution.csv`, `sensitivity.csv`; per run: `robustness/<sweep>/runs.csv`, `tornado.csv`.\n");
     Section {
         markdown: md,
         csv: scsv,

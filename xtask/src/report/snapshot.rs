@@ -59,27 +59,25 @@ pub fn snapshot(d: &ReportData) -> String {
     );
     let _ = writeln!(
         s,
-        "\n## robustness: sweep completed failed pass_rate rot_p50 rot_p95 trans_p50"
+        "\n## robustness: sweep completed failed passes/runs ci95_lo ci95_hi rot_p50 rot_p95 trans_p50"
     );
-    for r in &d.sweeps {
-        match &r.summary {
-            Ok(m) => {
-                let _ = writeln!(
-                    s,
-                    "{} {} {} {} {} {} {}",
-                    r.case.file,
-                    m.completed,
-                    m.failures.len(),
-                    snap(m.pass_rate, 3),
-                    snap(m.rotational_nrmse_percentiles[1], 3),
-                    snap(m.rotational_nrmse_percentiles[2], 3),
-                    snap(m.translational_rms_percentiles_m[1], 3)
-                );
-            }
-            Err(_) => {
-                let _ = writeln!(s, "{} failed", r.case.file);
-            }
-        }
+    for r in &d.study {
+        let m = &r.summary;
+        let [lo, hi] = m.pass_rate_ci95.unwrap_or([f64::NAN; 2]);
+        let _ = writeln!(
+            s,
+            "{} {} {} {}/{} {} {} {} {} {}",
+            r.case.name(),
+            m.completed,
+            m.failures.len(),
+            m.passes,
+            m.runs,
+            snap(lo, 3),
+            snap(hi, 3),
+            snap(m.rotational_nrmse_percentiles[1], 3),
+            snap(m.rotational_nrmse_percentiles[2], 3),
+            snap(m.translational_rms_percentiles_m[1], 3)
+        );
     }
     let _ = writeln!(s, "\n## sensitivity: parameter value rot trans");
     for p in &d.sens {

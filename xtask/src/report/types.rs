@@ -44,6 +44,9 @@ pub enum ReportError {
     /// An open-loop check (energy drift, allocation residuals) failed.
     #[error("input: {0}")]
     Check(#[from] crate::checks::CheckError),
+    /// The committed robustness study could not be read or is out of date.
+    #[error("robustness study: {0}")]
+    Study(#[from] crate::study::StudyError),
     /// The baseline run has no spiral to check the J labels on.
     #[error("input: baseline scenario has no trajectory")]
     NoBaselineTrajectory,

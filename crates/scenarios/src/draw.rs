@@ -1,0 +1,327 @@
+//! What a sweep draws: the spreads of a sweep file (`[uncertainty]`), the
+//! parameters drawn for one run ([`Draw`], by [`draw`]), and each drawn
+//! parameter by name ([`Parameter`]) for the attribution of results to
+//! parameters (rank correlations, one-at-a-time bounds).
+
+use serde::{Deserialize, Serialize};
+
+use crate::plant::PlantPerturbation;
+use crate::random::Stream;
+
+/// `[uncertainty]`: half-widths of uniform distributions.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Uncertainty {
+    /// Relative spread of every added-mass derivative.
+    #[serde(default)]
+    pub added_mass_rel: f64,
+    /// Relative spread of every damping derivative.
+    #[serde(default)]
+    pub damping_rel: f64,
+    /// CG offset spread per axis, m.
+    #[serde(default)]
+    pub cg_offset_m: f64,
+    /// CB offset spread per axis, m.
+    #[serde(default)]
+    pub cb_offset_m: f64,
+    /// Which sign of the metacentric change δBG = δz_G − δz_B (z down) the
+    /// vertical offsets keep ([`draw`]); needs `cg_offset_m = cb_offset_m`
+    /// unless `any`.
+    #[serde(default)]
+    pub cg_cb_stability: Stability,
+    /// Relative spread of each thruster's time constant.
+    #[serde(default)]
+    pub thrust_time_constant_rel: f64,
+    /// Relative spread of each servo's rate limit.
+    #[serde(default)]
+    pub tilt_rate_rel: f64,
+    /// Relative spread of each thrust limit (both directions together).
+    #[serde(default)]
+    pub thrust_limit_rel: f64,
+    /// Current speed range [lo, hi], m/s.
+    #[serde(default)]
+    pub current_speed_m_s: [f64; 2],
+    /// Current direction range [lo, hi], rad from north.
+    #[serde(default)]
+    pub current_direction_rad: [f64; 2],
+}
+
+/// Which sign of δBG = δz_G − δz_B (NED, z down) a sweep's CG/CB draws
+/// keep. A positive BG puts the centre of gravity below the centre of
+/// buoyancy: the hydrostatic moment restores roll and pitch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stability {
+    /// No condition: both offsets uniform and independent.
+    #[default]
+    Any,
+    /// δBG ≥ 0: the draw lowers the CG relative to the CB.
+    BottomHeavy,
+    /// δBG ≤ 0: the draw raises the CG relative to the CB.
+    TopHeavy,
+}
+
+impl Stability {
+    /// The file's spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stability::Any => "any",
+            Stability::BottomHeavy => "bottom_heavy",
+            Stability::TopHeavy => "top_heavy",
+        }
+    }
+}
+
+/// The parameters drawn for one run: the plant perturbation (multipliers
+/// are 1 at nominal) and the current as drawn, speed and direction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Draw {
+    /// Run index.
+    pub run: usize,
+    /// The perturbation of the plant; its current is the drawn one (none
+    /// when the drawn speed is 0).
+    pub plant: PlantPerturbation,
+    /// Current speed, m/s.
+    pub current_speed_m_s: f64,
+    /// Current direction, rad from north.
+    pub current_direction_rad: f64,
+}
+
+/// Draws run `run`'s parameters from stream `run` of `seed`
+/// ([`crate::random::Stream`]): they depend on (seed, run) alone, so a
+/// shard or a rerun draws the same values, and no two runs share a stream.
+///
+/// Every spread is uniform: a relative spread a gives 1 + U(−a, a), an
+/// offset spread c gives U(−c, c) per axis, a range [lo, hi] gives
+/// U(lo, hi). With `cg_cb_stability` other than `any`, the vertical CG and
+/// CB offsets are the two draws of U(−c, c) ordered so that
+/// δBG = δz_G − δz_B has the asked sign (z down: δBG > 0 lowers the CG
+/// below the CB, bottom-heavy): (δz_G, δz_B) is then uniform on that half
+/// of the square, and δz_G is distributed as the larger (bottom-heavy) or
+/// the smaller (top-heavy) of two uniforms.
+pub fn draw(u: &Uncertainty, seed: u64, run: usize) -> Draw {
+    let mut rng = Stream::new(seed, run as u64);
+    let mut sym = |a: f64| rng.symmetric(a);
+    let added_mass_scale = std::array::from_fn(|_| 1.0 + sym(u.added_mass_rel));
+    let damping_scale = std::array::from_fn(|_| 1.0 + sym(u.damping_rel));
+    let mut cg_offset_m: [f64; 3] = std::array::from_fn(|_| sym(u.cg_offset_m));
+    let mut cb_offset_m: [f64; 3] = std::array::from_fn(|_| sym(u.cb_offset_m));
+    order_vertical_offsets(u.cg_cb_stability, &mut cg_offset_m[2], &mut cb_offset_m[2]);
+    let time_constant_scale = std::array::from_fn(|_| 1.0 + sym(u.thrust_time_constant_rel));
+    let tilt_rate_scale = std::array::from_fn(|_| 1.0 + sym(u.tilt_rate_rel));
+    let thrust_limit_scale = std::array::from_fn(|_| 1.0 + sym(u.thrust_limit_rel));
+    let [s_lo, s_hi] = u.current_speed_m_s;
+    let [d_lo, d_hi] = u.current_direction_rad;
+    let speed = rng.uniform(s_lo, s_hi);
+    let direction = rng.uniform(d_lo, d_hi);
+    let plant = PlantPerturbation {
+        added_mass_scale,
+        damping_scale,
+        cg_offset_m,
+        cb_offset_m,
+        time_constant_scale,
+        tilt_rate_scale,
+        thrust_limit_scale,
+        current_ned_m_s: None,
+    };
+    Draw::new(run, plant, speed, direction)
+}
+
+impl Draw {
+    /// A draw of `plant` (its current is replaced) with a constant
+    /// horizontal current of `speed_m_s` flowing towards `direction_rad`
+    /// (from north, NED): none when the speed is 0.
+    pub fn new(run: usize, plant: PlantPerturbation, speed_m_s: f64, direction_rad: f64) -> Self {
+        let current_ned_m_s = (speed_m_s > 0.0).then(|| {
+            let (s, c) = direction_rad.sin_cos();
+            [speed_m_s * c, speed_m_s * s, 0.0]
+        });
+        Self {
+            run,
+            plant: PlantPerturbation {
+                current_ned_m_s,
+                ..plant
+            },
+            current_speed_m_s: speed_m_s,
+            current_direction_rad: direction_rad,
+        }
+    }
+
+    /// The centre of the spreads `u`: multipliers 1, offsets 0, the current
+    /// at the middle of its speed and direction ranges. The reference point
+    /// of one-at-a-time studies.
+    pub fn midpoint(u: &Uncertainty, run: usize) -> Self {
+        let mid = |r: [f64; 2]| 0.5 * (r[0] + r[1]);
+        Self::new(
+            run,
+            PlantPerturbation::NONE,
+            mid(u.current_speed_m_s),
+            mid(u.current_direction_rad),
+        )
+    }
+}
+
+/// Orders the vertical CG and CB offsets so that δz_G − δz_B has the sign
+/// `stability` asks for ([`draw`]).
+fn order_vertical_offsets(stability: Stability, dz_g: &mut f64, dz_b: &mut f64) {
+    let swap = match stability {
+        Stability::Any => false,
+        Stability::BottomHeavy => *dz_g < *dz_b,
+        Stability::TopHeavy => *dz_g > *dz_b,
+    };
+    if swap {
+        std::mem::swap(dz_g, dz_b);
+    }
+}
+
+/// Thruster names in thruster order, for labels.
+const THRUSTERS: [&str; 3] = ["right", "left", "tail"];
+/// Body axes, for labels.
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// One drawn parameter of a sweep, by name. Indices are DOFs (0..6, in the
+/// order X Y Z K M N), body axes (0..3) or thrusters (0..3, in thruster
+/// order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Parameter {
+    /// Added-mass multiplier of a DOF.
+    AddedMass(usize),
+    /// Damping multiplier of a DOF.
+    Damping(usize),
+    /// CG offset along a body axis, m.
+    CgOffset(usize),
+    /// CB offset along a body axis, m.
+    CbOffset(usize),
+    /// Time-constant multiplier of a thruster.
+    TimeConstant(usize),
+    /// Servo rate-limit multiplier of a thruster.
+    TiltRate(usize),
+    /// Thrust-limit multiplier of a thruster.
+    ThrustLimit(usize),
+    /// Current speed, m/s.
+    CurrentSpeed,
+    /// Current direction, rad from north.
+    CurrentDirection,
+}
+
+impl Parameter {
+    /// Every drawn parameter, in the order of a sweep's CSV columns.
+    pub fn all() -> Vec<Parameter> {
+        let mut v: Vec<Parameter> = (0..6).map(Parameter::AddedMass).collect();
+        v.extend((0..6).map(Parameter::Damping));
+        v.extend((0..3).map(Parameter::CgOffset));
+        v.extend((0..3).map(Parameter::CbOffset));
+        v.extend((0..3).map(Parameter::TimeConstant));
+        v.extend((0..3).map(Parameter::TiltRate));
+        v.extend((0..3).map(Parameter::ThrustLimit));
+        v.push(Parameter::CurrentSpeed);
+        v.push(Parameter::CurrentDirection);
+        v
+    }
+
+    /// The CSV column name.
+    pub fn name(self) -> String {
+        match self {
+            Parameter::AddedMass(k) => format!("added_mass_scale_{k}"),
+            Parameter::Damping(k) => format!("damping_scale_{k}"),
+            Parameter::CgOffset(k) => format!("cg_offset_m_{k}"),
+            Parameter::CbOffset(k) => format!("cb_offset_m_{k}"),
+            Parameter::TimeConstant(k) => format!("time_constant_scale_{k}"),
+            Parameter::TiltRate(k) => format!("tilt_rate_scale_{k}"),
+            Parameter::ThrustLimit(k) => format!("thrust_limit_scale_{k}"),
+            Parameter::CurrentSpeed => "current_speed_m_s".into(),
+            Parameter::CurrentDirection => "current_direction_rad".into(),
+        }
+    }
+
+    /// A label for tables and figures (e.g. "damping K", "CG z").
+    pub fn label(self) -> String {
+        let dof = |k: usize| hmauv_model::Dof::ALL[k].name();
+        match self {
+            Parameter::AddedMass(k) => format!("added mass {}", dof(k)),
+            Parameter::Damping(k) => format!("damping {}", dof(k)),
+            Parameter::CgOffset(k) => format!("CG {}", AXES[k]),
+            Parameter::CbOffset(k) => format!("CB {}", AXES[k]),
+            Parameter::TimeConstant(k) => format!("time constant {}", THRUSTERS[k]),
+            Parameter::TiltRate(k) => format!("tilt rate {}", THRUSTERS[k]),
+            Parameter::ThrustLimit(k) => format!("thrust limit {}", THRUSTERS[k]),
+            Parameter::CurrentSpeed => "current speed".into(),
+            Parameter::CurrentDirection => "current direction".into(),
+        }
+    }
+
+    /// Its value in a draw.
+    pub fn value(self, d: &Draw) -> f64 {
+        let p = &d.plant;
+        match self {
+            Parameter::AddedMass(k) => p.added_mass_scale[k],
+            Parameter::Damping(k) => p.damping_scale[k],
+            Parameter::CgOffset(k) => p.cg_offset_m[k],
+            Parameter::CbOffset(k) => p.cb_offset_m[k],
+            Parameter::TimeConstant(k) => p.time_constant_scale[k],
+            Parameter::TiltRate(k) => p.tilt_rate_scale[k],
+            Parameter::ThrustLimit(k) => p.thrust_limit_scale[k],
+            Parameter::CurrentSpeed => d.current_speed_m_s,
+            Parameter::CurrentDirection => d.current_direction_rad,
+        }
+    }
+
+    /// The draw `d` with this parameter set to `x` (the current's vector
+    /// follows its speed and direction).
+    pub fn set(self, d: &Draw, x: f64) -> Draw {
+        let mut p = d.plant;
+        let (mut speed, mut direction) = (d.current_speed_m_s, d.current_direction_rad);
+        match self {
+            Parameter::AddedMass(k) => p.added_mass_scale[k] = x,
+            Parameter::Damping(k) => p.damping_scale[k] = x,
+            Parameter::CgOffset(k) => p.cg_offset_m[k] = x,
+            Parameter::CbOffset(k) => p.cb_offset_m[k] = x,
+            Parameter::TimeConstant(k) => p.time_constant_scale[k] = x,
+            Parameter::TiltRate(k) => p.tilt_rate_scale[k] = x,
+            Parameter::ThrustLimit(k) => p.thrust_limit_scale[k] = x,
+            Parameter::CurrentSpeed => speed = x,
+            Parameter::CurrentDirection => direction = x,
+        }
+        Draw::new(d.run, p, speed, direction)
+    }
+
+    /// The range this parameter takes under `u`, `None` when it is not
+    /// drawn (zero spread, or an empty range).
+    pub fn support(self, u: &Uncertainty) -> Option<[f64; 2]> {
+        let rel = |a: f64| (a > 0.0).then_some([1.0 - a, 1.0 + a]);
+        let off = |c: f64| (c > 0.0).then_some([-c, c]);
+        let range = |r: [f64; 2]| (r[1] > r[0]).then_some(r);
+        match self {
+            Parameter::AddedMass(_) => rel(u.added_mass_rel),
+            Parameter::Damping(_) => rel(u.damping_rel),
+            Parameter::CgOffset(_) => off(u.cg_offset_m),
+            Parameter::CbOffset(_) => off(u.cb_offset_m),
+            Parameter::TimeConstant(_) => rel(u.thrust_time_constant_rel),
+            Parameter::TiltRate(_) => rel(u.tilt_rate_rel),
+            Parameter::ThrustLimit(_) => rel(u.thrust_limit_rel),
+            Parameter::CurrentSpeed => range(u.current_speed_m_s),
+            Parameter::CurrentDirection => range(u.current_direction_rad),
+        }
+    }
+
+    /// The bounds of a one-at-a-time study: the values this parameter can
+    /// take under `u` while every other stays at [`Draw::midpoint`]. That
+    /// is its [`support`](Self::support), except for the vertical offsets
+    /// of a stability-conditioned sweep (with the other offset at 0, the
+    /// ordering leaves only one sign), and except for a full turn of
+    /// direction, whose two ends are one direction (`None`: no bar).
+    pub fn one_at_a_time_bounds(self, u: &Uncertainty) -> Option<[f64; 2]> {
+        let [lo, hi] = self.support(u)?;
+        let half = |lower: bool| if lower { [lo, 0.0] } else { [0.0, hi] };
+        match (self, u.cg_cb_stability) {
+            (Parameter::CgOffset(2), Stability::BottomHeavy) => Some(half(false)),
+            (Parameter::CbOffset(2), Stability::BottomHeavy) => Some(half(true)),
+            (Parameter::CgOffset(2), Stability::TopHeavy) => Some(half(true)),
+            (Parameter::CbOffset(2), Stability::TopHeavy) => Some(half(false)),
+            (Parameter::CurrentDirection, _) if (hi - lo - std::f64::consts::TAU).abs() < 1e-9 => {
+                None
+            }
+            _ => Some([lo, hi]),
+        }
+    }
+}

@@ -1,0 +1,141 @@
+//! Small statistics for Monte Carlo results: the Wilson score interval of a
+//! pass rate and Spearman's rank correlation with its confidence interval.
+//! Generic: they know nothing of sweeps.
+
+/// z of the two-sided 95 % normal interval, Φ⁻¹(0.975).
+pub const Z95: f64 = 1.959_963_984_540_054;
+
+/// Wilson score interval (Wilson 1927; Agresti & Coull 1998) of a binomial
+/// proportion with `k` successes in `n` trials at normal quantile `z`:
+///
+/// p̂ = k/n, centre = (p̂ + z²/2n)/(1 + z²/n),
+/// half-width = z/(1 + z²/n) · √(p̂(1 − p̂)/n + z²/4n²).
+///
+/// Unlike p̂ ± z√(p̂(1−p̂)/n) it stays inside [0, 1] and does not collapse
+/// to a point at k = 0 or k = n. `None` for n = 0 (no trials, no interval).
+pub fn wilson_interval(k: usize, n: usize, z: f64) -> Option<[f64; 2]> {
+    if n == 0 || k > n {
+        return None;
+    }
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2n = z * z / n;
+    let centre = (p + 0.5 * z2n) / (1.0 + z2n);
+    let half = z / (1.0 + z2n) * (p * (1.0 - p) / n + 0.25 * z2n / n).sqrt();
+    Some([(centre - half).max(0.0), (centre + half).min(1.0)])
+}
+
+/// Ranks of `x` (1-based), ties given their average rank; values compared
+/// by `f64::total_cmp` (so +∞ ranks last, and a NaN would rank after it).
+pub fn ranks(x: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+    let mut r = vec![0.0; x.len()];
+    let mut i = 0;
+    while i < order.len() {
+        let mut j = i;
+        while j + 1 < order.len() && x[order[j + 1]].total_cmp(&x[order[i]]).is_eq() {
+            j += 1;
+        }
+        // Positions i..=j (0-based) share the mean of ranks i+1 ..= j+1.
+        let mean = 0.5 * ((i + 1) + (j + 1)) as f64;
+        for &o in &order[i..=j] {
+            r[o] = mean;
+        }
+        i = j + 1;
+    }
+    r
+}
+
+/// Pearson's correlation of two equally long samples; `None` when either is
+/// constant or shorter than 2.
+pub fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
+    let n = x.len();
+    if n < 2 || y.len() != n {
+        return None;
+    }
+    let mx = x.iter().sum::<f64>() / n as f64;
+    let my = y.iter().sum::<f64>() / n as f64;
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in x.iter().zip(y) {
+        sxy += (a - mx) * (b - my);
+        sxx += (a - mx) * (a - mx);
+        syy += (b - my) * (b - my);
+    }
+    (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
+}
+
+/// Spearman's rank correlation ρ_s: Pearson's correlation of the ranks
+/// ([`ranks`], ties averaged). `None` when either sample is constant.
+pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
+    pearson(&ranks(x), &ranks(y))
+}
+
+/// 95 % interval of a Spearman correlation ρ from n pairs by the Fisher
+/// transform with the Fieller–Hartley–Pearson (1957) standard error
+/// √(1.06/(n − 3)): tanh(atanh ρ ± z·se). `None` for n ≤ 3.
+pub fn spearman_interval(rho: f64, n: usize, z: f64) -> Option<[f64; 2]> {
+    if n <= 3 {
+        return None;
+    }
+    let se = (1.06 / (n as f64 - 3.0)).sqrt();
+    let f = rho.clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh();
+    Some([(f - z * se).tanh(), (f + z * se).tanh()])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// Hand values from the formula above (z = 1.959964): 18 of 100 →
+    /// [0.117002, 0.266674]; 0 of 50 → [0, z²/(n + z²)] = [0, 0.071348];
+    /// n = 0 has none.
+    #[test]
+    fn val_wilson_hand() {
+        let [lo, hi] = wilson_interval(18, 100, Z95).unwrap();
+        assert_relative_eq!(lo, 0.117_002, max_relative = 1e-5);
+        assert_relative_eq!(hi, 0.266_674, max_relative = 1e-5);
+        let [lo, hi] = wilson_interval(0, 50, Z95).unwrap();
+        assert_eq!(lo.to_bits(), 0.0f64.to_bits());
+        assert_relative_eq!(hi, Z95 * Z95 / (50.0 + Z95 * Z95), max_relative = 1e-12);
+        assert!(wilson_interval(0, 0, Z95).is_none());
+    }
+
+    /// Ties take the mean rank; Spearman of a monotone map is 1, of a
+    /// reversed one −1; a hand example with a tie: x = 1 2 3 4 5,
+    /// y = 2 1 4 3 3 → ranks 2 1 5 3.5 3.5 (by hand:
+    /// Σ(rx − 3)(ry − 3) = 5.5, Σ(rx − 3)² = 10, Σ(ry − 3)² = 9.5,
+    /// ρ = 5.5/√95 = 0.56429).
+    #[test]
+    fn val_ranks_and_spearman() {
+        assert_eq!(ranks(&[3.0, 1.0, 2.0, 2.0]), vec![4.0, 1.0, 2.5, 2.5]);
+        let x = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let cube: Vec<f64> = x.iter().map(|v: &f64| v.powi(3)).collect();
+        assert_relative_eq!(spearman(&x, &cube).unwrap(), 1.0);
+        let rev: Vec<f64> = x.iter().map(|v| -v).collect();
+        assert_relative_eq!(spearman(&x, &rev).unwrap(), -1.0);
+        let y = [2.0, 1.0, 4.0, 3.0, 3.0];
+        assert_relative_eq!(
+            spearman(&x, &y).unwrap(),
+            5.5 / 95f64.sqrt(),
+            max_relative = 1e-12
+        );
+        assert!(spearman(&x, &[1.0; 5]).is_none());
+    }
+
+    /// The interval contains ρ, narrows with n, and is symmetric in atanh.
+    #[test]
+    fn val_spearman_interval() {
+        let [a, b] = spearman_interval(0.3, 200, Z95).unwrap();
+        assert!(a < 0.3 && 0.3 < b);
+        let [c, d] = spearman_interval(0.3, 2000, Z95).unwrap();
+        assert!(d - c < b - a);
+        assert_relative_eq!(
+            0.3f64.atanh() - a.atanh(),
+            b.atanh() - 0.3f64.atanh(),
+            max_relative = 1e-12
+        );
+        assert!(spearman_interval(0.3, 3, Z95).is_none());
+    }
+}

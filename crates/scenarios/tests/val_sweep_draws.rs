@@ -1,0 +1,275 @@
+//! The Monte Carlo draws of a sweep ([`hmauv_scenarios::sweep::draw`])
+//! against what the sweep file states: independent runs, each parameter
+//! distributed as declared.
+//!
+//! Every check uses a fixed seed, so it is deterministic; the thresholds are
+//! the statistics' critical values at a stated level, not fitted to the
+//! outcome.
+
+use std::collections::HashMap;
+
+use hmauv_scenarios::sweep::{Draw, Stability, Uncertainty, draw};
+
+const RUNS: usize = 10_000;
+const SEED: u64 = 1;
+
+/// Every spread non-zero and distinct, so each parameter is a random
+/// variable with its own stated law.
+fn uncertainty() -> Uncertainty {
+    Uncertainty {
+        added_mass_rel: 0.1,
+        damping_rel: 0.2,
+        cg_offset_m: 0.005,
+        cb_offset_m: 0.007,
+        cg_cb_stability: Stability::Any,
+        thrust_time_constant_rel: 0.15,
+        tilt_rate_rel: 0.3,
+        thrust_limit_rel: 0.25,
+        current_speed_m_s: [0.1, 0.4],
+        current_direction_rad: [0.0, std::f64::consts::TAU],
+    }
+}
+
+/// One drawn parameter: its name, its value in a draw, and its stated CDF.
+struct Param {
+    name: String,
+    value: Box<dyn Fn(&Draw) -> f64>,
+    cdf: Box<dyn Fn(f64) -> f64>,
+}
+
+fn uniform_cdf(lo: f64, hi: f64) -> Box<dyn Fn(f64) -> f64> {
+    Box::new(move |x| ((x - lo) / (hi - lo)).clamp(0.0, 1.0))
+}
+
+/// The 29 drawn parameters of [`uncertainty`], each U(lo, hi).
+fn params(u: &Uncertainty) -> Vec<Param> {
+    let mut v = Vec::new();
+    let mut push = |name: String, value: Box<dyn Fn(&Draw) -> f64>, lo: f64, hi: f64| {
+        v.push(Param {
+            name,
+            value,
+            cdf: uniform_cdf(lo, hi),
+        })
+    };
+    for k in 0..6 {
+        let a = u.added_mass_rel;
+        push(
+            format!("added_mass_scale_{k}"),
+            Box::new(move |d| d.plant.added_mass_scale[k]),
+            1.0 - a,
+            1.0 + a,
+        );
+        let a = u.damping_rel;
+        push(
+            format!("damping_scale_{k}"),
+            Box::new(move |d| d.plant.damping_scale[k]),
+            1.0 - a,
+            1.0 + a,
+        );
+    }
+    for k in 0..3 {
+        let c = u.cg_offset_m;
+        push(
+            format!("cg_offset_m_{k}"),
+            Box::new(move |d| d.plant.cg_offset_m[k]),
+            -c,
+            c,
+        );
+        let c = u.cb_offset_m;
+        push(
+            format!("cb_offset_m_{k}"),
+            Box::new(move |d| d.plant.cb_offset_m[k]),
+            -c,
+            c,
+        );
+        let a = u.thrust_time_constant_rel;
+        push(
+            format!("time_constant_scale_{k}"),
+            Box::new(move |d| d.plant.time_constant_scale[k]),
+            1.0 - a,
+            1.0 + a,
+        );
+        let a = u.tilt_rate_rel;
+        push(
+            format!("tilt_rate_scale_{k}"),
+            Box::new(move |d| d.plant.tilt_rate_scale[k]),
+            1.0 - a,
+            1.0 + a,
+        );
+        let a = u.thrust_limit_rel;
+        push(
+            format!("thrust_limit_scale_{k}"),
+            Box::new(move |d| d.plant.thrust_limit_scale[k]),
+            1.0 - a,
+            1.0 + a,
+        );
+    }
+    let [lo, hi] = u.current_speed_m_s;
+    push(
+        "current_speed_m_s".into(),
+        Box::new(|d| d.current_speed_m_s),
+        lo,
+        hi,
+    );
+    let [lo, hi] = u.current_direction_rad;
+    push(
+        "current_direction_rad".into(),
+        Box::new(|d| d.current_direction_rad),
+        lo,
+        hi,
+    );
+    v
+}
+
+/// Kolmogorov–Smirnov statistic D_n = sup |F_n(x) − F(x)| of a sample
+/// against a continuous CDF.
+fn ks_statistic(sample: &[f64], cdf: &dyn Fn(f64) -> f64) -> f64 {
+    let mut x = sample.to_vec();
+    x.sort_by(f64::total_cmp);
+    let n = x.len() as f64;
+    x.iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let f = cdf(v);
+            (f - i as f64 / n).max((i + 1) as f64 / n - f)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The KS critical value at level α = 0.001 for large n: K/√n with K the
+/// 0.999 quantile of the Kolmogorov distribution, 1.9495 (Smirnov 1948's
+/// table). With 29 parameters a correct generator would fail one of them
+/// with probability about 3 %; the seed is fixed, so the test is
+/// deterministic either way.
+fn ks_critical(n: usize) -> f64 {
+    1.9495 / (n as f64).sqrt()
+}
+
+fn pearson(x: &[f64], y: &[f64]) -> f64 {
+    hmauv_scenarios::stats::pearson(x, y).expect("non-constant samples")
+}
+
+/// No value occurs in two runs: a run's stream is not a shifted copy of
+/// another's (the defect of seeding a counter-based mixer with
+/// seed ⊕ f(run)). Values are compared bit for bit per parameter kind.
+#[test]
+fn val_no_value_repeats_across_runs() {
+    let u = uncertainty();
+    let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i)).collect();
+    let mut seen: HashMap<(String, u64), usize> = HashMap::new();
+    for param in params(&u) {
+        // Parameters of one kind (e.g. the six added-mass scales) share a
+        // law, so a value copied between them would also be a defect:
+        // compare within the kind, across runs.
+        let kind = param
+            .name
+            .trim_end_matches(|c: char| c.is_ascii_digit())
+            .to_owned();
+        for d in &draws {
+            let bits = (param.value)(d).to_bits();
+            if let Some(other) = seen.insert((kind.clone(), bits), d.run) {
+                assert_eq!(
+                    other, d.run,
+                    "{} of run {} repeats a value of run {other}",
+                    param.name, d.run
+                );
+            }
+        }
+    }
+}
+
+/// Each parameter follows its stated uniform law (KS at α = 0.001), and
+/// run i's value is uncorrelated with run i + 1's: |r| below 4/√(n − 1),
+/// four standard errors of a correlation of independent samples.
+#[test]
+fn val_each_parameter_as_stated_and_runs_uncorrelated() {
+    let u = uncertainty();
+    let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i)).collect();
+    let crit = ks_critical(RUNS);
+    let r_max = 4.0 / ((RUNS - 1) as f64).sqrt();
+    for p in params(&u) {
+        let x: Vec<f64> = draws.iter().map(|d| (p.value)(d)).collect();
+        let ks = ks_statistic(&x, &*p.cdf);
+        assert!(ks < crit, "{}: KS D = {ks:.4} ≥ {crit:.4}", p.name);
+        let r = pearson(&x[..RUNS - 1], &x[1..]);
+        assert!(r.abs() < r_max, "{}: lag-1 correlation {r:.4}", p.name);
+    }
+}
+
+/// Bottom-heavy and top-heavy draws keep the sign of δBG = δz_G − δz_B in
+/// every run, and the ordered pair has the stated laws: δz_G is the larger
+/// (bottom-heavy) or smaller (top-heavy) of two U(−c, c), with CDFs
+/// F(x)² and 1 − (1 − F(x))², F the uniform CDF. The horizontal offsets
+/// stay uniform.
+#[test]
+fn val_stability_conditioned_offsets() {
+    let c = 0.005;
+    let f = move |x: f64| ((x + c) / (2.0 * c)).clamp(0.0, 1.0);
+    let hi = move |x: f64| f(x).powi(2);
+    let lo = move |x: f64| 1.0 - (1.0 - f(x)).powi(2);
+    for (stability, sign, cdf_g, cdf_b) in [
+        (
+            Stability::BottomHeavy,
+            1.0,
+            &hi as &dyn Fn(f64) -> f64,
+            &lo as &dyn Fn(f64) -> f64,
+        ),
+        (Stability::TopHeavy, -1.0, &lo, &hi),
+    ] {
+        let u = Uncertainty {
+            cg_offset_m: c,
+            cb_offset_m: c,
+            cg_cb_stability: stability,
+            ..Uncertainty::default()
+        };
+        let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i)).collect();
+        assert!(
+            draws
+                .iter()
+                .all(|d| sign * (d.plant.cg_offset_m[2] - d.plant.cb_offset_m[2]) >= 0.0)
+        );
+        let zg: Vec<f64> = draws.iter().map(|d| d.plant.cg_offset_m[2]).collect();
+        let zb: Vec<f64> = draws.iter().map(|d| d.plant.cb_offset_m[2]).collect();
+        let yg: Vec<f64> = draws.iter().map(|d| d.plant.cg_offset_m[1]).collect();
+        let crit = ks_critical(RUNS);
+        assert!(ks_statistic(&zg, cdf_g) < crit, "{stability:?} δz_G");
+        assert!(ks_statistic(&zb, cdf_b) < crit, "{stability:?} δz_B");
+        assert!(ks_statistic(&yg, &f) < crit, "{stability:?} δy_G");
+    }
+}
+
+/// The checks above can fail: the hand-seeded scheme this module replaced
+/// (SplitMix64 seeded with seed ⊕ (run + 1)·γ, stepping its state by the
+/// same γ) repeats values across runs at small seeds, which the repeat
+/// check detects.
+#[test]
+fn val_repeat_check_detects_shifted_streams() {
+    const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mix = |mut z: u64| {
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let stream = |run: u64| -> Vec<u64> {
+        let mut state = SEED ^ (run + 1).wrapping_mul(GAMMA);
+        (0..12)
+            .map(|_| {
+                state = state.wrapping_add(GAMMA);
+                mix(state)
+            })
+            .collect()
+    };
+    let mut seen: HashMap<u64, u64> = HashMap::new();
+    let mut repeats = 0;
+    for run in 0..100 {
+        for v in stream(run) {
+            if seen.insert(v, run).is_some_and(|r| r != run) {
+                repeats += 1;
+            }
+        }
+    }
+    assert!(
+        repeats > 0,
+        "the old seeding should repeat values across runs"
+    );
+}

@@ -1,0 +1,226 @@
+//! Which drawn parameter drives a sweep's rotational error: Spearman's rank
+//! correlation of each drawn (and derived) quantity with the run's largest
+//! rotational NRMSE, with its 95 % interval, and the one-at-a-time bars
+//! that cross the claim's threshold. Computation only; the report formats.
+//!
+//! A failed run counts as the worst error (rank +∞): a parameter that makes
+//! runs fail is one that breaks the claim.
+
+use hmauv_scenarios::stats::{Z95, spearman, spearman_interval};
+use hmauv_scenarios::sweep::Parameter;
+
+use crate::study::{Bar, CaseResult};
+
+/// A quantity of a run that the error may depend on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// A drawn parameter.
+    Drawn(Parameter),
+    /// δBG = δz_G − δz_B, m (z down: > 0 lowers the CG below the CB).
+    MetacentricChange,
+    /// The current's north component, m/s.
+    CurrentNorth,
+    /// The current's east component, m/s.
+    CurrentEast,
+}
+
+impl Quantity {
+    /// Label for tables.
+    pub fn label(self) -> String {
+        match self {
+            Quantity::Drawn(p) => p.label(),
+            Quantity::MetacentricChange => "δBG = δz_G − δz_B".into(),
+            Quantity::CurrentNorth => "current north".into(),
+            Quantity::CurrentEast => "current east".into(),
+        }
+    }
+}
+
+/// One quantity's rank correlation with the rotational error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Correlation {
+    /// The quantity.
+    pub quantity: Quantity,
+    /// Spearman's ρ.
+    pub rho: f64,
+    /// Its 95 % interval (Fisher transform).
+    pub ci95: [f64; 2],
+}
+
+impl Correlation {
+    /// The interval excludes 0.
+    pub fn significant(&self) -> bool {
+        self.ci95[0] > 0.0 || self.ci95[1] < 0.0
+    }
+}
+
+/// The quantities a sweep draws, and the derived ones it implies: δBG when
+/// vertical offsets are drawn, the current's components when its direction
+/// is (a direction is circular; its components are not).
+fn quantities(c: &CaseResult) -> Vec<Quantity> {
+    let u = &c.uncertainty;
+    let mut q: Vec<Quantity> = Parameter::all()
+        .into_iter()
+        .filter(|p| p.support(u).is_some())
+        .filter(|p| *p != Parameter::CurrentDirection)
+        .map(Quantity::Drawn)
+        .collect();
+    if u.cg_offset_m > 0.0 || u.cb_offset_m > 0.0 {
+        q.push(Quantity::MetacentricChange);
+    }
+    if Parameter::CurrentDirection.support(u).is_some() {
+        q.push(Quantity::CurrentNorth);
+        q.push(Quantity::CurrentEast);
+    }
+    q
+}
+
+fn index(p: Parameter) -> usize {
+    Parameter::all()
+        .iter()
+        .position(|&q| q == p)
+        .expect("every parameter is in Parameter::all")
+}
+
+/// The value of `q` in a run's recorded parameters.
+fn value(q: Quantity, params: &[f64]) -> f64 {
+    let get = |p: Parameter| params[index(p)];
+    match q {
+        Quantity::Drawn(p) => get(p),
+        Quantity::MetacentricChange => get(Parameter::CgOffset(2)) - get(Parameter::CbOffset(2)),
+        Quantity::CurrentNorth => {
+            get(Parameter::CurrentSpeed) * get(Parameter::CurrentDirection).cos()
+        }
+        Quantity::CurrentEast => {
+            get(Parameter::CurrentSpeed) * get(Parameter::CurrentDirection).sin()
+        }
+    }
+}
+
+/// Every quantity's rank correlation with the run's rotational error
+/// (failed runs ranked worst), strongest |ρ| first; quantities that are
+/// constant over the sweep have none and are left out.
+pub fn correlations(c: &CaseResult) -> Vec<Correlation> {
+    let err: Vec<f64> = c
+        .runs
+        .iter()
+        .map(|r| r.rot.unwrap_or(f64::INFINITY))
+        .collect();
+    let n = err.len();
+    let mut out: Vec<Correlation> = quantities(c)
+        .into_iter()
+        .filter_map(|quantity| {
+            let x: Vec<f64> = c.runs.iter().map(|r| value(quantity, &r.params)).collect();
+            let rho = spearman(&x, &err)?;
+            let ci95 = spearman_interval(rho, n, Z95)?;
+            Some(Correlation {
+                quantity,
+                rho,
+                ci95,
+            })
+        })
+        .collect();
+    out.sort_by(|a, b| b.rho.abs().total_cmp(&a.rho.abs()));
+    out
+}
+
+/// The one-at-a-time bars ordered by their span (largest first; a failed
+/// end counts as an infinite span).
+pub fn bars_by_span(c: &CaseResult) -> Vec<&Bar> {
+    let span = |b: &Bar| match b.rot {
+        [Some(a), Some(z)] => (a - z).abs(),
+        _ => f64::INFINITY,
+    };
+    let mut v: Vec<&Bar> = c.tornado.bars.iter().collect();
+    v.sort_by(|a, b| span(b).total_cmp(&span(a)));
+    v
+}
+
+/// The bars whose parameter alone, at one of its bounds, puts the
+/// rotational error on the other side of `threshold` from the midpoint's
+/// (a failed end counts as above it).
+pub fn crossing_bars(c: &CaseResult, threshold: f64) -> Vec<&Bar> {
+    let Some(mid) = c.tornado.mid else {
+        return Vec::new();
+    };
+    let below = |v: Option<f64>| v.is_some_and(|x| x < threshold);
+    bars_by_span(c)
+        .into_iter()
+        .filter(|b| b.rot.iter().any(|&r| below(r) != (mid < threshold)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::{Case, SweepRun, Tornado, cases};
+    use hmauv_scenarios::sweep::{SweepSummary, Uncertainty};
+
+    fn case(errors: &[Option<f64>], cg_z: &[f64]) -> CaseResult {
+        let n = Parameter::all().len();
+        let runs = errors
+            .iter()
+            .zip(cg_z)
+            .enumerate()
+            .map(|(run, (&rot, &z))| {
+                let mut params = vec![1.0; n];
+                params[index(Parameter::CgOffset(2))] = z;
+                params[index(Parameter::CbOffset(2))] = 0.0;
+                SweepRun {
+                    run,
+                    params,
+                    rot,
+                    trans_m: rot,
+                    rot_dof: None,
+                }
+            })
+            .collect();
+        let case: Case = cases()[0];
+        CaseResult {
+            case,
+            scenario: String::new(),
+            uncertainty: Uncertainty {
+                cg_offset_m: 0.01,
+                ..Uncertainty::default()
+            },
+            summary: SweepSummary {
+                name: String::new(),
+                runs: errors.len(),
+                completed: errors.len(),
+                failures: Vec::new(),
+                claim_threshold: 0.05,
+                passes: 0,
+                pass_rate: 0.0,
+                pass_rate_ci95: None,
+                rotational_nrmse_percentiles: [0.0; 4],
+                translational_rms_percentiles_m: [0.0; 4],
+            },
+            runs,
+            tornado: Tornado {
+                mid: None,
+                bars: Vec::new(),
+            },
+        }
+    }
+
+    /// An error that rises with δz_G (a failed run at the top counts as the
+    /// worst) correlates perfectly with CG z and with δBG; the drawn
+    /// quantities are CG x, y, z and δBG only.
+    #[test]
+    fn val_monotone_dependence_found() {
+        let z: Vec<f64> = (0..20).map(|i| -0.01 + 0.001 * i as f64).collect();
+        let mut e: Vec<Option<f64>> = (0..20).map(|i| Some(0.01 * i as f64)).collect();
+        e[19] = None;
+        let c = case(&e, &z);
+        let cor = correlations(&c);
+        let names: Vec<Quantity> = cor.iter().map(|k| k.quantity).collect();
+        assert!(names.contains(&Quantity::Drawn(Parameter::CgOffset(2))));
+        assert!(names.contains(&Quantity::MetacentricChange));
+        // CG x and y are constant (1.0) in this synthetic sweep: no ρ.
+        assert_eq!(cor.len(), 2);
+        for k in &cor {
+            approx::assert_relative_eq!(k.rho, 1.0, max_relative = 1e-12);
+            assert!(k.significant());
+        }
+    }
+}

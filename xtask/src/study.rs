@@ -1,0 +1,641 @@
+//! The robustness study: the Monte Carlo sweeps of `sweeps/` that the
+//! report reads — two controllers × thirteen conditions, each condition
+//! moving one group of parameters (coefficients, CG/CB offsets with the
+//! sign of BG fixed, thruster parameters, currents) or a stated
+//! combination — and a one-at-a-time run at each drawn parameter's bounds.
+//!
+//! The study costs minutes, more than `cargo xtask report`'s budget, so
+//! `cargo xtask robustness` ([`run_study`]) runs it and writes its results
+//! to [`STUDY_DIR`] (committed), and the report reads them back
+//! ([`load_study`]). The report trusts them only after re-running the first
+//! [`SPOT_CHECK_RUNS`] runs of every sweep and finding the committed rows
+//! bit for bit: a change of code or inputs that moves any of those runs
+//! makes the report fail with the command that brings the study up to
+//! date.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use hmauv_scenarios::Setup;
+use hmauv_scenarios::sweep::{
+    self, Draw, Parameter, Sweep, SweepSummary, Uncertainty, rows_csv, run_draw, run_indices,
+};
+use rayon::prelude::*;
+
+/// Where the study's results live, relative to the workspace root.
+pub const STUDY_DIR: &str = "reports/robustness";
+/// Runs of each sweep that the report re-runs to check the committed rows.
+pub const SPOT_CHECK_RUNS: usize = 2;
+
+/// A controller of the study: the sweep files' prefix and the table label.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Controller {
+    /// File prefix (`pid`, `smc`).
+    pub prefix: &'static str,
+    /// Table label.
+    pub label: &'static str,
+}
+
+/// The controllers, in table order.
+pub const CONTROLLERS: [Controller; 2] = [
+    Controller {
+        prefix: "pid",
+        label: "PID (tuned gains)",
+    },
+    Controller {
+        prefix: "smc",
+        label: "sliding mode",
+    },
+];
+
+/// What a condition moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Group {
+    /// Added-mass and damping derivatives only.
+    Coefficients,
+    /// CG and CB offsets only, with the sign of BG fixed.
+    Offsets,
+    /// Thruster time constants, servo rates and thrust limits only.
+    Thrusters,
+    /// A constant current only.
+    Current,
+    /// Coefficients and offsets together.
+    Combined,
+}
+
+impl Group {
+    /// Section label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Group::Coefficients => "hydrodynamic coefficients only",
+            Group::Offsets => "CG/CB offsets only",
+            Group::Thrusters => "thruster parameters only",
+            Group::Current => "current only",
+            Group::Combined => "combined",
+        }
+    }
+}
+
+/// A condition of the study: the sweep files' suffix, its label (naming all
+/// it moves) and its group.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Condition {
+    /// File suffix.
+    pub key: &'static str,
+    /// Table label.
+    pub label: &'static str,
+    /// What it moves.
+    pub group: Group,
+}
+
+const fn cond(key: &'static str, label: &'static str, group: Group) -> Condition {
+    Condition { key, label, group }
+}
+
+/// The conditions, in table order.
+pub const CONDITIONS: [Condition; 13] = [
+    cond("coef_10pct", "±10 % coefficients", Group::Coefficients),
+    cond("coef_20pct", "±20 % coefficients", Group::Coefficients),
+    cond(
+        "cgcb_2mm_bottom",
+        "2 mm CG/CB, bottom-heavy",
+        Group::Offsets,
+    ),
+    cond("cgcb_2mm_top", "2 mm CG/CB, top-heavy", Group::Offsets),
+    cond(
+        "cgcb_5mm_bottom",
+        "5 mm CG/CB, bottom-heavy",
+        Group::Offsets,
+    ),
+    cond("cgcb_5mm_top", "5 mm CG/CB, top-heavy", Group::Offsets),
+    cond(
+        "cgcb_10mm_bottom",
+        "10 mm CG/CB, bottom-heavy",
+        Group::Offsets,
+    ),
+    cond("cgcb_10mm_top", "10 mm CG/CB, top-heavy", Group::Offsets),
+    cond(
+        "thrusters_20pct",
+        "±20 % thruster parameters",
+        Group::Thrusters,
+    ),
+    cond("current_0p1", "current 0.1 m/s", Group::Current),
+    cond("current_0p3", "current 0.3 m/s", Group::Current),
+    cond(
+        "coef_10pct_cgcb_5mm",
+        "±10 % coefficients + 5 mm CG/CB",
+        Group::Combined,
+    ),
+    cond(
+        "coef_20pct_cgcb_10mm",
+        "±20 % coefficients + 10 mm CG/CB",
+        Group::Combined,
+    ),
+];
+
+/// One sweep of the study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Case {
+    /// Its controller.
+    pub controller: Controller,
+    /// Its condition.
+    pub condition: Condition,
+}
+
+impl Case {
+    /// The sweep's name (`pid_coef_10pct`), its file's stem and its results
+    /// folder.
+    pub fn name(&self) -> String {
+        format!("{}_{}", self.controller.prefix, self.condition.key)
+    }
+
+    /// The sweep file, relative to the workspace root.
+    pub fn file(&self) -> String {
+        format!("sweeps/{}.toml", self.name())
+    }
+
+    /// The results folder, relative to the workspace root.
+    pub fn dir(&self) -> String {
+        format!("{STUDY_DIR}/{}", self.name())
+    }
+}
+
+/// Every sweep, controller by controller, conditions in table order.
+pub fn cases() -> Vec<Case> {
+    CONTROLLERS
+        .iter()
+        .flat_map(|&controller| {
+            CONDITIONS.iter().map(move |&condition| Case {
+                controller,
+                condition,
+            })
+        })
+        .collect()
+}
+
+/// Why the study could not be run, read or trusted.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A sweep file or its scenario was refused.
+    #[error(transparent)]
+    Scenario(#[from] hmauv_scenarios::ScenarioError),
+    /// Running and writing a sweep failed.
+    #[error(transparent)]
+    Sweep(#[from] sweep::SweepError),
+    /// A result file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A result file does not hold what the study writes.
+    #[error("{}: {why}", path.display())]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// The committed results no longer match what the code and inputs give.
+    #[error(
+        "{}: {why}; the committed robustness study is out of date: run `cargo xtask robustness`",
+        path.display()
+    )]
+    Stale {
+        /// The file.
+        path: PathBuf,
+        /// What differs.
+        why: String,
+    },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
+    move |source| StudyError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn malformed(path: &Path, why: impl Into<String>) -> StudyError {
+    StudyError::Malformed {
+        path: path.to_path_buf(),
+        why: why.into(),
+    }
+}
+
+/// One bar of a one-at-a-time study: the parameter at its two bounds,
+/// everything else at the sweep's midpoint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bar {
+    /// The parameter.
+    pub parameter: Parameter,
+    /// Its bounds.
+    pub bounds: [f64; 2],
+    /// The largest rotational NRMSE (range) at each bound; `None` for a
+    /// failed run.
+    pub rot: [Option<f64>; 2],
+}
+
+/// A sweep's one-at-a-time study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tornado {
+    /// The rotational NRMSE at the midpoint ([`Draw::midpoint`]).
+    pub mid: Option<f64>,
+    /// One bar per drawn parameter with two distinct bounds.
+    pub bars: Vec<Bar>,
+}
+
+/// One run of a sweep as its `runs.csv` row records it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRun {
+    /// Run index.
+    pub run: usize,
+    /// Every drawn parameter, in [`Parameter::all`] order.
+    pub params: Vec<f64>,
+    /// Largest rotational NRMSE (range) after the transient; `None` when
+    /// the run failed.
+    pub rot: Option<f64>,
+    /// Largest translational RMS, m; `None` when the run failed.
+    pub trans_m: Option<f64>,
+    /// NRMSE (range) of φ, θ, ψ; `None` when the run failed.
+    pub rot_dof: Option<[f64; 3]>,
+}
+
+/// What one sweep of the study gave.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    /// Which sweep.
+    pub case: Case,
+    /// Base scenario (as the sweep file names it).
+    pub scenario: String,
+    /// Its spreads.
+    pub uncertainty: Uncertainty,
+    /// Its summary.
+    pub summary: SweepSummary,
+    /// Every run, in run order.
+    pub runs: Vec<SweepRun>,
+    /// The one-at-a-time study.
+    pub tornado: Tornado,
+}
+
+impl CaseResult {
+    /// Median (nearest rank) NRMSE of φ, θ, ψ over the completed runs.
+    pub fn median_rot_dof(&self) -> [f64; 3] {
+        std::array::from_fn(|k| {
+            let mut v: Vec<f64> = self
+                .runs
+                .iter()
+                .filter_map(|r| r.rot_dof.map(|d| d[k]))
+                .collect();
+            v.sort_by(f64::total_cmp);
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v[v.len().div_ceil(2) - 1]
+            }
+        })
+    }
+
+    /// The rotational NRMSE of every completed run, in run order.
+    pub fn rot(&self) -> Vec<f64> {
+        self.runs.iter().filter_map(|r| r.rot).collect()
+    }
+}
+
+/// The header of `tornado.csv`.
+const TORNADO_HEADER: [&str; 6] = [
+    "parameter",
+    "low",
+    "high",
+    "rot_nrmse_low",
+    "rot_nrmse_high",
+    "rot_nrmse_mid",
+];
+
+/// The `parameter` of `tornado.csv`'s first row, which holds the
+/// midpoint's error (a sweep may have no bar).
+const MIDPOINT_ROW: &str = "midpoint";
+
+/// Runs one sweep's one-at-a-time study (in parallel, fixed order).
+fn run_tornado(sweep: &Sweep) -> Result<Tornado, StudyError> {
+    let nominal = Setup::from_scenario(sweep.scenario())?;
+    let u = sweep.spec().uncertainty;
+    let mid = Draw::midpoint(&u, 0);
+    let rot = |d: &Draw| {
+        run_draw(&nominal, d)
+            .ok()
+            .map(|r| r.metrics.rotational_nrmse_range_max())
+    };
+    let params: Vec<(Parameter, [f64; 2])> = Parameter::all()
+        .into_iter()
+        .filter_map(|p| p.one_at_a_time_bounds(&u).map(|b| (p, b)))
+        .collect();
+    let bars = params
+        .par_iter()
+        .map(|&(parameter, bounds)| Bar {
+            parameter,
+            bounds,
+            rot: bounds.map(|x| rot(&parameter.set(&mid, x))),
+        })
+        .collect();
+    Ok(Tornado {
+        mid: rot(&mid),
+        bars,
+    })
+}
+
+fn tornado_csv(t: &Tornado) -> Vec<u8> {
+    let opt = |v: Option<f64>| v.map(|x| format!("{x:?}")).unwrap_or_default();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(TORNADO_HEADER).expect("in-memory");
+    w.write_record([
+        MIDPOINT_ROW.to_owned(),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+        opt(t.mid),
+    ])
+    .expect("in-memory");
+    for b in &t.bars {
+        w.write_record([
+            b.parameter.name(),
+            format!("{:?}", b.bounds[0]),
+            format!("{:?}", b.bounds[1]),
+            opt(b.rot[0]),
+            opt(b.rot[1]),
+            opt(t.mid),
+        ])
+        .expect("in-memory");
+    }
+    w.into_inner().expect("in-memory")
+}
+
+/// Runs the whole study and writes it to [`STUDY_DIR`]: per sweep
+/// `runs.csv` and `summary.json` (as `hmauv sweep` writes them) and
+/// `tornado.csv`. `progress` gets one line per finished sweep.
+pub fn run_study(root: &Path, progress: &dyn Fn(&str)) -> Result<(), StudyError> {
+    for case in cases() {
+        let started = std::time::Instant::now();
+        let out = root.join(case.dir());
+        let done = sweep::run_to_dir(&root.join(case.file()), &out, None, true)?;
+        let sweep = Sweep::load(&root.join(case.file()))?;
+        let tornado = run_tornado(&sweep)?;
+        let path = out.join("tornado.csv");
+        hmauv_scenarios::output::write_atomic(&path, &tornado_csv(&tornado)).map_err(io(&path))?;
+        progress(&format!(
+            "{} + {} one-at-a-time runs in {:.1} s",
+            done.line,
+            2 * tornado.bars.len() + 1,
+            started.elapsed().as_secs_f64()
+        ));
+    }
+    Ok(())
+}
+
+fn read_text(path: &Path) -> Result<String, StudyError> {
+    std::fs::read_to_string(path).map_err(io(path))
+}
+
+/// Reads a `runs.csv` written by [`sweep::rows_csv`].
+fn read_runs(path: &Path, text: &str) -> Result<Vec<SweepRun>, StudyError> {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header = r
+        .headers()
+        .map_err(|e| malformed(path, e.to_string()))?
+        .clone();
+    let col: HashMap<&str, usize> = header.iter().enumerate().map(|(i, h)| (h, i)).collect();
+    let index = |name: &str| {
+        col.get(name)
+            .copied()
+            .ok_or_else(|| malformed(path, format!("no column `{name}`")))
+    };
+    let params: Vec<usize> = Parameter::all()
+        .into_iter()
+        .map(|p| index(&p.name()))
+        .collect::<Result<_, _>>()?;
+    let (run_i, status_i, rot_i, trans_i) = (
+        index("run")?,
+        index("status")?,
+        index("rotational_nrmse_range_max")?,
+        index("translational_rms_max_m")?,
+    );
+    let dof_i = [
+        index("nrmse_range_phi")?,
+        index("nrmse_range_theta")?,
+        index("nrmse_range_psi")?,
+    ];
+    let mut out = Vec::new();
+    for (line, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| malformed(path, e.to_string()))?;
+        let num = |i: usize| -> Result<f64, StudyError> {
+            rec.get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| {
+                    malformed(
+                        path,
+                        format!("row {}: column {i} is not a number", line + 2),
+                    )
+                })
+        };
+        let run = rec
+            .get(run_i)
+            .and_then(|v| v.parse::<usize>().ok())
+            .ok_or_else(|| malformed(path, format!("row {}: bad run index", line + 2)))?;
+        let ok = rec.get(status_i) == Some("ok");
+        out.push(SweepRun {
+            run,
+            params: params.iter().map(|&i| num(i)).collect::<Result<_, _>>()?,
+            rot: ok.then(|| num(rot_i)).transpose()?,
+            trans_m: ok.then(|| num(trans_i)).transpose()?,
+            rot_dof: ok
+                .then(|| -> Result<[f64; 3], StudyError> {
+                    Ok([num(dof_i[0])?, num(dof_i[1])?, num(dof_i[2])?])
+                })
+                .transpose()?,
+        });
+    }
+    Ok(out)
+}
+
+/// Reads a `tornado.csv` written by [`run_study`].
+fn read_tornado(path: &Path, text: &str) -> Result<Tornado, StudyError> {
+    let by_name: HashMap<String, Parameter> = Parameter::all()
+        .into_iter()
+        .map(|p| (p.name(), p))
+        .collect();
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let mut bars = Vec::new();
+    let mut mid = None;
+    for (line, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| malformed(path, e.to_string()))?;
+        let field = |i: usize| rec.get(i).unwrap_or("");
+        let opt = |i: usize| -> Result<Option<f64>, StudyError> {
+            match field(i) {
+                "" => Ok(None),
+                v => v.parse::<f64>().map(Some).map_err(|_| {
+                    malformed(path, format!("row {}: `{v}` is not a number", line + 2))
+                }),
+            }
+        };
+        if field(0) == MIDPOINT_ROW {
+            mid = opt(5)?;
+            continue;
+        }
+        let parameter = *by_name.get(field(0)).ok_or_else(|| {
+            malformed(
+                path,
+                format!("row {}: unknown parameter `{}`", line + 2, field(0)),
+            )
+        })?;
+        let need = |i: usize| {
+            opt(i)?.ok_or_else(|| malformed(path, format!("row {}: empty bound", line + 2)))
+        };
+        bars.push(Bar {
+            parameter,
+            bounds: [need(1)?, need(2)?],
+            rot: [opt(3)?, opt(4)?],
+        });
+    }
+    Ok(Tornado { mid, bars })
+}
+
+/// Re-runs the first [`SPOT_CHECK_RUNS`] runs of `sweep` and compares their
+/// rows with the committed `runs.csv` text, byte for byte.
+fn spot_check(sweep: &Sweep, path: &Path, committed: &str) -> Result<(), StudyError> {
+    let total = sweep.spec().sweep.runs;
+    let recorded = committed.lines().count().saturating_sub(1);
+    if recorded != total {
+        return Err(StudyError::Stale {
+            path: path.to_path_buf(),
+            why: format!("{recorded} rows, the sweep file asks for {total} runs"),
+        });
+    }
+    let k = SPOT_CHECK_RUNS.min(total);
+    let rows = run_indices(sweep, 0..k, &|| {})?;
+    let fresh = rows_csv(&rows, sweep.spec().sweep.claim_threshold, true);
+    let fresh = String::from_utf8(fresh).expect("the CSV writer writes UTF-8");
+    let head: String = committed
+        .split_inclusive('\n')
+        .take(k + 1)
+        .collect::<Vec<_>>()
+        .concat();
+    if fresh != head {
+        return Err(StudyError::Stale {
+            path: path.to_path_buf(),
+            why: format!("runs 0..{k} re-run differ from the committed rows"),
+        });
+    }
+    Ok(())
+}
+
+/// Reads one sweep's committed results and spot-checks them.
+fn load_case(root: &Path, case: Case) -> Result<CaseResult, StudyError> {
+    let sweep = Sweep::load(&root.join(case.file()))?;
+    let dir = root.join(case.dir());
+    let runs_path = dir.join("runs.csv");
+    let runs_text = read_text(&runs_path)?;
+    spot_check(&sweep, &runs_path, &runs_text)?;
+    let summary_path = dir.join("summary.json");
+    let summary: SweepSummary = serde_json::from_str(&read_text(&summary_path)?)
+        .map_err(|e| malformed(&summary_path, e.to_string()))?;
+    let tornado_path = dir.join("tornado.csv");
+    let tornado = read_tornado(&tornado_path, &read_text(&tornado_path)?)?;
+    Ok(CaseResult {
+        case,
+        scenario: sweep.spec().sweep.scenario.display().to_string(),
+        uncertainty: sweep.spec().uncertainty,
+        summary,
+        runs: read_runs(&runs_path, &runs_text)?,
+        tornado,
+    })
+}
+
+/// Reads the committed study (every sweep in [`cases`] order), after the
+/// spot check of each.
+pub fn load_study(root: &Path) -> Result<Vec<CaseResult>, StudyError> {
+    cases()
+        .par_iter()
+        .map(|&case| load_case(root, case))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every sweep file of the study exists, is named controller_condition
+    /// and runs at least 200 runs (the report's stated minimum, for a
+    /// Wilson half-width of at most 7 points).
+    #[test]
+    fn val_cases_are_the_study_sweeps() {
+        let root = crate::workspace_root();
+        let c = cases();
+        assert_eq!(c.len(), CONTROLLERS.len() * CONDITIONS.len());
+        for k in &c {
+            let s = Sweep::load(&root.join(k.file())).unwrap();
+            assert_eq!(s.spec().sweep.name, k.name());
+            assert!(s.spec().sweep.runs >= 200, "{}", k.file());
+        }
+    }
+
+    /// The spot check passes on the committed rows and fails, naming the
+    /// command, when one digit of them changes or a row is missing.
+    #[test]
+    fn val_spot_check_detects_stale_rows() {
+        let root = crate::workspace_root();
+        let case = cases()[0];
+        let sweep = Sweep::load(&root.join(case.file())).unwrap();
+        let path = root.join(case.dir()).join("runs.csv");
+        let text = std::fs::read_to_string(&path).unwrap();
+        spot_check(&sweep, &path, &text).unwrap();
+        // Change the last digit of the first run's first drawn value.
+        let row: String = text.lines().nth(1).unwrap().to_owned();
+        let fields: Vec<&str> = row.split(',').collect();
+        let v = fields[3];
+        let last = v.chars().last().unwrap();
+        let bumped = format!(
+            "{}{}",
+            &v[..v.len() - 1],
+            if last == '1' { '2' } else { '1' }
+        );
+        let changed = text.replacen(&row, &row.replacen(v, &bumped, 1), 1);
+        let e = spot_check(&sweep, &path, &changed).unwrap_err().to_string();
+        assert!(e.contains("cargo xtask robustness"), "{e}");
+        let short: String = text.lines().take(10).map(|l| format!("{l}\n")).collect();
+        assert!(matches!(
+            spot_check(&sweep, &path, &short),
+            Err(StudyError::Stale { .. })
+        ));
+    }
+
+    /// A tornado survives its CSV bit for bit, with bars and without.
+    #[test]
+    fn regress_tornado_csv_round_trip() {
+        let bare = Tornado {
+            mid: Some(0.5),
+            bars: Vec::new(),
+        };
+        let text = String::from_utf8(tornado_csv(&bare)).unwrap();
+        assert_eq!(read_tornado(Path::new("t.csv"), &text).unwrap(), bare);
+        let t = Tornado {
+            mid: Some(0.031),
+            bars: vec![
+                Bar {
+                    parameter: Parameter::CgOffset(2),
+                    bounds: [0.0, 0.005],
+                    rot: [Some(0.03), None],
+                },
+                Bar {
+                    parameter: Parameter::Damping(3),
+                    bounds: [0.9, 1.1],
+                    rot: [Some(0.1), Some(0.2)],
+                },
+            ],
+        };
+        let text = String::from_utf8(tornado_csv(&t)).unwrap();
+        assert_eq!(read_tornado(Path::new("t.csv"), &text).unwrap(), t);
+    }
+}
