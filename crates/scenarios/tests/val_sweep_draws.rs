@@ -41,84 +41,77 @@ fn uniform_cdf(lo: f64, hi: f64) -> Box<dyn Fn(f64) -> f64> {
     Box::new(move |x| ((x - lo) / (hi - lo)).clamp(0.0, 1.0))
 }
 
-/// The 29 drawn parameters of [`uncertainty`], each U(lo, hi).
+type Field = fn(&Draw) -> &[f64];
+
+/// The 29 drawn parameters of [`uncertainty`], each U(lo, hi), read from
+/// the draw's fields directly (not through `Parameter`, which is code under
+/// test elsewhere).
 fn params(u: &Uncertainty) -> Vec<Param> {
+    let groups: [(&str, Field, [f64; 2]); 7] = [
+        (
+            "added_mass_scale",
+            |d| &d.plant.added_mass_scale,
+            rel(u.added_mass_rel),
+        ),
+        (
+            "damping_scale",
+            |d| &d.plant.damping_scale,
+            rel(u.damping_rel),
+        ),
+        (
+            "cg_offset_m",
+            |d| &d.plant.cg_offset_m,
+            [-u.cg_offset_m, u.cg_offset_m],
+        ),
+        (
+            "cb_offset_m",
+            |d| &d.plant.cb_offset_m,
+            [-u.cb_offset_m, u.cb_offset_m],
+        ),
+        (
+            "time_constant_scale",
+            |d| &d.plant.time_constant_scale,
+            rel(u.thrust_time_constant_rel),
+        ),
+        (
+            "tilt_rate_scale",
+            |d| &d.plant.tilt_rate_scale,
+            rel(u.tilt_rate_rel),
+        ),
+        (
+            "thrust_limit_scale",
+            |d| &d.plant.thrust_limit_scale,
+            rel(u.thrust_limit_rel),
+        ),
+    ];
     let mut v = Vec::new();
-    let mut push = |name: String, value: Box<dyn Fn(&Draw) -> f64>, lo: f64, hi: f64| {
-        v.push(Param {
-            name,
-            value,
-            cdf: uniform_cdf(lo, hi),
-        })
-    };
-    for k in 0..6 {
-        let a = u.added_mass_rel;
-        push(
-            format!("added_mass_scale_{k}"),
-            Box::new(move |d| d.plant.added_mass_scale[k]),
-            1.0 - a,
-            1.0 + a,
-        );
-        let a = u.damping_rel;
-        push(
-            format!("damping_scale_{k}"),
-            Box::new(move |d| d.plant.damping_scale[k]),
-            1.0 - a,
-            1.0 + a,
-        );
-    }
-    for k in 0..3 {
-        let c = u.cg_offset_m;
-        push(
-            format!("cg_offset_m_{k}"),
-            Box::new(move |d| d.plant.cg_offset_m[k]),
-            -c,
-            c,
-        );
-        let c = u.cb_offset_m;
-        push(
-            format!("cb_offset_m_{k}"),
-            Box::new(move |d| d.plant.cb_offset_m[k]),
-            -c,
-            c,
-        );
-        let a = u.thrust_time_constant_rel;
-        push(
-            format!("time_constant_scale_{k}"),
-            Box::new(move |d| d.plant.time_constant_scale[k]),
-            1.0 - a,
-            1.0 + a,
-        );
-        let a = u.tilt_rate_rel;
-        push(
-            format!("tilt_rate_scale_{k}"),
-            Box::new(move |d| d.plant.tilt_rate_scale[k]),
-            1.0 - a,
-            1.0 + a,
-        );
-        let a = u.thrust_limit_rel;
-        push(
-            format!("thrust_limit_scale_{k}"),
-            Box::new(move |d| d.plant.thrust_limit_scale[k]),
-            1.0 - a,
-            1.0 + a,
-        );
+    for (name, field, [lo, hi]) in groups {
+        let n = field(&Draw::midpoint(u, 0)).len();
+        for k in 0..n {
+            v.push(Param {
+                name: format!("{name}_{k}"),
+                value: Box::new(move |d| field(d)[k]),
+                cdf: uniform_cdf(lo, hi),
+            });
+        }
     }
     let [lo, hi] = u.current_speed_m_s;
-    push(
-        "current_speed_m_s".into(),
-        Box::new(|d| d.current_speed_m_s),
-        lo,
-        hi,
-    );
+    v.push(Param {
+        name: "current_speed_m_s".into(),
+        value: Box::new(|d| d.current_speed_m_s),
+        cdf: uniform_cdf(lo, hi),
+    });
     let [lo, hi] = u.current_direction_rad;
-    push(
-        "current_direction_rad".into(),
-        Box::new(|d| d.current_direction_rad),
-        lo,
-        hi,
-    );
+    v.push(Param {
+        name: "current_direction_rad".into(),
+        value: Box::new(|d| d.current_direction_rad),
+        cdf: uniform_cdf(lo, hi),
+    });
     v
+}
+
+fn rel(a: f64) -> [f64; 2] {
+    [1.0 - a, 1.0 + a]
 }
 
 /// Kolmogorov–Smirnov statistic D_n = sup |F_n(x) − F(x)| of a sample
@@ -187,7 +180,9 @@ fn val_each_parameter_as_stated_and_runs_uncorrelated() {
     let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i)).collect();
     let crit = ks_critical(RUNS);
     let r_max = 4.0 / ((RUNS - 1) as f64).sqrt();
-    for p in params(&u) {
+    let all = params(&u);
+    assert_eq!(all.len(), 29, "every drawn parameter is checked");
+    for p in all {
         let x: Vec<f64> = draws.iter().map(|d| (p.value)(d)).collect();
         let ks = ks_statistic(&x, &*p.cdf);
         assert!(ks < crit, "{}: KS D = {ks:.4} ≥ {crit:.4}", p.name);
