@@ -41,6 +41,7 @@ pub mod attribution;
 pub mod bench;
 pub mod checks;
 pub mod format;
+pub mod grid;
 pub mod plots;
 pub mod report;
 pub mod robustness;

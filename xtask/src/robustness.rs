@@ -79,6 +79,11 @@ pub enum SensError {
     Run(#[from] RunError),
 }
 
+/// Damping ratio of the bandwidth sensitivity's pole placement.
+pub const SENS_ZETA: f64 = 1.0;
+/// Integral pole at −ω_n/α of the bandwidth sensitivity: α.
+pub const SENS_INTEGRAL_RATIO: f64 = 5.0;
+
 /// PID bandwidths of the sensitivity, ω_n in rad/s (baseline 2).
 pub const BANDWIDTHS: [f64; 10] = [1.1, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0];
 /// Thrust-limit multipliers (1 = the vehicle file's limits).
@@ -94,8 +99,8 @@ fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), SensError
             ControllerSpec::Pid { gains, .. } => {
                 *gains = GainsSpec::PolePlacement {
                     omega_n_rad_s: x,
-                    zeta: 1.0,
-                    integral_ratio: 5.0,
+                    zeta: SENS_ZETA,
+                    integral_ratio: SENS_INTEGRAL_RATIO,
                 }
             }
             _ => return Err(SensError::NotPid { file: SENS_BASE }),

@@ -12,3 +12,13 @@ pub const ZERO_DEVIATION_M: f64 = 0.01;
 /// A step of claim 1 counts as tracked when max |e| after 10 s is below
 /// this fraction of it: the paper's own error bound.
 pub const STEP_TOL: f64 = CLAIM_THRESHOLD;
+
+/// Settling band of the position errors, m: a run has settled once every
+/// position error stays within it (and the attitude angle within
+/// [`SETTLING_BAND_RAD`]) to the end. 0.1 m is a tenth of the spiral's 1 m
+/// starting radius.
+pub const SETTLING_BAND_M: f64 = 0.1;
+
+/// Settling band of the attitude angle (desired vs actual, geodesic), rad:
+/// the claim's 5 % of the largest possible attitude error π (9°).
+pub const SETTLING_BAND_RAD: f64 = CLAIM_THRESHOLD * std::f64::consts::PI;

@@ -50,6 +50,19 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(20, 160, 170),
 ];
 
+/// Black, for reference lines drawn as a [`Line`].
+pub const BLACK_LINE: RGBColor = RGBColor(0, 0, 0);
+
+/// The `i`-th colour of the palette (cycling).
+pub fn palette(i: usize) -> RGBColor {
+    const MORE: [RGBColor; 2] = [RGBColor(200, 60, 140), RGBColor(110, 110, 20)];
+    if i < PALETTE.len() {
+        PALETTE[i]
+    } else {
+        MORE[(i - PALETTE.len()) % MORE.len()]
+    }
+}
+
 /// Registers DejaVu Sans (regular, bold) under plotters' `sans-serif`
 /// family, once per process.
 pub fn register_fonts() -> Result<(), PlotError> {

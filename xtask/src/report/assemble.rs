@@ -3,6 +3,7 @@
 
 use std::fmt::Write as _;
 
+use super::conditions::gains_text;
 use super::data::ReportData;
 use super::types::REPORT_COMMAND;
 use super::vehicle;
@@ -12,6 +13,8 @@ use super::vehicle;
 pub struct Parts<'a> {
     /// Section 1's table.
     pub claims: &'a str,
+    /// Section 1: the verdicts over the grid.
+    pub grid: &'a str,
     /// Section 2's table.
     pub errata: &'a str,
     /// Section 3's table.
@@ -30,6 +33,7 @@ pub struct Parts<'a> {
 pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
     let Parts {
         claims,
+        grid,
         errata,
         ablations: abl,
         steps,
@@ -38,6 +42,11 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
         sensitivity,
     } = *parts;
     let base = d.baseline_conditions();
+    let gains = d
+        .run("baseline")
+        .and_then(|r| r.scenario.as_ref())
+        .and_then(gains_text)
+        .unwrap_or_else(|| "none (no PID)".into());
     let mut md = String::new();
     let _ = write!(
         md,
@@ -47,14 +56,14 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          Paper: *Advancing the Control for a Highly Maneuverable Autonomous Underwater Vehicle (HM-AUV)*; equation numbers refer to it.\n\n\
          ## Reproduce\n\n```sh\n{REPORT_COMMAND}\n```\n\n\
          (`.cargo/config.toml` aliases `xtask` to `run --package xtask --profile xtask --`, a release build with thin LTO.) Inputs: `vehicles/hm_auv.toml` and the bundled `scenarios/*.toml`; outputs: this file, `figures/*.png|svg`, `*.csv`.\n\n\
-         **Baseline** (`scenarios/spiral.toml`, 80 s, metrics after a 10 s transient): {base}. Gains by pole placement (ω_n = 2 rad/s, ζ = 1).\n\n\
-         ## 1. Claims\n\n{claims}\n\
+         **Baseline** (`scenarios/spiral.toml`, 80 s, metrics after a 10 s transient): {base}. Gains: {gains}.\n\n\
+         ## 1. Claims\n\n{claims}\n{grid}\
          ### Claim 1: per-DOF steps\n\n{steps}\n\
          ## 2. Errata\n\n{errata}\n\
          ### Allocation residuals (Eq. 17–20)\n\n{alloc}\n\
          ## 3. Ablations of the spiral\n\n{abl}\n\
          ![ablations](figures/ablations.png)\n\n\
-         **How precise these figures are.** The configurations that do not track (the as-printed allocation and PID, and the PID above ω_n ≈ 2.5 rad/s) are chaotic: \
+         **How precise these figures are.** The configurations that do not track are chaotic: \
          a change of the code that alters results only in the last bit of rounding (such as the hot-path optimisation) changes their figures at the percent level or more, \
          and can move a run across the divergence limits. Read them as qualitative (does not track, or fails), not as precise values. \
          The configurations that track forget rounding: they are checked against the unoptimised evaluation to 1e-12 relative, or to ten times their measured sensitivity to a one-ulp change of a parameter where that is larger \

@@ -6,12 +6,14 @@ use std::fmt::Write as _;
 use hmauv_model::{Dof, PerDof};
 
 use super::data::ReportData;
+use super::grid::verdict_text;
 use super::metrics::{
     NO_METRICS, late_window, rot_argmax, rot_argmax_nrmse, rot_nrmse, rot_nrmse_rms, trans_rms,
     window_rot_nrmse, window_trans_rms,
 };
 use super::types::Section;
 use crate::format::{DEG_PER_RAD as DEG, cell, csv_line, pct, sig};
+use crate::grid;
 use crate::runs::STEP_AMPLITUDE;
 use crate::thresholds::{CLAIM_THRESHOLD, STEP_TOL, ZERO_DEVIATION_M};
 
@@ -265,6 +267,17 @@ pub fn section(d: &ReportData) -> Section {
         },
     });
 
+    // Claims 2–4 also carry their verdict over the grid of the report's
+    // own choices (next subsection).
+    for r in &mut rows {
+        let t = match r.no {
+            2 => grid::claim2(&d.grid),
+            3 => grid::claim3(&d.grid),
+            4 => grid::claim4(&d.grid),
+            _ => continue,
+        };
+        r.verdict = format!("baseline: {}; {}", r.verdict, verdict_text(&t));
+    }
     let mut md = String::from(
         "| # | claim (paper) | measured | metric | conditions | verdict |\n|---|---|---|---|---|---|\n",
     );

@@ -47,3 +47,28 @@ pub fn conditions(s: &ScenarioFile) -> String {
         }
     )
 }
+
+/// How a scenario's PID gains are set, from its file ("pole placement
+/// (ω_n = 2.00 rad/s, ζ = 1.00, integral pole at −ω_n/5.00)", "from
+/// `gains/….toml`", "explicit"); `None` for a controller without PID gains.
+pub fn gains_text(s: &ScenarioFile) -> Option<String> {
+    use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
+    let gains = match &s.controller {
+        ControllerSpec::Pid { gains, .. } | ControllerSpec::PidFeedforward { gains, .. } => gains,
+        _ => return None,
+    };
+    Some(match gains {
+        GainsSpec::PolePlacement {
+            omega_n_rad_s,
+            zeta,
+            integral_ratio,
+        } => format!(
+            "pole placement (ω_n = {} rad/s, ζ = {}, integral pole at −ω_n/{})",
+            sig(*omega_n_rad_s, 3),
+            sig(*zeta, 3),
+            sig(*integral_ratio, 3)
+        ),
+        GainsSpec::File { path } => format!("from `{}`", path.display()),
+        GainsSpec::Explicit { .. } => "explicit K_p, K_i, K_d".into(),
+    })
+}

@@ -15,6 +15,7 @@ use super::metrics::{rot_nrmse, trans_rms};
 use super::types::ReportError;
 use crate::checks::{self, Controllability, EnergyDrift, LabelSwap};
 use crate::format::{pct, sig};
+use crate::grid::{self, ConfigRun};
 use crate::robustness::{self, SensPoint};
 use crate::runs::{self, RunRecord, STEP_AMPLITUDE, VEHICLE};
 use crate::study::{self, CaseResult};
@@ -45,6 +46,8 @@ pub struct ReportData {
     pub study: Vec<CaseResult>,
     /// The sensitivity points ([`robustness::sensitivity`] order).
     pub sens: Vec<SensPoint>,
+    /// The verdict grid's runs ([`grid::configs`] order).
+    pub grid: Vec<ConfigRun>,
 }
 
 impl ReportData {
@@ -102,7 +105,7 @@ pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportDa
 
     // The nominal runs and checks and the robustness sweeps run side by side
     // (the checks are serial; the sweeps fill the other core meanwhile).
-    let (nominal, (sweeps, sens)) = rayon::join(
+    let (nominal, (sweeps, (sens, grid))) = rayon::join(
         || -> Result<_, ReportError> {
             let abl_specs = runs::ablation_specs();
             let step_specs = runs::step_specs();
@@ -173,7 +176,12 @@ pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportDa
                 }
             }
             let sens = robustness::sensitivity(root);
-            (sweeps, sens)
+            progress(&format!(
+                "verdict grid: {} configurations (ω × start × gains), one run each",
+                grid::configs().len()
+            ));
+            let grid = grid::run_grid(root);
+            (sweeps, (sens, grid))
         },
     );
     let (ablations, steps, energy, swap, alloc, ctrl) = nominal?;
@@ -190,5 +198,6 @@ pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportDa
         vehicle_text,
         study,
         sens,
+        grid,
     })
 }

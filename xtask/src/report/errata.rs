@@ -32,6 +32,8 @@ pub fn section(d: &ReportData) -> Section {
     let run = |id: &str| short(d.res(id), || d.failure(id));
     let base = run("baseline");
     let ap = d.alloc_stat("as_published");
+    let symbols = hmauv_alloc::PaperSymbols::from_layout(&d.layout);
+    let wrench_box = hmauv_scenarios::random::WrenchBox::default();
     let ex = d.alloc_stat("exact");
     let pc = d.alloc_stat("paper_corrected");
     let stat = |s: Option<&ResidualStats>| {
@@ -99,9 +101,15 @@ pub fn section(d: &ReportData) -> Section {
             "roll K/w on each side (2K in total); yaw N/2x with equal signs (cancels); pitch arms 2l/l with the wrong sign; heave Z/3 makes pitch; √ of sums of squares of collinear parts; minus signs under √; N/w, M/2x, M/t mixed up; one-argument atan2; (Z − K)/3, (Z − M)/3; stray `)²`".into(),
             "u = B⁻¹τ (exact) or the superposition made consistent (`paper_corrected`, exact for this symmetric layout)".into(),
             format!(
-                "{} random wrenches (seed {}, |F| ≤ 40 N, |M| ≤ 6 N·m): as printed {}; corrected {}; exact {}. Closed loop (`alloc_as_published`): {}; {}",
+                "symbols as the as-printed allocator maps them: w = {} m and x = x_r = x_l = {} m (half the side thrusters' lateral separation), l = t = {} m (the tail's |x|). \
+                 {} random wrenches (seed {}, |F| ≤ {} N, |M| ≤ {} N·m): as printed {}; corrected {}; exact {}. Closed loop (`alloc_as_published`): {}; {}",
+                sig(symbols.w_m, 3),
+                sig(symbols.x_m, 3),
+                sig(symbols.l_m, 3),
                 checks::ALLOC_SAMPLES,
                 checks::ALLOC_SEED,
+                sig(wrench_box.0[0], 3),
+                sig(wrench_box.0[3], 3),
                 stat(ap),
                 stat(pc),
                 stat(ex),

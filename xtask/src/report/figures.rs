@@ -4,19 +4,70 @@
 //! sensitivity.
 
 use super::data::ReportData;
+use super::grid::config_label;
 use super::metrics::{rot_nrmse, trans_rms};
 use super::types::{ReportError, ReportFile};
+use crate::grid::{self, Norm};
 use crate::plots::{
     self, AblationFigure, ActuatorFigure, Bar, DofFigure, HistogramFigure, PlotError,
     SensitivityFigure, TornadoFigure, TrajectoryFigure,
 };
 use crate::study::{CaseResult, Group};
+use crate::thresholds::CLAIM_THRESHOLD;
 
 /// The condition whose one-at-a-time study the figure shows (one panel per
 /// controller); every sweep's is in its `tornado.csv`.
 const TORNADO_CONDITION: &str = "coef_10pct_cgcb_5mm";
 /// Bars per tornado panel.
 const TORNADO_BARS: usize = 10;
+
+/// Claim 3's metric against the window start, one line per configuration
+/// of the grid, one panel per normalisation (range, attitude angle).
+fn grid_figure(d: &ReportData) -> plots::PanelsFigure {
+    let panel = |n: Norm| {
+        let lines = d
+            .grid
+            .iter()
+            .enumerate()
+            .filter_map(|(i, r)| {
+                let (Ok(ws), Some(s)) = (&r.windows, &r.spiral) else {
+                    return None;
+                };
+                let pts = ws
+                    .iter()
+                    .map(|w| (w.start_s, 100.0 * grid::claim3_metric(w, s, n)))
+                    .collect();
+                let width = if r.config.gains == grid::Gains::Tuned {
+                    3
+                } else {
+                    1
+                };
+                Some(plots::Line::new(config_label(r), pts, plots::palette(i)).width(width))
+            })
+            .chain(std::iter::once(plots::Line::new(
+                "the paper's 5 %",
+                vec![
+                    (grid::WINDOW_STARTS_S[0], 100.0 * CLAIM_THRESHOLD),
+                    (
+                        grid::WINDOW_STARTS_S[grid::WINDOW_STARTS_S.len() - 1],
+                        100.0 * CLAIM_THRESHOLD,
+                    ),
+                ],
+                plots::BLACK_LINE,
+            )))
+            .collect();
+        (
+            format!("largest rotational error, {}", n.label()),
+            "window start, s (0: whole run)".to_owned(),
+            "error, %".to_owned(),
+            lines,
+        )
+    };
+    plots::PanelsFigure {
+        title: "Claim 3 over the grid: each configuration's metric against the window start (thick: tuned gains)".into(),
+        panels: vec![panel(Norm::Range), panel(Norm::AttitudeAngle)],
+    }
+}
 use hmauv_model::Dof;
 
 /// Every figure as PNG and SVG files.
@@ -139,6 +190,7 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
             sweeps: hist,
         }),
     )?;
+    push("grid_claim3", plots::render(&grid_figure(d)))?;
     push(
         "robustness_tornado",
         plots::render(&TornadoFigure {

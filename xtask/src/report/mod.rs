@@ -12,6 +12,7 @@ pub mod conditions;
 pub mod data;
 pub mod errata;
 pub mod figures;
+pub mod grid;
 pub mod metrics;
 pub mod robustness;
 pub mod sensitivity;
@@ -33,6 +34,7 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
     files.extend(figures::figures(&data)?);
     progress("tables and REPORT.md");
     let claims = claims::section(&data);
+    let grid = grid::section(&data);
     let errata = errata::section(&data);
     let ablations = ablations::section(&data);
     let steps = steps::section(&data);
@@ -43,6 +45,7 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
         &data,
         &assemble::Parts {
             claims: &claims.markdown,
+            grid: &grid.markdown,
             errata: &errata.markdown,
             ablations: &ablations.markdown,
             steps: &steps.markdown,
@@ -57,6 +60,7 @@ pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, Re
     });
     for (name, s) in [
         ("claims", claims),
+        ("grid", grid),
         ("errata", errata),
         ("ablations", ablations),
         ("steps", steps),

@@ -30,11 +30,22 @@ pub fn section(d: &ReportData) -> Section {
     let _ = write!(
         md,
         "### Sensitivity\n\n\
-         The baseline spiral (`{}`, PID, exact allocation, dynamic actuators) with one thing changed: the PID's pole-placement bandwidth ω_n \
-         (ζ = 1, integral pole at −ω_n/5; baseline 2 rad/s), or every thruster's thrust limit scaled from the nominal ±{nominal} N \
-         (the plant's actuators saturate at the scaled limit; the allocator keeps the nominal layout, as in the sweeps). Errors after the 10 s transient.\n\n\
+         The baseline spiral (`{}`, gains {}) with one thing changed: the PID's pole-placement bandwidth ω_n \
+         (ζ = {}, integral pole at −ω_n/{}), or every thruster's thrust limit scaled from the nominal ±{} N \
+         (the plant's actuators saturate at the scaled limit; the allocator keeps the nominal layout, as in the sweeps). Errors after the {} s transient.\n\n\
          | parameter | value | rot. NRMSE max | trans. RMS max | claim 3 (< {}) |\n|---|---|---|---|---|\n",
         robustness::SENS_BASE,
+        d.run("baseline")
+            .and_then(|r| r.scenario.as_ref())
+            .and_then(super::conditions::gains_text)
+            .unwrap_or_else(|| "none".into()),
+        sig(robustness::SENS_ZETA, 3),
+        sig(robustness::SENS_INTEGRAL_RATIO, 3),
+        sig(nominal, 3),
+        d.res("baseline").map_or_else(
+            || "scenario's".to_owned(),
+            |r| sig(r.metrics.transient_s, 3)
+        ),
         pct(thr)
     );
     for p in &d.sens {
@@ -121,10 +132,44 @@ pub fn section(d: &ReportData) -> Section {
         };
         let _ = writeln!(md, "- **{what}**: {txt}.");
     }
-    md.push_str(
-        "\nThe curves are not monotonic: as in the ablations, the violent start from rest decides the t ≥ 10 s numbers, \
-         and a small change (ω_n, a thrust limit that clips the first seconds) can move them several times over; \
-         the crossings above are those of this grid, not smooth thresholds.\n",
+    let shape = |kind: SensKind| {
+        let v: Vec<f64> = d
+            .sens
+            .iter()
+            .filter(|p| p.kind == kind)
+            .map(|p| p.outcome.as_ref().map_or(f64::NAN, |o| o.0))
+            .collect();
+        let up = v.windows(2).all(|w| w[1] >= w[0]);
+        let down = v.windows(2).all(|w| w[1] <= w[0]);
+        if up || down {
+            "monotonic"
+        } else {
+            "not monotonic"
+        }
+    };
+    let baseline_settling = d
+        .grid
+        .iter()
+        .find(|r| {
+            r.config.start == crate::grid::Start::AtRest
+                && r.config.gains == crate::grid::Gains::PolePlacement
+                && r.spiral.is_some_and(|s| {
+                    d.res("baseline").is_some()
+                        && (s.omega_rad_s - std::f64::consts::PI / 10.0).abs() < 1e-12
+                })
+        })
+        .map(|r| {
+            r.settling_s.map_or("never settles".to_owned(), |t| {
+                format!("settles at {} s", sig(t, 3))
+            })
+        })
+        .unwrap_or_else(|| "has no grid run".to_owned());
+    let _ = writeln!(
+        md,
+        "\nAlong ω_n the rotational NRMSE is {}, along the thrust limit {}; the crossings above are between these points, not smooth thresholds. \
+         The baseline configuration (ω = π/10, from rest, pole placement) {baseline_settling} (settling band as in the grid subsection of section 1).",
+        shape(SensKind::Bandwidth),
+        shape(SensKind::ThrustLimit)
     );
     md.push_str("\n![sensitivity](figures/sensitivity.png)\n\nValues: `robustness.csv`, `attribution.csv`, `sensitivity.csv`; per run: `robustness/<sweep>/runs.csv`, `tornado.csv`.\n");
     Section {

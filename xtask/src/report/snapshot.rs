@@ -79,6 +79,41 @@ pub fn snapshot(d: &ReportData) -> String {
             snap(m.translational_rms_percentiles_m[1], 3)
         );
     }
+    let _ = writeln!(s, "\n## verdict grid: claim holds/points");
+    for (name, t) in [
+        ("claim2", crate::grid::claim2(&d.grid)),
+        ("claim3", crate::grid::claim3(&d.grid)),
+        ("claim4", crate::grid::claim4(&d.grid)),
+    ] {
+        let _ = writeln!(s, "{name} {}/{}", t.holds, t.points);
+    }
+    let _ = writeln!(
+        s,
+        "\n## verdict grid runs: config whole_rot_range rot_range_10s settling_s"
+    );
+    for r in &d.grid {
+        let label = super::grid::config_label(r);
+        match (&r.windows, &r.spiral) {
+            (Ok(ws), Some(sp)) => {
+                let m = |k: usize| {
+                    snap(
+                        crate::grid::claim3_metric(&ws[k], sp, crate::grid::Norm::Range),
+                        3,
+                    )
+                };
+                let _ = writeln!(
+                    s,
+                    "{label}: {} {} {}",
+                    m(0),
+                    m(2),
+                    r.settling_s.map_or("never".to_owned(), |t| snap(t, 3))
+                );
+            }
+            _ => {
+                let _ = writeln!(s, "{label}: failed");
+            }
+        }
+    }
     let _ = writeln!(s, "\n## sensitivity: parameter value rot trans");
     for p in &d.sens {
         match &p.outcome {

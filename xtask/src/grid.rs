@@ -1,0 +1,470 @@
+//! The report's own choices as stated axes: claims 2–4 evaluated on every
+//! point of a grid of configurations (ω, start, gains; one closed-loop run
+//! each) × metric windows (whole run and later starts) × normalisations.
+//! A claim *holds* where the whole grid agrees that it holds, *fails* where
+//! the whole grid agrees that it fails, and is *inconclusive* otherwise.
+//! Computation only; the report formats.
+//!
+//! Normalisations of the rotational error (claim 3), each compared with the
+//! paper's 5 %:
+//! * range: RMS(e)/(max η_d − min η_d) over the window (the runner's);
+//! * amplitude: RMS(e)/S with S a scale that does not grow with the run —
+//!   the peak-to-peak 2A of a sinusoidal reference, and the change over one
+//!   period 2π/ω of the spiral for a ramp (ψ_d = r_ψ t: S = 2π r_ψ/ω);
+//! * RMS of the reference: RMS(e)/RMS(η_d) over the window;
+//! * attitude angle: RMS of the geodesic angle between desired and actual
+//!   attitude over π, the largest possible attitude error (5 % = 9°).
+
+use std::path::Path;
+
+use hmauv_control::Measurement;
+use hmauv_model::{BodyVelocity, Dof, PerDof};
+use hmauv_scenarios::config::InitialCondition;
+use hmauv_scenarios::metrics::{MetricsAccumulator, attitude_error_angle};
+use hmauv_scenarios::trajectory::{LogSpiral, TrajectorySpec};
+use hmauv_scenarios::{DofMetrics, LogRow, Metrics, RunError, Scenario, ScenarioError, Setup};
+use rayon::prelude::*;
+
+use crate::thresholds::{CLAIM_THRESHOLD, SETTLING_BAND_M, SETTLING_BAND_RAD, ZERO_DEVIATION_M};
+
+/// Window starts of the grid, s (0: the whole run).
+pub const WINDOW_STARTS_S: [f64; 5] = [0.0, 5.0, 10.0, 15.0, 20.0];
+
+/// The spiral's ω values of the grid (the printed ω is garbled between
+/// these two), rad/s.
+pub const OMEGAS_RAD_S: [f64; 2] = [std::f64::consts::PI / 16.0, std::f64::consts::PI / 10.0];
+
+/// How a run starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// At rest at η_d(0) (the paper's).
+    AtRest,
+    /// On the trajectory: ν(0) from η̇_d(0).
+    OnTrajectory,
+}
+
+impl Start {
+    /// Every start of the grid.
+    pub const ALL: [Start; 2] = [Start::AtRest, Start::OnTrajectory];
+
+    /// Label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Start::AtRest => "at rest",
+            Start::OnTrajectory => "on the trajectory",
+        }
+    }
+
+    fn initial(self) -> InitialCondition {
+        match self {
+            Start::AtRest => InitialCondition::AtRest,
+            Start::OnTrajectory => InitialCondition::OnTrajectory,
+        }
+    }
+}
+
+/// Which gains the PID flies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Gains {
+    /// Pole placement on the nominal model (`scenarios/spiral.toml`).
+    PolePlacement,
+    /// Nelder–Mead-tuned (`scenarios/spiral_tuned.toml`).
+    Tuned,
+}
+
+impl Gains {
+    /// Every gain set of the grid.
+    pub const ALL: [Gains; 2] = [Gains::PolePlacement, Gains::Tuned];
+
+    /// Label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Gains::PolePlacement => "pole placement",
+            Gains::Tuned => "tuned",
+        }
+    }
+
+    /// The base scenario.
+    pub fn scenario(self) -> &'static str {
+        match self {
+            Gains::PolePlacement => "scenarios/spiral.toml",
+            Gains::Tuned => "scenarios/spiral_tuned.toml",
+        }
+    }
+}
+
+/// A normalisation of the rotational error (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Norm {
+    /// By the range of η_d over the window.
+    Range,
+    /// By a scale that does not grow with the run.
+    Amplitude,
+    /// By the RMS of η_d over the window.
+    ReferenceRms,
+    /// The geodesic attitude angle over π.
+    AttitudeAngle,
+}
+
+impl Norm {
+    /// Every normalisation of the grid.
+    pub const ALL: [Norm; 4] = [
+        Norm::Range,
+        Norm::Amplitude,
+        Norm::ReferenceRms,
+        Norm::AttitudeAngle,
+    ];
+
+    /// Label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Norm::Range => "by range",
+            Norm::Amplitude => "by amplitude",
+            Norm::ReferenceRms => "by RMS of η_d",
+            Norm::AttitudeAngle => "attitude angle / π",
+        }
+    }
+}
+
+/// One configuration: one closed-loop run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Config {
+    /// The spiral's ω, rad/s.
+    pub omega_rad_s: f64,
+    /// How it starts.
+    pub start: Start,
+    /// The PID's gains.
+    pub gains: Gains,
+}
+
+/// Every configuration, ω outermost.
+pub fn configs() -> Vec<Config> {
+    let mut v = Vec::new();
+    for &omega_rad_s in &OMEGAS_RAD_S {
+        for start in Start::ALL {
+            for gains in Gains::ALL {
+                v.push(Config {
+                    omega_rad_s,
+                    start,
+                    gains,
+                });
+            }
+        }
+    }
+    v
+}
+
+/// Why a configuration gave no numbers.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GridError {
+    /// The base scenario could not be loaded or set up.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The base scenario does not fly the Eq. 22 spiral.
+    #[error("{0}: the trajectory is not the log spiral")]
+    NotSpiral(&'static str),
+    /// The run stopped.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// The metrics of one window of one run.
+#[derive(Debug, Clone)]
+pub struct Window {
+    /// Window start, s.
+    pub start_s: f64,
+    /// Per-DOF and attitude-angle metrics over t ≥ start.
+    pub metrics: Metrics,
+}
+
+/// What one configuration gave.
+#[derive(Debug, Clone)]
+pub struct ConfigRun {
+    /// The configuration.
+    pub config: Config,
+    /// Its spiral (for the amplitude scales).
+    pub spiral: Option<LogSpiral>,
+    /// The metrics of each window ([`WINDOW_STARTS_S`] order), or why
+    /// the run failed.
+    pub windows: Result<Vec<Window>, GridError>,
+    /// The settling time: the first time after which every position error
+    /// stays within [`SETTLING_BAND_M`] and the attitude angle within
+    /// [`SETTLING_BAND_RAD`] to the end; `None` when it never settles.
+    pub settling_s: Option<f64>,
+}
+
+fn spiral_scenario(c: &Config, root: &Path) -> Result<(Scenario, LogSpiral), GridError> {
+    let file = c.gains.scenario();
+    let mut sc = Scenario::load(&root.join(file))?;
+    let Some(TrajectorySpec::LogSpiral(mut s)) = sc.spec.trajectory else {
+        return Err(GridError::NotSpiral(file));
+    };
+    s.omega_rad_s = c.omega_rad_s;
+    sc.spec.trajectory = Some(TrajectorySpec::LogSpiral(s));
+    sc.spec.simulation.initial = c.start.initial();
+    Ok((sc, s))
+}
+
+/// The attitude angle of a logged row (desired vs actual).
+fn row_angle(r: &LogRow) -> f64 {
+    let actual = Measurement::from_euler(r.eta, BodyVelocity::zeros());
+    attitude_error_angle(&r.eta_d.attitude(), actual.attitude())
+}
+
+/// The window metrics of a log: the scenarios crate's accumulator, the
+/// window start as its transient.
+fn windows(log: &[LogRow], period_s: f64) -> Vec<Window> {
+    WINDOW_STARTS_S
+        .iter()
+        .map(|&start_s| {
+            let mut acc = MetricsAccumulator::new(period_s, start_s);
+            for r in log {
+                acc.push(r.t_s, &r.eta_d, &r.eta, row_angle(r));
+            }
+            Window {
+                start_s,
+                metrics: acc.finish(),
+            }
+        })
+        .collect()
+}
+
+/// The settling time of a log (see [`ConfigRun::settling_s`]).
+pub fn settling_time(log: &[LogRow]) -> Option<f64> {
+    let inside = |r: &LogRow| {
+        let e = MetricsAccumulator::pose_error(&r.eta_d, &r.eta);
+        Dof::TRANSLATIONAL
+            .iter()
+            .all(|&d| e[d].abs() <= SETTLING_BAND_M)
+            && row_angle(r) <= SETTLING_BAND_RAD
+    };
+    match log.iter().rposition(|r| !inside(r)) {
+        None => log.first().map(|r| r.t_s),
+        Some(k) => log.get(k + 1).map(|r| r.t_s),
+    }
+}
+
+fn run_config(root: &Path, c: Config) -> ConfigRun {
+    let mut spiral = None;
+    let mut settling_s = None;
+    let windows = spiral_scenario(&c, root).and_then(|(sc, s)| {
+        spiral = Some(s);
+        let setup = Setup::from_scenario(&sc)?;
+        let mut log = Vec::new();
+        hmauv_scenarios::run(&setup, Some(&mut log))?;
+        settling_s = settling_time(&log);
+        Ok(windows(&log, sc.spec.simulation.control_period_s))
+    });
+    ConfigRun {
+        config: c,
+        spiral,
+        windows,
+        settling_s,
+    }
+}
+
+/// Runs every configuration (in parallel, fixed order).
+pub fn run_grid(root: &Path) -> Vec<ConfigRun> {
+    configs().par_iter().map(|&c| run_config(root, c)).collect()
+}
+
+/// The scale of a rotational DOF that does not grow with the run (module
+/// docs): 2A for φ and θ, 2π r_ψ/ω for ψ.
+pub fn amplitude_scale(s: &LogSpiral, d: Dof) -> f64 {
+    match d {
+        Dof::Roll => 2.0 * s.roll_amplitude_rad.abs(),
+        Dof::Pitch => 2.0 * s.pitch_amplitude_rad.abs(),
+        _ => std::f64::consts::TAU * s.yaw_rate_rad_s.abs() / s.omega_rad_s.abs(),
+    }
+}
+
+fn per_rot(w: &PerDof<DofMetrics>, f: impl Fn(Dof, &DofMetrics) -> f64) -> [f64; 3] {
+    Dof::ROTATIONAL.map(|d| f(d, &w[d]))
+}
+
+/// Per rotational DOF φ, θ, ψ, the normalised error (NaN for the attitude
+/// angle, which has no DOF).
+pub fn rot_normalised(w: &Window, s: &LogSpiral, n: Norm) -> [f64; 3] {
+    let a = &w.metrics.after_transient;
+    match n {
+        Norm::Range => per_rot(a, |_, m| m.nrmse_range),
+        Norm::Amplitude => per_rot(a, |d, m| m.rms / amplitude_scale(s, d)),
+        Norm::ReferenceRms => per_rot(a, |_, m| m.nrmse_rms),
+        Norm::AttitudeAngle => [f64::NAN; 3],
+    }
+}
+
+/// Claim 3's metric at a window and normalisation: the largest normalised
+/// rotational error (the attitude angle's RMS over π).
+pub fn claim3_metric(w: &Window, s: &LogSpiral, n: Norm) -> f64 {
+    match n {
+        Norm::AttitudeAngle => w.metrics.attitude_angle_after_transient.rms / std::f64::consts::PI,
+        _ => rot_normalised(w, s, n).into_iter().fold(f64::NAN, f64::max),
+    }
+}
+
+/// Claim 2's metric at a window: the largest translational RMS, m.
+pub fn claim2_metric(w: &Window) -> f64 {
+    hmauv_scenarios::metrics::translational_rms_max_m(&w.metrics.after_transient)
+}
+
+/// Claim 4 at a window: is θ's error the largest of φ, θ, ψ — in absolute
+/// RMS (`None`) or under a per-DOF normalisation?
+pub fn claim4_holds(w: &Window, s: &LogSpiral, n: Option<Norm>) -> bool {
+    let v = match n {
+        None => per_rot(&w.metrics.after_transient, |_, m| m.rms),
+        Some(n) => rot_normalised(w, s, n),
+    };
+    v[1] >= v[0] && v[1] >= v[2]
+}
+
+/// A claim's standing over the grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Tally {
+    /// Grid points where it holds.
+    pub holds: usize,
+    /// Grid points evaluated (a failed run counts as not holding at each of
+    /// its points).
+    pub points: usize,
+}
+
+/// The verdict rule (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Holds at every grid point.
+    Holds,
+    /// Fails at every grid point.
+    Fails,
+    /// Holds at some points only.
+    Inconclusive,
+}
+
+impl Tally {
+    /// The verdict of the whole grid.
+    pub fn verdict(&self) -> Verdict {
+        match self.holds {
+            0 => Verdict::Fails,
+            h if h == self.points => Verdict::Holds,
+            _ => Verdict::Inconclusive,
+        }
+    }
+
+    /// The fraction of points where the claim holds.
+    pub fn fraction(&self) -> f64 {
+        self.holds as f64 / self.points as f64
+    }
+}
+
+/// Counts the grid points (configuration × window × `variants`) where
+/// `holds` is true; a failed run's points count as not holding.
+pub fn tally<V: Copy>(
+    runs: &[ConfigRun],
+    variants: &[V],
+    holds: impl Fn(&Window, &LogSpiral, V) -> bool,
+) -> Tally {
+    let mut t = Tally {
+        holds: 0,
+        points: 0,
+    };
+    for r in runs {
+        for k in 0..WINDOW_STARTS_S.len() {
+            for &v in variants {
+                t.points += 1;
+                if let (Ok(ws), Some(s)) = (&r.windows, &r.spiral)
+                    && holds(&ws[k], s, v)
+                {
+                    t.holds += 1;
+                }
+            }
+        }
+    }
+    t
+}
+
+/// Claim 2 over the grid (the normalisation does not apply).
+pub fn claim2(runs: &[ConfigRun]) -> Tally {
+    tally(runs, &[()], |w, _, ()| claim2_metric(w) < ZERO_DEVIATION_M)
+}
+
+/// Claim 3 over the grid.
+pub fn claim3(runs: &[ConfigRun]) -> Tally {
+    tally(runs, &Norm::ALL, |w, s, n| {
+        claim3_metric(w, s, n) < CLAIM_THRESHOLD
+    })
+}
+
+/// Claim 4 over the grid (absolute RMS and the three per-DOF
+/// normalisations).
+pub fn claim4(runs: &[ConfigRun]) -> Tally {
+    let variants = [
+        None,
+        Some(Norm::Range),
+        Some(Norm::Amplitude),
+        Some(Norm::ReferenceRms),
+    ];
+    tally(runs, &variants, claim4_holds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmauv_model::{BodyWrench, NedPose};
+
+    fn row(t: f64, x_err: f64, roll_err: f64) -> LogRow {
+        let mut eta = NedPose(nalgebra::Vector6::zeros());
+        eta.0[0] = x_err;
+        eta.0[3] = roll_err;
+        LogRow {
+            t_s: t,
+            eta,
+            eta_d: NedPose(nalgebra::Vector6::zeros()),
+            nu: BodyVelocity::zeros(),
+            tau_cmd: BodyWrench::zeros(),
+            tau_applied: BodyWrench::zeros(),
+            actuators: Default::default(),
+        }
+    }
+
+    /// Settling time by hand: out of band at t = 0 and 1, inside from 2 on
+    /// → 2; out at the last sample → never; always inside → the first
+    /// sample's time.
+    #[test]
+    fn val_settling_time_hand() {
+        let big = 2.0 * SETTLING_BAND_M;
+        let small = 0.5 * SETTLING_BAND_M;
+        let log = [
+            row(0.0, big, 0.0),
+            row(1.0, 0.0, 1.0),
+            row(2.0, small, 0.0),
+            row(3.0, 0.0, 0.0),
+        ];
+        assert_eq!(settling_time(&log), Some(2.0));
+        let tail = [row(0.0, 0.0, 0.0), row(1.0, big, 0.0)];
+        assert_eq!(settling_time(&tail), None);
+        assert_eq!(settling_time(&[row(0.5, 0.0, 0.0)]), Some(0.5));
+    }
+
+    /// The ramp's scale is its change over one spiral period: ψ_d = 0.25 t
+    /// at ω = π/10 changes by 0.25 · 20 = 5 rad per period; φ's is 2π.
+    #[test]
+    fn val_amplitude_scales_hand() {
+        let s = LogSpiral::paper(std::f64::consts::PI / 10.0);
+        approx::assert_relative_eq!(amplitude_scale(&s, Dof::Yaw), 5.0, max_relative = 1e-12);
+        approx::assert_relative_eq!(
+            amplitude_scale(&s, Dof::Roll),
+            std::f64::consts::TAU,
+            max_relative = 1e-12
+        );
+    }
+
+    /// The verdict rule: all points hold → holds, none → fails, else
+    /// inconclusive.
+    #[test]
+    fn val_verdict_rule() {
+        let t = |holds| Tally { holds, points: 4 };
+        assert_eq!(t(4).verdict(), Verdict::Holds);
+        assert_eq!(t(0).verdict(), Verdict::Fails);
+        assert_eq!(t(1).verdict(), Verdict::Inconclusive);
+        approx::assert_relative_eq!(t(1).fraction(), 0.25);
+    }
+}
