@@ -154,10 +154,31 @@ pub const ALLOC_SEED: u64 = 5;
 /// Wrenches drawn.
 pub const ALLOC_SAMPLES: usize = 20_000;
 
-/// Residual statistics of every allocator over the default wrench box.
+/// The box of wrenches the allocation statistics draw from, sized to the
+/// vehicle: forces up to one thruster's largest thrust, moments up to that
+/// thrust on the side thrusters' roll arm (half their lateral separation).
+pub fn alloc_box(layout: &ThrusterLayout) -> WrenchBox {
+    let t = layout.thrusters();
+    let thrust = t
+        .iter()
+        .map(|s| s.thrust_max_n.max(-s.thrust_min_n))
+        .fold(0.0, f64::max);
+    let arm = 0.5 * (t[0].position_m[1] - t[1].position_m[1]).abs();
+    WrenchBox([
+        thrust,
+        thrust,
+        thrust,
+        thrust * arm,
+        thrust * arm,
+        thrust * arm,
+    ])
+}
+
+/// Residual statistics of every allocator over [`alloc_box`].
 pub fn alloc_stats(
     layout: &ThrusterLayout,
 ) -> Result<Vec<(&'static str, ResidualStats)>, CheckError> {
+    let wrenches = alloc_box(layout);
     let mut out = Vec::new();
     let mut list: Vec<(&'static str, Box<dyn Allocator>)> = vec![
         ("as_published", Box::new(AsPublished::new(layout.clone())?)),
@@ -180,10 +201,7 @@ pub fn alloc_stats(
         ),
     ];
     for (name, a) in list.iter_mut() {
-        let s = residual_stats(
-            a.as_mut(),
-            WrenchBox::default().samples(ALLOC_SEED, ALLOC_SAMPLES),
-        )?;
+        let s = residual_stats(a.as_mut(), wrenches.samples(ALLOC_SEED, ALLOC_SAMPLES))?;
         out.push((*name, s));
     }
     Ok(out)

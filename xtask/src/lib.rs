@@ -59,6 +59,15 @@ pub fn generate(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report,
     report::build(root, progress)
 }
 
+/// [`generate`], reading the committed robustness study as `study` says.
+pub fn generate_with(
+    root: &Path,
+    progress: &(dyn Fn(&str) + Sync),
+    study: report::StudyMode,
+) -> Result<Report, ReportError> {
+    report::build_with(root, progress, study)
+}
+
 /// Workspace root (the parent of this crate's manifest folder).
 pub fn workspace_root() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

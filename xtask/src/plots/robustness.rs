@@ -104,7 +104,7 @@ impl Figure for HistogramFigure<'_> {
                 (FONT, 18),
             )
             .map_err(e)?;
-        let rows = self.sweeps.len().div_ceil(self.columns.max(1));
+        let rows = self.sweeps.len().div_ceil(self.columns.max(1)).max(1);
         let parts = area.split_evenly((rows, self.columns.max(1)));
         for (p, s) in parts.iter().zip(&self.sweeps) {
             histogram_panel(p, s)?;

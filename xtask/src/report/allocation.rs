@@ -18,10 +18,13 @@ pub fn section(d: &ReportData) -> Section {
 
 /// The residuals' table (REPORT.md, under the errata).
 fn table(d: &ReportData) -> String {
+    let wrench_box = checks::alloc_box(&d.layout);
     let mut md = format!(
-        "{} wrenches drawn uniformly from |X|, |Y|, |Z| ≤ 40 N, |K|, |M|, |N| ≤ 6 N·m (ChaCha8 stream 0 of seed {}), tilts starting at 0; residual ‖B u − τ‖/‖τ‖ over the non-NaN results (`hmauv_alloc::residual_stats`).\n\n\
+        "{} wrenches drawn uniformly from |X|, |Y|, |Z| ≤ {} N, |K|, |M|, |N| ≤ {} N·m (one thruster's largest thrust, and that thrust on the side thrusters' roll arm; ChaCha8 stream 0 of seed {}), tilts starting at 0; residual ‖B u − τ‖/‖τ‖ over the non-NaN results (`hmauv_alloc::residual_stats`).\n\n\
          | allocator | NaN | NaN rate | residual mean | median | p95 | max |\n|---|---|---|---|---|---|---|\n",
         checks::ALLOC_SAMPLES,
+        sig(wrench_box.0[0], 3),
+        sig(wrench_box.0[3], 3),
         checks::ALLOC_SEED
     );
     for (n, s) in &d.alloc {

@@ -93,7 +93,11 @@ impl ReportData {
 
 /// Runs everything the report needs. `progress` receives a line per stage
 /// and per run.
-pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportData, ReportError> {
+pub fn collect(
+    root: &Path,
+    progress: &(dyn Fn(&str) + Sync),
+    mode: super::StudyMode,
+) -> Result<ReportData, ReportError> {
     let vpath = root.join(VEHICLE);
     let vehicle_text =
         std::fs::read_to_string(&vpath).map_err(|source| ReportError::ReadVehicle {
@@ -165,7 +169,10 @@ pub fn collect(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<ReportDa
                 study::SPOT_CHECK_RUNS,
                 robustness::BANDWIDTHS.len() + robustness::THRUST_SCALES.len()
             ));
-            let sweeps = study::load_study(root);
+            let sweeps = match mode {
+                super::StudyMode::Load => study::load_study(root),
+                super::StudyMode::Omit => Ok(Vec::new()),
+            };
             if let Ok(cases) = &sweeps {
                 for s in cases {
                     progress(&format!(

@@ -33,7 +33,7 @@ pub fn section(d: &ReportData) -> Section {
     let base = run("baseline");
     let ap = d.alloc_stat("as_published");
     let symbols = hmauv_alloc::PaperSymbols::from_layout(&d.layout);
-    let wrench_box = hmauv_scenarios::random::WrenchBox::default();
+    let wrench_box = checks::alloc_box(&d.layout);
     let ex = d.alloc_stat("exact");
     let pc = d.alloc_stat("paper_corrected");
     let stat = |s: Option<&ResidualStats>| {

@@ -26,9 +26,28 @@ use std::path::Path;
 pub use data::ReportData;
 pub use types::{REPORT_COMMAND, Report, ReportError, ReportFile, Section};
 
+/// What the report reads of the committed robustness study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StudyMode {
+    /// Read it and spot-check it (the report).
+    Load,
+    /// Leave it out (the robustness section says so): for a report of
+    /// changed inputs, whose study would be stale by construction.
+    Omit,
+}
+
 /// Runs everything and assembles the files.
 pub fn build(root: &Path, progress: &(dyn Fn(&str) + Sync)) -> Result<Report, ReportError> {
-    let data = data::collect(root, progress)?;
+    build_with(root, progress, StudyMode::Load)
+}
+
+/// [`build`], reading the robustness study as `study` says.
+pub fn build_with(
+    root: &Path,
+    progress: &(dyn Fn(&str) + Sync),
+    study: StudyMode,
+) -> Result<Report, ReportError> {
+    let data = data::collect(root, progress, study)?;
     let mut files = Vec::new();
     progress("figures");
     files.extend(figures::figures(&data)?);

@@ -348,6 +348,19 @@ pub fn section(d: &ReportData) -> (Section, Section) {
     );
     let mut attr_csv =
         csv_line(&["sweep", "quantity", "spearman_rho", "ci95_lo", "ci95_hi"].map(String::from));
+    if d.study.is_empty() {
+        md.push_str("### Monte Carlo study\n\nNot part of this report: it was generated without the committed robustness study.\n\n");
+        let attr_csv = csv_line(
+            &["sweep", "quantity", "spearman_rho", "ci95_lo", "ci95_hi"].map(String::from),
+        );
+        return (
+            Section { markdown: md, csv },
+            Section {
+                markdown: String::new(),
+                csv: attr_csv,
+            },
+        );
+    }
     intro(d, &mut md);
     pass_table(d, &mut md, &mut csv);
     comparison(d, &mut md);
