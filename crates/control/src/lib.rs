@@ -19,17 +19,25 @@
 //! * [`feedforward`]: [`PidFeedforward`] and the kinematic terms J̇(η,ν)ν.
 //! * [`sliding`]: [`SlidingMode`], [`SlidingModeGains`].
 //! * [`nelder_mead`]: [`NelderMead`] and [`tune_pid`].
+//! * [`nmpc`]: [`Nmpc`], the nonlinear model-predictive controller that
+//!   plans thruster commands (not a wrench) over a horizon, with
+//!   [`ReferencePreview`] for the reference ahead.
 
 pub mod feedforward;
 pub mod gains;
 pub mod model_terms;
 pub mod nelder_mead;
+pub mod nmpc;
 pub mod pid;
 pub mod sliding;
 
 pub use feedforward::PidFeedforward;
 pub use gains::{DesignError, GainsError, GainsFile, PidGains, PoleDesign};
 pub use nelder_mead::{Bound, NelderMead, NelderMeadError, OptimResult, TuneResult, tune_pid};
+pub use nmpc::{
+    Nmpc, NmpcConfig, NmpcError, ReferencePreview, SolveLog, ThrusterCommand, ThrusterLimits,
+    ThrusterModel, ThrusterState,
+};
 pub use pid::{AntiWindup, DerivativeForm, Pid, PidConfig, PidLaw, PoseErrorIntegral};
 pub use sliding::{SlidingMode, SlidingModeGains};
 
@@ -160,6 +168,15 @@ pub enum ControlError {
         index: usize,
         /// The offending value.
         value: f64,
+    },
+    /// The NMPC's solver failed (a prediction that cannot be evaluated,
+    /// or a non-finite iterate).
+    #[error("control at t = {t_s} s: nmpc solver: {reason}")]
+    Solver {
+        /// Time of the call, s.
+        t_s: f64,
+        /// What failed.
+        reason: &'static str,
     },
     /// The control period is not finite and positive.
     #[error("control at t = {t_s} s: control period dt_s = {dt_s} s must be finite and > 0")]

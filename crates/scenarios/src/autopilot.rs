@@ -3,12 +3,13 @@
 //! "allocation"). The plant they drive is [`crate::plant::Plant`].
 
 use hmauv_alloc::{
-    AllocError, Allocator, AsPublished, BoxedAllocator, Constrained, Demand, Exact, NanPolicy,
-    PaperCorrected, ThrusterLayout,
+    ActuatorCommand, ActuatorState, AllocError, Allocator, AsPublished, BoxedAllocator,
+    Constrained, Demand, Exact, NanPolicy, PaperCorrected, ThrusterLayout,
 };
 use hmauv_control::{
-    AntiWindup, ControlError, Controller, DerivativeForm, Measurement, Pid, PidConfig,
-    PidFeedforward, PidGains, PidLaw, Reference, SlidingMode,
+    AntiWindup, ControlError, Controller, DerivativeForm, Measurement, Nmpc, NmpcError, Pid,
+    PidConfig, PidFeedforward, PidGains, PidLaw, Reference, ReferencePreview, SlidingMode,
+    SolveLog, ThrusterLimits, ThrusterModel, ThrusterState,
 };
 use hmauv_model::BodyWrench;
 use nalgebra::Vector6;
@@ -26,6 +27,8 @@ pub enum ControllerBox {
     PidFeedforward(PidFeedforward),
     /// Sliding mode.
     SlidingMode(SlidingMode),
+    /// Nonlinear MPC: commands the thrusters directly.
+    Nmpc(Box<Nmpc>),
 }
 
 impl ControllerBox {
@@ -36,24 +39,50 @@ impl ControllerBox {
             ControllerBox::Pid(c) => c.reset(),
             ControllerBox::PidFeedforward(c) => c.reset(),
             ControllerBox::SlidingMode(c) => c.reset(),
+            ControllerBox::Nmpc(c) => c.reset(),
         }
     }
 
-    /// The demand on the thrusters for the period starting at `t_s`.
+    /// The solver's statistics, for a controller that solves an
+    /// optimisation problem each period (the NMPC).
+    pub fn solve_log(&self) -> Option<&SolveLog> {
+        match self {
+            ControllerBox::Nmpc(c) => Some(c.solve_log()),
+            _ => None,
+        }
+    }
+
+    /// The demand on the thrusters for the period starting at `t_s`:
+    /// `reference` is the reference now, `preview` the reference ahead
+    /// (for the NMPC), `thrusters` the thrusters' state now.
     #[inline]
     pub fn update(
         &mut self,
         t_s: f64,
         dt_s: f64,
         reference: &Reference,
+        preview: &dyn ReferencePreview,
         measured: &Measurement,
+        thrusters: &ActuatorState,
     ) -> Result<Demand, ControlError> {
         let tau = match self {
+            ControllerBox::Nmpc(c) => {
+                let state = ThrusterState {
+                    thrust_n: thrusters.thrust_n,
+                    tilt_rad: thrusters.tilt_rad,
+                };
+                let cmd = c.plan(t_s, dt_s, preview, measured, &state)?;
+                return Ok(Demand::Commands(ActuatorCommand {
+                    thrust_n: cmd.thrust_n,
+                    tilt_rad: cmd.tilt_rad,
+                }));
+            }
             ControllerBox::None(ol) => BodyWrench(Vector6::from_column_slice(&ol.wrench_at(t_s))),
             ControllerBox::Pid(c) => c.update(t_s, dt_s, reference, measured)?,
             ControllerBox::PidFeedforward(c) => c.update(t_s, dt_s, reference, measured)?,
             ControllerBox::SlidingMode(c) => c.update(t_s, dt_s, reference, measured)?,
         };
+        let _ = (preview, thrusters);
         Ok(Demand::Wrench(tau))
     }
 }
@@ -127,6 +156,27 @@ pub fn make_allocator(
             layout.clone(),
             control_period_s,
         )?)),
+    })
+}
+
+/// The NMPC's thruster model from a layout: its B and each thruster's
+/// limits and dynamics. Refuses a servo with a limited tilt range (the
+/// prediction's tilt is continuous).
+pub fn nmpc_thruster_model(layout: &ThrusterLayout) -> Result<ThrusterModel, NmpcError> {
+    let specs = layout.thrusters();
+    if specs.iter().any(|s| !s.is_continuous()) {
+        return Err(NmpcError::Unsupported(
+            "a thruster with a limited tilt range (tilt_range_rad): the prediction needs continuous servos",
+        ));
+    }
+    Ok(ThrusterModel {
+        configuration: *layout.matrix().b(),
+        thrusters: specs.map(|s| ThrusterLimits {
+            thrust_min_n: s.thrust_min_n,
+            thrust_max_n: s.thrust_max_n,
+            tilt_rate_max_rad_s: s.tilt_rate_max_rad_s,
+            thrust_time_constant_s: s.thrust_time_constant_s,
+        }),
     })
 }
 

@@ -29,7 +29,7 @@ use crate::autopilot::ControllerBox;
 use crate::config::{InitialCondition, SimulationSpec};
 use crate::current::CurrentProcess;
 use crate::metrics::{MetricsAccumulator, attitude_error_angle};
-use crate::record::{LogRow, RunError, RunResult};
+use crate::record::{LogRow, RunError, RunResult, SolveTimes, SolverStats};
 use crate::setup::Setup;
 use crate::trajectory::{Trajectory, TrajectorySpec};
 
@@ -238,9 +238,15 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let meas = R::measure(&self.x);
         let angle = attitude_error_angle(&reference.eta_d.attitude(), meas.attitude());
         self.metrics.push(t, &reference.eta_d, meas.eta(), angle);
-        let demand = self
-            .controller
-            .update(t, self.period_s, &reference, &meas)?;
+        let (_, thrusters_now) = self.applied();
+        let demand = self.controller.update(
+            t,
+            self.period_s,
+            &reference,
+            self.trajectory,
+            &meas,
+            &thrusters_now,
+        )?;
         let tau_cmd = self.command(&demand, t)?;
         let (tau_now, actuators) = self.applied();
         let tau_mean = self.integrate(&reference)?;
@@ -389,7 +395,16 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             Stage::Thrusters(th) => (th.nan_periods(), th.limited_periods()),
         };
         let t = self.tally;
+        let (solver, solve_time) = match self.controller.solve_log() {
+            Some(log) => (
+                Some(SolverStats::from_log(log)),
+                Some(SolveTimes::from_log(log)),
+            ),
+            None => (None, None),
+        };
         RunResult {
+            solver,
+            solve_time,
             metrics: self.metrics.finish(),
             alloc_nan_periods: nan,
             alloc_limited_periods: limited,

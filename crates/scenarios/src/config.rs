@@ -241,6 +241,69 @@ pub enum ControllerSpec {
         #[serde(default = "default_phi")]
         boundary_layer: f64,
     },
+    /// Nonlinear model-predictive control of the thrusters
+    /// (`hmauv_control::Nmpc`): plans thrust and tilt-rate commands over
+    /// the horizon and commands the thrusters directly (the allocator is
+    /// not in its loop).
+    Nmpc {
+        /// Horizon, s (a whole multiple of `stage_s`).
+        #[serde(default = "default_nmpc_horizon")]
+        horizon_s: f64,
+        /// Stage length, s.
+        #[serde(default = "default_nmpc_stage")]
+        stage_s: f64,
+        /// Integration steps per stage.
+        #[serde(default = "default_nmpc_substeps")]
+        substeps: usize,
+        /// Tracking weights on η (x y z φ θ ψ).
+        eta_weight: [f64; 6],
+        /// Tracking weights on ν (u v w p q r).
+        nu_weight: [f64; 6],
+        /// Weight on the change of the thrust command (scaled by the
+        /// thrust limit) between stages.
+        #[serde(default = "default_nmpc_thrust_rate")]
+        thrust_rate_weight: f64,
+        /// Weight on the tilt rate (scaled by the rate limit).
+        #[serde(default = "default_nmpc_tilt_rate")]
+        tilt_rate_weight: f64,
+        /// Multiplier of the last stage's tracking weights.
+        #[serde(default = "one")]
+        terminal_factor: f64,
+        /// PANOC iteration limit per solve.
+        #[serde(default = "default_nmpc_iterations")]
+        max_iterations: usize,
+        /// PANOC tolerance.
+        #[serde(default = "default_nmpc_tolerance")]
+        tolerance: f64,
+        /// L-BFGS memory.
+        #[serde(default = "default_nmpc_lbfgs")]
+        lbfgs_memory: usize,
+    },
+}
+
+fn default_nmpc_horizon() -> f64 {
+    1.0
+}
+fn default_nmpc_stage() -> f64 {
+    0.1
+}
+fn default_nmpc_substeps() -> usize {
+    2
+}
+fn default_nmpc_thrust_rate() -> f64 {
+    0.01
+}
+fn default_nmpc_tilt_rate() -> f64 {
+    0.01
+}
+fn default_nmpc_iterations() -> usize {
+    200
+}
+fn default_nmpc_tolerance() -> f64 {
+    1e-4
+}
+fn default_nmpc_lbfgs() -> usize {
+    10
 }
 
 fn default_unc() -> f64 {
@@ -262,6 +325,39 @@ impl ControllerSpec {
             ControllerSpec::Pid { .. } => "pid",
             ControllerSpec::PidFeedforward { .. } => "pid_feedforward",
             ControllerSpec::SlidingMode { .. } => "sliding_mode",
+            ControllerSpec::Nmpc { .. } => "nmpc",
+        }
+    }
+
+    /// The NMPC settings of a `kind = "nmpc"` controller.
+    pub fn nmpc_config(&self) -> Option<hmauv_control::NmpcConfig> {
+        match *self {
+            ControllerSpec::Nmpc {
+                horizon_s,
+                stage_s,
+                substeps,
+                eta_weight,
+                nu_weight,
+                thrust_rate_weight,
+                tilt_rate_weight,
+                terminal_factor,
+                max_iterations,
+                tolerance,
+                lbfgs_memory,
+            } => Some(hmauv_control::NmpcConfig {
+                horizon_s,
+                stage_s,
+                substeps,
+                eta_weight,
+                nu_weight,
+                thrust_rate_weight,
+                tilt_rate_weight,
+                terminal_factor,
+                max_iterations,
+                tolerance,
+                lbfgs_memory,
+            }),
+            _ => None,
         }
     }
 }
@@ -506,6 +602,51 @@ impl Scenario {
         if let ControllerSpec::SlidingMode { lambda_rad_s, .. } = self.spec.controller {
             field("controller.lambda_rad_s").positive(lambda_rad_s)?;
         }
+        if let Some(c) = self.spec.controller.nmpc_config() {
+            self.validate_nmpc(&c)?;
+        }
+        Ok(())
+    }
+
+    /// The checks of a `kind = "nmpc"` controller's settings.
+    fn validate_nmpc(&self, c: &hmauv_control::NmpcConfig) -> Result<(), ScenarioError> {
+        let field = |name: &str| Field::new(&self.file, format!("controller.{name}"));
+        field("horizon_s").positive(c.horizon_s)?;
+        field("stage_s").positive(c.stage_s)?;
+        let ratio = c.horizon_s / c.stage_s;
+        field("horizon_s").require(
+            (ratio - ratio.round()).abs() <= 1e-9 * ratio && ratio.round() >= 1.0,
+            || {
+                format!(
+                    "must be a whole multiple of stage_s = {} s, got {} s",
+                    c.stage_s, c.horizon_s
+                )
+            },
+        )?;
+        field("substeps").require(c.substeps >= 1, || "must be >= 1, got 0".into())?;
+        field("max_iterations").require(c.max_iterations >= 1, || "must be >= 1, got 0".into())?;
+        field("lbfgs_memory").require(c.lbfgs_memory >= 1, || "must be >= 1, got 0".into())?;
+        field("tolerance").positive(c.tolerance)?;
+        for (name, w) in [("eta_weight", &c.eta_weight), ("nu_weight", &c.nu_weight)] {
+            for (i, v) in w.iter().enumerate() {
+                field(&format!("{name}[{i}]")).non_negative(*v)?;
+            }
+        }
+        field("thrust_rate_weight").non_negative(c.thrust_rate_weight)?;
+        field("tilt_rate_weight").non_negative(c.tilt_rate_weight)?;
+        field("terminal_factor").non_negative(c.terminal_factor)?;
+        Field::new(&self.file, "allocation.allocator").require(
+            self.spec.allocation.allocator != AllocatorChoice::None,
+            || {
+                "must name an allocator for controller.kind = \"nmpc\" (the NMPC commands the \
+                 thrusters itself; the allocator only brings the vehicle's thruster layout)"
+                    .into()
+            },
+        )?;
+        Field::new(&self.file, "simulation.coriolis").require(
+            self.spec.simulation.coriolis == CoriolisChoice::SkewSymmetric,
+            || "must be \"skew_symmetric\" for controller.kind = \"nmpc\" (its prediction's gradient)".into(),
+        )?;
         Ok(())
     }
 }

@@ -35,6 +35,14 @@ pub enum ScenarioError {
         /// Why.
         source: hmauv_control::GainsError,
     },
+    /// The NMPC refused its settings or the vehicle's thrusters.
+    #[error("{file}: {source}")]
+    Nmpc {
+        /// The scenario file.
+        file: String,
+        /// Why.
+        source: hmauv_control::NmpcError,
+    },
     /// The allocator could not be built for the vehicle's thrusters.
     #[error("{file}: {source}")]
     Allocator {

@@ -11,7 +11,7 @@ use crate::config::Scenario;
 use hmauv_model::Dof;
 
 use crate::metrics::Metrics;
-use crate::record::{LogRow, RunResult};
+use crate::record::{LogRow, RunResult, SolveTimes, SolverStats};
 
 /// CSV header: t, η, ν, η_d and the applied wrench, then thrusts and tilts, then
 /// the commanded wrench.
@@ -161,6 +161,14 @@ pub struct Summary {
     pub final_eta: [f64; 6],
     /// ν at the end of the run.
     pub final_nu: [f64; 6],
+    /// Iterations of a controller that solves a problem each period (the
+    /// NMPC); absent for the others. Deterministic.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverStats>,
+    /// Wall-clock solve times of that controller, s: **not deterministic**
+    /// (differs from run to run); absent for the others.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solve_time_wall_clock: Option<SolveTimes>,
 }
 
 fn snake<T: Serialize>(x: &T) -> String {
@@ -197,6 +205,8 @@ impl Summary {
             integration_steps: r.integration_steps,
             final_eta: r.final_eta.0.into(),
             final_nu: r.final_nu.0.into(),
+            solver: r.solver,
+            solve_time_wall_clock: r.solve_time,
         }
     }
 

@@ -111,4 +111,85 @@ pub struct RunResult {
     pub final_eta: NedPose,
     /// Final ν.
     pub final_nu: BodyVelocity,
+    /// The solver's iterations, for a controller that solves a problem
+    /// each period (the NMPC); deterministic.
+    pub solver: Option<SolverStats>,
+    /// The solver's wall-clock solve times (the NMPC). **Not
+    /// deterministic**: kept apart from everything that a rerun must
+    /// reproduce bit for bit.
+    pub solve_time: Option<SolveTimes>,
+}
+
+/// Iterations per solve over a run (deterministic: the solver stops on its
+/// tolerance or iteration limit, never on time).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SolverStats {
+    /// Solves (control periods).
+    pub solves: u64,
+    /// Median iterations per solve.
+    pub iterations_median: f64,
+    /// 99th percentile.
+    pub iterations_p99: f64,
+    /// Largest.
+    pub iterations_max: u32,
+    /// Mean.
+    pub iterations_mean: f64,
+    /// Solves stopped by the iteration limit.
+    pub not_converged: u64,
+}
+
+/// Wall-clock solve times over a run, s (not deterministic).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SolveTimes {
+    /// Median.
+    pub median_s: f64,
+    /// 99th percentile.
+    pub p99_s: f64,
+    /// Largest.
+    pub max_s: f64,
+    /// Sum over the run.
+    pub total_s: f64,
+}
+
+/// The q-quantile of sorted values (nearest rank); 0 when empty.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = (q * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+impl SolverStats {
+    /// From a controller's solve log.
+    pub fn from_log(log: &hmauv_control::SolveLog) -> Self {
+        let mut it: Vec<f64> = log.iterations.iter().map(|&i| f64::from(i)).collect();
+        it.sort_by(f64::total_cmp);
+        Self {
+            solves: it.len() as u64,
+            iterations_median: quantile(&it, 0.5),
+            iterations_p99: quantile(&it, 0.99),
+            iterations_max: log.iterations.iter().copied().max().unwrap_or(0),
+            iterations_mean: if it.is_empty() {
+                0.0
+            } else {
+                it.iter().sum::<f64>() / it.len() as f64
+            },
+            not_converged: log.not_converged,
+        }
+    }
+}
+
+impl SolveTimes {
+    /// From a controller's solve log.
+    pub fn from_log(log: &hmauv_control::SolveLog) -> Self {
+        let mut t = log.solve_time_s.clone();
+        t.sort_by(f64::total_cmp);
+        Self {
+            median_s: quantile(&t, 0.5),
+            p99_s: quantile(&t, 0.99),
+            max_s: t.last().copied().unwrap_or(0.0),
+            total_s: t.iter().sum(),
+        }
+    }
 }

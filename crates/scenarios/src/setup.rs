@@ -3,11 +3,11 @@
 
 use hmauv_alloc::{ActuatorModel, BoxedAllocator, NanPolicy, ThrusterLayout};
 use hmauv_control::{
-    GainsFile, Pid, PidFeedforward, PidGains, PoleDesign, SlidingMode, SlidingModeGains,
+    GainsFile, Nmpc, Pid, PidFeedforward, PidGains, PoleDesign, SlidingMode, SlidingModeGains,
 };
 use hmauv_model::{CoriolisModel, Vehicle};
 
-use crate::autopilot::{Autopilot, ControllerBox, make_allocator, pid_config};
+use crate::autopilot::{Autopilot, ControllerBox, make_allocator, nmpc_thruster_model, pid_config};
 use crate::config::{
     ActuatorChoice, AllocatorChoice, ControllerSpec, CoriolisChoice, GainsSpec, OpenLoopSpec,
     PidLawChoice, Scenario, ScenarioError, SimulationSpec, validate_run_settings,
@@ -163,7 +163,7 @@ impl Setup {
             let vfile = sc.vehicle_path().display().to_string();
             Some(ThrusterLayout::from_vehicle(vehicle.params(), &vfile)?)
         };
-        let controller = build_controller(sc, &vehicle)?;
+        let controller = build_controller(sc, &vehicle, layout.as_ref())?;
         let allocator = match &layout {
             None => None,
             Some(l) => make_allocator(alloc_choice, l, sc.spec.simulation.control_period_s)
@@ -241,7 +241,11 @@ fn gains(sc: &Scenario, spec: &GainsSpec, vehicle: &Vehicle) -> Result<PidGains,
 }
 
 /// The controller a scenario's `[controller]` names, designed on `vehicle`.
-fn build_controller(sc: &Scenario, vehicle: &Vehicle) -> Result<ControllerBox, ScenarioError> {
+fn build_controller(
+    sc: &Scenario,
+    vehicle: &Vehicle,
+    layout: Option<&ThrusterLayout>,
+) -> Result<ControllerBox, ScenarioError> {
     let refused = |source| ScenarioError::Controller {
         file: sc.file.clone(),
         source,
@@ -293,6 +297,27 @@ fn build_controller(sc: &Scenario, vehicle: &Vehicle) -> Result<ControllerBox, S
                 *boundary_layer,
             );
             ControllerBox::SlidingMode(SlidingMode::new(g, vehicle.clone()).map_err(refused)?)
+        }
+        ControllerSpec::Nmpc { .. } => {
+            let nmpc_err = |source| ScenarioError::Nmpc {
+                file: sc.file.clone(),
+                source,
+            };
+            // `validate` made sure there is an allocator, hence a layout.
+            let layout = layout.ok_or_else(|| {
+                nmpc_err(hmauv_control::NmpcError::Unsupported(
+                    "the vehicle has no thrusters to command",
+                ))
+            })?;
+            let model = nmpc_thruster_model(layout).map_err(nmpc_err)?;
+            let config = sc
+                .spec
+                .controller
+                .nmpc_config()
+                .expect("an nmpc controller has its settings");
+            ControllerBox::Nmpc(Box::new(
+                Nmpc::new(vehicle.clone(), model, config).map_err(nmpc_err)?,
+            ))
         }
     })
 }

@@ -282,6 +282,13 @@ impl Trajectory for TrajectorySpec {
     }
 }
 
+/// The trajectory is the NMPC's preview of the reference ahead.
+impl hmauv_control::ReferencePreview for TrajectorySpec {
+    fn reference_at(&self, t_s: f64) -> Reference {
+        self.reference(t_s)
+    }
+}
+
 impl TrajectorySpec {
     /// Checks the parameters; `file` names the scenario file in errors, the
     /// field is `trajectory.…`.

@@ -1,0 +1,540 @@
+//! The NMPC's prediction model and its exact gradient (a hand-written
+//! discrete adjoint).
+//!
+//! State x = (η, ν, f, α): the pose (NED position, zyx Euler angles), the
+//! body velocity, the three thrusts (N) and the three tilts (rad). Input
+//! per stage, per thruster: the thrust command f_cmd (N) and the tilt rate
+//! ω (rad/s). One integration step of length h (the stage split into
+//! `substeps`):
+//!
+//! ```text
+//! η⁺ = η + h J(η) ν                                   (explicit Euler)
+//! ν⁺ = ν + h ν̇(ν, Θ, τ),  τ = B u(f, α)                (Vehicle::acceleration)
+//! f⁺ = f_cmd + (f − f_cmd) e^{−h/T}                    (thrust lag, exact)
+//! α⁺ = α + h ω                                         (servo at rate ω, exact)
+//! ```
+//!
+//! with u = [f₁cos α₁, f₁sin α₁, …] the force components in each
+//! thruster's tilt plane and B the configuration matrix. ν̇ is the model's
+//! own [`Vehicle::acceleration`] (still water); its derivatives are written
+//! here from the same terms (C(ν)ν from p = Mν, D(ν)ν, g(η)) and are checked
+//! against finite differences (`val_gradient_matches_finite_differences`).
+//!
+//! Cost: at the end of every stage k = 1…N,
+//! ½ Σ q_η,i (η_i − η_d,i)² + ½ Σ q_ν,i (ν_i − ν_d,i)² (the last stage
+//! times `terminal_factor`), plus ½ r_f Σ (Δf_cmd / f_s)² (thrust command
+//! change between stages, the first against the previous command) and
+//! ½ r_ω Σ (ω / ω_max)². Decision variables are scaled: z_f = f_cmd / f_s
+//! with f_s = max(|f_min|, f_max), z_ω = ω / ω_max.
+
+use hmauv_model::frames::{EulerTrig, EulerZyx, rotation_from_trig, t_from_trig};
+use hmauv_model::{BodyVelocity, BodyWrench, Vehicle};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// Decision variables per stage: 3 thrust commands, 3 tilt rates.
+pub const NU_STAGE: usize = 6;
+
+/// One predicted state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PredState {
+    /// η: NED position, m; zyx Euler angles, rad (not wrapped).
+    pub eta: Vector6<f64>,
+    /// ν, m/s and rad/s.
+    pub nu: Vector6<f64>,
+    /// Thrusts, N.
+    pub thrust_n: [f64; 3],
+    /// Tilts, rad (not wrapped).
+    pub tilt_rad: [f64; 3],
+}
+
+impl PredState {
+    /// All zeros.
+    pub fn zeros() -> Self {
+        Self {
+            eta: Vector6::zeros(),
+            nu: Vector6::zeros(),
+            thrust_n: [0.0; 3],
+            tilt_rad: [0.0; 3],
+        }
+    }
+}
+
+/// The adjoint of a [`PredState`] (same layout).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Adjoint {
+    eta: Vector6<f64>,
+    nu: Vector6<f64>,
+    thrust: [f64; 3],
+    tilt: [f64; 3],
+}
+
+impl Adjoint {
+    fn zeros() -> Self {
+        Self {
+            eta: Vector6::zeros(),
+            nu: Vector6::zeros(),
+            thrust: [0.0; 3],
+            tilt: [0.0; 3],
+        }
+    }
+}
+
+/// The reference at the end of one stage: η_d (angles unwrapped to the
+/// measured ones) and ν_d = J(η_d)⁻¹ η̇_d.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StageReference {
+    /// η_d.
+    pub eta_d: Vector6<f64>,
+    /// ν_d.
+    pub nu_d: Vector6<f64>,
+}
+
+/// Weights of the cost (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Weights {
+    /// q_η per DOF.
+    pub eta: Vector6<f64>,
+    /// q_ν per DOF.
+    pub nu: Vector6<f64>,
+    /// r_f: change of the (scaled) thrust command between stages.
+    pub thrust_rate: f64,
+    /// r_ω: (scaled) tilt rate.
+    pub tilt_rate: f64,
+    /// Multiplier of the last stage's tracking weights.
+    pub terminal_factor: f64,
+}
+
+/// Everything the prediction needs that does not change between solves.
+#[derive(Debug, Clone)]
+pub struct Predictor {
+    pub(crate) vehicle: Vehicle,
+    /// B.
+    pub(crate) b: Matrix6<f64>,
+    /// M (for the Coriolis derivative), M⁻¹.
+    m: Matrix6<f64>,
+    m_inv: Matrix6<f64>,
+    /// (W − B), and L = W r_g − B r_b.
+    w_minus_b: f64,
+    lever: Vector3<f64>,
+    pub(crate) stages: usize,
+    pub(crate) substeps: usize,
+    /// Integration step h, s.
+    pub(crate) h_s: f64,
+    /// e^{−h/T_i}.
+    decay: [f64; 3],
+    /// f_s, N.
+    pub(crate) thrust_scale_n: f64,
+    /// Bounds of the scaled thrust commands, [f_min, f_max] / f_s.
+    pub(crate) thrust_bounds: [(f64, f64); 3],
+    /// ω_max, rad/s.
+    pub(crate) rate_scale_rad_s: [f64; 3],
+    pub(crate) weights: Weights,
+}
+
+/// Per-solve data: the initial state, the references, the previous thrust
+/// command, and the rollout's storage.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    /// x₀.
+    pub x0: PredState,
+    /// One per stage end.
+    pub refs: Vec<StageReference>,
+    /// The thrust command before the horizon, N.
+    pub prev_thrust_cmd_n: [f64; 3],
+    xs: Vec<PredState>,
+}
+
+impl Workspace {
+    /// Storage for `stages` × `substeps` steps.
+    pub fn new(stages: usize, substeps: usize) -> Self {
+        Self {
+            x0: PredState::zeros(),
+            refs: vec![
+                StageReference {
+                    eta_d: Vector6::zeros(),
+                    nu_d: Vector6::zeros()
+                };
+                stages
+            ],
+            prev_thrust_cmd_n: [0.0; 3],
+            xs: vec![PredState::zeros(); stages * substeps + 1],
+        }
+    }
+
+    /// The predicted states of the last rollout (x₀ and the end of every
+    /// integration step).
+    pub fn states(&self) -> &[PredState] {
+        &self.xs
+    }
+}
+
+/// T(Θ) with cos θ held away from zero: only for iterates the solver
+/// tries on its way (a plan through θ = ±90° is never the solution for a
+/// reference within the Euler chart), so that every plan has a finite
+/// cost. Outside 1 mrad of ±90° the model's own T(Θ) is used.
+fn guarded_t(trig: &EulerTrig) -> Matrix3<f64> {
+    let (sphi, cphi) = trig.roll();
+    let (sth, cth) = trig.pitch();
+    let cth = if cth >= 0.0 {
+        cth.max(1e-3)
+    } else {
+        cth.min(-1e-3)
+    };
+    let tth = sth / cth;
+    Matrix3::new(
+        1.0,
+        sphi * tth,
+        cphi * tth,
+        0.0,
+        cphi,
+        -sphi,
+        0.0,
+        sphi / cth,
+        cphi / cth,
+    )
+}
+
+/// Trigonometry and matrices of one state, shared by the step and its adjoint.
+struct Local {
+    trig: EulerTrig,
+    r: Matrix3<f64>,
+    t: Matrix3<f64>,
+    /// (cos α_i, sin α_i).
+    dir: [(f64, f64); 3],
+}
+
+impl Predictor {
+    /// `stage_s` split into `substeps` integration steps; the thrusters'
+    /// time constants (s), the scales f_s (N) and ω_max (rad/s).
+    pub(crate) fn new(
+        vehicle: Vehicle,
+        b: Matrix6<f64>,
+        stages: usize,
+        stage_s: f64,
+        substeps: usize,
+        time_constant_s: [f64; 3],
+        thrust_limits_n: [(f64, f64); 3],
+        thrust_scale_n: f64,
+        rate_scale_rad_s: [f64; 3],
+        weights: Weights,
+    ) -> Self {
+        let h_s = stage_s / substeps as f64;
+        let hs = vehicle.hydrostatic();
+        Self {
+            m: *vehicle.mass_matrix(),
+            m_inv: *vehicle.mass_matrix_inverse(),
+            w_minus_b: hs.weight_n - hs.buoyancy_n,
+            lever: hs.cg_m.xyz * hs.weight_n - hs.cb_m.xyz * hs.buoyancy_n,
+            vehicle,
+            b,
+            stages,
+            substeps,
+            h_s,
+            decay: time_constant_s.map(|t| if t > 0.0 { (-h_s / t).exp() } else { 0.0 }),
+            thrust_bounds: thrust_limits_n
+                .map(|(lo, hi)| (lo / thrust_scale_n, hi / thrust_scale_n)),
+            thrust_scale_n,
+            rate_scale_rad_s,
+            weights,
+        }
+    }
+
+    /// Decision variables in all: 6 per stage.
+    pub fn n_vars(&self) -> usize {
+        self.stages * NU_STAGE
+    }
+
+    fn local(&self, x: &PredState) -> Result<Local, &'static str> {
+        let att = EulerZyx::new(x.eta[3], x.eta[4], x.eta[5]);
+        let trig = EulerTrig::new(&att);
+        let r = *rotation_from_trig(&trig).matrix();
+        let t = match t_from_trig(&trig, att.pitch_rad) {
+            Ok(t) => t,
+            Err(_) => guarded_t(&trig),
+        };
+        let dir = x.tilt_rad.map(|a| {
+            let (s, c) = a.sin_cos();
+            (c, s)
+        });
+        Ok(Local { trig, r, t, dir })
+    }
+
+    /// τ = B u(f, α).
+    fn wrench(&self, x: &PredState, l: &Local) -> Vector6<f64> {
+        let mut u = Vector6::zeros();
+        for i in 0..3 {
+            u[2 * i] = x.thrust_n[i] * l.dir[i].0;
+            u[2 * i + 1] = x.thrust_n[i] * l.dir[i].1;
+        }
+        self.b * u
+    }
+
+    /// The stage's physical inputs from the scaled decision variables,
+    /// saturated at the limits. Feasible plans pass unchanged; the solver's
+    /// trial points off the box (PANOC's quasi-Newton steps are not
+    /// projected) are predicted as the actuators would act on them, so
+    /// that the prediction stays bounded.
+    fn inputs(&self, z: &[f64]) -> ([f64; 3], [f64; 3]) {
+        (
+            std::array::from_fn(|i| {
+                z[i].clamp(self.thrust_bounds[i].0, self.thrust_bounds[i].1) * self.thrust_scale_n
+            }),
+            std::array::from_fn(|i| z[3 + i].clamp(-1.0, 1.0) * self.rate_scale_rad_s[i]),
+        )
+    }
+
+    /// d(saturated z)/dz: 1 inside the box, 0 outside.
+    fn inside(&self, z: &[f64]) -> [f64; NU_STAGE] {
+        std::array::from_fn(|j| {
+            let (lo, hi) = if j < 3 {
+                self.thrust_bounds[j]
+            } else {
+                (-1.0, 1.0)
+            };
+            if z[j] >= lo && z[j] <= hi { 1.0 } else { 0.0 }
+        })
+    }
+
+    /// One integration step (module docs).
+    pub fn step(
+        &self,
+        x: &PredState,
+        f_cmd: &[f64; 3],
+        omega: &[f64; 3],
+    ) -> Result<PredState, &'static str> {
+        let l = self.local(x)?;
+        let h = self.h_s;
+        let v = x.nu.fixed_rows::<3>(0);
+        let w = x.nu.fixed_rows::<3>(3);
+        let pos_dot = l.r * v;
+        let att_dot = l.t * w;
+        let tau = self.wrench(x, &l);
+        let rot = rotation_from_trig(&l.trig);
+        let nu_dot = self
+            .vehicle
+            .acceleration(&BodyVelocity(x.nu), &rot, &BodyWrench(tau), None);
+        let mut out = *x;
+        for i in 0..3 {
+            out.eta[i] += h * pos_dot[i];
+            out.eta[3 + i] += h * att_dot[i];
+            out.thrust_n[i] = f_cmd[i] + (x.thrust_n[i] - f_cmd[i]) * self.decay[i];
+            out.tilt_rad[i] += h * omega[i];
+        }
+        out.nu += h * nu_dot;
+        Ok(out)
+    }
+
+    /// Rolls out the horizon from `ws.x0` under `z` into `ws.xs`.
+    pub fn rollout(&self, z: &[f64], ws: &mut Workspace) -> Result<(), &'static str> {
+        ws.xs[0] = ws.x0;
+        for k in 0..self.stages {
+            let (f_cmd, omega) = self.inputs(&z[k * NU_STAGE..(k + 1) * NU_STAGE]);
+            for j in 0..self.substeps {
+                let idx = k * self.substeps + j;
+                ws.xs[idx + 1] = self.step(&ws.xs[idx], &f_cmd, &omega)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The tracking weight of stage k (0-based).
+    fn stage_factor(&self, k: usize) -> f64 {
+        if k + 1 == self.stages {
+            self.weights.terminal_factor
+        } else {
+            1.0
+        }
+    }
+
+    /// The cost of `z` (rolls out first).
+    pub fn cost(&self, z: &[f64], ws: &mut Workspace) -> Result<f64, &'static str> {
+        self.rollout(z, ws)?;
+        Ok(self.cost_of_rollout(z, ws))
+    }
+
+    fn cost_of_rollout(&self, z: &[f64], ws: &Workspace) -> f64 {
+        let wt = &self.weights;
+        let mut j = 0.0;
+        for k in 0..self.stages {
+            let x = &ws.xs[(k + 1) * self.substeps];
+            let r = &ws.refs[k];
+            let e_eta = x.eta - r.eta_d;
+            let e_nu = x.nu - r.nu_d;
+            let s = self.stage_factor(k);
+            j += 0.5
+                * s
+                * (wt.eta.component_mul(&e_eta).dot(&e_eta)
+                    + wt.nu.component_mul(&e_nu).dot(&e_nu));
+        }
+        let prev = ws.prev_thrust_cmd_n.map(|f| f / self.thrust_scale_n);
+        for k in 0..self.stages {
+            let zk = &z[k * NU_STAGE..(k + 1) * NU_STAGE];
+            for i in 0..3 {
+                let before = if k == 0 {
+                    prev[i]
+                } else {
+                    z[(k - 1) * NU_STAGE + i]
+                };
+                let d = zk[i] - before;
+                j += 0.5 * wt.thrust_rate * d * d + 0.5 * wt.tilt_rate * zk[3 + i] * zk[3 + i];
+            }
+        }
+        j
+    }
+
+    /// The cost of `z` and its gradient into `grad` (rollout, then the
+    /// discrete adjoint backwards through every integration step).
+    pub fn cost_gradient(
+        &self,
+        z: &[f64],
+        ws: &mut Workspace,
+        grad: &mut [f64],
+    ) -> Result<f64, &'static str> {
+        self.rollout(z, ws)?;
+        let cost = self.cost_of_rollout(z, ws);
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let wt = &self.weights;
+        // Input terms.
+        let prev = ws.prev_thrust_cmd_n.map(|f| f / self.thrust_scale_n);
+        for k in 0..self.stages {
+            for i in 0..3 {
+                let before = if k == 0 {
+                    prev[i]
+                } else {
+                    z[(k - 1) * NU_STAGE + i]
+                };
+                let d = z[k * NU_STAGE + i] - before;
+                grad[k * NU_STAGE + i] += wt.thrust_rate * d;
+                if k > 0 {
+                    grad[(k - 1) * NU_STAGE + i] -= wt.thrust_rate * d;
+                }
+                grad[k * NU_STAGE + 3 + i] += wt.tilt_rate * z[k * NU_STAGE + 3 + i];
+            }
+        }
+        // The adjoint of the dynamics.
+        let mut lam = Adjoint::zeros();
+        for k in (0..self.stages).rev() {
+            let (f_cmd, _) = self.inputs(&z[k * NU_STAGE..(k + 1) * NU_STAGE]);
+            // Stage-end cost.
+            let x = &ws.xs[(k + 1) * self.substeps];
+            let r = &ws.refs[k];
+            let s = self.stage_factor(k);
+            lam.eta += s * wt.eta.component_mul(&(x.eta - r.eta_d));
+            lam.nu += s * wt.nu.component_mul(&(x.nu - r.nu_d));
+            let mut g_f = [0.0; 3];
+            let mut g_w = [0.0; 3];
+            for j in (0..self.substeps).rev() {
+                let idx = k * self.substeps + j;
+                lam = self.adjoint_step(&ws.xs[idx], &f_cmd, &lam, &mut g_f, &mut g_w)?;
+            }
+            let inside = self.inside(&z[k * NU_STAGE..(k + 1) * NU_STAGE]);
+            for i in 0..3 {
+                grad[k * NU_STAGE + i] += inside[i] * g_f[i] * self.thrust_scale_n;
+                grad[k * NU_STAGE + 3 + i] += inside[3 + i] * g_w[i] * self.rate_scale_rad_s[i];
+            }
+        }
+        Ok(cost)
+    }
+
+    /// λ of x from λ⁺ of the step's result; adds ∂J/∂f_cmd and ∂J/∂ω
+    /// (physical units) of the step into `g_f`, `g_w`.
+    fn adjoint_step(
+        &self,
+        x: &PredState,
+        f_cmd: &[f64; 3],
+        lp: &Adjoint,
+        g_f: &mut [f64; 3],
+        g_w: &mut [f64; 3],
+    ) -> Result<Adjoint, &'static str> {
+        let _ = f_cmd;
+        let l = self.local(x)?;
+        let h = self.h_s;
+        let mut out = *lp;
+        let v = Vector3::new(x.nu[0], x.nu[1], x.nu[2]);
+        let w = Vector3::new(x.nu[3], x.nu[4], x.nu[5]);
+        let lam_p = Vector3::new(lp.eta[0], lp.eta[1], lp.eta[2]);
+        let lam_a = Vector3::new(lp.eta[3], lp.eta[4], lp.eta[5]);
+        let (sphi, cphi) = l.trig.roll();
+        let (sth, cth) = l.trig.pitch();
+        let (spsi, cpsi) = l.trig.yaw();
+        // T's cos θ, guarded as in `guarded_t` (no-op outside 1 mrad of ±90°).
+        let cth_t = if cth >= 0.0 {
+            cth.max(1e-3)
+        } else {
+            cth.min(-1e-3)
+        };
+
+        // η⁺ = η + h J(η) ν: through ν …
+        let jt_p = l.r.transpose() * lam_p;
+        let jt_a = l.t.transpose() * lam_a;
+        for i in 0..3 {
+            out.nu[i] += h * jt_p[i];
+            out.nu[3 + i] += h * jt_a[i];
+        }
+        // … and through the angles: ∂(R v)/∂Θ and ∂(T ω)/∂Θ.
+        let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, cphi, -sphi, 0.0, sphi, cphi);
+        let ry = Matrix3::new(cth, 0.0, sth, 0.0, 1.0, 0.0, -sth, 0.0, cth);
+        let rz = Matrix3::new(cpsi, -spsi, 0.0, spsi, cpsi, 0.0, 0.0, 0.0, 1.0);
+        let d_phi = l.r * Vector3::new(0.0, -v[2], v[1]);
+        let a = rx * v;
+        let d_theta = rz * ry * Vector3::new(a[2], 0.0, -a[0]);
+        let rv = l.r * v;
+        let d_psi = Vector3::new(-rv[1], rv[0], 0.0);
+        let (q, r) = (w[1], w[2]);
+        let aa = q * sphi + r * cphi;
+        let bb = q * cphi - r * sphi;
+        let tth = sth / cth_t;
+        let c2 = cth_t * cth_t;
+        let t_phi = Vector3::new(bb * tth, -aa, bb / cth_t);
+        let t_theta = Vector3::new(aa / c2, 0.0, aa * sth / c2);
+        out.eta[3] += h * (lam_p.dot(&d_phi) + lam_a.dot(&t_phi));
+        out.eta[4] += h * (lam_p.dot(&d_theta) + lam_a.dot(&t_theta));
+        out.eta[5] += h * lam_p.dot(&d_psi);
+
+        // ν⁺ = ν + h M⁻¹(τ − C(ν)ν − D(ν)ν − g(η)).
+        let mu = self.m_inv * lp.nu;
+        let mu1 = Vector3::new(mu[0], mu[1], mu[2]);
+        let mu2 = Vector3::new(mu[3], mu[4], mu[5]);
+        // Coriolis, C(ν)ν = [ν₂ × p₁; ν₁ × p₁ + ν₂ × p₂], p = Mν.
+        let p = self.m * x.nu;
+        let p1 = Vector3::new(p[0], p[1], p[2]);
+        let p2 = Vector3::new(p[3], p[4], p[5]);
+        let direct_1 = p1.cross(&mu2);
+        let direct_2 = p1.cross(&mu1) + p2.cross(&mu2);
+        let via_p1 = mu1.cross(&w) + mu2.cross(&v);
+        let via_p2 = mu2.cross(&w);
+        let via_p = self.m
+            * Vector6::new(
+                via_p1[0], via_p1[1], via_p1[2], via_p2[0], via_p2[1], via_p2[2],
+            );
+        let dmp = self.vehicle.damping();
+        for i in 0..3 {
+            out.nu[i] -= h * (direct_1[i] + via_p[i]);
+            out.nu[3 + i] -= h * (direct_2[i] + via_p[3 + i]);
+        }
+        for i in 0..6 {
+            let dd = dmp.linear[i] + 2.0 * dmp.quadratic[i] * x.nu[i].abs();
+            out.nu[i] -= h * dd * mu[i];
+        }
+        // Restoring: −∂g/∂Θ = [(W − B) ∂k; L × ∂k], k = [−sθ, cθ sφ, cθ cφ].
+        let k_phi = Vector3::new(0.0, cth * cphi, -cth * sphi);
+        let k_theta = Vector3::new(-cth, -sth * sphi, -sth * cphi);
+        out.eta[3] += h * (self.w_minus_b * mu1.dot(&k_phi) + mu2.dot(&self.lever.cross(&k_phi)));
+        out.eta[4] +=
+            h * (self.w_minus_b * mu1.dot(&k_theta) + mu2.dot(&self.lever.cross(&k_theta)));
+        // Thrusters: τ = B u, u_i = f_i (cos α_i, sin α_i).
+        let sigma = self.b.transpose() * mu;
+        for i in 0..3 {
+            let (c, s) = l.dir[i];
+            let (sa, sb) = (sigma[2 * i], sigma[2 * i + 1]);
+            let d_f = h * (sa * c + sb * s);
+            let d_a = h * x.thrust_n[i] * (-sa * s + sb * c);
+            // f⁺ = f_cmd + (f − f_cmd) e, α⁺ = α + h ω.
+            g_f[i] += (1.0 - self.decay[i]) * lp.thrust[i];
+            g_w[i] += h * lp.tilt[i];
+            out.thrust[i] = self.decay[i] * lp.thrust[i] + d_f;
+            out.tilt[i] = lp.tilt[i] + d_a;
+        }
+        Ok(out)
+    }
+}

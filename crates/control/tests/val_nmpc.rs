@@ -1,0 +1,299 @@
+//! The NMPC against independent references: its gradient against central
+//! finite differences of its own cost, its solver against a problem whose
+//! optimum is known, and its commands against the limits.
+
+use hmauv_control::nmpc::prediction::NU_STAGE;
+use hmauv_control::{
+    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterLimits, ThrusterModel,
+    ThrusterState,
+};
+use hmauv_model::{
+    BodyVelocity, Jacobian, NedPose, NedPoseAccel, NedPoseRate, Vehicle, VehicleParams,
+};
+use nalgebra::{Matrix6, Vector3, Vector6};
+
+/// B of the default layout, written out from the geometry (right and left
+/// at (0.10, ±0.15, 0) tilting about y: force in x–z; tail at (−0.45, 0, 0)
+/// tilting about x: force in y–z), column = [ê; r × ê].
+fn hm_auv_b() -> Matrix6<f64> {
+    let thrusters = [
+        (Vector3::new(0.10, 0.15, 0.0), Vector3::x(), Vector3::z()),
+        (Vector3::new(0.10, -0.15, 0.0), Vector3::x(), Vector3::z()),
+        (Vector3::new(-0.45, 0.0, 0.0), Vector3::y(), Vector3::z()),
+    ];
+    let mut b = Matrix6::zeros();
+    for (i, (r, ea, eb)) in thrusters.iter().enumerate() {
+        for (k, e) in [ea, eb].iter().enumerate() {
+            let m = r.cross(e);
+            for j in 0..3 {
+                b[(j, 2 * i + k)] = e[j];
+                b[(j + 3, 2 * i + k)] = m[j];
+            }
+        }
+    }
+    b
+}
+
+fn model() -> ThrusterModel {
+    let lim = ThrusterLimits {
+        thrust_min_n: -40.0,
+        thrust_max_n: 40.0,
+        tilt_rate_max_rad_s: std::f64::consts::TAU,
+        thrust_time_constant_s: 0.1,
+    };
+    ThrusterModel {
+        configuration: hm_auv_b(),
+        thrusters: [lim; 3],
+    }
+}
+
+/// The default vehicle with its CG moved off the CB, so that g(η) and its
+/// derivative take part.
+fn vehicle_with_offset() -> Vehicle {
+    let path = hmauv_testkit::paths::vehicle("hm_auv.toml");
+    let mut p = VehicleParams::load(&path).expect("vehicle");
+    p.hydrostatics.cb_m = Some([0.0, 0.0, 0.0]);
+    p.rigid_body.cg_m = [0.003, -0.004, 0.01];
+    Vehicle::new(p, "test").expect("valid")
+}
+
+fn vehicle() -> Vehicle {
+    Vehicle::load(&hmauv_testkit::paths::vehicle("hm_auv.toml")).expect("vehicle")
+}
+
+/// A moving reference: constant rates from a pose.
+struct Ramp;
+
+impl ReferencePreview for Ramp {
+    fn reference_at(&self, t: f64) -> Reference {
+        let v = [0.3, -0.1, 0.2, 0.4, -0.2, 0.25];
+        let p0 = [0.1, -0.2, 0.3, 0.2, -0.3, 1.0];
+        Reference {
+            eta_d: NedPose(Vector6::from_fn(|i, _| p0[i] + v[i] * t)),
+            eta_d_dot: NedPoseRate(Vector6::from_column_slice(&v)),
+            eta_d_ddot: NedPoseAccel(Vector6::zeros()),
+        }
+    }
+}
+
+/// Holds a pose.
+struct Hold(Vector6<f64>);
+
+impl ReferencePreview for Hold {
+    fn reference_at(&self, _t: f64) -> Reference {
+        Reference::hold(NedPose(self.0))
+    }
+}
+
+/// A plan strictly inside the box, varied over the stages.
+fn interior_plan(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|j| 0.6 * ((j as f64) * 0.37 + 0.2).sin())
+        .collect()
+}
+
+/// Invariant: the adjoint gradient equals the derivative of the cost that
+/// the solver minimises. Central differences with step 1e-6 on variables
+/// scaled to O(1) have truncation error O(1e-12 · f''') and rounding error
+/// O(1e-16 · |J| / 1e-6); 1e-6 relative to the gradient's norm covers both
+/// with margin, while a wrong term (a sign, a missing factor h) shows as
+/// O(1) relative.
+#[test]
+fn val_gradient_matches_finite_differences() {
+    for (veh, substeps) in [(vehicle_with_offset(), 2), (vehicle(), 3)] {
+        let config = NmpcConfig {
+            horizon_s: 0.6,
+            stage_s: 0.1,
+            substeps,
+            nu_weight: [10.0, 20.0, 30.0, 5.0, 6.0, 7.0],
+            thrust_rate_weight: 0.3,
+            tilt_rate_weight: 0.05,
+            terminal_factor: 3.0,
+            ..NmpcConfig::default()
+        };
+        let mut nmpc = Nmpc::new(veh, model(), config).expect("nmpc");
+        let eta = NedPose(Vector6::new(0.0, 0.1, 0.2, 0.5, -0.4, 0.8));
+        let nu = BodyVelocity(Vector6::new(0.4, -0.2, 0.1, 0.6, -0.3, 0.2));
+        let meas = Measurement::from_euler(eta, nu);
+        let thr = ThrusterState {
+            thrust_n: [12.0, -7.0, 3.0],
+            tilt_rad: [0.3, 2.5, -1.2],
+        };
+        nmpc.set_problem(0.0, &Ramp, &meas, &thr).expect("problem");
+        let n = nmpc.stages() * NU_STAGE;
+        let z = interior_plan(n);
+        let mut grad = vec![0.0; n];
+        nmpc.cost_gradient(&z, &mut grad).expect("gradient");
+        let norm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+        assert!(norm > 1.0, "a non-trivial gradient, |g| = {norm}");
+        let eps = 1e-6;
+        let mut worst: f64 = 0.0;
+        for j in 0..n {
+            let mut zp = z.clone();
+            zp[j] += eps;
+            let mut zm = z.clone();
+            zm[j] -= eps;
+            let fd = (nmpc.cost(&zp).unwrap() - nmpc.cost(&zm).unwrap()) / (2.0 * eps);
+            worst = worst.max((fd - grad[j]).abs());
+        }
+        assert!(
+            worst <= 1e-6 * norm,
+            "largest |finite difference − adjoint| = {worst:e}, |g| = {norm:e}"
+        );
+    }
+}
+
+/// A problem with a known optimum: the reference is the prediction's own
+/// response (η and ν) to a feasible plan z* that keeps the servos still
+/// (ω = 0), the only input term is the tilt-rate weight, so J(z*) = 0 is
+/// the global minimum. (Without the tilt-rate term the late stages' tilt
+/// rates are barely observable and the minimum is a flat valley.)
+///
+/// Measured: from a start 0.05 off z*, J falls from 3.4e-2 to about 1e-7
+/// (3e-6 relative) within 100 iterations and then creeps (PANOC on a
+/// poorly conditioned tail: the last stages' inputs barely move the
+/// stage-end states); the applied first-stage thrusts are recovered to
+/// better than 1e-3 (0.04 N). The bounds below are those figures with
+/// margin, not a tolerance the controller relies on. From a cold guess PANOC must bring
+/// the cost down to (near) zero and return a feasible plan.
+#[test]
+fn val_solver_reaches_known_optimum() {
+    let config = NmpcConfig {
+        horizon_s: 0.5,
+        stage_s: 0.1,
+        substeps: 2,
+        eta_weight: [100.0; 6],
+        nu_weight: [10.0; 6],
+        thrust_rate_weight: 0.0,
+        tilt_rate_weight: 1.0,
+        terminal_factor: 1.0,
+        max_iterations: 2000,
+        tolerance: 1e-9,
+        lbfgs_memory: 20,
+    };
+    let mut nmpc = Nmpc::new(vehicle(), model(), config).expect("nmpc");
+    let meas = Measurement::from_euler(NedPose(Vector6::zeros()), BodyVelocity::zeros());
+    let thr = ThrusterState {
+        thrust_n: [5.0, 5.0, 0.0],
+        tilt_rad: [0.0, 0.0, 1.0],
+    };
+    // z*: a feasible plan, and the poses it reaches at the stage ends.
+    nmpc.set_problem(0.0, &Hold(Vector6::zeros()), &meas, &thr)
+        .expect("problem");
+    let n = nmpc.stages() * NU_STAGE;
+    let z_star: Vec<f64> = (0..n)
+        .map(|j| {
+            if j % NU_STAGE < 3 {
+                0.4 * ((j as f64) * 0.7).cos()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    nmpc.cost(&z_star).expect("rollout");
+    let states = nmpc.predicted_states();
+    // η_d and η̇_d = J(η)ν at the stage ends, so that ν_d = ν.
+    let ends: Vec<Reference> = (0..=nmpc.stages())
+        .map(|k| {
+            let x = &states[k * 2];
+            let eta = NedPose(x.eta);
+            let rate = Jacobian::new(&eta.attitude())
+                .expect("regular")
+                .pose_rate(&BodyVelocity(x.nu));
+            Reference {
+                eta_d: eta,
+                eta_d_dot: rate,
+                eta_d_ddot: NedPoseAccel(Vector6::zeros()),
+            }
+        })
+        .collect();
+    struct Table(Vec<Reference>);
+    impl ReferencePreview for Table {
+        fn reference_at(&self, t: f64) -> Reference {
+            self.0[(t / 0.1).round() as usize]
+        }
+    }
+    let table = Table(ends);
+    nmpc.set_problem(0.0, &table, &meas, &thr).expect("problem");
+    assert!(
+        nmpc.cost(&z_star).unwrap() < 1e-20,
+        "J(z*) = 0 by construction"
+    );
+    // The start: z* disturbed by up to 0.05 (2.5 % of the box) in
+    // every variable. (From a cold z = 0 the polar form's saddle at zero
+    // thrust and the (f, α) ~ (−f, α + π) symmetry give other local minima;
+    // this checks convergence, not globality.)
+    let start: Vec<f64> = z_star
+        .iter()
+        .enumerate()
+        .map(|(j, v)| v + 0.05 * ((j as f64) * 1.3 + 0.5).sin())
+        .collect();
+    let j0 = nmpc.cost(&start).unwrap();
+    let (iterations, _) = nmpc.solve_from(&start).expect("solve");
+    let solution = nmpc.plan_scaled().to_vec();
+    let j = nmpc.cost(&solution).unwrap();
+    assert!(
+        j <= 1e-5 * j0,
+        "J = {j:e} from J₀ = {j0:e} after {iterations} iterations"
+    );
+    // The thrust commands of the first stage (the ones applied) are
+    // recovered; they are the best-determined variables.
+    for (i, (zi, zs)) in solution.iter().zip(&z_star).take(3).enumerate() {
+        assert!((zi - zs).abs() < 1e-3, "z[{i}] = {zi}, z* = {zs}");
+    }
+    let (lo, hi) = nmpc.bounds();
+    for (i, v) in nmpc.plan_scaled().iter().enumerate() {
+        assert!(*v >= lo[i] && *v <= hi[i], "z[{i}] = {v} within the box");
+    }
+}
+
+/// The commands are within the limits at every call: thrust within
+/// [f_min, f_max], tilt command within ω_max·T_c of the servo's angle,
+/// even when the reference asks for far more than the thrusters can give.
+#[test]
+fn val_commands_within_limits() {
+    let mut nmpc = Nmpc::new(vehicle(), model(), NmpcConfig::default()).expect("nmpc");
+    let dt = 0.01;
+    let far = Hold(Vector6::new(30.0, -20.0, 10.0, 2.5, 1.0, -3.0));
+    let mut thr = ThrusterState::default();
+    let meas = Measurement::from_euler(NedPose(Vector6::zeros()), BodyVelocity::zeros());
+    for k in 0..50 {
+        let cmd = nmpc
+            .plan(k as f64 * dt, dt, &far, &meas, &thr)
+            .expect("plan");
+        for i in 0..3 {
+            assert!(cmd.thrust_n[i].abs() <= 40.0, "thrust {}", cmd.thrust_n[i]);
+            let d = hmauv_model::frames::wrap_angle(cmd.tilt_rad[i] - thr.tilt_rad[i]);
+            assert!(
+                d.abs() <= std::f64::consts::TAU * dt * (1.0 + 1e-12),
+                "tilt step {d} at call {k}"
+            );
+        }
+        // Servos that follow their commands exactly.
+        thr = ThrusterState {
+            thrust_n: cmd.thrust_n,
+            tilt_rad: cmd.tilt_rad,
+        };
+    }
+    assert_eq!(nmpc.solve_log().iterations.len(), 50);
+}
+
+/// Settings out of range are refused with the field's name.
+#[test]
+fn val_bad_settings_are_refused() {
+    let bad = NmpcConfig {
+        horizon_s: 1.05,
+        ..NmpcConfig::default()
+    };
+    let e = Nmpc::new(vehicle(), model(), bad).unwrap_err().to_string();
+    assert!(
+        e.contains("horizon_s") && e.contains("whole multiple"),
+        "{e}"
+    );
+    let mut m = model();
+    m.thrusters[1].tilt_rate_max_rad_s = f64::INFINITY;
+    let e = Nmpc::new(vehicle(), m, NmpcConfig::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("tilt-rate"), "{e}");
+}

@@ -1,0 +1,181 @@
+//! The NMPC in the closed loop: limits held at every control instant,
+//! tracking on a short spiral, determinism, the scenario schema's checks
+//! and the summary's solver fields.
+
+use hmauv_scenarios::config::{AllocatorChoice, ControllerSpec};
+use hmauv_scenarios::output::{Summary, timeseries_csv};
+use hmauv_scenarios::{LogRow, Scenario, Setup, run};
+use hmauv_testkit::load::scenario;
+
+fn short(duration_s: f64) -> Scenario {
+    let mut sc = scenario("spiral_nmpc.toml");
+    sc.spec.scenario.duration_s = duration_s;
+    sc
+}
+
+fn logged(sc: &Scenario) -> (Vec<LogRow>, hmauv_scenarios::RunResult) {
+    let setup = Setup::from_scenario(sc).expect("setup");
+    let mut log = Vec::new();
+    let r = run(&setup, Some(&mut log)).expect("run");
+    (log, r)
+}
+
+/// Invariant: every logged thrust is within its limit and every tilt
+/// changes by at most rate limit × control period between control
+/// instants (the servo model enforces the second for any command; the
+/// NMPC's commands are within it by construction, checked on the
+/// controller in `hmauv-control`'s `val_commands_within_limits`). The
+/// 1e-12 rad is rounding of the wrapped difference.
+#[test]
+fn val_nmpc_limits_hold_at_every_control_instant() {
+    let sc = short(20.0);
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let layout = setup.plant().thrusters().expect("thrusters").clone();
+    let (log, _) = logged(&sc);
+    let period = sc.spec.simulation.control_period_s;
+    let mut max_thrust: f64 = 0.0;
+    for (k, row) in log.iter().enumerate() {
+        for (i, spec) in layout.thrusters().iter().enumerate() {
+            let f = row.actuators.thrust_n[i];
+            max_thrust = max_thrust.max(f.abs());
+            assert!(
+                f >= spec.thrust_min_n && f <= spec.thrust_max_n,
+                "t = {}: thrust {i} = {f}",
+                row.t_s
+            );
+            if k > 0 {
+                let d = hmauv_model::frames::wrap_angle(
+                    row.actuators.tilt_rad[i] - log[k - 1].actuators.tilt_rad[i],
+                );
+                assert!(
+                    d.abs() <= spec.tilt_rate_max_rad_s * period + 1e-12,
+                    "t = {}: tilt {i} moved {d} rad in one period",
+                    row.t_s
+                );
+            }
+        }
+    }
+    // From rest the spiral asks for more than the thrusters give: the
+    // limits are reached, so the check above is not vacuous.
+    assert!(max_thrust > 39.0, "largest thrust {max_thrust} N");
+}
+
+/// The NMPC tracks the spiral from rest. Measured on 20 s (RK4 1 kHz,
+/// 100 Hz control, the scenario's settings): after 10 s rotational NRMSE
+/// (range) max 0.37 % and translational RMS max 4.7 mm; asserted at
+/// about 2× (1 %, 1 cm), a guard against a broken controller rather than
+/// the targets, which are measured on the 80 s run.
+#[test]
+fn val_nmpc_tracks_short_spiral() {
+    let (_, r) = logged(&short(20.0));
+    let rot = r.metrics.rotational_nrmse_range_max();
+    let trans = r.metrics.translational_rms_max_m();
+    assert!(rot <= 0.01, "rotational NRMSE after 10 s = {rot}");
+    assert!(trans <= 0.01, "translational RMS after 10 s = {trans} m");
+    let stats = r.solver.expect("solver statistics");
+    assert_eq!(stats.solves, 2000);
+    let times = r.solve_time.expect("solve times");
+    assert!(times.max_s >= times.p99_s && times.p99_s >= times.median_s && times.median_s > 0.0);
+}
+
+/// Same scenario, bit-identical log and iteration counts (the solver
+/// stops on tolerance or iteration limit, never on time); a rerun of the
+/// same set-up (controller reset) too. Solve times are the one field
+/// that differs.
+#[test]
+fn regress_nmpc_is_deterministic() {
+    let sc = short(3.0);
+    let (a, ra) = logged(&sc);
+    let (b, rb) = logged(&sc);
+    assert!(timeseries_csv(&a) == timeseries_csv(&b), "two runs differ");
+    assert_eq!(ra.solver, rb.solver);
+    assert!(format!("{:?}", ra.metrics) == format!("{:?}", rb.metrics));
+    let setup = Setup::from_scenario(&sc).unwrap();
+    let r1 = run(&setup, None).unwrap();
+    let r2 = run(&setup, None).unwrap();
+    assert_eq!(r1.solver, r2.solver);
+    assert!(format!("{:?}", r1.metrics) == format!("{:?}", r2.metrics));
+    assert!(format!("{:?}", r1.metrics) == format!("{:?}", ra.metrics));
+}
+
+/// The schema's checks: one line naming the file and the field.
+#[test]
+fn val_nmpc_bad_fields_are_named() {
+    let text = std::fs::read_to_string(hmauv_testkit::paths::scenario("spiral_nmpc.toml")).unwrap();
+    let dir = hmauv_testkit::paths::scenario("");
+    let cases = [
+        (
+            "horizon_s = 1.0",
+            "horizon_s = 1.05",
+            "controller.horizon_s",
+        ),
+        ("stage_s = 0.1", "stage_s = -0.1", "controller.stage_s"),
+        ("substeps = 2 ", "substeps = 0 ", "controller.substeps"),
+        (
+            "max_iterations = 200",
+            "max_iterations = 0",
+            "controller.max_iterations",
+        ),
+        (
+            "tolerance = 1e-4",
+            "tolerance = 0.0",
+            "controller.tolerance",
+        ),
+        (
+            "nu_weight = [10.0,",
+            "nu_weight = [-10.0,",
+            "controller.nu_weight[0]",
+        ),
+        (
+            "terminal_factor = 1.0",
+            "terminal_fctor = 1.0",
+            "terminal_fctor",
+        ),
+        (
+            "allocator = \"exact\"",
+            "allocator = \"none\"",
+            "allocation.allocator",
+        ),
+    ];
+    for (from, to, field) in cases {
+        assert!(text.contains(from), "the file has `{from}`");
+        let bad = text.replace(from, to);
+        let e = Scenario::from_toml_str(&bad, "spiral_nmpc.toml", &dir)
+            .and_then(|sc| Setup::from_scenario(&sc).map(|_| ()))
+            .expect_err(to)
+            .to_string();
+        assert!(
+            e.contains(field) && e.contains("spiral_nmpc.toml"),
+            "{to}: {e}"
+        );
+        assert_eq!(e.lines().count(), 1, "{to}: one line: {e}");
+    }
+    let sc = scenario("spiral_nmpc.toml");
+    assert!(matches!(sc.spec.controller, ControllerSpec::Nmpc { .. }));
+    assert_eq!(sc.spec.allocation.allocator, AllocatorChoice::Exact);
+}
+
+/// `summary.json` carries the solver's iterations and, apart, the
+/// wall-clock solve times for the NMPC, and neither for the other
+/// controllers (whose summaries stay as they were, byte for byte).
+#[test]
+fn val_summary_solver_fields() {
+    let sc = short(1.0);
+    let (_, r) = logged(&sc);
+    let json = Summary::new(&sc, &r).to_json();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    for key in ["iterations_median", "iterations_p99", "iterations_max"] {
+        assert!(v["solver"][key].is_number(), "solver.{key} in {json}");
+    }
+    for key in ["median_s", "p99_s", "max_s"] {
+        assert!(v["solve_time_wall_clock"][key].is_number(), "{key}");
+    }
+    let mut pid = scenario("spiral.toml");
+    pid.spec.scenario.duration_s = 1.0;
+    let (_, rp) = logged(&pid);
+    let json = Summary::new(&pid, &rp).to_json();
+    assert!(
+        !json.contains("solver") && !json.contains("solve_time"),
+        "{json}"
+    );
+}
