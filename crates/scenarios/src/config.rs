@@ -300,10 +300,10 @@ fn default_nmpc_iterations() -> usize {
     200
 }
 fn default_nmpc_tolerance() -> f64 {
-    1e-4
+    1e-5
 }
 fn default_nmpc_lbfgs() -> usize {
-    10
+    20
 }
 
 fn default_unc() -> f64 {

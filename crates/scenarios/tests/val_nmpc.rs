@@ -62,16 +62,16 @@ fn val_nmpc_limits_hold_at_every_control_instant() {
 
 /// The NMPC tracks the spiral from rest. Measured on 20 s (RK4 1 kHz,
 /// 100 Hz control, the scenario's settings): after 10 s rotational NRMSE
-/// (range) max 0.37 % and translational RMS max 4.7 mm; asserted at
-/// about 2× (1 %, 1 cm), a guard against a broken controller rather than
+/// (range) max 0.068 % and translational RMS max 1.9 mm; asserted at
+/// about 3× (0.2 %, 5 mm), a guard against a broken controller rather than
 /// the targets, which are measured on the 80 s run.
 #[test]
 fn val_nmpc_tracks_short_spiral() {
     let (_, r) = logged(&short(20.0));
     let rot = r.metrics.rotational_nrmse_range_max();
     let trans = r.metrics.translational_rms_max_m();
-    assert!(rot <= 0.01, "rotational NRMSE after 10 s = {rot}");
-    assert!(trans <= 0.01, "translational RMS after 10 s = {trans} m");
+    assert!(rot <= 0.002, "rotational NRMSE after 10 s = {rot}");
+    assert!(trans <= 0.005, "translational RMS after 10 s = {trans} m");
     let stats = r.solver.expect("solver statistics");
     assert_eq!(stats.solves, 2000);
     let times = r.solve_time.expect("solve times");
@@ -117,7 +117,7 @@ fn val_nmpc_bad_fields_are_named() {
             "controller.max_iterations",
         ),
         (
-            "tolerance = 1e-4",
+            "tolerance = 1e-5",
             "tolerance = 0.0",
             "controller.tolerance",
         ),

@@ -135,8 +135,8 @@ impl Default for NmpcConfig {
             tilt_rate_weight: 0.01,
             terminal_factor: 1.0,
             max_iterations: 200,
-            tolerance: 1e-4,
-            lbfgs_memory: 10,
+            tolerance: 1e-5,
+            lbfgs_memory: 20,
         }
     }
 }
