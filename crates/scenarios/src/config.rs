@@ -297,7 +297,7 @@ fn default_nmpc_tilt_rate() -> f64 {
     0.01
 }
 fn default_nmpc_iterations() -> usize {
-    200
+    60
 }
 fn default_nmpc_tolerance() -> f64 {
     1e-5

@@ -62,15 +62,15 @@ fn val_nmpc_limits_hold_at_every_control_instant() {
 
 /// The NMPC tracks the spiral from rest. Measured on 20 s (RK4 1 kHz,
 /// 100 Hz control, the scenario's settings): after 10 s rotational NRMSE
-/// (range) max 0.068 % and translational RMS max 1.9 mm; asserted at
-/// about 3× (0.2 %, 5 mm), a guard against a broken controller rather than
+/// (range) max 0.105 % and translational RMS max 1.9 mm; asserted at
+/// about 3× (0.3 %, 5 mm), a guard against a broken controller rather than
 /// the targets, which are measured on the 80 s run.
 #[test]
 fn val_nmpc_tracks_short_spiral() {
     let (_, r) = logged(&short(20.0));
     let rot = r.metrics.rotational_nrmse_range_max();
     let trans = r.metrics.translational_rms_max_m();
-    assert!(rot <= 0.002, "rotational NRMSE after 10 s = {rot}");
+    assert!(rot <= 0.003, "rotational NRMSE after 10 s = {rot}");
     assert!(trans <= 0.005, "translational RMS after 10 s = {trans} m");
     let stats = r.solver.expect("solver statistics");
     assert_eq!(stats.solves, 2000);
@@ -112,7 +112,7 @@ fn val_nmpc_bad_fields_are_named() {
         ("stage_s = 0.1", "stage_s = -0.1", "controller.stage_s"),
         ("substeps = 2 ", "substeps = 0 ", "controller.substeps"),
         (
-            "max_iterations = 200",
+            "max_iterations = 60",
             "max_iterations = 0",
             "controller.max_iterations",
         ),

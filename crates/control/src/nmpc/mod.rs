@@ -134,7 +134,7 @@ impl Default for NmpcConfig {
             thrust_rate_weight: 0.01,
             tilt_rate_weight: 0.01,
             terminal_factor: 1.0,
-            max_iterations: 200,
+            max_iterations: 60,
             tolerance: 1e-5,
             lbfgs_memory: 20,
         }
