@@ -455,6 +455,7 @@ impl Nmpc {
             .ws
             .get_mut()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
+        ws.invalidate();
         let eta = measured.eta().0;
         ws.x0 = PredState {
             eta,

@@ -142,6 +142,13 @@ pub struct Workspace {
     /// The thrust command before the horizon, N.
     pub prev_thrust_cmd_n: [f64; 3],
     xs: Vec<PredState>,
+    /// The trigonometry and matrices of each step's start state (for the
+    /// adjoint).
+    locals: Vec<Local>,
+    /// The plan of the rollout in `xs`, when it is valid for the present
+    /// problem: the solver asks for the cost and then the gradient at the
+    /// same point, which then rolls out once.
+    rolled: Option<Vec<f64>>,
 }
 
 impl Workspace {
@@ -158,7 +165,15 @@ impl Workspace {
             ],
             prev_thrust_cmd_n: [0.0; 3],
             xs: vec![PredState::zeros(); stages * substeps + 1],
+            locals: Vec::with_capacity(stages * substeps),
+            rolled: None,
         }
+    }
+
+    /// Forgets the stored rollout: to be called whenever `x0` or `refs`
+    /// change.
+    pub fn invalidate(&mut self) {
+        self.rolled = None;
     }
 
     /// The predicted states of the last rollout (x₀ and the end of every
@@ -195,6 +210,7 @@ fn guarded_t(trig: &EulerTrig) -> Matrix3<f64> {
 }
 
 /// Trigonometry and matrices of one state, shared by the step and its adjoint.
+#[derive(Debug, Clone, Copy)]
 struct Local {
     trig: EulerTrig,
     r: Matrix3<f64>,
@@ -302,6 +318,16 @@ impl Predictor {
         f_cmd: &[f64; 3],
         omega: &[f64; 3],
     ) -> Result<PredState, &'static str> {
+        Ok(self.step_local(x, f_cmd, omega)?.0)
+    }
+
+    /// [`Predictor::step`] and the start state's [`Local`].
+    fn step_local(
+        &self,
+        x: &PredState,
+        f_cmd: &[f64; 3],
+        omega: &[f64; 3],
+    ) -> Result<(PredState, Local), &'static str> {
         let l = self.local(x)?;
         let h = self.h_s;
         let v = x.nu.fixed_rows::<3>(0);
@@ -321,18 +347,30 @@ impl Predictor {
             out.tilt_rad[i] += h * omega[i];
         }
         out.nu += h * nu_dot;
-        Ok(out)
+        Ok((out, l))
     }
 
-    /// Rolls out the horizon from `ws.x0` under `z` into `ws.xs`.
+    /// Rolls out the horizon from `ws.x0` under `z` into `ws.xs` (nothing
+    /// to do when `ws` holds the rollout of this very `z`, bit for bit).
     pub fn rollout(&self, z: &[f64], ws: &mut Workspace) -> Result<(), &'static str> {
+        if ws.rolled.as_deref() == Some(z) {
+            return Ok(());
+        }
+        ws.rolled = None;
         ws.xs[0] = ws.x0;
+        ws.locals.clear();
         for k in 0..self.stages {
             let (f_cmd, omega) = self.inputs(&z[k * NU_STAGE..(k + 1) * NU_STAGE]);
             for j in 0..self.substeps {
                 let idx = k * self.substeps + j;
-                ws.xs[idx + 1] = self.step(&ws.xs[idx], &f_cmd, &omega)?;
+                let (x, l) = self.step_local(&ws.xs[idx], &f_cmd, &omega)?;
+                ws.xs[idx + 1] = x;
+                ws.locals.push(l);
             }
+        }
+        match &mut ws.rolled {
+            Some(v) => v.copy_from_slice(z),
+            None => ws.rolled = Some(z.to_vec()),
         }
         Ok(())
     }
@@ -414,7 +452,6 @@ impl Predictor {
         // The adjoint of the dynamics.
         let mut lam = Adjoint::zeros();
         for k in (0..self.stages).rev() {
-            let (f_cmd, _) = self.inputs(&z[k * NU_STAGE..(k + 1) * NU_STAGE]);
             // Stage-end cost.
             let x = &ws.xs[(k + 1) * self.substeps];
             let r = &ws.refs[k];
@@ -425,7 +462,7 @@ impl Predictor {
             let mut g_w = [0.0; 3];
             for j in (0..self.substeps).rev() {
                 let idx = k * self.substeps + j;
-                lam = self.adjoint_step(&ws.xs[idx], &f_cmd, &lam, &mut g_f, &mut g_w)?;
+                lam = self.adjoint_step(&ws.xs[idx], &ws.locals[idx], &lam, &mut g_f, &mut g_w);
             }
             let inside = self.inside(&z[k * NU_STAGE..(k + 1) * NU_STAGE]);
             for i in 0..3 {
@@ -441,13 +478,11 @@ impl Predictor {
     fn adjoint_step(
         &self,
         x: &PredState,
-        f_cmd: &[f64; 3],
+        l: &Local,
         lp: &Adjoint,
         g_f: &mut [f64; 3],
         g_w: &mut [f64; 3],
-    ) -> Result<Adjoint, &'static str> {
-        let _ = f_cmd;
-        let l = self.local(x)?;
+    ) -> Adjoint {
         let h = self.h_s;
         let mut out = *lp;
         let v = Vector3::new(x.nu[0], x.nu[1], x.nu[2]);
@@ -535,6 +570,6 @@ impl Predictor {
             out.thrust[i] = self.decay[i] * lp.thrust[i] + d_f;
             out.tilt[i] = lp.tilt[i] + d_a;
         }
-        Ok(out)
+        out
     }
 }
