@@ -9,6 +9,9 @@
 //!   inside the timing.
 //! * `solve_cold`: from a zero plan on one problem (the first solve's case).
 //! * `cost_gradient`: one rollout and adjoint, the solver's unit of work.
+//!
+//! Criterion reports the mean per call; the closed loop's own median, p99
+//! and max per solve are in `summary.json` of `scenarios/spiral_nmpc.toml`.
 
 use std::hint::black_box;
 
@@ -190,10 +193,18 @@ fn bench(c: &mut Criterion) {
     c.bench_function("nmpc/solve_cold", |b| {
         b.iter(|| black_box(nmpc.solve_from(black_box(&zero)).unwrap()))
     });
+    // Two plans in turn, so that every call rolls out (the workspace keeps
+    // the rollout of the last plan).
     let mut grad = vec![0.0; n];
     let z = nmpc.plan_scaled().to_vec();
+    let z2: Vec<f64> = z.iter().map(|v| v * 0.999).collect();
+    let mut flip = false;
     c.bench_function("nmpc/cost_gradient", |b| {
-        b.iter(|| black_box(nmpc.cost_gradient(black_box(&z), &mut grad).unwrap()))
+        b.iter(|| {
+            flip = !flip;
+            let zz = if flip { &z } else { &z2 };
+            black_box(nmpc.cost_gradient(black_box(zz), &mut grad).unwrap())
+        })
     });
 }
 

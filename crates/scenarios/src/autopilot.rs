@@ -82,7 +82,6 @@ impl ControllerBox {
             ControllerBox::PidFeedforward(c) => c.update(t_s, dt_s, reference, measured)?,
             ControllerBox::SlidingMode(c) => c.update(t_s, dt_s, reference, measured)?,
         };
-        let _ = (preview, thrusters);
         Ok(Demand::Wrench(tau))
     }
 }
