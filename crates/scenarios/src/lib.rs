@@ -21,6 +21,7 @@
 //! * [`stats`]: Wilson intervals of pass rates, Spearman rank correlations.
 //! * [`draw`]: what a sweep draws per run, and each drawn parameter by name.
 //! * [`sweep`]: seeded Monte Carlo sweeps, sharding, CSV and summaries.
+//! * [`merge`]: a sharded sweep's shards checked and put back together.
 //! * [`tune`]: Nelder–Mead PID tuning on a scenario's normalised ISE.
 
 pub mod autopilot;
@@ -29,6 +30,7 @@ pub mod config;
 pub mod current;
 pub mod draw;
 pub mod error;
+pub mod merge;
 pub mod metrics;
 pub mod output;
 pub mod plant;

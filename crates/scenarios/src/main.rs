@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use hmauv_alloc::ThrusterLayout;
 use hmauv_model::Vehicle;
 use hmauv_scenarios::output::{Summary, timeseries_csv, write_atomic};
@@ -52,27 +52,59 @@ enum Command {
         #[arg(long, default_value_t = 400)]
         max_evals: usize,
     },
-    /// Run a Monte Carlo sweep; writes DIR/runs.csv and DIR/summary.json
-    /// (with --shard i/n: runs-IIII-of-NNNN.csv, the header only in shard 0,
-    /// so the shards' CSVs concatenate to the whole sweep's).
-    Sweep {
-        /// Sweep TOML file.
-        sweep: PathBuf,
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-        /// This machine's part, `i/n` with 0 ≤ i < n.
-        #[arg(long)]
-        shard: Option<String>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    /// Run a Monte Carlo sweep (`hmauv sweep FILE --out DIR [--shard i/n]`),
+    /// or merge its shards (`hmauv sweep merge DIR... --out DIR`).
+    Sweep(SweepArgs),
     /// List the bundled scenarios.
     List {
         /// Folder to list (default: the workspace's `scenarios/`).
         #[arg(long)]
         dir: Option<PathBuf>,
+    },
+}
+
+/// `hmauv sweep`: the sweep file is a positional argument, as it always was,
+/// and `merge` is an optional subcommand beside it. A first argument spelled
+/// `merge` is the subcommand; a sweep file of that name is given as `./merge`.
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    command: Option<SweepCommand>,
+    /// Sweep TOML file. Writes DIR/runs.csv and DIR/summary.json; with
+    /// --shard i/n, runs-IIII-of-NNNN.csv (the header only in shard 0, so
+    /// the shards' CSVs concatenate to the whole sweep's) and
+    /// summary-IIII-of-NNNN.json (with the shard and its sweep's inputs hash).
+    #[arg(required = true)]
+    sweep: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// This machine's part, `i/n` with 0 ≤ i < n.
+    #[arg(long)]
+    shard: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Check that the shards in DIR... are the parts of one sweep, each once,
+    /// and write runs.csv and summary.json byte-identical to the unsharded
+    /// sweep's.
+    Merge {
+        /// Folders holding shards (summary-IIII-of-NNNN.json and
+        /// runs-IIII-of-NNNN.csv); a folder may hold several.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Merge the shards present when some are missing; summary.json then
+        /// records the missing shards and runs.
+        #[arg(long)]
+        allow_partial: bool,
     },
 }
 
@@ -212,6 +244,61 @@ fn cmd_sweep(path: &Path, out: &Path, shard: Option<&str>, quiet: bool) -> Resul
     Ok(())
 }
 
+fn cmd_sweep_merge(dirs: &[PathBuf], out: &Path, allow_partial: bool) -> Result<(), String> {
+    let m = hmauv_scenarios::merge::merge_to_dir(dirs, out, allow_partial)
+        .map_err(|e| e.to_string())?;
+    let rate = hmauv_scenarios::sweep::pass_rate_text(&m.summary);
+    if m.missing.is_empty() {
+        println!(
+            "{}: {} shards, {} runs merged, pass rate {rate} -> {}",
+            m.summary.name,
+            m.shards_merged,
+            m.summary.runs,
+            out.display()
+        );
+    } else {
+        let absent: Vec<String> = m
+            .missing
+            .iter()
+            .map(|s| {
+                format!(
+                    "{}/{} (runs {}..{})",
+                    s.index, s.count, s.runs[0], s.runs[1]
+                )
+            })
+            .collect();
+        println!(
+            "{}: PARTIAL: {} of {} shards, {} runs merged; missing {}; pass rate of the runs present {rate} -> {}",
+            m.summary.name,
+            m.shards_merged,
+            m.shards_total,
+            m.summary.runs,
+            absent.join(", "),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn cmd_sweep_args(args: SweepArgs) -> Result<(), String> {
+    match (args.command, args.sweep, args.out) {
+        (
+            Some(SweepCommand::Merge {
+                dirs,
+                out,
+                allow_partial,
+            }),
+            _,
+            _,
+        ) => cmd_sweep_merge(&dirs, &out, allow_partial),
+        (None, Some(sweep), Some(out)) => {
+            cmd_sweep(&sweep, &out, args.shard.as_deref(), args.quiet)
+        }
+        // clap requires FILE and --out without a subcommand.
+        (None, _, _) => Err("sweep: needs FILE and --out DIR".into()),
+    }
+}
+
 fn cmd_list(dir: Option<PathBuf>) -> Result<(), String> {
     let dir = dir.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios"));
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -247,12 +334,7 @@ fn main() -> ExitCode {
             out,
             max_evals,
         } => cmd_tune(&scenario, &out, max_evals),
-        Command::Sweep {
-            sweep,
-            out,
-            shard,
-            quiet,
-        } => cmd_sweep(&sweep, &out, shard.as_deref(), quiet),
+        Command::Sweep(args) => cmd_sweep_args(args),
         Command::List { dir } => cmd_list(dir),
     };
     match result {

@@ -33,11 +33,11 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_model::Dof;
-use hmauv_model::input::{Field, parse_toml, read_toml};
+use hmauv_model::input::{Field, parse_toml, read_text, read_toml};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Scenario, ScenarioError, folder_of};
+use crate::config::{ControllerSpec, GainsSpec, Scenario, ScenarioError, folder_of};
 pub use crate::draw::{Draw, Parameter, Stability, Uncertainty, draw};
 use crate::plant::PerturbError;
 use crate::record::{RunError, RunResult};
@@ -329,23 +329,69 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[k.min(sorted.len()) - 1]
 }
 
+/// One run as a summary counts it: completed with its two errors, or
+/// failed with the reason. The sweep's rows and a merge's parsed CSV rows
+/// both reduce to this, so both summarise through [`summarize_tallies`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunTally {
+    /// The run completed.
+    Completed {
+        /// The largest rotational NRMSE(range) after the transient.
+        rotational_nrmse_range_max: f64,
+        /// The largest translational RMS after the transient, m.
+        translational_rms_max_m: f64,
+    },
+    /// The run failed; the message is the one the CSV's `error` column holds.
+    Failed(String),
+}
+
+impl RunTally {
+    /// The tally of one sweep row.
+    pub fn of_row(row: &SweepRow) -> Self {
+        match &row.outcome {
+            Ok(res) => RunTally::Completed {
+                rotational_nrmse_range_max: res.metrics.rotational_nrmse_range_max(),
+                translational_rms_max_m: res.metrics.translational_rms_max_m(),
+            },
+            Err(e) => RunTally::Failed(e.to_string()),
+        }
+    }
+}
+
 /// Summarises rows.
 pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary {
+    summarize_tallies(
+        name,
+        rows.iter().map(|r| (r.draw.run, RunTally::of_row(r))),
+        threshold,
+    )
+}
+
+/// Summarises runs given as (run index, tally), in run order.
+pub fn summarize_tallies(
+    name: &str,
+    tallies: impl IntoIterator<Item = (usize, RunTally)>,
+    threshold: f64,
+) -> SweepSummary {
     let mut rot = Vec::new();
     let mut tr = Vec::new();
     let mut failures = Vec::new();
     let mut pass = 0;
-    for r in rows {
-        match &r.outcome {
-            Ok(res) => {
-                let v = res.metrics.rotational_nrmse_range_max();
+    let mut runs = 0;
+    for (run, tally) in tallies {
+        runs += 1;
+        match tally {
+            RunTally::Completed {
+                rotational_nrmse_range_max: v,
+                translational_rms_max_m,
+            } => {
                 if v < threshold {
                     pass += 1;
                 }
                 rot.push(v);
-                tr.push(res.metrics.translational_rms_max_m());
+                tr.push(translational_rms_max_m);
             }
-            Err(e) => failures.push((r.draw.run, e.to_string())),
+            RunTally::Failed(message) => failures.push((run, message)),
         }
     }
     rot.sort_by(f64::total_cmp);
@@ -360,20 +406,26 @@ pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary 
     };
     SweepSummary {
         name: name.to_owned(),
-        runs: rows.len(),
-        completed: rows.len() - failures.len(),
+        runs,
+        completed: runs - failures.len(),
         failures,
         claim_threshold: threshold,
         passes: pass,
-        pass_rate: if rows.is_empty() {
+        pass_rate: if runs == 0 {
             f64::NAN
         } else {
-            pass as f64 / rows.len() as f64
+            pass as f64 / runs as f64
         },
-        pass_rate_ci95: wilson_interval(pass, rows.len(), Z95),
+        pass_rate_ci95: wilson_interval(pass, runs, Z95),
         rotational_nrmse_percentiles: pct(&rot),
         translational_rms_percentiles_m: pct(&tr),
     }
+}
+
+/// The text of an unsharded sweep's `summary.json` (a merge of all its
+/// shards writes the same bytes).
+pub fn summary_json(summary: &SweepSummary) -> String {
+    serde_json::to_string_pretty(summary).expect("serialisable")
 }
 
 /// "k/n = p [lo, hi] (95 % Wilson)" for the terminal.
@@ -385,6 +437,82 @@ pub fn pass_rate_text(s: &SweepSummary) -> String {
         ),
         None => format!("{}/{} (no runs, no rate)", s.passes, s.runs),
     }
+}
+
+/// Where a shard's summary comes from: which part of which sweep. A merge
+/// refuses shards whose `inputs_sha256` differ (they are not parts of one
+/// sweep) and checks that the shards cover every run exactly once.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardInfo {
+    /// i of `--shard i/n`.
+    pub index: usize,
+    /// n of `--shard i/n`.
+    pub count: usize,
+    /// Runs of the whole sweep.
+    pub sweep_runs: usize,
+    /// The shard's runs, `[start, end)` ([`shard_range`]).
+    pub runs: [usize; 2],
+    /// [`inputs_sha256`] of the sweep.
+    pub inputs_sha256: String,
+}
+
+/// `summary-IIII-of-NNNN.json`: the shard's own summary and where it comes
+/// from. The unsharded `summary.json` is the bare [`SweepSummary`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ShardSummary {
+    /// The summary of the shard's runs.
+    #[serde(flatten)]
+    pub summary: SweepSummary,
+    /// Which part of which sweep.
+    pub shard: ShardInfo,
+}
+
+/// `runs-IIII-of-NNNN.csv`, shard `i` of `n`'s rows.
+pub fn shard_csv_name(i: usize, n: usize) -> String {
+    format!("runs-{i:04}-of-{n:04}.csv")
+}
+
+/// `summary-IIII-of-NNNN.json`, shard `i` of `n`'s [`ShardSummary`].
+pub fn shard_summary_name(i: usize, n: usize) -> String {
+    format!("summary-{i:04}-of-{n:04}.json")
+}
+
+/// SHA-256 (lowercase hex) of everything that decides a sweep's rows: the
+/// texts of the sweep file at `path`, its base scenario, the scenario's
+/// vehicle file and its gains file (when it names one), and the seed. The
+/// texts are hashed, not the paths, so the same inputs checked out in
+/// different folders (cluster nodes, workstations) hash alike. Each part is
+/// hashed with its label and length, so no two different sets of texts
+/// share a byte stream.
+pub fn inputs_sha256(path: &Path, sweep: &Sweep) -> Result<String, ScenarioError> {
+    use sha2::Digest;
+    let scenario_path = folder_of(path).join(&sweep.spec.sweep.scenario);
+    let scenario = &sweep.scenario;
+    let mut files: Vec<(&str, PathBuf)> = vec![
+        ("sweep", path.to_path_buf()),
+        ("scenario", scenario_path),
+        ("vehicle", scenario.vehicle_path()),
+    ];
+    if let ControllerSpec::Pid { gains, .. } | ControllerSpec::PidFeedforward { gains, .. } =
+        &scenario.spec.controller
+        && let GainsSpec::File { path: gains } = gains
+    {
+        files.push(("gains", scenario.base_dir.join(gains)));
+    }
+    let mut hash = sha2::Sha256::new();
+    let mut part = |label: &str, bytes: &[u8]| {
+        hash.update((label.len() as u64).to_le_bytes());
+        hash.update(label.as_bytes());
+        hash.update((bytes.len() as u64).to_le_bytes());
+        hash.update(bytes);
+    };
+    for (label, file) in &files {
+        let (text, _) = read_text(file)?;
+        part(label, text.as_bytes());
+    }
+    part("seed", &sweep.spec.sweep.seed.to_le_bytes());
+    Ok(hash.finalize().iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// Why [`run_to_dir`] wrote nothing (or not everything).
@@ -466,20 +594,35 @@ pub fn run_to_dir(
         move |source| SweepError::Write { path, source }
     };
     std::fs::create_dir_all(out).map_err(io(out))?;
-    let (csv_name, json_name) = if shard.is_some() {
+    let summary = summarize(&sweep.spec.sweep.name, &rows, threshold);
+    let (csv_name, json_name, text) = if shard.is_some() {
+        let info = ShardInfo {
+            index: i,
+            count: n,
+            sweep_runs: total,
+            runs: [range.start, range.end],
+            inputs_sha256: inputs_sha256(path, &sweep)?,
+        };
+        let doc = ShardSummary {
+            summary: summary.clone(),
+            shard: info,
+        };
         (
-            format!("runs-{i:04}-of-{n:04}.csv"),
-            format!("summary-{i:04}-of-{n:04}.json"),
+            shard_csv_name(i, n),
+            shard_summary_name(i, n),
+            serde_json::to_string_pretty(&doc).expect("serialisable"),
         )
     } else {
-        ("runs.csv".to_owned(), "summary.json".to_owned())
+        (
+            "runs.csv".to_owned(),
+            "summary.json".to_owned(),
+            summary_json(&summary),
+        )
     };
     let csv_path = out.join(csv_name);
     crate::output::write_atomic(&csv_path, &rows_csv(&rows, threshold, i == 0))
         .map_err(io(&csv_path))?;
-    let summary = summarize(&sweep.spec.sweep.name, &rows, threshold);
     let json_path = out.join(json_name);
-    let text = serde_json::to_string_pretty(&summary).expect("serialisable");
     crate::output::write_atomic(&json_path, text.as_bytes()).map_err(io(&json_path))?;
     let line = format!(
         "{}: runs {}..{} of {total}: {} completed, pass rate {} (rotational NRMSE < {threshold}), {:.1} s -> {}",

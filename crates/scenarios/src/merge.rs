@@ -1,0 +1,547 @@
+//! Putting a sharded sweep back together.
+//!
+//! `hmauv sweep FILE --shard i/n --out DIR` writes `runs-IIII-of-NNNN.csv`
+//! and `summary-IIII-of-NNNN.json` (a [`ShardSummary`]). [`merge`] reads the
+//! shards found in one or more folders and checks, before it writes
+//! anything, that they are the parts of one sweep: the same inputs hash
+//! ([`crate::sweep::inputs_sha256`]), the same split into n shards, each shard
+//! present once, each shard's CSV holding exactly its runs in order. Then it
+//! gives `runs.csv` and `summary.json` byte-identical to the unsharded
+//! sweep's: the rows are written back through the same CSV writer and the
+//! summary is computed by [`summarize_tallies`], as the sweep computes it.
+//!
+//! A missing shard is refused unless the merge is partial
+//! (`--allow-partial`); a partial merge's `summary.json` is the summary of
+//! the runs present plus `sweep_runs` and `missing_shards`, so it can never
+//! be mistaken for the whole sweep.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::output::write_atomic;
+use crate::sweep::{
+    RunTally, ShardInfo, SweepSummary, csv_header, shard_csv_name, shard_range, shard_summary_name,
+    summarize_tallies, summary_json,
+};
+
+/// Why a merge wrote nothing. Each message is one line naming the shard
+/// (its file) or the folder.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// A folder or file could not be read.
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        /// The folder or file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A folder given holds no shard.
+    #[error("{}: no shard summaries (summary-IIII-of-NNNN.json) in this folder", dir.display())]
+    NoShards {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// A shard summary is not JSON of the expected form.
+    #[error("{}: not a shard summary: {source}", path.display())]
+    Json {
+        /// The summary file.
+        path: PathBuf,
+        /// The parser's error.
+        source: serde_json::Error,
+    },
+    /// The summary's own account of the shard disagrees with its file name,
+    /// or its runs are not the shard's runs.
+    #[error("{}: {message}", path.display())]
+    Inconsistent {
+        /// The summary file.
+        path: PathBuf,
+        /// What disagrees.
+        message: String,
+    },
+    /// A shard of other sweep inputs than the first shard.
+    #[error(
+        "{}: a shard of other sweep inputs (sha256 {found}) than {} (sha256 {expected}); refusing to mix sweeps",
+        path.display(),
+        reference.display()
+    )]
+    Foreign {
+        /// The foreign shard's summary.
+        path: PathBuf,
+        /// Its inputs hash.
+        found: String,
+        /// The first shard's summary.
+        reference: PathBuf,
+        /// The first shard's inputs hash.
+        expected: String,
+    },
+    /// The same sweep split another way.
+    #[error(
+        "{}: shard of a split into {found} (sweep of {found_runs} runs), but {} is of a split into {expected} ({expected_runs} runs)",
+        path.display(),
+        reference.display()
+    )]
+    Split {
+        /// The shard's summary.
+        path: PathBuf,
+        /// Its n.
+        found: usize,
+        /// Its sweep's runs.
+        found_runs: usize,
+        /// The first shard's summary.
+        reference: PathBuf,
+        /// The first shard's n.
+        expected: usize,
+        /// The first shard's sweep's runs.
+        expected_runs: usize,
+    },
+    /// The same shard twice.
+    #[error("{}: shard {index}/{count} is given twice (also {})", path.display(), other.display())]
+    Duplicate {
+        /// The second copy's summary.
+        path: PathBuf,
+        /// The first copy's summary.
+        other: PathBuf,
+        /// i.
+        index: usize,
+        /// n.
+        count: usize,
+    },
+    /// A shard is absent (and the merge is not partial).
+    #[error(
+        "shard {index}/{count} ({}, runs {}..{}) is missing{}; --allow-partial merges the shards present",
+        shard_summary_name(*index, *count),
+        runs[0],
+        runs[1],
+        if *others > 0 { format!(", and {others} more shards") } else { String::new() }
+    )]
+    Missing {
+        /// i.
+        index: usize,
+        /// n.
+        count: usize,
+        /// Its runs, `[start, end)`.
+        runs: [usize; 2],
+        /// How many further shards are missing.
+        others: usize,
+    },
+    /// A shard's CSV could not be parsed.
+    #[error("{}: {source}", path.display())]
+    Csv {
+        /// The CSV file.
+        path: PathBuf,
+        /// The parser's error.
+        source: csv::Error,
+    },
+    /// A shard's CSV does not hold its runs as a sweep writes them.
+    #[error("{}: {message}", path.display())]
+    Rows {
+        /// The CSV file.
+        path: PathBuf,
+        /// Which row or field is wrong.
+        message: String,
+    },
+    /// An output could not be written.
+    #[error("{}: {source}", path.display())]
+    Write {
+        /// The folder or file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+}
+
+/// What a merge reads of a shard summary (the rest is recomputed).
+#[derive(Debug, Clone, Deserialize)]
+struct ShardHead {
+    name: String,
+    claim_threshold: f64,
+    shard: ShardInfo,
+}
+
+/// One shard found: its files and what its summary says.
+#[derive(Debug, Clone)]
+struct Shard {
+    summary_path: PathBuf,
+    csv_path: PathBuf,
+    head: ShardHead,
+}
+
+/// A shard that was not there, in a partial merge's summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct MissingShard {
+    /// i.
+    pub index: usize,
+    /// n.
+    pub count: usize,
+    /// Its runs, `[start, end)`.
+    pub runs: [usize; 2],
+}
+
+/// A partial merge's `summary.json`: the summary of the runs present, the
+/// size of the whole sweep and the shards (hence runs) that are missing.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PartialSummary {
+    /// The summary of the runs present.
+    #[serde(flatten)]
+    pub summary: SweepSummary,
+    /// Runs of the whole sweep.
+    pub sweep_runs: usize,
+    /// Runs missing from this summary.
+    pub missing_runs: usize,
+    /// The shards missing.
+    pub missing_shards: Vec<MissingShard>,
+}
+
+/// A merge, in memory.
+#[derive(Debug, Clone)]
+pub struct Merged {
+    /// `runs.csv`.
+    pub runs_csv: Vec<u8>,
+    /// `summary.json`.
+    pub summary_json: String,
+    /// The summary of the runs merged.
+    pub summary: SweepSummary,
+    /// Shards merged.
+    pub shards_merged: usize,
+    /// Shards of the sweep.
+    pub shards_total: usize,
+    /// Shards missing (empty unless partial).
+    pub missing: Vec<MissingShard>,
+}
+
+/// The shard (i, n) a file name `summary-IIII-of-NNNN.json` names.
+fn parse_summary_name(name: &str) -> Option<(usize, usize)> {
+    let (i, n) = name
+        .strip_prefix("summary-")?
+        .strip_suffix(".json")?
+        .split_once("-of-")?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if !digits(i) || !digits(n) {
+        return None;
+    }
+    Some((i.parse().ok()?, n.parse().ok()?))
+}
+
+/// The shards in one folder, by file name.
+fn find_shards(dir: &Path) -> Result<Vec<(PathBuf, usize, usize)>, MergeError> {
+    let read = |source| MergeError::Read {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(read)? {
+        let entry = entry.map_err(read)?;
+        let name = entry.file_name();
+        if let Some((i, n)) = name.to_str().and_then(parse_summary_name) {
+            found.push((entry.path(), i, n));
+        }
+    }
+    if found.is_empty() {
+        return Err(MergeError::NoShards {
+            dir: dir.to_path_buf(),
+        });
+    }
+    found.sort();
+    Ok(found)
+}
+
+/// Reads one shard summary and checks it against its file name and the
+/// shard arithmetic.
+fn read_shard(path: &Path, index: usize, count: usize) -> Result<Shard, MergeError> {
+    let text = std::fs::read_to_string(path).map_err(|source| MergeError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let head: ShardHead = serde_json::from_str(&text).map_err(|source| MergeError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let info = &head.shard;
+    let inconsistent = |message: String| MergeError::Inconsistent {
+        path: path.to_path_buf(),
+        message,
+    };
+    if (info.index, info.count) != (index, count) {
+        return Err(inconsistent(format!(
+            "the file name says shard {index}/{count}, its contents say {}/{}",
+            info.index, info.count
+        )));
+    }
+    if index >= count {
+        return Err(inconsistent(format!("shard {index}/{count}: need i < n")));
+    }
+    let range = shard_range(info.sweep_runs, index, count);
+    if info.runs != [range.start, range.end] {
+        return Err(inconsistent(format!(
+            "runs {}..{} are not shard {index}/{count} of a sweep of {} runs",
+            info.runs[0], info.runs[1], info.sweep_runs
+        )));
+    }
+    let csv_path = path.with_file_name(shard_csv_name(index, count));
+    Ok(Shard {
+        summary_path: path.to_path_buf(),
+        csv_path,
+        head,
+    })
+}
+
+/// Refuses a shard that is not a part of the same sweep as `reference`.
+fn check_same_sweep(shard: &Shard, reference: &Shard) -> Result<(), MergeError> {
+    let (a, r) = (&shard.head, &reference.head);
+    if a.shard.inputs_sha256 != r.shard.inputs_sha256 {
+        return Err(MergeError::Foreign {
+            path: shard.summary_path.clone(),
+            found: a.shard.inputs_sha256.clone(),
+            reference: reference.summary_path.clone(),
+            expected: r.shard.inputs_sha256.clone(),
+        });
+    }
+    if (a.shard.count, a.shard.sweep_runs) != (r.shard.count, r.shard.sweep_runs) {
+        return Err(MergeError::Split {
+            path: shard.summary_path.clone(),
+            found: a.shard.count,
+            found_runs: a.shard.sweep_runs,
+            reference: reference.summary_path.clone(),
+            expected: r.shard.count,
+            expected_runs: r.shard.sweep_runs,
+        });
+    }
+    // The inputs hash covers the sweep file, hence its name and threshold;
+    // a difference here means a summary was edited.
+    if a.name != r.name || a.claim_threshold.to_bits() != r.claim_threshold.to_bits() {
+        return Err(MergeError::Inconsistent {
+            path: shard.summary_path.clone(),
+            message: format!(
+                "name or claim_threshold differ from {} although the inputs hash is the same",
+                reference.summary_path.display()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The shards of `dirs`, sorted by index, checked to be the distinct parts
+/// of one sweep.
+fn collect_shards(dirs: &[PathBuf]) -> Result<Vec<Shard>, MergeError> {
+    let mut shards = Vec::new();
+    for dir in dirs {
+        for (path, i, n) in find_shards(dir)? {
+            shards.push(read_shard(&path, i, n)?);
+        }
+    }
+    // Stable: of two copies of a shard, the one given first is kept as the
+    // reference the other is named against.
+    shards.sort_by_key(|s| s.head.shard.index);
+    let reference = shards[0].clone();
+    for (k, shard) in shards.iter().enumerate() {
+        check_same_sweep(shard, &reference)?;
+        if k > 0 && shards[k - 1].head.shard.index == shard.head.shard.index {
+            return Err(MergeError::Duplicate {
+                path: shard.summary_path.clone(),
+                other: shards[k - 1].summary_path.clone(),
+                index: shard.head.shard.index,
+                count: shard.head.shard.count,
+            });
+        }
+    }
+    Ok(shards)
+}
+
+/// The shards of a split into `count` that are not among `shards`.
+fn missing_shards(shards: &[Shard], count: usize, sweep_runs: usize) -> Vec<MissingShard> {
+    let mut present = vec![false; count];
+    for s in shards {
+        present[s.head.shard.index] = true;
+    }
+    (0..count)
+        .filter(|&i| !present[i])
+        .map(|i| {
+            let r = shard_range(sweep_runs, i, count);
+            MissingShard {
+                index: i,
+                count,
+                runs: [r.start, r.end],
+            }
+        })
+        .collect()
+}
+
+/// One shard's CSV rows, checked to be its runs in order, with their
+/// tallies.
+fn read_rows(shard: &Shard) -> Result<Vec<(csv::StringRecord, RunTally)>, MergeError> {
+    let path = &shard.csv_path;
+    let bytes = std::fs::read(path).map_err(|source| MergeError::Read {
+        path: path.clone(),
+        source,
+    })?;
+    let rows_error = |message: String| MergeError::Rows {
+        path: path.clone(),
+        message,
+    };
+    let header = csv_header();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .expect("a column of csv_header")
+    };
+    let (status, error, rot, trans) = (
+        column("status"),
+        column("error"),
+        column("rotational_nrmse_range_max"),
+        column("translational_rms_max_m"),
+    );
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(bytes.as_slice());
+    let mut records = reader.records();
+    let info = &shard.head.shard;
+    // Only shard 0 starts with the header (so that the shards concatenate
+    // to the whole sweep's CSV).
+    if info.index == 0 {
+        let first = records
+            .next()
+            .transpose()
+            .map_err(|source| MergeError::Csv {
+                path: path.clone(),
+                source,
+            })?;
+        if first.as_ref().is_none_or(|r| r.iter().ne(header.iter())) {
+            return Err(rows_error(
+                "shard 0 must start with the sweep's CSV header".into(),
+            ));
+        }
+    }
+    let mut rows = Vec::new();
+    let mut expected = info.runs[0];
+    for record in records {
+        let record = record.map_err(|source| MergeError::Csv {
+            path: path.clone(),
+            source,
+        })?;
+        let line = record.position().map_or(0, csv::Position::line);
+        if record.len() != header.len() {
+            return Err(rows_error(format!(
+                "line {line}: {} fields, the header has {}",
+                record.len(),
+                header.len()
+            )));
+        }
+        if record[0] != expected.to_string() {
+            return Err(rows_error(format!(
+                "line {line}: run `{}` where run {expected} belongs (shard {}/{} holds runs {}..{})",
+                &record[0], info.index, info.count, info.runs[0], info.runs[1]
+            )));
+        }
+        let number = |k: usize| {
+            record[k].parse::<f64>().map_err(|_| {
+                rows_error(format!(
+                    "line {line}: {} = `{}` is not a number",
+                    header[k], &record[k]
+                ))
+            })
+        };
+        let tally = match &record[status] {
+            "ok" => RunTally::Completed {
+                rotational_nrmse_range_max: number(rot)?,
+                translational_rms_max_m: number(trans)?,
+            },
+            "failed" => RunTally::Failed(record[error].to_owned()),
+            other => {
+                return Err(rows_error(format!(
+                    "line {line}: status `{other}`, expected `ok` or `failed`"
+                )));
+            }
+        };
+        rows.push((record, tally));
+        expected += 1;
+    }
+    if expected != info.runs[1] {
+        return Err(rows_error(format!(
+            "ends at run {expected}, shard {}/{} holds runs {}..{} (truncated?)",
+            info.index, info.count, info.runs[0], info.runs[1]
+        )));
+    }
+    Ok(rows)
+}
+
+/// The merged `runs.csv`: the header, then every row in run order, through
+/// the CSV writer the sweep uses (so the bytes are the sweep's).
+fn merged_csv<'a>(records: impl IntoIterator<Item = &'a csv::StringRecord>) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(csv_header()).expect("in-memory");
+    for r in records {
+        w.write_record(r).expect("in-memory");
+    }
+    w.into_inner().expect("in-memory")
+}
+
+/// Merges the shards found in `dirs` in memory. Every shard of the split
+/// must be there unless `allow_partial`.
+pub fn merge(dirs: &[PathBuf], allow_partial: bool) -> Result<Merged, MergeError> {
+    let shards = collect_shards(dirs)?;
+    let head = shards[0].head.clone();
+    let (count, sweep_runs) = (head.shard.count, head.shard.sweep_runs);
+    let missing = missing_shards(&shards, count, sweep_runs);
+    if let (false, Some(first)) = (allow_partial, missing.first()) {
+        return Err(MergeError::Missing {
+            index: first.index,
+            count,
+            runs: first.runs,
+            others: missing.len() - 1,
+        });
+    }
+    let mut rows = Vec::new();
+    for shard in &shards {
+        rows.extend(read_rows(shard)?);
+    }
+    let runs_csv = merged_csv(rows.iter().map(|(r, _)| r));
+    let summary = summarize_tallies(
+        &head.name,
+        rows.into_iter()
+            .map(|(r, t)| (r[0].parse().expect("checked run index"), t)),
+        head.claim_threshold,
+    );
+    let summary_json = if missing.is_empty() {
+        summary_json(&summary)
+    } else {
+        let partial = PartialSummary {
+            summary: summary.clone(),
+            sweep_runs,
+            missing_runs: missing.iter().map(|m| m.runs[1] - m.runs[0]).sum(),
+            missing_shards: missing.clone(),
+        };
+        serde_json::to_string_pretty(&partial).expect("serialisable")
+    };
+    Ok(Merged {
+        runs_csv,
+        summary_json,
+        summary,
+        shards_merged: shards.len(),
+        shards_total: count,
+        missing,
+    })
+}
+
+/// Merges the shards of `dirs` and writes `runs.csv` and `summary.json` to
+/// `out`, atomically; nothing is written when the merge is refused.
+pub fn merge_to_dir(
+    dirs: &[PathBuf],
+    out: &Path,
+    allow_partial: bool,
+) -> Result<Merged, MergeError> {
+    let merged = merge(dirs, allow_partial)?;
+    let write = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| MergeError::Write { path, source }
+    };
+    std::fs::create_dir_all(out).map_err(write(out))?;
+    let csv_path = out.join("runs.csv");
+    write_atomic(&csv_path, &merged.runs_csv).map_err(write(&csv_path))?;
+    let json_path = out.join("summary.json");
+    write_atomic(&json_path, merged.summary_json.as_bytes()).map_err(write(&json_path))?;
+    Ok(merged)
+}
