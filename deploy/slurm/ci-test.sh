@@ -76,10 +76,12 @@ trap on_exit EXIT
 # used or disturbed.
 dd if=/dev/urandom of="$state/munge.key" bs=1024 count=1 status=none
 chmod 600 "$state/munge.key"
-mkdir -m 700 "$state/munge"
+# munged wants its socket's folder searchable by all; $state itself is
+# private (mktemp -d).
+mkdir -m 755 "$state/munge"
 munged --foreground --force --key-file="$state/munge.key" \
     --socket="$state/munge/munge.socket" --pid-file="$state/munge/munged.pid" \
-    --seed-file="$state/munge/munged.seed" --log-file="$state/munged.log" &
+    --seed-file="$state/munge/munged.seed" --log-file="$state/munged.log" 2>/dev/null &
 pids+=($!)
 
 host=$(hostname -s)
@@ -139,15 +141,17 @@ wait_for "node ci-node idle" node_idle
 cluster_s=$(date +%s)
 say "cluster up in $((cluster_s - installed_s)) s ($cpus CPUs)"
 
-# Waits until none of the jobs is pending or running.
+# Waits until the cluster (ours alone) has no job pending or running.
+queue_empty() {
+    local q
+    q=$(squeue -h -o %i) || return 1
+    [[ -z $q ]]
+}
 wait_jobs() {
-    local deadline=$(($(date +%s) + TIMEOUT_S))
-    while [[ -n $(squeue -h -j "$(IFS=,; echo "$*")" -o %i 2>/dev/null) ]]; do
-        (($(date +%s) < deadline)) || { squeue >&2; fail "jobs $* not done within ${TIMEOUT_S} s"; }
-        sleep 0.5
-    done
+    wait_for "jobs $* done" queue_empty
 }
 job_state() { scontrol show job -o "$1" | grep -o 'JobState=[A-Z_]*' | cut -d= -f2; }
+job_is() { [[ $(job_state "$1") == "$2" ]]; }
 
 sweep=deploy/slurm/spiral_40.toml
 work=$state/work
@@ -172,7 +176,7 @@ check_refused() {
     [[ $st == CANCELLED || $st == PENDING ]] || fail "merge job $merge after a failed task: $st (must not run)"
     [[ ! -e $out/runs.csv && ! -e $out/summary.json ]] || fail "$out: merged output written from an incomplete array"
     local msg
-    if msg=$("$HMAUV" sweep merge "$out"/shards/shard-* --out "$out/by-hand" 2>&1); then
+    if msg=$("$HMAUV" sweep merge "$out"/shards/shard-*/ --out "$out/by-hand" 2>&1); then
         fail "merging without shard 2 succeeded: $msg"
     fi
     [[ $msg == *"shard 2/4"*"missing"* ]] || fail "refusal does not name shard 2/4: $msg"
@@ -186,9 +190,9 @@ mkdir -p "$work/failed/shards"
 read -r array merge < <(deploy/slurm/submit.sh "$sweep" "$work/failed" 4)
 wait_jobs "$array"
 [[ $(job_state "${array}_2") == FAILED ]] || fail "task ${array}_2: $(job_state "${array}_2"), expected FAILED"
-wait_for "merge job $merge cancelled by its dependency" test "$(job_state "$merge")" = CANCELLED
+wait_for "merge job $merge cancelled by its dependency" job_is "$merge" CANCELLED
 check_refused "$work/failed" "$merge"
-"$HMAUV" sweep merge "$work/failed"/shards/shard-* --out "$work/failed/partial" --allow-partial >/dev/null
+"$HMAUV" sweep merge "$work/failed"/shards/shard-*/ --out "$work/failed/partial" --allow-partial >/dev/null
 python3 - "$work/failed/partial/summary.json" <<'PY' || fail "partial summary does not record the missing shard"
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -203,8 +207,10 @@ scancel "${array}_2"
 scontrol release "$array"
 scontrol release "$merge" 2>/dev/null || true
 wait_jobs "$array"
-[[ $(job_state "${array}_2") == CANCELLED ]] || fail "task ${array}_2: $(job_state "${array}_2"), expected CANCELLED"
-wait_for "merge job $merge cancelled by its dependency" test "$(job_state "$merge")" = CANCELLED
+# A pending task cancelled leaves no job record; it must not have run.
+! job_is "${array}_2" COMPLETED || fail "task ${array}_2 ran although cancelled"
+[[ ! -e $work/killed/shards/shard-0002 ]] || fail "task ${array}_2 wrote its shard although cancelled"
+wait_for "merge job $merge cancelled by its dependency" job_is "$merge" CANCELLED
 check_refused "$work/killed" "$merge"
 
 done_s=$(date +%s)

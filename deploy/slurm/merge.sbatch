@@ -20,6 +20,6 @@ OUT_DIR=${1:-${OUT_DIR:-}}
 HMAUV=${HMAUV:-target/release/hmauv}
 [[ -n $OUT_DIR ]] || { echo "merge.sbatch: give OUT_DIR" >&2; exit 1; }
 shopt -s nullglob
-shards=("$OUT_DIR"/shards/shard-*)
+shards=("$OUT_DIR"/shards/shard-*/)
 [[ ${#shards[@]} -gt 0 ]] || { echo "merge.sbatch: $OUT_DIR/shards: no shard folders" >&2; exit 1; }
 exec "$HMAUV" sweep merge "${shards[@]}" --out "$OUT_DIR"
