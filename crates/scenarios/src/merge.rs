@@ -114,7 +114,7 @@ pub enum MergeError {
         shard_summary_name(*index, *count),
         runs[0],
         runs[1],
-        if *others > 0 { format!(", and {others} more shards") } else { String::new() }
+        if *others > 0 { format!(" (and {others} more)") } else { String::new() }
     )]
     Missing {
         /// i.

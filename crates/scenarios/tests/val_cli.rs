@@ -138,3 +138,86 @@ fn val_vehicle_show_and_list() {
     );
     assert!(!s.contains("invalid"), "{s}");
 }
+
+/// `hmauv sweep FILE --out DIR [--shard i/n]` keeps its positional form
+/// beside `hmauv sweep merge DIR... --out DIR`; the merge of the shards
+/// equals the unsharded sweep byte for byte, a missing shard is refused
+/// with one line naming it and no output, `--allow-partial` says PARTIAL.
+#[test]
+fn val_sweep_shards_and_merge_from_the_command_line() {
+    let dir = tmpdir("merge");
+    let sweep = dir.join("yaw.toml");
+    std::fs::write(
+        &sweep,
+        format!(
+            "[sweep]\nname = \"yaw\"\nscenario = \"{}\"\nruns = 6\nseed = 2\n\n[uncertainty]\ndamping_rel = 0.2\nthrust_limit_rel = 0.3\n",
+            root().join("scenarios/step_yaw.toml").display()
+        ),
+    )
+    .unwrap();
+    let s = sweep.to_str().unwrap();
+    let path = |name: &str| dir.join(name).to_str().unwrap().to_owned();
+    let ok = |o: &std::process::Output| {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    ok(&hmauv(&["sweep", s, "--out", &path("whole"), "--quiet"]));
+    for i in 0..3 {
+        let shard = format!("{i}/3");
+        let out = path(&format!("shard-{i}"));
+        ok(&hmauv(&[
+            "sweep", s, "--shard", &shard, "--out", &out, "--quiet",
+        ]));
+    }
+    let (s0, s1, s2) = (path("shard-0"), path("shard-1"), path("shard-2"));
+    let line = ok(&hmauv(&[
+        "sweep",
+        "merge",
+        &s0,
+        &s1,
+        &s2,
+        "--out",
+        &path("merged"),
+    ]));
+    assert!(line.contains("3 shards, 6 runs merged"), "{line}");
+    for f in ["runs.csv", "summary.json"] {
+        assert!(
+            std::fs::read(dir.join("whole").join(f)).unwrap()
+                == std::fs::read(dir.join("merged").join(f)).unwrap(),
+            "merged {f} differs"
+        );
+    }
+    let o = hmauv(&["sweep", "merge", &s0, &s2, "--out", &path("refused")]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
+    assert!(
+        err.contains("shard 1/3") && err.contains("missing"),
+        "{err}"
+    );
+    assert!(
+        !dir.join("refused").exists(),
+        "a refused merge wrote output"
+    );
+    let line = ok(&hmauv(&[
+        "sweep",
+        "merge",
+        &s0,
+        &s2,
+        "--out",
+        &path("partial"),
+        "--allow-partial",
+    ]));
+    assert!(
+        line.contains("PARTIAL") && line.contains("1/3 (runs 2..4)"),
+        "{line}"
+    );
+    // Neither form without its arguments.
+    assert!(!hmauv(&["sweep"]).status.success());
+    assert!(
+        !hmauv(&["sweep", "merge", "--out", &path("none")])
+            .status
+            .success()
+    );
+    assert!(!hmauv(&["sweep", s]).status.success());
+}
