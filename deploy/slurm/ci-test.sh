@@ -4,8 +4,8 @@
 # slurmctld and slurmd with a generated key and slurm.conf in a private
 # folder, then
 #   1. submits the 40-run sweep spiral_40.toml as 4 array tasks plus the
-#      merge (submit.sh) and checks runs.csv and summary.json equal the
-#      unsharded sweep's byte for byte;
+#      merge (submit.sh, then sbatch by hand) and checks runs.csv and
+#      summary.json equal the unsharded sweep's byte for byte;
 #   2. submits it again with task 2 failing (its shard folder is blocked by
 #      a file) and checks that Slurm never runs the merge, that merging the
 #      shards present is refused naming shard 2/4, and that --allow-partial
@@ -166,6 +166,19 @@ for f in runs.csv summary.json; do
 done
 [[ $(ls -d "$work/ok/shards/shard-"* | wc -l) == 4 ]] || fail "expected 4 shard folders"
 say "4 array tasks + merge: runs.csv and summary.json byte-identical to the unsharded sweep ($(($(wc -l <"$work/ok/runs.csv") - 1)) runs)"
+
+# 1b. The same submitted by hand: the split is the array's own task count.
+mkdir -p "$work/by-hand"
+array=$(sbatch --parsable --array=0-3 --output="$work/by-hand/shard-%a.out" \
+    deploy/slurm/sweep.sbatch "$sweep" "$work/by-hand")
+merge=$(sbatch --parsable --dependency="afterok:${array%%;*}" --output="$work/by-hand/merge.out" \
+    deploy/slurm/merge.sbatch "$work/by-hand")
+wait_jobs "$array" "$merge"
+[[ $(job_state "${merge%%;*}") == COMPLETED ]] || { cat "$work/by-hand/"*.out >&2; fail "merge job $merge: $(job_state "${merge%%;*}")"; }
+for f in runs.csv summary.json; do
+    cmp "$work/whole/$f" "$work/by-hand/$f" || fail "$f of the hand-submitted array differs from the unsharded sweep's"
+done
+say "sbatch --array=0-3 by hand (split from SLURM_ARRAY_TASK_COUNT): byte-identical too"
 
 # Checks that the merge job of an incomplete array never ran and that a
 # merge by hand refuses the shards present, naming shard 2/4.

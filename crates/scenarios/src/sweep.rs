@@ -554,7 +554,10 @@ pub struct SweepDone {
 /// indicatif progress bar (ETA) when `progress`, and writes `runs.csv` and
 /// `summary.json` to `out` — with a shard, `runs-IIII-of-NNNN.csv` (header
 /// only in shard 0, so the shards concatenate to the whole sweep's CSV) and
-/// `summary-IIII-of-NNNN.json`. Files are written atomically.
+/// `summary-IIII-of-NNNN.json` (a [`ShardSummary`], which
+/// [`crate::merge`] checks). Files are written atomically, the CSV first:
+/// a shard interrupted between the two has no summary and counts as
+/// missing.
 pub fn run_to_dir(
     path: &Path,
     out: &Path,
