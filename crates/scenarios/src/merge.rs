@@ -37,6 +37,9 @@ pub enum MergeError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// No folder was given.
+    #[error("no shard folders given")]
+    NoFolders,
     /// A folder given holds no shard.
     #[error("{}: no shard summaries (summary-IIII-of-NNNN.json) in this folder", dir.display())]
     NoShards {
@@ -325,6 +328,9 @@ fn check_same_sweep(shard: &Shard, reference: &Shard) -> Result<(), MergeError> 
 /// The shards of `dirs`, sorted by index, checked to be the distinct parts
 /// of one sweep.
 fn collect_shards(dirs: &[PathBuf]) -> Result<Vec<Shard>, MergeError> {
+    if dirs.is_empty() {
+        return Err(MergeError::NoFolders);
+    }
     let mut shards = Vec::new();
     for dir in dirs {
         for (path, i, n) in find_shards(dir)? {
@@ -368,9 +374,12 @@ fn missing_shards(shards: &[Shard], count: usize, sweep_runs: usize) -> Vec<Miss
         .collect()
 }
 
+/// One row of a shard's CSV: its run index, its fields, its tally.
+type Row = (usize, csv::StringRecord, RunTally);
+
 /// One shard's CSV rows, checked to be its runs in order, with their
 /// tallies.
-fn read_rows(shard: &Shard) -> Result<Vec<(csv::StringRecord, RunTally)>, MergeError> {
+fn read_rows(shard: &Shard) -> Result<Vec<Row>, MergeError> {
     let path = &shard.csv_path;
     let bytes = std::fs::read(path).map_err(|source| MergeError::Read {
         path: path.clone(),
@@ -456,7 +465,7 @@ fn read_rows(shard: &Shard) -> Result<Vec<(csv::StringRecord, RunTally)>, MergeE
                 )));
             }
         };
-        rows.push((record, tally));
+        rows.push((expected, record, tally));
         expected += 1;
     }
     if expected != info.runs[1] {
@@ -498,11 +507,10 @@ pub fn merge(dirs: &[PathBuf], allow_partial: bool) -> Result<Merged, MergeError
     for shard in &shards {
         rows.extend(read_rows(shard)?);
     }
-    let runs_csv = merged_csv(rows.iter().map(|(r, _)| r));
+    let runs_csv = merged_csv(rows.iter().map(|(_, record, _)| record));
     let summary = summarize_tallies(
         &head.name,
-        rows.into_iter()
-            .map(|(r, t)| (r[0].parse().expect("checked run index"), t)),
+        rows.into_iter().map(|(run, _, tally)| (run, tally)),
         head.claim_threshold,
     );
     let summary_json = if missing.is_empty() {

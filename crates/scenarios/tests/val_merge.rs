@@ -141,6 +141,7 @@ fn val_merge_refuses_missing_shard() {
         "{e:?}"
     );
     assert!(assert_one_line(&e).contains("shard-1"));
+    assert!(matches!(merge(&[], true), Err(MergeError::NoFolders)));
     let e = merge(&[dirs[0].clone(), dirs[3].clone()], false).unwrap_err();
     assert!(
         matches!(
