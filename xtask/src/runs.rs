@@ -241,6 +241,16 @@ pub fn ablation_specs() -> Vec<RunSpec> {
                 nothing,
             )
         },
+        RunSpec {
+            base: "scenarios/spiral_nmpc.toml",
+            keep_log: true,
+            ..s(
+                "controller_nmpc",
+                "controller",
+                "controller: nonlinear MPC of the thrusters (no allocator in its loop; horizon and weights in scenarios/spiral_nmpc.toml)",
+                nothing,
+            )
+        },
         s(
             "current_constant",
             "current",

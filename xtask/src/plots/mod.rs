@@ -257,7 +257,9 @@ pub(crate) fn line_panel_y<DB: DrawingBackend>(
                     c.stroke_width(l.width),
                 ))
                 .map_err(e)?;
-            if k == 0 {
+            // A line without a name (a second reference line) has no
+            // legend entry.
+            if k == 0 && !l.name.is_empty() {
                 a.label(l.name.as_str()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 22, y)], c.stroke_width(3))
                 });

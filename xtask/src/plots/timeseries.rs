@@ -211,6 +211,8 @@ pub struct ActuatorFigure<'a> {
     pub log: &'a [LogRow],
     /// Figure title.
     pub title: &'a str,
+    /// The thrust limit, N, drawn at ± (black).
+    pub thrust_limit_n: f64,
 }
 
 impl Figure for ActuatorFigure<'_> {
@@ -218,7 +220,7 @@ impl Figure for ActuatorFigure<'_> {
         let area = area.titled(self.title, (FONT, 24)).map_err(e)?;
         let panels = area.split_evenly((2, 1));
         let names = ["right (1)", "left (2)", "tail (3)"];
-        let thrust: Vec<Line> = (0..3)
+        let mut thrust: Vec<Line> = (0..3)
             .map(|i| {
                 Line::new(
                     names[i],
@@ -229,6 +231,15 @@ impl Figure for ActuatorFigure<'_> {
                 )
             })
             .collect();
+        let (t0, t1) = (
+            self.log.first().map_or(0.0, |r| r.t_s),
+            self.log.last().map_or(0.0, |r| r.t_s),
+        );
+        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let f = sign * self.thrust_limit_n;
+            let name = if k == 0 { "thrust limit" } else { "" };
+            thrust.push(Line::new(name, vec![(t0, f), (t1, f)], BLACK));
+        }
         line_panel(&panels[0], "thrusts", "time t, s", "thrust f_i, N", &thrust)?;
         let deg = DEG_PER_RAD;
         let tilt: Vec<Line> = (0..3)

@@ -74,6 +74,8 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          ![trajectory](figures/baseline_trajectory.png)\n\n![translation](figures/baseline_translation.png)\n\n![rotation](figures/baseline_rotation.png)\n\n![actuators](figures/baseline_actuators.png)\n\n\
          Everything as printed (`scenarios/spiral_as_published.toml`), when the run finishes:\n\n\
          ![trajectory](figures/as_published_trajectory.png)\n\n![rotation](figures/as_published_rotation.png)\n\n![actuators](figures/as_published_actuators.png)\n\n\
+         The nonlinear MPC (`scenarios/spiral_nmpc.toml`), which plans the thrusts and tilts itself within their limits:\n\n\
+         ![rotation](figures/nmpc_rotation.png)\n\n![actuators](figures/nmpc_actuators.png)\n\n\
          Claim 5, the pitch error with and without Eq. 18:\n\n![eq18](figures/eq18_pitch.png)\n\n\
          SVG versions sit next to each PNG.\n\n\
          ## 6. Vehicle parameters\n\n\

@@ -96,6 +96,7 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
             "baseline (corrected PID, exact allocation)",
         ),
         ("all_as_published", "as_published", "everything as printed"),
+        ("controller_nmpc", "nmpc", "nonlinear MPC of the thrusters"),
     ] {
         let Some(rec) = d.run(id) else { continue };
         if rec.log.is_empty() {
@@ -128,7 +129,11 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
         let t4 = format!("Thrusts and tilt angles — {what}");
         push(
             &format!("{stem}_actuators"),
-            plots::render(&ActuatorFigure { log, title: &t4 }),
+            plots::render(&ActuatorFigure {
+                log,
+                title: &t4,
+                thrust_limit_n: d.nominal_thrust_limit_n(),
+            }),
         )?;
     }
     let lines = |pairs: [(&str, &str); 2]| -> Vec<plots::Line> {
