@@ -13,7 +13,9 @@
 //! the state.
 //!
 //! [`ClosedLoop::step`] is the only place the sequence is written: the
-//! runner, the logged run, the sweeps and the benchmarks all drive it.
+//! runner, the logged run, the sweeps and the benchmarks all drive it;
+//! [`ClosedLoop::step_with`] (an outside agent's demand instead of the
+//! controller's, for the Python environment) shares its body.
 
 use hmauv_alloc::{ActuatorModel, ActuatorState, Demand, Thrusters};
 use hmauv_control::{Measurement, Reference};
@@ -233,14 +235,52 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// start.
     #[inline]
     pub fn step(&mut self) -> Result<LogRow, RunError> {
+        self.period(|cl, t, reference, meas| {
+            Ok(cl.controller.update(t, cl.period_s, reference, meas)?)
+        })
+    }
+
+    /// One control period as [`ClosedLoop::step`], with `demand` (from an
+    /// outside agent: a wrench to allocate, or thruster commands) in place
+    /// of the controller's; the controller is not updated. The same
+    /// sequence otherwise: reference, metrics, thrusters, integration with
+    /// the state checks.
+    #[inline]
+    pub fn step_with(&mut self, demand: &Demand) -> Result<LogRow, RunError> {
+        self.period(|_, _, _, _| Ok(*demand))
+    }
+
+    /// Replaces the state (η, ν) at the present time, e.g. a randomised
+    /// initial condition before the first step (an Euler η is converted to
+    /// the quaternion state as [`ClosedLoop::new`] does).
+    pub fn set_state(&mut self, eta: &NedPose, nu: &BodyVelocity) {
+        self.x = R::initial(eta, nu);
+    }
+
+    /// What the controller would measure now (η, ν).
+    pub fn measurement(&self) -> Measurement {
+        R::measure(&self.x)
+    }
+
+    /// The thrusters' state now (zeros without thrusters).
+    pub fn actuator_state(&self) -> ActuatorState {
+        self.applied().1
+    }
+
+    /// The body of [`ClosedLoop::step`] and [`ClosedLoop::step_with`]:
+    /// `demand` gives the period's demand from the time, the reference and
+    /// the measurement.
+    #[inline(always)]
+    fn period(
+        &mut self,
+        demand: impl FnOnce(&mut Self, f64, &Reference, &Measurement) -> Result<Demand, RunError>,
+    ) -> Result<LogRow, RunError> {
         let t = self.time_s();
         let reference = self.trajectory.reference(t);
         let meas = R::measure(&self.x);
         let angle = attitude_error_angle(&reference.eta_d.attitude(), meas.attitude());
         self.metrics.push(t, &reference.eta_d, meas.eta(), angle);
-        let demand = self
-            .controller
-            .update(t, self.period_s, &reference, &meas)?;
+        let demand = demand(self, t, &reference, &meas)?;
         let tau_cmd = self.command(&demand, t)?;
         let (tau_now, actuators) = self.applied();
         let tau_mean = self.integrate(&reference)?;

@@ -1,0 +1,204 @@
+"""Type stubs of the Rust extension ``hmauv._hmauv`` (PyO3).
+
+Arrays: ν = [u v w p q r] (m/s, rad/s, body), τ = [X Y Z K M N] (N, N·m,
+body), η = [x y z φ θ ψ] (m NED, rad zyx Euler). Methods that take them
+accept any leading (batch) axes and broadcast a single row.
+"""
+
+from os import PathLike
+from typing import Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Path = Union[str, PathLike[str]]
+_Arr = npt.ArrayLike
+_F64 = npt.NDArray[np.float64]
+
+CSV_HEADER: List[str]
+"""The columns of ``timeseries.csv`` (``hmauv_scenarios::output::CSV_HEADER``)."""
+WORKSPACE_DIR: str
+"""The workspace the extension was built from."""
+OBS_DIM: int
+"""Observation length of the environments (24)."""
+ACT_DIM: int
+"""Action length of the environments (6)."""
+
+class HmauvError(Exception):
+    """Base class of every error raised by hmauv."""
+
+class InputError(HmauvError):
+    """A vehicle, scenario, sweep or gains file was refused; the CLI's one-line message."""
+
+class SetupError(HmauvError):
+    """Parts of a set-up that do not fit together."""
+
+class AllocationError(HmauvError):
+    """An allocator refused its input or cannot be built."""
+
+class RunError(HmauvError):
+    """A closed-loop run stopped early (divergence, singularity, thruster stage)."""
+
+class Vehicle:
+    """A validated vehicle file with M = M_RB + M_A and M⁻¹ precomputed."""
+
+    @staticmethod
+    def load(path: _Path) -> Vehicle:
+        """Loads and validates a vehicle TOML file; raises InputError."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def file(self) -> str: ...
+    @property
+    def mass_kg(self) -> float: ...
+    @property
+    def m_rb(self) -> _F64:
+        """M_RB (paper Eq. 8), 6×6."""
+    @property
+    def m_a(self) -> _F64:
+        """M_A (paper Eq. 9), 6×6."""
+    @property
+    def mass_matrix(self) -> _F64:
+        """M = M_RB + M_A (paper Eq. 7, 14), 6×6."""
+    @property
+    def mass_matrix_inverse(self) -> _F64:
+        """M⁻¹, 6×6."""
+    def acceleration(self, nu: _Arr, tau: _Arr, eta: Optional[_Arr] = None) -> _F64:
+        """ν̇ = M⁻¹(τ − C(ν)ν − D(ν)ν − g(η)) (paper Eq. 14, 21; g Eq. 7), (..., 6)."""
+    def coriolis(self, nu: _Arr) -> _F64:
+        """C(ν) = C_RB(ν) + C_A(ν), skew-symmetric (Fossen 2021 Thm 3.2), (..., 6, 6)."""
+    def damping(self, nu: _Arr) -> _F64:
+        """D(ν) (paper Eq. 11-12), (..., 6, 6)."""
+    def restoring(self, eta: _Arr) -> _F64:
+        """g(η) (paper Eq. 7, Fossen 2021 Eq. 4.6), (..., 6)."""
+    def forcing(self, nu: _Arr, eta: _Arr) -> _F64:
+        """n(ν, η) = C(ν)ν + D(ν)ν + g(η) (paper Eq. 14), (..., 6)."""
+
+class Allocator:
+    """A thrust allocator (τ = B u): ``exact``, ``constrained``, ``as_published`` (Eq. 17-20
+    as printed), ``paper_corrected``."""
+
+    def __init__(self, kind: str, vehicle: Vehicle, control_period_s: float = 0.01) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def matrix(self) -> _F64:
+        """The thrust configuration matrix B, 6×6."""
+    def allocate(
+        self, tau: _Arr, current_tilt: Optional[_Arr] = None
+    ) -> Dict[str, Union[_F64, npt.NDArray[np.bool_], List[str]]]:
+        """Allocates each wrench (..., 6): ``thrust_n`` (..., 3), ``tilt_rad`` (..., 3),
+        ``produced`` (..., 6), ``status`` (list), ``limited`` (..., 3)."""
+
+class Scenario:
+    """A validated scenario file."""
+
+    @staticmethod
+    def load(path: _Path) -> Scenario: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def file(self) -> str: ...
+    @property
+    def vehicle_file(self) -> str: ...
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def dt_s(self) -> float: ...
+    @property
+    def control_period_s(self) -> float: ...
+    @property
+    def attitude(self) -> str: ...
+    @property
+    def controller(self) -> str: ...
+    @property
+    def allocator(self) -> str: ...
+    @property
+    def actuators(self) -> str: ...
+    def with_settings(
+        self, *, duration_s: Optional[float] = None, control_period_s: Optional[float] = None
+    ) -> Scenario: ...
+
+class Sweep:
+    """A validated sweep file and its base scenario."""
+
+    @staticmethod
+    def load(path: _Path) -> Sweep: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def file(self) -> str: ...
+    @property
+    def runs(self) -> int: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def scenario(self) -> Scenario: ...
+
+def run_scenario(scenario: Scenario) -> Tuple[_F64, str]:
+    """The time series (37, rows) in CSV_HEADER order and summary.json's text."""
+
+def run_sweep(sweep: Sweep, shard: Optional[Tuple[int, int]] = None) -> Tuple[str, str, float]:
+    """runs.csv's text, summary.json's text and the wall time, s."""
+
+class Sim:
+    """One vehicle of the environment (see hmauv.gym)."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        action: str = "thrusters",
+        wrench_scale: Sequence[float] = ...,
+        weights: Sequence[float] = ...,
+        effort_weight: float = 0.01,
+        divergence_penalty: float = 100.0,
+        init_pose: Sequence[float] = ...,
+        init_nu: Sequence[float] = ...,
+        uncertainty: Optional[Sweep] = None,
+    ) -> None: ...
+    def reset(self, seed: int) -> _F64: ...
+    def step(self, action: _Arr) -> Tuple[_F64, float, bool, bool]: ...
+    @property
+    def error(self) -> Optional[str]: ...
+    @property
+    def time_s(self) -> float: ...
+    @property
+    def control_period_s(self) -> float: ...
+    @property
+    def substeps(self) -> int: ...
+    @property
+    def max_steps(self) -> int: ...
+
+class BatchSim:
+    """N vehicles stepped in one call (see hmauv.gym.HmauvVectorEnv)."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        n: int,
+        *,
+        action: str = "thrusters",
+        wrench_scale: Sequence[float] = ...,
+        weights: Sequence[float] = ...,
+        effort_weight: float = 0.01,
+        divergence_penalty: float = 100.0,
+        init_pose: Sequence[float] = ...,
+        init_nu: Sequence[float] = ...,
+        uncertainty: Optional[Sweep] = None,
+    ) -> None: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def control_period_s(self) -> float: ...
+    @property
+    def substeps(self) -> int: ...
+    def reset(self, seed: int) -> _F64: ...
+    def step(
+        self, actions: _Arr
+    ) -> Tuple[_F64, _F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_], _F64]: ...
+    def seed_of(self, i: int) -> int: ...
+    @property
+    def errors(self) -> List[Optional[str]]: ...

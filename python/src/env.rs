@@ -1,0 +1,735 @@
+//! The cores of the Gymnasium environments (`hmauv.gym`): a scenario's
+//! closed loop with the agent in place of the controller.
+//!
+//! One environment step is one control period T_c of the scenario
+//! (`ClosedLoop::step_with`: the reference, the metrics, the thruster
+//! stage with the agent's demand, T_c/h integration steps with the state
+//! checks), the very sequence `hmauv run` drives.
+//!
+//! * Observation (24 floats): e = η_d − η (angles wrapped to (−π, π]), η,
+//!   ν, then the thrusters' state (thrust N × 3, tilt rad × 3), all at the
+//!   start of the next period.
+//! * Action (6 floats in [−1, 1], clipped): thruster commands
+//!   [f₁ f₂ f₃ α₁ α₂ α₃], thrust f = a·thrust_max_n (a ≥ 0) or
+//!   −a·thrust_min_n (a < 0), tilt α = a·π for a continuous servo, else
+//!   mapped linearly onto its `tilt_range_rad`; or, with
+//!   `action = "wrench"`, τ = a ⊙ `wrench_scale` through the scenario's
+//!   allocator.
+//! * Reward: r = −Σᵢ wᵢ eᵢ² − λ·(Σⱼ aⱼ²)/6 with e the observation's error
+//!   after the step (w = `weights`, λ = `effort_weight`); −
+//!   `divergence_penalty` on the step that diverges.
+//! * Terminated: the run stopped (divergence bounds of the scenario, a
+//!   singularity, the thruster stage refused). Truncated: the scenario's
+//!   duration is reached.
+//! * Reset(seed): SplitMix64(seed) draws first a plant seed (with
+//!   `uncertainty`: the plant perturbed by `hmauv_scenarios::sweep::draw`,
+//!   as a sweep's run), then the initial state η(0) = η_d(0) + U(±init_pose),
+//!   ν(0) = ν₀ + U(±init_nu) (ν₀ per the scenario's `initial`).
+
+use hmauv_alloc::{ActuatorCommand, Demand, ThrusterLayout};
+use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
+use hmauv_scenarios::closed_loop::StateRep;
+use hmauv_scenarios::config::AttitudeMode;
+use hmauv_scenarios::metrics::MetricsAccumulator;
+use hmauv_scenarios::random::SplitMix64;
+use hmauv_scenarios::sweep::{Uncertainty, draw};
+use hmauv_scenarios::trajectory::Trajectory;
+use hmauv_scenarios::{ClosedLoop, EulerLoop, QuatLoop, Setup};
+use nalgebra::Vector6;
+use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use self_cell::self_cell;
+
+use crate::errors;
+use crate::run::{Scenario, Sweep};
+
+/// Observation length.
+pub(crate) const OBS_DIM: usize = 24;
+/// Action length.
+pub(crate) const ACT_DIM: usize = 6;
+
+type EulerDep<'a> = EulerLoop<'a>;
+type QuatDep<'a> = QuatLoop<'a>;
+
+self_cell!(
+    /// A set-up and the closed loop over it (Euler-angle state).
+    struct EulerCell {
+        owner: Setup,
+        #[covariant]
+        dependent: EulerDep,
+    }
+);
+
+self_cell!(
+    /// A set-up and the closed loop over it (quaternion state).
+    struct QuatCell {
+        owner: Setup,
+        #[covariant]
+        dependent: QuatDep,
+    }
+);
+
+/// One episode's closed loop.
+enum Cell {
+    Euler(EulerCell),
+    Quat(QuatCell),
+}
+
+/// What one step gives.
+#[derive(Clone, Copy)]
+struct Outcome {
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+}
+
+/// The environment's settings (module docs).
+#[derive(Clone)]
+struct Config {
+    wrench: bool,
+    wrench_scale: [f64; 6],
+    weights: [f64; 6],
+    effort_weight: f64,
+    divergence_penalty: f64,
+    init_pose: [f64; 6],
+    init_nu: [f64; 6],
+    /// Per thruster: (thrust_max_n, −thrust_min_n), (tilt centre, half
+    /// width).
+    thrust_reach: [(f64, f64); 3],
+    tilt_map: [(f64, f64); 3],
+}
+
+impl Config {
+    /// The demand an action stands for (clipped to [−1, 1]).
+    fn demand(&self, action: &[f64]) -> Demand {
+        let a = |i: usize| action[i].clamp(-1.0, 1.0);
+        if self.wrench {
+            Demand::Wrench(BodyWrench(Vector6::from_fn(|i, _| {
+                a(i) * self.wrench_scale[i]
+            })))
+        } else {
+            Demand::Commands(ActuatorCommand {
+                thrust_n: std::array::from_fn(|i| {
+                    let (fwd, rev) = self.thrust_reach[i];
+                    let x = a(i);
+                    if x >= 0.0 { x * fwd } else { x * rev }
+                }),
+                tilt_rad: std::array::from_fn(|i| {
+                    let (c, w) = self.tilt_map[i];
+                    c + a(3 + i) * w
+                }),
+            })
+        }
+    }
+
+    /// The effort term Σ aⱼ²/6 of the clipped action.
+    fn effort(action: &[f64]) -> f64 {
+        action
+            .iter()
+            .map(|a| {
+                let a = a.clamp(-1.0, 1.0);
+                a * a
+            })
+            .sum::<f64>()
+            / ACT_DIM as f64
+    }
+}
+
+/// Writes the observation of the loop now into `out` (non-finite values,
+/// possible only after a divergence, become 0).
+fn observe<const N: usize, R: StateRep<N>>(
+    cl: &ClosedLoop<'_, N, R>,
+    setup: &Setup,
+    out: &mut [f64],
+) {
+    let reference = setup.trajectory().reference(cl.time_s());
+    let m = cl.measurement();
+    let e = MetricsAccumulator::pose_error(&reference.eta_d, m.eta());
+    let act = cl.actuator_state();
+    let vals =
+        e.0.iter()
+            .chain(m.eta().0.iter())
+            .chain(m.nu().0.iter())
+            .chain(&act.thrust_n)
+            .chain(&act.tilt_rad);
+    for (o, v) in out.iter_mut().zip(vals) {
+        *o = if v.is_finite() { *v } else { 0.0 };
+    }
+}
+
+/// One control period with the agent's action; the observation after it
+/// goes to `obs`, the error (if the run stopped) to `error`.
+fn step_loop<const N: usize, R: StateRep<N>>(
+    cl: &mut ClosedLoop<'_, N, R>,
+    setup: &Setup,
+    cfg: &Config,
+    action: &[f64],
+    obs: &mut [f64],
+    error: &mut Option<String>,
+) -> Outcome {
+    let result = cl.step_with(&cfg.demand(action));
+    observe(cl, setup, obs);
+    match result {
+        Ok(_) => {
+            let tracking: f64 = (0..6).map(|i| cfg.weights[i] * obs[i] * obs[i]).sum();
+            Outcome {
+                reward: -tracking - cfg.effort_weight * Config::effort(action),
+                terminated: false,
+                truncated: cl.is_done(),
+            }
+        }
+        Err(e) => {
+            *error = Some(e.to_string());
+            Outcome {
+                reward: -cfg.divergence_penalty,
+                terminated: true,
+                truncated: false,
+            }
+        }
+    }
+}
+
+/// Sets the randomised initial state (module docs) and writes the first
+/// observation.
+fn start<const N: usize, R: StateRep<N>>(
+    cl: &mut ClosedLoop<'_, N, R>,
+    setup: &Setup,
+    cfg: &Config,
+    rng: &mut SplitMix64,
+    obs: &mut [f64],
+) {
+    let m = cl.measurement();
+    let eta = NedPose(Vector6::from_fn(|i, _| {
+        m.eta().0[i] + rng.symmetric(cfg.init_pose[i])
+    }));
+    let nu = BodyVelocity(Vector6::from_fn(|i, _| {
+        m.nu().0[i] + rng.symmetric(cfg.init_nu[i])
+    }));
+    cl.set_state(&eta, &nu);
+    observe(cl, setup, obs);
+}
+
+impl Cell {
+    /// A new episode from `seed`: the (perturbed) set-up, the loop, the
+    /// initial state; the first observation goes to `obs`.
+    fn new(
+        nominal: &Setup,
+        uncertainty: Option<&Uncertainty>,
+        cfg: &Config,
+        seed: u64,
+        obs: &mut [f64],
+    ) -> Result<Self, PyErr> {
+        let mut rng = SplitMix64::new(seed);
+        let plant_seed = rng.next_u64();
+        let setup = match uncertainty {
+            None => nominal.clone(),
+            Some(u) => {
+                let d = draw(u, plant_seed, 0);
+                let plant = nominal.plant().perturbed(&d.plant).map_err(errors::setup)?;
+                nominal.clone().with_plant(plant).map_err(errors::setup)?
+            }
+        };
+        Ok(match setup.simulation().attitude {
+            AttitudeMode::Euler => {
+                let mut c =
+                    EulerCell::try_new(setup, |s| EulerLoop::new(s)).map_err(errors::run)?;
+                c.with_dependent_mut(|s, cl| start(cl, s, cfg, &mut rng, obs));
+                Cell::Euler(c)
+            }
+            AttitudeMode::Quaternion => {
+                let mut c = QuatCell::try_new(setup, |s| QuatLoop::new(s)).map_err(errors::run)?;
+                c.with_dependent_mut(|s, cl| start(cl, s, cfg, &mut rng, obs));
+                Cell::Quat(c)
+            }
+        })
+    }
+
+    fn step(
+        &mut self,
+        cfg: &Config,
+        action: &[f64],
+        obs: &mut [f64],
+        error: &mut Option<String>,
+    ) -> Outcome {
+        match self {
+            Cell::Euler(c) => {
+                c.with_dependent_mut(|s, cl| step_loop(cl, s, cfg, action, obs, error))
+            }
+            Cell::Quat(c) => {
+                c.with_dependent_mut(|s, cl| step_loop(cl, s, cfg, action, obs, error))
+            }
+        }
+    }
+
+    fn time_s(&self) -> f64 {
+        match self {
+            Cell::Euler(c) => c.borrow_dependent().time_s(),
+            Cell::Quat(c) => c.borrow_dependent().time_s(),
+        }
+    }
+}
+
+/// The nominal set-up, the uncertainty and the settings shared by both
+/// environments.
+struct Core {
+    nominal: Setup,
+    uncertainty: Option<Uncertainty>,
+    cfg: Config,
+}
+
+impl Core {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        scenario: &Scenario,
+        action: &str,
+        wrench_scale: [f64; 6],
+        weights: [f64; 6],
+        effort_weight: f64,
+        divergence_penalty: f64,
+        init_pose: [f64; 6],
+        init_nu: [f64; 6],
+        uncertainty: Option<&Sweep>,
+    ) -> PyResult<Self> {
+        let nominal = Setup::from_scenario(&scenario.inner).map_err(errors::input)?;
+        let wrench = match action {
+            "thrusters" => false,
+            "wrench" => true,
+            other => {
+                return Err(errors::value(format!(
+                    "action must be \"thrusters\" or \"wrench\", got {other:?}"
+                )));
+            }
+        };
+        let layout: Option<&ThrusterLayout> = nominal.plant().thrusters();
+        let Some(layout) = layout else {
+            return Err(errors::value(format!(
+                "{}: the environment needs a vehicle with thrusters and an allocator (allocation.allocator != \"none\")",
+                scenario.inner.file
+            )));
+        };
+        let specs = layout.thrusters();
+        let thrust_reach = std::array::from_fn(|i| (specs[i].thrust_max_n, -specs[i].thrust_min_n));
+        let tilt_map = std::array::from_fn(|i| match specs[i].tilt_range_rad {
+            None => (0.0, std::f64::consts::PI),
+            Some([lo, hi]) => (0.5 * (lo + hi), 0.5 * (hi - lo)),
+        });
+        for (name, v) in [
+            ("wrench_scale", &wrench_scale),
+            ("weights", &weights),
+            ("init_pose", &init_pose),
+            ("init_nu", &init_nu),
+        ] {
+            if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                return Err(errors::value(format!(
+                    "{name} must be finite and ≥ 0, got {v:?}"
+                )));
+            }
+        }
+        for (name, v) in [
+            ("effort_weight", effort_weight),
+            ("divergence_penalty", divergence_penalty),
+        ] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(errors::value(format!(
+                    "{name} must be finite and ≥ 0, got {v}"
+                )));
+            }
+        }
+        Ok(Self {
+            nominal,
+            uncertainty: uncertainty.map(|s| s.inner.spec().uncertainty),
+            cfg: Config {
+                wrench,
+                wrench_scale,
+                weights,
+                effort_weight,
+                divergence_penalty,
+                init_pose,
+                init_nu,
+                thrust_reach,
+                tilt_map,
+            },
+        })
+    }
+
+    fn cell(&self, seed: u64, obs: &mut [f64]) -> PyResult<Cell> {
+        Cell::new(
+            &self.nominal,
+            self.uncertainty.as_ref(),
+            &self.cfg,
+            seed,
+            obs,
+        )
+    }
+
+    fn period_s(&self) -> f64 {
+        let sim = self.nominal.simulation();
+        sim.dt_s * self.substeps() as f64
+    }
+
+    fn substeps(&self) -> u64 {
+        let sim = self.nominal.simulation();
+        (sim.control_period_s / sim.dt_s).round() as u64
+    }
+
+    fn control_steps(&self) -> u64 {
+        (self.nominal.duration_s() / self.period_s()).round() as u64
+    }
+}
+
+fn finite_action(a: &[f64]) -> PyResult<()> {
+    if a.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(errors::value(format!("action must be finite, got {a:?}")))
+    }
+}
+
+const DEFAULT_WRENCH_SCALE: [f64; 6] = [40.0, 40.0, 40.0, 5.0, 10.0, 10.0];
+const DEFAULT_INIT_POSE: [f64; 6] = [0.1, 0.1, 0.1, 0.05, 0.05, 0.05];
+const DEFAULT_INIT_NU: [f64; 6] = [0.02, 0.02, 0.02, 0.02, 0.02, 0.02];
+
+/// One simulated vehicle: the core of `hmauv.gym.HmauvEnv` (module docs of
+/// `hmauv.gym` for observation, action, reward, termination).
+#[pyclass(module = "hmauv._hmauv")]
+pub(crate) struct Sim {
+    core: Core,
+    cell: Option<Cell>,
+    obs: [f64; OBS_DIM],
+    error: Option<String>,
+    finished: bool,
+}
+
+#[pymethods]
+impl Sim {
+    #[new]
+    #[pyo3(signature = (scenario, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        scenario: &Scenario,
+        action: &str,
+        wrench_scale: [f64; 6],
+        weights: [f64; 6],
+        effort_weight: f64,
+        divergence_penalty: f64,
+        init_pose: [f64; 6],
+        init_nu: [f64; 6],
+        uncertainty: Option<PyRef<'_, Sweep>>,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            core: Core::new(
+                scenario,
+                action,
+                wrench_scale,
+                weights,
+                effort_weight,
+                divergence_penalty,
+                init_pose,
+                init_nu,
+                uncertainty.as_deref(),
+            )?,
+            cell: None,
+            obs: [0.0; OBS_DIM],
+            error: None,
+            finished: false,
+        })
+    }
+
+    /// Starts an episode from `seed` (module docs); returns the first
+    /// observation (24,).
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let mut obs = [0.0; OBS_DIM];
+        self.cell = Some(self.core.cell(seed, &mut obs)?);
+        self.obs = obs;
+        self.error = None;
+        self.finished = false;
+        Ok(PyArray1::from_slice(py, &self.obs))
+    }
+
+    /// One control period with `action` (6,); returns (observation,
+    /// reward, terminated, truncated). Raises `ValueError` for a
+    /// non-finite action, `RuntimeError` before `reset` or after the
+    /// episode ended.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: PyArrayLike1<'py, f64, AllowTypeChange>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool)> {
+        let a = action.as_array();
+        if a.len() != ACT_DIM {
+            return Err(errors::value(format!(
+                "action must have shape (6,), got {:?}",
+                a.shape()
+            )));
+        }
+        let a: [f64; ACT_DIM] = std::array::from_fn(|i| a[i]);
+        finite_action(&a)?;
+        if self.finished {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "the episode has ended: call reset()",
+            ));
+        }
+        let Some(cell) = self.cell.as_mut() else {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "call reset() first",
+            ));
+        };
+        let out = cell.step(&self.core.cfg, &a, &mut self.obs, &mut self.error);
+        self.finished = out.terminated || out.truncated;
+        Ok((
+            PyArray1::from_slice(py, &self.obs),
+            out.reward,
+            out.terminated,
+            out.truncated,
+        ))
+    }
+
+    /// Why the episode terminated (the run's one-line error), or None.
+    #[getter]
+    fn error(&self) -> Option<String> {
+        self.error.clone()
+    }
+
+    /// The time of the next control instant, s (0 before `reset`).
+    #[getter]
+    fn time_s(&self) -> f64 {
+        self.cell.as_ref().map_or(0.0, Cell::time_s)
+    }
+
+    /// The control period T_c, s: one environment step.
+    #[getter]
+    fn control_period_s(&self) -> f64 {
+        self.core.period_s()
+    }
+
+    /// Integration steps per environment step (T_c / h).
+    #[getter]
+    fn substeps(&self) -> u64 {
+        self.core.substeps()
+    }
+
+    /// Steps in an episode that is not terminated (duration / T_c).
+    #[getter]
+    fn max_steps(&self) -> u64 {
+        self.core.control_steps()
+    }
+}
+
+/// One vehicle of a batch and its last results.
+struct Slot {
+    cell: Option<Cell>,
+    episode: u64,
+    obs: [f64; OBS_DIM],
+    final_obs: [f64; OBS_DIM],
+    out: Outcome,
+    error: Option<String>,
+}
+
+/// Vehicle i's seed of episode e of a batch reset with `seed`.
+fn slot_seed(seed: u64, i: usize, episode: u64) -> u64 {
+    SplitMix64::new(
+        seed ^ (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ episode.wrapping_mul(0xD1B5_4A32_D192_ED03),
+    )
+    .next_u64()
+}
+
+/// N vehicles stepped in one call (rayon over the cores, GIL released): the
+/// core of `hmauv.gym.HmauvVectorEnv`. Each vehicle is `Sim`'s episode;
+/// a vehicle whose episode ends is reset at once (its next episode's seed
+/// from the batch seed, its index and its episode count), its last
+/// observation kept in `final_obs`.
+#[pyclass(module = "hmauv._hmauv")]
+pub(crate) struct BatchSim {
+    core: Core,
+    slots: Vec<Slot>,
+    seed: u64,
+}
+
+#[pymethods]
+impl BatchSim {
+    #[new]
+    #[pyo3(signature = (scenario, n, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        scenario: &Scenario,
+        n: usize,
+        action: &str,
+        wrench_scale: [f64; 6],
+        weights: [f64; 6],
+        effort_weight: f64,
+        divergence_penalty: f64,
+        init_pose: [f64; 6],
+        init_nu: [f64; 6],
+        uncertainty: Option<PyRef<'_, Sweep>>,
+    ) -> PyResult<Self> {
+        if n == 0 {
+            return Err(errors::value("n must be ≥ 1"));
+        }
+        let core = Core::new(
+            scenario,
+            action,
+            wrench_scale,
+            weights,
+            effort_weight,
+            divergence_penalty,
+            init_pose,
+            init_nu,
+            uncertainty.as_deref(),
+        )?;
+        let slots = (0..n)
+            .map(|_| Slot {
+                cell: None,
+                episode: 0,
+                obs: [0.0; OBS_DIM],
+                final_obs: [0.0; OBS_DIM],
+                out: Outcome {
+                    reward: 0.0,
+                    terminated: false,
+                    truncated: false,
+                },
+                error: None,
+            })
+            .collect();
+        Ok(Self {
+            core,
+            slots,
+            seed: 0,
+        })
+    }
+
+    /// Vehicles in the batch.
+    #[getter]
+    fn n(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// The control period T_c, s: one step.
+    #[getter]
+    fn control_period_s(&self) -> f64 {
+        self.core.period_s()
+    }
+
+    /// Integration steps per step (T_c / h).
+    #[getter]
+    fn substeps(&self) -> u64 {
+        self.core.substeps()
+    }
+
+    /// Resets every vehicle (vehicle i's first episode from
+    /// (seed, i)); returns the observations (n, 24).
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.seed = seed;
+        let core = &self.core;
+        let slots = &mut self.slots;
+        py.detach(|| {
+            slots.par_iter_mut().enumerate().try_for_each(|(i, s)| {
+                s.episode = 0;
+                s.error = None;
+                s.cell = Some(core.cell(slot_seed(seed, i, 0), &mut s.obs)?);
+                Ok::<_, PyErr>(())
+            })
+        })?;
+        let obs: Vec<f64> = self.slots.iter().flat_map(|s| s.obs).collect();
+        Ok(PyArray1::from_vec(py, obs))
+    }
+
+    /// One control period for every vehicle, `actions` (n, 6). Returns
+    /// (observations (n·24,), rewards (n,), terminated (n,), truncated (n,),
+    /// final observations (n·24,), valid where an episode ended: the
+    /// observations are then the next episode's first). The flat arrays
+    /// are reshaped by `hmauv.gym`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyArrayLike2<'py, f64, AllowTypeChange>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
+        let a = actions.as_array();
+        if a.shape() != [self.slots.len(), ACT_DIM] {
+            return Err(errors::value(format!(
+                "actions must have shape ({}, 6), got {:?}",
+                self.slots.len(),
+                a.shape()
+            )));
+        }
+        let acts: Vec<[f64; ACT_DIM]> = a
+            .rows()
+            .into_iter()
+            .map(|r| std::array::from_fn(|j| r[j]))
+            .collect();
+        for x in &acts {
+            finite_action(x)?;
+        }
+        if self.slots.iter().any(|s| s.cell.is_none()) {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "call reset() first",
+            ));
+        }
+        let core = &self.core;
+        let seed = self.seed;
+        let slots = &mut self.slots;
+        py.detach(|| {
+            slots
+                .par_iter_mut()
+                .zip(acts.par_iter())
+                .enumerate()
+                .with_min_len(16)
+                .try_for_each(|(i, (s, act))| {
+                    let cell = s.cell.as_mut().expect("reset");
+                    s.error = None;
+                    s.out = cell.step(&core.cfg, act, &mut s.obs, &mut s.error);
+                    if s.out.terminated || s.out.truncated {
+                        s.final_obs = s.obs;
+                        s.episode += 1;
+                        s.cell = Some(core.cell(slot_seed(seed, i, s.episode), &mut s.obs)?);
+                    }
+                    Ok::<_, PyErr>(())
+                })
+        })?;
+        let n = self.slots.len();
+        let mut obs = Vec::with_capacity(n * OBS_DIM);
+        let mut final_obs = Vec::with_capacity(n * OBS_DIM);
+        let mut rewards = Vec::with_capacity(n);
+        let mut term = Vec::with_capacity(n);
+        let mut trunc = Vec::with_capacity(n);
+        for s in &self.slots {
+            obs.extend_from_slice(&s.obs);
+            final_obs.extend_from_slice(&s.final_obs);
+            rewards.push(s.out.reward);
+            term.push(s.out.terminated);
+            trunc.push(s.out.truncated);
+        }
+        Ok((
+            PyArray1::from_vec(py, obs),
+            PyArray1::from_vec(py, rewards),
+            PyArray1::from_vec(py, term),
+            PyArray1::from_vec(py, trunc),
+            PyArray1::from_vec(py, final_obs),
+        ))
+    }
+
+    /// The seed vehicle `i`'s present episode started from: `Sim.reset`
+    /// with it gives the same episode.
+    fn seed_of(&self, i: usize) -> PyResult<u64> {
+        let s = self
+            .slots
+            .get(i)
+            .ok_or_else(|| errors::value(format!("vehicle {i} of {}", self.slots.len())))?;
+        Ok(slot_seed(self.seed, i, s.episode))
+    }
+
+    /// The errors of the vehicles whose episode terminated in the last step
+    /// (None elsewhere).
+    #[getter]
+    fn errors(&self) -> Vec<Option<String>> {
+        self.slots.iter().map(|s| s.error.clone()).collect()
+    }
+}

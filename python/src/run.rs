@@ -1,0 +1,262 @@
+//! Scenarios, sweeps and whole runs: what the CLI's `hmauv run` and `hmauv
+//! sweep` do, returned in memory instead of written to files.
+
+use hmauv_scenarios::output::{CSV_HEADER, Summary};
+use hmauv_scenarios::sweep::{self, SweepError};
+use hmauv_scenarios::{LogRow, Setup};
+use numpy::PyArrayDyn;
+use pyo3::prelude::*;
+
+use crate::errors;
+use crate::model::to_array;
+
+/// A validated scenario file (`scenarios/spiral.toml`): vehicle,
+/// trajectory, controller, allocation, actuators, current and simulation
+/// settings. Load with `Scenario.load(path)`; a refused file raises
+/// `InputError` with the CLI's message.
+#[pyclass(frozen, module = "hmauv._hmauv")]
+#[derive(Clone)]
+pub(crate) struct Scenario {
+    pub(crate) inner: hmauv_scenarios::Scenario,
+}
+
+fn snake<T: serde::Serialize>(x: &T) -> String {
+    serde_json::to_value(x)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default()
+}
+
+#[pymethods]
+impl Scenario {
+    /// Reads and validates a scenario file (the vehicle and gains files it
+    /// names are read when it is set up: by `run`, or by the environment).
+    #[staticmethod]
+    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        let inner = hmauv_scenarios::Scenario::load(&path).map_err(errors::input)?;
+        Ok(Self { inner })
+    }
+
+    /// `[scenario] name`.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.spec.scenario.name.clone()
+    }
+
+    /// `[scenario] description`.
+    #[getter]
+    fn description(&self) -> String {
+        self.inner.spec.scenario.description.clone()
+    }
+
+    /// The file, as given.
+    #[getter]
+    fn file(&self) -> String {
+        self.inner.file.clone()
+    }
+
+    /// The vehicle file's path.
+    #[getter]
+    fn vehicle_file(&self) -> String {
+        self.inner.vehicle_path().display().to_string()
+    }
+
+    /// Simulated time, s.
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.inner.spec.scenario.duration_s
+    }
+
+    /// Integration step h, s.
+    #[getter]
+    fn dt_s(&self) -> f64 {
+        self.inner.spec.simulation.dt_s
+    }
+
+    /// Control period T_c, s (a whole multiple of h).
+    #[getter]
+    fn control_period_s(&self) -> f64 {
+        self.inner.spec.simulation.control_period_s
+    }
+
+    /// `euler` or `quaternion`.
+    #[getter]
+    fn attitude(&self) -> String {
+        snake(&self.inner.spec.simulation.attitude)
+    }
+
+    /// The controller's name (`pid`, `sliding_mode`, …).
+    #[getter]
+    fn controller(&self) -> &'static str {
+        self.inner.spec.controller.name()
+    }
+
+    /// The allocator (`exact`, `constrained`, …, `none`).
+    #[getter]
+    fn allocator(&self) -> String {
+        snake(&self.inner.spec.allocation.allocator)
+    }
+
+    /// The actuators (`ideal`, `dynamic`).
+    #[getter]
+    fn actuators(&self) -> String {
+        snake(&self.inner.spec.allocation.actuators)
+    }
+
+    /// The same scenario with another simulated time and/or control period
+    /// (checked as the file's settings are: a control period must be a
+    /// whole multiple of `dt_s`). Raises `InputError`.
+    #[pyo3(signature = (*, duration_s=None, control_period_s=None))]
+    fn with_settings(
+        &self,
+        duration_s: Option<f64>,
+        control_period_s: Option<f64>,
+    ) -> PyResult<Self> {
+        let mut inner = self.inner.clone();
+        if let Some(d) = duration_s {
+            inner.spec.scenario.duration_s = d;
+        }
+        if let Some(c) = control_period_s {
+            inner.spec.simulation.control_period_s = c;
+        }
+        inner.validate().map_err(errors::input)?;
+        Ok(Self { inner })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scenario({:?}, file={:?})", self.name(), self.inner.file)
+    }
+}
+
+/// One log row in the order of `CSV_HEADER` (the CLI's `timeseries.csv`).
+fn row_values(r: &LogRow) -> impl Iterator<Item = f64> + '_ {
+    std::iter::once(r.t_s)
+        .chain(r.eta.0.iter().copied())
+        .chain(r.nu.0.iter().copied())
+        .chain(r.eta_d.0.iter().copied())
+        .chain(r.tau_applied.0.iter().copied())
+        .chain(r.actuators.thrust_n)
+        .chain(r.actuators.tilt_rad)
+        .chain(r.tau_cmd.0.iter().copied())
+}
+
+/// Runs a scenario as `hmauv run` does (GIL released). Returns the time
+/// series as one array of shape (37, rows), row c being column
+/// `CSV_HEADER[c]`, and `summary.json`'s text. Raises `InputError` (files)
+/// or `RunError` (the run stopped; the CLI's message).
+#[pyfunction]
+pub(crate) fn run_scenario<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, String)> {
+    let sc = &scenario.inner;
+    let out = py.detach(|| {
+        let setup = Setup::from_scenario(sc).map_err(errors::input)?;
+        let mut log = Vec::new();
+        let result = hmauv_scenarios::run(&setup, Some(&mut log))
+            .map_err(|e| errors::run(format!("{}: {e}", sc.file)))?;
+        let cols = CSV_HEADER.len();
+        let rows = log.len();
+        let mut data = vec![0.0; cols * rows];
+        for (i, r) in log.iter().enumerate() {
+            for (c, v) in row_values(r).enumerate() {
+                data[c * rows + i] = v;
+            }
+        }
+        Ok::<_, PyErr>((data, rows, Summary::new(sc, &result).to_json()))
+    });
+    let (data, rows, summary) = out?;
+    Ok((to_array(py, data, &[CSV_HEADER.len()], &[rows])?, summary))
+}
+
+/// A validated sweep file (`sweeps/spiral_1000.toml`): a base scenario, the
+/// number of runs, the seed and the uncertainty ranges. Load with
+/// `Sweep.load(path)`; raises `InputError`.
+#[pyclass(frozen, module = "hmauv._hmauv")]
+pub(crate) struct Sweep {
+    pub(crate) inner: sweep::Sweep,
+}
+
+#[pymethods]
+impl Sweep {
+    /// Reads and validates a sweep file and its base scenario.
+    #[staticmethod]
+    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        let inner = sweep::Sweep::load(&path).map_err(errors::input)?;
+        Ok(Self { inner })
+    }
+
+    /// `[sweep] name`.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.spec().sweep.name.clone()
+    }
+
+    /// The sweep file.
+    #[getter]
+    fn file(&self) -> String {
+        self.inner.file().to_owned()
+    }
+
+    /// Runs in the whole sweep.
+    #[getter]
+    fn runs(&self) -> usize {
+        self.inner.spec().sweep.runs
+    }
+
+    /// The seed (run i depends only on (seed, i)).
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.spec().sweep.seed
+    }
+
+    /// The base scenario.
+    #[getter]
+    fn scenario(&self) -> Scenario {
+        Scenario {
+            inner: self.inner.scenario().clone(),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Sweep({:?}, file={:?})", self.name(), self.inner.file())
+    }
+}
+
+/// Runs a sweep, or shard (i, n) of it, as `hmauv sweep [--shard i/n]`
+/// does (the same draws, the same runs ⌊i·N/n⌋..⌊(i+1)·N/n⌋, in parallel,
+/// GIL released). Returns the text of the CLI's `runs.csv` (of
+/// `runs-IIII-of-NNNN.csv`: the header only in shard 0), `summary.json`'s
+/// text and the wall time, s.
+#[pyfunction]
+#[pyo3(signature = (sweep, shard=None))]
+pub(crate) fn run_sweep(
+    py: Python<'_>,
+    sweep: &Sweep,
+    shard: Option<(usize, usize)>,
+) -> PyResult<(String, String, f64)> {
+    let s = &sweep.inner;
+    let (i, n) = shard.unwrap_or((0, 1));
+    if n == 0 || i >= n {
+        return Err(errors::value(
+            SweepError::Shard {
+                shard: i,
+                shards: n,
+            }
+            .to_string(),
+        ));
+    }
+    py.detach(|| {
+        let total = s.spec().sweep.runs;
+        let started = std::time::Instant::now();
+        let rows = sweep::run_indices(s, sweep::shard_range(total, i, n), &|| {})
+            .map_err(errors::input)?;
+        let elapsed = started.elapsed().as_secs_f64();
+        let threshold = s.spec().sweep.claim_threshold;
+        let csv = String::from_utf8(sweep::rows_csv(&rows, threshold, i == 0))
+            .map_err(|e| errors::value(e.to_string()))?;
+        let summary = sweep::summarize(&s.spec().sweep.name, &rows, threshold);
+        let json = serde_json::to_string_pretty(&summary).map_err(errors::value_of)?;
+        Ok((csv, json, elapsed))
+    })
+}

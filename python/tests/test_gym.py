@@ -1,0 +1,155 @@
+"""The Gymnasium environments."""
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import hmauv
+import hmauv.gym
+from hmauv._hmauv import Sim
+
+from conftest import REPO, scenario_text
+
+
+@pytest.mark.parametrize("env_id", ["hmauv/Spiral-v0", "hmauv/Spiral1kHz-v0"])
+def test_check_env(env_id):
+    env = gym.make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker's warnings count as failures
+        check_env(env.unwrapped)
+    env.close()
+
+
+def test_check_env_wrench_action_and_uncertainty():
+    env = gym.make(
+        "hmauv/Spiral-v0", action="wrench", uncertainty=REPO / "sweeps" / "pid_model_20pct.toml"
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+
+
+def episode(env, seed, steps, actions_seed=0):
+    rng = np.random.default_rng(actions_seed)
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for _ in range(steps):
+        obs, r, term, trunc, _ = env.step(rng.uniform(-1, 1, 6).astype(np.float32))
+        out.append(np.append(obs, [r, term, trunc]))
+        if term or trunc:
+            break
+    return np.concatenate(out)
+
+
+def test_episode_is_deterministic_under_a_seed():
+    a = episode(gym.make("hmauv/Spiral-v0"), seed=11, steps=300)
+    b = episode(gym.make("hmauv/Spiral-v0"), seed=11, steps=300)
+    c = episode(gym.make("hmauv/Spiral-v0"), seed=12, steps=300)
+    assert np.array_equal(a.view(np.uint64), b.view(np.uint64))
+    assert not np.array_equal(a, c)
+
+
+def test_observation_layout_and_randomised_start():
+    env = hmauv.gym.HmauvEnv()
+    obs, _ = env.reset(seed=1)
+    sc = env.scenario
+    r = hmauv.run(sc)
+    eta_d0 = np.array([r[k][0] for k in ("x_d", "y_d", "z_d", "phi_d", "theta_d", "psi_d")])
+    e, eta, nu, act = obs[:6], obs[6:12], obs[12:18], obs[18:]
+    assert np.allclose(e, eta_d0 - eta, atol=1e-12)
+    assert 0 < np.max(np.abs(eta - eta_d0)) <= 0.1
+    assert 0 < np.max(np.abs(nu)) <= 0.02
+    assert np.array_equal(act, np.zeros(6))
+
+
+def test_truncation_at_duration():
+    env = hmauv.gym.HmauvEnv(duration_s=0.1)
+    assert env.max_steps == 10 and env.substeps == 10 and env.control_period_s == 0.01
+    env.reset(seed=0)
+    for k in range(10):
+        _, _, term, trunc, _ = env.step(np.zeros(6, dtype=np.float32))
+        assert not term
+        assert trunc == (k == 9)
+    assert env.time_s == pytest.approx(0.1)
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(6))
+
+
+def test_termination_on_divergence(tmp_path):
+    f = tmp_path / "tight.toml"
+    f.write_text(scenario_text(REPO, "spiral.toml", max_position_error_m=0.5))
+    env = hmauv.gym.HmauvEnv(f, action="wrench")
+    env.reset(seed=0)
+    full = np.array([1, 0, 0, 0, 0, 0], dtype=np.float32)
+    for _ in range(2000):
+        obs, r, term, trunc, info = env.step(full)
+        if term:
+            break
+    assert term and not trunc
+    assert r == -100.0
+    assert "diverged" in info["error"] and "max_position_error_m" in info["error"]
+    assert np.all(np.isfinite(obs))
+
+
+def test_bad_action_and_arguments():
+    env = hmauv.gym.HmauvEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0, 0, 0, 0, 0]))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(5))
+    with pytest.raises(ValueError, match="action must be"):
+        hmauv.gym.HmauvEnv(action="torque")
+    with pytest.raises(hmauv.InputError):
+        hmauv.gym.HmauvEnv(control_period_s=0.0015)
+    with pytest.raises(ValueError, match="thrusters"):
+        hmauv.gym.HmauvEnv(REPO / "scenarios" / "open_loop_model_check.toml")
+
+
+def test_vector_env_equals_single_envs():
+    n = 8
+    venv = gym.make_vec("hmauv/Spiral-v0", num_envs=n, vectorization_mode="vector_entry_point",
+                        duration_s=0.5)
+    assert isinstance(venv.unwrapped, hmauv.gym.HmauvVectorEnv)
+    obs, _ = venv.reset(seed=5)
+    assert obs.shape == (n, hmauv.OBS_DIM)
+    core = venv.unwrapped._sim
+    sc = venv.unwrapped.scenario
+    singles = []
+    for i in range(n):
+        s = Sim(sc)
+        o = s.reset(core.seed_of(i))
+        assert np.array_equal(o, obs[i])
+        singles.append(s)
+    rng = np.random.default_rng(0)
+    for k in range(60):
+        acts = rng.uniform(-1, 1, (n, 6)).astype(np.float32)
+        obs, rew, term, trunc, info = venv.step(acts)
+        for i, s in enumerate(singles):
+            o, r, t, tr = s.step(acts[i])
+            assert (t, tr) == (term[i], trunc[i])
+            assert r == rew[i]
+            if t or tr:
+                assert np.array_equal(info["final_obs"][i], o)
+                singles[i] = Sim(sc)
+                assert np.array_equal(singles[i].reset(core.seed_of(i)), obs[i])
+            else:
+                assert np.array_equal(o, obs[i])
+    assert trunc.any() or k == 59
+
+
+def test_uncertainty_perturbs_the_plant_like_a_sweep():
+    sweep = REPO / "sweeps" / "pid_model_20pct.toml"
+    nominal = hmauv.gym.HmauvEnv()
+    perturbed = hmauv.gym.HmauvEnv(uncertainty=sweep)
+    a = episode(nominal, seed=3, steps=50)
+    b = episode(perturbed, seed=3, steps=50)
+    c = episode(hmauv.gym.HmauvEnv(uncertainty=hmauv.load_sweep(sweep)), seed=3, steps=50)
+    # The same initial state (the plant's seed is drawn first either way),
+    # another plant, the same plant again under the same seed.
+    assert np.array_equal(a[: hmauv.OBS_DIM], b[: hmauv.OBS_DIM])
+    assert not np.array_equal(a, b)
+    assert np.array_equal(b, c)
