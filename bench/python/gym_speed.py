@@ -15,12 +15,16 @@ truncation and autoresets: resets are included). Best of 3 repeats.
 """
 
 import argparse
+import os
 import time
 
-import gymnasium as gym
-import numpy as np
+# numpy's BLAS threads would compete with the vehicles for the cores.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import hmauv.gym  # noqa: F401  (registers the environments)
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+
+import hmauv.gym  # noqa: E402, F401  (registers the environments)
 
 
 def best(f, repeats=3):

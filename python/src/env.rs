@@ -40,6 +40,7 @@ use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use self_cell::self_cell;
+use std::sync::Arc;
 
 use crate::errors;
 use crate::run::{Scenario, Sweep};
@@ -53,9 +54,11 @@ type EulerDep<'a> = EulerLoop<'a>;
 type QuatDep<'a> = QuatLoop<'a>;
 
 self_cell!(
-    /// A set-up and the closed loop over it (Euler-angle state).
+    /// A set-up and the closed loop over it (Euler-angle state). The set-up
+    /// is shared by every vehicle of a batch on the nominal plant: one copy
+    /// of the vehicle and trajectory in the cache for all of them.
     struct EulerCell {
-        owner: Setup,
+        owner: Arc<Setup>,
         #[covariant]
         dependent: EulerDep,
     }
@@ -64,7 +67,7 @@ self_cell!(
 self_cell!(
     /// A set-up and the closed loop over it (quaternion state).
     struct QuatCell {
-        owner: Setup,
+        owner: Arc<Setup>,
         #[covariant]
         dependent: QuatDep,
     }
@@ -214,7 +217,7 @@ impl Cell {
     /// A new episode from `seed`: the (perturbed) set-up, the loop, the
     /// initial state; the first observation goes to `obs`.
     fn new(
-        nominal: &Setup,
+        nominal: &Arc<Setup>,
         uncertainty: Option<&Uncertainty>,
         cfg: &Config,
         seed: u64,
@@ -223,11 +226,15 @@ impl Cell {
         let mut rng = SplitMix64::new(seed);
         let plant_seed = rng.next_u64();
         let setup = match uncertainty {
-            None => nominal.clone(),
+            None => Arc::clone(nominal),
             Some(u) => {
                 let d = draw(u, plant_seed, 0);
                 let plant = nominal.plant().perturbed(&d.plant).map_err(errors::setup)?;
-                nominal.clone().with_plant(plant).map_err(errors::setup)?
+                Arc::new(
+                    Setup::clone(nominal)
+                        .with_plant(plant)
+                        .map_err(errors::setup)?,
+                )
             }
         };
         Ok(match setup.simulation().attitude {
@@ -273,7 +280,7 @@ impl Cell {
 /// The nominal set-up, the uncertainty and the settings shared by both
 /// environments.
 struct Core {
-    nominal: Setup,
+    nominal: Arc<Setup>,
     uncertainty: Option<Uncertainty>,
     cfg: Config,
 }
@@ -291,7 +298,7 @@ impl Core {
         init_nu: [f64; 6],
         uncertainty: Option<&Sweep>,
     ) -> PyResult<Self> {
-        let nominal = Setup::from_scenario(&scenario.inner).map_err(errors::input)?;
+        let nominal = Arc::new(Setup::from_scenario(&scenario.inner).map_err(errors::input)?);
         let wrench = match action {
             "thrusters" => false,
             "wrench" => true,
@@ -637,8 +644,9 @@ impl BatchSim {
 
     /// One control period for every vehicle, `actions` (n, 6). Returns
     /// (observations (n·24,), rewards (n,), terminated (n,), truncated (n,),
-    /// final observations (n·24,), valid where an episode ended: the
-    /// observations are then the next episode's first). The flat arrays
+    /// final observations (n·24,) valid where an episode ended — the
+    /// observations are then the next episode's first — or (0,) when none
+    /// did). The flat arrays
     /// are reshaped by `hmauv.gym`.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
@@ -696,13 +704,19 @@ impl BatchSim {
         })?;
         let n = self.slots.len();
         let mut obs = Vec::with_capacity(n * OBS_DIM);
-        let mut final_obs = Vec::with_capacity(n * OBS_DIM);
+        let any_done = self
+            .slots
+            .iter()
+            .any(|s| s.out.terminated || s.out.truncated);
+        let mut final_obs = Vec::with_capacity(if any_done { n * OBS_DIM } else { 0 });
         let mut rewards = Vec::with_capacity(n);
         let mut term = Vec::with_capacity(n);
         let mut trunc = Vec::with_capacity(n);
         for s in &self.slots {
             obs.extend_from_slice(&s.obs);
-            final_obs.extend_from_slice(&s.final_obs);
+            if any_done {
+                final_obs.extend_from_slice(&s.final_obs);
+            }
             rewards.push(s.out.reward);
             term.push(s.out.terminated);
             trunc.push(s.out.truncated);

@@ -15,31 +15,31 @@ use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 
 create_exception!(
-    _hmauv,
+    hmauv,
     HmauvError,
     PyException,
     "Base class of every error raised by hmauv."
 );
 create_exception!(
-    _hmauv,
+    hmauv,
     InputError,
     HmauvError,
     "A vehicle, scenario, sweep or gains file was refused (cannot be read, bad TOML, a field out of range). The message is the CLI's one line naming the file and the field."
 );
 create_exception!(
-    _hmauv,
+    hmauv,
     SetupError,
     HmauvError,
     "Parts of a set-up that do not fit together (plant and autopilot thrusters, a perturbation that makes the plant unphysical)."
 );
 create_exception!(
-    _hmauv,
+    hmauv,
     AllocationError,
     HmauvError,
     "An allocator refused its input (a non-finite wrench or tilt) or cannot be built for the vehicle's thrusters."
 );
 create_exception!(
-    _hmauv,
+    hmauv,
     RunError,
     HmauvError,
     "A closed-loop run stopped early: divergence, Euler singularity, or the thruster stage refused a period. The message names the file (for a scenario), the time and the state."

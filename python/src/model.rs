@@ -59,29 +59,31 @@ impl Rows {
     }
 }
 
-/// The common leading shape of several inputs: equal shapes, or a single
-/// row (shape (k,) or (1, k)) against any.
+/// The common leading shape of several inputs: the inputs of more than one
+/// row must agree; a single row (shape (k,) or (1, k)) goes with any.
 pub(crate) fn broadcast(inputs: &[(&Rows, &str)]) -> PyResult<Vec<usize>> {
-    let mut lead: Option<&Vec<usize>> = None;
-    for (r, _) in inputs {
-        if r.n() != 1 || lead.is_none() {
-            match lead {
-                Some(l) if l != &r.lead && r.n() != 1 && l.iter().product::<usize>() != 1 => {
-                    let names: Vec<String> = inputs
-                        .iter()
-                        .map(|(r, w)| format!("{w} {:?}", r.lead))
-                        .collect();
-                    return Err(errors::value(format!(
-                        "leading (batch) shapes differ: {}",
-                        names.join(", ")
-                    )));
-                }
-                Some(l) if l.iter().product::<usize>() != 1 => {}
-                _ => lead = Some(&r.lead),
+    let many: Vec<&(&Rows, &str)> = inputs.iter().filter(|(r, _)| r.n() != 1).collect();
+    match many.first() {
+        Some((first, _)) => {
+            if many.iter().any(|(r, _)| r.lead != first.lead) {
+                let names: Vec<String> = inputs
+                    .iter()
+                    .map(|(r, w)| format!("{w} {:?}", r.lead))
+                    .collect();
+                return Err(errors::value(format!(
+                    "leading (batch) shapes differ: {}",
+                    names.join(", ")
+                )));
             }
+            Ok(first.lead.clone())
         }
+        // All single rows: the longest leading shape ((1,) over ()).
+        None => Ok(inputs
+            .iter()
+            .map(|(r, _)| r.lead.clone())
+            .max_by_key(Vec::len)
+            .unwrap_or_default()),
     }
-    Ok(lead.cloned().unwrap_or_default())
 }
 
 /// `data` as an array of shape `lead + tail`.
