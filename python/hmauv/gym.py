@@ -28,7 +28,8 @@ integration steps with the actuators moving on and the state checks.
 a·(−thrust_min_n) for a < 0; α = a·π for a continuous servo (else mapped
 onto its tilt range). ``action="wrench"``: τ = a ⊙ ``wrench_scale``
 ([X Y Z K M N], default 40 N, 40 N, 40 N, 5, 10, 10 N·m) through the
-scenario's allocator (Eq. 17-20 or exact/constrained).
+scenario's allocator, or ``allocator=`` ``"exact"``, ``"constrained"``,
+``"as_published"`` (Eq. 17-20 as printed), ``"paper_corrected"``.
 
 **Reward** r = −Σᵢ wᵢ eᵢ² − λ · Σⱼ aⱼ² / 6, e the error after the step
 (``weights`` w, default all 1, m² and rad²; ``effort_weight`` λ, default
@@ -106,7 +107,7 @@ class HmauvEnv(gymnasium.Env):
     ``duration_s`` (override the file's), ``action`` (``"thrusters"`` or
     ``"wrench"``), ``wrench_scale``, ``weights``, ``effort_weight``,
     ``divergence_penalty``, ``init_pose``, ``init_nu``, ``uncertainty``
-    (a sweep file).
+    (a sweep file), ``allocator`` (for ``action="wrench"``).
     """
 
     metadata = {"render_modes": []}

@@ -14,7 +14,8 @@
 //!   −a·thrust_min_n (a < 0), tilt α = a·π for a continuous servo, else
 //!   mapped linearly onto its `tilt_range_rad`; or, with
 //!   `action = "wrench"`, τ = a ⊙ `wrench_scale` through the scenario's
-//!   allocator.
+//!   allocator (or `allocator`: `exact`, `constrained`, `as_published`,
+//!   `paper_corrected`).
 //! * Reward: r = −Σᵢ wᵢ eᵢ² − λ·(Σⱼ aⱼ²)/6 with e the observation's error
 //!   after the step (w = `weights`, λ = `effort_weight`); −
 //!   `divergence_penalty` on the step that diverges.
@@ -28,6 +29,7 @@
 
 use hmauv_alloc::{ActuatorCommand, Demand, ThrusterLayout};
 use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
+use hmauv_scenarios::autopilot::make_allocator;
 use hmauv_scenarios::closed_loop::StateRep;
 use hmauv_scenarios::config::AttitudeMode;
 use hmauv_scenarios::metrics::MetricsAccumulator;
@@ -297,8 +299,20 @@ impl Core {
         init_pose: [f64; 6],
         init_nu: [f64; 6],
         uncertainty: Option<&Sweep>,
+        allocator: Option<&str>,
     ) -> PyResult<Self> {
-        let nominal = Arc::new(Setup::from_scenario(&scenario.inner).map_err(errors::input)?);
+        let mut nominal = Setup::from_scenario(&scenario.inner).map_err(errors::input)?;
+        if let (Some(kind), Some(layout)) = (allocator, nominal.plant().thrusters()) {
+            let a = make_allocator(
+                crate::alloc::choice(kind)?,
+                layout,
+                nominal.simulation().control_period_s,
+            )
+            .map_err(errors::allocation)?
+            .ok_or_else(|| errors::value("no allocator"))?;
+            nominal = nominal.with_allocator(a).map_err(errors::setup)?;
+        }
+        let nominal = Arc::new(nominal);
         let wrench = match action {
             "thrusters" => false,
             "wrench" => true,
@@ -411,7 +425,7 @@ pub(crate) struct Sim {
 #[pymethods]
 impl Sim {
     #[new]
-    #[pyo3(signature = (scenario, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None))]
+    #[pyo3(signature = (scenario, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None, allocator=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: &Scenario,
@@ -423,6 +437,7 @@ impl Sim {
         init_pose: [f64; 6],
         init_nu: [f64; 6],
         uncertainty: Option<PyRef<'_, Sweep>>,
+        allocator: Option<&str>,
     ) -> PyResult<Self> {
         Ok(Self {
             core: Core::new(
@@ -435,6 +450,7 @@ impl Sim {
                 init_pose,
                 init_nu,
                 uncertainty.as_deref(),
+                allocator,
             )?,
             cell: None,
             obs: [0.0; OBS_DIM],
@@ -557,7 +573,7 @@ pub(crate) struct BatchSim {
 #[pymethods]
 impl BatchSim {
     #[new]
-    #[pyo3(signature = (scenario, n, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None))]
+    #[pyo3(signature = (scenario, n, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None, allocator=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: &Scenario,
@@ -570,6 +586,7 @@ impl BatchSim {
         init_pose: [f64; 6],
         init_nu: [f64; 6],
         uncertainty: Option<PyRef<'_, Sweep>>,
+        allocator: Option<&str>,
     ) -> PyResult<Self> {
         if n == 0 {
             return Err(errors::value("n must be ≥ 1"));
@@ -584,6 +601,7 @@ impl BatchSim {
             init_pose,
             init_nu,
             uncertainty.as_deref(),
+            allocator,
         )?;
         let slots = (0..n)
             .map(|_| Slot {

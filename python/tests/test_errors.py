@@ -58,3 +58,20 @@ def test_run_error_message(cli, tmp_path):
     with pytest.raises(hmauv.RunError) as e:
         hmauv.run(f)
     assert str(e.value) == msg
+
+
+def test_bad_sweep(cli, tmp_path):
+    text = (REPO / "sweeps" / "pid_model_10pct.toml").read_text()
+    text = text.replace('scenario = "../scenarios/', f'scenario = "{REPO / "scenarios"}/')
+    bad = tmp_path / "sweep.toml"
+    bad.write_text(text.replace("[uncertainty]\n", "[uncertainty]\ndamping_rel = 5.0\n", 1)
+                   if "damping_rel" not in text else
+                   text.replace("damping_rel =", "damping_rel = 5.0 #", 1))
+    msg = cli_message(cli("sweep", bad, "--out", tmp_path / "o", "--quiet", check=False))
+    assert "damping_rel" in msg
+    with pytest.raises(hmauv.InputError) as e:
+        hmauv.load_sweep(bad)
+    assert str(e.value) == msg
+    with pytest.raises(hmauv.InputError) as e:
+        hmauv.sweep(bad)
+    assert str(e.value) == msg

@@ -153,3 +153,18 @@ def test_uncertainty_perturbs_the_plant_like_a_sweep():
     assert np.array_equal(a[: hmauv.OBS_DIM], b[: hmauv.OBS_DIM])
     assert not np.array_equal(a, b)
     assert np.array_equal(b, c)
+
+
+@pytest.mark.parametrize("kind", ["exact", "constrained", "as_published", "paper_corrected"])
+def test_wrench_action_through_each_allocator(kind):
+    env = hmauv.gym.HmauvEnv(action="wrench", allocator=kind)
+    obs, _ = env.reset(seed=2)
+    for _ in range(20):
+        obs, r, term, trunc, info = env.step(np.array([0.2, 0, 0.1, 0, 0.05, 0], dtype=np.float32))
+        assert not trunc
+        if term:  # as published: Eq. 19's NaN stops the run under nan_policy = "fail"
+            assert kind == "as_published" and "NaN" in info["error"]
+            break
+    assert np.all(np.isfinite(obs))
+    with pytest.raises(ValueError, match="unknown allocator"):
+        hmauv.gym.HmauvEnv(action="wrench", allocator="magic")
