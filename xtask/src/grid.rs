@@ -41,24 +41,32 @@ pub enum Start {
     AtRest,
     /// On the trajectory: ν(0) from η̇_d(0).
     OnTrajectory,
+    /// At rest, the reference entered smoothly over [`ENTRY_S`].
+    SmoothEntry,
 }
+
+/// The smooth entry's blend time, s: the scenarios' 10 s transient, so that
+/// from the usual window on the reference is the paper's.
+pub const ENTRY_S: f64 = 10.0;
 
 impl Start {
     /// Every start of the grid.
-    pub const ALL: [Start; 2] = [Start::AtRest, Start::OnTrajectory];
+    pub const ALL: [Start; 3] = [Start::AtRest, Start::OnTrajectory, Start::SmoothEntry];
 
     /// Label.
     pub fn label(self) -> &'static str {
         match self {
             Start::AtRest => "at rest",
             Start::OnTrajectory => "on the trajectory",
+            Start::SmoothEntry => "smooth entry",
         }
     }
 
-    fn initial(self) -> InitialCondition {
+    fn initial(self) -> (InitialCondition, Option<f64>) {
         match self {
-            Start::AtRest => InitialCondition::AtRest,
-            Start::OnTrajectory => InitialCondition::OnTrajectory,
+            Start::AtRest => (InitialCondition::AtRest, None),
+            Start::OnTrajectory => (InitialCondition::OnTrajectory, None),
+            Start::SmoothEntry => (InitialCondition::AtRest, Some(ENTRY_S)),
         }
     }
 }
@@ -201,7 +209,7 @@ fn spiral_scenario(c: &Config, root: &Path) -> Result<(Scenario, LogSpiral), Gri
     };
     s.omega_rad_s = c.omega_rad_s;
     sc.spec.trajectory = Some(TrajectorySpec::LogSpiral(s));
-    sc.spec.simulation.initial = c.start.initial();
+    (sc.spec.simulation.initial, sc.spec.simulation.entry_s) = c.start.initial();
     Ok((sc, s))
 }
 

@@ -33,7 +33,7 @@ use crate::current::CurrentProcess;
 use crate::metrics::{MetricsAccumulator, attitude_error_angle};
 use crate::record::{LogRow, RunError, RunResult, SolveTimes, SolverStats};
 use crate::setup::Setup;
-use crate::trajectory::{Trajectory, TrajectorySpec};
+use crate::trajectory::{Entry, Trajectory};
 
 /// How the integrator's state vector maps to what the controller sees, and
 /// which ODE system integrates it.
@@ -142,7 +142,7 @@ struct Tally {
 #[derive(Debug, Clone)]
 pub struct ClosedLoop<'a, const N: usize, R: StateRep<N>> {
     vehicle: &'a Vehicle,
-    trajectory: &'a TrajectorySpec,
+    trajectory: Entry<'a>,
     simulation: &'a SimulationSpec,
     controller: ControllerBox,
     stage: Stage,
@@ -188,7 +188,8 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             ))),
             _ => Stage::Direct(BodyWrench::zeros()),
         };
-        let r0 = setup.trajectory().reference(0.0);
+        let trajectory = Entry::new(setup.trajectory(), sim.entry_s);
+        let r0 = trajectory.reference(0.0);
         let nu0 = match sim.initial {
             InitialCondition::AtRest => BodyVelocity::zeros(),
             InitialCondition::OnTrajectory => Jacobian::new(&r0.eta_d.attitude())
@@ -197,7 +198,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         };
         Ok(Self {
             vehicle: plant.vehicle(),
-            trajectory: setup.trajectory(),
+            trajectory,
             simulation: sim,
             controller,
             stage,
@@ -243,7 +244,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
                 t,
                 cl.period_s,
                 reference,
-                cl.trajectory,
+                &cl.trajectory,
                 meas,
                 &thrusters_now,
             )?)

@@ -100,6 +100,11 @@ pub struct SimulationSpec {
     /// `at_rest` or `on_trajectory`.
     #[serde(default)]
     pub initial: InitialCondition,
+    /// Smooth entry, s: the reference starts at rest at η_d(0) and blends
+    /// onto the trajectory over this time
+    /// ([`crate::trajectory::Entry`]); absent: the trajectory as it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub entry_s: Option<f64>,
     /// `skew_symmetric` or `as_published_eq10`.
     #[serde(default)]
     pub coriolis: CoriolisChoice,
@@ -132,6 +137,7 @@ impl Default for SimulationSpec {
             control_period_s: default_control(),
             attitude: AttitudeMode::Euler,
             initial: InitialCondition::AtRest,
+            entry_s: None,
             coriolis: CoriolisChoice::SkewSymmetric,
             max_position_error_m: default_pos_bound(),
             max_speed: default_vel_bound(),
@@ -497,6 +503,9 @@ pub fn validate_run_settings(
     field("simulation.control_period_s").positive(sim.control_period_s)?;
     field("simulation.max_position_error_m").positive(sim.max_position_error_m)?;
     field("simulation.max_speed").positive(sim.max_speed)?;
+    if let Some(t) = sim.entry_s {
+        field("simulation.entry_s").positive(t)?;
+    }
     let ratio = sim.control_period_s / sim.dt_s;
     field("simulation.control_period_s").require(
         !((ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0),

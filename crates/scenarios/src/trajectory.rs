@@ -282,6 +282,65 @@ impl Trajectory for TrajectorySpec {
     }
 }
 
+/// The reference a run follows: a trajectory, optionally entered smoothly.
+///
+/// With an entry time T the reference starts at rest at η_d(0) and blends
+/// onto the trajectory with the quintic smoothstep
+/// σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (σ(0) = 0, σ(1) = 1, σ′ and σ″ zero at both
+/// ends): for t < T, with τ = t/T, Δ = η_d(t) − η_d(0),
+///
+/// ```text
+/// η_r = η_d(0) + σ Δ
+/// η̇_r = σ′/T Δ + σ η̇_d
+/// η̈_r = σ″/T² Δ + 2σ′/T η̇_d + σ η̈_d
+/// ```
+///
+/// and η_r = η_d from T on; η_r, η̇_r and η̈_r are continuous at T. A run
+/// can so start at rest without a step in the reference's velocity.
+#[derive(Debug, Clone, Copy)]
+pub struct Entry<'a> {
+    inner: &'a TrajectorySpec,
+    blend: Option<(f64, NedPose)>,
+}
+
+impl<'a> Entry<'a> {
+    /// `inner`, entered over `entry_s` seconds when given.
+    pub fn new(inner: &'a TrajectorySpec, entry_s: Option<f64>) -> Self {
+        Self {
+            inner,
+            blend: entry_s.map(|t| (t, inner.reference(0.0).eta_d)),
+        }
+    }
+}
+
+impl Trajectory for Entry<'_> {
+    fn reference(&self, t: f64) -> Reference {
+        let r = self.inner.reference(t);
+        let Some((big_t, start)) = self.blend else {
+            return r;
+        };
+        if t >= big_t {
+            return r;
+        }
+        let tau = (t / big_t).max(0.0);
+        let s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+        let s1 = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / big_t;
+        let s2 = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (big_t * big_t);
+        let delta = r.eta_d.0 - start.0;
+        Reference {
+            eta_d: NedPose(start.0 + s * delta),
+            eta_d_dot: NedPoseRate(s1 * delta + s * r.eta_d_dot.0),
+            eta_d_ddot: NedPoseAccel(s2 * delta + 2.0 * s1 * r.eta_d_dot.0 + s * r.eta_d_ddot.0),
+        }
+    }
+}
+
+impl hmauv_control::ReferencePreview for Entry<'_> {
+    fn reference_at(&self, t_s: f64) -> Reference {
+        self.reference(t_s)
+    }
+}
+
 /// The trajectory is the NMPC's preview of the reference ahead.
 impl hmauv_control::ReferencePreview for TrajectorySpec {
     fn reference_at(&self, t_s: f64) -> Reference {

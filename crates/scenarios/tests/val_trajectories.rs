@@ -2,7 +2,7 @@
 
 use approx::assert_relative_eq;
 use hmauv_scenarios::trajectory::{
-    AcrobaticLoop, Helix, LogSpiral, StationKeeping, Step, Trajectory, TrajectorySpec,
+    AcrobaticLoop, Entry, Helix, LogSpiral, StationKeeping, Step, Trajectory, TrajectorySpec,
 };
 
 fn all() -> Vec<TrajectorySpec> {
@@ -71,4 +71,40 @@ fn val_spiral_matches_eq22() {
         1.25,
     );
     assert_relative_eq!(r5, expect, epsilon = 1e-14);
+}
+
+/// The smooth entry (T = 8 s) onto every trajectory: its derivatives
+/// against centred differences (the tolerance of the test above; σ‴ adds
+/// at most 60/T³ · |Δ| ≈ 1 to |η‴|), at rest at η_d(0) at t = 0, and the
+/// trajectory itself from T on; continuous at T to the difference step's
+/// order.
+#[test]
+fn val_smooth_entry() {
+    let big_t = 8.0;
+    let h = 1e-4;
+    for traj in all() {
+        let e = Entry::new(&traj, Some(big_t));
+        for k in 0..100 {
+            let t = 0.013 + 0.1 * k as f64;
+            let r = e.reference(t);
+            let (rp, rm) = (e.reference(t + h), e.reference(t - h));
+            let fd_v = (rp.eta_d.0 - rm.eta_d.0) / (2.0 * h);
+            let fd_a = (rp.eta_d_dot.0 - rm.eta_d_dot.0) / (2.0 * h);
+            assert_relative_eq!(r.eta_d_dot.0, fd_v, epsilon = 1e-6);
+            assert_relative_eq!(r.eta_d_ddot.0, fd_a, epsilon = 1e-6);
+        }
+        let r0 = e.reference(0.0);
+        assert_eq!(r0.eta_d, traj.reference(0.0).eta_d);
+        assert_eq!(r0.eta_d_dot.0, nalgebra::Vector6::zeros());
+        assert_eq!(r0.eta_d_ddot.0, nalgebra::Vector6::zeros());
+        for t in [big_t, big_t + 0.5, 30.0] {
+            assert_eq!(e.reference(t), traj.reference(t));
+        }
+        let (before, after) = (e.reference(big_t - 1e-9), traj.reference(big_t));
+        assert_relative_eq!(before.eta_d.0, after.eta_d.0, epsilon = 1e-6);
+        assert_relative_eq!(before.eta_d_dot.0, after.eta_d_dot.0, epsilon = 1e-6);
+        assert_relative_eq!(before.eta_d_ddot.0, after.eta_d_ddot.0, epsilon = 1e-6);
+        // No entry: the trajectory bit for bit.
+        assert_eq!(Entry::new(&traj, None).reference(1.3), traj.reference(1.3));
+    }
 }

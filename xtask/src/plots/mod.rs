@@ -55,7 +55,14 @@ pub const BLACK_LINE: RGBColor = RGBColor(0, 0, 0);
 
 /// The `i`-th colour of the palette (cycling).
 pub fn palette(i: usize) -> RGBColor {
-    const MORE: [RGBColor; 2] = [RGBColor(200, 60, 140), RGBColor(110, 110, 20)];
+    const MORE: [RGBColor; 6] = [
+        RGBColor(200, 60, 140),
+        RGBColor(110, 110, 20),
+        RGBColor(90, 90, 90),
+        RGBColor(160, 90, 40),
+        RGBColor(60, 110, 220),
+        RGBColor(240, 100, 100),
+    ];
     if i < PALETTE.len() {
         PALETTE[i]
     } else {

@@ -62,7 +62,17 @@ pub fn section(d: &ReportData) -> Section {
     let mut md = String::new();
     let n_cfg = configs().len();
     let omegas: Vec<String> = grid::OMEGAS_RAD_S.iter().map(|&w| omega_name(w)).collect();
-    let starts: Vec<&str> = Start::ALL.iter().map(|s| s.label()).collect();
+    let starts: Vec<String> = Start::ALL
+        .iter()
+        .map(|&s| match s {
+            Start::SmoothEntry => format!(
+                "{} (from rest, the reference blended onto Eq. 22 over {} s by a quintic smoothstep, `simulation.entry_s`)",
+                s.label(),
+                sig(grid::ENTRY_S, 3)
+            ),
+            _ => s.label().to_owned(),
+        })
+        .collect();
     let gains: Vec<String> = Gains::ALL
         .iter()
         .map(|g| format!("{} (`{}`)", g.label(), g.scenario()))
