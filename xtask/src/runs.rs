@@ -319,18 +319,28 @@ pub fn eq18_specs() -> Vec<RunSpec> {
 /// Step amplitudes of claim 1: 1 m in x, y, z; 0.5 rad in φ, θ, ψ.
 pub const STEP_AMPLITUDE: PerDof<f64> = PerDof([1.0, 1.0, 1.0, 0.5, 0.5, 0.5]);
 
-/// One smoothed step per DOF (1 s start, 2 s rise, 20 s long, metrics after
-/// 10 s), the baseline's controller, allocation and actuators.
+/// Start of claim 1's steps, s.
+pub const STEP_START_S: f64 = 1.0;
+/// Rise time of claim 1's smoothed steps, s.
+pub const STEP_RISE_S: f64 = 2.0;
+/// Length of claim 1's step runs, s.
+pub const STEP_DURATION_S: f64 = 20.0;
+/// Start of claim 1's metric window, s.
+pub const STEP_TRANSIENT_S: f64 = 10.0;
+
+/// One smoothed step per DOF ([`STEP_START_S`], [`STEP_RISE_S`],
+/// [`STEP_DURATION_S`] long, metrics after [`STEP_TRANSIENT_S`]), the
+/// baseline's controller, allocation and actuators.
 pub fn step_specs() -> Vec<RunSpec> {
     fn step(f: &mut ScenarioFile, dof: usize) {
         f.trajectory = Some(TrajectorySpec::Step(Step {
             dof,
             amplitude: STEP_AMPLITUDE.0[dof],
-            start_s: 1.0,
-            rise_s: 2.0,
+            start_s: STEP_START_S,
+            rise_s: STEP_RISE_S,
         }));
-        f.scenario.duration_s = 20.0;
-        f.scenario.transient_s = 10.0;
+        f.scenario.duration_s = STEP_DURATION_S;
+        f.scenario.transient_s = STEP_TRANSIENT_S;
     }
     let s = |id, label, modify: fn(&mut ScenarioFile)| RunSpec {
         id,

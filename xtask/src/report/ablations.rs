@@ -17,9 +17,35 @@ use crate::runs;
 
 /// Section 3: one row per spiral configuration.
 pub fn section(d: &ReportData) -> Section {
-    let mut md = String::from(
-        "RMS error per DOF for t ≥ 10 s (x, y, z in m; φ, θ, ψ in degrees), the largest rotational NRMSE (by range of η_d), the RMS attitude angle 2·acos|q_d·q|, and the allocator's NaN periods. Each row changes one thing from the baseline unless it says otherwise. The start from rest makes the first ~12 s violent (see the figures), and small changes move the t ≥ 10 s numbers by several times; the last column, over t ≥ 20 s (computed from the time series), compares the configurations once they track.\n\n\
-         | run | change | x | y | z | φ | θ | ψ | rot NRMSE max | att. angle | NaN periods | t ≥ 20 s: trans RMS max, rot NRMSE max | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    let tr = sig(d.transient_s(), 3);
+    let late = sig(super::metrics::LATE_WINDOW_S, 3);
+    let settling = d
+        .grid
+        .iter()
+        .find(|r| {
+            r.config.start == crate::grid::Start::AtRest
+                && r.config.gains == crate::grid::Gains::PolePlacement
+                && r.spiral
+                    .is_some_and(|s| (s.omega_rad_s - std::f64::consts::PI / 10.0).abs() < 1e-12)
+        })
+        .map(|r| {
+            r.settling_s.map_or_else(
+                || {
+                    "the baseline's start from rest never settles into the grid subsection's band"
+                        .to_owned()
+                },
+                |t| {
+                    format!(
+                        "the baseline's start from rest settles at {} s (grid subsection)",
+                        sig(t, 3)
+                    )
+                },
+            )
+        })
+        .unwrap_or_else(|| "the baseline has no grid run".to_owned());
+    let mut md = format!(
+        "RMS error per DOF for t ≥ {tr} s (x, y, z in m; φ, θ, ψ in degrees), the largest rotational NRMSE (by range of η_d), the RMS attitude angle 2·acos|q_d·q|, and the allocator's NaN periods. Each row changes one thing from the baseline unless it says otherwise. {settling}; the last column, over t ≥ {late} s (computed from the time series), compares the configurations later in the run.\n\n\
+         | run | change | x | y | z | φ | θ | ψ | rot NRMSE max | att. angle | NaN periods | t ≥ {late} s: trans RMS max, rot NRMSE max | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut header = vec![
         "id".to_owned(),

@@ -42,6 +42,13 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
         sensitivity,
     } = *parts;
     let base = d.baseline_conditions();
+    let tr = crate::format::sig(d.transient_s(), 3);
+    let dur = d
+        .run("baseline")
+        .and_then(|r| r.scenario.as_ref())
+        .map_or("?".to_owned(), |s| {
+            crate::format::sig(s.scenario.duration_s, 3)
+        });
     let gains = d
         .run("baseline")
         .and_then(|r| r.scenario.as_ref())
@@ -56,7 +63,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          Paper: *Advancing the Control for a Highly Maneuverable Autonomous Underwater Vehicle (HM-AUV)*; equation numbers refer to it.\n\n\
          ## Reproduce\n\n```sh\n{REPORT_COMMAND}\n```\n\n\
          (`.cargo/config.toml` aliases `xtask` to `run --package xtask --profile xtask --`, a release build with thin LTO.) Inputs: `vehicles/hm_auv.toml` and the bundled `scenarios/*.toml`; outputs: this file, `figures/*.png|svg`, `*.csv`.\n\n\
-         **Baseline** (`scenarios/spiral.toml`, 80 s, metrics after a 10 s transient): {base}. Gains: {gains}.\n\n\
+         **Baseline** (`scenarios/spiral.toml`, {dur} s, metrics after a {tr} s transient): {base}. Gains: {gains}.\n\n\
          ## 1. Claims\n\n{claims}\n{grid}\
          ### Claim 1: per-DOF steps\n\n{steps}\n\
          ## 2. Errata\n\n{errata}\n\

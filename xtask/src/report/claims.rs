@@ -42,6 +42,8 @@ fn list_or_none(ids: &[&str]) -> String {
 pub fn section(d: &ReportData) -> Section {
     let mut rows = Vec::new();
     let base_cond = d.baseline_conditions();
+    let tr = sig(d.transient_s(), 3);
+    let step_tr = sig(crate::runs::STEP_TRANSIENT_S, 3);
 
     // (1) six DOF from three tilting thrusters.
     let mut worst = (0.0_f64, "none");
@@ -64,14 +66,19 @@ pub fn section(d: &ReportData) -> Section {
         no: 1,
         claim: "three tilting thrusters control all six DOF",
         measured: format!(
-            "rank B = {}, cond₂(B) = {}, σ_min = {}; worst step: max |e| after 10 s = {} of the step ({})",
+            "rank B = {}, cond₂(B) = {}, σ_min = {}; worst step: max |e| after {step_tr} s = {} of the step ({})",
             c.rank,
             sig(c.cond, 3),
             sig(c.sigma_min, 3),
             pct(worst.0),
             worst.1
         ),
-        metric: "rank and 2-norm condition number of the 6×6 configuration matrix B (τ = B u, u = thrust components); per-DOF smoothed step (1 m / 0.5 rad, 2 s rise), max |e| of the stepped DOF for t ≥ 10 s relative to the step".into(),
+        metric: format!(
+            "rank and 2-norm condition number of the 6×6 configuration matrix B (τ = B u, u = thrust components); per-DOF smoothed step ({} m / {} rad, {} s rise), max |e| of the stepped DOF for t ≥ {step_tr} s relative to the step",
+            sig(STEP_AMPLITUDE[Dof::X], 3),
+            sig(STEP_AMPLITUDE[Dof::Roll], 3),
+            sig(crate::runs::STEP_RISE_S, 3)
+        ),
         conditions: format!("vehicles/hm_auv.toml thruster layout; steps with {base_cond}"),
         verdict: if c.rank == 6 && steps_ok {
             format!("holds: B has full rank, every DOF's step is tracked to < {}", pct(STEP_TOL))
@@ -113,7 +120,7 @@ pub fn section(d: &ReportData) -> Section {
                     sig(Dof::TRANSLATIONAL.iter().map(|&d| b.metrics.whole[d].rms).fold(0.0, f64::max), 3),
                     sig(window_trans_rms(&w20), 3)
                 ),
-                metric: format!("largest per-axis RMS position error for t ≥ 10 s; \"zero\" read as < {} m", sig(ZERO_DEVIATION_M, 1)),
+                metric: format!("largest per-axis RMS position error for t ≥ {tr} s; \"zero\" read as < {} m", sig(ZERO_DEVIATION_M, 1)),
                 conditions: base_cond.clone(),
                 verdict: if tr < ZERO_DEVIATION_M {
                     "holds".into()
@@ -143,17 +150,18 @@ pub fn section(d: &ReportData) -> Section {
                 no: 3,
                 claim: "rotational error below 5 % (Fig. 6)",
                 measured: format!(
-                    "NRMSE_range φ, θ, ψ = {}, {}, {} (max {}); other normalisations: NRMSE by RMS of η_d max {}, RMS attitude angle {}°; for t ≥ 20 s: NRMSE_range max {}; ω = π/16: {}",
+                    "NRMSE_range φ, θ, ψ = {}, {}, {} (max {}); whole run incl. transient: max {}; other normalisations: NRMSE by RMS of η_d max {}, RMS attitude angle {}°; for t ≥ 20 s: NRMSE_range max {}; ω = π/16: {}",
                     pct(a[Dof::Roll].nrmse_range),
                     pct(a[Dof::Pitch].nrmse_range),
                     pct(a[Dof::Yaw].nrmse_range),
                     pct(v),
+                    pct(window_rot_nrmse(&b.metrics.whole)),
                     pct(rot_nrmse_rms(b)),
                     sig(b.metrics.attitude_angle_after_transient.rms * DEG, 3),
                     pct(window_rot_nrmse(&w20)),
                     pi16
                 ),
-                metric: "largest over φ, θ, ψ of RMS(e)/(max η_d − min η_d), t ≥ 10 s (the paper states no metric)".into(),
+                metric: format!("largest over φ, θ, ψ of RMS(e)/(max η_d − min η_d), t ≥ {tr} s (the paper states no metric)"),
                 conditions: base_cond.clone(),
                 verdict: {
                     let late = window_rot_nrmse(&w20);
@@ -163,7 +171,7 @@ pub fn section(d: &ReportData) -> Section {
                     } else if rot_ok.is_empty() {
                         format!("fails ({}) in every configuration tried{late_txt}", pct(v))
                     } else {
-                        format!("fails in the baseline ({}){late_txt}; holds after 10 s only with {}", pct(v), list_or_none(&rot_ok))
+                        format!("fails in the baseline ({}){late_txt}; holds after {tr} s only with {}", pct(v), list_or_none(&rot_ok))
                     }
                 },
             }
@@ -212,7 +220,7 @@ pub fn section(d: &ReportData) -> Section {
                     pitch_max_n.len(),
                     n_done
                 ),
-                metric: "argmax over φ, θ, ψ of the RMS angle error, and of the NRMSE by range of η_d (φ_d spans 2π, θ_d only 2π/3), t ≥ 10 s".into(),
+                metric: format!("argmax over φ, θ, ψ of the RMS angle error, and of the NRMSE by range of η_d (φ_d spans {} rad, θ_d {} rad over the window), t ≥ {tr} s", sig(a[Dof::Roll].nrmse_range.recip() * a[Dof::Roll].rms, 3), sig(a[Dof::Pitch].nrmse_range.recip() * a[Dof::Pitch].rms, 3)),
                 conditions: base_cond.clone(),
                 verdict: match (k == Dof::Pitch, kn == Dof::Pitch) {
                     (true, true) => "holds by both metrics".into(),
@@ -251,7 +259,7 @@ pub fn section(d: &ReportData) -> Section {
             pair("alloc_as_published", "eq18_as_published_without"),
             pair("alloc_paper_corrected", "eq18_corrected_without")
         ),
-        metric: "RMS pitch error, t ≥ 10 s, allocation with and without the Eq. 18 term (everything else the baseline)".into(),
+        metric: format!("RMS pitch error, t ≥ {tr} s, allocation with and without the Eq. 18 term (everything else the baseline)"),
         conditions: "baseline loop; allocator as printed (NaN periods hold the last command) or corrected, with/without Eq. 18".into(),
         verdict: match (reduces(printed), reduces(corrected)) {
             (true, true) => match d.res("alloc_as_published") {

@@ -80,6 +80,12 @@ impl ReportData {
             .map(conditions)
             .unwrap_or_default()
     }
+    /// The baseline's metric window start (its transient), s; NaN without a
+    /// baseline result.
+    pub fn transient_s(&self) -> f64 {
+        self.res("baseline")
+            .map_or(f64::NAN, |r| r.metrics.transient_s)
+    }
     /// The nominal thrust limit, N: the largest |thrust| any thruster of
     /// the vehicle may give (the sensitivity scales it).
     pub fn nominal_thrust_limit_n(&self) -> f64 {

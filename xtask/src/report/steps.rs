@@ -20,8 +20,9 @@ pub fn section(d: &ReportData) -> Section {
 
 /// The steps' table (REPORT.md, under claim 1).
 fn table(d: &ReportData) -> String {
-    let mut md = String::from(
-        "| step | max \\|e\\| of the stepped DOF for t ≥ 10 s | relative to the step | largest other-DOF RMS for t ≥ 10 s | status |\n|---|---|---|---|---|\n",
+    let tr = crate::format::sig(crate::runs::STEP_TRANSIENT_S, 3);
+    let mut md = format!(
+        "| step | max \\|e\\| of the stepped DOF for t ≥ {tr} s | relative to the step | largest other-DOF RMS for t ≥ {tr} s | status |\n|---|---|---|---|---|\n",
     );
     // The steps run in η order, one per DOF.
     for (&i, r) in Dof::ALL.iter().zip(&d.steps) {
