@@ -1,0 +1,233 @@
+//! The batched environment: N vehicles stepped in Rust in one call (rayon),
+//! each with its own seeded episodes; finished episodes reset in the same
+//! step. The single environment and what both share are in the parent
+//! module.
+
+use super::*;
+
+/// One vehicle of a batch and its last results.
+struct Slot {
+    cell: Option<Cell>,
+    episode: u64,
+    obs: [f64; OBS_DIM],
+    final_obs: [f64; OBS_DIM],
+    out: Outcome,
+    error: Option<String>,
+}
+
+/// Vehicle i's seed of episode e of a batch reset with `seed`: the first
+/// number of ChaCha8 stream (e·2³² + i) of `seed`, so that no two (vehicle,
+/// episode) pairs share a stream (for i and e below 2³²; the low 32 bits of
+/// each are used).
+fn slot_seed(seed: u64, i: usize, episode: u64) -> u64 {
+    let id = (episode << 32) | (i as u64 & 0xFFFF_FFFF);
+    Stream::new(seed, id).next_u64()
+}
+
+/// N vehicles stepped in one call (rayon over the cores, GIL released): the
+/// core of `hmauv.gym.HmauvVectorEnv`. Each vehicle is `Sim`'s episode;
+/// a vehicle whose episode ends is reset at once (its next episode's seed
+/// from the batch seed, its index and its episode count), its last
+/// observation kept in `final_obs`.
+#[pyclass(module = "hmauv._hmauv")]
+pub(crate) struct BatchSim {
+    core: Core,
+    slots: Vec<Slot>,
+    seed: u64,
+}
+
+#[pymethods]
+impl BatchSim {
+    #[new]
+    #[pyo3(signature = (scenario, n, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None, allocator=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        scenario: &Scenario,
+        n: usize,
+        action: &str,
+        wrench_scale: [f64; 6],
+        weights: [f64; 6],
+        effort_weight: f64,
+        divergence_penalty: f64,
+        init_pose: [f64; 6],
+        init_nu: [f64; 6],
+        uncertainty: Option<PyRef<'_, Sweep>>,
+        allocator: Option<&str>,
+    ) -> PyResult<Self> {
+        if n == 0 {
+            return Err(errors::value("n must be ≥ 1"));
+        }
+        let core = Core::new(
+            scenario,
+            action,
+            wrench_scale,
+            weights,
+            effort_weight,
+            divergence_penalty,
+            init_pose,
+            init_nu,
+            uncertainty.as_deref(),
+            allocator,
+        )?;
+        let slots = (0..n)
+            .map(|_| Slot {
+                cell: None,
+                episode: 0,
+                obs: [0.0; OBS_DIM],
+                final_obs: [0.0; OBS_DIM],
+                out: Outcome {
+                    reward: 0.0,
+                    terminated: false,
+                    truncated: false,
+                },
+                error: None,
+            })
+            .collect();
+        Ok(Self {
+            core,
+            slots,
+            seed: 0,
+        })
+    }
+
+    /// Vehicles in the batch.
+    #[getter]
+    fn n(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// The control period T_c, s: one step.
+    #[getter]
+    fn control_period_s(&self) -> f64 {
+        self.core.period_s()
+    }
+
+    /// Integration steps per step (T_c / h).
+    #[getter]
+    fn substeps(&self) -> u64 {
+        self.core.substeps()
+    }
+
+    /// Resets every vehicle (vehicle i's first episode from
+    /// (seed, i)); returns the observations (n, 24).
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.seed = seed;
+        let core = &self.core;
+        let slots = &mut self.slots;
+        py.detach(|| {
+            slots.par_iter_mut().enumerate().try_for_each(|(i, s)| {
+                s.episode = 0;
+                s.error = None;
+                s.cell = Some(core.cell(slot_seed(seed, i, 0), &mut s.obs)?);
+                Ok::<_, PyErr>(())
+            })
+        })?;
+        let obs: Vec<f64> = self.slots.iter().flat_map(|s| s.obs).collect();
+        Ok(PyArray1::from_vec(py, obs))
+    }
+
+    /// One control period for every vehicle, `actions` (n, 6). Returns
+    /// (observations (n·24,), rewards (n,), terminated (n,), truncated (n,),
+    /// final observations (n·24,) valid where an episode ended — the
+    /// observations are then the next episode's first — or (0,) when none
+    /// did). The flat arrays
+    /// are reshaped by `hmauv.gym`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyArrayLike2<'py, f64, AllowTypeChange>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
+        let a = actions.as_array();
+        if a.shape() != [self.slots.len(), ACT_DIM] {
+            return Err(errors::value(format!(
+                "actions must have shape ({}, 6), got {:?}",
+                self.slots.len(),
+                a.shape()
+            )));
+        }
+        let acts: Vec<[f64; ACT_DIM]> = a
+            .rows()
+            .into_iter()
+            .map(|r| std::array::from_fn(|j| r[j]))
+            .collect();
+        for x in &acts {
+            finite_action(x)?;
+        }
+        if self.slots.iter().any(|s| s.cell.is_none()) {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "call reset() first",
+            ));
+        }
+        let core = &self.core;
+        let seed = self.seed;
+        let slots = &mut self.slots;
+        py.detach(|| {
+            slots
+                .par_iter_mut()
+                .zip(acts.par_iter())
+                .enumerate()
+                .with_min_len(16)
+                .try_for_each(|(i, (s, act))| {
+                    let cell = s.cell.as_mut().expect("reset");
+                    s.error = None;
+                    s.out = cell.step(&core.cfg, act, &mut s.obs, &mut s.error);
+                    if s.out.terminated || s.out.truncated {
+                        s.final_obs = s.obs;
+                        s.episode += 1;
+                        s.cell = Some(core.cell(slot_seed(seed, i, s.episode), &mut s.obs)?);
+                    }
+                    Ok::<_, PyErr>(())
+                })
+        })?;
+        let n = self.slots.len();
+        let mut obs = Vec::with_capacity(n * OBS_DIM);
+        let any_done = self
+            .slots
+            .iter()
+            .any(|s| s.out.terminated || s.out.truncated);
+        let mut final_obs = Vec::with_capacity(if any_done { n * OBS_DIM } else { 0 });
+        let mut rewards = Vec::with_capacity(n);
+        let mut term = Vec::with_capacity(n);
+        let mut trunc = Vec::with_capacity(n);
+        for s in &self.slots {
+            obs.extend_from_slice(&s.obs);
+            if any_done {
+                final_obs.extend_from_slice(&s.final_obs);
+            }
+            rewards.push(s.out.reward);
+            term.push(s.out.terminated);
+            trunc.push(s.out.truncated);
+        }
+        Ok((
+            PyArray1::from_vec(py, obs),
+            PyArray1::from_vec(py, rewards),
+            PyArray1::from_vec(py, term),
+            PyArray1::from_vec(py, trunc),
+            PyArray1::from_vec(py, final_obs),
+        ))
+    }
+
+    /// The seed vehicle `i`'s present episode started from: `Sim.reset`
+    /// with it gives the same episode.
+    fn seed_of(&self, i: usize) -> PyResult<u64> {
+        let s = self
+            .slots
+            .get(i)
+            .ok_or_else(|| errors::value(format!("vehicle {i} of {}", self.slots.len())))?;
+        Ok(slot_seed(self.seed, i, s.episode))
+    }
+
+    /// The errors of the vehicles whose episode terminated in the last step
+    /// (None elsewhere).
+    #[getter]
+    fn errors(&self) -> Vec<Option<String>> {
+        self.slots.iter().map(|s| s.error.clone()).collect()
+    }
+}
