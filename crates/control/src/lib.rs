@@ -148,7 +148,9 @@ impl Measurement {
 pub enum ControlError {
     /// The Euler-angle kinematics T(Θ) (needed for J(η)ᵀ and η̇ = J(η)ν) is
     /// singular at the measured pitch (θ within 1 mrad of ±90°).
-    #[error("control at t = {t_s} s: {source}")]
+    #[error(
+        "control at t = {t_s} s: the controller's Euler-angle law (J(η), T(Θ)) at the measured attitude: {source}; a quaternion attitude state does not remove it (the controller works in Euler angles)"
+    )]
     Singularity {
         /// Time of the call, s.
         t_s: f64,

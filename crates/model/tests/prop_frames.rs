@@ -123,7 +123,10 @@ fn val_t_singularity_is_an_error() {
     let msg = Jacobian::new(&EulerZyx::new(0.0, half_pi, 0.0))
         .unwrap_err()
         .to_string();
-    assert!(msg.contains("quaternion"), "{msg}");
+    // The model names the pitch and the margin; what to do about it is said
+    // by the layer that knows where the angles come from (the attitude
+    // state or a controller).
+    assert!(msg.contains("pitch") && msg.contains("±90°"), "{msg}");
 }
 
 /// J(η)ν agrees with the finite difference of η along a simulated

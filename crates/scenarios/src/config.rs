@@ -114,6 +114,15 @@ pub struct SimulationSpec {
     /// Divergence bound on |ν| components, m/s and rad/s.
     #[serde(default = "default_vel_bound")]
     pub max_speed: f64,
+    /// Integration steps a run may take (duration / dt_s): a larger run is
+    /// refused up front; raise this to run it.
+    #[serde(default = "default_max_steps")]
+    pub max_integration_steps: f64,
+}
+
+/// 1e9 steps: about 7 min of computation at 0.4 µs per closed-loop step.
+fn default_max_steps() -> f64 {
+    1e9
 }
 
 fn default_dt() -> f64 {
@@ -139,6 +148,7 @@ impl Default for SimulationSpec {
             initial: InitialCondition::AtRest,
             entry_s: None,
             coriolis: CoriolisChoice::SkewSymmetric,
+            max_integration_steps: default_max_steps(),
             max_position_error_m: default_pos_bound(),
             max_speed: default_vel_bound(),
         }
@@ -499,6 +509,11 @@ pub fn validate_run_settings(
     let field = |name: &str| Field::new(file, name);
     field("scenario.duration_s").positive(duration_s)?;
     field("scenario.transient_s").non_negative(transient_s)?;
+    field("scenario.transient_s").require(transient_s < duration_s, || {
+        format!(
+            "must be below scenario.duration_s = {duration_s} s (the metrics are taken after it), got {transient_s} s"
+        )
+    })?;
     field("simulation.dt_s").positive(sim.dt_s)?;
     field("simulation.control_period_s").positive(sim.control_period_s)?;
     field("simulation.max_position_error_m").positive(sim.max_position_error_m)?;
@@ -506,6 +521,14 @@ pub fn validate_run_settings(
     if let Some(t) = sim.entry_s {
         field("simulation.entry_s").positive(t)?;
     }
+    field("simulation.max_integration_steps").positive(sim.max_integration_steps)?;
+    let steps = duration_s / sim.dt_s;
+    field("scenario.duration_s").require(steps <= sim.max_integration_steps, || {
+        format!(
+            "{duration_s} s at dt_s = {} s is {steps:.3e} integration steps, above simulation.max_integration_steps = {:.3e}; raise that limit to run it",
+            sim.dt_s, sim.max_integration_steps
+        )
+    })?;
     let ratio = sim.control_period_s / sim.dt_s;
     field("simulation.control_period_s").require(
         !((ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0),

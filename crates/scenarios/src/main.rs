@@ -9,8 +9,11 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use hmauv_alloc::ThrusterLayout;
 use hmauv_model::Vehicle;
-use hmauv_scenarios::output::{Summary, timeseries_csv, write_atomic};
-use hmauv_scenarios::{Scenario, Setup, run};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use hmauv_scenarios::output::{AtomicFile, CsvRows, Summary, write_atomic};
+use hmauv_scenarios::runner::{StreamError, run_streaming};
+use hmauv_scenarios::{RunError, RunResult, Scenario, Setup};
 use nalgebra::Matrix6;
 use serde_json::json;
 
@@ -81,7 +84,7 @@ struct SweepArgs {
     #[arg(long, required = true)]
     out: Option<PathBuf>,
     /// This machine's part, `i/n` with 0 ≤ i < n.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     shard: Option<String>,
     /// No progress bar.
     #[arg(long)]
@@ -120,26 +123,105 @@ enum VehicleCommand {
     },
 }
 
+/// Writes one line to stdout. A closed pipe (the reader has stopped, as
+/// `hmauv list | head` does) ends the program quietly with success; any
+/// other write error ends it with a one-line error.
+fn say_line(line: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(line).and_then(|()| out.write_all(b"\n")) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("hmauv: stdout: {e}");
+        std::process::exit(1);
+    }
+}
+
+/// `println!` through [`say_line`].
+macro_rules! say {
+    ($($arg:tt)*) => {
+        say_line(format_args!($($arg)*))
+    };
+}
+
 fn rows(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
     (0..6)
         .map(|i| (0..6).map(|j| m[(i, j)]).collect())
         .collect()
 }
 
+/// Set by SIGINT or SIGTERM during `hmauv run`; the run stops at the next
+/// control period and removes its temporary file.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Removes `path` if it is there.
+fn remove_if_present(path: &Path) -> Result<(), String> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(format!(
+            "{}: cannot remove the earlier result: {e}",
+            path.display()
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Streams the run's time series to `csv_path` (atomically: a temporary file
+/// renamed at the end), stopping at an interruption.
+fn stream_run(setup: &Setup, csv_path: &Path) -> std::io::Result<Result<RunResult, RunError>> {
+    let mut rows = CsvRows::new(AtomicFile::create(csv_path)?)?;
+    let outcome = run_streaming(setup, &mut |r| {
+        if INTERRUPTED.load(Ordering::Relaxed) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::Interrupted,
+                "interrupted by a signal",
+            ));
+        }
+        rows.push(r)
+    });
+    match outcome {
+        Ok(result) => {
+            rows.into_inner().commit()?;
+            Ok(Ok(result))
+        }
+        Err(StreamError::Run(e)) => Ok(Err(e)),
+        Err(StreamError::Sink(e)) => Err(e),
+    }
+}
+
 fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
     let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
     let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
-    let mut log = Vec::new();
-    let result = run(&setup, Some(&mut log)).map_err(|e| format!("{}: {e}", sc.file))?;
+    // The handler only raises the flag; a second signal while the flag is
+    // up still ends the run at its next period.
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
+    let created = !out.exists();
     std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
     let csv_path = out.join("timeseries.csv");
-    write_atomic(&csv_path, &timeseries_csv(&log))
-        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
-    let summary = Summary::new(&sc, &result);
     let json_path = out.join("summary.json");
+    // A run that fails must leave no earlier result that looks current: the
+    // earlier files go before the run starts.
+    remove_if_present(&csv_path)?;
+    remove_if_present(&json_path)?;
+    let outcome = match stream_run(&setup, &csv_path) {
+        Ok(Ok(result)) => Ok(result),
+        Ok(Err(e)) => Err(format!("{}: {e}", sc.file)),
+        Err(e) => Err(format!("{}: {e}; no output written", csv_path.display())),
+    };
+    let result = match outcome {
+        Ok(r) => r,
+        Err(msg) => {
+            if created {
+                // Only if empty: never removes anything else.
+                let _ = std::fs::remove_dir(out);
+            }
+            return Err(msg);
+        }
+    };
+    let summary = Summary::new(&sc, &result);
     write_atomic(&json_path, summary.to_json().as_bytes())
         .map_err(|e| format!("{}: {e}", json_path.display()))?;
-    println!(
+    say!(
         "{}: {} control steps; rotational NRMSE(range) max {:.4}, translational RMS max {:.4} m -> {}",
         sc.spec.scenario.name,
         result.control_steps,
@@ -178,21 +260,23 @@ fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
         "thrust_config_condition_number": layout.as_ref().map(|l| l.matrix().condition_number()),
     });
     if as_json {
-        println!(
+        say!(
             "{}",
             serde_json::to_string_pretty(&doc).expect("serialisable")
         );
     } else {
-        println!("{} ({file})", p.vehicle.name);
-        println!(
+        say!("{} ({file})", p.vehicle.name);
+        say!(
             "mass {:.4} kg, W = {:.3} N, B = {:.3} N",
-            p.rigid_body.mass_kg, hs.weight_n, hs.buoyancy_n
+            p.rigid_body.mass_kg,
+            hs.weight_n,
+            hs.buoyancy_n
         );
-        println!("M = M_RB + M_A ={:.5}", v.mass_matrix());
-        println!("linear damping    {:?}", p.damping.linear);
-        println!("quadratic damping {:?}", p.damping.quadratic);
+        say!("M = M_RB + M_A ={:.5}", v.mass_matrix());
+        say!("linear damping    {:?}", p.damping.linear);
+        say!("quadratic damping {:?}", p.damping.quadratic);
         if let Some(l) = &layout {
-            println!("thrusters: cond(B) = {:.3}", l.matrix().condition_number());
+            say!("thrusters: cond(B) = {:.3}", l.matrix().condition_number());
         }
     }
     Ok(())
@@ -209,7 +293,7 @@ fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<(), String>
     let file = hmauv_scenarios::tune::gains_file(&outcome, &command);
     let text = file.to_toml_string().map_err(|e| e.to_string())?;
     write_atomic(out, text.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))?;
-    println!(
+    say!(
         "{}: J {:.4e} -> {:.4e} in {} runs -> {}",
         sc.spec.scenario.name,
         outcome.initial_cost,
@@ -240,7 +324,7 @@ fn cmd_sweep(path: &Path, out: &Path, shard: Option<&str>, quiet: bool) -> Resul
     };
     let done = hmauv_scenarios::sweep::run_to_dir(path, out, shard.map(|_| (i, n)), !quiet)
         .map_err(|e| e.to_string())?;
-    println!("{}", done.line);
+    say!("{}", done.line);
     Ok(())
 }
 
@@ -249,7 +333,7 @@ fn cmd_sweep_merge(dirs: &[PathBuf], out: &Path, allow_partial: bool) -> Result<
         .map_err(|e| e.to_string())?;
     let rate = hmauv_scenarios::sweep::pass_rate_text(&m.summary);
     if m.missing.is_empty() {
-        println!(
+        say!(
             "{}: {} shards, {} runs merged, pass rate {rate} -> {}",
             m.summary.name,
             m.shards_merged,
@@ -267,7 +351,7 @@ fn cmd_sweep_merge(dirs: &[PathBuf], out: &Path, allow_partial: bool) -> Result<
                 )
             })
             .collect();
-        println!(
+        say!(
             "{}: PARTIAL: {} of {} shards, {} runs merged; missing {}; pass rate of the runs present {rate} -> {}",
             m.summary.name,
             m.shards_merged,
@@ -309,14 +393,14 @@ fn cmd_list(dir: Option<PathBuf>) -> Result<(), String> {
     entries.sort();
     for p in entries {
         match Scenario::load(&p) {
-            Ok(sc) => println!(
+            Ok(sc) => say!(
                 "{:<28} {}",
                 p.file_name()
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default(),
                 sc.spec.scenario.description
             ),
-            Err(e) => println!("{:<28} (invalid: {e})", p.display()),
+            Err(e) => say!("{:<28} (invalid: {e})", p.display()),
         }
     }
     Ok(())

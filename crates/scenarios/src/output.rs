@@ -57,23 +57,65 @@ pub const CSV_HEADER: [&str; 37] = [
 
 /// Writes `bytes` to `path` atomically: `path.tmp-<pid>` then rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}tmp-{}",
-        path.extension()
-            .map(|e| format!("{}.", e.to_string_lossy()))
-            .unwrap_or_default(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes)?;
+    f.commit()
+}
+
+/// A file written under a temporary name in its own folder and renamed to
+/// its name by [`AtomicFile::commit`]: readers see the old file or the whole
+/// new one, never a part. Dropped without a commit (an error, an
+/// interruption), it removes its temporary file.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: std::path::PathBuf,
+    tmp: std::path::PathBuf,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl AtomicFile {
+    /// Creates the temporary file `NAME.EXT.tmp-PID` beside `path`.
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        let tmp = path.with_extension(format!(
+            "{}tmp-{}",
+            path.extension()
+                .map(|e| format!("{}.", e.to_string_lossy()))
+                .unwrap_or_default(),
+            std::process::id()
+        ));
+        let file = std::fs::File::create(&tmp)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(std::io::BufWriter::new(file)),
+        })
     }
-    result
+
+    /// Flushes, syncs and renames the file to its name.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        let file = self.file.take().expect("committed once");
+        let file = file.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("open until commit").write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("open until commit").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// The time series as CSV text (SI units, radians). Floats are written in
@@ -87,11 +129,35 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 pub fn timeseries_csv(rows: &[LogRow]) -> Vec<u8> {
     // ~20 characters per value.
     let mut out = Vec::with_capacity((rows.len() + 1) * CSV_HEADER.len() * 20);
-    out.extend_from_slice(CSV_HEADER.join(",").as_bytes());
-    out.push(b'\n');
-    let mut buf = ryu::Buffer::new();
+    let mut w = CsvRows::new(&mut out).expect("writing to memory");
     for r in rows {
-        out.extend_from_slice(buf.format(r.t_s).as_bytes());
+        w.push(r).expect("writing to memory");
+    }
+    out
+}
+
+/// The time series written row by row (the header first), as
+/// [`timeseries_csv`] writes it: for a run streamed to a file, whose rows
+/// are never all in memory.
+pub struct CsvRows<W: Write> {
+    out: W,
+    buf: ryu::Buffer,
+}
+
+impl<W: Write> CsvRows<W> {
+    /// Writes the header.
+    pub fn new(mut out: W) -> std::io::Result<Self> {
+        out.write_all(CSV_HEADER.join(",").as_bytes())?;
+        out.write_all(b"\n")?;
+        Ok(Self {
+            out,
+            buf: ryu::Buffer::new(),
+        })
+    }
+
+    /// Writes one row.
+    pub fn push(&mut self, r: &LogRow) -> std::io::Result<()> {
+        self.out.write_all(self.buf.format(r.t_s).as_bytes())?;
         for v in r
             .eta
             .0
@@ -103,12 +169,16 @@ pub fn timeseries_csv(rows: &[LogRow]) -> Vec<u8> {
             .chain(&r.actuators.tilt_rad)
             .chain(&r.tau_cmd.0)
         {
-            out.push(b',');
-            out.extend_from_slice(buf.format(*v).as_bytes());
+            self.out.write_all(b",")?;
+            self.out.write_all(self.buf.format(*v).as_bytes())?;
         }
-        out.push(b'\n');
+        self.out.write_all(b"\n")
     }
-    out
+
+    /// The writer back.
+    pub fn into_inner(self) -> W {
+        self.out
+    }
 }
 
 /// `summary.json`: the run's settings and its metrics.

@@ -19,8 +19,11 @@ pub enum RunError {
         /// Which quantity, with its value and the bound it broke.
         what: String,
     },
-    /// The Euler-angle state reached θ = ±90°.
-    #[error("at t = {t_s} s: {source}; set simulation.attitude = \"quaternion\"")]
+    /// The Euler-angle *state* reached θ = ±90° (the integrator's, not the
+    /// controller's: a controller's singularity is [`RunError::Control`]).
+    #[error(
+        "at t = {t_s} s: the attitude state (simulation.attitude = \"euler\"): {source}; set simulation.attitude = \"quaternion\" for motions through vertical"
+    )]
     Singularity {
         /// Time, s.
         t_s: f64,

@@ -45,6 +45,9 @@ use crate::runner::run;
 use crate::setup::{Setup, SetupError};
 use crate::stats::{Z95, wilson_interval};
 
+/// The most runs a sweep file may ask for.
+pub const MAX_RUNS: usize = 10_000_000;
+
 /// `[sweep]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -125,6 +128,12 @@ impl Sweep {
     fn from_spec(spec: SweepFile, file: String, base_dir: &Path) -> Result<Self, ScenarioError> {
         let field = |name: &str| Field::new(&file, name);
         field("sweep.runs").require(spec.sweep.runs >= 1, || "must be ≥ 1".into())?;
+        field("sweep.runs").require(spec.sweep.runs <= MAX_RUNS, || {
+            format!(
+                "at most {MAX_RUNS} (a sweep's rows are held in memory until written; split a larger study into sweep files with other seeds), got {}",
+                spec.sweep.runs
+            )
+        })?;
         field("sweep.claim_threshold").positive(spec.sweep.claim_threshold)?;
         let u = &spec.uncertainty;
         for (name, v, max) in [
@@ -627,8 +636,13 @@ pub fn run_to_dir(
         .map_err(io(&csv_path))?;
     let json_path = out.join(json_name);
     crate::output::write_atomic(&json_path, text.as_bytes()).map_err(io(&json_path))?;
+    let empty = if range.is_empty() {
+        format!(" (an empty shard: {n} shards of {total} runs leave shard {i} none)")
+    } else {
+        String::new()
+    };
     let line = format!(
-        "{}: runs {}..{} of {total}: {} completed, pass rate {} (rotational NRMSE < {threshold}), {:.1} s -> {}",
+        "{}: runs {}..{} of {total}{empty}: {} completed, pass rate {} (rotational NRMSE < {threshold}), {:.1} s -> {}",
         sweep.spec.sweep.name,
         range.start,
         range.end,

@@ -52,7 +52,10 @@ fn val_run_writes_csv_and_summary() {
 }
 
 fn expect_failure(scenario_text: &str, needles: &[&str]) {
-    let dir = tmpdir("bad");
+    // One folder per call: the tests run in parallel.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = tmpdir(&format!("bad-{k}"));
     let f = dir.join("bad.toml");
     std::fs::write(&f, scenario_text).unwrap();
     let out = dir.join("out");
@@ -73,7 +76,7 @@ fn expect_failure(scenario_text: &str, needles: &[&str]) {
 fn base() -> String {
     let v = root().join("vehicles/hm_auv.toml");
     format!(
-        "[scenario]\nname = \"t\"\nvehicle = \"{}\"\nduration_s = 1.0\n\n[trajectory]\nkind = \"station_keeping\"\npose = [0,0,0,0,0,0]\n\n[controller]\nkind = \"pid\"\ngains = {{ source = \"pole_placement\", omega_n_rad_s = 2.0 }}\n",
+        "[scenario]\nname = \"t\"\nvehicle = \"{}\"\nduration_s = 1.0\ntransient_s = 0.5\n\n[trajectory]\nkind = \"station_keeping\"\npose = [0,0,0,0,0,0]\n\n[controller]\nkind = \"pid\"\ngains = {{ source = \"pole_placement\", omega_n_rad_s = 2.0 }}\n",
         v.display()
     )
 }
@@ -220,4 +223,223 @@ fn val_sweep_shards_and_merge_from_the_command_line() {
             .success()
     );
     assert!(!hmauv(&["sweep", s]).status.success());
+}
+
+/// Rows of the bad-input table of the robustness-of-the-CLI work: each
+/// gets the one-line error it should, or ends quietly.
+#[test]
+fn val_bad_inputs_tell_the_truth() {
+    // A metric window that starts at or after the end.
+    expect_failure(
+        &base().replace("transient_s = 0.5", "transient_s = 1.0"),
+        &["scenario.transient_s", "below scenario.duration_s"],
+    );
+    // A singular Euler-angle law in the controller, in a quaternion-state
+    // run (the station-keeping pose has θ = 90°, which the quaternion state
+    // holds without trouble): the message names the controller, and does
+    // not advise the quaternion state the run already uses.
+    let text = base().replace(
+        "pose = [0,0,0,0,0,0]",
+        "pose = [0,0,0,0,1.5707963267948966,0]",
+    ) + "\n[simulation]\nattitude = \"quaternion\"\n";
+    let dir = tmpdir("gimbal");
+    let f = dir.join("gimbal.toml");
+    std::fs::write(&f, &text).unwrap();
+    let o = hmauv(&[
+        "run",
+        f.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("Euler-angle kinematics singular"), "{err}");
+    assert!(err.contains("controller's Euler-angle law"), "{err}");
+    assert!(!err.contains("set simulation.attitude"), "{err}");
+    // A negative shard index gets the shard error, not clap's.
+    let o = hmauv(&[
+        "sweep",
+        "deploy/slurm/spiral_40.toml",
+        "--out",
+        "/nonexistent",
+        "--shard",
+        "-1/2",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("--shard: expected i/n"),
+        "{err}"
+    );
+    // An empty shard says so.
+    let d = tmpdir("empty-shard");
+    let o = hmauv(&[
+        "sweep",
+        "deploy/slurm/spiral_40.toml",
+        "--out",
+        d.to_str().unwrap(),
+        "--shard",
+        "0/100",
+        "--quiet",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && out.contains("an empty shard"),
+        "{out}"
+    );
+    assert!(!out.contains("NaN"), "{out}");
+}
+
+/// A closed pipe (`hmauv list | head`) ends the program quietly: exit 0,
+/// no panic. The reading end is closed before the program writes.
+#[test]
+fn val_closed_pipe_ends_quietly() {
+    for args in [
+        &["list"][..],
+        &["vehicle", "show", "vehicles/hm_auv.toml"][..],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_hmauv"))
+            .args(args)
+            .current_dir(root())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{args:?}: {:?} {err}", o.status);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+/// A station-keeping scenario of `duration_s` (quick: nothing moves).
+fn long_run(dir: &std::path::Path, duration_s: &str) -> PathBuf {
+    let f = dir.join("long.toml");
+    let text = base().replace("duration_s = 1.0", &format!("duration_s = {duration_s}"))
+        + "\n[allocation]\nallocator = \"exact\"\n";
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+/// A run larger than the stated limit is refused up front, naming the
+/// field, and leaves no folder behind.
+#[test]
+fn val_absurd_duration_is_refused_up_front() {
+    let dir = tmpdir("absurd");
+    let f = long_run(&dir, "1e9");
+    let out = dir.join("out");
+    let o = hmauv(&["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("scenario.duration_s") && err.contains("max_integration_steps"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+/// Peak resident memory (VmHWM, kB) of a running process, from /proc.
+fn peak_kb(pid: u32) -> Option<u64> {
+    let s = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// The time series is streamed to its file: a 1e4 s run (1e6 rows, a
+/// ~150 MB CSV) stays under 100 MB resident. VmHWM is the peak so far, read
+/// every 5 ms until the process ends, so the last reading is within a few
+/// ms of the run's end.
+#[test]
+fn val_long_run_memory_is_bounded() {
+    let dir = tmpdir("long");
+    let f = long_run(&dir, "1e4");
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hmauv"))
+        .args(["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut peak = 0;
+    while child.try_wait().unwrap().is_none() {
+        if let Some(kb) = peak_kb(child.id()) {
+            peak = peak.max(kb);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(child.wait().unwrap().success());
+    assert!(peak > 0, "no reading of the process's memory");
+    assert!(peak < 100 * 1024, "peak resident {peak} kB");
+    let rows = std::fs::read_to_string(out.join("timeseries.csv"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(rows, 1 + 1_000_000);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// SIGINT during a run: it ends non-zero, removes its temporary file, and
+/// leaves no (empty) output folder it created.
+#[test]
+fn val_interrupted_run_leaves_nothing() {
+    let dir = tmpdir("interrupt");
+    let f = long_run(&dir, "1e4");
+    let out = dir.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_hmauv"))
+        .args(["run", f.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until the temporary file exists: the run is under way.
+    let started = std::time::Instant::now();
+    while !out.exists() || std::fs::read_dir(&out).unwrap().count() == 0 {
+        assert!(started.elapsed().as_secs() < 30, "the run did not start");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(
+        !out.exists(),
+        "output folder left: {:?}",
+        std::fs::read_dir(&out).map(|d| d.count())
+    );
+}
+
+/// A failed run into a folder holding an earlier result removes that
+/// result first: nothing there looks current afterwards.
+#[test]
+fn val_failed_run_leaves_no_stale_result() {
+    let dir = tmpdir("stale");
+    let out = dir.join("out");
+    let ok = long_run(&dir, "1.0");
+    assert!(
+        hmauv(&["run", ok.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .status
+            .success()
+    );
+    assert!(out.join("timeseries.csv").exists() && out.join("summary.json").exists());
+    let bad = dir.join("bad.toml");
+    // Fails while running: a 1 m step in x against a 1 cm divergence bound.
+    std::fs::write(
+        &bad,
+        base().replace(
+            "kind = \"station_keeping\"\npose = [0,0,0,0,0,0]",
+            "kind = \"step\"\ndof = 0\namplitude = 1.0\nstart_s = 0.1\nrise_s = 0.2",
+        ) + "\n[allocation]\nallocator = \"exact\"\n\n[simulation]\nmax_position_error_m = 0.01\n",
+    )
+    .unwrap();
+    let o = hmauv(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("max_position_error_m"),
+        "{err}"
+    );
+    assert!(!out.join("timeseries.csv").exists() && !out.join("summary.json").exists());
 }

@@ -4,7 +4,8 @@
 //! `spiral_check_dynamic.toml` with dynamic ones) and must agree with the
 //! Rust `hmauv run` to 1e-9 relative in every CSV column (4e-13 and 1.3e-12
 //! measured; see `bench/python/README.md`). Skipped, saying so, when
-//! python3 or numpy is missing.
+//! python3 or numpy is missing — unless `HMAUV_REQUIRE_NUMPY=1` (set by
+//! `.ci/run`), which turns a skip into a failure.
 
 use std::path::Path;
 use std::process::Command;
@@ -14,6 +15,17 @@ fn val_numpy_reference_agrees() {
     for scenario in ["spiral_check.toml", "spiral_check_dynamic.toml"] {
         cross_check(scenario);
     }
+}
+
+/// Where the check cannot run: a failure when it is required, else a
+/// printed skip.
+fn skip(why: &str) {
+    let required = std::env::var("HMAUV_REQUIRE_NUMPY").is_ok_and(|v| v == "1");
+    assert!(
+        !required,
+        "HMAUV_REQUIRE_NUMPY=1 but the numpy cross-check cannot run: {why}"
+    );
+    println!("SKIPPED: numpy cross-check: {why}");
 }
 
 fn cross_check(scenario: &str) {
@@ -27,13 +39,14 @@ fn cross_check(scenario: &str) {
     let out = match out {
         Ok(o) => o,
         Err(e) => {
-            println!("SKIPPED: numpy cross-check: no python3 ({e})");
+            skip(&format!("no python3 ({e})"));
             return;
         }
     };
     let stdout = String::from_utf8_lossy(&out.stdout);
     println!("{stdout}");
     if stdout.contains("SKIPPED") {
+        skip(stdout.trim());
         return;
     }
     assert!(
