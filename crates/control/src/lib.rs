@@ -28,6 +28,7 @@ pub mod gains;
 pub mod model_terms;
 pub mod nelder_mead;
 pub mod nmpc;
+pub mod observer;
 pub mod pid;
 pub mod sliding;
 
@@ -38,6 +39,7 @@ pub use nmpc::{
     Nmpc, NmpcConfig, NmpcError, ReferencePreview, SolveLog, ThrusterCommand, ThrusterLimits,
     ThrusterModel, ThrusterState,
 };
+pub use observer::{DisturbanceObserver, ObserverError};
 pub use pid::{AntiWindup, DerivativeForm, Pid, PidConfig, PidLaw, PoseErrorIntegral};
 pub use sliding::{SlidingMode, SlidingModeGains};
 
