@@ -44,8 +44,8 @@
 //! ```
 //!
 //! Why: the update is stable and the filter's pole is exactly e^{−λh} for
-//! every λh (forward Euler needs λh < 2 and has its pole at 1 − λh, an
-//! error of (λh)²/2 per step in the time constant), a constant d is
+//! every λh (forward Euler needs λh < 2 and puts the pole at 1 − λh,
+//! (λh)²/2 off e^{−λh} per step), a constant d is
 //! recovered with no bias other than the trapezoid's, and nothing depends
 //! on how the period compares with 1/λ. The cost is one sample of memory
 //! (p and n at the previous update).
