@@ -114,7 +114,7 @@ impl Scenario {
     ) -> PyResult<Self> {
         let mut inner = self.inner.clone();
         if let Some(d) = duration_s {
-            inner.spec.scenario.duration_s = d;
+            inner.spec.scenario.set_duration(d);
         }
         if let Some(c) = control_period_s {
             inner.spec.simulation.control_period_s = c;

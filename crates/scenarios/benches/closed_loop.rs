@@ -24,7 +24,7 @@ fn spiral(attitude: AttitudeMode, control_period_s: f64, duration_s: f64) -> Set
     let mut sc = Scenario::load(&p).unwrap();
     sc.spec.simulation.attitude = attitude;
     sc.spec.simulation.control_period_s = control_period_s;
-    sc.spec.scenario.duration_s = duration_s;
+    sc.spec.scenario.set_duration(duration_s);
     sc.spec.allocation.actuators = ActuatorChoice::Dynamic;
     Setup::from_scenario(&sc).unwrap()
 }

@@ -42,6 +42,20 @@ pub struct ScenarioInfo {
     pub transient_s: f64,
 }
 
+impl ScenarioInfo {
+    /// Sets the duration, keeping the metric window inside the run: a
+    /// transient at or after the new end moves to half of it (the file's
+    /// check `transient_s < duration_s` then holds). For callers that
+    /// shorten a run (tests, benchmarks, environments), not for files,
+    /// which are refused instead.
+    pub fn set_duration(&mut self, duration_s: f64) {
+        self.duration_s = duration_s;
+        if self.transient_s >= duration_s {
+            self.transient_s = 0.5 * duration_s;
+        }
+    }
+}
+
 fn default_transient() -> f64 {
     10.0
 }

@@ -111,7 +111,8 @@ proptest! {
         let scenario = std::fs::read_to_string(root().join("scenarios/spiral.toml")).unwrap();
         let s = mutate_numbers(&scenario, pick % 12, value);
         if let Ok(mut sc) = Scenario::from_toml_str(&s, "s.toml", &root().join("scenarios")) {
-            sc.spec.scenario.duration_s = sc.spec.scenario.duration_s.min(0.2);
+            let d = sc.spec.scenario.duration_s.min(0.2);
+            sc.spec.scenario.set_duration(d);
             if let Ok(setup) = Setup::from_scenario(&sc) {
                 let _ = run(&setup, None);
             }

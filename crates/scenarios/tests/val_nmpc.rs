@@ -9,7 +9,7 @@ use hmauv_testkit::load::scenario;
 
 fn short(duration_s: f64) -> Scenario {
     let mut sc = scenario("spiral_nmpc.toml");
-    sc.spec.scenario.duration_s = duration_s;
+    sc.spec.scenario.set_duration(duration_s);
     sc
 }
 
@@ -171,7 +171,7 @@ fn val_summary_solver_fields() {
         assert!(v["solve_time_wall_clock"][key].is_number(), "{key}");
     }
     let mut pid = scenario("spiral.toml");
-    pid.spec.scenario.duration_s = 1.0;
+    pid.spec.scenario.set_duration(1.0);
     let (_, rp) = logged(&pid);
     let json = Summary::new(&pid, &rp).to_json();
     assert!(

@@ -12,7 +12,7 @@ static GLOBAL: Counting = Counting;
 
 fn allocations_for(duration_s: f64, attitude: AttitudeMode, file: &str) -> usize {
     let mut sc = load::scenario(file);
-    sc.spec.scenario.duration_s = duration_s;
+    sc.spec.scenario.set_duration(duration_s);
     sc.spec.simulation.attitude = attitude;
     sc.spec.allocation.actuators = ActuatorChoice::Dynamic;
     // Constrained allocation solves QPs when limits bind, and Clarabel

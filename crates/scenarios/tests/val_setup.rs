@@ -8,7 +8,7 @@ use hmauv_testkit::load;
 
 fn spiral() -> Setup {
     let mut sc = load::scenario("spiral.toml");
-    sc.spec.scenario.duration_s = 2.0;
+    sc.spec.scenario.set_duration(2.0);
     load::setup(&sc)
 }
 
