@@ -73,6 +73,7 @@ fn val_bad_sweep_files() {
             "uncertainty.current_speed_m_s",
         ),
         ("runs = 3\nbogus = 1", "bogus"),
+        ("runs = 100000000000", "sweep.runs"),
         (
             "runs = 3\n[uncertainty]\ncg_offset_m = 0.01\ncb_offset_m = 0.005\ncg_cb_stability = \"top_heavy\"",
             "uncertainty.cg_cb_stability",
@@ -88,4 +89,29 @@ fn val_bad_sweep_files() {
             "{needle}: {e}"
         );
     }
+}
+
+/// A sweep whose base scenario is too long to run is refused when it is
+/// loaded, naming the scenario's field, instead of running "forever".
+#[test]
+fn val_sweep_of_an_absurd_scenario_is_refused() {
+    let dir = std::env::temp_dir().join(format!("hmauv-sweep-absurd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/step_yaw.toml");
+    let text = std::fs::read_to_string(&src).unwrap().replace(
+        "../vehicles/",
+        &format!("{}/", src.parent().unwrap().join("../vehicles").display()),
+    );
+    let long = text.replacen("duration_s = 20.0", "duration_s = 1e9", 1);
+    assert_ne!(long, text, "step_yaw.toml sets duration_s = 20.0");
+    std::fs::write(dir.join("long.toml"), long).unwrap();
+    let sweep = "[sweep]\nname = \"t\"\nscenario = \"long.toml\"\nruns = 3\n";
+    let e = Sweep::from_toml_str(sweep, "s.toml", &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("long.toml") && e.contains("scenario.duration_s"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
