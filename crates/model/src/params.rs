@@ -166,6 +166,16 @@ pub struct VehicleParams {
 /// far above rounding (1e-16) yet far below any physical asymmetry.
 const REL_TOL: f64 = 1e-9;
 
+/// The masses a vehicle file may state, kg: from a 1 g model to a
+/// 10,000 t submarine. Outside, a number is far more likely a unit slip
+/// (or 1e-300) than a vehicle, and the dynamics would divide by it.
+pub const MASS_RANGE_KG: [f64; 2] = [1e-3, 1e7];
+
+/// The principal radii of gyration √(λᵢ/m) a vehicle may have, m: from
+/// 0.1 mm to 1 km. This ties the inertia to the mass: a tensor stated in
+/// g·mm² or for another body falls outside.
+pub const GYRATION_RANGE_M: [f64; 2] = [1e-4, 1e3];
+
 impl VehicleParams {
     /// Parses and validates TOML text; `file` names the source in errors.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ParamError> {
@@ -207,6 +217,15 @@ impl VehicleParams {
         let field = |name: &str| Field::new(file, name);
         let rb = &self.rigid_body;
         field("rigid_body.mass_kg").positive(rb.mass_kg)?;
+        field("rigid_body.mass_kg").require(
+            (MASS_RANGE_KG[0]..=MASS_RANGE_KG[1]).contains(&rb.mass_kg),
+            || {
+                format!(
+                    "{} kg is outside the plausible {:e}..{:e} kg of an underwater vehicle",
+                    rb.mass_kg, MASS_RANGE_KG[0], MASS_RANGE_KG[1]
+                )
+            },
+        )?;
         field("rigid_body.cg_m").all_finite(&rb.cg_m)?;
         let inr = &rb.inertia_kg_m2;
         for (name, x) in [
@@ -242,6 +261,15 @@ impl VehicleParams {
                 lam[0], lam[1], lam[2]
             )
         })?;
+        for l in lam {
+            let k = (l / rb.mass_kg).sqrt();
+            tensor.require((GYRATION_RANGE_M[0]..=GYRATION_RANGE_M[1]).contains(&k), || {
+                format!(
+                    "a principal radius of gyration √(λ/m) = {k:.3e} m is outside the plausible {:e}..{:e} m for mass {} kg",
+                    GYRATION_RANGE_M[0], GYRATION_RANGE_M[1], rb.mass_kg
+                )
+            })?;
+        }
         let hs = &self.hydrostatics;
         field("hydrostatics.gravity_m_s2").non_negative(hs.gravity_m_s2)?;
         if let Some(b) = hs.buoyancy_n {

@@ -98,6 +98,23 @@ fn val_bad_input_names_file_and_field() {
         }),
         &["mass_kgs"],
     );
+    // Implausible masses and inertias for the stated mass.
+    expect_err(
+        with(|t| {
+            table(t, "rigid_body").insert("mass_kg".into(), 1e-300.into());
+        }),
+        &["rigid_body.mass_kg", "plausible"],
+    );
+    expect_err(
+        with(|t| {
+            let rb = table(t, "rigid_body");
+            let inr = rb.get_mut("inertia_kg_m2").unwrap().as_table_mut().unwrap();
+            for k in ["ixx", "iyy", "izz"] {
+                inr.insert(k.into(), 1e-12.into());
+            }
+        }),
+        &["rigid_body.inertia_kg_m2", "radius of gyration"],
+    );
     expect_err(
         with(|t| {
             table(t, "rigid_body").remove("mass_kg");
