@@ -75,24 +75,36 @@ fn quantities(c: &CaseResult) -> Vec<Quantity> {
     q
 }
 
-fn index(p: Parameter) -> usize {
-    Parameter::all()
-        .iter()
-        .position(|&q| q == p)
-        .expect("every parameter is in Parameter::all")
-}
+/// Column of each drawn parameter in a run's recorded parameters
+/// ([`Parameter::all`] order), looked up once per sweep.
+struct Columns(Vec<Parameter>);
 
-/// The value of `q` in a run's recorded parameters.
-fn value(q: Quantity, params: &[f64]) -> f64 {
-    let get = |p: Parameter| params[index(p)];
-    match q {
-        Quantity::Drawn(p) => get(p),
-        Quantity::MetacentricChange => get(Parameter::CgOffset(2)) - get(Parameter::CbOffset(2)),
-        Quantity::CurrentNorth => {
-            get(Parameter::CurrentSpeed) * get(Parameter::CurrentDirection).cos()
-        }
-        Quantity::CurrentEast => {
-            get(Parameter::CurrentSpeed) * get(Parameter::CurrentDirection).sin()
+impl Columns {
+    fn new() -> Self {
+        Self(Parameter::all())
+    }
+
+    fn index(&self, p: Parameter) -> usize {
+        self.0
+            .iter()
+            .position(|&q| q == p)
+            .expect("every parameter is in Parameter::all")
+    }
+
+    /// The value of `q` in a run's recorded parameters.
+    fn value(&self, q: Quantity, params: &[f64]) -> f64 {
+        let get = |p: Parameter| params[self.index(p)];
+        match q {
+            Quantity::Drawn(p) => get(p),
+            Quantity::MetacentricChange => {
+                get(Parameter::CgOffset(2)) - get(Parameter::CbOffset(2))
+            }
+            Quantity::CurrentNorth => {
+                get(Parameter::CurrentSpeed) * get(Parameter::CurrentDirection).cos()
+            }
+            Quantity::CurrentEast => {
+                get(Parameter::CurrentSpeed) * get(Parameter::CurrentDirection).sin()
+            }
         }
     }
 }
@@ -107,10 +119,15 @@ pub fn correlations(c: &CaseResult) -> Vec<Correlation> {
         .map(|r| r.rot.unwrap_or(f64::INFINITY))
         .collect();
     let n = err.len();
+    let columns = Columns::new();
     let mut out: Vec<Correlation> = quantities(c)
         .into_iter()
         .filter_map(|quantity| {
-            let x: Vec<f64> = c.runs.iter().map(|r| value(quantity, &r.params)).collect();
+            let x: Vec<f64> = c
+                .runs
+                .iter()
+                .map(|r| columns.value(quantity, &r.params))
+                .collect();
             let rho = spearman(&x, &err)?;
             let ci95 = spearman_interval(rho, n, Z95)?;
             Some(Correlation {
@@ -163,9 +180,10 @@ mod tests {
             .zip(cg_z)
             .enumerate()
             .map(|(run, (&rot, &z))| {
+                let columns = Columns::new();
                 let mut params = vec![1.0; n];
-                params[index(Parameter::CgOffset(2))] = z;
-                params[index(Parameter::CbOffset(2))] = 0.0;
+                params[columns.index(Parameter::CgOffset(2))] = z;
+                params[columns.index(Parameter::CbOffset(2))] = 0.0;
                 SweepRun {
                     run,
                     params,

@@ -18,15 +18,15 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use hmauv_control::nmpc::prediction::NU_STAGE;
 use hmauv_control::{
-    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterCommand, ThrusterLimits,
-    ThrusterModel, ThrusterState,
+    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterCommand, ThrusterModel,
+    ThrusterState,
 };
 use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
 use hmauv_model::{
     BodyWrench, EulerDynamics, EulerState, FixedStep, Jacobian, NedPose, NedPoseAccel, NedPoseRate,
     Vehicle,
 };
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix6, Vector6};
 
 /// Paper Eq. 22, ω = π/10 (as `hmauv_scenarios::trajectory::LogSpiral`).
 struct Spiral;
@@ -59,34 +59,16 @@ impl ReferencePreview for Spiral {
     }
 }
 
-/// B of the default layout (sides at (0.10, ±0.15, 0) about y, tail at
-/// (−0.45, 0, 0) about x), columns [ê; r × ê].
+/// The NMPC's thruster model of `scenarios/spiral_nmpc.toml`'s vehicle,
+/// built as the scenarios build it (B and the limits from the vehicle
+/// file's thruster table), so the benchmark solves the shipped problem.
 fn model() -> ThrusterModel {
-    let thrusters = [
-        (Vector3::new(0.10, 0.15, 0.0), Vector3::x(), Vector3::z()),
-        (Vector3::new(0.10, -0.15, 0.0), Vector3::x(), Vector3::z()),
-        (Vector3::new(-0.45, 0.0, 0.0), Vector3::y(), Vector3::z()),
-    ];
-    let mut b = Matrix6::zeros();
-    for (i, (r, ea, eb)) in thrusters.iter().enumerate() {
-        for (k, e) in [ea, eb].iter().enumerate() {
-            let m = r.cross(e);
-            for j in 0..3 {
-                b[(j, 2 * i + k)] = e[j];
-                b[(j + 3, 2 * i + k)] = m[j];
-            }
-        }
-    }
-    let lim = ThrusterLimits {
-        thrust_min_n: -40.0,
-        thrust_max_n: 40.0,
-        tilt_rate_max_rad_s: std::f64::consts::TAU,
-        thrust_time_constant_s: 0.1,
-    };
-    ThrusterModel {
-        configuration: b,
-        thrusters: [lim; 3],
-    }
+    let setup = hmauv_testkit::load::setup(&hmauv_testkit::load::scenario("spiral_nmpc.toml"));
+    let layout = setup
+        .plant()
+        .thrusters()
+        .expect("spiral_nmpc.toml has thrusters");
+    hmauv_scenarios::autopilot::nmpc_thruster_model(layout).expect("continuous servos")
 }
 
 /// The plant: η, ν and the thrusters.
