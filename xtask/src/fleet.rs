@@ -1,8 +1,14 @@
-//! Two vehicles on the paper's spiral: the HM-AUV (`scenarios/spiral.toml`)
-//! and the BlueROV2 Heavy (`scenarios/bluerov2_spiral.toml`), each run once
-//! with its time series, and the numbers the report compares them by:
-//! tracking RMS per DOF, thrust, the thrusters' mechanical energy, and what
-//! each layout cannot control independently.
+//! Two vehicles on the paper's spiral under each bundled controller: the
+//! HM-AUV (`scenarios/spiral*.toml`) and the BlueROV2 Heavy
+//! (`scenarios/bluerov2_spiral*.toml`), each file run once with its time
+//! series, and the numbers the report compares them by: tracking RMS per
+//! DOF, thrust, the thrusters' mechanical energy, and what each layout
+//! cannot control independently.
+//!
+//! Invariant: the two files of a [`Pairing`] differ in the vehicle (and
+//! the name) only, checked here before anything is compared; a pairing
+//! that declares its controller tuned per vehicle may differ in the
+//! controller's settings too, never in its kind.
 
 use hmauv_alloc::GeneralLayout;
 use hmauv_model::Dof;
@@ -10,14 +16,49 @@ use hmauv_scenarios::config::ScenarioFile;
 use hmauv_scenarios::{LogRow, RunError, RunResult, Scenario, ScenarioError, Setup, run};
 use nalgebra::Vector3;
 
-/// The spirals compared, in report order.
-pub const SPIRALS: [&str; 2] = ["spiral.toml", "bluerov2_spiral.toml"];
+/// One controller flown by both vehicles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Pairing {
+    /// The controller's name in the report.
+    pub controller: &'static str,
+    /// The HM-AUV's file, relative to `scenarios/`.
+    pub hm_auv: &'static str,
+    /// The BlueROV2's file, relative to `scenarios/`.
+    pub bluerov2: &'static str,
+    /// Whether the `[controller]` settings may differ between the two
+    /// files (tuned to each vehicle); the kind may not.
+    pub tuned_per_vehicle: bool,
+}
+
+/// The pairings, in report order.
+pub const PAIRINGS: [Pairing; 3] = [
+    Pairing {
+        controller: "PID (pole placement)",
+        hm_auv: "spiral.toml",
+        bluerov2: "bluerov2_spiral.toml",
+        tuned_per_vehicle: false,
+    },
+    Pairing {
+        controller: "PID + feedforward",
+        hm_auv: "spiral_feedforward.toml",
+        bluerov2: "bluerov2_spiral_feedforward.toml",
+        tuned_per_vehicle: false,
+    },
+    Pairing {
+        controller: "sliding mode (bounded)",
+        hm_auv: "spiral_sliding_mode.toml",
+        bluerov2: "bluerov2_spiral_sliding_mode.toml",
+        tuned_per_vehicle: false,
+    },
+];
 
 /// One vehicle's run of the spiral and its numbers.
 #[derive(Debug, Clone)]
 pub struct FleetRun {
     /// The scenario file, relative to `scenarios/`.
     pub scenario: &'static str,
+    /// The pairing it belongs to.
+    pub pairing: Pairing,
     /// The file as run.
     pub spec: ScenarioFile,
     /// The vehicle's name (its file's `vehicle.name`).
@@ -73,59 +114,84 @@ pub enum FleetError {
     },
 }
 
-/// Runs [`SPIRALS`] under `root` and computes their numbers; refuses
-/// spirals that differ in anything but the vehicle ([`same_but_vehicle`]).
+/// Runs every file of [`PAIRINGS`] under `root` (the HM-AUV's, then the
+/// BlueROV2's, pairing by pairing) and computes their numbers; refuses a
+/// pairing whose files differ in more than the vehicle
+/// ([`same_but_vehicle`]).
 pub fn run_fleet(root: &std::path::Path) -> Result<Vec<FleetRun>, FleetError> {
-    let runs = SPIRALS
-        .iter()
-        .map(|name| {
-            let sc = Scenario::load(&root.join("scenarios").join(name))?;
-            let setup = Setup::from_scenario(&sc)?;
-            let mut log = Vec::new();
-            let result = run(&setup, Some(&mut log)).map_err(|source| FleetError::Run {
-                file: sc.file.clone(),
-                source,
-            })?;
-            let layout = setup
-                .plant()
-                .layout()
-                .ok_or_else(|| FleetError::NoThrusters {
-                    file: sc.file.clone(),
-                })?;
-            let period_s = setup.simulation().control_period_s;
-            let thrust = thrust_stats(&log);
-            Ok(FleetRun {
-                scenario: name,
-                spec: sc.spec.clone(),
-                vehicle: setup.plant().vehicle().params().vehicle.name.clone(),
-                layout: layout.summary(),
-                actuation: layout.actuation().to_string(),
-                full_rank: layout.actuation().is_full(),
-                rms: Dof::ALL.map(|d| result.metrics.after_transient[d].rms),
-                peak_thrust_n: thrust.0,
-                mean_total_thrust_n: thrust.1,
-                energy_j: thruster_energy_j(layout, &log, period_s),
-                result,
-            })
-        })
-        .collect::<Result<Vec<_>, FleetError>>()?;
-    for r in &runs[1..] {
-        same_but_vehicle(&runs[0].spec, &r.spec).map_err(|field| FleetError::Differ {
-            file: r.scenario.to_owned(),
-            first: runs[0].scenario,
-            field,
+    let mut runs = Vec::with_capacity(2 * PAIRINGS.len());
+    for pairing in PAIRINGS {
+        let hm = fly(root, pairing, pairing.hm_auv)?;
+        let rov = fly(root, pairing, pairing.bluerov2)?;
+        same_but_vehicle(&hm.spec, &rov.spec, pairing.tuned_per_vehicle).map_err(|field| {
+            FleetError::Differ {
+                file: pairing.bluerov2.to_owned(),
+                first: pairing.hm_auv,
+                field,
+            }
         })?;
+        runs.extend([hm, rov]);
     }
     Ok(runs)
 }
 
+/// One file of a pairing, run and measured.
+fn fly(
+    root: &std::path::Path,
+    pairing: Pairing,
+    name: &'static str,
+) -> Result<FleetRun, FleetError> {
+    let sc = Scenario::load(&root.join("scenarios").join(name))?;
+    let setup = Setup::from_scenario(&sc)?;
+    let mut log = Vec::new();
+    let result = run(&setup, Some(&mut log)).map_err(|source| FleetError::Run {
+        file: sc.file.clone(),
+        source,
+    })?;
+    let layout = setup
+        .plant()
+        .layout()
+        .ok_or_else(|| FleetError::NoThrusters {
+            file: sc.file.clone(),
+        })?;
+    let period_s = setup.simulation().control_period_s;
+    let thrust = thrust_stats(&log);
+    Ok(FleetRun {
+        scenario: name,
+        pairing,
+        spec: sc.spec.clone(),
+        vehicle: setup.plant().vehicle().params().vehicle.name.clone(),
+        layout: layout.summary(),
+        actuation: layout.actuation().to_string(),
+        full_rank: layout.actuation().is_full(),
+        rms: Dof::ALL.map(|d| result.metrics.after_transient[d].rms),
+        peak_thrust_n: thrust.0,
+        mean_total_thrust_n: thrust.1,
+        energy_j: thruster_energy_j(layout, &log, period_s),
+        result,
+    })
+}
+
 /// Whether two scenario files agree in everything but the vehicle and the
-/// name; `Err` names the first table that differs.
-fn same_but_vehicle(a: &ScenarioFile, b: &ScenarioFile) -> Result<(), &'static str> {
+/// name (and, when `tuned` is set, the controller's settings, though not
+/// its kind); `Err` names the first table that differs.
+fn same_but_vehicle(a: &ScenarioFile, b: &ScenarioFile, tuned: bool) -> Result<(), &'static str> {
+    let controller_same = if tuned {
+        a.controller.name() == b.controller.name()
+    } else {
+        a.controller == b.controller
+    };
     let checks = [
         ("[trajectory]", a.trajectory == b.trajectory),
         ("[simulation]", a.simulation == b.simulation),
-        ("[controller]", a.controller == b.controller),
+        (
+            if tuned {
+                "controller.kind"
+            } else {
+                "[controller]"
+            },
+            controller_same,
+        ),
         ("[allocation]", a.allocation == b.allocation),
         ("[current]", a.current == b.current),
         ("[observer]", a.observer == b.observer),

@@ -21,7 +21,7 @@
 //! * Simulation: [`runs`] (the closed-loop spiral ablations and per-DOF
 //!   steps), [`checks`] (open-loop checks of the errata: energy drift, J
 //!   labels, allocation residuals, B's rank), [`fleet`] (the HM-AUV and
-//!   the BlueROV2 on the spiral), [`robustness`] (the Monte
+//!   the BlueROV2 on the spiral under each controller), [`robustness`] (the Monte
 //!   Carlo sweeps and the sensitivity runs). Only these and
 //!   [`report::data`] start simulations.
 //! * [`plots`] — every figure: `mod.rs` (the `Figure` trait, `render`, the

@@ -1,10 +1,12 @@
 //! The BlueROV2 Heavy's bundled scenarios (`scenarios/bluerov2_*.toml`)
-//! flown to completion with each wrench controller: the file's PID, PID +
-//! feedforward and sliding mode (the settings of `spiral_feedforward.toml`
-//! and `spiral_sliding_mode.toml`), each held to bounds twice the RMS
-//! errors measured when the files were written (the numbers are in
-//! `scenarios/bluerov2_spiral.toml`'s comments), so that a change that makes
-//! the BlueROV2 fly worse is seen.
+//! flown to completion with each wrench controller: on the spiral the
+//! bundled files of the PID, PID + feedforward and sliding mode
+//! (`bluerov2_spiral{,_feedforward,_sliding_mode}.toml`); in station keeping
+//! the file's PID and the other two with the settings of
+//! `spiral_feedforward.toml` and `spiral_sliding_mode.toml`. Each is held to
+//! bounds twice the RMS errors measured when the files were written (the
+//! numbers are in the files' comments), so that a change that makes the
+//! BlueROV2 fly worse is seen.
 
 use hmauv_scenarios::Scenario;
 use hmauv_testkit::harness::{Expectation, check_run};
@@ -55,11 +57,9 @@ fn bounds(trans_m: f64, rot: f64, why: &'static str) -> Expectation {
 
 #[test]
 fn regress_bluerov2_spiral_with_each_wrench_controller() {
-    let file = "bluerov2_spiral.toml";
-    for (name, controller, expect) in [
+    for (file, expect) in [
         (
-            "pid",
-            None,
+            "bluerov2_spiral.toml",
             bounds(
                 0.17,
                 0.39,
@@ -67,19 +67,17 @@ fn regress_bluerov2_spiral_with_each_wrench_controller() {
             ),
         ),
         (
-            "pid_feedforward",
-            Some(FEEDFORWARD),
+            "bluerov2_spiral_feedforward.toml",
             bounds(0.0046, 0.0054, "measured 0.0023 m and 0.0027, twice that"),
         ),
         (
-            "sliding_mode",
-            Some(SLIDING_MODE),
+            "bluerov2_spiral_sliding_mode.toml",
             bounds(0.0022, 2.0e-4, "measured 0.0011 m and 1.0e-4, twice that"),
         ),
     ] {
-        let r = check_run(&with_controller(file, controller), &expect);
-        assert_eq!(r.control_steps, 8000, "{name}");
-        assert_eq!(r.alloc_nan_periods, 0, "{name}");
+        let r = check_run(&with_controller(file, None), &expect);
+        assert_eq!(r.control_steps, 8000, "{file}");
+        assert_eq!(r.alloc_nan_periods, 0, "{file}");
     }
 }
 

@@ -91,7 +91,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          ## 6. Vehicle parameters\n\n\
          The paper's Table 2 is empty; every number is derived from stated geometry or is a stated assumption (`vehicles/hm_auv.toml`, reproduced below).\n\n{}\n\
          <details><summary>vehicles/hm_auv.toml</summary>\n\n```toml\n{}```\n\n</details>\n\n\
-         ## 7. Two vehicles on the spiral\n\n{fleet}",
+         ## 7. Two vehicles on the spiral, under each controller\n\n{fleet}",
         vehicle::table(d),
         d.vehicle_text
     );

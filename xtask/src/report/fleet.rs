@@ -1,5 +1,6 @@
 //! Section 7 of the report: the HM-AUV and the BlueROV2 Heavy side by side
-//! on the paper's spiral (`crate::fleet` runs them); formatting only.
+//! on the paper's spiral under each bundled controller (`crate::fleet` runs
+//! them); formatting only.
 
 use std::fmt::Write as _;
 
@@ -28,27 +29,19 @@ fn cannot(r: &FleetRun) -> String {
 
 /// The section's Markdown.
 fn table(runs: &[FleetRun]) -> String {
-    let Some(first) = runs.first() else {
+    if runs.is_empty() {
         return "No runs.\n".to_owned();
-    };
-    let files = runs
-        .iter()
-        .map(|r| format!("`scenarios/{}`", r.scenario))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let mut md = format!(
-        "{files} differ in the vehicle only (the generator checks every other table; `crate::fleet::run_fleet`): {}, {} s, transient {} s; gains {}, designed on each vehicle's own model. `exact` allocation is B⁻¹ on a square B (the HM-AUV's three tilting thrusters) and the weighted minimum-norm B⁺ on any other. RMS errors after the transient; thrust and energy over the whole run at the control instants; energy = ∫ Σ_i |F_i · v_i| dt, v_i = v + ω × r_i the velocity of thruster i's mount (`xtask/src/fleet.rs`).\n\n\
-         | scenario | vehicle | thrusters | RMS x (m) | y (m) | z (m) | φ (rad) | θ (rad) | ψ (rad) | peak \\|f\\| (N) | mean Σ\\|f\\| (N) | energy (J) | actuator-limited periods | DOFs not independently controllable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-        conditions(&first.spec),
-        sig(first.spec.scenario.duration_s, 3),
-        sig(first.spec.scenario.transient_s, 3),
-        gains_text(&first.spec).unwrap_or_else(|| "none (no PID)".into()),
+    }
+    let mut md = String::from(
+        "Each controller flies the spiral on both vehicles from a pair of files that differ in the vehicle only (the generator checks every other table before comparing; `crate::fleet::run_fleet`), unless the pair is marked as tuned per vehicle; gains and switching gains are designed on each vehicle's own model. `exact` allocation is B⁻¹ on a square B (the HM-AUV's three tilting thrusters) and the weighted minimum-norm B⁺ on any other. RMS errors after the transient; thrust and energy over the whole run at the control instants; energy = ∫ Σ_i |F_i · v_i| dt, v_i = v + ω × r_i the velocity of thruster i's mount (`xtask/src/fleet.rs`).\n\n\
+         | controller | scenario | vehicle | thrusters | RMS x (m) | y (m) | z (m) | φ (rad) | θ (rad) | ψ (rad) | peak \\|f\\| (N) | mean Σ\\|f\\| (N) | energy (J) | actuator-limited periods | DOFs not independently controllable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in runs {
         let rms = r.rms.map(|x| sig(x, 3)).join(" | ");
         let _ = writeln!(
             md,
-            "| `{}` | {} | {} | {rms} | {} | {} | {} | {} of {} | {} |",
+            "| {} | `{}` | {} | {} | {rms} | {} | {} | {} | {} of {} | {} |",
+            r.pairing.controller,
             r.scenario,
             r.vehicle,
             r.layout,
@@ -60,13 +53,61 @@ fn table(runs: &[FleetRun]) -> String {
             cannot(r)
         );
     }
+    md.push_str("\nConditions of each pair, and how the two vehicles compare under it (the BlueROV2's figure over the HM-AUV's):\n\n");
+    for pair in runs.chunks(2) {
+        let [hm, rov] = pair else { continue };
+        let tuned = if hm.pairing.tuned_per_vehicle {
+            " The controller's settings are tuned to each vehicle (the files' `[controller]` tables differ; the kind is the same)."
+        } else {
+            ""
+        };
+        let gains = gains_text(&hm.spec)
+            .map(|g| format!("; gains {g}"))
+            .unwrap_or_default();
+        let _ = writeln!(
+            md,
+            "- **{}**: {}, {} s, transient {} s{gains}.{tuned} {}",
+            hm.pairing.controller,
+            conditions(&hm.spec),
+            sig(hm.spec.scenario.duration_s, 3),
+            sig(hm.spec.scenario.transient_s, 3),
+            ratios(hm, rov),
+        );
+    }
     md
+}
+
+/// The BlueROV2's figures over the HM-AUV's under one controller: the
+/// largest position and attitude RMS, the mean total thrust and the energy.
+fn ratios(hm: &FleetRun, rov: &FleetRun) -> String {
+    let worst = |r: &FleetRun, range: std::ops::Range<usize>| {
+        r.rms[range].iter().copied().fold(0.0_f64, f64::max)
+    };
+    let ratio = |a: f64, b: f64| {
+        if b > 0.0 {
+            format!("{}×", sig(a / b, 3))
+        } else {
+            "n/a (zero on the HM-AUV)".to_owned()
+        }
+    };
+    format!(
+        "Largest position RMS {} ({} m against {} m), largest attitude RMS {} ({} rad against {} rad), mean total thrust {}, energy {}.",
+        ratio(worst(rov, 0..3), worst(hm, 0..3)),
+        sig(worst(rov, 0..3), 3),
+        sig(worst(hm, 0..3), 3),
+        ratio(worst(rov, 3..6), worst(hm, 3..6)),
+        sig(worst(rov, 3..6), 3),
+        sig(worst(hm, 3..6), 3),
+        ratio(rov.mean_total_thrust_n, hm.mean_total_thrust_n),
+        ratio(rov.energy_j, hm.energy_j),
+    )
 }
 
 /// fleet.csv.
 fn csv(runs: &[FleetRun]) -> String {
     let mut csv = csv_line(
         &[
+            "controller",
             "scenario",
             "vehicle",
             "thrusters",
@@ -86,7 +127,12 @@ fn csv(runs: &[FleetRun]) -> String {
         .map(String::from),
     );
     for r in runs {
-        let mut fields = vec![r.scenario.to_owned(), r.vehicle.clone(), r.layout.clone()];
+        let mut fields = vec![
+            r.pairing.controller.to_owned(),
+            r.scenario.to_owned(),
+            r.vehicle.clone(),
+            r.layout.clone(),
+        ];
         fields.extend(r.rms.iter().map(|x| sig(*x, 6)));
         fields.extend([
             sig(r.peak_thrust_n, 6),
