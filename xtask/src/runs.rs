@@ -98,6 +98,30 @@ impl RunRecord {
     }
 }
 
+/// The NMPC's tracking cost put on y: the other DOFs' η weights 1/4000 of
+/// y's (small but not zero, so that the other DOFs stay bounded and away
+/// from the Euler singularity) and the ν weights but v's zero.
+fn sway_first(f: &mut ScenarioFile) {
+    if let ControllerSpec::Nmpc {
+        eta_weight,
+        nu_weight,
+        ..
+    } = &mut f.controller
+    {
+        let y = eta_weight[1];
+        for (i, w) in eta_weight.iter_mut().enumerate() {
+            if i != 1 {
+                *w = y / 4000.0;
+            }
+        }
+        for (i, w) in nu_weight.iter_mut().enumerate() {
+            if i != 1 {
+                *w = 0.0;
+            }
+        }
+    }
+}
+
 /// The vehicle of every run, relative to the workspace root.
 pub const VEHICLE: &str = "vehicles/hm_auv.toml";
 /// The primary spiral (ω = π/10).
@@ -249,6 +273,15 @@ pub fn ablation_specs() -> Vec<RunSpec> {
                 "controller",
                 "controller: nonlinear MPC of the thrusters (no allocator in its loop; horizon and weights in scenarios/spiral_nmpc.toml)",
                 nothing,
+            )
+        },
+        RunSpec {
+            base: "scenarios/spiral_nmpc.toml",
+            ..s(
+                "controller_nmpc_sway_first",
+                "controller",
+                "controller: the NMPC with its tracking cost on y (the other η weights 1/4000 of y's, the ν weights but v's 0): how far y alone comes down from rest",
+                sway_first,
             )
         },
         s(

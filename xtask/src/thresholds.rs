@@ -22,3 +22,21 @@ pub const SETTLING_BAND_M: f64 = 0.1;
 /// Settling band of the attitude angle (desired vs actual, geodesic), rad:
 /// the claim's 5 % of the largest possible attitude error π (9°).
 pub const SETTLING_BAND_RAD: f64 = CLAIM_THRESHOLD * std::f64::consts::PI;
+
+/// The nonlinear MPC's targets (what it was built to), from rest on the
+/// spiral: whole-run rotational NRMSE(range) at most 2 %.
+pub const NMPC_WHOLE_ROT_NRMSE: f64 = 0.02;
+
+/// The NMPC's rotational NRMSE(range) after the transient: at most 0.5 %.
+pub const NMPC_LATE_ROT_NRMSE: f64 = 0.005;
+
+/// The NMPC's largest translational RMS after the transient: at most 1 cm.
+pub const NMPC_LATE_TRANS_RMS_M: f64 = 0.01;
+
+/// The NMPC's whole-run RMS error of each DOF: at least this fraction below
+/// the tuned PID's on the same run.
+pub const NMPC_RMS_REDUCTION: f64 = 0.9;
+
+/// The NMPC with the observer under ±10 % coefficients + 5 mm CG/CB: the
+/// claim-3 pass rate at least 95 %.
+pub const NMPC_OBSERVER_PASS_RATE: f64 = 0.95;

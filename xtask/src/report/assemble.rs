@@ -29,6 +29,8 @@ pub struct Parts<'a> {
     pub sensitivity: &'a str,
     /// Section 7: the two vehicles on the spiral.
     pub fleet: &'a str,
+    /// Section 3: the NMPC against its targets.
+    pub nmpc: &'a str,
 }
 
 /// REPORT.md: the sections in order, with the text around them.
@@ -43,6 +45,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
         robustness,
         sensitivity,
         fleet,
+        nmpc,
     } = *parts;
     let base = d.baseline_conditions();
     let tr = crate::format::sig(d.transient_s(), 3);
@@ -78,6 +81,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          and can move a run across the divergence limits. Read them as qualitative (does not track, or fails), not as precise values. \
          The configurations that track forget rounding: they are checked against the unoptimised evaluation to 1e-12 relative, or to ten times their measured sensitivity to a one-ulp change of a parameter where that is larger \
          (`crates/scenarios/tests/val_fast_path.rs`).\n\n\
+         ### The nonlinear MPC against its targets\n\n{nmpc}\n\
          ## 4. Robustness and sensitivity\n\n{robustness}{sensitivity}\n\
          ## 5. Figures\n\n\
          Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red):\n\n\

@@ -15,6 +15,7 @@ pub mod figures;
 pub mod fleet;
 pub mod grid;
 pub mod metrics;
+pub mod nmpc;
 pub mod robustness;
 pub mod sensitivity;
 pub mod snapshot;
@@ -62,6 +63,7 @@ pub fn build_with(
     let (robustness, attribution) = robustness::section(&data);
     let sensitivity = sensitivity::section(&data);
     let fleet = fleet::section(&data);
+    let nmpc = nmpc::section(&data);
     let md = assemble::report_md(
         &data,
         &assemble::Parts {
@@ -74,6 +76,7 @@ pub fn build_with(
             robustness: &robustness.markdown,
             sensitivity: &sensitivity.markdown,
             fleet: &fleet.markdown,
+            nmpc: &nmpc.markdown,
         },
     );
     files.push(ReportFile {
@@ -91,6 +94,7 @@ pub fn build_with(
         ("attribution", attribution),
         ("sensitivity", sensitivity),
         ("fleet", fleet),
+        ("nmpc", nmpc),
     ] {
         files.push(ReportFile {
             path: format!("{name}.csv"),

@@ -1,0 +1,369 @@
+//! The nonlinear MPC against the targets it was built to
+//! ([`crate::thresholds`]): the claim metrics of its run from rest, its
+//! whole-run RMS error per DOF against the tuned PID's on the same run,
+//! the thrust and tilt-rate limits checked on its log at every control
+//! instant, and the observer variant's pass rate from the robustness
+//! study. Formatting and counting only: the runs are `controller_nmpc`,
+//! `controller_nmpc_sway_first` and `controller_pid_tuned` of
+//! `crate::runs`.
+
+use std::fmt::Write as _;
+
+use hmauv_alloc::ThrusterSpec;
+use hmauv_model::Dof;
+use hmauv_model::frames::wrap_angle;
+use hmauv_scenarios::{LogRow, RunResult};
+
+use super::data::ReportData;
+use super::types::Section;
+use crate::format::{csv_line, pct, sig};
+use crate::thresholds::{
+    NMPC_LATE_ROT_NRMSE, NMPC_LATE_TRANS_RMS_M, NMPC_OBSERVER_PASS_RATE, NMPC_RMS_REDUCTION,
+    NMPC_WHOLE_ROT_NRMSE,
+};
+
+/// The robustness study's sweep of the NMPC with the observer.
+const OBSERVER_CASE: &str = "nmpc_dob_coef_10pct_cgcb_5mm";
+
+/// Slack of the limit checks: a thrust may exceed its limit, and a tilt
+/// change ω_max·T_c, by this much and still count as within. The thrust
+/// lag moves f to a convex combination of f and a command within the
+/// limits, and the servo by at most ω_max·h per step, so only rounding
+/// (a few ulps of 40 N and of 0.063 rad) can go beyond.
+const LIMIT_SLACK: f64 = 1e-9;
+
+/// One row of the targets table.
+struct Target {
+    what: String,
+    bound: String,
+    measured: String,
+    met: bool,
+}
+
+/// The section (its Markdown; nmpc.csv holds the per-DOF comparison).
+pub fn section(d: &ReportData) -> Section {
+    let (Some(nmpc), Some(pid)) = (d.res("controller_nmpc"), d.res("controller_pid_tuned")) else {
+        let why = format!(
+            "{}; {}",
+            d.failure("controller_nmpc"),
+            d.failure("controller_pid_tuned")
+        );
+        return Section {
+            markdown: format!("The NMPC's targets cannot be measured: {why}.\n"),
+            csv: String::new(),
+        };
+    };
+    let sway = d.res("controller_nmpc_sway_first");
+    let log = d.run("controller_nmpc").map_or(&[][..], |r| &r.log[..]);
+    let period_s = d
+        .run("controller_nmpc")
+        .and_then(|r| r.scenario.as_ref())
+        .map_or(f64::NAN, |s| s.simulation.control_period_s);
+    let limits = limit_violations(d.layout.thrusters(), log, period_s);
+    let mut targets = claim_targets(nmpc);
+    let reductions = Dof::ALL.map(|k| reduction(pid, nmpc, k));
+    let met_dofs: Vec<&str> = Dof::ALL
+        .iter()
+        .zip(&reductions)
+        .filter(|(_, r)| **r >= NMPC_RMS_REDUCTION)
+        .map(|(k, _)| k.name())
+        .collect();
+    targets.push(Target {
+        what: "whole-run RMS error of each DOF below the tuned PID's".into(),
+        bound: format!("≥ {} lower", pct(NMPC_RMS_REDUCTION)),
+        measured: format!(
+            "{}; met in {} of 6 ({})",
+            Dof::ALL
+                .iter()
+                .zip(&reductions)
+                .map(|(k, r)| format!("{} {}", k.name(), pct(*r)))
+                .collect::<Vec<_>>()
+                .join(", "),
+            met_dofs.len(),
+            if met_dofs.is_empty() {
+                "none".to_owned()
+            } else {
+                met_dofs.join(", ")
+            }
+        ),
+        met: met_dofs.len() == 6,
+    });
+    targets.push(Target {
+        what: "logged thrusts within their limits, tilt changes within ω_max·T_c".into(),
+        bound: "at every control instant".into(),
+        measured: format!(
+            "{} thrusts and {} tilt changes of {} control instants beyond",
+            limits.thrust, limits.tilt, limits.instants
+        ),
+        met: limits.thrust == 0 && limits.tilt == 0 && limits.instants > 0,
+    });
+    targets.push(observer_target(d));
+    let mut md = String::from(
+        "The NMPC (`scenarios/spiral_nmpc.toml`, run `controller_nmpc`) from rest, against the targets it was built to (`xtask/src/thresholds.rs`); solve times are wall clock, not reproducible bit for bit, and are measured by `cargo bench -p hmauv-control --bench nmpc` and in each run's `summary.json`, not here.\n\n\
+         | target | bound | measured | verdict |\n|---|---|---|---|\n",
+    );
+    for t in &targets {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            t.what,
+            t.bound,
+            t.measured,
+            if t.met { "met" } else { "**not met**" }
+        );
+    }
+    md.push_str(&comparison(pid, nmpc, sway));
+    Section {
+        markdown: md,
+        csv: csv(pid, nmpc, sway),
+    }
+}
+
+/// The claim metrics' targets of the run.
+fn claim_targets(r: &RunResult) -> Vec<Target> {
+    let whole_rot = hmauv_scenarios::metrics::max_over(
+        Dof::ROTATIONAL
+            .iter()
+            .map(|&k| r.metrics.whole[k].nrmse_range),
+    );
+    let late_rot = r.metrics.rotational_nrmse_range_max();
+    let late_trans = r.metrics.translational_rms_max_m();
+    let t = sig(r.metrics.transient_s, 3);
+    vec![
+        Target {
+            what: "rotational NRMSE(range), largest of φ θ ψ, whole run".into(),
+            bound: format!("≤ {}", pct(NMPC_WHOLE_ROT_NRMSE)),
+            measured: pct(whole_rot),
+            met: whole_rot <= NMPC_WHOLE_ROT_NRMSE,
+        },
+        Target {
+            what: format!("rotational NRMSE(range), largest of φ θ ψ, t ≥ {t} s"),
+            bound: format!("≤ {}", pct(NMPC_LATE_ROT_NRMSE)),
+            measured: pct(late_rot),
+            met: late_rot <= NMPC_LATE_ROT_NRMSE,
+        },
+        Target {
+            what: format!("translational RMS, largest of x y z, t ≥ {t} s"),
+            bound: format!("≤ {} m", sig(NMPC_LATE_TRANS_RMS_M, 3)),
+            measured: format!("{} m", sig(late_trans, 3)),
+            met: late_trans <= NMPC_LATE_TRANS_RMS_M,
+        },
+    ]
+}
+
+/// 1 − RMS_b/RMS_a of DOF `k` over the whole run.
+fn reduction(a: &RunResult, b: &RunResult, k: Dof) -> f64 {
+    1.0 - b.metrics.whole[k].rms / a.metrics.whole[k].rms
+}
+
+/// The NMPC + observer's claim-3 pass rate from the committed study.
+fn observer_target(d: &ReportData) -> Target {
+    let what = "with the observer, ±10 % coefficients + 5 mm CG/CB: claim-3 pass rate".to_owned();
+    let bound = format!("≥ {}", pct(NMPC_OBSERVER_PASS_RATE));
+    match d.study.iter().find(|c| c.case.name() == OBSERVER_CASE) {
+        Some(c) => {
+            let m = &c.summary;
+            let ci = m.pass_rate_ci95.map_or("—".to_owned(), |[lo, hi]| {
+                format!("[{}, {}]", pct(lo), pct(hi))
+            });
+            Target {
+                what,
+                bound,
+                measured: format!(
+                    "{}/{} = {} {ci} (95 % Wilson interval; sweep `{OBSERVER_CASE}`)",
+                    m.passes,
+                    m.runs,
+                    pct(m.pass_rate)
+                ),
+                met: m.pass_rate >= NMPC_OBSERVER_PASS_RATE,
+            }
+        }
+        None => Target {
+            what,
+            bound,
+            measured: format!("sweep `{OBSERVER_CASE}` not in the study"),
+            met: false,
+        },
+    }
+}
+
+/// Counts of limit excesses in a log.
+struct Violations {
+    thrust: usize,
+    tilt: usize,
+    instants: usize,
+}
+
+/// Thrusts beyond [f_min, f_max] and tilt changes between consecutive
+/// control instants beyond ω_max·T_c, each by more than [`LIMIT_SLACK`].
+fn limit_violations(specs: &[ThrusterSpec], log: &[LogRow], period_s: f64) -> Violations {
+    let mut v = Violations {
+        thrust: 0,
+        tilt: 0,
+        instants: log.len(),
+    };
+    for row in log {
+        for (i, s) in specs.iter().enumerate() {
+            let f = row.actuators.thrust_n.get(i).copied().unwrap_or(f64::NAN);
+            let within = f >= s.thrust_min_n - LIMIT_SLACK && f <= s.thrust_max_n + LIMIT_SLACK;
+            v.thrust += usize::from(!within);
+        }
+    }
+    for pair in log.windows(2) {
+        for (i, s) in specs.iter().enumerate() {
+            let a = pair[0]
+                .actuators
+                .tilt_rad
+                .get(i)
+                .copied()
+                .unwrap_or(f64::NAN);
+            let b = pair[1]
+                .actuators
+                .tilt_rad
+                .get(i)
+                .copied()
+                .unwrap_or(f64::NAN);
+            let step = wrap_angle(b - a).abs();
+            let within = step <= s.tilt_rate_max_rad_s * period_s + LIMIT_SLACK;
+            v.tilt += usize::from(!within);
+        }
+    }
+    v
+}
+
+/// The whole-run RMS per DOF of the tuned PID, the NMPC and the NMPC with
+/// its cost on y, with the reductions, and how much of the NMPC's squared
+/// error accrues before the transient's end.
+fn comparison(pid: &RunResult, nmpc: &RunResult, sway: Option<&RunResult>) -> String {
+    let t = sig(nmpc.metrics.transient_s, 3);
+    let mut md = format!(
+        "\nWhole-run RMS error per DOF (m, rad), from rest; \"share before {t} s\" is the part of the NMPC's whole-run ∫e² that accrues before t = {t} s:\n\n\
+         | run | x | y | z | φ | θ | ψ |\n|---|---|---|---|---|---|---|\n"
+    );
+    let row = |md: &mut String, name: &str, cells: [String; 6]| {
+        let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
+    };
+    row(
+        &mut md,
+        "tuned PID (`controller_pid_tuned`)",
+        Dof::ALL.map(|k| sig(pid.metrics.whole[k].rms, 3)),
+    );
+    row(
+        &mut md,
+        "NMPC (`controller_nmpc`)",
+        Dof::ALL.map(|k| sig(nmpc.metrics.whole[k].rms, 3)),
+    );
+    row(
+        &mut md,
+        "NMPC: reduction against the tuned PID",
+        Dof::ALL.map(|k| pct(reduction(pid, nmpc, k))),
+    );
+    row(
+        &mut md,
+        &format!("NMPC: share before {t} s"),
+        Dof::ALL.map(|k| pct(early_share(nmpc, k))),
+    );
+    if let Some(s) = sway {
+        row(
+            &mut md,
+            "NMPC, cost on y (`controller_nmpc_sway_first`)",
+            Dof::ALL.map(|k| sig(s.metrics.whole[k].rms, 3)),
+        );
+        row(
+            &mut md,
+            "NMPC, cost on y: reduction against the tuned PID",
+            Dof::ALL.map(|k| pct(reduction(pid, s, k))),
+        );
+        let _ = writeln!(
+            md,
+            "\nWith its cost on y, the same planner brings y's whole-run RMS to {} m ({} below the tuned PID's {} m; the target asks for at most {} m), and {} of that run's ∫e_y² accrues before t = {t} s.",
+            sig(s.metrics.whole[Dof::Y].rms, 3),
+            pct(reduction(pid, s, Dof::Y)),
+            sig(pid.metrics.whole[Dof::Y].rms, 3),
+            sig(
+                (1.0 - NMPC_RMS_REDUCTION) * pid.metrics.whole[Dof::Y].rms,
+                3
+            ),
+            pct(early_share(s, Dof::Y)),
+        );
+    }
+    md
+}
+
+/// The share of DOF `k`'s whole-run ISE that accrues before the
+/// transient's end.
+fn early_share(r: &RunResult, k: Dof) -> f64 {
+    let whole = r.metrics.whole[k].ise;
+    let late = r.metrics.after_transient[k].ise;
+    if whole > 0.0 {
+        (whole - late) / whole
+    } else {
+        0.0
+    }
+}
+
+/// nmpc.csv: the whole-run RMS per DOF of the three runs.
+fn csv(pid: &RunResult, nmpc: &RunResult, sway: Option<&RunResult>) -> String {
+    let mut out = csv_line(
+        &[
+            "run",
+            "rms_x_m",
+            "rms_y_m",
+            "rms_z_m",
+            "rms_phi_rad",
+            "rms_theta_rad",
+            "rms_psi_rad",
+        ]
+        .map(String::from),
+    );
+    let runs = [
+        Some(("controller_pid_tuned", pid)),
+        Some(("controller_nmpc", nmpc)),
+        sway.map(|s| ("controller_nmpc_sway_first", s)),
+    ];
+    for (name, r) in runs.into_iter().flatten() {
+        let mut fields = vec![name.to_owned()];
+        fields.extend(Dof::ALL.map(|k| sig(r.metrics.whole[k].rms, 6)));
+        out.push_str(&csv_line(&fields));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmauv_alloc::{GeneralActuatorState, PerThruster, ThrusterLayout};
+    use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
+
+    fn row(thrust_n: [f64; 3], tilt_rad: [f64; 3]) -> LogRow {
+        LogRow {
+            t_s: 0.0,
+            eta: NedPose(nalgebra::Vector6::zeros()),
+            eta_d: NedPose(nalgebra::Vector6::zeros()),
+            nu: BodyVelocity::zeros(),
+            tau_cmd: BodyWrench::zeros(),
+            tau_applied: BodyWrench::zeros(),
+            actuators: GeneralActuatorState {
+                thrust_n: PerThruster::from_slice(&thrust_n).unwrap(),
+                tilt_rad: PerThruster::from_slice(&tilt_rad).unwrap(),
+            },
+        }
+    }
+
+    /// The HM-AUV's limits: ±40 N, 2π rad/s; at T_c = 10 ms a tilt may
+    /// change by 0.0628 rad. Row 2 has thruster 1 at 40.001 N (beyond) and
+    /// thruster 3 at the reverse limit (within); from row 1 to row 2
+    /// thruster 2 turns by 0.07 rad (beyond) and thruster 3 across ±π by
+    /// 0.02 rad (within, measured the short way round).
+    #[test]
+    fn val_limit_violations_count_by_hand() {
+        let layout = ThrusterLayout::hm_auv();
+        let log = [
+            row([0.0, 0.0, 0.0], [0.0, 0.0, 3.13]),
+            row([40.001, 39.0, -40.0], [0.05, 0.07, -3.133]),
+            row([0.0, 0.0, 0.0], [0.05, 0.07, -3.133]),
+        ];
+        let v = limit_violations(layout.thrusters(), &log, 0.01);
+        assert_eq!((v.thrust, v.tilt, v.instants), (1, 1, 3));
+    }
+}
