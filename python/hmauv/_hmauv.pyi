@@ -20,9 +20,11 @@ CSV_HEADER: List[str]
 WORKSPACE_DIR: str
 """The workspace the extension was built from."""
 OBS_DIM: int
-"""Observation length of the environments (24)."""
+"""Observation length of the environments on the HM-AUV's three tilting
+thrusters (24); an environment's own is its ``obs_dim`` (18 + 2m)."""
 ACT_DIM: int
-"""Action length of the environments (6)."""
+"""Action length on the HM-AUV's three tilting thrusters (6); an
+environment's own is its ``act_dim``."""
 
 class HmauvError(Exception):
     """Base class of every error raised by hmauv."""
@@ -173,6 +175,10 @@ class Sim:
     def substeps(self) -> int: ...
     @property
     def max_steps(self) -> int: ...
+    @property
+    def obs_dim(self) -> int: ...
+    @property
+    def act_dim(self) -> int: ...
 
 class BatchSim:
     """N vehicles stepped in one call (see hmauv.gym.HmauvVectorEnv)."""
@@ -198,6 +204,10 @@ class BatchSim:
     def control_period_s(self) -> float: ...
     @property
     def substeps(self) -> int: ...
+    @property
+    def obs_dim(self) -> int: ...
+    @property
+    def act_dim(self) -> int: ...
     def reset(self, seed: int) -> _F64: ...
     def step(
         self, actions: _Arr

@@ -15,23 +15,31 @@ N vehicles stepped in Rust in one call). Any scenario with thrusters works:
 ``HmauvEnv(scenario="path.toml")``.
 
 One step is one control period of the scenario, through the library's one
-closed-loop sequence (``ClosedLoop::step_with``, Rust): reference η_d(t),
+closed-loop sequence (``ClosedLoop::step_with_general``, Rust): reference η_d(t),
 the agent's demand to the thruster stage (held over the period), T_c/h
 integration steps with the actuators moving on and the state checks.
 
-**Observation** (24 float64, within ±1e6): e = η_d − η (m, rad; angles wrapped to
-(−π, π]), η = [x y z φ θ ψ], ν = [u v w p q r], thrusts f₁₋₃ (N) and tilts
-α₁₋₃ (rad) of the actuators, at the start of the next period.
+Any thruster layout: for a vehicle of m thrusters, t of them tilting (the
+HM-AUV: m = t = 3; the BlueROV2 Heavy, ``scenarios/bluerov2_spiral.toml``:
+m = 8, t = 0), the spaces' shapes are the environment's ``obs_dim`` and
+``act_dim``.
 
-**Action** (6 float32 in [−1, 1], clipped): ``action="thrusters"``
-(default) commands [f₁ f₂ f₃ α₁ α₂ α₃]: f = a·thrust_max_n for a ≥ 0,
+**Observation** (18 + 2m float64, 24 on the HM-AUV, within ±1e6): e = η_d − η
+(m, rad; angles wrapped to (−π, π]), η = [x y z φ θ ψ], ν = [u v w p q r],
+thrusts f₁…f_m (N) and tilts α₁…α_m (rad; 0 for a fixed thruster) of the
+actuators, at the start of the next period.
+
+**Action** (float32 in [−1, 1], clipped): ``action="thrusters"``
+(default, m + t entries, 6 on the HM-AUV) commands [f₁ … f_m, then the
+tilt α of each tilting thruster in order]: f = a·thrust_max_n for a ≥ 0,
 a·(−thrust_min_n) for a < 0; α = a·π for a continuous servo (else mapped
-onto its tilt range). ``action="wrench"``: τ = a ⊙ ``wrench_scale``
-([X Y Z K M N], default 40 N, 40 N, 40 N, 5, 10, 10 N·m) through the
-scenario's allocator, or ``allocator=`` ``"exact"``, ``"constrained"``,
-``"as_published"`` (Eq. 17-20 as printed), ``"paper_corrected"``.
+onto its tilt range). ``action="wrench"`` (6 entries): τ = a ⊙
+``wrench_scale`` ([X Y Z K M N], default 40 N, 40 N, 40 N, 5, 10, 10 N·m)
+through the scenario's allocator, or ``allocator=`` ``"exact"``,
+``"constrained"``, and on the paper's layout ``"as_published"`` (Eq. 17-20
+as printed), ``"paper_corrected"``.
 
-**Reward** r = −Σᵢ wᵢ eᵢ² − λ · Σⱼ aⱼ² / 6, e the error after the step
+**Reward** r = −Σᵢ wᵢ eᵢ² − λ · Σⱼ aⱼ² / n_a, n_a the action's length, e the error after the step
 (``weights`` w, default all 1, m² and rad²; ``effort_weight`` λ, default
 0.01), and r = −``divergence_penalty`` (default 100) on a diverging step.
 
@@ -71,14 +79,17 @@ _SEED_MAX = 2**63
 OBS_BOUND = 1.0e6
 
 
-def observation_space() -> spaces.Box:
-    """The observation space: 24 float64 within ±``OBS_BOUND`` (module docs)."""
-    return spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(OBS_DIM,), dtype=np.float64)
+def observation_space(dim: int = OBS_DIM) -> spaces.Box:
+    """The observation space: ``dim`` float64 within ±``OBS_BOUND`` (module
+    docs; the default 24 is the HM-AUV's, an environment's is its
+    ``obs_dim``)."""
+    return spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(dim,), dtype=np.float64)
 
 
-def action_space() -> spaces.Box:
-    """The action space: 6 float32 in [−1, 1] (module docs)."""
-    return spaces.Box(-1.0, 1.0, shape=(ACT_DIM,), dtype=np.float32)
+def action_space(dim: int = ACT_DIM) -> spaces.Box:
+    """The action space: ``dim`` float32 in [−1, 1] (module docs; the
+    default 6 is the HM-AUV's, an environment's is its ``act_dim``)."""
+    return spaces.Box(-1.0, 1.0, shape=(dim,), dtype=np.float32)
 
 
 def _resolve(
@@ -127,8 +138,10 @@ class HmauvEnv(gymnasium.Env):
         sc, sw = _resolve(scenario, control_period_s, duration_s, uncertainty)
         self.scenario = sc
         self._sim = Sim(sc, uncertainty=sw, **options)
-        self.observation_space = observation_space()
-        self.action_space = action_space()
+        self.obs_dim: int = self._sim.obs_dim
+        self.act_dim: int = self._sim.act_dim
+        self.observation_space = observation_space(self.obs_dim)
+        self.action_space = action_space(self.act_dim)
         self.control_period_s: float = self._sim.control_period_s
         self.substeps: int = self._sim.substeps
         self.max_steps: int = self._sim.max_steps
@@ -180,8 +193,10 @@ class HmauvVectorEnv(VectorEnv):
         self.scenario = sc
         self.num_envs = int(num_envs)
         self._sim = BatchSim(sc, self.num_envs, uncertainty=sw, **options)
-        self.single_observation_space = observation_space()
-        self.single_action_space = action_space()
+        self.obs_dim: int = self._sim.obs_dim
+        self.act_dim: int = self._sim.act_dim
+        self.single_observation_space = observation_space(self.obs_dim)
+        self.single_action_space = action_space(self.act_dim)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.control_period_s: float = self._sim.control_period_s
@@ -194,17 +209,17 @@ class HmauvVectorEnv(VectorEnv):
         if seed is not None or self._np_random is None:
             self._np_random, _ = gymnasium.utils.seeding.np_random(seed)
         s = int(self._np_random.integers(0, _SEED_MAX))
-        obs = self._sim.reset(s).reshape(self.num_envs, OBS_DIM)
+        obs = self._sim.reset(s).reshape(self.num_envs, self.obs_dim)
         return obs, {}
 
     def step(self, actions):
         obs, rew, term, trunc, final = self._sim.step(actions)
         n = self.num_envs
-        obs = obs.reshape(n, OBS_DIM)
+        obs = obs.reshape(n, self.obs_dim)
         infos: Dict[str, Any] = {}
         done = term | trunc
         if done.any():
-            final = final.reshape(n, OBS_DIM)
+            final = final.reshape(n, self.obs_dim)
             fo = np.full(n, None, dtype=object)
             for i in np.flatnonzero(done):
                 fo[i] = final[i]

@@ -1,5 +1,6 @@
 """The Gymnasium environments."""
 
+import tomllib
 import warnings
 
 import gymnasium as gym
@@ -168,3 +169,61 @@ def test_wrench_action_through_each_allocator(kind):
     assert np.all(np.isfinite(obs))
     with pytest.raises(ValueError, match="unknown allocator"):
         hmauv.gym.HmauvEnv(action="wrench", allocator="magic")
+
+
+BLUEROV2 = REPO / "scenarios" / "bluerov2_spiral.toml"
+
+
+def test_bluerov2_spaces_and_check_env():
+    # Eight fixed thrusters: 18 + 2·8 observations, one thrust per thruster.
+    env = gym.make("hmauv/Spiral-v0", scenario=BLUEROV2).unwrapped
+    assert (env.obs_dim, env.act_dim) == (34, 8)
+    assert env.observation_space.shape == (34,) and env.action_space.shape == (8,)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env)
+    wrench = hmauv.gym.HmauvEnv(BLUEROV2, action="wrench")
+    assert (wrench.obs_dim, wrench.act_dim) == (34, 6)
+
+
+def test_bluerov2_thrust_action_maps_onto_each_thrusters_limits():
+    # a = +1 commands thrust_max_n, a = -1 -thrust_min_n's reverse limit, a
+    # = 0.5 half the forward limit. After 1 s (35 time constants of the
+    # T200's 28.7 ms lag) each thrust equals its command to far below
+    # 1e-9 N; a fixed thruster's tilt stays 0.
+    with open(REPO / "vehicles" / "bluerov2_heavy.toml", "rb") as f:
+        vehicle = tomllib.load(f)
+    limits = [(t["thrust_max_n"], t["thrust_min_n"]) for t in vehicle["thrusters"]["thruster"]]
+    a = np.array([1, -1, 0.5, -0.5, 1, -1, 0.25, 0], dtype=np.float64)
+    want = [x * (hi if x >= 0 else -lo) for x, (hi, lo) in zip(a, limits)]
+    s = Sim(hmauv.load_scenario(BLUEROV2), init_pose=[0.0] * 6, init_nu=[0.0] * 6)
+    s.reset(0)
+    for _ in range(100):
+        obs, _, term, _ = s.step(a)
+        assert not term
+    assert np.allclose(obs[18:26], want, rtol=0, atol=1e-9)
+    assert np.array_equal(obs[26:34], np.zeros(8))
+    with pytest.raises(ValueError, match=r"shape \(8,\)"):
+        s.step(np.zeros(6))
+
+
+def test_bluerov2_vector_env_equals_single_envs():
+    n = 3
+    venv = hmauv.gym.HmauvVectorEnv(n, BLUEROV2, duration_s=0.2)
+    obs, _ = venv.reset(seed=9)
+    assert obs.shape == (n, 34)
+    singles = [Sim(venv.scenario) for _ in range(n)]
+    for i, s in enumerate(singles):
+        assert np.array_equal(s.reset(venv._sim.seed_of(i)), obs[i])
+    rng = np.random.default_rng(1)
+    for _ in range(10):
+        acts = rng.uniform(-1, 1, (n, 8))
+        obs, rew, term, trunc, _ = venv.step(acts)
+        for i, s in enumerate(singles):
+            o, r, _, _ = s.step(acts[i])
+            assert np.array_equal(o, obs[i]) and r == rew[i]
+
+
+def test_bluerov2_refuses_the_papers_allocators():
+    with pytest.raises(hmauv.AllocationError):
+        hmauv.gym.HmauvEnv(BLUEROV2, action="wrench", allocator="as_published")

@@ -9,8 +9,8 @@ use super::*;
 struct Slot {
     cell: Option<Cell>,
     episode: u64,
-    obs: [f64; OBS_DIM],
-    final_obs: [f64; OBS_DIM],
+    obs: Obs,
+    final_obs: Obs,
     out: Outcome,
     error: Option<String>,
 }
@@ -73,8 +73,8 @@ impl BatchSim {
             .map(|_| Slot {
                 cell: None,
                 episode: 0,
-                obs: [0.0; OBS_DIM],
-                final_obs: [0.0; OBS_DIM],
+                obs: [0.0; OBS_CAP],
+                final_obs: [0.0; OBS_CAP],
                 out: Outcome {
                     reward: 0.0,
                     terminated: false,
@@ -108,8 +108,20 @@ impl BatchSim {
         self.core.substeps()
     }
 
+    /// Observation length of one vehicle (as `Sim.obs_dim`).
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.core.cfg.obs_dim
+    }
+
+    /// Action length of one vehicle (as `Sim.act_dim`).
+    #[getter]
+    fn act_dim(&self) -> usize {
+        self.core.cfg.act_dim
+    }
+
     /// Resets every vehicle (vehicle i's first episode from
-    /// (seed, i)); returns the observations (n, 24).
+    /// (seed, i)); returns the observations (n·obs_dim,), flat.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.seed = seed;
         let core = &self.core;
@@ -118,17 +130,22 @@ impl BatchSim {
             slots.par_iter_mut().enumerate().try_for_each(|(i, s)| {
                 s.episode = 0;
                 s.error = None;
-                s.cell = Some(core.cell(slot_seed(seed, i, 0), &mut s.obs)?);
+                s.cell = Some(core.cell(slot_seed(seed, i, 0), &mut s.obs[..core.cfg.obs_dim])?);
                 Ok::<_, PyErr>(())
             })
         })?;
-        let obs: Vec<f64> = self.slots.iter().flat_map(|s| s.obs).collect();
+        let obs: Vec<f64> = self
+            .slots
+            .iter()
+            .flat_map(|s| self.core.obs(&s.obs).iter().copied())
+            .collect();
         Ok(PyArray1::from_vec(py, obs))
     }
 
-    /// One control period for every vehicle, `actions` (n, 6). Returns
-    /// (observations (n·24,), rewards (n,), terminated (n,), truncated (n,),
-    /// final observations (n·24,) valid where an episode ended — the
+    /// One control period for every vehicle, `actions` (n, act_dim).
+    /// Returns (observations (n·obs_dim,), rewards (n,), terminated (n,),
+    /// truncated (n,), final observations (n·obs_dim,) valid where an
+    /// episode ended — the
     /// observations are then the next episode's first — or (0,) when none
     /// did). The flat arrays
     /// are reshaped by `hmauv.gym`.
@@ -145,20 +162,28 @@ impl BatchSim {
         Bound<'py, PyArray1<f64>>,
     )> {
         let a = actions.as_array();
-        if a.shape() != [self.slots.len(), ACT_DIM] {
+        let n_a = self.core.cfg.act_dim;
+        let n_o = self.core.cfg.obs_dim;
+        if a.shape() != [self.slots.len(), n_a] {
             return Err(errors::value(format!(
-                "actions must have shape ({}, 6), got {:?}",
+                "actions must have shape ({}, {n_a}), got {:?}",
                 self.slots.len(),
                 a.shape()
             )));
         }
-        let acts: Vec<[f64; ACT_DIM]> = a
+        let acts: Vec<Act> = a
             .rows()
             .into_iter()
-            .map(|r| std::array::from_fn(|j| r[j]))
+            .map(|r| {
+                let mut act: Act = [0.0; ACT_CAP];
+                for (x, v) in act.iter_mut().zip(r.iter()) {
+                    *x = *v;
+                }
+                act
+            })
             .collect();
         for x in &acts {
-            finite_action(x)?;
+            finite_action(&x[..n_a])?;
         }
         if self.slots.iter().any(|s| s.cell.is_none()) {
             return Err(pyo3::exceptions::PyRuntimeError::new_err(
@@ -177,29 +202,29 @@ impl BatchSim {
                 .try_for_each(|(i, (s, act))| {
                     let cell = s.cell.as_mut().expect("reset");
                     s.error = None;
-                    s.out = cell.step(&core.cfg, act, &mut s.obs, &mut s.error);
+                    s.out = cell.step(&core.cfg, &act[..n_a], &mut s.obs[..n_o], &mut s.error);
                     if s.out.terminated || s.out.truncated {
                         s.final_obs = s.obs;
                         s.episode += 1;
-                        s.cell = Some(core.cell(slot_seed(seed, i, s.episode), &mut s.obs)?);
+                        s.cell = Some(core.cell(slot_seed(seed, i, s.episode), &mut s.obs[..n_o])?);
                     }
                     Ok::<_, PyErr>(())
                 })
         })?;
         let n = self.slots.len();
-        let mut obs = Vec::with_capacity(n * OBS_DIM);
+        let mut obs = Vec::with_capacity(n * n_o);
         let any_done = self
             .slots
             .iter()
             .any(|s| s.out.terminated || s.out.truncated);
-        let mut final_obs = Vec::with_capacity(if any_done { n * OBS_DIM } else { 0 });
+        let mut final_obs = Vec::with_capacity(if any_done { n * n_o } else { 0 });
         let mut rewards = Vec::with_capacity(n);
         let mut term = Vec::with_capacity(n);
         let mut trunc = Vec::with_capacity(n);
         for s in &self.slots {
-            obs.extend_from_slice(&s.obs);
+            obs.extend_from_slice(&s.obs[..n_o]);
             if any_done {
-                final_obs.extend_from_slice(&s.final_obs);
+                final_obs.extend_from_slice(&s.final_obs[..n_o]);
             }
             rewards.push(s.out.reward);
             term.push(s.out.terminated);

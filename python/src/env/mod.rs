@@ -6,19 +6,24 @@
 //! stage with the agent's demand, T_c/h integration steps with the state
 //! checks), the very sequence `hmauv run` drives.
 //!
-//! * Observation (24 floats): e = η_d − η (angles wrapped to (−π, π]), η,
-//!   ν, then the thrusters' state (thrust N × 3, tilt rad × 3), all at the
-//!   start of the next period.
-//! * Action (6 floats in [−1, 1], clipped): thruster commands
-//!   [f₁ f₂ f₃ α₁ α₂ α₃], thrust f = a·thrust_max_n (a ≥ 0) or
-//!   −a·thrust_min_n (a < 0), tilt α = a·π for a continuous servo, else
-//!   mapped linearly onto its `tilt_range_rad`; or, with
-//!   `action = "wrench"`, τ = a ⊙ `wrench_scale` through the scenario's
-//!   allocator (or `allocator`: `exact`, `constrained`, `as_published`,
+//! Any thruster layout: for a vehicle of m thrusters, t of them tilting
+//! (the HM-AUV: m = t = 3; the BlueROV2 Heavy: m = 8, t = 0):
+//!
+//! * Observation (18 + 2m floats; 24 for the HM-AUV): e = η_d − η (angles
+//!   wrapped to (−π, π]), η, ν, then the thrusters' state (thrust N × m,
+//!   tilt rad × m, 0 for a fixed thruster), all at the start of the next
+//!   period.
+//! * Action (m + t floats in [−1, 1], clipped; 6 for the HM-AUV): thruster
+//!   commands [f₁ … f_m, then α of each tilting thruster in order], thrust
+//!   f = a·thrust_max_n (a ≥ 0) or −a·thrust_min_n (a < 0), tilt α = a·π
+//!   for a continuous servo, else mapped linearly onto its
+//!   `tilt_range_rad`; or, with `action = "wrench"` (6 floats), τ = a ⊙
+//!   `wrench_scale` through the scenario's allocator (or `allocator`:
+//!   `exact`, `constrained`, and on the paper's layout `as_published`,
 //!   `paper_corrected`).
-//! * Reward: r = −Σᵢ wᵢ eᵢ² − λ·(Σⱼ aⱼ²)/6 with e the observation's error
-//!   after the step (w = `weights`, λ = `effort_weight`); −
-//!   `divergence_penalty` on the step that diverges.
+//! * Reward: r = −Σᵢ wᵢ eᵢ² − λ·(Σⱼ aⱼ²)/n_a with e the observation's
+//!   error after the step, n_a the action's length (w = `weights`, λ =
+//!   `effort_weight`); − `divergence_penalty` on the step that diverges.
 //! * Terminated: the run stopped (divergence bounds of the scenario, a
 //!   singularity, the thruster stage refused). Truncated: the scenario's
 //!   duration is reached.
@@ -28,9 +33,11 @@
 //!   as a sweep's run), then the initial state η(0) = η_d(0) + U(±init_pose),
 //!   ν(0) = ν₀ + U(±init_nu) (ν₀ per the scenario's `initial`).
 
-use hmauv_alloc::{ActuatorCommand, Demand, ThrusterLayout};
+use hmauv_alloc::{
+    GeneralCommand, GeneralDemand, MAX_COMPONENTS, MAX_THRUSTERS, Mount, PerThruster,
+};
 use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
-use hmauv_scenarios::autopilot::make_allocator;
+use hmauv_scenarios::autopilot::make_general_allocator;
 use hmauv_scenarios::closed_loop::StateRep;
 use hmauv_scenarios::config::AttitudeMode;
 use hmauv_scenarios::metrics::MetricsAccumulator;
@@ -51,10 +58,19 @@ use crate::run::{Scenario, Sweep};
 mod batch;
 pub(crate) use batch::BatchSim;
 
-/// Observation length.
+/// Observation length on the HM-AUV's three tilting thrusters (18 + 2·3).
 pub(crate) const OBS_DIM: usize = 24;
-/// Action length.
+/// Action length on the HM-AUV's three tilting thrusters (3 + 3).
 pub(crate) const ACT_DIM: usize = 6;
+/// Room for the longest observation (18 + 2·[`MAX_THRUSTERS`]): the
+/// buffers are arrays of this length, the first `obs_dim` entries used.
+const OBS_CAP: usize = 18 + 2 * MAX_THRUSTERS;
+/// Room for the longest action (every thruster tilting: 2·[`MAX_THRUSTERS`]).
+const ACT_CAP: usize = MAX_COMPONENTS;
+/// An observation buffer.
+type Obs = [f64; OBS_CAP];
+/// An action buffer.
+type Act = [f64; ACT_CAP];
 
 type EulerDep<'a> = EulerLoop<'a>;
 type QuatDep<'a> = QuatLoop<'a>;
@@ -103,36 +119,52 @@ struct Config {
     divergence_penalty: f64,
     init_pose: [f64; 6],
     init_nu: [f64; 6],
-    /// Per thruster: (thrust_max_n, −thrust_min_n), (tilt centre, half
-    /// width).
-    thrust_reach: [(f64, f64); 3],
-    tilt_map: [(f64, f64); 3],
+    /// Per thruster, how an action entry maps to its commands.
+    thrusters: Vec<ThrusterAction>,
+    /// Observation length, 18 + 2m.
+    obs_dim: usize,
+    /// Action length: 6 for a wrench, m + t for thruster commands.
+    act_dim: usize,
+}
+
+/// How the action drives one thruster.
+#[derive(Clone, Copy)]
+struct ThrusterAction {
+    /// (thrust_max_n, −thrust_min_n).
+    reach: (f64, f64),
+    /// For a tilting thruster: the index of its tilt in the action and
+    /// (tilt centre, half width) of the map a ↦ α; `None` when fixed.
+    tilt: Option<(usize, f64, f64)>,
 }
 
 impl Config {
     /// The demand an action stands for (clipped to [−1, 1]).
-    fn demand(&self, action: &[f64]) -> Demand {
+    fn demand(&self, action: &[f64]) -> GeneralDemand {
         let a = |i: usize| action[i].clamp(-1.0, 1.0);
         if self.wrench {
-            Demand::Wrench(BodyWrench(Vector6::from_fn(|i, _| {
+            return GeneralDemand::Wrench(BodyWrench(Vector6::from_fn(|i, _| {
                 a(i) * self.wrench_scale[i]
-            })))
-        } else {
-            Demand::Commands(ActuatorCommand {
-                thrust_n: std::array::from_fn(|i| {
-                    let (fwd, rev) = self.thrust_reach[i];
-                    let x = a(i);
-                    if x >= 0.0 { x * fwd } else { x * rev }
-                }),
-                tilt_rad: std::array::from_fn(|i| {
-                    let (c, w) = self.tilt_map[i];
-                    c + a(3 + i) * w
-                }),
-            })
+            })));
         }
+        let m = self.thrusters.len();
+        let t = &self.thrusters;
+        GeneralDemand::Commands(GeneralCommand {
+            thrust_n: PerThruster::from_fn(m, |i| {
+                let (fwd, rev) = t[i].reach;
+                let x = a(i);
+                if x >= 0.0 { x * fwd } else { x * rev }
+            })
+            .expect("the layout's size fits"),
+            tilt_rad: PerThruster::from_fn(m, |i| match t[i].tilt {
+                Some((k, c, w)) => c + a(k) * w,
+                None => 0.0,
+            })
+            .expect("the layout's size fits"),
+        })
     }
 
-    /// The effort term Σ aⱼ²/6 of the clipped action.
+    /// The effort term Σ aⱼ²/n_a of the clipped action (`action` holds
+    /// exactly the action's n_a entries).
     fn effort(action: &[f64]) -> f64 {
         action
             .iter()
@@ -141,7 +173,7 @@ impl Config {
                 a * a
             })
             .sum::<f64>()
-            / ACT_DIM as f64
+            / action.len() as f64
     }
 }
 
@@ -177,13 +209,13 @@ fn step_loop<const N: usize, R: StateRep<N>>(
     obs: &mut [f64],
     error: &mut Option<String>,
 ) -> Outcome {
-    let result = cl.step_with(&cfg.demand(action));
+    let result = cl.step_with_general(&cfg.demand(action));
     observe(cl, setup, obs);
     match result {
         Ok(_) => {
             let tracking: f64 = (0..6).map(|i| cfg.weights[i] * obs[i] * obs[i]).sum();
             Outcome {
-                reward: -tracking - cfg.effort_weight * Config::effort(action),
+                reward: -tracking - cfg.effort_weight * Config::effort(&action[..cfg.act_dim]),
                 terminated: false,
                 truncated: cl.is_done(),
             }
@@ -283,6 +315,31 @@ impl Cell {
     }
 }
 
+/// How an action maps onto each thruster of a layout: thrust entries
+/// first, in thruster order, then one tilt entry per tilting thruster.
+fn thruster_actions(defs: &[hmauv_alloc::ThrusterDef]) -> Vec<ThrusterAction> {
+    let mut next_tilt = defs.len();
+    defs.iter()
+        .map(|d| {
+            let tilt = match *d.mount() {
+                Mount::Fixed { .. } => None,
+                Mount::Tilting { tilt_range_rad, .. } => {
+                    let k = next_tilt;
+                    next_tilt += 1;
+                    Some(match tilt_range_rad {
+                        None => (k, 0.0, std::f64::consts::PI),
+                        Some([lo, hi]) => (k, 0.5 * (lo + hi), 0.5 * (hi - lo)),
+                    })
+                }
+            };
+            ThrusterAction {
+                reach: (d.thrust_max_n(), -d.thrust_min_n()),
+                tilt,
+            }
+        })
+        .collect()
+}
+
 /// The nominal set-up, the uncertainty and the settings shared by both
 /// environments.
 struct Core {
@@ -306,15 +363,15 @@ impl Core {
         allocator: Option<&str>,
     ) -> PyResult<Self> {
         let mut nominal = Setup::from_scenario(&scenario.inner).map_err(errors::input)?;
-        if let (Some(kind), Some(layout)) = (allocator, nominal.plant().thrusters()) {
-            let a = make_allocator(
+        if let (Some(kind), Some(layout)) = (allocator, nominal.plant().layout()) {
+            let a = make_general_allocator(
                 crate::alloc::choice(kind)?,
                 layout,
                 nominal.simulation().control_period_s,
             )
             .map_err(errors::allocation)?
             .ok_or_else(|| errors::value("no allocator"))?;
-            nominal = nominal.with_allocator(a).map_err(errors::setup)?;
+            nominal = nominal.with_general_allocator(a).map_err(errors::setup)?;
         }
         let nominal = Arc::new(nominal);
         let wrench = match action {
@@ -326,19 +383,19 @@ impl Core {
                 )));
             }
         };
-        let layout: Option<&ThrusterLayout> = nominal.plant().thrusters();
-        let Some(layout) = layout else {
+        let Some(layout) = nominal.plant().layout() else {
             return Err(errors::value(format!(
-                "{}: the environment needs a vehicle with the three-thruster layout's thrusters and an allocator (allocation.allocator != \"none\")",
+                "{}: the environment needs a vehicle with thrusters and an allocator (allocation.allocator != \"none\")",
                 scenario.inner.file
             )));
         };
-        let specs = layout.thrusters();
-        let thrust_reach = std::array::from_fn(|i| (specs[i].thrust_max_n, -specs[i].thrust_min_n));
-        let tilt_map = std::array::from_fn(|i| match specs[i].tilt_range_rad {
-            None => (0.0, std::f64::consts::PI),
-            Some([lo, hi]) => (0.5 * (lo + hi), 0.5 * (hi - lo)),
-        });
+        let thrusters = thruster_actions(layout.thrusters());
+        let m = thrusters.len();
+        let act_dim = if wrench {
+            6
+        } else {
+            m + thrusters.iter().filter(|t| t.tilt.is_some()).count()
+        };
         for (name, v) in [
             ("wrench_scale", &wrench_scale),
             ("weights", &weights),
@@ -372,8 +429,9 @@ impl Core {
                 divergence_penalty,
                 init_pose,
                 init_nu,
-                thrust_reach,
-                tilt_map,
+                thrusters,
+                obs_dim: 18 + 2 * m,
+                act_dim,
             },
         })
     }
@@ -396,6 +454,11 @@ impl Core {
     fn substeps(&self) -> u64 {
         let sim = self.nominal.simulation();
         (sim.control_period_s / sim.dt_s).round() as u64
+    }
+
+    /// The used part of an observation buffer.
+    fn obs<'a>(&self, buf: &'a Obs) -> &'a [f64] {
+        &buf[..self.cfg.obs_dim]
     }
 
     fn control_steps(&self) -> u64 {
@@ -421,7 +484,7 @@ const DEFAULT_INIT_NU: [f64; 6] = [0.02, 0.02, 0.02, 0.02, 0.02, 0.02];
 pub(crate) struct Sim {
     core: Core,
     cell: Option<Cell>,
-    obs: [f64; OBS_DIM],
+    obs: Obs,
     error: Option<String>,
     finished: bool,
 }
@@ -457,24 +520,24 @@ impl Sim {
                 allocator,
             )?,
             cell: None,
-            obs: [0.0; OBS_DIM],
+            obs: [0.0; OBS_CAP],
             error: None,
             finished: false,
         })
     }
 
     /// Starts an episode from `seed` (module docs); returns the first
-    /// observation (24,).
+    /// observation (`obs_dim`,).
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut obs = [0.0; OBS_DIM];
-        self.cell = Some(self.core.cell(seed, &mut obs)?);
+        let mut obs = [0.0; OBS_CAP];
+        self.cell = Some(self.core.cell(seed, &mut obs[..self.core.cfg.obs_dim])?);
         self.obs = obs;
         self.error = None;
         self.finished = false;
-        Ok(PyArray1::from_slice(py, &self.obs))
+        Ok(PyArray1::from_slice(py, self.core.obs(&self.obs)))
     }
 
-    /// One control period with `action` (6,); returns (observation,
+    /// One control period with `action` (`act_dim`,); returns (observation,
     /// reward, terminated, truncated). Raises `ValueError` for a
     /// non-finite action, `RuntimeError` before `reset` or after the
     /// episode ended.
@@ -484,14 +547,19 @@ impl Sim {
         action: PyArrayLike1<'py, f64, AllowTypeChange>,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool)> {
         let a = action.as_array();
-        if a.len() != ACT_DIM {
+        let n_a = self.core.cfg.act_dim;
+        if a.len() != n_a {
             return Err(errors::value(format!(
-                "action must have shape (6,), got {:?}",
+                "action must have shape ({n_a},), got {:?}",
                 a.shape()
             )));
         }
-        let a: [f64; ACT_DIM] = std::array::from_fn(|i| a[i]);
-        finite_action(&a)?;
+        let mut act: Act = [0.0; ACT_CAP];
+        for (x, v) in act.iter_mut().zip(a.iter()) {
+            *x = *v;
+        }
+        let a = &act[..n_a];
+        finite_action(a)?;
         if self.finished {
             return Err(pyo3::exceptions::PyRuntimeError::new_err(
                 "the episode has ended: call reset()",
@@ -502,10 +570,11 @@ impl Sim {
                 "call reset() first",
             ));
         };
-        let out = cell.step(&self.core.cfg, &a, &mut self.obs, &mut self.error);
+        let n_o = self.core.cfg.obs_dim;
+        let out = cell.step(&self.core.cfg, a, &mut self.obs[..n_o], &mut self.error);
         self.finished = out.terminated || out.truncated;
         Ok((
-            PyArray1::from_slice(py, &self.obs),
+            PyArray1::from_slice(py, self.core.obs(&self.obs)),
             out.reward,
             out.terminated,
             out.truncated,
@@ -540,5 +609,18 @@ impl Sim {
     #[getter]
     fn max_steps(&self) -> u64 {
         self.core.control_steps()
+    }
+
+    /// Observation length, 18 + 2m for m thrusters (24 on the HM-AUV).
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.core.cfg.obs_dim
+    }
+
+    /// Action length: m + t (thrusts, then the tilting thrusters' tilts),
+    /// or 6 with `action="wrench"`.
+    #[getter]
+    fn act_dim(&self) -> usize {
+        self.core.cfg.act_dim
     }
 }
