@@ -32,6 +32,16 @@ pub fn sig(x: f64, n: usize) -> String {
     }
 }
 
+/// The CSV columns of an RMS error per DOF (x y z in m, φ θ ψ in rad).
+pub const RMS_COLUMNS: [&str; 6] = [
+    "rms_x_m",
+    "rms_y_m",
+    "rms_z_m",
+    "rms_phi_rad",
+    "rms_theta_rad",
+    "rms_psi_rad",
+];
+
 /// A fraction as a percentage to 3 significant figures ("6.32 %").
 pub fn pct(x: f64) -> String {
     format!("{} %", sig(100.0 * x, 3))

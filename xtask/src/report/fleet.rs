@@ -8,7 +8,7 @@ use super::conditions::{conditions, gains_text};
 use super::data::ReportData;
 use super::types::Section;
 use crate::fleet::FleetRun;
-use crate::format::{csv_line, sig};
+use crate::format::{RMS_COLUMNS, csv_line, sig};
 
 /// The comparison's table and CSV.
 pub fn section(d: &ReportData) -> Section {
@@ -105,18 +105,12 @@ fn ratios(hm: &FleetRun, rov: &FleetRun) -> String {
 
 /// fleet.csv.
 fn csv(runs: &[FleetRun]) -> String {
-    let mut csv = csv_line(
-        &[
-            "controller",
-            "scenario",
-            "vehicle",
-            "thrusters",
-            "rms_x_m",
-            "rms_y_m",
-            "rms_z_m",
-            "rms_phi_rad",
-            "rms_theta_rad",
-            "rms_psi_rad",
+    let mut header: Vec<String> = ["controller", "scenario", "vehicle", "thrusters"]
+        .map(String::from)
+        .to_vec();
+    header.extend(RMS_COLUMNS.map(String::from));
+    header.extend(
+        [
             "peak_thrust_n",
             "mean_total_thrust_n",
             "energy_j",
@@ -126,6 +120,7 @@ fn csv(runs: &[FleetRun]) -> String {
         ]
         .map(String::from),
     );
+    let mut csv = csv_line(&header);
     for r in runs {
         let mut fields = vec![
             r.pairing.controller.to_owned(),

@@ -16,7 +16,7 @@ use hmauv_scenarios::{LogRow, RunResult};
 
 use super::data::ReportData;
 use super::types::Section;
-use crate::format::{csv_line, pct, sig};
+use crate::format::{RMS_COLUMNS, csv_line, pct, sig};
 use crate::thresholds::{
     NMPC_LATE_ROT_NRMSE, NMPC_LATE_TRANS_RMS_M, NMPC_OBSERVER_PASS_RATE, NMPC_RMS_REDUCTION,
     NMPC_WHOLE_ROT_NRMSE,
@@ -240,40 +240,34 @@ fn comparison(pid: &RunResult, nmpc: &RunResult, sway: Option<&RunResult>) -> St
         "\nWhole-run RMS error per DOF (m, rad), from rest; \"share before {t} s\" is the part of the NMPC's whole-run ∫e² that accrues before t = {t} s:\n\n\
          | run | x | y | z | φ | θ | ψ |\n|---|---|---|---|---|---|---|\n"
     );
-    let row = |md: &mut String, name: &str, cells: [String; 6]| {
-        let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
-    };
-    row(
-        &mut md,
-        "tuned PID (`controller_pid_tuned`)",
-        Dof::ALL.map(|k| sig(pid.metrics.whole[k].rms, 3)),
-    );
-    row(
-        &mut md,
-        "NMPC (`controller_nmpc`)",
-        Dof::ALL.map(|k| sig(nmpc.metrics.whole[k].rms, 3)),
-    );
-    row(
-        &mut md,
-        "NMPC: reduction against the tuned PID",
-        Dof::ALL.map(|k| pct(reduction(pid, nmpc, k))),
-    );
-    row(
-        &mut md,
-        &format!("NMPC: share before {t} s"),
-        Dof::ALL.map(|k| pct(early_share(nmpc, k))),
-    );
+    let rms = |r: &RunResult| Dof::ALL.map(|k| sig(r.metrics.whole[k].rms, 3));
+    let less = |r: &RunResult| Dof::ALL.map(|k| pct(reduction(pid, r, k)));
+    let mut rows = vec![
+        ("tuned PID (`controller_pid_tuned`)".to_owned(), rms(pid)),
+        ("NMPC (`controller_nmpc`)".to_owned(), rms(nmpc)),
+        (
+            "NMPC: reduction against the tuned PID".to_owned(),
+            less(nmpc),
+        ),
+        (
+            format!("NMPC: share before {t} s"),
+            Dof::ALL.map(|k| pct(early_share(nmpc, k))),
+        ),
+    ];
     if let Some(s) = sway {
-        row(
-            &mut md,
-            "NMPC, cost on y (`controller_nmpc_sway_first`)",
-            Dof::ALL.map(|k| sig(s.metrics.whole[k].rms, 3)),
-        );
-        row(
-            &mut md,
-            "NMPC, cost on y: reduction against the tuned PID",
-            Dof::ALL.map(|k| pct(reduction(pid, s, k))),
-        );
+        rows.push((
+            "NMPC, cost on y (`controller_nmpc_sway_first`)".to_owned(),
+            rms(s),
+        ));
+        rows.push((
+            "NMPC, cost on y: reduction against the tuned PID".to_owned(),
+            less(s),
+        ));
+    }
+    for (name, cells) in &rows {
+        let _ = writeln!(md, "| {name} | {} |", cells.join(" | "));
+    }
+    if let Some(s) = sway {
         let _ = writeln!(
             md,
             "\nWith its cost on y, the same planner brings y's whole-run RMS to {} m ({} below the tuned PID's {} m; the target asks for at most {} m), and {} of that run's ∫e_y² accrues before t = {t} s.",
@@ -304,18 +298,9 @@ fn early_share(r: &RunResult, k: Dof) -> f64 {
 
 /// nmpc.csv: the whole-run RMS per DOF of the three runs.
 fn csv(pid: &RunResult, nmpc: &RunResult, sway: Option<&RunResult>) -> String {
-    let mut out = csv_line(
-        &[
-            "run",
-            "rms_x_m",
-            "rms_y_m",
-            "rms_z_m",
-            "rms_phi_rad",
-            "rms_theta_rad",
-            "rms_psi_rad",
-        ]
-        .map(String::from),
-    );
+    let mut header = vec!["run".to_owned()];
+    header.extend(RMS_COLUMNS.map(String::from));
+    let mut out = csv_line(&header);
     let runs = [
         Some(("controller_pid_tuned", pid)),
         Some(("controller_nmpc", nmpc)),
