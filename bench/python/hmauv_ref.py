@@ -906,7 +906,7 @@ def exact_allocate(lay: Layout, tau: np.ndarray, t: float):
 
 
 class DynamicActuators:
-    """actuator.rs Actuators::step (exact lag, saturation, rate-limited servo)."""
+    """general_actuator.rs GeneralActuators::step (exact lag, saturation, rate-limited servo)."""
 
     def __init__(self, lay: Layout):
         self.lay = lay
@@ -997,7 +997,7 @@ def simulate(c: Config, log: bool = True) -> RunResult:
                 tau_app = mv(lay.b_t, from_polar(f_cmd, a_cmd))
                 thrust, tilt = f_cmd, a_cmd
             else:
-                # thrusters.rs: the commands are held over the period; the
+                # general_thrusters.rs: the commands are held over the period; the
                 # actuators move on with the integration steps, each step
                 # under the wrench of the states at its start.
                 tau_app = mv(lay.b_t, from_polar(act.thrust, act.tilt))

@@ -1,4 +1,5 @@
-//! One criterion benchmark per allocator, plus the actuator step.
+//! One criterion benchmark per allocator, plus the actuator step
+//! (`GeneralActuators` on the HM-AUV's three thrusters).
 //!
 //! Each iteration allocates one wrench from a fixed set of 64 drawn from
 //! `WrenchBox::default()` (ChaCha8 stream 0 of seed 1), cycling through the set.
@@ -11,8 +12,9 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hmauv_alloc::{
-    ActuatorCommand, Actuators, Allocator, AsPublished, BoxedGeneralAllocator, Constrained, Exact,
-    GeneralConstrained, GeneralLayout, PaperCorrected, ThrusterLayout, WeightedPinv,
+    Allocator, AsPublished, BoxedGeneralAllocator, Constrained, Exact, GeneralActuators,
+    GeneralCommand, GeneralConstrained, GeneralLayout, PaperCorrected, PerThruster, ThrusterLayout,
+    WeightedPinv,
 };
 use hmauv_model::BodyWrench;
 use hmauv_scenarios::random::WrenchBox;
@@ -67,10 +69,10 @@ fn benches(c: &mut Criterion) {
         3.0,
     );
     bench_general(c);
-    let mut act = Actuators::new(l);
-    let cmd = ActuatorCommand {
-        thrust_n: [10.0, -5.0, 20.0],
-        tilt_rad: [1.0, -2.0, 3.0],
+    let mut act = GeneralActuators::new(GeneralLayout::from_legacy(&l));
+    let cmd = GeneralCommand {
+        thrust_n: PerThruster::from_slice(&[10.0, -5.0, 20.0]).expect("three"),
+        tilt_rad: PerThruster::from_slice(&[1.0, -2.0, 3.0]).expect("three"),
     };
     c.bench_function("actuators/step+wrench", |b| {
         b.iter(|| {

@@ -125,6 +125,12 @@ impl Clone for BoxedAllocator {
     }
 }
 
+impl std::fmt::Debug for dyn Allocator + Send + Sync {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Allocator({})", self.name())
+    }
+}
+
 /// Bad input to an allocator, or an allocator that cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AllocError {

@@ -1,6 +1,6 @@
 //! Thruster and servo dynamics for a layout of any size
-//! ([`GeneralLayout`]): the model of [`crate::actuator`], thruster by
-//! thruster.
+//! ([`GeneralLayout`]; the HM-AUV's three tilting thrusters are one,
+//! [`GeneralLayout::from_legacy`]).
 //!
 //! Per thruster, over a step dt with the command held (zero-order hold):
 //!
@@ -8,17 +8,32 @@
 //!   [`thrust_min_n`, `thrust_max_n`] (a failed thruster, 0 and 0, pushes
 //!   nothing); a tilting thruster with a limited range has its tilt
 //!   command clamped into it.
-//! * **Thrust lag**: T ḟ = f_cmd − f, discretised exactly,
-//!   f ← f_cmd + (f − f_cmd) e^{−dt/T} (T = 0: f ← f_cmd).
-//! * **Servo** (tilting thrusters only): toward the command at most
-//!   `tilt_rate_max_rad_s`·dt per step, the shortest way round when
-//!   continuous (angle kept in (−π, π]), straight within a limited range.
-//!   A fixed thruster's tilt is 0 and its command's tilt is ignored.
+//! * **Thrust lag**: first order, T ḟ = f_cmd − f, discretised exactly:
+//!   f ← f_cmd + (f − f_cmd) e^{−dt/T} (T = 0: f ← f_cmd). Exact for a
+//!   constant command, so the result does not depend on how a period is
+//!   split into steps.
+//! * **Servo** (tilting thrusters only): moves toward the commanded tilt
+//!   at most `tilt_rate_max_rad_s`·dt per step. A continuous servo goes
+//!   the shortest way round (the error is wrapped to (−π, π]; exactly π
+//!   turns positive) and its angle is kept in (−π, π]; a limited one moves
+//!   straight within its range (commands are absolute angles there). A
+//!   fixed thruster's tilt is 0 and its command's tilt is ignored.
 //!
 //! The wrench is B applied to the states' components (f for a fixed
 //! thruster, (f cos α, f sin α) for a tilting one), never to the commands.
-//! On a three-thruster layout the states are [`crate::Actuators`]'s bit for
-//! bit under the same commands. `step` allocates nothing.
+//! `step` allocates nothing.
+//!
+//! A servo that can reach its command within the step lands on it exactly.
+//! The actuators keep (cos α, sin α) of each tilt state, so the produced
+//! wrench costs no trigonometry: it is computed in the step when a servo
+//! moves, or taken from the allocation's components (u_a, u_b)/f when
+//! [`GeneralActuators::step_toward`] lands a servo on the allocation's
+//! unclamped tilt ([`GeneralTiltDirections`]; equal to (cos α, sin α) to
+//! rounding).
+//!
+//! On the three-thruster layout the states and the wrench are pinned bit
+//! for bit to those of the three-thruster actuator model this one replaced
+//! (`tests/regress_three_thruster_stage.rs`).
 
 use hmauv_model::BodyWrench;
 use hmauv_model::frames::wrap_angle;
@@ -79,8 +94,8 @@ impl From<&GeneralAllocation> for GeneralCommand {
 
 /// (cos α, sin α) of an allocation's tilt commands, per thruster, read off
 /// its components as u/f (for a tilting thruster with f ≠ 0), so that a
-/// servo landing on its command needs no trigonometry (as
-/// [`crate::TiltDirections`]).
+/// servo landing on its command needs no trigonometry
+/// ([`crate::TiltDirections`] for a layout of any size).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GeneralTiltDirections(PerThruster<Option<(f64, f64)>>);
 
@@ -179,6 +194,67 @@ impl GeneralActuators {
         }
     }
 
+    /// From a given state: one thrust and one tilt per thruster, finite,
+    /// the thrust within its limits, a limited tilt within its range, a
+    /// fixed thruster's tilt 0; a continuous tilt is wrapped into
+    /// (−π, π].
+    pub fn with_state(
+        layout: GeneralLayout,
+        state: GeneralActuatorState,
+    ) -> Result<Self, ActuatorError> {
+        let n = layout.len();
+        if state.thrust_n.len() != n || state.tilt_rad.len() != n {
+            return Err(ActuatorError::StateCount {
+                expected: n,
+                got: state.thrust_n.len().min(state.tilt_rad.len()),
+            });
+        }
+        let mut st = state;
+        for (i, t) in layout.thrusters().iter().enumerate() {
+            let f = st.thrust_n[i];
+            if !(f >= t.thrust_min_n() && f <= t.thrust_max_n()) {
+                return Err(ActuatorError::BadState {
+                    thruster: i,
+                    quantity: "thrust_n",
+                    value: f,
+                });
+            }
+            let a = st.tilt_rad[i];
+            let ok = a.is_finite()
+                && match t.mount() {
+                    Mount::Fixed { .. } => a == 0.0,
+                    Mount::Tilting { tilt_range_rad, .. } => {
+                        tilt_range_rad.is_none_or(|[lo, hi]| a >= lo && a <= hi)
+                    }
+                };
+            if !ok {
+                return Err(ActuatorError::BadState {
+                    thruster: i,
+                    quantity: "tilt_rad",
+                    value: a,
+                });
+            }
+            st.tilt_rad[i] = match t.mount() {
+                // +0, as at rest.
+                Mount::Fixed { .. } => 0.0,
+                Mount::Tilting {
+                    tilt_range_rad: None,
+                    ..
+                } => wrap_angle(a),
+                Mount::Tilting { .. } => a,
+            };
+        }
+        let tilt_dir = PerThruster::from_fn(n, |i| direction(st.tilt_rad[i])).expect("size");
+        Ok(Self {
+            b6: layout.b6(),
+            layout,
+            state: st,
+            decay: None,
+            tilt_dir,
+            saturated: false,
+        })
+    }
+
     /// Whether the last step was limited by the actuators themselves: a
     /// thrust command beyond its limits (clipped), a servo moving at its
     /// rate limit, or a tilt command beyond its range. `false` before the
@@ -206,8 +282,9 @@ impl GeneralActuators {
     }
 
     /// [`GeneralActuators::step`] toward `cmd`, taking (cos α, sin α) from
-    /// `dirs` where a servo lands on its (unclamped) command, as
-    /// [`crate::Actuators::step_toward`] does.
+    /// `dirs` where a servo lands on its (unclamped) command (for commands
+    /// held over several steps: the directions are computed once,
+    /// [`GeneralTiltDirections::of`]).
     pub fn step_toward(
         &mut self,
         cmd: &GeneralCommand,

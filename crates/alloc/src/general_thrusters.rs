@@ -1,13 +1,43 @@
-//! The closed loop's thruster stage for a layout of any size: a demand in,
-//! the wrench the thrusters apply out — [`crate::thrusters`]'s stage with
-//! per-thruster lists ([`crate::GeneralAllocator`], [`GeneralActuators`]).
+//! The thruster stage of the closed loop (paper Fig. 3, "allocation" and
+//! "actuators") for a layout of any size: a demand in, the wrench the
+//! thrusters apply out.
 //!
-//! The timing, the NaN policy and the rule that the wrench comes from the
-//! actuator states (or, when ideal, B u of the commands) are
-//! [`crate::Thrusters`]'s. On a three-thruster layout, with the same
-//! allocator behind [`crate::ThreeThruster`] (or [`crate::WeightedPinv`]
-//! for `exact`), it produces the same wrenches as [`crate::Thrusters`] bit
-//! for bit, ideal or dynamic (`tests/val_general_thrusters.rs`).
+//! A [`GeneralThrusters`] owns everything between the controller and the
+//! dynamics:
+//!
+//! * the **allocator** ([`crate::GeneralAllocator`], designed on the
+//!   nominal layout; it may differ from the plant's, which is what
+//!   robustness studies perturb; the three-thruster allocators, the
+//!   paper's among them, sit behind [`crate::ThreeThruster`]),
+//! * the **actuators** ([`GeneralActuators`], the plant's thrusters: lag,
+//!   servo rate limit, saturation) or, with [`ActuatorModel::Ideal`], none,
+//! * the **NaN policy** for the as-published Eq. 19–20 and the held
+//!   command it falls back on,
+//! * the counts of NaN, limit-bound and actuator-limited periods.
+//!
+//! A demand is either a body wrench ([`GeneralDemand::Wrench`], allocated
+//! here) or thrust and tilt commands ([`GeneralDemand::Commands`], for a
+//! controller that plans the thrusters itself and skips allocation).
+//!
+//! Timing (zero-order hold of the commands over one control period T_c):
+//! [`GeneralThrusters::command`] turns the period's demand into commands
+//! and holds them; the integrator then alternates
+//! [`GeneralThrusters::wrench`] — the wrench τ = B u(states) the thrusters
+//! produce at the start of each integration step, held over that step —
+//! and [`GeneralThrusters::advance`], which moves the actuators on by the
+//! step under the held commands (exactly, for a constant command: see
+//! [`crate::general_actuator`]). So the plant sees the actuators as they
+//! are, step by step, neither a period early nor late. Ideal actuators
+//! apply τ = B u(commands) from the moment of the command. The wrench is
+//! always computed from the actuators' states (or the commands, when
+//! ideal), never copied from the demand.
+//!
+//! On the HM-AUV's three thrusters (with `exact` as [`crate::Exact`]
+//! behind [`crate::ThreeThruster`] or as [`crate::WeightedPinv`],
+//! `constrained`, `as_published` and `paper_corrected` behind
+//! [`crate::ThreeThruster`]) the wrenches, states and counts are pinned
+//! bit for bit, ideal and dynamic, to those of the three-thruster stage
+//! this one replaced (`tests/regress_three_thruster_stage.rs`).
 
 use hmauv_model::BodyWrench;
 
@@ -40,8 +70,14 @@ pub struct GeneralThrusters {
     actuators: GeneralActuators,
     model: ActuatorModel,
     nan_policy: NanPolicy,
+    /// The commands held over the current period (under
+    /// [`NanPolicy::HoldLast`] the last finite ones; the servos' angle for
+    /// the allocator when ideal).
     held: GeneralCommand,
+    /// The directions of `held` when it is a fresh allocation: the
+    /// actuators reuse them where a servo lands on its tilt.
     held_directions: GeneralTiltDirections,
+    /// The wrench the thrusters produce now.
     wrench: BodyWrench,
     nan_periods: u64,
     limited_periods: u64,
@@ -105,13 +141,19 @@ impl GeneralThrusters {
     }
 
     /// Control periods (the one under way included) in which the actuators
-    /// themselves limited at least one step ([`GeneralActuators::saturated`]);
-    /// always 0 for ideal actuators.
+    /// themselves limited at least one integration step: a thrust command
+    /// clipped to its limits, a servo at its rate limit, a tilt at a range
+    /// end ([`GeneralActuators::saturated`]). Always 0 for ideal actuators.
+    /// An allocator that stays within the limits (`constrained`) reports
+    /// its limits in [`GeneralThrusters::limited_periods`] instead; one that
+    /// does not (`exact`) leaves them to the actuators, and they are counted
+    /// here.
     pub fn actuator_limited_periods(&self) -> u64 {
         self.actuator_limited_periods + u64::from(self.period_saturated)
     }
 
-    /// The wrench the thrusters produce now.
+    /// The wrench the thrusters produce now, body frame, N and N·m: B u of
+    /// the actuator states (of the held commands when ideal).
     #[inline]
     pub fn wrench(&self) -> BodyWrench {
         self.wrench
@@ -129,6 +171,8 @@ impl GeneralThrusters {
         }
     }
 
+    /// The servos' present angles as the allocator should see them: the
+    /// actuator states, or the last command when ideal.
     fn tilt_now(&self) -> crate::fixed_vec::PerThruster<f64> {
         match self.model {
             ActuatorModel::Ideal => self.held.tilt_rad,
@@ -136,8 +180,14 @@ impl GeneralThrusters {
         }
     }
 
-    /// Starts a control period (as [`crate::Thrusters::command`]): returns
-    /// the wrench asked for; on error nothing is held anew.
+    /// Starts a control period: allocates the demand (or takes its
+    /// commands) under the NaN policy and holds the commands until the next
+    /// call. Returns the wrench asked for: the demand's, or B u of its
+    /// commands. On error nothing is held anew.
+    ///
+    /// Under [`NanPolicy::HoldLast`] a NaN allocation re-holds the previous
+    /// commands as commands (their wrench from B u, the servos' directions
+    /// evaluated), as a period without an allocation behind it.
     pub fn command(&mut self, demand: &GeneralDemand) -> Result<BodyWrench, ThrusterError> {
         // A new period starts: the one that ended is counted.
         if self.period_saturated {
@@ -185,6 +235,8 @@ impl GeneralThrusters {
         Ok(())
     }
 
+    /// Holds `cmd` (from `fresh` when it is a new allocation); ideal
+    /// actuators take it at once.
     fn hold(&mut self, cmd: GeneralCommand, fresh: Option<&GeneralAllocation>) {
         self.held = cmd;
         match self.model {

@@ -1,7 +1,8 @@
 //! # hmauv-alloc
 //!
 //! Thrust allocation for the HM-AUV's three tilting thrusters (paper
-//! Eq. 17–20) and their actuator dynamics.
+//! Eq. 17–20) and for thruster layouts of any size, the actuator dynamics,
+//! and the closed loop's thruster stage.
 //!
 //! The right (1) and left (2) hull thrusters tilt about body y (force in the
 //! x–z plane); the tail thruster (3) tilts about body x (force in the y–z
@@ -18,16 +19,18 @@
 //!   table there), [`PaperCorrected`] (the superposition made consistent),
 //!   [`Exact`] (u = B⁻¹τ), [`Constrained`] (Clarabel SOCP within thrust and
 //!   tilt-rate limits, equal to `Exact` inside them).
-//! * [`actuator`]: first-order thrust lag, rate-limited servo with angle
-//!   wrapping, saturation; wrench from the states.
-//! * [`thrusters`]: the closed loop's thruster stage — a wrench or thruster
-//!   commands in, the applied wrench out (allocator, actuators, NaN policy,
-//!   held command).
+//! * [`actuator`]: the three thrusters' commands and states in thruster
+//!   order ([`ActuatorCommand`], [`ActuatorState`]), [`TiltDirections`],
+//!   and the actuators' errors ([`ActuatorError`]).
+//! * [`thrusters`]: what the thruster stage is configured with and
+//!   reports ([`ActuatorModel`], [`NanPolicy`], the three-thruster
+//!   [`Demand`], [`ThrusterError`]).
 //! * [`stats`]: residual statistics ‖B u − τ‖/‖τ‖ and NaN rate over the
 //!   caller's wrenches (this crate draws no random numbers).
 //!
 //! Layouts of any size (any number of fixed and tilting thrusters, e.g.
-//! the BlueROV2 Heavy's eight), beside the three-thruster types above:
+//! the BlueROV2 Heavy's eight; the three thrusters above are one,
+//! [`GeneralLayout::from_legacy`]):
 //!
 //! * [`mount`]: one thruster ([`ThrusterDef`]: fixed or tilting, its
 //!   limits) and the `[[thrusters.thruster]]` entry format.
@@ -39,11 +42,12 @@
 //!   them, refusing other layouts).
 //! * [`general_constrained`]: [`GeneralConstrained`] (`constrained` for
 //!   any layout).
-//! * [`general_actuator`]: thrust lag, servo rate limit and saturation for
-//!   any layout ([`GeneralActuators`]).
-//! * [`general_thrusters`]: the closed loop's thruster stage for any layout
-//!   ([`GeneralThrusters`]; [`crate::Thrusters`]' results on three
-//!   thrusters).
+//! * [`general_actuator`]: the actuator dynamics ([`GeneralActuators`]):
+//!   first-order thrust lag, rate-limited servo with angle wrapping,
+//!   saturation; wrench from the states.
+//! * [`general_thrusters`]: the closed loop's thruster stage
+//!   ([`GeneralThrusters`]) — a wrench or thruster commands in, the
+//!   applied wrench out (allocator, actuators, NaN policy, held command).
 //! * [`fixed_vec`]: per-thruster values without heap allocation.
 
 pub mod actuator;
@@ -65,7 +69,7 @@ pub mod spec;
 pub mod stats;
 pub mod thrusters;
 
-pub use actuator::{ActuatorCommand, ActuatorError, ActuatorState, Actuators, TiltDirections};
+pub use actuator::{ActuatorCommand, ActuatorError, ActuatorState, TiltDirections};
 pub use allocation::{
     AllocError, AllocStatus, Allocation, Allocator, BindingLimits, BoxedAllocator, CloneAllocator,
     relative_residual,
@@ -89,4 +93,4 @@ pub use matrix::{ConfigMatrix, ThrustComponents};
 pub use mount::{Mount, ThrustLimits, ThrusterDef};
 pub use published::{AsPublished, PaperSymbols};
 pub use stats::{ResidualStats, residual_stats};
-pub use thrusters::{ActuatorModel, Demand, NanPolicy, ThrusterError, Thrusters};
+pub use thrusters::{ActuatorModel, Demand, NanPolicy, ThrusterError};

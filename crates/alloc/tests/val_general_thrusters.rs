@@ -1,19 +1,142 @@
-//! The general thruster stage on the three-thruster layout equals
-//! `Thrusters` bit for bit (ideal and dynamic actuators; `exact` through
-//! `WeightedPinv`, `as_published` and `constrained` through
-//! `ThreeThruster`; NaN policy and counts), and on the BlueROV2 it applies
-//! B times the actuator states.
+//! The thruster stage against its parts: what it applies must be what the
+//! allocator and the actuators give on their own, for wrench and command
+//! demands, ideal and dynamic actuators, the NaN policy, the counts and the
+//! timing within a control period — on the HM-AUV's three thrusters (the
+//! three-thruster allocators behind `ThreeThruster`, as the scenarios
+//! build them) and on the BlueROV2's eight.
+
+// The stage must reproduce its parts bit for bit: exact comparisons.
+#![allow(clippy::float_cmp)]
+
+mod common;
 
 use hmauv_alloc::{
-    ActuatorModel, AsPublished, BoxedAllocator, BoxedGeneralAllocator, Constrained, Demand, Exact,
-    GeneralDemand, GeneralLayout, GeneralThrusters, NanPolicy, ThreeThruster, ThrusterLayout,
-    Thrusters, WeightedPinv,
+    ActuatorModel, Allocator, AsPublished, Exact, GeneralActuators, GeneralAllocation,
+    GeneralCommand, GeneralDemand, GeneralLayout, GeneralThrusters, GeneralTiltDirections,
+    NanPolicy, ThrustComponents, ThrusterError, ThrusterLayout, WeightedPinv,
 };
 use hmauv_model::BodyWrench;
 use nalgebra::Vector6;
 
+const STEP_S: f64 = 0.001;
+
+/// Ideal actuators apply exactly the allocation's own B u (bit for bit),
+/// from the moment of the command, and advancing changes nothing.
+#[test]
+fn val_ideal_wrench_is_the_allocation() {
+    let tau = common::wrench([3.0, -1.0, 2.0, 0.1, -0.4, 0.2]);
+    let mut th = common::exact_stage(ActuatorModel::Ideal, NanPolicy::Fail);
+    let demanded = th.command(&GeneralDemand::Wrench(tau)).unwrap();
+    let mut exact = Exact::new(ThrusterLayout::hm_auv());
+    let a = exact.allocate(&tau, &[0.0; 3]).unwrap();
+    assert_eq!(demanded, tau);
+    assert_eq!(th.wrench(), a.produced);
+    assert_eq!(th.state().thrust_n.as_slice(), &a.thrust_n);
+    assert_eq!(th.state().tilt_rad.as_slice(), &a.tilt_rad);
+    th.advance(STEP_S).unwrap();
+    assert_eq!(th.wrench(), a.produced);
+}
+
+/// Dynamic actuators: the wrench at the start of the period is that of the
+/// states before they respond (at rest: zero); after each integration step
+/// it is that of `GeneralActuators` driven by hand toward the same
+/// allocation (its directions reused) over the same steps.
+#[test]
+fn val_dynamic_wrench_follows_the_states_within_the_period() {
+    let tau = common::wrench([3.0, -1.0, 2.0, 0.1, -0.4, 0.2]);
+    let mut th = common::exact_stage(ActuatorModel::Dynamic, NanPolicy::Fail);
+    let layout = common::three();
+    let mut exact = Exact::new(ThrusterLayout::hm_auv());
+    let mut act = GeneralActuators::new(layout.clone());
+    for period in 0..3 {
+        th.command(&GeneralDemand::Wrench(tau)).unwrap();
+        if period == 0 {
+            assert_eq!(th.wrench().0.norm(), 0.0, "at rest nothing is applied yet");
+        }
+        let tilt: [f64; 3] = act.state().tilt_rad.as_slice().try_into().unwrap();
+        let a = GeneralAllocation::from_three(&exact.allocate(&tau, &tilt).unwrap());
+        let dirs = GeneralTiltDirections::of(&a, &layout);
+        for _ in 0..10 {
+            th.advance(STEP_S).unwrap();
+            act.step_toward(&GeneralCommand::from(&a), &dirs, STEP_S)
+                .unwrap();
+            assert_eq!(th.wrench(), act.produced_wrench());
+            assert_eq!(th.state(), *act.state());
+        }
+    }
+}
+
+/// A command demand skips allocation: ideal actuators apply B u(commands)
+/// (here from the three-thruster B and `ThrustComponents::from_polar`, the
+/// same arithmetic), which is also what is reported as demanded.
+#[test]
+fn val_command_demand_applies_b_u() {
+    let (thrust, tilt) = ([5.0, 4.0, -2.0], [0.3, -0.2, 1.0]);
+    let mut th = common::exact_stage(ActuatorModel::Ideal, NanPolicy::Fail);
+    let demanded = th
+        .command(&GeneralDemand::Commands(common::command(&thrust, &tilt)))
+        .unwrap();
+    let expected = ThrusterLayout::hm_auv()
+        .matrix()
+        .wrench(&ThrustComponents::from_polar(&thrust, &tilt));
+    assert_eq!(th.wrench(), expected);
+    assert_eq!(demanded, expected);
+    assert_eq!(th.nan_periods(), 0);
+}
+
+/// A non-finite command is refused when it is given, not applied.
+#[test]
+fn val_non_finite_command_is_refused() {
+    let cmd = common::command(&[f64::NAN, 0.0, 0.0], &[0.0; 3]);
+    let mut th = common::exact_stage(ActuatorModel::Dynamic, NanPolicy::Fail);
+    let err = th.command(&GeneralDemand::Commands(cmd)).unwrap_err();
+    assert!(matches!(err, ThrusterError::Actuator(_)), "{err}");
+    assert_eq!(th.state().thrust_n.as_slice(), &[0.0; 3]);
+}
+
+/// The as-published Eq. 19 gives NaN for this wrench (negative radicand):
+/// `fail` refuses the period, `hold_last` holds the previous command and
+/// counts the period.
+#[test]
+fn val_nan_policy() {
+    let layout = ThrusterLayout::hm_auv();
+    let nan_tau = common::wrench([-5.0, 0.0, 0.0, 0.0, 3.0, 0.0]);
+    let mut probe = AsPublished::new(layout.clone()).unwrap();
+    assert!(
+        probe.allocate(&nan_tau, &[0.0; 3]).unwrap().is_nan(),
+        "the test wrench must make Eq. 19 give NaN"
+    );
+    let make = |nan| {
+        common::three_thruster_stage(
+            Box::new(AsPublished::new(layout.clone()).unwrap()),
+            ActuatorModel::Ideal,
+            nan,
+        )
+    };
+    let mut fail = make(NanPolicy::Fail);
+    assert_eq!(
+        fail.command(&GeneralDemand::Wrench(nan_tau)).unwrap_err(),
+        ThrusterError::AllocationNan
+    );
+    let mut hold = make(NanPolicy::HoldLast);
+    let good = common::wrench([5.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    hold.command(&GeneralDemand::Wrench(good)).unwrap();
+    let (first, first_wrench) = (hold.state(), hold.wrench());
+    hold.command(&GeneralDemand::Wrench(nan_tau)).unwrap();
+    assert_eq!(hold.nan_periods(), 1);
+    assert_eq!(hold.state(), first);
+    // The held commands' wrench is B u(commands), the allocation's was B u of
+    // its own components: equal to rounding (a few ulps of the 5 N wrench).
+    let d = (hold.wrench().0 - first_wrench.0).norm();
+    assert!(
+        d <= 1e-13 * first_wrench.0.norm(),
+        "held wrench moved by {d}"
+    );
+}
+
 /// A deterministic spread of demands, large enough to saturate and to
-/// drive the as-published formulas into NaN now and then.
+/// drive the as-published formulas into NaN now and then (the sequence of
+/// `regress_three_thruster_stage.rs`).
 fn demand(k: usize) -> BodyWrench {
     let s = k as f64 * 0.37;
     BodyWrench(Vector6::new(
@@ -26,78 +149,73 @@ fn demand(k: usize) -> BodyWrench {
     ))
 }
 
-fn compare(legacy: BoxedAllocator, general: BoxedGeneralAllocator, model: ActuatorModel) {
-    let layout = ThrusterLayout::hm_auv();
-    let mut a = Thrusters::new(legacy, layout.clone(), model, NanPolicy::HoldLast);
-    let mut g = GeneralThrusters::new(
-        general,
-        GeneralLayout::from_legacy(&layout),
-        model,
-        NanPolicy::HoldLast,
-    )
-    .expect("same layout");
-    for k in 0..400 {
-        let tau = demand(k);
-        let wa = a.command(&Demand::Wrench(tau)).unwrap();
-        let wg = g.command(&GeneralDemand::Wrench(tau)).unwrap();
-        assert_eq!(wa, wg);
-        for _ in 0..10 {
-            let (x, y) = (a.wrench(), g.wrench());
-            for j in 0..6 {
-                assert_eq!(
-                    x.0[j].to_bits(),
-                    y.0[j].to_bits(),
-                    "period {k}, τ[{j}] ({model:?})"
-                );
-            }
-            a.advance(0.001).unwrap();
-            g.advance(0.001).unwrap();
-        }
-        let (sa, sg) = (a.state(), g.state());
-        for i in 0..3 {
-            assert_eq!(sa.thrust_n[i].to_bits(), sg.thrust_n[i].to_bits());
-            assert_eq!(sa.tilt_rad[i].to_bits(), sg.tilt_rad[i].to_bits());
-        }
-    }
-    assert_eq!(a.nan_periods(), g.nan_periods());
-    assert_eq!(a.limited_periods(), g.limited_periods());
-}
-
-#[test]
-fn val_general_stage_equals_thrusters_on_three_thrusters() {
-    let l = ThrusterLayout::hm_auv();
-    let gl = GeneralLayout::from_legacy(&l);
-    for model in [ActuatorModel::Ideal, ActuatorModel::Dynamic] {
-        compare(
-            Box::new(Exact::new(l.clone())),
-            Box::new(WeightedPinv::new(gl.clone()).unwrap()),
-            model,
-        );
-        compare(
-            Box::new(AsPublished::new(l.clone()).unwrap()),
-            Box::new(ThreeThruster::as_published(&gl).unwrap()),
-            model,
-        );
-        let c = || Box::new(Constrained::new(l.clone(), 0.01).unwrap());
-        compare(c(), Box::new(ThreeThruster::new(c())), model);
-    }
-}
-
 /// The as-published formulas do give NaN on these demands (so the NaN
-/// policy was exercised above, not assumed).
+/// policy is exercised by the pinned runs, not assumed), and every NaN
+/// period is one the allocator alone reports as NaN.
 #[test]
 fn val_the_demands_reach_the_nan_policy() {
-    let l = ThrusterLayout::hm_auv();
-    let mut a = Thrusters::new(
-        Box::new(AsPublished::new(l.clone()).unwrap()),
-        l,
+    let mut th = common::three_thruster_stage(
+        Box::new(AsPublished::new(ThrusterLayout::hm_auv()).unwrap()),
         ActuatorModel::Ideal,
         NanPolicy::HoldLast,
     );
+    let mut probe = AsPublished::new(ThrusterLayout::hm_auv()).unwrap();
+    let mut nan = 0;
     for k in 0..400 {
-        a.command(&Demand::Wrench(demand(k))).unwrap();
+        let tilt: [f64; 3] = th.state().tilt_rad.as_slice().try_into().unwrap();
+        nan += u64::from(probe.allocate(&demand(k), &tilt).unwrap().is_nan());
+        th.command(&GeneralDemand::Wrench(demand(k))).unwrap();
     }
-    assert!(a.nan_periods() > 0);
+    assert!(th.nan_periods() > 0);
+    assert_eq!(th.nan_periods(), nan);
+}
+
+/// Actuator-limited periods count the periods in which the actuators
+/// themselves clipped: none for a demand the exact allocator meets within
+/// the thrust limits (tilts kept, so no servo moves), every period for a
+/// demand beyond them; the period under way is included.
+#[test]
+fn val_actuator_limited_periods_count_clipping() {
+    // Pure surge: the horizontal thrusters share X at zero tilt.
+    let within = common::wrench([10.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let beyond = common::wrench([500.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let mut th = common::exact_stage(ActuatorModel::Dynamic, NanPolicy::Fail);
+    let run = |th: &mut GeneralThrusters, tau, periods| {
+        for _ in 0..periods {
+            th.command(&GeneralDemand::Wrench(tau)).unwrap();
+            for _ in 0..10 {
+                th.advance(STEP_S).unwrap();
+            }
+        }
+    };
+    run(&mut th, within, 3);
+    assert_eq!(th.actuator_limited_periods(), 0);
+    run(&mut th, beyond, 4);
+    assert_eq!(th.actuator_limited_periods(), 4);
+    // The allocator's own count stays 0: `exact` ignores the limits.
+    assert_eq!(th.limited_periods(), 0);
+    // Ideal actuators take the commands as they are: nothing is clipped.
+    let mut ideal = common::exact_stage(ActuatorModel::Ideal, NanPolicy::Fail);
+    run(&mut ideal, beyond, 2);
+    assert_eq!(ideal.actuator_limited_periods(), 0);
+}
+
+/// The stage refuses an allocator built for another number of thrusters.
+#[test]
+fn val_stage_refuses_mismatched_layouts() {
+    let params =
+        hmauv_model::VehicleParams::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml"))
+            .unwrap();
+    let rov = GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").unwrap();
+    assert!(
+        GeneralThrusters::new(
+            Box::new(WeightedPinv::new(rov).unwrap()),
+            common::three(),
+            ActuatorModel::Ideal,
+            NanPolicy::Fail,
+        )
+        .is_none()
+    );
 }
 
 /// On the BlueROV2 the stage applies B u(states) of its actuators: after a
@@ -130,10 +248,8 @@ fn val_general_stage_flies_the_bluerov2_thrusters() {
     let rel = (g.wrench().0 - tau.0).norm() / tau.0.norm();
     assert!(rel <= 1e-9, "{rel:e}");
     assert!(
-        g.command(&GeneralDemand::Commands(
-            hmauv_alloc::GeneralCommand::zeros(3).unwrap()
-        ))
-        .is_err()
+        g.command(&GeneralDemand::Commands(GeneralCommand::zeros(3).unwrap()))
+            .is_err()
     );
 }
 

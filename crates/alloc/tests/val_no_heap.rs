@@ -1,8 +1,10 @@
 //! The hot paths allocate nothing: a counting global allocator around
-//! `Exact`, `PaperCorrected`, `AsPublished` and `Actuators::step`.
+//! `Exact`, `PaperCorrected`, `AsPublished`, the general layout's
+//! allocators and `GeneralActuators::step`.
 
 use hmauv_alloc::{
-    ActuatorCommand, Actuators, Allocator, AsPublished, Exact, PaperCorrected, ThrusterLayout,
+    Allocator, AsPublished, Exact, GeneralActuators, GeneralAllocation, GeneralCommand,
+    GeneralLayout, PaperCorrected, ThrusterLayout,
 };
 use hmauv_model::BodyWrench;
 use nalgebra::Vector6;
@@ -16,7 +18,7 @@ fn val_hot_paths_do_not_allocate() {
     let mut ex = Exact::new(layout.clone());
     let mut pc = PaperCorrected::new(layout.clone()).unwrap();
     let mut ap = AsPublished::new(layout.clone()).unwrap();
-    let mut act = Actuators::new(layout);
+    let mut act = GeneralActuators::new(GeneralLayout::from_legacy(&layout));
     let tau = BodyWrench(Vector6::new(3.0, -2.0, 5.0, 0.4, -0.3, 0.2));
     assert!(hmauv_testkit::alloc_count::counting_is_installed());
     let (sink, allocations) = hmauv_testkit::alloc_count::allocations_in(|| {
@@ -26,7 +28,8 @@ fn val_hot_paths_do_not_allocate() {
             sink += a.thrust_n[0];
             sink += pc.allocate(&tau, &[0.0; 3]).unwrap().thrust_n[1];
             sink += ap.allocate(&tau, &[0.0; 3]).unwrap().thrust_n[2];
-            act.step(&ActuatorCommand::from(&a), 0.01).unwrap();
+            let cmd = GeneralCommand::from(&GeneralAllocation::from_three(&a));
+            act.step(&cmd, 0.01).unwrap();
             sink += act.produced_wrench().0[0];
         }
         sink
@@ -41,10 +44,7 @@ fn val_hot_paths_do_not_allocate() {
 /// layout's general path allocate nothing either.
 #[test]
 fn val_general_hot_paths_do_not_allocate() {
-    use hmauv_alloc::{
-        AllocStatus, GeneralActuators, GeneralAllocator, GeneralCommand, GeneralConstrained,
-        GeneralLayout, WeightedPinv,
-    };
+    use hmauv_alloc::{AllocStatus, GeneralAllocator, GeneralConstrained, WeightedPinv};
     let params =
         hmauv_model::VehicleParams::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml"))
             .unwrap();
