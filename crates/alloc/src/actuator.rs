@@ -1,9 +1,7 @@
-//! The three-thruster actuator types and the actuators' errors: the
-//! commands ([`ActuatorCommand`]) and states ([`ActuatorState`]) of the
-//! HM-AUV's three thrusters in thruster order (right, left, tail), the
-//! directions (cos α, sin α) of an allocation's tilts
-//! ([`TiltDirections`]), and [`ActuatorError`], the errors of the
-//! actuator model of any layout. The dynamics themselves (thrust lag,
+//! The three-thruster command type and the actuators' errors: the
+//! commands ([`ActuatorCommand`]) of the HM-AUV's three thrusters in
+//! thruster order (right, left, tail), and [`ActuatorError`], the errors
+//! of the actuator model of any layout. The dynamics themselves (thrust lag,
 //! servo rate limit, saturation) are [`crate::GeneralActuators`]'s.
 
 use crate::allocation::Allocation;
@@ -45,38 +43,6 @@ impl From<&Allocation> for ActuatorCommand {
             tilt_rad: a.tilt_rad,
         }
     }
-}
-
-/// (cos α, sin α) of an allocation's tilt commands, per thruster, read off
-/// its Cartesian components as u/f (for f ≠ 0; the allocators return
-/// u = (f cos α, f sin α) to rounding), so that a servo landing on its
-/// command needs no trigonometry (for a layout of any size,
-/// [`crate::GeneralTiltDirections`], which the actuators take).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct TiltDirections([Option<(f64, f64)>; 3]);
-
-impl TiltDirections {
-    /// None known: every direction is evaluated from its angle.
-    pub const NONE: Self = Self([None; 3]);
-
-    /// The directions of an allocation's commands.
-    #[inline]
-    pub fn of(a: &Allocation) -> Self {
-        Self(std::array::from_fn(|i| {
-            let f = a.thrust_n[i];
-            let (ua, ub) = a.components.pair(i);
-            (f != 0.0 && f.is_finite()).then(|| (ua / f, ub / f))
-        }))
-    }
-}
-
-/// Actual thrusts and tilts.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ActuatorState {
-    /// Signed thrust, N.
-    pub thrust_n: [f64; 3],
-    /// Tilt angle, rad.
-    pub tilt_rad: [f64; 3],
 }
 
 /// Bad input to the actuator model.

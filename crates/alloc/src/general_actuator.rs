@@ -93,9 +93,9 @@ impl From<&GeneralAllocation> for GeneralCommand {
 }
 
 /// (cos α, sin α) of an allocation's tilt commands, per thruster, read off
-/// its components as u/f (for a tilting thruster with f ≠ 0), so that a
-/// servo landing on its command needs no trigonometry
-/// ([`crate::TiltDirections`] for a layout of any size).
+/// its components as u/f (for a tilting thruster with f ≠ 0; the
+/// allocators return u = (f cos α, f sin α) to rounding), so that a servo
+/// landing on its command needs no trigonometry.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GeneralTiltDirections(PerThruster<Option<(f64, f64)>>);
 

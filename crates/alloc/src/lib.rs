@@ -19,9 +19,8 @@
 //!   table there), [`PaperCorrected`] (the superposition made consistent),
 //!   [`Exact`] (u = B⁻¹τ), [`Constrained`] (Clarabel SOCP within thrust and
 //!   tilt-rate limits, equal to `Exact` inside them).
-//! * [`actuator`]: the three thrusters' commands and states in thruster
-//!   order ([`ActuatorCommand`], [`ActuatorState`]), [`TiltDirections`],
-//!   and the actuators' errors ([`ActuatorError`]).
+//! * [`actuator`]: the three thrusters' commands in thruster order
+//!   ([`ActuatorCommand`]) and the actuators' errors ([`ActuatorError`]).
 //! * [`thrusters`]: what the thruster stage is configured with and
 //!   reports ([`ActuatorModel`], [`NanPolicy`], the three-thruster
 //!   [`Demand`], [`ThrusterError`]).
@@ -69,7 +68,7 @@ pub mod spec;
 pub mod stats;
 pub mod thrusters;
 
-pub use actuator::{ActuatorCommand, ActuatorError, ActuatorState, TiltDirections};
+pub use actuator::{ActuatorCommand, ActuatorError};
 pub use allocation::{
     AllocError, AllocStatus, Allocation, Allocator, BindingLimits, BoxedAllocator, CloneAllocator,
     relative_residual,

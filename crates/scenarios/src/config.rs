@@ -204,7 +204,8 @@ pub enum ActuatorChoice {
     /// Commands take effect at once: applied wrench = B u(τ).
     #[default]
     Ideal,
-    /// Thrust lag, tilt-rate limit and saturation (hmauv-alloc `Actuators`).
+    /// Thrust lag, tilt-rate limit and saturation (hmauv-alloc
+    /// `GeneralActuators`).
     Dynamic,
 }
 
