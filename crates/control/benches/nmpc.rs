@@ -10,23 +10,28 @@
 //! * `solve_cold`: from a zero plan on one problem (the first solve's case).
 //! * `cost_gradient`: one rollout and adjoint, the solver's unit of work.
 //!
+//! * `nmpc_bluerov2/solve_warm`, `nmpc_bluerov2/cost_gradient`: the same
+//!   on the BlueROV2 Heavy's eight fixed thrusters (8 decision variables
+//!   per stage instead of 6), with the settings and thruster model of
+//!   `scenarios/bluerov2_spiral_nmpc.toml` on the same spiral.
+//!
 //! Criterion reports the mean per call; the closed loop's own median, p99
-//! and max per solve are in `summary.json` of `scenarios/spiral_nmpc.toml`.
+//! and max per solve are in `summary.json` of `scenarios/spiral_nmpc.toml`
+//! and `scenarios/bluerov2_spiral_nmpc.toml`.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hmauv_control::nmpc::prediction::NU_STAGE;
 use hmauv_control::{
-    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterCommand, ThrusterModel,
-    ThrusterState,
+    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterCommand, ThrusterKind,
+    ThrusterModel, ThrusterState,
 };
 use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
 use hmauv_model::{
     BodyWrench, EulerDynamics, EulerState, FixedStep, Jacobian, NedPose, NedPoseAccel, NedPoseRate,
     Vehicle,
 };
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::Vector6;
 
 /// Paper Eq. 22, ω = π/10 (as `hmauv_scenarios::trajectory::LogSpiral`).
 struct Spiral;
@@ -59,27 +64,25 @@ impl ReferencePreview for Spiral {
     }
 }
 
-/// The NMPC's thruster model of `scenarios/spiral_nmpc.toml`'s vehicle,
-/// built as the scenarios build it (B and the limits from the vehicle
-/// file's thruster table), so the benchmark solves the shipped problem.
-fn model() -> ThrusterModel {
-    let setup = hmauv_testkit::load::setup(&hmauv_testkit::load::scenario("spiral_nmpc.toml"));
-    let layout = setup
-        .plant()
-        .thrusters()
-        .expect("spiral_nmpc.toml has thrusters");
+/// The NMPC's thruster model of a scenario's vehicle, built as the
+/// scenarios build it (B and the limits from the vehicle file's thruster
+/// table), so the benchmark solves the shipped problem.
+fn model(file: &str) -> ThrusterModel {
+    let setup = hmauv_testkit::load::setup(&hmauv_testkit::load::scenario(file));
+    let layout = setup.plant().layout().expect("the scenario has thrusters");
     hmauv_scenarios::autopilot::nmpc_thruster_model(layout).expect("continuous servos")
 }
 
 /// The plant: η, ν and the thrusters.
 struct Plant {
     x: EulerState,
-    thr: ThrusterState,
+    thrust_n: Vec<f64>,
+    tilt_rad: Vec<f64>,
 }
 
 impl Plant {
-    /// On the spiral at `t`, a little off it, thrusters at rest.
-    fn on_spiral(t: f64) -> Self {
+    /// On the spiral at `t`, a little off it, `m` thrusters at rest.
+    fn on_spiral(t: f64, m: usize) -> Self {
         let r = Spiral.reference_at(t);
         let nu = Jacobian::new(&r.eta_d.attitude())
             .unwrap()
@@ -90,7 +93,15 @@ impl Plant {
                 eta: NedPose(r.eta_d.0 + off),
                 nu,
             },
-            thr: ThrusterState::default(),
+            thrust_n: vec![0.0; m],
+            tilt_rad: vec![0.0; m],
+        }
+    }
+
+    fn thrusters(&self) -> ThrusterState<'_> {
+        ThrusterState {
+            thrust_n: &self.thrust_n,
+            tilt_rad: &self.tilt_rad,
         }
     }
 
@@ -98,62 +109,79 @@ impl Plant {
         Measurement::from_euler(self.x.eta, self.x.nu)
     }
 
-    /// 10 ms under `cmd`: thrust lag 0.1 s exact, servos on their command
+    /// 10 ms under `cmd`: each thrust lag exact, servos on their command
     /// (within the rate limit by construction), RK4 at 1 kHz under the
-    /// wrench of the thrusters' state at each step's start.
-    fn advance(&mut self, v: &Vehicle, b: &Matrix6<f64>, cmd: &ThrusterCommand, t: f64) {
-        let decay = (-0.001_f64 / 0.1).exp();
+    /// wrench B u of the thrusters' state at each step's start.
+    fn advance(&mut self, v: &Vehicle, model: &ThrusterModel, cmd: &ThrusterCommand, t: f64) {
         let mut x = self.x.to_vector();
+        let mut u = nalgebra::DVector::zeros(model.configuration.ncols());
         for k in 0..10 {
-            let mut u = Vector6::zeros();
-            for i in 0..3 {
-                let (s, c) = self.thr.tilt_rad[i].sin_cos();
-                u[2 * i] = self.thr.thrust_n[i] * c;
-                u[2 * i + 1] = self.thr.thrust_n[i] * s;
+            let mut j = 0;
+            for (i, th) in model.thrusters.iter().enumerate() {
+                if matches!(th.kind, ThrusterKind::Tilting { .. }) {
+                    let (s, c) = self.tilt_rad[i].sin_cos();
+                    u[j] = self.thrust_n[i] * c;
+                    u[j + 1] = self.thrust_n[i] * s;
+                    j += 2;
+                } else {
+                    u[j] = self.thrust_n[i];
+                    j += 1;
+                }
             }
+            let tau = &model.configuration * &u;
             let sys = EulerDynamics {
                 vehicle: v,
-                tau: BodyWrench(b * u),
+                tau: BodyWrench(Vector6::from_column_slice(tau.as_slice())),
                 current: None,
             };
             x = FixedStep::Rk4
                 .step(&sys, t + k as f64 * 0.001, 0.001, &x)
                 .unwrap();
-            for i in 0..3 {
-                self.thr.thrust_n[i] =
-                    cmd.thrust_n[i] + (self.thr.thrust_n[i] - cmd.thrust_n[i]) * decay;
+            for (i, th) in model.thrusters.iter().enumerate() {
+                let tc = th.thrust_time_constant_s;
+                let decay = if tc > 0.0 { (-0.001 / tc).exp() } else { 0.0 };
+                let f = cmd.thrust_n()[i];
+                self.thrust_n[i] = f + (self.thrust_n[i] - f) * decay;
             }
-            self.thr.tilt_rad = cmd.tilt_rad;
+            self.tilt_rad.copy_from_slice(cmd.tilt_rad());
         }
         self.x = EulerState::from_vector(&x);
     }
 }
 
-fn bench(c: &mut Criterion) {
-    let v = Vehicle::new(
-        from_spheroid(&SpheroidSpec::hm_auv()).unwrap(),
-        "<spheroid>",
-    )
-    .unwrap();
-    let bm = model().configuration;
-    let mut nmpc = Nmpc::new(v.clone(), model(), NmpcConfig::default()).unwrap();
+/// Warm solves along the spiral (5 s run in first) and rollouts with
+/// their adjoint, named `{group}/solve_warm` and `{group}/cost_gradient`;
+/// returns the NMPC and plant where they stopped.
+fn bench_layout(
+    c: &mut Criterion,
+    group: &str,
+    v: &Vehicle,
+    model: &ThrusterModel,
+    config: NmpcConfig,
+) -> (Nmpc, Plant, f64) {
+    let mut nmpc = Nmpc::new(v.clone(), model.clone(), config).unwrap();
     let dt = 0.01;
-    // Run in: 5 s along the spiral so the plan and thrusters are settled.
     let mut t = 20.0;
-    let mut plant = Plant::on_spiral(t);
+    let mut plant = Plant::on_spiral(t, model.thrusters.len());
     for _ in 0..500 {
         let cmd = nmpc
-            .plan(t, dt, &Spiral, &plant.measurement(), &plant.thr)
+            .plan(t, dt, &Spiral, &plant.measurement(), &plant.thrusters())
             .unwrap();
-        plant.advance(&v, &bm, &cmd, t);
+        plant.advance(v, model, &cmd, t);
         t += dt;
     }
-    c.bench_function("nmpc/solve_warm", |b| {
+    c.bench_function(&format!("{group}/solve_warm"), |b| {
         b.iter(|| {
             let cmd = nmpc
-                .plan(t, dt, &Spiral, black_box(&plant.measurement()), &plant.thr)
+                .plan(
+                    t,
+                    dt,
+                    &Spiral,
+                    black_box(&plant.measurement()),
+                    &plant.thrusters(),
+                )
                 .unwrap();
-            plant.advance(&v, &bm, &cmd, t);
+            plant.advance(v, model, &cmd, t);
             t += dt;
             black_box(cmd)
         })
@@ -162,32 +190,59 @@ fn bench(c: &mut Criterion) {
     let mut it: Vec<u32> = log.iterations.clone();
     it.sort_unstable();
     eprintln!(
-        "solve_warm: {} solves, iterations median {} max {}, not converged {}",
+        "{group}/solve_warm: {} solves, iterations median {} max {}, not converged {}",
         it.len(),
         it[it.len() / 2],
         it[it.len() - 1],
         log.not_converged
     );
-    let n = nmpc.stages() * NU_STAGE;
-    let zero = vec![0.0; n];
-    nmpc.set_problem(t, &Spiral, &plant.measurement(), &plant.thr)
-        .unwrap();
-    c.bench_function("nmpc/solve_cold", |b| {
-        b.iter(|| black_box(nmpc.solve_from(black_box(&zero)).unwrap()))
-    });
     // Two plans in turn, so that every call rolls out (the workspace keeps
     // the rollout of the last plan).
+    let n = nmpc.stages() * nmpc.vars_per_stage();
     let mut grad = vec![0.0; n];
     let z = nmpc.plan_scaled().to_vec();
     let z2: Vec<f64> = z.iter().map(|v| v * 0.999).collect();
     let mut flip = false;
-    c.bench_function("nmpc/cost_gradient", |b| {
+    c.bench_function(&format!("{group}/cost_gradient"), |b| {
         b.iter(|| {
             flip = !flip;
             let zz = if flip { &z } else { &z2 };
             black_box(nmpc.cost_gradient(black_box(zz), &mut grad).unwrap())
         })
     });
+    (nmpc, plant, t)
+}
+
+fn bench(c: &mut Criterion) {
+    let v = Vehicle::new(
+        from_spheroid(&SpheroidSpec::hm_auv()).unwrap(),
+        "<spheroid>",
+    )
+    .unwrap();
+    let (mut nmpc, plant, t) = bench_layout(
+        c,
+        "nmpc",
+        &v,
+        &model("spiral_nmpc.toml"),
+        NmpcConfig::default(),
+    );
+    let n = nmpc.stages() * nmpc.vars_per_stage();
+    let zero = vec![0.0; n];
+    nmpc.set_problem(t, &Spiral, &plant.measurement(), &plant.thrusters())
+        .unwrap();
+    c.bench_function("nmpc/solve_cold", |b| {
+        b.iter(|| black_box(nmpc.solve_from(black_box(&zero)).unwrap()))
+    });
+    let sc = hmauv_testkit::load::scenario("bluerov2_spiral_nmpc.toml");
+    let rov = Vehicle::load(&sc.vehicle_path()).unwrap();
+    let config = sc.spec.controller.nmpc_config().expect("an nmpc scenario");
+    bench_layout(
+        c,
+        "nmpc_bluerov2",
+        &rov,
+        &model("bluerov2_spiral_nmpc.toml"),
+        config,
+    );
 }
 
 criterion_group!(benches, bench);

@@ -38,8 +38,8 @@ pub use feedforward::PidFeedforward;
 pub use gains::{DesignError, GainsError, GainsFile, PidGains, PoleDesign};
 pub use nelder_mead::{Bound, NelderMead, NelderMeadError, OptimResult, TuneResult, tune_pid};
 pub use nmpc::{
-    Nmpc, NmpcConfig, NmpcError, ReferencePreview, SolveLog, ThrusterCommand, ThrusterLimits,
-    ThrusterModel, ThrusterState,
+    MAX_THRUSTERS, Nmpc, NmpcConfig, NmpcError, ReferencePreview, SolveLog, ThrusterCommand,
+    ThrusterKind, ThrusterLimits, ThrusterModel, ThrusterState,
 };
 pub use observer::{DisturbanceObserver, ObserverError};
 pub use pid::{DerivativeForm, Pid, PidConfig, PidLaw, PoseErrorIntegral};
@@ -183,6 +183,19 @@ pub enum ControlError {
         t_s: f64,
         /// What failed.
         reason: &'static str,
+    },
+    /// The NMPC was given the state of a different number of thrusters
+    /// than it plans for.
+    #[error(
+        "control at t = {t_s} s: nmpc: the thruster state has {got} entries, the NMPC plans {expected} thrusters"
+    )]
+    ThrusterCount {
+        /// Time of the call, s.
+        t_s: f64,
+        /// Thrusters the NMPC plans.
+        expected: usize,
+        /// Entries given.
+        got: usize,
     },
     /// The control period is not finite and positive.
     #[error("control at t = {t_s} s: control period dt_s = {dt_s} s must be finite and > 0")]

@@ -1,16 +1,16 @@
 //! The NMPC against independent references: its gradient against central
-//! finite differences of its own cost, its solver against a problem whose
-//! optimum is known, and its commands against the limits.
+//! finite differences of its own cost (on the HM-AUV's three tilting
+//! thrusters, on eight fixed thrusters and on a mix), its solver against a
+//! problem whose optimum is known, and its commands against the limits.
 
-use hmauv_control::nmpc::prediction::NU_STAGE;
 use hmauv_control::{
-    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterLimits, ThrusterModel,
-    ThrusterState,
+    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterKind, ThrusterLimits,
+    ThrusterModel, ThrusterState,
 };
 use hmauv_model::{
     BodyVelocity, Jacobian, NedPose, NedPoseAccel, NedPoseRate, Vehicle, VehicleParams,
 };
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix6, Vector3, Vector6};
 
 /// B of the default layout, written out from the geometry (right and left
 /// at (0.10, ±0.15, 0) tilting about y: force in x–z; tail at (−0.45, 0, 0)
@@ -38,12 +38,74 @@ fn model() -> ThrusterModel {
     let lim = ThrusterLimits {
         thrust_min_n: -40.0,
         thrust_max_n: 40.0,
-        tilt_rate_max_rad_s: std::f64::consts::TAU,
         thrust_time_constant_s: 0.1,
+        kind: ThrusterKind::Tilting {
+            tilt_rate_max_rad_s: std::f64::consts::TAU,
+        },
     };
+    let b = hm_auv_b();
     ThrusterModel {
-        configuration: hm_auv_b(),
-        thrusters: [lim; 3],
+        configuration: DMatrix::from_fn(6, 6, |i, j| b[(i, j)]),
+        thrusters: vec![lim; 3],
+    }
+}
+
+/// A reproducible number in [−1, 1) (a linear congruential generator; the
+/// layouts below only need to be arbitrary, not random).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    fn unit(&mut self) -> Vector3<f64> {
+        Vector3::new(self.next(), self.next(), self.next() + 0.1).normalize()
+    }
+}
+
+/// An arbitrary layout: `tilting[i]` says whether thruster i tilts. Columns
+/// [ê; r × ê] written out from positions and directions (Fossen 2021,
+/// Eq. 11.3), one per fixed thruster, two (ê_a, ê_b = k̂ × ê_a) per tilting
+/// one; asymmetric thrust limits (50 N forward, 40.2 N reverse, as the T200)
+/// and unequal lags, one of them zero.
+fn random_model(seed: u64, tilting: &[bool]) -> ThrusterModel {
+    let mut rng = Lcg(seed);
+    let mut cols: Vec<Vector6<f64>> = Vec::new();
+    let mut thrusters = Vec::new();
+    for (i, &tilts) in tilting.iter().enumerate() {
+        let r = Vector3::new(0.3 * rng.next(), 0.3 * rng.next(), 0.2 * rng.next());
+        let e_a = rng.unit();
+        let dirs = if tilts {
+            let k = e_a.cross(&rng.unit()).normalize();
+            vec![e_a, k.cross(&e_a)]
+        } else {
+            vec![e_a]
+        };
+        for e in dirs {
+            let m = r.cross(&e);
+            cols.push(Vector6::new(e[0], e[1], e[2], m[0], m[1], m[2]));
+        }
+        thrusters.push(ThrusterLimits {
+            thrust_min_n: -40.2,
+            thrust_max_n: 50.0,
+            thrust_time_constant_s: if i == 1 { 0.0 } else { 0.05 + 0.02 * i as f64 },
+            kind: if tilts {
+                ThrusterKind::Tilting {
+                    tilt_rate_max_rad_s: 4.0 + i as f64,
+                }
+            } else {
+                ThrusterKind::Fixed
+            },
+        });
+    }
+    ThrusterModel {
+        configuration: DMatrix::from_fn(6, cols.len(), |r, j| cols[j][r]),
+        thrusters,
     }
 }
 
@@ -100,7 +162,20 @@ fn interior_plan(n: usize) -> Vec<f64> {
 /// O(1) relative.
 #[test]
 fn val_gradient_matches_finite_differences() {
-    for (veh, substeps) in [(vehicle_with_offset(), 2), (vehicle(), 3)] {
+    let eight_fixed = random_model(7, &[false; 8]);
+    let mixed = random_model(11, &[true, false, false, true, false]);
+    let cases = [
+        (
+            "three tilting, CG offset",
+            vehicle_with_offset(),
+            model(),
+            2,
+        ),
+        ("three tilting", vehicle(), model(), 3),
+        ("eight fixed", vehicle_with_offset(), eight_fixed, 2),
+        ("two tilting, three fixed", vehicle_with_offset(), mixed, 3),
+    ];
+    for (name, veh, thrusters, substeps) in cases {
         let config = NmpcConfig {
             horizon_s: 0.6,
             stage_s: 0.1,
@@ -111,21 +186,34 @@ fn val_gradient_matches_finite_differences() {
             terminal_factor: 3.0,
             ..NmpcConfig::default()
         };
-        let mut nmpc = Nmpc::new(veh, model(), config).expect("nmpc");
+        let m = thrusters.thrusters.len();
+        let tilting: Vec<bool> = thrusters
+            .thrusters
+            .iter()
+            .map(|t| matches!(t.kind, ThrusterKind::Tilting { .. }))
+            .collect();
+        let mut nmpc = Nmpc::new(veh, thrusters, config).expect("nmpc");
+        let n_tilt = tilting.iter().filter(|t| **t).count();
+        assert_eq!(nmpc.vars_per_stage(), m + n_tilt, "{name}");
         let eta = NedPose(Vector6::new(0.0, 0.1, 0.2, 0.5, -0.4, 0.8));
         let nu = BodyVelocity(Vector6::new(0.4, -0.2, 0.1, 0.6, -0.3, 0.2));
         let meas = Measurement::from_euler(eta, nu);
+        let base_f = [12.0, -7.0, 3.0, 20.0, -15.0, 8.0, 1.0, -2.0];
+        let base_a = [0.3, 2.5, -1.2, 0.7, -0.4, 1.9, 0.2, -2.2];
+        let thrust: Vec<f64> = (0..m).map(|i| base_f[i]).collect();
+        // A fixed thruster's tilt entry is given non-zero: it must be ignored.
+        let tilt: Vec<f64> = (0..m).map(|i| base_a[i]).collect();
         let thr = ThrusterState {
-            thrust_n: [12.0, -7.0, 3.0],
-            tilt_rad: [0.3, 2.5, -1.2],
+            thrust_n: &thrust,
+            tilt_rad: &tilt,
         };
         nmpc.set_problem(0.0, &Ramp, &meas, &thr).expect("problem");
-        let n = nmpc.stages() * NU_STAGE;
+        let n = nmpc.stages() * nmpc.vars_per_stage();
         let z = interior_plan(n);
         let mut grad = vec![0.0; n];
         nmpc.cost_gradient(&z, &mut grad).expect("gradient");
         let norm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
-        assert!(norm > 1.0, "a non-trivial gradient, |g| = {norm}");
+        assert!(norm > 1.0, "{name}: a non-trivial gradient, |g| = {norm}");
         let eps = 1e-6;
         let mut worst: f64 = 0.0;
         for j in 0..n {
@@ -138,8 +226,22 @@ fn val_gradient_matches_finite_differences() {
         }
         assert!(
             worst <= 1e-6 * norm,
-            "largest |finite difference − adjoint| = {worst:e}, |g| = {norm:e}"
+            "{name}: largest |finite difference − adjoint| = {worst:e}, |g| = {norm:e}"
         );
+        // A fixed thruster has no tilt state that moves; a tilting one does.
+        nmpc.cost(&z).unwrap();
+        let states = nmpc.predicted_states();
+        for (i, &tilts) in tilting.iter().enumerate() {
+            let last = states.last().unwrap().tilt_rad[i];
+            if tilts {
+                assert!(last != tilt[i], "{name}: thruster {i} tilts");
+            } else {
+                assert!(
+                    states.iter().all(|x| x.tilt_rad[i] == 0.0),
+                    "{name}: thruster {i} is fixed"
+                );
+            }
+        }
     }
 }
 
@@ -174,16 +276,18 @@ fn val_solver_reaches_known_optimum() {
     let mut nmpc = Nmpc::new(vehicle(), model(), config).expect("nmpc");
     let meas = Measurement::from_euler(NedPose(Vector6::zeros()), BodyVelocity::zeros());
     let thr = ThrusterState {
-        thrust_n: [5.0, 5.0, 0.0],
-        tilt_rad: [0.0, 0.0, 1.0],
+        thrust_n: &[5.0, 5.0, 0.0],
+        tilt_rad: &[0.0, 0.0, 1.0],
     };
     // z*: a feasible plan, and the poses it reaches at the stage ends.
     nmpc.set_problem(0.0, &Hold(Vector6::zeros()), &meas, &thr)
         .expect("problem");
-    let n = nmpc.stages() * NU_STAGE;
+    let nu_stage = nmpc.vars_per_stage();
+    assert_eq!(nu_stage, 6, "[f1 f2 f3 ω1 ω2 ω3]");
+    let n = nmpc.stages() * nu_stage;
     let z_star: Vec<f64> = (0..n)
         .map(|j| {
-            if j % NU_STAGE < 3 {
+            if j % nu_stage < 3 {
                 0.4 * ((j as f64) * 0.7).cos()
             } else {
                 0.0
@@ -255,25 +359,28 @@ fn val_commands_within_limits() {
     let mut nmpc = Nmpc::new(vehicle(), model(), NmpcConfig::default()).expect("nmpc");
     let dt = 0.01;
     let far = Hold(Vector6::new(30.0, -20.0, 10.0, 2.5, 1.0, -3.0));
-    let mut thr = ThrusterState::default();
     let meas = Measurement::from_euler(NedPose(Vector6::zeros()), BodyVelocity::zeros());
+    let (mut thrust, mut tilt) = (vec![0.0; 3], vec![0.0; 3]);
     for k in 0..50 {
+        let thr = ThrusterState {
+            thrust_n: &thrust,
+            tilt_rad: &tilt,
+        };
         let cmd = nmpc
             .plan(k as f64 * dt, dt, &far, &meas, &thr)
             .expect("plan");
         for i in 0..3 {
-            assert!(cmd.thrust_n[i].abs() <= 40.0, "thrust {}", cmd.thrust_n[i]);
-            let d = hmauv_model::frames::wrap_angle(cmd.tilt_rad[i] - thr.tilt_rad[i]);
+            let f = cmd.thrust_n()[i];
+            assert!(f.abs() <= 40.0, "thrust {f}");
+            let d = hmauv_model::frames::wrap_angle(cmd.tilt_rad()[i] - tilt[i]);
             assert!(
                 d.abs() <= std::f64::consts::TAU * dt * (1.0 + 1e-12),
                 "tilt step {d} at call {k}"
             );
         }
         // Servos that follow their commands exactly.
-        thr = ThrusterState {
-            thrust_n: cmd.thrust_n,
-            tilt_rad: cmd.tilt_rad,
-        };
+        thrust.copy_from_slice(cmd.thrust_n());
+        tilt.copy_from_slice(cmd.tilt_rad());
     }
     assert_eq!(nmpc.solve_log().iterations.len(), 50);
 }
@@ -291,9 +398,42 @@ fn val_bad_settings_are_refused() {
         "{e}"
     );
     let mut m = model();
-    m.thrusters[1].tilt_rate_max_rad_s = f64::INFINITY;
+    m.thrusters[1].kind = ThrusterKind::Tilting {
+        tilt_rate_max_rad_s: f64::INFINITY,
+    };
     let e = Nmpc::new(vehicle(), m, NmpcConfig::default())
         .unwrap_err()
         .to_string();
     assert!(e.contains("tilt-rate"), "{e}");
+    // B must have one column per force component: a thruster made fixed
+    // leaves B one column too wide.
+    let mut m = model();
+    m.thrusters[2].kind = ThrusterKind::Fixed;
+    let e = Nmpc::new(vehicle(), m, NmpcConfig::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("6×6") && e.contains("5 force components"), "{e}");
+    let mut m = model();
+    m.thrusters.clear();
+    m.configuration = DMatrix::zeros(6, 0);
+    let e = Nmpc::new(vehicle(), m, NmpcConfig::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("0 thrusters"), "{e}");
+}
+
+/// A thruster state of the wrong length is refused, not read past.
+#[test]
+fn val_wrong_thruster_count_is_refused() {
+    let mut nmpc = Nmpc::new(vehicle(), model(), NmpcConfig::default()).expect("nmpc");
+    let meas = Measurement::from_euler(NedPose(Vector6::zeros()), BodyVelocity::zeros());
+    let thr = ThrusterState {
+        thrust_n: &[0.0; 2],
+        tilt_rad: &[0.0; 2],
+    };
+    let e = nmpc
+        .plan(0.0, 0.01, &Hold(Vector6::zeros()), &meas, &thr)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 entries") && e.contains("3 thrusters"), "{e}");
 }

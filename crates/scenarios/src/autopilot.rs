@@ -5,13 +5,14 @@
 use hmauv_alloc::{
     AllocError, AsPublished, BoxedAllocator, BoxedGeneralAllocator, Constrained, Exact,
     GeneralActuatorState, GeneralAllocator, GeneralCommand, GeneralConstrained, GeneralDemand,
-    GeneralLayout, NanPolicy, PaperCorrected, PerThruster, ThreeThruster, ThrusterLayout,
+    GeneralLayout, Mount, NanPolicy, PaperCorrected, PerThruster, ThreeThruster, ThrusterLayout,
     WeightedPinv,
 };
 use hmauv_control::{
     AntiWindup, ControlError, Controller, DerivativeForm, DisturbanceObserver, Measurement, Nmpc,
     NmpcError, ObserverError, Pid, PidConfig, PidFeedforward, PidGains, PidLaw, Reference,
-    ReferencePreview, SlidingMode, SolveLog, ThrusterLimits, ThrusterModel, ThrusterState,
+    ReferencePreview, SlidingMode, SolveLog, ThrusterKind, ThrusterLimits, ThrusterModel,
+    ThrusterState,
 };
 use hmauv_model::{BodyWrench, Vehicle};
 use nalgebra::Vector6;
@@ -117,22 +118,19 @@ impl ControllerBox {
                 if let Some(d) = disturbance {
                     c.set_disturbance(t_s, d)?;
                 }
-                // The NMPC is built for three thrusters only
-                // (`Setup::from_scenario` refuses other layouts), so the
-                // state has three; a missing entry would read as 0.
-                let three = |v: &PerThruster<f64>| {
-                    core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0))
-                };
+                // Every thruster's state in, every thruster's command out
+                // (the NMPC was built on this layout: the counts agree, and
+                // a mismatch is refused by `Nmpc::plan`).
                 let state = ThrusterState {
-                    thrust_n: three(&thrusters.thrust_n),
-                    tilt_rad: three(&thrusters.tilt_rad),
+                    thrust_n: thrusters.thrust_n.as_slice(),
+                    tilt_rad: thrusters.tilt_rad.as_slice(),
                 };
                 let cmd = c.plan(t_s, dt_s, preview, measured, &state)?;
                 return Ok(GeneralDemand::Commands(GeneralCommand {
-                    thrust_n: PerThruster::from_slice(&cmd.thrust_n)
-                        .expect("three thrusters fit a per-thruster list"),
-                    tilt_rad: PerThruster::from_slice(&cmd.tilt_rad)
-                        .expect("three thrusters fit a per-thruster list"),
+                    thrust_n: PerThruster::from_slice(cmd.thrust_n())
+                        .expect("the NMPC plans at most as many thrusters as a layout holds"),
+                    tilt_rad: PerThruster::from_slice(cmd.tilt_rad())
+                        .expect("the NMPC plans at most as many thrusters as a layout holds"),
                 }));
             }
             ControllerBox::None(ol) => BodyWrench(Vector6::from_column_slice(&ol.wrench_at(t_s))),
@@ -325,24 +323,47 @@ pub fn make_general_allocator(
     })
 }
 
-/// The NMPC's thruster model from a layout: its B and each thruster's
-/// limits and dynamics. Refuses a servo with a limited tilt range (the
-/// prediction's tilt is continuous).
-pub fn nmpc_thruster_model(layout: &ThrusterLayout) -> Result<ThrusterModel, NmpcError> {
-    let specs = layout.thrusters();
-    if specs.iter().any(|s| !s.is_continuous()) {
-        return Err(NmpcError::Unsupported(
-            "a thruster with a limited tilt range (tilt_range_rad): the prediction needs continuous servos",
-        ));
+/// The NMPC's thruster model from a layout of any size: its B (the
+/// layout's own, column for column) and each thruster's kind, limits and
+/// dynamics. Refuses a tilting thruster with a limited tilt range (the
+/// prediction's tilt is continuous), naming its field: `thrusters.right.…`
+/// for the three named tables, `thrusters.thruster[i].…` for a list.
+pub fn nmpc_thruster_model(layout: &GeneralLayout) -> Result<ThrusterModel, NmpcError> {
+    let mut thrusters = Vec::with_capacity(layout.len());
+    for (i, t) in layout.thrusters().iter().enumerate() {
+        let kind = match *t.mount() {
+            Mount::Fixed { .. } => ThrusterKind::Fixed,
+            Mount::Tilting {
+                tilt_range_rad: Some(_),
+                ..
+            } => {
+                let field = match layout.legacy() {
+                    Some(_) => format!("thrusters.{}.tilt_range_rad", t.name()),
+                    None => format!("thrusters.thruster[{i}].tilt_range_rad"),
+                };
+                return Err(NmpcError::Thruster {
+                    field,
+                    message: "a limited tilt range: the prediction needs continuous servos",
+                });
+            }
+            Mount::Tilting {
+                tilt_range_rad: None,
+                tilt_rate_max_rad_s,
+                ..
+            } => ThrusterKind::Tilting {
+                tilt_rate_max_rad_s,
+            },
+        };
+        thrusters.push(ThrusterLimits {
+            thrust_min_n: t.thrust_min_n(),
+            thrust_max_n: t.thrust_max_n(),
+            thrust_time_constant_s: t.thrust_time_constant_s(),
+            kind,
+        });
     }
     Ok(ThrusterModel {
-        configuration: *layout.matrix().b(),
-        thrusters: specs.map(|s| ThrusterLimits {
-            thrust_min_n: s.thrust_min_n,
-            thrust_max_n: s.thrust_max_n,
-            tilt_rate_max_rad_s: s.tilt_rate_max_rad_s,
-            thrust_time_constant_s: s.thrust_time_constant_s,
-        }),
+        configuration: layout.b().clone(),
+        thrusters,
     })
 }
 

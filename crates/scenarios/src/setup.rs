@@ -424,18 +424,12 @@ fn build_controller(
                     "the vehicle has no thrusters to command",
                 ))
             })?;
-            // The NMPC predicts the paper's three thrusters (B 6×6, a tilt
-            // per thruster): any other layout is refused here, naming the
-            // field that chose it.
-            let Some(layout) = layout.legacy() else {
-                return Err(Field::new(&sc.file, "controller.kind")
-                    .invalid(format!(
-                        "\"nmpc\" plans the three-thruster layout's thrusters only; this vehicle has {}: choose pid, pid_feedforward or sliding_mode",
-                        layout.summary()
-                    ))
-                    .into());
-            };
-            let model = nmpc_thruster_model(layout).map_err(nmpc_err)?;
+            // Any layout; a thruster the prediction does not cover is
+            // refused naming its field in the model vehicle's file.
+            let model = nmpc_thruster_model(layout).map_err(|source| ScenarioError::Nmpc {
+                file: sc.model_vehicle_path().display().to_string(),
+                source,
+            })?;
             let config = sc
                 .spec
                 .controller

@@ -165,8 +165,17 @@ fn val_bluerov2_csv_logs_every_thruster() {
     assert_eq!(rows, log.len());
 }
 
+/// The NMPC plans the BlueROV2's eight fixed thrusters: every thruster's
+/// command reaches the plant (ideal actuators: the logged thrusts are the
+/// commands), within the file's limits, tilts exactly 0, and the wrench
+/// applied is B f of the logged thrusts recomputed from the file's geometry
+/// (as `val_bluerov2_applied_wrench_is_the_logged_thrusts`, same 1e-9).
+/// Without an observer the NMPC does not know the current, so it holds the
+/// pose with an offset (no integral action): measured at 20 s 8.9 mm in x,
+/// 4.6 mm in y, 4.3 mm in depth and 15.5 mrad in heading; the bounds (2 cm,
+/// 1 cm, 0.03 rad) are about twice that: the pose is held, not drifting.
 #[test]
-fn val_nmpc_refuses_other_layouts_naming_the_field() {
+fn val_nmpc_plans_the_bluerov2_thrusters() {
     let nmpc = r#"[controller]
 kind = "nmpc"
 horizon_s = 1.0
@@ -180,12 +189,53 @@ terminal_factor = 1.0
 max_iterations = 60
 tolerance = 1e-5
 lbfgs_memory = 20"#;
-    let sc = scenario(nmpc, "exact", "dynamic").expect("the file itself is valid");
-    let msg = Setup::from_scenario(&sc).unwrap_err().to_string();
-    assert!(!msg.contains('\n'), "{msg}");
-    assert!(msg.starts_with("bluerov2_layout_check.toml"), "{msg}");
-    assert!(msg.contains("controller.kind"), "{msg}");
-    assert!(msg.contains("8 thrusters"), "{msg}");
+    let sc = scenario(nmpc, "exact", "ideal").expect("the file itself is valid");
+    let setup = Setup::from_scenario(&sc).expect("the NMPC plans any layout");
+    let layout = setup.plant().layout().expect("thrusters").clone();
+    assert_eq!(layout.len(), 8);
+    let mut log = Vec::new();
+    let result = run(&setup, Some(&mut log)).expect("run");
+    assert_eq!(result.control_steps, 2000);
+    assert_eq!(result.solver.expect("solver statistics").solves, 2000);
+    let thrusters = bluerov2_thrusters();
+    let mut largest = 0.0_f64;
+    let mut moved = [false; 8];
+    for row in &log {
+        assert_eq!(row.actuators.thrust_n.len(), 8);
+        let mut tau = [0.0; 6];
+        for (i, ((r, d), t)) in thrusters.iter().zip(layout.thrusters()).enumerate() {
+            let f = row.actuators.thrust_n[i];
+            assert!(
+                f >= t.thrust_min_n() && f <= t.thrust_max_n(),
+                "t = {}: thrust_{} = {f}",
+                row.t_s,
+                i + 1
+            );
+            assert_eq!(row.actuators.tilt_rad[i], 0.0, "a fixed thruster's tilt");
+            moved[i] |= f != 0.0;
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            let d = d.map(|x| x / n);
+            let m = [
+                r[1] * d[2] - r[2] * d[1],
+                r[2] * d[0] - r[0] * d[2],
+                r[0] * d[1] - r[1] * d[0],
+            ];
+            for k in 0..3 {
+                tau[k] += f * d[k];
+                tau[k + 3] += f * m[k];
+            }
+        }
+        let scale = row.tau_applied.0.amax().max(1.0);
+        for (t, applied) in tau.iter().zip(row.tau_applied.0.iter()) {
+            largest = largest.max((t - applied).abs() / scale);
+        }
+    }
+    assert!(largest < 1e-9, "applied wrench vs B f: {largest:e}");
+    assert_eq!(moved, [true; 8], "every thruster is commanded");
+    let eta = result.final_eta.0;
+    assert!((eta[2] - 5.0).abs() < 0.01, "depth {}", eta[2]);
+    assert!(eta[0].abs() < 0.02 && eta[1].abs() < 0.02, "{eta:?}");
+    assert!((eta[5] - 0.3).abs() < 0.03, "heading {}", eta[5]);
 }
 
 #[test]

@@ -1,6 +1,8 @@
 //! The NMPC in the closed loop: limits held at every control instant,
-//! tracking on a short spiral, determinism, the scenario schema's checks
-//! and the summary's solver fields.
+//! tracking on a short spiral (the HM-AUV's three tilting thrusters) and
+//! on the 80 s spiral (the BlueROV2 Heavy's eight fixed ones),
+//! determinism, the scenario schema's checks, the refusal of a limited
+//! tilt range and the summary's solver fields.
 
 use hmauv_scenarios::config::{AllocatorChoice, ControllerSpec};
 use hmauv_scenarios::output::{Summary, timeseries_csv};
@@ -178,4 +180,87 @@ fn val_summary_solver_fields() {
         !json.contains("solver") && !json.contains("solve_time"),
         "{json}"
     );
+}
+
+/// The BlueROV2 Heavy's eight fixed thrusters on the 80 s spiral
+/// (`scenarios/bluerov2_spiral_nmpc.toml`). Invariants: at every control
+/// instant every logged thrust is within the file's limits (50.0 N forward,
+/// 40.2 N reverse) and every tilt is exactly 0 (fixed thrusters have no
+/// servo; their tilt command is 0 and ignored). Tracking, measured on this
+/// file: after the 10 s transient the largest translational RMS is
+/// 0.66 mm and the largest rotational NRMSE (range) 3.8e-4; asserted at
+/// 2 mm and 1.2e-3 (3×): the run is deterministic, so the margin only
+/// leaves room for a change of the solver's settings, while a broken
+/// prediction (a sign, a column of B) or a layout mix-up gives errors of
+/// centimetres (the PID of `bluerov2_spiral.toml`: 8.7 cm, 0.19).
+#[test]
+fn val_nmpc_flies_the_bluerov2_spiral() {
+    let sc = scenario("bluerov2_spiral_nmpc.toml");
+    let setup = Setup::from_scenario(&sc).expect("setup");
+    let layout = setup.plant().layout().expect("thrusters").clone();
+    assert_eq!(layout.len(), 8);
+    assert!(layout.thrusters().iter().all(|t| !t.is_tilting()));
+    let mut log = Vec::new();
+    let r = run(&setup, Some(&mut log)).expect("run");
+    assert_eq!(log.len(), 8000, "one row per control instant");
+    let mut largest: f64 = 0.0;
+    for row in &log {
+        assert_eq!(row.actuators.thrust_n.len(), 8);
+        for (i, t) in layout.thrusters().iter().enumerate() {
+            let f = row.actuators.thrust_n[i];
+            largest = largest.max(f.abs());
+            assert!(
+                f >= t.thrust_min_n() && f <= t.thrust_max_n(),
+                "t = {}: thrust_{} = {f}",
+                row.t_s,
+                i + 1
+            );
+            assert!(
+                row.actuators.tilt_rad[i] == 0.0,
+                "t = {}: tilt_{} = {}",
+                row.t_s,
+                i + 1,
+                row.actuators.tilt_rad[i]
+            );
+        }
+    }
+    // From rest the start asks for most of the thrust (measured 45.7 N):
+    // the limit check above is not vacuous.
+    assert!(largest > 30.0, "largest thrust {largest} N");
+    let rot = r.metrics.rotational_nrmse_range_max();
+    let trans = r.metrics.translational_rms_max_m();
+    assert!(rot <= 1.2e-3, "rotational NRMSE after 10 s = {rot}");
+    assert!(trans <= 2e-3, "translational RMS after 10 s = {trans} m");
+    assert_eq!(r.solver.expect("solver statistics").solves, 8000);
+}
+
+/// A tilting thruster with a limited tilt range is still refused (the
+/// prediction's tilt is continuous), in one line naming the vehicle file
+/// and the thruster's field.
+#[test]
+fn val_nmpc_refuses_a_limited_tilt_range_naming_the_field() {
+    let vehicle = std::fs::read_to_string(hmauv_testkit::paths::vehicle("hm_auv.toml")).unwrap();
+    let limited = vehicle.replace(
+        "[thrusters.left]\n",
+        "[thrusters.left]\ntilt_range_rad = [-1.5, 1.5]\n",
+    );
+    assert_ne!(limited, vehicle, "the table is there to change");
+    let dir = std::env::temp_dir().join(format!("hmauv_nmpc_tilt_range_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("hm_auv_limited.toml");
+    std::fs::write(&path, limited).unwrap();
+    let text = std::fs::read_to_string(hmauv_testkit::paths::scenario("spiral_nmpc.toml"))
+        .unwrap()
+        .replace("../vehicles/hm_auv.toml", &path.display().to_string());
+    let sc = Scenario::from_toml_str(
+        &text,
+        "spiral_nmpc.toml",
+        &hmauv_testkit::paths::workspace_root().join("scenarios"),
+    )
+    .expect("the scenario itself is valid");
+    let e = Setup::from_scenario(&sc).unwrap_err().to_string();
+    std::fs::remove_dir_all(&dir).ok();
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.starts_with(&path.display().to_string()), "{e}");
+    assert!(e.contains("thrusters.left.tilt_range_rad"), "{e}");
 }

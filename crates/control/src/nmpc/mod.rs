@@ -1,15 +1,20 @@
 //! Nonlinear model-predictive control of the thrusters (the paper's future
-//! work): [`Nmpc`] plans the three thrusters' commands over a horizon on
-//! the nominal 6-DOF model with the actuator dynamics, within the thrust
-//! and tilt-rate limits, and commands the thrusters directly (no
-//! allocator in its loop).
+//! work): [`Nmpc`] plans the thrusters' commands over a horizon on the
+//! nominal 6-DOF model with the actuator dynamics, within the thrust and
+//! tilt-rate limits, and commands the thrusters directly (no allocator in
+//! its loop). Any layout of 1..=[`MAX_THRUSTERS`] thrusters, each fixed
+//! (one force component along its direction; a thrust, no tilt) or
+//! tilting (two components in its tilt plane; a thrust and a tilt): the
+//! HM-AUV's three tilting thrusters, the BlueROV2 Heavy's eight fixed ones,
+//! or a mix.
 //!
 //! * **Model** ([`prediction`]): η, ν from [`Vehicle::acceleration`] (one
 //!   model), the thrusters' configuration matrix B (given as data,
 //!   [`ThrusterModel`]: this crate does not depend on `hmauv-alloc`), the
 //!   thrust lag and the servo.
-//! * **Decision variables**: per stage, per thruster, the thrust command
-//!   f_cmd and the tilt rate ω, piecewise constant over a stage.
+//! * **Decision variables**: per stage, every thruster's thrust command
+//!   f_cmd, then every tilting thruster's tilt rate ω (for three tilting
+//!   thrusters [f₁ f₂ f₃ ω₁ ω₂ ω₃]), piecewise constant over a stage.
 //! * **Constraints, exact**: signed thrust in [f_min, f_max] — for
 //!   f_min = −f_max this is exactly the disc ‖(f_a, f_b)‖ ≤ f_max in the
 //!   tilt plane, since (f, α) and (−f, α + π) are the same force — and
@@ -17,7 +22,8 @@
 //!   augmented-Lagrangian layer is needed, and every iterate PANOC returns
 //!   is feasible. The tilt command sent for a control period T_c is
 //!   α_now + ω₀ T_c, so it is within ω_max T_c of the servo's angle by
-//!   construction.
+//!   construction; a fixed thruster's tilt command is 0 (it has no servo;
+//!   the actuators ignore it).
 //! * **Solver**: `optimization_engine` (OpEn) PANOC with L-BFGS; cost and
 //!   gradient from [`prediction::Predictor`] (exact, discrete adjoint).
 //!   Warm start: the previous solution shifted by the elapsed control
@@ -38,13 +44,14 @@ use std::time::Instant;
 
 use hmauv_model::frames::wrap_angle;
 use hmauv_model::{BodyWrench, CoriolisModel, Jacobian, Vehicle};
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{DMatrix, Vector6};
 use optimization_engine::constraints::Rectangle;
 use optimization_engine::panoc::{PANOCCache, PANOCOptimizer};
 use optimization_engine::{Problem, SolverError};
 
 use crate::{ControlError, Measurement, Reference, check_finite};
-use prediction::{NU_STAGE, PredState, Predictor, StageReference, Weights, Workspace};
+pub use prediction::MAX_THRUSTERS;
+use prediction::{PredState, Predictor, StageReference, Weights, Workspace};
 
 /// The reference over the horizon: η_d, η̇_d, η̈_d at any time ahead
 /// (implemented by the trajectories of `hmauv-scenarios`).
@@ -53,47 +60,94 @@ pub trait ReferencePreview {
     fn reference_at(&self, t_s: f64) -> Reference;
 }
 
-/// The thruster configuration the NMPC predicts with, as data: B (τ = B u,
-/// u = [f₁ₐ f₁ᵦ f₂ₐ f₂ᵦ f₃ₐ f₃ᵦ]ᵀ, each pair in its thruster's tilt plane;
-/// for the HM-AUV [f₁ₓ f₁_z f₂ₓ f₂_z f₃_y f₃_z]ᵀ) and each thruster's
-/// limits and dynamics, in thruster order (right, left, tail).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The thruster configuration the NMPC predicts with, as data (this crate
+/// does not depend on `hmauv-alloc`; [`Nmpc::new`] checks it): B (τ = B u,
+/// Fossen 2021 Eq. 11.3) and each thruster's kind, limits and dynamics, in
+/// thruster order. u lists the force components thruster by thruster: one
+/// (f along d̂) for a fixed thruster, two (f cos α, f sin α in its tilt
+/// plane) for a tilting one; for the HM-AUV u = [f₁ₓ f₁_z f₂ₓ f₂_z f₃_y
+/// f₃_z]ᵀ.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ThrusterModel {
-    /// The configuration matrix B.
-    pub configuration: Matrix6<f64>,
-    /// Per thruster.
-    pub thrusters: [ThrusterLimits; 3],
+    /// The configuration matrix B, 6 × Σ components.
+    pub configuration: DMatrix<f64>,
+    /// Per thruster, 1..=[`MAX_THRUSTERS`] of them.
+    pub thrusters: Vec<ThrusterLimits>,
 }
 
-/// One thruster's limits and dynamics.
+/// How a thruster's force direction is set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ThrusterKind {
+    /// Fixed direction: one force component, no tilt.
+    Fixed,
+    /// Tilting about an axis: two force components, a servo.
+    Tilting {
+        /// Servo rate limit, rad/s (finite, > 0).
+        tilt_rate_max_rad_s: f64,
+    },
+}
+
+/// One thruster's kind, limits and dynamics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThrusterLimits {
     /// Reverse limit, N (≤ 0).
     pub thrust_min_n: f64,
     /// Forward limit, N (> 0).
     pub thrust_max_n: f64,
-    /// Servo rate limit, rad/s (finite, > 0).
-    pub tilt_rate_max_rad_s: f64,
     /// Thrust lag T, s (≥ 0).
     pub thrust_time_constant_s: f64,
+    /// Fixed or tilting (with its servo's rate limit).
+    pub kind: ThrusterKind,
 }
 
-/// Thrusts and tilts now (the actuators' states).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ThrusterState {
+impl ThrusterLimits {
+    /// Force components: 1 (fixed) or 2 (tilting).
+    pub fn components(&self) -> usize {
+        match self.kind {
+            ThrusterKind::Fixed => 1,
+            ThrusterKind::Tilting { .. } => 2,
+        }
+    }
+}
+
+/// Thrusts and tilts now (the actuators' states), one entry per thruster
+/// in thruster order; a fixed thruster's tilt is not read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThrusterState<'a> {
     /// Signed thrust, N.
-    pub thrust_n: [f64; 3],
+    pub thrust_n: &'a [f64],
     /// Tilt, rad.
-    pub tilt_rad: [f64; 3],
+    pub tilt_rad: &'a [f64],
 }
 
-/// Commands for one control period.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Commands for one control period, one per thruster in thruster order
+/// (fixed capacity: no heap allocation per period).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThrusterCommand {
-    /// Signed thrust command, N, within the limits.
-    pub thrust_n: [f64; 3],
-    /// Tilt command, rad, in (−π, π], within ω_max T_c of the tilt now.
-    pub tilt_rad: [f64; 3],
+    len: usize,
+    thrust_n: [f64; MAX_THRUSTERS],
+    tilt_rad: [f64; MAX_THRUSTERS],
+}
+
+impl ThrusterCommand {
+    /// Signed thrust commands, N, within the limits.
+    pub fn thrust_n(&self) -> &[f64] {
+        &self.thrust_n[..self.len]
+    }
+
+    /// Tilt commands, rad, in (−π, π], within ω_max T_c of the tilt now; 0
+    /// for a fixed thruster.
+    pub fn tilt_rad(&self) -> &[f64] {
+        &self.tilt_rad[..self.len]
+    }
+
+    /// The commands as the state of thrusters that follow them exactly.
+    pub fn as_state(&self) -> ThrusterState<'_> {
+        ThrusterState {
+            thrust_n: self.thrust_n(),
+            tilt_rad: self.tilt_rad(),
+        }
+    }
 }
 
 /// The NMPC's settings.
@@ -155,6 +209,18 @@ pub enum NmpcError {
     /// The vehicle or thrusters are of a kind the prediction does not cover.
     #[error("nmpc: {0}")]
     Unsupported(&'static str),
+    /// The thruster description does not hold together (count, B's shape).
+    #[error("nmpc: thrusters: {0}")]
+    Thrusters(String),
+    /// One thruster is of a kind the prediction does not cover (`field`
+    /// names it where it was described, e.g. a vehicle file's table).
+    #[error("nmpc: {field}: {message}")]
+    Thruster {
+        /// The thruster's field.
+        field: String,
+        /// Why.
+        message: &'static str,
+    },
 }
 
 fn config_error(field: &'static str, message: String) -> NmpcError {
@@ -199,7 +265,7 @@ pub struct Nmpc {
     lower: Vec<f64>,
     upper: Vec<f64>,
     /// The last thrust command, N.
-    last_thrust_cmd_n: [f64; 3],
+    last_thrust_cmd_n: [f64; MAX_THRUSTERS],
     log: SolveLog,
 }
 
@@ -216,8 +282,12 @@ impl Clone for Nmpc {
     /// A copy in the freshly built state (the solver's cache is not
     /// copyable; a clone starts cold, as after [`Nmpc::reset`]).
     fn clone(&self) -> Self {
-        Self::new(self.predictor.vehicle.clone(), self.model, self.config)
-            .expect("a built NMPC's settings are valid")
+        Self::new(
+            self.predictor.vehicle.clone(),
+            self.model.clone(),
+            self.config,
+        )
+        .expect("a built NMPC's settings are valid")
     }
 }
 
@@ -287,6 +357,19 @@ impl Nmpc {
                 "the prediction needs the skew-symmetric Coriolis model (simulation.coriolis = \"skew_symmetric\")",
             ));
         }
+        let m = model.thrusters.len();
+        if !(1..=MAX_THRUSTERS).contains(&m) {
+            return Err(NmpcError::Thrusters(format!(
+                "{m} thrusters; 1 to {MAX_THRUSTERS} are supported"
+            )));
+        }
+        let components: usize = model.thrusters.iter().map(ThrusterLimits::components).sum();
+        let (rows, cols) = model.configuration.shape();
+        if rows != 6 || cols != components {
+            return Err(NmpcError::Thrusters(format!(
+                "the configuration matrix is {rows}×{cols}, the thrusters have {components} force components (6×{components} expected)"
+            )));
+        }
         for t in &model.thrusters {
             let limits_ok = t.thrust_max_n.is_finite()
                 && t.thrust_max_n > 0.0
@@ -297,7 +380,11 @@ impl Nmpc {
                     "thrust limits must be finite, thrust_max_n > 0 >= thrust_min_n",
                 ));
             }
-            if !(t.tilt_rate_max_rad_s.is_finite() && t.tilt_rate_max_rad_s > 0.0) {
+            if let ThrusterKind::Tilting {
+                tilt_rate_max_rad_s,
+            } = t.kind
+                && !(tilt_rate_max_rad_s.is_finite() && tilt_rate_max_rad_s > 0.0)
+            {
                 return Err(NmpcError::Unsupported(
                     "the tilt-rate limit must be finite and > 0 (an ideal servo is not a rate to plan)",
                 ));
@@ -327,26 +414,20 @@ impl Nmpc {
             terminal_factor: c.terminal_factor,
         };
         let predictor = Predictor::new(
-            vehicle,
-            model.configuration,
-            stages,
-            c.stage_s,
-            c.substeps,
-            model.thrusters.map(|t| t.thrust_time_constant_s),
-            model.thrusters.map(|t| (t.thrust_min_n, t.thrust_max_n)),
-            scale,
-            model.thrusters.map(|t| t.tilt_rate_max_rad_s),
-            weights,
+            vehicle, &model, stages, c.stage_s, c.substeps, scale, weights,
         );
         let n = predictor.n_vars();
+        let nu = predictor.nu_stage;
         let mut lower = vec![0.0; n];
         let mut upper = vec![0.0; n];
         for k in 0..stages {
             for (i, t) in model.thrusters.iter().enumerate() {
-                lower[k * NU_STAGE + i] = t.thrust_min_n / scale;
-                upper[k * NU_STAGE + i] = t.thrust_max_n / scale;
-                lower[k * NU_STAGE + 3 + i] = -1.0;
-                upper[k * NU_STAGE + 3 + i] = 1.0;
+                lower[k * nu + i] = t.thrust_min_n / scale;
+                upper[k * nu + i] = t.thrust_max_n / scale;
+                if let Some(s) = predictor.tilt_slot[i] {
+                    lower[k * nu + s] = -1.0;
+                    upper[k * nu + s] = 1.0;
+                }
             }
         }
         Ok(Self {
@@ -359,7 +440,7 @@ impl Nmpc {
             z_shift: vec![0.0; n],
             lower,
             upper,
-            last_thrust_cmd_n: [0.0; 3],
+            last_thrust_cmd_n: [0.0; MAX_THRUSTERS],
             log: SolveLog::default(),
             predictor,
         })
@@ -385,13 +466,24 @@ impl Nmpc {
         self.predictor.stages
     }
 
+    /// Decision variables per stage: every thruster's thrust command, then
+    /// every tilting thruster's tilt rate.
+    pub fn vars_per_stage(&self) -> usize {
+        self.predictor.nu_stage
+    }
+
+    /// The number of thrusters, m.
+    pub fn thrusters(&self) -> usize {
+        self.predictor.thrusters
+    }
+
     /// The solve statistics so far.
     pub fn solve_log(&self) -> &SolveLog {
         &self.log
     }
 
-    /// The current plan, scaled: per stage, thrust commands / f_s and tilt
-    /// rates / ω_max.
+    /// The current plan, scaled: per stage, thrust commands / f_s, then the
+    /// tilting thrusters' tilt rates / ω_max.
     pub fn plan_scaled(&self) -> &[f64] {
         &self.z
     }
@@ -425,7 +517,7 @@ impl Nmpc {
         self.predictor.disturbance = Vector6::zeros();
         self.z.iter_mut().for_each(|v| *v = 0.0);
         self.planned = false;
-        self.last_thrust_cmd_n = [0.0; 3];
+        self.last_thrust_cmd_n = [0.0; MAX_THRUSTERS];
         self.log = SolveLog::default();
     }
 
@@ -459,26 +551,41 @@ impl Nmpc {
     /// Sets up the problem of time `t_s`: the initial state from the
     /// measurement and the thrusters, the references at the end of each
     /// stage from `preview` (angles shifted by whole turns so that the
-    /// error now is within (−π, π]).
+    /// error now is within (−π, π]). `thrusters` has one entry per thruster
+    /// (refused otherwise); a fixed thruster's tilt is taken as 0.
     pub fn set_problem(
         &mut self,
         t_s: f64,
         preview: &dyn ReferencePreview,
         measured: &Measurement,
-        thrusters: &ThrusterState,
+        thrusters: &ThrusterState<'_>,
     ) -> Result<(), ControlError> {
+        let m = self.predictor.thrusters;
+        for got in [thrusters.thrust_n.len(), thrusters.tilt_rad.len()] {
+            if got != m {
+                return Err(ControlError::ThrusterCount {
+                    t_s,
+                    expected: m,
+                    got,
+                });
+            }
+        }
         let ws = self
             .ws
             .get_mut()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         ws.invalidate();
         let eta = measured.eta().0;
-        ws.x0 = PredState {
-            eta,
-            nu: measured.nu().0,
-            thrust_n: thrusters.thrust_n,
-            tilt_rad: thrusters.tilt_rad,
-        };
+        let mut x0 = PredState::zeros();
+        x0.eta = eta;
+        x0.nu = measured.nu().0;
+        for i in 0..m {
+            x0.thrust_n[i] = thrusters.thrust_n[i];
+            if self.predictor.tilt_slot[i].is_some() {
+                x0.tilt_rad[i] = thrusters.tilt_rad[i];
+            }
+        }
+        ws.x0 = x0;
         ws.prev_thrust_cmd_n = self.last_thrust_cmd_n;
         let r0 = preview.reference_at(t_s);
         let mut turns = [0.0; 3];
@@ -514,25 +621,26 @@ impl Nmpc {
         dt_s: f64,
         preview: &dyn ReferencePreview,
         measured: &Measurement,
-        thrusters: &ThrusterState,
+        thrusters: &ThrusterState<'_>,
     ) -> Result<ThrusterCommand, ControlError> {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(ControlError::InvalidPeriod { t_s, dt_s });
         }
         check_finite(t_s, "eta", &measured.eta().0)?;
         check_finite(t_s, "nu", &measured.nu().0)?;
-        check_finite(
-            t_s,
-            "thrusters",
-            &Vector6::new(
-                thrusters.thrust_n[0],
-                thrusters.thrust_n[1],
-                thrusters.thrust_n[2],
-                thrusters.tilt_rad[0],
-                thrusters.tilt_rad[1],
-                thrusters.tilt_rad[2],
-            ),
-        )?;
+        for (quantity, v) in [
+            ("thrust_n", thrusters.thrust_n),
+            ("tilt_rad", thrusters.tilt_rad),
+        ] {
+            if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+                return Err(ControlError::NonFinite {
+                    t_s,
+                    quantity,
+                    index,
+                    value: v[index],
+                });
+            }
+        }
         self.set_problem(t_s, preview, measured, thrusters)?;
         self.warm_start(dt_s);
         let started = Instant::now();
@@ -551,13 +659,18 @@ impl Nmpc {
             self.log.not_converged += 1;
         }
         let p = &self.predictor;
-        let mut cmd = ThrusterCommand::default();
-        for i in 0..3 {
-            let lim = &self.model.thrusters[i];
+        let mut cmd = ThrusterCommand {
+            len: p.thrusters,
+            thrust_n: [0.0; MAX_THRUSTERS],
+            tilt_rad: [0.0; MAX_THRUSTERS],
+        };
+        for (i, lim) in self.model.thrusters.iter().enumerate() {
             cmd.thrust_n[i] =
                 (self.z[i] * p.thrust_scale_n).clamp(lim.thrust_min_n, lim.thrust_max_n);
-            let omega = self.z[3 + i].clamp(-1.0, 1.0) * p.rate_scale_rad_s[i];
-            cmd.tilt_rad[i] = wrap_angle(thrusters.tilt_rad[i] + omega * dt_s);
+            if let Some(s) = p.tilt_slot[i] {
+                let omega = self.z[s].clamp(-1.0, 1.0) * p.rate_scale_rad_s[i];
+                cmd.tilt_rad[i] = wrap_angle(thrusters.tilt_rad[i] + omega * dt_s);
+            }
         }
         self.last_thrust_cmd_n = cmd.thrust_n;
         Ok(cmd)
@@ -568,14 +681,15 @@ impl Nmpc {
     /// servos still.
     fn warm_start(&mut self, dt_s: f64) {
         let n = self.predictor.stages;
+        let nu = self.predictor.nu_stage;
         if self.planned {
             let beta = (dt_s / self.config.stage_s).min(1.0);
             for k in 0..n {
                 let next = (k + 1).min(n - 1);
-                for j in 0..NU_STAGE {
-                    let a = self.z[k * NU_STAGE + j];
-                    let b = self.z[next * NU_STAGE + j];
-                    self.z_shift[k * NU_STAGE + j] = a + beta * (b - a);
+                for j in 0..nu {
+                    let a = self.z[k * nu + j];
+                    let b = self.z[next * nu + j];
+                    self.z_shift[k * nu + j] = a + beta * (b - a);
                 }
             }
             std::mem::swap(&mut self.z, &mut self.z_shift);
@@ -586,9 +700,11 @@ impl Nmpc {
                 .unwrap_or_else(std::sync::PoisonError::into_inner)
                 .x0;
             for k in 0..n {
-                for i in 0..3 {
-                    self.z[k * NU_STAGE + i] = x0.thrust_n[i] / self.predictor.thrust_scale_n;
-                    self.z[k * NU_STAGE + 3 + i] = 0.0;
+                for i in 0..self.predictor.thrusters {
+                    self.z[k * nu + i] = x0.thrust_n[i] / self.predictor.thrust_scale_n;
+                    if let Some(s) = self.predictor.tilt_slot[i] {
+                        self.z[k * nu + s] = 0.0;
+                    }
                 }
             }
         }

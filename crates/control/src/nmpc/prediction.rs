@@ -2,10 +2,11 @@
 //! discrete adjoint).
 //!
 //! State x = (η, ν, f, α): the pose (NED position, zyx Euler angles), the
-//! body velocity, the three thrusts (N) and the three tilts (rad). Input
-//! per stage, per thruster: the thrust command f_cmd (N) and the tilt rate
-//! ω (rad/s). One integration step of length h (the stage split into
-//! `substeps`):
+//! body velocity, the m thrusts (N) and the tilts (rad) of the tilting
+//! thrusters (a fixed thruster has no tilt: its entry stays 0). Input per
+//! stage: each thruster's thrust command f_cmd (N), then each tilting
+//! thruster's tilt rate ω (rad/s). One integration step of length h (the
+//! stage split into `substeps`):
 //!
 //! ```text
 //! η⁺ = η + h J(η) ν                                   (explicit Euler)
@@ -14,8 +15,10 @@
 //! α⁺ = α + h ω                                         (servo at rate ω, exact)
 //! ```
 //!
-//! with u = [f₁cos α₁, f₁sin α₁, …] the force components in each
-//! thruster's tilt plane and B the configuration matrix. ν̇ is the model's
+//! with u the force components, thruster by thruster: (f cos α, f sin α)
+//! in a tilting thruster's tilt plane, f along a fixed thruster's
+//! direction, and B (6 × c, c = Σ components) the configuration matrix
+//! (Fossen 2021, Eq. 11.3: column [ê; r × ê] per component). ν̇ is the model's
 //! own [`Vehicle::acceleration`] (still water); its derivatives are written
 //! here from the same terms (C(ν)ν from p = Mν, D(ν)ν, g(η)) and are checked
 //! against finite differences (`val_gradient_matches_finite_differences`).
@@ -24,15 +27,28 @@
 //! ½ Σ q_η,i (η_i − η_d,i)² + ½ Σ q_ν,i (ν_i − ν_d,i)² (the last stage
 //! times `terminal_factor`), plus ½ r_f Σ (Δf_cmd / f_s)² (thrust command
 //! change between stages, the first against the previous command) and
-//! ½ r_ω Σ (ω / ω_max)². Decision variables are scaled: z_f = f_cmd / f_s
-//! with f_s = max(|f_min|, f_max), z_ω = ω / ω_max.
+//! ½ r_ω Σ (ω / ω_max)² over the tilting thrusters. Decision variables are
+//! scaled: z_f = f_cmd / f_s with f_s = max(|f_min|, f_max) over all
+//! thrusters, z_ω = ω / ω_max.
+//!
+//! Storage is fixed-capacity ([`MAX_THRUSTERS`] thrusters,
+//! [`MAX_COMPONENTS`] components): the rollout and the adjoint allocate
+//! nothing. Sums over B's columns run in column order j = 0, 1, …, c − 1,
+//! the order of nalgebra's static matrix–vector product, so that the
+//! three-thruster layout predicts the same bits as before the layout was
+//! generalised.
 
 use hmauv_model::frames::{EulerTrig, EulerZyx, rotation_from_trig, t_from_trig};
 use hmauv_model::{BodyVelocity, BodyWrench, Vehicle};
+
+use super::{ThrusterKind, ThrusterModel};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
-/// Decision variables per stage: 3 thrust commands, 3 tilt rates.
-pub const NU_STAGE: usize = 6;
+/// The most thrusters the NMPC plans for.
+pub const MAX_THRUSTERS: usize = 16;
+
+/// The most force components (columns of B): every thruster tilting.
+pub const MAX_COMPONENTS: usize = 2 * MAX_THRUSTERS;
 
 /// One predicted state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,10 +57,11 @@ pub struct PredState {
     pub eta: Vector6<f64>,
     /// ν, m/s and rad/s.
     pub nu: Vector6<f64>,
-    /// Thrusts, N.
-    pub thrust_n: [f64; 3],
-    /// Tilts, rad (not wrapped).
-    pub tilt_rad: [f64; 3],
+    /// Thrusts, N, in thruster order (entries past the layout's m are 0).
+    pub thrust_n: [f64; MAX_THRUSTERS],
+    /// Tilts, rad (not wrapped), in thruster order; 0 for a fixed thruster
+    /// and past the layout's m.
+    pub tilt_rad: [f64; MAX_THRUSTERS],
 }
 
 impl PredState {
@@ -53,8 +70,8 @@ impl PredState {
         Self {
             eta: Vector6::zeros(),
             nu: Vector6::zeros(),
-            thrust_n: [0.0; 3],
-            tilt_rad: [0.0; 3],
+            thrust_n: [0.0; MAX_THRUSTERS],
+            tilt_rad: [0.0; MAX_THRUSTERS],
         }
     }
 }
@@ -64,8 +81,8 @@ impl PredState {
 struct Adjoint {
     eta: Vector6<f64>,
     nu: Vector6<f64>,
-    thrust: [f64; 3],
-    tilt: [f64; 3],
+    thrust: [f64; MAX_THRUSTERS],
+    tilt: [f64; MAX_THRUSTERS],
 }
 
 impl Adjoint {
@@ -73,8 +90,8 @@ impl Adjoint {
         Self {
             eta: Vector6::zeros(),
             nu: Vector6::zeros(),
-            thrust: [0.0; 3],
-            tilt: [0.0; 3],
+            thrust: [0.0; MAX_THRUSTERS],
+            tilt: [0.0; MAX_THRUSTERS],
         }
     }
 }
@@ -108,8 +125,19 @@ pub struct Weights {
 #[derive(Debug, Clone)]
 pub struct Predictor {
     pub(crate) vehicle: Vehicle,
-    /// B.
-    pub(crate) b: Matrix6<f64>,
+    /// B's columns (the first `components`), each [ê; r × ê].
+    b_cols: [[f64; 6]; MAX_COMPONENTS],
+    components: usize,
+    /// m: the number of thrusters.
+    pub(crate) thrusters: usize,
+    /// Each thruster's first column of B.
+    offset: [usize; MAX_THRUSTERS],
+    /// Each thruster's tilt-rate slot in a stage's decision variables
+    /// (after the m thrust commands), `None` for a fixed thruster.
+    pub(crate) tilt_slot: [Option<usize>; MAX_THRUSTERS],
+    /// Decision variables per stage: m thrust commands, then one tilt rate
+    /// per tilting thruster.
+    pub(crate) nu_stage: usize,
     /// M (for the Coriolis derivative), M⁻¹.
     m: Matrix6<f64>,
     m_inv: Matrix6<f64>,
@@ -121,13 +149,13 @@ pub struct Predictor {
     /// Integration step h, s.
     pub(crate) h_s: f64,
     /// e^{−h/T_i}.
-    decay: [f64; 3],
+    decay: [f64; MAX_THRUSTERS],
     /// f_s, N.
     pub(crate) thrust_scale_n: f64,
     /// Bounds of the scaled thrust commands, [f_min, f_max] / f_s.
-    pub(crate) thrust_bounds: [(f64, f64); 3],
-    /// ω_max, rad/s.
-    pub(crate) rate_scale_rad_s: [f64; 3],
+    pub(crate) thrust_bounds: [(f64, f64); MAX_THRUSTERS],
+    /// ω_max, rad/s, per thruster (0 for a fixed thruster).
+    pub(crate) rate_scale_rad_s: [f64; MAX_THRUSTERS],
     pub(crate) weights: Weights,
     /// d̂, body frame, N and N·m: a disturbance wrench held over the horizon
     /// (from a disturbance observer; zero without one). Constant, so it
@@ -143,8 +171,8 @@ pub struct Workspace {
     pub x0: PredState,
     /// One per stage end.
     pub refs: Vec<StageReference>,
-    /// The thrust command before the horizon, N.
-    pub prev_thrust_cmd_n: [f64; 3],
+    /// The thrust command before the horizon, N, in thruster order.
+    pub prev_thrust_cmd_n: [f64; MAX_THRUSTERS],
     xs: Vec<PredState>,
     /// The trigonometry and matrices of each step's start state (for the
     /// adjoint).
@@ -167,7 +195,7 @@ impl Workspace {
                 };
                 stages
             ],
-            prev_thrust_cmd_n: [0.0; 3],
+            prev_thrust_cmd_n: [0.0; MAX_THRUSTERS],
             xs: vec![PredState::zeros(); stages * substeps + 1],
             locals: Vec::with_capacity(stages * substeps),
             rolled: None,
@@ -219,40 +247,74 @@ struct Local {
     trig: EulerTrig,
     r: Matrix3<f64>,
     t: Matrix3<f64>,
-    /// (cos α_i, sin α_i).
-    dir: [(f64, f64); 3],
+    /// (cos α_i, sin α_i) of each tilting thruster ((1, 0) for a fixed one).
+    dir: [(f64, f64); MAX_THRUSTERS],
 }
 
 impl Predictor {
-    /// `stage_s` split into `substeps` integration steps; the thrusters'
-    /// time constants (s), the scales f_s (N) and ω_max (rad/s).
+    /// `stage_s` split into `substeps` integration steps; the thrusters
+    /// (`model`, validated by [`super::Nmpc::new`]: 1..=[`MAX_THRUSTERS`]
+    /// of them, B 6 × Σ components, finite) and the thrust scale f_s (N).
     pub(crate) fn new(
         vehicle: Vehicle,
-        b: Matrix6<f64>,
+        model: &ThrusterModel,
         stages: usize,
         stage_s: f64,
         substeps: usize,
-        time_constant_s: [f64; 3],
-        thrust_limits_n: [(f64, f64); 3],
         thrust_scale_n: f64,
-        rate_scale_rad_s: [f64; 3],
         weights: Weights,
     ) -> Self {
         let h_s = stage_s / substeps as f64;
         let hs = vehicle.hydrostatic();
+        let m = model.thrusters.len();
+        let mut offset = [0; MAX_THRUSTERS];
+        let mut tilt_slot = [None; MAX_THRUSTERS];
+        let mut decay = [0.0; MAX_THRUSTERS];
+        let mut thrust_bounds = [(0.0, 0.0); MAX_THRUSTERS];
+        let mut rate_scale_rad_s = [0.0; MAX_THRUSTERS];
+        let mut components = 0;
+        let mut tilting = 0;
+        for (i, t) in model.thrusters.iter().enumerate() {
+            offset[i] = components;
+            components += t.components();
+            if let ThrusterKind::Tilting {
+                tilt_rate_max_rad_s,
+            } = t.kind
+            {
+                tilt_slot[i] = Some(m + tilting);
+                tilting += 1;
+                rate_scale_rad_s[i] = tilt_rate_max_rad_s;
+            }
+            let tc = t.thrust_time_constant_s;
+            decay[i] = if tc > 0.0 { (-h_s / tc).exp() } else { 0.0 };
+            thrust_bounds[i] = (
+                t.thrust_min_n / thrust_scale_n,
+                t.thrust_max_n / thrust_scale_n,
+            );
+        }
+        let mut b_cols = [[0.0; 6]; MAX_COMPONENTS];
+        for (j, col) in b_cols.iter_mut().enumerate().take(components) {
+            for (r, v) in col.iter_mut().enumerate() {
+                *v = model.configuration[(r, j)];
+            }
+        }
         Self {
             m: *vehicle.mass_matrix(),
             m_inv: *vehicle.mass_matrix_inverse(),
             w_minus_b: hs.weight_n - hs.buoyancy_n,
             lever: hs.cg_m.xyz * hs.weight_n - hs.cb_m.xyz * hs.buoyancy_n,
             vehicle,
-            b,
+            b_cols,
+            components,
+            thrusters: m,
+            offset,
+            tilt_slot,
+            nu_stage: m + tilting,
             stages,
             substeps,
             h_s,
-            decay: time_constant_s.map(|t| if t > 0.0 { (-h_s / t).exp() } else { 0.0 }),
-            thrust_bounds: thrust_limits_n
-                .map(|(lo, hi)| (lo / thrust_scale_n, hi / thrust_scale_n)),
+            decay,
+            thrust_bounds,
             thrust_scale_n,
             rate_scale_rad_s,
             weights,
@@ -260,9 +322,9 @@ impl Predictor {
         }
     }
 
-    /// Decision variables in all: 6 per stage.
+    /// Decision variables in all: [`Predictor::nu_stage`] per stage.
     pub fn n_vars(&self) -> usize {
-        self.stages * NU_STAGE
+        self.stages * self.nu_stage
     }
 
     fn local(&self, x: &PredState) -> Result<Local, &'static str> {
@@ -273,21 +335,40 @@ impl Predictor {
             Ok(t) => t,
             Err(_) => guarded_t(&trig),
         };
-        let dir = x.tilt_rad.map(|a| {
-            let (s, c) = a.sin_cos();
-            (c, s)
-        });
+        let mut dir = [(1.0, 0.0); MAX_THRUSTERS];
+        for (i, d) in dir.iter_mut().enumerate().take(self.thrusters) {
+            if self.tilt_slot[i].is_some() {
+                let (s, c) = x.tilt_rad[i].sin_cos();
+                *d = (c, s);
+            }
+        }
         Ok(Local { trig, r, t, dir })
     }
 
-    /// τ = B u(f, α).
+    /// τ = B u(f, α) (Fossen 2021, Eq. 11.3), summed over B's columns in
+    /// order (module docs).
     fn wrench(&self, x: &PredState, l: &Local) -> Vector6<f64> {
-        let mut u = Vector6::zeros();
-        for i in 0..3 {
-            u[2 * i] = x.thrust_n[i] * l.dir[i].0;
-            u[2 * i + 1] = x.thrust_n[i] * l.dir[i].1;
+        let mut u = [0.0; MAX_COMPONENTS];
+        for i in 0..self.thrusters {
+            let o = self.offset[i];
+            if self.tilt_slot[i].is_some() {
+                u[o] = x.thrust_n[i] * l.dir[i].0;
+                u[o + 1] = x.thrust_n[i] * l.dir[i].1;
+            } else {
+                u[o] = x.thrust_n[i];
+            }
         }
-        self.b * u
+        let mut tau = Vector6::zeros();
+        let b0 = &self.b_cols[0];
+        for r in 0..6 {
+            tau[r] = b0[r] * u[0];
+        }
+        for (col, uj) in self.b_cols[1..self.components].iter().zip(&u[1..]) {
+            for r in 0..6 {
+                tau[r] += col[r] * uj;
+            }
+        }
+        tau
     }
 
     /// The stage's physical inputs from the scaled decision variables,
@@ -295,33 +376,32 @@ impl Predictor {
     /// trial points off the box (PANOC's quasi-Newton steps are not
     /// projected) are predicted as the actuators would act on them, so
     /// that the prediction stays bounded.
-    fn inputs(&self, z: &[f64]) -> ([f64; 3], [f64; 3]) {
-        (
-            std::array::from_fn(|i| {
-                z[i].clamp(self.thrust_bounds[i].0, self.thrust_bounds[i].1) * self.thrust_scale_n
-            }),
-            std::array::from_fn(|i| z[3 + i].clamp(-1.0, 1.0) * self.rate_scale_rad_s[i]),
-        )
+    /// Returns f_cmd and ω per thruster (ω = 0 for a fixed thruster).
+    fn inputs(&self, z: &[f64]) -> ([f64; MAX_THRUSTERS], [f64; MAX_THRUSTERS]) {
+        let mut f_cmd = [0.0; MAX_THRUSTERS];
+        let mut omega = [0.0; MAX_THRUSTERS];
+        for i in 0..self.thrusters {
+            f_cmd[i] =
+                z[i].clamp(self.thrust_bounds[i].0, self.thrust_bounds[i].1) * self.thrust_scale_n;
+            if let Some(s) = self.tilt_slot[i] {
+                omega[i] = z[s].clamp(-1.0, 1.0) * self.rate_scale_rad_s[i];
+            }
+        }
+        (f_cmd, omega)
     }
 
-    /// d(saturated z)/dz: 1 inside the box, 0 outside.
-    fn inside(&self, z: &[f64]) -> [f64; NU_STAGE] {
-        std::array::from_fn(|j| {
-            let (lo, hi) = if j < 3 {
-                self.thrust_bounds[j]
-            } else {
-                (-1.0, 1.0)
-            };
-            if z[j] >= lo && z[j] <= hi { 1.0 } else { 0.0 }
-        })
+    /// d(saturated z_j)/dz_j: 1 inside the box, 0 outside.
+    fn inside(z: f64, (lo, hi): (f64, f64)) -> f64 {
+        if z >= lo && z <= hi { 1.0 } else { 0.0 }
     }
 
     /// One integration step (module docs).
+    /// `f_cmd` and `omega` per thruster (a fixed thruster's ω is not read).
     pub fn step(
         &self,
         x: &PredState,
-        f_cmd: &[f64; 3],
-        omega: &[f64; 3],
+        f_cmd: &[f64; MAX_THRUSTERS],
+        omega: &[f64; MAX_THRUSTERS],
     ) -> Result<PredState, &'static str> {
         Ok(self.step_local(x, f_cmd, omega)?.0)
     }
@@ -330,8 +410,8 @@ impl Predictor {
     fn step_local(
         &self,
         x: &PredState,
-        f_cmd: &[f64; 3],
-        omega: &[f64; 3],
+        f_cmd: &[f64; MAX_THRUSTERS],
+        omega: &[f64; MAX_THRUSTERS],
     ) -> Result<(PredState, Local), &'static str> {
         let l = self.local(x)?;
         let h = self.h_s;
@@ -348,8 +428,12 @@ impl Predictor {
         for i in 0..3 {
             out.eta[i] += h * pos_dot[i];
             out.eta[3 + i] += h * att_dot[i];
+        }
+        for i in 0..self.thrusters {
             out.thrust_n[i] = f_cmd[i] + (x.thrust_n[i] - f_cmd[i]) * self.decay[i];
-            out.tilt_rad[i] += h * omega[i];
+            if self.tilt_slot[i].is_some() {
+                out.tilt_rad[i] += h * omega[i];
+            }
         }
         out.nu += h * nu_dot;
         Ok((out, l))
@@ -365,7 +449,7 @@ impl Predictor {
         ws.xs[0] = ws.x0;
         ws.locals.clear();
         for k in 0..self.stages {
-            let (f_cmd, omega) = self.inputs(&z[k * NU_STAGE..(k + 1) * NU_STAGE]);
+            let (f_cmd, omega) = self.inputs(&z[k * self.nu_stage..(k + 1) * self.nu_stage]);
             for j in 0..self.substeps {
                 let idx = k * self.substeps + j;
                 let (x, l) = self.step_local(&ws.xs[idx], &f_cmd, &omega)?;
@@ -409,17 +493,20 @@ impl Predictor {
                 * (wt.eta.component_mul(&e_eta).dot(&e_eta)
                     + wt.nu.component_mul(&e_nu).dot(&e_nu));
         }
-        let prev = ws.prev_thrust_cmd_n.map(|f| f / self.thrust_scale_n);
+        let nu = self.nu_stage;
         for k in 0..self.stages {
-            let zk = &z[k * NU_STAGE..(k + 1) * NU_STAGE];
-            for i in 0..3 {
+            let zk = &z[k * nu..(k + 1) * nu];
+            for i in 0..self.thrusters {
                 let before = if k == 0 {
-                    prev[i]
+                    ws.prev_thrust_cmd_n[i] / self.thrust_scale_n
                 } else {
-                    z[(k - 1) * NU_STAGE + i]
+                    z[(k - 1) * nu + i]
                 };
                 let d = zk[i] - before;
-                j += 0.5 * wt.thrust_rate * d * d + 0.5 * wt.tilt_rate * zk[3 + i] * zk[3 + i];
+                j += match self.tilt_slot[i] {
+                    Some(s) => 0.5 * wt.thrust_rate * d * d + 0.5 * wt.tilt_rate * zk[s] * zk[s],
+                    None => 0.5 * wt.thrust_rate * d * d,
+                };
             }
         }
         j
@@ -438,20 +525,22 @@ impl Predictor {
         grad.iter_mut().for_each(|g| *g = 0.0);
         let wt = &self.weights;
         // Input terms.
-        let prev = ws.prev_thrust_cmd_n.map(|f| f / self.thrust_scale_n);
+        let nu = self.nu_stage;
         for k in 0..self.stages {
-            for i in 0..3 {
+            for i in 0..self.thrusters {
                 let before = if k == 0 {
-                    prev[i]
+                    ws.prev_thrust_cmd_n[i] / self.thrust_scale_n
                 } else {
-                    z[(k - 1) * NU_STAGE + i]
+                    z[(k - 1) * nu + i]
                 };
-                let d = z[k * NU_STAGE + i] - before;
-                grad[k * NU_STAGE + i] += wt.thrust_rate * d;
+                let d = z[k * nu + i] - before;
+                grad[k * nu + i] += wt.thrust_rate * d;
                 if k > 0 {
-                    grad[(k - 1) * NU_STAGE + i] -= wt.thrust_rate * d;
+                    grad[(k - 1) * nu + i] -= wt.thrust_rate * d;
                 }
-                grad[k * NU_STAGE + 3 + i] += wt.tilt_rate * z[k * NU_STAGE + 3 + i];
+                if let Some(s) = self.tilt_slot[i] {
+                    grad[k * nu + s] += wt.tilt_rate * z[k * nu + s];
+                }
             }
         }
         // The adjoint of the dynamics.
@@ -463,16 +552,19 @@ impl Predictor {
             let s = self.stage_factor(k);
             lam.eta += s * wt.eta.component_mul(&(x.eta - r.eta_d));
             lam.nu += s * wt.nu.component_mul(&(x.nu - r.nu_d));
-            let mut g_f = [0.0; 3];
-            let mut g_w = [0.0; 3];
+            let mut g_f = [0.0; MAX_THRUSTERS];
+            let mut g_w = [0.0; MAX_THRUSTERS];
             for j in (0..self.substeps).rev() {
                 let idx = k * self.substeps + j;
                 lam = self.adjoint_step(&ws.xs[idx], &ws.locals[idx], &lam, &mut g_f, &mut g_w);
             }
-            let inside = self.inside(&z[k * NU_STAGE..(k + 1) * NU_STAGE]);
-            for i in 0..3 {
-                grad[k * NU_STAGE + i] += inside[i] * g_f[i] * self.thrust_scale_n;
-                grad[k * NU_STAGE + 3 + i] += inside[3 + i] * g_w[i] * self.rate_scale_rad_s[i];
+            for i in 0..self.thrusters {
+                let j = k * nu + i;
+                grad[j] += Self::inside(z[j], self.thrust_bounds[i]) * g_f[i] * self.thrust_scale_n;
+                if let Some(s) = self.tilt_slot[i] {
+                    let j = k * nu + s;
+                    grad[j] += Self::inside(z[j], (-1.0, 1.0)) * g_w[i] * self.rate_scale_rad_s[i];
+                }
             }
         }
         Ok(cost)
@@ -485,8 +577,8 @@ impl Predictor {
         x: &PredState,
         l: &Local,
         lp: &Adjoint,
-        g_f: &mut [f64; 3],
-        g_w: &mut [f64; 3],
+        g_f: &mut [f64; MAX_THRUSTERS],
+        g_w: &mut [f64; MAX_THRUSTERS],
     ) -> Adjoint {
         let h = self.h_s;
         let mut out = *lp;
@@ -562,18 +654,33 @@ impl Predictor {
         out.eta[3] += h * (self.w_minus_b * mu1.dot(&k_phi) + mu2.dot(&self.lever.cross(&k_phi)));
         out.eta[4] +=
             h * (self.w_minus_b * mu1.dot(&k_theta) + mu2.dot(&self.lever.cross(&k_theta)));
-        // Thrusters: τ = B u, u_i = f_i (cos α_i, sin α_i).
-        let sigma = self.b.transpose() * mu;
-        for i in 0..3 {
-            let (c, s) = l.dir[i];
-            let (sa, sb) = (sigma[2 * i], sigma[2 * i + 1]);
-            let d_f = h * (sa * c + sb * s);
-            let d_a = h * x.thrust_n[i] * (-sa * s + sb * c);
-            // f⁺ = f_cmd + (f − f_cmd) e, α⁺ = α + h ω.
+        // Thrusters: τ = B u, u_i = f_i (cos α_i, sin α_i) for a tilting
+        // thruster, u_i = f_i for a fixed one. σ = Bᵀ μ, each entry summed
+        // over the rows in order (as nalgebra's Bᵀ μ).
+        let mut sigma = [0.0; MAX_COMPONENTS];
+        for (sj, col) in sigma.iter_mut().zip(&self.b_cols[..self.components]) {
+            let mut acc = col[0] * mu[0];
+            for r in 1..6 {
+                acc += col[r] * mu[r];
+            }
+            *sj = acc;
+        }
+        for i in 0..self.thrusters {
+            let o = self.offset[i];
+            // f⁺ = f_cmd + (f − f_cmd) e.
             g_f[i] += (1.0 - self.decay[i]) * lp.thrust[i];
-            g_w[i] += h * lp.tilt[i];
-            out.thrust[i] = self.decay[i] * lp.thrust[i] + d_f;
-            out.tilt[i] = lp.tilt[i] + d_a;
+            if self.tilt_slot[i].is_some() {
+                let (c, s) = l.dir[i];
+                let (sa, sb) = (sigma[o], sigma[o + 1]);
+                let d_f = h * (sa * c + sb * s);
+                let d_a = h * x.thrust_n[i] * (-sa * s + sb * c);
+                // α⁺ = α + h ω.
+                g_w[i] += h * lp.tilt[i];
+                out.thrust[i] = self.decay[i] * lp.thrust[i] + d_f;
+                out.tilt[i] = lp.tilt[i] + d_a;
+            } else {
+                out.thrust[i] = self.decay[i] * lp.thrust[i] + h * sigma[o];
+            }
         }
         out
     }
