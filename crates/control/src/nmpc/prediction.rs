@@ -197,7 +197,7 @@ impl Workspace {
             ],
             prev_thrust_cmd_n: [0.0; MAX_THRUSTERS],
             xs: vec![PredState::zeros(); stages * substeps + 1],
-            locals: Vec::with_capacity(stages * substeps),
+            locals: vec![Local::zeros(); stages * substeps],
             rolled: None,
         }
     }
@@ -249,6 +249,17 @@ struct Local {
     t: Matrix3<f64>,
     /// (cos α_i, sin α_i) of each tilting thruster ((1, 0) for a fixed one).
     dir: [(f64, f64); MAX_THRUSTERS],
+}
+
+impl Local {
+    fn zeros() -> Self {
+        Self {
+            trig: EulerTrig::new(&EulerZyx::new(0.0, 0.0, 0.0)),
+            r: Matrix3::identity(),
+            t: Matrix3::identity(),
+            dir: [(1.0, 0.0); MAX_THRUSTERS],
+        }
+    }
 }
 
 impl Predictor {
@@ -327,22 +338,22 @@ impl Predictor {
         self.stages * self.nu_stage
     }
 
-    fn local(&self, x: &PredState) -> Result<Local, &'static str> {
+    /// The [`Local`] of `x`, written into `l` (a fixed thruster's entry of
+    /// `l.dir` is left as it was: it is never read).
+    fn local_into(&self, x: &PredState, l: &mut Local) {
         let att = EulerZyx::new(x.eta[3], x.eta[4], x.eta[5]);
-        let trig = EulerTrig::new(&att);
-        let r = *rotation_from_trig(&trig).matrix();
-        let t = match t_from_trig(&trig, att.pitch_rad) {
+        l.trig = EulerTrig::new(&att);
+        l.r = *rotation_from_trig(&l.trig).matrix();
+        l.t = match t_from_trig(&l.trig, att.pitch_rad) {
             Ok(t) => t,
-            Err(_) => guarded_t(&trig),
+            Err(_) => guarded_t(&l.trig),
         };
-        let mut dir = [(1.0, 0.0); MAX_THRUSTERS];
-        for (i, d) in dir.iter_mut().enumerate().take(self.thrusters) {
+        for (i, d) in l.dir.iter_mut().enumerate().take(self.thrusters) {
             if self.tilt_slot[i].is_some() {
                 let (s, c) = x.tilt_rad[i].sin_cos();
                 *d = (c, s);
             }
         }
-        Ok(Local { trig, r, t, dir })
     }
 
     /// τ = B u(f, α) (Fossen 2021, Eq. 11.3), summed over B's columns in
@@ -372,11 +383,11 @@ impl Predictor {
     }
 
     /// The stage's physical inputs from the scaled decision variables,
-    /// saturated at the limits. Feasible plans pass unchanged; the solver's
-    /// trial points off the box (PANOC's quasi-Newton steps are not
-    /// projected) are predicted as the actuators would act on them, so
-    /// that the prediction stays bounded.
-    /// Returns f_cmd and ω per thruster (ω = 0 for a fixed thruster).
+    /// saturated at the limits: f_cmd and ω per thruster (ω = 0 for a
+    /// fixed thruster). Feasible plans pass unchanged; the solver's trial
+    /// points off the box (PANOC's quasi-Newton steps are not projected)
+    /// are predicted as the actuators would act on them, so that the
+    /// prediction stays bounded.
     fn inputs(&self, z: &[f64]) -> ([f64; MAX_THRUSTERS], [f64; MAX_THRUSTERS]) {
         let mut f_cmd = [0.0; MAX_THRUSTERS];
         let mut omega = [0.0; MAX_THRUSTERS];
@@ -395,25 +406,32 @@ impl Predictor {
         if z >= lo && z <= hi { 1.0 } else { 0.0 }
     }
 
-    /// One integration step (module docs).
-    /// `f_cmd` and `omega` per thruster (a fixed thruster's ω is not read).
+    /// One integration step (module docs), `f_cmd` and `omega` per
+    /// thruster (a fixed thruster's ω is not read).
     pub fn step(
         &self,
         x: &PredState,
         f_cmd: &[f64; MAX_THRUSTERS],
         omega: &[f64; MAX_THRUSTERS],
-    ) -> Result<PredState, &'static str> {
-        Ok(self.step_local(x, f_cmd, omega)?.0)
+    ) -> PredState {
+        let mut out = *x;
+        self.step_into(x, f_cmd, omega, &mut out, &mut Local::zeros());
+        out
     }
 
-    /// [`Predictor::step`] and the start state's [`Local`].
-    fn step_local(
+    /// [`Predictor::step`] from `x` into `out`, whose thrusts and tilts
+    /// past the layout's m (zero) are left as they are, and the start
+    /// state's [`Local`] into `l`. In place: the rollout copies no states.
+    fn step_into(
         &self,
         x: &PredState,
         f_cmd: &[f64; MAX_THRUSTERS],
         omega: &[f64; MAX_THRUSTERS],
-    ) -> Result<(PredState, Local), &'static str> {
-        let l = self.local(x)?;
+        out: &mut PredState,
+        l: &mut Local,
+    ) {
+        self.local_into(x, l);
+        let l = &*l;
         let h = self.h_s;
         let v = x.nu.fixed_rows::<3>(0);
         let w = x.nu.fixed_rows::<3>(3);
@@ -424,19 +442,20 @@ impl Predictor {
         let nu_dot = self
             .vehicle
             .acceleration(&BodyVelocity(x.nu), &rot, &BodyWrench(tau), None);
-        let mut out = *x;
+        out.eta = x.eta;
         for i in 0..3 {
             out.eta[i] += h * pos_dot[i];
             out.eta[3 + i] += h * att_dot[i];
         }
         for i in 0..self.thrusters {
             out.thrust_n[i] = f_cmd[i] + (x.thrust_n[i] - f_cmd[i]) * self.decay[i];
-            if self.tilt_slot[i].is_some() {
-                out.tilt_rad[i] += h * omega[i];
-            }
+            out.tilt_rad[i] = if self.tilt_slot[i].is_some() {
+                x.tilt_rad[i] + h * omega[i]
+            } else {
+                x.tilt_rad[i]
+            };
         }
-        out.nu += h * nu_dot;
-        Ok((out, l))
+        out.nu = x.nu + h * nu_dot;
     }
 
     /// Rolls out the horizon from `ws.x0` under `z` into `ws.xs` (nothing
@@ -447,14 +466,12 @@ impl Predictor {
         }
         ws.rolled = None;
         ws.xs[0] = ws.x0;
-        ws.locals.clear();
         for k in 0..self.stages {
             let (f_cmd, omega) = self.inputs(&z[k * self.nu_stage..(k + 1) * self.nu_stage]);
             for j in 0..self.substeps {
                 let idx = k * self.substeps + j;
-                let (x, l) = self.step_local(&ws.xs[idx], &f_cmd, &omega)?;
-                ws.xs[idx + 1] = x;
-                ws.locals.push(l);
+                let (done, next) = ws.xs.split_at_mut(idx + 1);
+                self.step_into(&done[idx], &f_cmd, &omega, &mut next[0], &mut ws.locals[idx]);
             }
         }
         match &mut ws.rolled {
@@ -556,7 +573,7 @@ impl Predictor {
             let mut g_w = [0.0; MAX_THRUSTERS];
             for j in (0..self.substeps).rev() {
                 let idx = k * self.substeps + j;
-                lam = self.adjoint_step(&ws.xs[idx], &ws.locals[idx], &lam, &mut g_f, &mut g_w);
+                self.adjoint_step(&ws.xs[idx], &ws.locals[idx], &mut lam, &mut g_f, &mut g_w);
             }
             for i in 0..self.thrusters {
                 let j = k * nu + i;
@@ -570,22 +587,27 @@ impl Predictor {
         Ok(cost)
     }
 
-    /// λ of x from λ⁺ of the step's result; adds ∂J/∂f_cmd and ∂J/∂ω
-    /// (physical units) of the step into `g_f`, `g_w`.
+    /// λ of x from λ⁺ of the step's result, in place (`lam` holds λ⁺ on
+    /// entry, λ on return); adds ∂J/∂f_cmd and ∂J/∂ω (physical units) of
+    /// the step into `g_f`, `g_w`.
     fn adjoint_step(
         &self,
         x: &PredState,
         l: &Local,
-        lp: &Adjoint,
+        lam: &mut Adjoint,
         g_f: &mut [f64; MAX_THRUSTERS],
         g_w: &mut [f64; MAX_THRUSTERS],
-    ) -> Adjoint {
+    ) {
         let h = self.h_s;
-        let mut out = *lp;
+        // λ⁺'s η and ν are read after λ's begin to change; the thrusts and
+        // tilts are updated entry by entry from their own λ⁺.
+        let lp_eta = lam.eta;
+        let lp_nu = lam.nu;
+        let out = lam;
         let v = Vector3::new(x.nu[0], x.nu[1], x.nu[2]);
         let w = Vector3::new(x.nu[3], x.nu[4], x.nu[5]);
-        let lam_p = Vector3::new(lp.eta[0], lp.eta[1], lp.eta[2]);
-        let lam_a = Vector3::new(lp.eta[3], lp.eta[4], lp.eta[5]);
+        let lam_p = Vector3::new(lp_eta[0], lp_eta[1], lp_eta[2]);
+        let lam_a = Vector3::new(lp_eta[3], lp_eta[4], lp_eta[5]);
         let (sphi, cphi) = l.trig.roll();
         let (sth, cth) = l.trig.pitch();
         let (spsi, cpsi) = l.trig.yaw();
@@ -624,7 +646,7 @@ impl Predictor {
         out.eta[5] += h * lam_p.dot(&d_psi);
 
         // ν⁺ = ν + h M⁻¹(τ − C(ν)ν − D(ν)ν − g(η)).
-        let mu = self.m_inv * lp.nu;
+        let mu = self.m_inv * lp_nu;
         let mu1 = Vector3::new(mu[0], mu[1], mu[2]);
         let mu2 = Vector3::new(mu[3], mu[4], mu[5]);
         // Coriolis, C(ν)ν = [ν₂ × p₁; ν₁ × p₁ + ν₂ × p₂], p = Mν.
@@ -668,20 +690,19 @@ impl Predictor {
         for i in 0..self.thrusters {
             let o = self.offset[i];
             // f⁺ = f_cmd + (f − f_cmd) e.
-            g_f[i] += (1.0 - self.decay[i]) * lp.thrust[i];
+            g_f[i] += (1.0 - self.decay[i]) * out.thrust[i];
             if self.tilt_slot[i].is_some() {
                 let (c, s) = l.dir[i];
                 let (sa, sb) = (sigma[o], sigma[o + 1]);
                 let d_f = h * (sa * c + sb * s);
                 let d_a = h * x.thrust_n[i] * (-sa * s + sb * c);
                 // α⁺ = α + h ω.
-                g_w[i] += h * lp.tilt[i];
-                out.thrust[i] = self.decay[i] * lp.thrust[i] + d_f;
-                out.tilt[i] = lp.tilt[i] + d_a;
+                g_w[i] += h * out.tilt[i];
+                out.thrust[i] = self.decay[i] * out.thrust[i] + d_f;
+                out.tilt[i] = out.tilt[i] + d_a;
             } else {
-                out.thrust[i] = self.decay[i] * lp.thrust[i] + h * sigma[o];
+                out.thrust[i] = self.decay[i] * out.thrust[i] + h * sigma[o];
             }
         }
-        out
     }
 }
