@@ -228,16 +228,18 @@ fn val_gradient_matches_finite_differences() {
             worst <= 1e-6 * norm,
             "{name}: largest |finite difference − adjoint| = {worst:e}, |g| = {norm:e}"
         );
-        // A fixed thruster has no tilt state that moves; a tilting one does.
+        // A fixed thruster has no tilt state that moves (exactly 0: it is
+        // never written); a tilting one moves by h Σ ω, far above 1e-3 rad
+        // for the interior plan's rates of up to 0.6 ω_max.
         nmpc.cost(&z).unwrap();
         let states = nmpc.predicted_states();
         for (i, &tilts) in tilting.iter().enumerate() {
             let last = states.last().unwrap().tilt_rad[i];
             if tilts {
-                assert!(last != tilt[i], "{name}: thruster {i} tilts");
+                assert!((last - tilt[i]).abs() > 1e-3, "{name}: thruster {i} tilts");
             } else {
                 assert!(
-                    states.iter().all(|x| x.tilt_rad[i] == 0.0),
+                    states.iter().all(|x| x.tilt_rad[i].to_bits() == 0),
                     "{name}: thruster {i} is fixed"
                 );
             }
@@ -369,10 +371,10 @@ fn val_commands_within_limits() {
         let cmd = nmpc
             .plan(k as f64 * dt, dt, &far, &meas, &thr)
             .expect("plan");
-        for i in 0..3 {
+        for (i, a) in tilt.iter().enumerate() {
             let f = cmd.thrust_n()[i];
             assert!(f.abs() <= 40.0, "thrust {f}");
-            let d = hmauv_model::frames::wrap_angle(cmd.tilt_rad()[i] - tilt[i]);
+            let d = hmauv_model::frames::wrap_angle(cmd.tilt_rad()[i] - a);
             assert!(
                 d.abs() <= std::f64::consts::TAU * dt * (1.0 + 1e-12),
                 "tilt step {d} at call {k}"

@@ -184,8 +184,8 @@ fn val_summary_solver_fields() {
 
 /// The BlueROV2 Heavy's eight fixed thrusters on the 80 s spiral
 /// (`scenarios/bluerov2_spiral_nmpc.toml`). Invariants: at every control
-/// instant every logged thrust is within the file's limits (50.0 N forward,
-/// 40.2 N reverse) and every tilt is exactly 0 (fixed thrusters have no
+/// instant every logged thrust is within the file's limits (50.01 N
+/// forward, 40.21 N reverse) and every tilt is exactly 0 (fixed thrusters have no
 /// servo; their tilt command is 0 and ignored). Tracking, measured on this
 /// file: after the 10 s transient the largest translational RMS is
 /// 0.66 mm and the largest rotational NRMSE (range) 3.8e-4; asserted at

@@ -17,7 +17,8 @@
 //!   thrusters [f₁ f₂ f₃ ω₁ ω₂ ω₃]), piecewise constant over a stage.
 //! * **Constraints, exact**: signed thrust in [f_min, f_max] — for
 //!   f_min = −f_max this is exactly the disc ‖(f_a, f_b)‖ ≤ f_max in the
-//!   tilt plane, since (f, α) and (−f, α + π) are the same force — and
+//!   tilt plane, since (f, α) and (−f, α + π) are the same force; for a
+//!   fixed thruster it is the segment of forces along its direction — and
 //!   |ω| ≤ ω_max. Both are a box, projected onto exactly by PANOC; no
 //!   augmented-Lagrangian layer is needed, and every iterate PANOC returns
 //!   is feasible. The tilt command sent for a control period T_c is

@@ -437,7 +437,7 @@ impl Predictor {
         let w = x.nu.fixed_rows::<3>(3);
         let pos_dot = l.r * v;
         let att_dot = l.t * w;
-        let tau = self.wrench(x, &l) + self.disturbance;
+        let tau = self.wrench(x, l) + self.disturbance;
         let rot = rotation_from_trig(&l.trig);
         let nu_dot = self
             .vehicle
@@ -471,7 +471,13 @@ impl Predictor {
             for j in 0..self.substeps {
                 let idx = k * self.substeps + j;
                 let (done, next) = ws.xs.split_at_mut(idx + 1);
-                self.step_into(&done[idx], &f_cmd, &omega, &mut next[0], &mut ws.locals[idx]);
+                self.step_into(
+                    &done[idx],
+                    &f_cmd,
+                    &omega,
+                    &mut next[0],
+                    &mut ws.locals[idx],
+                );
             }
         }
         match &mut ws.rolled {
@@ -699,7 +705,7 @@ impl Predictor {
                 // α⁺ = α + h ω.
                 g_w[i] += h * out.tilt[i];
                 out.thrust[i] = self.decay[i] * out.thrust[i] + d_f;
-                out.tilt[i] = out.tilt[i] + d_a;
+                out.tilt[i] += d_a;
             } else {
                 out.thrust[i] = self.decay[i] * out.thrust[i] + h * sigma[o];
             }

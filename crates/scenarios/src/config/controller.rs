@@ -124,9 +124,10 @@ pub enum ControllerSpec {
         switching_bound: Option<SwitchingBoundSpec>,
     },
     /// Nonlinear model-predictive control of the thrusters
-    /// (`hmauv_control::Nmpc`): plans thrust and tilt-rate commands over
-    /// the horizon and commands the thrusters directly (the allocator is
-    /// not in its loop).
+    /// (`hmauv_control::Nmpc`): plans every thruster's thrust command (and
+    /// each tilting thruster's tilt rate) over the horizon, on any layout,
+    /// and commands the thrusters directly (the allocator is not in its
+    /// loop).
     Nmpc {
         /// Horizon, s (a whole multiple of `stage_s`).
         #[serde(default = "default_nmpc_horizon")]
