@@ -1,6 +1,6 @@
-//! `Controller::update` allocates nothing: a counting global allocator
-//! around many calls of each controller (errors included: `ControlError` is
-//! `Copy`).
+//! `Controller::update` and the NMPC's cost and gradient allocate nothing:
+//! a counting global allocator around many calls of each controller (errors
+//! included: `ControlError` is `Copy`).
 
 use hmauv_control::{
     AntiWindup, Controller, Measurement, Pid, PidConfig, PidFeedforward, PidGains, PoleDesign,
@@ -61,4 +61,58 @@ fn val_update_does_not_allocate() {
     });
     assert!(sink.is_finite());
     assert_eq!(allocations, 0, "update allocated {allocations} times");
+}
+
+/// The NMPC's rollout and adjoint allocate nothing (the workspace is
+/// allocated at construction; states are fixed-capacity and written in
+/// place), on the HM-AUV's three tilting thrusters and on the BlueROV2's
+/// eight fixed ones. The first evaluation may allocate once (the
+/// workspace's copy of the rolled-out plan); the next 100, on two plans in
+/// turn so that each rolls out again, must not.
+#[test]
+fn val_nmpc_cost_gradient_does_not_allocate() {
+    use hmauv_control::{Nmpc, NmpcConfig, ReferencePreview, ThrusterState};
+    struct Hold;
+    impl ReferencePreview for Hold {
+        fn reference_at(&self, t: f64) -> Reference {
+            Reference::hold(NedPose(Vector6::new(0.1 * t, 0.0, 1.0, 0.1, -0.1, 0.3)))
+        }
+    }
+    for file in ["spiral_nmpc.toml", "bluerov2_spiral_nmpc.toml"] {
+        let sc = hmauv_testkit::load::scenario(file);
+        let setup = hmauv_testkit::load::setup(&sc);
+        let layout = setup.plant().layout().expect("thrusters");
+        let model = hmauv_scenarios::autopilot::nmpc_thruster_model(layout).unwrap();
+        let m = model.thrusters.len();
+        let v = Vehicle::load(&sc.vehicle_path()).unwrap();
+        let mut nmpc = Nmpc::new(v, model, NmpcConfig::default()).unwrap();
+        let meas = Measurement::from_euler(
+            NedPose(Vector6::new(0.0, 0.1, 1.1, 0.05, 0.0, 0.2)),
+            BodyVelocity(Vector6::new(0.1, 0.0, 0.0, 0.0, 0.1, 0.0)),
+        );
+        let (thrust, tilt) = (vec![1.0; m], vec![0.1; m]);
+        let thr = ThrusterState {
+            thrust_n: &thrust,
+            tilt_rad: &tilt,
+        };
+        nmpc.set_problem(0.0, &Hold, &meas, &thr).unwrap();
+        let n = nmpc.stages() * nmpc.vars_per_stage();
+        let z1: Vec<f64> = (0..n).map(|j| 0.3 * (j as f64 * 0.7).sin()).collect();
+        let z2: Vec<f64> = z1.iter().map(|v| v * 0.9).collect();
+        let mut grad = vec![0.0; n];
+        nmpc.cost_gradient(&z1, &mut grad).unwrap();
+        let (sink, allocations) = hmauv_testkit::alloc_count::allocations_in(|| {
+            let mut sink = 0.0;
+            for k in 0..100 {
+                let z = if k % 2 == 0 { &z2 } else { &z1 };
+                sink += nmpc.cost_gradient(z, &mut grad).unwrap();
+            }
+            sink
+        });
+        assert!(sink.is_finite());
+        assert_eq!(
+            allocations, 0,
+            "{file}: {allocations} allocations in 100 evaluations"
+        );
+    }
 }

@@ -177,10 +177,12 @@ pub struct Workspace {
     /// The trigonometry and matrices of each step's start state (for the
     /// adjoint).
     locals: Vec<Local>,
-    /// The plan of the rollout in `xs`, when it is valid for the present
-    /// problem: the solver asks for the cost and then the gradient at the
-    /// same point, which then rolls out once.
-    rolled: Option<Vec<f64>>,
+    /// The plan of the rollout in `xs`, when `rolled_valid`: the solver
+    /// asks for the cost and then the gradient at the same point, which
+    /// then rolls out once. Kept (not dropped) when invalid, so that only
+    /// the first rollout allocates it.
+    rolled: Vec<f64>,
+    rolled_valid: bool,
 }
 
 impl Workspace {
@@ -198,14 +200,15 @@ impl Workspace {
             prev_thrust_cmd_n: [0.0; MAX_THRUSTERS],
             xs: vec![PredState::zeros(); stages * substeps + 1],
             locals: vec![Local::zeros(); stages * substeps],
-            rolled: None,
+            rolled: Vec::new(),
+            rolled_valid: false,
         }
     }
 
     /// Forgets the stored rollout: to be called whenever `x0` or `refs`
     /// change.
     pub fn invalidate(&mut self) {
-        self.rolled = None;
+        self.rolled_valid = false;
     }
 
     /// The predicted states of the last rollout (x₀ and the end of every
@@ -461,10 +464,10 @@ impl Predictor {
     /// Rolls out the horizon from `ws.x0` under `z` into `ws.xs` (nothing
     /// to do when `ws` holds the rollout of this very `z`, bit for bit).
     pub fn rollout(&self, z: &[f64], ws: &mut Workspace) -> Result<(), &'static str> {
-        if ws.rolled.as_deref() == Some(z) {
+        if ws.rolled_valid && ws.rolled.as_slice() == z {
             return Ok(());
         }
-        ws.rolled = None;
+        ws.rolled_valid = false;
         ws.xs[0] = ws.x0;
         for k in 0..self.stages {
             let (f_cmd, omega) = self.inputs(&z[k * self.nu_stage..(k + 1) * self.nu_stage]);
@@ -480,10 +483,9 @@ impl Predictor {
                 );
             }
         }
-        match &mut ws.rolled {
-            Some(v) => v.copy_from_slice(z),
-            None => ws.rolled = Some(z.to_vec()),
-        }
+        ws.rolled.clear();
+        ws.rolled.extend_from_slice(z);
+        ws.rolled_valid = true;
         Ok(())
     }
 
