@@ -336,7 +336,7 @@ impl Predictor {
         }
     }
 
-    /// Decision variables in all: [`Predictor::nu_stage`] per stage.
+    /// Decision variables in all: m + (tilting thrusters) per stage.
     pub fn n_vars(&self) -> usize {
         self.stages * self.nu_stage
     }
