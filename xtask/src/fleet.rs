@@ -31,7 +31,7 @@ pub struct Pairing {
 }
 
 /// The pairings, in report order.
-pub const PAIRINGS: [Pairing; 3] = [
+pub const PAIRINGS: [Pairing; 4] = [
     Pairing {
         controller: "PID (pole placement)",
         hm_auv: "spiral.toml",
@@ -48,6 +48,12 @@ pub const PAIRINGS: [Pairing; 3] = [
         controller: "sliding mode (bounded)",
         hm_auv: "spiral_sliding_mode.toml",
         bluerov2: "bluerov2_spiral_sliding_mode.toml",
+        tuned_per_vehicle: false,
+    },
+    Pairing {
+        controller: "NMPC",
+        hm_auv: "spiral_nmpc.toml",
+        bluerov2: "bluerov2_spiral_nmpc.toml",
         tuned_per_vehicle: false,
     },
 ];
