@@ -1,7 +1,7 @@
 //! Putting a sharded sweep back together.
 //!
 //! `hmauv sweep FILE --shard i/n --out DIR` writes `runs-IIII-of-NNNN.csv`
-//! and `summary-IIII-of-NNNN.json` (a [`ShardSummary`]). [`merge`] reads the
+//! and `summary-IIII-of-NNNN.json` (a [`ShardSummary`](crate::sweep::ShardSummary)). [`merge`] reads the
 //! shards found in one or more folders and checks, before it writes
 //! anything, that they are the parts of one sweep: the same inputs hash
 //! ([`crate::sweep::inputs_sha256`]), the same split into n shards, each shard
