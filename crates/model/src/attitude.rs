@@ -23,7 +23,7 @@ pub struct AttitudeQuat {
 
 impl AttitudeQuat {
     /// Wraps a quaternion the caller guarantees to be of unit norm (up to
-    /// integration drift, which [`AttitudeQuat::normalize`] removes).
+    /// integration drift, which [`AttitudeQuat::renormalize`] removes).
     #[inline(always)]
     pub const fn from_quaternion_unchecked(q: Quaternion<f64>) -> Self {
         Self { q }

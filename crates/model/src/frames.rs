@@ -16,7 +16,7 @@
 //! |---|---|---|---|
 //! | body linear velocity → NED position rate | J₂(η₂) | Eq. 4 | [`rotation_ned_from_body`] (Fossen's R(Θ), J₁) |
 //! | body angular rate → Euler-angle rate | J₁(η₁) | Eq. 6 | [`euler_rate_from_body_rate`] (Fossen's T(Θ), J₂) |
-//! | J(η) | `[J1, J2]ᵀ` (Eq. 15) | — | [`Jacobian`], block-diagonal diag(R, T) |
+//! | J(η) | `[J1, J2]ᵀ` (Eq. 15) | — | [`Jacobian`](crate::Jacobian), block-diagonal diag(R, T) |
 //!
 //! The paper also says Eq. 4 transforms "rotational velocities" and Eq. 6
 //! "translational velocity"; it is the other way round, as the matrices

@@ -44,7 +44,7 @@ impl Jacobian {
     }
 
     /// J(η) at the pose's attitude; fails near θ = ±90° (see
-    /// [`euler_rate_from_body_rate`]).
+    /// [`crate::frames::euler_rate_from_body_rate`]).
     #[inline]
     pub fn new(att: &EulerZyx) -> Result<Self, EulerSingularity> {
         let trig = EulerTrig::new(att);
