@@ -4,19 +4,19 @@
 //! `pip install ./python`). It exposes the workspace's own code, never a
 //! copy of it:
 //!
-//! * [`model`]: `Vehicle` — M, M⁻¹, C(ν), D(ν), g(η) and ν̇ (paper Eq. 7–14,
+//! * `model`: `Vehicle` — M, M⁻¹, C(ν), D(ν), g(η) and ν̇ (paper Eq. 7–14,
 //!   21) on numpy arrays with a leading batch axis.
-//! * [`alloc`]: `Allocator` — the four allocators (Eq. 17–20 as published,
+//! * `alloc`: `Allocator` — the four allocators (Eq. 17–20 as published,
 //!   corrected, exact, constrained) on arrays of wrenches.
-//! * [`run`]: `Scenario`, `Sweep`, `run_scenario` (the CLI's `hmauv run`:
+//! * `run`: `Scenario`, `Sweep`, `run_scenario` (the CLI's `hmauv run`:
 //!   the same columns, bit for bit) and `run_sweep` (the CLI's `hmauv
 //!   sweep`: the same seeding and sharding, through
 //!   `hmauv_scenarios::sweep`'s public API).
-//! * [`env`]: `Sim` and `BatchSim`, the cores of the Gymnasium
+//! * `env`: `Sim` and `BatchSim`, the cores of the Gymnasium
 //!   environments: `hmauv_scenarios::ClosedLoop::step_with`, one control
 //!   period with the agent's demand.
 //!
-//! Errors become the exceptions of [`errors`] with the one-line message the
+//! Errors become the exceptions of `errors` with the one-line message the
 //! CLI prints. Long calls release the GIL (`Python::detach`).
 
 use pyo3::prelude::*;

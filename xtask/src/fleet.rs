@@ -123,7 +123,7 @@ pub enum FleetError {
 /// Runs every file of [`PAIRINGS`] under `root` (the HM-AUV's, then the
 /// BlueROV2's, pairing by pairing) and computes their numbers; refuses a
 /// pairing whose files differ in more than the vehicle
-/// ([`same_but_vehicle`]).
+/// (`same_but_vehicle`).
 pub fn run_fleet(root: &std::path::Path) -> Result<Vec<FleetRun>, FleetError> {
     let mut runs = Vec::with_capacity(2 * PAIRINGS.len());
     for pairing in PAIRINGS {

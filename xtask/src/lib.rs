@@ -15,7 +15,7 @@
 //!
 //! Layers, each importing only from the layers above it:
 //!
-//! * [`format`] — number and table formatting (`sig`, `pct`, `snap`, CSV
+//! * `format` — number and table formatting (`sig`, `pct`, `snap`, CSV
 //!   quoting, …); imports nothing from the crate. [`thresholds`] — the
 //!   claim bounds (5 %, 1 cm), each defined once.
 //! * Simulation: [`runs`] (the closed-loop spiral ablations and per-DOF
@@ -35,7 +35,7 @@
 //!   one-line conditions); `figures` draws the figures, `assemble` writes
 //!   REPORT.md, `snapshot` the regression snapshot, `types` holds the
 //!   output and error types.
-//! * [`bench`] — `cargo xtask bench`; the binary (`main.rs`) parses the
+//! * `bench` — `cargo xtask bench`; the binary (`main.rs`) parses the
 //!   command line and writes the files.
 
 pub mod attribution;
