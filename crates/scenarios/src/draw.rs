@@ -2,10 +2,21 @@
 //! parameters drawn for one run ([`Draw`], by [`draw`]), and each drawn
 //! parameter by name ([`Parameter`]) for the attribution of results to
 //! parameters (rank correlations, one-at-a-time bounds).
+//!
+//! The per-thruster spreads (`thrust_time_constant_rel`, `tilt_rate_rel`,
+//! `thrust_limit_rel`) give one multiplier per thruster of the layout, in
+//! layout order (right, left, tail on the three-thruster layout). The
+//! stream keeps its order whatever the layout: three multipliers per field
+//! where they always were, then every other draw, then, only on a layout
+//! of more than three thrusters, those of thrusters 3..m (time constants,
+//! tilt rates, thrust limits), so that a three-thruster sweep draws what it
+//! always drew. A fixed thruster has no servo: its tilt-rate multiplier is
+//! drawn (the stream does not depend on which thrusters tilt) and unused.
 
+use hmauv_alloc::MAX_THRUSTERS;
 use serde::{Deserialize, Serialize};
 
-use crate::plant::PlantPerturbation;
+use crate::plant::{PlantPerturbation, ThrusterScales};
 use crate::random::Stream;
 
 /// `[uncertainty]`: half-widths of uniform distributions.
@@ -103,8 +114,13 @@ pub struct Draw {
 }
 
 /// Draws run `run`'s parameters from stream `run` of `seed`
-/// ([`crate::random::Stream`]): they depend on (seed, run) alone, so a
-/// shard or a rerun draws the same values, and no two runs share a stream.
+/// ([`crate::random::Stream`]) for a plant of `thrusters` thrusters (0:
+/// none; at most [`MAX_THRUSTERS`], more is clamped): they depend on
+/// (seed, run, thrusters) alone, so a shard or a rerun draws the same
+/// values, and no two runs share a stream. Thrusters 0..3 draw the same
+/// values on every layout (module docs); a layout of fewer than three
+/// thrusters still draws three per field (the CSV's columns) and uses its
+/// own.
 ///
 /// Every spread is uniform: a relative spread a gives 1 + U(−a, a), an
 /// offset spread c gives U(−c, c) per axis, a range [lo, hi] gives
@@ -114,7 +130,8 @@ pub struct Draw {
 /// below the CB, bottom-heavy): (δz_G, δz_B) is then uniform on that half
 /// of the square, and δz_G is distributed as the larger (bottom-heavy) or
 /// the smaller (top-heavy) of two uniforms.
-pub fn draw(u: &Uncertainty, seed: u64, run: usize) -> Draw {
+pub fn draw(u: &Uncertainty, seed: u64, run: usize, thrusters: usize) -> Draw {
+    let thrusters = thrusters.min(MAX_THRUSTERS);
     let mut rng = Stream::new(seed, run as u64);
     let mut sym = |a: f64| rng.symmetric(a);
     let added_mass_scale = std::array::from_fn(|_| 1.0 + sym(u.added_mass_rel));
@@ -122,9 +139,19 @@ pub fn draw(u: &Uncertainty, seed: u64, run: usize) -> Draw {
     let mut cg_offset_m: [f64; 3] = std::array::from_fn(|_| sym(u.cg_offset_m));
     let mut cb_offset_m: [f64; 3] = std::array::from_fn(|_| sym(u.cb_offset_m));
     order_vertical_offsets(u.cg_cb_stability, &mut cg_offset_m[2], &mut cb_offset_m[2]);
-    let time_constant_scale = std::array::from_fn(|_| 1.0 + sym(u.thrust_time_constant_rel));
-    let tilt_rate_scale = std::array::from_fn(|_| 1.0 + sym(u.tilt_rate_rel));
-    let thrust_limit_scale = std::array::from_fn(|_| 1.0 + sym(u.thrust_limit_rel));
+    // Thrusters 0..3 of each field here, the rest at the end.
+    let mut time_constant = [1.0; MAX_THRUSTERS];
+    let mut tilt_rate = [1.0; MAX_THRUSTERS];
+    let mut thrust_limit = [1.0; MAX_THRUSTERS];
+    for (values, a) in [
+        (&mut time_constant, u.thrust_time_constant_rel),
+        (&mut tilt_rate, u.tilt_rate_rel),
+        (&mut thrust_limit, u.thrust_limit_rel),
+    ] {
+        for v in &mut values[..3] {
+            *v = 1.0 + sym(a);
+        }
+    }
     let [s_lo, s_hi] = u.current_speed_m_s;
     let [d_lo, d_hi] = u.current_direction_rad;
     let speed = rng.uniform(s_lo, s_hi);
@@ -137,6 +164,20 @@ pub fn draw(u: &Uncertainty, seed: u64, run: usize) -> Draw {
     let payload_position_m = std::array::from_fn(|_| sym(u.payload_offset_m));
     let [p_lo, p_hi] = u.payload_mass_kg;
     let payload_mass_kg = rng.uniform(p_lo, p_hi);
+    // Thrusters beyond the three, after everything else: a three-thruster
+    // sweep draws what it always drew.
+    for (values, a) in [
+        (&mut time_constant, u.thrust_time_constant_rel),
+        (&mut tilt_rate, u.tilt_rate_rel),
+        (&mut thrust_limit, u.thrust_limit_rel),
+    ] {
+        for v in values.iter_mut().take(thrusters).skip(3) {
+            *v = 1.0 + rng.symmetric(a);
+        }
+    }
+    let time_constant_scale = ThrusterScales::drawn(time_constant, thrusters);
+    let tilt_rate_scale = ThrusterScales::drawn(tilt_rate, thrusters);
+    let thrust_limit_scale = ThrusterScales::drawn(thrust_limit, thrusters);
     let plant = PlantPerturbation {
         added_mass_scale,
         damping_scale,
@@ -207,8 +248,8 @@ const THRUSTERS: [&str; 3] = ["right", "left", "tail"];
 const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// One drawn parameter of a sweep, by name. Indices are DOFs (0..6, in the
-/// order X Y Z K M N), body axes (0..3) or thrusters (0..3, in thruster
-/// order).
+/// order X Y Z K M N), body axes (0..3) or thrusters (0..m, in layout
+/// order; right, left, tail on the three-thruster layout).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Parameter {
     /// Added-mass multiplier of a DOF.
@@ -254,9 +295,23 @@ impl Parameter {
         v
     }
 
+    /// The per-thruster parameters of thrusters 3..`thrusters`, in CSV
+    /// column order (time constants, tilt rates, thrust limits): a sweep of
+    /// a layout of more than three thrusters has them after
+    /// [`Parameter::all`]'s ([`Parameter::columns`]), so three-thruster
+    /// sweeps keep their bytes.
+    pub fn beyond_three_thrusters(thrusters: usize) -> Vec<Parameter> {
+        let k = 3..thrusters.clamp(3, MAX_THRUSTERS);
+        let mut v: Vec<Parameter> = k.clone().map(Parameter::TimeConstant).collect();
+        v.extend(k.clone().map(Parameter::TiltRate));
+        v.extend(k.map(Parameter::ThrustLimit));
+        v
+    }
+
     /// The rigid-body parameters, in CSV column order: a sweep's CSV has
-    /// them (after [`Parameter::all`]'s) only when it draws them
-    /// ([`Parameter::columns`]), so earlier sweeps keep their bytes.
+    /// them (after [`Parameter::all`]'s and those of thrusters beyond
+    /// three) only when it draws them ([`Parameter::columns`]), so earlier
+    /// sweeps keep their bytes.
     pub fn rigid_body() -> Vec<Parameter> {
         let mut v = vec![Parameter::Mass];
         v.extend((0..3).map(Parameter::Inertia));
@@ -265,10 +320,13 @@ impl Parameter {
         v
     }
 
-    /// The parameters of a sweep's CSV under `u`: [`Parameter::all`], then
-    /// the rigid-body parameters that `u` draws.
-    pub fn columns(u: &Uncertainty) -> Vec<Parameter> {
+    /// The parameters of a sweep's CSV under `u` on a layout of
+    /// `thrusters` thrusters: [`Parameter::all`], the per-thruster ones of
+    /// thrusters 3..m ([`Parameter::beyond_three_thrusters`]), then the
+    /// rigid-body parameters that `u` draws.
+    pub fn columns(u: &Uncertainty, thrusters: usize) -> Vec<Parameter> {
         let mut v = Parameter::all();
+        v.extend(Parameter::beyond_three_thrusters(thrusters));
         v.extend(
             Parameter::rigid_body()
                 .into_iter()
@@ -281,6 +339,15 @@ impl Parameter {
     pub fn rigid_body_by_name(name: &str) -> Option<Parameter> {
         Parameter::rigid_body()
             .into_iter()
+            .find(|p| p.name() == name)
+    }
+
+    /// The parameter of a CSV column after [`Parameter::all`]'s (a
+    /// thruster's beyond the three, or a rigid-body one), by name.
+    pub fn extra_by_name(name: &str) -> Option<Parameter> {
+        Parameter::beyond_three_thrusters(MAX_THRUSTERS)
+            .into_iter()
+            .chain(Parameter::rigid_body())
             .find(|p| p.name() == name)
     }
 
@@ -303,17 +370,23 @@ impl Parameter {
         }
     }
 
-    /// A label for tables and figures (e.g. "damping K", "CG z").
+    /// A label for tables and figures (e.g. "damping K", "CG z"; thrusters
+    /// 0..3 by the three-thruster layout's names, the others by index).
     pub fn label(self) -> String {
         let dof = |k: usize| hmauv_model::Dof::ALL[k].name();
+        let thruster = |k: usize| {
+            THRUSTERS
+                .get(k)
+                .map_or_else(|| format!("thruster {k}"), |s| (*s).to_owned())
+        };
         match self {
             Parameter::AddedMass(k) => format!("added mass {}", dof(k)),
             Parameter::Damping(k) => format!("damping {}", dof(k)),
             Parameter::CgOffset(k) => format!("CG {}", AXES[k]),
             Parameter::CbOffset(k) => format!("CB {}", AXES[k]),
-            Parameter::TimeConstant(k) => format!("time constant {}", THRUSTERS[k]),
-            Parameter::TiltRate(k) => format!("tilt rate {}", THRUSTERS[k]),
-            Parameter::ThrustLimit(k) => format!("thrust limit {}", THRUSTERS[k]),
+            Parameter::TimeConstant(k) => format!("time constant {}", thruster(k)),
+            Parameter::TiltRate(k) => format!("tilt rate {}", thruster(k)),
+            Parameter::ThrustLimit(k) => format!("thrust limit {}", thruster(k)),
             Parameter::CurrentSpeed => "current speed".into(),
             Parameter::CurrentDirection => "current direction".into(),
             Parameter::Mass => "mass".into(),
@@ -331,9 +404,9 @@ impl Parameter {
             Parameter::Damping(k) => p.damping_scale[k],
             Parameter::CgOffset(k) => p.cg_offset_m[k],
             Parameter::CbOffset(k) => p.cb_offset_m[k],
-            Parameter::TimeConstant(k) => p.time_constant_scale[k],
-            Parameter::TiltRate(k) => p.tilt_rate_scale[k],
-            Parameter::ThrustLimit(k) => p.thrust_limit_scale[k],
+            Parameter::TimeConstant(k) => p.time_constant_scale.get(k),
+            Parameter::TiltRate(k) => p.tilt_rate_scale.get(k),
+            Parameter::ThrustLimit(k) => p.thrust_limit_scale.get(k),
             Parameter::CurrentSpeed => d.current_speed_m_s,
             Parameter::CurrentDirection => d.current_direction_rad,
             Parameter::Mass => p.mass_scale,
@@ -353,9 +426,9 @@ impl Parameter {
             Parameter::Damping(k) => p.damping_scale[k] = x,
             Parameter::CgOffset(k) => p.cg_offset_m[k] = x,
             Parameter::CbOffset(k) => p.cb_offset_m[k] = x,
-            Parameter::TimeConstant(k) => p.time_constant_scale[k] = x,
-            Parameter::TiltRate(k) => p.tilt_rate_scale[k] = x,
-            Parameter::ThrustLimit(k) => p.thrust_limit_scale[k] = x,
+            Parameter::TimeConstant(k) => p.time_constant_scale.set(k, x),
+            Parameter::TiltRate(k) => p.tilt_rate_scale.set(k, x),
+            Parameter::ThrustLimit(k) => p.thrust_limit_scale.set(k, x),
             Parameter::CurrentSpeed => speed = x,
             Parameter::CurrentDirection => direction = x,
             Parameter::Mass => p.mass_scale = x,

@@ -57,7 +57,7 @@ pub use autopilot::{Autopilot, ControllerBox};
 pub use closed_loop::{ClosedLoop, EulerLoop, QuatLoop};
 pub use config::{Scenario, ScenarioError};
 pub use metrics::{DofMetrics, Metrics};
-pub use plant::{PerturbError, Plant, PlantPerturbation};
+pub use plant::{PerturbError, Plant, PlantPerturbation, ThrusterScales};
 pub use record::{LogRow, RunError, RunResult};
 pub use runner::run;
 pub use setup::{Setup, SetupError};

@@ -479,14 +479,14 @@ fn read_rows(shard: &Shard) -> Result<Vec<Row>, MergeError> {
 }
 
 /// The sweep's CSV header as a shard records it: the base columns and the
-/// rigid-body columns its summary names.
+/// further columns its summary names (thrusters beyond three, rigid body).
 fn shard_header(shard: &Shard) -> Result<Vec<String>, MergeError> {
     let mut params = Parameter::all();
     for name in &shard.head.shard.rigid_body_columns {
         params.push(
-            Parameter::rigid_body_by_name(name).ok_or_else(|| MergeError::Rows {
+            Parameter::extra_by_name(name).ok_or_else(|| MergeError::Rows {
                 path: shard.csv_path.clone(),
-                message: format!("its summary names an unknown rigid-body column `{name}`"),
+                message: format!("its summary names an unknown parameter column `{name}`"),
             })?,
         );
     }

@@ -3,8 +3,25 @@
 //! water around it. The autopilot ([`crate::autopilot`]) is designed on the
 //! nominal model; robustness studies perturb the plant only, through one
 //! API: [`Plant::perturbed`].
+//!
+//! A perturbation's per-thruster multipliers ([`ThrusterScales`]: time
+//! constant, servo rate limit, thrust limits) apply to any layout,
+//! thruster by thruster in layout order: the three-thruster layout's are
+//! right, left, tail; a layout read from a `[[thrusters.thruster]]` list
+//! takes them in file order. A list drawn for a layout of another size is
+//! refused ([`PerturbError::ThrusterCount`]), as is a multiplier that
+//! makes a limit or a time constant invalid ([`PerturbError::Invalid`]).
+//! A fixed thruster has no servo: its tilt-rate multiplier is ignored.
+//! On a layout other than the three thrusters, new time constants and
+//! servo rates are applied by re-reading the vehicle's
+//! `[[thrusters.thruster]]` list with those values replaced (the geometry
+//! keeps its bits, checked); a layout built otherwise takes thrust-limit
+//! multipliers only ([`PerturbError::Unsupported`]).
 
-use hmauv_alloc::{ActuatorModel, GeneralLayout, LayoutError, ThrusterLayout};
+use hmauv_alloc::{
+    ActuatorModel, GeneralLayout, GeneralLayoutError, LayoutError, MAX_THRUSTERS, Mount,
+    ThrusterLayout,
+};
 use hmauv_model::{ParamError, Vehicle};
 
 use crate::current::CurrentSpec;
@@ -38,16 +55,14 @@ pub struct PlantPerturbation {
     pub cg_offset_m: [f64; 3],
     /// Added to the CB, body frame, m.
     pub cb_offset_m: [f64; 3],
-    /// Thruster time-constant multipliers (right, left, tail). On a
-    /// layout other than the three-thruster one, the time-constant and
-    /// tilt-rate multipliers must be 1 and the thrust-limit ones all equal
-    /// (applied to every thruster); anything else is refused
-    /// ([`PerturbError::Unsupported`], [`PerturbError::PerThruster`]).
-    pub time_constant_scale: [f64; 3],
-    /// Tilt-rate-limit multipliers.
-    pub tilt_rate_scale: [f64; 3],
-    /// Thrust-limit multipliers (forward and reverse together).
-    pub thrust_limit_scale: [f64; 3],
+    /// Thrust time-constant multiplier per thruster, in layout order
+    /// (right, left, tail on the three-thruster layout; module docs).
+    pub time_constant_scale: ThrusterScales,
+    /// Servo rate-limit multiplier per thruster (tilting thrusters only;
+    /// a fixed thruster's is ignored).
+    pub tilt_rate_scale: ThrusterScales,
+    /// Thrust-limit multiplier per thruster (forward and reverse together).
+    pub thrust_limit_scale: ThrusterScales,
     /// A constant current replacing the plant's, NED, m/s.
     pub current_ned_m_s: Option<[f64; 3]>,
     /// Rigid-body mass multiplier: the mass and the inertia tensor scale
@@ -77,9 +92,9 @@ impl PlantPerturbation {
         damping_scale: [1.0; 6],
         cg_offset_m: [0.0; 3],
         cb_offset_m: [0.0; 3],
-        time_constant_scale: [1.0; 3],
-        tilt_rate_scale: [1.0; 3],
-        thrust_limit_scale: [1.0; 3],
+        time_constant_scale: ThrusterScales::ONE,
+        tilt_rate_scale: ThrusterScales::ONE,
+        thrust_limit_scale: ThrusterScales::ONE,
         current_ned_m_s: None,
         mass_scale: 1.0,
         inertia_scale: [1.0; 3],
@@ -87,12 +102,112 @@ impl PlantPerturbation {
         payload_position_m: [0.0; 3],
     };
 
-    /// Every thrust limit scaled by `scale`, nothing else.
+    /// Every thrust limit of any layout scaled by `scale`, nothing else.
     pub fn thrust_limits(scale: f64) -> Self {
         Self {
-            thrust_limit_scale: [scale; 3],
+            thrust_limit_scale: ThrusterScales::uniform(scale),
             ..Self::NONE
         }
+    }
+}
+
+/// One multiplier per thruster, in layout order, without heap allocation
+/// (a fixed array of [`MAX_THRUSTERS`], so [`PlantPerturbation`] stays
+/// `Copy`).
+///
+/// Either a list for a layout of a given size (a sweep's draw,
+/// [`ThrusterScales::from_slice`]), which [`Plant::perturbed`] refuses on a
+/// layout of another size, or a list for any layout
+/// ([`ThrusterScales::uniform`], [`ThrusterScales::ONE`]): thruster k takes
+/// entry k of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThrusterScales {
+    values: [f64; MAX_THRUSTERS],
+    /// The layout size the list is for; `None`: any layout.
+    thrusters: Option<usize>,
+}
+
+impl ThrusterScales {
+    /// The identity, for any layout.
+    pub const ONE: Self = Self::uniform(1.0);
+
+    /// `scale` for every thruster of any layout.
+    pub const fn uniform(scale: f64) -> Self {
+        Self {
+            values: [scale; MAX_THRUSTERS],
+            thrusters: None,
+        }
+    }
+
+    /// A list for a layout of `values.len()` thrusters; `None` when longer
+    /// than [`MAX_THRUSTERS`].
+    pub fn from_slice(values: &[f64]) -> Option<Self> {
+        (values.len() <= MAX_THRUSTERS).then(|| {
+            let mut v = [1.0; MAX_THRUSTERS];
+            v[..values.len()].copy_from_slice(values);
+            Self {
+                values: v,
+                thrusters: Some(values.len()),
+            }
+        })
+    }
+
+    /// A draw's list for a layout of `thrusters` thrusters: `values` as
+    /// drawn ([`crate::draw::draw`] always draws three, so a smaller
+    /// layout's list keeps entries it does not use; entries never drawn
+    /// are 1).
+    pub(crate) fn drawn(values: [f64; MAX_THRUSTERS], thrusters: usize) -> Self {
+        Self {
+            values,
+            thrusters: Some(thrusters),
+        }
+    }
+
+    /// The layout size the list is for (`None`: any).
+    pub fn thrusters(&self) -> Option<usize> {
+        self.thrusters
+    }
+
+    /// The list: the layout's multipliers, all [`MAX_THRUSTERS`] entries
+    /// for a list for any layout; a draw for fewer than three thrusters
+    /// keeps the three it drew.
+    pub fn as_slice(&self) -> &[f64] {
+        let n = self.thrusters.unwrap_or(MAX_THRUSTERS);
+        &self.values[..n.clamp(3, MAX_THRUSTERS)]
+    }
+
+    /// Thruster `k`'s multiplier (`k` < [`MAX_THRUSTERS`]).
+    pub fn get(&self, k: usize) -> f64 {
+        self.values[k]
+    }
+
+    /// Sets thruster `k`'s multiplier (`k` < [`MAX_THRUSTERS`]).
+    pub fn set(&mut self, k: usize, x: f64) {
+        self.values[k] = x;
+    }
+
+    /// The multipliers of a layout's `m` thrusters, or the list's own size
+    /// when it was made for another.
+    fn for_layout(&self, m: usize) -> Result<&[f64], usize> {
+        match self.thrusters {
+            Some(n) if n != m => Err(n),
+            _ => Ok(&self.values[..m]),
+        }
+    }
+
+    /// Whether every multiplier of a layout's `m` thrusters is exactly 1.
+    // Exact comparison with the identity's 1 on purpose: the identity keeps
+    // every bit.
+    #[allow(clippy::float_cmp)]
+    fn is_identity(values: &[f64]) -> bool {
+        values.iter().all(|&s| s == 1.0)
+    }
+}
+
+impl serde::Serialize for ThrusterScales {
+    /// [`ThrusterScales::as_slice`].
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.as_slice())
     }
 }
 
@@ -105,30 +220,51 @@ pub enum PerturbError {
     /// The perturbed thrusters are invalid (e.g. a limit became negative).
     #[error("perturbed thrusters: {0}")]
     Thrusters(#[from] LayoutError),
-    /// A thruster multiplier a layout of another size than the paper's
-    /// does not take: time constants and tilt rates (only the identity),
-    /// or thrust limits that become invalid.
+    /// The perturbed `[[thrusters.thruster]]` list failed its validation.
+    #[error("perturbed thrusters: {0}")]
+    Layout(#[from] GeneralLayoutError),
+    /// A per-thruster list made for a layout of another size.
     #[error(
-        "perturbed thrusters: {field} = {values:?} is not applied to layouts other than the three-thruster one (only thrust_limit_scale, uniform and positive)"
+        "perturbed thrusters: {field} has {given} multipliers, the layout has {thrusters} thrusters"
+    )]
+    ThrusterCount {
+        /// The perturbation's field.
+        field: &'static str,
+        /// The list's size.
+        given: usize,
+        /// How many thrusters the layout has.
+        thrusters: usize,
+    },
+    /// A multiplier that makes a thruster's limit or time constant invalid.
+    #[error(
+        "perturbed thrusters: {field}[{index}] = {scale} makes thruster `{thruster}`'s {quantity} {value}, {requirement}"
+    )]
+    Invalid {
+        /// The perturbation's field.
+        field: &'static str,
+        /// The thruster's index in the layout.
+        index: usize,
+        /// The thruster's name.
+        thruster: String,
+        /// The multiplier.
+        scale: f64,
+        /// The quantity it scales (the vehicle file's key).
+        quantity: &'static str,
+        /// The result.
+        value: f64,
+        /// What the result must be.
+        requirement: &'static str,
+    },
+    /// A change this layout's thrusters cannot take: time constants and
+    /// servo rates of a layout that was not read from the plant vehicle's
+    /// `[[thrusters.thruster]]` list (built by hand), whose thrusters this
+    /// crate can rebuild only from that list.
+    #[error(
+        "perturbed thrusters: {field} is applied only to a layout read from the vehicle's [[thrusters.thruster]] list (this one was built otherwise)"
     )]
     Unsupported {
         /// The perturbation's field.
         field: &'static str,
-        /// Its multipliers.
-        values: [f64; 3],
-    },
-    /// A per-thruster multiplier (right, left, tail) that differs between
-    /// the three, on a layout that does not have those three thrusters.
-    #[error(
-        "perturbed thrusters: {field} = {values:?} names the three-thruster layout's thrusters; this layout has {thrusters} (only a uniform multiplier applies to it)"
-    )]
-    PerThruster {
-        /// The perturbation's field.
-        field: &'static str,
-        /// Its multipliers.
-        values: [f64; 3],
-        /// How many thrusters the layout has.
-        thrusters: usize,
     },
 }
 
@@ -233,7 +369,11 @@ impl Plant {
             .with_evaluation(self.vehicle.evaluation());
         let thrusters = match &self.thrusters {
             None => None,
-            Some(general) => Some(perturbed_layout(general, p)?),
+            Some(general) => Some(perturbed_layout(
+                general,
+                self.vehicle.params().thrusters.as_ref(),
+                p,
+            )?),
         };
         let current = match p.current_ned_m_s {
             Some(v) => CurrentSpec::Constant {
@@ -250,64 +390,230 @@ impl Plant {
     }
 }
 
-/// The thruster part of a perturbation: the three-thruster layout thruster
-/// by thruster (right, left, tail), any other layout by a uniform
-/// multiplier only (the identity keeps every bit).
-// Exact comparisons with the identity's 1 on purpose (as `rigid_body_change`).
-#[allow(clippy::float_cmp)]
+/// The thruster part of a perturbation (module docs): each thruster's time
+/// constant, servo rate limit (tilting thrusters) and thrust limits times
+/// its own multiplier. The three-thruster layout is rebuilt from its
+/// `ThrusterSpec`s, as it always was (the identity keeps every bit). Any
+/// other layout keeps its thrusters unless a multiplier differs from 1; a
+/// new time constant or servo rate needs the thrusters rebuilt, which is
+/// done from the vehicle's `[[thrusters.thruster]]` list (`table`), with
+/// those values replaced, so that the geometry is the same bits (checked:
+/// a layout built otherwise takes thrust-limit multipliers only).
 fn perturbed_layout(
     general: &GeneralLayout,
+    table: Option<&toml::Table>,
     p: &PlantPerturbation,
 ) -> Result<GeneralLayout, PerturbError> {
+    let m = general.len();
+    let list = |field: &'static str, scales: &ThrusterScales| {
+        scales
+            .for_layout(m)
+            .map(<[f64]>::to_vec)
+            .map_err(|given| PerturbError::ThrusterCount {
+                field,
+                given,
+                thrusters: m,
+            })
+    };
+    let time_constant = list("time_constant_scale", &p.time_constant_scale)?;
+    let tilt_rate = list("tilt_rate_scale", &p.tilt_rate_scale)?;
+    let thrust_limit = list("thrust_limit_scale", &p.thrust_limit_scale)?;
     if let Some(layout) = general.legacy() {
         let mut specs = *layout.thrusters();
         for (k, s) in specs.iter_mut().enumerate() {
-            s.thrust_time_constant_s *= p.time_constant_scale[k];
-            s.tilt_rate_max_rad_s *= p.tilt_rate_scale[k];
-            s.thrust_max_n *= p.thrust_limit_scale[k];
-            s.thrust_min_n *= p.thrust_limit_scale[k];
+            s.thrust_time_constant_s *= time_constant[k];
+            s.tilt_rate_max_rad_s *= tilt_rate[k];
+            s.thrust_max_n *= thrust_limit[k];
+            s.thrust_min_n *= thrust_limit[k];
         }
         return Ok(GeneralLayout::from_legacy(&ThrusterLayout::new(
             specs,
             "<perturbed plant>",
         )?));
     }
-    let uniform = |field: &'static str, values: [f64; 3]| {
-        if values[0] == values[1] && values[1] == values[2] {
-            Ok(values[0])
-        } else {
-            Err(PerturbError::PerThruster {
-                field,
-                values,
-                thrusters: general.len(),
-            })
-        }
+    let invalid =
+        |field, index: usize, scale, quantity, value, requirement| PerturbError::Invalid {
+            field,
+            index,
+            thruster: general.thrusters()[index].name().to_owned(),
+            scale,
+            quantity,
+            value,
+            requirement,
+        };
+    // A fixed thruster has no servo: its tilt-rate multiplier is ignored.
+    let tilting_rate = |i: usize| match general.thrusters()[i].mount() {
+        Mount::Tilting {
+            tilt_rate_max_rad_s,
+            ..
+        } => Some(*tilt_rate_max_rad_s),
+        Mount::Fixed { .. } => None,
     };
-    let thrust_scale = uniform("thrust_limit_scale", p.thrust_limit_scale)?;
-    for (field, values) in [
-        ("time_constant_scale", p.time_constant_scale),
-        ("tilt_rate_scale", p.tilt_rate_scale),
-    ] {
-        if values != [1.0; 3] {
-            return Err(PerturbError::Unsupported { field, values });
-        }
-    }
-    let mut layout = general.clone();
-    if thrust_scale != 1.0 {
+    let rates_change = (0..m)
+        .any(|i| tilting_rate(i).is_some() && !ThrusterScales::is_identity(&tilt_rate[i..=i]));
+    let mut layout = if ThrusterScales::is_identity(&time_constant) && !rates_change {
+        general.clone()
+    } else {
+        let mut time_constants_s = Vec::with_capacity(m);
+        let mut rates_rad_s = Vec::with_capacity(m);
         for (i, t) in general.thrusters().iter().enumerate() {
-            layout = layout
-                .with_thrust_limits(
+            let tau = t.thrust_time_constant_s() * time_constant[i];
+            if !(tau.is_finite() && tau >= 0.0) {
+                return Err(invalid(
+                    "time_constant_scale",
                     i,
-                    t.thrust_max_n() * thrust_scale,
-                    t.thrust_min_n() * thrust_scale,
-                )
-                .ok_or(PerturbError::Unsupported {
-                    field: "thrust_limit_scale",
-                    values: p.thrust_limit_scale,
-                })?;
+                    time_constant[i],
+                    "thrust_time_constant_s",
+                    tau,
+                    "which must be finite and ≥ 0",
+                ));
+            }
+            time_constants_s.push(tau);
+            let rate = tilting_rate(i).map(|r| r * tilt_rate[i]);
+            if let Some(r) = rate
+                && (r.is_nan() || r <= 0.0)
+            {
+                return Err(invalid(
+                    "tilt_rate_scale",
+                    i,
+                    tilt_rate[i],
+                    "tilt_rate_max_rad_s",
+                    r,
+                    "which must be > 0 (inf: ideal servo)",
+                ));
+            }
+            rates_rad_s.push(rate);
+        }
+        rebuilt_with_dynamics(general, table, &time_constants_s, &rates_rad_s).ok_or(
+            PerturbError::Unsupported {
+                field: if ThrusterScales::is_identity(&time_constant) {
+                    "tilt_rate_scale"
+                } else {
+                    "time_constant_scale"
+                },
+            },
+        )??
+    };
+    if !ThrusterScales::is_identity(&thrust_limit) {
+        for (i, t) in general.thrusters().iter().enumerate() {
+            let s = thrust_limit[i];
+            let (max, min) = (t.thrust_max_n() * s, t.thrust_min_n() * s);
+            if !(max.is_finite() && max >= 0.0) {
+                return Err(invalid(
+                    "thrust_limit_scale",
+                    i,
+                    s,
+                    "thrust_max_n",
+                    max,
+                    "which must be finite and ≥ 0",
+                ));
+            }
+            if !(min.is_finite() && min <= 0.0) {
+                return Err(invalid(
+                    "thrust_limit_scale",
+                    i,
+                    s,
+                    "thrust_min_n",
+                    min,
+                    "which must be finite and ≤ 0",
+                ));
+            }
+            layout = layout
+                .with_thrust_limits(i, max, min)
+                .expect("limits checked above, index within the layout");
         }
     }
     Ok(layout)
+}
+
+/// `general`'s thrusters rebuilt from the vehicle's `[[thrusters.thruster]]`
+/// list with thruster i's time constant `time_constants_s[i]` and (tilting)
+/// servo rate `rates_rad_s[i]`, the thrust limits `general`'s; `None` when
+/// there is no such list or what it builds is not `general`'s geometry
+/// (names, positions, directions, tilt ranges: the same bits), i.e. the
+/// layout was not read from it.
+fn rebuilt_with_dynamics(
+    general: &GeneralLayout,
+    table: Option<&toml::Table>,
+    time_constants_s: &[f64],
+    rates_rad_s: &[Option<f64>],
+) -> Option<Result<GeneralLayout, PerturbError>> {
+    let mut table = table?.clone();
+    let entries = table.get_mut("thruster")?.as_array_mut()?;
+    if entries.len() != general.len() {
+        return None;
+    }
+    for (i, (entry, t)) in entries.iter_mut().zip(general.thrusters()).enumerate() {
+        let e = entry.as_table_mut()?;
+        let mut put = |key: &str, x: f64| {
+            e.insert(key.to_owned(), toml::Value::Float(x));
+        };
+        put("thrust_time_constant_s", time_constants_s[i]);
+        if let Some(r) = rates_rad_s[i] {
+            put("tilt_rate_max_rad_s", r);
+        }
+        // Limits valid for the parser (a failed thruster's 0 is not); the
+        // layout's own are set below.
+        if t.thrust_max_n() > 0.0 {
+            put("thrust_max_n", t.thrust_max_n());
+        }
+        put("thrust_min_n", t.thrust_min_n());
+    }
+    let rebuilt = match GeneralLayout::from_table(&table, "<perturbed plant>") {
+        Ok(l) => l,
+        Err(e) => return Some(Err(e.into())),
+    };
+    let same = rebuilt
+        .thrusters()
+        .iter()
+        .zip(general.thrusters())
+        .all(|(a, b)| {
+            a.name() == b.name()
+                && a.position_m().map(f64::to_bits) == b.position_m().map(f64::to_bits)
+                && same_mount(a.mount(), b.mount())
+        });
+    if !same {
+        return None;
+    }
+    let mut layout = rebuilt;
+    for (i, t) in general.thrusters().iter().enumerate() {
+        let r = &layout.thrusters()[i];
+        if r.thrust_max_n().to_bits() != t.thrust_max_n().to_bits()
+            || r.thrust_min_n().to_bits() != t.thrust_min_n().to_bits()
+        {
+            layout = layout.with_thrust_limits(i, t.thrust_max_n(), t.thrust_min_n())?;
+        }
+    }
+    Some(Ok(layout))
+}
+
+/// The same mount but for the servo's rate: the same kind, directions and
+/// tilt range, bit for bit.
+fn same_mount(a: &Mount, b: &Mount) -> bool {
+    let bits =
+        |v: &hmauv_model::Vec3<hmauv_model::Body>| [v.xyz[0], v.xyz[1], v.xyz[2]].map(f64::to_bits);
+    match (a, b) {
+        (Mount::Fixed { direction: x }, Mount::Fixed { direction: y }) => bits(x) == bits(y),
+        (
+            Mount::Tilting {
+                e_a: xa,
+                e_b: xb,
+                tilt_range_rad: xr,
+                ..
+            },
+            Mount::Tilting {
+                e_a: ya,
+                e_b: yb,
+                tilt_range_rad: yr,
+                ..
+            },
+        ) => {
+            bits(xa) == bits(ya)
+                && bits(xb) == bits(yb)
+                && xr.map(|r| r.map(f64::to_bits)) == yr.map(|r| r.map(f64::to_bits))
+        }
+        _ => false,
+    }
 }
 
 /// The rigid-body part of a perturbation, applied before the CG and CB

@@ -34,8 +34,13 @@
 //! payload_offset_m = 0.1                 # at U(−c, c) per body axis
 //! ```
 //!
-//! The CSV has a column per drawn parameter of [`Parameter::all`], then
-//! one per rigid-body parameter the sweep draws ([`Parameter::columns`]).
+//! The per-thruster spreads give one multiplier per thruster of the base
+//! scenario's layout (any layout, [`draw`]).
+//!
+//! The CSV has a column per drawn parameter of [`Parameter::all`] (three
+//! per per-thruster field), then, on a layout of m > 3 thrusters, those of
+//! thrusters 3..m, then one per rigid-body parameter the sweep draws
+//! ([`Parameter::columns`]).
 
 use std::path::{Path, PathBuf};
 
@@ -44,7 +49,12 @@ use hmauv_model::input::{Field, parse_toml, read_text, read_toml};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{ControllerSpec, GainsSpec, Scenario, ScenarioError, folder_of};
+use hmauv_alloc::GeneralLayout;
+use hmauv_model::Vehicle;
+
+use crate::config::{
+    AllocatorChoice, ControllerSpec, GainsSpec, Scenario, ScenarioError, folder_of,
+};
 pub use crate::draw::{Draw, Parameter, Stability, Uncertainty, draw};
 use crate::plant::PerturbError;
 use crate::record::{RunError, RunResult};
@@ -97,12 +107,23 @@ pub struct Sweep {
     spec: SweepFile,
     scenario: Scenario,
     file: String,
+    /// Thrusters of the base scenario's plant as loaded (0: none).
+    thrusters: usize,
 }
 
 impl Sweep {
     /// The parameters of its CSV ([`Parameter::columns`]).
     pub fn columns(&self) -> Vec<Parameter> {
-        Parameter::columns(&self.spec.uncertainty)
+        Parameter::columns(&self.spec.uncertainty, self.thrusters)
+    }
+
+    /// The number of thrusters of the base scenario's plant, as loaded (0:
+    /// no thrusters): what each run draws per-thruster multipliers for. A
+    /// scenario changed to a vehicle of another size
+    /// ([`Sweep::scenario_mut`]) has its runs refused naming the field
+    /// ([`PerturbError::ThrusterCount`]).
+    pub fn thrusters(&self) -> usize {
+        self.thrusters
     }
 
     /// The sweep file's contents.
@@ -184,12 +205,26 @@ impl Sweep {
         field("uncertainty.payload_mass_kg")
             .require(u.payload_mass_kg[0] >= 0.0, || "masses must be ≥ 0".into())?;
         let scenario = Scenario::load(&base_dir.join(&spec.sweep.scenario))?;
+        let thrusters = thruster_count(&scenario)?;
         Ok(Self {
             spec,
             scenario,
             file,
+            thrusters,
         })
     }
+}
+
+/// The number of thrusters the scenario's plant has (0 without an
+/// allocator: the wrench is applied as commanded), read as
+/// [`Setup::from_scenario`] reads it.
+fn thruster_count(sc: &Scenario) -> Result<usize, ScenarioError> {
+    if sc.spec.allocation.allocator == AllocatorChoice::None {
+        return Ok(0);
+    }
+    let path = sc.vehicle_path();
+    let vehicle = Vehicle::load(&path)?;
+    Ok(GeneralLayout::from_vehicle(vehicle.params(), &path.display().to_string())?.len())
 }
 
 /// Why one sweep run gave no result.
@@ -234,10 +269,11 @@ pub fn run_indices(
     let nominal = Setup::from_scenario(&sweep.scenario)?;
     let u = sweep.spec.uncertainty;
     let seed = sweep.spec.sweep.seed;
+    let thrusters = sweep.thrusters;
     Ok(runs
         .into_par_iter()
         .map(|i| {
-            let d = draw(&u, seed, i);
+            let d = draw(&u, seed, i, thrusters);
             let outcome = run_draw(&nominal, &d);
             progress();
             SweepRow { draw: d, outcome }
@@ -485,9 +521,11 @@ pub struct ShardInfo {
     pub runs: [usize; 2],
     /// [`inputs_sha256`] of the sweep.
     pub inputs_sha256: String,
-    /// The rigid-body parameter columns of the sweep's CSV, by name (the
-    /// merge rebuilds the header from them; absent when there are none, as
-    /// in sweeps without them).
+    /// The parameter columns of the sweep's CSV after [`Parameter::all`]'s,
+    /// by name: those of thrusters beyond three, then the rigid-body ones
+    /// (the merge rebuilds the header from them; absent when there are
+    /// none, as in three-thruster sweeps without rigid-body draws). The
+    /// name is the one earlier shard summaries were written with.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub rigid_body_columns: Vec<String>,
 }

@@ -203,8 +203,8 @@ fn val_paper_allocators_refuse_other_layouts_naming_the_file_and_field() {
     }
 }
 
-/// A per-thruster perturbation means right, left, tail: refused on eight
-/// thrusters; a uniform thrust-limit change applies to all of them.
+/// A per-thruster list for three thrusters is refused on eight; a uniform
+/// thrust-limit change applies to all of them.
 #[test]
 fn val_perturbing_other_layouts() {
     let sc = scenario(PID, "exact", "dynamic").expect("scenario");
@@ -222,14 +222,14 @@ fn val_perturbing_other_layouts() {
         assert_eq!(a.thrust_max_n(), 0.5 * b.thrust_max_n());
         assert_eq!(a.thrust_min_n(), 0.5 * b.thrust_min_n());
     }
-    p.thrust_limit_scale = [1.0, 0.5, 1.0];
+    p.thrust_limit_scale = hmauv_scenarios::ThrusterScales::from_slice(&[1.0, 0.5, 1.0]).unwrap();
     let msg = plant.perturbed(&p).unwrap_err().to_string();
     assert!(
         msg.contains("thrust_limit_scale") && msg.contains("8"),
         "{msg}"
     );
     p = hmauv_scenarios::plant::PlantPerturbation::NONE;
-    p.time_constant_scale = [2.0; 3];
+    p.time_constant_scale = hmauv_scenarios::ThrusterScales::from_slice(&[2.0; 3]).unwrap();
     let msg = plant.perturbed(&p).unwrap_err().to_string();
     assert!(msg.contains("time_constant_scale"), "{msg}");
 }

@@ -124,7 +124,7 @@ fn val_rigid_body_sweep_runs_and_merges() {
     assert_eq!(header[k - 1], "current_direction_rad");
     assert_eq!(header[k + 7], "payload_position_m_2");
     let row1: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
-    let d = hmauv_scenarios::draw::draw(&sweep.spec().uncertainty, 3, 1);
+    let d = hmauv_scenarios::draw::draw(&sweep.spec().uncertainty, 3, 1, sweep.thrusters());
     assert_eq!(row1[k].parse::<f64>().unwrap(), d.plant.mass_scale);
     assert!(row1[k].parse::<f64>().unwrap() != 1.0);
     let mut dirs = Vec::new();
@@ -141,6 +141,6 @@ fn val_rigid_body_sweep_runs_and_merges() {
         "merged CSV differs from the unsharded one"
     );
     // A sweep without rigid-body spreads keeps the columns it always had.
-    let plain = Parameter::columns(&Default::default());
+    let plain = Parameter::columns(&Default::default(), 3);
     assert_eq!(plain, Parameter::all());
 }

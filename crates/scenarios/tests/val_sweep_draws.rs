@@ -74,17 +74,17 @@ fn params(u: &Uncertainty) -> Vec<Param> {
         ),
         (
             "time_constant_scale",
-            |d| &d.plant.time_constant_scale,
+            |d| d.plant.time_constant_scale.as_slice(),
             rel(u.thrust_time_constant_rel),
         ),
         (
             "tilt_rate_scale",
-            |d| &d.plant.tilt_rate_scale,
+            |d| d.plant.tilt_rate_scale.as_slice(),
             rel(u.tilt_rate_rel),
         ),
         (
             "thrust_limit_scale",
-            |d| &d.plant.thrust_limit_scale,
+            |d| d.plant.thrust_limit_scale.as_slice(),
             rel(u.thrust_limit_rel),
         ),
         (
@@ -110,7 +110,7 @@ fn params(u: &Uncertainty) -> Vec<Param> {
     ];
     let mut v = Vec::new();
     for (name, field, [lo, hi]) in groups {
-        let n = field(&Draw::midpoint(u, 0)).len();
+        let n = field(&draw(u, SEED, 0, 3)).len();
         for k in 0..n {
             v.push(Param {
                 name: format!("{name}_{k}"),
@@ -172,7 +172,7 @@ fn pearson(x: &[f64], y: &[f64]) -> f64 {
 #[test]
 fn val_no_value_repeats_across_runs() {
     let u = uncertainty();
-    let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i)).collect();
+    let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i, 3)).collect();
     let mut seen: HashMap<(String, u64), usize> = HashMap::new();
     for param in params(&u) {
         // Parameters of one kind (e.g. the six added-mass scales) share a
@@ -201,7 +201,7 @@ fn val_no_value_repeats_across_runs() {
 #[test]
 fn val_each_parameter_as_stated_and_runs_uncorrelated() {
     let u = uncertainty();
-    let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i)).collect();
+    let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i, 3)).collect();
     let crit = ks_critical(RUNS);
     let r_max = 4.0 / ((RUNS - 1) as f64).sqrt();
     let all = params(&u);
@@ -241,7 +241,7 @@ fn val_stability_conditioned_offsets() {
             cg_cb_stability: stability,
             ..Uncertainty::default()
         };
-        let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i)).collect();
+        let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i, 3)).collect();
         assert!(
             draws
                 .iter()

@@ -266,7 +266,8 @@ impl Cell {
         let setup = match uncertainty {
             None => Arc::clone(nominal),
             Some(u) => {
-                let d = draw(u, plant_seed, 0);
+                let thrusters = nominal.plant().layout().map_or(0, |l| l.len());
+                let d = draw(u, plant_seed, 0, thrusters);
                 let plant = nominal.plant().perturbed(&d.plant).map_err(errors::setup)?;
                 Arc::new(
                     Setup::clone(nominal)
