@@ -29,9 +29,16 @@ pub fn conditions(s: &ScenarioFile) -> String {
         }
         c => c.name().to_owned(),
     };
+    // The NMPC commands the thrusters itself: the file's allocator is not
+    // in its loop, so naming it would misdescribe the run.
+    let alloc = match &s.controller {
+        hmauv_scenarios::config::ControllerSpec::Nmpc { .. } => {
+            "none in the loop (the NMPC commands the thrusters)".to_owned()
+        }
+        _ => snake(&s.allocation.allocator),
+    };
     format!(
-        "{ctrl}; alloc {}; actuators {}; {} h = {} ms, T_c = {} ms; {} attitude; C_RB {}; {omega}; current {}",
-        snake(&s.allocation.allocator),
+        "{ctrl}; alloc {alloc}; actuators {}; {} h = {} ms, T_c = {} ms; {} attitude; C_RB {}; {omega}; current {}",
         snake(&s.allocation.actuators),
         snake(&s.simulation.integrator),
         sig(1e3 * s.simulation.dt_s, 3),
