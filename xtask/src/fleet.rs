@@ -6,9 +6,10 @@
 //! cannot control independently.
 //!
 //! Invariant: the two files of a [`Pairing`] differ in the vehicle (and
-//! the name) only, checked here before anything is compared; a pairing
-//! that declares its controller tuned per vehicle may differ in the
-//! controller's settings too, never in its kind.
+//! the name) only, checked here before anything is compared: each
+//! controller's settings are the same for both vehicles, and whatever is
+//! designed from a model (gains, switching gains) is designed on each
+//! vehicle's own.
 
 use hmauv_alloc::GeneralLayout;
 use hmauv_model::Dof;
@@ -25,9 +26,6 @@ pub struct Pairing {
     pub hm_auv: &'static str,
     /// The BlueROV2's file, relative to `scenarios/`.
     pub bluerov2: &'static str,
-    /// Whether the `[controller]` settings may differ between the two
-    /// files (tuned to each vehicle); the kind may not.
-    pub tuned_per_vehicle: bool,
 }
 
 /// The pairings, in report order.
@@ -36,25 +34,21 @@ pub const PAIRINGS: [Pairing; 4] = [
         controller: "PID (pole placement)",
         hm_auv: "spiral.toml",
         bluerov2: "bluerov2_spiral.toml",
-        tuned_per_vehicle: false,
     },
     Pairing {
         controller: "PID + feedforward",
         hm_auv: "spiral_feedforward.toml",
         bluerov2: "bluerov2_spiral_feedforward.toml",
-        tuned_per_vehicle: false,
     },
     Pairing {
         controller: "sliding mode (bounded)",
         hm_auv: "spiral_sliding_mode.toml",
         bluerov2: "bluerov2_spiral_sliding_mode.toml",
-        tuned_per_vehicle: false,
     },
     Pairing {
         controller: "NMPC",
         hm_auv: "spiral_nmpc.toml",
         bluerov2: "bluerov2_spiral_nmpc.toml",
-        tuned_per_vehicle: false,
     },
 ];
 
@@ -129,12 +123,10 @@ pub fn run_fleet(root: &std::path::Path) -> Result<Vec<FleetRun>, FleetError> {
     for pairing in PAIRINGS {
         let hm = fly(root, pairing, pairing.hm_auv)?;
         let rov = fly(root, pairing, pairing.bluerov2)?;
-        same_but_vehicle(&hm.spec, &rov.spec, pairing.tuned_per_vehicle).map_err(|field| {
-            FleetError::Differ {
-                file: pairing.bluerov2.to_owned(),
-                first: pairing.hm_auv,
-                field,
-            }
+        same_but_vehicle(&hm.spec, &rov.spec).map_err(|field| FleetError::Differ {
+            file: pairing.bluerov2.to_owned(),
+            first: pairing.hm_auv,
+            field,
         })?;
         runs.extend([hm, rov]);
     }
@@ -179,25 +171,12 @@ fn fly(
 }
 
 /// Whether two scenario files agree in everything but the vehicle and the
-/// name (and, when `tuned` is set, the controller's settings, though not
-/// its kind); `Err` names the first table that differs.
-fn same_but_vehicle(a: &ScenarioFile, b: &ScenarioFile, tuned: bool) -> Result<(), &'static str> {
-    let controller_same = if tuned {
-        a.controller.name() == b.controller.name()
-    } else {
-        a.controller == b.controller
-    };
+/// name; `Err` names the first table that differs.
+fn same_but_vehicle(a: &ScenarioFile, b: &ScenarioFile) -> Result<(), &'static str> {
     let checks = [
         ("[trajectory]", a.trajectory == b.trajectory),
         ("[simulation]", a.simulation == b.simulation),
-        (
-            if tuned {
-                "controller.kind"
-            } else {
-                "[controller]"
-            },
-            controller_same,
-        ),
+        ("[controller]", a.controller == b.controller),
         ("[allocation]", a.allocation == b.allocation),
         ("[current]", a.current == b.current),
         ("[observer]", a.observer == b.observer),

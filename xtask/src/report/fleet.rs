@@ -33,7 +33,7 @@ fn table(runs: &[FleetRun]) -> String {
         return "No runs.\n".to_owned();
     }
     let mut md = String::from(
-        "Each controller flies the spiral on both vehicles from a pair of files that differ in the vehicle only (the generator checks every other table before comparing; `crate::fleet::run_fleet`), unless the pair is marked as tuned per vehicle; gains and switching gains are designed on each vehicle's own model. `exact` allocation is B⁻¹ on a square B (the HM-AUV's three tilting thrusters) and the weighted minimum-norm B⁺ on any other. RMS errors after the transient; thrust and energy over the whole run at the control instants; energy = ∫ Σ_i |F_i · v_i| dt, v_i = v + ω × r_i the velocity of thruster i's mount (`xtask/src/fleet.rs`).\n\n\
+        "Each controller flies the spiral on both vehicles from a pair of files that differ in the vehicle only (the generator checks every other table before comparing; `crate::fleet::run_fleet`); gains and switching gains are designed on each vehicle's own model. `exact` allocation is B⁻¹ on a square B (the HM-AUV's three tilting thrusters) and the weighted minimum-norm B⁺ on any other. RMS errors after the transient; thrust and energy over the whole run at the control instants; energy = ∫ Σ_i |F_i · v_i| dt, v_i = v + ω × r_i the velocity of thruster i's mount (`xtask/src/fleet.rs`).\n\n\
          | controller | scenario | vehicle | thrusters | RMS x (m) | y (m) | z (m) | φ (rad) | θ (rad) | ψ (rad) | peak \\|f\\| (N) | mean Σ\\|f\\| (N) | energy (J) | actuator-limited periods | DOFs not independently controllable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in runs {
@@ -56,17 +56,12 @@ fn table(runs: &[FleetRun]) -> String {
     md.push_str("\nConditions of each pair, and how the two vehicles compare under it (the BlueROV2's figure over the HM-AUV's):\n\n");
     for pair in runs.chunks(2) {
         let [hm, rov] = pair else { continue };
-        let tuned = if hm.pairing.tuned_per_vehicle {
-            " The controller's settings are tuned to each vehicle (the files' `[controller]` tables differ; the kind is the same)."
-        } else {
-            ""
-        };
         let gains = gains_text(&hm.spec)
             .map(|g| format!("; gains {g}"))
             .unwrap_or_default();
         let _ = writeln!(
             md,
-            "- **{}**: {}, {} s, transient {} s{gains}.{tuned} {}",
+            "- **{}**: {}, {} s, transient {} s{gains}. {}",
             hm.pairing.controller,
             conditions(&hm.spec),
             sig(hm.spec.scenario.duration_s, 3),
