@@ -262,6 +262,35 @@ mod tests {
         }
     }
 
+    fn spec(file: &str) -> ScenarioFile {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        Scenario::load(&root.join("scenarios").join(file))
+            .unwrap()
+            .spec
+    }
+
+    /// Every bundled pairing differs in the vehicle only, and the check
+    /// names the first table that differs when another one does.
+    #[test]
+    fn val_pairings_differ_in_the_vehicle_only() {
+        for p in PAIRINGS {
+            assert_eq!(
+                same_but_vehicle(&spec(p.hm_auv), &spec(p.bluerov2)),
+                Ok(()),
+                "{}",
+                p.controller
+            );
+        }
+        let hm = spec("spiral.toml");
+        assert_eq!(
+            same_but_vehicle(&hm, &spec("bluerov2_spiral_feedforward.toml")),
+            Err("[controller]")
+        );
+        let mut longer = spec("bluerov2_spiral.toml");
+        longer.scenario.duration_s += 1.0;
+        assert_eq!(same_but_vehicle(&hm, &longer), Err("scenario.duration_s"));
+    }
+
     /// Hand computation on the BlueROV2's first thruster (at r = (0.156,
     /// 0.111, 0.085) m, pushing along (1, −1, 0)/√2) and fifth (at
     /// (0.12, 0.218, 0) m, pushing along −z): surge u = 1 m/s gives
