@@ -11,7 +11,7 @@ use hmauv_alloc::{
     Allocator, Exact, GeneralAllocator, GeneralConstrained, GeneralLayout, ThrustLimits,
     ThrusterDef, ThrusterLayout, WeightedPinv, general_within_limits,
 };
-use hmauv_model::{BodyWrench, VehicleParams};
+use hmauv_model::BodyWrench;
 use nalgebra::{DMatrix, DVector, Vector6};
 use proptest::prelude::*;
 
@@ -221,12 +221,6 @@ fn val_general_exact_is_exact_bit_for_bit_on_three_thrusters() {
     assert_eq!(k, 600);
 }
 
-fn bluerov2() -> GeneralLayout {
-    let params =
-        VehicleParams::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml")).unwrap();
-    GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").unwrap()
-}
-
 /// A wrench well within the BlueROV2's limits (|X|, |Y|, |Z| ≤ 20 N,
 /// |K|, |M|, |N| ≤ 2 N·m in a fixed spread).
 fn small_wrenches() -> Vec<BodyWrench> {
@@ -251,7 +245,7 @@ fn small_wrenches() -> Vec<BodyWrench> {
 /// with the failed thruster at zero thrust.
 #[test]
 fn val_failed_thruster_is_covered_by_the_others() {
-    let full = bluerov2();
+    let full = common::bluerov2();
     let failed = full.with_thrust_limits(4, 0.0, 0.0).unwrap();
     assert!(failed.actuation().is_full());
     let mut c = GeneralConstrained::new(failed.clone(), 0.01).unwrap();
@@ -286,7 +280,7 @@ fn val_failed_thruster_is_covered_by_the_others() {
 /// produce. Tolerance 1e-6 relative (the QP's, as above).
 #[test]
 fn val_failed_thrusters_degrade_to_the_remaining_rank() {
-    let mut layout = bluerov2();
+    let mut layout = common::bluerov2();
     for i in 4..8 {
         layout = layout.with_thrust_limits(i, 0.0, 0.0).unwrap();
     }
@@ -317,7 +311,7 @@ fn val_failed_thrusters_degrade_to_the_remaining_rank() {
 /// Inputs of the wrong shape or non-finite are refused.
 #[test]
 fn val_general_allocators_refuse_bad_input() {
-    let layout = bluerov2();
+    let layout = common::bluerov2();
     let mut ex = WeightedPinv::new(layout.clone()).unwrap();
     let tau = common::wrench([1.0; 6]);
     let e = ex.allocate(&tau, &[0.0; 3]).unwrap_err().to_string();
@@ -336,7 +330,7 @@ fn val_general_allocators_refuse_bad_input() {
 /// backward stable and cond₂(B W_u^{-1/2}) = 10.3 here (cond₂ B = 8.4).
 #[test]
 fn val_weighted_pinv_uses_the_stated_weights() {
-    let layout = bluerov2();
+    let layout = common::bluerov2();
     let w = [1.0, 2.0, 0.5, 4.0, 1.0, 3.0, 0.25, 1.5];
     let mut ex =
         WeightedPinv::with_weights(layout.clone(), &w, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();

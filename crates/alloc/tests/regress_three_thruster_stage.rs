@@ -12,28 +12,11 @@
 //! into NaN (350 of 400 periods, held under `hold_last`).
 
 use hmauv_alloc::{
-    ActuatorModel, AsPublished, BoxedAllocator, BoxedGeneralAllocator, Constrained, Exact,
-    GeneralActuators, GeneralDemand, GeneralThrusters, NanPolicy, PaperCorrected, ThreeThruster,
-    ThrusterLayout, WeightedPinv,
+    ActuatorModel, BoxedGeneralAllocator, GeneralActuators, GeneralDemand, NanPolicy,
+    ThreeThruster, WeightedPinv,
 };
-use hmauv_model::BodyWrench;
-use nalgebra::Vector6;
 
 mod common;
-
-/// The demand of period k: large enough to saturate and to make Eq. 19's
-/// radicand negative now and then.
-fn demand(k: usize) -> BodyWrench {
-    let s = k as f64 * 0.37;
-    BodyWrench(Vector6::new(
-        60.0 * s.sin(),
-        30.0 * (1.3 * s).cos(),
-        50.0 * (0.7 * s).sin(),
-        4.0 * (2.1 * s).sin(),
-        6.0 * (0.9 * s).cos(),
-        5.0 * (1.7 * s).sin(),
-    ))
-}
 
 /// FNV-1a over the little-endian bytes of f64 bits.
 struct Fnv(u64);
@@ -67,13 +50,15 @@ fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
 
-/// Runs the stage over the pinned sequence and compares bit for bit.
+/// Runs the stage over the pinned sequence (`common::demand`) and compares
+/// bit for bit.
 fn check(name: &str, allocator: BoxedGeneralAllocator, model: ActuatorModel, want: &Pinned) {
-    let mut g = GeneralThrusters::new(allocator, common::three(), model, NanPolicy::HoldLast)
-        .expect("three thrusters both sides");
+    let mut g = common::general_stage(allocator, model, NanPolicy::HoldLast);
     let mut h = Fnv::new();
     for k in 0..400 {
-        let w = g.command(&GeneralDemand::Wrench(demand(k))).unwrap();
+        let w = g
+            .command(&GeneralDemand::Wrench(common::demand(k)))
+            .unwrap();
         w.0.iter().for_each(|&x| h.add(x));
         for _ in 0..10 {
             g.wrench().0.iter().for_each(|&x| h.add(x));
@@ -104,214 +89,193 @@ fn check(name: &str, allocator: BoxedGeneralAllocator, model: ActuatorModel, wan
     assert_eq!(h.0, want.digest, "{what}: digest {:#018x}", h.0);
 }
 
-fn three(a: BoxedAllocator) -> BoxedGeneralAllocator {
-    Box::new(ThreeThruster::new(a))
+/// [`check`] with ideal and with dynamic actuators, each on a fresh
+/// allocator from `make`.
+fn check_both(
+    name: &str,
+    make: impl Fn() -> BoxedGeneralAllocator,
+    ideal: &Pinned,
+    dynamic: &Pinned,
+) {
+    for (model, want) in [
+        (ActuatorModel::Ideal, ideal),
+        (ActuatorModel::Dynamic, dynamic),
+    ] {
+        check(name, make(), model, want);
+    }
 }
 
-fn exact() -> BoxedAllocator {
-    Box::new(Exact::new(ThrusterLayout::hm_auv()))
+/// A three-thruster allocator from `common` behind `ThreeThruster`, as the
+/// scenarios build it for a three-thruster file.
+fn three(make: fn() -> hmauv_alloc::BoxedAllocator) -> impl Fn() -> BoxedGeneralAllocator {
+    move || Box::new(ThreeThruster::new(make()))
 }
 
-fn as_published() -> BoxedAllocator {
-    Box::new(AsPublished::new(ThrusterLayout::hm_auv()).unwrap())
-}
+const EXACT_IDEAL: Pinned = Pinned {
+    wrench: [
+        1.4911295861843854,
+        -28.81629167609257,
+        16.275808022545363,
+        3.3543228335473003,
+        3.6344027467936546,
+        -1.7445712213518352,
+    ],
+    thrust_n: [51.86373247390819, 48.92422477104832, 30.362984060704242],
+    tilt_rad: [0.28406553678385105, -2.980924414479938, 2.8210352652463575],
+    nan_periods: 0,
+    limited_periods: 0,
+    actuator_limited_periods: 0,
+    digest: 0x604a4a5c1874ad58,
+};
 
-fn paper_corrected() -> BoxedAllocator {
-    Box::new(PaperCorrected::new(ThrusterLayout::hm_auv()).unwrap())
-}
-
-fn constrained() -> BoxedAllocator {
-    Box::new(Constrained::new(ThrusterLayout::hm_auv(), 0.01).unwrap())
-}
+const EXACT_DYNAMIC: Pinned = Pinned {
+    wrench: [
+        53.28861072964466,
+        15.917277364234494,
+        -8.329827085127288,
+        -3.4019693598893497,
+        11.185075048953259,
+        -4.751959671978437,
+    ],
+    thrust_n: [31.097660061302456, 34.75236417869992, 24.650088812052232],
+    tilt_rad: [-0.9293171963984221, -0.06438567316672489, 0.868818689735864],
+    nan_periods: 0,
+    limited_periods: 0,
+    actuator_limited_periods: 400,
+    digest: 0xffed36a9f0449d9c,
+};
 
 /// `exact` as the scenarios build it for three thrusters (`Exact` behind
 /// `ThreeThruster`) and as the general layout's `WeightedPinv`: both give
 /// the pinned numbers.
 #[test]
 fn regress_exact_stage_on_three_thrusters() {
-    let ideal = Pinned {
-        wrench: [
-            1.4911295861843854,
-            -28.81629167609257,
-            16.275808022545363,
-            3.3543228335473003,
-            3.6344027467936546,
-            -1.7445712213518352,
-        ],
-        thrust_n: [51.86373247390819, 48.92422477104832, 30.362984060704242],
-        tilt_rad: [0.28406553678385105, -2.980924414479938, 2.8210352652463575],
-        nan_periods: 0,
-        limited_periods: 0,
-        actuator_limited_periods: 0,
-        digest: 0x604a4a5c1874ad58,
-    };
-    let dynamic = Pinned {
-        wrench: [
-            53.28861072964466,
-            15.917277364234494,
-            -8.329827085127288,
-            -3.4019693598893497,
-            11.185075048953259,
-            -4.751959671978437,
-        ],
-        thrust_n: [31.097660061302456, 34.75236417869992, 24.650088812052232],
-        tilt_rad: [-0.9293171963984221, -0.06438567316672489, 0.868818689735864],
-        nan_periods: 0,
-        limited_periods: 0,
-        actuator_limited_periods: 400,
-        digest: 0xffed36a9f0449d9c,
-    };
-    for (model, want) in [
-        (ActuatorModel::Ideal, &ideal),
-        (ActuatorModel::Dynamic, &dynamic),
-    ] {
-        check("exact", three(exact()), model, want);
-        let pinv = Box::new(WeightedPinv::new(common::three()).unwrap());
-        check("weighted_pinv", pinv, model, want);
-    }
+    check_both("exact", three(common::exact), &EXACT_IDEAL, &EXACT_DYNAMIC);
+    let pinv =
+        || -> BoxedGeneralAllocator { Box::new(WeightedPinv::new(common::three()).unwrap()) };
+    check_both("weighted_pinv", pinv, &EXACT_IDEAL, &EXACT_DYNAMIC);
 }
+
+const CONSTRAINED_IDEAL: Pinned = Pinned {
+    wrench: [
+        1.484491334038939,
+        -15.666582804651819,
+        14.45295008017283,
+        2.5449317442939012,
+        -13.38009003914868,
+        -1.700316207956364,
+    ],
+    thrust_n: [39.99999999967168, -30.0004939458623, -26.764073737135185],
+    tilt_rad: [0.7261354022634698, -0.32548409150030544, 0.9454739510136072],
+    nan_periods: 0,
+    limited_periods: 400,
+    actuator_limited_periods: 0,
+    digest: 0x93f2cf87480785ba,
+};
+
+const CONSTRAINED_DYNAMIC: Pinned = Pinned {
+    wrench: [
+        12.567492940726957,
+        2.6576388612139294,
+        14.896587548081543,
+        1.6777165786560966,
+        0.5349292150674263,
+        -3.0947247684334043,
+    ],
+    thrust_n: [16.86807708415339, -0.04806823877880362, 4.5401887147390845],
+    tilt_rad: [0.7261354022634698, -0.32548409150030544, 0.9454739510136072],
+    nan_periods: 0,
+    limited_periods: 400,
+    actuator_limited_periods: 400,
+    digest: 0xa905e2222280bfb9,
+};
 
 #[test]
 fn regress_constrained_stage_on_three_thrusters() {
-    let ideal = Pinned {
-        wrench: [
-            1.484491334038939,
-            -15.666582804651819,
-            14.45295008017283,
-            2.5449317442939012,
-            -13.38009003914868,
-            -1.700316207956364,
-        ],
-        thrust_n: [39.99999999967168, -30.0004939458623, -26.764073737135185],
-        tilt_rad: [0.7261354022634698, -0.32548409150030544, 0.9454739510136072],
-        nan_periods: 0,
-        limited_periods: 400,
-        actuator_limited_periods: 0,
-        digest: 0x93f2cf87480785ba,
-    };
-    let dynamic = Pinned {
-        wrench: [
-            12.567492940726957,
-            2.6576388612139294,
-            14.896587548081543,
-            1.6777165786560966,
-            0.5349292150674263,
-            -3.0947247684334043,
-        ],
-        thrust_n: [16.86807708415339, -0.04806823877880362, 4.5401887147390845],
-        tilt_rad: [0.7261354022634698, -0.32548409150030544, 0.9454739510136072],
-        nan_periods: 0,
-        limited_periods: 400,
-        actuator_limited_periods: 400,
-        digest: 0xa905e2222280bfb9,
-    };
-    check(
+    check_both(
         "constrained",
-        three(constrained()),
-        ActuatorModel::Ideal,
-        &ideal,
-    );
-    check(
-        "constrained",
-        three(constrained()),
-        ActuatorModel::Dynamic,
-        &dynamic,
+        three(common::constrained),
+        &CONSTRAINED_IDEAL,
+        &CONSTRAINED_DYNAMIC,
     );
 }
+
+const AS_PUBLISHED_IDEAL: Pinned = Pinned {
+    wrench: [
+        24.692851764620922,
+        9.323549318302144,
+        43.0602705106307,
+        -5.760911748570491,
+        -9.852562755145566,
+        -7.64610262515705,
+    ],
+    thrust_n: [24.960778374108752, 45.78327336924593, 13.734188662854637],
+    tilt_rad: [0.2997059128296, 1.5523444122799894, -0.8245915403643723],
+    nan_periods: 350,
+    limited_periods: 0,
+    actuator_limited_periods: 0,
+    digest: 0x9ded67a61bbb3cd1,
+};
+
+const AS_PUBLISHED_DYNAMIC: Pinned = Pinned {
+    wrench: [
+        69.28333047496051,
+        10.37720083434805,
+        10.136689723891973,
+        2.279060876242787,
+        1.6594458699692922,
+        -4.213789015052399,
+    ],
+    thrust_n: [34.6671736080778, 36.49989465292323, 11.458967090347805],
+    tilt_rad: [0.2997059128296, -0.1362746411226844, 0.4380122651711722],
+    nan_periods: 350,
+    limited_periods: 0,
+    actuator_limited_periods: 396,
+    digest: 0x25debf342c27d389,
+};
 
 #[test]
 fn regress_as_published_stage_on_three_thrusters() {
-    let ideal = Pinned {
-        wrench: [
-            24.692851764620922,
-            9.323549318302144,
-            43.0602705106307,
-            -5.760911748570491,
-            -9.852562755145566,
-            -7.64610262515705,
-        ],
-        thrust_n: [24.960778374108752, 45.78327336924593, 13.734188662854637],
-        tilt_rad: [0.2997059128296, 1.5523444122799894, -0.8245915403643723],
-        nan_periods: 350,
-        limited_periods: 0,
-        actuator_limited_periods: 0,
-        digest: 0x9ded67a61bbb3cd1,
-    };
-    let dynamic = Pinned {
-        wrench: [
-            69.28333047496051,
-            10.37720083434805,
-            10.136689723891973,
-            2.279060876242787,
-            1.6594458699692922,
-            -4.213789015052399,
-        ],
-        thrust_n: [34.6671736080778, 36.49989465292323, 11.458967090347805],
-        tilt_rad: [0.2997059128296, -0.1362746411226844, 0.4380122651711722],
-        nan_periods: 350,
-        limited_periods: 0,
-        actuator_limited_periods: 396,
-        digest: 0x25debf342c27d389,
-    };
-    check(
+    check_both(
         "as_published",
-        three(as_published()),
-        ActuatorModel::Ideal,
-        &ideal,
-    );
-    check(
-        "as_published",
-        three(as_published()),
-        ActuatorModel::Dynamic,
-        &dynamic,
+        three(common::as_published),
+        &AS_PUBLISHED_IDEAL,
+        &AS_PUBLISHED_DYNAMIC,
     );
 }
 
+const PAPER_CORRECTED_IDEAL: Pinned = Pinned {
+    wrench: [
+        1.4911295861843854,
+        -28.816291676092565,
+        16.27580802254536,
+        3.354322833547301,
+        3.634402746793654,
+        -1.7445712213518387,
+    ],
+    thrust_n: [51.8637324739082, 48.92422477104833, 30.362984060704242],
+    tilt_rad: [0.28406553678385105, -2.980924414479938, 2.8210352652463575],
+    nan_periods: 0,
+    limited_periods: 0,
+    actuator_limited_periods: 0,
+    digest: 0x3f4ef18b26d5cfb6,
+};
+
+/// With dynamic actuators the corrected formulas end where `exact` does, bit
+/// for bit (final wrench, thrusts, tilts and counts, as recorded); only the
+/// path differs (the digest).
+const PAPER_CORRECTED_DYNAMIC: Pinned = Pinned {
+    digest: 0x9385464a557ce148,
+    ..EXACT_DYNAMIC
+};
+
 #[test]
 fn regress_paper_corrected_stage_on_three_thrusters() {
-    let ideal = Pinned {
-        wrench: [
-            1.4911295861843854,
-            -28.816291676092565,
-            16.27580802254536,
-            3.354322833547301,
-            3.634402746793654,
-            -1.7445712213518387,
-        ],
-        thrust_n: [51.8637324739082, 48.92422477104833, 30.362984060704242],
-        tilt_rad: [0.28406553678385105, -2.980924414479938, 2.8210352652463575],
-        nan_periods: 0,
-        limited_periods: 0,
-        actuator_limited_periods: 0,
-        digest: 0x3f4ef18b26d5cfb6,
-    };
-    let dynamic = Pinned {
-        wrench: [
-            53.28861072964466,
-            15.917277364234494,
-            -8.329827085127288,
-            -3.4019693598893497,
-            11.185075048953259,
-            -4.751959671978437,
-        ],
-        thrust_n: [31.097660061302456, 34.75236417869992, 24.650088812052232],
-        tilt_rad: [-0.9293171963984221, -0.06438567316672489, 0.868818689735864],
-        nan_periods: 0,
-        limited_periods: 0,
-        actuator_limited_periods: 400,
-        digest: 0x9385464a557ce148,
-    };
-    check(
+    check_both(
         "paper_corrected",
-        three(paper_corrected()),
-        ActuatorModel::Ideal,
-        &ideal,
-    );
-    check(
-        "paper_corrected",
-        three(paper_corrected()),
-        ActuatorModel::Dynamic,
-        &dynamic,
+        three(common::paper_corrected),
+        &PAPER_CORRECTED_IDEAL,
+        &PAPER_CORRECTED_DYNAMIC,
     );
 }
 

@@ -15,14 +15,8 @@ use hmauv_alloc::{
     ActuatorError, Allocator, Exact, GeneralActuatorState, GeneralActuators, GeneralAllocation,
     GeneralCommand, GeneralLayout, GeneralTiltDirections, PerThruster, ThrusterLayout,
 };
-use hmauv_model::{BodyWrench, VehicleParams};
+use hmauv_model::BodyWrench;
 use nalgebra::{DVector, Vector6};
-
-fn bluerov2() -> GeneralLayout {
-    let params =
-        VehicleParams::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml")).unwrap();
-    GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").unwrap()
-}
 
 fn state(thrust: [f64; 3], tilt: [f64; 3]) -> GeneralActuatorState {
     GeneralActuatorState {
@@ -271,7 +265,7 @@ fn val_step_allocation_matches_step() {
 /// so 100 steps stay below 2.2e-14; 4× margin.
 #[test]
 fn val_thrust_lag_and_asymmetric_saturation_by_hand() {
-    let layout = bluerov2();
+    let layout = common::bluerov2();
     let t_c = layout.thrusters()[0].thrust_time_constant_s();
     let mut act = GeneralActuators::new(layout.clone());
     let cmd = command(&[60.0, -60.0, 10.0, 0.0, 0.0, 0.0, 0.0, -10.0], &[0.3; 8]);
@@ -302,7 +296,7 @@ fn val_thrust_lag_and_asymmetric_saturation_by_hand() {
 
 #[test]
 fn val_general_actuators_refuse_bad_commands() {
-    let mut act = GeneralActuators::new(bluerov2());
+    let mut act = GeneralActuators::new(common::bluerov2());
     let e = act.step(&command(&[0.0; 3], &[0.0; 3]), 0.01).unwrap_err();
     assert_eq!(
         e.to_string(),
@@ -317,7 +311,7 @@ fn val_general_actuators_refuse_bad_commands() {
     let mut tilted = GeneralActuatorState::zeros(8).unwrap();
     tilted.tilt_rad[0] = 0.1;
     assert!(matches!(
-        GeneralActuators::with_state(bluerov2(), tilted),
+        GeneralActuators::with_state(common::bluerov2(), tilted),
         Err(ActuatorError::BadState {
             thruster: 0,
             quantity: "tilt_rad",

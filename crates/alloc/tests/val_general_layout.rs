@@ -13,18 +13,14 @@ use hmauv_model::{Vehicle, VehicleParams};
 use hmauv_testkit::paths;
 use nalgebra::Vector6;
 
-fn bluerov2() -> GeneralLayout {
-    let path = paths::vehicle("bluerov2_heavy.toml");
-    let params = VehicleParams::load(&path).expect("the BlueROV2 file loads");
-    GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").expect("its thrusters load")
-}
+mod common;
 
 /// The eight thrusters of the file: positions and directions from
 /// vehicles/bluerov2_heavy.toml's geometry comment (r_i, d̂_i), then the
 /// columns [d̂; r × d̂] written out by hand.
 #[test]
 fn val_bluerov2_b_by_hand() {
-    let g = bluerov2();
+    let g = common::bluerov2();
     assert_eq!(g.len(), 8);
     assert_eq!(g.components(), 8);
     let s = std::f64::consts::FRAC_1_SQRT_2;
@@ -176,7 +172,7 @@ fn val_underactuated_layout_names_what_it_cannot_produce() {
     assert!((c.allocate(&n, &[0.0; 4]).unwrap().produced.0 - n.0).norm() < 1e-6);
     // The full file with its four vertical thrusters failed has the same
     // working actuation as the horizontal four alone.
-    let mut rov = bluerov2();
+    let mut rov = common::bluerov2();
     assert_eq!(rov.working_actuation(), *rov.actuation());
     for i in 4..8 {
         rov = rov.with_thrust_limits(i, 0.0, 0.0).unwrap();
@@ -193,7 +189,7 @@ fn val_underactuated_layout_names_what_it_cannot_produce() {
 
 #[test]
 fn val_paper_allocators_refuse_other_layouts() {
-    let g = bluerov2();
+    let g = common::bluerov2();
     for (name, r) in [
         ("as_published", ThreeThruster::as_published(&g).map(|_| ())),
         (

@@ -12,8 +12,8 @@ mod common;
 
 use hmauv_alloc::{
     ActuatorModel, Allocator, AsPublished, Exact, GeneralActuators, GeneralAllocation,
-    GeneralCommand, GeneralDemand, GeneralLayout, GeneralThrusters, GeneralTiltDirections,
-    NanPolicy, ThrustComponents, ThrusterError, ThrusterLayout, WeightedPinv,
+    GeneralCommand, GeneralDemand, GeneralThrusters, GeneralTiltDirections, NanPolicy,
+    ThrustComponents, ThrusterError, ThrusterLayout, WeightedPinv,
 };
 use hmauv_model::BodyWrench;
 use nalgebra::Vector6;
@@ -99,20 +99,14 @@ fn val_non_finite_command_is_refused() {
 /// counts the period.
 #[test]
 fn val_nan_policy() {
-    let layout = ThrusterLayout::hm_auv();
     let nan_tau = common::wrench([-5.0, 0.0, 0.0, 0.0, 3.0, 0.0]);
-    let mut probe = AsPublished::new(layout.clone()).unwrap();
+    let mut probe = AsPublished::new(ThrusterLayout::hm_auv()).unwrap();
     assert!(
         probe.allocate(&nan_tau, &[0.0; 3]).unwrap().is_nan(),
         "the test wrench must make Eq. 19 give NaN"
     );
-    let make = |nan| {
-        common::three_thruster_stage(
-            Box::new(AsPublished::new(layout.clone()).unwrap()),
-            ActuatorModel::Ideal,
-            nan,
-        )
-    };
+    let make =
+        |nan| common::three_thruster_stage(common::as_published(), ActuatorModel::Ideal, nan);
     let mut fail = make(NanPolicy::Fail);
     assert_eq!(
         fail.command(&GeneralDemand::Wrench(nan_tau)).unwrap_err(),
@@ -134,28 +128,14 @@ fn val_nan_policy() {
     );
 }
 
-/// A deterministic spread of demands, large enough to saturate and to
-/// drive the as-published formulas into NaN now and then (the sequence of
-/// `regress_three_thruster_stage.rs`).
-fn demand(k: usize) -> BodyWrench {
-    let s = k as f64 * 0.37;
-    BodyWrench(Vector6::new(
-        60.0 * s.sin(),
-        30.0 * (1.3 * s).cos(),
-        50.0 * (0.7 * s).sin(),
-        4.0 * (2.1 * s).sin(),
-        6.0 * (0.9 * s).cos(),
-        5.0 * (1.7 * s).sin(),
-    ))
-}
-
-/// The as-published formulas do give NaN on these demands (so the NaN
-/// policy is exercised by the pinned runs, not assumed), and every NaN
-/// period is one the allocator alone reports as NaN.
+/// The as-published formulas do give NaN on the stage sequence's demands
+/// (`common::demand`, the sequence `regress_three_thruster_stage.rs` pins),
+/// so the NaN policy is exercised by the pinned runs, not assumed; and every
+/// NaN period is one the allocator alone reports as NaN.
 #[test]
 fn val_the_demands_reach_the_nan_policy() {
     let mut th = common::three_thruster_stage(
-        Box::new(AsPublished::new(ThrusterLayout::hm_auv()).unwrap()),
+        common::as_published(),
         ActuatorModel::Ideal,
         NanPolicy::HoldLast,
     );
@@ -163,8 +143,9 @@ fn val_the_demands_reach_the_nan_policy() {
     let mut nan = 0;
     for k in 0..400 {
         let tilt: [f64; 3] = th.state().tilt_rad.as_slice().try_into().unwrap();
-        nan += u64::from(probe.allocate(&demand(k), &tilt).unwrap().is_nan());
-        th.command(&GeneralDemand::Wrench(demand(k))).unwrap();
+        nan += u64::from(probe.allocate(&common::demand(k), &tilt).unwrap().is_nan());
+        th.command(&GeneralDemand::Wrench(common::demand(k)))
+            .unwrap();
     }
     assert!(th.nan_periods() > 0);
     assert_eq!(th.nan_periods(), nan);
@@ -203,10 +184,7 @@ fn val_actuator_limited_periods_count_clipping() {
 /// The stage refuses an allocator built for another number of thrusters.
 #[test]
 fn val_stage_refuses_mismatched_layouts() {
-    let params =
-        hmauv_model::VehicleParams::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml"))
-            .unwrap();
-    let rov = GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").unwrap();
+    let rov = common::bluerov2();
     assert!(
         GeneralThrusters::new(
             Box::new(WeightedPinv::new(rov).unwrap()),
@@ -224,10 +202,7 @@ fn val_stage_refuses_mismatched_layouts() {
 /// t = 1 s, T = 0.0287 s, is far below; the rest is rounding).
 #[test]
 fn val_general_stage_flies_the_bluerov2_thrusters() {
-    let params =
-        hmauv_model::VehicleParams::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml"))
-            .unwrap();
-    let rov = GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").unwrap();
+    let rov = common::bluerov2();
     let mut g = GeneralThrusters::new(
         Box::new(WeightedPinv::new(rov.clone()).unwrap()),
         rov,
@@ -260,10 +235,7 @@ fn val_general_stage_flies_the_bluerov2_thrusters() {
 /// actuators never count.
 #[test]
 fn val_general_stage_counts_actuator_saturation() {
-    let params =
-        hmauv_model::VehicleParams::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml"))
-            .unwrap();
-    let rov = GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").unwrap();
+    let rov = common::bluerov2();
     let stage = |model| {
         GeneralThrusters::new(
             Box::new(WeightedPinv::new(rov.clone()).unwrap()),

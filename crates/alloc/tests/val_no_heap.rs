@@ -9,6 +9,8 @@ use hmauv_alloc::{
 use hmauv_model::BodyWrench;
 use nalgebra::Vector6;
 
+mod common;
+
 #[global_allocator]
 static GLOBAL: hmauv_testkit::alloc_count::Counting = hmauv_testkit::alloc_count::Counting;
 
@@ -45,10 +47,7 @@ fn val_hot_paths_do_not_allocate() {
 #[test]
 fn val_general_hot_paths_do_not_allocate() {
     use hmauv_alloc::{AllocStatus, GeneralAllocator, GeneralConstrained, WeightedPinv};
-    let params =
-        hmauv_model::VehicleParams::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml"))
-            .unwrap();
-    let rov = GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").unwrap();
+    let rov = common::bluerov2();
     let three = GeneralLayout::from_legacy(&ThrusterLayout::hm_auv());
     let mut ex8 = WeightedPinv::new(rov.clone()).unwrap();
     let mut ex3 = WeightedPinv::new(three).unwrap();

@@ -6,45 +6,14 @@
 //! order, so any difference is a change of the three-thruster numbers.
 
 use hmauv_control::{
-    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterKind, ThrusterLimits,
-    ThrusterModel, ThrusterState,
+    Measurement, Nmpc, NmpcConfig, ThrusterKind, ThrusterLimits, ThrusterModel, ThrusterState,
 };
-use hmauv_model::{BodyVelocity, NedPose, NedPoseAccel, NedPoseRate, Vehicle};
-use nalgebra::{DMatrix, Vector3, Vector6};
+use hmauv_model::{BodyVelocity, NedPose};
+use nalgebra::Vector6;
 
-/// The HM-AUV's B from its geometry (as in `val_nmpc.rs`).
-fn hm_auv_b() -> DMatrix<f64> {
-    let thrusters = [
-        (Vector3::new(0.10, 0.15, 0.0), Vector3::x(), Vector3::z()),
-        (Vector3::new(0.10, -0.15, 0.0), Vector3::x(), Vector3::z()),
-        (Vector3::new(-0.45, 0.0, 0.0), Vector3::y(), Vector3::z()),
-    ];
-    let mut b = DMatrix::zeros(6, 6);
-    for (i, (r, ea, eb)) in thrusters.iter().enumerate() {
-        for (k, e) in [ea, eb].iter().enumerate() {
-            let m = r.cross(e);
-            for j in 0..3 {
-                b[(j, 2 * i + k)] = e[j];
-                b[(j + 3, 2 * i + k)] = m[j];
-            }
-        }
-    }
-    b
-}
+mod common;
 
-struct Ramp;
-
-impl ReferencePreview for Ramp {
-    fn reference_at(&self, t: f64) -> Reference {
-        let v = [0.3, -0.1, 0.2, 0.4, -0.2, 0.25];
-        let p0 = [0.1, -0.2, 0.3, 0.2, -0.3, 1.0];
-        Reference {
-            eta_d: NedPose(Vector6::from_fn(|i, _| p0[i] + v[i] * t)),
-            eta_d_dot: NedPoseRate(Vector6::from_column_slice(&v)),
-            eta_d_ddot: NedPoseAccel(Vector6::zeros()),
-        }
-    }
-}
+use common::{Ramp, hm_auv_b, interior_plan, vehicle};
 
 fn tilting(thrust_min_n: f64, thrust_max_n: f64, rate: f64, tc: f64) -> ThrusterLimits {
     ThrusterLimits {
@@ -119,7 +88,7 @@ const GRADIENT: [f64; 30] = [
 /// so that the whole solver path is compared.
 #[test]
 fn regress_three_thruster_commands_and_gradient() {
-    let veh = Vehicle::load(&hmauv_testkit::paths::vehicle("hm_auv.toml")).unwrap();
+    let veh = vehicle();
     let model = ThrusterModel {
         configuration: hm_auv_b(),
         thrusters: vec![
@@ -155,9 +124,7 @@ fn regress_three_thruster_commands_and_gradient() {
     assert_eq!(nmpc.solve_log().iterations, ITERATIONS);
     let n = nmpc.stages() * nmpc.vars_per_stage();
     assert_eq!(n, GRADIENT.len());
-    let z: Vec<f64> = (0..n)
-        .map(|j| 0.6 * ((j as f64) * 0.37 + 0.2).sin())
-        .collect();
+    let z = interior_plan(n);
     let mut g = vec![0.0; n];
     let c = nmpc.cost_gradient(&z, &mut g).unwrap();
     assert!(c == COST, "cost {c:?}");

@@ -7,32 +7,12 @@ use hmauv_control::{
     Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterKind, ThrusterLimits,
     ThrusterModel, ThrusterState,
 };
-use hmauv_model::{
-    BodyVelocity, Jacobian, NedPose, NedPoseAccel, NedPoseRate, Vehicle, VehicleParams,
-};
-use nalgebra::{DMatrix, Matrix6, Vector3, Vector6};
+use hmauv_model::{BodyVelocity, Jacobian, NedPose, NedPoseAccel, Vehicle, VehicleParams};
+use nalgebra::{DMatrix, Vector3, Vector6};
 
-/// B of the default layout, written out from the geometry (right and left
-/// at (0.10, ±0.15, 0) tilting about y: force in x–z; tail at (−0.45, 0, 0)
-/// tilting about x: force in y–z), column = [ê; r × ê].
-fn hm_auv_b() -> Matrix6<f64> {
-    let thrusters = [
-        (Vector3::new(0.10, 0.15, 0.0), Vector3::x(), Vector3::z()),
-        (Vector3::new(0.10, -0.15, 0.0), Vector3::x(), Vector3::z()),
-        (Vector3::new(-0.45, 0.0, 0.0), Vector3::y(), Vector3::z()),
-    ];
-    let mut b = Matrix6::zeros();
-    for (i, (r, ea, eb)) in thrusters.iter().enumerate() {
-        for (k, e) in [ea, eb].iter().enumerate() {
-            let m = r.cross(e);
-            for j in 0..3 {
-                b[(j, 2 * i + k)] = e[j];
-                b[(j + 3, 2 * i + k)] = m[j];
-            }
-        }
-    }
-    b
-}
+mod common;
+
+use common::{Ramp, hm_auv_b, interior_plan, vehicle};
 
 fn model() -> ThrusterModel {
     let lim = ThrusterLimits {
@@ -43,9 +23,8 @@ fn model() -> ThrusterModel {
             tilt_rate_max_rad_s: std::f64::consts::TAU,
         },
     };
-    let b = hm_auv_b();
     ThrusterModel {
-        configuration: DMatrix::from_fn(6, 6, |i, j| b[(i, j)]),
+        configuration: hm_auv_b(),
         thrusters: vec![lim; 3],
     }
 }
@@ -119,25 +98,6 @@ fn vehicle_with_offset() -> Vehicle {
     Vehicle::new(p, "test").expect("valid")
 }
 
-fn vehicle() -> Vehicle {
-    Vehicle::load(&hmauv_testkit::paths::vehicle("hm_auv.toml")).expect("vehicle")
-}
-
-/// A moving reference: constant rates from a pose.
-struct Ramp;
-
-impl ReferencePreview for Ramp {
-    fn reference_at(&self, t: f64) -> Reference {
-        let v = [0.3, -0.1, 0.2, 0.4, -0.2, 0.25];
-        let p0 = [0.1, -0.2, 0.3, 0.2, -0.3, 1.0];
-        Reference {
-            eta_d: NedPose(Vector6::from_fn(|i, _| p0[i] + v[i] * t)),
-            eta_d_dot: NedPoseRate(Vector6::from_column_slice(&v)),
-            eta_d_ddot: NedPoseAccel(Vector6::zeros()),
-        }
-    }
-}
-
 /// Holds a pose.
 struct Hold(Vector6<f64>);
 
@@ -145,13 +105,6 @@ impl ReferencePreview for Hold {
     fn reference_at(&self, _t: f64) -> Reference {
         Reference::hold(NedPose(self.0))
     }
-}
-
-/// A plan strictly inside the box, varied over the stages.
-fn interior_plan(n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|j| 0.6 * ((j as f64) * 0.37 + 0.2).sin())
-        .collect()
 }
 
 /// Invariant: the adjoint gradient equals the derivative of the cost that

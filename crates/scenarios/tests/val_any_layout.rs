@@ -13,7 +13,7 @@
 #![allow(clippy::float_cmp)]
 
 use hmauv_scenarios::output::{CSV_HEADER, csv_header, timeseries_csv};
-use hmauv_scenarios::{Scenario, ScenarioError, Setup, run};
+use hmauv_scenarios::{LogRow, Scenario, ScenarioError, Setup, run};
 use hmauv_testkit::paths;
 
 /// A short BlueROV2 scenario: 20 s of station keeping in a current, with
@@ -76,6 +76,33 @@ fn bluerov2_thrusters() -> Vec<([f64; 3], [f64; 3])> {
         .collect()
 }
 
+/// The largest gap between the wrench `row` says was applied and τ = Σ f_i
+/// [d̂_i; r_i × d̂_i] (Fossen 2021 Eq. 11.3) of its logged thrusts on
+/// `thrusters` (position, unnormalised direction), relative to the applied
+/// wrench's largest component (at least 1).
+fn applied_wrench_gap(row: &LogRow, thrusters: &[([f64; 3], [f64; 3])]) -> f64 {
+    let mut tau = [0.0; 6];
+    for (i, (r, d)) in thrusters.iter().enumerate() {
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let d = d.map(|x| x / n);
+        let f = row.actuators.thrust_n[i];
+        let m = [
+            r[1] * d[2] - r[2] * d[1],
+            r[2] * d[0] - r[0] * d[2],
+            r[0] * d[1] - r[1] * d[0],
+        ];
+        for k in 0..3 {
+            tau[k] += f * d[k];
+            tau[k + 3] += f * m[k];
+        }
+    }
+    let scale = row.tau_applied.0.amax().max(1.0);
+    tau.iter()
+        .zip(row.tau_applied.0.iter())
+        .map(|(t, applied)| (t - applied).abs() / scale)
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn val_three_thruster_header_is_unchanged() {
     let three: Vec<String> = CSV_HEADER.iter().map(|c| (*c).to_owned()).collect();
@@ -106,26 +133,10 @@ fn val_bluerov2_applied_wrench_is_the_logged_thrusts() {
     for row in &log {
         assert_eq!(row.actuators.thrust_n.len(), 8);
         assert_eq!(row.actuators.tilt_rad.len(), 8);
-        let mut tau = [0.0; 6];
-        for (i, (r, d)) in thrusters.iter().enumerate() {
-            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let d = d.map(|x| x / n);
-            let f = row.actuators.thrust_n[i];
-            let m = [
-                r[1] * d[2] - r[2] * d[1],
-                r[2] * d[0] - r[0] * d[2],
-                r[0] * d[1] - r[1] * d[0],
-            ];
-            for k in 0..3 {
-                tau[k] += f * d[k];
-                tau[k + 3] += f * m[k];
-            }
-            assert_eq!(row.actuators.tilt_rad[i], 0.0, "a fixed thruster's tilt");
+        for (i, tilt) in row.actuators.tilt_rad.iter().enumerate() {
+            assert_eq!(*tilt, 0.0, "a fixed thruster's tilt (thruster {i})");
         }
-        let scale = row.tau_applied.0.amax().max(1.0);
-        for (t, applied) in tau.iter().zip(row.tau_applied.0.iter()) {
-            largest = largest.max((t - applied).abs() / scale);
-        }
+        largest = largest.max(applied_wrench_gap(row, &thrusters));
     }
     assert!(largest < 1e-9, "applied wrench vs B f: {largest:e}");
     // It holds the pose against the current once the integral has taken
@@ -202,8 +213,7 @@ lbfgs_memory = 20"#;
     let mut moved = [false; 8];
     for row in &log {
         assert_eq!(row.actuators.thrust_n.len(), 8);
-        let mut tau = [0.0; 6];
-        for (i, ((r, d), t)) in thrusters.iter().zip(layout.thrusters()).enumerate() {
+        for (i, t) in layout.thrusters().iter().enumerate() {
             let f = row.actuators.thrust_n[i];
             assert!(
                 f >= t.thrust_min_n() && f <= t.thrust_max_n(),
@@ -213,22 +223,8 @@ lbfgs_memory = 20"#;
             );
             assert_eq!(row.actuators.tilt_rad[i], 0.0, "a fixed thruster's tilt");
             moved[i] |= f != 0.0;
-            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let d = d.map(|x| x / n);
-            let m = [
-                r[1] * d[2] - r[2] * d[1],
-                r[2] * d[0] - r[0] * d[2],
-                r[0] * d[1] - r[1] * d[0],
-            ];
-            for k in 0..3 {
-                tau[k] += f * d[k];
-                tau[k + 3] += f * m[k];
-            }
         }
-        let scale = row.tau_applied.0.amax().max(1.0);
-        for (t, applied) in tau.iter().zip(row.tau_applied.0.iter()) {
-            largest = largest.max((t - applied).abs() / scale);
-        }
+        largest = largest.max(applied_wrench_gap(row, &thrusters));
     }
     assert!(largest < 1e-9, "applied wrench vs B f: {largest:e}");
     assert_eq!(moved, [true; 8], "every thruster is commanded");

@@ -10,33 +10,15 @@
 #![allow(clippy::float_cmp)]
 
 use hmauv_model::Vehicle;
-use hmauv_scenarios::merge::merge_to_dir;
-use hmauv_scenarios::plant::{PerturbError, Plant, PlantPerturbation, ThrusterScales};
+use hmauv_scenarios::plant::{Plant, PlantPerturbation, ThrusterScales};
 use hmauv_scenarios::random::Stream;
-use hmauv_scenarios::sweep::{Draw, Parameter, Stability, Sweep, Uncertainty, draw, run_to_dir};
+use hmauv_scenarios::sweep::{Draw, Parameter, Sweep, Uncertainty, draw, run_to_dir};
 use hmauv_testkit::load::{scenario, setup};
+use hmauv_testkit::sweep::{
+    assert_shards_merge_to_whole, every_spread, fresh_dir, write_sweep_file,
+};
 
 const SEED: u64 = 17;
-
-/// Every spread non-zero, so that every draw of the stream is visible.
-fn uncertainty() -> Uncertainty {
-    Uncertainty {
-        added_mass_rel: 0.1,
-        damping_rel: 0.2,
-        cg_offset_m: 0.005,
-        cb_offset_m: 0.007,
-        cg_cb_stability: Stability::Any,
-        thrust_time_constant_rel: 0.15,
-        tilt_rate_rel: 0.3,
-        thrust_limit_rel: 0.25,
-        current_speed_m_s: [0.1, 0.4],
-        current_direction_rad: [0.0, std::f64::consts::TAU],
-        mass_rel: 0.12,
-        inertia_rel: 0.22,
-        payload_mass_kg: [0.5, 2.0],
-        payload_offset_m: 0.08,
-    }
-}
 
 type Field = fn(&Draw) -> &ThrusterScales;
 
@@ -71,7 +53,7 @@ fn fields(u: &Uncertainty) -> [(&'static str, Field, f64); 3] {
 /// within its 1 ± a.
 #[test]
 fn val_eight_thrusters_draw_eight_multipliers_per_field() {
-    let u = uncertainty();
+    let u = every_spread();
     for run in 0..50 {
         let d8 = draw(&u, SEED, run, 8);
         let d3 = draw(&u, SEED, run, 3);
@@ -129,7 +111,7 @@ fn val_eight_thrusters_draw_eight_multipliers_per_field() {
 /// copying another's stream value (r = 1) or a constant fails certainly.
 #[test]
 fn val_eight_thruster_multipliers_are_independent_uniforms() {
-    let u = uncertainty();
+    let u = every_spread();
     let n = 4000;
     let draws: Vec<Draw> = (0..n).map(|i| draw(&u, SEED, i, 8)).collect();
     let nf = n as f64;
@@ -232,55 +214,48 @@ fn val_perturbation_refusals_name_the_field() {
     let rov = setup(&scenario("bluerov2_spiral.toml"));
     let hm = setup(&scenario("spiral.toml"));
     let list = |v: &[f64]| ThrusterScales::from_slice(v).unwrap();
-    let one_line = |e: PerturbError| {
-        let msg = e.to_string();
+    let time_constants = |v: &[f64]| PlantPerturbation {
+        time_constant_scale: list(v),
+        ..PlantPerturbation::NONE
+    };
+    let thrust_limits = |v: &[f64]| PlantPerturbation {
+        thrust_limit_scale: list(v),
+        ..PlantPerturbation::NONE
+    };
+    // `p` refused on `plant` in one line that names each of `names`.
+    let refuses = |plant: &Plant, p: PlantPerturbation, names: &[&str]| {
+        let msg = plant.perturbed(&p).unwrap_err().to_string();
         assert!(!msg.contains('\n'), "{msg}");
-        msg
+        for name in names {
+            assert!(msg.contains(name), "{msg} (expected {name:?})");
+        }
     };
-    let three = PlantPerturbation {
-        time_constant_scale: list(&[1.0, 1.1, 0.9]),
-        ..PlantPerturbation::NONE
-    };
-    let msg = one_line(rov.plant().perturbed(&three).unwrap_err());
-    assert!(
-        msg.contains("time_constant_scale") && msg.contains("3 multipliers") && msg.contains("8"),
-        "{msg}"
-    );
-    let eight = PlantPerturbation {
-        thrust_limit_scale: list(&[1.0; 8]),
-        ..PlantPerturbation::NONE
-    };
-    let msg = one_line(hm.plant().perturbed(&eight).unwrap_err());
-    assert!(
-        msg.contains("thrust_limit_scale") && msg.contains("8 multipliers") && msg.contains("3"),
-        "{msg}"
-    );
     let mut neg = [1.0; 8];
     neg[5] = -0.5;
-    let msg = one_line(
-        rov.plant()
-            .perturbed(&PlantPerturbation {
-                thrust_limit_scale: list(&neg),
-                ..PlantPerturbation::NONE
-            })
-            .unwrap_err(),
-    );
-    assert!(
-        msg.contains("thrust_limit_scale[5]") && msg.contains("`t6`"),
-        "{msg}"
-    );
-    let msg = one_line(
-        rov.plant()
-            .perturbed(&PlantPerturbation {
-                time_constant_scale: list(&neg),
-                ..PlantPerturbation::NONE
-            })
-            .unwrap_err(),
-    );
-    assert!(
-        msg.contains("time_constant_scale[5]") && msg.contains("thrust_time_constant_s"),
-        "{msg}"
-    );
+    for (plant, p, names) in [
+        (
+            rov.plant(),
+            time_constants(&[1.0, 1.1, 0.9]),
+            &["time_constant_scale", "3 multipliers", "8"][..],
+        ),
+        (
+            hm.plant(),
+            thrust_limits(&[1.0; 8]),
+            &["thrust_limit_scale", "8 multipliers", "3"],
+        ),
+        (
+            rov.plant(),
+            thrust_limits(&neg),
+            &["thrust_limit_scale[5]", "`t6`"],
+        ),
+        (
+            rov.plant(),
+            time_constants(&neg),
+            &["time_constant_scale[5]", "thrust_time_constant_s"],
+        ),
+    ] {
+        refuses(plant, p, names);
+    }
     // A layout the vehicle's list does not describe (here: the vehicle has
     // none) cannot be rebuilt with other time constants; its thrust limits
     // still scale.
@@ -292,23 +267,12 @@ fn val_perturbation_refusals_name_the_field() {
         rov.plant().actuators(),
         *rov.plant().current(),
     );
-    let msg = one_line(
-        bare.perturbed(&PlantPerturbation {
-            time_constant_scale: list(&[1.1; 8]),
-            ..PlantPerturbation::NONE
-        })
-        .unwrap_err(),
+    refuses(
+        &bare,
+        time_constants(&[1.1; 8]),
+        &["time_constant_scale", "[[thrusters.thruster]]"],
     );
-    assert!(
-        msg.contains("time_constant_scale") && msg.contains("[[thrusters.thruster]]"),
-        "{msg}"
-    );
-    let halved = bare
-        .perturbed(&PlantPerturbation {
-            thrust_limit_scale: list(&[0.5; 8]),
-            ..PlantPerturbation::NONE
-        })
-        .unwrap();
+    let halved = bare.perturbed(&thrust_limits(&[0.5; 8])).unwrap();
     for (x, y) in halved
         .layout()
         .unwrap()
@@ -328,9 +292,7 @@ fn val_perturbation_refusals_name_the_field() {
 #[test]
 fn val_bluerov2_sweep_has_a_column_per_thruster() {
     let root = hmauv_testkit::paths::workspace_root();
-    let tmp = std::env::temp_dir().join(format!("hmauv-rov-sweep-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp).unwrap();
+    let tmp = fresh_dir("rov-sweep");
     let text = std::fs::read_to_string(root.join("scenarios/bluerov2_spiral.toml")).unwrap();
     let vehicle = root.join("vehicles/bluerov2_heavy.toml");
     let short = text
@@ -343,15 +305,14 @@ fn val_bluerov2_sweep_has_a_column_per_thruster() {
     assert_ne!(short, text);
     let scen = tmp.join("rov_short.toml");
     std::fs::write(&scen, short).unwrap();
-    let path = tmp.join("rov.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "[sweep]\nname = \"rov\"\nscenario = \"{}\"\nruns = 4\nseed = 5\n\n[uncertainty]\nthrust_time_constant_rel = 0.1\nthrust_limit_rel = 0.1\n",
-            scen.display()
-        ),
-    )
-    .unwrap();
+    let path = write_sweep_file(
+        &tmp,
+        "rov",
+        &scen,
+        4,
+        5,
+        "thrust_time_constant_rel = 0.1\nthrust_limit_rel = 0.1\n",
+    );
     let sweep = Sweep::load(&path).unwrap();
     assert_eq!(sweep.thrusters(), 8);
     let whole = tmp.join("whole");
@@ -396,18 +357,6 @@ fn val_bluerov2_sweep_has_a_column_per_thruster() {
             }
         }
     }
-    let mut dirs = Vec::new();
-    for i in 0..2 {
-        let d = tmp.join(format!("shard-{i}"));
-        run_to_dir(&path, &d, Some((i, 2)), false).unwrap();
-        dirs.push(d);
-    }
-    let merged = tmp.join("merged");
-    merge_to_dir(&dirs, &merged, false).unwrap();
-    assert!(
-        std::fs::read(merged.join("runs.csv")).unwrap()
-            == std::fs::read(whole.join("runs.csv")).unwrap(),
-        "merged CSV differs from the unsharded one"
-    );
+    assert_shards_merge_to_whole(&path, &whole, &tmp, 2);
     let _ = std::fs::remove_dir_all(&tmp);
 }

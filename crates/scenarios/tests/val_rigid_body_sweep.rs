@@ -6,10 +6,10 @@
 // zero by construction), not to a tolerance.
 #![allow(clippy::float_cmp)]
 
-use hmauv_scenarios::merge::merge_to_dir;
 use hmauv_scenarios::plant::{PlantPerturbation, rigid_body_change};
 use hmauv_scenarios::sweep::{Parameter, Sweep, run_to_dir};
 use hmauv_testkit::load::{scenario, setup};
+use hmauv_testkit::sweep::{assert_shards_merge_to_whole, fresh_dir, write_sweep_file};
 
 /// A payload of 2 kg at (0.1, −0.05, 0.02) m on the default vehicle
 /// (m = 21.4675 kg, CG at CO): m′ = m + 2, r_g′ = 2 r_p / m′, I_x′ =
@@ -93,19 +93,16 @@ fn val_rigid_body_change_by_hand() {
 /// unsharded bytes.
 #[test]
 fn val_rigid_body_sweep_runs_and_merges() {
-    let root = std::env::temp_dir().join(format!("hmauv-rb-sweep-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
-    std::fs::create_dir_all(&root).unwrap();
+    let root = fresh_dir("rb-sweep");
     let scen = hmauv_testkit::paths::workspace_root().join("scenarios/step_yaw.toml");
-    let path = root.join("rb.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "[sweep]\nname = \"rb\"\nscenario = \"{}\"\nruns = 6\nseed = 3\n\n[uncertainty]\nmass_rel = 0.1\ninertia_rel = 0.2\npayload_mass_kg = [0.0, 1.0]\npayload_offset_m = 0.05\n",
-            scen.display()
-        ),
-    )
-    .unwrap();
+    let path = write_sweep_file(
+        &root,
+        "rb",
+        &scen,
+        6,
+        3,
+        "mass_rel = 0.1\ninertia_rel = 0.2\npayload_mass_kg = [0.0, 1.0]\npayload_offset_m = 0.05\n",
+    );
     let sweep = Sweep::load(&path).unwrap();
     let cols = sweep.columns();
     assert_eq!(
@@ -127,19 +124,7 @@ fn val_rigid_body_sweep_runs_and_merges() {
     let d = hmauv_scenarios::draw::draw(&sweep.spec().uncertainty, 3, 1, sweep.thrusters());
     assert_eq!(row1[k].parse::<f64>().unwrap(), d.plant.mass_scale);
     assert!(row1[k].parse::<f64>().unwrap() != 1.0);
-    let mut dirs = Vec::new();
-    for i in 0..3 {
-        let dir = root.join(format!("shard-{i}"));
-        run_to_dir(&path, &dir, Some((i, 3)), false).unwrap();
-        dirs.push(dir);
-    }
-    let merged = root.join("merged");
-    merge_to_dir(&dirs, &merged, false).unwrap();
-    assert!(
-        std::fs::read(merged.join("runs.csv")).unwrap()
-            == std::fs::read(whole.join("runs.csv")).unwrap(),
-        "merged CSV differs from the unsharded one"
-    );
+    assert_shards_merge_to_whole(&path, &whole, &root, 3);
     // A sweep without rigid-body spreads keeps the columns it always had.
     let plain = Parameter::columns(&Default::default(), 3);
     assert_eq!(plain, Parameter::all());

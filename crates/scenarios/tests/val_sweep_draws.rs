@@ -9,30 +9,10 @@
 use std::collections::HashMap;
 
 use hmauv_scenarios::sweep::{Draw, Stability, Uncertainty, draw};
+use hmauv_testkit::sweep::every_spread;
 
 const RUNS: usize = 10_000;
 const SEED: u64 = 1;
-
-/// Every spread non-zero and distinct, so each parameter is a random
-/// variable with its own stated law.
-fn uncertainty() -> Uncertainty {
-    Uncertainty {
-        added_mass_rel: 0.1,
-        damping_rel: 0.2,
-        cg_offset_m: 0.005,
-        cb_offset_m: 0.007,
-        cg_cb_stability: Stability::Any,
-        thrust_time_constant_rel: 0.15,
-        tilt_rate_rel: 0.3,
-        thrust_limit_rel: 0.25,
-        current_speed_m_s: [0.1, 0.4],
-        current_direction_rad: [0.0, std::f64::consts::TAU],
-        mass_rel: 0.12,
-        inertia_rel: 0.22,
-        payload_mass_kg: [0.5, 2.0],
-        payload_offset_m: 0.08,
-    }
-}
 
 /// One drawn parameter: its name, its value in a draw, and its stated CDF.
 struct Param {
@@ -47,7 +27,7 @@ fn uniform_cdf(lo: f64, hi: f64) -> Box<dyn Fn(f64) -> f64> {
 
 type Field = fn(&Draw) -> &[f64];
 
-/// The 37 drawn parameters of [`uncertainty`], each U(lo, hi), read from
+/// The 37 drawn parameters of [`every_spread`], each U(lo, hi), read from
 /// the draw's fields directly (not through `Parameter`, which is code under
 /// test elsewhere).
 fn params(u: &Uncertainty) -> Vec<Param> {
@@ -171,7 +151,7 @@ fn pearson(x: &[f64], y: &[f64]) -> f64 {
 /// seed ⊕ f(run)). Values are compared bit for bit per parameter kind.
 #[test]
 fn val_no_value_repeats_across_runs() {
-    let u = uncertainty();
+    let u = every_spread();
     let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i, 3)).collect();
     let mut seen: HashMap<(String, u64), usize> = HashMap::new();
     for param in params(&u) {
@@ -200,7 +180,7 @@ fn val_no_value_repeats_across_runs() {
 /// four standard errors of a correlation of independent samples.
 #[test]
 fn val_each_parameter_as_stated_and_runs_uncorrelated() {
-    let u = uncertainty();
+    let u = every_spread();
     let draws: Vec<Draw> = (0..RUNS).map(|i| draw(&u, SEED, i, 3)).collect();
     let crit = ks_critical(RUNS);
     let r_max = 4.0 / ((RUNS - 1) as f64).sqrt();

@@ -11,6 +11,9 @@
 //! * [`load`]: loaders for the bundled vehicle and scenario files.
 //! * [`check_run`]: run a scenario and hold its result to an
 //!   [`Expectation`] (the test states the bound and why).
+//! * [`sweep`]: an uncertainty with every spread drawn, a fresh folder for
+//!   a test's files, a sweep file from its parts, and the check that a
+//!   sweep's shards merge to its unsharded run.
 //!
 //! Test names say their evidence: `val_*` against an independent reference
 //! (a hand computation, a textbook formula, another implementation),
@@ -22,6 +25,7 @@ pub mod alloc_count;
 pub mod harness;
 pub mod load;
 pub mod paths;
+pub mod sweep;
 
 pub use harness::{Expectation, check_run};
 
