@@ -9,6 +9,7 @@
 // values, the same products), not to a tolerance.
 #![allow(clippy::float_cmp)]
 
+use hmauv_alloc::Mount;
 use hmauv_model::Vehicle;
 use hmauv_scenarios::plant::{Plant, PlantPerturbation, ThrusterScales};
 use hmauv_scenarios::random::Stream;
@@ -359,4 +360,103 @@ fn val_bluerov2_sweep_has_a_column_per_thruster() {
     }
     assert_shards_merge_to_whole(&path, &whole, &tmp, 2);
     let _ = std::fs::remove_dir_all(&tmp);
+}
+
+/// A vehicle of four thrusters, three tilting (the HM-AUV's three, written
+/// as `[[thrusters.thruster]]` entries with their own servo rates) and one
+/// fixed, so that the any-layout path (not the three-thruster one) applies
+/// the multipliers. Hull and water are the HM-AUV's.
+fn tilting_vehicle_text() -> String {
+    let hm = std::fs::read_to_string(hmauv_testkit::paths::vehicle("hm_auv.toml")).unwrap();
+    let hull = &hm[..=hm.find("\n[thrusters.").expect("the HM-AUV's thrusters")];
+    let tilting = |name: &str, pos: &str, axis: &str, zero: &str, rate: f64| {
+        format!(
+            "[[thrusters.thruster]]\nname = \"{name}\"\nkind = \"tilting\"\nposition_m = {pos}\n\
+             tilt_axis = {axis}\nzero_direction = {zero}\ntilt_rate_max_rad_s = {rate}\n\
+             thrust_max_n = 40.0\nthrust_min_n = -40.0\nthrust_time_constant_s = 0.1\n\n"
+        )
+    };
+    format!(
+        "{hull}{}{}{}[[thrusters.thruster]]\nname = \"aux\"\nkind = \"fixed\"\n\
+         position_m = [-0.3, 0.0, 0.05]\ndirection = [1.0, 0.0, 0.0]\nthrust_max_n = 20.0\n\
+         thrust_min_n = -10.0\nthrust_time_constant_s = 0.05\n",
+        tilting(
+            "right",
+            "[0.1, 0.15, 0.0]",
+            "[0.0, 1.0, 0.0]",
+            "[1.0, 0.0, 0.0]",
+            6.0
+        ),
+        tilting(
+            "left",
+            "[0.1, -0.15, 0.0]",
+            "[0.0, 1.0, 0.0]",
+            "[1.0, 0.0, 0.0]",
+            5.0
+        ),
+        tilting(
+            "tail",
+            "[-0.45, 0.0, 0.0]",
+            "[1.0, 0.0, 0.0]",
+            "[0.0, 1.0, 0.0]",
+            4.0
+        ),
+    )
+}
+
+/// On a layout with tilting thrusters other than the paper's, each servo's
+/// rate limit is scaled by its own multiplier and the fixed thruster's
+/// multiplier is ignored (it has no servo); time constants and both thrust
+/// limits scale per thruster, the geometry stays bit for bit.
+#[test]
+fn val_perturbed_tilting_layout_scales_each_servo() {
+    let dir = fresh_dir("tilting_layout");
+    std::fs::write(dir.join("four.toml"), tilting_vehicle_text()).unwrap();
+    let text = std::fs::read_to_string(hmauv_testkit::paths::scenario("spiral.toml"))
+        .unwrap()
+        .replace("../vehicles/hm_auv.toml", "four.toml");
+    let sc = hmauv_scenarios::Scenario::from_toml_str(&text, "four_spiral.toml", &dir).unwrap();
+    let nominal = setup(&sc);
+    let plant = nominal.plant();
+    let b = plant.layout().expect("thrusters");
+    assert_eq!(b.len(), 4);
+    assert!(b.legacy().is_none(), "the any-layout path");
+    let rate = [0.5, 0.8, 1.2, 3.0];
+    let tc = [1.1, 0.9, 1.05, 0.95];
+    let tl = [0.9, 1.1, 1.0, 0.8];
+    let p = PlantPerturbation {
+        time_constant_scale: ThrusterScales::from_slice(&tc).unwrap(),
+        tilt_rate_scale: ThrusterScales::from_slice(&rate).unwrap(),
+        thrust_limit_scale: ThrusterScales::from_slice(&tl).unwrap(),
+        ..PlantPerturbation::NONE
+    };
+    let perturbed = plant.perturbed(&p).expect("perturbed");
+    let a = perturbed.layout().unwrap();
+    let servo = |m: &Mount| match *m {
+        Mount::Tilting {
+            tilt_rate_max_rad_s,
+            ..
+        } => Some(tilt_rate_max_rad_s),
+        Mount::Fixed { .. } => None,
+    };
+    for (i, (x, y)) in a.thrusters().iter().zip(b.thrusters()).enumerate() {
+        assert_eq!(
+            servo(x.mount()),
+            servo(y.mount()).map(|r| r * rate[i]),
+            "{i}"
+        );
+        assert_eq!(
+            x.thrust_time_constant_s(),
+            y.thrust_time_constant_s() * tc[i]
+        );
+        assert_eq!(x.thrust_max_n(), y.thrust_max_n() * tl[i]);
+        assert_eq!(x.thrust_min_n(), y.thrust_min_n() * tl[i]);
+        assert_eq!(x.position_m(), y.position_m());
+    }
+    assert_eq!(servo(a.thrusters()[3].mount()), None);
+    assert!(a.b() == b.b(), "B changed");
+    nominal
+        .clone()
+        .with_plant(perturbed)
+        .expect("the nominal autopilot accepts the perturbed geometry");
 }
