@@ -378,6 +378,26 @@ impl GeneralLayout {
         Some(g)
     }
 
+    /// The same layout with thruster `index`'s thrust time constant and
+    /// (tilting) servo rate limit replaced ([`ThrusterDef::with_dynamics`]);
+    /// `None` if the index or the values are invalid. B is unchanged: the
+    /// geometry keeps its bits.
+    pub fn with_dynamics(
+        &self,
+        index: usize,
+        thrust_time_constant_s: f64,
+        tilt_rate_max_rad_s: f64,
+    ) -> Option<Self> {
+        let t = self
+            .thrusters
+            .get(index)?
+            .with_dynamics(thrust_time_constant_s, tilt_rate_max_rad_s)?;
+        let mut g = self.clone();
+        g.thrusters[index] = t;
+        g.legacy = None;
+        Some(g)
+    }
+
     /// The thrusters, in file order.
     pub fn thrusters(&self) -> &[ThrusterDef] {
         &self.thrusters

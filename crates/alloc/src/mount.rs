@@ -273,6 +273,45 @@ impl ThrusterDef {
         })
     }
 
+    /// The same thruster with its thrust time constant and, for a tilting
+    /// thruster, its servo rate limit replaced (`tilt_rate_max_rad_s` is
+    /// ignored for a fixed thruster, which has no servo); the geometry keeps
+    /// its bits. `None` unless the time constant is finite and ≥ 0 and the
+    /// rate > 0 (`inf`: an ideal servo), as a vehicle file requires.
+    pub fn with_dynamics(
+        &self,
+        thrust_time_constant_s: f64,
+        tilt_rate_max_rad_s: f64,
+    ) -> Option<Self> {
+        if !(thrust_time_constant_s.is_finite() && thrust_time_constant_s >= 0.0) {
+            return None;
+        }
+        let mount = match self.mount {
+            Mount::Fixed { direction } => Mount::Fixed { direction },
+            Mount::Tilting {
+                e_a,
+                e_b,
+                tilt_range_rad,
+                ..
+            } => {
+                if tilt_rate_max_rad_s.is_nan() || tilt_rate_max_rad_s <= 0.0 {
+                    return None;
+                }
+                Mount::Tilting {
+                    e_a,
+                    e_b,
+                    tilt_range_rad,
+                    tilt_rate_max_rad_s,
+                }
+            }
+        };
+        Some(Self {
+            mount,
+            thrust_time_constant_s,
+            ..self.clone()
+        })
+    }
+
     /// The thruster's name.
     pub fn name(&self) -> &str {
         &self.name

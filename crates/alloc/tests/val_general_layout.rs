@@ -299,3 +299,66 @@ fn val_tilting_entry_matches_the_legacy_convention() {
     }
     assert_eq!(g.actuation().rank(), 2);
 }
+
+/// `with_dynamics` replaces a thruster's time constant and, when it tilts,
+/// its servo rate, and nothing else: on the three thrusters read through
+/// the general path (all tilting) and on the BlueROV2 (all fixed: the rate
+/// is not read), B and every other thruster keep their bits; values a
+/// vehicle file would refuse are refused.
+#[test]
+fn val_with_dynamics_changes_only_the_dynamics() {
+    let three = GeneralLayout::from_legacy(&ThrusterLayout::hm_auv());
+    let changed = three.with_dynamics(1, 0.25, 3.0).unwrap();
+    assert!(changed.b() == three.b(), "B changed");
+    for (i, (a, b)) in changed
+        .thrusters()
+        .iter()
+        .zip(three.thrusters())
+        .enumerate()
+    {
+        assert_eq!(a.position_m(), b.position_m());
+        assert_eq!(
+            (a.thrust_max_n(), a.thrust_min_n()),
+            (b.thrust_max_n(), b.thrust_min_n())
+        );
+        let rate = |m: &hmauv_alloc::Mount| match *m {
+            hmauv_alloc::Mount::Tilting {
+                tilt_rate_max_rad_s,
+                ..
+            } => tilt_rate_max_rad_s,
+            hmauv_alloc::Mount::Fixed { .. } => f64::NAN,
+        };
+        if i == 1 {
+            assert_eq!(a.thrust_time_constant_s(), 0.25);
+            assert_eq!(rate(a.mount()), 3.0);
+        } else {
+            assert_eq!(a, b);
+        }
+    }
+    let rov = common::bluerov2();
+    let fixed = rov.with_dynamics(7, 0.05, f64::NAN).unwrap();
+    assert_eq!(fixed.thrusters()[7].thrust_time_constant_s(), 0.05);
+    assert_eq!(fixed.thrusters()[7].mount(), rov.thrusters()[7].mount());
+    assert!(fixed.b() == rov.b(), "B changed");
+    assert!(
+        three.with_dynamics(0, -0.1, 1.0).is_none(),
+        "negative time constant"
+    );
+    assert!(
+        three.with_dynamics(0, f64::INFINITY, 1.0).is_none(),
+        "infinite time constant"
+    );
+    assert!(
+        three.with_dynamics(0, 0.1, 0.0).is_none(),
+        "zero servo rate"
+    );
+    assert!(
+        three.with_dynamics(0, 0.1, f64::NAN).is_none(),
+        "NaN servo rate"
+    );
+    assert!(three.with_dynamics(3, 0.1, 1.0).is_none(), "no thruster 3");
+    assert!(
+        three.with_dynamics(0, 0.1, f64::INFINITY).is_some(),
+        "an ideal servo"
+    );
+}

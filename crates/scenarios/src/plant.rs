@@ -12,11 +12,10 @@
 //! refused ([`PerturbError::ThrusterCount`]), as is a multiplier that
 //! makes a limit or a time constant invalid ([`PerturbError::Invalid`]).
 //! A fixed thruster has no servo: its tilt-rate multiplier is ignored.
-//! On a layout other than the three thrusters, new time constants and
-//! servo rates are applied by re-reading the vehicle's
-//! `[[thrusters.thruster]]` list with those values replaced (the geometry
-//! keeps its bits, checked); a layout built otherwise takes thrust-limit
-//! multipliers only ([`PerturbError::Unsupported`]).
+//! On a layout other than the three thrusters, only the multiplied values
+//! change (`GeneralLayout::with_dynamics`, `with_thrust_limits`): the
+//! geometry, hence B, keeps its bits, so the nominal autopilot accepts the
+//! perturbed plant.
 
 use hmauv_alloc::{
     ActuatorModel, GeneralLayout, GeneralLayoutError, LayoutError, MAX_THRUSTERS, Mount,
@@ -255,17 +254,6 @@ pub enum PerturbError {
         /// What the result must be.
         requirement: &'static str,
     },
-    /// A change this layout's thrusters cannot take: time constants and
-    /// servo rates of a layout that was not read from the plant vehicle's
-    /// `[[thrusters.thruster]]` list (built by hand), whose thrusters this
-    /// crate can rebuild only from that list.
-    #[error(
-        "perturbed thrusters: {field} is applied only to a layout read from the vehicle's [[thrusters.thruster]] list (this one was built otherwise)"
-    )]
-    Unsupported {
-        /// The perturbation's field.
-        field: &'static str,
-    },
 }
 
 impl Plant {
@@ -369,11 +357,7 @@ impl Plant {
             .with_evaluation(self.vehicle.evaluation());
         let thrusters = match &self.thrusters {
             None => None,
-            Some(general) => Some(perturbed_layout(
-                general,
-                self.vehicle.params().thrusters.as_ref(),
-                p,
-            )?),
+            Some(general) => Some(perturbed_layout(general, p)?),
         };
         let current = match p.current_ned_m_s {
             Some(v) => CurrentSpec::Constant {
@@ -394,14 +378,12 @@ impl Plant {
 /// constant, servo rate limit (tilting thrusters) and thrust limits times
 /// its own multiplier. The three-thruster layout is rebuilt from its
 /// `ThrusterSpec`s, as it always was (the identity keeps every bit). Any
-/// other layout keeps its thrusters unless a multiplier differs from 1; a
-/// new time constant or servo rate needs the thrusters rebuilt, which is
-/// done from the vehicle's `[[thrusters.thruster]]` list (`table`), with
-/// those values replaced, so that the geometry is the same bits (checked:
-/// a layout built otherwise takes thrust-limit multipliers only).
+/// other layout keeps its thrusters unless a multiplier differs from 1, and
+/// then changes only the values multiplied
+/// ([`GeneralLayout::with_dynamics`], [`GeneralLayout::with_thrust_limits`]):
+/// the geometry, hence B, keeps its bits.
 fn perturbed_layout(
     general: &GeneralLayout,
-    table: Option<&toml::Table>,
     p: &PlantPerturbation,
 ) -> Result<GeneralLayout, PerturbError> {
     let m = general.len();
@@ -451,11 +433,8 @@ fn perturbed_layout(
     };
     let rates_change = (0..m)
         .any(|i| tilting_rate(i).is_some() && !ThrusterScales::is_identity(&tilt_rate[i..=i]));
-    let mut layout = if ThrusterScales::is_identity(&time_constant) && !rates_change {
-        general.clone()
-    } else {
-        let mut time_constants_s = Vec::with_capacity(m);
-        let mut rates_rad_s = Vec::with_capacity(m);
+    let mut layout = general.clone();
+    if !ThrusterScales::is_identity(&time_constant) || rates_change {
         for (i, t) in general.thrusters().iter().enumerate() {
             let tau = t.thrust_time_constant_s() * time_constant[i];
             if !(tau.is_finite() && tau >= 0.0) {
@@ -468,32 +447,23 @@ fn perturbed_layout(
                     "which must be finite and ≥ 0",
                 ));
             }
-            time_constants_s.push(tau);
-            let rate = tilting_rate(i).map(|r| r * tilt_rate[i]);
-            if let Some(r) = rate
-                && (r.is_nan() || r <= 0.0)
-            {
+            // A fixed thruster's rate is not read (it has no servo).
+            let rate = tilting_rate(i).map_or(f64::INFINITY, |r| r * tilt_rate[i]);
+            if rate.is_nan() || rate <= 0.0 {
                 return Err(invalid(
                     "tilt_rate_scale",
                     i,
                     tilt_rate[i],
                     "tilt_rate_max_rad_s",
-                    r,
+                    rate,
                     "which must be > 0 (inf: ideal servo)",
                 ));
             }
-            rates_rad_s.push(rate);
+            layout = layout
+                .with_dynamics(i, tau, rate)
+                .expect("values checked above, index within the layout");
         }
-        rebuilt_with_dynamics(general, table, &time_constants_s, &rates_rad_s).ok_or(
-            PerturbError::Unsupported {
-                field: if ThrusterScales::is_identity(&time_constant) {
-                    "tilt_rate_scale"
-                } else {
-                    "time_constant_scale"
-                },
-            },
-        )??
-    };
+    }
     if !ThrusterScales::is_identity(&thrust_limit) {
         for (i, t) in general.thrusters().iter().enumerate() {
             let s = thrust_limit[i];
@@ -524,96 +494,6 @@ fn perturbed_layout(
         }
     }
     Ok(layout)
-}
-
-/// `general`'s thrusters rebuilt from the vehicle's `[[thrusters.thruster]]`
-/// list with thruster i's time constant `time_constants_s[i]` and (tilting)
-/// servo rate `rates_rad_s[i]`, the thrust limits `general`'s; `None` when
-/// there is no such list or what it builds is not `general`'s geometry
-/// (names, positions, directions, tilt ranges: the same bits), i.e. the
-/// layout was not read from it.
-fn rebuilt_with_dynamics(
-    general: &GeneralLayout,
-    table: Option<&toml::Table>,
-    time_constants_s: &[f64],
-    rates_rad_s: &[Option<f64>],
-) -> Option<Result<GeneralLayout, PerturbError>> {
-    let mut table = table?.clone();
-    let entries = table.get_mut("thruster")?.as_array_mut()?;
-    if entries.len() != general.len() {
-        return None;
-    }
-    for (i, (entry, t)) in entries.iter_mut().zip(general.thrusters()).enumerate() {
-        let e = entry.as_table_mut()?;
-        let mut put = |key: &str, x: f64| {
-            e.insert(key.to_owned(), toml::Value::Float(x));
-        };
-        put("thrust_time_constant_s", time_constants_s[i]);
-        if let Some(r) = rates_rad_s[i] {
-            put("tilt_rate_max_rad_s", r);
-        }
-        // Limits valid for the parser (a failed thruster's 0 is not); the
-        // layout's own are set below.
-        if t.thrust_max_n() > 0.0 {
-            put("thrust_max_n", t.thrust_max_n());
-        }
-        put("thrust_min_n", t.thrust_min_n());
-    }
-    let rebuilt = match GeneralLayout::from_table(&table, "<perturbed plant>") {
-        Ok(l) => l,
-        Err(e) => return Some(Err(e.into())),
-    };
-    let same = rebuilt
-        .thrusters()
-        .iter()
-        .zip(general.thrusters())
-        .all(|(a, b)| {
-            a.name() == b.name()
-                && a.position_m().map(f64::to_bits) == b.position_m().map(f64::to_bits)
-                && same_mount(a.mount(), b.mount())
-        });
-    if !same {
-        return None;
-    }
-    let mut layout = rebuilt;
-    for (i, t) in general.thrusters().iter().enumerate() {
-        let r = &layout.thrusters()[i];
-        if r.thrust_max_n().to_bits() != t.thrust_max_n().to_bits()
-            || r.thrust_min_n().to_bits() != t.thrust_min_n().to_bits()
-        {
-            layout = layout.with_thrust_limits(i, t.thrust_max_n(), t.thrust_min_n())?;
-        }
-    }
-    Some(Ok(layout))
-}
-
-/// The same mount but for the servo's rate: the same kind, directions and
-/// tilt range, bit for bit.
-fn same_mount(a: &Mount, b: &Mount) -> bool {
-    let bits =
-        |v: &hmauv_model::Vec3<hmauv_model::Body>| [v.xyz[0], v.xyz[1], v.xyz[2]].map(f64::to_bits);
-    match (a, b) {
-        (Mount::Fixed { direction: x }, Mount::Fixed { direction: y }) => bits(x) == bits(y),
-        (
-            Mount::Tilting {
-                e_a: xa,
-                e_b: xb,
-                tilt_range_rad: xr,
-                ..
-            },
-            Mount::Tilting {
-                e_a: ya,
-                e_b: yb,
-                tilt_range_rad: yr,
-                ..
-            },
-        ) => {
-            bits(xa) == bits(ya)
-                && bits(xb) == bits(yb)
-                && xr.map(|r| r.map(f64::to_bits)) == yr.map(|r| r.map(f64::to_bits))
-        }
-        _ => false,
-    }
 }
 
 /// The rigid-body part of a perturbation, applied before the CG and CB

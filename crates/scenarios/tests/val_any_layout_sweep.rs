@@ -209,7 +209,8 @@ fn val_perturbed_bluerov2_scales_each_thruster() {
 
 /// What cannot be applied is refused in one line naming the field: a list
 /// for another number of thrusters (either way round), and a multiplier
-/// that makes a limit or a time constant invalid (naming the thruster).
+/// that makes a limit or a time constant invalid (naming the thruster);
+/// a layout built in code takes the multipliers as one read from a file.
 #[test]
 fn val_perturbation_refusals_name_the_field() {
     let rov = setup(&scenario("bluerov2_spiral.toml"));
@@ -257,9 +258,9 @@ fn val_perturbation_refusals_name_the_field() {
     ] {
         refuses(plant, p, names);
     }
-    // A layout the vehicle's list does not describe (here: the vehicle has
-    // none) cannot be rebuilt with other time constants; its thrust limits
-    // still scale.
+    // A layout built in code (here: the vehicle file has no thruster list)
+    // takes every multiplier too: the layout changes only the values
+    // multiplied.
     let mut params = rov.plant().vehicle().params().clone();
     params.thrusters = None;
     let bare = Plant::with_layout(
@@ -268,13 +269,14 @@ fn val_perturbation_refusals_name_the_field() {
         rov.plant().actuators(),
         *rov.plant().current(),
     );
-    refuses(
-        &bare,
-        time_constants(&[1.1; 8]),
-        &["time_constant_scale", "[[thrusters.thruster]]"],
-    );
-    let halved = bare.perturbed(&thrust_limits(&[0.5; 8])).unwrap();
-    for (x, y) in halved
+    let changed = bare
+        .perturbed(&PlantPerturbation {
+            time_constant_scale: list(&[1.1; 8]),
+            thrust_limit_scale: list(&[0.5; 8]),
+            ..PlantPerturbation::NONE
+        })
+        .unwrap();
+    for (x, y) in changed
         .layout()
         .unwrap()
         .thrusters()
@@ -282,6 +284,7 @@ fn val_perturbation_refusals_name_the_field() {
         .zip(rov.plant().layout().unwrap().thrusters())
     {
         assert_eq!(x.thrust_max_n(), 0.5 * y.thrust_max_n());
+        assert_eq!(x.thrust_time_constant_s(), 1.1 * y.thrust_time_constant_s());
     }
 }
 
