@@ -305,6 +305,8 @@ fn val_tilting_entry_matches_the_legacy_convention() {
 /// the general path (all tilting) and on the BlueROV2 (all fixed: the rate
 /// is not read), B and every other thruster keep their bits; values a
 /// vehicle file would refuse are refused.
+// Exact comparisons on purpose: the values are copied, never computed.
+#[allow(clippy::float_cmp)]
 #[test]
 fn val_with_dynamics_changes_only_the_dynamics() {
     let three = GeneralLayout::from_legacy(&ThrusterLayout::hm_auv());
