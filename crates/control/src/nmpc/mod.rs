@@ -39,193 +39,30 @@
 //! Solve times are measured (wall clock) and reported apart
 //! ([`SolveLog`]).
 
+mod config;
 pub mod prediction;
+mod thrusters;
 
 use std::time::Instant;
 
 use hmauv_model::frames::wrap_angle;
 use hmauv_model::{BodyWrench, CoriolisModel, Jacobian, Vehicle};
-use nalgebra::{DMatrix, Vector6};
+use nalgebra::Vector6;
 use optimization_engine::constraints::Rectangle;
 use optimization_engine::panoc::{PANOCCache, PANOCOptimizer};
 use optimization_engine::{Problem, SolverError};
 
 use crate::{ControlError, Measurement, Reference, check_finite};
+pub use config::{NmpcConfig, NmpcError};
 pub use prediction::MAX_THRUSTERS;
 use prediction::{PredState, Predictor, StageReference, Weights, Workspace};
+pub use thrusters::{ThrusterCommand, ThrusterKind, ThrusterLimits, ThrusterModel, ThrusterState};
 
 /// The reference over the horizon: η_d, η̇_d, η̈_d at any time ahead
 /// (implemented by the trajectories of `hmauv-scenarios`).
 pub trait ReferencePreview {
     /// The reference at time `t_s`, s.
     fn reference_at(&self, t_s: f64) -> Reference;
-}
-
-/// The thruster configuration the NMPC predicts with, as data (this crate
-/// does not depend on `hmauv-alloc`; [`Nmpc::new`] checks it): B (τ = B u,
-/// Fossen 2021 Eq. 11.3) and each thruster's kind, limits and dynamics, in
-/// thruster order. u lists the force components thruster by thruster: one
-/// (f along d̂) for a fixed thruster, two (f cos α, f sin α in its tilt
-/// plane) for a tilting one; for the HM-AUV u = [f₁ₓ f₁_z f₂ₓ f₂_z f₃_y
-/// f₃_z]ᵀ.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ThrusterModel {
-    /// The configuration matrix B, 6 × Σ components.
-    pub configuration: DMatrix<f64>,
-    /// Per thruster, 1..=[`MAX_THRUSTERS`] of them.
-    pub thrusters: Vec<ThrusterLimits>,
-}
-
-/// How a thruster's force direction is set.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ThrusterKind {
-    /// Fixed direction: one force component, no tilt.
-    Fixed,
-    /// Tilting about an axis: two force components, a servo.
-    Tilting {
-        /// Servo rate limit, rad/s (finite, > 0).
-        tilt_rate_max_rad_s: f64,
-    },
-}
-
-/// One thruster's kind, limits and dynamics.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ThrusterLimits {
-    /// Reverse limit, N (≤ 0).
-    pub thrust_min_n: f64,
-    /// Forward limit, N (> 0).
-    pub thrust_max_n: f64,
-    /// Thrust lag T, s (≥ 0).
-    pub thrust_time_constant_s: f64,
-    /// Fixed or tilting (with its servo's rate limit).
-    pub kind: ThrusterKind,
-}
-
-impl ThrusterLimits {
-    /// Force components: 1 (fixed) or 2 (tilting).
-    pub fn components(&self) -> usize {
-        match self.kind {
-            ThrusterKind::Fixed => 1,
-            ThrusterKind::Tilting { .. } => 2,
-        }
-    }
-}
-
-/// Thrusts and tilts now (the actuators' states), one entry per thruster
-/// in thruster order; a fixed thruster's tilt is not read.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ThrusterState<'a> {
-    /// Signed thrust, N.
-    pub thrust_n: &'a [f64],
-    /// Tilt, rad.
-    pub tilt_rad: &'a [f64],
-}
-
-/// Commands for one control period, one per thruster in thruster order
-/// (fixed capacity: no heap allocation per period).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ThrusterCommand {
-    len: usize,
-    thrust_n: [f64; MAX_THRUSTERS],
-    tilt_rad: [f64; MAX_THRUSTERS],
-}
-
-impl ThrusterCommand {
-    /// Signed thrust commands, N, within the limits.
-    pub fn thrust_n(&self) -> &[f64] {
-        &self.thrust_n[..self.len]
-    }
-
-    /// Tilt commands, rad, in (−π, π], within ω_max T_c of the tilt now; 0
-    /// for a fixed thruster.
-    pub fn tilt_rad(&self) -> &[f64] {
-        &self.tilt_rad[..self.len]
-    }
-
-    /// The commands as the state of thrusters that follow them exactly.
-    pub fn as_state(&self) -> ThrusterState<'_> {
-        ThrusterState {
-            thrust_n: self.thrust_n(),
-            tilt_rad: self.tilt_rad(),
-        }
-    }
-}
-
-/// The NMPC's settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NmpcConfig {
-    /// Horizon, s (a whole number of stages).
-    pub horizon_s: f64,
-    /// Stage length T_s, s (inputs piecewise constant over a stage).
-    pub stage_s: f64,
-    /// Integration steps per stage.
-    pub substeps: usize,
-    /// Tracking weights q_η per DOF (x y z φ θ ψ).
-    pub eta_weight: [f64; 6],
-    /// Tracking weights q_ν per DOF (u v w p q r).
-    pub nu_weight: [f64; 6],
-    /// r_f on the change of the scaled thrust command between stages.
-    pub thrust_rate_weight: f64,
-    /// r_ω on the scaled tilt rate.
-    pub tilt_rate_weight: f64,
-    /// Multiplier of the last stage's tracking weights.
-    pub terminal_factor: f64,
-    /// PANOC's iteration limit per solve.
-    pub max_iterations: usize,
-    /// PANOC's tolerance on the fixed-point residual.
-    pub tolerance: f64,
-    /// L-BFGS memory.
-    pub lbfgs_memory: usize,
-}
-
-impl Default for NmpcConfig {
-    fn default() -> Self {
-        Self {
-            horizon_s: 1.0,
-            stage_s: 0.1,
-            substeps: 2,
-            eta_weight: [4000.0, 4000.0, 4000.0, 400.0, 400.0, 400.0],
-            nu_weight: [10.0, 10.0, 10.0, 10.0, 10.0, 10.0],
-            thrust_rate_weight: 0.01,
-            tilt_rate_weight: 0.01,
-            terminal_factor: 1.0,
-            max_iterations: 60,
-            tolerance: 1e-5,
-            lbfgs_memory: 20,
-        }
-    }
-}
-
-/// Why an NMPC could not be built.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum NmpcError {
-    /// A setting is out of range.
-    #[error("nmpc: {field} {message}")]
-    Config {
-        /// Which setting.
-        field: &'static str,
-        /// Which bound it broke, with the value.
-        message: String,
-    },
-    /// The vehicle or thrusters are of a kind the prediction does not cover.
-    #[error("nmpc: {0}")]
-    Unsupported(&'static str),
-    /// The thruster description does not hold together (count, B's shape).
-    #[error("nmpc: thrusters: {0}")]
-    Thrusters(String),
-    /// One thruster is of a kind the prediction does not cover (`field`
-    /// names it where it was described, e.g. a vehicle file's table).
-    #[error("nmpc: {field}: {message}")]
-    Thruster {
-        /// The thruster's field.
-        field: String,
-        /// Why.
-        message: &'static str,
-    },
-}
-
-fn config_error(field: &'static str, message: String) -> NmpcError {
-    NmpcError::Config { field, message }
 }
 
 /// Solve statistics of a run: iterations (deterministic) and wall-clock
@@ -301,107 +138,13 @@ impl Nmpc {
         config: NmpcConfig,
     ) -> Result<Self, NmpcError> {
         let c = &config;
-        let pos = |field: &'static str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(config_error(
-                    field,
-                    format!("must be finite and > 0, got {v}"),
-                ))
-            }
-        };
-        let non_neg = |field: &'static str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(config_error(
-                    field,
-                    format!("must be finite and >= 0, got {v}"),
-                ))
-            }
-        };
-        pos("horizon_s", c.horizon_s)?;
-        pos("stage_s", c.stage_s)?;
-        pos("tolerance", c.tolerance)?;
-        let stages_f = c.horizon_s / c.stage_s;
-        let stages = stages_f.round();
-        if (stages_f - stages).abs() > 1e-9 * stages_f || stages < 1.0 {
-            return Err(config_error(
-                "horizon_s",
-                format!(
-                    "must be a whole multiple of stage_s = {} s, got {} s",
-                    c.stage_s, c.horizon_s
-                ),
-            ));
-        }
-        if c.substeps == 0 {
-            return Err(config_error("substeps", "must be >= 1, got 0".into()));
-        }
-        if c.max_iterations == 0 {
-            return Err(config_error("max_iterations", "must be >= 1, got 0".into()));
-        }
-        if c.lbfgs_memory == 0 {
-            return Err(config_error("lbfgs_memory", "must be >= 1, got 0".into()));
-        }
-        for v in c.eta_weight {
-            non_neg("eta_weight", v)?;
-        }
-        for v in c.nu_weight {
-            non_neg("nu_weight", v)?;
-        }
-        non_neg("thrust_rate_weight", c.thrust_rate_weight)?;
-        non_neg("tilt_rate_weight", c.tilt_rate_weight)?;
-        non_neg("terminal_factor", c.terminal_factor)?;
+        let stages = c.stages()?;
         if vehicle.coriolis_model() != CoriolisModel::SkewSymmetric {
             return Err(NmpcError::Unsupported(
                 "the prediction needs the skew-symmetric Coriolis model (simulation.coriolis = \"skew_symmetric\")",
             ));
         }
-        let m = model.thrusters.len();
-        if !(1..=MAX_THRUSTERS).contains(&m) {
-            return Err(NmpcError::Thrusters(format!(
-                "{m} thrusters; 1 to {MAX_THRUSTERS} are supported"
-            )));
-        }
-        let components: usize = model.thrusters.iter().map(ThrusterLimits::components).sum();
-        let (rows, cols) = model.configuration.shape();
-        if rows != 6 || cols != components {
-            return Err(NmpcError::Thrusters(format!(
-                "the configuration matrix is {rows}×{cols}, the thrusters have {components} force components (6×{components} expected)"
-            )));
-        }
-        for t in &model.thrusters {
-            let limits_ok = t.thrust_max_n.is_finite()
-                && t.thrust_max_n > 0.0
-                && t.thrust_min_n.is_finite()
-                && t.thrust_min_n <= 0.0;
-            if !limits_ok {
-                return Err(NmpcError::Unsupported(
-                    "thrust limits must be finite, thrust_max_n > 0 >= thrust_min_n",
-                ));
-            }
-            if let ThrusterKind::Tilting {
-                tilt_rate_max_rad_s,
-            } = t.kind
-                && !(tilt_rate_max_rad_s.is_finite() && tilt_rate_max_rad_s > 0.0)
-            {
-                return Err(NmpcError::Unsupported(
-                    "the tilt-rate limit must be finite and > 0 (an ideal servo is not a rate to plan)",
-                ));
-            }
-            if !(t.thrust_time_constant_s.is_finite() && t.thrust_time_constant_s >= 0.0) {
-                return Err(NmpcError::Unsupported(
-                    "thrust time constants must be finite and >= 0",
-                ));
-            }
-        }
-        if !model.configuration.iter().all(|v| v.is_finite()) {
-            return Err(NmpcError::Unsupported(
-                "the configuration matrix must be finite",
-            ));
-        }
-        let stages = stages as usize;
+        model.validate()?;
         let scale = model
             .thrusters
             .iter()
