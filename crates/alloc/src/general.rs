@@ -368,14 +368,7 @@ impl GeneralLayout {
         thrust_max_n: f64,
         thrust_min_n: f64,
     ) -> Option<Self> {
-        let t = self
-            .thrusters
-            .get(index)?
-            .with_thrust_limits(thrust_max_n, thrust_min_n)?;
-        let mut g = self.clone();
-        g.thrusters[index] = t;
-        g.legacy = None;
-        Some(g)
+        self.with_thruster(index, |t| t.with_thrust_limits(thrust_max_n, thrust_min_n))
     }
 
     /// The same layout with thruster `index`'s thrust time constant and
@@ -388,10 +381,22 @@ impl GeneralLayout {
         thrust_time_constant_s: f64,
         tilt_rate_max_rad_s: f64,
     ) -> Option<Self> {
-        let t = self
-            .thrusters
-            .get(index)?
-            .with_dynamics(thrust_time_constant_s, tilt_rate_max_rad_s)?;
+        self.with_thruster(index, |t| {
+            t.with_dynamics(thrust_time_constant_s, tilt_rate_max_rad_s)
+        })
+    }
+
+    /// The same layout with thruster `index` replaced by `change` of it
+    /// (`None` if the index is out of range or `change` refuses). Only
+    /// values that leave the geometry, hence B, as it is may change here;
+    /// the result no longer claims to be the three-thruster layout it may
+    /// have been built from.
+    fn with_thruster(
+        &self,
+        index: usize,
+        change: impl FnOnce(&ThrusterDef) -> Option<ThrusterDef>,
+    ) -> Option<Self> {
+        let t = change(self.thrusters.get(index)?)?;
         let mut g = self.clone();
         g.thrusters[index] = t;
         g.legacy = None;
