@@ -18,8 +18,7 @@
 //! perturbed plant.
 
 use hmauv_alloc::{
-    ActuatorModel, GeneralLayout, GeneralLayoutError, LayoutError, MAX_THRUSTERS, Mount,
-    ThrusterLayout,
+    ActuatorModel, GeneralLayout, LayoutError, MAX_THRUSTERS, Mount, ThrusterLayout,
 };
 use hmauv_model::{ParamError, Vehicle};
 
@@ -219,9 +218,6 @@ pub enum PerturbError {
     /// The perturbed thrusters are invalid (e.g. a limit became negative).
     #[error("perturbed thrusters: {0}")]
     Thrusters(#[from] LayoutError),
-    /// The perturbed `[[thrusters.thruster]]` list failed its validation.
-    #[error("perturbed thrusters: {0}")]
-    Layout(#[from] GeneralLayoutError),
     /// A per-thruster list made for a layout of another size.
     #[error(
         "perturbed thrusters: {field} has {given} multipliers, the layout has {thrusters} thrusters"
