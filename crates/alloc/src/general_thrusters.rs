@@ -13,7 +13,15 @@
 //!   servo rate limit, saturation) or, with [`ActuatorModel::Ideal`], none,
 //! * the **NaN policy** for the as-published Eq. 19–20 and the held
 //!   command it falls back on,
-//! * the counts of NaN, limit-bound and actuator-limited periods.
+//! * the counts of NaN, limit-bound and actuator-limited periods, and,
+//!   with [`GeneralThrusters::checking_commands`], of the commands beyond
+//!   the autopilot's own limits ([`crate::command_check`]: the commands,
+//!   before the actuators clip them),
+//! * with [`GeneralThrusters::with_prediction`], the **autopilot's own
+//!   prediction** of the wrench its commands deliver: the same commands
+//!   driving actuators of the allocator's nominal layout (its limits, time
+//!   constants and servo rates, not the plant's), for a disturbance
+//!   observer on a vehicle without thrust sensing.
 //!
 //! A demand is either a body wrench ([`GeneralDemand::Wrench`], allocated
 //! here) or thrust and tilt commands ([`GeneralDemand::Commands`], for a
@@ -42,6 +50,7 @@
 use hmauv_model::BodyWrench;
 
 use crate::actuator::ActuatorError;
+use crate::command_check::{CommandLimitCounts, count_beyond};
 use crate::fixed_vec::PerComponent;
 use crate::general::GeneralLayout;
 use crate::general_actuator::{
@@ -86,6 +95,20 @@ pub struct GeneralThrusters {
     /// Whether they did so in the period under way.
     period_saturated: bool,
     b6: Option<nalgebra::Matrix6<f64>>,
+    /// The control period the commands are checked for, and the counts of
+    /// commands beyond the nominal limits ([`GeneralThrusters::checking_commands`]).
+    check: Option<(f64, CommandLimitCounts)>,
+    /// The autopilot's prediction ([`GeneralThrusters::with_prediction`]).
+    prediction: Option<Box<Prediction>>,
+}
+
+/// The wrench the held commands deliver by the autopilot's own model: the
+/// nominal layout's actuators (dynamic), or B u(commands) on it (ideal).
+#[derive(Debug, Clone)]
+struct Prediction {
+    actuators: GeneralActuators,
+    b6: Option<nalgebra::Matrix6<f64>>,
+    wrench: BodyWrench,
 }
 
 impl GeneralThrusters {
@@ -116,7 +139,44 @@ impl GeneralThrusters {
             limited_periods: 0,
             actuator_limited_periods: 0,
             period_saturated: false,
+            check: None,
+            prediction: None,
         })
+    }
+
+    /// The same stage counting, at every [`GeneralThrusters::command`], the
+    /// commands beyond the limits of the allocator's (nominal) layout for a
+    /// control period of `control_period_s` ([`crate::command_check`]).
+    pub fn checking_commands(mut self, control_period_s: f64) -> Self {
+        self.check = Some((control_period_s, CommandLimitCounts::default()));
+        self
+    }
+
+    /// Commands beyond a limit so far (`None` unless
+    /// [`GeneralThrusters::checking_commands`]).
+    pub fn command_limit_counts(&self) -> Option<CommandLimitCounts> {
+        self.check.map(|(_, c)| c)
+    }
+
+    /// The same stage also predicting the wrench its commands deliver on
+    /// the allocator's nominal layout (module docs), at rest now.
+    pub fn with_prediction(mut self) -> Self {
+        let actuators = GeneralActuators::new(self.allocator.layout().clone());
+        self.prediction = Some(Box::new(Prediction {
+            b6: actuators.layout().b6(),
+            wrench: actuators.produced_wrench(),
+            actuators,
+        }));
+        self
+    }
+
+    /// The wrench the held commands deliver now by the autopilot's own
+    /// model, body frame, N and N·m (`None` unless
+    /// [`GeneralThrusters::with_prediction`]). No plant quantity enters it:
+    /// only the commands and the nominal layout.
+    #[inline]
+    pub fn predicted_wrench(&self) -> Option<BodyWrench> {
+        self.prediction.as_ref().map(|p| p.wrench)
     }
 
     /// The plant's layout.
@@ -194,10 +254,11 @@ impl GeneralThrusters {
             self.actuator_limited_periods += 1;
             self.period_saturated = false;
         }
-        match demand {
+        let tilt_now = self.tilt_now();
+        let asked = match demand {
             GeneralDemand::Wrench(tau) => {
-                self.command_wrench(tau)?;
-                Ok(*tau)
+                self.command_wrench(tau, &tilt_now)?;
+                *tau
             }
             GeneralDemand::Commands(cmd) => {
                 let n = self.layout().len();
@@ -210,14 +271,21 @@ impl GeneralThrusters {
                 }
                 cmd.check_finite()?;
                 self.hold(*cmd, None);
-                Ok(self.command_b_u(cmd))
+                command_b_u(self.layout(), self.b6.as_ref(), cmd)
             }
+        };
+        if let Some((period_s, counts)) = &mut self.check {
+            *counts += count_beyond(self.allocator.layout(), *period_s, &tilt_now, &self.held);
         }
+        Ok(asked)
     }
 
-    fn command_wrench(&mut self, tau: &BodyWrench) -> Result<(), ThrusterError> {
-        let tilt = self.tilt_now();
-        let allocation = self.allocator.allocate(tau, &tilt)?;
+    fn command_wrench(
+        &mut self,
+        tau: &BodyWrench,
+        tilt_now: &crate::fixed_vec::PerThruster<f64>,
+    ) -> Result<(), ThrusterError> {
+        let allocation = self.allocator.allocate(tau, tilt_now)?;
         if allocation.is_nan() {
             return match self.nan_policy {
                 NanPolicy::Fail => Err(ThrusterError::AllocationNan),
@@ -243,8 +311,16 @@ impl GeneralThrusters {
             ActuatorModel::Ideal => {
                 self.wrench = match fresh {
                     Some(a) => a.produced,
-                    None => self.command_b_u(&cmd),
+                    None => command_b_u(self.layout(), self.b6.as_ref(), &cmd),
                 };
+                // The allocation's produced wrench is B u on the nominal
+                // layout already; otherwise B u on the nominal layout.
+                if let Some(p) = &mut self.prediction {
+                    p.wrench = match fresh {
+                        Some(a) => a.produced,
+                        None => command_b_u(p.actuators.layout(), p.b6.as_ref(), &cmd),
+                    };
+                }
             }
             ActuatorModel::Dynamic => {
                 let n = self.layout().len();
@@ -253,25 +329,6 @@ impl GeneralThrusters {
                 });
             }
         }
-    }
-
-    /// B u(commands) on the plant's layout: u = f for a fixed thruster,
-    /// (f cos α, f sin α) for a tilting one.
-    fn command_b_u(&self, cmd: &GeneralCommand) -> BodyWrench {
-        let layout = self.layout();
-        let mut u = PerComponent::filled(layout.components()).expect("layout size");
-        for (i, t) in layout.thrusters().iter().enumerate() {
-            let o = layout.offset(i);
-            match t.mount() {
-                Mount::Fixed { .. } => u[o] = cmd.thrust_n[i],
-                Mount::Tilting { .. } => {
-                    let (s, c) = cmd.tilt_rad[i].sin_cos();
-                    u[o] = cmd.thrust_n[i] * c;
-                    u[o + 1] = cmd.thrust_n[i] * s;
-                }
-            }
-        }
-        general_wrench(layout, self.b6.as_ref(), &u)
     }
 
     /// Moves the actuators on by `dt_s` under the held commands (a no-op
@@ -283,7 +340,34 @@ impl GeneralThrusters {
                 .step_toward(&self.held, &self.held_directions, dt_s)?;
             self.period_saturated |= self.actuators.saturated();
             self.wrench = self.actuators.produced_wrench();
+            if let Some(p) = &mut self.prediction {
+                p.actuators
+                    .step_toward(&self.held, &self.held_directions, dt_s)?;
+                p.wrench = p.actuators.produced_wrench();
+            }
         }
         Ok(())
     }
+}
+
+/// B u(commands) on `layout`: u = f for a fixed thruster, (f cos α, f sin α)
+/// for a tilting one.
+fn command_b_u(
+    layout: &GeneralLayout,
+    b6: Option<&nalgebra::Matrix6<f64>>,
+    cmd: &GeneralCommand,
+) -> BodyWrench {
+    let mut u = PerComponent::filled(layout.components()).expect("layout size");
+    for (i, t) in layout.thrusters().iter().enumerate() {
+        let o = layout.offset(i);
+        match t.mount() {
+            Mount::Fixed { .. } => u[o] = cmd.thrust_n[i],
+            Mount::Tilting { .. } => {
+                let (s, c) = cmd.tilt_rad[i].sin_cos();
+                u[o] = cmd.thrust_n[i] * c;
+                u[o + 1] = cmd.thrust_n[i] * s;
+            }
+        }
+    }
+    general_wrench(layout, b6, &u)
 }

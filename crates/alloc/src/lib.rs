@@ -51,6 +51,7 @@
 
 pub mod actuator;
 pub mod allocation;
+pub mod command_check;
 pub mod constrained;
 pub mod corrected;
 pub mod exact;
@@ -73,6 +74,7 @@ pub use allocation::{
     AllocError, AllocStatus, Allocation, Allocator, BindingLimits, BoxedAllocator, CloneAllocator,
     relative_residual,
 };
+pub use command_check::{CommandLimitCounts, LIMIT_SLACK, count_beyond};
 pub use constrained::{Constrained, TiltReach, within_limits};
 pub use corrected::PaperCorrected;
 pub use exact::Exact;

@@ -19,8 +19,8 @@ use nalgebra::Vector6;
 
 use crate::authority::{authority_wrench_limit, general_axis_authority};
 use crate::config::{
-    AllocatorChoice, AntiWindupChoice, DerivativeChoice, OpenLoopSpec, PidLawChoice, WindupRule,
-    windup_rule,
+    AllocatorChoice, AntiWindupChoice, DerivativeChoice, ObserverInput, OpenLoopSpec, PidLawChoice,
+    WindupRule, windup_rule,
 };
 
 /// The controller, chosen at run time.
@@ -147,17 +147,35 @@ impl ControllerBox {
 }
 
 /// A disturbance observer with the model it measures the disturbance
-/// against (the autopilot's nominal vehicle).
+/// against (the autopilot's nominal vehicle) and the wrench it is told the
+/// thrusters delivered ([`ObserverInput`]).
 #[derive(Debug, Clone)]
 pub struct Observer {
     observer: DisturbanceObserver,
     model: Vehicle,
+    input: ObserverInput,
 }
 
 impl Observer {
-    /// The observer `observer` on the nominal `model`.
+    /// The observer `observer` on the nominal `model`, told the wrench
+    /// its own thruster model predicts ([`ObserverInput::Model`]).
     pub fn new(observer: DisturbanceObserver, model: Vehicle) -> Self {
-        Self { observer, model }
+        Self {
+            observer,
+            model,
+            input: ObserverInput::Model,
+        }
+    }
+
+    /// The same observer told `input` for the delivered wrench.
+    pub fn with_input(mut self, input: ObserverInput) -> Self {
+        self.input = input;
+        self
+    }
+
+    /// What it is told the thrusters delivered.
+    pub fn input(&self) -> ObserverInput {
+        self.input
     }
 
     /// The observer.
@@ -171,11 +189,11 @@ impl Observer {
     }
 
     /// d̂ after a period of `dt_s` over which the thrusters delivered
-    /// `tau_delivered` (the period's mean wrench), with the state measured
-    /// now. The observer is told the wrench the thrusters produced, as
-    /// thrust feedback (thruster speed) would tell it, not the commanded
-    /// one: saturation and actuator lag are then not mistaken for a
-    /// disturbance.
+    /// `tau_delivered` (the period's mean wrench, as [`Observer::input`]
+    /// says: the autopilot's own prediction of its commands' wrench, or
+    /// measured thrust feedback), with the state measured now. Not the
+    /// commanded wrench: the allocator's residual and the modelled lag are
+    /// then not mistaken for a disturbance.
     #[inline]
     pub fn update(
         &mut self,

@@ -19,8 +19,8 @@
 //! controller's, for the Python environment) shares its body.
 
 use hmauv_alloc::{
-    ActuatorModel, Demand, GeneralActuatorState, GeneralCommand, GeneralDemand, GeneralThrusters,
-    PerThruster,
+    ActuatorModel, CommandLimitCounts, Demand, GeneralActuatorState, GeneralCommand, GeneralDemand,
+    GeneralThrusters, PerThruster,
 };
 use hmauv_control::{Measurement, Reference};
 use hmauv_model::dynamics::{DynamicsError, EulerStateVector, QuatStateVector};
@@ -32,7 +32,7 @@ use hmauv_model::{
 use nalgebra::SVector;
 
 use crate::autopilot::{ControllerBox, Observer};
-use crate::config::{InitialCondition, SimulationSpec};
+use crate::config::{InitialCondition, ObserverInput, SimulationSpec};
 use crate::current::CurrentProcess;
 use crate::metrics::{MetricsAccumulator, attitude_error_angle};
 use crate::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTimes, SolverStats};
@@ -151,8 +151,10 @@ pub struct ClosedLoop<'a, const N: usize, R: StateRep<N>> {
     simulation: &'a SimulationSpec,
     controller: ControllerBox,
     observer: Option<Observer>,
-    /// The mean wrench the thrusters delivered over the last period (what
-    /// the observer is told at the next control instant).
+    /// The mean wrench the thrusters delivered over the last period, as the
+    /// observer's input says (the autopilot's prediction, or the plant's
+    /// thrust feedback): what the observer is told at the next control
+    /// instant.
     delivered: BodyWrench,
     stage: Stage,
     current: CurrentProcess,
@@ -193,16 +195,21 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let plant = setup.plant();
         // `Setup` guarantees that both or neither are there.
         debug_assert_eq!(allocator.is_some(), plant.layout().is_some());
+        let predict = observer
+            .as_ref()
+            .is_some_and(|o| o.input() == ObserverInput::Model);
         let stage = match (allocator, plant.layout()) {
-            (Some(a), Some(layout)) => Stage::Thrusters(Box::new(
-                GeneralThrusters::new(
+            (Some(a), Some(layout)) => {
+                let th = GeneralThrusters::new(
                     a,
                     layout.clone(),
                     plant.actuators(),
                     setup.autopilot().nan_policy(),
                 )
-                .ok_or(RunError::LayoutMismatch)?,
-            )),
+                .ok_or(RunError::LayoutMismatch)?
+                .checking_commands(period_s);
+                Stage::Thrusters(Box::new(if predict { th.with_prediction() } else { th }))
+            }
             _ => Stage::Direct(BodyWrench::zeros()),
         };
         let trajectory = Entry::new(setup.trajectory(), sim.entry_s);
@@ -351,8 +358,8 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let demand = demand(self, t, &reference, &meas)?;
         let tau_cmd = self.command(&demand, t)?;
         let (tau_now, actuators) = self.applied();
-        let tau_mean = self.integrate(&reference)?;
-        self.delivered = tau_mean;
+        let (tau_mean, predicted_mean) = self.integrate(&reference)?;
+        self.delivered = predicted_mean.unwrap_or(tau_mean);
         self.tally_residual(&tau_cmd, &tau_mean);
         self.k += 1;
         Ok(LogRow {
@@ -416,21 +423,35 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// integration step sees the thrusters' wrench at its start, then the
     /// actuators move on by the step. Returns the period's mean applied
     /// wrench (the held wrench itself when it cannot change within the
-    /// period: no thrusters, or ideal actuators).
+    /// period: no thrusters, or ideal actuators) and, when the stage
+    /// predicts, the mean of the autopilot's predicted wrench taken at the
+    /// same instants.
     #[inline]
-    fn integrate(&mut self, reference: &Reference) -> Result<BodyWrench, RunError> {
+    fn integrate(
+        &mut self,
+        reference: &Reference,
+    ) -> Result<(BodyWrench, Option<BodyWrench>), RunError> {
         let cur = self.current.next(self.period_s);
         let h = self.h_s;
-        let held = match &self.stage {
-            Stage::Direct(tau) => Some(*tau),
-            Stage::Thrusters(th) => (th.model() == ActuatorModel::Ideal).then(|| th.wrench()),
+        let (held, predicted_held) = match &self.stage {
+            Stage::Direct(tau) => (Some(*tau), None),
+            Stage::Thrusters(th) if th.model() == ActuatorModel::Ideal => {
+                (Some(th.wrench()), th.predicted_wrench())
+            }
+            Stage::Thrusters(_) => (None, None),
         };
         let mut sum = BodyWrench::zeros();
+        let mut predicted_sum = BodyWrench::zeros();
         for _ in 0..self.substeps {
             let ti = step_time(0.0, h, self.k_int);
             let tau = self.wrench_now();
             check_wrench(&tau, ti)?;
             sum.0 += tau.0;
+            if let Stage::Thrusters(th) = &self.stage
+                && let Some(p) = th.predicted_wrench()
+            {
+                predicted_sum.0 += p.0;
+            }
             let sys = R::system(self.vehicle, tau, cur);
             self.x = self.simulation.integrator.step(&sys, ti, h, &self.x)?;
             if let Stage::Thrusters(th) = &mut self.stage {
@@ -440,7 +461,14 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             self.k_int += 1;
             self.check_state(step_time(0.0, h, self.k_int), reference)?;
         }
-        Ok(held.unwrap_or(BodyWrench(sum.0 / self.substeps as f64)))
+        let mean = |s: BodyWrench| BodyWrench(s.0 / self.substeps as f64);
+        let predicted = match &self.stage {
+            Stage::Thrusters(th) if th.predicted_wrench().is_some() => {
+                Some(predicted_held.unwrap_or(mean(predicted_sum)))
+            }
+            _ => None,
+        };
+        Ok((held.unwrap_or(mean(sum)), predicted))
     }
 
     /// Finite, within `max_position_error_m` of the reference and within
@@ -493,12 +521,13 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let m_end = R::measure(&self.x);
         let angle = attitude_error_angle(&r_end.eta_d.attitude(), m_end.attitude());
         self.metrics.push(t_end, &r_end.eta_d, m_end.eta(), angle);
-        let (nan, limited, actuator_limited) = match &self.stage {
-            Stage::Direct(_) => (0, 0, 0),
+        let (nan, limited, actuator_limited, beyond) = match &self.stage {
+            Stage::Direct(_) => (0, 0, 0, CommandLimitCounts::default()),
             Stage::Thrusters(th) => (
                 th.nan_periods(),
                 th.limited_periods(),
                 th.actuator_limited_periods(),
+                th.command_limit_counts().unwrap_or_default(),
             ),
         };
         let t = self.tally;
@@ -516,6 +545,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             alloc_nan_periods: nan,
             alloc_limited_periods: limited,
             actuator_limited_periods: actuator_limited,
+            commands_beyond_limits: beyond,
             mean_wrench_residual: if t.residual_n > 0 {
                 t.residual_sum / t.residual_n as f64
             } else {

@@ -267,6 +267,16 @@ pub struct Summary {
     /// command, moved a servo at its rate limit or held a tilt at a range
     /// end.
     pub actuator_limited_periods: u64,
+    /// Commands beyond the autopilot's own limits, before the actuators
+    /// clip them: thrusts outside [f_min, f_max], tilts farther than
+    /// ω_max T_c from the servo's angle, tilts outside a limited range (one
+    /// per thruster and control period).
+    pub commands_beyond_limits: hmauv_alloc::CommandLimitCounts,
+    /// What the disturbance observer is told the thrusters delivered
+    /// (`model`: the autopilot's own prediction; `thrust_feedback`: the
+    /// plant's thrusters, measured); absent without an observer.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub observer_wrench_input: Option<String>,
     /// Mean ‖τ_applied − τ_cmd‖/‖τ_cmd‖.
     pub mean_wrench_residual: f64,
     /// Control periods.
@@ -344,6 +354,8 @@ impl Summary {
             alloc_nan_periods: r.alloc_nan_periods,
             alloc_limited_periods: r.alloc_limited_periods,
             actuator_limited_periods: r.actuator_limited_periods,
+            commands_beyond_limits: r.commands_beyond_limits,
+            observer_wrench_input: s.observer.map(|o| snake(&o.wrench_input)),
             mean_wrench_residual: r.mean_wrench_residual,
             control_steps: r.control_steps,
             integration_steps: r.integration_steps,

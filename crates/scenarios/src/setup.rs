@@ -249,7 +249,8 @@ impl Setup {
                         source,
                     }
                 })?;
-            autopilot = autopilot.with_observer(Observer::new(observer, model));
+            autopilot =
+                autopilot.with_observer(Observer::new(observer, model).with_input(o.wrench_input));
         }
         Self::new(
             plant,

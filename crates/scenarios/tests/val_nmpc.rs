@@ -22,44 +22,32 @@ fn logged(sc: &Scenario) -> (Vec<LogRow>, hmauv_scenarios::RunResult) {
     (log, r)
 }
 
-/// Invariant: every logged thrust is within its limit and every tilt
-/// changes by at most rate limit × control period between control
-/// instants (the servo model enforces the second for any command; the
-/// NMPC's commands are within it by construction, checked on the
-/// controller in `hmauv-control`'s `val_commands_within_limits`). The
-/// 1e-12 rad is rounding of the wrapped difference.
+/// Invariant: the NMPC never commands beyond a limit. The check reads the
+/// commands before the actuators clip them (`summary.json`'s
+/// `commands_beyond_limits`: a thrust outside [f_min, f_max], a tilt
+/// command farther than ω_max·T_c from the servo's angle), not the logged
+/// actuator states, which are within the limits whatever is commanded.
+/// Catches a planner that scales its thrust or tilt rate beyond the box
+/// (commanding 1.5 f or 1.5 ω in `Nmpc::plan` fails it), which the
+/// clipped log never shows.
 #[test]
-fn val_nmpc_limits_hold_at_every_control_instant() {
+fn val_nmpc_commands_within_limits_at_every_control_instant() {
     let sc = short(20.0);
-    let setup = Setup::from_scenario(&sc).unwrap();
-    let layout = setup.plant().thrusters().expect("thrusters").clone();
-    let (log, _) = logged(&sc);
-    let period = sc.spec.simulation.control_period_s;
-    let mut max_thrust: f64 = 0.0;
-    for (k, row) in log.iter().enumerate() {
-        for (i, spec) in layout.thrusters().iter().enumerate() {
-            let f = row.actuators.thrust_n[i];
-            max_thrust = max_thrust.max(f.abs());
-            assert!(
-                f >= spec.thrust_min_n && f <= spec.thrust_max_n,
-                "t = {}: thrust {i} = {f}",
-                row.t_s
-            );
-            if k > 0 {
-                let d = hmauv_model::frames::wrap_angle(
-                    row.actuators.tilt_rad[i] - log[k - 1].actuators.tilt_rad[i],
-                );
-                assert!(
-                    d.abs() <= spec.tilt_rate_max_rad_s * period + 1e-12,
-                    "t = {}: tilt {i} moved {d} rad in one period",
-                    row.t_s
-                );
-            }
-        }
-    }
+    let (log, r) = logged(&sc);
+    assert_eq!(r.control_steps, 2000);
+    assert_eq!(
+        r.commands_beyond_limits,
+        hmauv_alloc::CommandLimitCounts::default(),
+        "commands beyond a limit"
+    );
     // From rest the spiral asks for more than the thrusters give: the
     // limits are reached, so the check above is not vacuous.
+    let max_thrust = log
+        .iter()
+        .flat_map(|row| row.actuators.thrust_n.iter().map(|f| f.abs()))
+        .fold(0.0, f64::max);
     assert!(max_thrust > 39.0, "largest thrust {max_thrust} N");
+    assert!(r.actuator_limited_periods > 0);
 }
 
 /// The NMPC tracks the spiral from rest. Measured on 20 s (RK4 1 kHz,
@@ -203,18 +191,17 @@ fn val_nmpc_flies_the_bluerov2_spiral() {
     let mut log = Vec::new();
     let r = run(&setup, Some(&mut log)).expect("run");
     assert_eq!(log.len(), 8000, "one row per control instant");
+    // The commands, before the actuators clip them, within each T200's
+    // forward and reverse limits.
+    assert_eq!(
+        r.commands_beyond_limits,
+        hmauv_alloc::CommandLimitCounts::default()
+    );
     let mut largest: f64 = 0.0;
     for row in &log {
         assert_eq!(row.actuators.thrust_n.len(), 8);
-        for (i, t) in layout.thrusters().iter().enumerate() {
-            let f = row.actuators.thrust_n[i];
-            largest = largest.max(f.abs());
-            assert!(
-                f >= t.thrust_min_n() && f <= t.thrust_max_n(),
-                "t = {}: thrust_{} = {f}",
-                row.t_s,
-                i + 1
-            );
+        for (i, _) in layout.thrusters().iter().enumerate() {
+            largest = largest.max(row.actuators.thrust_n[i].abs());
             assert!(
                 row.actuators.tilt_rad[i] == 0.0,
                 "t = {}: tilt_{} = {}",

@@ -246,3 +246,77 @@ fn val_new_fields_are_checked_naming_the_field() {
         "{margin}"
     );
 }
+
+/// The tuned PID + observer spiral for `duration_s`, the observer told
+/// `input`, on the plant with every thruster's time constant scaled by
+/// `lag`: the observer's estimates every control period.
+fn estimates_on_the_spiral(
+    input: hmauv_scenarios::config::ObserverInput,
+    lag: f64,
+    duration_s: f64,
+) -> Vec<[f64; 6]> {
+    let mut sc = hmauv_testkit::load::scenario("spiral_tuned_observer.toml");
+    sc.spec.scenario.set_duration(duration_s);
+    sc.spec.observer.as_mut().expect("an observer").wrench_input = input;
+    let nominal = Setup::from_scenario(&sc).unwrap();
+    let plant = nominal
+        .plant()
+        .perturbed(&hmauv_scenarios::PlantPerturbation {
+            time_constant_scale: hmauv_scenarios::ThrusterScales::uniform(lag),
+            ..hmauv_scenarios::PlantPerturbation::NONE
+        })
+        .unwrap();
+    let setup = nominal.with_plant(plant).unwrap();
+    let mut cl = EulerLoop::new(&setup).unwrap();
+    let mut out = Vec::new();
+    while !cl.is_done() {
+        cl.step().unwrap();
+        out.push(cl.disturbance_estimate().expect("an observer").0.into());
+    }
+    out
+}
+
+/// On the nominal plant the autopilot's prediction of its thrusters is
+/// what they deliver, bit for bit: the default input (`model`) and thrust
+/// feedback give the same estimates. Catches a prediction that drifts from
+/// the actuator model it copies (another step order, another layout).
+#[test]
+fn val_observer_inputs_agree_on_the_nominal_thrusters() {
+    use hmauv_scenarios::config::ObserverInput;
+    let model = estimates_on_the_spiral(ObserverInput::Model, 1.0, 3.0);
+    let feedback = estimates_on_the_spiral(ObserverInput::ThrustFeedback, 1.0, 3.0);
+    assert_eq!(model.len(), 300);
+    assert!(
+        model == feedback,
+        "the two inputs differ on the nominal plant"
+    );
+}
+
+/// Thrusters three times slower than the autopilot believes: told its own
+/// prediction (the default), the observer sees the thrust lag it did not
+/// model as a disturbance; told the delivered wrench (thrust feedback), it
+/// does not, since the vehicle is the nominal one. Measured over the first
+/// 3 s of the spiral: the largest |d̂| component is 22.0 N or N·m with the
+/// prediction and 0.053 with thrust feedback (what remains is the period
+/// mean against the observer's trapezoid); asserted at a ratio of 10.
+/// Catches a default input that reads the plant's thrusters.
+#[test]
+fn val_default_observer_input_sees_unmodelled_thruster_lag() {
+    use hmauv_scenarios::config::ObserverInput;
+    let peak = |v: &[[f64; 6]]| {
+        v.iter()
+            .flat_map(|d| d.iter().map(|x| x.abs()))
+            .fold(0.0, f64::max)
+    };
+    let model = peak(&estimates_on_the_spiral(ObserverInput::Model, 3.0, 3.0));
+    let feedback = peak(&estimates_on_the_spiral(
+        ObserverInput::ThrustFeedback,
+        3.0,
+        3.0,
+    ));
+    eprintln!("largest |d̂|: model {model}, thrust feedback {feedback}");
+    assert!(
+        model > 10.0 * feedback,
+        "model {model}, feedback {feedback}"
+    );
+}

@@ -1,18 +1,16 @@
 //! The nonlinear MPC against the targets it was built to
 //! ([`crate::thresholds`]): the claim metrics of its run from rest, its
 //! whole-run RMS error per DOF against the tuned PID's on the same run,
-//! the thrust and tilt-rate limits checked on its log at every control
-//! instant, and the observer variant's pass rate from the robustness
+//! its commands checked against the thrust and tilt-rate limits at every
+//! control instant, before the actuators clip them, and the observer variant's pass rate from the robustness
 //! study. Formatting and counting only: the runs are `controller_nmpc`,
 //! `controller_nmpc_sway_first` and `controller_pid_tuned` of
 //! `crate::runs`.
 
 use std::fmt::Write as _;
 
-use hmauv_alloc::ThrusterSpec;
 use hmauv_model::Dof;
-use hmauv_model::frames::wrap_angle;
-use hmauv_scenarios::{LogRow, RunResult};
+use hmauv_scenarios::RunResult;
 
 use super::data::ReportData;
 use super::types::Section;
@@ -24,13 +22,6 @@ use crate::thresholds::{
 
 /// The robustness study's sweep of the NMPC with the observer.
 const OBSERVER_CASE: &str = "nmpc_dob_coef_10pct_cgcb_5mm";
-
-/// Slack of the limit checks: a thrust may exceed its limit, and a tilt
-/// change ω_max·T_c, by this much and still count as within. The thrust
-/// lag moves f to a convex combination of f and a command within the
-/// limits, and the servo by at most ω_max·h per step, so only rounding
-/// (a few ulps of 40 N and of 0.063 rad) can go beyond.
-const LIMIT_SLACK: f64 = 1e-9;
 
 /// One row of the targets table.
 struct Target {
@@ -54,12 +45,6 @@ pub fn section(d: &ReportData) -> Section {
         };
     };
     let sway = d.res("controller_nmpc_sway_first");
-    let log = d.run("controller_nmpc").map_or(&[][..], |r| &r.log[..]);
-    let period_s = d
-        .run("controller_nmpc")
-        .and_then(|r| r.scenario.as_ref())
-        .map_or(f64::NAN, |s| s.simulation.control_period_s);
-    let limits = limit_violations(d.layout.thrusters(), log, period_s);
     let mut targets = claim_targets(nmpc);
     let reductions = Dof::ALL.map(|k| reduction(pid, nmpc, k));
     let met_dofs: Vec<&str> = Dof::ALL
@@ -88,15 +73,7 @@ pub fn section(d: &ReportData) -> Section {
         ),
         met: met_dofs.len() == 6,
     });
-    targets.push(Target {
-        what: "logged thrusts within their limits, tilt changes within ω_max·T_c".into(),
-        bound: "at every control instant".into(),
-        measured: format!(
-            "{} thrusts and {} tilt changes of {} control instants beyond",
-            limits.thrust, limits.tilt, limits.instants
-        ),
-        met: limits.thrust == 0 && limits.tilt == 0 && limits.instants > 0,
-    });
+    targets.push(limits_target(nmpc));
     targets.push(observer_target(d));
     let mut md = String::from(
         "The NMPC (`scenarios/spiral_nmpc.toml`, run `controller_nmpc`) from rest, against the targets it was built to (`xtask/src/thresholds.rs`); solve times are wall clock, not reproducible bit for bit, and are measured by `cargo bench -p hmauv-control --bench nmpc` and in each run's `summary.json`, not here.\n\n\
@@ -187,48 +164,23 @@ fn observer_target(d: &ReportData) -> Target {
     }
 }
 
-/// Counts of limit excesses in a log.
-struct Violations {
-    thrust: usize,
-    tilt: usize,
-    instants: usize,
-}
-
-/// Thrusts beyond [f_min, f_max] and tilt changes between consecutive
-/// control instants beyond ω_max·T_c, each by more than [`LIMIT_SLACK`].
-fn limit_violations(specs: &[ThrusterSpec], log: &[LogRow], period_s: f64) -> Violations {
-    let mut v = Violations {
-        thrust: 0,
-        tilt: 0,
-        instants: log.len(),
-    };
-    for row in log {
-        for (i, s) in specs.iter().enumerate() {
-            let f = row.actuators.thrust_n.get(i).copied().unwrap_or(f64::NAN);
-            let within = f >= s.thrust_min_n - LIMIT_SLACK && f <= s.thrust_max_n + LIMIT_SLACK;
-            v.thrust += usize::from(!within);
-        }
+/// The commands' limits: thrust commands within [f_min, f_max], tilt
+/// commands within ω_max·T_c of the servo's angle (and a limited range),
+/// counted on the commands before the actuators clip them
+/// (`RunResult::commands_beyond_limits`; the actuator states are within
+/// the limits whatever is commanded, so a log of them cannot fail).
+fn limits_target(r: &RunResult) -> Target {
+    let c = r.commands_beyond_limits;
+    Target {
+        what: "commands within the thrust limits, tilt commands within ω_max·T_c of the servo"
+            .into(),
+        bound: "at every control instant, before the actuators clip".into(),
+        measured: format!(
+            "{} thrust, {} tilt-rate and {} tilt-range commands beyond, over {} control instants",
+            c.thrust, c.tilt_rate, c.tilt_range, r.control_steps
+        ),
+        met: c.total() == 0 && r.control_steps > 0,
     }
-    for pair in log.windows(2) {
-        for (i, s) in specs.iter().enumerate() {
-            let a = pair[0]
-                .actuators
-                .tilt_rad
-                .get(i)
-                .copied()
-                .unwrap_or(f64::NAN);
-            let b = pair[1]
-                .actuators
-                .tilt_rad
-                .get(i)
-                .copied()
-                .unwrap_or(f64::NAN);
-            let step = wrap_angle(b - a).abs();
-            let within = step <= s.tilt_rate_max_rad_s * period_s + LIMIT_SLACK;
-            v.tilt += usize::from(!within);
-        }
-    }
-    v
 }
 
 /// The whole-run RMS per DOF of the tuned PID, the NMPC and the NMPC with
@@ -317,38 +269,41 @@ fn csv(pid: &RunResult, nmpc: &RunResult, sway: Option<&RunResult>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use hmauv_alloc::{GeneralActuatorState, PerThruster, ThrusterLayout};
-    use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
+    use hmauv_model::{BodyVelocity, NedPose};
+    use hmauv_scenarios::metrics::MetricsAccumulator;
 
-    fn row(thrust_n: [f64; 3], tilt_rad: [f64; 3]) -> LogRow {
-        LogRow {
-            t_s: 0.0,
-            eta: NedPose(nalgebra::Vector6::zeros()),
-            eta_d: NedPose(nalgebra::Vector6::zeros()),
-            nu: BodyVelocity::zeros(),
-            tau_cmd: BodyWrench::zeros(),
-            tau_applied: BodyWrench::zeros(),
-            actuators: GeneralActuatorState {
-                thrust_n: PerThruster::from_slice(&thrust_n).unwrap(),
-                tilt_rad: PerThruster::from_slice(&tilt_rad).unwrap(),
-            },
+    /// A run's result with `control_steps` periods and nothing beyond a
+    /// limit (its metrics are those of no samples; the row reads none).
+    fn run_result(control_steps: u64) -> RunResult {
+        RunResult {
+            metrics: MetricsAccumulator::new(0.01, 0.0).finish(),
+            alloc_nan_periods: 0,
+            alloc_limited_periods: 0,
+            actuator_limited_periods: 0,
+            commands_beyond_limits: Default::default(),
+            mean_wrench_residual: 0.0,
+            control_steps,
+            integration_steps: 10 * control_steps,
+            final_eta: NedPose(nalgebra::Vector6::zeros()),
+            final_nu: BodyVelocity::zeros(),
+            solver: None,
+            solve_time: None,
         }
     }
 
-    /// The HM-AUV's limits: ±40 N, 2π rad/s; at T_c = 10 ms a tilt may
-    /// change by 0.0628 rad. Row 2 has thruster 1 at 40.001 N (beyond) and
-    /// thruster 3 at the reverse limit (within); from row 1 to row 2
-    /// thruster 2 turns by 0.07 rad (beyond) and thruster 3 across ±π by
-    /// 0.02 rad (within, measured the short way round).
+    /// A run whose commands went beyond one limit once fails the row; a
+    /// run with none passes; a run of no control instants cannot pass.
     #[test]
-    fn val_limit_violations_count_by_hand() {
-        let layout = ThrusterLayout::hm_auv();
-        let log = [
-            row([0.0, 0.0, 0.0], [0.0, 0.0, 3.13]),
-            row([40.001, 39.0, -40.0], [0.05, 0.07, -3.133]),
-            row([0.0, 0.0, 0.0], [0.05, 0.07, -3.133]),
-        ];
-        let v = limit_violations(layout.thrusters(), &log, 0.01);
-        assert_eq!((v.thrust, v.tilt, v.instants), (1, 1, 3));
+    fn val_limits_target_fails_on_any_command_beyond() {
+        let clean = run_result(8000);
+        assert!(limits_target(&clean).met);
+        for k in 0..3 {
+            let mut r = clean.clone();
+            let c = &mut r.commands_beyond_limits;
+            *[&mut c.thrust, &mut c.tilt_rate, &mut c.tilt_range][k] = 1;
+            let t = limits_target(&r);
+            assert!(!t.met, "{}", t.measured);
+        }
+        assert!(!limits_target(&run_result(0)).met);
     }
 }

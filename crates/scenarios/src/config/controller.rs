@@ -267,6 +267,33 @@ pub struct ObserverSpec {
     /// λ_i, rad/s: d̂_i follows d_i through λ_i/(s + λ_i) (x y z φ θ ψ
     /// order of the body wrench: X Y Z K M N).
     pub bandwidth_rad_s: [f64; 6],
+    /// The wrench the observer is told the thrusters delivered.
+    #[serde(default, skip_serializing_if = "ObserverInput::is_default")]
+    pub wrench_input: ObserverInput,
+}
+
+/// `observer.wrench_input`: what the observer takes for the wrench the
+/// thrusters delivered over the period that ended.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObserverInput {
+    /// The autopilot's own prediction (default): its commands through its
+    /// nominal thruster model (the model vehicle's thrust limits, time
+    /// constants and servo rates). No plant quantity enters it; thruster
+    /// error (lag, limits) is then part of the disturbance it estimates.
+    #[default]
+    Model,
+    /// The wrench the plant's thrusters delivered, as thrust sensing
+    /// (thruster speed and servo angle feedback with an exact thrust map)
+    /// would measure it: for vehicles that have it. The plant's thruster
+    /// parameters then reach the observer.
+    ThrustFeedback,
+}
+
+impl ObserverInput {
+    fn is_default(&self) -> bool {
+        *self == ObserverInput::Model
+    }
 }
 fn default_phi() -> f64 {
     0.1
