@@ -158,7 +158,14 @@ impl SlidingModeGains {
 ///   restoring moment r_G × W d − r_B × B d (d the unit "down" vector in the
 ///   body frame; Fossen 2021 Eq. 4.6) changes by δr_G × W d − δr_B × B d,
 ///   whose component i is at most δ(|d_j| + |d_k|)(W + B) ≤ √2 δ (W + B)
-///   (|d| = 1) at any attitude; forces do not change.
+///   (|d| = 1) at any attitude. The CG offset also moves the rigid body's
+///   inertial coupling (the inertia about CO, a vehicle parameter, is
+///   kept): M_RB's off-diagonal blocks ∓m S(r_G) and C_RB's r_G terms
+///   (Fossen 2021 Eq. 3.44 and 3.57: the force m[ω̇ × r_G + ω × (ω × r_G)],
+///   the moment m r_G × (v̇ + ω × v)) change by the same expressions in
+///   δr_G, bounded entry-wise with (a ×̄ b) below as
+///   m δ [(|ω̇| ×̄ 1) + |ω| ×̄ (|ω| ×̄ 1)] on the forces and
+///   m δ (|v̇ + ω × v| ×̄ 1) on the moments, at the reference's motion.
 /// * **Coefficients**: every added-mass and damping derivative off by at
 ///   most the fraction r = `coefficient_rel`. With P = |M_A||ν| (entry-wise
 ///   absolute values) the changes are bounded term by term:
@@ -191,8 +198,10 @@ impl DisturbanceBound {
         let mut bound = [0.0, 0.0, 0.0, restoring, restoring, restoring];
         let m_a = vehicle.m_a().abs();
         let damping = vehicle.damping();
+        let m_delta = vehicle.params().rigid_body.mass_kg * self.cg_cb_offset_m;
         for r in samples {
             let (nu, nu_dot) = crate::model_terms::reference_body_motion(r);
+            let coupling = cg_coupling(&nu.0, &nu_dot, m_delta);
             let v = nu.0.abs();
             let p = m_a * v;
             let v1 = Vector3::new(v[0], v[1], v[2]);
@@ -206,11 +215,26 @@ impl DisturbanceBound {
                 let coriolis = if i < 3 { c1[i] } else { c2[i - 3] };
                 let drag = damping.linear[i] * v[i] + damping.quadratic[i] * v[i] * v[i];
                 let term = self.coefficient_rel * (inertial[i] + coriolis + drag);
-                bound[i] = f64::max(bound[i], restoring_part(i, restoring) + term);
+                bound[i] = f64::max(bound[i], restoring_part(i, restoring) + coupling[i] + term);
             }
         }
         bound
     }
+}
+
+/// The bound on the change of M_RB ν̇ + C_RB(ν)ν when the CG moves by at
+/// most δ per axis, with m δ = `m_delta` (type docs): forces
+/// m δ [(|ω̇| ×̄ 1) + |ω| ×̄ (|ω| ×̄ 1)], moments m δ (|v̇ + ω × v| ×̄ 1).
+fn cg_coupling(nu: &Vector6<f64>, nu_dot: &Vector6<f64>, m_delta: f64) -> [f64; 6] {
+    let ones = Vector3::new(1.0, 1.0, 1.0);
+    let v = Vector3::new(nu[0], nu[1], nu[2]);
+    let w = Vector3::new(nu[3], nu[4], nu[5]);
+    let v_dot = Vector3::new(nu_dot[0], nu_dot[1], nu_dot[2]);
+    let w_dot = Vector3::new(nu_dot[3], nu_dot[4], nu_dot[5]);
+    let w_abs = w.abs();
+    let force = abs_cross(&w_dot.abs(), &ones) + abs_cross(&w_abs, &abs_cross(&w_abs, &ones));
+    let moment = abs_cross(&(v_dot + w.cross(&v)).abs(), &ones);
+    std::array::from_fn(|i| m_delta * if i < 3 { force[i] } else { moment[i - 3] })
 }
 
 /// The restoring part of the bound on DOF i (moments only).

@@ -178,4 +178,40 @@ fn val_bound_matches_hand_computation() {
     let (a11, a22) = (v.m_a()[(0, 0)].abs(), v.m_a()[(1, 1)].abs());
     let y = 0.1 * rate * u * (a11 + a22);
     assert!((b[1] - y).abs() <= 1e-12 * y, "{} vs {y}", b[1]);
+    // The CG offset's inertial coupling (Fossen 2021 Eq. 3.44, 3.57), the
+    // offsets alone. The same turn: ω = (0, 0, r), ω̇ = 0 and
+    // v̇ + ω × v = (0, −rU, 0) + (0, rU, 0) = 0, so the forces get the
+    // centripetal m δ r² on X and Y (|ω| ×̄ (|ω| ×̄ 1) = (r², r², 0)) and
+    // the moments nothing beyond the restoring part.
+    let offsets_only = DisturbanceBound {
+        cg_cb_offset_m: 0.005,
+        coefficient_rel: 0.0,
+    };
+    let m = v.params().rigid_body.mass_kg;
+    let c = m * 0.005 * rate * rate;
+    let b = offsets_only.wrench_bound(&v, &[r2]);
+    for (i, want) in [c, c, 0.0, moment, moment, moment].into_iter().enumerate() {
+        assert!(
+            (b[i] - want).abs() <= 1e-12 * moment,
+            "{i}: {} vs {want}",
+            b[i]
+        );
+    }
+    // A pure surge acceleration a from rest: v̇ + ω × v = (a, 0, 0), so
+    // M and N get m δ a beyond the restoring part (|(a, 0, 0)| ×̄ 1 =
+    // (0, a, a)), K and the forces nothing.
+    let a = 0.3;
+    let mut r3 = at_rest();
+    r3.eta_d_ddot.0[0] = a;
+    let b = offsets_only.wrench_bound(&v, &[r3]);
+    let lever = m * 0.005 * a;
+    let want = [0.0, 0.0, 0.0, moment, moment + lever, moment + lever];
+    for i in 0..6 {
+        assert!(
+            (b[i] - want[i]).abs() <= 1e-12 * moment,
+            "{i}: {} vs {}",
+            b[i],
+            want[i]
+        );
+    }
 }
