@@ -7,6 +7,7 @@ use hmauv_model::Dof;
 use serde::{Deserialize, Serialize};
 
 use super::{Parameter, SweepRow};
+use crate::outcome::RunOutcome;
 use crate::stats::{Z95, wilson_interval};
 
 fn fmt(x: f64) -> String {
@@ -68,12 +69,14 @@ pub fn rows_csv(rows: &[SweepRow], params: &[Parameter], threshold: f64, header:
                 rec.push(fmt(rot));
                 rec.push(fmt(m.translational_rms_max_m()));
                 rec.push(fmt(m.attitude_angle_after_transient.rms));
-                rec.push((rot < threshold).to_string());
+                let passes = RunOutcome::judge(Ok(rot), |v| v < threshold).holds();
+                rec.push(passes.to_string());
             }
             Err(_) => {
                 for _ in 0..15 {
                     rec.push(String::new());
                 }
+                // Not measured: not passing (`RunOutcome`).
                 rec.push("false".into());
             }
         }
@@ -145,6 +148,19 @@ impl RunTally {
             Err(e) => RunTally::Failed(e.to_string()),
         }
     }
+
+    /// The claim's outcome: its rotational NRMSE(range) below `threshold`
+    /// holds; a failed run has not measured it.
+    pub fn outcome(&self, threshold: f64) -> RunOutcome {
+        let metric = match self {
+            RunTally::Completed {
+                rotational_nrmse_range_max,
+                ..
+            } => Ok(*rotational_nrmse_range_max),
+            RunTally::Failed(message) => Err(message.clone()),
+        };
+        RunOutcome::judge(metric, |v| v < threshold)
+    }
 }
 
 /// Summarises rows.
@@ -169,14 +185,16 @@ pub fn summarize_tallies(
     let mut runs = 0;
     for (run, tally) in tallies {
         runs += 1;
+        // A run that did not measure the claim (stopped, or NaN) does not
+        // pass it (`RunOutcome`'s module docs).
+        if tally.outcome(threshold).holds() {
+            pass += 1;
+        }
         match tally {
             RunTally::Completed {
                 rotational_nrmse_range_max: v,
                 translational_rms_max_m,
             } => {
-                if v < threshold {
-                    pass += 1;
-                }
                 rot.push(v);
                 tr.push(translational_rms_max_m);
             }
