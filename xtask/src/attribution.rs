@@ -190,6 +190,13 @@ mod tests {
                     rot,
                     trans_m: rot,
                     rot_dof: None,
+                    tally: match rot {
+                        Some(v) => hmauv_scenarios::sweep::RunTally::Completed {
+                            rotational_nrmse_range_max: v,
+                            translational_rms_max_m: v,
+                        },
+                        None => hmauv_scenarios::sweep::RunTally::Failed("failed".into()),
+                    },
                 }
             })
             .collect();

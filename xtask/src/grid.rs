@@ -1,8 +1,11 @@
 //! The report's own choices as stated axes: claims 2–4 evaluated on every
 //! point of a grid of configurations (ω, start, gains; one closed-loop run
 //! each) × metric windows (whole run and later starts) × normalisations.
-//! A claim *holds* where the whole grid agrees that it holds, *fails* where
-//! the whole grid agrees that it fails, and is *inconclusive* otherwise.
+//! A claim *holds* where every measured point of the grid holds, *fails*
+//! where every measured point fails, and is *inconclusive* otherwise; a
+//! configuration whose run stopped early has *not measured* the claim at
+//! any of its points ([`RunOutcome`]): those points are counted apart and
+//! the configurations named, never taken as evidence either way.
 //! Computation only; the report formats.
 //!
 //! Normalisations of the rotational error (claim 3), each compared with the
@@ -20,9 +23,12 @@ use std::path::Path;
 use hmauv_control::Measurement;
 use hmauv_model::{BodyVelocity, Dof, PerDof};
 use hmauv_scenarios::config::InitialCondition;
+use hmauv_scenarios::metrics::max_over;
 use hmauv_scenarios::metrics::{MetricsAccumulator, attitude_error_angle};
 use hmauv_scenarios::trajectory::{LogSpiral, TrajectorySpec};
-use hmauv_scenarios::{DofMetrics, LogRow, Metrics, RunError, Scenario, ScenarioError, Setup};
+use hmauv_scenarios::{
+    DofMetrics, LogRow, Metrics, RunError, RunOutcome, Scenario, ScenarioError, Setup,
+};
 use rayon::prelude::*;
 
 use crate::thresholds::{CLAIM_THRESHOLD, SETTLING_BAND_M, SETTLING_BAND_RAD, ZERO_DEVIATION_M};
@@ -307,7 +313,7 @@ pub fn rot_normalised(w: &Window, s: &LogSpiral, n: Norm) -> [f64; 3] {
 pub fn claim3_metric(w: &Window, s: &LogSpiral, n: Norm) -> f64 {
     match n {
         Norm::AttitudeAngle => w.metrics.attitude_angle_after_transient.rms / std::f64::consts::PI,
-        _ => rot_normalised(w, s, n).into_iter().fold(f64::NAN, f64::max),
+        _ => max_over(rot_normalised(w, s, n)),
     }
 }
 
@@ -317,73 +323,107 @@ pub fn claim2_metric(w: &Window) -> f64 {
 }
 
 /// Claim 4 at a window: is θ's error the largest of φ, θ, ψ — in absolute
-/// RMS (`None`) or under a per-DOF normalisation?
-pub fn claim4_holds(w: &Window, s: &LogSpiral, n: Option<Norm>) -> bool {
+/// RMS (`None`) or under a per-DOF normalisation? Not measured where any
+/// of the three is NaN.
+pub fn claim4_outcome(w: &Window, s: &LogSpiral, n: Option<Norm>) -> RunOutcome {
     let v = match n {
         None => per_rot(&w.metrics.after_transient, |_, m| m.rms),
         Some(n) => rot_normalised(w, s, n),
     };
-    v[1] >= v[0] && v[1] >= v[2]
+    // θ's error less the largest of the three: 0 exactly when θ's is the
+    // largest, NaN when any is.
+    RunOutcome::judge(Ok(v[1] - max_over(v)), |d| d >= 0.0)
 }
 
 /// A claim's standing over the grid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Tally {
     /// Grid points where it holds.
     pub holds: usize,
-    /// Grid points evaluated (a failed run counts as not holding at each of
-    /// its points).
-    pub points: usize,
+    /// Grid points where it fails.
+    pub fails: usize,
+    /// Grid points not measured (their run stopped early or gave NaN).
+    pub not_measured: usize,
+    /// The configurations with a point not measured, with the reason (one
+    /// entry per configuration, grid order).
+    pub not_measured_configs: Vec<(Config, String)>,
 }
 
 /// The verdict rule (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
-    /// Holds at every grid point.
+    /// Holds at every measured grid point.
     Holds,
-    /// Fails at every grid point.
+    /// Fails at every measured grid point.
     Fails,
-    /// Holds at some points only.
+    /// Holds at some measured points only.
     Inconclusive,
+    /// No point of the grid was measured.
+    NotMeasured,
 }
 
 impl Tally {
-    /// The verdict of the whole grid.
+    /// Grid points measured (holding or failing).
+    pub fn measured(&self) -> usize {
+        self.holds + self.fails
+    }
+
+    /// Every grid point, measured or not.
+    pub fn points(&self) -> usize {
+        self.measured() + self.not_measured
+    }
+
+    /// The verdict of the whole grid (over its measured points).
     pub fn verdict(&self) -> Verdict {
-        match self.holds {
-            0 => Verdict::Fails,
-            h if h == self.points => Verdict::Holds,
+        match (self.holds, self.fails) {
+            (0, 0) => Verdict::NotMeasured,
+            (_, 0) => Verdict::Holds,
+            (0, _) => Verdict::Fails,
             _ => Verdict::Inconclusive,
         }
     }
 
-    /// The fraction of points where the claim holds.
+    /// The fraction of the measured points where the claim holds (NaN when
+    /// none was measured).
     pub fn fraction(&self) -> f64 {
-        self.holds as f64 / self.points as f64
+        self.holds as f64 / self.measured() as f64
     }
 }
 
-/// Counts the grid points (configuration × window × `variants`) where
-/// `holds` is true; a failed run's points count as not holding.
+/// Judges every grid point (configuration × window × `variants`) by
+/// `judge`; a stopped run's points are not measured, with its error.
 pub fn tally<V: Copy>(
     runs: &[ConfigRun],
     variants: &[V],
-    holds: impl Fn(&Window, &LogSpiral, V) -> bool,
+    judge: impl Fn(&Window, &LogSpiral, V) -> RunOutcome,
 ) -> Tally {
     let mut t = Tally {
         holds: 0,
-        points: 0,
+        fails: 0,
+        not_measured: 0,
+        not_measured_configs: Vec::new(),
     };
     for r in runs {
+        let mut why = None;
         for k in 0..WINDOW_STARTS_S.len() {
             for &v in variants {
-                t.points += 1;
-                if let (Ok(ws), Some(s)) = (&r.windows, &r.spiral)
-                    && holds(&ws[k], s, v)
-                {
-                    t.holds += 1;
+                let outcome = match (&r.windows, &r.spiral) {
+                    (Ok(ws), Some(s)) => judge(&ws[k], s, v),
+                    (Err(e), _) => RunOutcome::NotMeasured(e.to_string()),
+                    (Ok(_), None) => RunOutcome::NotMeasured("no spiral".to_owned()),
+                };
+                match outcome {
+                    RunOutcome::Holds => t.holds += 1,
+                    RunOutcome::Fails => t.fails += 1,
+                    RunOutcome::NotMeasured(reason) => {
+                        t.not_measured += 1;
+                        why.get_or_insert(reason);
+                    }
                 }
             }
+        }
+        if let Some(reason) = why {
+            t.not_measured_configs.push((r.config, reason));
         }
     }
     t
@@ -391,13 +431,15 @@ pub fn tally<V: Copy>(
 
 /// Claim 2 over the grid (the normalisation does not apply).
 pub fn claim2(runs: &[ConfigRun]) -> Tally {
-    tally(runs, &[()], |w, _, ()| claim2_metric(w) < ZERO_DEVIATION_M)
+    tally(runs, &[()], |w, _, ()| {
+        RunOutcome::judge(Ok(claim2_metric(w)), |v| v < ZERO_DEVIATION_M)
+    })
 }
 
 /// Claim 3 over the grid.
 pub fn claim3(runs: &[ConfigRun]) -> Tally {
     tally(runs, &Norm::ALL, |w, s, n| {
-        claim3_metric(w, s, n) < CLAIM_THRESHOLD
+        RunOutcome::judge(Ok(claim3_metric(w, s, n)), |v| v < CLAIM_THRESHOLD)
     })
 }
 
@@ -410,7 +452,7 @@ pub fn claim4(runs: &[ConfigRun]) -> Tally {
         Some(Norm::Amplitude),
         Some(Norm::ReferenceRms),
     ];
-    tally(runs, &variants, claim4_holds)
+    tally(runs, &variants, claim4_outcome)
 }
 
 #[cfg(test)]
@@ -465,14 +507,42 @@ mod tests {
         );
     }
 
-    /// The verdict rule: all points hold → holds, none → fails, else
-    /// inconclusive.
+    /// The verdict rule, by hand: every measured point holds → holds, none
+    /// → fails, some → inconclusive, none measured → not measured; points
+    /// not measured never count as failing.
     #[test]
     fn val_verdict_rule() {
-        let t = |holds| Tally { holds, points: 4 };
-        assert_eq!(t(4).verdict(), Verdict::Holds);
-        assert_eq!(t(0).verdict(), Verdict::Fails);
-        assert_eq!(t(1).verdict(), Verdict::Inconclusive);
-        approx::assert_relative_eq!(t(1).fraction(), 0.25);
+        let t = |holds, fails, not_measured| Tally {
+            holds,
+            fails,
+            not_measured,
+            not_measured_configs: Vec::new(),
+        };
+        assert_eq!(t(4, 0, 0).verdict(), Verdict::Holds);
+        assert_eq!(t(4, 0, 3).verdict(), Verdict::Holds);
+        assert_eq!(t(0, 4, 0).verdict(), Verdict::Fails);
+        assert_eq!(t(1, 3, 0).verdict(), Verdict::Inconclusive);
+        assert_eq!(t(0, 0, 5).verdict(), Verdict::NotMeasured);
+        approx::assert_relative_eq!(t(1, 3, 2).fraction(), 0.25);
+        assert_eq!(t(1, 3, 2).points(), 6);
+    }
+
+    /// A configuration whose run stopped is not measured at each of its
+    /// points, named once with its error; it is counted neither as holding
+    /// nor as failing.
+    #[test]
+    fn val_stopped_run_is_not_measured() {
+        let stopped = ConfigRun {
+            config: configs()[0],
+            spiral: Some(LogSpiral::paper(OMEGAS_RAD_S[0])),
+            windows: Err(GridError::NotSpiral("x.toml")),
+            settling_s: None,
+        };
+        let t = claim3(&[stopped]);
+        assert_eq!((t.holds, t.fails), (0, 0));
+        assert_eq!(t.not_measured, WINDOW_STARTS_S.len() * Norm::ALL.len());
+        assert_eq!(t.not_measured_configs.len(), 1);
+        assert!(t.not_measured_configs[0].1.contains("x.toml"));
+        assert_eq!(t.verdict(), Verdict::NotMeasured);
     }
 }

@@ -446,26 +446,13 @@ fn read_rows(shard: &Shard) -> Result<Vec<Row>, MergeError> {
                 &record[0], info.index, info.count, info.runs[0], info.runs[1]
             )));
         }
-        let number = |k: usize| {
-            record[k].parse::<f64>().map_err(|_| {
-                rows_error(format!(
-                    "line {line}: {} = `{}` is not a number",
-                    header[k], &record[k]
-                ))
-            })
-        };
-        let tally = match &record[status] {
-            "ok" => RunTally::Completed {
-                rotational_nrmse_range_max: number(rot)?,
-                translational_rms_max_m: number(trans)?,
-            },
-            "failed" => RunTally::Failed(record[error].to_owned()),
-            other => {
-                return Err(rows_error(format!(
-                    "line {line}: status `{other}`, expected `ok` or `failed`"
-                )));
-            }
-        };
+        let tally = RunTally::from_fields(
+            &record[status],
+            &record[error],
+            &record[rot],
+            &record[trans],
+        )
+        .map_err(|why| rows_error(format!("line {line}: {why}")))?;
         rows.push((expected, record, tally));
         expected += 1;
     }

@@ -9,9 +9,9 @@
 
 use hmauv_model::Dof;
 use hmauv_model::frames::wrap_angle;
-use hmauv_scenarios::config::AttitudeMode;
+use hmauv_scenarios::config::{AllocatorChoice, AttitudeMode, ControllerSpec};
 use hmauv_scenarios::output::{CSV_HEADER, timeseries_csv};
-use hmauv_scenarios::{LogRow, RunResult, run};
+use hmauv_scenarios::{LogRow, RunResult, Scenario, TrajectorySpec, run};
 use hmauv_testkit::load::{scenario, setup};
 
 fn flown(attitude: AttitudeMode) -> (Vec<LogRow>, RunResult) {
@@ -23,49 +23,143 @@ fn flown(attitude: AttitudeMode) -> (Vec<LogRow>, RunResult) {
     (log, r)
 }
 
-/// The sliding-mode spiral (ψ_d = 0.25 t reaches 10 rad, φ_d = π sin ωt
-/// reaches ±π) in both attitude states: every logged angle stays within
-/// 3 rad of its reference during the start from rest (measured: 1.02 rad
-/// of roll) and within 0.1 rad after the 10 s transient (the controller's
-/// true error is a few mrad), where a wrapped angle against the continuous
-/// reference would be off by 2π − (true error) > 3 rad; it moves by less
-/// than 0.1 rad between rows (10 ms at the reference's largest rate
-/// π·π/10 ≈ 1 rad/s: no 2π jumps), and the two states' angles agree to
-/// 1e-2 rad (two integrations of the same motion, whose RK4 truncation
-/// errors differ and which the controller's in-layer gain amplifies:
-/// measured 6.3e-4 rad with the switching gain designed to its disturbance
-/// bound; a 2π offset would be 6.28). The final η is continuous too.
+/// Every bundled scenario that flies the Eq. 22 spiral (alone or in a
+/// chain), by file name, loaded.
+fn bundled_spirals() -> Vec<(String, Scenario)> {
+    fn has_spiral(t: &TrajectorySpec) -> bool {
+        match t {
+            TrajectorySpec::LogSpiral(_) => true,
+            TrajectorySpec::Chain(c) => c.segments.iter().any(has_spiral),
+            _ => false,
+        }
+    }
+    let dir = hmauv_testkit::paths::workspace_root().join("scenarios");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .filter_map(|p| {
+            let sc = Scenario::load(&p).unwrap();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            sc.spec
+                .trajectory
+                .as_ref()
+                .is_some_and(has_spiral)
+                .then_some((name, sc))
+        })
+        .collect()
+}
+
+/// The largest difference of the logged φ, θ, ψ between the Euler and the
+/// quaternion attitude state of one scenario, rad, and the two logs.
+fn euler_against_quaternion(sc: &Scenario) -> (f64, Vec<LogRow>, Vec<LogRow>) {
+    let fly = |attitude| {
+        let mut sc = sc.clone();
+        sc.spec.simulation.attitude = attitude;
+        let mut log = Vec::new();
+        run(&setup(&sc), Some(&mut log)).unwrap();
+        log
+    };
+    let (euler, quat) = (fly(AttitudeMode::Euler), fly(AttitudeMode::Quaternion));
+    assert_eq!(euler.len(), quat.len());
+    let worst = euler
+        .iter()
+        .zip(&quat)
+        .flat_map(|(e, q)| Dof::ROTATIONAL.map(|d| (e.eta[d] - q.eta[d]).abs()))
+        .fold(0.0, f64::max);
+    (worst, euler, quat)
+}
+
+/// Invariant: the Euler and the quaternion state integrate the same motion.
+/// With the exact allocator (B⁻¹τ, a smooth map of the state) the two
+/// logs of a whole 80 s spiral differ only by the two states' RK4
+/// truncation errors carried through a stable closed loop: measured
+/// 7.8e-14 rad (the BlueROV2's feedforward spiral) to 5.9e-9 rad (its PID
+/// spiral); every bundled spiral flown with `exact` by a wrench controller
+/// is held to 1e-6 rad. The NMPC's files (`exact` named, but the NMPC
+/// plans the thrusters itself) stop PANOC at a tolerance or an iteration
+/// limit, so a last-bit difference of the state moves a solve by up to its
+/// tolerance, and the start from rest, where the thrusters are at their
+/// limits, carries that on: measured 3.5e-4 rad (BlueROV2), 1.6e-2 rad
+/// (spiral_nmpc) and 1.9e-2 rad (with the observer), held to 5e-2 rad. A
+/// 2π offset (a wrapped angle) would be 6.28 rad. Catches an attitude
+/// state that integrates another motion (a sign, a frame, a missing term).
 #[test]
-fn val_both_attitude_states_log_continuous_angles() {
-    let (quat, rq) = flown(AttitudeMode::Quaternion);
-    let (euler, re) = flown(AttitudeMode::Euler);
-    assert_eq!(quat.len(), euler.len());
-    let mut worst_between = 0.0_f64;
-    for log in [&quat, &euler] {
-        for w in log.windows(2) {
-            for d in Dof::ROTATIONAL {
-                let bound = if w[0].t_s >= 10.0 { 0.1 } else { 3.0 };
-                let e = (w[0].eta_d[d] - w[0].eta[d]).abs();
-                assert!(e < bound, "{d:?}: |error| {e} at t = {}", w[0].t_s);
-                assert!(
-                    (w[1].eta[d] - w[0].eta[d]).abs() < 0.1,
-                    "{d:?} jumps at t = {}",
-                    w[1].t_s
-                );
+fn val_euler_and_quaternion_states_agree_with_exact_allocation() {
+    let mut checked = 0;
+    for (name, sc) in bundled_spirals() {
+        if sc.spec.allocation.allocator != AllocatorChoice::Exact {
+            continue;
+        }
+        let nmpc = matches!(sc.spec.controller, ControllerSpec::Nmpc { .. });
+        let bound = if nmpc { 5e-2 } else { 1e-6 };
+        let (worst, _, _) = euler_against_quaternion(&sc);
+        eprintln!("{name}: Euler against quaternion {worst:.3e} rad");
+        assert!(worst <= bound, "{name}: {worst} rad > {bound}");
+        checked += 1;
+    }
+    assert!(checked >= 8, "only {checked} spirals with `exact`");
+}
+
+/// With the constrained allocator the two states do not agree to rounding:
+/// the SOCP's active set (which limit binds, which tilt sector is chosen)
+/// switches on a last-bit difference of the state, and each switch moves
+/// the commands by a finite step, so the allocator's path is the
+/// amplifier: measured on 80 s, 8.5e-14 rad on the BlueROV2 (whose limits
+/// do not bind), 1.4e-6 rad (sliding mode), 4.0e-6 rad (tuned PID) and
+/// 1.1e-5 rad (sliding mode + observer) and 9.1e-5 rad (tuned PID +
+/// observer) on the HM-AUV, whose limits bind in
+/// half the periods. These are checked for what the angle convention
+/// promises, not for equality: in both states every logged angle stays
+/// within 3 rad of its continuous reference, where a wrapped angle would be
+/// off by 2π − (true error) > 3 rad; it moves by less than 0.1 rad between
+/// rows (10 ms at the reference's largest rate π·π/10 ≈ 1 rad/s: no 2π
+/// jumps); the two states agree to 1e-2 rad (a 2π offset would be 6.28);
+/// and ψ_d = 0.25 t reaches 20 rad, so the logged ψ is unwrapped. The
+/// as-published allocator's spiral (Eq. 17–20 as printed) is not compared:
+/// it tumbles, and its two states part by tens of radians (chaos, not a
+/// convention).
+#[test]
+fn val_constrained_spirals_log_continuous_angles_in_both_states() {
+    let mut checked = 0;
+    for (name, sc) in bundled_spirals() {
+        if sc.spec.allocation.allocator != AllocatorChoice::Constrained {
+            continue;
+        }
+        let (worst, euler, quat) = euler_against_quaternion(&sc);
+        eprintln!("{name}: Euler against quaternion {worst:.3e} rad");
+        assert!(worst < 1e-2, "{name}: the states differ by {worst} rad");
+        for log in [&quat, &euler] {
+            for w in log.windows(2) {
+                for d in Dof::ROTATIONAL {
+                    let e = (w[0].eta_d[d] - w[0].eta[d]).abs();
+                    assert!(e < 3.0, "{name} {d:?}: |error| {e} at t = {}", w[0].t_s);
+                    assert!(
+                        (w[1].eta[d] - w[0].eta[d]).abs() < 0.1,
+                        "{name} {d:?} jumps at t = {}",
+                        w[1].t_s
+                    );
+                }
             }
+            assert!(
+                log.last().unwrap().eta[Dof::Yaw] > 19.0,
+                "{name}: ψ is unwrapped"
+            );
         }
+        checked += 1;
     }
-    for (q, e) in quat.iter().zip(&euler) {
-        for d in Dof::ROTATIONAL {
-            worst_between = worst_between.max((q.eta[d] - e.eta[d]).abs());
-        }
-    }
-    assert!(
-        worst_between < 1e-2,
-        "quaternion and Euler logs differ by {worst_between} rad"
-    );
-    assert!(quat.last().unwrap().eta[Dof::Yaw] > 9.0, "ψ is unwrapped");
-    for r in [&rq, &re] {
+    assert!(checked >= 4, "only {checked} spirals with `constrained`");
+}
+
+/// The final η is continuous too, in both states (ψ_d(40 s) = 10 rad).
+#[test]
+fn val_final_eta_is_continuous() {
+    for attitude in [AttitudeMode::Quaternion, AttitudeMode::Euler] {
+        let (_, r) = flown(attitude);
         assert!(
             (r.final_eta[Dof::Yaw] - 10.0).abs() < 0.1,
             "final ψ = {}",

@@ -49,7 +49,7 @@ use hmauv_testkit::paths::workspace_root as root;
 const CASES: [(&str, &str); 9] = [
     ("scenarios/spiral.toml", TIMING),
     ("scenarios/spiral_feedforward.toml", TIMING),
-    ("scenarios/spiral_tuned_quaternion.toml", TIMING),
+    ("scenarios/spiral_quaternion.toml", TIMING),
     ("scenarios/spiral_pi16.toml", TIMING),
     ("scenarios/station_keeping_current.toml", TIMING),
     ("scenarios/helix.toml", TIMING),
@@ -210,14 +210,15 @@ fn regress_matches_stored_output() {
         let (_, nudged) = run_series(&sc, Evaluation::Fast, true);
         let sensitivity = worst_group_deviation(&h, &now, &nudged).0;
         let tol = REL_TOL.max((10.0 * sensitivity).min(SENSITIVITY_CAP));
-        // The fixtures predate the wrapped angle-error columns, which the
+        // Most fixtures predate the wrapped angle-error columns, which the
         // log appends after the 37 columns they hold (and which are
-        // computed from η and η_d, compared here).
+        // computed from η and η_d, compared here); a fixture written since
+        // holds them too.
         assert_eq!(h_old[..], h[..h_old.len()], "{name}: columns");
-        assert_eq!(
-            h[h_old.len()..],
-            ["e_phi", "e_theta", "e_psi"],
-            "{name}: columns"
+        let extra = &h[h_old.len()..];
+        assert!(
+            extra.is_empty() || extra == ["e_phi", "e_theta", "e_psi"],
+            "{name}: columns {extra:?}"
         );
         // The fixture holds every 200th row and the last one.
         let mut picked: Vec<Vec<f64>> = now.iter().step_by(200).cloned().collect();

@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 
 use hmauv_model::{Dof, PerDof};
+use hmauv_scenarios::metrics::max_over;
 
 use super::data::ReportData;
 use super::grid::verdict_text;
@@ -116,8 +117,8 @@ pub fn section(d: &ReportData) -> Section {
                     sig(a[Dof::X].rms, 3),
                     sig(a[Dof::Y].rms, 3),
                     sig(a[Dof::Z].rms, 3),
-                    sig(Dof::TRANSLATIONAL.iter().map(|&d| &a[d]).map(|m| m.max_abs).fold(0.0, f64::max), 3),
-                    sig(Dof::TRANSLATIONAL.iter().map(|&d| b.metrics.whole[d].rms).fold(0.0, f64::max), 3),
+                    sig(max_over(Dof::TRANSLATIONAL.iter().map(|&d| a[d].max_abs)), 3),
+                    sig(max_over(Dof::TRANSLATIONAL.iter().map(|&d| b.metrics.whole[d].rms)), 3),
                     sig(window_trans_rms(&w20), 3)
                 ),
                 metric: format!("largest per-axis RMS position error for t ≥ {} s; \"zero\" read as < {} m", sig(d.transient_s(), 3), sig(ZERO_DEVIATION_M, 1)),

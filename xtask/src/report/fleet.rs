@@ -4,6 +4,8 @@
 
 use std::fmt::Write as _;
 
+use hmauv_scenarios::metrics::max_over;
+
 use super::conditions::{conditions, gains_text};
 use super::data::ReportData;
 use super::types::Section;
@@ -75,9 +77,8 @@ fn table(runs: &[FleetRun]) -> String {
 /// The BlueROV2's figures over the HM-AUV's under one controller: the
 /// largest position and attitude RMS, the mean total thrust and the energy.
 fn ratios(hm: &FleetRun, rov: &FleetRun) -> String {
-    let worst = |r: &FleetRun, range: std::ops::Range<usize>| {
-        r.rms[range].iter().copied().fold(0.0_f64, f64::max)
-    };
+    let worst =
+        |r: &FleetRun, range: std::ops::Range<usize>| max_over(r.rms[range].iter().copied());
     let ratio = |a: f64, b: f64| {
         if b > 0.0 {
             format!("{}×", sig(a / b, 3))

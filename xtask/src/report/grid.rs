@@ -9,7 +9,7 @@ use super::data::ReportData;
 use super::types::Section;
 use crate::format::{cell, csv_line, omega_name, pct, sig};
 use crate::grid::{
-    self, ConfigRun, Gains, Norm, Start, Tally, Verdict, WINDOW_STARTS_S, claim2_metric,
+    self, Config, ConfigRun, Gains, Norm, Start, Tally, Verdict, WINDOW_STARTS_S, claim2_metric,
     claim3_metric, configs,
 };
 use crate::thresholds::{CLAIM_THRESHOLD, SETTLING_BAND_M, SETTLING_BAND_RAD, ZERO_DEVIATION_M};
@@ -18,28 +18,49 @@ use crate::thresholds::{CLAIM_THRESHOLD, SETTLING_BAND_M, SETTLING_BAND_RAD, ZER
 /// index into [`WINDOW_STARTS_S`]: t ≥ 10 s, the scenarios' transient).
 const SHOWN_WINDOW: usize = 2;
 
-/// "holds (k of N points)" etc.
+/// "holds over the grid: holds at k of N measured points (p)", with the
+/// points not measured counted apart and their configurations named.
 pub fn verdict_text(t: &Tally) -> String {
     let word = match t.verdict() {
         Verdict::Holds => "holds",
         Verdict::Fails => "fails",
         Verdict::Inconclusive => "inconclusive",
+        Verdict::NotMeasured => "not measured",
     };
-    format!(
-        "{word} over the grid: holds at {} of {} points ({})",
+    let mut text = format!(
+        "{word} over the grid: holds at {} of {} measured points ({})",
         t.holds,
-        t.points,
+        t.measured(),
         pct(t.fraction())
-    )
+    );
+    if t.not_measured > 0 {
+        let names: Vec<String> = t
+            .not_measured_configs
+            .iter()
+            .map(|(c, why)| format!("{} ({why})", config_text(c)))
+            .collect();
+        let _ = write!(
+            text,
+            "; {} points not measured, their runs stopped: {}",
+            t.not_measured,
+            names.join("; ")
+        );
+    }
+    text
 }
 
 /// The configuration's label ("ω = π/10, at rest, tuned").
 pub fn config_label(r: &ConfigRun) -> String {
+    config_text(&r.config)
+}
+
+/// A configuration's label ("ω = π/10, at rest, tuned").
+fn config_text(c: &Config) -> String {
     format!(
         "ω = {}, {}, {}",
-        omega_name(r.config.omega_rad_s),
-        r.config.start.label(),
-        r.config.gains.label()
+        omega_name(c.omega_rad_s),
+        c.start.label(),
+        c.gains.label()
     )
 }
 
@@ -86,8 +107,8 @@ pub fn section(d: &ReportData) -> Section {
          claim 2: the largest translational RMS below {} m; claim 3: the largest rotational error below {} normalised {} \
          (by amplitude: 2A for φ_d and θ_d, and for the ramp ψ_d its change over one spiral period, 2π r_ψ/ω, so that it does not grow with the run; \
          attitude angle: the RMS geodesic angle between desired and actual attitude over π); claim 4: θ's error the largest of φ, θ, ψ in absolute RMS or normalised by range, amplitude or RMS of η_d. \
-         **Rule:** a claim holds where every grid point agrees that it holds, fails where every point agrees that it fails, and is inconclusive otherwise; a failed run counts as not holding at each of its points.\n\n\
-         | claim | points | holds at | verdict |\n|---|---|---|---|\n",
+         **Rule:** a claim holds where every measured grid point agrees that it holds, fails where every measured point agrees that it fails, and is inconclusive otherwise; a configuration whose run stopped early has not measured the claim at any of its points, which are counted apart and named, neither holding nor failing.\n\n\
+         | claim | points | holds at (of the measured) | verdict |\n|---|---|---|---|\n",
         omegas.join(", "),
         starts.join(", "),
         gains.join(", "),
@@ -104,9 +125,10 @@ pub fn section(d: &ReportData) -> Section {
     ] {
         let _ = writeln!(
             md,
-            "| {name} | {} | {} ({}) | **{}** |",
-            t.points,
+            "| {name} | {} | {} of {} ({}) | **{}** |",
+            t.points(),
             t.holds,
+            t.measured(),
             pct(t.fraction()),
             cell(&verdict_text(&t))
         );

@@ -79,13 +79,16 @@ pub fn snapshot(d: &ReportData) -> String {
             snap(m.translational_rms_percentiles_m[1], 3)
         );
     }
-    let _ = writeln!(s, "\n## verdict grid: claim holds/points");
+    let _ = writeln!(
+        s,
+        "\n## verdict grid: claim holds/measured points, not measured"
+    );
     for (name, t) in [
         ("claim2", crate::grid::claim2(&d.grid)),
         ("claim3", crate::grid::claim3(&d.grid)),
         ("claim4", crate::grid::claim4(&d.grid)),
     ] {
-        let _ = writeln!(s, "{name} {}/{}", t.holds, t.points);
+        let _ = writeln!(s, "{name} {}/{}, {}", t.holds, t.measured(), t.not_measured);
     }
     let _ = writeln!(
         s,

@@ -149,6 +149,24 @@ impl RunTally {
         }
     }
 
+    /// The tally of a runs CSV row from its `status`, `error`,
+    /// `rotational_nrmse_range_max` and `translational_rms_max_m` fields,
+    /// as [`rows_csv`] writes them; `Err` says which field is wrong.
+    pub fn from_fields(status: &str, error: &str, rot: &str, trans: &str) -> Result<Self, String> {
+        let number = |name: &str, v: &str| {
+            v.parse::<f64>()
+                .map_err(|_| format!("{name} = `{v}` is not a number"))
+        };
+        match status {
+            "ok" => Ok(RunTally::Completed {
+                rotational_nrmse_range_max: number("rotational_nrmse_range_max", rot)?,
+                translational_rms_max_m: number("translational_rms_max_m", trans)?,
+            }),
+            "failed" => Ok(RunTally::Failed(error.to_owned())),
+            other => Err(format!("status `{other}`, expected `ok` or `failed`")),
+        }
+    }
+
     /// The claim's outcome: its rotational NRMSE(range) below `threshold`
     /// holds; a failed run has not measured it.
     pub fn outcome(&self, threshold: f64) -> RunOutcome {
