@@ -225,6 +225,7 @@ mod tests {
                 mid: None,
                 bars: Vec::new(),
             },
+            observer_input: None,
         }
     }
 

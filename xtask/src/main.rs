@@ -46,6 +46,12 @@ enum CliError {
     /// The report could not be generated.
     #[error(transparent)]
     Report(#[from] xtask::ReportError),
+    /// README.md has no results block to rewrite.
+    #[error("{}: no results block (a `{}` line, then a `{}` line) to rewrite", path.display(), xtask::report::readme::BEGIN, xtask::report::readme::END)]
+    NoReadmeBlock {
+        /// README.md.
+        path: PathBuf,
+    },
     /// A report file or folder could not be written.
     #[error("{}: {source}", path.display())]
     Write {
@@ -112,6 +118,27 @@ fn report() -> Result<(), CliError> {
         }
         hmauv_scenarios::output::write_atomic(&path, &f.bytes)
             .map_err(|source| CliError::Write { path, source })?;
+        changed += 1;
+    }
+    // README.md's results block, from the same data.
+    let readme = root.join("README.md");
+    let text = std::fs::read_to_string(&readme).map_err(|source| CliError::Write {
+        path: readme.clone(),
+        source,
+    })?;
+    let new =
+        xtask::report::readme::replace_block(&text, &report.readme_block).ok_or_else(|| {
+            CliError::NoReadmeBlock {
+                path: readme.clone(),
+            }
+        })?;
+    if new != text {
+        hmauv_scenarios::output::write_atomic(&readme, new.as_bytes()).map_err(|source| {
+            CliError::Write {
+                path: readme.clone(),
+                source,
+            }
+        })?;
         changed += 1;
     }
     // Remove stale outputs of an earlier version (only the kinds we write).

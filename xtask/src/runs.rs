@@ -9,7 +9,7 @@ use hmauv_alloc::{AllocError, AsPublished, BoxedAllocator, PaperCorrected};
 use hmauv_model::{FixedStep, PerDof};
 use hmauv_scenarios::config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
-    DerivativeChoice, InitialCondition, NanPolicy, PidLawChoice, ScenarioFile,
+    DerivativeChoice, GainsSpec, InitialCondition, NanPolicy, PidLawChoice, ScenarioFile,
 };
 use hmauv_scenarios::current::CurrentSpec;
 use hmauv_scenarios::trajectory::Step;
@@ -136,6 +136,16 @@ fn as_published_alloc(s: &mut ScenarioFile) {
     s.allocation.nan_policy = NanPolicy::HoldLast;
 }
 
+/// The in-sample tuned gains (tuned on the judged spiral) in place of a
+/// PID's.
+fn in_sample_gains(f: &mut ScenarioFile) {
+    if let ControllerSpec::Pid { gains, .. } = &mut f.controller {
+        *gains = GainsSpec::File {
+            path: "../gains/spiral_pid_tuned_in_sample.toml".into(),
+        };
+    }
+}
+
 /// The spiral ablations, one factor at a time from `scenarios/spiral.toml`,
 /// plus the all-as-printed loop.
 pub fn ablation_specs() -> Vec<RunSpec> {
@@ -252,8 +262,17 @@ pub fn ablation_specs() -> Vec<RunSpec> {
             ..s(
                 "controller_pid_tuned",
                 "controller",
-                "controller: PID with Nelder–Mead-tuned gains (gains/spiral_pid_tuned.toml; the paper tuned with Simulink's tuner)",
+                "controller: PID with Nelder–Mead-tuned gains, tuned held out (on the spiral at ω = π/16, r_ψ = 0.15 rad/s, scenarios/tuning/spiral_held_out.toml) with the constrained allocator they fly with (gains/spiral_pid_tuned.toml; the paper tuned with Simulink's tuner)",
                 nothing,
+            )
+        },
+        RunSpec {
+            base: "scenarios/spiral_tuned.toml",
+            ..s(
+                "controller_pid_tuned_in_sample",
+                "controller",
+                "controller: the same PID with gains tuned in sample, on this spiral itself (scenarios/tuning/spiral_in_sample.toml, gains/spiral_pid_tuned_in_sample.toml): what tuning on the judged trajectory adds",
+                in_sample_gains,
             )
         },
         RunSpec {

@@ -319,6 +319,9 @@ pub struct CaseResult {
     pub runs: Vec<SweepRun>,
     /// The one-at-a-time study.
     pub tornado: Tornado,
+    /// What the sweep's observer is told the thrusters delivered (`None`:
+    /// no observer).
+    pub observer_input: Option<hmauv_scenarios::config::ObserverInput>,
 }
 
 impl CaseResult {
@@ -665,6 +668,7 @@ fn load_case(root: &Path, case: Case) -> Result<CaseResult, StudyError> {
         summary,
         runs,
         tornado,
+        observer_input: sweep.scenario().spec.observer.map(|o| o.wrench_input),
     })
 }
 

@@ -47,9 +47,16 @@ fn regress_committed_report_is_current() {
             Err(_) => stale.push(format!("  missing: reports/{}", f.path)),
         }
     }
+    // README.md's results block is generated from the same data.
+    let readme = std::fs::read_to_string(workspace_root().join("README.md")).unwrap();
+    match xtask::report::readme::replace_block(&readme, &report().readme_block) {
+        Some(new) if new == readme => {}
+        Some(_) => stale.push("  differs: README.md's results block".to_owned()),
+        None => stale.push("  missing: README.md's results block".to_owned()),
+    }
     assert!(
         stale.is_empty(),
-        "the committed reports/ no longer match what the code produces:\n{}\nrun `{}` and commit reports/",
+        "the committed reports/ no longer match what the code produces:\n{}\nrun `{}` and commit reports/ and README.md",
         stale.join("\n"),
         xtask::REPORT_COMMAND
     );

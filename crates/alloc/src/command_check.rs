@@ -93,8 +93,9 @@ pub fn count_beyond(
                 (a - now.clamp(lo, hi)).abs()
             }
         };
-        // `!(≤)` so that a NaN counts as beyond.
-        c.tilt_rate += u64::from(!(step <= reach));
+        // Written so that a NaN counts as beyond.
+        let rate_ok = step <= reach;
+        c.tilt_rate += u64::from(!rate_ok);
     }
     c
 }

@@ -5,6 +5,8 @@
 use std::fmt::Write as _;
 
 use hmauv_model::Dof;
+use hmauv_scenarios::RunResult;
+use hmauv_scenarios::metrics::max_over;
 
 use super::conditions::conditions;
 use super::data::ReportData;
@@ -142,5 +144,44 @@ pub fn section(d: &ReportData) -> Section {
             }
         }
     }
+    md.push_str(&tuning_comparison(d));
     Section { markdown: md, csv }
+}
+
+/// The tuned PID's figures on the judged spiral with its held-out gains
+/// (the ones every bundled scenario flies) beside gains tuned on that
+/// spiral itself: how much of the tuned figure is fitting.
+fn tuning_comparison(d: &ReportData) -> String {
+    let (Some(held), Some(inside)) = (
+        d.res("controller_pid_tuned"),
+        d.res("controller_pid_tuned_in_sample"),
+    ) else {
+        return format!(
+            "\nThe tuned gains cannot be compared: {}; {}.\n",
+            d.failure("controller_pid_tuned"),
+            d.failure("controller_pid_tuned_in_sample")
+        );
+    };
+    let tr = sig(d.transient_s(), 3);
+    let whole_rot = |r: &RunResult| {
+        max_over(
+            Dof::ROTATIONAL
+                .iter()
+                .map(|&k| r.metrics.whole[k].nrmse_range),
+        )
+    };
+    let mut md = format!(
+        "\nTuned gains on the judged spiral (ω = π/10, from rest), tuned held out (`controller_pid_tuned`: on ω = π/16, r_ψ = 0.15 rad/s; the gains every bundled scenario flies) and in sample (`controller_pid_tuned_in_sample`: on this spiral), both with the constrained allocator they fly with:\n\n\
+         | gains | rot NRMSE max, t ≥ {tr} s | rot NRMSE max, whole run | trans RMS max, t ≥ {tr} s (m) |\n|---|---|---|---|\n"
+    );
+    for (name, r) in [("held out", held), ("in sample", inside)] {
+        let _ = writeln!(
+            md,
+            "| {name} | {} | {} | {} |",
+            pct(r.metrics.rotational_nrmse_range_max()),
+            pct(whole_rot(r)),
+            sig(r.metrics.translational_rms_max_m(), 3)
+        );
+    }
+    md
 }

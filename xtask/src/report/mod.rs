@@ -16,6 +16,7 @@ pub mod fleet;
 pub mod grid;
 pub mod metrics;
 pub mod nmpc;
+pub mod readme;
 pub mod robustness;
 pub mod sensitivity;
 pub mod snapshot;
@@ -105,5 +106,6 @@ pub fn build_with(
     Ok(Report {
         files,
         snapshot: snapshot::snapshot(&data),
+        readme_block: readme::block(&data),
     })
 }

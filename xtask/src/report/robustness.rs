@@ -6,13 +6,16 @@
 
 use std::fmt::Write as _;
 
+use hmauv_scenarios::metrics::max_over;
 use hmauv_scenarios::sweep::SweepSummary;
 
 use super::data::ReportData;
 use super::types::Section;
 use crate::attribution::{correlations, crossing_bars};
 use crate::format::{cell, csv_line, pct, sig};
-use crate::study::{CONDITIONS, CONTROLLERS, CaseResult, Condition, Group, SPOT_CHECK_RUNS};
+use crate::study::{
+    CONDITIONS, CONTROLLERS, CaseResult, Condition, Group, SPOT_CHECK_DRAWN, SPOT_CHECK_RUNS,
+};
 use crate::thresholds::CLAIM_THRESHOLD;
 
 /// Rank correlations shown per sweep (the strongest with an interval
@@ -59,11 +62,11 @@ fn intro(d: &ReportData, md: &mut String) {
         runs.iter().copied().min().unwrap_or(0),
         runs.iter().copied().max().unwrap_or(0),
     );
-    let half_max = d
-        .study
-        .iter()
-        .filter_map(|c| c.summary.pass_rate_ci95.map(|[lo, hi]| 0.5 * (hi - lo)))
-        .fold(0.0, f64::max);
+    let half_max = max_over(
+        d.study
+            .iter()
+            .filter_map(|c| c.summary.pass_rate_ci95.map(|[lo, hi]| 0.5 * (hi - lo))),
+    );
     let count = if rmin == rmax {
         format!("{rmin} runs each")
     } else {
@@ -73,22 +76,55 @@ fn intro(d: &ReportData, md: &mut String) {
         md,
         "### Monte Carlo study\n\nThe robustness study: {} Monte Carlo sweeps (`sweeps/<controller>_<condition>.toml`), {count}, {} runs in all. \
          `cargo xtask robustness` runs them and writes `{}/<sweep>/` (`runs.csv`, `summary.json`, `tornado.csv`); this report reads those files \
-         after re-running runs 0..{SPOT_CHECK_RUNS} of every sweep and finding the committed rows bit for bit. \
+         after recomputing every `summary.json` from its `runs.csv` and re-running {} runs of every sweep (the first {SPOT_CHECK_RUNS} and {SPOT_CHECK_DRAWN} drawn from the hash of its inputs), finding the committed bytes each time. \
          Run i of a sweep draws its parameters from ChaCha8 stream i of the sweep's seed (`hmauv_scenarios::random`), so its draws depend on (seed, i) alone. \
          The *plant* is perturbed; the controller and allocator keep the nominal model. Pass: the largest rotational NRMSE (by range of η_d, after the transient) below {}; a failed run counts as not passing. \
          A pass rate is shown with its 95 % Wilson score interval; the widest interval here has a half-width of {} points. ",
         d.study.len(),
         runs.iter().sum::<usize>(),
         crate::study::STUDY_DIR,
+        SPOT_CHECK_RUNS + SPOT_CHECK_DRAWN,
         pct(CLAIM_THRESHOLD),
         sig(100.0 * half_max, 2),
     );
+    md.push_str(&observer_inputs(d));
     if paired(d) {
         md.push_str(
             "All controllers' sweeps of a condition have the same seed and spreads, so they fly the same drawn plants.\n\n",
         );
     } else {
         md.push_str("The controllers' sweeps of a condition do not all draw the same plants.\n\n");
+    }
+}
+
+/// What the observer variants' observer is told, from their scenarios.
+fn observer_inputs(d: &ReportData) -> String {
+    use hmauv_scenarios::config::ObserverInput;
+    let with: Vec<&CaseResult> = d
+        .study
+        .iter()
+        .filter(|c| c.observer_input.is_some())
+        .collect();
+    if with.is_empty() {
+        return String::new();
+    }
+    let feedback: Vec<String> = with
+        .iter()
+        .filter(|c| c.observer_input == Some(ObserverInput::ThrustFeedback))
+        .map(|c| format!("`{}`", c.case.name()))
+        .collect();
+    if feedback.is_empty() {
+        format!(
+            "In all {} sweeps with an observer, the observer knows only what the vehicle knows: it is told its own thruster model's prediction of what the commands deliver (`observer.wrench_input = \"model\"`: the nominal limits, time constants and servo rates), so thruster error the model lacks is part of the disturbance it estimates. ",
+            with.len()
+        )
+    } else {
+        format!(
+            "Of the {} sweeps with an observer, {} tell it the wrench the plant's thrusters delivered (`observer.wrench_input = \"thrust_feedback\"`, a vehicle with thrust sensing): {}; the others its own thruster model's prediction. ",
+            with.len(),
+            feedback.len(),
+            feedback.join(", ")
+        )
     }
 }
 

@@ -20,6 +20,9 @@ pub struct Report {
     pub files: Vec<ReportFile>,
     /// The metric tables rounded to 3 significant figures (insta snapshot).
     pub snapshot: String,
+    /// README.md's results block ([`crate::report::readme`]), its marker
+    /// lines included.
+    pub readme_block: String,
 }
 
 /// Why the report could not be generated (a failing *run* is not an error:
