@@ -9,7 +9,6 @@ use std::fmt::Write as _;
 use hmauv_model::Dof;
 use hmauv_scenarios::{Scenario, Setup, run};
 use xtask::format::snap;
-use xtask::workspace_root;
 
 #[test]
 #[cfg_attr(
@@ -17,13 +16,7 @@ use xtask::workspace_root;
     ignore = "runs every bundled scenario: use cargo test -p xtask --release"
 )]
 fn regress_bundled_scenarios() {
-    let dir = workspace_root().join("scenarios");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
+    let files = hmauv_testkit::paths::bundled_scenarios();
     assert!(files.len() >= 10, "the bundled scenarios are found");
     let mut s = String::from(
         "scenario: rot_nrmse_range_max trans_rms_max_m | rms after transient x y z phi theta psi\n",

@@ -33,14 +33,7 @@ fn bundled_spirals() -> Vec<(String, Scenario)> {
             _ => false,
         }
     }
-    let dir = hmauv_testkit::paths::workspace_root().join("scenarios");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    files
+    hmauv_testkit::paths::bundled_scenarios()
         .into_iter()
         .filter_map(|p| {
             let sc = Scenario::load(&p).unwrap();

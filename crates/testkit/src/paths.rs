@@ -22,3 +22,16 @@ pub fn vehicle(name: &str) -> PathBuf {
 pub fn sweep(name: &str) -> PathBuf {
     workspace_root().join("sweeps").join(name)
 }
+
+/// Every bundled scenario file (`scenarios/*.toml`, not its subfolders),
+/// sorted by name.
+pub fn bundled_scenarios() -> Vec<PathBuf> {
+    let dir = workspace_root().join("scenarios");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.expect("a readable entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+}
