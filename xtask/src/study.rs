@@ -567,7 +567,12 @@ pub fn spot_check_runs(inputs_sha256: &str, total: usize) -> Vec<usize> {
     let want = (SPOT_CHECK_RUNS + SPOT_CHECK_DRAWN).min(total);
     let mut runs: Vec<usize> = (0..SPOT_CHECK_RUNS.min(total)).collect();
     let mut bits = inputs_sha256.to_owned();
-    while runs.len() < want {
+    // A bounded number of rounds (each 4 draws), then the smallest runs
+    // not yet chosen: the loop ends for any hash and any sweep size.
+    for _ in 0..64 {
+        if runs.len() >= want {
+            break;
+        }
         for chunk in bits.as_bytes().chunks(16) {
             let Ok(v) = u64::from_str_radix(std::str::from_utf8(chunk).unwrap_or(""), 16) else {
                 continue;
@@ -578,6 +583,14 @@ pub fn spot_check_runs(inputs_sha256: &str, total: usize) -> Vec<usize> {
             }
         }
         bits = format!("{:x}", sha2::Sha256::digest(bits.as_bytes()));
+    }
+    for i in 0..total {
+        if runs.len() >= want {
+            break;
+        }
+        if !runs.contains(&i) {
+            runs.push(i);
+        }
     }
     runs.sort_unstable();
     runs
@@ -764,6 +777,8 @@ mod tests {
         let b = spot_check_runs(&"fedcba9876543210".repeat(4), 200);
         assert_ne!(a, b);
         assert_eq!(spot_check_runs(&"0".repeat(64), 4), vec![0, 1, 2, 3]);
+        assert_eq!(spot_check_runs("", 3), vec![0, 1, 2]);
+        assert_eq!(spot_check_runs(&"f".repeat(64), 0), Vec::<usize>::new());
     }
 
     /// The committed summary is the summary of the committed rows; a
