@@ -169,8 +169,7 @@ pub(crate) fn run_scenario<'py>(
                 data[c * rows + i] = v;
             }
         }
-        let summary = Summary::new(sc, &result)
-            .with_authority(hmauv_scenarios::authority::reference_authority(&setup));
+        let summary = Summary::new(sc, &result).with_authority(setup.reference_authority());
         Ok::<_, PyErr>((data, cols, rows, summary.to_json()))
     });
     let (data, cols, rows, summary) = out?;

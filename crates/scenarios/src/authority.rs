@@ -11,8 +11,22 @@ use hmauv_model::frames::{EulerTrig, rotation_from_trig};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::setup::Setup;
-use crate::trajectory::{Entry, Trajectory};
+use crate::plant::Plant;
+use crate::trajectory::{Entry, Trajectory, TrajectorySpec};
+
+/// The reference a run follows, as the authority check samples it: every
+/// control instant from 0 to the run's duration, the entry blend included.
+#[derive(Debug, Clone, Copy)]
+pub struct ReferenceRun<'a> {
+    /// η_d(t).
+    pub trajectory: &'a TrajectorySpec,
+    /// `simulation.entry_s`: the blend from rest onto it, s.
+    pub entry_s: Option<f64>,
+    /// The control period T_c, s.
+    pub control_period_s: f64,
+    /// The run's duration, s.
+    pub duration_s: f64,
+}
 
 /// The largest force a thruster can put in its tilt plane: a continuous
 /// servo turns it to any direction, so the disc of radius max(f_max, −f_min)
@@ -160,18 +174,19 @@ impl std::fmt::Display for AuthorityWarning {
     }
 }
 
-/// τ_d of [`AuthorityWarning`] along the set-up's reference (every control
-/// instant, the entry blend included), against the plant's thrusters;
+/// τ_d of [`AuthorityWarning`] along `run`'s reference (every control
+/// instant, the entry blend included), against `plant`'s thrusters;
 /// `None` when every instant is within reach or the plant has no thrusters.
-pub fn reference_authority(setup: &Setup) -> Option<AuthorityWarning> {
-    let layout = setup.plant().layout()?;
+/// [`crate::Setup::reference_authority`] checks a set-up's.
+pub fn reference_authority(plant: &Plant, run: &ReferenceRun<'_>) -> Option<AuthorityWarning> {
+    let layout = plant.layout()?;
     if let Some(three) = layout.legacy() {
-        return three_thruster_authority(setup, three);
+        return three_thruster_authority(plant, run, three);
     }
     let b_pinv = pseudo_inverse(layout);
     let reach: Vec<f64> = layout.thrusters().iter().map(general_reach_n).collect();
     let names: Vec<&str> = layout.thrusters().iter().map(ThrusterDef::name).collect();
-    scan_reference(setup, &reach, &names, |tau, needed| {
+    scan_reference(plant, run, &reach, &names, |tau, needed| {
         let u = &b_pinv * DVector::from_column_slice(tau.as_slice());
         for (j, t) in layout.thrusters().iter().enumerate() {
             needed[j] = share_n(layout, t, j, u.as_slice());
@@ -180,10 +195,14 @@ pub fn reference_authority(setup: &Setup) -> Option<AuthorityWarning> {
 }
 
 /// [`reference_authority`] on the three-thruster layout: u = B⁻¹τ.
-fn three_thruster_authority(setup: &Setup, layout: &ThrusterLayout) -> Option<AuthorityWarning> {
+fn three_thruster_authority(
+    plant: &Plant,
+    run: &ReferenceRun<'_>,
+    layout: &ThrusterLayout,
+) -> Option<AuthorityWarning> {
     let b_inv = layout.matrix().b_inv();
     let reach = layout.thrusters().map(|s| reach_n(&s));
-    scan_reference(setup, &reach, &THRUSTER_NAMES, |tau, needed| {
+    scan_reference(plant, run, &reach, &THRUSTER_NAMES, |tau, needed| {
         let u = b_inv * tau;
         for (j, n) in needed.iter_mut().enumerate() {
             *n = u[2 * j].hypot(u[2 * j + 1]);
@@ -195,19 +214,19 @@ fn three_thruster_authority(setup: &Setup, layout: &ThrusterLayout) -> Option<Au
 /// each thruster's share of it (`shares`: τ in, thrust per thruster out)
 /// against its reach.
 fn scan_reference(
-    setup: &Setup,
+    plant: &Plant,
+    run: &ReferenceRun<'_>,
     reach: &[f64],
     names: &[&str],
     mut shares: impl FnMut(&nalgebra::Vector6<f64>, &mut [f64]),
 ) -> Option<AuthorityWarning> {
-    let vehicle = setup.plant().vehicle();
-    let sim = setup.simulation();
-    let reference = Entry::new(setup.trajectory(), sim.entry_s);
-    let periods = (setup.duration_s() / sim.control_period_s).round() as u64 + 1;
+    let vehicle = plant.vehicle();
+    let reference = Entry::new(run.trajectory, run.entry_s);
+    let periods = (run.duration_s / run.control_period_s).round() as u64 + 1;
     let mut needed_n = vec![0.0; reach.len()];
     let mut warning: Option<AuthorityWarning> = None;
     for k in 0..periods {
-        let t_s = k as f64 * sim.control_period_s;
+        let t_s = k as f64 * run.control_period_s;
         let r = reference.reference(t_s);
         let (nu, nu_dot) = reference_body_motion(&r);
         let rotation = rotation_from_trig(&EulerTrig::new(&r.eta_d.attitude()));

@@ -259,7 +259,7 @@ fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
             return Err(msg);
         }
     };
-    let authority = hmauv_scenarios::authority::reference_authority(&setup);
+    let authority = setup.reference_authority();
     if let Some(w) = &authority {
         eprintln!("hmauv: warning: {}: {w}", sc.file);
     }

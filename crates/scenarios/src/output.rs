@@ -368,7 +368,7 @@ impl Summary {
     }
 
     /// The same summary with the reference's authority check (the
-    /// set-up's [`crate::authority::reference_authority`]).
+    /// set-up's [`crate::Setup::reference_authority`]).
     pub fn with_authority(mut self, warning: Option<AuthorityWarning>) -> Self {
         self.authority_warning = warning;
         self

@@ -132,6 +132,21 @@ impl Setup {
         &self.autopilot
     }
 
+    /// Whether the reference asks the plant's thrusters for more than they
+    /// have ([`crate::authority::reference_authority`] along this set-up's
+    /// reference, every control instant of the run).
+    pub fn reference_authority(&self) -> Option<crate::authority::AuthorityWarning> {
+        crate::authority::reference_authority(
+            &self.plant,
+            &crate::authority::ReferenceRun {
+                trajectory: &self.trajectory,
+                entry_s: self.simulation.entry_s,
+                control_period_s: self.simulation.control_period_s,
+                duration_s: self.duration_s,
+            },
+        )
+    }
+
     /// The controller, to change its gains (tuning).
     pub fn controller_mut(&mut self) -> &mut ControllerBox {
         self.autopilot.controller_mut()
