@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use hmauv_alloc::{
-    AllocError, Allocator, AsPublished, Constrained, Exact, PaperCorrected, ResidualStats,
-    ThrusterLayout, residual_stats,
+    AllocError, Allocator, AsPublished, Constrained, Exact, Layout, PaperCorrected, ResidualStats,
+    residual_stats,
 };
 use hmauv_model::dynamics::{DynamicsError, QuatState};
 use hmauv_model::frames::{euler_rate_from_body_rate, rotation_ned_from_body};
@@ -14,7 +14,7 @@ use hmauv_model::{
     BodyVelocity, BodyWrench, CoriolisModel, EulerState, EulerZyx, FixedStep, Jacobian, NedPose,
     ParamError, QuatDynamics, Vehicle, VehicleParams,
 };
-use hmauv_scenarios::random::WrenchBox;
+use hmauv_random::WrenchBox;
 use hmauv_scenarios::{Trajectory, TrajectorySpec};
 use nalgebra::{Vector3, Vector6};
 
@@ -157,13 +157,13 @@ pub const ALLOC_SAMPLES: usize = 20_000;
 /// The box of wrenches the allocation statistics draw from, sized to the
 /// vehicle: forces up to one thruster's largest thrust, moments up to that
 /// thrust on the side thrusters' roll arm (half their lateral separation).
-pub fn alloc_box(layout: &ThrusterLayout) -> WrenchBox {
+pub fn alloc_box(layout: &Layout) -> WrenchBox {
     let t = layout.thrusters();
     let thrust = t
         .iter()
-        .map(|s| s.thrust_max_n.max(-s.thrust_min_n))
+        .map(|s| s.thrust_max_n().max(-s.thrust_min_n()))
         .fold(0.0, f64::max);
-    let arm = 0.5 * (t[0].position_m[1] - t[1].position_m[1]).abs();
+    let arm = 0.5 * (t[0].position_m()[1] - t[1].position_m()[1]).abs();
     WrenchBox([
         thrust,
         thrust,
@@ -175,26 +175,21 @@ pub fn alloc_box(layout: &ThrusterLayout) -> WrenchBox {
 }
 
 /// Residual statistics of every allocator over [`alloc_box`].
-pub fn alloc_stats(
-    layout: &ThrusterLayout,
-) -> Result<Vec<(&'static str, ResidualStats)>, CheckError> {
+pub fn alloc_stats(layout: &Layout) -> Result<Vec<(&'static str, ResidualStats)>, CheckError> {
     let wrenches = alloc_box(layout);
     let mut out = Vec::new();
     let mut list: Vec<(&'static str, Box<dyn Allocator>)> = vec![
-        ("as_published", Box::new(AsPublished::new(layout.clone())?)),
+        ("as_published", Box::new(AsPublished::new(layout)?)),
         (
             "as_published_without_eq18",
-            Box::new(AsPublished::new(layout.clone())?.with_eq18(false)),
+            Box::new(AsPublished::new(layout)?.with_eq18(false)),
         ),
-        (
-            "paper_corrected",
-            Box::new(PaperCorrected::new(layout.clone())?),
-        ),
+        ("paper_corrected", Box::new(PaperCorrected::new(layout)?)),
         (
             "paper_corrected_without_eq18",
-            Box::new(PaperCorrected::new(layout.clone())?.with_eq18(false)),
+            Box::new(PaperCorrected::new(layout)?.with_eq18(false)),
         ),
-        ("exact", Box::new(Exact::new(layout.clone()))),
+        ("exact", Box::new(Exact::new(layout.clone())?)),
         (
             "constrained",
             Box::new(Constrained::new(layout.clone(), 0.01)?),
@@ -222,15 +217,19 @@ pub struct Controllability {
 }
 
 /// See [`Controllability`].
-pub fn controllability(layout: &ThrusterLayout) -> Controllability {
-    let b = *layout.matrix().b();
+pub fn controllability(layout: &Layout) -> Controllability {
+    let b = layout.b6().expect("the paper's layout has a 6×6 B");
     let sv = b.singular_values();
     let smax = sv.max();
     let smin = sv.min();
     Controllability {
         rank: sv.iter().filter(|s| **s > 1e-12 * smax).count(),
-        cond: layout.matrix().condition_number(),
-        det: layout.matrix().determinant(),
+        cond: if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        },
+        det: b.lu().determinant(),
         sigma_min: smin,
     }
 }

@@ -11,7 +11,7 @@
 //! designed from a model (gains, switching gains) is designed on each
 //! vehicle's own.
 
-use hmauv_alloc::GeneralLayout;
+use hmauv_alloc::Layout;
 use hmauv_model::Dof;
 use hmauv_scenarios::config::ScenarioFile;
 use hmauv_scenarios::{LogRow, RunError, RunResult, Scenario, ScenarioError, Setup, run};
@@ -63,7 +63,7 @@ pub struct FleetRun {
     pub spec: ScenarioFile,
     /// The vehicle's name (its file's `vehicle.name`).
     pub vehicle: String,
-    /// The layout in one line (`GeneralLayout::summary`).
+    /// The layout in one line (`Layout::summary`).
     pub layout: String,
     /// rank B and the directions it cannot produce
     /// (`Actuation`'s one line).
@@ -220,7 +220,7 @@ fn thrust_stats(log: &[LogRow]) -> (f64, f64) {
 /// spends energy either way. The rectangle rule at the control instants
 /// (the log's rows, the actuator state at each t_k held over T_c) —
 /// a measure for comparing the vehicles, not a propeller efficiency model.
-fn thruster_energy_j(layout: &GeneralLayout, log: &[LogRow], period_s: f64) -> f64 {
+fn thruster_energy_j(layout: &Layout, log: &[LogRow], period_s: f64) -> f64 {
     let mut sum = 0.0;
     for row in log {
         let v = Vector3::new(row.nu.0[0], row.nu.0[1], row.nu.0[2]);
@@ -244,7 +244,8 @@ fn thruster_energy_j(layout: &GeneralLayout, log: &[LogRow], period_s: f64) -> f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use hmauv_alloc::{GeneralActuatorState, PerThruster};
+    use hmauv_alloc::ActuatorState;
+    use hmauv_model::PerThruster;
     use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
 
     fn row(nu: [f64; 6], thrust_n: &[f64], tilt_rad: &[f64]) -> LogRow {
@@ -255,7 +256,7 @@ mod tests {
             nu: BodyVelocity(nalgebra::Vector6::from_column_slice(&nu)),
             tau_cmd: BodyWrench::zeros(),
             tau_applied: BodyWrench::zeros(),
-            actuators: GeneralActuatorState {
+            actuators: ActuatorState {
                 thrust_n: PerThruster::from_slice(thrust_n).unwrap(),
                 tilt_rad: PerThruster::from_slice(tilt_rad).unwrap(),
             },
@@ -307,7 +308,7 @@ mod tests {
                 .join("../vehicles/bluerov2_heavy.toml"),
         )
         .unwrap();
-        let layout = GeneralLayout::from_toml_str(&text, "bluerov2_heavy.toml").unwrap();
+        let layout = Layout::from_toml_str(&text, "bluerov2_heavy.toml").unwrap();
         let mut f = [0.0; 8];
         (f[0], f[4]) = (10.0, 20.0);
         let log = [

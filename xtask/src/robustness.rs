@@ -111,7 +111,7 @@ fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), SensError
     if kind == SensKind::ThrustLimit {
         // The plant's thrusters saturate at the scaled limits; the
         // allocator keeps the nominal layout, as in the sweeps.
-        if setup.plant().thrusters().is_none() {
+        if setup.plant().layout().is_none() {
             return Err(SensError::NoThrusters { file: SENS_BASE });
         }
         let plant = setup

@@ -441,15 +441,15 @@ fn attempt(
     *scenario = Some(sc.spec.clone());
     // `from_scenario` checks the changed scenario first.
     let mut setup = Setup::from_scenario(&sc).map_err(RunFailure::SetUp)?;
-    if let (Some(o), Some(layout)) = (spec.alloc_override, setup.plant().thrusters().cloned()) {
+    if let (Some(o), Some(layout)) = (spec.alloc_override, setup.plant().layout().cloned()) {
         let allocator: BoxedAllocator = match o {
             AllocOverride::AsPublishedWithoutEq18 => Box::new(
-                AsPublished::new(layout)
+                AsPublished::new(&layout)
                     .map_err(RunFailure::Allocator)?
                     .with_eq18(false),
             ),
             AllocOverride::PaperCorrectedWithoutEq18 => Box::new(
-                PaperCorrected::new(layout)
+                PaperCorrected::new(&layout)
                     .map_err(RunFailure::Allocator)?
                     .with_eq18(false),
             ),

@@ -1,23 +1,22 @@
 //! One criterion benchmark per allocator, plus the actuator step
-//! (`GeneralActuators` on the HM-AUV's three thrusters).
+//! (`Actuators` on the HM-AUV's three thrusters).
 //!
 //! Each iteration allocates one wrench from a fixed set of 64 drawn from
 //! `WrenchBox::default()` (ChaCha8 stream 0 of seed 1), cycling through the set.
 //! `constrained/inside` uses wrenches scaled to 0.3× (nearly always within
 //! the limits: the exact fast path); `constrained/saturated` 3× (QP).
-//! `bluerov2/*`: the general allocators on the BlueROV2 Heavy's eight
+//! `bluerov2/*`: the same allocators on the BlueROV2 Heavy's eight
 //! fixed thrusters (vehicles/bluerov2_heavy.toml), the same wrenches.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use hmauv_alloc::{
-    Allocator, AsPublished, BoxedGeneralAllocator, Constrained, Exact, GeneralActuators,
-    GeneralCommand, GeneralConstrained, GeneralLayout, PaperCorrected, PerThruster, ThrusterLayout,
-    WeightedPinv,
+    Actuators, Allocator, AsPublished, BoxedAllocator, Command, Constrained, Exact, Layout,
+    PaperCorrected,
 };
-use hmauv_model::BodyWrench;
-use hmauv_scenarios::random::WrenchBox;
+use hmauv_model::{BodyWrench, PerThruster};
+use hmauv_random::WrenchBox;
 
 fn wrenches(scale: f64) -> Vec<BodyWrench> {
     WrenchBox::default()
@@ -28,10 +27,8 @@ fn wrenches(scale: f64) -> Vec<BodyWrench> {
 
 fn bench_allocator(c: &mut Criterion, name: &str, a: &mut dyn Allocator, scale: f64) {
     let ws = wrenches(scale);
-    let tilts: Vec<[f64; 3]> = ws
-        .iter()
-        .map(|w| Exact::new(a.layout().clone()).solve(w).tilt_rad)
-        .collect();
+    let exact = Exact::new(a.layout().clone()).expect("a full-rank layout");
+    let tilts: Vec<PerThruster<f64>> = ws.iter().map(|w| exact.solve(w).tilt_rad).collect();
     let mut k = 0usize;
     c.bench_function(name, |b| {
         b.iter(|| {
@@ -42,20 +39,15 @@ fn bench_allocator(c: &mut Criterion, name: &str, a: &mut dyn Allocator, scale: 
 }
 
 fn benches(c: &mut Criterion) {
-    let l = ThrusterLayout::hm_auv();
-    bench_allocator(
-        c,
-        "as_published",
-        &mut AsPublished::new(l.clone()).unwrap(),
-        1.0,
-    );
+    let l = Layout::hm_auv();
+    bench_allocator(c, "as_published", &mut AsPublished::new(&l).unwrap(), 1.0);
     bench_allocator(
         c,
         "paper_corrected",
-        &mut PaperCorrected::new(l.clone()).unwrap(),
+        &mut PaperCorrected::new(&l).unwrap(),
         1.0,
     );
-    bench_allocator(c, "exact", &mut Exact::new(l.clone()), 1.0);
+    bench_allocator(c, "exact", &mut Exact::new(l.clone()).unwrap(), 1.0);
     bench_allocator(
         c,
         "constrained/inside",
@@ -69,8 +61,8 @@ fn benches(c: &mut Criterion) {
         3.0,
     );
     bench_general(c);
-    let mut act = GeneralActuators::new(GeneralLayout::from_legacy(&l));
-    let cmd = GeneralCommand {
+    let mut act = Actuators::new(l);
+    let cmd = Command {
         thrust_n: PerThruster::from_slice(&[10.0, -5.0, 20.0]).expect("three"),
         tilt_rad: PerThruster::from_slice(&[1.0, -2.0, 3.0]).expect("three"),
     };
@@ -86,23 +78,23 @@ fn bench_general(c: &mut Criterion) {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../vehicles/bluerov2_heavy.toml");
     let params = hmauv_model::VehicleParams::load(&path).expect("the BlueROV2 file");
-    let rov = GeneralLayout::from_vehicle(&params, "bluerov2_heavy.toml").expect("its thrusters");
+    let rov = Layout::from_vehicle(&params, "bluerov2_heavy.toml").expect("its thrusters");
     let tilts = [0.0; 8];
     for (name, scale, mut a) in [
         (
             "bluerov2/exact",
             1.0,
-            Box::new(WeightedPinv::new(rov.clone()).unwrap()) as BoxedGeneralAllocator,
+            Box::new(Exact::new(rov.clone()).unwrap()) as BoxedAllocator,
         ),
         (
             "bluerov2/constrained/inside",
             0.3,
-            Box::new(GeneralConstrained::new(rov.clone(), 0.01).unwrap()),
+            Box::new(Constrained::new(rov.clone(), 0.01).unwrap()),
         ),
         (
             "bluerov2/constrained/saturated",
             3.0,
-            Box::new(GeneralConstrained::new(rov.clone(), 0.01).unwrap()),
+            Box::new(Constrained::new(rov.clone(), 0.01).unwrap()),
         ),
     ] {
         let ws = wrenches(scale);

@@ -3,14 +3,14 @@
 //!
 //! The caller supplies the wrenches: this crate draws nothing itself (the
 //! workspace's seeded generator and the uniform wrench box live in
-//! `hmauv_scenarios::random`, so that a seed gives the same wrenches on
+//! `hmauv_random`, so that a seed gives the same wrenches on
 //! every machine). The residual is ‖B u − τ‖₂ / ‖τ‖₂ (unweighted, N and N·m
 //! mixed), u from the allocator's thrust and tilt commands. NaN results are
 //! counted and excluded from the residual statistics.
 
 use hmauv_model::BodyWrench;
 
-use crate::allocation::{AllocError, Allocator, relative_residual};
+use crate::allocate::{AllocError, Allocator, relative_residual};
 
 /// Summary of relative residuals over a sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,9 +58,10 @@ pub fn residual_stats(
     let mut res = Vec::with_capacity(wrenches.size_hint().0);
     let mut n = 0;
     let mut nan_count = 0;
+    let tilts = vec![0.0; allocator.layout().len()];
     for tau in wrenches {
         n += 1;
-        let a = allocator.allocate(&tau, &[0.0; 3])?;
+        let a = allocator.allocate(&tau, &tilts)?;
         let r = relative_residual(&tau, &a);
         if a.is_nan() || r.is_nan() {
             nan_count += 1;

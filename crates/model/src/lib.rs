@@ -25,8 +25,10 @@
 //! * [`vehicle`]: a validated vehicle with M⁻¹ precomputed; ν̇.
 //! * [`dynamics`]: the Euler-angle and quaternion ODE systems.
 //! * [`integrate`]: Euler, RK4, Dormand–Prince 5(4).
+//! * [`per_thruster`]: one value per thruster (or force component) without
+//!   heap allocation, for the allocators and controllers of any layout.
 //!
-//! This crate knows nothing of thrusters, control, scenarios or plotting.
+//! This crate knows nothing of thruster geometry, control, scenarios or plotting.
 
 pub mod attitude;
 pub mod coriolis;
@@ -40,6 +42,7 @@ pub mod integrate;
 pub mod jacobian;
 pub mod mass;
 pub mod params;
+pub mod per_thruster;
 pub mod restoring;
 pub mod structured;
 pub mod vehicle;
@@ -56,4 +59,5 @@ pub use integrate::OdeSystem;
 pub use integrate::{DormandPrince45, FixedStep};
 pub use jacobian::Jacobian;
 pub use params::{ParamError, VehicleParams};
+pub use per_thruster::{FixedVec, MAX_COMPONENTS, MAX_THRUSTERS, PerComponent, PerThruster};
 pub use vehicle::{CoriolisModel, CurrentSample, Evaluation, Vehicle};

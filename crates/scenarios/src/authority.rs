@@ -3,12 +3,10 @@
 //! anti-windup) and the check of a run's reference against the thrust
 //! limits (a warning in `hmauv run`'s output and `summary.json`).
 
-use hmauv_alloc::{
-    GeneralLayout, Mount, THRUSTER_NAMES, ThrusterDef, ThrusterLayout, ThrusterSpec,
-};
+use hmauv_alloc::{Layout, Mount, Thruster};
 use hmauv_control::model_terms::reference_body_motion;
 use hmauv_model::frames::{EulerTrig, rotation_from_trig};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use serde::Serialize;
 
 use crate::plant::Plant;
@@ -28,97 +26,111 @@ pub struct ReferenceRun<'a> {
     pub duration_s: f64,
 }
 
-/// The largest force a thruster can put in its tilt plane: a continuous
-/// servo turns it to any direction, so the disc of radius max(f_max, −f_min)
-/// (the larger of the forward and reverse limit); a servo with a limited
-/// range is given the smaller of the two.
-fn reach_n(s: &ThrusterSpec) -> f64 {
-    if s.is_continuous() {
-        s.reach_n(true).max(s.reach_n(false))
+/// What a thruster can push with along a direction it is asked for,
+/// N: a tilting thruster on a continuous servo turns its force to any
+/// direction in its plane, so the larger of its forward and reverse limit;
+/// a servo with a limited range, or a fixed thruster (which must push both
+/// ways along ±e_i), is given the smaller of the two.
+fn reach_n(t: &Thruster) -> f64 {
+    let continuous = matches!(
+        t.mount(),
+        Mount::Tilting {
+            tilt_range_rad: None,
+            ..
+        }
+    );
+    if continuous {
+        t.reach_n(true).max(t.reach_n(false))
     } else {
-        s.reach_n(true).min(s.reach_n(false))
+        t.reach_n(true).min(t.reach_n(false))
     }
 }
 
-/// The largest wrench the thrusters can deliver along each body axis alone
-/// (X Y Z in N, K M N in N·m), the other five components zero:
-///
-/// ```text
-/// a_i = min_j  r_j / ‖(B⁻¹ e_i)_j‖,     r_j = max(f_max,j, −f_min,j)
-/// ```
-///
-/// u = a B⁻¹e_i is the only allocation of a·e_i (B is square and
-/// invertible), and thruster j's share of it is the pair of components
-/// (B⁻¹e_i)_j scaled by a, whose length is its thrust; r_j is its reach
-/// (`reach_n`).
-pub fn axis_authority(layout: &ThrusterLayout) -> [f64; 6] {
-    let b_inv = layout.matrix().b_inv();
-    let specs = layout.thrusters();
-    std::array::from_fn(|i| {
-        let col = b_inv.column(i);
-        specs
-            .iter()
-            .enumerate()
-            .map(|(j, s)| reach_n(s) / col[2 * j].hypot(col[2 * j + 1]))
-            .fold(f64::INFINITY, f64::min)
-    })
-}
-
-/// [`axis_authority`] for a layout of any size: the three-thruster layout's
-/// own (bit for bit), any other from the minimum-norm allocation B⁺e_i
-/// (B⁺ = Bᵀ(BBᵀ)⁻¹, the allocation `exact` makes; Fossen 2021 §11.2.2):
-///
-/// ```text
-/// a_i = min_j  r_j / ‖(B⁺ e_i)_j‖
-/// ```
-///
-/// with r_j the smaller of thruster j's forward and reverse limit (a fixed
-/// thruster must push both ways along ±e_i; a tilting one is given the
-/// same, conservative, value). With redundant thrusters other allocations
-/// of a·e_i exist, so this is the authority of the minimum-norm
-/// allocation, a lower bound of what the thrusters could do. On a
-/// rank-deficient B (which `exact` and `constrained` refuse anyway), B⁺e_i
-/// allocates only the part of e_i that B can produce, so a_i is that
-/// part's authority, and +∞ for an axis B cannot produce at all (no
-/// thruster is asked for anything).
-pub fn general_axis_authority(layout: &GeneralLayout) -> [f64; 6] {
-    if let Some(three) = layout.legacy() {
-        return axis_authority(three);
-    }
-    let b_pinv = pseudo_inverse(layout);
-    std::array::from_fn(|i| {
-        let col = b_pinv.column(i);
-        layout
-            .thrusters()
-            .iter()
-            .enumerate()
-            .map(|(j, t)| general_reach_n(t) / share_n(layout, t, j, col.as_slice()))
-            .fold(f64::INFINITY, f64::min)
-    })
-}
-
-/// The smaller of a thruster's forward and reverse limit, N.
-fn general_reach_n(t: &ThrusterDef) -> f64 {
-    t.reach_n(true).min(t.reach_n(false))
-}
-
-/// The thrust of thruster `j` (layout `layout`) in the components `u`.
-fn share_n(layout: &GeneralLayout, t: &ThrusterDef, j: usize, u: &[f64]) -> f64 {
+/// The thrust of thruster `j` of `layout` in the components `u`.
+fn share_n(layout: &Layout, j: usize, u: &[f64]) -> f64 {
     let o = layout.offset(j);
-    match t.mount() {
+    match layout.thrusters()[j].mount() {
         Mount::Fixed { .. } => u[o].abs(),
         Mount::Tilting { .. } => u[o].hypot(u[o + 1]),
     }
 }
 
-/// B⁺ (m×6) by SVD; singular values below [`hmauv_alloc::RANK_TOL`] times
-/// the largest are treated as zero (the directions B cannot produce).
-fn pseudo_inverse(layout: &GeneralLayout) -> DMatrix<f64> {
-    let b = layout.b();
-    let largest = layout.actuation().singular_values()[0];
-    b.clone()
-        .pseudo_inverse(hmauv_alloc::RANK_TOL * largest)
-        .unwrap_or_else(|_| DMatrix::zeros(b.ncols(), 6))
+/// The allocation `exact` makes of a wrench: u = B⁻¹τ when B is square and
+/// invertible (LU with partial pivoting, the fixed-size kernels), else the
+/// minimum-norm u = B⁺τ (B⁺ = Bᵀ(BBᵀ)⁻¹ by SVD; Fossen 2021 §11.2.2;
+/// singular values below [`hmauv_alloc::RANK_TOL`] times the largest are
+/// treated as zero, the directions B cannot produce).
+enum AllocationMatrix {
+    Square(Box<Matrix6<f64>>),
+    General(DMatrix<f64>),
+}
+
+impl AllocationMatrix {
+    fn of(layout: &Layout) -> Self {
+        let square = layout
+            .b6()
+            .filter(|_| layout.actuation().is_full())
+            .and_then(|b| b.lu().try_inverse());
+        if let Some(inv) = square {
+            return Self::Square(Box::new(inv));
+        }
+        let b = layout.b();
+        let largest = layout.actuation().singular_values()[0];
+        Self::General(
+            b.clone()
+                .pseudo_inverse(hmauv_alloc::RANK_TOL * largest)
+                .unwrap_or_else(|_| DMatrix::zeros(b.ncols(), 6)),
+        )
+    }
+
+    /// u for the unit wrench e_i.
+    fn column(&self, i: usize) -> Vec<f64> {
+        match self {
+            Self::Square(m) => m.column(i).iter().copied().collect(),
+            Self::General(m) => m.column(i).iter().copied().collect(),
+        }
+    }
+
+    /// u for τ.
+    fn apply(&self, tau: &Vector6<f64>) -> Vec<f64> {
+        match self {
+            Self::Square(m) => (**m * tau).iter().copied().collect(),
+            Self::General(m) => (m * DVector::from_column_slice(tau.as_slice()))
+                .iter()
+                .copied()
+                .collect(),
+        }
+    }
+}
+
+/// The largest wrench the thrusters can deliver along each body axis alone
+/// (X Y Z in N, K M N in N·m), the other five components zero, as the
+/// allocation `exact` makes of it ([`AllocationMatrix`]):
+///
+/// ```text
+/// a_i = min_j  r_j / ‖(B⁻¹ e_i)_j‖     (B⁺ in place of B⁻¹ when B is not square)
+/// ```
+///
+/// Thruster j's share of a·e_i is its part of u = a B⁻¹e_i, whose length is
+/// its thrust; r_j is its reach (`reach_n`). When B is square and
+/// invertible that allocation is the only one. With redundant thrusters
+/// other allocations of a·e_i exist, so this is the authority of the
+/// minimum-norm allocation, a lower bound of what the thrusters could do.
+/// On a rank-deficient B (which `exact` and `constrained` refuse anyway),
+/// B⁺e_i allocates only the part of e_i that B can produce, so a_i is that
+/// part's authority, and +∞ for an axis B cannot produce at all (no
+/// thruster is asked for anything).
+pub fn axis_authority(layout: &Layout) -> [f64; 6] {
+    let inverse = AllocationMatrix::of(layout);
+    std::array::from_fn(|i| {
+        let col = inverse.column(i);
+        layout
+            .thrusters()
+            .iter()
+            .enumerate()
+            .map(|(j, t)| reach_n(t) / share_n(layout, j, &col))
+            .fold(f64::INFINITY, f64::min)
+    })
 }
 
 /// The generalized-force limits (η order: N for x y z, N·m for φ θ ψ) of
@@ -137,7 +149,7 @@ pub fn authority_wrench_limit(a: &[f64; 6]) -> [f64; 6] {
 /// vehicle follow it exactly, τ_d = M ν̇_d + C(ν_d)ν_d + D(ν_d)ν_d + g(η_d)
 /// (the plant's model at the reference's own motion), needs more thrust
 /// from some thruster than it can give (|(B⁻¹τ_d)_j| above its reach; B⁺
-/// for a layout of any size, [`general_axis_authority`]).
+/// when B is not square, [`axis_authority`]).
 /// Tracking is then limited by the thrusters, not by the controller.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AuthorityWarning {
@@ -180,32 +192,13 @@ impl std::fmt::Display for AuthorityWarning {
 /// [`crate::Setup::reference_authority`] checks a set-up's.
 pub fn reference_authority(plant: &Plant, run: &ReferenceRun<'_>) -> Option<AuthorityWarning> {
     let layout = plant.layout()?;
-    if let Some(three) = layout.legacy() {
-        return three_thruster_authority(plant, run, three);
-    }
-    let b_pinv = pseudo_inverse(layout);
-    let reach: Vec<f64> = layout.thrusters().iter().map(general_reach_n).collect();
-    let names: Vec<&str> = layout.thrusters().iter().map(ThrusterDef::name).collect();
+    let inverse = AllocationMatrix::of(layout);
+    let reach: Vec<f64> = layout.thrusters().iter().map(reach_n).collect();
+    let names: Vec<&str> = layout.thrusters().iter().map(Thruster::name).collect();
     scan_reference(plant, run, &reach, &names, |tau, needed| {
-        let u = &b_pinv * DVector::from_column_slice(tau.as_slice());
-        for (j, t) in layout.thrusters().iter().enumerate() {
-            needed[j] = share_n(layout, t, j, u.as_slice());
-        }
-    })
-}
-
-/// [`reference_authority`] on the three-thruster layout: u = B⁻¹τ.
-fn three_thruster_authority(
-    plant: &Plant,
-    run: &ReferenceRun<'_>,
-    layout: &ThrusterLayout,
-) -> Option<AuthorityWarning> {
-    let b_inv = layout.matrix().b_inv();
-    let reach = layout.thrusters().map(|s| reach_n(&s));
-    scan_reference(plant, run, &reach, &THRUSTER_NAMES, |tau, needed| {
-        let u = b_inv * tau;
+        let u = inverse.apply(tau);
         for (j, n) in needed.iter_mut().enumerate() {
-            *n = u[2 * j].hypot(u[2 * j + 1]);
+            *n = share_n(layout, j, &u);
         }
     })
 }
@@ -218,7 +211,7 @@ fn scan_reference(
     run: &ReferenceRun<'_>,
     reach: &[f64],
     names: &[&str],
-    mut shares: impl FnMut(&nalgebra::Vector6<f64>, &mut [f64]),
+    mut shares: impl FnMut(&Vector6<f64>, &mut [f64]),
 ) -> Option<AuthorityWarning> {
     let vehicle = plant.vehicle();
     let reference = Entry::new(run.trajectory, run.entry_s);

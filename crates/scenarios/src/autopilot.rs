@@ -3,10 +3,8 @@
 //! "allocation"). The plant they drive is [`crate::plant::Plant`].
 
 use hmauv_alloc::{
-    AllocError, AsPublished, BoxedAllocator, BoxedGeneralAllocator, Constrained, Exact,
-    GeneralActuatorState, GeneralAllocator, GeneralCommand, GeneralConstrained, GeneralDemand,
-    GeneralLayout, Mount, NanPolicy, PaperCorrected, PerThruster, ThreeThruster, ThrusterLayout,
-    WeightedPinv,
+    ActuatorState, AllocError, Allocator, AsPublished, BoxedAllocator, Command, Constrained,
+    Demand, Exact, Layout, Mount, NanPolicy, PaperCorrected,
 };
 use hmauv_control::{
     AntiWindup, ControlError, Controller, DerivativeForm, DisturbanceObserver, Measurement, Nmpc,
@@ -14,10 +12,10 @@ use hmauv_control::{
     ReferencePreview, SlidingMode, SolveLog, ThrusterKind, ThrusterLimits, ThrusterModel,
     ThrusterState,
 };
-use hmauv_model::{BodyWrench, Vehicle};
+use hmauv_model::{BodyWrench, PerThruster, Vehicle};
 use nalgebra::Vector6;
 
-use crate::authority::{authority_wrench_limit, general_axis_authority};
+use crate::authority::{authority_wrench_limit, axis_authority};
 use crate::config::{
     AllocatorChoice, AntiWindupChoice, DerivativeChoice, ObserverInput, OpenLoopSpec, PidLawChoice,
     WindupRule, windup_rule,
@@ -110,9 +108,9 @@ impl ControllerBox {
         reference: &Reference,
         preview: &dyn ReferencePreview,
         measured: &Measurement,
-        thrusters: &GeneralActuatorState,
+        thrusters: &ActuatorState,
         disturbance: Option<&BodyWrench>,
-    ) -> Result<GeneralDemand, ControlError> {
+    ) -> Result<Demand, ControlError> {
         let tau = match self {
             ControllerBox::Nmpc(c) => {
                 if let Some(d) = disturbance {
@@ -126,7 +124,7 @@ impl ControllerBox {
                     tilt_rad: thrusters.tilt_rad.as_slice(),
                 };
                 let cmd = c.plan(t_s, dt_s, preview, measured, &state)?;
-                return Ok(GeneralDemand::Commands(GeneralCommand {
+                return Ok(Demand::Commands(Command {
                     thrust_n: PerThruster::from_slice(cmd.thrust_n())
                         .expect("the NMPC plans at most as many thrusters as a layout holds"),
                     tilt_rad: PerThruster::from_slice(cmd.tilt_rad())
@@ -139,7 +137,7 @@ impl ControllerBox {
             ControllerBox::SlidingMode(c) => c.update(t_s, dt_s, reference, measured)?,
             ControllerBox::Custom(c) => c.0.update(t_s, dt_s, reference, measured)?,
         };
-        Ok(GeneralDemand::Wrench(match disturbance {
+        Ok(Demand::Wrench(match disturbance {
             Some(d) => BodyWrench(tau.0 - d.0),
             None => tau,
         }))
@@ -214,32 +212,17 @@ impl Observer {
 #[derive(Debug, Clone)]
 pub struct Autopilot {
     controller: ControllerBox,
-    allocator: Option<BoxedGeneralAllocator>,
+    allocator: Option<BoxedAllocator>,
     nan_policy: NanPolicy,
     observer: Option<Observer>,
 }
 
 impl Autopilot {
-    /// A controller with a three-thruster allocator (or none) and the NaN
-    /// policy for the as-published allocator. The allocator rides behind
-    /// [`ThreeThruster`]: the same numbers, bit for bit.
+    /// A controller with an allocator (or none) and the NaN policy for the
+    /// as-published allocator.
     pub fn new(
         controller: ControllerBox,
         allocator: Option<BoxedAllocator>,
-        nan_policy: NanPolicy,
-    ) -> Self {
-        Self::general(
-            controller,
-            allocator.map(|a| Box::new(ThreeThruster::new(a)) as BoxedGeneralAllocator),
-            nan_policy,
-        )
-    }
-
-    /// A controller with an allocator for any layout (or none) and the NaN
-    /// policy.
-    pub fn general(
-        controller: ControllerBox,
-        allocator: Option<BoxedGeneralAllocator>,
         nan_policy: NanPolicy,
     ) -> Self {
         Self {
@@ -273,7 +256,7 @@ impl Autopilot {
     }
 
     /// The allocator, if any.
-    pub fn allocator(&self) -> Option<&(dyn GeneralAllocator + Send + Sync)> {
+    pub fn allocator(&self) -> Option<&(dyn Allocator + Send + Sync)> {
         self.allocator.as_deref()
     }
 
@@ -283,58 +266,27 @@ impl Autopilot {
     }
 
     /// Splits into its parts (for building a closed loop).
-    pub(crate) fn into_parts(
-        self,
-    ) -> (
-        ControllerBox,
-        Option<BoxedGeneralAllocator>,
-        Option<Observer>,
-    ) {
+    pub(crate) fn into_parts(self) -> (ControllerBox, Option<BoxedAllocator>, Option<Observer>) {
         (self.controller, self.allocator, self.observer)
     }
 }
 
 /// Builds the allocator named by `choice` for `layout` (`None` for
-/// [`AllocatorChoice::None`]).
+/// [`AllocatorChoice::None`]): `exact` = [`Exact`], `constrained` =
+/// [`Constrained`] for the control period, while `as_published` and
+/// `paper_corrected` refuse every layout but the paper's arrangement
+/// ([`AllocError::NotPaperLayout`]).
 pub fn make_allocator(
     choice: AllocatorChoice,
-    layout: &ThrusterLayout,
+    layout: &Layout,
     control_period_s: f64,
 ) -> Result<Option<BoxedAllocator>, AllocError> {
     Ok(match choice {
         AllocatorChoice::None => None,
-        AllocatorChoice::AsPublished => Some(Box::new(AsPublished::new(layout.clone())?)),
-        AllocatorChoice::PaperCorrected => Some(Box::new(PaperCorrected::new(layout.clone())?)),
-        AllocatorChoice::Exact => Some(Box::new(Exact::new(layout.clone()))),
+        AllocatorChoice::AsPublished => Some(Box::new(AsPublished::new(layout)?)),
+        AllocatorChoice::PaperCorrected => Some(Box::new(PaperCorrected::new(layout)?)),
+        AllocatorChoice::Exact => Some(Box::new(Exact::new(layout.clone())?)),
         AllocatorChoice::Constrained => Some(Box::new(Constrained::new(
-            layout.clone(),
-            control_period_s,
-        )?)),
-    })
-}
-
-/// Builds the allocator named by `choice` for a layout of any size (`None`
-/// for [`AllocatorChoice::None`]): on the three-thruster layout the
-/// three-thruster allocators behind [`ThreeThruster`] (bit for bit the
-/// results of [`make_allocator`]; `GeneralConstrained` is not bit-identical
-/// to `Constrained`), on any other `exact` = [`WeightedPinv`] and
-/// `constrained` = [`GeneralConstrained`], while `as_published` and
-/// `paper_corrected` refuse it ([`AllocError::NotPaperLayout`]).
-pub fn make_general_allocator(
-    choice: AllocatorChoice,
-    layout: &GeneralLayout,
-    control_period_s: f64,
-) -> Result<Option<BoxedGeneralAllocator>, AllocError> {
-    if let Some(three) = layout.legacy() {
-        return Ok(make_allocator(choice, three, control_period_s)?
-            .map(|a| Box::new(ThreeThruster::new(a)) as BoxedGeneralAllocator));
-    }
-    Ok(match choice {
-        AllocatorChoice::None => None,
-        AllocatorChoice::AsPublished => Some(Box::new(ThreeThruster::as_published(layout)?)),
-        AllocatorChoice::PaperCorrected => Some(Box::new(ThreeThruster::paper_corrected(layout)?)),
-        AllocatorChoice::Exact => Some(Box::new(WeightedPinv::new(layout.clone())?)),
-        AllocatorChoice::Constrained => Some(Box::new(GeneralConstrained::new(
             layout.clone(),
             control_period_s,
         )?)),
@@ -346,7 +298,7 @@ pub fn make_general_allocator(
 /// dynamics. Refuses a tilting thruster with a limited tilt range (the
 /// prediction's tilt is continuous), naming its field: `thrusters.right.…`
 /// for the three named tables, `thrusters.thruster[i].…` for a list.
-pub fn nmpc_thruster_model(layout: &GeneralLayout) -> Result<ThrusterModel, NmpcError> {
+pub fn nmpc_thruster_model(layout: &Layout) -> Result<ThrusterModel, NmpcError> {
     let mut thrusters = Vec::with_capacity(layout.len());
     for (i, t) in layout.thrusters().iter().enumerate() {
         let kind = match *t.mount() {
@@ -355,10 +307,7 @@ pub fn nmpc_thruster_model(layout: &GeneralLayout) -> Result<ThrusterModel, Nmpc
                 tilt_range_rad: Some(_),
                 ..
             } => {
-                let field = match layout.legacy() {
-                    Some(_) => format!("thrusters.{}.tilt_range_rad", t.name()),
-                    None => format!("thrusters.thruster[{i}].tilt_range_rad"),
-                };
+                let field = layout.field(i, "tilt_range_rad");
                 return Err(NmpcError::Thruster {
                     field,
                     message: "a limited tilt range: the prediction needs continuous servos",
@@ -412,14 +361,14 @@ pub(crate) fn pid_config(
 pub(crate) fn anti_windup(
     choice: Option<AntiWindupChoice>,
     integral_limit: Option<[f64; 6]>,
-    layout: Option<&GeneralLayout>,
+    layout: Option<&Layout>,
 ) -> Result<AntiWindup, (&'static str, &'static str)> {
     Ok(match windup_rule(choice, integral_limit)? {
         WindupRule::None => AntiWindup::None,
         WindupRule::Clamp(l) => AntiWindup::Clamp { integral_limit: l },
         WindupRule::Authority => match layout {
             Some(l) => AntiWindup::Conditional {
-                wrench_limit: authority_wrench_limit(&general_axis_authority(l)),
+                wrench_limit: authority_wrench_limit(&axis_authority(l)),
             },
             None => return Err(("anti_windup", "\"authority\" needs thrusters")),
         },

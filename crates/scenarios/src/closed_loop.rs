@@ -3,7 +3,7 @@
 //!
 //! Timing (zero-order hold): at each control instant t_k = k·T_c the
 //! controller sees the state and the thruster stage turns its demand into
-//! commands held over the period ([`hmauv_alloc::GeneralThrusters`], any
+//! commands held over the period ([`hmauv_alloc::ThrusterStage`], any
 //! layout); the dynamics
 //! then integrate T_c/h steps of size h under the period's current, each
 //! step under the wrench of the actuator states at its start, the actuators
@@ -18,10 +18,7 @@
 //! [`ClosedLoop::step_with`] (an outside agent's demand instead of the
 //! controller's, for the Python environment) shares its body.
 
-use hmauv_alloc::{
-    ActuatorModel, CommandLimitCounts, Demand, GeneralActuatorState, GeneralCommand, GeneralDemand,
-    GeneralThrusters, PerThruster,
-};
+use hmauv_alloc::{ActuatorModel, ActuatorState, CommandLimitCounts, Demand, ThrusterStage};
 use hmauv_control::{Measurement, Reference};
 use hmauv_model::dynamics::{DynamicsError, EulerStateVector, QuatStateVector};
 use hmauv_model::integrate::step_time;
@@ -132,7 +129,7 @@ enum Stage {
     Direct(BodyWrench),
     /// The thruster stage (any layout; on the three-thruster one it gives
     /// the three-thruster stage's results bit for bit).
-    Thrusters(Box<GeneralThrusters>),
+    Thrusters(Box<ThrusterStage>),
 }
 
 /// Counts of one run that the result reports.
@@ -200,7 +197,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             .is_some_and(|o| o.input() == ObserverInput::Model);
         let stage = match (allocator, plant.layout()) {
             (Some(a), Some(layout)) => {
-                let th = GeneralThrusters::new(
+                let th = ThrusterStage::new(
                     a,
                     layout.clone(),
                     plant.actuators(),
@@ -298,23 +295,10 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// of the controller's; the controller is not updated. The same
     /// sequence otherwise: reference, metrics, thrusters, integration with
     /// the state checks.
+    /// Thruster commands list every thruster (a list of another length is
+    /// refused with the time).
     #[inline]
     pub fn step_with(&mut self, demand: &Demand) -> Result<LogRow, RunError> {
-        let demand = match demand {
-            Demand::Wrench(tau) => GeneralDemand::Wrench(*tau),
-            Demand::Commands(c) => GeneralDemand::Commands(GeneralCommand {
-                thrust_n: PerThruster::from_slice(&c.thrust_n).expect("three fit"),
-                tilt_rad: PerThruster::from_slice(&c.tilt_rad).expect("three fit"),
-            }),
-        };
-        self.step_with_general(&demand)
-    }
-
-    /// [`ClosedLoop::step_with`] for a layout of any size: thruster
-    /// commands list every thruster (a list of another length is refused
-    /// with the time).
-    #[inline]
-    pub fn step_with_general(&mut self, demand: &GeneralDemand) -> Result<LogRow, RunError> {
         self.period(|_, _, _, _| Ok(*demand))
     }
 
@@ -338,7 +322,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     }
 
     /// The thrusters' state now (three zeros without thrusters).
-    pub fn actuator_state(&self) -> GeneralActuatorState {
+    pub fn actuator_state(&self) -> ActuatorState {
         self.applied().1
     }
 
@@ -348,7 +332,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     #[inline(always)]
     fn period(
         &mut self,
-        demand: impl FnOnce(&mut Self, f64, &Reference, &Measurement) -> Result<GeneralDemand, RunError>,
+        demand: impl FnOnce(&mut Self, f64, &Reference, &Measurement) -> Result<Demand, RunError>,
     ) -> Result<LogRow, RunError> {
         let t = self.time_s();
         let reference = self.trajectory.reference(t);
@@ -376,13 +360,13 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// Hands the period's demand to the thrusters; returns the wrench asked
     /// for.
     #[inline]
-    fn command(&mut self, demand: &GeneralDemand, t_s: f64) -> Result<BodyWrench, RunError> {
+    fn command(&mut self, demand: &Demand, t_s: f64) -> Result<BodyWrench, RunError> {
         match (&mut self.stage, demand) {
-            (Stage::Direct(held), GeneralDemand::Wrench(tau)) => {
+            (Stage::Direct(held), Demand::Wrench(tau)) => {
                 *held = *tau;
                 Ok(*tau)
             }
-            (Stage::Direct(_), GeneralDemand::Commands(_)) => Err(RunError::NoThrusters { t_s }),
+            (Stage::Direct(_), Demand::Commands(_)) => Err(RunError::NoThrusters { t_s }),
             (Stage::Thrusters(th), demand) => th
                 .command(demand)
                 .map_err(|source| RunError::Thrusters { t_s, source }),
@@ -401,9 +385,9 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// The wrench applied now and the thrusters' state (without
     /// thrusters three zeros, the log's columns as they always were).
     #[inline]
-    fn applied(&self) -> (BodyWrench, GeneralActuatorState) {
+    fn applied(&self) -> (BodyWrench, ActuatorState) {
         let state = match &self.stage {
-            Stage::Direct(_) => GeneralActuatorState::zeros(3).expect("three fit"),
+            Stage::Direct(_) => ActuatorState::zeros(3).expect("three fit"),
             Stage::Thrusters(th) => th.state(),
         };
         (self.wrench_now(), state)

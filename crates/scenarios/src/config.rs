@@ -205,7 +205,7 @@ pub enum ActuatorChoice {
     #[default]
     Ideal,
     /// Thrust lag, tilt-rate limit and saturation (hmauv-alloc
-    /// `GeneralActuators`).
+    /// `Actuators`).
     Dynamic,
 }
 

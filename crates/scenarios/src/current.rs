@@ -8,7 +8,7 @@ use hmauv_model::input::{Field, InputError};
 use hmauv_model::{CurrentSample, Ned, Vec3};
 use serde::{Deserialize, Serialize};
 
-use crate::random::Stream;
+use hmauv_random::Stream;
 
 /// A scenario's current (`kind = "..."`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -26,7 +26,7 @@ pub enum CurrentSpec {
     /// Gauss–Markov V̇ + μV = w (Fossen 2021 §10.3.1), w white
     /// with intensity σ, discretised exactly at the control period:
     /// V_{k+1} = V̄ + e^{−μT}(V_k − V̄) + σ√((1 − e^{−2μT})/(2μ)) n_k,
-    /// n_k ~ N(0, 1) from a seeded generator (ChaCha8 stream 0 of the seed, `crate::random::Stream::normal`),
+    /// n_k ~ N(0, 1) from a seeded generator (ChaCha8 stream 0 of the seed, `hmauv_random::Stream::normal`),
     /// clamped to [0, max]. Over each control period the dynamics see the
     /// mean of the two samples and the finite-difference rate.
     GaussMarkov {

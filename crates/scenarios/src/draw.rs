@@ -13,11 +13,11 @@
 //! always drew. A fixed thruster has no servo: its tilt-rate multiplier is
 //! drawn (the stream does not depend on which thrusters tilt) and unused.
 
-use hmauv_alloc::MAX_THRUSTERS;
+use hmauv_model::MAX_THRUSTERS;
 use serde::{Deserialize, Serialize};
 
 use crate::plant::{PlantPerturbation, ThrusterScales};
-use crate::random::Stream;
+use hmauv_random::Stream;
 
 /// `[uncertainty]`: half-widths of uniform distributions.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -114,7 +114,7 @@ pub struct Draw {
 }
 
 /// Draws run `run`'s parameters from stream `run` of `seed`
-/// ([`crate::random::Stream`]) for a plant of `thrusters` thrusters (0:
+/// ([`hmauv_random::Stream`]) for a plant of `thrusters` thrusters (0:
 /// none; at most [`MAX_THRUSTERS`], more is clamped): they depend on
 /// (seed, run, thrusters) alone, so a shard or a rerun draws the same
 /// values, and no two runs share a stream. Thrusters 0..3 draw the same

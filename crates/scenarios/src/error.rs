@@ -3,17 +3,6 @@
 
 use hmauv_model::input::InputError;
 
-impl From<hmauv_alloc::GeneralLayoutError> for ScenarioError {
-    /// The three named tables' errors stay [`ScenarioError::Thrusters`], as
-    /// they were before layouts of any size.
-    fn from(e: hmauv_alloc::GeneralLayoutError) -> Self {
-        match e {
-            hmauv_alloc::GeneralLayoutError::Legacy(l) => ScenarioError::Thrusters(l),
-            other => ScenarioError::Layout(other),
-        }
-    }
-}
-
 /// A scenario could not be loaded or built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
@@ -26,10 +15,7 @@ pub enum ScenarioError {
     Vehicle(#[from] hmauv_model::ParamError),
     /// The vehicle's `[thrusters]` table was refused.
     #[error("{0}")]
-    Thrusters(#[from] hmauv_alloc::LayoutError),
-    /// The vehicle's `[[thrusters.thruster]]` list was refused.
-    #[error("{0}")]
-    Layout(hmauv_alloc::GeneralLayoutError),
+    Layout(#[from] hmauv_alloc::LayoutError),
     /// Explicit gains or a gains file were refused.
     #[error("{0}")]
     Gains(#[from] hmauv_control::GainsError),

@@ -18,8 +18,6 @@
 //! * [`runner`]: [`run`], a whole run, logged or not.
 //! * [`metrics`]: per-DOF RMS, max, NRMSE, ISE.
 //! * [`output`]: `timeseries.csv` and `summary.json`, written atomically.
-//! * [`random`]: the seeded generator (ChaCha8 streams) and the uniform
-//!   wrench box; every random number of the workspace comes from it.
 //! * [`stats`]: Wilson intervals of pass rates, Spearman rank correlations.
 //! * [`draw`]: what a sweep draws per run, and each drawn parameter by name.
 //! * [`sweep`]: seeded Monte Carlo sweeps, sharding, CSV and summaries.
@@ -43,7 +41,6 @@ pub mod outcome;
 pub mod output;
 pub mod path;
 pub mod plant;
-pub mod random;
 pub mod record;
 pub mod runner;
 pub mod setup;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use hmauv_alloc::{GeneralLayout, ThrusterLayout};
+use hmauv_alloc::Layout;
 use hmauv_model::Vehicle;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -206,10 +206,7 @@ fn remove_if_present(path: &Path) -> Result<(), String> {
 /// renamed at the end), stopping at an interruption.
 fn stream_run(setup: &Setup, csv_path: &Path) -> std::io::Result<Result<RunResult, RunError>> {
     // A run without thrusters logs three zeros (the columns as they were).
-    let thrusters = setup
-        .plant()
-        .layout()
-        .map_or(3, hmauv_alloc::GeneralLayout::len);
+    let thrusters = setup.plant().layout().map_or(3, hmauv_alloc::Layout::len);
     let mut rows = CsvRows::with_thrusters(AtomicFile::create(csv_path)?, thrusters)?;
     let outcome = run_streaming(setup, &mut |r| {
         if INTERRUPTED.load(Ordering::Relaxed) {
@@ -281,14 +278,12 @@ fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
     let v = Vehicle::load(path).map_err(|e| e.to_string())?;
     let file = path.display().to_string();
     let general = match &v.params().thrusters {
-        Some(_) => Some(GeneralLayout::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?),
+        Some(_) => Some(Layout::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?),
         None => None,
     };
-    let layout = general.as_ref().and_then(GeneralLayout::legacy);
-    // Any other layout: its table as written, cond(B) from B's singular
-    // values, rank B and what it cannot produce.
-    let other = general.as_ref().filter(|g| g.legacy().is_none());
-    let other_cond = other.map(|g| {
+    // The table as written, cond(B) from B's singular values, rank B and
+    // what it cannot produce.
+    let cond = general.as_ref().map(|g| {
         let s = g.actuation().singular_values();
         s[0] / s[5]
     });
@@ -307,13 +302,9 @@ fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
         "buoyancy_n": hs.buoyancy_n,
         "r_g_m": [hs.cg_m.xyz[0], hs.cg_m.xyz[1], hs.cg_m.xyz[2]],
         "r_b_m": [hs.cb_m.xyz[0], hs.cb_m.xyz[1], hs.cb_m.xyz[2]],
-        "thrusters": match (layout, &p.thrusters) {
-            (Some(l), _) => Some(serde_json::to_value(l.to_table()).unwrap_or_default()),
-            (None, Some(t)) => Some(serde_json::to_value(t).unwrap_or_default()),
-            (None, None) => None,
-        },
-        "thrust_config_condition_number": layout.map(|l| l.matrix().condition_number()).or(other_cond),
-        "thruster_count": general.as_ref().map(GeneralLayout::len),
+        "thrusters": p.thrusters.as_ref().map(|t| serde_json::to_value(t).unwrap_or_default()),
+        "thrust_config_condition_number": cond,
+        "thruster_count": general.as_ref().map(Layout::len),
         "actuation_rank": general.as_ref().map(|g| g.actuation().rank()),
         "actuation": general.as_ref().map(|g| g.actuation().to_string()),
     });
@@ -333,10 +324,7 @@ fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
         say!("M = M_RB + M_A ={:.5}", v.mass_matrix());
         say!("linear damping    {:?}", p.damping.linear);
         say!("quadratic damping {:?}", p.damping.quadratic);
-        if let Some(l) = &layout {
-            say!("thrusters: cond(B) = {:.3}", l.matrix().condition_number());
-        }
-        if let (Some(g), Some(cond)) = (other, other_cond) {
+        if let (Some(g), Some(cond)) = (&general, cond) {
             say!("thrusters: {}, cond(B) = {cond:.3}", g.summary());
             for (i, t) in g.thrusters().iter().enumerate() {
                 say!("  {} {} at {:?} m", i + 1, t.name(), t.position_m());
@@ -380,7 +368,7 @@ fn cmd_vehicle_spheroid(inputs: SpheroidInputs, out: &Path) -> Result<(), String
     let name = out.display().to_string();
     let params =
         hmauv_model::VehicleParams::from_toml_str(&text, &name).map_err(|e| e.to_string())?;
-    ThrusterLayout::from_vehicle(&params, &name).map_err(|e| e.to_string())?;
+    Layout::from_vehicle(&params, &name).map_err(|e| e.to_string())?;
     let v = Vehicle::new(params, &name).map_err(|e| e.to_string())?;
     write_atomic(out, text.as_bytes()).map_err(|e| format!("{name}: {e}"))?;
     say!(

@@ -6,36 +6,30 @@
 //!
 //! A perturbation's per-thruster multipliers ([`ThrusterScales`]: time
 //! constant, servo rate limit, thrust limits) apply to any layout,
-//! thruster by thruster in layout order: the three-thruster layout's are
-//! right, left, tail; a layout read from a `[[thrusters.thruster]]` list
-//! takes them in file order. A list drawn for a layout of another size is
+//! thruster by thruster in layout order (the HM-AUV's: right, left, tail). A list drawn for a layout of another size is
 //! refused ([`PerturbError::ThrusterCount`]), as is a multiplier that
 //! makes a limit or a time constant invalid ([`PerturbError::Invalid`]).
 //! A fixed thruster has no servo: its tilt-rate multiplier is ignored.
-//! On a layout other than the three thrusters, only the multiplied values
-//! change (`GeneralLayout::with_dynamics`, `with_thrust_limits`): the
-//! geometry, hence B, keeps its bits, so the nominal autopilot accepts the
-//! perturbed plant.
+//! Only the multiplied values change (`Layout::with_dynamics`,
+//! `with_thrust_limits`): the geometry, hence B, keeps its bits, so the
+//! nominal autopilot accepts the perturbed plant.
 
-use hmauv_alloc::{
-    ActuatorModel, GeneralLayout, LayoutError, MAX_THRUSTERS, Mount, ThrusterLayout,
-};
+use hmauv_alloc::{ActuatorModel, Layout, LayoutError, Mount};
+use hmauv_model::MAX_THRUSTERS;
 use hmauv_model::{ParamError, Vehicle};
 
 use crate::current::CurrentSpec;
 
 /// The vehicle, its thrusters and the current (module docs).
 ///
-/// Each part keeps its own invariant ([`Vehicle`] and [`GeneralLayout`]
+/// Each part keeps its own invariant ([`Vehicle`] and [`Layout`]
 /// exist only validated), so the plant is a plain composition; it is built
 /// with [`Plant::new`] and changed only through [`Plant::perturbed`] and the
 /// `with_*` methods, which re-validate what they touch.
 #[derive(Debug, Clone)]
 pub struct Plant {
     vehicle: Vehicle,
-    /// Any layout; a three-thruster one keeps the `ThrusterLayout` it was
-    /// built from ([`GeneralLayout::legacy`]).
-    thrusters: Option<GeneralLayout>,
+    thrusters: Option<Layout>,
     actuators: ActuatorModel,
     current: CurrentSpec,
 }
@@ -54,7 +48,7 @@ pub struct PlantPerturbation {
     /// Added to the CB, body frame, m.
     pub cb_offset_m: [f64; 3],
     /// Thrust time-constant multiplier per thruster, in layout order
-    /// (right, left, tail on the three-thruster layout; module docs).
+    /// (module docs).
     pub time_constant_scale: ThrusterScales,
     /// Servo rate-limit multiplier per thruster (tilting thrusters only;
     /// a fixed thruster's is ignored).
@@ -253,27 +247,11 @@ pub enum PerturbError {
 }
 
 impl Plant {
-    /// A vehicle with the paper's three thrusters (`None`: the wrench is
-    /// applied as commanded), their actuator model and the current.
+    /// A vehicle with its thrusters (`None`: the wrench is applied as
+    /// commanded), their actuator model and the current.
     pub fn new(
         vehicle: Vehicle,
-        thrusters: Option<ThrusterLayout>,
-        actuators: ActuatorModel,
-        current: CurrentSpec,
-    ) -> Self {
-        Self::with_layout(
-            vehicle,
-            thrusters.as_ref().map(GeneralLayout::from_legacy),
-            actuators,
-            current,
-        )
-    }
-
-    /// A vehicle with thrusters of any layout (`None`: the wrench is
-    /// applied as commanded), their actuator model and the current.
-    pub fn with_layout(
-        vehicle: Vehicle,
-        thrusters: Option<GeneralLayout>,
+        thrusters: Option<Layout>,
         actuators: ActuatorModel,
         current: CurrentSpec,
     ) -> Self {
@@ -290,14 +268,8 @@ impl Plant {
         &self.vehicle
     }
 
-    /// The thrusters as the paper's three-thruster layout: `None` without
-    /// thrusters or for a layout of another kind ([`Plant::layout`]).
-    pub fn thrusters(&self) -> Option<&ThrusterLayout> {
-        self.thrusters.as_ref().and_then(GeneralLayout::legacy)
-    }
-
     /// The thrusters, any layout, if any.
-    pub fn layout(&self) -> Option<&GeneralLayout> {
+    pub fn layout(&self) -> Option<&Layout> {
         self.thrusters.as_ref()
     }
 
@@ -376,12 +348,9 @@ impl Plant {
 /// `ThrusterSpec`s, as it always was (the identity keeps every bit). Any
 /// other layout keeps its thrusters unless a multiplier differs from 1, and
 /// then changes only the values multiplied
-/// ([`GeneralLayout::with_dynamics`], [`GeneralLayout::with_thrust_limits`]):
+/// ([`Layout::with_dynamics`], [`Layout::with_thrust_limits`]):
 /// the geometry, hence B, keeps its bits.
-fn perturbed_layout(
-    general: &GeneralLayout,
-    p: &PlantPerturbation,
-) -> Result<GeneralLayout, PerturbError> {
+fn perturbed_layout(general: &Layout, p: &PlantPerturbation) -> Result<Layout, PerturbError> {
     let m = general.len();
     let list = |field: &'static str, scales: &ThrusterScales| {
         scales
@@ -396,19 +365,6 @@ fn perturbed_layout(
     let time_constant = list("time_constant_scale", &p.time_constant_scale)?;
     let tilt_rate = list("tilt_rate_scale", &p.tilt_rate_scale)?;
     let thrust_limit = list("thrust_limit_scale", &p.thrust_limit_scale)?;
-    if let Some(layout) = general.legacy() {
-        let mut specs = *layout.thrusters();
-        for (k, s) in specs.iter_mut().enumerate() {
-            s.thrust_time_constant_s *= time_constant[k];
-            s.tilt_rate_max_rad_s *= tilt_rate[k];
-            s.thrust_max_n *= thrust_limit[k];
-            s.thrust_min_n *= thrust_limit[k];
-        }
-        return Ok(GeneralLayout::from_legacy(&ThrusterLayout::new(
-            specs,
-            "<perturbed plant>",
-        )?));
-    }
     let invalid =
         |field, index: usize, scale, quantity, value, requirement| PerturbError::Invalid {
             field,

@@ -2,7 +2,7 @@
 //! error that stopped it.
 
 use core::f64::consts::TAU;
-use hmauv_alloc::{GeneralActuatorState, ThrusterError};
+use hmauv_alloc::{ActuatorState, ThrusterError};
 use hmauv_control::ControlError;
 
 use hmauv_model::frames::{EulerSingularity, wrap_angle};
@@ -111,7 +111,7 @@ pub struct LogRow {
     pub tau_applied: BodyWrench,
     /// Actual thrusts (N) and tilts (rad), one per thruster in the
     /// layout's order (three zeros without thrusters).
-    pub actuators: GeneralActuatorState,
+    pub actuators: ActuatorState,
 }
 
 impl LogRow {

@@ -1,7 +1,7 @@
 //! A run's set-up: the plant, the autopilot, the reference trajectory and
 //! the simulation settings, built from a scenario file (or by hand).
 
-use hmauv_alloc::{ActuatorModel, BoxedAllocator, GeneralLayout, NanPolicy};
+use hmauv_alloc::{ActuatorModel, BoxedAllocator, Layout, NanPolicy};
 use hmauv_control::{
     DisturbanceBound, DisturbanceObserver, GainsFile, Nmpc, Pid, PidFeedforward, PidGains,
     PoleDesign, Reference, SlidingMode, SlidingModeGains,
@@ -10,7 +10,7 @@ use hmauv_model::input::Field;
 use hmauv_model::{CoriolisModel, PerDof, Vehicle};
 
 use crate::autopilot::{
-    Autopilot, ControllerBox, Observer, anti_windup, make_general_allocator, nmpc_thruster_model,
+    Autopilot, ControllerBox, Observer, anti_windup, make_allocator, nmpc_thruster_model,
     pid_config,
 };
 use crate::config::{
@@ -44,7 +44,7 @@ fn check_thrusters(plant: &Plant, autopilot: &Autopilot) -> Result<(), SetupErro
     match (plant.layout(), autopilot.allocator()) {
         (None, None) => Ok(()),
         (Some(p), Some(a)) => {
-            if same_geometry(p, a.layout()) {
+            if p.same_geometry(a.layout()) {
                 Ok(())
             } else {
                 Err(SetupError::GeometryMismatch)
@@ -55,23 +55,6 @@ fn check_thrusters(plant: &Plant, autopilot: &Autopilot) -> Result<(), SetupErro
             autopilot: has(a.is_some()),
         }),
     }
-}
-
-/// The same thrusters in the same places pushing the same ways: the same
-/// numbers, not nearly the same (a copy of the plant's layout, perturbed
-/// in its limits only).
-fn same_geometry(p: &GeneralLayout, a: &GeneralLayout) -> bool {
-    if let (Some(p), Some(a)) = (p.legacy(), a.legacy()) {
-        return p.thrusters().iter().zip(a.thrusters()).all(|(x, y)| {
-            x.position_m.map(f64::to_bits) == y.position_m.map(f64::to_bits)
-                && x.tilt_axis == y.tilt_axis
-        });
-    }
-    p.len() == a.len()
-        && p.thrusters().iter().zip(a.thrusters()).all(|(x, y)| {
-            x.position_m().map(f64::to_bits) == y.position_m().map(f64::to_bits)
-                && x.mount().directions() == y.mount().directions()
-        })
 }
 
 impl Setup {
@@ -161,26 +144,10 @@ impl Setup {
     }
 
     /// The same set-up with another allocator (one the scenario files cannot
-    /// name); refuses it for a plant without thrusters.
+    /// name; the controller and NaN policy kept, the observer dropped);
+    /// refuses it for a plant without thrusters or of another geometry.
     pub fn with_allocator(mut self, allocator: BoxedAllocator) -> Result<Self, SetupError> {
         let autopilot = Autopilot::new(
-            self.autopilot.controller().clone(),
-            Some(allocator),
-            self.autopilot.nan_policy(),
-        );
-        check_thrusters(&self.plant, &autopilot)?;
-        self.autopilot = autopilot;
-        Ok(self)
-    }
-
-    /// The same set-up with another allocator for any layout (the
-    /// controller and NaN policy kept; the observer dropped, as
-    /// [`Setup::with_allocator`] does).
-    pub fn with_general_allocator(
-        mut self,
-        allocator: hmauv_alloc::BoxedGeneralAllocator,
-    ) -> Result<Self, SetupError> {
-        let autopilot = Autopilot::general(
             self.autopilot.controller().clone(),
             Some(allocator),
             self.autopilot.nan_policy(),
@@ -211,7 +178,7 @@ impl Setup {
             None
         } else {
             let of = |v: &Vehicle, path: std::path::PathBuf| {
-                GeneralLayout::from_vehicle(v.params(), &path.display().to_string())
+                Layout::from_vehicle(v.params(), &path.display().to_string())
             };
             Some((
                 of(&vehicle, sc.vehicle_path())?,
@@ -232,14 +199,14 @@ impl Setup {
         let controller = build_controller(sc, &model, model_layout.as_ref(), &trajectory)?;
         let allocator = match &model_layout {
             None => None,
-            Some(l) => make_general_allocator(alloc_choice, l, sc.spec.simulation.control_period_s)
+            Some(l) => make_allocator(alloc_choice, l, sc.spec.simulation.control_period_s)
                 .map_err(|source| ScenarioError::Allocator {
                     file: sc.file.clone(),
                     source,
                 })?,
         };
         let allocation = &sc.spec.allocation;
-        let plant = Plant::with_layout(
+        let plant = Plant::new(
             vehicle,
             layout,
             match allocation.actuators {
@@ -248,7 +215,7 @@ impl Setup {
             },
             sc.spec.current,
         );
-        let mut autopilot = Autopilot::general(
+        let mut autopilot = Autopilot::new(
             controller,
             allocator,
             match allocation.nan_policy {
@@ -364,7 +331,7 @@ fn sliding_gains(
 fn build_controller(
     sc: &Scenario,
     vehicle: &Vehicle,
-    layout: Option<&GeneralLayout>,
+    layout: Option<&Layout>,
     trajectory: &TrajectorySpec,
 ) -> Result<ControllerBox, ScenarioError> {
     let refused = |source| ScenarioError::Controller {

@@ -48,7 +48,7 @@ use hmauv_model::input::{Field, parse_toml, read_text, read_toml};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use hmauv_alloc::GeneralLayout;
+use hmauv_alloc::Layout;
 use hmauv_model::Vehicle;
 
 use crate::config::{
@@ -228,7 +228,7 @@ fn thruster_count(sc: &Scenario) -> Result<usize, ScenarioError> {
     }
     let path = sc.vehicle_path();
     let vehicle = Vehicle::load(&path)?;
-    Ok(GeneralLayout::from_vehicle(vehicle.params(), &path.display().to_string())?.len())
+    Ok(Layout::from_vehicle(vehicle.params(), &path.display().to_string())?.len())
 }
 
 /// Why one sweep run gave no result.

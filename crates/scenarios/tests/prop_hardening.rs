@@ -2,7 +2,7 @@
 //! returns a value or a clear error, and never panics; a NaN injected into
 //! the wrench mid-run is caught at that step with the time named.
 
-use hmauv_alloc::ThrusterLayout;
+use hmauv_alloc::Layout;
 use hmauv_control::GainsFile;
 use hmauv_model::VehicleParams;
 use hmauv_scenarios::Scenario;
@@ -25,7 +25,7 @@ fn all_loaders(text: &str) {
         assert!(s.contains(".toml"), "{s}");
     }
     let _ = Sweep::from_toml_str(text, "f.toml", &dir);
-    let _ = ThrusterLayout::from_toml_str(text, "f.toml");
+    let _ = Layout::from_toml_str(text, "f.toml");
     let _ = GainsFile::from_toml_str(text, "f.toml");
 }
 
@@ -105,7 +105,7 @@ proptest! {
         let vehicle = std::fs::read_to_string(root().join("vehicles/hm_auv.toml")).unwrap();
         let v = mutate_numbers(&vehicle, pick, value);
         match VehicleParams::from_toml_str(&v, "v.toml") {
-            Ok(p) => { let _ = ThrusterLayout::from_vehicle(&p, "v.toml"); }
+            Ok(p) => { let _ = Layout::from_vehicle(&p, "v.toml"); }
             Err(e) => prop_assert!(e.to_string().starts_with("v.toml: "), "{e}"),
         }
         let scenario = std::fs::read_to_string(root().join("scenarios/spiral.toml")).unwrap();

@@ -11,8 +11,8 @@
 
 use hmauv_alloc::Mount;
 use hmauv_model::Vehicle;
+use hmauv_random::Stream;
 use hmauv_scenarios::plant::{Plant, PlantPerturbation, ThrusterScales};
-use hmauv_scenarios::random::Stream;
 use hmauv_scenarios::sweep::{Draw, Parameter, Sweep, Uncertainty, draw, run_to_dir};
 use hmauv_testkit::load::{scenario, setup};
 use hmauv_testkit::sweep::{
@@ -263,7 +263,7 @@ fn val_perturbation_refusals_name_the_field() {
     // multiplied.
     let mut params = rov.plant().vehicle().params().clone();
     params.thrusters = None;
-    let bare = Plant::with_layout(
+    let bare = Plant::new(
         Vehicle::new(params, "<no thruster list>").unwrap(),
         rov.plant().layout().cloned(),
         rov.plant().actuators(),
@@ -423,7 +423,6 @@ fn val_perturbed_tilting_layout_scales_each_servo() {
     let plant = nominal.plant();
     let b = plant.layout().expect("thrusters");
     assert_eq!(b.len(), 4);
-    assert!(b.legacy().is_none(), "the any-layout path");
     let rate = [0.5, 0.8, 1.2, 3.0];
     let tc = [1.1, 0.9, 1.05, 0.95];
     let tl = [0.9, 1.1, 1.0, 0.8];

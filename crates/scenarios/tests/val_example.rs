@@ -54,7 +54,7 @@ fn val_custom_parts_fly_as_the_bundled_ones() {
     };
     let allocator = hmauv_scenarios::autopilot::make_allocator(
         hmauv_scenarios::config::AllocatorChoice::Exact,
-        bundled.plant().thrusters().unwrap(),
+        bundled.plant().layout().unwrap(),
         sc.spec.simulation.control_period_s,
     )
     .unwrap();

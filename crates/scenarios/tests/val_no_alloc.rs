@@ -31,7 +31,7 @@ fn val_inner_loop_does_not_allocate() {
         "spiral.toml",
         "spiral_feedforward.toml",
         "spiral_sliding_mode.toml",
-        // Eight fixed thrusters: the general stage and `WeightedPinv`.
+        // Eight fixed thrusters: the general stage and `Exact`.
         "bluerov2_spiral.toml",
         "bluerov2_station_keeping_current.toml",
     ] {

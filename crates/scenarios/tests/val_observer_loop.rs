@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use hmauv_alloc::{Allocator, Exact, ThrusterLayout};
+use hmauv_alloc::{Allocator, Exact, Layout};
 use hmauv_scenarios::authority::axis_authority;
 use hmauv_scenarios::{EulerLoop, Scenario, Setup};
 use hmauv_testkit::paths;
@@ -173,10 +173,10 @@ fn val_authority_is_the_largest_allocatable_axis_wrench() {
     // a_i e_i allocated exactly puts the busiest thruster at its limit, and
     // a little more needs more than any thruster has: a_i is the largest
     // pure wrench along axis i within the thrust limits.
-    let layout = ThrusterLayout::hm_auv();
+    let layout = Layout::hm_auv();
     let a = axis_authority(&layout);
-    let mut exact = Exact::new(layout.clone());
-    let limit = layout.thrusters()[0].thrust_max_n;
+    let mut exact = Exact::new(layout.clone()).unwrap();
+    let limit = layout.thrusters()[0].thrust_max_n();
     let mut peak = |scale: f64, i: usize| {
         let mut tau = hmauv_model::BodyWrench::zeros();
         tau.0[i] = scale * a[i];

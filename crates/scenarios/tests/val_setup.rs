@@ -2,7 +2,7 @@
 //! settings in range, plant and autopilot agreeing on thrusters and on
 //! their geometry; and the identity perturbation leaves a run unchanged.
 
-use hmauv_alloc::{Exact, ThrusterLayout};
+use hmauv_alloc::{Exact, Layout};
 use hmauv_scenarios::{Autopilot, PlantPerturbation, Setup, SetupError, run};
 use hmauv_testkit::load;
 
@@ -63,10 +63,20 @@ fn val_plant_and_autopilot_must_agree_on_thrusters() {
     assert!(matches!(err, SetupError::ThrustersMismatch { .. }), "{err}");
 
     // An allocator designed for a tail thruster 1 cm further aft.
-    let mut specs = *ThrusterLayout::hm_auv().thrusters();
-    specs[2].position_m[0] -= 0.01;
-    let other = ThrusterLayout::new(specs, "<moved tail>").unwrap();
-    let err = s.with_allocator(Box::new(Exact::new(other))).unwrap_err();
+    let text = std::fs::read_to_string(hmauv_testkit::paths::vehicle("hm_auv.toml"))
+        .unwrap()
+        .replace(
+            "position_m = [-0.45, 0.0, 0.0]",
+            "position_m = [-0.46, 0.0, 0.0]",
+        );
+    let other = Layout::from_toml_str(&text, "<moved tail>").unwrap();
+    assert_eq!(
+        other.thrusters()[2].position_m()[0].to_bits(),
+        (-0.46f64).to_bits()
+    );
+    let err = s
+        .with_allocator(Box::new(Exact::new(other).unwrap()))
+        .unwrap_err();
     assert_eq!(err, SetupError::GeometryMismatch);
 }
 

@@ -34,7 +34,7 @@ fn same_run<const N: usize, R: StateRep<N>>(
             )
             .expect("controller");
         let ra = a.step().expect("step");
-        let rb = b.step_with_general(&demand).expect("step_with");
+        let rb = b.step_with(&demand).expect("step_with");
         assert_eq!(ra, rb, "t = {t}");
         assert_eq!(a.actuator_state(), b.actuator_state(), "t = {t}");
     }

@@ -27,21 +27,20 @@
 //! * Terminated: the run stopped (divergence bounds of the scenario, a
 //!   singularity, the thruster stage refused). Truncated: the scenario's
 //!   duration is reached.
-//! * Reset(seed): stream 0 of `seed` (`hmauv_scenarios::random::Stream`,
+//! * Reset(seed): stream 0 of `seed` (`hmauv_random::Stream`,
 //!   ChaCha8) draws first a plant seed (with
 //!   `uncertainty`: the plant perturbed by `hmauv_scenarios::sweep::draw`,
 //!   as a sweep's run), then the initial state η(0) = η_d(0) + U(±init_pose),
 //!   ν(0) = ν₀ + U(±init_nu) (ν₀ per the scenario's `initial`).
 
-use hmauv_alloc::{
-    GeneralCommand, GeneralDemand, MAX_COMPONENTS, MAX_THRUSTERS, Mount, PerThruster,
-};
+use hmauv_alloc::{Command, Demand, Mount};
 use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
-use hmauv_scenarios::autopilot::make_general_allocator;
+use hmauv_model::{MAX_COMPONENTS, MAX_THRUSTERS, PerThruster};
+use hmauv_random::Stream;
+use hmauv_scenarios::autopilot::make_allocator;
 use hmauv_scenarios::closed_loop::StateRep;
 use hmauv_scenarios::config::AttitudeMode;
 use hmauv_scenarios::metrics::MetricsAccumulator;
-use hmauv_scenarios::random::Stream;
 use hmauv_scenarios::sweep::{Uncertainty, draw};
 use hmauv_scenarios::trajectory::Trajectory;
 use hmauv_scenarios::{ClosedLoop, EulerLoop, QuatLoop, Setup};
@@ -139,16 +138,16 @@ struct ThrusterAction {
 
 impl Config {
     /// The demand an action stands for (clipped to [−1, 1]).
-    fn demand(&self, action: &[f64]) -> GeneralDemand {
+    fn demand(&self, action: &[f64]) -> Demand {
         let a = |i: usize| action[i].clamp(-1.0, 1.0);
         if self.wrench {
-            return GeneralDemand::Wrench(BodyWrench(Vector6::from_fn(|i, _| {
+            return Demand::Wrench(BodyWrench(Vector6::from_fn(|i, _| {
                 a(i) * self.wrench_scale[i]
             })));
         }
         let m = self.thrusters.len();
         let t = &self.thrusters;
-        GeneralDemand::Commands(GeneralCommand {
+        Demand::Commands(Command {
             thrust_n: PerThruster::from_fn(m, |i| {
                 let (fwd, rev) = t[i].reach;
                 let x = a(i);
@@ -209,7 +208,7 @@ fn step_loop<const N: usize, R: StateRep<N>>(
     obs: &mut [f64],
     error: &mut Option<String>,
 ) -> Outcome {
-    let result = cl.step_with_general(&cfg.demand(action));
+    let result = cl.step_with(&cfg.demand(action));
     observe(cl, setup, obs);
     match result {
         Ok(_) => {
@@ -318,7 +317,7 @@ impl Cell {
 
 /// How an action maps onto each thruster of a layout: thrust entries
 /// first, in thruster order, then one tilt entry per tilting thruster.
-fn thruster_actions(defs: &[hmauv_alloc::ThrusterDef]) -> Vec<ThrusterAction> {
+fn thruster_actions(defs: &[hmauv_alloc::Thruster]) -> Vec<ThrusterAction> {
     let mut next_tilt = defs.len();
     defs.iter()
         .map(|d| {
@@ -365,14 +364,14 @@ impl Core {
     ) -> PyResult<Self> {
         let mut nominal = Setup::from_scenario(&scenario.inner).map_err(errors::input)?;
         if let (Some(kind), Some(layout)) = (allocator, nominal.plant().layout()) {
-            let a = make_general_allocator(
+            let a = make_allocator(
                 crate::alloc::choice(kind)?,
                 layout,
                 nominal.simulation().control_period_s,
             )
             .map_err(errors::allocation)?
             .ok_or_else(|| errors::value("no allocator"))?;
-            nominal = nominal.with_general_allocator(a).map_err(errors::setup)?;
+            nominal = nominal.with_allocator(a).map_err(errors::setup)?;
         }
         let nominal = Arc::new(nominal);
         let wrench = match action {

@@ -6,7 +6,7 @@
 use hmauv_model::Dof;
 use std::path::Path;
 
-use hmauv_alloc::{ResidualStats, ThrusterLayout};
+use hmauv_alloc::{Layout, ResidualStats};
 use hmauv_model::VehicleParams;
 use hmauv_scenarios::RunResult;
 
@@ -38,7 +38,7 @@ pub struct ReportData {
     /// The vehicle's parameters.
     pub params: VehicleParams,
     /// The vehicle's thruster layout.
-    pub layout: ThrusterLayout,
+    pub layout: Layout,
     /// The vehicle file as written (reproduced in the appendix).
     pub vehicle_text: String,
     /// The robustness study, read from its committed results after the
@@ -94,7 +94,7 @@ impl ReportData {
         self.layout
             .thrusters()
             .iter()
-            .map(|t| t.thrust_max_n.max(-t.thrust_min_n))
+            .map(|t| t.thrust_max_n().max(-t.thrust_min_n()))
             .fold(0.0, f64::max)
     }
 }
@@ -113,7 +113,7 @@ pub fn collect(
             source,
         })?;
     let params = VehicleParams::load(&vpath)?;
-    let layout = ThrusterLayout::from_vehicle(&params, VEHICLE)?;
+    let layout = Layout::from_vehicle(&params, VEHICLE)?;
 
     // The nominal runs and checks and the robustness sweeps run side by side
     // (the checks are serial; the sweeps fill the other core meanwhile).

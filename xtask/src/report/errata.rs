@@ -32,7 +32,11 @@ pub fn section(d: &ReportData) -> Section {
     let run = |id: &str| short(d.res(id), || d.failure(id));
     let base = run("baseline");
     let ap = d.alloc_stat("as_published");
-    let symbols = hmauv_alloc::PaperSymbols::from_layout(&d.layout);
+    let symbols = hmauv_alloc::PaperSymbols::from_geometry(
+        &d.layout
+            .paper_geometry()
+            .expect("the report's vehicle is in the paper's arrangement"),
+    );
     let wrench_box = checks::alloc_box(&d.layout);
     let ex = d.alloc_stat("exact");
     let pc = d.alloc_stat("paper_corrected");
@@ -93,7 +97,7 @@ pub fn section(d: &ReportData) -> Section {
             "Eq. 17 (text)".into(),
             "\"only the right and left thrusters contribute to the rolling and yawing motion\"".into(),
             "the tail's sway force f₃ᵧ at x₃ also yaws the vehicle (the very coupling Eq. 18 is meant to cancel)".into(),
-            format!("B's yaw row, tail column: ∂N/∂f₃ᵧ = {} m", sig(d.layout.matrix().b()[(5, 4)], 3)),
+            format!("B's yaw row, tail column: ∂N/∂f₃ᵧ = {} m", sig(d.layout.b()[(5, 4)], 3)),
             "allocation".into(),
         ],
         [

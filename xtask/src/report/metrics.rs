@@ -109,7 +109,7 @@ mod tests {
             nu: BodyVelocity::zeros(),
             tau_cmd: BodyWrench::zeros(),
             tau_applied: BodyWrench::zeros(),
-            actuators: hmauv_alloc::GeneralActuatorState::zeros(3).expect("three fit"),
+            actuators: hmauv_alloc::ActuatorState::zeros(3).expect("three fit"),
         }
     }
 

@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use hmauv_alloc::THRUSTER_NAMES;
+use hmauv_alloc::Mount;
 
 use super::data::ReportData;
 use crate::format::sig;
@@ -72,18 +72,36 @@ pub fn table(d: &ReportData) -> String {
     );
     for (k, t) in d.layout.thrusters().iter().enumerate() {
         row(
-            &format!("thruster {} ({})", k + 1, THRUSTER_NAMES[k]),
+            &format!("thruster {} ({})", k + 1, t.name()),
             format!(
-                "r = {:?} m, tilt about {:?}, thrust [{}, {}] N, servo {} rad/s, T = {} s",
-                t.position_m,
-                t.tilt_axis,
-                sig(t.thrust_min_n, 3),
-                sig(t.thrust_max_n, 3),
-                sig(t.tilt_rate_max_rad_s, 4),
-                sig(t.thrust_time_constant_s, 3)
+                "r = {:?} m, tilt about {}, thrust [{}, {}] N, servo {} rad/s, T = {} s",
+                t.position_m(),
+                tilt_axis_name(t.mount()),
+                sig(t.thrust_min_n(), 3),
+                sig(t.thrust_max_n(), 3),
+                sig(t.tilt_rate_max_rad_s().unwrap_or(f64::NAN), 4),
+                sig(t.thrust_time_constant_s(), 3)
             ),
             "stated assumption (the paper gives no thruster geometry or limits)",
         );
     }
     md
+}
+
+/// The body axis a tilting thruster's plane is normal to (`X`, `Y`, `Z`),
+/// its tilt axis as the paper names it; `fixed` for a fixed thruster, the
+/// axis vector itself for any other plane.
+fn tilt_axis_name(m: &Mount) -> String {
+    match m {
+        Mount::Fixed { .. } => "fixed".to_owned(),
+        Mount::Tilting { e_a, e_b, .. } => {
+            let k = e_a.xyz.cross(&e_b.xyz);
+            // A body axis: one component ±1 (exactly, for unit basis
+            // vectors along body axes), the others 0.
+            match (0..3).find(|&i| (k[i].abs() - 1.0).abs() < 1e-12) {
+                Some(i) => ["X", "Y", "Z"][i].to_owned(),
+                None => format!("{:?}", [k[0], k[1], k[2]]),
+            }
+        }
+    }
 }

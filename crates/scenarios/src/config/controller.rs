@@ -202,7 +202,7 @@ pub enum AntiWindupChoice {
     Clamp,
     /// Conditional integration against the generalized force the thrusters
     /// can deliver per DOF (`hmauv_control::AntiWindup::Conditional`, the
-    /// limits from B and the thrust limits: `autopilot::axis_authority`).
+    /// limits from B and the thrust limits: `authority::axis_authority`).
     Authority,
 }
 

@@ -1,0 +1,461 @@
+//! `constrained`: never exceeds a thrust, tilt-rate or tilt-range limit;
+//! equals [`Exact`] (unit weights) whenever that is within every limit;
+//! otherwise the attainable wrench closest to τ. Any layout.
+//!
+//! ## What is attainable in one control period
+//!
+//! A fixed thruster attains u_j iff f_min ≤ u_j ≤ f_max. A tilting thruster
+//! at tilt α₀ can reach, within the period dt, the tilts
+//! I = [α₀ − Δ, α₀ + Δ] with Δ = `tilt_rate_max_rad_s`·dt (intersected with
+//! `tilt_range_rad` if the servo is not continuous; the whole circle if the
+//! servo is continuous and Δ ≥ π). With signed thrust f ∈ [f_min, f_max] its
+//! force vector v = (f_a, f_b) lies in the union of two opposite circular
+//! sectors: directions I with ‖v‖ ≤ f_max (f > 0), and directions I + π with
+//! ‖v‖ ≤ −f_min (f < 0; (−f, α + π) ≡ (f, α)). The union is not convex.
+//!
+//! ## Algorithm
+//!
+//! 1. u* = B⁺τ ([`Exact::least_squares`]; B⁻¹τ when B is square). If every
+//!    thruster attains its part of u* (for a tilting one in the true,
+//!    non-convex set), u* is returned ([`AllocStatus::ExactWithinLimits`]);
+//!    where both signs attain it (Δ ≥ π/2), the one that moves the servo
+//!    less. No QP is solved.
+//! 2. Otherwise fix one sign per tilting thruster: the sector closest to
+//!    its part of u* (Euclidean distance, closed form), ties broken by less
+//!    servo motion. This greedy choice is a heuristic (the sign
+//!    combinations are not all tried).
+//! 3. Convexify each chosen sector C_i: a sector of opening ≤ π is convex —
+//!    the disk ‖v‖ ≤ R (a second-order cone) intersected with two
+//!    half-planes through the origin (linear). An opening > π (possible
+//!    only when π/2 < Δ < π) is shrunk to π, centred as close to the
+//!    wanted direction as fits: an **inner** approximation, so every point
+//!    of it is attainable (sound), exact whenever Δ ≤ π/2 (the default
+//!    HM-AUV at dt ≤ 0.25 s).
+//! 4. Solve the second-order-cone program with **Clarabel** (interior
+//!    point, pure Rust)
+//!
+//!    ```text
+//!    minimise   ‖W^{1/2}(B u − τ)‖₂² + ε‖u‖₂²      W = diag(weights), default I
+//!    subject to f_min,j ≤ u_j ≤ f_max,j             (fixed thrusters)
+//!               (u_a, u_b) ∈ C_i                    (tilting thrusters)
+//!    ```
+//!
+//!    The default W = I weighs 1 N of force like 1 N·m of moment. When B
+//!    is square and invertible BᵀWB is positive definite, the minimiser is
+//!    unique and ε = 0. Otherwise (more components than rank B: a
+//!    redundant or under-actuated layout) ε = [`REGULARISATION`]·max_j
+//!    (BᵀWB)_jj makes it unique and picks the least thrust among the
+//!    wrenches equally close; it moves the optimum's residual by a
+//!    relative amount of order ε/σ_min².
+//! 5. Convert to (f, α) with the chosen sign, clamp α into I and f into its
+//!    limits (removing the solver's ~1e-8 tolerance, so no limit is ever
+//!    exceeded), and recompute the produced wrench as B u of those
+//!    commands. [`crate::BindingLimits`] reports thrust at its limit, tilt
+//!    moved the full Δ, tilt at a range end.
+//!
+//! If Clarabel stalls with its default step, the QP is solved again with a
+//! step of 0.9 of the way to the cone boundary. If that fails too, u* is
+//! projected onto each thruster's piece ([`AllocStatus::SolverFallback`]),
+//! which also respects every limit. A failed thruster (both thrust limits
+//! 0) can only push 0 and the rest share its work as far as their rank and
+//! limits allow.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT,
+    SolverStatus, SupportedConeT,
+};
+use hmauv_model::{BodyWrench, PerComponent, PerThruster};
+use nalgebra::{DMatrix, Matrix6, Vector6};
+
+use super::sector::{BIND_TOL, Sector, TiltReach, choose_sector, command_one, exact_one};
+use super::{
+    AllocError, AllocStatus, Allocation, Allocator, BindingLimits, Exact, check_inputs,
+    require_full_rank, wrench_of,
+};
+use crate::layout::{Layout, TiltLimits};
+
+/// ε relative to the largest diagonal entry of BᵀWB (module docs): small
+/// enough to leave the residual at the solver's tolerance (1e-10), large
+/// enough to make the QP strictly convex in f64.
+pub const REGULARISATION: f64 = 1e-9;
+
+/// Bᵀ W: 6×6 with the fixed-size kernels when B is square and
+/// invertible, m×6 otherwise.
+#[derive(Debug, Clone)]
+enum Normal {
+    Square(Box<Matrix6<f64>>),
+    General(DMatrix<f64>),
+}
+
+/// One thruster's constraint in the QP.
+#[derive(Debug, Clone, Copy)]
+enum Piece {
+    /// A fixed thruster: u ∈ [min, max].
+    Interval { min: f64, max: f64 },
+    /// A tilting thruster: its sector, from its reach.
+    Sector(Sector, TiltReach),
+}
+
+/// The constrained allocator for any layout (module docs).
+#[derive(Debug, Clone)]
+pub struct Constrained {
+    layout: Layout,
+    exact: Exact,
+    /// Per thruster: the tilt geometry of a tilting one.
+    tilt_specs: Vec<Option<TiltLimits>>,
+    dt_s: f64,
+    weights: [f64; 6],
+    /// Bᵀ W.
+    bt_w: Normal,
+    /// B when m = 6, for the fixed-size product τ = B u.
+    b6: Option<Matrix6<f64>>,
+    /// P = BᵀWB + εI, upper triangle, CSC.
+    p: CscMatrix<f64>,
+    qp_solves: u64,
+    last_iterations: u32,
+}
+
+impl Constrained {
+    /// For control period `dt_s` (> 0, finite), W = I; refuses an
+    /// under-actuated layout ([`AllocError::Underactuated`] names the
+    /// directions).
+    pub fn new(layout: Layout, dt_s: f64) -> Result<Self, AllocError> {
+        Self::with_weights(layout, dt_s, [1.0; 6])
+    }
+
+    /// With residual weights W = diag(`weights`) (X Y Z K M N; each > 0,
+    /// finite); refuses an under-actuated layout.
+    pub fn with_weights(layout: Layout, dt_s: f64, weights: [f64; 6]) -> Result<Self, AllocError> {
+        require_full_rank(&layout, "constrained")?;
+        Self::least_squares(layout, dt_s, weights)
+    }
+
+    /// Any rank: the attainable wrench closest to τ (the error then
+    /// includes the directions B cannot produce).
+    pub fn least_squares(layout: Layout, dt_s: f64, weights: [f64; 6]) -> Result<Self, AllocError> {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(AllocError::BadParameter {
+                allocator: "constrained",
+                name: "dt_s",
+                value: dt_s,
+            });
+        }
+        if let Some(&value) = weights.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+            return Err(AllocError::BadParameter {
+                allocator: "constrained",
+                name: "weights",
+                value,
+            });
+        }
+        let exact = Exact::least_squares(layout.clone(), &vec![1.0; layout.len()], [1.0; 6])?;
+        let m = layout.components();
+        let b6 = layout.b6();
+        let square = b6.filter(|_| layout.actuation().is_full());
+        // P = BᵀWB: the fixed-size kernels when B is square and invertible.
+        let (bt_w, p_dense) = match square {
+            Some(b) => {
+                let w = Matrix6::from_diagonal(&Vector6::from_column_slice(&weights));
+                let bt_w = b.transpose() * w;
+                let p = bt_w * b;
+                (
+                    Normal::Square(Box::new(bt_w)),
+                    DMatrix::from_fn(6, 6, |i, j| p[(i, j)]),
+                )
+            }
+            None => {
+                let b = layout.b();
+                let bt_w = DMatrix::from_fn(m, 6, |j, k| b[(k, j)] * weights[k]);
+                let p = &bt_w * b;
+                (Normal::General(bt_w), p)
+            }
+        };
+        // εI only where BᵀWB is singular (more components than rank B).
+        let eps = if m > layout.actuation().rank() {
+            REGULARISATION * (0..m).map(|j| p_dense[(j, j)]).fold(0.0, f64::max)
+        } else {
+            0.0
+        };
+        let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+        for j in 0..m {
+            for i in 0..=j {
+                let mut v = 0.5 * (p_dense[(i, j)] + p_dense[(j, i)]);
+                if i == j {
+                    v += eps;
+                }
+                if v != 0.0 {
+                    rowval.push(i);
+                    nzval.push(v);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        Ok(Self {
+            tilt_specs: layout.thrusters().iter().map(|t| t.tilt_limits()).collect(),
+            exact,
+            layout,
+            dt_s,
+            weights,
+            bt_w,
+            b6,
+            p: CscMatrix::new(m, m, colptr, rowval, nzval),
+            qp_solves: 0,
+            last_iterations: 0,
+        })
+    }
+
+    /// The control period dt, s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// The residual weights W.
+    pub fn weights(&self) -> &[f64; 6] {
+        &self.weights
+    }
+
+    /// How many QPs have been solved so far.
+    pub fn qp_solves(&self) -> u64 {
+        self.qp_solves
+    }
+
+    /// Clarabel iterations of the last QP.
+    pub fn last_iterations(&self) -> u32 {
+        self.last_iterations
+    }
+
+    /// Step 1: (thrust, tilt) per thruster if u* is within every limit.
+    fn exact_if_attainable(
+        &self,
+        u: &[f64],
+        reach: &[Option<TiltReach>],
+    ) -> Option<(PerThruster<f64>, PerThruster<f64>)> {
+        let n = self.layout.len();
+        let mut thrust = PerThruster::filled(n)?;
+        let mut tilt = PerThruster::filled(n)?;
+        for (i, t) in self.layout.thrusters().iter().enumerate() {
+            let o = self.layout.offset(i);
+            match (&self.tilt_specs[i], &reach[i]) {
+                (Some(spec), Some(r)) => {
+                    (thrust[i], tilt[i]) = exact_one(spec, r, u[o], u[o + 1])?;
+                }
+                _ => {
+                    let f = u[o];
+                    if !(f >= t.thrust_min_n() && f <= t.thrust_max_n()) {
+                        return None;
+                    }
+                    thrust[i] = f;
+                }
+            }
+        }
+        Some((thrust, tilt))
+    }
+
+    /// Step 2: each thruster's convex piece.
+    fn pieces(&self, u: &[f64], reach: &[Option<TiltReach>]) -> Vec<Piece> {
+        self.layout
+            .thrusters()
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                let o = self.layout.offset(i);
+                match (&self.tilt_specs[i], &reach[i]) {
+                    (Some(spec), Some(r)) => {
+                        Piece::Sector(choose_sector(spec, r, u[o], u[o + 1]), *r)
+                    }
+                    _ => Piece::Interval {
+                        min: t.thrust_min_n(),
+                        max: t.thrust_max_n(),
+                    },
+                }
+            })
+            .collect()
+    }
+
+    /// The SOCP with Clarabel; `None` if the solver fails.
+    fn solve_qp(&mut self, tau: &BodyWrench, pieces: &[Piece]) -> Option<Vec<f64>> {
+        let m = self.layout.components();
+        let q: Vec<f64> = match &self.bt_w {
+            Normal::Square(bt_w) => (-(**bt_w * tau.0)).iter().copied().collect(),
+            Normal::General(bt_w) => (-(bt_w * tau.0)).iter().copied().collect(),
+        };
+        let (mut ti, mut tj, mut tv, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut row = 0;
+        // Linear rows first (one nonnegative cone): s = b − A u ≥ 0.
+        for (i, piece) in pieces.iter().enumerate() {
+            let o = self.layout.offset(i);
+            match piece {
+                Piece::Interval { min, max } => {
+                    ti.extend([row, row + 1]);
+                    tj.extend([o, o]);
+                    tv.extend([1.0, -1.0]);
+                    b.extend([*max, -*min]);
+                    row += 2;
+                }
+                Piece::Sector(s, _) if !s.full => {
+                    // cross(d_lo, v) ≥ 0 and cross(v, d_hi) ≥ 0.
+                    let (slo, clo) = (s.mid - s.half).sin_cos();
+                    let (shi, chi) = (s.mid + s.half).sin_cos();
+                    for (ca, cb) in [(slo, -clo), (-shi, chi)] {
+                        ti.extend([row, row]);
+                        tj.extend([o, o + 1]);
+                        tv.extend([ca, cb]);
+                        b.push(0.0);
+                        row += 1;
+                    }
+                }
+                Piece::Sector(..) => {}
+            }
+        }
+        let n_lin = row;
+        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+        if n_lin > 0 {
+            cones.push(NonnegativeConeT(n_lin));
+        }
+        for (i, piece) in pieces.iter().enumerate() {
+            if let Piece::Sector(s, _) = piece {
+                let o = self.layout.offset(i);
+                b.extend([s.radius, 0.0, 0.0]);
+                ti.extend([row + 1, row + 2]);
+                tj.extend([o, o + 1]);
+                tv.extend([-1.0, -1.0]);
+                row += 3;
+                cones.push(SecondOrderConeT(3));
+            }
+        }
+        let a = CscMatrix::new_from_triplets(row, m, ti, tj, tv);
+        // Clarabel's default step (0.99 of the way to the cone boundary)
+        // stalls on rare instances (about 1 in 20,000 random wrenches on the
+        // HM-AUV: the duality gap stops closing and the iteration limit is
+        // hit); a more cautious step of 0.9 solves those. It is tried only
+        // then, so the common path is Clarabel's default.
+        for max_step_fraction in [None, Some(0.9)] {
+            let mut builder = DefaultSettingsBuilder::default();
+            builder
+                .verbose(false)
+                .tol_gap_abs(1e-10)
+                .tol_gap_rel(1e-10)
+                .tol_feas(1e-10);
+            if let Some(f) = max_step_fraction {
+                builder.max_step_fraction(f);
+            }
+            let settings = builder.build().ok()?;
+            let mut solver = DefaultSolver::new(&self.p, &q, &a, &b, &cones, settings).ok()?;
+            solver.solve();
+            self.qp_solves += 1;
+            self.last_iterations = solver.solution.iterations;
+            if let SolverStatus::Solved | SolverStatus::AlmostSolved = solver.solution.status {
+                let x = &solver.solution.x;
+                return x.iter().all(|v| v.is_finite()).then(|| x.clone());
+            }
+        }
+        None
+    }
+
+    /// Step 3: clamped commands, their components and binding limits.
+    fn to_commands(
+        &self,
+        u: &[f64],
+        pieces: &[Piece],
+    ) -> (
+        PerThruster<f64>,
+        PerThruster<f64>,
+        PerThruster<BindingLimits>,
+        PerComponent,
+    ) {
+        let n = self.layout.len();
+        let mut thrust = PerThruster::filled(n).expect("layout size");
+        let mut tilt = PerThruster::filled(n).expect("layout size");
+        let mut binding: PerThruster<BindingLimits> = PerThruster::filled(n).expect("layout size");
+        let mut comps = PerComponent::filled(self.layout.components()).expect("layout size");
+        for (i, piece) in pieces.iter().enumerate() {
+            let o = self.layout.offset(i);
+            match piece {
+                Piece::Interval { min, max } => {
+                    let f = u[o].clamp(*min, *max);
+                    thrust[i] = f;
+                    comps[o] = f;
+                    // At its limit (a failed thruster's zero limit always is).
+                    let reach = if u[o] >= 0.0 { *max } else { -*min };
+                    binding[i].thrust = f.abs() >= reach * (1.0 - BIND_TOL);
+                }
+                Piece::Sector(s, r) => {
+                    let spec = self.tilt_specs[i].as_ref().expect("a tilting thruster");
+                    let (f, a, bind) = command_one(spec, s, r, u[o], u[o + 1], self.dt_s);
+                    thrust[i] = f;
+                    tilt[i] = a;
+                    binding[i] = bind;
+                    let (sa, ca) = a.sin_cos();
+                    comps[o] = f * ca;
+                    comps[o + 1] = f * sa;
+                }
+            }
+        }
+        (thrust, tilt, binding, comps)
+    }
+
+    /// Where the QP fails: each thruster's part projected onto its piece.
+    fn project(&self, u: &[f64], pieces: &[Piece]) -> Vec<f64> {
+        let mut v = u.to_vec();
+        for (i, piece) in pieces.iter().enumerate() {
+            let o = self.layout.offset(i);
+            match piece {
+                Piece::Interval { min, max } => v[o] = u[o].clamp(*min, *max),
+                Piece::Sector(s, _) => {
+                    let p = s.project([u[o], u[o + 1]]);
+                    v[o] = p[0];
+                    v[o + 1] = p[1];
+                }
+            }
+        }
+        v
+    }
+}
+
+impl Allocator for Constrained {
+    fn name(&self) -> &'static str {
+        "constrained"
+    }
+    fn layout(&self) -> &Layout {
+        &self.layout
+    }
+    fn allocate(
+        &mut self,
+        tau: &BodyWrench,
+        current_tilt_rad: &[f64],
+    ) -> Result<Allocation, AllocError> {
+        check_inputs(tau, current_tilt_rad, self.layout.len())?;
+        let u_exact = self.exact.components(tau);
+        // Per thruster, on the stack: the fast path allocates nothing.
+        let reach: PerThruster<Option<TiltReach>> = PerThruster::from_fn(self.layout.len(), |i| {
+            self.tilt_specs[i]
+                .as_ref()
+                .map(|s| TiltReach::new(s, current_tilt_rad[i], self.dt_s))
+        })
+        .expect("layout size");
+        if let Some((thrust_n, tilt_rad)) = self.exact_if_attainable(&u_exact, &reach) {
+            return Ok(Allocation {
+                thrust_n,
+                tilt_rad,
+                components: u_exact,
+                produced: wrench_of(&self.layout, self.b6.as_ref(), &u_exact),
+                binding: PerThruster::filled(self.layout.len()).expect("layout size"),
+                status: AllocStatus::ExactWithinLimits,
+            });
+        }
+        let pieces = self.pieces(&u_exact, &reach);
+        let (u, status) = match self.solve_qp(tau, &pieces) {
+            Some(u) => (u, AllocStatus::Optimized),
+            None => (self.project(&u_exact, &pieces), AllocStatus::SolverFallback),
+        };
+        let (thrust_n, tilt_rad, binding, components) = self.to_commands(&u, &pieces);
+        Ok(Allocation {
+            thrust_n,
+            tilt_rad,
+            components,
+            produced: wrench_of(&self.layout, self.b6.as_ref(), &components),
+            binding,
+            status,
+        })
+    }
+}

@@ -1,0 +1,272 @@
+//! The geometry of the constrained allocator, thruster by thruster: the
+//! tilts a servo reaches in one control period, the convex sector of force
+//! vectors the allocator optimises over, and the commands that realise a
+//! point of it within every limit ([`super::constrained`] has the
+//! derivation).
+
+use core::f64::consts::{FRAC_PI_2, PI};
+
+use hmauv_model::frames::wrap_angle;
+
+use super::BindingLimits;
+use crate::layout::TiltLimits;
+
+/// Relative tolerance used when *reporting* a limit as binding.
+pub(crate) const BIND_TOL: f64 = 1e-6;
+
+/// Tilt angles reachable in one period, as an absolute interval
+/// (or the whole circle).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TiltReach {
+    /// Current tilt (wrapped, or clamped into the range).
+    pub(crate) from_rad: f64,
+    /// Lower end of the reachable tilts, rad.
+    pub(crate) lo_rad: f64,
+    /// Upper end, rad.
+    pub(crate) hi_rad: f64,
+    /// Every tilt reachable (continuous servo and Δ ≥ π).
+    pub(crate) full: bool,
+}
+
+impl TiltReach {
+    /// I for `spec` from tilt `from_rad` over `dt_s` (module docs).
+    pub(crate) fn new(spec: &TiltLimits, from_rad: f64, dt_s: f64) -> Self {
+        let delta = spec.tilt_rate_max_rad_s * dt_s;
+        match spec.tilt_range_rad {
+            None => {
+                let a0 = wrap_angle(from_rad);
+                Self {
+                    from_rad: a0,
+                    lo_rad: a0 - delta.min(PI),
+                    hi_rad: a0 + delta.min(PI),
+                    full: delta >= PI,
+                }
+            }
+            Some([lo, hi]) => {
+                let a0 = from_rad.clamp(lo, hi);
+                Self {
+                    from_rad: a0,
+                    lo_rad: (a0 - delta).max(lo),
+                    hi_rad: (a0 + delta).min(hi),
+                    full: false,
+                }
+            }
+        }
+    }
+
+    #[inline]
+    pub(crate) fn mid(&self) -> f64 {
+        0.5 * (self.lo_rad + self.hi_rad)
+    }
+    #[inline]
+    pub(crate) fn half(&self) -> f64 {
+        0.5 * (self.hi_rad - self.lo_rad)
+    }
+
+    /// The tilt in I whose force direction (forward: α, reverse: α + π) is
+    /// `dir_rad`, or `None` if outside.
+    #[inline]
+    pub(crate) fn tilt_for(&self, dir_rad: f64, forward: bool) -> Option<f64> {
+        let target = if forward { dir_rad } else { dir_rad + PI };
+        if self.full {
+            return Some(wrap_angle(target));
+        }
+        let d = wrap_angle(target - self.mid());
+        (d.abs() <= self.half()).then(|| self.mid() + d)
+    }
+}
+
+/// A convex piece of the attainable set: ‖v‖ ≤ radius and direction
+/// within `half` of `mid` (or any direction if `full`), `half` ≤ π/2.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Sector {
+    pub(crate) forward: bool,
+    pub(crate) radius: f64,
+    pub(crate) full: bool,
+    pub(crate) mid: f64,
+    pub(crate) half: f64,
+}
+
+impl Sector {
+    /// The convexified sector for sign `forward`, centred toward `dir`.
+    pub(crate) fn new(spec: &TiltLimits, reach: &TiltReach, forward: bool, dir: f64) -> Self {
+        let radius = spec.reach_n(forward);
+        let shift = if forward { 0.0 } else { PI };
+        if reach.full {
+            return Self {
+                forward,
+                radius,
+                full: true,
+                mid: 0.0,
+                half: PI,
+            };
+        }
+        let (mut mid, mut half) = (reach.mid() + shift, reach.half());
+        if half > FRAC_PI_2 {
+            let slack = half - FRAC_PI_2;
+            mid += wrap_angle(dir - mid).clamp(-slack, slack);
+            half = FRAC_PI_2;
+        }
+        Self {
+            forward,
+            radius,
+            full: false,
+            mid,
+            half,
+        }
+    }
+
+    /// Euclidean projection of v onto the sector (closed form).
+    pub(crate) fn project(&self, v: [f64; 2]) -> [f64; 2] {
+        let n = v[0].hypot(v[1]);
+        let inside_angle =
+            self.full || { n == 0.0 || wrap_angle(v[1].atan2(v[0]) - self.mid).abs() <= self.half };
+        if inside_angle {
+            let s = if n > self.radius {
+                self.radius / n
+            } else {
+                1.0
+            };
+            return [v[0] * s, v[1] * s];
+        }
+        // Outside the wedge: nearest point is on one of the two edge segments.
+        let mut best = [0.0, 0.0];
+        let mut best_d = f64::INFINITY;
+        for edge in [self.mid - self.half, self.mid + self.half] {
+            let (s, c) = edge.sin_cos();
+            let t = (v[0] * c + v[1] * s).clamp(0.0, self.radius);
+            let p = [t * c, t * s];
+            let d = (v[0] - p[0]).hypot(v[1] - p[1]);
+            if d < best_d {
+                best_d = d;
+                best = p;
+            }
+        }
+        best
+    }
+
+    fn distance(&self, v: [f64; 2]) -> f64 {
+        let p = self.project(v);
+        (v[0] - p[0]).hypot(v[1] - p[1])
+    }
+}
+
+/// Step 1 for one thruster: (thrust, tilt) that realise (f_a, f_b) exactly
+/// within the limits, the sign that moves the servo less where both do;
+/// `None` if neither does. Zero force: zero thrust at the present tilt.
+pub(crate) fn exact_one(
+    spec: &TiltLimits,
+    reach: &TiltReach,
+    fa: f64,
+    fb: f64,
+) -> Option<(f64, f64)> {
+    let n = fa.hypot(fb);
+    if n == 0.0 {
+        return Some((0.0, reach.from_rad));
+    }
+    let dir = fb.atan2(fa);
+    let mut best: Option<(f64, f64, f64)> = None; // (motion, thrust, tilt)
+    for forward in [true, false] {
+        if n > spec.reach_n(forward) {
+            continue;
+        }
+        if let Some(a) = reach.tilt_for(dir, forward) {
+            let motion = servo_motion(spec, reach.from_rad, a);
+            if best.is_none_or(|b| motion < b.0) {
+                best = Some((motion, if forward { n } else { -n }, a));
+            }
+        }
+    }
+    let (_, f, a) = best?;
+    let tilt = if spec.is_continuous() {
+        wrap_angle(a)
+    } else {
+        a
+    };
+    Some((f, tilt))
+}
+
+/// Steps 2–3 for one thruster: the sign whose (convexified) sector lies
+/// closest to (f_a, f_b), ties broken by less servo motion.
+pub(crate) fn choose_sector(spec: &TiltLimits, reach: &TiltReach, fa: f64, fb: f64) -> Sector {
+    let v = [fa, fb];
+    let dir = if fa == 0.0 && fb == 0.0 {
+        reach.from_rad
+    } else {
+        fb.atan2(fa)
+    };
+    let fwd = Sector::new(spec, reach, true, dir);
+    let rev = Sector::new(spec, reach, false, dir);
+    if rev.radius <= 0.0 {
+        return fwd;
+    }
+    let (df, dr) = (fwd.distance(v), rev.distance(v));
+    let tie = (df - dr).abs() <= 1e-12 * (1.0 + fa.hypot(fb));
+    if tie {
+        let from = reach.from_rad;
+        let mf = wrap_angle(dir - from).abs();
+        let mr = wrap_angle(dir + PI - from).abs();
+        if mr < mf { rev } else { fwd }
+    } else if dr < df {
+        rev
+    } else {
+        fwd
+    }
+}
+
+/// Step 5 for one thruster: (f, α) from a point (f_a, f_b) of its sector,
+/// clamped into the limits, and which limits bind.
+pub(crate) fn command_one(
+    spec: &TiltLimits,
+    s: &Sector,
+    r: &TiltReach,
+    fa: f64,
+    fb: f64,
+    dt_s: f64,
+) -> (f64, f64, BindingLimits) {
+    let n = fa.hypot(fb).min(s.radius);
+    if n <= 1e-12 * s.radius {
+        return (0.0, r.from_rad, BindingLimits::default());
+    }
+    // Force direction clamped into the (convexified) sector, then the
+    // tilt for the chosen sign, clamped into the true interval I.
+    let shift = if s.forward { 0.0 } else { PI };
+    let a = if s.full {
+        wrap_angle(fb.atan2(fa) + shift)
+    } else {
+        let d = wrap_angle(fb.atan2(fa) - s.mid).clamp(-s.half, s.half);
+        let a = s.mid + d - shift;
+        // Express relative to I's midpoint, then clamp into I.
+        let m = r.mid();
+        (m + wrap_angle(a - m)).clamp(r.lo_rad, r.hi_rad)
+    };
+    let a = if spec.is_continuous() {
+        wrap_angle(a)
+    } else {
+        a
+    };
+    let f = if s.forward { n } else { -n };
+    let thrust = f.clamp(spec.thrust_min_n, spec.thrust_max_n);
+    let delta = spec.tilt_rate_max_rad_s * dt_s;
+    let moved = servo_motion(spec, r.from_rad, a);
+    let binding = BindingLimits {
+        thrust: n >= s.radius * (1.0 - BIND_TOL),
+        tilt_rate: !r.full && moved >= delta * (1.0 - BIND_TOL),
+        tilt_range: spec.tilt_range_rad.is_some_and(|[lo, hi]| {
+            let tol = BIND_TOL * (hi - lo);
+            a <= lo + tol || a >= hi - tol
+        }),
+    };
+    (thrust, a, binding)
+}
+
+/// Servo travel from `from` to `to`: shortest way round for a continuous
+/// servo, straight otherwise.
+#[inline]
+pub(crate) fn servo_motion(spec: &TiltLimits, from: f64, to: f64) -> f64 {
+    if spec.is_continuous() {
+        wrap_angle(to - from).abs()
+    } else {
+        (to - from).abs()
+    }
+}
