@@ -43,7 +43,7 @@ pub use allocate::{
     relative_residual,
 };
 pub use layout::{
-    Actuation, FixedSpec, Layout, LayoutError, Mount, PaperGeometry, RANK_TOL, ThrustLimits,
+    Actuation, FixedSpec, Layout, LayoutError, Mount, PaperGeometry, RANK_TOL, Servo, ThrustLimits,
     Thruster, TiltingSpec, migrate_named_tables,
 };
 pub use stage::{

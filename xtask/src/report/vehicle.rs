@@ -79,7 +79,7 @@ pub fn table(d: &ReportData) -> String {
                 tilt_axis_name(t.mount()),
                 sig(t.thrust_min_n(), 3),
                 sig(t.thrust_max_n(), 3),
-                sig(t.tilt_rate_max_rad_s().unwrap_or(f64::NAN), 4),
+                sig(t.servo().map_or(f64::NAN, |s| s.tilt_rate_max_rad_s), 4),
                 sig(t.thrust_time_constant_s(), 3)
             ),
             "stated assumption (the paper gives no thruster geometry or limits)",

@@ -70,8 +70,8 @@ use nalgebra::{DMatrix, Matrix6, Vector6};
 
 use super::sector::{BIND_TOL, Sector, TiltReach, choose_sector, command_one, exact_one};
 use super::{
-    AllocError, AllocStatus, Allocation, Allocator, BindingLimits, Exact, check_inputs,
-    require_full_rank, wrench_of,
+    AllocError, AllocStatus, Allocation, Allocator, BindingLimits, Exact, require_full_rank,
+    wrench_of,
 };
 use crate::layout::{Layout, TiltLimits};
 
@@ -419,12 +419,7 @@ impl Allocator for Constrained {
     fn layout(&self) -> &Layout {
         &self.layout
     }
-    fn allocate(
-        &mut self,
-        tau: &BodyWrench,
-        current_tilt_rad: &[f64],
-    ) -> Result<Allocation, AllocError> {
-        check_inputs(tau, current_tilt_rad, self.layout.len())?;
+    fn allocate_finite(&mut self, tau: &BodyWrench, current_tilt_rad: &[f64]) -> Allocation {
         let u_exact = self.exact.components(tau);
         // Per thruster, on the stack: the fast path allocates nothing.
         let reach: PerThruster<Option<TiltReach>> = PerThruster::from_fn(self.layout.len(), |i| {
@@ -434,14 +429,14 @@ impl Allocator for Constrained {
         })
         .expect("layout size");
         if let Some((thrust_n, tilt_rad)) = self.exact_if_attainable(&u_exact, &reach) {
-            return Ok(Allocation {
+            return Allocation {
                 thrust_n,
                 tilt_rad,
                 components: u_exact,
                 produced: wrench_of(&self.layout, self.b6.as_ref(), &u_exact),
                 binding: PerThruster::filled(self.layout.len()).expect("layout size"),
                 status: AllocStatus::ExactWithinLimits,
-            });
+            };
         }
         let pieces = self.pieces(&u_exact, &reach);
         let (u, status) = match self.solve_qp(tau, &pieces) {
@@ -449,13 +444,13 @@ impl Allocator for Constrained {
             None => (self.project(&u_exact, &pieces), AllocStatus::SolverFallback),
         };
         let (thrust_n, tilt_rad, binding, components) = self.to_commands(&u, &pieces);
-        Ok(Allocation {
+        Allocation {
             thrust_n,
             tilt_rad,
             components,
             produced: wrench_of(&self.layout, self.b6.as_ref(), &components),
             binding,
             status,
-        })
+        }
     }
 }

@@ -38,9 +38,7 @@ use hmauv_model::{PerComponent, PerThruster};
 use nalgebra::Matrix6;
 
 use super::published::{paper_b6, require_paper_layout};
-use super::{
-    AllocError, AllocStatus, Allocation, Allocator, check_inputs, components_of, polar, wrench_of,
-};
+use super::{AllocError, AllocStatus, Allocation, Allocator, components_of, polar, wrench_of};
 use crate::layout::Layout;
 
 /// The corrected superposition (module docs).
@@ -128,23 +126,18 @@ impl Allocator for PaperCorrected {
     fn layout(&self) -> &Layout {
         &self.layout
     }
-    fn allocate(
-        &mut self,
-        tau: &BodyWrench,
-        current_tilt_rad: &[f64],
-    ) -> Result<Allocation, AllocError> {
-        check_inputs(tau, current_tilt_rad, 3)?;
+    fn allocate_finite(&mut self, tau: &BodyWrench, _tilt: &[f64]) -> Allocation {
         let c = self.components(tau);
         let (thrust_n, tilt_rad) = polar(&self.layout, &c);
         // Produced from the polar commands, as the actuators would realise them.
         let components = components_of(&self.layout, &thrust_n, &tilt_rad);
-        Ok(Allocation {
+        Allocation {
             thrust_n,
             tilt_rad,
             components,
             produced: wrench_of(&self.layout, Some(&self.b6), &components),
             binding: PerThruster::filled(3).expect("three thrusters"),
             status: AllocStatus::Unconstrained,
-        })
+        }
     }
 }

@@ -25,10 +25,7 @@
 use hmauv_model::{BodyWrench, PerComponent, PerThruster};
 use nalgebra::{DMatrix, Matrix6};
 
-use super::{
-    AllocError, AllocStatus, Allocation, Allocator, check_inputs, polar, require_full_rank,
-    wrench_of,
-};
+use super::{AllocError, AllocStatus, Allocation, Allocator, polar, require_full_rank, wrench_of};
 use crate::layout::{Layout, RANK_TOL};
 
 /// The weighted minimum-norm allocator (module docs): `exact` for any
@@ -174,12 +171,7 @@ impl Allocator for Exact {
     fn layout(&self) -> &Layout {
         &self.layout
     }
-    fn allocate(
-        &mut self,
-        tau: &BodyWrench,
-        current_tilt_rad: &[f64],
-    ) -> Result<Allocation, AllocError> {
-        check_inputs(tau, current_tilt_rad, self.layout.len())?;
-        Ok(self.solve(tau))
+    fn allocate_finite(&mut self, tau: &BodyWrench, _tilt: &[f64]) -> Allocation {
+        self.solve(tau)
     }
 }

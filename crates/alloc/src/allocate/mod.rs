@@ -124,7 +124,14 @@ pub trait Allocator: CloneAllocator {
         &mut self,
         tau: &BodyWrench,
         current_tilt_rad: &[f64],
-    ) -> Result<Allocation, AllocError>;
+    ) -> Result<Allocation, AllocError> {
+        check_inputs(tau, current_tilt_rad, self.layout().len())?;
+        Ok(self.allocate_finite(tau, current_tilt_rad))
+    }
+
+    /// The allocation of τ from inputs [`Allocator::allocate`] has checked
+    /// (finite, one tilt per thruster): what each allocator implements.
+    fn allocate_finite(&mut self, tau: &BodyWrench, current_tilt_rad: &[f64]) -> Allocation;
 }
 
 /// An allocator chosen at run time, shareable between the threads of a

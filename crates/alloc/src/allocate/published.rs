@@ -54,9 +54,7 @@ use hmauv_model::BodyWrench;
 use hmauv_model::PerThruster;
 use nalgebra::Matrix6;
 
-use super::{
-    AllocError, AllocStatus, Allocation, Allocator, check_inputs, components_of, wrench_of,
-};
+use super::{AllocError, AllocStatus, Allocation, Allocator, components_of, wrench_of};
 use crate::layout::{Layout, PaperGeometry};
 
 /// Numerical values of the paper's moment-arm symbols, m.
@@ -203,17 +201,12 @@ impl Allocator for AsPublished {
     fn layout(&self) -> &Layout {
         &self.layout
     }
-    fn allocate(
-        &mut self,
-        tau: &BodyWrench,
-        current_tilt_rad: &[f64],
-    ) -> Result<Allocation, AllocError> {
-        check_inputs(tau, current_tilt_rad, 3)?;
+    fn allocate_finite(&mut self, tau: &BodyWrench, _tilt: &[f64]) -> Allocation {
         let (thrust, tilt) = self.formulas(tau);
         let components = components_of(&self.layout, &thrust, &tilt);
         let produced = wrench_of(&self.layout, Some(&self.b6), &components);
         let nan = thrust.iter().chain(tilt.iter()).any(|v| v.is_nan());
-        Ok(Allocation {
+        Allocation {
             thrust_n: PerThruster::from_slice(&thrust).expect("three thrusters"),
             tilt_rad: PerThruster::from_slice(&tilt).expect("three thrusters"),
             components,
@@ -224,6 +217,6 @@ impl Allocator for AsPublished {
             } else {
                 AllocStatus::Unconstrained
             },
-        })
+        }
     }
 }

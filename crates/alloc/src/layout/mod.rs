@@ -40,7 +40,7 @@ pub use actuation::{Actuation, RANK_TOL};
 pub use file::migrate_named_tables;
 pub use paper::PaperGeometry;
 pub(crate) use thruster::TiltLimits;
-pub use thruster::{FixedSpec, Mount, ThrustLimits, Thruster, TiltingSpec};
+pub use thruster::{FixedSpec, Mount, Servo, ThrustLimits, Thruster, TiltingSpec};
 
 /// Why a `[thrusters]` table was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

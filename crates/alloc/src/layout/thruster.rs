@@ -116,6 +116,15 @@ pub struct Thruster {
     limits: ThrustLimits,
 }
 
+/// A tilting thruster's servo ([`Thruster::servo`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Servo {
+    /// Mechanical tilt range [lo, hi], rad; `None`: continuous.
+    pub tilt_range_rad: Option<[f64; 2]>,
+    /// Rate limit, rad/s (> 0; `inf` = ideal servo).
+    pub tilt_rate_max_rad_s: f64,
+}
+
 /// What the constrained allocator needs of a tilting thruster: its thrust
 /// limits and its servo.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -344,22 +353,17 @@ impl Thruster {
         matches!(self.mount, Mount::Tilting { .. })
     }
 
-    /// The servo's rate limit, rad/s (`None` for a fixed thruster).
-    pub fn tilt_rate_max_rad_s(&self) -> Option<f64> {
+    /// The servo of a tilting thruster (`None` for a fixed one).
+    pub fn servo(&self) -> Option<Servo> {
         match self.mount {
             Mount::Tilting {
+                tilt_range_rad,
                 tilt_rate_max_rad_s,
                 ..
-            } => Some(tilt_rate_max_rad_s),
-            Mount::Fixed { .. } => None,
-        }
-    }
-
-    /// The servo's tilt range, rad (`None` for a continuous servo or a
-    /// fixed thruster).
-    pub fn tilt_range_rad(&self) -> Option<[f64; 2]> {
-        match self.mount {
-            Mount::Tilting { tilt_range_rad, .. } => tilt_range_rad,
+            } => Some(Servo {
+                tilt_range_rad,
+                tilt_rate_max_rad_s,
+            }),
             Mount::Fixed { .. } => None,
         }
     }
@@ -397,19 +401,12 @@ impl Thruster {
     /// The limits the constrained allocator works with (a tilting
     /// thruster; `None` for a fixed one).
     pub(crate) fn tilt_limits(&self) -> Option<TiltLimits> {
-        match self.mount {
-            Mount::Fixed { .. } => None,
-            Mount::Tilting {
-                tilt_range_rad,
-                tilt_rate_max_rad_s,
-                ..
-            } => Some(TiltLimits {
-                thrust_max_n: self.limits.thrust_max_n,
-                thrust_min_n: self.limits.thrust_min_n,
-                tilt_range_rad,
-                tilt_rate_max_rad_s,
-            }),
-        }
+        self.servo().map(|s| TiltLimits {
+            thrust_max_n: self.limits.thrust_max_n,
+            thrust_min_n: self.limits.thrust_min_n,
+            tilt_range_rad: s.tilt_range_rad,
+            tilt_rate_max_rad_s: s.tilt_rate_max_rad_s,
+        })
     }
 
     /// Whether the command (thrust, tilt) respects this thruster's limits
@@ -428,16 +425,11 @@ impl Thruster {
         if !(thrust_n >= self.thrust_min_n() && thrust_n <= self.thrust_max_n()) {
             return false;
         }
-        let Mount::Tilting {
-            tilt_range_rad,
-            tilt_rate_max_rad_s,
-            ..
-        } = self.mount
-        else {
+        let Some(servo) = self.servo() else {
             return true;
         };
-        let delta = tilt_rate_max_rad_s * dt_s;
-        match tilt_range_rad {
+        let delta = servo.tilt_rate_max_rad_s * dt_s;
+        match servo.tilt_range_rad {
             None => delta >= PI || wrap_angle(tilt_rad - from_rad).abs() <= delta + tol_rad,
             Some([lo, hi]) => {
                 let from = from_rad.clamp(lo, hi);

@@ -315,14 +315,11 @@ impl Actuators {
             } else {
                 f_cmd
             };
-            let Mount::Tilting {
-                tilt_range_rad,
-                tilt_rate_max_rad_s,
-                ..
-            } = *t.mount()
-            else {
+            let Some(servo) = t.servo() else {
                 continue;
             };
+            let (tilt_range_rad, tilt_rate_max_rad_s) =
+                (servo.tilt_range_rad, servo.tilt_rate_max_rad_s);
             let max_move = tilt_rate_max_rad_s * dt_s;
             let a = &mut self.state.tilt_rad[i];
             let tilt_cmd = cmd.tilt_rad[i];

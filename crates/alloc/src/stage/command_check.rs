@@ -22,7 +22,7 @@ use hmauv_model::PerThruster;
 use hmauv_model::frames::wrap_angle;
 
 use super::actuators::Command;
-use crate::layout::{Layout, Mount};
+use crate::layout::Layout;
 
 /// How far a command may lie beyond a limit (N for a thrust, rad for a
 /// tilt) and still count as within: rounding only. A command formed as
@@ -74,14 +74,11 @@ pub fn count_beyond(
         let f = cmd.thrust_n[i];
         let thrust_ok = f >= t.thrust_min_n() - LIMIT_SLACK && f <= t.thrust_max_n() + LIMIT_SLACK;
         c.thrust += u64::from(!thrust_ok);
-        let Mount::Tilting {
-            tilt_range_rad,
-            tilt_rate_max_rad_s,
-            ..
-        } = *t.mount()
-        else {
+        let Some(servo) = t.servo() else {
             continue;
         };
+        let (tilt_range_rad, tilt_rate_max_rad_s) =
+            (servo.tilt_range_rad, servo.tilt_rate_max_rad_s);
         let (a, now) = (cmd.tilt_rad[i], tilt_now_rad[i]);
         let reach = tilt_rate_max_rad_s * period_s + LIMIT_SLACK;
         let step = match tilt_range_rad {

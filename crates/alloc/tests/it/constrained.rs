@@ -87,7 +87,7 @@ proptest! {
         let mut thrust = [0.0; 3];
         let mut cmd_tilt = [0.0; 3];
         for i in 0..3 {
-            let delta = (specs[i].tilt_rate_max_rad_s().unwrap() * dt).min(PI);
+            let delta = (specs[i].servo().unwrap().tilt_rate_max_rad_s * dt).min(PI);
             thrust[i] = f[i] * specs[i].thrust_max_n();
             cmd_tilt[i] = tilt[i] + d[i] * delta;
         }
@@ -156,7 +156,7 @@ fn val_tilt_continuous_through_zero_crossing() {
 fn val_tilt_continuous_along_smooth_path() {
     let layout = Layout::hm_auv();
     let dt = 0.01;
-    let delta = layout.thrusters()[0].tilt_rate_max_rad_s().unwrap() * dt;
+    let delta = layout.thrusters()[0].servo().unwrap().tilt_rate_max_rad_s * dt;
     let mut c = Constrained::new(layout.clone(), dt).unwrap();
     let a0 = common::wrench([30.0, 10.0, -20.0, 2.0, 3.0, -1.0]);
     let a1 = common::wrench([-25.0, 20.0, 35.0, -3.0, 1.0, 4.0]);

@@ -522,7 +522,7 @@ fn val_tilt_range_checked() {
         1,
     );
     let l = load(&t).unwrap();
-    let [lo, hi] = l.thrusters()[0].tilt_range_rad().unwrap();
+    let [lo, hi] = l.thrusters()[0].servo().unwrap().tilt_range_rad.unwrap();
     assert_relative_eq!(lo, -2.0);
     assert_relative_eq!(hi, 2.0);
 }
