@@ -296,8 +296,7 @@ pub fn make_allocator(
 /// The NMPC's thruster model from a layout of any size: its B (the
 /// layout's own, column for column) and each thruster's kind, limits and
 /// dynamics. Refuses a tilting thruster with a limited tilt range (the
-/// prediction's tilt is continuous), naming its field: `thrusters.right.…`
-/// for the three named tables, `thrusters.thruster[i].…` for a list.
+/// prediction's tilt is continuous), naming its field ([`Layout::field`]).
 pub fn nmpc_thruster_model(layout: &Layout) -> Result<ThrusterModel, NmpcError> {
     let mut thrusters = Vec::with_capacity(layout.len());
     for (i, t) in layout.thrusters().iter().enumerate() {

@@ -157,6 +157,20 @@ enum VehicleCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Rewrite a vehicle file's three named thruster tables
+    /// (`[thrusters.right]`, `.left`, `.tail`) as the `[[thrusters.thruster]]`
+    /// list, every other line as it was; checked to give the same thrusters
+    /// bit for bit. Prints the result unless `--out` or `--in-place`.
+    Migrate {
+        /// Vehicle TOML file.
+        vehicle: PathBuf,
+        /// Write the result here (a new file: an existing one is refused).
+        #[arg(long, conflicts_with = "in_place")]
+        out: Option<PathBuf>,
+        /// Replace the vehicle file itself (atomically).
+        #[arg(long)]
+        in_place: bool,
+    },
 }
 
 /// Writes one line to stdout. A closed pipe (the reader has stopped, as
@@ -227,9 +241,24 @@ fn stream_run(setup: &Setup, csv_path: &Path) -> std::io::Result<Result<RunResul
     }
 }
 
+/// The warning for a vehicle file whose thrusters are the first files'
+/// named tables (read as ever; the list is the form to write).
+fn warn_named_tables(layout: Option<&Layout>, vehicle: &Path) {
+    if layout.is_some_and(Layout::uses_named_tables) {
+        eprintln!(
+            "warning: {}: [thrusters.right], [thrusters.left] and [thrusters.tail] are the old \
+             form of the thrusters; write them as a [[thrusters.thruster]] list \
+             (`hmauv vehicle migrate {} --in-place` rewrites the file)",
+            vehicle.display(),
+            shell_word(&vehicle.display().to_string())
+        );
+    }
+}
+
 fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
     let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
     let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
+    warn_named_tables(setup.plant().layout(), &sc.vehicle_path());
     // The handler only raises the flag; a second signal while the flag is
     // up still ends the run at its next period.
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
@@ -281,6 +310,7 @@ fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
         Some(_) => Some(Layout::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?),
         None => None,
     };
+    warn_named_tables(general.as_ref(), path);
     // The table as written, cond(B) from B's singular values, rank B and
     // what it cannot produce.
     let cond = general.as_ref().map(|g| {
@@ -346,6 +376,41 @@ fn shell_word(text: &str) -> String {
     } else {
         format!("'{}'", text.replace('\'', "'\\''"))
     }
+}
+
+fn cmd_vehicle_migrate(path: &Path, out: Option<&Path>, in_place: bool) -> Result<(), String> {
+    let (text, name) = hmauv_model::input::read_text(path).map_err(|e| e.to_string())?;
+    let migrated = hmauv_alloc::migrate_named_tables(&text, &name).map_err(|e| e.to_string())?;
+    let target = match (out, in_place) {
+        (Some(o), _) => {
+            if std::fs::symlink_metadata(o).is_ok() {
+                return Err(format!(
+                    "{}: exists; vehicle migrate --out writes a new file (or use --in-place)",
+                    o.display()
+                ));
+            }
+            o
+        }
+        (None, true) => {
+            let regular = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_file());
+            if !regular {
+                return Err(format!(
+                    "{name}: not a regular file; vehicle migrate --in-place replaces only one"
+                ));
+            }
+            path
+        }
+        (None, false) => {
+            say!("{}", migrated.trim_end_matches('\n'));
+            return Ok(());
+        }
+    };
+    write_atomic(target, migrated.as_bytes()).map_err(|e| format!("{}: {e}", target.display()))?;
+    eprintln!(
+        "{name}: the three named thruster tables rewritten as [[thrusters.thruster]] -> {}",
+        target.display()
+    );
+    Ok(())
 }
 
 fn cmd_vehicle_spheroid(inputs: SpheroidInputs, out: &Path) -> Result<(), String> {
@@ -532,6 +597,14 @@ fn main() -> ExitCode {
         Command::Vehicle {
             command: VehicleCommand::Show { vehicle, json },
         } => cmd_vehicle_show(&vehicle, json),
+        Command::Vehicle {
+            command:
+                VehicleCommand::Migrate {
+                    vehicle,
+                    out,
+                    in_place,
+                },
+        } => cmd_vehicle_migrate(&vehicle, out.as_deref(), in_place),
         Command::Vehicle {
             command:
                 VehicleCommand::Spheroid {

@@ -66,12 +66,14 @@ pub enum SpheroidError {
 /// One thruster of the scaled layout.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ThrusterRow {
-    /// Table name (`right`, `left`, `tail`).
+    /// Name (`right`, `left`, `tail`).
     pub name: &'static str,
     /// Position, m.
     pub position_m: [f64; 3],
-    /// Tilt axis (`x`, `y`).
-    pub tilt_axis: &'static str,
+    /// The servo's axis, body frame.
+    pub tilt_axis: [f64; 3],
+    /// The force direction at tilt 0, body frame.
+    pub zero_direction: [f64; 3],
     /// N.
     pub thrust_max_n: f64,
     /// N.
@@ -139,19 +141,25 @@ pub fn design(inputs: SpheroidInputs) -> Result<SpheroidDesign, SpheroidError> {
     let s_d = diameter_m / DEFAULT_DIAMETER_M;
     let s_m = s_l * s_d * s_d * (rho / SEA_WATER_KG_M3);
     let thrust = DEFAULT_THRUST_N * s_m;
-    let row = |name, position_m, tilt_axis| ThrusterRow {
+    // The paper's arrangement: the sides tilt about body y (tilt 0 pushes
+    // forward, +π/2 down: axis −y), the tail about body x (tilt 0 to
+    // starboard, +π/2 down).
+    let side = ([0.0, -1.0, 0.0], [1.0, 0.0, 0.0]);
+    let tail = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+    let row = |name, position_m, (tilt_axis, zero_direction)| ThrusterRow {
         name,
         position_m,
         tilt_axis,
+        zero_direction,
         thrust_max_n: thrust,
         thrust_min_n: -thrust,
         tilt_rate_max_rad_s: TAU,
         thrust_time_constant_s: 0.1,
     };
     let thrusters = [
-        row("right", [0.10 * s_l, 0.15 * s_d, 0.0], "y"),
-        row("left", [0.10 * s_l, -0.15 * s_d, 0.0], "y"),
-        row("tail", [-0.45 * s_l, 0.0, 0.0], "x"),
+        row("right", [0.10 * s_l, 0.15 * s_d, 0.0], side),
+        row("left", [0.10 * s_l, -0.15 * s_d, 0.0], side),
+        row("tail", [-0.45 * s_l, 0.0, 0.0], tail),
     ];
     Ok(SpheroidDesign {
         inputs,

@@ -116,10 +116,11 @@ pub fn spheroid_toml(d: &SpheroidDesign, command: &str) -> String {
     ));
     let t0 = &d.thrusters[0];
     s.push_str(&format!(
-        "# [thrusters.*]: parsed and validated by hmauv-alloc (crates/alloc/src/layout.rs).\n\
+        "# [[thrusters.thruster]]: parsed and validated by hmauv-alloc (crates/alloc/src/layout/file.rs).\n\
          # Stated assumptions (the paper gives no thruster geometry or limits):\n\
-         # right (1) and left (2) hull thrusters tilt about body y (force in the x-z plane),\n\
-         # the tail thruster (3) tilts about body x (force in the y-z plane); tilt angle\n\
+         # right (1) and left (2) hull thrusters tilt about body y (force in the x-z plane:\n\
+         # tilt 0 pushes forward, +pi/2 down), the tail thruster (3) tilts about body x\n\
+         # (force in the y-z plane: tilt 0 to starboard, +pi/2 down); tilt angle\n\
          # alpha = atan2(f_b, f_a) with (f_a, f_b) = (f_x, f_z) for the sides and (f_y, f_z)\n\
          # for the tail; continuous 360-degree tilt (no tilt_range_rad key).\n\
          # The 1.0 m x 0.2 m default layout scaled to this hull: x = (0.10, -0.45) m * L/1.0 m\n\
@@ -131,16 +132,20 @@ pub fn spheroid_toml(d: &SpheroidDesign, command: &str) -> String {
     ));
     for t in &d.thrusters {
         s.push_str(&format!(
-            "\n[thrusters.{}]\n\
+            "\n[[thrusters.thruster]]\n\
+             name = \"{}\"\n\
+             kind = \"tilting\"\n\
              position_m = {}\n\
-             tilt_axis = \"{}\"\n\
+             tilt_axis = {}\n\
+             zero_direction = {}\n\
              thrust_max_n = {:?}\n\
              thrust_min_n = {:?}\n\
              tilt_rate_max_rad_s = {:?}\n\
              thrust_time_constant_s = {:?}\n",
             t.name,
             list(&t.position_m),
-            t.tilt_axis,
+            list(&t.tilt_axis),
+            list(&t.zero_direction),
             t.thrust_max_n,
             t.thrust_min_n,
             t.tilt_rate_max_rad_s,

@@ -489,3 +489,70 @@ fn val_reference_beyond_authority_is_warned_and_saturation_counted() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(s.get("authority_warning").is_none(), "{s}");
 }
+
+/// `hmauv vehicle migrate`: the first files' named thruster tables (the
+/// committed copy of the HM-AUV's file before the generator wrote the
+/// list) become the list; `--out` writes a new file and refuses an
+/// existing one; `--in-place` replaces the file; the vehicle then loads to
+/// the same thrusters as the bundled file, and the run's warning names the
+/// old form only before.
+#[test]
+fn val_vehicle_migrate() {
+    let dir = tmpdir("migrate");
+    let old = dir.join("old.toml");
+    std::fs::copy(
+        root().join("crates/scenarios/tests/fixtures/hm_auv_before_generator.toml"),
+        &old,
+    )
+    .unwrap();
+    let o = hmauv(&["vehicle", "show", old.to_str().unwrap()]);
+    assert!(o.status.success());
+    let warning = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(warning.contains("[[thrusters.thruster]] list"), "{warning}");
+    assert!(warning.contains("hmauv vehicle migrate"), "{warning}");
+
+    let new = dir.join("new.toml");
+    let o = hmauv(&[
+        "vehicle",
+        "migrate",
+        old.to_str().unwrap(),
+        "--out",
+        new.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let load = |p: &std::path::Path| {
+        hmauv_alloc::Layout::from_toml_str(&std::fs::read_to_string(p).unwrap(), "x").unwrap()
+    };
+    assert_eq!(
+        load(&new).thrusters(),
+        load(&root().join("vehicles/hm_auv.toml")).thrusters()
+    );
+    let o = hmauv(&["vehicle", "show", new.to_str().unwrap()]);
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+
+    // --out never replaces a file; printing to stdout writes nothing.
+    let o = hmauv(&[
+        "vehicle",
+        "migrate",
+        old.to_str().unwrap(),
+        "--out",
+        new.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("exists"));
+    let o = hmauv(&["vehicle", "migrate", old.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert_eq!(o.stdout, std::fs::read(&new).unwrap());
+
+    // --in-place: the file itself, once (a list is refused after).
+    let o = hmauv(&["vehicle", "migrate", old.to_str().unwrap(), "--in-place"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&old).unwrap(), std::fs::read(&new).unwrap());
+    let o = hmauv(&["vehicle", "migrate", old.to_str().unwrap(), "--in-place"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("already a [[thrusters.thruster]] list"));
+}

@@ -526,3 +526,69 @@ fn val_tilt_range_checked() {
     assert_relative_eq!(lo, -2.0);
     assert_relative_eq!(hi, 2.0);
 }
+
+/// `migrate_named_tables` rewrites the named tables as the list, keeps
+/// every other line (comments and other tables included) and writes the
+/// three in the paper's order wherever they stood, and gives the same
+/// thrusters bit for bit; a list, inline tables or a broken file are
+/// refused in one line. Mapping `"y"` to another axis's pair makes the
+/// rewrite's own check refuse it, and this test fail.
+#[test]
+fn val_migrate_named_tables_keeps_everything_else() {
+    let text = format!(
+        "# a vehicle\n[vehicle]\nname = \"v\" # kept\n{}\n[damping]\nlinear = 1\n",
+        crate::exact::NAMED_TABLES
+    );
+    let out = hmauv_alloc::migrate_named_tables(&text, "v.toml").unwrap();
+    assert!(
+        out.starts_with("# a vehicle\n[vehicle]\nname = \"v\" # kept\n"),
+        "{out}"
+    );
+    assert!(out.ends_with("[damping]\nlinear = 1\n"), "{out}");
+    assert!(!out.contains("[thrusters.right]"), "{out}");
+    assert_eq!(out.matches("[[thrusters.thruster]]").count(), 3);
+    let before = Layout::from_toml_str(&text, "v.toml").unwrap();
+    let after = Layout::from_toml_str(&out, "v.toml").unwrap();
+    assert!(before.uses_named_tables() && !after.uses_named_tables());
+    assert_eq!(after.thrusters(), before.thrusters());
+    assert_eq!(after.thrusters(), Layout::hm_auv().thrusters());
+
+    // Out of order in the file: written right, left, tail.
+    let tail_first = crate::exact::NAMED_TABLES
+        .split("\n[")
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| format!("[{}", s.trim_start_matches('[')))
+        .collect::<Vec<_>>();
+    let shuffled = format!("{}\n{}\n{}", tail_first[2], tail_first[0], tail_first[1]);
+    let out = hmauv_alloc::migrate_named_tables(&shuffled, "s.toml").unwrap();
+    let names: Vec<String> = Layout::from_toml_str(&out, "s.toml")
+        .unwrap()
+        .thrusters()
+        .iter()
+        .map(|t| t.name().to_owned())
+        .collect();
+    assert_eq!(names, ["right", "left", "tail"]);
+
+    // Already a list; inline tables.
+    let e = hmauv_alloc::migrate_named_tables(&out, "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "s.toml: thrusters: cannot migrate: the thrusters are already a [[thrusters.thruster]] list"
+    );
+    let inline = "[thrusters]\nright = { position_m = [0.1, 0.15, 0.0], tilt_axis = \"y\", \
+                  thrust_max_n = 40.0, thrust_min_n = -40.0, tilt_rate_max_rad_s = 6.0, \
+                  thrust_time_constant_s = 0.1 }\n"
+        .to_owned()
+        + &crate::exact::NAMED_TABLES.replace(
+            &crate::exact::NAMED_TABLES
+                [..crate::exact::NAMED_TABLES.find("[thrusters.left]").unwrap()],
+            "\n",
+        );
+    let e = hmauv_alloc::migrate_named_tables(&inline, "i.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("i.toml: thrusters: cannot migrate: "), "{e}");
+    assert!(!e.contains('\n'), "one line: {e}");
+}
