@@ -403,7 +403,7 @@ def load_vehicle(path: Path) -> Vehicle:
 @dataclass
 class Thruster:
     position: tuple
-    axis: str
+    basis: tuple
     thrust_max_n: float
     thrust_min_n: float
     tilt_range: tuple | None
@@ -428,21 +428,57 @@ _THRUSTER_KEYS = ["position_m", "tilt_axis", "thrust_max_n", "thrust_min_n", "ti
                   "tilt_rate_max_rad_s", "thrust_time_constant_s"]
 
 
+_LIST_KEYS = ["name", "kind", "position_m", "tilt_axis", "zero_direction", "thrust_max_n", "thrust_min_n",
+              "tilt_range_rad", "tilt_rate_max_rad_s", "thrust_time_constant_s"]
+
+
+def _unit(v):
+    n = math.sqrt(sum(x * x for x in v))
+    return tuple(x / n + 0.0 for x in v)
+
+
+def _entries(file, t):
+    """(prefix, table, basis) of each of the three tilting thrusters: the
+    [[thrusters.thruster]] list (e_a = zero_direction, e_b = tilt_axis x
+    e_a, both normalised; layout/file.rs) or the first files' named tables
+    (the basis of their tilt_axis letter)."""
+    if "thruster" in t:
+        _keys(file, t, "thrusters.", ["thruster"])
+        entries = t["thruster"]
+        if not isinstance(entries, list) or len(entries) != 3:
+            raise RefError(f"{file}: thrusters.thruster: the reference covers three tilting thrusters")
+        out = []
+        for i, s in enumerate(entries):
+            pre = f"thrusters.thruster[{i}]."
+            _keys(file, s, pre, _LIST_KEYS)
+            if s.get("kind") != "tilting":
+                raise RefError(f"{file}: {pre}kind: the reference covers tilting thrusters only")
+            k = _unit(_vec(file, pre + "tilt_axis", _req(file, s, "tilt_axis", pre), 3))
+            ea = _unit(_vec(file, pre + "zero_direction", _req(file, s, "zero_direction", pre), 3))
+            eb = tuple(x + 0.0 for x in cross3(k, ea))
+            out.append((pre, s, (ea, eb)))
+        return out
+    _keys(file, t, "thrusters.", list(THRUSTER_NAMES))
+    out = []
+    for name in THRUSTER_NAMES:
+        pre = f"thrusters.{name}."
+        s = _req(file, t, name, "thrusters.")
+        _keys(file, s, pre, _THRUSTER_KEYS)
+        axis = _req(file, s, "tilt_axis", pre)
+        if axis not in _BASIS:
+            raise RefError(f"{file}: {pre}tilt_axis: must be \"x\", \"y\" or \"z\", got {axis!r}")
+        out.append((pre, s, _BASIS[axis]))
+    return out
+
+
 def load_layout(veh: Vehicle) -> Layout:
     file = veh.file
     t = veh.thrusters
     if t is None:
         raise RefError(f"{file}: thrusters: missing [thrusters] table")
-    _keys(file, t, "thrusters.", list(THRUSTER_NAMES))
     specs = []
-    for name in THRUSTER_NAMES:
-        pre = f"thrusters.{name}."
-        s = _req(file, t, name, "thrusters.")
-        _keys(file, s, pre, _THRUSTER_KEYS)
+    for pre, s, basis in _entries(file, t):
         pos = tuple(_vec(file, pre + "position_m", _req(file, s, "position_m", pre), 3))
-        axis = _req(file, s, "tilt_axis", pre)
-        if axis not in _BASIS:
-            raise RefError(f"{file}: {pre}tilt_axis: must be \"x\", \"y\" or \"z\", got {axis!r}")
         fmax = _num(file, pre + "thrust_max_n", _req(file, s, "thrust_max_n", pre))
         fmin = _num(file, pre + "thrust_min_n", _req(file, s, "thrust_min_n", pre))
         rate = _num(file, pre + "tilt_rate_max_rad_s", _req(file, s, "tilt_rate_max_rad_s", pre))
@@ -461,11 +497,11 @@ def load_layout(veh: Vehicle) -> Layout:
             raise RefError(f"{file}: {pre}tilt_rate_max_rad_s: must be positive, got {rate}")
         if not (math.isfinite(tc) and tc >= 0.0):
             raise RefError(f"{file}: {pre}thrust_time_constant_s: must be finite and >= 0, got {tc}")
-        specs.append(Thruster(pos, axis, fmax, fmin, rng, rate, tc))
-    # matrix.rs ConfigMatrix::new: B[:, 2i+k] = [e; r x e]
+        specs.append(Thruster(pos, basis, fmax, fmin, rng, rate, tc))
+    # Fossen 2021 Eq. 11.7: B[:, 2i+k] = [e; r x e]
     b = [[0.0] * 6 for _ in range(6)]
     for i, sp in enumerate(specs):
-        for k, e in enumerate(_BASIS[sp.axis]):
+        for k, e in enumerate(sp.basis):
             mom = cross3(sp.position, e)
             col = 2 * i + k
             for j in range(3):

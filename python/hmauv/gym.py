@@ -15,7 +15,7 @@ N vehicles stepped in Rust in one call). Any scenario with thrusters works:
 ``HmauvEnv(scenario="path.toml")``.
 
 One step is one control period of the scenario, through the library's one
-closed-loop sequence (``ClosedLoop::step_with_general``, Rust): reference η_d(t),
+closed-loop sequence (``ClosedLoop::step_with``, Rust): reference η_d(t),
 the agent's demand to the thruster stage (held over the period), T_c/h
 integration steps with the actuators moving on and the state checks.
 

@@ -22,9 +22,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use hmauv_alloc::{ActuatorState, Command, Layout};
 use hmauv_control::{
-    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterCommand, ThrusterKind,
-    ThrusterModel, ThrusterState,
+    Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterKind, ThrusterModel,
 };
 use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
 use hmauv_model::{
@@ -64,20 +64,46 @@ impl ReferencePreview for Spiral {
     }
 }
 
-/// The NMPC's thruster model of a scenario's vehicle, built as the
-/// scenarios build it (B and the limits from the vehicle file's thruster
-/// table), so the benchmark solves the shipped problem.
-fn model(file: &str) -> ThrusterModel {
-    let setup = hmauv_testkit::load::setup(&hmauv_testkit::load::scenario(file));
-    let layout = setup.plant().layout().expect("the scenario has thrusters");
-    hmauv_scenarios::autopilot::nmpc_thruster_model(layout).expect("continuous servos")
+/// The NMPC's thruster model of a bundled vehicle, built as the scenarios
+/// build it (B and the limits from the vehicle file's thruster table), so
+/// the benchmark solves the shipped problem.
+fn model(vehicle: &str) -> ThrusterModel {
+    let v = Vehicle::load(&hmauv_testkit::paths::vehicle(vehicle)).expect("a bundled vehicle");
+    let layout = Layout::from_vehicle(v.params(), vehicle).expect("its thrusters");
+    ThrusterModel::from_layout(&layout).expect("continuous servos")
+}
+
+/// The `[controller]` of a bundled NMPC scenario as the NMPC's settings
+/// (the keys the scenario file names; the rest at their defaults).
+fn scenario_config(file: &str) -> NmpcConfig {
+    let text = std::fs::read_to_string(hmauv_testkit::paths::scenario(file)).expect("bundled");
+    let doc: toml::Table = toml::from_str(&text).expect("valid TOML");
+    let c = doc["controller"].as_table().expect("a [controller] table");
+    let f = |k: &str| c[k].as_float().expect("a number");
+    let six = |k: &str| -> [f64; 6] {
+        let a = c[k].as_array().expect("six numbers");
+        std::array::from_fn(|i| a[i].as_float().expect("a number"))
+    };
+    let int = |k: &str| usize::try_from(c[k].as_integer().expect("an integer")).expect(">= 0");
+    NmpcConfig {
+        horizon_s: f("horizon_s"),
+        stage_s: f("stage_s"),
+        substeps: int("substeps"),
+        eta_weight: six("eta_weight"),
+        nu_weight: six("nu_weight"),
+        thrust_rate_weight: f("thrust_rate_weight"),
+        tilt_rate_weight: f("tilt_rate_weight"),
+        terminal_factor: f("terminal_factor"),
+        max_iterations: int("max_iterations"),
+        tolerance: f("tolerance"),
+        lbfgs_memory: int("lbfgs_memory"),
+    }
 }
 
 /// The plant: η, ν and the thrusters.
 struct Plant {
     x: EulerState,
-    thrust_n: Vec<f64>,
-    tilt_rad: Vec<f64>,
+    thrusters: ActuatorState,
 }
 
 impl Plant {
@@ -93,16 +119,12 @@ impl Plant {
                 eta: NedPose(r.eta_d.0 + off),
                 nu,
             },
-            thrust_n: vec![0.0; m],
-            tilt_rad: vec![0.0; m],
+            thrusters: ActuatorState::zeros(m).expect("at most MAX_THRUSTERS"),
         }
     }
 
-    fn thrusters(&self) -> ThrusterState<'_> {
-        ThrusterState {
-            thrust_n: &self.thrust_n,
-            tilt_rad: &self.tilt_rad,
-        }
+    fn thrusters(&self) -> &ActuatorState {
+        &self.thrusters
     }
 
     fn measurement(&self) -> Measurement {
@@ -112,19 +134,19 @@ impl Plant {
     /// 10 ms under `cmd`: each thrust lag exact, servos on their command
     /// (within the rate limit by construction), RK4 at 1 kHz under the
     /// wrench B u of the thrusters' state at each step's start.
-    fn advance(&mut self, v: &Vehicle, model: &ThrusterModel, cmd: &ThrusterCommand, t: f64) {
+    fn advance(&mut self, v: &Vehicle, model: &ThrusterModel, cmd: &Command, t: f64) {
         let mut x = self.x.to_vector();
         let mut u = nalgebra::DVector::zeros(model.configuration.ncols());
         for k in 0..10 {
             let mut j = 0;
             for (i, th) in model.thrusters.iter().enumerate() {
                 if matches!(th.kind, ThrusterKind::Tilting { .. }) {
-                    let (s, c) = self.tilt_rad[i].sin_cos();
-                    u[j] = self.thrust_n[i] * c;
-                    u[j + 1] = self.thrust_n[i] * s;
+                    let (s, c) = self.thrusters.tilt_rad[i].sin_cos();
+                    u[j] = self.thrusters.thrust_n[i] * c;
+                    u[j + 1] = self.thrusters.thrust_n[i] * s;
                     j += 2;
                 } else {
-                    u[j] = self.thrust_n[i];
+                    u[j] = self.thrusters.thrust_n[i];
                     j += 1;
                 }
             }
@@ -140,10 +162,10 @@ impl Plant {
             for (i, th) in model.thrusters.iter().enumerate() {
                 let tc = th.thrust_time_constant_s;
                 let decay = if tc > 0.0 { (-0.001 / tc).exp() } else { 0.0 };
-                let f = cmd.thrust_n()[i];
-                self.thrust_n[i] = f + (self.thrust_n[i] - f) * decay;
+                let f = cmd.thrust_n[i];
+                self.thrusters.thrust_n[i] = f + (self.thrusters.thrust_n[i] - f) * decay;
             }
-            self.tilt_rad.copy_from_slice(cmd.tilt_rad());
+            self.thrusters.tilt_rad.copy_from_slice(&cmd.tilt_rad);
         }
         self.x = EulerState::from_vector(&x);
     }
@@ -165,7 +187,7 @@ fn bench_layout(
     let mut plant = Plant::on_spiral(t, model.thrusters.len());
     for _ in 0..500 {
         let cmd = nmpc
-            .plan(t, dt, &Spiral, &plant.measurement(), &plant.thrusters())
+            .plan(t, dt, &Spiral, &plant.measurement(), plant.thrusters())
             .unwrap();
         plant.advance(v, model, &cmd, t);
         t += dt;
@@ -178,7 +200,7 @@ fn bench_layout(
                     dt,
                     &Spiral,
                     black_box(&plant.measurement()),
-                    &plant.thrusters(),
+                    plant.thrusters(),
                 )
                 .unwrap();
             plant.advance(v, model, &cmd, t);
@@ -219,28 +241,22 @@ fn bench(c: &mut Criterion) {
         "<spheroid>",
     )
     .unwrap();
-    let (mut nmpc, plant, t) = bench_layout(
-        c,
-        "nmpc",
-        &v,
-        &model("spiral_nmpc.toml"),
-        NmpcConfig::default(),
-    );
+    let (mut nmpc, plant, t) =
+        bench_layout(c, "nmpc", &v, &model("hm_auv.toml"), NmpcConfig::default());
     let n = nmpc.stages() * nmpc.vars_per_stage();
     let zero = vec![0.0; n];
-    nmpc.set_problem(t, &Spiral, &plant.measurement(), &plant.thrusters())
+    nmpc.set_problem(t, &Spiral, &plant.measurement(), plant.thrusters())
         .unwrap();
     c.bench_function("nmpc/solve_cold", |b| {
         b.iter(|| black_box(nmpc.solve_from(black_box(&zero)).unwrap()))
     });
-    let sc = hmauv_testkit::load::scenario("bluerov2_spiral_nmpc.toml");
-    let rov = Vehicle::load(&sc.vehicle_path()).unwrap();
-    let config = sc.spec.controller.nmpc_config().expect("an nmpc scenario");
+    let rov = Vehicle::load(&hmauv_testkit::paths::vehicle("bluerov2_heavy.toml")).unwrap();
+    let config = scenario_config("bluerov2_spiral_nmpc.toml");
     bench_layout(
         c,
         "nmpc_bluerov2",
         &rov,
-        &model("bluerov2_spiral_nmpc.toml"),
+        &model("bluerov2_heavy.toml"),
         config,
     );
 }

@@ -38,8 +38,8 @@ pub use feedforward::PidFeedforward;
 pub use gains::{DesignError, GainsError, GainsFile, PidGains, PoleDesign};
 pub use nelder_mead::{Bound, NelderMead, NelderMeadError, OptimResult, TuneResult, tune_pid};
 pub use nmpc::{
-    MAX_THRUSTERS, Nmpc, NmpcConfig, NmpcError, ReferencePreview, SolveLog, ThrusterCommand,
-    ThrusterKind, ThrusterLimits, ThrusterModel, ThrusterState,
+    Nmpc, NmpcConfig, NmpcError, ReferencePreview, SolveLog, ThrusterKind, ThrusterLimits,
+    ThrusterModel,
 };
 pub use observer::{DisturbanceObserver, ObserverError};
 pub use pid::{DerivativeForm, Pid, PidConfig, PidLaw, PoseErrorIntegral};

@@ -105,7 +105,7 @@ impl AllocationMatrix {
 
 /// The largest wrench the thrusters can deliver along each body axis alone
 /// (X Y Z in N, K M N in N·m), the other five components zero, as the
-/// allocation `exact` makes of it ([`AllocationMatrix`]):
+/// allocation `exact` makes of it (B⁻¹ when B is square and invertible, else B⁺):
 ///
 /// ```text
 /// a_i = min_j  r_j / ‖(B⁻¹ e_i)_j‖     (B⁺ in place of B⁻¹ when B is not square)

@@ -3,16 +3,15 @@
 //! "allocation"). The plant they drive is [`crate::plant::Plant`].
 
 use hmauv_alloc::{
-    ActuatorState, AllocError, Allocator, AsPublished, BoxedAllocator, Command, Constrained,
-    Demand, Exact, Layout, Mount, NanPolicy, PaperCorrected,
+    ActuatorState, AllocError, Allocator, AsPublished, BoxedAllocator, Constrained, Demand, Exact,
+    Layout, NanPolicy, PaperCorrected,
 };
 use hmauv_control::{
     AntiWindup, ControlError, Controller, DerivativeForm, DisturbanceObserver, Measurement, Nmpc,
-    NmpcError, ObserverError, Pid, PidConfig, PidFeedforward, PidGains, PidLaw, Reference,
-    ReferencePreview, SlidingMode, SolveLog, ThrusterKind, ThrusterLimits, ThrusterModel,
-    ThrusterState,
+    ObserverError, Pid, PidConfig, PidFeedforward, PidGains, PidLaw, Reference, ReferencePreview,
+    SlidingMode, SolveLog,
 };
-use hmauv_model::{BodyWrench, PerThruster, Vehicle};
+use hmauv_model::{BodyWrench, Vehicle};
 use nalgebra::Vector6;
 
 use crate::authority::{authority_wrench_limit, axis_authority};
@@ -119,17 +118,8 @@ impl ControllerBox {
                 // Every thruster's state in, every thruster's command out
                 // (the NMPC was built on this layout: the counts agree, and
                 // a mismatch is refused by `Nmpc::plan`).
-                let state = ThrusterState {
-                    thrust_n: thrusters.thrust_n.as_slice(),
-                    tilt_rad: thrusters.tilt_rad.as_slice(),
-                };
-                let cmd = c.plan(t_s, dt_s, preview, measured, &state)?;
-                return Ok(Demand::Commands(Command {
-                    thrust_n: PerThruster::from_slice(cmd.thrust_n())
-                        .expect("the NMPC plans at most as many thrusters as a layout holds"),
-                    tilt_rad: PerThruster::from_slice(cmd.tilt_rad())
-                        .expect("the NMPC plans at most as many thrusters as a layout holds"),
-                }));
+                let cmd = c.plan(t_s, dt_s, preview, measured, thrusters)?;
+                return Ok(Demand::Commands(cmd));
             }
             ControllerBox::None(ol) => BodyWrench(Vector6::from_column_slice(&ol.wrench_at(t_s))),
             ControllerBox::Pid(c) => c.update(t_s, dt_s, reference, measured)?,
@@ -290,46 +280,6 @@ pub fn make_allocator(
             layout.clone(),
             control_period_s,
         )?)),
-    })
-}
-
-/// The NMPC's thruster model from a layout of any size: its B (the
-/// layout's own, column for column) and each thruster's kind, limits and
-/// dynamics. Refuses a tilting thruster with a limited tilt range (the
-/// prediction's tilt is continuous), naming its field ([`Layout::field`]).
-pub fn nmpc_thruster_model(layout: &Layout) -> Result<ThrusterModel, NmpcError> {
-    let mut thrusters = Vec::with_capacity(layout.len());
-    for (i, t) in layout.thrusters().iter().enumerate() {
-        let kind = match *t.mount() {
-            Mount::Fixed { .. } => ThrusterKind::Fixed,
-            Mount::Tilting {
-                tilt_range_rad: Some(_),
-                ..
-            } => {
-                let field = layout.field(i, "tilt_range_rad");
-                return Err(NmpcError::Thruster {
-                    field,
-                    message: "a limited tilt range: the prediction needs continuous servos",
-                });
-            }
-            Mount::Tilting {
-                tilt_range_rad: None,
-                tilt_rate_max_rad_s,
-                ..
-            } => ThrusterKind::Tilting {
-                tilt_rate_max_rad_s,
-            },
-        };
-        thrusters.push(ThrusterLimits {
-            thrust_min_n: t.thrust_min_n(),
-            thrust_max_n: t.thrust_max_n(),
-            thrust_time_constant_s: t.thrust_time_constant_s(),
-            kind,
-        });
-    }
-    Ok(ThrusterModel {
-        configuration: layout.b().clone(),
-        thrusters,
     })
 }
 

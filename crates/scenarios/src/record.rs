@@ -174,7 +174,7 @@ pub struct RunResult {
     pub actuator_limited_periods: u64,
     /// Commands beyond the autopilot's own thrust, tilt-rate and tilt-range
     /// limits, counted before the actuators clip them, one per thruster
-    /// and control period ([`hmauv_alloc::command_check`]).
+    /// and control period ([`hmauv_alloc::count_beyond`]).
     pub commands_beyond_limits: hmauv_alloc::CommandLimitCounts,
     /// Mean relative wrench residual ‖τ̄_applied − τ_cmd‖/‖τ_cmd‖ over the
     /// control periods with τ_cmd ≠ 0, τ̄_applied the period's mean applied

@@ -4,14 +4,13 @@
 use hmauv_alloc::{ActuatorModel, BoxedAllocator, Layout, NanPolicy};
 use hmauv_control::{
     DisturbanceBound, DisturbanceObserver, GainsFile, Nmpc, Pid, PidFeedforward, PidGains,
-    PoleDesign, Reference, SlidingMode, SlidingModeGains,
+    PoleDesign, Reference, SlidingMode, SlidingModeGains, ThrusterModel,
 };
 use hmauv_model::input::Field;
 use hmauv_model::{CoriolisModel, PerDof, Vehicle};
 
 use crate::autopilot::{
-    Autopilot, ControllerBox, Observer, anti_windup, make_allocator, nmpc_thruster_model,
-    pid_config,
+    Autopilot, ControllerBox, Observer, anti_windup, make_allocator, pid_config,
 };
 use crate::config::{
     ActuatorChoice, AllocatorChoice, ControllerSpec, CoriolisChoice, DEFAULT_UNCERTAINTY_ACCEL,
@@ -409,10 +408,11 @@ fn build_controller(
             })?;
             // Any layout; a thruster the prediction does not cover is
             // refused naming its field in the model vehicle's file.
-            let model = nmpc_thruster_model(layout).map_err(|source| ScenarioError::Nmpc {
-                file: sc.model_vehicle_path().display().to_string(),
-                source,
-            })?;
+            let model =
+                ThrusterModel::from_layout(layout).map_err(|source| ScenarioError::Nmpc {
+                    file: sc.model_vehicle_path().display().to_string(),
+                    source,
+                })?;
             let config = sc
                 .spec
                 .controller

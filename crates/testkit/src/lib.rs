@@ -8,12 +8,10 @@
 //!   `alloc_zeroed` and `realloc` of the measuring thread only.
 //! * [`proptest_config`]: the one proptest configuration (fixed seed,
 //!   overridable with `PROPTEST_RNG_SEED`, no failure files).
-//! * [`load`]: loaders for the bundled vehicle and scenario files.
-//! * [`check_run`]: run a scenario and hold its result to an
-//!   [`Expectation`] (the test states the bound and why).
-//! * [`sweep`]: an uncertainty with every spread drawn, a fresh folder for
-//!   a test's files, a sweep file from its parts, and the check that a
-//!   sweep's shards merge to its unsharded run.
+//!
+//! It depends on no crate of the workspace, so the tests of every crate can
+//! use it without building the crates above them; the scenario loaders and
+//! the run-checking harness are the scenario tests' own (`kit`).
 //!
 //! Test names say their evidence: `val_*` against an independent reference
 //! (a hand computation, a textbook formula, another implementation),
@@ -22,12 +20,7 @@
 //! inputs.
 
 pub mod alloc_count;
-pub mod harness;
-pub mod load;
 pub mod paths;
-pub mod sweep;
-
-pub use harness::{Expectation, check_run};
 
 /// Proptest settings: `cases` cases from a fixed seed, so CI runs exactly
 /// the cases a developer ran (a random seed once drew a rare solver stall

@@ -14,7 +14,7 @@
 //!   command it falls back on,
 //! * the counts of NaN, limit-bound and actuator-limited periods, and,
 //!   with [`ThrusterStage::checking_commands`], of the commands beyond
-//!   the autopilot's own limits ([`crate::command_check`]: the commands,
+//!   the autopilot's own limits ([`crate::count_beyond`]: the commands,
 //!   before the actuators clip them),
 //! * with [`ThrusterStage::with_prediction`], the **autopilot's own
 //!   prediction** of the wrench its commands deliver: the same commands
@@ -33,7 +33,7 @@
 //! produce at the start of each integration step, held over that step —
 //! and [`ThrusterStage::advance`], which moves the actuators on by the
 //! step under the held commands (exactly, for a constant command: see
-//! [`crate::general_actuator`]). So the plant sees the actuators as they
+//! [`crate::Actuators`]). So the plant sees the actuators as they
 //! are, step by step, neither a period early nor late. Ideal actuators
 //! apply τ = B u(commands) from the moment of the command. The wrench is
 //! always computed from the actuators' states (or the commands, when
@@ -135,7 +135,7 @@ impl ThrusterStage {
 
     /// The same stage counting, at every [`ThrusterStage::command`], the
     /// commands beyond the limits of the allocator's (nominal) layout for a
-    /// control period of `control_period_s` ([`crate::command_check`]).
+    /// control period of `control_period_s` ([`crate::count_beyond`]).
     pub fn checking_commands(mut self, control_period_s: f64) -> Self {
         self.check = Some((control_period_s, CommandLimitCounts::default()));
         self

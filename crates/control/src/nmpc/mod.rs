@@ -52,11 +52,13 @@ use optimization_engine::constraints::Rectangle;
 use optimization_engine::panoc::{PANOCCache, PANOCOptimizer};
 use optimization_engine::{Problem, SolverError};
 
+use hmauv_alloc::{ActuatorState, Command};
+use hmauv_model::PerThruster;
+
 use crate::{ControlError, Measurement, Reference, check_finite};
 pub use config::{NmpcConfig, NmpcError};
-pub use prediction::MAX_THRUSTERS;
-use prediction::{PredState, Predictor, StageReference, Weights, Workspace};
-pub use thrusters::{ThrusterCommand, ThrusterKind, ThrusterLimits, ThrusterModel, ThrusterState};
+use prediction::{MAX_THRUSTERS, PredState, Predictor, StageReference, Weights, Workspace};
+pub use thrusters::{ThrusterKind, ThrusterLimits, ThrusterModel};
 
 /// The reference over the horizon: η_d, η̇_d, η̈_d at any time ahead
 /// (implemented by the trajectories of `hmauv-scenarios`).
@@ -302,7 +304,7 @@ impl Nmpc {
         t_s: f64,
         preview: &dyn ReferencePreview,
         measured: &Measurement,
-        thrusters: &ThrusterState<'_>,
+        thrusters: &ActuatorState,
     ) -> Result<(), ControlError> {
         let m = self.predictor.thrusters;
         for got in [thrusters.thrust_n.len(), thrusters.tilt_rad.len()] {
@@ -365,16 +367,16 @@ impl Nmpc {
         dt_s: f64,
         preview: &dyn ReferencePreview,
         measured: &Measurement,
-        thrusters: &ThrusterState<'_>,
-    ) -> Result<ThrusterCommand, ControlError> {
+        thrusters: &ActuatorState,
+    ) -> Result<Command, ControlError> {
         if !(dt_s.is_finite() && dt_s > 0.0) {
             return Err(ControlError::InvalidPeriod { t_s, dt_s });
         }
         check_finite(t_s, "eta", &measured.eta().0)?;
         check_finite(t_s, "nu", &measured.nu().0)?;
         for (quantity, v) in [
-            ("thrust_n", thrusters.thrust_n),
-            ("tilt_rad", thrusters.tilt_rad),
+            ("thrust_n", thrusters.thrust_n.as_slice()),
+            ("tilt_rad", thrusters.tilt_rad.as_slice()),
         ] {
             if let Some(index) = v.iter().position(|x| !x.is_finite()) {
                 return Err(ControlError::NonFinite {
@@ -403,10 +405,9 @@ impl Nmpc {
             self.log.not_converged += 1;
         }
         let p = &self.predictor;
-        let mut cmd = ThrusterCommand {
-            len: p.thrusters,
-            thrust_n: [0.0; MAX_THRUSTERS],
-            tilt_rad: [0.0; MAX_THRUSTERS],
+        let mut cmd = Command {
+            thrust_n: PerThruster::filled(p.thrusters).expect("at most MAX_THRUSTERS"),
+            tilt_rad: PerThruster::filled(p.thrusters).expect("at most MAX_THRUSTERS"),
         };
         for (i, lim) in self.model.thrusters.iter().enumerate() {
             cmd.thrust_n[i] =
@@ -416,7 +417,7 @@ impl Nmpc {
                 cmd.tilt_rad[i] = wrap_angle(thrusters.tilt_rad[i] + omega * dt_s);
             }
         }
-        self.last_thrust_cmd_n = cmd.thrust_n;
+        self.last_thrust_cmd_n[..p.thrusters].copy_from_slice(&cmd.thrust_n);
         Ok(cmd)
     }
 

@@ -46,11 +46,7 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 mod adjoint;
 
-/// The most thrusters the NMPC plans for.
-pub const MAX_THRUSTERS: usize = 16;
-
-/// The most force components (columns of B): every thruster tilting.
-pub const MAX_COMPONENTS: usize = 2 * MAX_THRUSTERS;
+pub(crate) use hmauv_model::{MAX_COMPONENTS, MAX_THRUSTERS};
 
 /// One predicted state.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,15 +1,18 @@
 //! The thrusters as the NMPC sees them: their configuration matrix and
 //! kinds, limits and dynamics ([`ThrusterModel`], checked by
-//! [`ThrusterModel::validate`]), their state now ([`ThrusterState`]) and the
-//! commands of a period ([`ThrusterCommand`]).
+//! [`ThrusterModel::validate`]), built from a [`Layout`]
+//! ([`ThrusterModel::from_layout`]). Their state now and the commands of a
+//! period are `hmauv_alloc`'s [`hmauv_alloc::ActuatorState`] and
+//! [`hmauv_alloc::Command`].
 
+use hmauv_alloc::{Layout, Mount};
 use nalgebra::DMatrix;
 
 use super::MAX_THRUSTERS;
 use super::config::NmpcError;
 
-/// The thruster configuration the NMPC predicts with, as data (this crate
-/// does not depend on `hmauv-alloc`; [`super::Nmpc::new`] checks it): B (τ = B u,
+/// The thruster configuration the NMPC predicts with, as data
+/// ([`super::Nmpc::new`] checks it): B (τ = B u,
 /// Fossen 2021 Eq. 11.3) and each thruster's kind, limits and dynamics, in
 /// thruster order. u lists the force components thruster by thruster: one
 /// (f along d̂) for a fixed thruster, two (f cos α, f sin α in its tilt
@@ -58,47 +61,46 @@ impl ThrusterLimits {
     }
 }
 
-/// Thrusts and tilts now (the actuators' states), one entry per thruster
-/// in thruster order; a fixed thruster's tilt is not read.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ThrusterState<'a> {
-    /// Signed thrust, N.
-    pub thrust_n: &'a [f64],
-    /// Tilt, rad.
-    pub tilt_rad: &'a [f64],
-}
-
-/// Commands for one control period, one per thruster in thruster order
-/// (fixed capacity: no heap allocation per period).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ThrusterCommand {
-    pub(super) len: usize,
-    pub(super) thrust_n: [f64; MAX_THRUSTERS],
-    pub(super) tilt_rad: [f64; MAX_THRUSTERS],
-}
-
-impl ThrusterCommand {
-    /// Signed thrust commands, N, within the limits.
-    pub fn thrust_n(&self) -> &[f64] {
-        &self.thrust_n[..self.len]
-    }
-
-    /// Tilt commands, rad, in (−π, π], within ω_max T_c of the tilt now; 0
-    /// for a fixed thruster.
-    pub fn tilt_rad(&self) -> &[f64] {
-        &self.tilt_rad[..self.len]
-    }
-
-    /// The commands as the state of thrusters that follow them exactly.
-    pub fn as_state(&self) -> ThrusterState<'_> {
-        ThrusterState {
-            thrust_n: self.thrust_n(),
-            tilt_rad: self.tilt_rad(),
-        }
-    }
-}
-
 impl ThrusterModel {
+    /// The model of a layout: its B (the layout's own, column for column)
+    /// and each thruster's kind, limits and dynamics. Refuses a tilting
+    /// thruster with a limited tilt range (the prediction's tilt is
+    /// continuous), naming its field ([`Layout::field`]).
+    pub fn from_layout(layout: &Layout) -> Result<Self, NmpcError> {
+        let mut thrusters = Vec::with_capacity(layout.len());
+        for (i, t) in layout.thrusters().iter().enumerate() {
+            let kind = match *t.mount() {
+                Mount::Fixed { .. } => ThrusterKind::Fixed,
+                Mount::Tilting {
+                    tilt_range_rad: Some(_),
+                    ..
+                } => {
+                    return Err(NmpcError::Thruster {
+                        field: layout.field(i, "tilt_range_rad"),
+                        message: "a limited tilt range: the prediction needs continuous servos",
+                    });
+                }
+                Mount::Tilting {
+                    tilt_range_rad: None,
+                    tilt_rate_max_rad_s,
+                    ..
+                } => ThrusterKind::Tilting {
+                    tilt_rate_max_rad_s,
+                },
+            };
+            thrusters.push(ThrusterLimits {
+                thrust_min_n: t.thrust_min_n(),
+                thrust_max_n: t.thrust_max_n(),
+                thrust_time_constant_s: t.thrust_time_constant_s(),
+                kind,
+            });
+        }
+        Ok(Self {
+            configuration: layout.b().clone(),
+            thrusters,
+        })
+    }
+
     /// Checks that the description holds together and is of a kind the
     /// prediction covers: 1..=[`MAX_THRUSTERS`] thrusters, B of 6 rows and
     /// one column per force component, finite limits with

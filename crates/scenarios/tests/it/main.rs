@@ -1,0 +1,36 @@
+//! hmauv-scenarios' integration tests, one binary. Modules by topic; tests
+//! named by their evidence: `val_*` against an independent reference (a
+//! hand calculation, a textbook result, another implementation, the numpy
+//! references), `regress_*` against our own earlier output (committed
+//! fixtures), `prop_*` for invariants.
+
+mod kit;
+
+mod angles;
+mod any_layout;
+mod any_layout_sweep;
+mod bluerov2;
+mod cli;
+mod compare;
+mod current;
+mod example;
+mod fast_path;
+mod hardening;
+mod merge;
+mod nmpc;
+mod no_alloc;
+mod numpy;
+mod observer_loop;
+mod paths;
+mod rigid_body_sweep;
+mod runner;
+mod setup;
+mod spheroid;
+mod step_with;
+mod sweep;
+mod sweep_draws;
+mod trajectories;
+
+/// Counts heap allocations per thread, for `no_alloc`.
+#[global_allocator]
+static GLOBAL: hmauv_testkit::alloc_count::Counting = hmauv_testkit::alloc_count::Counting;

@@ -1,0 +1,163 @@
+//! Facts in prose stay true: README.md states results only in its
+//! generated block (checked against the report by
+//! `report::regress_committed_report_is_current`), timings only
+//! in its Timings section, which names the machine, and no TOML file of
+//! the workspace keeps a measured figure in a comment (a measured figure
+//! goes stale when the code moves; the report and `summary.json` hold
+//! them, computed).
+
+use std::path::Path;
+
+use xtask::workspace_root;
+
+/// README.md split into the text outside the results block and the
+/// Timings and Reproducibility sections, and those sections.
+fn readme_parts() -> (String, String) {
+    let text = std::fs::read_to_string(workspace_root().join("README.md")).unwrap();
+    let begin = text
+        .find(xtask::report::readme::BEGIN)
+        .expect("README.md has its results block");
+    let end = text.find(xtask::report::readme::END).expect("and its end");
+    let outside_block = format!("{}{}", &text[..begin], &text[end..]);
+    let t0 = outside_block
+        .find("\n## Timings\n")
+        .expect("README.md has a Timings section");
+    let t1 = outside_block[t0 + 1..]
+        .find("\n## Layout")
+        .map(|i| t0 + 1 + i)
+        .expect("followed by the Layout section");
+    (
+        format!("{}{}", &outside_block[..t0], &outside_block[t1..]),
+        outside_block[t0..t1].to_owned(),
+    )
+}
+
+/// Whether `line` holds a wall-clock or throughput figure: a number
+/// followed by a unit no simulation setting uses (µs, ns, min, steps/s,
+/// runs/s, vehicle-steps/s) or by "s of wall".
+fn has_timing(line: &str) -> bool {
+    let units = [
+        "µs",
+        "us ",
+        "ns ",
+        "ns,",
+        "min",
+        "steps/s",
+        "runs/s",
+        "s of wall",
+    ];
+    let bytes: Vec<char> = line.chars().collect();
+    for (i, c) in bytes.iter().enumerate() {
+        if !c.is_ascii_digit() {
+            continue;
+        }
+        let rest: String = bytes[i + 1..].iter().collect();
+        let rest = rest.trim_start_matches(|c: char| c.is_ascii_digit() || ",.–-".contains(c));
+        let rest = rest.strip_prefix(' ').unwrap_or(rest);
+        if units.iter().any(|u| rest.starts_with(u)) {
+            return true;
+        }
+    }
+    false
+}
+
+/// A timing or a measured figure outside README's Timings section fails:
+/// a line with a wall-clock figure, or "measured" beside a digit. Catches
+/// a timing typed into the prose without its machine, or a result typed
+/// by hand instead of generated.
+#[test]
+fn val_readme_results_are_generated_and_timings_carry_the_machine() {
+    let (prose, timings) = readme_parts();
+    let offending: Vec<&str> = prose
+        .lines()
+        .filter(|l| {
+            has_timing(l)
+                || (l.to_lowercase().contains("measured") && l.chars().any(|c| c.is_ascii_digit()))
+        })
+        .collect();
+    assert!(
+        offending.is_empty(),
+        "README.md states timings or measured figures outside its Timings section and results block:\n{}",
+        offending.join("\n")
+    );
+    assert!(
+        timings.contains("AMD EPYC") && timings.contains("2 cores"),
+        "the Timings section names its machine"
+    );
+}
+
+/// The detector itself, by hand: timings are found, settings are not.
+#[test]
+fn val_timing_detector_by_hand() {
+    for t in [
+        "takes about 3.5 min on 2 cores",
+        "solves median 49 µs",
+        "290,000–313,000 steps/s",
+        "80 s in 0.74 s of wall time",
+        "a 1000-run sweep at 12 runs/s",
+    ] {
+        assert!(has_timing(t), "{t}");
+    }
+    for s in [
+        "one step = one 10 ms control period",
+        "the 80 s spiral at 100 Hz",
+        "RK4 at 1 kHz",
+        "transient_s = 10",
+    ] {
+        assert!(!has_timing(s), "{s}");
+    }
+}
+
+/// Every TOML file under `dir` (recursively).
+fn toml_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            toml_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "toml") {
+            out.push(p);
+        }
+    }
+}
+
+/// No TOML comment of the inputs states a measured figure ("measured"
+/// beside a digit, or a wall-clock figure). Catches the "Measured on this
+/// file: …" blocks that went stale when the code moved.
+#[test]
+fn val_toml_comments_state_no_measured_figures() {
+    let root = workspace_root();
+    let mut files = Vec::new();
+    for d in [
+        "scenarios",
+        "sweeps",
+        "gains",
+        "vehicles",
+        "deploy",
+        "bench",
+    ] {
+        toml_files(&root.join(d), &mut files);
+    }
+    assert!(files.len() > 50, "the inputs are found ({})", files.len());
+    let mut offending = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            let Some(comment) = line.trim_start().strip_prefix('#') else {
+                continue;
+            };
+            let measured = comment.to_lowercase().contains("measured")
+                && comment.chars().any(|c| c.is_ascii_digit());
+            if measured || has_timing(comment) {
+                offending.push(format!("{}:{}: {line}", f.display(), i + 1));
+            }
+        }
+    }
+    assert!(
+        offending.is_empty(),
+        "measured figures in TOML comments:\n{}",
+        offending.join("\n")
+    );
+}
