@@ -21,9 +21,9 @@
 //! * Simulation: [`runs`] (the closed-loop spiral ablations and per-DOF
 //!   steps), [`checks`] (open-loop checks of the errata: energy drift, J
 //!   labels, allocation residuals, B's rank), [`fleet`] (the HM-AUV and
-//!   the BlueROV2 on the spiral under each controller), [`robustness`] (the Monte
-//!   Carlo sweeps and the sensitivity runs). Only these and
-//!   [`report::data`] start simulations.
+//!   the BlueROV2 on the spiral under each controller), [`sensitivity`]
+//!   (the one-at-a-time sensitivity runs), [`study`] (the Monte Carlo
+//!   robustness study). Only these and [`report::data`] start simulations.
 //! * [`plots`] — every figure: `mod.rs` (the `Figure` trait, `render`, the
 //!   font, the colours, lines), `timeseries` (Fig. 4–6, actuators),
 //!   `bars` (ablations), `robustness` (sweep histograms, sensitivity).
@@ -46,8 +46,8 @@ pub mod format;
 pub mod grid;
 pub mod plots;
 pub mod report;
-pub mod robustness;
 pub mod runs;
+pub mod sensitivity;
 pub mod study;
 pub mod thresholds;
 

@@ -20,11 +20,30 @@ use crate::config::{
     WindupRule, windup_rule,
 };
 
+/// What the controller is given at the start of a control period.
+#[derive(Clone, Copy)]
+pub struct PeriodInput<'a> {
+    /// The period's start, s.
+    pub t_s: f64,
+    /// The control period, s.
+    pub dt_s: f64,
+    /// The reference now.
+    pub reference: &'a Reference,
+    /// The reference ahead (for the NMPC).
+    pub preview: &'a dyn ReferencePreview,
+    /// What the vehicle measures now.
+    pub measured: &'a Measurement,
+    /// The thrusters' state now.
+    pub thrusters: &'a ActuatorState,
+    /// A disturbance observer's estimate d̂ (body frame), if there is one.
+    pub disturbance: Option<&'a BodyWrench>,
+}
+
 /// The controller, chosen at run time.
 #[derive(Debug, Clone)]
 pub enum ControllerBox {
     /// Open loop: a wrench schedule.
-    None(OpenLoopSpec),
+    OpenLoop(OpenLoopSpec),
     /// PID.
     Pid(Pid),
     /// PID + feedforward.
@@ -74,7 +93,7 @@ impl ControllerBox {
     /// Restores the freshly built state.
     pub fn reset(&mut self) {
         match self {
-            ControllerBox::None(_) => {}
+            ControllerBox::OpenLoop(_) => {}
             ControllerBox::Pid(c) => c.reset(),
             ControllerBox::PidFeedforward(c) => c.reset(),
             ControllerBox::SlidingMode(c) => c.reset(),
@@ -92,24 +111,21 @@ impl ControllerBox {
         }
     }
 
-    /// The demand on the thrusters for the period starting at `t_s`:
-    /// `reference` is the reference now, `preview` the reference ahead
-    /// (for the NMPC), `thrusters` the thrusters' state now, `disturbance`
-    /// a disturbance observer's estimate d̂ (body frame), if there is one: a
-    /// wrench controller's demand is τ − d̂ (the plant M ν̇ + n = τ + d then
-    /// sees d − d̂), the NMPC predicts with B u + d̂.
+    /// The demand on the thrusters for the period that `input` starts
+    /// ([`PeriodInput`]): with a disturbance estimate d̂, a wrench
+    /// controller's demand is τ − d̂ (the plant M ν̇ + n = τ + d then sees
+    /// d − d̂), the NMPC predicts with B u + d̂.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub fn update(
-        &mut self,
-        t_s: f64,
-        dt_s: f64,
-        reference: &Reference,
-        preview: &dyn ReferencePreview,
-        measured: &Measurement,
-        thrusters: &ActuatorState,
-        disturbance: Option<&BodyWrench>,
-    ) -> Result<Demand, ControlError> {
+    pub fn update(&mut self, input: &PeriodInput<'_>) -> Result<Demand, ControlError> {
+        let PeriodInput {
+            t_s,
+            dt_s,
+            reference,
+            preview,
+            measured,
+            thrusters,
+            disturbance,
+        } = *input;
         let tau = match self {
             ControllerBox::Nmpc(c) => {
                 if let Some(d) = disturbance {
@@ -121,7 +137,9 @@ impl ControllerBox {
                 let cmd = c.plan(t_s, dt_s, preview, measured, thrusters)?;
                 return Ok(Demand::Commands(cmd));
             }
-            ControllerBox::None(ol) => BodyWrench(Vector6::from_column_slice(&ol.wrench_at(t_s))),
+            ControllerBox::OpenLoop(ol) => {
+                BodyWrench(Vector6::from_column_slice(&ol.wrench_at(t_s)))
+            }
             ControllerBox::Pid(c) => c.update(t_s, dt_s, reference, measured)?,
             ControllerBox::PidFeedforward(c) => c.update(t_s, dt_s, reference, measured)?,
             ControllerBox::SlidingMode(c) => c.update(t_s, dt_s, reference, measured)?,

@@ -28,7 +28,7 @@ use hmauv_model::{
 };
 use nalgebra::SVector;
 
-use crate::autopilot::{ControllerBox, Observer};
+use crate::autopilot::{ControllerBox, Observer, PeriodInput};
 use crate::config::{InitialCondition, ObserverInput, SimulationSpec};
 use crate::current::CurrentProcess;
 use crate::metrics::{MetricsAccumulator, attitude_error_angle};
@@ -265,15 +265,15 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             // that plans them (the NMPC's rate limits start from it).
             let (_, thrusters_now) = cl.applied();
             let disturbance = cl.observe(t, meas)?;
-            Ok(cl.controller.update(
-                t,
-                cl.period_s,
+            Ok(cl.controller.update(&PeriodInput {
+                t_s: t,
+                dt_s: cl.period_s,
                 reference,
-                &cl.trajectory,
-                meas,
-                &thrusters_now,
-                disturbance.as_ref(),
-            )?)
+                preview: &cl.trajectory,
+                measured: meas,
+                thrusters: &thrusters_now,
+                disturbance: disturbance.as_ref(),
+            })?)
         })
     }
 

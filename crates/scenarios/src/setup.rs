@@ -342,7 +342,7 @@ fn build_controller(
             .map_err(|(name, why)| Field::new(&sc.file, format!("controller.{name}")).invalid(why))
     };
     Ok(match &sc.spec.controller {
-        ControllerSpec::None => ControllerBox::None(
+        ControllerSpec::None => ControllerBox::OpenLoop(
             sc.spec
                 .open_loop
                 .clone()

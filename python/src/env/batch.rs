@@ -40,6 +40,7 @@ pub(crate) struct BatchSim {
 impl BatchSim {
     #[new]
     #[pyo3(signature = (scenario, n, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None, allocator=None))]
+    // A Python constructor's keyword arguments (the signature above).
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: &Scenario,
@@ -59,15 +60,17 @@ impl BatchSim {
         }
         let core = Core::new(
             scenario,
-            action,
-            wrench_scale,
-            weights,
-            effort_weight,
-            divergence_penalty,
-            init_pose,
-            init_nu,
-            uncertainty.as_deref(),
-            allocator,
+            Options {
+                action,
+                wrench_scale,
+                weights,
+                effort_weight,
+                divergence_penalty,
+                init_pose,
+                init_nu,
+                uncertainty: uncertainty.as_deref(),
+                allocator,
+            },
         )?;
         let slots = (0..n)
             .map(|_| Slot {

@@ -348,20 +348,32 @@ struct Core {
     cfg: Config,
 }
 
+/// The keyword arguments both environments take (their Python docs).
+struct Options<'a> {
+    action: &'a str,
+    wrench_scale: [f64; 6],
+    weights: [f64; 6],
+    effort_weight: f64,
+    divergence_penalty: f64,
+    init_pose: [f64; 6],
+    init_nu: [f64; 6],
+    uncertainty: Option<&'a Sweep>,
+    allocator: Option<&'a str>,
+}
+
 impl Core {
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        scenario: &Scenario,
-        action: &str,
-        wrench_scale: [f64; 6],
-        weights: [f64; 6],
-        effort_weight: f64,
-        divergence_penalty: f64,
-        init_pose: [f64; 6],
-        init_nu: [f64; 6],
-        uncertainty: Option<&Sweep>,
-        allocator: Option<&str>,
-    ) -> PyResult<Self> {
+    fn new(scenario: &Scenario, options: Options<'_>) -> PyResult<Self> {
+        let Options {
+            action,
+            wrench_scale,
+            weights,
+            effort_weight,
+            divergence_penalty,
+            init_pose,
+            init_nu,
+            uncertainty,
+            allocator,
+        } = options;
         let mut nominal = Setup::from_scenario(&scenario.inner).map_err(errors::input)?;
         if let (Some(kind), Some(layout)) = (allocator, nominal.plant().layout()) {
             let a = make_allocator(
@@ -493,6 +505,7 @@ pub(crate) struct Sim {
 impl Sim {
     #[new]
     #[pyo3(signature = (scenario, *, action="thrusters", wrench_scale=DEFAULT_WRENCH_SCALE, weights=[1.0; 6], effort_weight=0.01, divergence_penalty=100.0, init_pose=DEFAULT_INIT_POSE, init_nu=DEFAULT_INIT_NU, uncertainty=None, allocator=None))]
+    // A Python constructor's keyword arguments (the signature above).
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: &Scenario,
@@ -509,15 +522,17 @@ impl Sim {
         Ok(Self {
             core: Core::new(
                 scenario,
-                action,
-                wrench_scale,
-                weights,
-                effort_weight,
-                divergence_penalty,
-                init_pose,
-                init_nu,
-                uncertainty.as_deref(),
-                allocator,
+                Options {
+                    action,
+                    wrench_scale,
+                    weights,
+                    effort_weight,
+                    divergence_penalty,
+                    init_pose,
+                    init_nu,
+                    uncertainty: uncertainty.as_deref(),
+                    allocator,
+                },
             )?,
             cell: None,
             obs: [0.0; OBS_CAP],

@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use super::{BLUE, FONT, Figure, GREY, GRID, R, RED, e};
 use crate::attribution::bars_by_span;
 use crate::format::sig;
-use crate::robustness::{SensKind, SensPoint, crossings};
+use crate::sensitivity::{SensKind, SensPoint, crossings};
 use crate::study::CaseResult;
 use crate::thresholds::CLAIM_THRESHOLD;
 
@@ -221,7 +221,7 @@ impl Figure for TornadoFigure<'_> {
 /// Sensitivity: rotational NRMSE and translational RMS against PID
 /// bandwidth and thrust limit; 5 % line and the crossings.
 pub struct SensitivityFigure<'a> {
-    /// Points, as [`crate::robustness::sensitivity`] gives them.
+    /// Points, as [`crate::sensitivity::sensitivity`] gives them.
     pub points: &'a [SensPoint],
     /// The nominal thrust limit (scale 1), N.
     pub nominal_thrust_n: f64,

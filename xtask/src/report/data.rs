@@ -16,8 +16,8 @@ use super::types::ReportError;
 use crate::checks::{self, Controllability, EnergyDrift, LabelSwap};
 use crate::format::{pct, sig};
 use crate::grid::{self, ConfigRun};
-use crate::robustness::{self, SensPoint};
 use crate::runs::{self, RunRecord, STEP_AMPLITUDE, VEHICLE};
+use crate::sensitivity::{self, SensPoint};
 use crate::study::{self, CaseResult};
 
 /// Everything the report shows, before any formatting.
@@ -44,7 +44,7 @@ pub struct ReportData {
     /// The robustness study, read from its committed results after the
     /// spot check ([`study::cases`] order).
     pub study: Vec<CaseResult>,
-    /// The sensitivity points ([`robustness::sensitivity`] order).
+    /// The sensitivity points ([`sensitivity::sensitivity`] order).
     pub sens: Vec<SensPoint>,
     /// The verdict grid's runs ([`grid::configs`] order).
     pub grid: Vec<ConfigRun>,
@@ -177,7 +177,7 @@ pub fn collect(
                 study::cases().len(),
                 study::STUDY_DIR,
                 study::SPOT_CHECK_RUNS,
-                robustness::BANDWIDTHS.len() + robustness::THRUST_SCALES.len()
+                sensitivity::BANDWIDTHS.len() + sensitivity::THRUST_SCALES.len()
             ));
             let sweeps = match mode {
                 super::StudyMode::Load => study::load_study(root),
@@ -192,7 +192,7 @@ pub fn collect(
                     ));
                 }
             }
-            let sens = robustness::sensitivity(root);
+            let sens = sensitivity::sensitivity(root);
             progress(&format!(
                 "verdict grid: {} configurations (ω × start × gains), one run each",
                 grid::configs().len()

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use super::data::ReportData;
 use super::types::Section;
 use crate::format::{cell, csv_line, pct, sig};
-use crate::robustness::{self, SensKind};
+use crate::sensitivity::{self, SensKind};
 use crate::thresholds::CLAIM_THRESHOLD;
 
 /// The sensitivity table, the crossings and the figure; sensitivity.csv.
@@ -34,13 +34,13 @@ pub fn section(d: &ReportData) -> Section {
          (ζ = {}, integral pole at −ω_n/{}), or every thruster's thrust limit scaled from the nominal ±{} N \
          (the plant's actuators saturate at the scaled limit; the allocator keeps the nominal layout, as in the sweeps). Errors after the {} s transient.\n\n\
          | parameter | value | rot. NRMSE max | trans. RMS max | claim 3 (< {}) |\n|---|---|---|---|---|\n",
-        robustness::SENS_BASE,
+        sensitivity::SENS_BASE,
         d.run("baseline")
             .and_then(|r| r.scenario.as_ref())
             .and_then(super::conditions::gains_text)
             .unwrap_or_else(|| "none".into()),
-        sig(robustness::SENS_ZETA, 3),
-        sig(robustness::SENS_INTEGRAL_RATIO, 3),
+        sig(sensitivity::SENS_ZETA, 3),
+        sig(sensitivity::SENS_INTEGRAL_RATIO, 3),
         sig(nominal, 3),
         d.res("baseline").map_or_else(
             || "scenario's".to_owned(),
@@ -98,7 +98,7 @@ pub fn section(d: &ReportData) -> Section {
         (SensKind::Bandwidth, "PID bandwidth ω_n", " rad/s"),
         (SensKind::ThrustLimit, "thrust-limit scale", ""),
     ] {
-        let cr = robustness::crossings(&d.sens, kind);
+        let cr = sensitivity::crossings(&d.sens, kind);
         let txt = if cr.is_empty() {
             let all = d
                 .sens

@@ -94,19 +94,37 @@ fn att_angle(reference: &Reference, q: &AttitudeQuat) -> f64 {
     2.0 * v.atan2(qe.w.abs())
 }
 
+/// How long and how finely [`run`] flies.
+#[derive(Clone, Copy)]
+struct Timing {
+    /// Simulated time, s.
+    end_s: f64,
+    /// Control period, s.
+    period_s: f64,
+    /// RK4 steps per control period.
+    substeps: u32,
+    /// Errors are sampled at every control instant with t ≥ this, s.
+    from_s: f64,
+    /// Integrate the quaternion state (else the Euler-angle state).
+    quaternion: bool,
+}
+
 /// Runs the loop; errors are sampled at every control instant with t ≥
-/// `t_from` (before the update). `quat`: integrate the quaternion state.
+/// `timing.from_s` (before the update).
 fn run(
     plant: &Vehicle,
     ctrl: &mut dyn Controller,
     traj: &dyn Fn(f64) -> Reference,
     init: EulerState,
-    t_end: f64,
-    dt_ctrl: f64,
-    sub: u32,
-    t_from: f64,
-    quat: bool,
+    timing: &Timing,
 ) -> Result<Stats, ControlError> {
+    let Timing {
+        end_s: t_end,
+        period_s: dt_ctrl,
+        substeps: sub,
+        from_s: t_from,
+        quaternion: quat,
+    } = *timing;
     let h = dt_ctrl / f64::from(sub);
     let n = (t_end / dt_ctrl).round() as u64;
     let mut xe = init.to_vector();
@@ -205,7 +223,20 @@ fn val_pid_feedforward_tracks_spiral_with_perfect_model() {
         let init = on_reference(&traj(0.0));
         for (dt_ctrl, sub) in [(0.01, 10), (0.001, 1)] {
             let mut ff = PidFeedforward::new(pid(&v), v.clone());
-            let s = run(&v, &mut ff, &traj, init, 80.0, dt_ctrl, sub, 0.0, false).unwrap();
+            let s = run(
+                &v,
+                &mut ff,
+                &traj,
+                init,
+                &Timing {
+                    end_s: 80.0,
+                    period_s: dt_ctrl,
+                    substeps: sub,
+                    from_s: 0.0,
+                    quaternion: false,
+                },
+            )
+            .unwrap();
             eprintln!("PID+FF spiral ω={label} control {dt_ctrl} s: {s:?}");
             // Bound: with a perfect model the only error source is the
             // zero-order hold of τ over a control period (and RK4, O(h⁴)):
@@ -230,10 +261,36 @@ fn val_pid_alone_lags_on_spiral() {
     let traj = spiral(PI / 10.0);
     let init = on_reference(&traj(0.0));
     let mut p = pid(&v);
-    let s = run(&v, &mut p, &traj, init, 80.0, 0.01, 10, 0.0, false).unwrap();
+    let s = run(
+        &v,
+        &mut p,
+        &traj,
+        init,
+        &Timing {
+            end_s: 80.0,
+            period_s: 0.01,
+            substeps: 10,
+            from_s: 0.0,
+            quaternion: false,
+        },
+    )
+    .unwrap();
     eprintln!("PID alone spiral ω=π/10: {s:?}");
     let mut ff = PidFeedforward::new(pid(&v), v.clone());
-    let f = run(&v, &mut ff, &traj, init, 80.0, 0.01, 10, 0.0, false).unwrap();
+    let f = run(
+        &v,
+        &mut ff,
+        &traj,
+        init,
+        &Timing {
+            end_s: 80.0,
+            period_s: 0.01,
+            substeps: 10,
+            from_s: 0.0,
+            quaternion: false,
+        },
+    )
+    .unwrap();
     // Feedforward removes the trajectory-driven error: at least 10× smaller
     // in every DOF.
     for i in 0..6 {
@@ -253,7 +310,20 @@ fn val_pid_feedforward_converges_from_offset() {
     let mut ff = PidFeedforward::new(pid(&v), v.clone());
     // Design poles at −2, −2, −0.4: after 30 s the initial offset has
     // decayed by e^{−0.4·30} ≈ 6e-6 (× polynomial factors).
-    let s = run(&v, &mut ff, &traj, init, 80.0, 0.01, 10, 30.0, false).unwrap();
+    let s = run(
+        &v,
+        &mut ff,
+        &traj,
+        init,
+        &Timing {
+            end_s: 80.0,
+            period_s: 0.01,
+            substeps: 10,
+            from_s: 30.0,
+            quaternion: false,
+        },
+    )
+    .unwrap();
     eprintln!("PID+FF from offset, t ≥ 30 s: {s:?}");
     for i in 0..6 {
         assert!(s.max_abs[i] < 2e-3, "DOF {i}: {s:?}");
@@ -271,9 +341,35 @@ fn val_sliding_mode_converges_from_offset() {
     let mut init = on_reference(&traj(0.0));
     init.eta.0 += Vector6::new(0.5, -0.5, 0.3, 0.3, -0.2, 0.4);
     let mut smc = SlidingMode::new(smc_gains(&v), v.clone()).unwrap();
-    let early = run(&v, &mut smc, &traj, init, 2.0, 0.01, 10, 0.0, true).unwrap();
+    let early = run(
+        &v,
+        &mut smc,
+        &traj,
+        init,
+        &Timing {
+            end_s: 2.0,
+            period_s: 0.01,
+            substeps: 10,
+            from_s: 0.0,
+            quaternion: true,
+        },
+    )
+    .unwrap();
     smc.reset();
-    let s = run(&v, &mut smc, &traj, init, 80.0, 0.01, 10, 30.0, true).unwrap();
+    let s = run(
+        &v,
+        &mut smc,
+        &traj,
+        init,
+        &Timing {
+            end_s: 80.0,
+            period_s: 0.01,
+            substeps: 10,
+            from_s: 30.0,
+            quaternion: true,
+        },
+    )
+    .unwrap();
     eprintln!("SMC from offset, perfect model, t ≥ 30 s: {s:?}");
     // The offset (0.5 m, 0.4 rad) is gone: s → 0 at rate ≥ λ = 1 and e
     // then decays at λ; after 30 s the ZOH residual remains. Measured
@@ -295,7 +391,20 @@ fn val_sliding_mode_robust_to_mass_mismatch() {
     for factor in [1.2, 0.8] {
         let model = vehicle_mass_scaled(factor);
         let mut smc = SlidingMode::new(smc_gains(&model), model).unwrap();
-        let s = run(&plant, &mut smc, &traj, init, 80.0, 0.01, 10, 30.0, true).unwrap();
+        let s = run(
+            &plant,
+            &mut smc,
+            &traj,
+            init,
+            &Timing {
+                end_s: 80.0,
+                period_s: 0.01,
+                substeps: 10,
+                from_s: 30.0,
+                quaternion: true,
+            },
+        )
+        .unwrap();
         eprintln!("SMC, controller M × {factor}, t ≥ 30 s: {s:?}");
         // Inside the boundary layer the model error Δ ≈ 0.2 M ν̇_r is
         // rejected by the linear gain K_s + K_sw/Φ = (λ + a/Φ) m = 6 m:
@@ -351,7 +460,20 @@ fn val_sliding_mode_follows_loop_through_vertical() {
     let mut smc = SlidingMode::new(smc_gains(&v), v.clone()).unwrap();
     // On the reference: the loop is a steady motion (constant u and q in
     // the body frame), so the held wrench is exact and only rounding is left.
-    let s = run(&v, &mut smc, &pitch_loop, on_ref, 40.0, 0.01, 10, 0.0, true).unwrap();
+    let s = run(
+        &v,
+        &mut smc,
+        &pitch_loop,
+        on_ref,
+        &Timing {
+            end_s: 40.0,
+            period_s: 0.01,
+            substeps: 10,
+            from_s: 0.0,
+            quaternion: true,
+        },
+    )
+    .unwrap();
     eprintln!("SMC pitch loop from the reference: {s:?}");
     assert!(s.max_att_angle < 1e-9, "{s:?}");
     // From an offset (0.3 m, 0.2–0.3 rad in all three axes): converged
@@ -359,7 +481,20 @@ fn val_sliding_mode_follows_loop_through_vertical() {
     let mut init = on_ref;
     init.eta.0 += Vector6::new(0.3, -0.3, 0.3, 0.3, -0.2, 0.25);
     smc.reset();
-    let s = run(&v, &mut smc, &pitch_loop, init, 40.0, 0.01, 10, 15.0, true).unwrap();
+    let s = run(
+        &v,
+        &mut smc,
+        &pitch_loop,
+        init,
+        &Timing {
+            end_s: 40.0,
+            period_s: 0.01,
+            substeps: 10,
+            from_s: 15.0,
+            quaternion: true,
+        },
+    )
+    .unwrap();
     eprintln!("SMC pitch loop from an offset, t ≥ 15 s: {s:?}");
     // Measured ~1e-6; the offset decays at λ = 1/s (e^{-15} ≈ 3e-7).
     assert!(s.max_att_angle < 1e-4, "{s:?}");
@@ -370,7 +505,19 @@ fn val_sliding_mode_follows_loop_through_vertical() {
     // singularity or loses the attitude when the measured Euler angles flip
     // (φ, θ, ψ) → (π + φ, π − θ, π + ψ) past θ = 90°.
     let mut ff = PidFeedforward::new(pid(&v), v.clone());
-    match run(&v, &mut ff, &pitch_loop, on_ref, 40.0, 0.01, 10, 0.0, true) {
+    match run(
+        &v,
+        &mut ff,
+        &pitch_loop,
+        on_ref,
+        &Timing {
+            end_s: 40.0,
+            period_s: 0.01,
+            substeps: 10,
+            from_s: 0.0,
+            quaternion: true,
+        },
+    ) {
         Err(ControlError::Singularity { t_s, .. }) => {
             eprintln!("PID+FF on the loop: singular at t = {t_s} s");
         }
@@ -394,9 +541,35 @@ fn regress_controllers_bit_identical_after_reset() {
         Box::new(SlidingMode::new(smc_gains(&v), v.clone()).unwrap()),
     ];
     for c in ctrls.iter_mut() {
-        let a = run(&v, c.as_mut(), &traj, init, 5.0, 0.01, 10, 0.0, false).unwrap();
+        let a = run(
+            &v,
+            c.as_mut(),
+            &traj,
+            init,
+            &Timing {
+                end_s: 5.0,
+                period_s: 0.01,
+                substeps: 10,
+                from_s: 0.0,
+                quaternion: false,
+            },
+        )
+        .unwrap();
         c.reset();
-        let b = run(&v, c.as_mut(), &traj, init, 5.0, 0.01, 10, 0.0, false).unwrap();
+        let b = run(
+            &v,
+            c.as_mut(),
+            &traj,
+            init,
+            &Timing {
+                end_s: 5.0,
+                period_s: 0.01,
+                substeps: 10,
+                from_s: 0.0,
+                quaternion: false,
+            },
+        )
+        .unwrap();
         let bits = |s: &Stats| -> Vec<u64> {
             s.max_abs
                 .iter()

@@ -127,14 +127,14 @@ fn val_nan_wrench_mid_run_is_caught() {
     let sc = Scenario::load(&root().join("scenarios/open_loop_model_check.toml")).unwrap();
     let mut setup = Setup::from_scenario(&sc).unwrap();
     let mut ol = match setup.autopilot().controller() {
-        ControllerBox::None(ol) => ol.clone(),
+        ControllerBox::OpenLoop(ol) => ol.clone(),
         _ => unreachable!(),
     };
     ol.schedule.push(hmauv_scenarios::config::WrenchSegment {
         start_s: 0.5,
         tau: [1.0, 0.0, f64::NAN, 0.0, 0.0, 0.0],
     });
-    *setup.controller_mut() = ControllerBox::None(OpenLoopSpec {
+    *setup.controller_mut() = ControllerBox::OpenLoop(OpenLoopSpec {
         schedule: ol.schedule,
     });
     match run(&setup, None) {

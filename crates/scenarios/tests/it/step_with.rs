@@ -3,6 +3,7 @@
 //! very demand the controller computes, a whole run is bit-identical.
 
 use crate::kit::load::{scenario, setup};
+use hmauv_scenarios::autopilot::PeriodInput;
 use hmauv_scenarios::closed_loop::StateRep;
 use hmauv_scenarios::config::AttitudeMode;
 use hmauv_scenarios::trajectory::Trajectory;
@@ -23,15 +24,15 @@ fn same_run<const N: usize, R: StateRep<N>>(
         let t = b.time_s();
         let reference = setup.trajectory().reference(t);
         let demand = controller
-            .update(
-                t,
-                period,
-                &reference,
-                setup.trajectory(),
-                &b.measurement(),
-                &b.actuator_state(),
-                None,
-            )
+            .update(&PeriodInput {
+                t_s: t,
+                dt_s: period,
+                reference: &reference,
+                preview: setup.trajectory(),
+                measured: &b.measurement(),
+                thrusters: &b.actuator_state(),
+                disturbance: None,
+            })
             .expect("controller");
         let ra = a.step().expect("step");
         let rb = b.step_with(&demand).expect("step_with");
