@@ -4,7 +4,7 @@
 //! (ν = [u v w p q r], τ = [X Y Z K M N], η = [x y z φ θ ψ]) and any number
 //! of leading (batch) axes; the result has the same leading axes.
 
-use hmauv_model::frames::rotation_ned_from_body;
+use hmauv_model::rotation_ned_from_body;
 use hmauv_model::{Body, BodyVelocity, BodyWrench, Ned, Rotation, Vec3};
 use nalgebra::{Matrix6, Vector6};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods};
@@ -105,7 +105,7 @@ fn matrix6<'py>(py: Python<'py>, m: &Matrix6<f64>) -> Bound<'py, PyArray2<f64>> 
 }
 
 fn ned_from_body(eta: &[f64]) -> Rotation<Ned, Body> {
-    rotation_ned_from_body(&hmauv_model::frames::EulerZyx::new(eta[3], eta[4], eta[5]))
+    rotation_ned_from_body(&hmauv_model::EulerZyx::new(eta[3], eta[4], eta[5]))
 }
 
 /// A validated vehicle file with its matrices precomputed (M = M_RB + M_A
@@ -232,10 +232,7 @@ impl Vehicle {
         let m = self.inner.mass_matrix();
         let mut out = Vec::with_capacity(nu.n() * 36);
         for i in 0..nu.n() {
-            push_matrix(
-                &mut out,
-                &hmauv_model::coriolis::coriolis_matrix(m, &nu.vec6(i)),
-            );
+            push_matrix(&mut out, &hmauv_model::coriolis_matrix(m, &nu.vec6(i)));
         }
         to_array(py, out, &nu.lead, &[6, 6])
     }

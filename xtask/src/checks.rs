@@ -8,12 +8,12 @@ use hmauv_alloc::{
     AllocError, Allocator, AsPublished, Constrained, Exact, Layout, PaperCorrected, ResidualStats,
     residual_stats,
 };
-use hmauv_model::dynamics::{DynamicsError, QuatState};
-use hmauv_model::frames::{euler_rate_from_body_rate, rotation_ned_from_body};
 use hmauv_model::{
     BodyVelocity, BodyWrench, CoriolisModel, EulerState, EulerZyx, FixedStep, Jacobian, NedPose,
     ParamError, QuatDynamics, Vehicle, VehicleParams,
 };
+use hmauv_model::{DynamicsError, QuatState};
+use hmauv_model::{euler_rate_from_body_rate, rotation_ned_from_body};
 use hmauv_random::WrenchBox;
 use hmauv_scenarios::{Trajectory, TrajectorySpec};
 use nalgebra::{Vector3, Vector6};

@@ -8,8 +8,8 @@ use hmauv_control::{
     Controller, Measurement, Pid, PidConfig, PidFeedforward, PidGains, PoleDesign, Reference,
     SlidingMode, SlidingModeGains,
 };
-use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
 use hmauv_model::{BodyVelocity, NedPose, NedPoseAccel, NedPoseRate, Vehicle};
+use hmauv_model::{SpheroidSpec, from_spheroid};
 use nalgebra::Vector6;
 
 fn inputs() -> (Reference, Measurement) {

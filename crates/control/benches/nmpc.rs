@@ -26,11 +26,11 @@ use hmauv_alloc::{ActuatorState, Command, Layout};
 use hmauv_control::{
     Measurement, Nmpc, NmpcConfig, Reference, ReferencePreview, ThrusterKind, ThrusterModel,
 };
-use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
 use hmauv_model::{
     BodyWrench, EulerDynamics, EulerState, FixedStep, Jacobian, NedPose, NedPoseAccel, NedPoseRate,
     Vehicle,
 };
+use hmauv_model::{SpheroidSpec, from_spheroid};
 use nalgebra::Vector6;
 
 /// Paper Eq. 22, ω = π/10 (as `hmauv_scenarios::trajectory::LogSpiral`).

@@ -16,7 +16,7 @@
 //! integral therefore stops growing instead of storing error it cannot act
 //! on, and it can never ask for more than the axis can deliver.
 
-use hmauv_model::input::Field;
+use hmauv_model::Field;
 use nalgebra::Vector6;
 
 use crate::gains::GainsError;

@@ -23,7 +23,7 @@
 //! ė is the true error rate). The controller does not know the ocean current:
 //! it evaluates C and D at ν, not at ν_r.
 
-use hmauv_model::frames::EulerTrig;
+use hmauv_model::EulerTrig;
 use hmauv_model::{BodyWrench, NedPoseRate, Vehicle};
 
 use crate::model_terms::j_dot_nu;

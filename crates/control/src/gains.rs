@@ -34,7 +34,7 @@
 use std::path::Path;
 
 use hmauv_model::Vehicle;
-use hmauv_model::input::{Field, InputError, parse_toml, read_toml};
+use hmauv_model::{Field, InputError, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
 /// Diagonal PID gains, one triple per DOF in η order (x, y, z, φ, θ, ψ).
@@ -309,7 +309,7 @@ impl GainsFile {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
+    use hmauv_model::{SpheroidSpec, from_spheroid};
     use nalgebra::Matrix3;
 
     fn vehicle() -> Vehicle {

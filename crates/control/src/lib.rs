@@ -12,30 +12,31 @@
 //! [`Controller::update`]; [`Controller::reset`] restores the freshly built
 //! state, so a rerun after `reset` is bit-identical.
 //!
-//! * [`pid`]: [`Pid`], [`PidConfig`], [`DerivativeForm`], [`PidLaw`];
-//!   [`anti_windup`]: [`AntiWindup`].
-//! * [`gains`]: [`PidGains`] (TOML load/save), [`PoleDesign`] and the
+//! * `pid`: [`Pid`], [`PidConfig`], [`DerivativeForm`], [`PidLaw`];
+//!   `anti_windup`: [`AntiWindup`].
+//! * `gains`: [`PidGains`] (TOML load/save), [`PoleDesign`] and the
 //!   pole-placement rule.
-//! * [`feedforward`]: [`PidFeedforward`] and the kinematic terms J̇(η,ν)ν.
-//! * [`sliding`]: [`SlidingMode`], [`SlidingModeGains`].
-//! * [`nelder_mead`]: [`NelderMead`] and [`tune_pid`].
-//! * [`nmpc`]: [`Nmpc`], the nonlinear model-predictive controller that
+//! * `feedforward`: [`PidFeedforward`] and the kinematic terms J̇(η,ν)ν.
+//! * `sliding`: [`SlidingMode`], [`SlidingModeGains`].
+//! * `nelder_mead`: [`NelderMead`] and [`tune_pid`].
+//! * `nmpc`: [`Nmpc`], the nonlinear model-predictive controller that
 //!   plans thruster commands (not a wrench) over a horizon, with
 //!   [`ReferencePreview`] for the reference ahead.
 
-pub mod anti_windup;
-pub mod feedforward;
-pub mod gains;
-pub mod model_terms;
-pub mod nelder_mead;
-pub mod nmpc;
-pub mod observer;
-pub mod pid;
-pub mod sliding;
+mod anti_windup;
+mod feedforward;
+mod gains;
+mod model_terms;
+mod nelder_mead;
+mod nmpc;
+mod observer;
+mod pid;
+mod sliding;
 
 pub use anti_windup::AntiWindup;
 pub use feedforward::PidFeedforward;
 pub use gains::{DesignError, GainsError, GainsFile, PidGains, PoleDesign};
+pub use model_terms::reference_body_motion;
 pub use nelder_mead::{Bound, NelderMead, NelderMeadError, OptimResult, TuneResult, tune_pid};
 pub use nmpc::{
     Nmpc, NmpcConfig, NmpcError, ReferencePreview, SolveLog, ThrusterKind, ThrusterLimits,
@@ -45,7 +46,7 @@ pub use observer::{DisturbanceObserver, ObserverError};
 pub use pid::{DerivativeForm, Pid, PidConfig, PidLaw, PoseErrorIntegral};
 pub use sliding::{DisturbanceBound, SlidingMode, SlidingModeGains};
 
-use hmauv_model::frames::EulerSingularity;
+use hmauv_model::EulerSingularity;
 use hmauv_model::{
     AttitudeQuat, BodyVelocity, BodyWrench, Jacobian, NedPose, NedPoseAccel, NedPoseRate,
 };

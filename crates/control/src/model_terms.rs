@@ -2,7 +2,7 @@
 //! derivatives of T(Θ) and T(Θ)⁻¹. The kinetic terms n(ν, η) come from the
 //! model itself ([`hmauv_model::Vehicle::forcing`]).
 
-use hmauv_model::frames::EulerTrig;
+use hmauv_model::EulerTrig;
 use hmauv_model::{Body, BodyVelocity, Ned, Rotation};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
@@ -95,8 +95,8 @@ pub fn j_dot_nu(
 pub fn reference_body_motion(reference: &crate::Reference) -> (BodyVelocity, Vector6<f64>) {
     let att = reference.eta_d.attitude();
     let trig = EulerTrig::new(&att);
-    let r = *hmauv_model::frames::rotation_from_trig(&trig).matrix();
-    let t_inv = hmauv_model::frames::t_inv_from_trig(&trig);
+    let r = *hmauv_model::rotation_from_trig(&trig).matrix();
+    let t_inv = hmauv_model::t_inv_from_trig(&trig);
     let v3 = |v: &Vector6<f64>, k: usize| Vector3::new(v[k], v[k + 1], v[k + 2]);
     let (rate, accel) = (&reference.eta_d_dot.0, &reference.eta_d_ddot.0);
     let theta_dot = v3(rate, 3);
@@ -118,8 +118,8 @@ pub fn reference_body_motion(reference: &crate::Reference) -> (BodyVelocity, Vec
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use hmauv_model::frames::{body_rate_from_euler_rate, euler_rate_from_body_rate};
     use hmauv_model::{EulerZyx, Jacobian, NedPose, Vec3};
+    use hmauv_model::{body_rate_from_euler_rate, euler_rate_from_body_rate};
 
     #[test]
     fn val_j_dot_nu_matches_central_difference() {

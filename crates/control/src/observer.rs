@@ -1,54 +1,4 @@
-//! A momentum-based nonlinear disturbance observer of the lumped unmodelled
-//! wrench (Chen, Ballance, Gawthrop & O'Reilly 2000, "A nonlinear
-//! disturbance observer for robotic manipulators", IEEE Trans. Ind.
-//! Electron. 47(4); the generalized-momentum form used for marine craft,
-//! Fossen 2021 ch. 10–12).
-//!
-//! The plant is the nominal model plus a wrench d that the model does not
-//! have (parameter errors, CG/CB offsets, currents, actuator error), in the
-//! body frame:
-//!
-//! ```text
-//! M ν̇ + n(ν, η) = τ + d,     n(ν, η) = C(ν)ν + D(ν)ν + g(η)
-//! ```
-//!
-//! with M and n the nominal model's ([`Vehicle::mass_matrix`],
-//! [`Vehicle::forcing`]). With the generalized momentum p = M ν (M
-//! constant, so ṗ = τ + d − n), the observer
-//!
-//! ```text
-//! d̂ = z + L p,     ż = −L z − L (L p − n(ν, η) + τ)
-//! ```
-//!
-//! (equivalently d̂ = L (p − ∫(τ + d̂ − n) dt)) gives d̂̇ = L (d − d̂), so the
-//! estimate error e_d = d − d̂ obeys ė_d = −L e_d + ḋ: each component of d̂
-//! is d through a first-order low-pass of bandwidth λ_i, L = diag(λ_i),
-//! time constant 1/λ_i, transfer function λ_i / (s + λ_i). No acceleration
-//! is measured: ν̇ enters only through the momentum difference.
-//!
-//! # Discretisation
-//!
-//! Exact for the first-order filter (zero-order-hold equivalent), not the
-//! forward-Euler update of ż. Over one update period h from t_k to t_{k+1},
-//! with τ the wrench held over it, the mean disturbance is, exactly,
-//!
-//! ```text
-//! d̄_k = (p_{k+1} − p_k)/h − τ + (1/h)∫n dt ≈ (p_{k+1} − p_k)/h − τ + (n_k + n_{k+1})/2
-//! ```
-//!
-//! (the integral of n by the trapezoidal rule, error h²/12 · n̈), and
-//! d̂̇ = L (d̄_k − d̂) integrated exactly over the period is
-//!
-//! ```text
-//! d̂_{k+1} = α d̂_k + (1 − α) d̄_k,     α_i = e^{−λ_i h}
-//! ```
-//!
-//! Why: the update is stable and the filter's pole is exactly e^{−λh} for
-//! every λh (forward Euler needs λh < 2 and puts the pole at 1 − λh,
-//! (λh)²/2 off e^{−λh} per step), a constant d is
-//! recovered with no bias other than the trapezoid's, and nothing depends
-//! on how the period compares with 1/λ. The cost is one sample of memory
-//! (p and n at the previous update).
+//! The disturbance observer ([`DisturbanceObserver`]).
 
 use hmauv_model::{BodyWrench, Dof, PerDof, Vehicle};
 use nalgebra::Vector6;
@@ -91,9 +41,60 @@ struct Sample {
     forcing: Vector6<f64>,
 }
 
-/// Momentum-based nonlinear disturbance observer of the lumped wrench d in
-/// M ν̇ + n(ν, η) = τ + d (see the [module documentation](self) for the
-/// equations and the discretisation).
+/// A momentum-based nonlinear disturbance observer of the lumped unmodelled
+/// wrench (Chen, Ballance, Gawthrop & O'Reilly 2000, "A nonlinear
+/// disturbance observer for robotic manipulators", IEEE Trans. Ind.
+/// Electron. 47(4); the generalized-momentum form used for marine craft,
+/// Fossen 2021 ch. 10–12).
+///
+/// The plant is the nominal model plus a wrench d that the model does not
+/// have (parameter errors, CG/CB offsets, currents, actuator error), in the
+/// body frame:
+///
+/// ```text
+/// M ν̇ + n(ν, η) = τ + d,     n(ν, η) = C(ν)ν + D(ν)ν + g(η)
+/// ```
+///
+/// with M and n the nominal model's ([`Vehicle::mass_matrix`],
+/// [`Vehicle::forcing`]). With the generalized momentum p = M ν (M
+/// constant, so ṗ = τ + d − n), the observer
+///
+/// ```text
+/// d̂ = z + L p,     ż = −L z − L (L p − n(ν, η) + τ)
+/// ```
+///
+/// (equivalently d̂ = L (p − ∫(τ + d̂ − n) dt)) gives d̂̇ = L (d − d̂), so the
+/// estimate error e_d = d − d̂ obeys ė_d = −L e_d + ḋ: each component of d̂
+/// is d through a first-order low-pass of bandwidth λ_i, L = diag(λ_i),
+/// time constant 1/λ_i, transfer function λ_i / (s + λ_i). No acceleration
+/// is measured: ν̇ enters only through the momentum difference.
+///
+/// # Discretisation
+///
+/// Exact for the first-order filter (zero-order-hold equivalent), not the
+/// forward-Euler update of ż. Over one update period h from t_k to t_{k+1},
+/// with τ the wrench held over it, the mean disturbance is, exactly,
+///
+/// ```text
+/// d̄_k = (p_{k+1} − p_k)/h − τ + (1/h)∫n dt ≈ (p_{k+1} − p_k)/h − τ + (n_k + n_{k+1})/2
+/// ```
+///
+/// (the integral of n by the trapezoidal rule, error h²/12 · n̈), and
+/// d̂̇ = L (d̄_k − d̂) integrated exactly over the period is
+///
+/// ```text
+/// d̂_{k+1} = α d̂_k + (1 − α) d̄_k,     α_i = e^{−λ_i h}
+/// ```
+///
+/// Why: the update is stable and the filter's pole is exactly e^{−λh} for
+/// every λh (forward Euler needs λh < 2 and puts the pole at 1 − λh,
+/// (λh)²/2 off e^{−λh} per step), a constant d is
+/// recovered with no bias other than the trapezoid's, and nothing depends
+/// on how the period compares with 1/λ. The cost is one sample of memory
+/// (p and n at the previous update).
+///
+/// In short: a momentum-based nonlinear disturbance observer of the lumped
+/// wrench d in M ν̇ + n(ν, η) = τ + d.
 ///
 /// Call [`DisturbanceObserver::update`] once per period with the state
 /// measured now and the wrench that was applied over the period that just

@@ -26,7 +26,7 @@
 //! clamp of ∫e, or conditional integration against the wrench the vehicle
 //! can deliver per DOF.
 
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 use hmauv_model::{BodyWrench, Jacobian, NedGeneralizedForce};
 use nalgebra::Vector6;
 

@@ -39,9 +39,9 @@
 //! the chattering of sign(s) at the price of a residual error of order
 //! Φ/Λ.
 
-use hmauv_model::frames::{EulerTrig, t_inv_from_trig};
-use hmauv_model::input::Field;
+use hmauv_model::Field;
 use hmauv_model::{AttitudeQuat, BodyWrench, Vehicle};
+use hmauv_model::{EulerTrig, t_inv_from_trig};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::gains::GainsError;
@@ -404,8 +404,8 @@ impl Controller for SlidingMode {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
     use hmauv_model::{BodyVelocity, NedPose, NedPoseAccel, NedPoseRate};
+    use hmauv_model::{SpheroidSpec, from_spheroid};
     use nalgebra::Quaternion;
 
     fn reference(t: f64) -> Reference {
@@ -464,7 +464,7 @@ mod tests {
             let q = AttitudeQuat::from_quaternion_unchecked(
                 q0.quaternion() * Quaternion::new(a.cos(), ax[0], ax[1], ax[2]),
             );
-            let sk = hmauv_model::frames::skew(&w);
+            let sk = hmauv_model::skew(&w);
             let p = p0
                 + q0.rotation_ned_from_body().matrix()
                     * (v1 * s + sk * v1 * (s * s / 2.0) + sk * sk * v1 * (s * s * s / 6.0));

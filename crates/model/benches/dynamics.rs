@@ -4,12 +4,12 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use hmauv_model::dynamics::OdeSystem;
-use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
+use hmauv_model::OdeSystem;
 use hmauv_model::{
     BodyVelocity, BodyWrench, EulerDynamics, EulerState, EulerZyx, FixedStep, NedPose,
     QuatDynamics, QuatState, Vec3, Vehicle,
 };
+use hmauv_model::{SpheroidSpec, from_spheroid};
 use nalgebra::Vector6;
 
 fn bench(c: &mut Criterion) {

@@ -10,54 +10,72 @@
 //! M ν̇ + C(ν) ν + D(ν) ν + g(η) = τ             (Eq. 7, 14)
 //! ```
 //!
-//! * [`dof`]: the six degrees of freedom by name ([`Dof`]) and [`PerDof`].
-//! * [`frames`]: NED/body frames, frame-tagged vectors, R(Θ), T(Θ), J(η).
+//! * `dof`: the six degrees of freedom by name ([`Dof`]) and [`PerDof`].
+//! * `frames`: NED/body frames, frame-tagged vectors, R(Θ), T(Θ), J(η).
 //!   **The paper swaps the J₁/J₂ labels**; see the table there.
-//! * [`jacobian`]: J(η) = diag(R(Θ), T(Θ)) and its uses.
-//! * [`attitude`]: unit quaternions, q̇ = ½ q ⊗ (0, ω).
-//! * [`input`]: reading and parsing input files (TOML) and range-checking
+//! * `jacobian`: J(η) = diag(R(Θ), T(Θ)) and its uses.
+//! * `attitude`: unit quaternions, q̇ = ½ q ⊗ (0, ω).
+//! * `input`: reading and parsing input files (TOML) and range-checking
 //!   named fields; errors name the file and the field. Generic: every
 //!   crate's input files go through it.
-//! * [`params`]: vehicle TOML files and their validation.
-//! * [`hydro`]: Lamb's k-factors, Eq. 11 drag, the spheroid default vehicle.
-//! * [`mass`], [`coriolis`], [`damping`], [`restoring`]: the terms of Eq. 7.
-//! * [`structured`]: 6×6 products specialised to diagonal matrices.
-//! * [`vehicle`]: a validated vehicle with M⁻¹ precomputed; ν̇.
-//! * [`dynamics`]: the Euler-angle and quaternion ODE systems.
-//! * [`integrate`]: Euler, RK4, Dormand–Prince 5(4).
-//! * [`per_thruster`]: one value per thruster (or force component) without
+//! * `params`: vehicle TOML files and their validation.
+//! * `hydro`: Lamb's k-factors, Eq. 11 drag, the spheroid default vehicle.
+//! * `mass`, `coriolis`, `damping`, `restoring`: the terms of Eq. 7.
+//! * `structured`: 6×6 products specialised to diagonal matrices.
+//! * `vehicle`: a validated vehicle with M⁻¹ precomputed; ν̇.
+//! * `dynamics`: the Euler-angle and quaternion ODE systems.
+//! * `integrate`: Euler, RK4, Dormand–Prince 5(4).
+//! * `per_thruster`: one value per thruster (or force component) without
 //!   heap allocation, for the allocators and controllers of any layout.
 //!
 //! This crate knows nothing of thruster geometry, control, scenarios or plotting.
 
-pub mod attitude;
-pub mod coriolis;
-pub mod damping;
-pub mod dof;
-pub mod dynamics;
-pub mod frames;
-pub mod hydro;
-pub mod input;
-pub mod integrate;
-pub mod jacobian;
-pub mod mass;
-pub mod params;
-pub mod per_thruster;
-pub mod restoring;
-pub mod structured;
-pub mod vehicle;
+mod attitude;
+mod coriolis;
+mod damping;
+mod dof;
+mod dynamics;
+mod frames;
+mod hydro;
+mod input;
+mod integrate;
+mod jacobian;
+mod mass;
+mod params;
+mod per_thruster;
+mod restoring;
+mod structured;
+mod vehicle;
 
 pub use attitude::AttitudeQuat;
-pub use dof::{Dof, PerDof};
-pub use dynamics::{EulerDynamics, EulerState, QuatDynamics, QuatState};
-pub use frames::{
-    Body, BodyVelocity, BodyWrench, EulerZyx, Ned, NedGeneralizedForce, NedPose, NedPoseAccel,
-    NedPoseRate, Rotation, Vec3,
+pub use coriolis::{
+    c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_matrix, coriolis_times,
 };
-pub use input::{Field, InputError};
-pub use integrate::OdeSystem;
-pub use integrate::{DormandPrince45, FixedStep};
+pub use damping::DampingCoefficients;
+pub use dof::{Dof, PerDof};
+pub use dynamics::{
+    DynamicsError, EulerDynamics, EulerState, EulerStateVector, QuatDynamics, QuatState,
+    QuatStateVector,
+};
+pub use frames::{
+    Body, BodyVelocity, BodyWrench, EulerSingularity, EulerTrig, EulerZyx, Ned,
+    NedGeneralizedForce, NedPose, NedPoseAccel, NedPoseRate, PITCH_SINGULARITY_MARGIN_RAD,
+    Rotation, SHIFT_MAX_RAD, Vec3, body_rate_from_euler_rate, euler_rate_from_body_rate, matvec6,
+    rotation_from_trig, rotation_ned_from_body, skew, t_from_trig, t_inv_from_trig, wrap_angle,
+};
+pub use hydro::{
+    LambFactors, SpheroidSpec, from_spheroid, lamb_factors, quadratic_drag_coefficient,
+};
+pub use input::{Field, InputError, parse_toml, parse_value, read_text, read_toml};
+pub use integrate::{
+    AdaptiveError, DormandPrince45, FixedStep, OdeSystem, rk4_step_classical, step_time,
+};
 pub use jacobian::Jacobian;
-pub use params::{ParamError, VehicleParams};
+pub use mass::{m_a, m_rb};
+pub use params::{
+    AddedMass, Damping, Hydrostatics, Inertia, ParamError, RigidBody, VehicleInfo, VehicleParams,
+};
 pub use per_thruster::{FixedVec, MAX_COMPONENTS, MAX_THRUSTERS, PerComponent, PerThruster};
+pub use restoring::Hydrostatic;
+pub use structured::Matrix6Product;
 pub use vehicle::{CoriolisModel, CurrentSample, Evaluation, Vehicle};

@@ -4,8 +4,8 @@
 //! limits (a warning in `hmauv run`'s output and `summary.json`).
 
 use hmauv_alloc::{Layout, Mount, Thruster};
-use hmauv_control::model_terms::reference_body_motion;
-use hmauv_model::frames::{EulerTrig, rotation_from_trig};
+use hmauv_control::reference_body_motion;
+use hmauv_model::{EulerTrig, rotation_from_trig};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use serde::Serialize;
 

@@ -20,12 +20,12 @@
 
 use hmauv_alloc::{ActuatorModel, ActuatorState, CommandLimitCounts, Demand, ThrusterStage};
 use hmauv_control::{Measurement, Reference};
-use hmauv_model::dynamics::{DynamicsError, EulerStateVector, QuatStateVector};
-use hmauv_model::integrate::step_time;
+use hmauv_model::step_time;
 use hmauv_model::{
     BodyVelocity, BodyWrench, CurrentSample, EulerDynamics, EulerState, Jacobian, NedPose,
     OdeSystem, QuatDynamics, QuatState, Vehicle,
 };
+use hmauv_model::{DynamicsError, EulerStateVector, QuatStateVector};
 use nalgebra::SVector;
 
 use crate::autopilot::{ControllerBox, Observer, PeriodInput};

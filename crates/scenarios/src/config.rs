@@ -16,7 +16,7 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_model::FixedStep;
-use hmauv_model::input::{Field, InputError, parse_toml, read_toml};
+use hmauv_model::{Field, InputError, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
 use crate::current::CurrentSpec;

@@ -4,8 +4,8 @@
 //! dynamics through the relative velocity ν_r = ν − ν_c in damping and
 //! added-mass Coriolis (see `hmauv_model::Vehicle::acceleration`).
 
-use hmauv_model::input::{Field, InputError};
 use hmauv_model::{CurrentSample, Ned, Vec3};
+use hmauv_model::{Field, InputError};
 use serde::{Deserialize, Serialize};
 
 use hmauv_random::Stream;

@@ -1,7 +1,7 @@
 //! The errors of loading and building a run: every variant names the file
 //! (and the field, where there is one) and keeps its source error.
 
-use hmauv_model::input::InputError;
+use hmauv_model::InputError;
 
 /// A scenario could not be loaded or built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -85,7 +85,7 @@ pub enum SetupError {
     /// A run setting (duration, window, steps, bounds) or the trajectory is
     /// out of range.
     #[error("{0}")]
-    Settings(#[from] hmauv_model::input::InputError),
+    Settings(#[from] hmauv_model::InputError),
     /// The plant has thrusters but the autopilot has no allocator, or the
     /// reverse.
     #[error(

@@ -379,7 +379,7 @@ fn shell_word(text: &str) -> String {
 }
 
 fn cmd_vehicle_migrate(path: &Path, out: Option<&Path>, in_place: bool) -> Result<(), String> {
-    let (text, name) = hmauv_model::input::read_text(path).map_err(|e| e.to_string())?;
+    let (text, name) = hmauv_model::read_text(path).map_err(|e| e.to_string())?;
     let migrated = hmauv_alloc::migrate_named_tables(&text, &name).map_err(|e| e.to_string())?;
     let target = match (out, in_place) {
         (Some(o), _) => {

@@ -25,7 +25,7 @@
 
 use core::f64::consts::PI;
 
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 use hmauv_model::{AttitudeQuat, Dof, EulerZyx, NedPose, PerDof};
 use serde::{Deserialize, Serialize};
 

@@ -27,7 +27,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use hmauv_control::Reference;
-use hmauv_model::input::{Field, InputError, read_text};
+use hmauv_model::{Field, InputError, read_text};
 use hmauv_model::{NedPose, NedPoseAccel, NedPoseRate};
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};

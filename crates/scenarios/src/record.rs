@@ -5,8 +5,8 @@ use core::f64::consts::TAU;
 use hmauv_alloc::{ActuatorState, ThrusterError};
 use hmauv_control::ControlError;
 
-use hmauv_model::frames::{EulerSingularity, wrap_angle};
 use hmauv_model::{BodyVelocity, BodyWrench, Dof, NedPose};
+use hmauv_model::{EulerSingularity, wrap_angle};
 
 use crate::metrics::Metrics;
 
@@ -75,10 +75,10 @@ pub enum RunError {
     },
 }
 
-impl From<hmauv_model::dynamics::DynamicsError> for RunError {
-    fn from(e: hmauv_model::dynamics::DynamicsError) -> Self {
+impl From<hmauv_model::DynamicsError> for RunError {
+    fn from(e: hmauv_model::DynamicsError) -> Self {
         match e {
-            hmauv_model::dynamics::DynamicsError::Singularity { t, source } => {
+            hmauv_model::DynamicsError::Singularity { t, source } => {
                 RunError::Singularity { t_s: t, source }
             }
         }

@@ -6,7 +6,7 @@ use hmauv_control::{
     DisturbanceBound, DisturbanceObserver, GainsFile, Nmpc, Pid, PidFeedforward, PidGains,
     PoleDesign, Reference, SlidingMode, SlidingModeGains, ThrusterModel,
 };
-use hmauv_model::input::Field;
+use hmauv_model::Field;
 use hmauv_model::{CoriolisModel, PerDof, Vehicle};
 
 use crate::autopilot::{

@@ -1,5 +1,5 @@
 //! A complete vehicle from hull geometry (`hmauv vehicle spheroid`): the
-//! rigid body, added mass and damping of `hmauv_model::hydro::from_spheroid`
+//! rigid body, added mass and damping of `hmauv_model::from_spheroid`
 //! and a thruster layout scaled to the hull, with every intermediate value
 //! the file's comments quote. `vehicle_file` formats it.
 //!
@@ -16,7 +16,7 @@
 use core::f64::consts::{PI, TAU};
 
 use hmauv_model::VehicleParams;
-use hmauv_model::hydro::{LambFactors, SpheroidSpec, from_spheroid, lamb_factors};
+use hmauv_model::{LambFactors, SpheroidSpec, from_spheroid, lamb_factors};
 
 /// The default hull's length, m (the reference of s_L).
 pub const DEFAULT_LENGTH_M: f64 = 1.0;

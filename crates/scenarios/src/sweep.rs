@@ -44,7 +44,7 @@
 
 use std::path::{Path, PathBuf};
 
-use hmauv_model::input::{Field, parse_toml, read_text, read_toml};
+use hmauv_model::{Field, parse_toml, read_text, read_toml};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

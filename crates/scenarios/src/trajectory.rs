@@ -4,7 +4,7 @@ use core::f64::consts::{PI, TAU};
 use std::path::Path;
 
 use hmauv_control::Reference;
-use hmauv_model::input::{Field, InputError};
+use hmauv_model::{Field, InputError};
 use hmauv_model::{NedPose, NedPoseAccel, NedPoseRate};
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};

@@ -11,7 +11,7 @@
 
 use hmauv_control::{GainsFile, NelderMead, Pid, PidFeedforward, PidGains, TuneResult};
 use hmauv_model::Dof;
-use hmauv_model::input::Field;
+use hmauv_model::Field;
 
 use crate::autopilot::ControllerBox;
 use crate::config::{Scenario, ScenarioError};

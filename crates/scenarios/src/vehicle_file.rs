@@ -29,7 +29,7 @@ pub fn spheroid_toml(d: &SpheroidDesign, command: &str) -> String {
         "# {name}: a prolate-spheroid vehicle, written by\n\
          #   {command}\n\
          # Every number is computed from the hull's geometry by the formula in\n\
-         # the comment above it (hmauv_model::hydro::from_spheroid, and\n\
+         # the comment above it (hmauv_model::from_spheroid, and\n\
          # hmauv_scenarios::spheroid for the thrusters) or is a stated assumption\n\
          # (the paper's Table 2 is empty). Do not edit by hand: rerun the command.\n\
          #\n\

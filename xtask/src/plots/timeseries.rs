@@ -2,7 +2,7 @@
 //! against simulated), the actuators, and stacked line panels.
 
 use hmauv_model::Dof;
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 use hmauv_scenarios::LogRow;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -6,7 +6,7 @@
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 
 use super::BindingLimits;
 use crate::layout::TiltLimits;

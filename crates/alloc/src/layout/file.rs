@@ -47,7 +47,7 @@
 //! `thrusters.thruster[3].thrust_mx_n`, `thrusters.tail.foo`); mixing the
 //! two forms is refused.
 
-use hmauv_model::input::{Field, InputError, parse_toml, parse_value};
+use hmauv_model::{Field, InputError, parse_toml, parse_value};
 use serde::Deserialize;
 
 use super::thruster::{FixedSpec, ThrustLimits, Thruster, TiltingSpec};

@@ -32,8 +32,8 @@ mod paper;
 mod thruster;
 
 use hmauv_model::VehicleParams;
-use hmauv_model::input::{Field, InputError, parse_toml};
 use hmauv_model::{BodyWrench, MAX_COMPONENTS, MAX_THRUSTERS, PerComponent, PerThruster};
+use hmauv_model::{Field, InputError, parse_toml};
 use nalgebra::{DMatrix, Matrix6, Vector3, Vector6};
 
 pub use actuation::{Actuation, RANK_TOL};

@@ -14,9 +14,9 @@
 
 use core::f64::consts::{PI, TAU};
 
-use hmauv_model::frames::wrap_angle;
-use hmauv_model::input::{Field, InputError};
+use hmauv_model::wrap_angle;
 use hmauv_model::{Body, Vec3};
+use hmauv_model::{Field, InputError};
 
 /// Largest |‖v‖ − 1| after normalisation, and largest |k̂·ê_a| accepted as
 /// perpendicular: far above rounding, far below a typing slip.

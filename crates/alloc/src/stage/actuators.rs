@@ -31,7 +31,7 @@
 //! rounding).
 
 use hmauv_model::BodyWrench;
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 use hmauv_model::{PerComponent, PerThruster};
 
 use crate::allocate::{Allocation, wrench_of};

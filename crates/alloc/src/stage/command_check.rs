@@ -19,7 +19,7 @@
 //! The comparisons allow [`LIMIT_SLACK`] for rounding only.
 
 use hmauv_model::PerThruster;
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 
 use super::actuators::Command;
 use crate::layout::Layout;

@@ -17,8 +17,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use hmauv_alloc::Layout;
-use hmauv_model::dynamics::EulerDynamics;
-use hmauv_model::integrate::FixedStep;
+use hmauv_model::EulerDynamics;
+use hmauv_model::FixedStep;
 use hmauv_model::{BodyWrench, Vehicle, VehicleParams};
 use hmauv_testkit::paths;
 use nalgebra::{DVector, SVector, Vector6};

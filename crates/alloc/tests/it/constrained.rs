@@ -9,7 +9,7 @@ use core::f64::consts::{PI, TAU};
 
 use approx::assert_relative_eq;
 use hmauv_alloc::{AllocStatus, Allocator, Constrained, Exact, Layout};
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 use proptest::prelude::*;
 
 /// Angle tolerance for the limit checks: the allocator clamps its tilt into

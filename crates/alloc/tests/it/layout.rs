@@ -9,7 +9,7 @@ use approx::assert_relative_eq;
 use hmauv_alloc::{
     Allocator, AsPublished, Constrained, Exact, Layout, LayoutError, PaperCorrected,
 };
-use hmauv_model::input::InputError;
+use hmauv_model::InputError;
 use hmauv_model::{BodyWrench, Vehicle, VehicleParams};
 use hmauv_testkit::paths;
 use nalgebra::Vector6;

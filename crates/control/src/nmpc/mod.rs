@@ -45,7 +45,7 @@ mod thrusters;
 
 use std::time::Instant;
 
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 use hmauv_model::{BodyWrench, CoriolisModel, Jacobian, Vehicle};
 use nalgebra::Vector6;
 use optimization_engine::constraints::Rectangle;

@@ -38,8 +38,8 @@
 //! three-thruster layout predicts the same bits as before the layout was
 //! generalised.
 
-use hmauv_model::frames::{EulerTrig, EulerZyx, rotation_from_trig, t_from_trig};
 use hmauv_model::{BodyVelocity, BodyWrench, Vehicle};
+use hmauv_model::{EulerTrig, EulerZyx, rotation_from_trig, t_from_trig};
 
 use super::{ThrusterKind, ThrusterModel};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -387,20 +387,8 @@ impl Predictor {
         if z >= lo && z <= hi { 1.0 } else { 0.0 }
     }
 
-    /// One integration step (module docs), `f_cmd` and `omega` per
-    /// thruster (a fixed thruster's ω is not read).
-    pub fn step(
-        &self,
-        x: &PredState,
-        f_cmd: &[f64; MAX_THRUSTERS],
-        omega: &[f64; MAX_THRUSTERS],
-    ) -> PredState {
-        let mut out = *x;
-        self.step_into(x, f_cmd, omega, &mut out, &mut Local::zeros());
-        out
-    }
-
-    /// [`Predictor::step`] from `x` into `out`, whose thrusts and tilts
+    /// One integration step (module docs) from `x` into `out`, `f_cmd` and
+    /// `omega` per thruster (a fixed thruster's ω is not read), whose thrusts and tilts
     /// past the layout's m (zero) are left as they are, and the start
     /// state's [`Local`] into `l`. In place: the rollout copies no states.
     fn step_into(

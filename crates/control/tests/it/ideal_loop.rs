@@ -11,12 +11,12 @@ use hmauv_control::{
     AntiWindup, ControlError, Controller, DerivativeForm, Measurement, Pid, PidConfig,
     PidFeedforward, PidGains, PidLaw, PoleDesign, Reference, SlidingMode, SlidingModeGains,
 };
-use hmauv_model::frames::wrap_angle;
-use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
+use hmauv_model::wrap_angle;
 use hmauv_model::{
     AttitudeQuat, BodyVelocity, EulerDynamics, EulerState, FixedStep, Jacobian, NedPose,
     NedPoseAccel, NedPoseRate, QuatDynamics, QuatState, Vehicle,
 };
+use hmauv_model::{SpheroidSpec, from_spheroid};
 use nalgebra::Vector6;
 
 fn vehicle() -> Vehicle {

@@ -318,7 +318,7 @@ fn val_commands_within_limits() {
         for (i, a) in tilt.iter().enumerate() {
             let f = cmd.thrust_n[i];
             assert!(f.abs() <= 40.0, "thrust {f}");
-            let d = hmauv_model::frames::wrap_angle(cmd.tilt_rad[i] - a);
+            let d = hmauv_model::wrap_angle(cmd.tilt_rad[i] - a);
             assert!(
                 d.abs() <= std::f64::consts::TAU * dt * (1.0 + 1e-12),
                 "tilt step {d} at call {k}"

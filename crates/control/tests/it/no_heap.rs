@@ -6,8 +6,8 @@ use hmauv_control::{
     AntiWindup, Controller, Measurement, Pid, PidConfig, PidFeedforward, PidGains, PoleDesign,
     Reference, SlidingMode, SlidingModeGains,
 };
-use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
 use hmauv_model::{BodyVelocity, NedPose, NedPoseAccel, NedPoseRate, Vehicle};
+use hmauv_model::{SpheroidSpec, from_spheroid};
 use nalgebra::Vector6;
 
 #[test]

@@ -19,7 +19,7 @@ use hmauv_control::{
     Controller, DisturbanceObserver, Measurement, ObserverError, Pid, PidConfig, PidGains,
     PoleDesign, Reference,
 };
-use hmauv_model::dynamics::QuatStateVector;
+use hmauv_model::QuatStateVector;
 use hmauv_model::{
     AttitudeQuat, BodyVelocity, BodyWrench, Dof, FixedStep, Ned, NedPose, PerDof, QuatDynamics,
     QuatState, Vec3, Vehicle, VehicleParams,

@@ -11,11 +11,11 @@
 use hmauv_control::{
     Controller, DisturbanceBound, Measurement, Reference, SlidingMode, SlidingModeGains,
 };
-use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
 use hmauv_model::{
     BodyVelocity, BodyWrench, EulerDynamics, EulerState, FixedStep, NedPose, NedPoseAccel,
     NedPoseRate, Vehicle,
 };
+use hmauv_model::{SpheroidSpec, from_spheroid};
 use nalgebra::Vector6;
 
 const ROLL: usize = 3;

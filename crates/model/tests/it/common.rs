@@ -1,7 +1,7 @@
 //! Shared generators for the model's property tests.
 
-use hmauv_model::hydro::{SpheroidSpec, from_spheroid};
-use hmauv_model::params::{AddedMass, Damping, Hydrostatics, Inertia, RigidBody, VehicleInfo};
+use hmauv_model::{AddedMass, Damping, Hydrostatics, Inertia, RigidBody, VehicleInfo};
+use hmauv_model::{SpheroidSpec, from_spheroid};
 use hmauv_model::{Vehicle, VehicleParams};
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
 use proptest::prelude::*;
@@ -50,7 +50,7 @@ pub fn arb_params() -> impl Strategy<Value = VehicleParams> {
             // Shift to CO by the parallel-axis theorem so the tensor about CO
             // stays a physical one: I_o = I_c − m S(r_g)².
             let rg = Vector3::new(cg[0], cg[1], cg[2]);
-            let s = hmauv_model::frames::skew(&rg);
+            let s = hmauv_model::skew(&rg);
             let i_o = i_c - s * s * m;
             let mut l = Matrix6::zeros();
             let mut k = 0;

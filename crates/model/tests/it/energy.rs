@@ -3,8 +3,8 @@
 //! state is used throughout: free tumbling passes θ = ±90° within seconds.
 
 use crate::common::{arb_euler, arb_nu, arb_params, undamped};
-use hmauv_model::dynamics::QuatStateVector;
-use hmauv_model::integrate::step_time;
+use hmauv_model::QuatStateVector;
+use hmauv_model::step_time;
 use hmauv_model::{
     AttitudeQuat, BodyVelocity, BodyWrench, CoriolisModel, EulerZyx, FixedStep, QuatDynamics,
     QuatState, Vec3, Vehicle,
@@ -145,9 +145,7 @@ proptest! {
 /// by more than 1e-4 (measured 7e-4: the defect, five orders above).
 #[test]
 fn val_printed_c_rb_breaks_energy_conservation() {
-    let p = undamped(
-        hmauv_model::hydro::from_spheroid(&hmauv_model::hydro::SpheroidSpec::hm_auv()).unwrap(),
-    );
+    let p = undamped(hmauv_model::from_spheroid(&hmauv_model::SpheroidSpec::hm_auv()).unwrap());
     let good = Vehicle::new(p, "<spheroid>").unwrap();
     let bad = good.clone().with_coriolis(CoriolisModel::AsPublishedEq10);
     let x0 = state(

@@ -5,13 +5,13 @@
 
 use crate::common::{arb_euler, arb_nu, arb_params};
 use approx::assert_relative_eq;
-use hmauv_model::coriolis::{c_rb_as_published_eq10, coriolis_matrix};
-use hmauv_model::frames::{EulerTrig, SHIFT_MAX_RAD, rotation_from_trig};
-use hmauv_model::integrate::rk4_step_classical;
+use hmauv_model::rk4_step_classical;
 use hmauv_model::{
     AttitudeQuat, BodyVelocity, BodyWrench, CoriolisModel, CurrentSample, EulerDynamics,
     EulerState, EulerZyx, Evaluation, Jacobian, NedPose, OdeSystem, Vec3, Vehicle,
 };
+use hmauv_model::{EulerTrig, SHIFT_MAX_RAD, rotation_from_trig};
+use hmauv_model::{c_rb_as_published_eq10, coriolis_matrix};
 use nalgebra::Vector6;
 use proptest::prelude::*;
 
@@ -97,7 +97,7 @@ proptest! {
         let model = if printed { CoriolisModel::AsPublishedEq10 } else { CoriolisModel::SkewSymmetric };
         let fast = Vehicle::new(p, "<random>").unwrap().with_coriolis(model);
         let reference = fast.clone().with_evaluation(Evaluation::Reference);
-        let r = hmauv_model::frames::rotation_ned_from_body(&att);
+        let r = hmauv_model::rotation_ned_from_body(&att);
         let current = CurrentSample {
             velocity_ned_m_s: Vec3::new(vc[0], vc[1], vc[2]),
             acceleration_ned_m_s2: Vec3::new(0.1 * vc[2], -0.1 * vc[0], 0.1 * vc[1]),

@@ -2,14 +2,14 @@
 
 use crate::common::{arb_euler, arb_nu, hm_auv};
 use approx::assert_relative_eq;
-use hmauv_model::frames::{
-    PITCH_SINGULARITY_MARGIN_RAD, body_rate_from_euler_rate, euler_rate_from_body_rate,
-    rotation_ned_from_body, wrap_angle,
-};
-use hmauv_model::integrate::step_time;
+use hmauv_model::step_time;
 use hmauv_model::{
     AttitudeQuat, BodyVelocity, BodyWrench, EulerDynamics, EulerState, EulerZyx, FixedStep,
     Jacobian, NedGeneralizedForce, NedPose, QuatDynamics, QuatState, Vec3,
+};
+use hmauv_model::{
+    PITCH_SINGULARITY_MARGIN_RAD, body_rate_from_euler_rate, euler_rate_from_body_rate,
+    rotation_ned_from_body, wrap_angle,
 };
 use nalgebra::{Matrix3, Vector6};
 use proptest::prelude::*;

@@ -5,8 +5,8 @@
 use crate::common;
 
 use approx::assert_relative_eq;
-use hmauv_model::dynamics::OdeSystem;
-use hmauv_model::integrate::{AdaptiveError, step_time};
+use hmauv_model::OdeSystem;
+use hmauv_model::{AdaptiveError, step_time};
 use hmauv_model::{
     BodyVelocity, BodyWrench, DormandPrince45, EulerDynamics, EulerState, EulerZyx, FixedStep,
     NedPose, Vec3,

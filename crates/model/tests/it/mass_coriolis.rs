@@ -4,11 +4,9 @@ use crate::common;
 
 use crate::common::{arb_nu, arb_params};
 use approx::assert_relative_eq;
-use hmauv_model::coriolis::{
-    c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_matrix, coriolis_times,
-};
-use hmauv_model::structured::Matrix6Product;
+use hmauv_model::Matrix6Product;
 use hmauv_model::{BodyVelocity, Vehicle};
+use hmauv_model::{c_a_as_published_eq10, c_rb_as_published_eq10, coriolis_matrix, coriolis_times};
 use nalgebra::Vector6;
 use proptest::prelude::*;
 
@@ -53,7 +51,7 @@ proptest! {
     #[test]
     fn prop_matvec6_bit_identical_to_nalgebra(p in arb_params(), nu in arb_nu()) {
         let m = p.m_rb() + p.m_a();
-        let ours = hmauv_model::frames::matvec6(&m, &nu);
+        let ours = hmauv_model::matvec6(&m, &nu);
         let theirs = m * nu;
         for i in 0..6 {
             prop_assert_eq!(ours[i].to_bits(), theirs[i].to_bits());
@@ -116,8 +114,7 @@ fn val_printed_c_rb_is_not_skew_symmetric() {
 /// M_RB against the printed Eq. 13 entries, by hand, for a CG offset.
 #[test]
 fn val_m_rb_matches_eq13() {
-    let mut p =
-        hmauv_model::hydro::from_spheroid(&hmauv_model::hydro::SpheroidSpec::hm_auv()).unwrap();
+    let mut p = hmauv_model::from_spheroid(&hmauv_model::SpheroidSpec::hm_auv()).unwrap();
     p.rigid_body.cg_m = [0.01, -0.02, 0.03];
     p.rigid_body.inertia_kg_m2.ixy = 0.001;
     let m = p.rigid_body.mass_kg;

@@ -2,8 +2,8 @@
 //! path naming its file and field.
 
 use approx::assert_relative_eq;
-use hmauv_model::hydro::{SpheroidSpec, from_spheroid, lamb_factors, quadratic_drag_coefficient};
 use hmauv_model::{ParamError, Vehicle, VehicleParams};
+use hmauv_model::{SpheroidSpec, from_spheroid, lamb_factors, quadratic_drag_coefficient};
 use std::path::Path;
 
 fn default_file() -> std::path::PathBuf {

@@ -1,7 +1,7 @@
 //! `[controller]` and `[observer]` of a scenario file: the controller
 //! specifications, their defaults and the checks the types cannot express.
 
-use hmauv_model::input::Field;
+use hmauv_model::Field;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 

@@ -9,7 +9,7 @@
 
 use crate::kit::load::{scenario, setup};
 use hmauv_model::Dof;
-use hmauv_model::frames::wrap_angle;
+use hmauv_model::wrap_angle;
 use hmauv_scenarios::config::{AllocatorChoice, AttitudeMode, ControllerSpec};
 use hmauv_scenarios::output::{CSV_HEADER, timeseries_csv};
 use hmauv_scenarios::{LogRow, RunResult, Scenario, TrajectorySpec, run};
