@@ -16,7 +16,7 @@ _Arr = npt.ArrayLike
 _F64 = npt.NDArray[np.float64]
 
 CSV_HEADER: List[str]
-"""The columns of ``timeseries.csv`` (``hmauv_scenarios::output::CSV_HEADER``)."""
+"""The columns of ``timeseries.csv`` (``hmauv_scenarios::CSV_HEADER``)."""
 WORKSPACE_DIR: str
 """The workspace the extension was built from."""
 OBS_DIM: int

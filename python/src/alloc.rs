@@ -2,8 +2,8 @@
 
 use hmauv_alloc::{AllocStatus, BoxedAllocator, Layout};
 use hmauv_model::BodyWrench;
-use hmauv_scenarios::autopilot::make_allocator;
-use hmauv_scenarios::config::AllocatorChoice;
+use hmauv_scenarios::AllocatorChoice;
+use hmauv_scenarios::make_allocator;
 use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

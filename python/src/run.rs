@@ -1,8 +1,8 @@
 //! Scenarios, sweeps and whole runs: what the CLI's `hmauv run` and `hmauv
 //! sweep` do, returned in memory instead of written to files.
 
-use hmauv_scenarios::output::{CSV_HEADER, Summary};
-use hmauv_scenarios::sweep::{self, SweepError};
+use hmauv_scenarios::SweepError;
+use hmauv_scenarios::{CSV_HEADER, Summary};
 use hmauv_scenarios::{LogRow, Setup};
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
@@ -181,7 +181,7 @@ pub(crate) fn run_scenario<'py>(
 /// `Sweep.load(path)`; raises `InputError`.
 #[pyclass(frozen, module = "hmauv._hmauv")]
 pub(crate) struct Sweep {
-    pub(crate) inner: sweep::Sweep,
+    pub(crate) inner: hmauv_scenarios::Sweep,
 }
 
 #[pymethods]
@@ -189,7 +189,7 @@ impl Sweep {
     /// Reads and validates a sweep file and its base scenario.
     #[staticmethod]
     fn load(path: std::path::PathBuf) -> PyResult<Self> {
-        let inner = sweep::Sweep::load(&path).map_err(errors::input)?;
+        let inner = hmauv_scenarios::Sweep::load(&path).map_err(errors::input)?;
         Ok(Self { inner })
     }
 
@@ -256,13 +256,19 @@ pub(crate) fn run_sweep(
     py.detach(|| {
         let total = s.spec().sweep.runs;
         let started = std::time::Instant::now();
-        let rows = sweep::run_indices(s, sweep::shard_range(total, i, n), &|| {})
-            .map_err(errors::input)?;
+        let rows =
+            hmauv_scenarios::run_indices(s, hmauv_scenarios::shard_range(total, i, n), &|| {})
+                .map_err(errors::input)?;
         let elapsed = started.elapsed().as_secs_f64();
         let threshold = s.spec().sweep.claim_threshold;
-        let csv = String::from_utf8(sweep::rows_csv(&rows, &s.columns(), threshold, i == 0))
-            .map_err(|e| errors::value(e.to_string()))?;
-        let summary = sweep::summarize(&s.spec().sweep.name, &rows, threshold);
+        let csv = String::from_utf8(hmauv_scenarios::rows_csv(
+            &rows,
+            &s.columns(),
+            threshold,
+            i == 0,
+        ))
+        .map_err(|e| errors::value(e.to_string()))?;
+        let summary = hmauv_scenarios::summarize(&s.spec().sweep.name, &rows, threshold);
         let json = serde_json::to_string_pretty(&summary).map_err(errors::value_of)?;
         Ok((csv, json, elapsed))
     })

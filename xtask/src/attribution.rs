@@ -6,8 +6,8 @@
 //! A failed run counts as the worst error (rank +∞): a parameter that makes
 //! runs fail is one that breaks the claim.
 
-use hmauv_scenarios::stats::{Z95, spearman, spearman_interval};
-use hmauv_scenarios::sweep::Parameter;
+use hmauv_scenarios::Parameter;
+use hmauv_scenarios::{Z95, spearman, spearman_interval};
 
 use crate::study::{Bar, CaseResult};
 
@@ -171,7 +171,7 @@ pub fn crossing_bars(c: &CaseResult, threshold: f64) -> Vec<&Bar> {
 mod tests {
     use super::*;
     use crate::study::{Case, SweepRun, Tornado, cases};
-    use hmauv_scenarios::sweep::{SweepSummary, Uncertainty};
+    use hmauv_scenarios::{SweepSummary, Uncertainty};
 
     fn case(errors: &[Option<f64>], cg_z: &[f64]) -> CaseResult {
         let n = Parameter::all().len();
@@ -191,11 +191,11 @@ mod tests {
                     trans_m: rot,
                     rot_dof: None,
                     tally: match rot {
-                        Some(v) => hmauv_scenarios::sweep::RunTally::Completed {
+                        Some(v) => hmauv_scenarios::RunTally::Completed {
                             rotational_nrmse_range_max: v,
                             translational_rms_max_m: v,
                         },
-                        None => hmauv_scenarios::sweep::RunTally::Failed("failed".into()),
+                        None => hmauv_scenarios::RunTally::Failed("failed".into()),
                     },
                 }
             })

@@ -11,7 +11,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use hmauv_scenarios::config::AttitudeMode;
+use hmauv_scenarios::AttitudeMode;
 use hmauv_scenarios::{RunError, Scenario, ScenarioError, Setup};
 use rayon::prelude::*;
 
@@ -94,7 +94,7 @@ fn timed_run(sc: &Scenario, csv_log: bool) -> Result<(f64, u64), BenchError> {
     let r = if csv_log {
         let mut log = Vec::new();
         let r = hmauv_scenarios::run(&setup, Some(&mut log))?;
-        std::hint::black_box(hmauv_scenarios::output::timeseries_csv(&log));
+        std::hint::black_box(hmauv_scenarios::timeseries_csv(&log));
         r
     } else {
         hmauv_scenarios::run(&setup, None)?

@@ -13,7 +13,7 @@
 
 use hmauv_alloc::Layout;
 use hmauv_model::Dof;
-use hmauv_scenarios::config::ScenarioFile;
+use hmauv_scenarios::ScenarioFile;
 use hmauv_scenarios::{LogRow, RunError, RunResult, Scenario, ScenarioError, Setup, run};
 use nalgebra::Vector3;
 

@@ -22,13 +22,13 @@ use std::path::Path;
 
 use hmauv_control::Measurement;
 use hmauv_model::{BodyVelocity, Dof, PerDof};
-use hmauv_scenarios::config::InitialCondition;
-use hmauv_scenarios::metrics::max_over;
-use hmauv_scenarios::metrics::{MetricsAccumulator, attitude_error_angle};
-use hmauv_scenarios::trajectory::{LogSpiral, TrajectorySpec};
+use hmauv_scenarios::InitialCondition;
+use hmauv_scenarios::max_over;
 use hmauv_scenarios::{
     DofMetrics, LogRow, Metrics, RunError, RunOutcome, Scenario, ScenarioError, Setup,
 };
+use hmauv_scenarios::{LogSpiral, TrajectorySpec};
+use hmauv_scenarios::{MetricsAccumulator, attitude_error_angle};
 use rayon::prelude::*;
 
 use crate::thresholds::{CLAIM_THRESHOLD, SETTLING_BAND_M, SETTLING_BAND_RAD, ZERO_DEVIATION_M};
@@ -319,7 +319,7 @@ pub fn claim3_metric(w: &Window, s: &LogSpiral, n: Norm) -> f64 {
 
 /// Claim 2's metric at a window: the largest translational RMS, m.
 pub fn claim2_metric(w: &Window) -> f64 {
-    hmauv_scenarios::metrics::translational_rms_max_m(&w.metrics.after_transient)
+    hmauv_scenarios::translational_rms_max_m(&w.metrics.after_transient)
 }
 
 /// Claim 4 at a window: is θ's error the largest of φ, θ, ψ — in absolute

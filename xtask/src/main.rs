@@ -8,7 +8,7 @@
 //!   writes it to `reports/robustness/`.
 //! * `sweep [SWEEP.toml…] [--out DIR] [--shard i/n]`: runs Monte Carlo
 //!   sweeps (default `sweeps/spiral_1000.toml`) with
-//!   `hmauv_scenarios::sweep::run_to_dir` (progress bar with ETA; `runs.csv`
+//!   `hmauv_scenarios::run_to_dir` (progress bar with ETA; `runs.csv`
 //!   and `summary.json` in `target/sweeps/<name>` unless `--out`) and prints
 //!   the wall time and runs per second.
 //! * `bench [--repeats N] [--parallel-runs N] [--numpy-repeats N]`: times
@@ -68,7 +68,7 @@ enum CliError {
         path: PathBuf,
         /// What failed (boxed: the error is large and rare).
         #[source]
-        source: Box<hmauv_scenarios::sweep::SweepError>,
+        source: Box<hmauv_scenarios::SweepError>,
     },
     /// A benchmark could not run.
     #[error(transparent)]
@@ -116,7 +116,7 @@ fn report() -> Result<(), CliError> {
         if std::fs::read(&path).ok().as_deref() == Some(f.bytes.as_slice()) {
             continue;
         }
-        hmauv_scenarios::output::write_atomic(&path, &f.bytes)
+        hmauv_scenarios::write_atomic(&path, &f.bytes)
             .map_err(|source| CliError::Write { path, source })?;
         changed += 1;
     }
@@ -133,7 +133,7 @@ fn report() -> Result<(), CliError> {
             }
         })?;
     if new != text {
-        hmauv_scenarios::output::write_atomic(&readme, new.as_bytes()).map_err(|source| {
+        hmauv_scenarios::write_atomic(&readme, new.as_bytes()).map_err(|source| {
             CliError::Write {
                 path: readme.clone(),
                 source,
@@ -240,7 +240,7 @@ fn sweep(args: &[String]) -> Result<(), CliError> {
             None => root.join("target/sweeps").join(&name),
         };
         let start = Instant::now();
-        let done = hmauv_scenarios::sweep::run_to_dir(f, &dir, shard, true).map_err(|source| {
+        let done = hmauv_scenarios::run_to_dir(f, &dir, shard, true).map_err(|source| {
             CliError::Sweep {
                 path: f.clone(),
                 source: Box::new(source),
@@ -261,7 +261,7 @@ fn sweep(args: &[String]) -> Result<(), CliError> {
 }
 
 fn bench(args: &[String]) -> Result<(), CliError> {
-    use hmauv_scenarios::config::AttitudeMode;
+    use hmauv_scenarios::AttitudeMode;
     use xtask::bench;
     let mut repeats = 15;
     let mut par_runs = 64;

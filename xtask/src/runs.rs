@@ -7,12 +7,12 @@ use std::path::Path;
 
 use hmauv_alloc::{AllocError, AsPublished, BoxedAllocator, PaperCorrected};
 use hmauv_model::{FixedStep, PerDof};
-use hmauv_scenarios::config::{
+use hmauv_scenarios::CurrentSpec;
+use hmauv_scenarios::Step;
+use hmauv_scenarios::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
     DerivativeChoice, GainsSpec, InitialCondition, NanPolicy, PidLawChoice, ScenarioFile,
 };
-use hmauv_scenarios::current::CurrentSpec;
-use hmauv_scenarios::trajectory::Step;
 use hmauv_scenarios::{
     LogRow, RunError, RunResult, Scenario, ScenarioError, Setup, SetupError, TrajectorySpec,
 };

@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
+use hmauv_scenarios::{ControllerSpec, GainsSpec};
 use hmauv_scenarios::{
     PerturbError, PlantPerturbation, RunError, Scenario, ScenarioError, Setup, SetupError,
 };

@@ -33,7 +33,7 @@ use hmauv_model::{
 use hmauv_model::{SpheroidSpec, from_spheroid};
 use nalgebra::Vector6;
 
-/// Paper Eq. 22, ω = π/10 (as `hmauv_scenarios::trajectory::LogSpiral`).
+/// Paper Eq. 22, ω = π/10 (as `hmauv_scenarios::LogSpiral`).
 struct Spiral;
 
 impl ReferencePreview for Spiral {

@@ -110,7 +110,7 @@ pub fn parse_value<T: DeserializeOwned>(
 /// the field when it does not.
 ///
 /// ```
-/// use hmauv_model::input::Field;
+/// use hmauv_model::Field;
 /// let dt = Field::new("s.toml", "simulation.dt_s").positive(0.001).unwrap();
 /// assert_eq!(dt, 0.001);
 /// let e = Field::new("s.toml", "simulation.dt_s").positive(-1.0).unwrap_err();

@@ -15,8 +15,8 @@ use std::path::Path;
 
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
-use hmauv_scenarios::closed_loop::{ClosedLoop, EulerRep, QuatRep, StateRep};
-use hmauv_scenarios::config::{ActuatorChoice, AllocatorChoice, AttitudeMode, InitialCondition};
+use hmauv_scenarios::{ActuatorChoice, AllocatorChoice, AttitudeMode, InitialCondition};
+use hmauv_scenarios::{ClosedLoop, EulerRep, QuatRep, StateRep};
 use hmauv_scenarios::{Scenario, Setup, run};
 
 fn spiral(attitude: AttitudeMode, control_period_s: f64, duration_s: f64) -> Setup {

@@ -1,7 +1,7 @@
 //! Your controller on your trajectory, on the bundled vehicle: `cargo run --release -p hmauv-scenarios --example custom_mission`.
 use hmauv_control::{ControlError::Singularity as Singular, *};
 use hmauv_model::{BodyWrench, NedGeneralizedForce as Force, NedPose, NedPoseAccel, NedPoseRate};
-use hmauv_scenarios::autopilot::ControllerBox;
+use hmauv_scenarios::ControllerBox;
 use hmauv_scenarios::{Scenario, Setup, Trajectory, TrajectorySpec};
 use nalgebra::Vector6 as V6;
 /// A 3 m circle at 2 m depth in 60 s, nose along the path.

@@ -8,7 +8,7 @@
 //! `callgrind` counts instructions, so its totals repeat exactly on a noisy
 //! machine (profiling); divide by the printed step count.
 
-use hmauv_scenarios::config::AttitudeMode;
+use hmauv_scenarios::AttitudeMode;
 use hmauv_scenarios::{Scenario, Setup, run};
 
 fn main() -> Result<(), String> {

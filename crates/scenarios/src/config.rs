@@ -19,13 +19,14 @@ use hmauv_model::FixedStep;
 use hmauv_model::{Field, InputError, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
-use crate::current::CurrentSpec;
+use crate::sim::current::CurrentSpec;
 
 mod controller;
+pub(crate) mod error;
 use crate::trajectory::TrajectorySpec;
 pub use controller::*;
 
-pub use crate::error::ScenarioError;
+pub use crate::config::error::ScenarioError;
 
 /// `[scenario]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

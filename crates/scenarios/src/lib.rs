@@ -1,63 +1,76 @@
 //! # hmauv-scenarios
 //!
-//! The paper's closed loop (Fig. 3) end to end, and what runs it:
+//! The paper's closed loop (Fig. 3) end to end, and what runs it. The
+//! source is a folder per job:
 //!
-//! * [`trajectory`]: η_d(t), η̇_d, η̈_d analytically — the logarithmic spiral
-//!   of paper Eq. 22, station keeping, a helix, steps, an acrobatic loop,
-//!   and [`path`]: waypoints and CSV tables joined by quintic Hermite
-//!   segments; chains of any of them.
-//! * [`current`]: constant and Gauss–Markov ocean currents (NED).
-//! * [`config`]: scenario TOML files.
-//! * [`plant`]: the vehicle, its thrusters and the current as they are;
-//!   [`Plant::perturbed`] is the one way to change them.
-//! * [`autopilot`]: the controller and allocator, designed on the nominal
-//!   model.
-//! * [`setup`]: plant + autopilot + trajectory + settings, from a scenario.
-//! * [`closed_loop`]: [`ClosedLoop::step`], one zero-order-hold control
-//!   period with divergence checks; [`record`]: its log row, result, error.
-//! * [`runner`]: [`run`], a whole run, logged or not.
-//! * [`metrics`]: per-DOF RMS, max, NRMSE, ISE.
-//! * [`output`]: `timeseries.csv` and `summary.json`, written atomically.
-//! * [`stats`]: Wilson intervals of pass rates, Spearman rank correlations.
-//! * [`draw`]: what a sweep draws per run, and each drawn parameter by name.
-//! * [`sweep`]: seeded Monte Carlo sweeps, sharding, CSV and summaries.
-//! * [`merge`]: a sharded sweep's shards checked and put back together.
-//! * [`compare`]: runs side by side (`hmauv compare`).
-//! * [`tune`]: Nelder–Mead PID tuning on a scenario's normalised ISE.
-//! * [`spheroid`], [`vehicle_file`]: a complete vehicle file from hull
-//!   geometry (`hmauv vehicle spheroid`).
+//! * `trajectory/`: η_d(t), η̇_d, η̈_d analytically ([`TrajectorySpec`]:
+//!   the logarithmic spiral of paper Eq. 22, station keeping, a helix,
+//!   steps, an acrobatic loop) and from data (waypoints and CSV tables
+//!   joined by quintic Hermite segments; chains of any of them).
+//! * `config.rs`, `config/`: the scenario file ([`Scenario`]) and its errors
+//!   ([`ScenarioError`]).
+//! * `sim/`: one run — the [`Plant`] as it is ([`Plant::perturbed`] is the
+//!   one way to change it), the [`Autopilot`] designed on the nominal
+//!   model, the [`Setup`] of both with the trajectory and settings, the
+//!   [`ClosedLoop`] ([`ClosedLoop::step`]: one zero-order-hold control
+//!   period with divergence checks), [`run`], and what a run records
+//!   ([`RunResult`]) and measures ([`Metrics`]).
+//! * `study/`: many runs — seeded Monte Carlo sweeps ([`Sweep`],
+//!   [`run_to_dir`], sharding), what each run draws ([`draw`]), the merge
+//!   of a sharded sweep ([`merge_to_dir`]), pass-rate and rank statistics
+//!   ([`spearman`], [`RunTally`]), runs side by side
+//!   ([`comparison_table`]).
+//! * `output.rs`: `timeseries.csv` and `summary.json`, written atomically.
+//! * `tune.rs`: Nelder–Mead PID tuning on a scenario's normalised ISE
+//!   ([`tune`]).
+//! * `vehicle/`: a complete vehicle file from hull geometry
+//!   ([`design_spheroid`], [`spheroid_toml`]; `hmauv vehicle spheroid`).
+//!
+//! Every name has one path, at this crate's root.
 
-pub mod authority;
-pub mod autopilot;
-pub mod closed_loop;
-pub mod compare;
-pub mod config;
-pub mod current;
-pub mod draw;
-pub mod error;
-pub mod merge;
-pub mod metrics;
-pub mod outcome;
-pub mod output;
-pub mod path;
-pub mod plant;
-pub mod record;
-pub mod runner;
-pub mod setup;
-pub mod spheroid;
-pub mod stats;
-pub mod sweep;
-pub mod trajectory;
-pub mod tune;
-pub mod vehicle_file;
+mod config;
+mod output;
+mod sim;
+mod study;
+mod trajectory;
+mod tune;
+mod vehicle;
 
-pub use autopilot::{Autopilot, ControllerBox};
-pub use closed_loop::{ClosedLoop, EulerLoop, QuatLoop};
-pub use config::{Scenario, ScenarioError};
-pub use metrics::{DofMetrics, Metrics};
-pub use outcome::RunOutcome;
-pub use plant::{PerturbError, Plant, PlantPerturbation, ThrusterScales};
-pub use record::{LogRow, RunError, RunResult};
-pub use runner::run;
-pub use setup::{Setup, SetupError};
-pub use trajectory::{Trajectory, TrajectorySpec};
+pub use config::{
+    ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
+    DerivativeChoice, GainsSpec, InitialCondition, NanPolicy, ObserverInput, OpenLoopSpec,
+    PidLawChoice, Scenario, ScenarioError, ScenarioFile, SimulationSpec, WrenchSegment,
+};
+pub use output::{
+    AtomicFile, CSV_HEADER, CsvRows, Summary, compare_csv, compare_markdown, csv_header,
+    timeseries_csv, write_atomic,
+};
+pub use sim::authority::{AuthorityWarning, ReferenceRun, axis_authority, reference_authority};
+pub use sim::autopilot::{Autopilot, ControllerBox, PeriodInput, make_allocator};
+pub use sim::closed_loop::{ClosedLoop, EulerLoop, EulerRep, QuatLoop, QuatRep, StateRep};
+pub use sim::current::{CurrentProcess, CurrentSpec};
+pub use sim::metrics::{
+    DofMetrics, Metrics, MetricsAccumulator, Normaliser, attitude_error_angle, max_over,
+    rotational_nrmse_range_max, translational_rms_max_m,
+};
+pub use sim::outcome::RunOutcome;
+pub use sim::plant::{PerturbError, Plant, PlantPerturbation, ThrusterScales, rigid_body_change};
+pub use sim::record::{ContinuousAngles, LogRow, RunError, RunResult};
+pub use sim::runner::{StreamError, run, run_streaming};
+pub use sim::setup::{Setup, SetupError};
+pub use study::compare::{comparison_table, dof_triple, read_run, read_runs};
+pub use study::draw::{Draw, Parameter, Stability, Uncertainty, draw};
+pub use study::merge::{MergeError, merge, merge_to_dir};
+pub use study::stats::{Z95, pearson, spearman, spearman_interval, wilson_interval};
+pub use study::sweep::{
+    RunTally, ShardInfo, ShardSummary, Sweep, SweepError, SweepSummary, inputs_sha256,
+    pass_rate_text, rows_csv, run_draw, run_indices, run_to_dir, shard_range, summarize,
+    summarize_tallies, summary_json,
+};
+pub use trajectory::path::{CsvPath, Waypoints, parse_path_csv};
+pub use trajectory::{
+    AcrobaticLoop, Chain, Entry, Helix, LogSpiral, StationKeeping, Step, Trajectory, TrajectorySpec,
+};
+pub use tune::{gains_file, tune};
+pub use vehicle::file::spheroid_toml;
+pub use vehicle::spheroid::{SpheroidInputs, design_spheroid};

@@ -11,10 +11,10 @@ use hmauv_alloc::Layout;
 use hmauv_model::Vehicle;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use hmauv_scenarios::output::{AtomicFile, CsvRows, Summary, write_atomic};
-use hmauv_scenarios::runner::{StreamError, run_streaming};
-use hmauv_scenarios::spheroid::SpheroidInputs;
+use hmauv_scenarios::SpheroidInputs;
+use hmauv_scenarios::{AtomicFile, CsvRows, Summary, write_atomic};
 use hmauv_scenarios::{RunError, RunResult, Scenario, Setup};
+use hmauv_scenarios::{StreamError, run_streaming};
 use nalgebra::Matrix6;
 use serde_json::json;
 
@@ -426,8 +426,8 @@ fn cmd_vehicle_spheroid(inputs: SpheroidInputs, out: &Path) -> Result<(), String
     }
     command.push_str(" --out FILE");
     let design =
-        hmauv_scenarios::spheroid::design(inputs).map_err(|e| format!("vehicle spheroid: {e}"))?;
-    let text = hmauv_scenarios::vehicle_file::spheroid_toml(&design, &command);
+        hmauv_scenarios::design_spheroid(inputs).map_err(|e| format!("vehicle spheroid: {e}"))?;
+    let text = hmauv_scenarios::spheroid_toml(&design, &command);
     // The file must load as any vehicle file does (mass and inertia bounds,
     // M positive-definite, the thruster layout) before it is written.
     let name = out.display().to_string();
@@ -448,13 +448,13 @@ fn cmd_vehicle_spheroid(inputs: SpheroidInputs, out: &Path) -> Result<(), String
 
 fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<(), String> {
     let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
-    let outcome = hmauv_scenarios::tune::tune(&sc, max_evals).map_err(|e| e.to_string())?;
+    let outcome = hmauv_scenarios::tune(&sc, max_evals).map_err(|e| e.to_string())?;
     let command = format!(
         "hmauv tune {} --out {} --max-evals {max_evals}",
         scenario.display(),
         out.display()
     );
-    let file = hmauv_scenarios::tune::gains_file(&outcome, &command);
+    let file = hmauv_scenarios::gains_file(&outcome, &command);
     let text = file.to_toml_string().map_err(|e| e.to_string())?;
     write_atomic(out, text.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))?;
     say!(
@@ -486,16 +486,15 @@ fn cmd_sweep(path: &Path, out: &Path, shard: Option<&str>, quiet: bool) -> Resul
         Some(s) => parse_shard(s)?,
         None => (0, 1),
     };
-    let done = hmauv_scenarios::sweep::run_to_dir(path, out, shard.map(|_| (i, n)), !quiet)
+    let done = hmauv_scenarios::run_to_dir(path, out, shard.map(|_| (i, n)), !quiet)
         .map_err(|e| e.to_string())?;
     say!("{}", done.line);
     Ok(())
 }
 
 fn cmd_sweep_merge(dirs: &[PathBuf], out: &Path, allow_partial: bool) -> Result<(), String> {
-    let m = hmauv_scenarios::merge::merge_to_dir(dirs, out, allow_partial)
-        .map_err(|e| e.to_string())?;
-    let rate = hmauv_scenarios::sweep::pass_rate_text(&m.summary);
+    let m = hmauv_scenarios::merge_to_dir(dirs, out, allow_partial).map_err(|e| e.to_string())?;
+    let rate = hmauv_scenarios::pass_rate_text(&m.summary);
     if m.missing.is_empty() {
         say!(
             "{}: {} shards, {} runs merged, pass rate {rate} -> {}",
@@ -548,9 +547,9 @@ fn cmd_sweep_args(args: SweepArgs) -> Result<(), String> {
 }
 
 fn cmd_compare(dirs: &[PathBuf], out: Option<&Path>) -> Result<(), String> {
-    use hmauv_scenarios::output::{compare_csv, compare_markdown};
-    let runs = hmauv_scenarios::compare::read_runs(dirs).map_err(|e| e.to_string())?;
-    let table = hmauv_scenarios::compare::table(&runs);
+    use hmauv_scenarios::{compare_csv, compare_markdown};
+    let runs = hmauv_scenarios::read_runs(dirs).map_err(|e| e.to_string())?;
+    let table = hmauv_scenarios::comparison_table(&runs);
     let md = compare_markdown(&table);
     if let Some(out) = out {
         std::fs::create_dir_all(out)

@@ -2,7 +2,7 @@
 //! (a temporary file in the same folder, then a rename), so an interrupted
 //! run never leaves a half-written file.
 
-use crate::authority::AuthorityWarning;
+use crate::sim::authority::AuthorityWarning;
 use std::io::Write;
 use std::path::Path;
 
@@ -11,8 +11,8 @@ use serde::Serialize;
 use crate::config::Scenario;
 use hmauv_model::Dof;
 
-use crate::metrics::Metrics;
-use crate::record::{LogRow, RunResult, SolveTimes, SolverStats};
+use crate::sim::metrics::Metrics;
+use crate::sim::record::{LogRow, RunResult, SolveTimes, SolverStats};
 
 /// CSV header of a three-thruster (or thruster-less) run: t, η, ν, η_d and
 /// the applied wrench, then thrusts and tilts, then
@@ -297,12 +297,12 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub solve_time_wall_clock: Option<SolveTimes>,
     /// Where the reference asks the thrusters for more than they have
-    /// ([`crate::authority::reference_authority`]); absent when it does not.
+    /// ([`crate::sim::authority::reference_authority`]); absent when it does not.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub authority_warning: Option<AuthorityWarning>,
 }
 
-/// The fixed normalisation scales of [`crate::metrics`], as declared in
+/// The fixed normalisation scales of [`crate::sim::metrics`], as declared in
 /// `summary.json`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FixedScales {
@@ -317,9 +317,9 @@ pub struct FixedScales {
 impl FixedScales {
     /// The metrics module's constants.
     pub const METRICS: FixedScales = FixedScales {
-        position_m: crate::metrics::POSITION_SCALE_M,
-        angle_rad: crate::metrics::ANGLE_SCALE_RAD,
-        attitude_angle_rad: crate::metrics::ATTITUDE_ANGLE_SCALE_RAD,
+        position_m: crate::sim::metrics::POSITION_SCALE_M,
+        angle_rad: crate::sim::metrics::ANGLE_SCALE_RAD,
+        attitude_angle_rad: crate::sim::metrics::ATTITUDE_ANGLE_SCALE_RAD,
     };
 }
 
@@ -380,10 +380,10 @@ impl Summary {
     }
 }
 
-/// A comparison table ([`crate::compare::table`]) as CSV: numbers in their
+/// A comparison table ([`crate::study::compare::comparison_table`]) as CSV: numbers in their
 /// shortest round-trip form (NaN as `NaN`), text quoted where needed.
-pub fn compare_csv(t: &crate::compare::Table) -> Vec<u8> {
-    use crate::compare::Cell;
+pub fn compare_csv(t: &crate::study::compare::Table) -> Vec<u8> {
+    use crate::study::compare::Cell;
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut buf = ryu::Buffer::new();
     w.write_record(&t.columns).expect("writing to memory");
@@ -403,8 +403,8 @@ pub fn compare_csv(t: &crate::compare::Table) -> Vec<u8> {
 
 /// A comparison table as markdown, one row per run (numbers to four
 /// significant figures, NaN as `—`; `|` in text escaped).
-pub fn compare_markdown(t: &crate::compare::Table) -> String {
-    use crate::compare::Cell;
+pub fn compare_markdown(t: &crate::study::compare::Table) -> String {
+    use crate::study::compare::Cell;
     let cell = |c: &Cell| match c {
         Cell::Text(s) => s.replace('|', "\\|"),
         Cell::Number(x) if x.is_nan() => "—".to_owned(),

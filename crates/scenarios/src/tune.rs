@@ -13,10 +13,10 @@ use hmauv_control::{GainsFile, NelderMead, Pid, PidFeedforward, PidGains, TuneRe
 use hmauv_model::Dof;
 use hmauv_model::Field;
 
-use crate::autopilot::ControllerBox;
 use crate::config::{Scenario, ScenarioError};
-use crate::runner::run;
-use crate::setup::Setup;
+use crate::sim::autopilot::ControllerBox;
+use crate::sim::runner::run;
+use crate::sim::setup::Setup;
 
 /// What a tuning run found.
 #[derive(Debug, Clone)]

@@ -29,7 +29,7 @@
 //!   duration is reached.
 //! * Reset(seed): stream 0 of `seed` (`hmauv_random::Stream`,
 //!   ChaCha8) draws first a plant seed (with
-//!   `uncertainty`: the plant perturbed by `hmauv_scenarios::sweep::draw`,
+//!   `uncertainty`: the plant perturbed by `hmauv_scenarios::draw`,
 //!   as a sweep's run), then the initial state η(0) = η_d(0) + U(±init_pose),
 //!   ν(0) = ν₀ + U(±init_nu) (ν₀ per the scenario's `initial`).
 
@@ -37,13 +37,13 @@ use hmauv_alloc::{Command, Demand, Mount};
 use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
 use hmauv_model::{MAX_COMPONENTS, MAX_THRUSTERS, PerThruster};
 use hmauv_random::Stream;
-use hmauv_scenarios::autopilot::make_allocator;
-use hmauv_scenarios::closed_loop::StateRep;
-use hmauv_scenarios::config::AttitudeMode;
-use hmauv_scenarios::metrics::MetricsAccumulator;
-use hmauv_scenarios::sweep::{Uncertainty, draw};
-use hmauv_scenarios::trajectory::Trajectory;
+use hmauv_scenarios::AttitudeMode;
+use hmauv_scenarios::MetricsAccumulator;
+use hmauv_scenarios::StateRep;
+use hmauv_scenarios::Trajectory;
+use hmauv_scenarios::make_allocator;
 use hmauv_scenarios::{ClosedLoop, EulerLoop, QuatLoop, Setup};
+use hmauv_scenarios::{Uncertainty, draw};
 use nalgebra::Vector6;
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
 use pyo3::prelude::*;

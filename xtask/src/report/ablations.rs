@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use hmauv_model::Dof;
 use hmauv_scenarios::RunResult;
-use hmauv_scenarios::metrics::max_over;
+use hmauv_scenarios::max_over;
 
 use super::conditions::conditions;
 use super::data::ReportData;

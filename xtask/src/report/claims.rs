@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use hmauv_model::{Dof, PerDof};
-use hmauv_scenarios::metrics::max_over;
+use hmauv_scenarios::max_over;
 
 use super::data::ReportData;
 use super::grid::verdict_text;

@@ -3,8 +3,8 @@
 //! claims and ablation tables.
 
 use hmauv_model::Dof;
+use hmauv_scenarios::ScenarioFile;
 use hmauv_scenarios::TrajectorySpec;
-use hmauv_scenarios::config::ScenarioFile;
 
 use crate::format::{omega_name, sig, snake};
 
@@ -22,7 +22,7 @@ pub fn conditions(s: &ScenarioFile) -> String {
         None => "no trajectory".into(),
     };
     let ctrl = match &s.controller {
-        hmauv_scenarios::config::ControllerSpec::Pid {
+        hmauv_scenarios::ControllerSpec::Pid {
             law, derivative, ..
         } => {
             format!("PID ({}, ė {})", snake(law), snake(derivative))
@@ -32,7 +32,7 @@ pub fn conditions(s: &ScenarioFile) -> String {
     // The NMPC commands the thrusters itself: the file's allocator is not
     // in its loop, so naming it would misdescribe the run.
     let alloc = match &s.controller {
-        hmauv_scenarios::config::ControllerSpec::Nmpc { .. } => {
+        hmauv_scenarios::ControllerSpec::Nmpc { .. } => {
             "none in the loop (the NMPC commands the thrusters)".to_owned()
         }
         _ => snake(&s.allocation.allocator),
@@ -46,8 +46,8 @@ pub fn conditions(s: &ScenarioFile) -> String {
         snake(&s.simulation.attitude),
         snake(&s.simulation.coriolis),
         match s.current {
-            hmauv_scenarios::current::CurrentSpec::None => "none".to_owned(),
-            hmauv_scenarios::current::CurrentSpec::Constant {
+            hmauv_scenarios::CurrentSpec::None => "none".to_owned(),
+            hmauv_scenarios::CurrentSpec::Constant {
                 velocity_ned_m_s: v,
             } => format!("[{}, {}, {}] m/s NED", v[0], v[1], v[2]),
             _ => "gauss_markov".to_owned(),
@@ -59,7 +59,7 @@ pub fn conditions(s: &ScenarioFile) -> String {
 /// (ω_n = 2.00 rad/s, ζ = 1.00, integral pole at −ω_n/5.00)", "from
 /// `gains/….toml`", "explicit"); `None` for a controller without PID gains.
 pub fn gains_text(s: &ScenarioFile) -> Option<String> {
-    use hmauv_scenarios::config::{ControllerSpec, GainsSpec};
+    use hmauv_scenarios::{ControllerSpec, GainsSpec};
     let gains = match &s.controller {
         ControllerSpec::Pid { gains, .. } | ControllerSpec::PidFeedforward { gains, .. } => gains,
         _ => return None,

@@ -188,7 +188,7 @@ pub fn collect(
                     progress(&format!(
                         "  {:<28} {}",
                         s.case.name(),
-                        hmauv_scenarios::sweep::pass_rate_text(&s.summary)
+                        hmauv_scenarios::pass_rate_text(&s.summary)
                     ));
                 }
             }

@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use hmauv_scenarios::metrics::max_over;
+use hmauv_scenarios::max_over;
 
 use super::conditions::{conditions, gains_text};
 use super::data::ReportData;

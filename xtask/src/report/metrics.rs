@@ -3,7 +3,7 @@
 //! over a later window than the runner's, computed from the time series.
 
 use hmauv_model::{Dof, PerDof};
-use hmauv_scenarios::metrics::MetricsAccumulator;
+use hmauv_scenarios::MetricsAccumulator;
 use hmauv_scenarios::{DofMetrics, LogRow, RunResult};
 
 use crate::format::DEG_PER_RAD;
@@ -53,7 +53,7 @@ pub fn rot_nrmse(r: &RunResult) -> f64 {
 
 /// Largest rotational NRMSE by the RMS of η_d after the transient.
 pub fn rot_nrmse_rms(r: &RunResult) -> f64 {
-    hmauv_scenarios::metrics::max_over(
+    hmauv_scenarios::max_over(
         Dof::ROTATIONAL
             .iter()
             .map(|&d| r.metrics.after_transient[d].nrmse_rms),
@@ -91,7 +91,7 @@ pub fn late_window(r: &RunRecord) -> PerDof<DofMetrics> {
     window_metrics(&r.log, period, LATE_WINDOW_S)
 }
 
-pub use hmauv_scenarios::metrics::{
+pub use hmauv_scenarios::{
     rotational_nrmse_range_max as window_rot_nrmse, translational_rms_max_m as window_trans_rms,
 };
 
@@ -126,7 +126,7 @@ mod tests {
         assert_eq!(w[Dof::Pitch].nrmse_range.to_bits(), 0.0f64.to_bits());
         assert_eq!(
             w[Dof::Pitch].nrmse_range_by,
-            hmauv_scenarios::metrics::Normaliser::FixedScale
+            hmauv_scenarios::Normaliser::FixedScale
         );
         approx::assert_relative_eq!(window_trans_rms(&w), 0.1, max_relative = 1e-12);
     }

@@ -98,7 +98,7 @@ pub fn section(d: &ReportData) -> Section {
 
 /// The claim metrics' targets of the run.
 fn claim_targets(r: &RunResult) -> Vec<Target> {
-    let whole_rot = hmauv_scenarios::metrics::max_over(
+    let whole_rot = hmauv_scenarios::max_over(
         Dof::ROTATIONAL
             .iter()
             .map(|&k| r.metrics.whole[k].nrmse_range),
@@ -270,7 +270,7 @@ fn csv(pid: &RunResult, nmpc: &RunResult, sway: Option<&RunResult>) -> String {
 mod tests {
     use super::*;
     use hmauv_model::{BodyVelocity, NedPose};
-    use hmauv_scenarios::metrics::MetricsAccumulator;
+    use hmauv_scenarios::MetricsAccumulator;
 
     /// A run's result with `control_steps` periods and nothing beyond a
     /// limit (its metrics are those of no samples; the row reads none).

@@ -6,8 +6,8 @@
 
 use std::fmt::Write as _;
 
-use hmauv_scenarios::metrics::max_over;
-use hmauv_scenarios::sweep::SweepSummary;
+use hmauv_scenarios::SweepSummary;
+use hmauv_scenarios::max_over;
 
 use super::data::ReportData;
 use super::types::Section;
@@ -99,7 +99,7 @@ fn intro(d: &ReportData, md: &mut String) {
 
 /// What the observer variants' observer is told, from their scenarios.
 fn observer_inputs(d: &ReportData) -> String {
-    use hmauv_scenarios::config::ObserverInput;
+    use hmauv_scenarios::ObserverInput;
     let with: Vec<&CaseResult> = d
         .study
         .iter()

@@ -5,8 +5,8 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use hmauv_scenarios::sweep::{
-    self, Parameter, RunTally, Sweep, SweepSummary, rows_csv, run_indices, summarize_tallies,
+use hmauv_scenarios::{
+    Parameter, RunTally, Sweep, SweepSummary, rows_csv, run_indices, summarize_tallies,
     summary_json,
 };
 use rayon::prelude::*;
@@ -20,7 +20,7 @@ fn read_text(path: &Path) -> Result<String, StudyError> {
     std::fs::read_to_string(path).map_err(io(path))
 }
 
-/// Reads a `runs.csv` written by [`sweep::rows_csv`].
+/// Reads a `runs.csv` written by [`hmauv_scenarios::rows_csv`].
 fn read_runs(path: &Path, text: &str) -> Result<Vec<SweepRun>, StudyError> {
     let mut r = csv::Reader::from_reader(text.as_bytes());
     let header = r
@@ -239,7 +239,7 @@ fn load_case(root: &Path, case: Case) -> Result<CaseResult, StudyError> {
     let dir = root.join(case.dir());
     let runs_path = dir.join("runs.csv");
     let runs_text = read_text(&runs_path)?;
-    let hash = sweep::inputs_sha256(&file, &sweep)?;
+    let hash = hmauv_scenarios::inputs_sha256(&file, &sweep)?;
     spot_check(
         &sweep,
         &runs_path,
@@ -287,7 +287,7 @@ mod tests {
         let path = root.join(case.dir()).join("runs.csv");
         let text = std::fs::read_to_string(&path).unwrap();
         let runs = spot_check_runs(
-            &sweep::inputs_sha256(&file, &sweep).unwrap(),
+            &hmauv_scenarios::inputs_sha256(&file, &sweep).unwrap(),
             sweep.spec().sweep.runs,
         );
         assert_eq!(runs.len(), SPOT_CHECK_RUNS + SPOT_CHECK_DRAWN);

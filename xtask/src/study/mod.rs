@@ -19,9 +19,7 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_scenarios::Setup;
-use hmauv_scenarios::sweep::{
-    self, Draw, Parameter, RunTally, Sweep, SweepSummary, Uncertainty, run_draw,
-};
+use hmauv_scenarios::{Draw, Parameter, RunTally, Sweep, SweepSummary, Uncertainty, run_draw};
 use rayon::prelude::*;
 
 mod load;
@@ -222,7 +220,7 @@ pub enum StudyError {
     Scenario(#[from] hmauv_scenarios::ScenarioError),
     /// Running and writing a sweep failed.
     #[error(transparent)]
-    Sweep(#[from] sweep::SweepError),
+    Sweep(#[from] hmauv_scenarios::SweepError),
     /// A result file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -323,7 +321,7 @@ pub struct CaseResult {
     pub tornado: Tornado,
     /// What the sweep's observer is told the thrusters delivered (`None`:
     /// no observer).
-    pub observer_input: Option<hmauv_scenarios::config::ObserverInput>,
+    pub observer_input: Option<hmauv_scenarios::ObserverInput>,
 }
 
 impl CaseResult {
@@ -426,11 +424,11 @@ pub fn run_study(root: &Path, progress: &dyn Fn(&str)) -> Result<(), StudyError>
     for case in cases() {
         let started = std::time::Instant::now();
         let out = root.join(case.dir());
-        let done = sweep::run_to_dir(&root.join(case.file()), &out, None, true)?;
+        let done = hmauv_scenarios::run_to_dir(&root.join(case.file()), &out, None, true)?;
         let sweep = Sweep::load(&root.join(case.file()))?;
         let tornado = run_tornado(&sweep)?;
         let path = out.join("tornado.csv");
-        hmauv_scenarios::output::write_atomic(&path, &tornado_csv(&tornado)).map_err(io(&path))?;
+        hmauv_scenarios::write_atomic(&path, &tornado_csv(&tornado)).map_err(io(&path))?;
         progress(&format!(
             "{} + {} one-at-a-time runs in {:.1} s",
             done.line,

@@ -10,8 +10,8 @@
 use crate::kit::load::{scenario, setup};
 use hmauv_model::Dof;
 use hmauv_model::wrap_angle;
-use hmauv_scenarios::config::{AllocatorChoice, AttitudeMode, ControllerSpec};
-use hmauv_scenarios::output::{CSV_HEADER, timeseries_csv};
+use hmauv_scenarios::{AllocatorChoice, AttitudeMode, ControllerSpec};
+use hmauv_scenarios::{CSV_HEADER, timeseries_csv};
 use hmauv_scenarios::{LogRow, RunResult, Scenario, TrajectorySpec, run};
 
 fn flown(attitude: AttitudeMode) -> (Vec<LogRow>, RunResult) {

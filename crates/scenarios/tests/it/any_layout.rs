@@ -12,7 +12,7 @@
 // halved limit is one multiplication.
 #![allow(clippy::float_cmp)]
 
-use hmauv_scenarios::output::{CSV_HEADER, csv_header, timeseries_csv};
+use hmauv_scenarios::{CSV_HEADER, csv_header, timeseries_csv};
 use hmauv_scenarios::{LogRow, Scenario, ScenarioError, Setup, run};
 use hmauv_testkit::paths;
 
@@ -256,7 +256,7 @@ fn val_perturbing_other_layouts() {
     let sc = scenario(PID, "exact", "dynamic").expect("scenario");
     let setup = Setup::from_scenario(&sc).expect("set-up");
     let plant = setup.plant();
-    let mut p = hmauv_scenarios::plant::PlantPerturbation::thrust_limits(0.5);
+    let mut p = hmauv_scenarios::PlantPerturbation::thrust_limits(0.5);
     let halved = plant.perturbed(&p).expect("uniform");
     for (a, b) in halved
         .layout()
@@ -274,7 +274,7 @@ fn val_perturbing_other_layouts() {
         msg.contains("thrust_limit_scale") && msg.contains("8"),
         "{msg}"
     );
-    p = hmauv_scenarios::plant::PlantPerturbation::NONE;
+    p = hmauv_scenarios::PlantPerturbation::NONE;
     p.time_constant_scale = hmauv_scenarios::ThrusterScales::from_slice(&[2.0; 3]).unwrap();
     let msg = plant.perturbed(&p).unwrap_err().to_string();
     assert!(msg.contains("time_constant_scale"), "{msg}");

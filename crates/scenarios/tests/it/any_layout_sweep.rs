@@ -14,8 +14,8 @@ use crate::kit::sweep::{assert_shards_merge_to_whole, every_spread, fresh_dir, w
 use hmauv_alloc::Mount;
 use hmauv_model::Vehicle;
 use hmauv_random::Stream;
-use hmauv_scenarios::plant::{Plant, PlantPerturbation, ThrusterScales};
-use hmauv_scenarios::sweep::{Draw, Parameter, Sweep, Uncertainty, draw, run_to_dir};
+use hmauv_scenarios::{Draw, Parameter, Sweep, Uncertainty, draw, run_to_dir};
+use hmauv_scenarios::{Plant, PlantPerturbation, ThrusterScales};
 
 const SEED: u64 = 17;
 

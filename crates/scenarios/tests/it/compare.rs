@@ -12,9 +12,9 @@ use std::process::Command;
 
 use crate::kit::load::{scenario, setup};
 use hmauv_model::Dof;
-use hmauv_scenarios::compare::{dof_triple, read_run};
-use hmauv_scenarios::output::{Summary, timeseries_csv};
 use hmauv_scenarios::{LogRow, RunResult, run};
+use hmauv_scenarios::{Summary, timeseries_csv};
+use hmauv_scenarios::{dof_triple, read_run};
 use hmauv_testkit::paths::workspace_root as root;
 
 fn tmpdir(name: &str) -> PathBuf {

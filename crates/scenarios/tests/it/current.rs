@@ -4,7 +4,7 @@ use hmauv_model::Dof;
 use std::path::Path;
 
 use hmauv_scenarios::Scenario;
-use hmauv_scenarios::current::{CurrentProcess, CurrentSpec};
+use hmauv_scenarios::{CurrentProcess, CurrentSpec};
 use hmauv_scenarios::{Setup, run};
 
 /// The exact discretisation of V̇ + μ(V − V̄) = w has the stationary

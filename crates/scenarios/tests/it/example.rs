@@ -7,9 +7,9 @@
 mod custom_mission;
 
 use crate::kit::load::{scenario, setup};
-use hmauv_scenarios::autopilot::{Autopilot, ControllerBox};
-use hmauv_scenarios::trajectory::{Trajectory, TrajectorySpec};
+use hmauv_scenarios::{Autopilot, ControllerBox};
 use hmauv_scenarios::{Setup, run};
+use hmauv_scenarios::{Trajectory, TrajectorySpec};
 
 #[test]
 fn val_custom_mission_example_runs() {
@@ -52,8 +52,8 @@ fn val_custom_parts_fly_as_the_bundled_ones() {
     let ControllerBox::Pid(pid) = bundled.autopilot().controller().clone() else {
         panic!("spiral.toml flies a PID");
     };
-    let allocator = hmauv_scenarios::autopilot::make_allocator(
-        hmauv_scenarios::config::AllocatorChoice::Exact,
+    let allocator = hmauv_scenarios::make_allocator(
+        hmauv_scenarios::AllocatorChoice::Exact,
         bundled.plant().layout().unwrap(),
         sc.spec.simulation.control_period_s,
     )

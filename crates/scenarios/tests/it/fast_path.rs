@@ -40,7 +40,7 @@ use std::path::Path;
 
 use hmauv_model::{Evaluation, Vehicle};
 use hmauv_scenarios::Scenario;
-use hmauv_scenarios::output::timeseries_csv;
+use hmauv_scenarios::timeseries_csv;
 use hmauv_scenarios::{Setup, run};
 
 use hmauv_testkit::paths::workspace_root as root;

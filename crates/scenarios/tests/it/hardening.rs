@@ -5,9 +5,9 @@
 use hmauv_alloc::Layout;
 use hmauv_control::GainsFile;
 use hmauv_model::VehicleParams;
+use hmauv_scenarios::OpenLoopSpec;
 use hmauv_scenarios::Scenario;
-use hmauv_scenarios::config::OpenLoopSpec;
-use hmauv_scenarios::sweep::Sweep;
+use hmauv_scenarios::Sweep;
 use hmauv_scenarios::{ControllerBox, RunError, Setup, run};
 use proptest::prelude::*;
 
@@ -130,7 +130,7 @@ fn val_nan_wrench_mid_run_is_caught() {
         ControllerBox::OpenLoop(ol) => ol.clone(),
         _ => unreachable!(),
     };
-    ol.schedule.push(hmauv_scenarios::config::WrenchSegment {
+    ol.schedule.push(hmauv_scenarios::WrenchSegment {
         start_s: 0.5,
         tau: [1.0, 0.0, f64::NAN, 0.0, 0.0, 0.0],
     });

@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use hmauv_scenarios::merge::{MergeError, merge, merge_to_dir};
-use hmauv_scenarios::sweep::{
+use hmauv_scenarios::{MergeError, merge, merge_to_dir};
+use hmauv_scenarios::{
     Sweep, inputs_sha256, rows_csv, run_indices, run_to_dir, shard_range, summarize,
 };
 use hmauv_testkit::paths::workspace_root;

@@ -5,9 +5,9 @@
 //! tilt range and the summary's solver fields.
 
 use crate::kit::load::scenario;
-use hmauv_scenarios::config::{AllocatorChoice, ControllerSpec};
-use hmauv_scenarios::output::{Summary, timeseries_csv};
+use hmauv_scenarios::{AllocatorChoice, ControllerSpec};
 use hmauv_scenarios::{LogRow, Scenario, Setup, run};
+use hmauv_scenarios::{Summary, timeseries_csv};
 
 fn short(duration_s: f64) -> Scenario {
     let mut sc = scenario("spiral_nmpc.toml");

@@ -3,8 +3,8 @@
 //! (set-up allocations are per run, not per step).
 
 use crate::kit::load;
-use hmauv_scenarios::config::{ActuatorChoice, AllocatorChoice, AttitudeMode};
 use hmauv_scenarios::run;
+use hmauv_scenarios::{ActuatorChoice, AllocatorChoice, AttitudeMode};
 use hmauv_testkit::alloc_count::{allocations_in, counting_is_installed};
 
 fn allocations_for(duration_s: f64, attitude: AttitudeMode, file: &str) -> usize {

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use hmauv_alloc::{Allocator, Exact, Layout};
-use hmauv_scenarios::authority::axis_authority;
+use hmauv_scenarios::axis_authority;
 use hmauv_scenarios::{EulerLoop, Scenario, Setup};
 use hmauv_testkit::paths;
 use nalgebra::Vector3;
@@ -251,7 +251,7 @@ fn val_new_fields_are_checked_naming_the_field() {
 /// `input`, on the plant with every thruster's time constant scaled by
 /// `lag`: the observer's estimates every control period.
 fn estimates_on_the_spiral(
-    input: hmauv_scenarios::config::ObserverInput,
+    input: hmauv_scenarios::ObserverInput,
     lag: f64,
     duration_s: f64,
 ) -> Vec<[f64; 6]> {
@@ -282,7 +282,7 @@ fn estimates_on_the_spiral(
 /// the actuator model it copies (another step order, another layout).
 #[test]
 fn val_observer_inputs_agree_on_the_nominal_thrusters() {
-    use hmauv_scenarios::config::ObserverInput;
+    use hmauv_scenarios::ObserverInput;
     let model = estimates_on_the_spiral(ObserverInput::Model, 1.0, 3.0);
     let feedback = estimates_on_the_spiral(ObserverInput::ThrustFeedback, 1.0, 3.0);
     assert_eq!(model.len(), 300);
@@ -302,7 +302,7 @@ fn val_observer_inputs_agree_on_the_nominal_thrusters() {
 /// Catches a default input that reads the plant's thrusters.
 #[test]
 fn val_default_observer_input_sees_unmodelled_thruster_lag() {
-    use hmauv_scenarios::config::ObserverInput;
+    use hmauv_scenarios::ObserverInput;
     let peak = |v: &[[f64; 6]]| {
         v.iter()
             .flat_map(|d| d.iter().map(|x| x.abs()))

@@ -12,10 +12,10 @@ use std::f64::consts::{PI, TAU};
 use crate::kit::load::{scenario, setup};
 use approx::assert_relative_eq;
 use hmauv_model::Dof;
+use hmauv_scenarios::Normaliser;
 use hmauv_scenarios::Scenario;
-use hmauv_scenarios::metrics::Normaliser;
-use hmauv_scenarios::path::parse_csv;
-use hmauv_scenarios::trajectory::{Trajectory, TrajectorySpec};
+use hmauv_scenarios::parse_path_csv;
+use hmauv_scenarios::{Trajectory, TrajectorySpec};
 
 fn from_toml(text: &str) -> Result<Scenario, hmauv_scenarios::ScenarioError> {
     let base = hmauv_testkit::paths::workspace_root().join("scenarios");
@@ -228,7 +228,7 @@ fn val_heading_along_path_and_chain_continuity() {
 /// and the line, column or field.
 #[test]
 fn val_bad_paths_are_clear_errors() {
-    let e = parse_csv(
+    let e = parse_path_csv(
         "t,x,y,z,phi,theta,psi\n0,0,0,0,0,0,0\n1,1,0,0,0,0,0\n0.5,2,0,0,0,0,0\n",
         "p.csv",
     )
@@ -238,18 +238,18 @@ fn val_bad_paths_are_clear_errors() {
         e.contains("p.csv") && e.contains("line 4, column t") && e.contains("increase"),
         "{e}"
     );
-    let e = parse_csv("t,x,y,z,phi,psi\n0,0,0,0,0,0\n", "p.csv")
+    let e = parse_path_csv("t,x,y,z,phi,psi\n0,0,0,0,0,0\n", "p.csv")
         .unwrap_err()
         .to_string();
     assert!(
         e.contains("p.csv") && e.contains("missing column \"theta\""),
         "{e}"
     );
-    let e = parse_csv("t,x,y,z,phi,theta,psi,q\n", "p.csv")
+    let e = parse_path_csv("t,x,y,z,phi,theta,psi,q\n", "p.csv")
         .unwrap_err()
         .to_string();
     assert!(e.contains("unknown column \"q\""), "{e}");
-    let e = parse_csv(
+    let e = parse_path_csv(
         "t,x,y,z,phi,theta,psi\n0,0,0,zero,0,0,0\n1,0,0,0,0,0,0\n",
         "p.csv",
     )
@@ -259,7 +259,7 @@ fn val_bad_paths_are_clear_errors() {
         e.contains("line 2, column z") && e.contains("not a number"),
         "{e}"
     );
-    let e = parse_csv("t,x,y,z,phi,theta,psi\n0,0,0,0,0,0,0\n", "p.csv")
+    let e = parse_path_csv("t,x,y,z,phi,theta,psi\n0,0,0,0,0,0,0\n", "p.csv")
         .unwrap_err()
         .to_string();
     assert!(e.contains("at least two"), "{e}");
@@ -331,7 +331,7 @@ fn val_level_survey_counts_roll_error() {
 /// to mix its shards with the earlier ones).
 #[test]
 fn val_trajectory_table_is_a_sweep_input() {
-    use hmauv_scenarios::sweep::{Sweep, inputs_sha256};
+    use hmauv_scenarios::{Sweep, inputs_sha256};
     let root = hmauv_testkit::paths::workspace_root();
     let hash = |dir: &std::path::Path, edit: &str| {
         std::fs::create_dir_all(dir.join("paths")).unwrap();
@@ -366,7 +366,7 @@ fn val_trajectory_table_is_a_sweep_input() {
 /// on its own clock, exactly.
 #[test]
 fn val_blended_chain_is_smooth_and_becomes_the_spiral() {
-    use hmauv_scenarios::trajectory::LogSpiral;
+    use hmauv_scenarios::LogSpiral;
     let tr = traj(&scenario("spiral_chained_entry.toml"));
     let (a, b) = (tr.reference(8.0 - 1e-6), tr.reference(8.0 + 1e-6));
     assert!((a.eta_d.0 - b.eta_d.0).norm() < 1e-4);

@@ -8,8 +8,8 @@
 
 use crate::kit::load::{scenario, setup};
 use crate::kit::sweep::{assert_shards_merge_to_whole, fresh_dir, write_sweep_file};
-use hmauv_scenarios::plant::{PlantPerturbation, rigid_body_change};
-use hmauv_scenarios::sweep::{Parameter, Sweep, run_to_dir};
+use hmauv_scenarios::{Parameter, Sweep, run_to_dir};
+use hmauv_scenarios::{PlantPerturbation, rigid_body_change};
 
 /// A payload of 2 kg at (0.1, −0.05, 0.02) m on the default vehicle
 /// (m = 21.4675 kg, CG at CO): m′ = m + 2, r_g′ = 2 r_p / m′, I_x′ =
@@ -121,7 +121,7 @@ fn val_rigid_body_sweep_runs_and_merges() {
     assert_eq!(header[k - 1], "current_direction_rad");
     assert_eq!(header[k + 7], "payload_position_m_2");
     let row1: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
-    let d = hmauv_scenarios::draw::draw(&sweep.spec().uncertainty, 3, 1, sweep.thrusters());
+    let d = hmauv_scenarios::draw(&sweep.spec().uncertainty, 3, 1, sweep.thrusters());
     assert_eq!(row1[k].parse::<f64>().unwrap(), d.plant.mass_scale);
     assert!(row1[k].parse::<f64>().unwrap() != 1.0);
     assert_shards_merge_to_whole(&path, &whole, &root, 3);

@@ -4,10 +4,8 @@
 use crate::kit::harness::{Expectation, check_run};
 use crate::kit::load::scenario;
 use hmauv_scenarios::Scenario;
-use hmauv_scenarios::config::{
-    ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, NanPolicy,
-};
-use hmauv_scenarios::output::timeseries_csv;
+use hmauv_scenarios::timeseries_csv;
+use hmauv_scenarios::{ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, NanPolicy};
 use hmauv_scenarios::{RunError, Setup, run};
 
 fn run_csv(sc: &Scenario) -> Vec<u8> {
@@ -50,7 +48,7 @@ fn val_feedforward_tracks_spiral_with_ideal_actuators() {
         if let Some(hmauv_scenarios::TrajectorySpec::LogSpiral(s)) = &mut sc.spec.trajectory {
             s.omega_rad_s = omega;
         }
-        sc.spec.simulation.initial = hmauv_scenarios::config::InitialCondition::OnTrajectory;
+        sc.spec.simulation.initial = hmauv_scenarios::InitialCondition::OnTrajectory;
         check_run(
             &sc,
             &Expectation {
@@ -156,7 +154,7 @@ fn val_open_loop_surge_terminal_speed() {
 #[test]
 fn val_tuner_reduces_cost() {
     let sc = scenario("step_yaw.toml");
-    let out = hmauv_scenarios::tune::tune(&sc, 40).unwrap();
+    let out = hmauv_scenarios::tune(&sc, 40).unwrap();
     assert!(
         out.result.optim.value < out.initial_cost,
         "{} !< {}",
@@ -164,6 +162,6 @@ fn val_tuner_reduces_cost() {
         out.initial_cost
     );
     assert!(out.result.optim.evaluations <= 40 + 19);
-    let f = hmauv_scenarios::tune::gains_file(&out, "hmauv tune …");
+    let f = hmauv_scenarios::gains_file(&out, "hmauv tune …");
     assert!(f.produced_by.is_some());
 }

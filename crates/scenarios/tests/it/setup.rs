@@ -16,7 +16,7 @@ fn spiral() -> Setup {
 /// simulation settings.
 fn rebuilt(
     s: &Setup,
-    edit: impl FnOnce(&mut hmauv_scenarios::config::SimulationSpec),
+    edit: impl FnOnce(&mut hmauv_scenarios::SimulationSpec),
 ) -> Result<Setup, SetupError> {
     let mut sim = s.simulation().clone();
     edit(&mut sim);

@@ -3,10 +3,10 @@
 //! very demand the controller computes, a whole run is bit-identical.
 
 use crate::kit::load::{scenario, setup};
-use hmauv_scenarios::autopilot::PeriodInput;
-use hmauv_scenarios::closed_loop::StateRep;
-use hmauv_scenarios::config::AttitudeMode;
-use hmauv_scenarios::trajectory::Trajectory;
+use hmauv_scenarios::AttitudeMode;
+use hmauv_scenarios::PeriodInput;
+use hmauv_scenarios::StateRep;
+use hmauv_scenarios::Trajectory;
 use hmauv_scenarios::{ClosedLoop, EulerLoop, QuatLoop, Setup};
 
 /// Runs `setup` twice, with `step` and with `step_with` fed by a copy of the

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use hmauv_scenarios::sweep::{Sweep, rows_csv, run_indices, shard_range, summarize};
+use hmauv_scenarios::{Sweep, rows_csv, run_indices, shard_range, summarize};
 
 fn sweep(runs: usize) -> Sweep {
     let text = format!(
@@ -54,7 +54,7 @@ fn val_failures_are_recorded_not_fatal() {
     assert_eq!(summary.failures.len(), 4);
     // Failures count as fails: 0 of 4, Wilson [0, z²/(4 + z²)].
     assert_eq!(summary.passes, 0);
-    let z2 = hmauv_scenarios::stats::Z95.powi(2);
+    let z2 = hmauv_scenarios::Z95.powi(2);
     let [lo, hi] = summary.pass_rate_ci95.unwrap();
     assert_eq!(lo.to_bits(), 0.0f64.to_bits());
     approx::assert_relative_eq!(hi, z2 / (4.0 + z2), max_relative = 1e-12);

@@ -1,4 +1,4 @@
-//! The Monte Carlo draws of a sweep ([`hmauv_scenarios::sweep::draw`])
+//! The Monte Carlo draws of a sweep ([`hmauv_scenarios::draw`])
 //! against what the sweep file states: independent runs, each parameter
 //! distributed as declared.
 //!
@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 
 use crate::kit::sweep::every_spread;
-use hmauv_scenarios::sweep::{Draw, Stability, Uncertainty, draw};
+use hmauv_scenarios::{Draw, Stability, Uncertainty, draw};
 
 const RUNS: usize = 10_000;
 const SEED: u64 = 1;
@@ -143,7 +143,7 @@ fn ks_critical(n: usize) -> f64 {
 }
 
 fn pearson(x: &[f64], y: &[f64]) -> f64 {
-    hmauv_scenarios::stats::pearson(x, y).expect("non-constant samples")
+    hmauv_scenarios::pearson(x, y).expect("non-constant samples")
 }
 
 /// No value occurs in two runs: a run's stream is not a shifted copy of

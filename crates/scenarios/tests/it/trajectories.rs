@@ -1,7 +1,7 @@
 //! The trajectories' analytic derivatives against finite differences.
 
 use approx::assert_relative_eq;
-use hmauv_scenarios::trajectory::{
+use hmauv_scenarios::{
     AcrobaticLoop, Entry, Helix, LogSpiral, StationKeeping, Step, Trajectory, TrajectorySpec,
 };
 

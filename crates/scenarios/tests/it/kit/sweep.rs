@@ -4,8 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use hmauv_scenarios::merge::merge_to_dir;
-use hmauv_scenarios::sweep::{Stability, Uncertainty, run_to_dir};
+use hmauv_scenarios::merge_to_dir;
+use hmauv_scenarios::{Stability, Uncertainty, run_to_dir};
 
 /// Every spread non-zero and distinct, so that every draw of the stream is
 /// visible and each parameter is a random variable with its own stated law.

@@ -2,7 +2,7 @@
 //! output (`summary.json`, `timeseries.csv`); [`read_run`] gathers what the
 //! comparison shows into a [`RunDigest`] — the summary's metrics as they
 //! are, and two effort figures computed from the time series — and
-//! [`table`] lays the digests out as named columns, which
+//! [`comparison_table`] lays the digests out as named columns, which
 //! `output::compare_csv` and `output::compare_markdown` format.
 //!
 //! Effort, at the control instants t_k of the log (rectangle rule with the
@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use hmauv_model::Dof;
 use serde::Deserialize;
 
-use crate::metrics::DofMetrics;
+use crate::sim::metrics::DofMetrics;
 
 /// Why a run folder could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -250,7 +250,7 @@ pub enum Cell {
 /// The comparison of the runs, in the order given: identity, the claim
 /// metrics, saturation counts, effort, then per DOF (after the transient)
 /// RMS, max |e| and NRMSE by range.
-pub fn table(runs: &[RunDigest]) -> Table {
+pub fn comparison_table(runs: &[RunDigest]) -> Table {
     let mut columns: Vec<String> = [
         "run",
         "scenario",

@@ -116,7 +116,7 @@ fn positive(option: &'static str, value: f64) -> Result<f64, SpheroidError> {
 }
 
 /// The vehicle of a hull (module docs; `from_spheroid` for the body).
-pub fn design(inputs: SpheroidInputs) -> Result<SpheroidDesign, SpheroidError> {
+pub fn design_spheroid(inputs: SpheroidInputs) -> Result<SpheroidDesign, SpheroidError> {
     let length_m = positive("length-m", inputs.length_m)?;
     let diameter_m = positive("diameter-m", inputs.diameter_m)?;
     let rho = positive("density-kg-m3", inputs.density_kg_m3)?;

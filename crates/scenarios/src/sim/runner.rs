@@ -1,11 +1,11 @@
 //! Runs a set-up from t = 0 to its duration by driving
-//! [`ClosedLoop::step`](crate::closed_loop::ClosedLoop::step), with or
+//! [`ClosedLoop::step`](crate::sim::closed_loop::ClosedLoop::step), with or
 //! without the time-series log.
 
-use crate::closed_loop::{ClosedLoop, EulerLoop, QuatLoop, StateRep};
 use crate::config::AttitudeMode;
-use crate::record::{LogRow, RunError, RunResult};
-use crate::setup::Setup;
+use crate::sim::closed_loop::{ClosedLoop, EulerLoop, QuatLoop, StateRep};
+use crate::sim::record::{LogRow, RunError, RunResult};
+use crate::sim::setup::Setup;
 
 /// Runs the set-up from t = 0 to its duration. `log` receives one row per
 /// control period when given.

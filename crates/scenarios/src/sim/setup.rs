@@ -9,16 +9,16 @@ use hmauv_control::{
 use hmauv_model::Field;
 use hmauv_model::{CoriolisModel, PerDof, Vehicle};
 
-use crate::autopilot::{
-    Autopilot, ControllerBox, Observer, anti_windup, make_allocator, pid_config,
-};
+pub use crate::config::error::SetupError;
 use crate::config::{
     ActuatorChoice, AllocatorChoice, ControllerSpec, CoriolisChoice, DEFAULT_UNCERTAINTY_ACCEL,
     GainsSpec, OpenLoopSpec, PidLawChoice, Scenario, ScenarioError, SimulationSpec,
     SwitchingBoundSpec, validate_run_settings,
 };
-pub use crate::error::SetupError;
-use crate::plant::Plant;
+use crate::sim::autopilot::{
+    Autopilot, ControllerBox, Observer, anti_windup, make_allocator, pid_config,
+};
+use crate::sim::plant::Plant;
 use crate::trajectory::{Entry, StationKeeping, Trajectory, TrajectorySpec};
 
 /// Everything a run needs. The plant and autopilot agree on whether there
@@ -115,12 +115,12 @@ impl Setup {
     }
 
     /// Whether the reference asks the plant's thrusters for more than they
-    /// have ([`crate::authority::reference_authority`] along this set-up's
+    /// have ([`crate::sim::authority::reference_authority`] along this set-up's
     /// reference, every control instant of the run).
-    pub fn reference_authority(&self) -> Option<crate::authority::AuthorityWarning> {
-        crate::authority::reference_authority(
+    pub fn reference_authority(&self) -> Option<crate::sim::authority::AuthorityWarning> {
+        crate::sim::authority::reference_authority(
             &self.plant,
-            &crate::authority::ReferenceRun {
+            &crate::sim::authority::ReferenceRun {
                 trajectory: &self.trajectory,
                 entry_s: self.simulation.entry_s,
                 control_period_s: self.simulation.control_period_s,

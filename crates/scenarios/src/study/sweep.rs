@@ -54,11 +54,11 @@ use hmauv_model::Vehicle;
 use crate::config::{
     AllocatorChoice, ControllerSpec, GainsSpec, Scenario, ScenarioError, folder_of,
 };
-pub use crate::draw::{Draw, Parameter, Stability, Uncertainty, draw};
-use crate::plant::PerturbError;
-use crate::record::{RunError, RunResult};
-use crate::runner::run;
-use crate::setup::{Setup, SetupError};
+use crate::sim::plant::PerturbError;
+use crate::sim::record::{RunError, RunResult};
+use crate::sim::runner::run;
+use crate::sim::setup::{Setup, SetupError};
+pub use crate::study::draw::{Draw, Parameter, Stability, Uncertainty, draw};
 
 mod results;
 pub use results::{
@@ -426,7 +426,7 @@ pub struct SweepDone {
 /// `summary.json` to `out` — with a shard, `runs-IIII-of-NNNN.csv` (header
 /// only in shard 0, so the shards concatenate to the whole sweep's CSV) and
 /// `summary-IIII-of-NNNN.json` (a [`ShardSummary`], which
-/// [`crate::merge`] checks). Files are written atomically, the CSV first:
+/// [`crate::merge_to_dir`] checks). Files are written atomically, the CSV first:
 /// a shard interrupted between the two has no summary and counts as
 /// missing.
 pub fn run_to_dir(

@@ -1,10 +1,10 @@
 //! Putting a sharded sweep back together.
 //!
 //! `hmauv sweep FILE --shard i/n --out DIR` writes `runs-IIII-of-NNNN.csv`
-//! and `summary-IIII-of-NNNN.json` (a [`ShardSummary`](crate::sweep::ShardSummary)). [`merge`] reads the
+//! and `summary-IIII-of-NNNN.json` (a [`ShardSummary`](crate::study::sweep::ShardSummary)). [`merge`] reads the
 //! shards found in one or more folders and checks, before it writes
 //! anything, that they are the parts of one sweep: the same inputs hash
-//! ([`crate::sweep::inputs_sha256`]), the same split into n shards, each shard
+//! ([`crate::study::sweep::inputs_sha256`]), the same split into n shards, each shard
 //! present once, each shard's CSV holding exactly its runs in order. Then it
 //! gives `runs.csv` and `summary.json` byte-identical to the unsharded
 //! sweep's: the rows are written back through the same CSV writer and the
@@ -19,9 +19,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::draw::Parameter;
 use crate::output::write_atomic;
-use crate::sweep::{
+use crate::study::draw::Parameter;
+use crate::study::sweep::{
     RunTally, ShardInfo, SweepSummary, csv_header, shard_csv_name, shard_range, shard_summary_name,
     summarize_tallies, summary_json,
 };

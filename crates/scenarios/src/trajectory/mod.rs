@@ -1,5 +1,7 @@
 //! Desired trajectories η_d(t) with analytic η̇_d and η̈_d.
 
+pub(crate) mod path;
+
 use core::f64::consts::{PI, TAU};
 use std::path::Path;
 
@@ -9,7 +11,7 @@ use hmauv_model::{NedPose, NedPoseAccel, NedPoseRate};
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
 
-use crate::path::{CsvPath, Waypoints};
+use crate::trajectory::path::{CsvPath, Waypoints};
 
 /// A desired motion: η_d(t), η̇_d(t), η̈_d(t), all analytic.
 pub trait Trajectory: Send + Sync {
@@ -375,9 +377,9 @@ pub enum TrajectorySpec {
     Step(Step),
     /// [`AcrobaticLoop`].
     AcrobaticLoop(AcrobaticLoop),
-    /// [`Waypoints`] (crate::path).
+    /// [`Waypoints`] (crate::trajectory::path).
     Waypoints(Waypoints),
-    /// [`CsvPath`] (crate::path): poses from a CSV file.
+    /// [`CsvPath`] (crate::trajectory::path): poses from a CSV file.
     Csv(CsvPath),
     /// [`Chain`]: segments one after another.
     Chain(Chain),

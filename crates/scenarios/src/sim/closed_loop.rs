@@ -28,12 +28,12 @@ use hmauv_model::{
 use hmauv_model::{DynamicsError, EulerStateVector, QuatStateVector};
 use nalgebra::SVector;
 
-use crate::autopilot::{ControllerBox, Observer, PeriodInput};
 use crate::config::{InitialCondition, ObserverInput, SimulationSpec};
-use crate::current::CurrentProcess;
-use crate::metrics::{MetricsAccumulator, attitude_error_angle};
-use crate::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTimes, SolverStats};
-use crate::setup::Setup;
+use crate::sim::autopilot::{ControllerBox, Observer, PeriodInput};
+use crate::sim::current::CurrentProcess;
+use crate::sim::metrics::{MetricsAccumulator, attitude_error_angle};
+use crate::sim::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTimes, SolverStats};
+use crate::sim::setup::Setup;
 use crate::trajectory::{Entry, Trajectory};
 
 /// How the integrator's state vector maps to what the controller sees, and

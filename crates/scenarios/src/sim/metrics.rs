@@ -65,13 +65,13 @@ pub enum Normaliser {
     /// for NRMSE_rms).
     #[default]
     Signal,
-    /// The DOF's fixed scale ([`fixed_scale`]): the desired signal is
-    /// constant (its scale is below [`CONSTANT_FRACTION`] of the fixed one).
+    /// The DOF's fixed scale (`fixed_scale`): the desired signal is
+    /// constant (its scale is below `CONSTANT_FRACTION` of the fixed one).
     FixedScale,
 }
 
 /// `rms / signal_scale`, or `rms / fixed` when the signal's scale is below
-/// [`CONSTANT_FRACTION`] of the fixed one; with the normaliser used.
+/// `CONSTANT_FRACTION` of the fixed one; with the normaliser used.
 fn normalise(rms: f64, signal_scale: f64, fixed: f64) -> (f64, Normaliser) {
     if signal_scale > CONSTANT_FRACTION * fixed {
         (rms / signal_scale, Normaliser::Signal)
@@ -179,7 +179,7 @@ pub struct Metrics {
     /// The attitude error as one angle, 2·acos|q_d·q| (rad), whole run:
     /// independent of the Euler representation, so meaningful through
     /// θ = ±90° where the per-angle errors are not. Its NRMSE fields are by
-    /// [`ATTITUDE_ANGLE_SCALE_RAD`] (its desired value is always 0).
+    /// `ATTITUDE_ANGLE_SCALE_RAD` (its desired value is always 0).
     pub attitude_angle: DofMetrics,
     /// The same, t ≥ `transient_s`.
     pub attitude_angle_after_transient: DofMetrics,

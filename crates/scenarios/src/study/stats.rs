@@ -66,7 +66,7 @@ pub fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
 }
 
 /// Spearman's rank correlation ρ_s: Pearson's correlation of the ranks
-/// ([`ranks`], ties averaged). `None` when either sample is constant.
+/// (ties averaged). `None` when either sample is constant.
 pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
     pearson(&ranks(x), &ranks(y))
 }

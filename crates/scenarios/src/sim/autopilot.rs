@@ -1,6 +1,6 @@
 //! The autopilot of the closed loop: the controller and the allocator, both
 //! designed on the nominal model (paper Fig. 3, "controller" and
-//! "allocation"). The plant they drive is [`crate::plant::Plant`].
+//! "allocation"). The plant they drive is [`crate::sim::plant::Plant`].
 
 use hmauv_alloc::{
     ActuatorState, AllocError, Allocator, AsPublished, BoxedAllocator, Constrained, Demand, Exact,
@@ -14,11 +14,11 @@ use hmauv_control::{
 use hmauv_model::{BodyWrench, Vehicle};
 use nalgebra::Vector6;
 
-use crate::authority::{authority_wrench_limit, axis_authority};
 use crate::config::{
     AllocatorChoice, AntiWindupChoice, DerivativeChoice, ObserverInput, OpenLoopSpec, PidLawChoice,
     WindupRule, windup_rule,
 };
+use crate::sim::authority::{authority_wrench_limit, axis_authority};
 
 /// What the controller is given at the start of a control period.
 #[derive(Clone, Copy)]

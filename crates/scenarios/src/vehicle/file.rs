@@ -4,7 +4,7 @@
 //! Floats are written in their shortest round-trip form (`{:?}`), so the
 //! file reads back to the same bits.
 
-use crate::spheroid::SpheroidDesign;
+use crate::vehicle::spheroid::SpheroidDesign;
 
 fn list(xs: &[f64]) -> String {
     let cells: Vec<String> = xs.iter().map(|x| format!("{x:?}")).collect();
@@ -30,7 +30,7 @@ pub fn spheroid_toml(d: &SpheroidDesign, command: &str) -> String {
          #   {command}\n\
          # Every number is computed from the hull's geometry by the formula in\n\
          # the comment above it (hmauv_model::from_spheroid, and\n\
-         # hmauv_scenarios::spheroid for the thrusters) or is a stated assumption\n\
+         # hmauv_scenarios::design_spheroid for the thrusters) or is a stated assumption\n\
          # (the paper's Table 2 is empty). Do not edit by hand: rerun the command.\n\
          #\n\
          # Hull: prolate spheroid, L = {len:?} m (a = {a:?} m), D = {dia:?} m (b = {b:?} m),\n\

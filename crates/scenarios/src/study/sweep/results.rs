@@ -7,8 +7,8 @@ use hmauv_model::Dof;
 use serde::{Deserialize, Serialize};
 
 use super::{Parameter, SweepRow};
-use crate::outcome::RunOutcome;
-use crate::stats::{Z95, wilson_interval};
+use crate::sim::outcome::RunOutcome;
+use crate::study::stats::{Z95, wilson_interval};
 
 fn fmt(x: f64) -> String {
     // Shortest round-trip form: deterministic and lossless.
@@ -104,7 +104,7 @@ pub struct SweepSummary {
     /// passes / runs (NaN without runs).
     pub pass_rate: f64,
     /// The 95 % Wilson score interval of the pass rate
-    /// ([`crate::stats::wilson_interval`]); `null` without runs.
+    /// ([`crate::study::stats::wilson_interval`]); `null` without runs.
     pub pass_rate_ci95: Option<[f64; 2]>,
     /// Percentiles 5, 50, 95 and the max of the rotational NRMSE(range).
     pub rotational_nrmse_percentiles: [f64; 4],

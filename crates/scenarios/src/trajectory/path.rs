@@ -368,7 +368,7 @@ impl CsvPath {
     pub fn load(&mut self, base_dir: &Path) -> Result<(), InputError> {
         let path = base_dir.join(&self.file);
         let (text, name) = read_text(&path)?;
-        self.knots = Some(Arc::new(parse_csv(&text, &name)?));
+        self.knots = Some(Arc::new(parse_path_csv(&text, &name)?));
         Ok(())
     }
 
@@ -379,7 +379,7 @@ impl CsvPath {
 }
 
 /// The interpolant of a trajectory CSV text; `file` names it in errors.
-pub fn parse_csv(text: &str, file: &str) -> Result<Knots, InputError> {
+pub fn parse_path_csv(text: &str, file: &str) -> Result<Knots, InputError> {
     let mut rd = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)

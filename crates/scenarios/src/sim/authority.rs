@@ -9,7 +9,7 @@ use hmauv_model::{EulerTrig, rotation_from_trig};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use serde::Serialize;
 
-use crate::plant::Plant;
+use crate::sim::plant::Plant;
 use crate::trajectory::{Entry, Trajectory, TrajectorySpec};
 
 /// The reference a run follows, as the authority check samples it: every

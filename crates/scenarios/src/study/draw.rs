@@ -16,7 +16,7 @@
 use hmauv_model::MAX_THRUSTERS;
 use serde::{Deserialize, Serialize};
 
-use crate::plant::{PlantPerturbation, ThrusterScales};
+use crate::sim::plant::{PlantPerturbation, ThrusterScales};
 use hmauv_random::Stream;
 
 /// `[uncertainty]`: half-widths of uniform distributions.

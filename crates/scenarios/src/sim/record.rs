@@ -8,7 +8,7 @@ use hmauv_control::ControlError;
 use hmauv_model::{BodyVelocity, BodyWrench, Dof, NedPose};
 use hmauv_model::{EulerSingularity, wrap_angle};
 
-use crate::metrics::Metrics;
+use crate::sim::metrics::Metrics;
 
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

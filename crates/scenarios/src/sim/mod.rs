@@ -1,0 +1,13 @@
+//! One run: the plant, the autopilot built on the nominal model, the
+//! closed loop that flies them, and what a run records and measures.
+
+pub(crate) mod authority;
+pub(crate) mod autopilot;
+pub(crate) mod closed_loop;
+pub(crate) mod current;
+pub(crate) mod metrics;
+pub(crate) mod outcome;
+pub(crate) mod plant;
+pub(crate) mod record;
+pub(crate) mod runner;
+pub(crate) mod setup;
