@@ -11,7 +11,7 @@ use hmauv_scenarios::CurrentSpec;
 use hmauv_scenarios::Step;
 use hmauv_scenarios::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
-    DerivativeChoice, GainsSpec, InitialCondition, NanPolicy, PidLawChoice, ScenarioFile,
+    DerivativeChoice, GainsSpec, InitialCondition, NanPolicyChoice, PidLawChoice, ScenarioFile,
 };
 use hmauv_scenarios::{
     LogRow, RunError, RunResult, Scenario, ScenarioError, Setup, SetupError, TrajectorySpec,
@@ -133,7 +133,7 @@ fn nothing(_: &mut ScenarioFile) {}
 
 fn as_published_alloc(s: &mut ScenarioFile) {
     s.allocation.allocator = AllocatorChoice::AsPublished;
-    s.allocation.nan_policy = NanPolicy::HoldLast;
+    s.allocation.nan_policy = NanPolicyChoice::HoldLast;
 }
 
 /// The in-sample tuned gains (tuned on the judged spiral) in place of a

@@ -213,7 +213,7 @@ pub enum ActuatorChoice {
 /// What to do when the allocator returns NaN (only `as_published` can).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum NanPolicy {
+pub enum NanPolicyChoice {
     /// Stop the run with an error naming the time (the formula's NaN would
     /// propagate into the state).
     #[default]
@@ -234,7 +234,7 @@ pub struct AllocationSpec {
     pub actuators: ActuatorChoice,
     /// NaN handling.
     #[serde(default)]
-    pub nan_policy: NanPolicy,
+    pub nan_policy: NanPolicyChoice,
 }
 
 /// One piece of an open-loop schedule: τ from `start_s` until the next

@@ -38,7 +38,7 @@ mod vehicle;
 
 pub use config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
-    DerivativeChoice, GainsSpec, InitialCondition, NanPolicy, ObserverInput, OpenLoopSpec,
+    DerivativeChoice, GainsSpec, InitialCondition, NanPolicyChoice, ObserverInput, OpenLoopSpec,
     PidLawChoice, Scenario, ScenarioError, ScenarioFile, SimulationSpec, WrenchSegment,
 };
 pub use output::{

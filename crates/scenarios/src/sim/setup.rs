@@ -218,8 +218,8 @@ impl Setup {
             controller,
             allocator,
             match allocation.nan_policy {
-                crate::config::NanPolicy::Fail => NanPolicy::Fail,
-                crate::config::NanPolicy::HoldLast => NanPolicy::HoldLast,
+                crate::config::NanPolicyChoice::Fail => NanPolicy::Fail,
+                crate::config::NanPolicyChoice::HoldLast => NanPolicy::HoldLast,
             },
         );
         if let Some(o) = &sc.spec.observer {

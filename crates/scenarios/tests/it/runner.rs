@@ -5,7 +5,9 @@ use crate::kit::harness::{Expectation, check_run};
 use crate::kit::load::scenario;
 use hmauv_scenarios::Scenario;
 use hmauv_scenarios::timeseries_csv;
-use hmauv_scenarios::{ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, NanPolicy};
+use hmauv_scenarios::{
+    ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, NanPolicyChoice,
+};
 use hmauv_scenarios::{RunError, Setup, run};
 
 fn run_csv(sc: &Scenario) -> Vec<u8> {
@@ -111,7 +113,7 @@ fn val_divergence_names_time_and_state() {
 fn val_as_published_nan_is_counted_or_fatal() {
     let mut sc = scenario("spiral_as_published.toml");
     sc.spec.scenario.duration_s = 20.0;
-    sc.spec.allocation.nan_policy = NanPolicy::Fail;
+    sc.spec.allocation.nan_policy = NanPolicyChoice::Fail;
     assert_eq!(sc.spec.allocation.allocator, AllocatorChoice::AsPublished);
     let setup = Setup::from_scenario(&sc).unwrap();
     let err = run(&setup, None).unwrap_err();
@@ -125,7 +127,7 @@ fn val_as_published_nan_is_counted_or_fatal() {
         ),
         "{err}"
     );
-    sc.spec.allocation.nan_policy = NanPolicy::HoldLast;
+    sc.spec.allocation.nan_policy = NanPolicyChoice::HoldLast;
     let setup = Setup::from_scenario(&sc).unwrap();
     let r = run(&setup, None).unwrap();
     assert!(r.alloc_nan_periods > 0);
