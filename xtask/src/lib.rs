@@ -13,6 +13,9 @@
 //!
 //! ## Code map
 //!
+//! (The links below reach this crate's private modules: xtask is the
+//! workspace's own tooling and documents its structure for its developers.)
+//!
 //! Layers, each importing only from the layers above it:
 //!
 //! * `format` — number and table formatting (`sig`, `pct`, `snap`, CSV
@@ -23,7 +26,7 @@
 //!   labels, allocation residuals, B's rank), [`fleet`] (the HM-AUV and
 //!   the BlueROV2 on the spiral under each controller), [`sensitivity`]
 //!   (the one-at-a-time sensitivity runs), [`study`] (the Monte Carlo
-//!   robustness study). Only these and [`report::data`] start simulations.
+//!   robustness study). Only these and `report::data` start simulations.
 //! * [`plots`] — every figure: `mod.rs` (the `Figure` trait, `render`, the
 //!   font, the colours, lines), `timeseries` (Fig. 4–6, actuators),
 //!   `bars` (ablations), `robustness` (sweep histograms, sensitivity).
@@ -38,22 +41,25 @@
 //! * `bench` — `cargo xtask bench`; the binary (`main.rs`) parses the
 //!   command line and writes the files.
 
-pub mod attribution;
+#![allow(rustdoc::private_intra_doc_links)]
+
+mod attribution;
 pub mod bench;
-pub mod checks;
-pub mod fleet;
-pub mod format;
-pub mod grid;
-pub mod plots;
+mod checks;
+mod fleet;
+mod format;
+mod grid;
+mod plots;
 pub mod report;
-pub mod runs;
-pub mod sensitivity;
+mod runs;
+mod sensitivity;
 pub mod study;
-pub mod thresholds;
+mod thresholds;
 
 use std::path::Path;
 
-pub use report::{REPORT_COMMAND, Report, ReportError, ReportFile};
+pub use format::snap;
+use report::{Report, ReportError};
 
 /// Generates every report file from the workspace at `root`. `progress`
 /// receives a line per stage.

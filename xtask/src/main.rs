@@ -45,7 +45,7 @@ enum CliError {
     },
     /// The report could not be generated.
     #[error(transparent)]
-    Report(#[from] xtask::ReportError),
+    Report(#[from] xtask::report::ReportError),
     /// README.md has no results block to rewrite.
     #[error("{}: no results block (a `{}` line, then a `{}` line) to rewrite", path.display(), xtask::report::readme::BEGIN, xtask::report::readme::END)]
     NoReadmeBlock {

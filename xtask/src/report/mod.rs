@@ -4,25 +4,25 @@
 //! with `crate::plots`; [`assemble`] writes REPORT.md around the sections;
 //! [`snapshot`] gives the rounded metric tables of the regression test.
 
-pub mod ablations;
-pub mod allocation;
-pub mod assemble;
-pub mod claims;
-pub mod conditions;
-pub mod data;
-pub mod errata;
-pub mod figures;
-pub mod fleet;
-pub mod grid;
-pub mod metrics;
-pub mod nmpc;
+mod ablations;
+mod allocation;
+mod assemble;
+mod claims;
+mod conditions;
+mod data;
+mod errata;
+mod figures;
+mod fleet;
+mod grid;
+mod metrics;
+mod nmpc;
 pub mod readme;
-pub mod robustness;
-pub mod sensitivity;
-pub mod snapshot;
-pub mod steps;
-pub mod types;
-pub mod vehicle;
+mod robustness;
+mod sensitivity;
+mod snapshot;
+mod steps;
+mod types;
+mod vehicle;
 
 use std::path::Path;
 

@@ -9,7 +9,8 @@
 
 use std::sync::OnceLock;
 
-use xtask::{Report, generate, workspace_root};
+use xtask::report::Report;
+use xtask::{generate, workspace_root};
 
 fn report() -> &'static Report {
     static R: OnceLock<Report> = OnceLock::new();
@@ -58,7 +59,7 @@ fn regress_committed_report_is_current() {
         stale.is_empty(),
         "the committed reports/ no longer match what the code produces:\n{}\nrun `{}` and commit reports/ and README.md",
         stale.join("\n"),
-        xtask::REPORT_COMMAND
+        xtask::report::REPORT_COMMAND
     );
 }
 

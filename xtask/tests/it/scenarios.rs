@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 use hmauv_model::Dof;
 use hmauv_scenarios::{Scenario, Setup, run};
-use xtask::format::snap;
+use xtask::snap;
 
 #[test]
 #[cfg_attr(
