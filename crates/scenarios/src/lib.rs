@@ -46,7 +46,8 @@ pub use output::{
     timeseries_csv, write_atomic,
 };
 pub use sim::authority::{AuthorityWarning, ReferenceRun, axis_authority, reference_authority};
-pub use sim::autopilot::{Autopilot, ControllerBox, PeriodInput, make_allocator};
+pub use sim::autopilot::{Autopilot, ControllerBox, PeriodInput};
+pub use sim::build::make_allocator;
 pub use sim::closed_loop::{ClosedLoop, EulerLoop, EulerRep, QuatLoop, QuatRep, StateRep};
 pub use sim::current::{CurrentProcess, CurrentSpec};
 pub use sim::metrics::{
@@ -57,6 +58,7 @@ pub use sim::outcome::RunOutcome;
 pub use sim::plant::{PerturbError, Plant, PlantPerturbation, ThrusterScales, rigid_body_change};
 pub use sim::record::{ContinuousAngles, LogRow, RunError, RunResult};
 pub use sim::runner::{StreamError, run, run_streaming};
+pub use sim::schedule::Schedule;
 pub use sim::setup::{Setup, SetupError};
 pub use study::compare::{comparison_table, dof_triple, read_run, read_runs};
 pub use study::draw::{Draw, Parameter, Stability, Uncertainty, draw};

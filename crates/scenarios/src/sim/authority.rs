@@ -10,6 +10,7 @@ use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use serde::Serialize;
 
 use crate::sim::plant::Plant;
+use crate::sim::schedule::Schedule;
 use crate::trajectory::{Entry, Trajectory, TrajectorySpec};
 
 /// The reference a run follows, as the authority check samples it: every
@@ -20,10 +21,8 @@ pub struct ReferenceRun<'a> {
     pub trajectory: &'a TrajectorySpec,
     /// `simulation.entry_s`: the blend from rest onto it, s.
     pub entry_s: Option<f64>,
-    /// The control period T_c, s.
-    pub control_period_s: f64,
-    /// The run's duration, s.
-    pub duration_s: f64,
+    /// The run's clock.
+    pub schedule: Schedule,
 }
 
 /// What a thruster can push with along a direction it is asked for,
@@ -215,11 +214,11 @@ fn scan_reference(
 ) -> Option<AuthorityWarning> {
     let vehicle = plant.vehicle();
     let reference = Entry::new(run.trajectory, run.entry_s);
-    let periods = (run.duration_s / run.control_period_s).round() as u64 + 1;
+    let periods = run.schedule.periods + 1;
     let mut needed_n = vec![0.0; reach.len()];
     let mut warning: Option<AuthorityWarning> = None;
     for k in 0..periods {
-        let t_s = k as f64 * run.control_period_s;
+        let t_s = run.schedule.time_s(k);
         let r = reference.reference(t_s);
         let (nu, nu_dot) = reference_body_motion(&r);
         let rotation = rotation_from_trig(&EulerTrig::new(&r.eta_d.attitude()));

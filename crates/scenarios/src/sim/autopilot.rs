@@ -2,23 +2,15 @@
 //! designed on the nominal model (paper Fig. 3, "controller" and
 //! "allocation"). The plant they drive is [`crate::sim::plant::Plant`].
 
-use hmauv_alloc::{
-    ActuatorState, AllocError, Allocator, AsPublished, BoxedAllocator, Constrained, Demand, Exact,
-    Layout, NanPolicy, PaperCorrected,
-};
+use hmauv_alloc::{ActuatorState, Allocator, BoxedAllocator, Demand, NanPolicy};
 use hmauv_control::{
-    AntiWindup, ControlError, Controller, DerivativeForm, DisturbanceObserver, Measurement, Nmpc,
-    ObserverError, Pid, PidConfig, PidFeedforward, PidGains, PidLaw, Reference, ReferencePreview,
-    SlidingMode, SolveLog,
+    ControlError, Controller, DisturbanceObserver, Measurement, Nmpc, ObserverError, Pid,
+    PidFeedforward, Reference, ReferencePreview, SlidingMode, SolveLog,
 };
 use hmauv_model::{BodyWrench, Vehicle};
 use nalgebra::Vector6;
 
-use crate::config::{
-    AllocatorChoice, AntiWindupChoice, DerivativeChoice, ObserverInput, OpenLoopSpec, PidLawChoice,
-    WindupRule, windup_rule,
-};
-use crate::sim::authority::{authority_wrench_limit, axis_authority};
+use crate::config::{ObserverInput, OpenLoopSpec};
 
 /// What the controller is given at the start of a control period.
 #[derive(Clone, Copy)]
@@ -277,67 +269,4 @@ impl Autopilot {
     pub(crate) fn into_parts(self) -> (ControllerBox, Option<BoxedAllocator>, Option<Observer>) {
         (self.controller, self.allocator, self.observer)
     }
-}
-
-/// Builds the allocator named by `choice` for `layout` (`None` for
-/// [`AllocatorChoice::None`]): `exact` = [`Exact`], `constrained` =
-/// [`Constrained`] for the control period, while `as_published` and
-/// `paper_corrected` refuse every layout but the paper's arrangement
-/// ([`AllocError::NotPaperLayout`]).
-pub fn make_allocator(
-    choice: AllocatorChoice,
-    layout: &Layout,
-    control_period_s: f64,
-) -> Result<Option<BoxedAllocator>, AllocError> {
-    Ok(match choice {
-        AllocatorChoice::None => None,
-        AllocatorChoice::AsPublished => Some(Box::new(AsPublished::new(layout)?)),
-        AllocatorChoice::PaperCorrected => Some(Box::new(PaperCorrected::new(layout)?)),
-        AllocatorChoice::Exact => Some(Box::new(Exact::new(layout.clone())?)),
-        AllocatorChoice::Constrained => Some(Box::new(Constrained::new(
-            layout.clone(),
-            control_period_s,
-        )?)),
-    })
-}
-
-/// The PID configuration a scenario's `[controller]` names.
-pub(crate) fn pid_config(
-    gains: PidGains,
-    law: PidLawChoice,
-    derivative: DerivativeChoice,
-    anti_windup: AntiWindup,
-) -> PidConfig {
-    PidConfig {
-        gains,
-        derivative: match derivative {
-            DerivativeChoice::PaperEq15 => DerivativeForm::PaperEq15,
-            DerivativeChoice::Tracking => DerivativeForm::Tracking,
-        },
-        law: match law {
-            PidLawChoice::Corrected => PidLaw::Corrected,
-            PidLawChoice::AsPublishedEq16 => PidLaw::AsPublishedEq16,
-        },
-        anti_windup,
-    }
-}
-
-/// The anti-windup rule a `[controller]` names (`config::windup_rule`),
-/// with the thrusters' `layout` for `"authority"` (`None` when the vehicle
-/// has none: refused, naming the field and why).
-pub(crate) fn anti_windup(
-    choice: Option<AntiWindupChoice>,
-    integral_limit: Option<[f64; 6]>,
-    layout: Option<&Layout>,
-) -> Result<AntiWindup, (&'static str, &'static str)> {
-    Ok(match windup_rule(choice, integral_limit)? {
-        WindupRule::None => AntiWindup::None,
-        WindupRule::Clamp(l) => AntiWindup::Clamp { integral_limit: l },
-        WindupRule::Authority => match layout {
-            Some(l) => AntiWindup::Conditional {
-                wrench_limit: authority_wrench_limit(&axis_authority(l)),
-            },
-            None => return Err(("anti_windup", "\"authority\" needs thrusters")),
-        },
-    })
 }

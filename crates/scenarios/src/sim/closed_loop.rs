@@ -33,6 +33,7 @@ use crate::sim::autopilot::{ControllerBox, Observer, PeriodInput};
 use crate::sim::current::CurrentProcess;
 use crate::sim::metrics::{MetricsAccumulator, attitude_error_angle};
 use crate::sim::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTimes, SolverStats};
+use crate::sim::schedule::Schedule;
 use crate::sim::setup::Setup;
 use crate::trajectory::{Entry, Trajectory};
 
@@ -180,10 +181,12 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// [`crate::run`] picks it from `simulation.attitude`.
     pub fn new(setup: &'a Setup) -> Result<Self, RunError> {
         let sim = setup.simulation();
-        let h_s = sim.dt_s;
-        let substeps = (sim.control_period_s / h_s).round() as u64;
-        let period_s = h_s * substeps as f64;
-        let control_steps = (setup.duration_s() / period_s).round() as u64;
+        let Schedule {
+            step_s: h_s,
+            substeps,
+            period_s,
+            periods: control_steps,
+        } = Schedule::new(sim, setup.duration_s());
         let (mut controller, allocator, mut observer) = setup.autopilot().clone().into_parts();
         controller.reset();
         if let Some(o) = &mut observer {

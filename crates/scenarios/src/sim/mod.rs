@@ -3,6 +3,7 @@
 
 pub(crate) mod authority;
 pub(crate) mod autopilot;
+pub(crate) mod build;
 pub(crate) mod closed_loop;
 pub(crate) mod current;
 pub(crate) mod metrics;
@@ -10,4 +11,5 @@ pub(crate) mod outcome;
 pub(crate) mod plant;
 pub(crate) mod record;
 pub(crate) mod runner;
+pub(crate) mod schedule;
 pub(crate) mod setup;

@@ -1,25 +1,19 @@
 //! A run's set-up: the plant, the autopilot, the reference trajectory and
 //! the simulation settings, built from a scenario file (or by hand).
 
-use hmauv_alloc::{ActuatorModel, BoxedAllocator, Layout, NanPolicy};
-use hmauv_control::{
-    DisturbanceBound, DisturbanceObserver, GainsFile, Nmpc, Pid, PidFeedforward, PidGains,
-    PoleDesign, Reference, SlidingMode, SlidingModeGains, ThrusterModel,
-};
-use hmauv_model::Field;
-use hmauv_model::{CoriolisModel, PerDof, Vehicle};
+use hmauv_alloc::{ActuatorModel, BoxedAllocator, Layout};
+use hmauv_model::{CoriolisModel, Vehicle};
 
 pub use crate::config::error::SetupError;
 use crate::config::{
-    ActuatorChoice, AllocatorChoice, ControllerSpec, CoriolisChoice, DEFAULT_UNCERTAINTY_ACCEL,
-    GainsSpec, OpenLoopSpec, PidLawChoice, Scenario, ScenarioError, SimulationSpec,
-    SwitchingBoundSpec, validate_run_settings,
+    ActuatorChoice, AllocatorChoice, CoriolisChoice, Scenario, ScenarioError, SimulationSpec,
+    validate_run_settings,
 };
-use crate::sim::autopilot::{
-    Autopilot, ControllerBox, Observer, anti_windup, make_allocator, pid_config,
-};
+use crate::sim::autopilot::{Autopilot, ControllerBox};
+use crate::sim::build;
 use crate::sim::plant::Plant;
-use crate::trajectory::{Entry, StationKeeping, Trajectory, TrajectorySpec};
+use crate::sim::schedule::Schedule;
+use crate::trajectory::{StationKeeping, TrajectorySpec};
 
 /// Everything a run needs. The plant and autopilot agree on whether there
 /// are thrusters, and the settings are in range ([`Setup::new`] checks
@@ -123,8 +117,7 @@ impl Setup {
             &crate::sim::authority::ReferenceRun {
                 trajectory: &self.trajectory,
                 entry_s: self.simulation.entry_s,
-                control_period_s: self.simulation.control_period_s,
-                duration_s: self.duration_s,
+                schedule: Schedule::new(&self.simulation, self.duration_s),
             },
         )
     }
@@ -195,44 +188,16 @@ impl Setup {
             .unwrap_or(TrajectorySpec::StationKeeping(StationKeeping {
                 pose: [0.0; 6],
             }));
-        let controller = build_controller(sc, &model, model_layout.as_ref(), &trajectory)?;
-        let allocator = match &model_layout {
-            None => None,
-            Some(l) => make_allocator(alloc_choice, l, sc.spec.simulation.control_period_s)
-                .map_err(|source| ScenarioError::Allocator {
-                    file: sc.file.clone(),
-                    source,
-                })?,
-        };
-        let allocation = &sc.spec.allocation;
+        let autopilot = build::autopilot(sc, model, model_layout.as_ref(), &trajectory)?;
         let plant = Plant::new(
             vehicle,
             layout,
-            match allocation.actuators {
+            match sc.spec.allocation.actuators {
                 ActuatorChoice::Ideal => ActuatorModel::Ideal,
                 ActuatorChoice::Dynamic => ActuatorModel::Dynamic,
             },
             sc.spec.current,
         );
-        let mut autopilot = Autopilot::new(
-            controller,
-            allocator,
-            match allocation.nan_policy {
-                crate::config::NanPolicyChoice::Fail => NanPolicy::Fail,
-                crate::config::NanPolicyChoice::HoldLast => NanPolicy::HoldLast,
-            },
-        );
-        if let Some(o) = &sc.spec.observer {
-            let observer =
-                DisturbanceObserver::new(PerDof(o.bandwidth_rad_s)).map_err(|source| {
-                    ScenarioError::Observer {
-                        file: sc.file.clone(),
-                        source,
-                    }
-                })?;
-            autopilot =
-                autopilot.with_observer(Observer::new(observer, model).with_input(o.wrench_input));
-        }
         Self::new(
             plant,
             autopilot,
@@ -246,181 +211,4 @@ impl Setup {
             source,
         })
     }
-}
-
-/// The PID gains a `[controller]` names: explicit, from a gains file, or by
-/// pole placement on the nominal vehicle.
-fn gains(sc: &Scenario, spec: &GainsSpec, vehicle: &Vehicle) -> Result<PidGains, ScenarioError> {
-    match spec {
-        GainsSpec::Explicit { kp, ki, kd } => {
-            let g = PidGains {
-                kp: *kp,
-                ki: *ki,
-                kd: *kd,
-            };
-            g.validate(&sc.file)?;
-            Ok(g)
-        }
-        GainsSpec::File { path } => Ok(GainsFile::load(&sc.base_dir.join(path))?.pid),
-        GainsSpec::PolePlacement {
-            omega_n_rad_s,
-            zeta,
-            integral_ratio,
-        } => PidGains::pole_placement(
-            vehicle,
-            &PoleDesign::uniform(*omega_n_rad_s, *zeta, *integral_ratio),
-        )
-        .map_err(|source| ScenarioError::Design {
-            file: sc.file.clone(),
-            source,
-        }),
-    }
-}
-
-/// The reference a run follows, sampled every control period over the
-/// run (for designs that bound something along it).
-fn reference_samples(sc: &Scenario, trajectory: &TrajectorySpec) -> Vec<Reference> {
-    let sim = &sc.spec.simulation;
-    let entry = Entry::new(trajectory, sim.entry_s);
-    let n = (sc.spec.scenario.duration_s / sim.control_period_s).round() as u64;
-    (0..=n)
-        .map(|k| entry.reference(k as f64 * sim.control_period_s))
-        .collect()
-}
-
-/// The sliding-mode gains of a `[controller]`: to the stated disturbance
-/// bound along the run's reference (`switching_bound`), or the
-/// acceleration-level rule (`uncertainty_accel`).
-fn sliding_gains(
-    sc: &Scenario,
-    vehicle: &Vehicle,
-    trajectory: &TrajectorySpec,
-    lambda_rad_s: f64,
-    uncertainty_accel: Option<f64>,
-    boundary_layer: f64,
-    switching_bound: Option<&SwitchingBoundSpec>,
-) -> Result<SlidingModeGains, ScenarioError> {
-    let accel = uncertainty_accel.unwrap_or(DEFAULT_UNCERTAINTY_ACCEL);
-    let Some(b) = switching_bound else {
-        return Ok(SlidingModeGains::design(
-            vehicle,
-            lambda_rad_s,
-            accel,
-            boundary_layer,
-        ));
-    };
-    let bound = DisturbanceBound {
-        cg_cb_offset_m: b.cg_cb_offset_m,
-        coefficient_rel: b.coefficient_rel,
-    }
-    .wrench_bound(vehicle, &reference_samples(sc, trajectory));
-    Ok(SlidingModeGains::design_to_bound(
-        vehicle,
-        lambda_rad_s,
-        accel,
-        &bound,
-        b.margin,
-        boundary_layer,
-        sc.spec.simulation.control_period_s,
-    ))
-}
-
-/// The controller a scenario's `[controller]` names, designed on `vehicle`
-/// (the autopilot's model) with its thrusters `layout`, for `trajectory`.
-fn build_controller(
-    sc: &Scenario,
-    vehicle: &Vehicle,
-    layout: Option<&Layout>,
-    trajectory: &TrajectorySpec,
-) -> Result<ControllerBox, ScenarioError> {
-    let refused = |source| ScenarioError::Controller {
-        file: sc.file.clone(),
-        source,
-    };
-    let windup = |choice, limit| {
-        anti_windup(choice, limit, layout)
-            .map_err(|(name, why)| Field::new(&sc.file, format!("controller.{name}")).invalid(why))
-    };
-    Ok(match &sc.spec.controller {
-        ControllerSpec::None => ControllerBox::OpenLoop(
-            sc.spec
-                .open_loop
-                .clone()
-                .unwrap_or(OpenLoopSpec { schedule: vec![] }),
-        ),
-        ControllerSpec::Pid {
-            gains: g,
-            law,
-            derivative,
-            integral_limit,
-            anti_windup: aw,
-        } => ControllerBox::Pid(
-            Pid::new(pid_config(
-                gains(sc, g, vehicle)?,
-                *law,
-                *derivative,
-                windup(*aw, *integral_limit)?,
-            ))
-            .map_err(refused)?,
-        ),
-        ControllerSpec::PidFeedforward {
-            gains: g,
-            derivative,
-            integral_limit,
-            anti_windup: aw,
-        } => {
-            let pid = Pid::new(pid_config(
-                gains(sc, g, vehicle)?,
-                PidLawChoice::Corrected,
-                *derivative,
-                windup(*aw, *integral_limit)?,
-            ))
-            .map_err(refused)?;
-            ControllerBox::PidFeedforward(PidFeedforward::new(pid, vehicle.clone()))
-        }
-        ControllerSpec::SlidingMode {
-            lambda_rad_s,
-            uncertainty_accel,
-            boundary_layer,
-            switching_bound,
-        } => {
-            let g = sliding_gains(
-                sc,
-                vehicle,
-                trajectory,
-                *lambda_rad_s,
-                *uncertainty_accel,
-                *boundary_layer,
-                switching_bound.as_ref(),
-            )?;
-            ControllerBox::SlidingMode(SlidingMode::new(g, vehicle.clone()).map_err(refused)?)
-        }
-        ControllerSpec::Nmpc { .. } => {
-            let nmpc_err = |source| ScenarioError::Nmpc {
-                file: sc.file.clone(),
-                source,
-            };
-            // `validate` made sure there is an allocator, hence a layout.
-            let layout = layout.ok_or_else(|| {
-                nmpc_err(hmauv_control::NmpcError::Unsupported(
-                    "the vehicle has no thrusters to command",
-                ))
-            })?;
-            // Any layout; a thruster the prediction does not cover is
-            // refused naming its field in the model vehicle's file.
-            let model =
-                ThrusterModel::from_layout(layout).map_err(|source| ScenarioError::Nmpc {
-                    file: sc.model_vehicle_path().display().to_string(),
-                    source,
-                })?;
-            let config = sc
-                .spec
-                .controller
-                .nmpc_config()
-                .expect("an nmpc controller has its settings");
-            ControllerBox::Nmpc(Box::new(
-                Nmpc::new(vehicle.clone(), model, config).map_err(nmpc_err)?,
-            ))
-        }
-    })
 }

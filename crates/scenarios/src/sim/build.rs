@@ -1,0 +1,311 @@
+//! The one place a scenario becomes an autopilot: the controller (its
+//! gains by hand, from a file or by design; the anti-windup; the NMPC's
+//! thruster model), the allocator and the disturbance observer, each
+//! designed on the vehicle the autopilot believes (the plant's, or the
+//! scenario's `model_vehicle`) and its thrusters. `[controller]`,
+//! `[allocation]` and `[observer]` are read here and nowhere else.
+
+use hmauv_alloc::{
+    AllocError, AsPublished, BoxedAllocator, Constrained, Exact, Layout, NanPolicy, PaperCorrected,
+};
+use hmauv_control::{
+    AntiWindup, DerivativeForm, DisturbanceBound, DisturbanceObserver, GainsFile, Nmpc, Pid,
+    PidConfig, PidFeedforward, PidGains, PidLaw, PoleDesign, Reference, SlidingMode,
+    SlidingModeGains, ThrusterModel,
+};
+use hmauv_model::{Field, PerDof, Vehicle};
+
+use crate::config::{
+    AllocatorChoice, AntiWindupChoice, ControllerSpec, DEFAULT_UNCERTAINTY_ACCEL, DerivativeChoice,
+    GainsSpec, NanPolicyChoice, OpenLoopSpec, PidLawChoice, Scenario, ScenarioError,
+    SwitchingBoundSpec, WindupRule, windup_rule,
+};
+use crate::sim::authority::{authority_wrench_limit, axis_authority};
+use crate::sim::autopilot::{Autopilot, ControllerBox, Observer};
+use crate::sim::schedule::Schedule;
+use crate::trajectory::{Entry, Trajectory, TrajectorySpec};
+
+/// The autopilot a scenario names, designed on `vehicle` (the autopilot's
+/// model) with its thrusters `layout`, for `trajectory`.
+pub(crate) fn autopilot(
+    sc: &Scenario,
+    vehicle: Vehicle,
+    layout: Option<&Layout>,
+    trajectory: &TrajectorySpec,
+) -> Result<Autopilot, ScenarioError> {
+    let controller = build_controller(sc, &vehicle, layout, trajectory)?;
+    let allocator = match layout {
+        None => None,
+        Some(l) => make_allocator(
+            sc.spec.allocation.allocator,
+            l,
+            sc.spec.simulation.control_period_s,
+        )
+        .map_err(|source| ScenarioError::Allocator {
+            file: sc.file.clone(),
+            source,
+        })?,
+    };
+    let nan_policy = match sc.spec.allocation.nan_policy {
+        NanPolicyChoice::Fail => NanPolicy::Fail,
+        NanPolicyChoice::HoldLast => NanPolicy::HoldLast,
+    };
+    let observer = match &sc.spec.observer {
+        None => None,
+        Some(o) => {
+            let observer =
+                DisturbanceObserver::new(PerDof(o.bandwidth_rad_s)).map_err(|source| {
+                    ScenarioError::Observer {
+                        file: sc.file.clone(),
+                        source,
+                    }
+                })?;
+            Some(Observer::new(observer, vehicle).with_input(o.wrench_input))
+        }
+    };
+    let autopilot = Autopilot::new(controller, allocator, nan_policy);
+    Ok(match observer {
+        Some(o) => autopilot.with_observer(o),
+        None => autopilot,
+    })
+}
+
+/// Builds the allocator named by `choice` for `layout` (`None` for
+/// [`AllocatorChoice::None`]): `exact` = [`Exact`], `constrained` =
+/// [`Constrained`] for the control period, while `as_published` and
+/// `paper_corrected` refuse every layout but the paper's arrangement
+/// ([`AllocError::NotPaperLayout`]).
+pub fn make_allocator(
+    choice: AllocatorChoice,
+    layout: &Layout,
+    control_period_s: f64,
+) -> Result<Option<BoxedAllocator>, AllocError> {
+    Ok(match choice {
+        AllocatorChoice::None => None,
+        AllocatorChoice::AsPublished => Some(Box::new(AsPublished::new(layout)?)),
+        AllocatorChoice::PaperCorrected => Some(Box::new(PaperCorrected::new(layout)?)),
+        AllocatorChoice::Exact => Some(Box::new(Exact::new(layout.clone())?)),
+        AllocatorChoice::Constrained => Some(Box::new(Constrained::new(
+            layout.clone(),
+            control_period_s,
+        )?)),
+    })
+}
+
+/// The PID configuration a scenario's `[controller]` names.
+fn pid_config(
+    gains: PidGains,
+    law: PidLawChoice,
+    derivative: DerivativeChoice,
+    anti_windup: AntiWindup,
+) -> PidConfig {
+    PidConfig {
+        gains,
+        derivative: match derivative {
+            DerivativeChoice::PaperEq15 => DerivativeForm::PaperEq15,
+            DerivativeChoice::Tracking => DerivativeForm::Tracking,
+        },
+        law: match law {
+            PidLawChoice::Corrected => PidLaw::Corrected,
+            PidLawChoice::AsPublishedEq16 => PidLaw::AsPublishedEq16,
+        },
+        anti_windup,
+    }
+}
+
+/// The anti-windup rule a `[controller]` names (`config::windup_rule`),
+/// with the thrusters' `layout` for `"authority"` (`None` when the vehicle
+/// has none: refused, naming the field and why).
+pub(crate) fn anti_windup(
+    choice: Option<AntiWindupChoice>,
+    integral_limit: Option<[f64; 6]>,
+    layout: Option<&Layout>,
+) -> Result<AntiWindup, (&'static str, &'static str)> {
+    Ok(match windup_rule(choice, integral_limit)? {
+        WindupRule::None => AntiWindup::None,
+        WindupRule::Clamp(l) => AntiWindup::Clamp { integral_limit: l },
+        WindupRule::Authority => match layout {
+            Some(l) => AntiWindup::Conditional {
+                wrench_limit: authority_wrench_limit(&axis_authority(l)),
+            },
+            None => return Err(("anti_windup", "\"authority\" needs thrusters")),
+        },
+    })
+}
+
+/// The PID gains a `[controller]` names: explicit, from a gains file, or by
+/// pole placement on the nominal vehicle.
+fn gains(sc: &Scenario, spec: &GainsSpec, vehicle: &Vehicle) -> Result<PidGains, ScenarioError> {
+    match spec {
+        GainsSpec::Explicit { kp, ki, kd } => {
+            let g = PidGains {
+                kp: *kp,
+                ki: *ki,
+                kd: *kd,
+            };
+            g.validate(&sc.file)?;
+            Ok(g)
+        }
+        GainsSpec::File { path } => Ok(GainsFile::load(&sc.base_dir.join(path))?.pid),
+        GainsSpec::PolePlacement {
+            omega_n_rad_s,
+            zeta,
+            integral_ratio,
+        } => PidGains::pole_placement(
+            vehicle,
+            &PoleDesign::uniform(*omega_n_rad_s, *zeta, *integral_ratio),
+        )
+        .map_err(|source| ScenarioError::Design {
+            file: sc.file.clone(),
+            source,
+        }),
+    }
+}
+
+/// The reference a run follows, sampled at every control instant of the
+/// run, its end included (for designs that bound something along it).
+fn reference_samples(sc: &Scenario, trajectory: &TrajectorySpec) -> Vec<Reference> {
+    let sim = &sc.spec.simulation;
+    let entry = Entry::new(trajectory, sim.entry_s);
+    let schedule = Schedule::new(sim, sc.spec.scenario.duration_s);
+    (0..=schedule.periods)
+        .map(|k| entry.reference(schedule.time_s(k)))
+        .collect()
+}
+
+/// The sliding-mode gains of a `[controller]`: to the stated disturbance
+/// bound along the run's reference (`switching_bound`), or the
+/// acceleration-level rule (`uncertainty_accel`).
+fn sliding_gains(
+    sc: &Scenario,
+    vehicle: &Vehicle,
+    trajectory: &TrajectorySpec,
+    lambda_rad_s: f64,
+    uncertainty_accel: Option<f64>,
+    boundary_layer: f64,
+    switching_bound: Option<&SwitchingBoundSpec>,
+) -> Result<SlidingModeGains, ScenarioError> {
+    let accel = uncertainty_accel.unwrap_or(DEFAULT_UNCERTAINTY_ACCEL);
+    let Some(b) = switching_bound else {
+        return Ok(SlidingModeGains::design(
+            vehicle,
+            lambda_rad_s,
+            accel,
+            boundary_layer,
+        ));
+    };
+    let bound = DisturbanceBound {
+        cg_cb_offset_m: b.cg_cb_offset_m,
+        coefficient_rel: b.coefficient_rel,
+    }
+    .wrench_bound(vehicle, &reference_samples(sc, trajectory));
+    Ok(SlidingModeGains::design_to_bound(
+        vehicle,
+        lambda_rad_s,
+        accel,
+        &bound,
+        b.margin,
+        boundary_layer,
+        sc.spec.simulation.control_period_s,
+    ))
+}
+
+/// The controller a scenario's `[controller]` names, designed on `vehicle`
+/// (the autopilot's model) with its thrusters `layout`, for `trajectory`.
+fn build_controller(
+    sc: &Scenario,
+    vehicle: &Vehicle,
+    layout: Option<&Layout>,
+    trajectory: &TrajectorySpec,
+) -> Result<ControllerBox, ScenarioError> {
+    let refused = |source| ScenarioError::Controller {
+        file: sc.file.clone(),
+        source,
+    };
+    let windup = |choice, limit| {
+        anti_windup(choice, limit, layout)
+            .map_err(|(name, why)| Field::new(&sc.file, format!("controller.{name}")).invalid(why))
+    };
+    Ok(match &sc.spec.controller {
+        ControllerSpec::None => ControllerBox::OpenLoop(
+            sc.spec
+                .open_loop
+                .clone()
+                .unwrap_or(OpenLoopSpec { schedule: vec![] }),
+        ),
+        ControllerSpec::Pid {
+            gains: g,
+            law,
+            derivative,
+            integral_limit,
+            anti_windup: aw,
+        } => ControllerBox::Pid(
+            Pid::new(pid_config(
+                gains(sc, g, vehicle)?,
+                *law,
+                *derivative,
+                windup(*aw, *integral_limit)?,
+            ))
+            .map_err(refused)?,
+        ),
+        ControllerSpec::PidFeedforward {
+            gains: g,
+            derivative,
+            integral_limit,
+            anti_windup: aw,
+        } => {
+            let pid = Pid::new(pid_config(
+                gains(sc, g, vehicle)?,
+                PidLawChoice::Corrected,
+                *derivative,
+                windup(*aw, *integral_limit)?,
+            ))
+            .map_err(refused)?;
+            ControllerBox::PidFeedforward(PidFeedforward::new(pid, vehicle.clone()))
+        }
+        ControllerSpec::SlidingMode {
+            lambda_rad_s,
+            uncertainty_accel,
+            boundary_layer,
+            switching_bound,
+        } => {
+            let g = sliding_gains(
+                sc,
+                vehicle,
+                trajectory,
+                *lambda_rad_s,
+                *uncertainty_accel,
+                *boundary_layer,
+                switching_bound.as_ref(),
+            )?;
+            ControllerBox::SlidingMode(SlidingMode::new(g, vehicle.clone()).map_err(refused)?)
+        }
+        ControllerSpec::Nmpc { .. } => {
+            let nmpc_err = |source| ScenarioError::Nmpc {
+                file: sc.file.clone(),
+                source,
+            };
+            // `validate` made sure there is an allocator, hence a layout.
+            let layout = layout.ok_or_else(|| {
+                nmpc_err(hmauv_control::NmpcError::Unsupported(
+                    "the vehicle has no thrusters to command",
+                ))
+            })?;
+            // Any layout; a thruster the prediction does not cover is
+            // refused naming its field in the model vehicle's file.
+            let model =
+                ThrusterModel::from_layout(layout).map_err(|source| ScenarioError::Nmpc {
+                    file: sc.model_vehicle_path().display().to_string(),
+                    source,
+                })?;
+            let config = sc
+                .spec
+                .controller
+                .nmpc_config()
+                .expect("an nmpc controller has its settings");
+            ControllerBox::Nmpc(Box::new(
+                Nmpc::new(vehicle.clone(), model, config).map_err(nmpc_err)?,
+            ))
+        }
+    })
+}
