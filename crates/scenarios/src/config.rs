@@ -19,7 +19,7 @@ use hmauv_model::FixedStep;
 use hmauv_model::{Field, InputError, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
-use crate::sim::current::CurrentSpec;
+use crate::current::CurrentSpec;
 
 mod controller;
 pub(crate) mod error;

@@ -29,6 +29,7 @@
 //! Every name has one path, at this crate's root.
 
 mod config;
+mod current;
 mod output;
 mod sim;
 mod study;
@@ -41,15 +42,14 @@ pub use config::{
     DerivativeChoice, GainsSpec, InitialCondition, NanPolicyChoice, ObserverInput, OpenLoopSpec,
     PidLawChoice, Scenario, ScenarioError, ScenarioFile, SimulationSpec, WrenchSegment,
 };
+pub use current::{CurrentProcess, CurrentSpec};
 pub use output::{
-    AtomicFile, CSV_HEADER, CsvRows, Summary, compare_csv, compare_markdown, csv_header,
-    timeseries_csv, write_atomic,
+    AtomicFile, CSV_HEADER, CsvRows, Summary, csv_header, timeseries_csv, write_atomic,
 };
 pub use sim::authority::{AuthorityWarning, ReferenceRun, axis_authority, reference_authority};
 pub use sim::autopilot::{Autopilot, ControllerBox, PeriodInput};
 pub use sim::build::make_allocator;
 pub use sim::closed_loop::{ClosedLoop, EulerLoop, EulerRep, QuatLoop, QuatRep, StateRep};
-pub use sim::current::{CurrentProcess, CurrentSpec};
 pub use sim::metrics::{
     DofMetrics, Metrics, MetricsAccumulator, Normaliser, attitude_error_angle, max_over,
     rotational_nrmse_range_max, translational_rms_max_m,
@@ -60,7 +60,9 @@ pub use sim::record::{ContinuousAngles, LogRow, RunError, RunResult};
 pub use sim::runner::{StreamError, run, run_streaming};
 pub use sim::schedule::Schedule;
 pub use sim::setup::{Setup, SetupError};
-pub use study::compare::{comparison_table, dof_triple, read_run, read_runs};
+pub use study::compare::{
+    compare_csv, compare_markdown, comparison_table, dof_triple, read_run, read_runs,
+};
 pub use study::draw::{Draw, Parameter, Stability, Uncertainty, draw};
 pub use study::merge::{MergeError, merge, merge_to_dir};
 pub use study::stats::{Z95, pearson, spearman, spearman_interval, wilson_interval};

@@ -29,8 +29,8 @@ use hmauv_model::{DynamicsError, EulerStateVector, QuatStateVector};
 use nalgebra::SVector;
 
 use crate::config::{InitialCondition, ObserverInput, SimulationSpec};
+use crate::current::CurrentProcess;
 use crate::sim::autopilot::{ControllerBox, Observer, PeriodInput};
-use crate::sim::current::CurrentProcess;
 use crate::sim::metrics::{MetricsAccumulator, attitude_error_angle};
 use crate::sim::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTimes, SolverStats};
 use crate::sim::schedule::Schedule;

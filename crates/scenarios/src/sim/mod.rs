@@ -5,7 +5,6 @@ pub(crate) mod authority;
 pub(crate) mod autopilot;
 pub(crate) mod build;
 pub(crate) mod closed_loop;
-pub(crate) mod current;
 pub(crate) mod metrics;
 pub(crate) mod outcome;
 pub(crate) mod plant;

@@ -7,7 +7,7 @@
 //! or gave no number (NaN) has *not measured* it, with the reason. Each
 //! user states how it counts a run that was not measured: a sweep's pass
 //! rate counts it as not passing (a vehicle lost is not a vehicle that
-//! tracked; [`crate::study::sweep::SweepSummary::passes`]), the report's grid
+//! tracked; `SweepSummary::passes`), the report's grid
 //! counts it apart and names it (a stopped run is no evidence about the
 //! claim either way).
 

@@ -18,7 +18,7 @@ use hmauv_alloc::{ActuatorModel, Layout, LayoutError, Mount};
 use hmauv_model::MAX_THRUSTERS;
 use hmauv_model::{ParamError, Vehicle};
 
-use crate::sim::current::CurrentSpec;
+use crate::current::CurrentSpec;
 
 /// The vehicle, its thrusters and the current (module docs).
 ///
@@ -145,7 +145,7 @@ impl ThrusterScales {
     }
 
     /// A draw's list for a layout of `thrusters` thrusters: `values` as
-    /// drawn ([`crate::study::draw::draw`] always draws three, so a smaller
+    /// drawn (`draw` always draws three, so a smaller
     /// layout's list keeps entries it does not use; entries never drawn
     /// are 1).
     pub(crate) fn drawn(values: [f64; MAX_THRUSTERS], thrusters: usize) -> Self {

@@ -317,3 +317,45 @@ impl RunDigest {
 pub fn dof_triple(m: &DofMetrics) -> [f64; 3] {
     [m.rms, m.max_abs, m.nrmse_range]
 }
+
+/// A comparison table ([`comparison_table`]) as CSV: numbers in their
+/// shortest round-trip form (NaN as `NaN`), text quoted where needed.
+pub fn compare_csv(t: &Table) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut buf = ryu::Buffer::new();
+    w.write_record(&t.columns).expect("writing to memory");
+    for row in &t.rows {
+        let cells: Vec<String> = row
+            .iter()
+            .map(|c| match c {
+                Cell::Text(s) => s.clone(),
+                Cell::Number(x) => buf.format(*x).to_owned(),
+                Cell::Count(n) => n.to_string(),
+            })
+            .collect();
+        w.write_record(&cells).expect("writing to memory");
+    }
+    w.into_inner().expect("writing to memory")
+}
+
+/// A comparison table as markdown, one row per run (numbers to four
+/// significant figures, NaN as `—`; `|` in text escaped).
+pub fn compare_markdown(t: &Table) -> String {
+    let cell = |c: &Cell| match c {
+        Cell::Text(s) => s.replace('|', "\\|"),
+        Cell::Number(x) if x.is_nan() => "—".to_owned(),
+        Cell::Number(x) if *x == 0.0 || (1e-3..1e5).contains(&x.abs()) => {
+            let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+            format!("{x:.digits$}")
+        }
+        Cell::Number(x) => format!("{x:.3e}"),
+        Cell::Count(n) => n.to_string(),
+    };
+    let mut out = format!("| {} |\n", t.columns.join(" | "));
+    out.push_str(&format!("|{}\n", "---|".repeat(t.columns.len())));
+    for row in &t.rows {
+        let cells: Vec<String> = row.iter().map(cell).collect();
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    out
+}
