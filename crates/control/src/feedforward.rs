@@ -19,16 +19,16 @@
 //! ```
 //!
 //! i.e. the PID acting on the earth-frame inertia M_η = J⁻ᵀ M J⁻¹ with no
-//! trajectory-driven disturbance left (with [`crate::DerivativeForm::Tracking`]
+//! trajectory-driven disturbance left (with [`crate::pid::DerivativeForm::Tracking`]
 //! ė is the true error rate). The controller does not know the ocean current:
 //! it evaluates C and D at ν, not at ν_r.
 
 use hmauv_model::EulerTrig;
 use hmauv_model::{BodyWrench, NedPoseRate, Vehicle};
 
+use crate::interface::{ControlError, Controller, Measurement, Reference, check_finite};
 use crate::model_terms::j_dot_nu;
 use crate::pid::Pid;
-use crate::{ControlError, Controller, Measurement, Reference, check_finite};
 
 /// PID + computed-torque feedforward (module docs). `model` is the
 /// controller's copy of the vehicle; it may differ from the plant's.

@@ -92,7 +92,9 @@ pub fn j_dot_nu(
 /// ```
 ///
 /// with R = R(Θ_d) (d/dt Rᵀ = −S(ω) Rᵀ). Returns (ν_d, ν̇_d), body frame.
-pub fn reference_body_motion(reference: &crate::Reference) -> (BodyVelocity, Vector6<f64>) {
+pub fn reference_body_motion(
+    reference: &crate::interface::Reference,
+) -> (BodyVelocity, Vector6<f64>) {
     let att = reference.eta_d.attitude();
     let trig = EulerTrig::new(&att);
     let r = *hmauv_model::rotation_from_trig(&trig).matrix();

@@ -3,7 +3,7 @@
 use hmauv_model::{BodyWrench, Dof, PerDof, Vehicle};
 use nalgebra::Vector6;
 
-use crate::Measurement;
+use crate::interface::Measurement;
 
 /// Why an observer could not be built or updated.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]

@@ -32,7 +32,9 @@ use nalgebra::Vector6;
 
 use crate::anti_windup::AntiWindup;
 use crate::gains::{GainsError, PidGains};
-use crate::{ControlError, Controller, Measurement, Reference, check_finite, check_inputs};
+use crate::interface::{
+    ControlError, Controller, Measurement, Reference, check_finite, check_inputs,
+};
 
 /// Which error derivative feeds the K_d term.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -45,8 +45,10 @@ use hmauv_model::{EulerTrig, t_inv_from_trig};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::gains::GainsError;
+use crate::interface::{
+    ControlError, Controller, Measurement, Reference, check_finite, check_inputs,
+};
 use crate::model_terms::t_inv_dot;
-use crate::{ControlError, Controller, Measurement, Reference, check_finite, check_inputs};
 
 /// Sliding-mode gains, body-frame DOF order (surge, sway, heave, roll,
 /// pitch, yaw).

@@ -1,35 +1,51 @@
 //! Facts in prose stay true: README.md states results only in its
 //! generated block (checked against the report by
-//! `report::regress_committed_report_is_current`), timings only
-//! in its Timings section, which names the machine, and no TOML file of
-//! the workspace keeps a measured figure in a comment (a measured figure
-//! goes stale when the code moves; the report and `summary.json` hold
-//! them, computed).
+//! `report::regress_committed_report_is_current`), the user guide
+//! (docs/guide.md) timings only in its Timings and Reproducibility
+//! sections, which name the machine, and no TOML file of the workspace
+//! keeps a measured figure in a comment (a measured figure goes stale when
+//! the code moves; the report and `summary.json` hold them, computed).
 
 use std::path::Path;
 
 use xtask::workspace_root;
 
-/// README.md split into the text outside the results block and the
-/// Timings and Reproducibility sections, and those sections.
-fn readme_parts() -> (String, String) {
+/// README.md's text outside its results block.
+fn readme_prose() -> String {
     let text = std::fs::read_to_string(workspace_root().join("README.md")).unwrap();
     let begin = text
         .find(xtask::report::readme::BEGIN)
         .expect("README.md has its results block");
     let end = text.find(xtask::report::readme::END).expect("and its end");
-    let outside_block = format!("{}{}", &text[..begin], &text[end..]);
-    let t0 = outside_block
+    format!("{}{}", &text[..begin], &text[end..])
+}
+
+/// docs/guide.md split into the text outside its Timings and
+/// Reproducibility sections, and those sections.
+fn guide_parts() -> (String, String) {
+    let text = std::fs::read_to_string(workspace_root().join("docs/guide.md")).unwrap();
+    let t0 = text
         .find("\n## Timings\n")
-        .expect("README.md has a Timings section");
-    let t1 = outside_block[t0 + 1..]
+        .expect("the guide has a Timings section");
+    let t1 = text[t0 + 1..]
         .find("\n## Layout")
         .map(|i| t0 + 1 + i)
         .expect("followed by the Layout section");
     (
-        format!("{}{}", &outside_block[..t0], &outside_block[t1..]),
-        outside_block[t0..t1].to_owned(),
+        format!("{}{}", &text[..t0], &text[t1..]),
+        text[t0..t1].to_owned(),
     )
+}
+
+/// The lines of `prose` that state a timing or a measured figure.
+fn measured_lines(prose: &str) -> Vec<&str> {
+    prose
+        .lines()
+        .filter(|l| {
+            has_timing(l)
+                || (l.to_lowercase().contains("measured") && l.chars().any(|c| c.is_ascii_digit()))
+        })
+        .collect()
 }
 
 /// Whether `line` holds a wall-clock or throughput figure: a number
@@ -61,23 +77,25 @@ fn has_timing(line: &str) -> bool {
     false
 }
 
-/// A timing or a measured figure outside README's Timings section fails:
-/// a line with a wall-clock figure, or "measured" beside a digit. Catches
-/// a timing typed into the prose without its machine, or a result typed
-/// by hand instead of generated.
+/// A timing or a measured figure in README.md's prose, or in the guide
+/// outside its Timings and Reproducibility sections, fails: a line with a
+/// wall-clock figure, or "measured" beside a digit. Catches a timing typed
+/// into the prose without its machine, or a result typed by hand instead
+/// of generated.
 #[test]
 fn val_readme_results_are_generated_and_timings_carry_the_machine() {
-    let (prose, timings) = readme_parts();
-    let offending: Vec<&str> = prose
-        .lines()
-        .filter(|l| {
-            has_timing(l)
-                || (l.to_lowercase().contains("measured") && l.chars().any(|c| c.is_ascii_digit()))
-        })
-        .collect();
+    let readme = readme_prose();
+    let offending = measured_lines(&readme);
     assert!(
         offending.is_empty(),
-        "README.md states timings or measured figures outside its Timings section and results block:\n{}",
+        "README.md states timings or measured figures outside its results block:\n{}",
+        offending.join("\n")
+    );
+    let (prose, timings) = guide_parts();
+    let offending = measured_lines(&prose);
+    assert!(
+        offending.is_empty(),
+        "docs/guide.md states timings or measured figures outside its Timings section:\n{}",
         offending.join("\n")
     );
     assert!(

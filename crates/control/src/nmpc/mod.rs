@@ -55,7 +55,7 @@ use optimization_engine::{Problem, SolverError};
 use hmauv_alloc::{ActuatorState, Command};
 use hmauv_model::PerThruster;
 
-use crate::{ControlError, Measurement, Reference, check_finite};
+use crate::interface::{ControlError, Measurement, Reference, check_finite};
 pub use config::{NmpcConfig, NmpcError};
 use prediction::{MAX_THRUSTERS, PredState, Predictor, StageReference, Weights, Workspace};
 pub use thrusters::{ThrusterKind, ThrusterLimits, ThrusterModel};
