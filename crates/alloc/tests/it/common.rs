@@ -115,3 +115,31 @@ pub fn demand(k: usize) -> BodyWrench {
         5.0 * (1.7 * s).sin(),
     ))
 }
+
+/// The three named tables of the first vehicle files, as they were in
+/// `vehicles/hm_auv.toml`.
+pub const NAMED_TABLES: &str = r#"
+[thrusters.right]
+position_m = [0.1, 0.15, 0.0]
+tilt_axis = "y"
+thrust_max_n = 40.0
+thrust_min_n = -40.0
+tilt_rate_max_rad_s = 6.283185307179586
+thrust_time_constant_s = 0.1
+
+[thrusters.left]
+position_m = [0.1, -0.15, 0.0]
+tilt_axis = "y"
+thrust_max_n = 40.0
+thrust_min_n = -40.0
+tilt_rate_max_rad_s = 6.283185307179586
+thrust_time_constant_s = 0.1
+
+[thrusters.tail]
+position_m = [-0.45, 0.0, 0.0]
+tilt_axis = "x"
+thrust_max_n = 40.0
+thrust_min_n = -40.0
+tilt_rate_max_rad_s = 6.283185307179586
+thrust_time_constant_s = 0.1
+"#;

@@ -201,41 +201,13 @@ proptest! {
     }
 }
 
-/// The three named tables of the first vehicle files, as they were in
-/// `vehicles/hm_auv.toml`.
-pub const NAMED_TABLES: &str = r#"
-[thrusters.right]
-position_m = [0.1, 0.15, 0.0]
-tilt_axis = "y"
-thrust_max_n = 40.0
-thrust_min_n = -40.0
-tilt_rate_max_rad_s = 6.283185307179586
-thrust_time_constant_s = 0.1
-
-[thrusters.left]
-position_m = [0.1, -0.15, 0.0]
-tilt_axis = "y"
-thrust_max_n = 40.0
-thrust_min_n = -40.0
-tilt_rate_max_rad_s = 6.283185307179586
-thrust_time_constant_s = 0.1
-
-[thrusters.tail]
-position_m = [-0.45, 0.0, 0.0]
-tilt_axis = "x"
-thrust_max_n = 40.0
-thrust_min_n = -40.0
-tilt_rate_max_rad_s = 6.283185307179586
-thrust_time_constant_s = 0.1
-"#;
-
 /// `exact` on the HM-AUV read from the named tables and from the list
 /// (`Layout::hm_auv`) allocates bit for bit alike, over wrenches spanning
 /// six decades: the two forms are one layout (what `hmauv vehicle migrate`
 /// relies on).
 #[test]
 fn val_named_tables_and_list_allocate_bit_for_bit_alike() {
-    let named = Layout::from_toml_str(NAMED_TABLES, "named.toml").unwrap();
+    let named = Layout::from_toml_str(common::NAMED_TABLES, "named.toml").unwrap();
     assert!(named.uses_named_tables());
     let mut ex = Exact::new(Layout::hm_auv()).unwrap();
     let mut g = Exact::new(named).unwrap();

@@ -359,32 +359,6 @@ fn val_with_dynamics_changes_only_the_dynamics() {
     );
 }
 
-const GOOD: &str = r#"
-[thrusters.right]
-position_m = [0.10, 0.15, 0.0]
-tilt_axis = "y"
-thrust_max_n = 40.0
-thrust_min_n = -40.0
-tilt_rate_max_rad_s = 6.283185307179586
-thrust_time_constant_s = 0.1
-
-[thrusters.left]
-position_m = [0.10, -0.15, 0.0]
-tilt_axis = "y"
-thrust_max_n = 40.0
-thrust_min_n = -40.0
-tilt_rate_max_rad_s = 6.283185307179586
-thrust_time_constant_s = 0.1
-
-[thrusters.tail]
-position_m = [-0.45, 0.0, 0.0]
-tilt_axis = "x"
-thrust_max_n = 40.0
-thrust_min_n = -40.0
-tilt_rate_max_rad_s = 6.283185307179586
-thrust_time_constant_s = 0.1
-"#;
-
 fn load(text: &str) -> Result<Layout, LayoutError> {
     Layout::from_toml_str(text, "t.toml")
 }
@@ -409,14 +383,14 @@ fn val_shipped_vehicle_file_is_the_default() {
     // literals), in either file form.
     assert_eq!(l.thrusters(), Layout::hm_auv().thrusters());
     assert_eq!(
-        load(GOOD).unwrap().thrusters(),
+        load(common::NAMED_TABLES).unwrap().thrusters(),
         Layout::hm_auv().thrusters()
     );
 }
 
 #[test]
 fn val_negative_forward_limit_names_field() {
-    let t = GOOD.replacen("thrust_max_n = 40.0", "thrust_max_n = -40.0", 1);
+    let t = common::NAMED_TABLES.replacen("thrust_max_n = 40.0", "thrust_max_n = -40.0", 1);
     let e = load(&t).unwrap_err();
     assert!(e.to_string().contains("-40"), "{e}");
     assert_eq!(invalid_field(e), "thrusters.right.thrust_max_n");
@@ -424,7 +398,7 @@ fn val_negative_forward_limit_names_field() {
 
 #[test]
 fn val_positive_reverse_limit_refused() {
-    let t = GOOD.replace(
+    let t = common::NAMED_TABLES.replace(
         "thrust_min_n = -40.0\ntilt_rate_max_rad_s = 6.283185307179586\nthrust_time_constant_s = 0.1\n\n[thrusters.tail]",
         "thrust_min_n = 5.0\ntilt_rate_max_rad_s = 6.283185307179586\nthrust_time_constant_s = 0.1\n\n[thrusters.tail]",
     );
@@ -436,7 +410,7 @@ fn val_positive_reverse_limit_refused() {
 
 #[test]
 fn val_nan_refused() {
-    let t = GOOD.replacen(
+    let t = common::NAMED_TABLES.replacen(
         "thrust_time_constant_s = 0.1",
         "thrust_time_constant_s = nan",
         1,
@@ -444,7 +418,7 @@ fn val_nan_refused() {
     let e = load(&t).unwrap_err();
     assert!(e.to_string().contains("NaN"), "{e}");
     assert_eq!(invalid_field(e), "thrusters.right.thrust_time_constant_s");
-    let t = GOOD.replacen(
+    let t = common::NAMED_TABLES.replacen(
         "position_m = [-0.45, 0.0, 0.0]",
         "position_m = [-0.45, nan, 0.0]",
         1,
@@ -453,7 +427,7 @@ fn val_nan_refused() {
         invalid_field(load(&t).unwrap_err()),
         "thrusters.tail.position_m[1]"
     );
-    let t = GOOD.replacen(
+    let t = common::NAMED_TABLES.replacen(
         "tilt_rate_max_rad_s = 6.283185307179586",
         "tilt_rate_max_rad_s = nan",
         1,
@@ -466,7 +440,7 @@ fn val_nan_refused() {
 
 #[test]
 fn val_unknown_field_and_thruster_named() {
-    let t = GOOD.replacen(
+    let t = common::NAMED_TABLES.replacen(
         "tilt_axis = \"x\"",
         "tilt_axis = \"x\"\nthrust_mx_n = 3.0",
         1,
@@ -474,13 +448,16 @@ fn val_unknown_field_and_thruster_named() {
     let e = load(&t).unwrap_err();
     assert!(e.to_string().contains("thrust_mx_n"), "{e}");
     assert_eq!(invalid_field(e), "thrusters.tail.thrust_mx_n");
-    let t = format!("{GOOD}\n[thrusters.middle]\nposition_m = [0.0, 0.0, 0.0]\n");
+    let t = format!(
+        "{}\n[thrusters.middle]\nposition_m = [0.0, 0.0, 0.0]\n",
+        common::NAMED_TABLES
+    );
     assert_eq!(invalid_field(load(&t).unwrap_err()), "thrusters.middle");
 }
 
 #[test]
 fn val_missing_and_mistyped() {
-    let t = GOOD.replacen(
+    let t = common::NAMED_TABLES.replacen(
         "thrust_time_constant_s = 0.1\n\n[thrusters.left]",
         "\n[thrusters.left]",
         1,
@@ -488,7 +465,7 @@ fn val_missing_and_mistyped() {
     let e = load(&t).unwrap_err();
     assert!(e.to_string().contains("thrust_time_constant_s"), "{e}");
     assert_eq!(invalid_field(e), "thrusters.right");
-    let t = GOOD.replacen("tilt_axis = \"y\"", "tilt_axis = \"w\"", 1);
+    let t = common::NAMED_TABLES.replacen("tilt_axis = \"y\"", "tilt_axis = \"w\"", 1);
     assert_eq!(invalid_field(load(&t).unwrap_err()), "thrusters.right");
     assert!(matches!(
         load("[vehicle]\nname = \"x\"\n"),
@@ -498,7 +475,7 @@ fn val_missing_and_mistyped() {
 
 #[test]
 fn val_tilt_range_checked() {
-    let t = GOOD.replacen(
+    let t = common::NAMED_TABLES.replacen(
         "thrust_time_constant_s = 0.1",
         "thrust_time_constant_s = 0.1\ntilt_range_rad = [1.0, -1.0]",
         1,
@@ -507,7 +484,7 @@ fn val_tilt_range_checked() {
         invalid_field(load(&t).unwrap_err()),
         "thrusters.right.tilt_range_rad"
     );
-    let t = GOOD.replacen(
+    let t = common::NAMED_TABLES.replacen(
         "thrust_time_constant_s = 0.1",
         "thrust_time_constant_s = 0.1\ntilt_range_rad = [-4.0, 4.0]",
         1,
@@ -516,7 +493,7 @@ fn val_tilt_range_checked() {
         invalid_field(load(&t).unwrap_err()),
         "thrusters.right.tilt_range_rad"
     );
-    let t = GOOD.replacen(
+    let t = common::NAMED_TABLES.replacen(
         "thrust_time_constant_s = 0.1",
         "thrust_time_constant_s = 0.1\ntilt_range_rad = [-2.0, 2.0]",
         1,
@@ -537,7 +514,7 @@ fn val_tilt_range_checked() {
 fn val_migrate_named_tables_keeps_everything_else() {
     let text = format!(
         "# a vehicle\n[vehicle]\nname = \"v\" # kept\n{}\n[damping]\nlinear = 1\n",
-        crate::exact::NAMED_TABLES
+        common::NAMED_TABLES
     );
     let out = hmauv_alloc::migrate_named_tables(&text, "v.toml").unwrap();
     assert!(
@@ -554,7 +531,7 @@ fn val_migrate_named_tables_keeps_everything_else() {
     assert_eq!(after.thrusters(), Layout::hm_auv().thrusters());
 
     // Out of order in the file: written right, left, tail.
-    let tail_first = crate::exact::NAMED_TABLES
+    let tail_first = common::NAMED_TABLES
         .split("\n[")
         .filter(|s| !s.trim().is_empty())
         .map(|s| format!("[{}", s.trim_start_matches('[')))
@@ -581,9 +558,8 @@ fn val_migrate_named_tables_keeps_everything_else() {
                   thrust_max_n = 40.0, thrust_min_n = -40.0, tilt_rate_max_rad_s = 6.0, \
                   thrust_time_constant_s = 0.1 }\n"
         .to_owned()
-        + &crate::exact::NAMED_TABLES.replace(
-            &crate::exact::NAMED_TABLES
-                [..crate::exact::NAMED_TABLES.find("[thrusters.left]").unwrap()],
+        + &common::NAMED_TABLES.replace(
+            &common::NAMED_TABLES[..common::NAMED_TABLES.find("[thrusters.left]").unwrap()],
             "\n",
         );
     let e = hmauv_alloc::migrate_named_tables(&inline, "i.toml")
@@ -591,4 +567,105 @@ fn val_migrate_named_tables_keeps_everything_else() {
         .to_string();
     assert!(e.starts_with("i.toml: thrusters: cannot migrate: "), "{e}");
     assert!(!e.contains('\n'), "one line: {e}");
+}
+
+/// A mixed layout of one fixed and three tilting thrusters (the HM-AUV's
+/// three, the fixed one not reversible), from the list form.
+fn mixed() -> Layout {
+    let hm = std::fs::read_to_string(paths::vehicle("hm_auv.toml")).unwrap();
+    let list = &hm[hm.find("\n[[thrusters.thruster]]").unwrap()..];
+    let text = format!(
+        "{list}\n[[thrusters.thruster]]\nname = \"aux\"\nkind = \"fixed\"\n\
+         position_m = [-0.3, 0.0, 0.05]\ndirection = [1.0, 0.0, 0.0]\nthrust_max_n = 20.0\n\
+         thrust_min_n = 0.0\nthrust_time_constant_s = 0.05\n"
+    );
+    Layout::from_toml_str(&text, "mixed.toml").unwrap()
+}
+
+/// What a layout says of itself, by hand: its summary line counts each
+/// kind, its fields are named as the file names them (the list's index,
+/// the named tables' name), it is never empty, and a thruster that cannot
+/// reverse has not failed (only one whose limits are both zero has).
+/// Catches a miscounted kind, a wrong field path, and a failed-thruster
+/// test that takes "cannot reverse" for "cannot push".
+#[test]
+fn val_layout_describes_itself() {
+    let m = mixed();
+    assert_eq!(m.summary(), "4 thrusters (1 fixed, 3 tilting)");
+    assert!(!m.is_empty());
+    assert_eq!(m.len(), 4);
+    assert_eq!(
+        m.offset(3),
+        6,
+        "after three tilting thrusters' six components"
+    );
+    assert_eq!(
+        m.field(3, "thrust_max_n"),
+        "thrusters.thruster[3].thrust_max_n"
+    );
+    let named = Layout::from_toml_str(common::NAMED_TABLES, "n.toml").unwrap();
+    assert_eq!(
+        named.field(2, "tilt_range_rad"),
+        "thrusters.tail.tilt_range_rad"
+    );
+    assert_eq!(named.summary(), "3 thrusters (3 tilting)");
+    let one = Layout::new(vec![m.thrusters()[3].clone()], "one.toml").unwrap();
+    assert_eq!(one.summary(), "1 thruster (1 fixed)");
+    // The fixed thruster cannot reverse but works: the same rank.
+    assert_eq!(m.working_actuation(), *m.actuation());
+    // Failed (both limits zero): its column counts for nothing, which
+    // changes B's singular values but not its rank here.
+    let failed = m.with_thrust_limits(3, 0.0, 0.0).unwrap();
+    assert_ne!(failed.working_actuation(), *m.actuation());
+    assert_eq!(failed.working_actuation().rank(), 6);
+}
+
+/// `same_geometry`: the same thrusters in the same places pushing the same
+/// ways, bit for bit; limits and dynamics may differ. Catches a comparison
+/// that ignores positions, directions or the number of thrusters.
+#[test]
+fn val_same_geometry_compares_places_and_directions_only() {
+    let hm = Layout::hm_auv();
+    assert!(hm.same_geometry(&hm));
+    let slower = hm
+        .with_dynamics(1, 0.5, 1.0)
+        .unwrap()
+        .with_thrust_limits(2, 10.0, -5.0)
+        .unwrap();
+    assert!(hm.same_geometry(&slower) && slower.same_geometry(&hm));
+    let moved = common::modified(|i, s| {
+        if i == 2 {
+            s.position_m[0] = -0.46;
+        }
+    });
+    assert!(!hm.same_geometry(&moved));
+    let turned = common::modified(|i, s| {
+        if i == 2 {
+            s.tilt_axis = [0.0, 0.0, 1.0];
+            s.zero_direction = [1.0, 0.0, 0.0];
+        }
+    });
+    assert!(!hm.same_geometry(&turned));
+    assert!(!hm.same_geometry(&mixed()) && !mixed().same_geometry(&hm));
+}
+
+/// The relative residual by hand: ‖B u − τ‖/‖τ‖; 0 when τ and the produced
+/// wrench are both zero, ∞ when only τ is. And a boxed allocator prints its
+/// name.
+#[test]
+fn val_relative_residual_by_hand() {
+    let mut ex = Exact::new(Layout::hm_auv()).unwrap();
+    let zero = common::wrench([0.0; 6]);
+    let mut a = ex.allocate(&zero, &common::ZERO_TILTS).unwrap();
+    assert_eq!(hmauv_alloc::relative_residual(&zero, &a), 0.0);
+    a.produced = common::wrench([3.0, 0.0, 4.0, 0.0, 0.0, 0.0]);
+    assert_eq!(hmauv_alloc::relative_residual(&zero, &a), f64::INFINITY);
+    let tau = common::wrench([0.0, 0.0, 2.0, 0.0, 0.0, 0.0]);
+    // ‖(3, 0, 2, 0, 0, 0)‖ / 2 = √13 / 2.
+    assert_eq!(
+        hmauv_alloc::relative_residual(&tau, &a),
+        13.0f64.sqrt() / 2.0
+    );
+    let boxed: hmauv_alloc::BoxedAllocator = Box::new(ex);
+    assert_eq!(format!("{boxed:?}"), "Allocator(exact)");
 }
