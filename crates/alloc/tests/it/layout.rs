@@ -657,14 +657,19 @@ fn val_relative_residual_by_hand() {
     let mut ex = Exact::new(Layout::hm_auv()).unwrap();
     let zero = common::wrench([0.0; 6]);
     let mut a = ex.allocate(&zero, &common::ZERO_TILTS).unwrap();
-    assert_eq!(hmauv_alloc::relative_residual(&zero, &a), 0.0);
+    assert_eq!(
+        hmauv_alloc::relative_residual(&zero, &a).to_bits(),
+        0.0f64.to_bits()
+    );
     a.produced = common::wrench([3.0, 0.0, 4.0, 0.0, 0.0, 0.0]);
-    assert_eq!(hmauv_alloc::relative_residual(&zero, &a), f64::INFINITY);
+    assert!(hmauv_alloc::relative_residual(&zero, &a).is_infinite(), "∞");
     let tau = common::wrench([0.0, 0.0, 2.0, 0.0, 0.0, 0.0]);
     // ‖(3, 0, 2, 0, 0, 0)‖ / 2 = √13 / 2.
+    // Bit for bit: one subtraction, one norm and one division on exact
+    // values.
     assert_eq!(
-        hmauv_alloc::relative_residual(&tau, &a),
-        13.0f64.sqrt() / 2.0
+        hmauv_alloc::relative_residual(&tau, &a).to_bits(),
+        (13.0f64.sqrt() / 2.0).to_bits()
     );
     let boxed: hmauv_alloc::BoxedAllocator = Box::new(ex);
     assert_eq!(format!("{boxed:?}"), "Allocator(exact)");
