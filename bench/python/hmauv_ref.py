@@ -942,7 +942,7 @@ def exact_allocate(lay: Layout, tau: np.ndarray, t: float):
 
 
 class DynamicActuators:
-    """general_actuator.rs GeneralActuators::step (exact lag, saturation, rate-limited servo)."""
+    """crates/alloc/src/stage/actuators.rs Actuators::step (exact lag, saturation, rate-limited servo)."""
 
     def __init__(self, lay: Layout):
         self.lay = lay

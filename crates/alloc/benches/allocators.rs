@@ -60,7 +60,7 @@ fn benches(c: &mut Criterion) {
         &mut Constrained::new(l.clone(), 0.01).unwrap(),
         3.0,
     );
-    bench_general(c);
+    bench_bluerov2(c);
     let mut act = Actuators::new(l);
     let cmd = Command {
         thrust_n: PerThruster::from_slice(&[10.0, -5.0, 20.0]).expect("three"),
@@ -74,7 +74,7 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-fn bench_general(c: &mut Criterion) {
+fn bench_bluerov2(c: &mut Criterion) {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../vehicles/bluerov2_heavy.toml");
     let params = hmauv_model::VehicleParams::load(&path).expect("the BlueROV2 file");

@@ -295,7 +295,7 @@ fn val_thrust_lag_and_asymmetric_saturation_by_hand() {
 }
 
 #[test]
-fn val_general_actuators_refuse_bad_commands() {
+fn val_actuators_refuse_bad_commands() {
     let mut act = Actuators::new(common::bluerov2());
     let e = act.step(&command(&[0.0; 3], &[0.0; 3]), 0.01).unwrap_err();
     assert_eq!(

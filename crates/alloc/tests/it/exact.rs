@@ -163,7 +163,7 @@ proptest! {
     /// Where the minimum-norm solution is within every limit, the result
     /// is that solution (components bit for bit).
     #[test]
-    fn prop_general_constrained_never_violates_a_limit(
+    fn prop_constrained_never_violates_a_limit_on_any_layout(
         gens in proptest::collection::vec(gen_thruster(), 6..=10),
         v in proptest::array::uniform6(-1.0f64..1.0),
         log_scale in -2.0f64..2.5,
@@ -314,7 +314,7 @@ fn val_failed_thrusters_degrade_to_the_remaining_rank() {
 
 /// Inputs of the wrong shape or non-finite are refused.
 #[test]
-fn val_general_allocators_refuse_bad_input() {
+fn val_allocators_refuse_bad_input() {
     let layout = common::bluerov2();
     let mut ex = Exact::new(layout.clone()).unwrap();
     let tau = common::wrench([1.0; 6]);

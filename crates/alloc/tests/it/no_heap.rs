@@ -39,7 +39,7 @@ fn val_hot_paths_do_not_allocate() {
 /// three-thruster one does), its actuators, and the three-thruster
 /// layout's general path allocate nothing either.
 #[test]
-fn val_general_hot_paths_do_not_allocate() {
+fn val_hot_paths_do_not_allocate_on_any_layout() {
     use hmauv_alloc::{AllocStatus, Allocator, Constrained, Exact};
     let rov = common::bluerov2();
     let three = Layout::hm_auv();

@@ -194,7 +194,7 @@ fn val_stage_refuses_mismatched_layouts() {
 /// commands and the wrench equals the demand (1e-9 relative: e^{−t/T} at
 /// t = 1 s, T = 0.0287 s, is far below; the rest is rounding).
 #[test]
-fn val_general_stage_flies_the_bluerov2_thrusters() {
+fn val_stage_flies_the_bluerov2_thrusters() {
     let rov = common::bluerov2();
     let mut g = ThrusterStage::new(
         Box::new(Exact::new(rov.clone()).unwrap()),
@@ -227,7 +227,7 @@ fn val_general_stage_flies_the_bluerov2_thrusters() {
 /// actuators in every period; a wrench within the limits in none; ideal
 /// actuators never count.
 #[test]
-fn val_general_stage_counts_actuator_saturation() {
+fn val_stage_counts_actuator_saturation() {
     let rov = common::bluerov2();
     let stage = |model| {
         ThrusterStage::new(
