@@ -42,7 +42,7 @@ use hmauv_scenarios::MetricsAccumulator;
 use hmauv_scenarios::StateRep;
 use hmauv_scenarios::Trajectory;
 use hmauv_scenarios::make_allocator;
-use hmauv_scenarios::{ClosedLoop, EulerLoop, QuatLoop, Setup};
+use hmauv_scenarios::{ClosedLoop, EulerLoop, QuatLoop, Schedule, Setup};
 use hmauv_scenarios::{Uncertainty, draw};
 use nalgebra::Vector6;
 use numpy::{AllowTypeChange, PyArray1, PyArrayLike1, PyArrayLike2};
@@ -458,14 +458,17 @@ impl Core {
         )
     }
 
+    /// The nominal run's clock (the closed loop's own).
+    fn schedule(&self) -> Schedule {
+        Schedule::new(self.nominal.simulation(), self.nominal.duration_s())
+    }
+
     fn period_s(&self) -> f64 {
-        let sim = self.nominal.simulation();
-        sim.dt_s * self.substeps() as f64
+        self.schedule().period_s
     }
 
     fn substeps(&self) -> u64 {
-        let sim = self.nominal.simulation();
-        (sim.control_period_s / sim.dt_s).round() as u64
+        self.schedule().substeps
     }
 
     /// The used part of an observation buffer.
@@ -474,7 +477,7 @@ impl Core {
     }
 
     fn control_steps(&self) -> u64 {
-        (self.nominal.duration_s() / self.period_s()).round() as u64
+        self.schedule().periods
     }
 }
 
