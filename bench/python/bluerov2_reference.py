@@ -30,7 +30,7 @@ Written from the sources' equations and tables, not from the Rust code:
   Classical fourth-order Runge-Kutta, h = 0.01 s, 20 s from rest at the
   origin, the state logged every 0.1 s.
 
-The experiment (also in crates/alloc/tests/val_bluerov2_steps.rs): constant
+The experiment (also in crates/alloc/tests/it/bluerov2_steps.rs): constant
 thrust from t = 0 on the eight thrusters,
 
     surge: t1..t4 = ( 2,  2, -2, -2) N     (X = 4 * 2/sqrt 2 N; M = z X)

@@ -80,7 +80,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          a change of the code that alters results only in the last bit of rounding (such as the hot-path optimisation) changes their figures at the percent level or more, \
          and can move a run across the divergence limits. Read them as qualitative (does not track, or fails), not as precise values. \
          The configurations that track forget rounding: they are checked against the unoptimised evaluation to 1e-12 relative, or to ten times their measured sensitivity to a one-ulp change of a parameter where that is larger \
-         (`crates/scenarios/tests/val_fast_path.rs`).\n\n\
+         (`crates/scenarios/tests/it/fast_path.rs`).\n\n\
          ### The nonlinear MPC against its targets\n\n{nmpc}\n\
          ## 4. Robustness and sensitivity\n\n{robustness}{sensitivity}\n\
          ## 5. Figures\n\n\

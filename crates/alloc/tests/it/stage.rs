@@ -123,7 +123,7 @@ fn val_nan_policy() {
 }
 
 /// The as-published formulas do give NaN on the stage sequence's demands
-/// (`common::demand`, the sequence `regress_three_thruster_stage.rs` pins),
+/// (`common::demand`, the sequence `stage_pinned` pins),
 /// so the NaN policy is exercised by the pinned runs, not assumed; and every
 /// NaN period is one the allocator alone reports as NaN.
 #[test]

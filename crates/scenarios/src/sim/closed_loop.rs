@@ -128,8 +128,7 @@ pub type QuatLoop<'a> = ClosedLoop<'a, 13, QuatRep>;
 enum Stage {
     /// No thrusters: the demanded wrench is applied as it is (held here).
     Direct(BodyWrench),
-    /// The thruster stage (any layout; on the three-thruster one it gives
-    /// the three-thruster stage's results bit for bit).
+    /// The thruster stage (any layout).
     Thrusters(Box<ThrusterStage>),
 }
 

@@ -344,10 +344,9 @@ impl Plant {
 
 /// The thruster part of a perturbation (module docs): each thruster's time
 /// constant, servo rate limit (tilting thrusters) and thrust limits times
-/// its own multiplier. The three-thruster layout is rebuilt from its
-/// `ThrusterSpec`s, as it always was (the identity keeps every bit). Any
-/// other layout keeps its thrusters unless a multiplier differs from 1, and
-/// then changes only the values multiplied
+/// its own multiplier. A layout keeps its thrusters unless a multiplier
+/// differs from 1 (the identity keeps every bit), and then changes only
+/// the values multiplied
 /// ([`Layout::with_dynamics`], [`Layout::with_thrust_limits`]):
 /// the geometry, hence B, keeps its bits.
 fn perturbed_layout(general: &Layout, p: &PlantPerturbation) -> Result<Layout, PerturbError> {

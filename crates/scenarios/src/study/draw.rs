@@ -371,7 +371,7 @@ impl Parameter {
     }
 
     /// A label for tables and figures (e.g. "damping K", "CG z"; thrusters
-    /// 0..3 by the three-thruster layout's names, the others by index).
+    /// 0..3 by the HM-AUV's names, right, left, tail; the others by index).
     pub fn label(self) -> String {
         let dof = |k: usize| hmauv_model::Dof::ALL[k].name();
         let thruster = |k: usize| {
