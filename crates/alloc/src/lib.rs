@@ -44,7 +44,7 @@ pub use allocate::{
 };
 pub use layout::{
     Actuation, FixedSpec, Layout, LayoutError, Mount, PaperGeometry, RANK_TOL, Servo, ThrustLimits,
-    Thruster, TiltingSpec, migrate_named_tables,
+    Thruster, TiltingSpec, migrate_named_tables, thrusters_schema,
 };
 pub use stage::{
     ActuatorError, ActuatorModel, ActuatorState, Actuators, Command, CommandLimitCounts, Demand,

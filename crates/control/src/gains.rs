@@ -41,7 +41,7 @@ use serde::{Deserialize, Serialize};
 ///
 /// Units: K_p in N/m (translation) and N·m/rad (rotation), K_i in N/(m·s) and
 /// N·m/(rad·s), K_d in N·s/m and N·m·s/rad. All finite and ≥ 0.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PidGains {
     /// Proportional gains K_p.
@@ -63,7 +63,7 @@ pub struct PidGains {
 /// ki = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]
 /// kd = [2.0, 2.0, 2.0, 2.0, 2.0, 2.0]
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GainsFile {
     /// The command line that produced these gains (tuned gains must say how

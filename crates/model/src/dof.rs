@@ -66,7 +66,7 @@ impl std::fmt::Display for Dof {
 
 /// One value per degree of freedom, indexed by [`Dof`]. Serialised as a
 /// plain array in η order.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(transparent)]
 pub struct PerDof<T>(pub [T; 6]);
 

@@ -96,7 +96,9 @@ pub(crate) fn rk4_combine<const N: usize>(
 }
 
 /// A fixed-step explicit scheme.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum FixedStep {
     /// x_{k+1} = x_k + h f(t_k, x_k): first order; the scheme of paper Eq. 21.

@@ -36,7 +36,7 @@ pub enum ParamError {
 }
 
 /// `[vehicle]`: identification only.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleInfo {
     /// Short identifier.
@@ -48,7 +48,7 @@ pub struct VehicleInfo {
 
 /// Inertia tensor about the body origin CO, kg·m² (Fossen 2021 Eq. 3.35;
 /// the off-diagonal products enter M_RB with a minus sign, paper Eq. 13).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Inertia {
     /// I_x
@@ -79,7 +79,7 @@ impl Inertia {
 }
 
 /// `[rigid_body]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RigidBody {
     /// Dry mass m, kg.
@@ -93,7 +93,7 @@ pub struct RigidBody {
 
 /// `[hydrostatics]`. Defaults reproduce the paper's assumption: neutrally
 /// buoyant with CB = CG, so g(η) ≡ 0 (text before Eq. 14).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Hydrostatics {
     /// Gravitational acceleration, m/s².
@@ -122,7 +122,7 @@ impl Default for Hydrostatics {
 }
 
 /// `[added_mass]`: the 36 hydrodynamic derivatives of paper Eq. 13.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AddedMass {
     /// Row i is the force/moment X, Y, Z, K, M, N; column j the acceleration
@@ -131,7 +131,7 @@ pub struct AddedMass {
 }
 
 /// `[damping]`: paper Eq. 12, D(ν) = −diag(X_u + X_u|u| |u|, …).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Damping {
     /// [X_u, Y_v, Z_w, K_p, M_q, N_r], N·s/m and N·m·s/rad, each ≤ 0.
@@ -142,7 +142,7 @@ pub struct Damping {
 }
 
 /// A whole vehicle file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleParams {
     /// `[vehicle]`
@@ -159,7 +159,14 @@ pub struct VehicleParams {
     /// `[thrusters]`, kept as raw TOML: this crate knows nothing of
     /// actuators; `hmauv-alloc` parses and validates it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(schema_with = "opaque_table")]
     pub thrusters: Option<toml::Table>,
+}
+
+/// The schema of a table this crate does not read (the vehicle file's
+/// `[thrusters]`, whose schema `hmauv-alloc` gives).
+fn opaque_table(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    schemars::json_schema!({ "type": "object" })
 }
 
 /// Relative tolerance used for symmetry and the inertia triangle inequality:

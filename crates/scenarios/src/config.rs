@@ -29,7 +29,7 @@ pub use controller::*;
 pub use crate::config::error::ScenarioError;
 
 /// `[scenario]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioInfo {
     /// Identifier.
@@ -72,7 +72,9 @@ fn default_transient() -> f64 {
 }
 
 /// Attitude state of the integrator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum AttitudeMode {
     /// η = [p; Θ] with zyx Euler angles (the paper's state); singular at
@@ -84,7 +86,7 @@ pub enum AttitudeMode {
 }
 
 /// Initial state.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum InitialCondition {
     /// At rest (ν = 0) at η_d(0): the paper's "initial condition" with no
@@ -96,7 +98,9 @@ pub enum InitialCondition {
 }
 
 /// Which C_RB(ν).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum CoriolisChoice {
     /// Skew-symmetric (correct).
@@ -107,7 +111,7 @@ pub enum CoriolisChoice {
 }
 
 /// `[simulation]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
     /// `euler` (paper Eq. 21) or `rk4`.
@@ -181,7 +185,9 @@ impl Default for SimulationSpec {
 }
 
 /// Allocator choice.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum AllocatorChoice {
     /// No thrusters: the commanded wrench is applied as it is (a fully
@@ -199,7 +205,9 @@ pub enum AllocatorChoice {
 }
 
 /// Actuator model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ActuatorChoice {
     /// Commands take effect at once: applied wrench = B u(τ).
@@ -211,7 +219,9 @@ pub enum ActuatorChoice {
 }
 
 /// What to do when the allocator returns NaN (only `as_published` can).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum NanPolicyChoice {
     /// Stop the run with an error naming the time (the formula's NaN would
@@ -223,7 +233,7 @@ pub enum NanPolicyChoice {
 }
 
 /// `[allocation]`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AllocationSpec {
     /// Allocator.
@@ -239,7 +249,7 @@ pub struct AllocationSpec {
 
 /// One piece of an open-loop schedule: τ from `start_s` until the next
 /// piece starts.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WrenchSegment {
     /// Start, s.
@@ -249,7 +259,7 @@ pub struct WrenchSegment {
 }
 
 /// `[open_loop]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OpenLoopSpec {
     /// Pieces, by increasing `start_s`.
@@ -268,7 +278,7 @@ impl OpenLoopSpec {
 }
 
 /// A whole scenario file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
     /// `[scenario]`.

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use hmauv_random::Stream;
 
 /// A scenario's current (`kind = "..."`).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum CurrentSpec {
     /// Still water.

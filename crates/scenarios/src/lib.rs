@@ -28,15 +28,18 @@
 //!
 //! Every name has one path, at this crate's root.
 
+mod cli;
 mod config;
 mod current;
 mod output;
+mod reference;
 mod sim;
 mod study;
 mod trajectory;
 mod tune;
 mod vehicle;
 
+pub use cli::main as cli_main;
 pub use config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
     DerivativeChoice, GainsSpec, InitialCondition, NanPolicyChoice, ObserverInput, OpenLoopSpec,
@@ -46,6 +49,7 @@ pub use current::{CurrentProcess, CurrentSpec};
 pub use output::{
     AtomicFile, CSV_HEADER, CsvRows, Summary, csv_header, timeseries_csv, write_atomic,
 };
+pub use reference::{InputKind, reference_markdown, write_schemas};
 pub use sim::authority::{AuthorityWarning, ReferenceRun, axis_authority, reference_authority};
 pub use sim::autopilot::{Autopilot, ControllerBox, PeriodInput};
 pub use sim::build::make_allocator;

@@ -135,33 +135,87 @@ struct NamedEntry {
     thrust_time_constant_s: f64,
 }
 
-#[derive(Deserialize)]
+/// One `[[thrusters.thruster]]` entry, as the JSON Schema of a vehicle file
+/// describes it; entries are read by kind ([`FixedEntry`],
+/// [`TiltingEntry`]) so that errors name the full path.
+#[derive(schemars::JsonSchema)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+#[allow(dead_code)]
+enum ThrusterEntry {
+    /// A thruster whose force keeps one body-frame direction.
+    Fixed(FixedEntry),
+    /// A thruster on a servo that turns its force about `tilt_axis`.
+    Tilting(TiltingEntry),
+}
+
+/// The list form of `[thrusters]`.
+#[derive(schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+struct ThrusterList {
+    /// One `[[thrusters.thruster]]` table per thruster, in index order (at
+    /// most `MAX_THRUSTERS`).
+    thruster: Vec<ThrusterEntry>,
+}
+
+/// The JSON Schema of a vehicle file's `[thrusters]` table, list form (the
+/// named tables are read but not described: they are written by no tool).
+pub fn thrusters_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    generator.subschema_for::<ThrusterList>()
+}
+
+#[derive(Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 struct FixedEntry {
+    /// Unique name, used in errors and outputs.
     name: String,
     #[allow(dead_code)]
+    #[schemars(skip)]
     kind: String,
+    /// Position of the thruster in the body frame, about CO, m.
     position_m: [f64; 3],
+    /// Body-frame direction of the force of positive thrust (normalised
+    /// when read; not zero).
     direction: [f64; 3],
+    /// Forward thrust limit, N (> 0).
+    #[schemars(range(min = 0.0))]
     thrust_max_n: f64,
+    /// Reverse thrust limit, N (≤ 0; 0: the thruster cannot reverse).
+    #[schemars(range(max = 0.0))]
     thrust_min_n: f64,
+    /// First-order lag of the thrust, s (≥ 0; 0: ideal).
+    #[schemars(range(min = 0.0))]
     thrust_time_constant_s: f64,
 }
 
-#[derive(Deserialize)]
+#[derive(Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 struct TiltingEntry {
+    /// Unique name, used in errors and outputs.
     name: String,
     #[allow(dead_code)]
+    #[schemars(skip)]
     kind: String,
+    /// Position of the thruster in the body frame, about CO, m.
     position_m: [f64; 3],
+    /// The servo's axis in the body frame (normalised when read).
     tilt_axis: [f64; 3],
+    /// Body-frame force direction at tilt 0, perpendicular to `tilt_axis`.
     zero_direction: [f64; 3],
+    /// Servo travel [min, max], rad (min < max); absent: continuous 360°.
     #[serde(default)]
     tilt_range_rad: Option<[f64; 2]>,
+    /// Servo slew-rate limit, rad/s (> 0; `inf`: an ideal servo).
+    #[schemars(range(min = 0.0))]
     tilt_rate_max_rad_s: f64,
+    /// Forward thrust limit, N (> 0).
+    #[schemars(range(min = 0.0))]
     thrust_max_n: f64,
+    /// Reverse thrust limit, N (≤ 0; 0: the thruster cannot reverse).
+    #[schemars(range(max = 0.0))]
     thrust_min_n: f64,
+    /// First-order lag of the thrust, s (≥ 0; 0: ideal).
+    #[schemars(range(min = 0.0))]
     thrust_time_constant_s: f64,
 }
 

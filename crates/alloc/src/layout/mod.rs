@@ -37,7 +37,7 @@ use hmauv_model::{Field, InputError, parse_toml};
 use nalgebra::{DMatrix, Matrix6, Vector3, Vector6};
 
 pub use actuation::{Actuation, RANK_TOL};
-pub use file::migrate_named_tables;
+pub use file::{migrate_named_tables, thrusters_schema};
 pub use paper::PaperGeometry;
 pub(crate) use thruster::TiltLimits;
 pub use thruster::{FixedSpec, Mount, Servo, ThrustLimits, Thruster, TiltingSpec};

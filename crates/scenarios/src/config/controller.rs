@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use super::{AllocatorChoice, CoriolisChoice, Scenario, ScenarioError};
 
 /// PID gains in a scenario: explicit, from a file, or by the design rule.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "source", rename_all = "snake_case", deny_unknown_fields)]
 pub enum GainsSpec {
     /// K_p, K_i, K_d given.
@@ -46,7 +46,9 @@ fn default_alpha() -> f64 {
 }
 
 /// `law` of the PID.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum PidLawChoice {
     /// K_p e + K_i ∫e + K_d ė.
@@ -57,7 +59,9 @@ pub enum PidLawChoice {
 }
 
 /// `derivative` of the PID.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum DerivativeChoice {
     /// ė = −J(η)ν (Eq. 15).
@@ -68,7 +72,7 @@ pub enum DerivativeChoice {
 }
 
 /// `[controller]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ControllerSpec {
     /// No controller (open-loop wrench schedule).
@@ -193,7 +197,7 @@ fn default_nmpc_lbfgs() -> usize {
 pub(crate) const DEFAULT_UNCERTAINTY_ACCEL: f64 = 0.2;
 
 /// `anti_windup` of a PID.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum AntiWindupChoice {
     /// ∫e unbounded.
@@ -242,7 +246,7 @@ pub(crate) fn windup_rule(
 
 /// `switching_bound` of a sliding-mode controller: the model error its
 /// switching gain must exceed (`hmauv_control::DisturbanceBound`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SwitchingBoundSpec {
     /// Largest CG and CB offset per axis the model may have wrong, m.
@@ -261,7 +265,7 @@ fn default_switching_margin() -> f64 {
 /// `[observer]`: a disturbance observer whose estimate every wrench
 /// controller subtracts from its demand (and the NMPC adds to its
 /// prediction).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ObserverSpec {
     /// λ_i, rad/s: d̂_i follows d_i through λ_i/(s + λ_i) (x y z φ θ ψ
@@ -274,7 +278,9 @@ pub struct ObserverSpec {
 
 /// `observer.wrench_input`: what the observer takes for the wrench the
 /// thrusters delivered over the period that ended.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ObserverInput {
     /// The autopilot's own prediction (default): its commands through its

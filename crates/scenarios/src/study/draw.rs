@@ -20,7 +20,7 @@ use crate::sim::plant::{PlantPerturbation, ThrusterScales};
 use hmauv_random::Stream;
 
 /// `[uncertainty]`: half-widths of uniform distributions.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Uncertainty {
     /// Relative spread of every added-mass derivative.
@@ -75,7 +75,9 @@ pub struct Uncertainty {
 /// Which sign of δBG = δz_G − δz_B (NED, z down) a sweep's CG/CB draws
 /// keep. A positive BG puts the centre of gravity below the centre of
 /// buoyancy: the hydrostatic moment restores roll and pitch.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Stability {
     /// No condition: both offsets uniform and independent.

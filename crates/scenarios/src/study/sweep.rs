@@ -70,7 +70,7 @@ pub use results::{
 pub const MAX_RUNS: usize = 10_000_000;
 
 /// `[sweep]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepInfo {
     /// Identifier.
@@ -93,7 +93,7 @@ fn default_threshold() -> f64 {
 }
 
 /// A whole sweep file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepFile {
     /// `[sweep]`.

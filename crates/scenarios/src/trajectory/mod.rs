@@ -39,7 +39,7 @@ fn reference(p: [f64; 6], v: [f64; 6], a: [f64; 6]) -> Reference {
 /// ω is a parameter. Derivatives, with E = e^(−a t), C = cos ωt, S = sin ωt:
 /// ẋ = E(−aC − ωS), ẍ = E((a² − ω²)C + 2aωS); ẏ = E(−aS + ωC),
 /// ÿ = E((a² − ω²)S − 2aωC).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LogSpiral {
     /// ω, rad/s.
@@ -126,7 +126,7 @@ impl Trajectory for LogSpiral {
 }
 
 /// Hold a fixed pose.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StationKeeping {
     /// η_d = [x y z φ θ ψ], m and rad.
@@ -141,7 +141,7 @@ impl Trajectory for StationKeeping {
 
 /// A helix about the NED z axis with the heading along the tangent:
 /// x = R cos ωt, y = R sin ωt, z = c t, ψ = ωt + π/2, φ = θ = 0.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Helix {
     /// R, m.
@@ -174,7 +174,7 @@ impl Trajectory for Helix {
 /// A smoothed step of one DOF: from 0 to `amplitude` between `start_s` and
 /// `start_s + rise_s` along the quintic s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (zero
 /// velocity and acceleration at both ends, so η̈_d stays bounded).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Step {
     /// 0..6: x, y, z, φ, θ, ψ.
@@ -224,7 +224,7 @@ impl Trajectory for Step {
 /// in the NED x–z plane, nose along the path:
 /// x = R sin θ_d, z = −R(1 − cos θ_d), θ_d = 2π s((t − t₀)/T) with the
 /// quintic blend s. Only the quaternion attitude state can follow it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct AcrobaticLoop {
     /// R, m.
@@ -280,7 +280,7 @@ impl Trajectory for AcrobaticLoop {
 ///
 /// (`scenarios/spiral_chained_entry.toml`: a pitch-up in place, then the
 /// spiral entered smoothly).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Chain {
     /// The segments, in order (any trajectory, chains included).
@@ -364,7 +364,7 @@ impl Trajectory for Chain {
 /// Every trajectory a scenario file can name (`kind = "..."`).
 /// `waypoints`, `csv` and `chain` hold data that
 /// [`TrajectorySpec::resolve`] builds (a scenario file's loading does it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TrajectorySpec {
     /// [`LogSpiral`].

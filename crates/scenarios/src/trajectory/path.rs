@@ -198,7 +198,7 @@ impl Knots {
 }
 
 /// One waypoint: a position, optionally an attitude and a time.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
     /// [x, y, z] NED, m.
@@ -214,7 +214,9 @@ pub struct Waypoint {
 }
 
 /// Where the waypoints' heading comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Heading {
     /// ψ as given at each waypoint (0 where not given).
@@ -230,7 +232,7 @@ pub enum Heading {
 
 /// `kind = "waypoints"`: poses joined by the interpolant of the module
 /// docs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Waypoints {
     /// The waypoints, in order.
@@ -353,7 +355,7 @@ pub const CSV_COLUMNS: [&str; 7] = ["t", "x", "y", "z", "phi", "theta", "psi"];
 /// `kind = "csv"`: a table of poses (`t, x, y, z, phi, theta, psi`: s, m,
 /// rad, NED; time strictly increasing) joined by the interpolant of the
 /// module docs. `file` is relative to the scenario file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CsvPath {
     /// The CSV file, relative to the scenario file.

@@ -22,6 +22,7 @@ mod no_alloc;
 mod numpy;
 mod observer_loop;
 mod paths;
+mod reference;
 mod rigid_body_sweep;
 mod runner;
 mod setup;

@@ -37,6 +37,8 @@ fn default_file(out: &PathBuf) -> String {
         "hm_auv",
         "--description",
         DEFAULT_DESCRIPTION,
+        "--schema",
+        "../docs/schema/vehicle.schema.json",
         "--out",
         out.to_str().unwrap(),
     ]);

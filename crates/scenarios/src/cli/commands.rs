@@ -1,0 +1,455 @@
+//! One function per `hmauv` command, each returning its one-line error.
+
+use hmauv_alloc::Layout;
+use hmauv_model::Vehicle;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::{AtomicFile, CsvRows, Summary, write_atomic};
+use crate::{InputKind, SpheroidInputs, reference_markdown, write_schemas};
+use crate::{RunError, RunResult, Scenario, Setup};
+use crate::{StreamError, run_streaming};
+use nalgebra::Matrix6;
+use serde_json::json;
+
+use super::{SweepArgs, SweepCommand, say_line};
+
+fn rows(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
+    (0..6)
+        .map(|i| (0..6).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
+/// Set by SIGINT or SIGTERM during `hmauv run`; the run stops at the next
+/// control period and removes its temporary file.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Removes `path` if it is there.
+fn remove_if_present(path: &Path) -> Result<(), String> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(format!(
+            "{}: cannot remove the earlier result: {e}",
+            path.display()
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Streams the run's time series to `csv_path` (atomically: a temporary file
+/// renamed at the end), stopping at an interruption.
+fn stream_run(setup: &Setup, csv_path: &Path) -> std::io::Result<Result<RunResult, RunError>> {
+    // A run without thrusters logs three zeros (the columns as they were).
+    let thrusters = setup.plant().layout().map_or(3, hmauv_alloc::Layout::len);
+    let mut rows = CsvRows::with_thrusters(AtomicFile::create(csv_path)?, thrusters)?;
+    let outcome = run_streaming(setup, &mut |r| {
+        if INTERRUPTED.load(Ordering::Relaxed) {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::Interrupted,
+                "interrupted by a signal",
+            ));
+        }
+        rows.push(r)
+    });
+    match outcome {
+        Ok(result) => {
+            rows.into_inner().commit()?;
+            Ok(Ok(result))
+        }
+        Err(StreamError::Run(e)) => Ok(Err(e)),
+        Err(StreamError::Sink(e)) => Err(e),
+    }
+}
+
+/// The warning for a vehicle file whose thrusters are the first files'
+/// named tables (read as ever; the list is the form to write).
+fn warn_named_tables(layout: Option<&Layout>, vehicle: &Path) {
+    if layout.is_some_and(Layout::uses_named_tables) {
+        eprintln!(
+            "warning: {}: [thrusters.right], [thrusters.left] and [thrusters.tail] are the old \
+             form of the thrusters; write them as a [[thrusters.thruster]] list \
+             (`hmauv vehicle migrate {} --in-place` rewrites the file)",
+            vehicle.display(),
+            shell_word(&vehicle.display().to_string())
+        );
+    }
+}
+
+pub(super) fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
+    let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+    let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
+    warn_named_tables(setup.plant().layout(), &sc.vehicle_path());
+    // The handler only raises the flag; a second signal while the flag is
+    // up still ends the run at its next period.
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
+    let created = !out.exists();
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    let csv_path = out.join("timeseries.csv");
+    let json_path = out.join("summary.json");
+    // A run that fails must leave no earlier result that looks current: the
+    // earlier files go before the run starts.
+    remove_if_present(&csv_path)?;
+    remove_if_present(&json_path)?;
+    let outcome = match stream_run(&setup, &csv_path) {
+        Ok(Ok(result)) => Ok(result),
+        Ok(Err(e)) => Err(format!("{}: {e}", sc.file)),
+        Err(e) => Err(format!("{}: {e}; no output written", csv_path.display())),
+    };
+    let result = match outcome {
+        Ok(r) => r,
+        Err(msg) => {
+            if created {
+                // Only if empty: never removes anything else.
+                let _ = std::fs::remove_dir(out);
+            }
+            return Err(msg);
+        }
+    };
+    let authority = setup.reference_authority();
+    if let Some(w) = &authority {
+        eprintln!("hmauv: warning: {}: {w}", sc.file);
+    }
+    let summary = Summary::new(&sc, &result).with_authority(authority);
+    write_atomic(&json_path, summary.to_json().as_bytes())
+        .map_err(|e| format!("{}: {e}", json_path.display()))?;
+    say!(
+        "{}: {} control steps; rotational NRMSE(range) max {:.4}, translational RMS max {:.4} m -> {}",
+        sc.spec.scenario.name,
+        result.control_steps,
+        summary.rotational_nrmse_range_max,
+        summary.translational_rms_max_m,
+        out.display()
+    );
+    Ok(())
+}
+
+pub(super) fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
+    let v = Vehicle::load(path).map_err(|e| e.to_string())?;
+    let file = path.display().to_string();
+    let general = match &v.params().thrusters {
+        Some(_) => Some(Layout::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?),
+        None => None,
+    };
+    warn_named_tables(general.as_ref(), path);
+    // The table as written, cond(B) from B's singular values, rank B and
+    // what it cannot produce.
+    let cond = general.as_ref().map(|g| {
+        let s = g.actuation().singular_values();
+        s[0] / s[5]
+    });
+    let p = v.params();
+    let hs = v.hydrostatic();
+    let doc = json!({
+        "file": file,
+        "name": p.vehicle.name,
+        "mass_kg": p.rigid_body.mass_kg,
+        "m_rb": rows(v.m_rb()),
+        "m_a": rows(v.m_a()),
+        "m": rows(v.mass_matrix()),
+        "damping_linear": p.damping.linear,
+        "damping_quadratic": p.damping.quadratic,
+        "weight_n": hs.weight_n,
+        "buoyancy_n": hs.buoyancy_n,
+        "r_g_m": [hs.cg_m.xyz[0], hs.cg_m.xyz[1], hs.cg_m.xyz[2]],
+        "r_b_m": [hs.cb_m.xyz[0], hs.cb_m.xyz[1], hs.cb_m.xyz[2]],
+        "thrusters": p.thrusters.as_ref().map(|t| serde_json::to_value(t).unwrap_or_default()),
+        "thrust_config_condition_number": cond,
+        "thruster_count": general.as_ref().map(Layout::len),
+        "actuation_rank": general.as_ref().map(|g| g.actuation().rank()),
+        "actuation": general.as_ref().map(|g| g.actuation().to_string()),
+    });
+    if as_json {
+        say!(
+            "{}",
+            serde_json::to_string_pretty(&doc).expect("serialisable")
+        );
+    } else {
+        say!("{} ({file})", p.vehicle.name);
+        say!(
+            "mass {:.4} kg, W = {:.3} N, B = {:.3} N",
+            p.rigid_body.mass_kg,
+            hs.weight_n,
+            hs.buoyancy_n
+        );
+        say!("M = M_RB + M_A ={:.5}", v.mass_matrix());
+        say!("linear damping    {:?}", p.damping.linear);
+        say!("quadratic damping {:?}", p.damping.quadratic);
+        if let (Some(g), Some(cond)) = (&general, cond) {
+            say!("thrusters: {}, cond(B) = {cond:.3}", g.summary());
+            for (i, t) in g.thrusters().iter().enumerate() {
+                say!("  {} {} at {:?} m", i + 1, t.name(), t.position_m());
+            }
+            say!("actuation: {}", g.actuation());
+        }
+    }
+    Ok(())
+}
+
+/// `text` as one shell word.
+fn shell_word(text: &str) -> String {
+    if !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+".contains(c))
+    {
+        text.to_owned()
+    } else {
+        format!("'{}'", text.replace('\'', "'\\''"))
+    }
+}
+
+pub(super) fn cmd_vehicle_migrate(
+    path: &Path,
+    out: Option<&Path>,
+    in_place: bool,
+) -> Result<(), String> {
+    let (text, name) = hmauv_model::read_text(path).map_err(|e| e.to_string())?;
+    let migrated = hmauv_alloc::migrate_named_tables(&text, &name).map_err(|e| e.to_string())?;
+    let target = match (out, in_place) {
+        (Some(o), _) => {
+            if std::fs::symlink_metadata(o).is_ok() {
+                return Err(format!(
+                    "{}: exists; vehicle migrate --out writes a new file (or use --in-place)",
+                    o.display()
+                ));
+            }
+            o
+        }
+        (None, true) => {
+            let regular = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_file());
+            if !regular {
+                return Err(format!(
+                    "{name}: not a regular file; vehicle migrate --in-place replaces only one"
+                ));
+            }
+            path
+        }
+        (None, false) => {
+            say!("{}", migrated.trim_end_matches('\n'));
+            return Ok(());
+        }
+    };
+    write_atomic(target, migrated.as_bytes()).map_err(|e| format!("{}: {e}", target.display()))?;
+    eprintln!(
+        "{name}: the three named thruster tables rewritten as [[thrusters.thruster]] -> {}",
+        target.display()
+    );
+    Ok(())
+}
+
+pub(super) fn cmd_vehicle_spheroid(
+    inputs: SpheroidInputs,
+    schema: Option<&str>,
+    out: &Path,
+) -> Result<(), String> {
+    let mut command = format!(
+        "hmauv vehicle spheroid --length-m {:?} --diameter-m {:?} --density-kg-m3 {:?} --name {}",
+        inputs.length_m,
+        inputs.diameter_m,
+        inputs.density_kg_m3,
+        shell_word(&inputs.name)
+    );
+    if let Some(d) = &inputs.description {
+        command.push_str(&format!(" --description {}", shell_word(d)));
+    }
+    if let Some(s) = schema {
+        if s.is_empty() || s.contains(['\n', '\r']) {
+            return Err("vehicle spheroid: --schema: must be one non-empty line".into());
+        }
+        command.push_str(&format!(" --schema {}", shell_word(s)));
+    }
+    command.push_str(" --out FILE");
+    let design = crate::design_spheroid(inputs).map_err(|e| format!("vehicle spheroid: {e}"))?;
+    let mut text = crate::spheroid_toml(&design, &command);
+    if let Some(s) = schema {
+        text.insert_str(0, &format!("#:schema {s}\n"));
+    }
+    // The file must load as any vehicle file does (mass and inertia bounds,
+    // M positive-definite, the thruster layout) before it is written.
+    let name = out.display().to_string();
+    let params =
+        hmauv_model::VehicleParams::from_toml_str(&text, &name).map_err(|e| e.to_string())?;
+    Layout::from_vehicle(&params, &name).map_err(|e| e.to_string())?;
+    let v = Vehicle::new(params, &name).map_err(|e| e.to_string())?;
+    write_atomic(out, text.as_bytes()).map_err(|e| format!("{name}: {e}"))?;
+    say!(
+        "{}: m = {:.4} kg, L = {} m, D = {} m -> {name}",
+        v.params().vehicle.name,
+        v.params().rigid_body.mass_kg,
+        design.spec.length_m,
+        design.spec.diameter_m
+    );
+    Ok(())
+}
+
+pub(super) fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<(), String> {
+    let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+    let outcome = crate::tune(&sc, max_evals).map_err(|e| e.to_string())?;
+    let command = format!(
+        "hmauv tune {} --out {} --max-evals {max_evals}",
+        scenario.display(),
+        out.display()
+    );
+    let file = crate::gains_file(&outcome, &command);
+    let text = file.to_toml_string().map_err(|e| e.to_string())?;
+    write_atomic(out, text.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))?;
+    say!(
+        "{}: J {:.4e} -> {:.4e} in {} runs -> {}",
+        sc.spec.scenario.name,
+        outcome.initial_cost,
+        outcome.result.optim.value,
+        outcome.result.optim.evaluations,
+        out.display()
+    );
+    Ok(())
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard: expected i/n with 0 <= i < n, got `{s}`");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+pub(super) fn cmd_sweep(
+    path: &Path,
+    out: &Path,
+    shard: Option<&str>,
+    quiet: bool,
+) -> Result<(), String> {
+    let (i, n) = match shard {
+        Some(s) => parse_shard(s)?,
+        None => (0, 1),
+    };
+    let done =
+        crate::run_to_dir(path, out, shard.map(|_| (i, n)), !quiet).map_err(|e| e.to_string())?;
+    say!("{}", done.line);
+    Ok(())
+}
+
+pub(super) fn cmd_sweep_merge(
+    dirs: &[PathBuf],
+    out: &Path,
+    allow_partial: bool,
+) -> Result<(), String> {
+    let m = crate::merge_to_dir(dirs, out, allow_partial).map_err(|e| e.to_string())?;
+    let rate = crate::pass_rate_text(&m.summary);
+    if m.missing.is_empty() {
+        say!(
+            "{}: {} shards, {} runs merged, pass rate {rate} -> {}",
+            m.summary.name,
+            m.shards_merged,
+            m.summary.runs,
+            out.display()
+        );
+    } else {
+        let absent: Vec<String> = m
+            .missing
+            .iter()
+            .map(|s| {
+                format!(
+                    "{}/{} (runs {}..{})",
+                    s.index, s.count, s.runs[0], s.runs[1]
+                )
+            })
+            .collect();
+        say!(
+            "{}: PARTIAL: {} of {} shards, {} runs merged; missing {}; pass rate of the runs present {rate} -> {}",
+            m.summary.name,
+            m.shards_merged,
+            m.shards_total,
+            m.summary.runs,
+            absent.join(", "),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+pub(super) fn cmd_sweep_args(args: SweepArgs) -> Result<(), String> {
+    match (args.command, args.sweep, args.out) {
+        (
+            Some(SweepCommand::Merge {
+                dirs,
+                out,
+                allow_partial,
+            }),
+            _,
+            _,
+        ) => cmd_sweep_merge(&dirs, &out, allow_partial),
+        (None, Some(sweep), Some(out)) => {
+            cmd_sweep(&sweep, &out, args.shard.as_deref(), args.quiet)
+        }
+        // clap requires FILE and --out without a subcommand.
+        (None, _, _) => Err("sweep: needs FILE and --out DIR".into()),
+    }
+}
+
+pub(super) fn cmd_compare(dirs: &[PathBuf], out: Option<&Path>) -> Result<(), String> {
+    use crate::{compare_csv, compare_markdown};
+    let runs = crate::read_runs(dirs).map_err(|e| e.to_string())?;
+    let table = crate::comparison_table(&runs);
+    let md = compare_markdown(&table);
+    if let Some(out) = out {
+        std::fs::create_dir_all(out)
+            .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+        for (name, bytes) in [
+            ("compare.csv", compare_csv(&table)),
+            ("compare.md", md.clone().into_bytes()),
+        ] {
+            let p = out.join(name);
+            write_atomic(&p, &bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+    }
+    say!("{}", md.trim_end());
+    Ok(())
+}
+
+pub(super) fn cmd_list(dir: Option<PathBuf>) -> Result<(), String> {
+    let dir = dir.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios"));
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| format!("{}: cannot list: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    entries.sort();
+    for p in entries {
+        match Scenario::load(&p) {
+            Ok(sc) => say!(
+                "{:<28} {}",
+                p.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                sc.spec.scenario.description
+            ),
+            Err(e) => say!("{:<28} (invalid: {e})", p.display()),
+        }
+    }
+    Ok(())
+}
+
+pub(super) fn cmd_schema(
+    kind: Option<&str>,
+    out: Option<&Path>,
+    markdown: bool,
+) -> Result<(), String> {
+    if markdown {
+        say!("{}", reference_markdown().trim_end());
+        return Ok(());
+    }
+    match (kind.and_then(InputKind::from_name), out) {
+        (_, Some(dir)) => {
+            for path in write_schemas(dir)? {
+                say!("wrote {}", path.display());
+            }
+        }
+        (Some(kind), None) => say!("{}", kind.schema_text().trim_end()),
+        (None, None) => return Err("schema: needs KIND or --out DIR".into()),
+    }
+    Ok(())
+}
