@@ -200,7 +200,7 @@ fn val_tilt_continuous_along_smooth_path() {
 #[test]
 fn val_saturation_reported_and_no_worse_than_scaling() {
     let layout = Layout::hm_auv();
-    let tau = common::wrench([150.0, 0.0, 60.0, 0.0, 0.0, 0.0]);
+    let tau = common::wrench([100.0, 60.0, 10.0, 1.0, -1.0, 30.0]);
     let ex = Exact::new(layout.clone()).unwrap().solve(&tau);
     let mut c = Constrained::new(layout.clone(), 0.01).unwrap();
     let a = c.allocate(&tau, &ex.tilt_rad).unwrap();
@@ -289,4 +289,57 @@ fn regress_rare_solver_stall_is_solved() {
     let prod: [f64; 6] = a.produced.0.into();
     let zero = weighted_residual(&c, &[0.0; 6], &tau_a);
     assert!(weighted_residual(&c, &prod, &tau_a) <= zero + 1e-6 * tau.0.norm());
+}
+
+/// On the BlueROV2's eight fixed thrusters (B is 6×8, so the general
+/// normal equations with εI, since BᵀWB is singular), unequal weights and
+/// a surge demand beyond what the horizontal thrusters give, the QP's
+/// answer satisfies the KKT conditions of its problem,
+/// min ½‖W^½(Bu − τ)‖² + ½ε‖u‖² over the thrust box, checked here from B,
+/// W and the limits alone (Nocedal & Wright 2006, Thm. 12.1):
+/// the gradient g = BᵀW(Bu − τ) + εu vanishes on the free components and
+/// points out of the box on the bound ones. Catches a weight applied the
+/// wrong way in BᵀW (W = I elsewhere hides it); the getters are checked on
+/// the way. (ε = 1e-9 of P's largest diagonal does not show: it moves the
+/// objective by less than the solver's tolerance, and the answer here has
+/// about 5 N along the null space of the free thrusters with it.) Tolerance: 1e-6 of the gradient's scale ‖BᵀW‖·‖τ‖, far above the
+/// solver's 1e-8 relative accuracy and far below the weights' effect.
+#[test]
+fn val_general_qp_meets_its_kkt_conditions() {
+    use nalgebra::{DMatrix, DVector};
+    let layout = common::bluerov2();
+    let weights = [1.0, 2.0, 0.5, 3.0, 1.0, 0.25];
+    let mut c = Constrained::with_weights(layout.clone(), 0.02, weights).unwrap();
+    assert_eq!(c.dt_s(), 0.02);
+    assert_eq!(c.weights(), &weights);
+    let tau = common::wrench([100.0, 60.0, 10.0, 1.0, -1.0, 30.0]);
+    let a = c.allocate(&tau, &[0.0; 8]).unwrap();
+    assert_eq!(c.qp_solves(), 1, "{:?}", a.status);
+    assert!(c.last_iterations() > 1);
+    let b = layout.b();
+    let m = layout.len();
+    let u = DVector::from_iterator(m, (0..m).map(|j| a.thrust_n[j]));
+    let w = DMatrix::from_diagonal(&DVector::from_column_slice(&weights));
+    let eps = hmauv_alloc::REGULARISATION
+        * (b.transpose() * &w * b)
+            .diagonal()
+            .iter()
+            .fold(0.0, |m: f64, &x| m.max(x));
+    let g = b.transpose() * &w * (b * &u - tau.0) + eps * &u;
+    let scale = (b.transpose() * &w).norm() * tau.0.norm();
+    let tol = 1e-6 * scale;
+    let mut free = Vec::new();
+    for (j, t) in layout.thrusters().iter().enumerate() {
+        let (lo, hi) = (t.thrust_min_n(), t.thrust_max_n());
+        let margin = 1e-6 * (hi - lo);
+        if u[j] >= hi - margin {
+            assert!(g[j] <= tol, "thruster {j} at its maximum: g = {}", g[j]);
+        } else if u[j] <= lo + margin {
+            assert!(g[j] >= -tol, "thruster {j} at its minimum: g = {}", g[j]);
+        } else {
+            assert!(g[j].abs() <= tol, "thruster {j} free: g = {} > {tol}", g[j]);
+            free.push(j);
+        }
+    }
+    assert!(free.len() >= 5, "the demand left {free:?} free");
 }
