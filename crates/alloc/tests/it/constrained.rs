@@ -310,8 +310,9 @@ fn val_general_qp_meets_its_kkt_conditions() {
     let layout = common::bluerov2();
     let weights = [1.0, 2.0, 0.5, 3.0, 1.0, 0.25];
     let mut c = Constrained::with_weights(layout.clone(), 0.02, weights).unwrap();
-    assert_eq!(c.dt_s(), 0.02);
-    assert_eq!(c.weights(), &weights);
+    // Stored as given: compare the bits.
+    assert_eq!(c.dt_s().to_bits(), 0.02f64.to_bits());
+    assert_eq!(c.weights().map(f64::to_bits), weights.map(f64::to_bits));
     let tau = common::wrench([100.0, 60.0, 10.0, 1.0, -1.0, 30.0]);
     let a = c.allocate(&tau, &[0.0; 8]).unwrap();
     assert_eq!(c.qp_solves(), 1, "{:?}", a.status);
