@@ -109,7 +109,8 @@ pub enum ControlError {
     /// The Euler-angle kinematics T(Θ) (needed for J(η)ᵀ and η̇ = J(η)ν) is
     /// singular at the measured pitch (θ within 1 mrad of ±90°).
     #[error(
-        "control at t = {t_s} s: the controller's Euler-angle law (J(η), T(Θ)) at the measured attitude: {source}; a quaternion attitude state does not remove it (the controller works in Euler angles)"
+        "control at t = {} s: the controller's Euler-angle law (J(η), T(Θ)) at the measured attitude: {source}; a quaternion attitude state does not remove it (the controller works in Euler angles)",
+        hmauv_model::sig6(.t_s)
     )]
     Singularity {
         /// Time of the call, s.
@@ -119,7 +120,7 @@ pub enum ControlError {
     },
     /// An input (reference or measurement) or the computed wrench contains
     /// NaN or an infinity.
-    #[error("control at t = {t_s} s: {quantity}[{index}] = {value} is not finite")]
+    #[error("control at t = {} s: {quantity}[{index}] = {value} is not finite", hmauv_model::sig6(.t_s))]
     NonFinite {
         /// Time of the call, s.
         t_s: f64,
@@ -133,7 +134,7 @@ pub enum ControlError {
     },
     /// The NMPC's solver failed (a prediction that cannot be evaluated,
     /// or a non-finite iterate).
-    #[error("control at t = {t_s} s: nmpc solver: {reason}")]
+    #[error("control at t = {} s: nmpc solver: {reason}", hmauv_model::sig6(.t_s))]
     Solver {
         /// Time of the call, s.
         t_s: f64,
@@ -143,7 +144,8 @@ pub enum ControlError {
     /// The NMPC was given the state of a different number of thrusters
     /// than it plans for.
     #[error(
-        "control at t = {t_s} s: nmpc: the thruster state has {got} entries, the NMPC plans {expected} thrusters"
+        "control at t = {} s: nmpc: the thruster state has {got} entries, the NMPC plans {expected} thrusters",
+        hmauv_model::sig6(.t_s)
     )]
     ThrusterCount {
         /// Time of the call, s.
@@ -154,7 +156,7 @@ pub enum ControlError {
         got: usize,
     },
     /// The control period is not finite and positive.
-    #[error("control at t = {t_s} s: control period dt_s = {dt_s} s must be finite and > 0")]
+    #[error("control at t = {} s: control period dt_s = {dt_s} s must be finite and > 0", hmauv_model::sig6(.t_s))]
     InvalidPeriod {
         /// Time of the call, s.
         t_s: f64,

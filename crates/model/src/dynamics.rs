@@ -103,7 +103,7 @@ impl QuatState {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum DynamicsError {
     /// θ reached ±90° in the Euler-angle state.
-    #[error("at t = {t} s: {source}")]
+    #[error("at t = {} s: {source}", crate::sig6(.t))]
     Singularity {
         /// Simulation time, s.
         t: f64,

@@ -497,7 +497,9 @@ pub const PITCH_SINGULARITY_MARGIN_RAD: f64 = 1.0e-3;
 /// The zyx Euler-angle kinematics are singular at θ = ±90° (gimbal lock).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error(
-    "Euler-angle kinematics singular: pitch {pitch_rad} rad is within {margin_rad} rad of ±90°"
+    "Euler-angle kinematics singular: pitch {} rad is within {} rad of ±90°",
+    crate::sig6(.pitch_rad),
+    crate::sig6(.margin_rad)
 )]
 pub struct EulerSingularity {
     /// The offending pitch angle, rad.

@@ -156,7 +156,7 @@ impl FixedStep {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AdaptiveError<E> {
     /// The controller asked for a step below `h_min`.
-    #[error("step size {h} s below the minimum at t = {t} s")]
+    #[error("step size {h} s below the minimum at t = {} s", crate::sig6(.t))]
     StepTooSmall {
         /// Time reached, s.
         t: f64,
@@ -164,7 +164,7 @@ pub enum AdaptiveError<E> {
         h: f64,
     },
     /// More than `max_steps` attempts.
-    #[error("more than {max_steps} steps before t = {t} s")]
+    #[error("more than {max_steps} steps before t = {} s", crate::sig6(.t))]
     TooManySteps {
         /// Time reached, s.
         t: f64,
@@ -172,7 +172,7 @@ pub enum AdaptiveError<E> {
         max_steps: u64,
     },
     /// The state became NaN or infinite.
-    #[error("state not finite at t = {t} s")]
+    #[error("state not finite at t = {} s", crate::sig6(.t))]
     NonFinite {
         /// Time reached, s.
         t: f64,

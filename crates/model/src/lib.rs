@@ -44,6 +44,7 @@ mod mass;
 mod params;
 mod per_thruster;
 mod restoring;
+mod sig;
 mod structured;
 mod vehicle;
 
@@ -77,5 +78,6 @@ pub use params::{
 };
 pub use per_thruster::{FixedVec, MAX_COMPONENTS, MAX_THRUSTERS, PerComponent, PerThruster};
 pub use restoring::Hydrostatic;
+pub use sig::{Sig, sig6};
 pub use structured::Matrix6Product;
 pub use vehicle::{CoriolisModel, CurrentSample, Evaluation, Vehicle};

@@ -179,3 +179,80 @@ fn val_toml_comments_state_no_measured_figures() {
         offending.join("\n")
     );
 }
+
+/// The most significant figures a number in the report's prose and tables
+/// may have: the report states its figures (3 in tables, up to 6 in the
+/// errors it quotes, `hmauv_model::sig6`); a float printed raw has 15–17.
+const MAX_SIGNIFICANT_FIGURES: usize = 6;
+
+/// The numbers of `text` outside fenced code blocks (the embedded vehicle
+/// file keeps full precision, as any input file does) with more than
+/// [`MAX_SIGNIFICANT_FIGURES`], each with its line.
+fn raw_floats(text: &str) -> Vec<(usize, String)> {
+    let mut found = Vec::new();
+    let mut in_code = false;
+    for (i, line) in text.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            in_code = !in_code;
+            continue;
+        }
+        if in_code {
+            continue;
+        }
+        let bytes: Vec<char> = line.chars().collect();
+        let mut k = 0;
+        while k < bytes.len() {
+            let starts = bytes[k].is_ascii_digit()
+                && (k == 0 || !(bytes[k - 1].is_alphanumeric() || bytes[k - 1] == '_'));
+            if !starts {
+                k += 1;
+                continue;
+            }
+            let begin = k;
+            while k < bytes.len() && (bytes[k].is_ascii_digit() || bytes[k] == '.') {
+                k += 1;
+            }
+            let number: String = bytes[begin..k].iter().collect();
+            let figures = number
+                .trim_end_matches('.')
+                .replace('.', "")
+                .trim_start_matches('0')
+                .len();
+            if figures > MAX_SIGNIFICANT_FIGURES && number.contains('.') {
+                found.push((i + 1, number));
+            }
+        }
+    }
+    found
+}
+
+/// REPORT.md prints no float raw: no number outside its code blocks has
+/// more than [`MAX_SIGNIFICANT_FIGURES`] (integers such as run counts and
+/// seeds are not floats and may be long). Fails on `t = 49.568999999999996 s`.
+#[test]
+fn val_report_prints_no_raw_float() {
+    let report = std::fs::read_to_string(workspace_root().join("reports/REPORT.md")).unwrap();
+    let found = raw_floats(&report);
+    assert!(
+        found.is_empty(),
+        "reports/REPORT.md prints floats raw (line, number): {found:?}"
+    );
+}
+
+/// The detector by hand: raw floats found, stated figures, integers, code
+/// blocks and numbers inside names left alone.
+#[test]
+fn val_raw_float_detector_by_hand() {
+    let text = "at t = 49.568999999999996 s\n\
+                pitch -1.57002 rad, 0.00145 m, 2.40 %\n\
+                seed 12345678901, sha 1a2b3c4d5e6f7\n\
+                ```toml\nmass_kg = 21.467549799530254\n```\n\
+                x1.2345678 and 3.1415926";
+    assert_eq!(
+        raw_floats(text),
+        vec![
+            (1, "49.568999999999996".to_owned()),
+            (7, "3.1415926".to_owned())
+        ]
+    );
+}

@@ -5,7 +5,7 @@
 
 use hmauv_alloc::{Layout, Mount, Thruster};
 use hmauv_control::reference_body_motion;
-use hmauv_model::{EulerTrig, rotation_from_trig};
+use hmauv_model::{EulerTrig, rotation_from_trig, sig6};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 use serde::Serialize;
 
@@ -169,6 +169,7 @@ pub struct AuthorityWarning {
 }
 
 impl std::fmt::Display for AuthorityWarning {
+    // Times to six figures (`sig6`): t = k·h is never printed raw.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
@@ -176,8 +177,8 @@ impl std::fmt::Display for AuthorityWarning {
              (from t = {} s; worst at t = {} s: thruster {} needs {:.4} N of {} N)",
             self.periods_over,
             self.periods,
-            self.first_t_s,
-            self.worst_t_s,
+            sig6(&self.first_t_s),
+            sig6(&self.worst_t_s),
             self.thruster,
             self.needed_n,
             self.reach_n

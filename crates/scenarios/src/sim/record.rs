@@ -14,7 +14,7 @@ use crate::sim::metrics::Metrics;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RunError {
     /// The state became non-finite or left the stated bounds.
-    #[error("diverged at t = {t_s} s: {what}")]
+    #[error("diverged at t = {} s: {what}", hmauv_model::sig6(.t_s))]
     Diverged {
         /// Time, s.
         t_s: f64,
@@ -24,7 +24,8 @@ pub enum RunError {
     /// The Euler-angle *state* reached θ = ±90° (the integrator's, not the
     /// controller's: a controller's singularity is [`RunError::Control`]).
     #[error(
-        "at t = {t_s} s: the attitude state (simulation.attitude = \"euler\"): {source}; set simulation.attitude = \"quaternion\" for motions through vertical"
+        "at t = {} s: the attitude state (simulation.attitude = \"euler\"): {source}; set simulation.attitude = \"quaternion\" for motions through vertical",
+        hmauv_model::sig6(.t_s)
     )]
     Singularity {
         /// Time, s.
@@ -37,7 +38,7 @@ pub enum RunError {
     Control(#[from] ControlError),
     /// The thruster stage refused the period (allocation, NaN policy,
     /// actuators).
-    #[error("at t = {t_s} s: {source}")]
+    #[error("at t = {} s: {source}", hmauv_model::sig6(.t_s))]
     Thrusters {
         /// Time, s.
         t_s: f64,
@@ -45,7 +46,7 @@ pub enum RunError {
         source: ThrusterError,
     },
     /// The disturbance observer refused its inputs.
-    #[error("at t = {t_s} s: {source}")]
+    #[error("at t = {} s: {source}", hmauv_model::sig6(.t_s))]
     Observer {
         /// Time, s.
         t_s: f64,
@@ -58,13 +59,13 @@ pub enum RunError {
     #[error("the allocator's thruster layout does not match the plant's")]
     LayoutMismatch,
     /// The controller commanded thrusters that the plant does not have.
-    #[error("at t = {t_s} s: the controller commands thrusters, but the plant has none")]
+    #[error("at t = {} s: the controller commands thrusters, but the plant has none", hmauv_model::sig6(.t_s))]
     NoThrusters {
         /// Time, s.
         t_s: f64,
     },
     /// The wrench to be applied is not finite.
-    #[error("at t = {t_s} s: applied wrench component {index} is {value}")]
+    #[error("at t = {} s: applied wrench component {index} is {value}", hmauv_model::sig6(.t_s))]
     NonFiniteWrench {
         /// Time, s.
         t_s: f64,
