@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Re-runs, on today's tree, the mutants that mutants/missed.toml says a
+# test added after the run kills; mutants/summary.py checks each is caught.
+#
+#   bash mutants/rerun.sh [OUT]   # OUT defaults to target/mutants; writes OUT/rerun
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT=${1:-target/mutants}
+mkdir -p "$OUT"
+args=$(python3 - <<'PY'
+import re, tomllib
+missed = tomllib.load(open("mutants/missed.toml", "rb"))["missed"]
+killed = [m for m, r in missed.items() if r["verdict"] == "killed"]
+for crate in ("alloc", "model"):
+    names = [m for m in killed if m.startswith(f"crates/{crate}/")]
+    if names:
+        print(f"hmauv-{crate}", "|".join("^" + re.escape(m) + "$" for m in names))
+PY
+)
+while read -r package regex; do
+  nice -n 19 cargo mutants -p "$package" --profile mutants --timeout 15 \
+    --re "$regex" -o "$OUT/rerun-$package"
+done <<< "$args"
+# One record for summary.py: the outcomes of every package's rerun.
+python3 - "$OUT" <<'PY'
+import json, os, sys
+out = sys.argv[1]
+parts = [json.load(open(os.path.join(out, d, "mutants.out", "outcomes.json")))
+         for d in sorted(os.listdir(out)) if d.startswith("rerun-")]
+merged = dict(parts[0])
+merged["outcomes"] = [o for p in parts for o in p["outcomes"]]
+merged["total_mutants"] = sum(p["total_mutants"] for p in parts)
+merged["start_time"] = min(p["start_time"] for p in parts)
+merged["end_time"] = max(p["end_time"] for p in parts)
+os.makedirs(os.path.join(out, "rerun", "mutants.out"), exist_ok=True)
+json.dump(merged, open(os.path.join(out, "rerun", "mutants.out", "outcomes.json"), "w"))
+PY
