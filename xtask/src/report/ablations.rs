@@ -33,18 +33,18 @@ pub fn section(d: &ReportData) -> Section {
         .map(|r| {
             r.settling_s.map_or_else(
                 || {
-                    "the baseline's start from rest never settles into the grid subsection's band"
+                    "The baseline's start from rest never settles into the grid subsection's band"
                         .to_owned()
                 },
                 |t| {
                     format!(
-                        "the baseline's start from rest settles at {} s (grid subsection)",
+                        "The baseline's start from rest settles at {} s (grid subsection)",
                         sig(t, 3)
                     )
                 },
             )
         })
-        .unwrap_or_else(|| "the baseline has no grid run".to_owned());
+        .unwrap_or_else(|| "The baseline has no grid run".to_owned());
     let mut md = format!(
         "RMS error per DOF for t ≥ {tr} s (x, y, z in m; φ, θ, ψ in degrees), the largest rotational NRMSE (by range of η_d), the RMS attitude angle 2·acos|q_d·q|, and the allocator's NaN periods. Each row changes one thing from the baseline unless it says otherwise. {settling}; the last column, over t ≥ {late} s (computed from the time series), compares the configurations later in the run.\n\n\
          | run | change | x | y | z | φ | θ | ψ | rot NRMSE max | att. angle | NaN periods | t ≥ {late} s: trans RMS max, rot NRMSE max | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",

@@ -96,7 +96,7 @@ pub fn section(d: &ReportData) -> Section {
     md.push('\n');
     for (kind, what, unit) in [
         (SensKind::Bandwidth, "PID bandwidth ω_n", " rad/s"),
-        (SensKind::ThrustLimit, "thrust-limit scale", ""),
+        (SensKind::ThrustLimit, "Thrust-limit scale", ""),
     ] {
         let cr = sensitivity::crossings(&d.sens, kind);
         let txt = if cr.is_empty() {
@@ -114,7 +114,7 @@ pub fn section(d: &ReportData) -> Section {
             cr.iter()
                 .map(|(a, b, x, up)| {
                     let at = x.map_or("a failed run".to_owned(), |x| {
-                        format!("≈ {}{unit} (interpolated)", sig(x, 3))
+                        format!("interpolated ≈ {}{unit}", sig(x, 3))
                     });
                     format!(
                         "between {}{unit} and {}{unit} the claim {} ({at})",

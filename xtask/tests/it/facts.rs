@@ -256,3 +256,84 @@ fn val_raw_float_detector_by_hand() {
         ]
     );
 }
+
+/// Abbreviations the report uses mid-sentence: a lower-case word after
+/// them continues the sentence.
+const ABBREVIATIONS: [&str; 10] = [
+    "incl", "rot", "att", "trans", "e.g", "i.e", "vs", "cf", "approx", "resp",
+];
+
+/// Nouns the report counts: "1 runs" is a plural slip.
+const COUNTED: [&str; 10] = [
+    "runs",
+    "points",
+    "periods",
+    "sweeps",
+    "failures",
+    "configurations",
+    "thrusters",
+    "steps",
+    "conditions",
+    "controllers",
+];
+
+/// Slips of grammar outside code blocks, each with its line: a sentence
+/// that starts in lower case after a full stop (but not after an
+/// abbreviation), and a count of one with a plural noun.
+fn grammar_slips(text: &str) -> Vec<(usize, String)> {
+    let mut found = Vec::new();
+    let mut in_code = false;
+    for (i, line) in text.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            in_code = !in_code;
+            continue;
+        }
+        if in_code {
+            continue;
+        }
+        let words: Vec<&str> = line.split(' ').collect();
+        for pair in words.windows(2) {
+            let (before, after) = (pair[0], pair[1]);
+            let stop = before.len() > 1
+                && before.ends_with('.')
+                && !ABBREVIATIONS.contains(&before.trim_end_matches('.').trim_start_matches('('));
+            if stop && after.chars().next().is_some_and(char::is_lowercase) {
+                found.push((i + 1, format!("{before} {after}")));
+            }
+            if before == "1" && COUNTED.contains(&after.trim_end_matches([',', '.', ';', ')'])) {
+                found.push((i + 1, format!("{before} {after}")));
+            }
+        }
+    }
+    found
+}
+
+/// REPORT.md has no sentence that starts in lower case and no "1 runs":
+/// the patterns its generator once printed.
+#[test]
+fn val_report_has_no_plural_or_sentence_case_slip() {
+    let report = std::fs::read_to_string(workspace_root().join("reports/REPORT.md")).unwrap();
+    let found = grammar_slips(&report);
+    assert!(
+        found.is_empty(),
+        "reports/REPORT.md (line, words): {found:?}"
+    );
+}
+
+/// The grammar detector by hand: both slips found, abbreviations, numbers
+/// ending a sentence and code blocks left alone.
+#[test]
+fn val_grammar_detector_by_hand() {
+    let text = "Each row changes one thing. the baseline settles.\n\
+                whole run incl. transient, rot. by range (e.g. ω)\n\
+                1 runs failed; 2 runs failed; 1 run failed; of 1 points.\n\
+                ```\nx. y\n```";
+    assert_eq!(
+        grammar_slips(text),
+        vec![
+            (1, "thing. the".to_owned()),
+            (3, "1 runs".to_owned()),
+            (3, "1 points.".to_owned()),
+        ]
+    );
+}
