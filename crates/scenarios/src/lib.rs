@@ -69,7 +69,9 @@ pub use study::compare::{
 };
 pub use study::draw::{Draw, Parameter, Stability, Uncertainty, draw};
 pub use study::merge::{MergeError, merge, merge_to_dir};
-pub use study::stats::{Z95, pearson, spearman, spearman_interval, wilson_interval};
+pub use study::stats::{
+    Z95, holm, mcnemar_exact, pearson, spearman, spearman_interval, wilson_interval,
+};
 pub use study::sweep::{
     RunTally, ShardInfo, ShardSummary, Sweep, SweepError, SweepSummary, inputs_sha256,
     pass_rate_text, rows_csv, run_draw, run_indices, run_to_dir, shard_range, summarize,

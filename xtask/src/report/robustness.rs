@@ -1,7 +1,7 @@
 //! Section 4 of the report, first part: the robustness study (plant
 //! perturbed, controller and allocator nominal) — pass rates with their
-//! Wilson intervals, condition by condition, the controllers compared where
-//! the intervals separate them, and the parameters that drive the error.
+//! Wilson intervals, condition by condition, the controllers compared on
+//! the same drawn plants (McNemar), and the parameters that drive the error.
 //! Every sentence is computed from the study's results.
 
 use std::fmt::Write as _;
@@ -188,19 +188,68 @@ fn pass_table(d: &ReportData, md: &mut String, csv: &mut String) {
     md.push('\n');
 }
 
-/// Conditions in which `a`'s interval lies above `b`'s, below it, and
-/// overlaps it (labels), over the conditions both are swept under.
-fn separated<'a>(d: &ReportData, a: usize, b: usize) -> [Vec<&'a str>; 3] {
-    let mut out: [Vec<&str>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+/// The level of the paired comparisons, after Holm's correction over the
+/// conditions of one pair of controllers.
+const PAIRED_LEVEL: f64 = 0.05;
+
+/// Runs where only `x` passes the claim and where only `y` does, when the
+/// two sweeps flew the same plants: the same runs with drawn parameters
+/// equal bit for bit (else `None`). A run that stopped does not pass.
+fn discordant(x: &CaseResult, y: &CaseResult) -> Option<(usize, usize)> {
+    let same = |a: &[f64], b: &[f64]| {
+        a.len() == b.len() && a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
+    };
+    if x.runs.len() != y.runs.len() {
+        return None;
+    }
+    let passes = |r: &crate::study::SweepRun| {
+        matches!(
+            r.tally.outcome(CLAIM_THRESHOLD),
+            hmauv_scenarios::RunOutcome::Holds
+        )
+    };
+    let (mut only_x, mut only_y) = (0, 0);
+    for (rx, ry) in x.runs.iter().zip(&y.runs) {
+        if rx.run != ry.run || !same(&rx.params, &ry.params) {
+            return None;
+        }
+        match (passes(rx), passes(ry)) {
+            (true, false) => only_x += 1,
+            (false, true) => only_y += 1,
+            _ => {}
+        }
+    }
+    Some((only_x, only_y))
+}
+
+/// `a` against `b` on the same plants, condition by condition (McNemar's
+/// exact test, Holm-corrected over the conditions both are swept under):
+/// the conditions where `a` passes more runs, where it passes fewer, where
+/// no difference is detected, and where the sweeps are not paired; each
+/// label with its discordant counts ("only a / only b").
+fn paired_comparison(d: &ReportData, a: usize, b: usize) -> [Vec<String>; 4] {
+    let mut tested = Vec::new();
+    let mut out: [Vec<String>; 4] = Default::default();
     for k in &CONDITIONS {
         let (Some(x), Some(y)) = (find(d, a, k), find(d, b, k)) else {
             continue;
         };
-        match (x.summary.pass_rate_ci95, y.summary.pass_rate_ci95) {
-            (Some(ix), Some(iy)) if ix[0] > iy[1] => out[0].push(k.label),
-            (Some(ix), Some(iy)) if iy[0] > ix[1] => out[1].push(k.label),
-            _ => out[2].push(k.label),
+        match discordant(x, y) {
+            Some((bx, cy)) => tested.push((k.label, bx, cy)),
+            None => out[3].push(k.label.to_owned()),
         }
+    }
+    let p: Vec<f64> = tested
+        .iter()
+        .map(|&(_, bx, cy)| hmauv_scenarios::mcnemar_exact(bx, cy))
+        .collect();
+    for (&(label, bx, cy), adj) in tested.iter().zip(hmauv_scenarios::holm(&p)) {
+        let which = match (adj < PAIRED_LEVEL, bx > cy) {
+            (true, true) => 0,
+            (true, false) => 1,
+            (false, _) => 2,
+        };
+        out[which].push(format!("{label} {bx}/{cy}"));
     }
     out
 }
@@ -208,7 +257,7 @@ fn separated<'a>(d: &ReportData, a: usize, b: usize) -> [Vec<&'a str>; 3] {
 /// The controllers compared: each with and without the observer, and the
 /// measured ranking of those swept under every condition.
 fn comparison(d: &ReportData, md: &mut String) {
-    let list = |v: &[&str]| {
+    let list = |v: &[String]| {
         if v.is_empty() {
             "none".to_owned()
         } else {
@@ -216,23 +265,38 @@ fn comparison(d: &ReportData, md: &mut String) {
         }
     };
     let index = |prefix: &str| CONTROLLERS.iter().position(|c| c.prefix == prefix);
-    md.push_str("Compared by their intervals:\n\n");
+    let _ = writeln!(
+        md,
+        "Compared on the same plants: under each condition the controllers' sweeps draw the \
+         same plants, run by run (the report checks that the drawn parameters are equal bit \
+         for bit, and marks a pair whose draws differ \"not paired\"), so each pair is judged \
+         by the runs only one of them passes (counts \"only the first / only the second\"), \
+         with McNemar's exact test, Holm-corrected over the pair's conditions, at the {} \
+         level:\n",
+        pct(PAIRED_LEVEL)
+    );
     for (ci, ctl) in CONTROLLERS.iter().enumerate() {
         let Some(with) = index(&format!("{}_dob", ctl.prefix)) else {
             continue;
         };
-        let [above, below, overlap] = separated(d, with, ci);
+        let [better, worse, neither, unpaired] = paired_comparison(d, with, ci);
         let _ = writeln!(
             md,
-            "- {} against {}: above in {} ({}), below in {} ({}), overlapping in {} ({}).",
+            "- {} against {}: passes more runs in {} ({}), fewer in {} ({}), no difference \
+             detected in {} ({}){}.",
             CONTROLLERS[with].label,
             ctl.label,
-            above.len(),
-            list(&above),
-            below.len(),
-            list(&below),
-            overlap.len(),
-            list(&overlap)
+            better.len(),
+            list(&better),
+            worse.len(),
+            list(&worse),
+            neither.len(),
+            list(&neither),
+            if unpaired.is_empty() {
+                String::new()
+            } else {
+                format!("; not paired in {} ({})", unpaired.len(), list(&unpaired))
+            }
         );
     }
     // The ranking: controllers swept under every condition, by the mean of
@@ -261,15 +325,21 @@ fn comparison(d: &ReportData, md: &mut String) {
             names.join(", ")
         );
         for w in ranked.windows(2) {
-            let [above, below, overlap] = separated(d, w[0].0, w[1].0);
+            let [better, worse, neither, unpaired] = paired_comparison(d, w[0].0, w[1].0);
             let _ = writeln!(
                 md,
-                "  - {} against {}: interval above in {}, below in {}, overlapping in {} conditions.",
+                "  - {} against {} on the same plants: more runs pass in {}, fewer in {}, no \
+                 difference detected in {} conditions{}.",
                 CONTROLLERS[w[0].0].label,
                 CONTROLLERS[w[1].0].label,
-                above.len(),
-                below.len(),
-                overlap.len()
+                better.len(),
+                worse.len(),
+                neither.len(),
+                if unpaired.is_empty() {
+                    String::new()
+                } else {
+                    format!(", not paired in {}", unpaired.len())
+                }
             );
         }
     }

@@ -83,6 +83,44 @@ pub fn spearman_interval(rho: f64, n: usize, z: f64) -> Option<[f64; 2]> {
     Some([(f - z * se).tanh(), (f + z * se).tanh()])
 }
 
+/// McNemar's exact test of paired outcomes (McNemar 1947; the exact form,
+/// e.g. Fagerland et al. 2013): two controllers flown on the same drawn
+/// plants, `b` runs where only the first passes, `c` where only the second
+/// does. Under "no difference" each discordant pair is a fair coin, so the
+/// two-sided p-value is p = min(1, 2 · P[X ≤ min(b, c)]) for X ~ Bin(b + c, ½);
+/// 1 when there is no discordant pair. Sums in log space (no 2⁻ⁿ underflow).
+pub fn mcnemar_exact(b: usize, c: usize) -> f64 {
+    let n = b + c;
+    let low = b.min(c);
+    // ln C(n, k) − n ln 2, from k = 0 upward.
+    let mut ln_term = -(n as f64) * std::f64::consts::LN_2;
+    let mut terms = Vec::with_capacity(low + 1);
+    for k in 0..=low {
+        terms.push(ln_term);
+        ln_term += ((n - k) as f64).ln() - ((k + 1) as f64).ln();
+    }
+    let top = terms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let tail = top.exp() * terms.iter().map(|t| (t - top).exp()).sum::<f64>();
+    (2.0 * tail).min(1.0)
+}
+
+/// Holm's step-down adjustment of `p` (Holm 1979): the i-th smallest
+/// p-value of m times (m − i + 1), made non-decreasing in that order and
+/// capped at 1. Controls the family-wise error rate over the m tests; the
+/// adjusted values are returned in the input order.
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let m = p.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| p[a].total_cmp(&p[b]));
+    let mut out = vec![0.0; m];
+    let mut running = 0.0_f64;
+    for (i, &k) in order.iter().enumerate() {
+        running = running.max(((m - i) as f64 * p[k]).min(1.0));
+        out[k] = running;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,5 +175,36 @@ mod tests {
             max_relative = 1e-12
         );
         assert!(spearman_interval(0.3, 3, Z95).is_none());
+    }
+
+    /// Exact McNemar p-values by hand: b = 0, c = 5 gives 2/2⁵; b = 1,
+    /// c = 9 gives 2·(1 + 10)/2¹⁰; no discordant pair gives 1; the test is
+    /// symmetric; b = c gives 1 (capped); a large n does not underflow
+    /// (b = 0, c = 2000: 2⁻¹⁹⁹⁹, about 3.5e-602, below f64, so 0).
+    #[test]
+    fn val_mcnemar_exact_by_hand() {
+        assert!((mcnemar_exact(0, 5) - 2.0 / 32.0).abs() < 1e-15);
+        assert!((mcnemar_exact(1, 9) - 2.0 * 11.0 / 1024.0).abs() < 1e-15);
+        assert!((mcnemar_exact(9, 1) - mcnemar_exact(1, 9)).abs() < 1e-15);
+        assert_eq!(mcnemar_exact(0, 0).to_bits(), 1.0f64.to_bits());
+        assert_eq!(mcnemar_exact(7, 7).to_bits(), 1.0f64.to_bits());
+        // b = 3, c = 12, n = 15: P[X ≤ 3] = (1 + 15 + 105 + 455)/32768.
+        assert!((mcnemar_exact(3, 12) - 2.0 * 576.0 / 32768.0).abs() < 1e-15);
+        let p = mcnemar_exact(100, 900);
+        assert!(p > 0.0 && p < 1e-100, "{p}");
+        assert_eq!(mcnemar_exact(0, 2000).to_bits(), 0.0f64.to_bits());
+    }
+
+    /// Holm by hand: m = 4 p-values 0.01, 0.04, 0.03, 0.005 become
+    /// 0.005·4, 0.01·3, then max(0.03·2, ·) = 0.06, max(0.04·1, 0.06) = 0.06.
+    #[test]
+    fn val_holm_by_hand() {
+        let adj = holm(&[0.01, 0.04, 0.03, 0.005]);
+        let want = [0.03, 0.06, 0.06, 0.02];
+        for (a, w) in adj.iter().zip(want) {
+            assert!((a - w).abs() < 1e-15, "{adj:?}");
+        }
+        // Capped at 1, and never below an earlier (smaller) adjusted value.
+        assert!(holm(&[0.6, 0.9]).iter().all(|&a| (a - 1.0).abs() < 1e-15));
     }
 }
