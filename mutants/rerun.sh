@@ -18,7 +18,7 @@ for crate in ("alloc", "model"):
 PY
 )
 while read -r package regex; do
-  nice -n 19 cargo mutants -p "$package" --profile mutants --timeout 15 \
+  nice -n 19 cargo mutants -p "$package" --profile mutants --timeout 60 \
     --re "$regex" -o "$OUT/rerun-$package"
 done <<< "$args"
 # One record for summary.py: the outcomes of every package's rerun.

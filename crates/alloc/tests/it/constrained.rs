@@ -216,6 +216,47 @@ fn val_saturation_reported_and_no_worse_than_scaling() {
     );
 }
 
+/// With ideal servos (a full turn each period, so each thruster's force
+/// may point anywhere in its disc of radius 40 N) the QP is
+/// min ‖Bu − τ‖² over three discs: convex, and solved here independently
+/// by projected gradient descent (step 1/λ_max(BᵀB), projection = radial
+/// clipping; Beck 2017, Thm. 10.21: O(1/k), run far past convergence). The
+/// allocator's residual must match it. Catches a full disc constrained as
+/// a sector (its two edges coincide, holding the force to one line).
+#[test]
+fn val_ideal_servos_reach_the_disc_optimum() {
+    use nalgebra::{DVector, SymmetricEigen};
+    let layout = common::modified(|_, s| s.tilt_rate_max_rad_s = f64::INFINITY);
+    let tau = common::wrench([100.0, 60.0, 10.0, 1.0, -1.0, 30.0]);
+    let mut c = Constrained::new(layout.clone(), 0.01).unwrap();
+    let a = c.allocate(&tau, &[2.0, -2.5, 1.0]).unwrap();
+    assert_eq!(a.status, AllocStatus::Optimized);
+    let b = layout.b();
+    let btb = b.transpose() * b;
+    let step = 1.0 / SymmetricEigen::new(btb.clone()).eigenvalues.max();
+    let target = b.transpose() * tau.0;
+    let mut u = DVector::zeros(6);
+    for _ in 0..200_000 {
+        u -= step * (&btb * &u - &target);
+        for i in 0..3 {
+            let o = layout.offset(i);
+            let r = (u[o].powi(2) + u[o + 1].powi(2)).sqrt();
+            if r > 40.0 {
+                u[o] *= 40.0 / r;
+                u[o + 1] *= 40.0 / r;
+            }
+        }
+    }
+    let r_pgd = (b * &u - tau.0).norm();
+    let r = (a.produced.0 - tau.0).norm();
+    // 1e-6 N: the solver's 1e-10 tolerances on a residual of tens of N,
+    // and the descent converged far below that.
+    assert!(
+        (r - r_pgd).abs() <= 1e-6 * r_pgd.max(1.0),
+        "QP residual {r} vs projected gradient {r_pgd}"
+    );
+}
+
 /// Tilt-rate limit binds: ask for a pure side force (tail tilt 0) while the
 /// tail sits at π/2 pushing down; with Δ = 0.0628 rad it cannot get there
 /// in one period, and the allocator says so.
