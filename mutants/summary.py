@@ -124,6 +124,11 @@ def report(out):
             total[k] += v
     killed_later = [m for m in missed if reasons[m]["verdict"] == "killed"]
     equivalent = [m for m in missed if reasons[m]["verdict"] == "equivalent"]
+    unreached = [m for m in missed if reasons[m]["verdict"] == "unreached"]
+    verdicts = {"equivalent", "killed", "unreached"}
+    odd = [m for m in missed if reasons[m]["verdict"] not in verdicts]
+    if odd:
+        sys.exit(f"unknown verdict for {odd}")
     viable = total["caught"] + total["missed"] + total["timeout"]
     detected = total["caught"] + total["timeout"]
 
@@ -174,8 +179,10 @@ def report(out):
         f"- Caught at the run: **{pct(detected, viable)}** of the viable mutants "
         f"({pct(total['caught'], viable)} by a failing test alone).",
         f"- Of the {total['missed']} missed, {len(equivalent)} are equivalent (no test can "
-        f"tell them apart; each reason is below) and {len(killed_later)} are killed by "
-        "tests added after the run (named below, and caught when re-run). Counting "
+        f"tell them apart; each reason is below), {len(killed_later)} are killed by "
+        "tests added after the run (named below, and caught when re-run), and "
+        f"{len(unreached)} sit in code no test reaches through the public API (still "
+        "missed; the reason is below). Counting the killed ones, "
         f"those, **{pct(detected + len(killed_later), viable - len(equivalent))}** of the "
         "non-equivalent viable mutants are caught.",
         "",

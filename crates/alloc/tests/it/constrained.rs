@@ -339,7 +339,8 @@ fn regress_rare_solver_stall_is_solved() {
 /// min ½‖W^½(Bu − τ)‖² + ½ε‖u‖² over the thrust box, checked here from B,
 /// W and the limits alone (Nocedal & Wright 2006, Thm. 12.1):
 /// the gradient g = BᵀW(Bu − τ) + εu vanishes on the free components and
-/// points out of the box on the bound ones. Catches a weight applied the
+/// points out of the box on the bound ones; the allocation flags exactly
+/// the thrusters at a limit as binding. Catches a weight applied the
 /// wrong way in BᵀW (W = I elsewhere hides it); the getters are checked on
 /// the way. (ε = 1e-9 of P's largest diagonal does not show: it moves the
 /// objective by less than the solver's tolerance, and the answer here has
@@ -374,6 +375,9 @@ fn val_general_qp_meets_its_kkt_conditions() {
     for (j, t) in layout.thrusters().iter().enumerate() {
         let (lo, hi) = (t.thrust_min_n(), t.thrust_max_n());
         let margin = 1e-6 * (hi - lo);
+        let at_bound = u[j] >= hi - margin || u[j] <= lo + margin;
+        // The allocation says which thrusters sit at a thrust limit.
+        assert_eq!(a.binding[j].thrust, at_bound, "thruster {j}: u = {}", u[j]);
         if u[j] >= hi - margin {
             assert!(g[j] <= tol, "thruster {j} at its maximum: g = {}", g[j]);
         } else if u[j] <= lo + margin {

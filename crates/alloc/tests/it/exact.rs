@@ -419,3 +419,45 @@ fn val_exact_pure_heave_by_hand() {
         approx::assert_relative_eq!(t, core::f64::consts::FRAC_PI_2, max_relative = 1e-12);
     }
 }
+
+/// The weights are checked and kept: a zero or an infinite weight (thrust
+/// or wrench) is refused naming `weights`; the getters give back what was
+/// given; and on the BlueROV2's redundant layout, unequal wrench and
+/// thrust weights still produce τ exactly (B has full rank, so every
+/// weighting reproduces τ; a weight applied the wrong way in the weighted
+/// pseudo-inverse does not). Tolerance 1e-9 relative: one SVD's rounding.
+#[test]
+fn val_exact_weights_checked_kept_and_applied() {
+    let layout = common::bluerov2();
+    let n = layout.len();
+    for bad in [0.0, f64::INFINITY, -1.0, f64::NAN] {
+        let mut tw = vec![1.0; n];
+        tw[3] = bad;
+        let e = Exact::least_squares(layout.clone(), &tw, [1.0; 6]).unwrap_err();
+        assert!(e.to_string().contains("weights"), "{e}");
+        let mut ww = [1.0; 6];
+        ww[4] = bad;
+        let e = Exact::least_squares(layout.clone(), &vec![1.0; n], ww).unwrap_err();
+        assert!(e.to_string().contains("weights"), "{e}");
+    }
+    let tw: Vec<f64> = (0..n).map(|i| 1.0 + 0.5 * i as f64).collect();
+    let ww = [1.0, 2.0, 3.0, 0.5, 1.0, 4.0];
+    let e = Exact::least_squares(layout.clone(), &tw, ww).unwrap();
+    assert_eq!(
+        e.thrust_weights()
+            .iter()
+            .map(|w| w.to_bits())
+            .collect::<Vec<_>>(),
+        tw.iter().map(|w| w.to_bits()).collect::<Vec<_>>()
+    );
+    assert_eq!(e.wrench_weights().map(f64::to_bits), ww.map(f64::to_bits));
+    let tau = common::wrench([20.0, -10.0, 15.0, 1.0, -2.0, 3.0]);
+    let a = e.solve(&tau);
+    let produced = layout.commanded_wrench(&a.thrust_n, &a.tilt_rad);
+    assert!(
+        (produced.0 - tau.0).norm() <= 1e-9 * tau.0.norm(),
+        "{:?} vs {:?}",
+        produced.0,
+        tau.0
+    );
+}

@@ -196,3 +196,22 @@ fn val_corrected_without_eq18_leaves_tail_yaw() {
     }
     assert_relative_eq!(d[5].abs(), (x3 * tau.0[1]).abs(), epsilon = 1e-12);
 }
+
+/// The paper's symbols must be positive: with the tail thruster at x = 0
+/// (l = 0, no pitch arm) Eq. 17–20 as printed divide by zero, and the
+/// allocator is refused naming `l_m`. The corrected allocator names
+/// itself.
+#[test]
+fn val_paper_symbols_must_be_positive() {
+    let layout = common::modified(|i, s| {
+        if i == 2 {
+            s.position_m[0] = 0.0;
+        }
+    });
+    let e = AsPublished::new(&layout).err().expect("l = 0 refused");
+    assert!(e.to_string().contains("l_m"), "{e}");
+    assert_eq!(
+        PaperCorrected::new(&Layout::hm_auv()).unwrap().name(),
+        "paper_corrected"
+    );
+}
