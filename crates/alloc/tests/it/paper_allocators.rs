@@ -208,7 +208,9 @@ fn val_paper_symbols_must_be_positive() {
             s.position_m[0] = 0.0;
         }
     });
-    let e = AsPublished::new(&layout).err().expect("l = 0 refused");
+    let Err(e) = AsPublished::new(&layout) else {
+        panic!("l = 0 accepted")
+    };
     assert!(e.to_string().contains("l_m"), "{e}");
     assert_eq!(
         PaperCorrected::new(&Layout::hm_auv()).unwrap().name(),
