@@ -177,7 +177,10 @@ def report(out):
         f"forever), {total['missed']} missed; {total['unviable']} more did not compile "
         "(unviable).",
         f"- Caught at the run: **{pct(detected, viable)}** of the viable mutants "
-        f"({pct(total['caught'], viable)} by a failing test alone).",
+        f"({pct(total['caught'], viable)} by a failing test alone). The shards ran two "
+        "mutants at a time on 2 cores beside other work, so a timeout may be a slow test "
+        "rather than one the mutant made endless; the figure by failing tests alone is "
+        "the floor.",
         f"- Of the {total['missed']} missed, {len(equivalent)} are equivalent (no test can "
         f"tell them apart; each reason is below), {len(killed_later)} are killed by "
         "tests added after the run (named below, and caught when re-run), and "

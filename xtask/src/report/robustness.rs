@@ -183,7 +183,20 @@ fn pass_table(d: &ReportData, md: &mut String, csv: &mut String) {
         spread.push_str(&row_spread);
         spread.push('\n');
     }
-    md.push_str("\nRotational NRMSE of the runs, median / 95th percentile:\n\n");
+    let stopped: usize = d
+        .study
+        .iter()
+        .map(|c| c.summary.runs - c.summary.completed)
+        .sum();
+    let _ = writeln!(
+        md,
+        "\nRotational NRMSE of the runs, median / 95th percentile (nearest rank, over the runs \
+         that completed: the {} {} that stopped {} left out here, and counted as not passing \
+         in the pass rates above):\n",
+        stopped,
+        if stopped == 1 { "run" } else { "runs" },
+        if stopped == 1 { "is" } else { "are" }
+    );
     md.push_str(&spread);
     md.push('\n');
 }
