@@ -18,8 +18,14 @@ for crate in ("alloc", "model"):
 PY
 )
 while read -r package regex; do
+  # cargo-mutants exits 2 when a mutant is missed, 3 when one timed out;
+  # summary.py judges the outcomes, so only other failures stop here.
+  status=0
   nice -n 19 cargo mutants -p "$package" --profile mutants --timeout 60 \
-    --re "$regex" -o "$OUT/rerun-$package"
+    --re "$regex" -o "$OUT/rerun-$package" || status=$?
+  if [ "$status" -ne 0 ] && [ "$status" -ne 2 ] && [ "$status" -ne 3 ]; then
+    exit "$status"
+  fi
 done <<< "$args"
 # One record for summary.py: the outcomes of every package's rerun.
 python3 - "$OUT" <<'PY'

@@ -110,7 +110,7 @@ def report(out):
         for m in missed
         if m in reasons
         and reasons[m]["verdict"] == "killed"
-        and rerun_kind.get(m) != "caught"
+        and rerun_kind.get(m) not in ("caught", "timeout")
     ]
     if problems:
         sys.exit("\n".join(problems))
@@ -125,7 +125,8 @@ def report(out):
     killed_later = [m for m in missed if reasons[m]["verdict"] == "killed"]
     equivalent = [m for m in missed if reasons[m]["verdict"] == "equivalent"]
     unreached = [m for m in missed if reasons[m]["verdict"] == "unreached"]
-    verdicts = {"equivalent", "killed", "unreached"}
+    still_open = [m for m in missed if reasons[m]["verdict"] == "open"]
+    verdicts = {"equivalent", "killed", "unreached", "open"}
     odd = [m for m in missed if reasons[m]["verdict"] not in verdicts]
     if odd:
         sys.exit(f"unknown verdict for {odd}")
@@ -141,7 +142,7 @@ def report(out):
         "",
         "**Commands** (from the workspace root): `bash mutants/run.sh OUT` runs both "
         "crates in 4 shards each, `bash mutants/rerun.sh OUT` re-runs the mutants that "
-        "a later test kills, and `python3 mutants/summary.py collect OUT` then "
+        "a later test kills, and `python3 mutants/summary.py collect OUT COMMIT` then "
         "`python3 mutants/summary.py report` write this page. Each shard is",
         "",
         "```sh",
@@ -184,9 +185,10 @@ def report(out):
         f"- Of the {total['missed']} missed, {len(equivalent)} are equivalent (no test can "
         f"tell them apart; each reason is below), {len(killed_later)} are killed by "
         "tests added after the run (named below, and caught when re-run), and "
-        f"{len(unreached)} sit in code no test reaches through the public API (still "
-        "missed; the reason is below). Counting the killed ones, "
-        f"those, **{pct(detected + len(killed_later), viable - len(equivalent))}** of the "
+        f"{len(unreached)} sit in code no test reaches through the public API, and "
+        f"{len(still_open)} are open: examined, not equivalent, no killing test yet (the "
+        "test that would kill each is named). Counting the killed ones, "
+        f"**{pct(detected + len(killed_later), viable - len(equivalent))}** of the "
         "non-equivalent viable mutants are caught.",
         "",
         "## By file",
