@@ -184,7 +184,7 @@ def report(out):
         "the floor.",
         f"- Of the {total['missed']} missed, {len(equivalent)} are equivalent (no test can "
         f"tell them apart; each reason is below), {len(killed_later)} are killed by "
-        "tests added after the run (named below, and caught when re-run), and "
+        "tests added after the run (named below, and caught when re-run), "
         f"{len(unreached)} sit in code no test reaches through the public API, and "
         f"{len(still_open)} are open: examined, not equivalent, no killing test yet (the "
         "test that would kill each is named). Counting the killed ones, "
