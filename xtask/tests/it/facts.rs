@@ -180,6 +180,19 @@ fn val_toml_comments_state_no_measured_figures() {
     );
 }
 
+/// The lines of Markdown `text` outside fenced code blocks, with their
+/// 0-based index.
+fn prose_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    let mut in_code = false;
+    text.lines().enumerate().filter(move |(_, line)| {
+        let fence = line.trim_start().starts_with("```");
+        if fence {
+            in_code = !in_code;
+        }
+        !fence && !in_code
+    })
+}
+
 /// The most significant figures a number in the report's prose and tables
 /// may have: the report states its figures (3 in tables, up to 6 in the
 /// errors it quotes, `hmauv_model::sig6`); a float printed raw has 15–17.
@@ -190,15 +203,7 @@ const MAX_SIGNIFICANT_FIGURES: usize = 6;
 /// [`MAX_SIGNIFICANT_FIGURES`], each with its line.
 fn raw_floats(text: &str) -> Vec<(usize, String)> {
     let mut found = Vec::new();
-    let mut in_code = false;
-    for (i, line) in text.lines().enumerate() {
-        if line.trim_start().starts_with("```") {
-            in_code = !in_code;
-            continue;
-        }
-        if in_code {
-            continue;
-        }
+    for (i, line) in prose_lines(text) {
         let bytes: Vec<char> = line.chars().collect();
         let mut k = 0;
         while k < bytes.len() {
@@ -282,15 +287,7 @@ const COUNTED: [&str; 10] = [
 /// abbreviation), and a count of one with a plural noun.
 fn grammar_slips(text: &str) -> Vec<(usize, String)> {
     let mut found = Vec::new();
-    let mut in_code = false;
-    for (i, line) in text.lines().enumerate() {
-        if line.trim_start().starts_with("```") {
-            in_code = !in_code;
-            continue;
-        }
-        if in_code {
-            continue;
-        }
+    for (i, line) in prose_lines(text) {
         let words: Vec<&str> = line.split(' ').collect();
         for pair in words.windows(2) {
             let (before, after) = (pair[0], pair[1]);
