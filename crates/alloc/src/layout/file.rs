@@ -178,7 +178,7 @@ struct FixedEntry {
     /// when read; not zero).
     direction: [f64; 3],
     /// Forward thrust limit, N (> 0).
-    #[schemars(range(min = 0.0))]
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     thrust_max_n: f64,
     /// Reverse thrust limit, N (≤ 0; 0: the thruster cannot reverse).
     #[schemars(range(max = 0.0))]
@@ -206,10 +206,10 @@ struct TiltingEntry {
     #[serde(default)]
     tilt_range_rad: Option<[f64; 2]>,
     /// Servo slew-rate limit, rad/s (> 0; `inf`: an ideal servo).
-    #[schemars(range(min = 0.0))]
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     tilt_rate_max_rad_s: f64,
     /// Forward thrust limit, N (> 0).
-    #[schemars(range(min = 0.0))]
+    #[schemars(extend("exclusiveMinimum" = 0.0))]
     thrust_max_n: f64,
     /// Reverse thrust limit, N (≤ 0; 0: the thruster cannot reverse).
     #[schemars(range(max = 0.0))]

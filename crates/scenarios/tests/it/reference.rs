@@ -217,7 +217,7 @@ fn lines(text: &str) -> usize {
 /// `$ref` into `$defs`, `type`, `properties`, `required`,
 /// `additionalProperties: false`, `items`, `minItems`/`maxItems`, `const`,
 /// `enum`, `oneOf` (exactly one), `anyOf` (at least one), `minimum`,
-/// `maximum`. An error names the key path.
+/// `exclusiveMinimum`, `maximum`. An error names the key path.
 struct Validator<'a> {
     defs: &'a serde_json::Map<String, Value>,
 }
@@ -280,6 +280,11 @@ impl<'a> Validator<'a> {
                 && x < min
             {
                 return at(format!("{x} < minimum {min}"));
+            }
+            if let Some(min) = s.get("exclusiveMinimum").and_then(Value::as_f64)
+                && x <= min
+            {
+                return at(format!("{x} ≤ exclusive minimum {min}"));
             }
             if let Some(max) = s.get("maximum").and_then(Value::as_f64)
                 && x > max
