@@ -270,3 +270,128 @@ pub(crate) fn servo_motion(spec: &TiltLimits, from: f64, to: f64) -> f64 {
         (to - from).abs()
     }
 }
+
+/// The per-thruster geometry on its own, where the allocator's tests
+/// through the public API cannot place a force on an edge or a tie.
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits(thrust_min_n: f64, tilt_rate_max_rad_s: f64) -> TiltLimits {
+        TiltLimits {
+            thrust_max_n: 10.0,
+            thrust_min_n,
+            tilt_range_rad: None,
+            tilt_rate_max_rad_s,
+        }
+    }
+
+    /// The nearest point of the sector by search over a polar grid
+    /// (400 radii × 2,000 angles): an independent reference for the
+    /// closed form. Its spacing, 0.025 m radially and under 0.002 rad ×
+    /// 10 N across, bounds how far above the true distance it can lie.
+    fn grid_distance(s: &Sector, v: [f64; 2]) -> f64 {
+        let mut best = f64::INFINITY;
+        for i in 0..=400 {
+            let r = s.radius * f64::from(i) / 400.0;
+            for j in 0..=2000 {
+                let a = s.mid - s.half + 2.0 * s.half * f64::from(j) / 2000.0;
+                let (sin, cos) = a.sin_cos();
+                best = best.min((v[0] - r * cos).hypot(v[1] - r * sin));
+            }
+        }
+        best
+    }
+
+    /// Points outside a wedge narrower than the half-plane, beyond either
+    /// edge, beyond the arc and behind the apex. Catches a wrong edge
+    /// projection (t = v·e): its point is on the edge but not the nearest.
+    #[test]
+    fn val_sector_projection_is_the_nearest_point() {
+        let s = Sector {
+            forward: true,
+            radius: 10.0,
+            full: false,
+            mid: 0.4,
+            half: 0.3,
+        };
+        for v in [
+            [1.0, 5.0],
+            [4.0, -3.0],
+            [14.0, 9.0],
+            [-2.0, -1.0],
+            [3.0, 9.0],
+        ] {
+            let p = s.project(v);
+            let d = (v[0] - p[0]).hypot(v[1] - p[1]);
+            let angle = wrap_angle(p[1].atan2(p[0]) - s.mid).abs();
+            assert!(
+                p[0].hypot(p[1]) <= s.radius * (1.0 + 1e-12),
+                "{v:?} → {p:?}"
+            );
+            let apex = p == [0.0, 0.0];
+            assert!(
+                apex || angle <= s.half + 1e-12,
+                "{v:?} → {p:?} outside the wedge"
+            );
+            let reference = grid_distance(&s, v);
+            // The grid cannot beat the true nearest point; its spacing
+            // (see grid_distance) keeps it within 0.02 of it.
+            assert!(d <= reference + 1e-12, "{v:?}: {d} > grid {reference}");
+            assert!(reference - d <= 0.02, "{v:?}: {d} vs grid {reference}");
+        }
+    }
+
+    /// A force of exactly the thrust limit is realised by the full forward
+    /// thrust (the limit is attainable), not refused. Catches `n ≥ limit`
+    /// skipping the forward sign.
+    #[test]
+    fn val_exact_one_accepts_a_force_at_the_limit() {
+        // Reverse thrust too weak for the force, so only forward can do it.
+        let spec = limits(-5.0, 1.0);
+        let reach = TiltReach::new(&spec, 0.0, 0.1);
+        let (f, a) = exact_one(&spec, &reach, 10.0, 0.0).expect("10 N along x is attainable");
+        assert_eq!((f, a), (10.0, 0.0));
+    }
+
+    /// At a tie in servo motion, forward thrust is kept (the order the
+    /// docs state). Catches `≤` in place of `<`, which picks reverse.
+    #[test]
+    fn val_exact_one_keeps_forward_at_a_tie() {
+        // A continuous servo that reaches every tilt; from 0, a force
+        // along +y is π/2 away by either sign.
+        let spec = limits(-10.0, 40.0);
+        let reach = TiltReach::new(&spec, 0.0, 0.1);
+        assert!(reach.full);
+        let fwd = servo_motion(&spec, 0.0, reach.tilt_for(FRAC_PI_2, true).unwrap());
+        let rev = servo_motion(&spec, 0.0, reach.tilt_for(FRAC_PI_2, false).unwrap());
+        assert_eq!(
+            fwd.to_bits(),
+            rev.to_bits(),
+            "the case must be a tie to the bit"
+        );
+        let (f, a) = exact_one(&spec, &reach, 0.0, 1.0).unwrap();
+        assert_eq!((f, a), (1.0, FRAC_PI_2));
+    }
+
+    /// A reach wider than the half-plane is convexified toward the force:
+    /// a force the servo reaches in one period (here along +x, with one
+    /// component zero) lies in the chosen sector. Catches orienting by the
+    /// present tilt whenever a component (or only one) is zero.
+    #[test]
+    fn val_choose_sector_orients_toward_the_force() {
+        // No reverse thrust; tilt 1.8 rad with 2 rad of reach either way,
+        // so 0 is reachable but more than π/2 from the present tilt.
+        let spec = limits(0.0, 20.0);
+        let reach = TiltReach::new(&spec, 1.8, 0.1);
+        assert!(!reach.full && reach.half() > FRAC_PI_2);
+        assert!(reach.tilt_for(0.0, true).is_some());
+        let s = choose_sector(&spec, &reach, 5.0, 0.0);
+        assert!(s.forward);
+        // Inside the sector, the projection leaves the force as it is.
+        assert_eq!(
+            s.project([5.0, 0.0]).map(f64::to_bits),
+            [5.0, 0.0].map(f64::to_bits)
+        );
+    }
+}
