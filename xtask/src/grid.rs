@@ -326,13 +326,19 @@ pub fn claim2_metric(w: &Window) -> f64 {
 /// RMS (`None`) or under a per-DOF normalisation? Not measured where any
 /// of the three is NaN.
 pub fn claim4_outcome(w: &Window, s: &LogSpiral, n: Option<Norm>) -> RunOutcome {
-    let v = match n {
-        None => per_rot(&w.metrics.after_transient, |_, m| m.rms),
-        Some(n) => rot_normalised(w, s, n),
-    };
+    let v = claim4_values(w, s, n);
     // θ's error less the largest of the three: 0 exactly when θ's is the
     // largest, NaN when any is.
     RunOutcome::judge(Ok(v[1] - max_over(v)), |d| d >= 0.0)
+}
+
+/// Claim 4's per-DOF errors φ, θ, ψ: absolute RMS, rad (`None`), or
+/// normalised.
+pub fn claim4_values(w: &Window, s: &LogSpiral, n: Option<Norm>) -> [f64; 3] {
+    match n {
+        None => per_rot(&w.metrics.after_transient, |_, m| m.rms),
+        Some(n) => rot_normalised(w, s, n),
+    }
 }
 
 /// A claim's standing over the grid.
@@ -446,13 +452,143 @@ pub fn claim3(runs: &[ConfigRun]) -> Tally {
 /// Claim 4 over the grid (absolute RMS and the three per-DOF
 /// normalisations).
 pub fn claim4(runs: &[ConfigRun]) -> Tally {
-    let variants = [
-        None,
-        Some(Norm::Range),
-        Some(Norm::Amplitude),
-        Some(Norm::ReferenceRms),
+    tally(runs, &CLAIM4_MEASURES, claim4_outcome)
+}
+
+/// A point of the grid: a configuration, a window, claim 3's
+/// normalisation and claim 4's measure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reading {
+    /// The run.
+    pub config: Config,
+    /// Index into [`WINDOW_STARTS_S`].
+    pub window: usize,
+    /// Claim 3's normalisation.
+    pub norm: Norm,
+    /// Claim 4's measure: the absolute RMS (`None`) or a per-DOF
+    /// normalisation.
+    pub measure4: Option<Norm>,
+}
+
+/// The grid point closest to the paper: ω = π/10 (the primary reading of
+/// the garbled Eq. 22), from rest, gains tuned (as the paper tuned them in
+/// Simulink), the whole 80 s as Fig. 6 plots it; claim 3 normalised by
+/// range, claim 4 in the absolute RMS angle that Fig. 6 plots.
+pub const PAPER_READING: Reading = Reading {
+    config: Config {
+        omega_rad_s: std::f64::consts::PI / 10.0,
+        start: Start::AtRest,
+        gains: Gains::Tuned,
+    },
+    window: 0,
+    norm: Norm::Range,
+    measure4: None,
+};
+
+/// Claim 4's measures (the grid's variants).
+pub const CLAIM4_MEASURES: [Option<Norm>; 4] = [
+    None,
+    Some(Norm::Range),
+    Some(Norm::Amplitude),
+    Some(Norm::ReferenceRms),
+];
+
+/// A factor of the grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Factor {
+    /// The spiral's ω.
+    Omega,
+    /// How the run starts.
+    Start,
+    /// The PID's gains.
+    Gains,
+    /// The metric window's start.
+    Window,
+    /// Claim 3's normalisation.
+    Norm,
+    /// Claim 4's measure.
+    Measure4,
+}
+
+impl Factor {
+    /// Every factor, in the order the report lists them.
+    pub const ALL: [Factor; 6] = [
+        Factor::Gains,
+        Factor::Start,
+        Factor::Window,
+        Factor::Omega,
+        Factor::Norm,
+        Factor::Measure4,
     ];
-    tally(runs, &variants, claim4_outcome)
+
+    /// Whether the factor enters claim `claim`'s metric (2, 3 or 4).
+    pub fn applies(self, claim: u8) -> bool {
+        match self {
+            Factor::Norm => claim == 3,
+            Factor::Measure4 => claim == 4,
+            _ => true,
+        }
+    }
+
+    /// Label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Factor::Omega => "ω",
+            Factor::Start => "start",
+            Factor::Gains => "gains",
+            Factor::Window => "window",
+            Factor::Norm => "claim 3's normalisation",
+            Factor::Measure4 => "claim 4's measure",
+        }
+    }
+
+    /// `base` with this factor at each of its levels, the others held
+    /// (one of them is `base` itself).
+    pub fn levels(self, base: Reading) -> Vec<Reading> {
+        let with = |f: &dyn Fn(&mut Reading)| {
+            let mut r = base;
+            f(&mut r);
+            r
+        };
+        match self {
+            Factor::Omega => OMEGAS_RAD_S
+                .iter()
+                .map(|&w| with(&|r| r.config.omega_rad_s = w))
+                .collect(),
+            Factor::Start => Start::ALL
+                .iter()
+                .map(|&s| with(&|r| r.config.start = s))
+                .collect(),
+            Factor::Gains => Gains::ALL
+                .iter()
+                .map(|&g| with(&|r| r.config.gains = g))
+                .collect(),
+            Factor::Window => (0..WINDOW_STARTS_S.len())
+                .map(|k| with(&|r| r.window = k))
+                .collect(),
+            Factor::Norm => Norm::ALL.iter().map(|&n| with(&|r| r.norm = n)).collect(),
+            Factor::Measure4 => CLAIM4_MEASURES
+                .iter()
+                .map(|&m| with(&|r| r.measure4 = m))
+                .collect(),
+        }
+    }
+}
+
+/// The window and spiral of a reading's run, or why it has none.
+pub fn point<'a>(
+    runs: &'a [ConfigRun],
+    r: &Reading,
+) -> Result<(&'a Window, &'a LogSpiral), String> {
+    let run = runs
+        .iter()
+        .find(|c| c.config == r.config)
+        .ok_or_else(|| "not in the grid".to_owned())?;
+    match (&run.windows, &run.spiral) {
+        (Ok(ws), Some(s)) => Ok((&ws[r.window], s)),
+        (Err(e), _) => Err(e.to_string()),
+        (Ok(_), None) => Err("no spiral".to_owned()),
+    }
 }
 
 #[cfg(test)]

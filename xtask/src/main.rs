@@ -106,10 +106,16 @@ fn report() -> Result<(), CliError> {
     println!("xtask report: workspace {}", root.display());
     let progress = |s: &str| println!("  [{:5.1} s] {s}", start.elapsed().as_secs_f64());
     let report = xtask::generate(&root, &progress)?;
-    std::fs::create_dir_all(out.join("figures")).map_err(|source| CliError::Write {
-        path: out.clone(),
-        source,
-    })?;
+    for sub in ["figures", "appendix"] {
+        std::fs::create_dir_all(out.join(sub)).map_err(|source| CliError::Write {
+            path: out.join(sub),
+            source,
+        })?;
+    }
+    // The list of files the committed report wrote (read before it is
+    // replaced; absent before the first run).
+    let old_manifest =
+        std::fs::read_to_string(out.join(xtask::report::MANIFEST)).unwrap_or_default();
     let mut changed = 0;
     for f in &report.files {
         let path = out.join(&f.path);
@@ -141,23 +147,20 @@ fn report() -> Result<(), CliError> {
         })?;
         changed += 1;
     }
-    // Remove stale outputs of an earlier version (only the kinds we write).
-    let keep: std::collections::BTreeSet<_> =
-        report.files.iter().map(|f| out.join(&f.path)).collect();
-    for dir in [out.clone(), out.join("figures")] {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for e in entries.flatten() {
-            let p = e.path();
-            let ours = matches!(
-                p.extension().and_then(|x| x.to_str()),
-                Some("md" | "csv" | "png" | "svg")
-            );
-            if ours && p.is_file() && !keep.contains(&p) {
-                println!("  removing stale {}", p.display());
-                let _ = std::fs::remove_file(&p);
-            }
+    // Remove the outputs of an earlier version that this one no longer
+    // writes: only files the earlier report listed as its own, so that
+    // nothing else under reports/ (the mutation report, a user's file) is
+    // ever touched, and only regular files, never a link's target.
+    let keep: std::collections::BTreeSet<&str> =
+        report.files.iter().map(|f| f.path.as_str()).collect();
+    for old in old_manifest.lines().filter(|p| !keep.contains(p)) {
+        let safe = std::path::Path::new(old)
+            .components()
+            .all(|c| matches!(c, std::path::Component::Normal(_)));
+        let p = out.join(old);
+        if safe && std::fs::symlink_metadata(&p).is_ok_and(|m| m.is_file()) {
+            println!("  removing stale {}", p.display());
+            let _ = std::fs::remove_file(&p);
         }
     }
     println!(

@@ -40,3 +40,61 @@ pub const NMPC_RMS_REDUCTION: f64 = 0.9;
 /// The NMPC with the observer under ±10 % coefficients + 5 mm CG/CB: the
 /// claim-3 pass rate at least 95 %.
 pub const NMPC_OBSERVER_PASS_RATE: f64 = 0.95;
+
+/// A claim's primary metric, declared here before any run: the one number
+/// the report's summary judges the claim by, and why it is that one (the
+/// summary prints both).
+#[derive(Debug, Clone, Copy)]
+pub struct Primary {
+    /// The claim's number (1–5), as the summary prints it.
+    pub claim: u8,
+    /// The metric, in words.
+    pub metric: &'static str,
+    /// Its bound, where it has one.
+    pub bound: Option<Bound>,
+    /// A one-line justification.
+    pub why: &'static str,
+}
+
+/// A primary metric's bound: the claim holds below it.
+#[derive(Debug, Clone, Copy)]
+pub enum Bound {
+    /// A fraction (printed as a percentage).
+    Fraction(f64),
+    /// A length, m.
+    Metres(f64),
+}
+
+/// The five claims' primary metrics.
+pub const PRIMARY: [Primary; 5] = [
+    Primary {
+        claim: 1,
+        metric: "the rank of B, and the largest error of a stepped DOF after the transient relative to its step",
+        bound: Some(Bound::Fraction(STEP_TOL)),
+        why: "six DOF are controllable only if B has full rank, and controlled only if each DOF follows a step",
+    },
+    Primary {
+        claim: 2,
+        metric: "the largest per-axis translational RMS error",
+        bound: Some(Bound::Metres(ZERO_DEVIATION_M)),
+        why: "\"zero\" needs a scale, set small against the spiral's starting radius",
+    },
+    Primary {
+        claim: 3,
+        metric: "the largest rotational RMS error over the range of η_d",
+        bound: Some(Bound::Fraction(CLAIM_THRESHOLD)),
+        why: "the paper names no metric; the range is the usual NRMSE denominator",
+    },
+    Primary {
+        claim: 4,
+        metric: "which of φ, θ, ψ has the largest RMS angle error",
+        bound: None,
+        why: "Fig. 6, which the claim reads, plots the angles themselves",
+    },
+    Primary {
+        claim: 5,
+        metric: "θ's RMS error with and without the Eq. 18 term (after the transient)",
+        bound: None,
+        why: "the claim compares the two allocations, everything else equal",
+    },
+];

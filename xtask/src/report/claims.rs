@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use hmauv_model::{Dof, PerDof};
-use hmauv_scenarios::max_over;
+use hmauv_scenarios::{RunResult, max_over};
 
 use super::data::ReportData;
 use super::grid::verdict_text;
@@ -28,7 +28,7 @@ struct Claim {
     verdict: String,
 }
 
-fn list_or_none(ids: &[&str]) -> String {
+pub fn list_or_none(ids: &[&str]) -> String {
     if ids.is_empty() {
         "none".into()
     } else {
@@ -39,16 +39,12 @@ fn list_or_none(ids: &[&str]) -> String {
     }
 }
 
-/// Section 1: the five claims, measured.
-pub fn section(d: &ReportData) -> Section {
-    let mut rows = Vec::new();
-    let base_cond = d.baseline_conditions();
-    let tr = sig(d.transient_s(), 3);
-    let step_tr = sig(crate::runs::STEP_TRANSIENT_S, 3);
-
-    // (1) six DOF from three tilting thrusters.
+/// Claim 1's steps: the largest error of a stepped DOF after the
+/// transient relative to its step, with the DOF's name, and the steps
+/// whose run stopped.
+pub fn worst_step(d: &ReportData) -> ((f64, &'static str), Vec<&'static str>) {
     let mut worst = (0.0_f64, "none");
-    let mut failed_steps = Vec::new();
+    let mut failed = Vec::new();
     for (i, r) in d.steps.iter().enumerate() {
         match r.result() {
             Some(res) => {
@@ -58,9 +54,30 @@ pub fn section(d: &ReportData) -> Section {
                     worst = (rel, dof.name());
                 }
             }
-            None => failed_steps.push(r.spec.id),
+            None => failed.push(r.spec.id),
         }
     }
+    (worst, failed)
+}
+
+/// The finished ablations whose result passes `ok`.
+pub fn passing(d: &ReportData, ok: impl Fn(&RunResult) -> bool) -> Vec<&str> {
+    d.ablations
+        .iter()
+        .filter(|r| r.result().is_some_and(&ok))
+        .map(|r| r.spec.id)
+        .collect()
+}
+
+/// Section 1: the five claims, measured.
+pub fn section(d: &ReportData) -> Section {
+    let mut rows = Vec::new();
+    let base_cond = d.baseline_conditions();
+    let tr = sig(d.transient_s(), 3);
+    let step_tr = sig(crate::runs::STEP_TRANSIENT_S, 3);
+
+    // (1) six DOF from three tilting thrusters.
+    let (worst, failed_steps) = worst_step(d);
     let c = &d.ctrl;
     let steps_ok = failed_steps.is_empty() && worst.0 < STEP_TOL;
     rows.push(Claim {
@@ -94,12 +111,7 @@ pub fn section(d: &ReportData) -> Section {
         .run("baseline")
         .map_or(PerDof([NO_METRICS; 6]), late_window);
     // (2) zero translational deviation.
-    let zero_ok: Vec<&str> = d
-        .ablations
-        .iter()
-        .filter(|r| r.result().is_some_and(|x| trans_rms(x) < ZERO_DEVIATION_M))
-        .map(|r| r.spec.id)
-        .collect();
+    let zero_ok = passing(d, |x| trans_rms(x) < ZERO_DEVIATION_M);
     let best = d
         .ablations
         .iter()
@@ -136,12 +148,7 @@ pub fn section(d: &ReportData) -> Section {
     });
 
     // (3) rotational error below 5 %.
-    let rot_ok: Vec<&str> = d
-        .ablations
-        .iter()
-        .filter(|r| r.result().is_some_and(|x| rot_nrmse(x) < CLAIM_THRESHOLD))
-        .map(|r| r.spec.id)
-        .collect();
+    let rot_ok = passing(d, |x| rot_nrmse(x) < CLAIM_THRESHOLD);
     rows.push(match d.res("baseline") {
         Some(b) => {
             let a = &b.metrics.after_transient;
@@ -181,21 +188,8 @@ pub fn section(d: &ReportData) -> Section {
     });
 
     // (4) most deviation in pitch.
-    let pitch_max: Vec<&str> = d
-        .ablations
-        .iter()
-        .filter(|r| r.result().is_some_and(|x| rot_argmax(x) == Dof::Pitch))
-        .map(|r| r.spec.id)
-        .collect();
-    let pitch_max_n: Vec<&str> = d
-        .ablations
-        .iter()
-        .filter(|r| {
-            r.result()
-                .is_some_and(|x| rot_argmax_nrmse(x) == Dof::Pitch)
-        })
-        .map(|r| r.spec.id)
-        .collect();
+    let pitch_max = passing(d, |x| rot_argmax(x) == Dof::Pitch);
+    let pitch_max_n = passing(d, |x| rot_argmax_nrmse(x) == Dof::Pitch);
     let n_done = d.ablations.iter().filter(|r| r.result().is_some()).count();
     rows.push(match d.res("baseline") {
         Some(b) => {

@@ -48,7 +48,7 @@ pub struct ReportData {
     pub sens: Vec<SensPoint>,
     /// The verdict grid's runs ([`grid::configs`] order).
     pub grid: Vec<ConfigRun>,
-    /// The HM-AUV and the BlueROV2 Heavy on the spiral (section 7).
+    /// The HM-AUV and the BlueROV2 Heavy on the spiral (section 6).
     pub fleet: Vec<crate::fleet::FleetRun>,
 }
 

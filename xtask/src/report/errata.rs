@@ -88,7 +88,7 @@ pub fn section(d: &ReportData) -> Section {
         ],
         ["Eq. 13, appendix".into(), "M_ADD entries X_u, Y_v, … (no dots in Eq. 13 and in part of the appendix); appendix rows list 5 symbols for 6 accelerations".into(), "X_u̇, X_v̇, … X_ṙ: derivatives with respect to accelerations".into(), "—".into(), "notation only".into()],
         ["Eq. 7 → 14 (text)".into(), "g dropped because weight equals buoyancy".into(), "the restoring *moments* vanish only if also CB = CG; stated as an assumption in vehicles/hm_auv.toml".into(), "— (g(η) = 0 with the assumption)".into(), "assumption".into()],
-        ["Table 2".into(), "\"HM-AUV's Parameters\": empty".into(), "every parameter derived from stated geometry (see *Vehicle parameters*)".into(), "—".into(), "missing data".into()],
+        ["Table 2".into(), "\"HM-AUV's Parameters\": empty".into(), "every parameter derived from stated geometry (appendix: vehicle parameters)".into(), "—".into(), "missing data".into()],
         ["Eq. 15, J(η)".into(), "J(η) = [J1(η), J2(η)]ᵀ (a stack of two 3×3 blocks)".into(), "J(η) = diag(R(Θ), T(Θ)), 6×6 block-diagonal".into(), "— (the printed form cannot be multiplied with ν)".into(), "kinematics".into()],
         ["Eq. 15, ė".into(), "ė = −η̇ = −J(η)ν".into(), "ė = η̇_d − J(η)ν (the desired signal moves)".into(), format!("`pid_eq15_derivative`: {} (baseline {})", run("pid_eq15_derivative"), base), "control".into()],
         ["Eq. 16".into(), "τ_c = Jᵀ(K_p e + K_i ∫e + K_p e): K_p twice, no derivative term; text \"K_p, K_i and K_p\"".into(), "τ_c = Jᵀ(K_p e + K_i ∫e + K_d ė)".into(), format!("`pid_eq16_as_printed`: {} (baseline {})", run("pid_eq16_as_printed"), base), "control".into()],

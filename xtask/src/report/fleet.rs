@@ -1,4 +1,4 @@
-//! Section 7 of the report: the HM-AUV and the BlueROV2 Heavy side by side
+//! Section 6 of the report: the HM-AUV and the BlueROV2 Heavy side by side
 //! on the paper's spiral under each bundled controller (`crate::fleet` runs
 //! them); formatting only.
 

@@ -6,13 +6,15 @@
 use std::fmt::Write as _;
 
 use super::data::ReportData;
-use super::types::Section;
+use super::types::{Appendix, Section};
 use crate::format::{cell, csv_line, omega_name, pct, sig};
 use crate::grid::{
-    self, Config, ConfigRun, Gains, Norm, Start, Tally, Verdict, WINDOW_STARTS_S, claim2_metric,
-    claim3_metric, configs,
+    self, Config, ConfigRun, Factor, Gains, Norm, PAPER_READING, Reading, Start, Tally, Verdict,
+    WINDOW_STARTS_S, claim2_metric, claim3_metric, claim4_outcome, claim4_values, configs,
 };
 use crate::thresholds::{CLAIM_THRESHOLD, SETTLING_BAND_M, SETTLING_BAND_RAD, ZERO_DEVIATION_M};
+use hmauv_model::Dof;
+use hmauv_scenarios::RunOutcome;
 
 /// The window of the per-configuration table besides the whole run (an
 /// index into [`WINDOW_STARTS_S`]: t ≥ 10 s, the scenarios' transient).
@@ -64,22 +66,182 @@ fn config_text(c: &Config) -> String {
     )
 }
 
+/// A window's label ("whole run", "t ≥ 10 s").
+fn window_label(start_s: f64) -> String {
+    if start_s > 0.0 {
+        format!("t ≥ {} s", sig(start_s, 2))
+    } else {
+        "whole run".to_owned()
+    }
+}
+
+/// The level of `factor` that reading `r` takes, as the table names it.
+fn level_label(factor: Factor, r: &Reading) -> String {
+    match factor {
+        Factor::Omega => format!("ω = {}", omega_name(r.config.omega_rad_s)),
+        Factor::Start => r.config.start.label().to_owned(),
+        Factor::Gains => format!("{} gains", r.config.gains.label()),
+        Factor::Window => window_label(WINDOW_STARTS_S[r.window]),
+        Factor::Norm => r.norm.label().to_owned(),
+        Factor::Measure4 => r
+            .measure4
+            .map_or("absolute RMS".to_owned(), |n| n.label().to_owned()),
+    }
+}
+
+/// The paper's reading in words.
+pub fn paper_reading_text() -> String {
+    let r = PAPER_READING;
+    format!(
+        "ω = {}, {}, {} gains, {}, claim 3 {}, claim 4 by {}",
+        omega_name(r.config.omega_rad_s),
+        r.config.start.label(),
+        r.config.gains.label(),
+        window_label(WINDOW_STARTS_S[r.window]),
+        r.norm.label(),
+        level_label(Factor::Measure4, &r)
+    )
+}
+
+/// Claim `claim`'s (2, 3 or 4) value at a reading, as a cell shows it,
+/// and whether the claim holds there (`None`: not measured).
+pub fn reading_value(d: &ReportData, claim: u8, r: &Reading) -> (String, Option<bool>) {
+    let (w, s) = match grid::point(&d.grid, r) {
+        Ok(p) => p,
+        Err(e) => return (format!("not measured ({e})"), None),
+    };
+    let outcome = |o: RunOutcome| match o {
+        RunOutcome::Holds => Some(true),
+        RunOutcome::Fails => Some(false),
+        RunOutcome::NotMeasured(_) => None,
+    };
+    match claim {
+        2 => {
+            let v = claim2_metric(w);
+            (
+                format!("{} m", sig(v, 3)),
+                v.is_finite().then_some(v < ZERO_DEVIATION_M),
+            )
+        }
+        3 => {
+            let v = claim3_metric(w, s, r.norm);
+            (pct(v), v.is_finite().then_some(v < CLAIM_THRESHOLD))
+        }
+        _ => {
+            let v = claim4_values(w, s, r.measure4);
+            let k = (0..3).max_by(|&i, &j| v[i].total_cmp(&v[j])).unwrap_or(1);
+            (
+                format!("largest {}", Dof::ROTATIONAL[k].name()),
+                outcome(claim4_outcome(w, s, r.measure4)),
+            )
+        }
+    }
+}
+
+fn holds_word(h: Option<bool>) -> &'static str {
+    match h {
+        Some(true) => "holds",
+        Some(false) => "fails",
+        None => "not measured",
+    }
+}
+
+/// What flips claim `claim`'s verdict at the paper's reading: one
+/// generated sentence naming each single change of the grid's factors
+/// that turns it, with its value.
+pub fn decides(d: &ReportData, claim: u8) -> String {
+    let (value, holds) = reading_value(d, claim, &PAPER_READING);
+    let mut flips = Vec::new();
+    let mut tried = Vec::new();
+    for f in Factor::ALL.into_iter().filter(|f| f.applies(claim)) {
+        tried.push(f.label());
+        for r in f.levels(PAPER_READING) {
+            let (v, h) = reading_value(d, claim, &r);
+            if r != PAPER_READING && h != holds {
+                flips.push(format!("{} ({v})", level_label(f, &r)));
+            }
+        }
+    }
+    let head = format!("{} at the paper's reading ({value})", holds_word(holds));
+    if flips.is_empty() {
+        format!(
+            "{head}, and no single change of {} turns it",
+            or_list(&tried)
+        )
+    } else {
+        format!(
+            "{head}; {} with {}",
+            if holds == Some(true) {
+                "fails"
+            } else {
+                "turns"
+            },
+            flips.join(", ")
+        )
+    }
+}
+
+/// "a, b or c".
+fn or_list(items: &[&str]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => (*one).to_owned(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
+
+/// Each factor at each level, the others at the paper's reading (first
+/// row, once).
+fn breakdown(d: &ReportData, md: &mut String) {
+    let _ = write!(
+        md,
+        "What flips a verdict: each factor of the grid at each of its other levels, the others held at the paper's reading ({}, the first row); a factor that does not enter a claim's metric shows —.\n\n\
+         | factor | level | claim 2 | claim 3 | claim 4 |\n|---|---|---|---|---|\n",
+        paper_reading_text()
+    );
+    let mut row = |factor: &str, level: &str, r: &Reading, applies: &dyn Fn(u8) -> bool| {
+        let _ = write!(md, "| {factor} | {} |", cell(level));
+        for claim in 2..=4 {
+            if applies(claim) {
+                let (v, h) = reading_value(d, claim, r);
+                let _ = write!(md, " {}: {} |", cell(&v), holds_word(h));
+            } else {
+                md.push_str(" — |");
+            }
+        }
+        md.push('\n');
+    };
+    row("all", "the paper's reading", &PAPER_READING, &|_| true);
+    for f in Factor::ALL {
+        for r in f
+            .levels(PAPER_READING)
+            .iter()
+            .filter(|&&r| r != PAPER_READING)
+        {
+            row(f.label(), &level_label(f, r), r, &|c| f.applies(c));
+        }
+    }
+    md.push('\n');
+}
+
 fn windows_label() -> String {
     WINDOW_STARTS_S
         .iter()
-        .map(|&w| {
-            if w > 0.0 {
-                format!("t ≥ {} s", sig(w, 2))
-            } else {
-                "whole run".to_owned()
-            }
-        })
+        .map(|&w| window_label(w))
         .collect::<Vec<_>>()
         .join(", ")
 }
 
 /// The grid section and grid.csv.
-pub fn section(d: &ReportData) -> Section {
+/// Appendix A: every configuration's numbers.
+pub const APPENDIX: Appendix = Appendix {
+    file: "grid",
+    title: "The verdict grid, configuration by configuration",
+    markdown: String::new(),
+};
+
+/// The grid subsection of section 1, and appendix A.
+pub fn section(d: &ReportData) -> (Section, Appendix) {
     let mut md = String::new();
     let n_cfg = configs().len();
     let omegas: Vec<String> = grid::OMEGAS_RAD_S.iter().map(|&w| omega_name(w)).collect();
@@ -133,9 +295,18 @@ pub fn section(d: &ReportData) -> Section {
             cell(&verdict_text(&t))
         );
     }
-    let _ = write!(
+    md.push('\n');
+    breakdown(d, &mut md);
+    let _ = writeln!(
         md,
-        "\nPer configuration, whole run and t ≥ {late_s} s: claim 3's metric by range, by amplitude and as attitude angle / π; claim 2's translational RMS; \
+        "Every configuration's numbers, whole run and t ≥ {} s, and its settling time: [appendix]({}).\n",
+        sig(WINDOW_STARTS_S[SHOWN_WINDOW], 2),
+        APPENDIX.path()
+    );
+    let mut app = String::new();
+    let _ = write!(
+        app,
+        "Per configuration, whole run and t ≥ {late_s} s: claim 3's metric by range, by amplitude and as attitude angle / π; claim 2's translational RMS; \
          and the settling time (the first time after which every position error stays within {} m and the attitude angle within {}° to the end).\n\n\
          | configuration | rot. by range, whole | t ≥ {late_s} s | by amplitude, whole | t ≥ {late_s} s | angle/π, whole | t ≥ {late_s} s | trans. RMS whole | t ≥ {late_s} s | settling time |\n\
          |---|---|---|---|---|---|---|---|---|---|\n",
@@ -171,7 +342,7 @@ pub fn section(d: &ReportData) -> Section {
                 let tr = |k: usize| format!("{} m", sig(claim2_metric(&ws[k]), 3));
                 let late = SHOWN_WINDOW;
                 let _ = writeln!(
-                    md,
+                    app,
                     "| {label} | {} | {} | {} | {} | {} | {} | {} | {} | {settle} |",
                     m(0, Norm::Range),
                     m(late, Norm::Range),
@@ -206,7 +377,7 @@ pub fn section(d: &ReportData) -> Section {
                     Ok(_) => "no spiral to normalise by".to_owned(),
                 };
                 let _ = writeln!(
-                    md,
+                    app,
                     "| {label} | run failed: {} | | | | | | | | — |",
                     cell(&e)
                 );
@@ -221,6 +392,12 @@ pub fn section(d: &ReportData) -> Section {
             }
         }
     }
-    md.push_str("\n![claim 3 over the grid](figures/grid_claim3.png)\n\n");
-    Section { markdown: md, csv }
+    app.push_str("\n![claim 3 over the grid](../figures/grid_claim3.png)\n");
+    (
+        Section { markdown: md, csv },
+        Appendix {
+            markdown: app,
+            ..APPENDIX
+        },
+    )
 }

@@ -1,7 +1,9 @@
 //! `cargo xtask report`, by layer: [`data`] runs everything once into a
 //! typed [`ReportData`]; each section module turns it into its Markdown
 //! and CSV (no section starts a simulation); [`figures`] draws the figures
-//! with `crate::plots`; [`assemble`] writes REPORT.md around the sections;
+//! with `crate::plots`; [`summary`] writes the first screen; [`assemble`]
+//! writes REPORT.md around the sections, whose long tables go to
+//! appendices (`reports/appendix/`);
 //! [`snapshot`] gives the rounded metric tables of the regression test.
 
 mod ablations;
@@ -21,13 +23,17 @@ mod robustness;
 mod sensitivity;
 mod snapshot;
 mod steps;
+mod summary;
 mod types;
 mod vehicle;
 
 use std::path::Path;
 
 pub use data::ReportData;
-pub use types::{REPORT_COMMAND, Report, ReportError, ReportFile, Section};
+pub use types::{Appendix, REPORT_COMMAND, Report, ReportError, ReportFile, Section};
+
+/// The file under `reports/` that lists every file the report writes.
+pub const MANIFEST: &str = "generated-files.txt";
 
 /// What the report reads of the committed robustness study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,34 +62,63 @@ pub fn build_with(
     files.extend(figures::figures(&data)?);
     progress("tables and REPORT.md");
     let claims = claims::section(&data);
-    let grid = grid::section(&data);
+    let (grid, grid_appendix) = grid::section(&data);
     let errata = errata::section(&data);
     let ablations = ablations::section(&data);
     let steps = steps::section(&data);
     let allocation = allocation::section(&data);
-    let (robustness, attribution) = robustness::section(&data);
-    let sensitivity = sensitivity::section(&data);
+    let (robustness, attribution, robustness_appendix) = robustness::section(&data);
+    let (sensitivity, sensitivity_appendix) = sensitivity::section(&data);
     let fleet = fleet::section(&data);
     let nmpc = nmpc::section(&data);
+    let moved = |file, title, s: &Section| Appendix {
+        file,
+        title,
+        markdown: s.markdown.clone(),
+    };
+    let appendices = [
+        grid_appendix,
+        moved("steps", "Claim 1: per-DOF steps", &steps),
+        moved(
+            "allocation",
+            "Allocation residuals (Eq. 17–20)",
+            &allocation,
+        ),
+        moved("nmpc", "The nonlinear MPC against its targets", &nmpc),
+        robustness_appendix,
+        sensitivity_appendix,
+        vehicle::appendix(&data),
+    ];
+    let link = |file: &str| {
+        appendices
+            .iter()
+            .find(|a| a.file == file)
+            .map(Appendix::path)
+            .unwrap_or_default()
+    };
+    let summary = summary::section(&data);
     let md = assemble::report_md(
         &data,
         &assemble::Parts {
+            summary: &summary,
+            appendices: &appendices,
             claims: &claims.markdown,
             grid: &grid.markdown,
             errata: &errata.markdown,
             ablations: &ablations.markdown,
-            steps: &steps.markdown,
-            allocation: &allocation.markdown,
+            steps: &link("steps"),
+            allocation: &link("allocation"),
             robustness: &robustness.markdown,
             sensitivity: &sensitivity.markdown,
             fleet: &fleet.markdown,
-            nmpc: &nmpc.markdown,
+            nmpc: &link("nmpc"),
         },
     );
     files.push(ReportFile {
         path: "REPORT.md".into(),
         bytes: md.into_bytes(),
     });
+    files.extend(appendices.iter().map(Appendix::to_file));
     for (name, s) in [
         ("claims", claims),
         ("grid", grid),
@@ -102,6 +137,16 @@ pub fn build_with(
             bytes: s.csv.into_bytes(),
         });
     }
+    files.sort_by(|a, b| a.path.cmp(&b.path));
+    // The list of what it writes, itself included: `cargo xtask report`
+    // removes only files that an earlier list named.
+    let mut manifest: String = files.iter().map(|f| format!("{}\n", f.path)).collect();
+    manifest.push_str(MANIFEST);
+    manifest.push('\n');
+    files.push(ReportFile {
+        path: MANIFEST.into(),
+        bytes: manifest.into_bytes(),
+    });
     files.sort_by(|a, b| a.path.cmp(&b.path));
     Ok(Report {
         files,

@@ -10,7 +10,7 @@ use hmauv_scenarios::SweepSummary;
 use hmauv_scenarios::max_over;
 
 use super::data::ReportData;
-use super::types::Section;
+use super::types::{Appendix, Section};
 use crate::attribution::{correlations, crossing_bars};
 use crate::format::{cell, csv_line, pct, sig};
 use crate::study::{
@@ -138,7 +138,7 @@ fn controller_header(first: &str) -> String {
     ) + first
 }
 
-fn pass_table(d: &ReportData, md: &mut String, csv: &mut String) {
+fn pass_table(d: &ReportData, md: &mut String, app: &mut String, csv: &mut String) {
     md.push_str("Pass rate of claim 3 (k/n, with its 95 % interval):\n\n");
     md.push_str(&controller_header(""));
     let mut spread = controller_header("");
@@ -188,17 +188,18 @@ fn pass_table(d: &ReportData, md: &mut String, csv: &mut String) {
         .iter()
         .map(|c| c.summary.runs - c.summary.completed)
         .sum();
+    md.push('\n');
     let _ = writeln!(
-        md,
-        "\nRotational NRMSE of the runs, median / 95th percentile (nearest rank, over the runs \
+        app,
+        "Rotational NRMSE of the runs, median / 95th percentile (nearest rank, over the runs \
          that completed: the {} {} that stopped {} left out here, and counted as not passing \
          in the pass rates above):\n",
         stopped,
         if stopped == 1 { "run" } else { "runs" },
         if stopped == 1 { "is" } else { "are" }
     );
-    md.push_str(&spread);
-    md.push('\n');
+    app.push_str(&spread);
+    app.push('\n');
 }
 
 /// The level of the paired comparisons, after Holm's correction over the
@@ -357,6 +358,10 @@ fn comparison(d: &ReportData, md: &mut String) {
         }
     }
     md.push('\n');
+}
+
+/// Each controller's lowest pass rate in each group of conditions.
+fn lowest_per_group(d: &ReportData, md: &mut String) {
     for (ci, ctl) in CONTROLLERS.iter().enumerate() {
         let mut parts = Vec::new();
         for g in [
@@ -488,10 +493,18 @@ fn attribution_table(d: &ReportData, md: &mut String, csv: &mut String) {
     md.push('\n');
 }
 
-/// The study's pass table, comparison, failures, attribution and figures;
-/// robustness.csv (one row per sweep) and attribution.csv (one row per
-/// sweep and quantity).
-pub fn section(d: &ReportData) -> (Section, Section) {
+/// Appendix B: the study's details.
+pub const APPENDIX: Appendix = Appendix {
+    file: "robustness",
+    title: "The Monte Carlo study in detail",
+    markdown: String::new(),
+};
+
+/// The study's pass table and comparison; robustness.csv (one row per
+/// sweep) and attribution.csv (one row per sweep and quantity); appendix B
+/// with the percentiles, the lowest pass rates, the failures, the
+/// attribution and the study's figures.
+pub fn section(d: &ReportData) -> (Section, Section, Appendix) {
     let mut md = String::new();
     let mut csv = csv_line(
         &[
@@ -534,20 +547,35 @@ pub fn section(d: &ReportData) -> (Section, Section) {
                 markdown: String::new(),
                 csv: attr_csv,
             },
+            Appendix {
+                markdown: "Not part of this report: it was generated without the committed robustness study.\n".into(),
+                ..APPENDIX
+            },
         );
     }
+    let mut app = String::new();
     intro(d, &mut md);
-    pass_table(d, &mut md, &mut csv);
+    pass_table(d, &mut md, &mut app, &mut csv);
     comparison(d, &mut md);
-    failures(d, &mut md);
-    attribution_table(d, &mut md, &mut attr_csv);
-    md.push_str("![one-at-a-time study](figures/robustness_tornado.png)\n\n");
-    md.push_str("![robustness histograms](figures/robustness_histograms.png)\n\n");
+    let _ = writeln!(
+        md,
+        "The percentiles of the error, each controller's lowest pass rate per group, the runs that failed and which drawn parameter drives the error: [appendix]({}).\n",
+        APPENDIX.path()
+    );
+    lowest_per_group(d, &mut app);
+    failures(d, &mut app);
+    attribution_table(d, &mut app, &mut attr_csv);
+    app.push_str("![one-at-a-time study](../figures/robustness_tornado.png)\n\n");
+    app.push_str("![robustness histograms](../figures/robustness_histograms.png)\n");
     (
         Section { markdown: md, csv },
         Section {
             markdown: String::new(),
             csv: attr_csv,
+        },
+        Appendix {
+            markdown: app,
+            ..APPENDIX
         },
     )
 }

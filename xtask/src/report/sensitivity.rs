@@ -5,13 +5,21 @@
 use std::fmt::Write as _;
 
 use super::data::ReportData;
-use super::types::Section;
+use super::types::{Appendix, Section};
 use crate::format::{cell, csv_line, pct, sig};
 use crate::sensitivity::{self, SensKind};
 use crate::thresholds::CLAIM_THRESHOLD;
 
-/// The sensitivity table, the crossings and the figure; sensitivity.csv.
-pub fn section(d: &ReportData) -> Section {
+/// Appendix C: every value of the sensitivity study.
+pub const APPENDIX: Appendix = Appendix {
+    file: "sensitivity",
+    title: "The sensitivity study, value by value",
+    markdown: String::new(),
+};
+
+/// The crossings and the figure; sensitivity.csv; appendix C with the
+/// table.
+pub fn section(d: &ReportData) -> (Section, Appendix) {
     let thr = CLAIM_THRESHOLD;
     let nominal = d.nominal_thrust_limit_n();
     let mut md = String::new();
@@ -32,8 +40,7 @@ pub fn section(d: &ReportData) -> Section {
         "### Sensitivity\n\n\
          The baseline spiral (`{}`, gains {}) with one thing changed: the PID's pole-placement bandwidth ω_n \
          (ζ = {}, integral pole at −ω_n/{}), or every thruster's thrust limit scaled from the nominal ±{} N \
-         (the plant's actuators saturate at the scaled limit; the allocator keeps the nominal layout, as in the sweeps). Errors after the {} s transient.\n\n\
-         | parameter | value | rot. NRMSE max | trans. RMS max | claim 3 (< {}) |\n|---|---|---|---|---|\n",
+         (the plant's actuators saturate at the scaled limit; the allocator keeps the nominal layout, as in the sweeps). Errors after the {} s transient; every value's numbers are in [its appendix]({}).\n\n",
         sensitivity::SENS_BASE,
         d.run("baseline")
             .and_then(|r| r.scenario.as_ref())
@@ -46,6 +53,10 @@ pub fn section(d: &ReportData) -> Section {
             || "scenario's".to_owned(),
             |r| sig(r.metrics.transient_s, 3)
         ),
+        APPENDIX.path()
+    );
+    let mut app = format!(
+        "| parameter | value | rot. NRMSE max | trans. RMS max | claim 3 (< {}) |\n|---|---|---|---|---|\n",
         pct(thr)
     );
     for p in &d.sens {
@@ -59,7 +70,7 @@ pub fn section(d: &ReportData) -> Section {
         match &p.outcome {
             Ok((rot, tr)) => {
                 let _ = writeln!(
-                    md,
+                    app,
                     "| {name} | {val} | {} | {} m | {} |",
                     pct(*rot),
                     sig(*tr, 3),
@@ -77,7 +88,7 @@ pub fn section(d: &ReportData) -> Section {
             }
             Err(e) => {
                 let _ = writeln!(
-                    md,
+                    app,
                     "| {name} | {val} | — | — | **run failed**: {} |",
                     cell(&e.to_string())
                 );
@@ -93,7 +104,6 @@ pub fn section(d: &ReportData) -> Section {
             }
         }
     }
-    md.push('\n');
     for (kind, what, unit) in [
         (SensKind::Bandwidth, "PID bandwidth ω_n", " rad/s"),
         (SensKind::ThrustLimit, "Thrust-limit scale", ""),
@@ -172,8 +182,14 @@ pub fn section(d: &ReportData) -> Section {
         shape(SensKind::ThrustLimit)
     );
     md.push_str("\n![sensitivity](figures/sensitivity.png)\n\nValues: `robustness.csv`, `attribution.csv`, `sensitivity.csv`; per run: `robustness/<sweep>/runs.csv`, `tornado.csv`.\n");
-    Section {
-        markdown: md,
-        csv: scsv,
-    }
+    (
+        Section {
+            markdown: md,
+            csv: scsv,
+        },
+        Appendix {
+            markdown: app,
+            ..APPENDIX
+        },
+    )
 }

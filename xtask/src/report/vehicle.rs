@@ -1,4 +1,4 @@
-//! Section 6 of the report: the vehicle's parameters with their
+//! Appendix D of the report: the vehicle's parameters with their
 //! provenance (the paper's Table 2 is empty).
 
 use std::fmt::Write as _;
@@ -6,9 +6,10 @@ use std::fmt::Write as _;
 use hmauv_alloc::Mount;
 
 use super::data::ReportData;
+use super::types::Appendix;
 use crate::format::sig;
 
-/// The parameter table of section 6.
+/// The parameter table of appendix D.
 pub fn table(d: &ReportData) -> String {
     let p = &d.params;
     let rb = &p.rigid_body;
@@ -103,5 +104,20 @@ fn tilt_axis_name(m: &Mount) -> String {
                 None => format!("{:?}", [k[0], k[1], k[2]]),
             }
         }
+    }
+}
+
+/// Appendix D: the vehicle's parameters with their provenance, and the
+/// vehicle file itself.
+pub fn appendix(d: &ReportData) -> Appendix {
+    Appendix {
+        file: "vehicle",
+        title: "Vehicle parameters",
+        markdown: format!(
+            "The paper's Table 2 is empty; every number is derived from stated geometry or is a stated assumption (`vehicles/hm_auv.toml`, reproduced below).\n\n{}\n\
+             <details><summary>vehicles/hm_auv.toml</summary>\n\n```toml\n{}```\n\n</details>\n",
+            table(d),
+            d.vehicle_text
+        ),
     }
 }

@@ -180,6 +180,30 @@ fn val_toml_comments_state_no_measured_figures() {
     );
 }
 
+/// The committed report's Markdown pages, REPORT.md and every appendix,
+/// as (path under the workspace, text); at least REPORT.md and one
+/// appendix, so that a moved folder fails rather than checks nothing.
+fn report_pages() -> Vec<(String, String)> {
+    let root = workspace_root();
+    let mut pages = vec!["reports/REPORT.md".to_owned()];
+    let mut appendices: Vec<String> = std::fs::read_dir(root.join("reports/appendix"))
+        .expect("reports/appendix/")
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".md"))
+        .map(|n| format!("reports/appendix/{n}"))
+        .collect();
+    assert!(!appendices.is_empty(), "reports/appendix/ has no page");
+    appendices.sort();
+    pages.extend(appendices);
+    pages
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(root.join(&p)).unwrap();
+            (p, text)
+        })
+        .collect()
+}
+
 /// The lines of Markdown `text` outside fenced code blocks, with their
 /// 0-based index.
 fn prose_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
@@ -231,17 +255,19 @@ fn raw_floats(text: &str) -> Vec<(usize, String)> {
     found
 }
 
-/// REPORT.md prints no float raw: no number outside its code blocks has
+/// REPORT.md and its appendices print no float raw: no number outside
+/// their code blocks has
 /// more than [`MAX_SIGNIFICANT_FIGURES`] (integers such as run counts and
 /// seeds are not floats and may be long). Fails on `t = 49.568999999999996 s`.
 #[test]
 fn val_report_prints_no_raw_float() {
-    let report = std::fs::read_to_string(workspace_root().join("reports/REPORT.md")).unwrap();
-    let found = raw_floats(&report);
-    assert!(
-        found.is_empty(),
-        "reports/REPORT.md prints floats raw (line, number): {found:?}"
-    );
+    for (path, text) in report_pages() {
+        let found = raw_floats(&text);
+        assert!(
+            found.is_empty(),
+            "{path} prints floats raw (line, number): {found:?}"
+        );
+    }
 }
 
 /// The detector by hand: raw floats found, stated figures, integers, code
@@ -305,16 +331,15 @@ fn grammar_slips(text: &str) -> Vec<(usize, String)> {
     found
 }
 
-/// REPORT.md has no sentence that starts in lower case and no "1 runs":
+/// REPORT.md and its appendices have no sentence that starts in lower
+/// case and no "1 runs":
 /// the patterns its generator once printed.
 #[test]
 fn val_report_has_no_plural_or_sentence_case_slip() {
-    let report = std::fs::read_to_string(workspace_root().join("reports/REPORT.md")).unwrap();
-    let found = grammar_slips(&report);
-    assert!(
-        found.is_empty(),
-        "reports/REPORT.md (line, words): {found:?}"
-    );
+    for (path, text) in report_pages() {
+        let found = grammar_slips(&text);
+        assert!(found.is_empty(), "{path} (line, words): {found:?}");
+    }
 }
 
 /// The grammar detector by hand: both slips found, abbreviations, numbers
@@ -333,4 +358,56 @@ fn val_grammar_detector_by_hand() {
             (3, "1 points.".to_owned()),
         ]
     );
+}
+
+/// REPORT.md is a page a reader can decide from: at most 250 lines, the
+/// summary (one row per claim, each with a verdict) before the contents,
+/// both before the first section; every link to an appendix resolves, and
+/// every figure under reports/figures (PNG or GIF) is shown in REPORT.md or
+/// an appendix. Fails on a figure drawn but not embedded, or on a long
+/// table put back into REPORT.md.
+#[test]
+fn val_report_answers_first_and_shows_every_figure() {
+    let root = workspace_root();
+    let pages = report_pages();
+    let report = &pages[0].1;
+    let lines = report.lines().count();
+    assert!(
+        lines <= 250,
+        "reports/REPORT.md has {lines} lines, more than 250"
+    );
+    let at = |needle: &str| {
+        report
+            .find(needle)
+            .unwrap_or_else(|| panic!("REPORT.md lacks {needle:?}"))
+    };
+    assert!(at("## Summary") < at("## Contents") && at("## Contents") < at("## 1. Claims"));
+    let summary = &report[at("## Summary")..at("## Contents")];
+    for n in 1..=5 {
+        let row = summary
+            .lines()
+            .find(|l| l.starts_with(&format!("| {n}: ")))
+            .unwrap_or_else(|| panic!("the summary has no row for claim {n}"));
+        assert!(
+            row.contains("| **"),
+            "claim {n}'s summary row has no verdict: {row}"
+        );
+    }
+    for link in report.split("](appendix/").skip(1) {
+        let file = &link[..link.find(')').unwrap()];
+        assert!(
+            root.join("reports/appendix").join(file).is_file(),
+            "REPORT.md links to a missing appendix/{file}"
+        );
+    }
+    let shown: String = pages.iter().map(|(_, t)| t.as_str()).collect();
+    for e in std::fs::read_dir(root.join("reports/figures")).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".png") || name.ends_with(".gif") {
+            assert!(
+                shown.contains(&format!("figures/{name})")),
+                "reports/figures/{name} is embedded in no report page"
+            );
+        }
+    }
 }

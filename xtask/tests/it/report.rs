@@ -83,8 +83,7 @@ fn val_report_has_all_sections() {
         "## 3. Ablations",
         "## 4. Robustness and sensitivity",
         "## 5. Figures",
-        "## 6. Vehicle parameters",
-        "## 7. Two vehicles on the spiral",
+        "## 6. Two vehicles on the spiral",
         "cargo xtask report",
     ] {
         assert!(md.contains(needle), "REPORT.md lacks {needle:?}");
