@@ -43,7 +43,10 @@ fn val_report_follows_a_changed_thrust_limit() {
     let root = workspace_root();
     // The committed report speaks of the committed limit: the check below
     // can fail.
-    let committed = std::fs::read_to_string(root.join("reports/REPORT.md")).unwrap();
+    let committed: String = ["REPORT.md", "appendix/sensitivity.md"]
+        .iter()
+        .map(|p| std::fs::read_to_string(root.join("reports").join(p)).unwrap())
+        .collect();
     assert!(
         mentions(&committed, "40") > 0,
         "the committed report names 40 N"
@@ -72,12 +75,17 @@ fn val_report_follows_a_changed_thrust_limit() {
     let report =
         generate_with(&tmp, &|_| {}, StudyMode::Omit).expect("report of the changed inputs");
     let _ = std::fs::remove_dir_all(&tmp);
-    let md = report
+    // Every Markdown page: REPORT.md and its appendices.
+    let pages: Vec<&xtask::report::ReportFile> = report
         .files
         .iter()
-        .find(|f| f.path == "REPORT.md")
+        .filter(|f| f.path.ends_with(".md"))
+        .collect();
+    assert!(pages.len() > 1, "REPORT.md and its appendices");
+    let md: String = pages
+        .iter()
         .map(|f| String::from_utf8(f.bytes.clone()).unwrap())
-        .unwrap();
+        .collect();
     let stale: Vec<&str> = md.lines().filter(|l| mentions(l, "40") > 0).collect();
     assert!(
         stale.is_empty(),
