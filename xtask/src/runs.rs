@@ -222,6 +222,12 @@ pub fn ablation_specs() -> Vec<RunSpec> {
             )
         },
         s(
+            "control_period_1ms",
+            "control period",
+            "control period: T_c = 1 ms in place of 10 ms (the integrator's step)",
+            |f| f.simulation.control_period_s = 0.001,
+        ),
+        s(
             "integrator_euler",
             "integrator",
             "integrator: explicit Euler (Eq. 21), h = 1 ms",

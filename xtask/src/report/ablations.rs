@@ -17,6 +17,93 @@ use super::types::Section;
 use crate::format::{DEG_PER_RAD as DEG, cell, csv_line, pct, sig};
 use crate::runs;
 
+/// Claim 2's error budget: the baseline's largest translational RMS after
+/// the transient against the same with one cause removed, and the cause
+/// that removes most. Causes from the ablations (ideal actuators, the
+/// control period, feedforward) and from the sensitivity study (the best
+/// bandwidth and the largest thrust limit tried).
+/// Claim 2's causes: (what, the largest translational RMS with it
+/// removed, m).
+pub fn claim2_causes(d: &ReportData) -> Vec<(String, f64)> {
+    let best = |kind: crate::sensitivity::SensKind| {
+        d.sens
+            .iter()
+            .filter(|p| p.kind == kind)
+            .filter_map(|p| p.outcome.as_ref().ok().map(|o| (p.x, o.1)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    };
+    let largest_limit = d
+        .sens
+        .iter()
+        .filter(|p| p.kind == crate::sensitivity::SensKind::ThrustLimit)
+        .max_by(|a, b| a.x.total_cmp(&b.x))
+        .and_then(|p| p.outcome.as_ref().ok().map(|o| (p.x, o.1)));
+    let mut causes: Vec<(String, f64)> = Vec::new();
+    for (id, what) in [
+        (
+            "actuators_ideal",
+            "the actuators' lag and limits (ideal actuators)",
+        ),
+        ("control_period_1ms", "the 10 ms control period (1 ms)"),
+        (
+            "controller_pid_ff",
+            "the feedback-only PID's tracking lag (computed-torque feedforward added)",
+        ),
+    ] {
+        if let Some(r) = d.res(id) {
+            causes.push((format!("{what}, `{id}`"), trans_rms(r)));
+        }
+    }
+    if let Some((x, v)) = best(crate::sensitivity::SensKind::Bandwidth) {
+        causes.push((
+            format!(
+                "the bandwidth (the sensitivity study's best ω_n, {} rad/s)",
+                sig(x, 3)
+            ),
+            v,
+        ));
+    }
+    if let Some((x, v)) = largest_limit {
+        causes.push((
+            format!("the thrust limit (× {}, the largest tried)", sig(x, 3)),
+            v,
+        ));
+    }
+    causes
+}
+
+/// The cause that removes most of claim 2's error.
+pub fn claim2_dominant(d: &ReportData) -> Option<(String, f64)> {
+    claim2_causes(d)
+        .into_iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+fn claim2_budget(d: &ReportData) -> String {
+    let Some(base) = d.res("baseline").map(trans_rms) else {
+        return String::new();
+    };
+    let causes = claim2_causes(d);
+    let Some((top, top_v)) = claim2_dominant(d) else {
+        return String::new();
+    };
+    let items: Vec<String> = causes
+        .iter()
+        .map(|(what, v)| {
+            let change = v / base - 1.0;
+            let sign = if change > 0.0 { "+" } else { "" };
+            format!("{what}: {} m ({sign}{})", sig(*v, 3), pct(change))
+        })
+        .collect();
+    format!(
+        "**Claim 2's error budget.** The baseline's largest translational RMS after the transient, {} m, with one cause removed at a time: {}. The tilt-rate limit is not varied apart from the other actuator limits. The dominant cause is {top}, which leaves {} m ({} of the baseline's).\n\n",
+        sig(base, 3),
+        items.join("; "),
+        sig(top_v, 3),
+        pct(top_v / base)
+    )
+}
+
 /// Section 3: one row per spiral configuration.
 pub fn section(d: &ReportData) -> Section {
     let tr = sig(d.transient_s(), 3);
@@ -144,6 +231,8 @@ pub fn section(d: &ReportData) -> Section {
             }
         }
     }
+    md.push('\n');
+    md.push_str(&claim2_budget(d));
     md.push_str(&tuning_comparison(d));
     Section { markdown: md, csv }
 }
@@ -171,7 +260,7 @@ fn tuning_comparison(d: &ReportData) -> String {
         )
     };
     let mut md = format!(
-        "\nTuned gains on the judged spiral (ω = π/10, from rest), tuned held out (`controller_pid_tuned`: on ω = π/16, r_ψ = 0.15 rad/s; the gains every bundled scenario flies) and in sample (`controller_pid_tuned_in_sample`: on this spiral), both with the constrained allocator they fly with:\n\n\
+        "Tuned gains on the judged spiral (ω = π/10, from rest), tuned held out (`controller_pid_tuned`: on ω = π/16, r_ψ = 0.15 rad/s; the gains every bundled scenario flies) and in sample (`controller_pid_tuned_in_sample`: on this spiral), both with the constrained allocator they fly with:\n\n\
          | gains | rot NRMSE max, t ≥ {tr} s | rot NRMSE max, whole run | trans RMS max, t ≥ {tr} s (m) |\n|---|---|---|---|\n"
     );
     for (name, r) in [("held out", held), ("in sample", inside)] {

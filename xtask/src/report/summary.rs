@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use hmauv_model::Dof;
 use hmauv_scenarios::RunError;
 
+use super::ablations::claim2_dominant;
 use super::claims::{list_or_none, passing, worst_step};
 use super::data::ReportData;
 use super::grid::{decides, paper_reading_text, reading_value};
@@ -99,10 +100,11 @@ fn claim2(d: &ReportData) -> Row {
         baseline: base.map_or_else(|| d.failure("baseline"), |v| format!("{} m", sig(v, 3))),
         verdict: verdict(p, base.map(|v| v < ZERO_DEVIATION_M)),
         decides: format!(
-            "{}; of the ablations, only {} come below {} m",
+            "{}; of the ablations, only {} come below {} m; its error budget (section 3) names as dominant {}",
             decides(d, 2),
             list_or_none(&ok),
-            sig(ZERO_DEVIATION_M, 2)
+            sig(ZERO_DEVIATION_M, 2),
+            claim2_dominant(d).map_or("no cause (not measured)".to_owned(), |(what, _)| what)
         ),
     }
 }
