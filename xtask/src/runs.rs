@@ -364,6 +364,29 @@ pub fn eq18_specs() -> Vec<RunSpec> {
             alloc_override: Some(AllocOverride::AsPublishedWithoutEq18),
             ..base.clone()
         },
+        // The printed allocation's run with the term stops on the Euler
+        // singularity, as its message says; the pair again with the
+        // quaternion state, which the message advises, defines claim 5
+        // as printed, both runs in the same state.
+        RunSpec {
+            id: "eq18_as_published_quaternion",
+            label: "allocation: Eq. 17–20 as printed, with the quaternion attitude state",
+            modify: |f| {
+                as_published_alloc(f);
+                f.simulation.attitude = AttitudeMode::Quaternion;
+            },
+            ..base.clone()
+        },
+        RunSpec {
+            id: "eq18_as_published_without_quaternion",
+            label: "allocation: Eq. 17–20 as printed without the Eq. 18 term, with the quaternion attitude state",
+            modify: |f| {
+                as_published_alloc(f);
+                f.simulation.attitude = AttitudeMode::Quaternion;
+            },
+            alloc_override: Some(AllocOverride::AsPublishedWithoutEq18),
+            ..base.clone()
+        },
         RunSpec {
             id: "eq18_corrected_without",
             label: "allocation: corrected superposition without its sway–yaw couple",

@@ -69,6 +69,26 @@ pub fn passing(d: &ReportData, ok: impl Fn(&RunResult) -> bool) -> Vec<&str> {
         .collect()
 }
 
+/// Claim 5's pair of runs as printed (with, without the Eq. 18 term, and
+/// their attitude state): the Euler-angle state of the baseline where
+/// both finish, else both again in the quaternion state, which the
+/// singularity's message advises; one state for both runs either way.
+pub fn claim5_printed_pair(d: &ReportData) -> (&'static str, &'static str, &'static str) {
+    if d.res("alloc_as_published").is_some() && d.res("eq18_as_published_without").is_some() {
+        (
+            "alloc_as_published",
+            "eq18_as_published_without",
+            "Euler-angle",
+        )
+    } else {
+        (
+            "eq18_as_published_quaternion",
+            "eq18_as_published_without_quaternion",
+            "quaternion",
+        )
+    }
+}
+
 /// Section 1: the five claims, measured.
 pub fn section(d: &ReportData) -> Section {
     let mut rows = Vec::new();
@@ -243,21 +263,27 @@ pub fn section(d: &ReportData) -> Section {
             ),
         }
     };
-    let printed = (th("alloc_as_published"), th("eq18_as_published_without"));
+    let (with_id, without_id, state) = claim5_printed_pair(d);
+    let printed = (th(with_id), th(without_id));
     let corrected = (th("alloc_paper_corrected"), th("eq18_corrected_without"));
     let reduces = |p: (Option<f64>, Option<f64>)| matches!(p, (Some(a), Some(b)) if a < b);
     rows.push(Claim {
         no: 5,
         claim: "the sway–yaw term of Eq. 18 reduces the pitch deviation",
         measured: format!(
-            "as printed (Eq. 17–20): {}; corrected superposition: {}",
+            "as printed (Eq. 17–20), Euler-angle state: {}; as printed, quaternion state: {}; corrected superposition: {}",
             pair("alloc_as_published", "eq18_as_published_without"),
+            pair("eq18_as_published_quaternion", "eq18_as_published_without_quaternion"),
             pair("alloc_paper_corrected", "eq18_corrected_without")
         ),
         metric: format!("RMS pitch error, t ≥ {tr} s, allocation with and without the Eq. 18 term (everything else the baseline)"),
         conditions: "baseline loop; allocator as printed (NaN periods hold the last command) or corrected, with/without Eq. 18".into(),
         verdict: match (reduces(printed), reduces(corrected)) {
-            (true, true) => match d.res("alloc_as_published") {
+            _ if printed.0.is_none() || printed.1.is_none() => format!(
+                "undefined as printed: the printed allocation's runs stop in either attitude state; {}",
+                if reduces(corrected) { "holds with the corrected form of the term" } else { "fails with the corrected form too" }
+            ),
+            (true, true) => match d.res(with_id) {
                 Some(p) if rot_nrmse(p) > CLAIM_THRESHOLD => format!(
                     "holds, as printed and corrected; but the printed allocation tracks nothing either way (rot NRMSE {} with the term)",
                     pct(rot_nrmse(p))
@@ -265,7 +291,7 @@ pub fn section(d: &ReportData) -> Section {
                 _ => "holds, as printed and corrected".into(),
             },
             (true, false) => "holds only for the printed allocation; with the corrected allocation the term does not reduce pitch".into(),
-            (false, true) => "fails as printed; holds only with the corrected form of the term".into(),
+            (false, true) => format!("fails as printed ({state} state); holds only with the corrected form of the term"),
             (false, false) => "fails: the term does not reduce the pitch deviation, printed or corrected".into(),
         },
     });

@@ -147,17 +147,15 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
             })
             .collect()
     };
+    let (with_id, without_id, state) = super::claims::claim5_printed_pair(d);
     let eq18 = plots::PanelsFigure {
         title: "Claim 5: pitch error with and without the sway–yaw term of Eq. 18".into(),
         panels: vec![
             (
-                "allocation as printed (Eq. 17–20)".into(),
+                format!("allocation as printed (Eq. 17–20), {state} state"),
                 "time t, s".into(),
                 "pitch error e_θ, deg".into(),
-                lines([
-                    ("alloc_as_published", "with Eq. 18"),
-                    ("eq18_as_published_without", "without Eq. 18"),
-                ]),
+                lines([(with_id, "with Eq. 18"), (without_id, "without Eq. 18")]),
             ),
             (
                 "corrected superposition".into(),

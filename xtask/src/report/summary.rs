@@ -8,7 +8,7 @@ use hmauv_model::Dof;
 use hmauv_scenarios::RunError;
 
 use super::ablations::claim2_dominant;
-use super::claims::{list_or_none, passing, worst_step};
+use super::claims::{claim5_printed_pair, list_or_none, passing, worst_step};
 use super::data::ReportData;
 use super::grid::{decides, paper_reading_text, reading_value};
 use super::metrics::{rot_argmax, rot_nrmse, trans_rms};
@@ -146,17 +146,38 @@ fn claim5(d: &ReportData) -> Row {
         (None, _) => (stopped(d, with), None),
         (_, None) => (stopped(d, without), None),
     };
-    let (paper, p) = pair("alloc_as_published", "eq18_as_published_without");
+    let (with_id, without_id, state) = claim5_printed_pair(d);
+    let (paper, p) = pair(with_id, without_id);
     let (baseline, b) = pair("alloc_paper_corrected", "eq18_corrected_without");
+    let euler_stop = if with_id == "alloc_as_published" {
+        String::new()
+    } else {
+        format!(" ({}; both rerun so)", stopped(d, "alloc_as_published"))
+    };
+    let word = |h: bool| if h { "lowers" } else { "does not lower" };
+    let untracked = match (d.res(with_id), d.res(without_id)) {
+        (Some(a), Some(b))
+            if rot_nrmse(a) >= CLAIM_THRESHOLD && rot_nrmse(b) >= CLAIM_THRESHOLD =>
+        {
+            format!(
+                "; but the printed allocation tracks nothing with or without it (rot NRMSE {} and {})",
+                pct(rot_nrmse(a)),
+                pct(rot_nrmse(b))
+            )
+        }
+        _ => String::new(),
+    };
     let decides = match (p, b) {
-        (None, Some(true)) => "undefined as printed, since the printed allocation's run stops; in the corrected allocation the term lowers θ's error".to_owned(),
-        (None, _) => "undefined as printed, since the printed allocation's run stops".to_owned(),
-        (Some(p), Some(b)) if p == b => format!("the printed and the corrected term agree: it {} θ's error", if p { "lowers" } else { "does not lower" }),
-        _ => "the printed and the corrected allocations disagree".to_owned(),
+        (Some(p), Some(b)) => format!(
+            "as printed the term {} θ's error, and corrected it {} it{untracked}",
+            word(p),
+            word(b)
+        ),
+        _ => "the printed allocation's runs stop in either attitude state, so the claim is undefined as printed".to_owned(),
     };
     Row {
         claim: "the Eq. 18 term reduces the pitch deviation",
-        paper: format!("as printed: {paper}"),
+        paper: format!("as printed, {state} state{euler_stop}: {paper}"),
         baseline: format!("corrected: {baseline}"),
         verdict: match p {
             None => format!(
