@@ -49,8 +49,8 @@ fn val_admits_a_continuous_servo_the_short_way() {
 fn val_thrust_limits_and_reach() {
     let l = modified(|_, s| s.limits.thrust_min_n = -30.0);
     let t = &l.thrusters()[0];
-    assert_eq!(t.reach_n(true), 40.0);
-    assert_eq!(t.reach_n(false), 30.0);
+    assert_eq!(t.reach_n(true).to_bits(), 40.0_f64.to_bits());
+    assert_eq!(t.reach_n(false).to_bits(), 30.0_f64.to_bits());
     assert!(t.with_thrust_limits(0.0, 0.0).is_some());
     assert!(t.with_thrust_limits(f64::NAN, 0.0).is_none());
     assert!(t.with_thrust_limits(10.0, f64::INFINITY).is_none());
