@@ -140,3 +140,36 @@ fn val_hm_auv_mass_matrices_are_diagonal() {
         assert!(Matrix6Product::new(*m).is_diagonal(), "{name} = {m}");
     }
 }
+
+/// C_RB as printed in Eq. 10, every entry against the paper's matrix
+/// transcribed anew from its text (row 6 prints five entries; the sixth is
+/// taken as 0), for a CG offset, off-diagonal inertia and a velocity with
+/// every component distinct and non-zero, so that each product of each
+/// entry matters. Catches any operator or sign of the printed form changed.
+#[test]
+fn val_c_rb_as_published_matches_eq10_entry_by_entry() {
+    let mut p = hmauv_model::from_spheroid(&hmauv_model::SpheroidSpec::hm_auv()).unwrap();
+    p.rigid_body.cg_m = [0.011, -0.023, 0.037];
+    let i = &mut p.rigid_body.inertia_kg_m2;
+    (i.ixy, i.ixz, i.iyz) = (0.013, -0.017, 0.019);
+    let (m, [xg, yg, zg]) = (p.rigid_body.mass_kg, p.rigid_body.cg_m);
+    let i = p.rigid_body.inertia_kg_m2;
+    let (ix, iy, iz, ixy, ixz, iyz) = (i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz);
+    let (u, v, w, pp, q, r) = (0.5, -0.2, 0.3, 0.7, -0.4, 0.6);
+    let c = c_rb_as_published_eq10(&p, &Vector6::new(u, v, w, pp, q, r));
+    #[rustfmt::skip]
+    let printed = [
+        [0.0, 0.0, 0.0, m * (yg * q + zg * r), -m * (xg * q - w), -m * (xg * r + v)],
+        [0.0, 0.0, 0.0, -m * (yg * q + w), m * (zg * r + xg * pp), -m * (yg * r - u)],
+        [0.0, 0.0, 0.0, -m * (zg * pp - v), -m * (zg * q + u), m * (xg * pp + yg * q)],
+        [0.0, -iyz * q - ixz * pp + iz * r, iyz * r + ixy * pp - iy * q, 0.0, 0.0, 0.0],
+        [iyz * q + ixz * pp - iz * r, 0.0, -ixz * r - ixy * q + ix * pp, 0.0, 0.0, 0.0],
+        [-iyz * r - ixy * pp + iy * q, ixz * r + ixy * q - ix * pp, 0.0, 0.0, 0.0, 0.0],
+    ];
+    for (row, entries) in printed.iter().enumerate() {
+        for (col, &e) in entries.iter().enumerate() {
+            // The same products in the same order: equal to a few ulps.
+            assert_relative_eq!(c[(row, col)], e, max_relative = 1e-12, epsilon = 1e-15);
+        }
+    }
+}
