@@ -5,6 +5,7 @@
 
 mod common;
 
+mod by_hand;
 mod energy;
 mod fast_path;
 mod frames;
