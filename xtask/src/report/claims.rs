@@ -89,6 +89,33 @@ pub fn claim5_printed_pair(d: &ReportData) -> (&'static str, &'static str, &'sta
     }
 }
 
+/// The finished ablations flown by a PID (with or without feedforward),
+/// each configuration once: a run whose per-DOF errors equal an earlier
+/// one's bit for bit (the baseline, `alloc_paper_corrected` and
+/// `attitude_quaternion` fly the same loop) counts once.
+fn distinct_pid_runs(d: &ReportData) -> Vec<&RunResult> {
+    use hmauv_scenarios::ControllerSpec;
+    let mut seen: Vec<[u64; 6]> = Vec::new();
+    let mut out = Vec::new();
+    for r in &d.ablations {
+        let pid = r.scenario.as_ref().is_some_and(|s| {
+            matches!(
+                s.controller,
+                ControllerSpec::Pid { .. } | ControllerSpec::PidFeedforward { .. }
+            )
+        });
+        let Some(x) = r.result().filter(|_| pid) else {
+            continue;
+        };
+        let key = Dof::ALL.map(|k| x.metrics.after_transient[k].rms.to_bits());
+        if !seen.contains(&key) {
+            seen.push(key);
+            out.push(x);
+        }
+    }
+    out
+}
+
 /// Section 1: the five claims, measured.
 pub fn section(d: &ReportData) -> Section {
     let mut rows = Vec::new();
@@ -208,9 +235,13 @@ pub fn section(d: &ReportData) -> Section {
     });
 
     // (4) most deviation in pitch.
-    let pitch_max = passing(d, |x| rot_argmax(x) == Dof::Pitch);
-    let pitch_max_n = passing(d, |x| rot_argmax_nrmse(x) == Dof::Pitch);
-    let n_done = d.ablations.iter().filter(|r| r.result().is_some()).count();
+    let pid = distinct_pid_runs(d);
+    let pitch_max = pid.iter().filter(|x| rot_argmax(x) == Dof::Pitch).count();
+    let pitch_max_n = pid
+        .iter()
+        .filter(|x| rot_argmax_nrmse(x) == Dof::Pitch)
+        .count();
+    let n_done = pid.len();
     rows.push(match d.res("baseline") {
         Some(b) => {
             let a = &b.metrics.after_transient;
@@ -221,7 +252,7 @@ pub fn section(d: &ReportData) -> Section {
                 no: 4,
                 claim: "most of the deviation is in pitch",
                 measured: format!(
-                    "RMS φ, θ, ψ = {}°, {}°, {}° → largest {}; NRMSE_range {}, {}, {} → largest {}; all as printed: largest {}; pitch largest in {} (RMS) and {} (NRMSE) of {} finished configurations",
+                    "RMS φ, θ, ψ = {}°, {}°, {}° → largest {}; NRMSE_range {}, {}, {} → largest {}; all as printed: largest {}; pitch largest in {} (RMS) and {} (NRMSE) of {} distinct finished PID configurations",
                     sig(a[Dof::Roll].rms * DEG, 3),
                     sig(a[Dof::Pitch].rms * DEG, 3),
                     sig(a[Dof::Yaw].rms * DEG, 3),
@@ -231,15 +262,15 @@ pub fn section(d: &ReportData) -> Section {
                     pct(a[Dof::Yaw].nrmse_range),
                     kn.name(),
                     pub_txt,
-                    pitch_max.len(),
-                    pitch_max_n.len(),
+                    pitch_max,
+                    pitch_max_n,
                     n_done
                 ),
                 metric: format!("argmax over φ, θ, ψ of the RMS angle error, and of the NRMSE by range of η_d (φ_d spans {} rad, θ_d {} rad over the window), t ≥ {tr} s", sig(a[Dof::Roll].nrmse_range.recip() * a[Dof::Roll].rms, 3), sig(a[Dof::Pitch].nrmse_range.recip() * a[Dof::Pitch].rms, 3)),
                 conditions: base_cond.clone(),
                 verdict: match (k == Dof::Pitch, kn == Dof::Pitch) {
                     (true, true) => "holds by both metrics".into(),
-                    (false, true) => format!("holds only when normalised by the desired range (θ largest in {} of {} configurations); in absolute RMS the largest is {}", pitch_max_n.len(), n_done, k.name()),
+                    (false, true) => format!("holds only when normalised by the desired range (θ largest in {} of {} distinct PID configurations); in absolute RMS the largest is {}", pitch_max_n, n_done, k.name()),
                     (true, false) => format!("holds only in absolute RMS; normalised by range the largest is {}", kn.name()),
                     (false, false) => format!("fails: the largest deviation is in {} (RMS) / {} (NRMSE)", k.name(), kn.name()),
                 },
