@@ -171,10 +171,10 @@ pub fn decides(d: &ReportData, claim: u8) -> String {
     } else {
         format!(
             "{head}; {} with {}",
-            if holds == Some(true) {
-                "fails"
-            } else {
-                "turns"
+            match holds {
+                Some(true) => "fails",
+                Some(false) => "holds",
+                None => "is measured",
             },
             flips.join(", ")
         )
