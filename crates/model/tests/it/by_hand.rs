@@ -1,9 +1,13 @@
-//! Small types by hand: the DOF indices, names and kinds, and the
-//! quaternion's normalising, each case written out so that a changed
-//! constant or comparison fails it.
+//! Small types by hand: the DOF indices, names and kinds, the
+//! quaternion's normalising, the frame-typed vector's algebra, the Euler
+//! trigonometry's accessors and edge cases, and angle wrapping, each case
+//! written out so that a changed constant or comparison fails it.
 
+use core::f64::consts::PI;
 use hmauv_model::{AttitudeQuat, Dof, PerDof};
-use nalgebra::Quaternion;
+use hmauv_model::{Body, BodyWrench, Ned, OdeSystem, QuatDynamics, QuatStateVector, Rotation};
+use hmauv_model::{EulerTrig, EulerZyx, NedPose, Vec3, wrap_angle};
+use nalgebra::{Matrix3, Quaternion, Vector3, Vector6};
 
 /// η order x, y, z, φ, θ, ψ: indices 0..6, the names of the files and
 /// tables, the last three rotational; index 6 is no DOF. Catches an
@@ -48,4 +52,107 @@ fn val_quaternion_normalising_by_hand() {
     let mut i = AttitudeQuat::from_quaternion_unchecked(inf);
     i.renormalize();
     assert!(i.quaternion().coords[3].is_infinite(), "left as it is");
+}
+
+/// `&PerDof` iterates the six values in η order and `NedPose` indexes by
+/// DOF. Catches the iterator made empty and the index replaced by a
+/// constant.
+#[test]
+fn val_per_dof_iterates_and_pose_indexes_by_hand() {
+    let p = PerDof([10, 11, 12, 13, 14, 15]);
+    let values: Vec<i32> = (&p).into_iter().copied().collect();
+    assert_eq!(values, [10, 11, 12, 13, 14, 15]);
+    let pose = NedPose::new(Vec3::new(1.5, -2.5, 3.5), EulerZyx::new(0.25, -0.5, 2.0));
+    let by_dof: Vec<f64> = Dof::ALL.into_iter().map(|d| pose[d]).collect();
+    assert_eq!(by_dof, [1.5, -2.5, 3.5, 0.25, -0.5, 2.0]);
+}
+
+/// The frame-typed vector's algebra on small integers (exact in floating
+/// point): a·b, |a|, a + b, a − b, −a, a·s. Catches a result replaced by a
+/// constant and an operator swapped.
+#[test]
+fn val_vec3_algebra_by_hand() {
+    let a = Vec3::<Body>::new(1.0, 2.0, 2.0);
+    let b = Vec3::<Body>::new(3.0, -1.0, 4.0);
+    assert_eq!(a.dot(&b), 9.0);
+    assert_eq!(a.norm(), 3.0);
+    assert_eq!((a + b).xyz, Vector3::new(4.0, 1.0, 6.0));
+    assert_eq!((a - b).xyz, Vector3::new(-2.0, 3.0, -2.0));
+    assert_eq!((-a).xyz, Vector3::new(-1.0, -2.0, -2.0));
+    assert_eq!((a * 3.0).xyz, Vector3::new(3.0, 6.0, 6.0));
+}
+
+/// `EulerTrig`'s accessors return (sin, cos) of their own angle, bit for
+/// bit `f64::sin_cos`. The fast-path tests read both sides through the
+/// accessors, so only this test catches an accessor replaced by a
+/// constant pair or returning another angle's values.
+#[test]
+fn val_euler_trig_accessors_are_sin_cos() {
+    let att = EulerZyx::new(0.3, -0.4, 1.2);
+    let t = EulerTrig::new(&att);
+    assert_eq!(t.roll(), att.roll_rad.sin_cos());
+    assert_eq!(t.pitch(), att.pitch_rad.sin_cos());
+    assert_eq!(t.yaw(), att.yaw_rad.sin_cos());
+}
+
+/// At θ = +90° exactly (R = R_z(ψ) R_y(90°) written with exact zeros) the
+/// trigonometry read off R takes φ = 0 and ψ from the upper rows:
+/// sψ = −R₁₂, cψ = R₂₂. Catches the cθ > 0 test made ≥ (0/0 = NaN) and
+/// the sign of sψ dropped.
+#[test]
+fn val_trig_from_rotation_at_ninety_degrees_pitch() {
+    let (s, c) = 0.5_f64.sin_cos();
+    let r = Rotation::<Ned, Body>::from_matrix_unchecked(Matrix3::new(
+        0.0, -s, c, //
+        0.0, c, s, //
+        -1.0, 0.0, 0.0,
+    ));
+    let t = EulerTrig::from_rotation(&r);
+    assert_eq!(t.roll(), (0.0, 1.0));
+    assert_eq!(t.pitch(), (1.0, 0.0));
+    assert_eq!(t.yaw(), (s, c));
+}
+
+/// wrap_angle maps onto (−π, π]: −π itself goes to +π, and 3π, whose
+/// a − 2π·round(a/2π) is exactly −π, is moved up to +π. Catches the
+/// interval's open end made closed and the final shift turned round.
+#[test]
+fn val_wrap_angle_edges() {
+    assert_eq!(wrap_angle(-PI), PI);
+    assert_eq!(wrap_angle(PI), PI);
+    assert_eq!(wrap_angle(3.0 * PI), PI);
+    assert_eq!(wrap_angle(-0.5), -0.5);
+}
+
+/// The quaternion step's projection renormalises q in the state (entries
+/// 3..7) and nothing else, and leaves a zero or non-finite q as it is.
+/// Catches the projection or the renormalising made a no-op, its norm
+/// test turned round or joined by "or", and the division made a
+/// remainder.
+#[test]
+fn val_quat_state_projection_by_hand() {
+    let v = crate::common::hm_auv();
+    let sys = QuatDynamics {
+        vehicle: &v,
+        tau: BodyWrench(Vector6::zeros()),
+        current: None,
+    };
+    let mut x = QuatStateVector::zeros();
+    x[0] = 7.0;
+    x[3] = 1.0;
+    x[4] = 1.0;
+    x[5] = -1.0;
+    x[6] = 1.0;
+    x[7] = 2.0;
+    sys.project(&mut x);
+    assert_eq!(&x.as_slice()[3..7], &[0.5, 0.5, -0.5, 0.5]);
+    assert_eq!((x[0], x[7]), (7.0, 2.0), "only q is touched");
+    let mut zero = QuatStateVector::zeros();
+    sys.project(&mut zero);
+    assert_eq!(zero, QuatStateVector::zeros(), "a zero q is left as it is");
+    let mut inf = QuatStateVector::zeros();
+    inf[3] = f64::INFINITY;
+    inf[4] = 1.0;
+    sys.project(&mut inf);
+    assert_eq!((inf[3], inf[4]), (f64::INFINITY, 1.0), "left as it is");
 }

@@ -181,3 +181,103 @@ fn val_jacobian_from_quaternion_singularity() {
     let ok = AttitudeQuat::from_euler(&EulerZyx::new(0.2, 1.5, -0.4));
     assert!(ok.jacobian().is_ok());
 }
+
+/// A step whose stage angles pass through zero: θ = ψ = 0.01 rad with
+/// q = r = −2 rad/s and h = 10 ms bring both to about 0 at the half step,
+/// so each stage shift is −0.01 rad, inside the series' range. The shared
+/// step equals the classical one as in the property above (surge 1 m/s
+/// makes the position rate depend on R). Catches a stage shift formed as
+/// y/x instead of y − x, which near an angle's zero crossing is a small
+/// number accepted as a shift (random states almost never cross zero
+/// within a step, so the property test cannot).
+#[test]
+fn val_euler_rk4_stage_angles_crossing_zero() {
+    let v = crate::common::hm_auv();
+    let sys = EulerDynamics {
+        vehicle: &v,
+        tau: BodyWrench(Vector6::zeros()),
+        current: None,
+    };
+    let x = EulerState {
+        eta: NedPose::new(Vec3::new(1.0, -2.0, 3.0), EulerZyx::new(0.0, 0.01, 0.01)),
+        nu: BodyVelocity(Vector6::new(1.0, 0.0, 0.0, 0.0, -2.0, -2.0)),
+    }
+    .to_vector();
+    let h = 0.01;
+    let shared = sys.rk4_step(0.0, h, &x).unwrap();
+    let classical = rk4_step_classical(&sys, 0.0, h, &x).unwrap();
+    assert_relative_eq!(shared, classical, epsilon = 1e-14 * x.abs().max());
+}
+
+/// A step whose first failing stage is the second, third or fourth reports
+/// that stage's time t + h/2, t + h/2 or t + h: the expected stage is
+/// found by evaluating the stages one by one with the (checked) derivative.
+/// θ starts 1.5 mrad short of the 1 mrad margin's edge; the pitch rate (and
+/// for the third stage a pitch torque that raises it between stages)
+/// carries the stage state into the margin. Catches a stage time formed
+/// with −, × or anything but t + h/2 and t + h.
+#[test]
+fn val_euler_rk4_singular_stage_reports_its_time() {
+    let v = crate::common::hm_auv();
+    let theta0 = core::f64::consts::FRAC_PI_2 - 2.5e-3;
+    let (t0, h) = (10.0, 4e-3);
+    // (pitch rate, pitch torque): stage 2 fails; stage 3 fails (q raised
+    // by the torque); only stage 4 fails.
+    let cases = [(1.0, 0.0), (0.6, 450.0), (0.6, 0.0)];
+    let mut seen = Vec::new();
+    for (q, m) in cases {
+        let sys = EulerDynamics {
+            vehicle: &v,
+            tau: BodyWrench(Vector6::new(0.0, 0.0, 0.0, 0.0, m, 0.0)),
+            current: None,
+        };
+        let x = EulerState {
+            eta: NedPose::new(Vec3::zeros(), EulerZyx::new(0.0, theta0, 0.0)),
+            nu: BodyVelocity(Vector6::new(0.0, 0.0, 0.0, 0.0, q, 0.0)),
+        }
+        .to_vector();
+        let k1 = sys.derivative(t0, &x).unwrap();
+        let x2 = x + k1 * (0.5 * h);
+        let expected = match sys.derivative(t0 + 0.5 * h, &x2) {
+            Err(_) => t0 + 0.5 * h,
+            Ok(k2) => match sys.derivative(t0 + 0.5 * h, &(x + k2 * (0.5 * h))) {
+                Err(_) => t0 + 0.5 * h,
+                Ok(k3) => {
+                    sys.derivative(t0 + h, &(x + k3 * h)).unwrap_err();
+                    t0 + h
+                }
+            },
+        };
+        let hmauv_model::DynamicsError::Singularity { t, .. } =
+            sys.rk4_step(t0, h, &x).unwrap_err();
+        assert_eq!(t.to_bits(), expected.to_bits(), "q = {q}, M = {m}");
+        seen.push(expected);
+    }
+    assert_eq!(
+        seen,
+        [t0 + 0.5 * h, t0 + 0.5 * h, t0 + h],
+        "the cases reach the stages meant"
+    );
+}
+
+proptest! {
+    #![proptest_config(hmauv_testkit::proptest_config(64))]
+
+    /// Under [`Evaluation::Reference`] the RK4 step is the classical one,
+    /// bit for bit. Catches the evaluation test turned round (the fast
+    /// step's trigonometry differs from sin/cos by a few ulps, which shows
+    /// in the bits of a random state).
+    #[test]
+    fn prop_reference_rk4_is_classical_bit_for_bit(
+        att in arb_euler(),
+        nu in arb_nu(),
+        tau in arb_nu(),
+    ) {
+        let v = crate::common::hm_auv().with_evaluation(Evaluation::Reference);
+        let sys = EulerDynamics { vehicle: &v, tau: BodyWrench(tau), current: None };
+        let x = EulerState { eta: NedPose::new(Vec3::new(1.0, -2.0, 3.0), att), nu: BodyVelocity(nu) }.to_vector();
+        let step = sys.rk4_step(0.0, 1e-2, &x).unwrap();
+        let classical = rk4_step_classical(&sys, 0.0, 1e-2, &x).unwrap();
+        prop_assert_eq!(step.map(f64::to_bits), classical.map(f64::to_bits));
+    }
+}
