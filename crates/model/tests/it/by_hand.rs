@@ -74,8 +74,8 @@ fn val_per_dof_iterates_and_pose_indexes_by_hand() {
 fn val_vec3_algebra_by_hand() {
     let a = Vec3::<Body>::new(1.0, 2.0, 2.0);
     let b = Vec3::<Body>::new(3.0, -1.0, 4.0);
-    assert_eq!(a.dot(&b), 9.0);
-    assert_eq!(a.norm(), 3.0);
+    assert_eq!(a.dot(&b).to_bits(), 9.0_f64.to_bits());
+    assert_eq!(a.norm().to_bits(), 3.0_f64.to_bits());
     assert_eq!((a + b).xyz, Vector3::new(4.0, 1.0, 6.0));
     assert_eq!((a - b).xyz, Vector3::new(-2.0, 3.0, -2.0));
     assert_eq!((-a).xyz, Vector3::new(-1.0, -2.0, -2.0));
@@ -118,10 +118,9 @@ fn val_trig_from_rotation_at_ninety_degrees_pitch() {
 /// interval's open end made closed and the final shift turned round.
 #[test]
 fn val_wrap_angle_edges() {
-    assert_eq!(wrap_angle(-PI), PI);
-    assert_eq!(wrap_angle(PI), PI);
-    assert_eq!(wrap_angle(3.0 * PI), PI);
-    assert_eq!(wrap_angle(-0.5), -0.5);
+    for (a, wrapped) in [(-PI, PI), (PI, PI), (3.0 * PI, PI), (-0.5, -0.5)] {
+        assert_eq!(wrap_angle(a).to_bits(), wrapped.to_bits(), "wrap_angle({a})");
+    }
 }
 
 /// The quaternion step's projection renormalises q in the state (entries
