@@ -7,8 +7,9 @@
 `collect` keeps, of cargo-mutants' own record (outcomes.json, hundreds of
 kilobytes a shard), one line per mutant: its name and its outcome, so the
 committed results survive the machine that ran them. A shard is `alloc-K`
-or `model-K` (mutants/run.sh); `rerun` is the re-run of the mutants that
-mutants/missed.toml says a later test kills (mutants/rerun.sh).
+or `model-K` (mutants/run.sh); `rerun`, `rerun-alloc` and `rerun-model`
+are re-runs of the mutants that mutants/missed.toml says a later test
+kills (mutants/rerun.sh), of both crates or of one.
 
 `report` reads those files and mutants/missed.toml (why each missed mutant
 survives: `equivalent`, with the argument, or `killed`, naming the test
@@ -25,6 +26,9 @@ import tomllib
 from collections import defaultdict
 
 SHARDS = [f"{crate}-{k}" for crate in ("alloc", "model") for k in range(4)]
+# Reruns of the mutants a later test kills: both crates at once, or one
+# crate at a time (`rerun.sh OUT CRATE`); a later one's outcome wins.
+RERUNS = ["rerun", "rerun-alloc", "rerun-model"]
 OUTCOMES = {
     "CaughtMutant": "caught",
     "MissedMutant": "missed",
@@ -44,7 +48,7 @@ def write_atomic(path, text):
 
 def collect(out_dir, commit):
     os.makedirs(TSV_DIR, exist_ok=True)
-    for shard in SHARDS + ["rerun"]:
+    for shard in SHARDS + RERUNS:
         path = os.path.join(out_dir, shard, "mutants.out", "outcomes.json")
         if not os.path.exists(path):
             continue
@@ -99,8 +103,8 @@ def report(out):
         rows += shard_rows
     if not rows:
         sys.exit("no shard collected: run mutants/run.sh, then `summary.py collect OUT`")
-    rerun = read_tsv("rerun")
-    rerun_kind = {name: kind for _, name, kind in (rerun[4] if rerun else [])}
+    reruns = [(shard, got) for shard in RERUNS if (got := read_tsv(shard)) is not None]
+    rerun_kind = {name: kind for _, got in reruns for _, name, kind in got[4]}
     reasons = tomllib.load(open(os.path.join(HERE, "missed.toml"), "rb"))["missed"]
     missed = sorted(name for _, name, kind in rows if kind == "missed")
     problems = [f"missed, not in mutants/missed.toml: {m}" for m in missed if m not in reasons]
@@ -154,7 +158,13 @@ def report(out):
         f"cargo-mutants {', '.join(sorted(versions))}; shards run on commit "
         f"{', '.join(sorted(commits))}, from {min(s for s, _ in spans)} to "
         f"{max(e for _, e in spans)}"
-        + (f"; the rerun on commit {rerun[3]}. " if rerun else ". ")
+        + (
+            "; the reruns on commit "
+            + ", ".join(f"{got[3]} ({shard})" for shard, got in reruns)
+            + ". "
+            if reruns
+            else ". "
+        )
         + "Mutant names carry the line numbers of the commit they ran on. "
         "Files: every file of `crates/model/src`, and `crates/alloc/src` without "
         "the actuator stage (`stage/`) and the residual statistics (`stats.rs`). "
