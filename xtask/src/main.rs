@@ -4,8 +4,9 @@
 //!   library docs. Every file is written atomically (temporary file in the
 //!   same folder, then rename); files of an older report that this one no
 //!   longer produces are removed.
-//! * `robustness`: runs the report's robustness study (`study` module) and
-//!   writes it to `reports/robustness/`.
+//! * `robustness [SWEEP...]`: runs the report's robustness study (`study`
+//!   module), or only the named sweeps, and writes it to
+//!   `reports/robustness/`.
 //! * `sweep [SWEEP.toml…] [--out DIR] [--shard i/n]`: runs Monte Carlo
 //!   sweeps (default `sweeps/spiral_1000.toml`) with
 //!   `hmauv_scenarios::run_to_dir` (progress bar with ETA; `runs.csv`
@@ -83,10 +84,11 @@ const USAGE: &str = "usage: cargo xtask <task> [options]
 tasks:
   report   regenerate reports/ (REPORT.md, figures/*.png|svg, *.csv) from the paper's claims,
            errata, ablations, robustness sweeps and sensitivity
-  robustness
+  robustness [SWEEP...]
            run the report's robustness study (every sweep of xtask::study, 200+ runs each,
            and a one-at-a-time run at each drawn parameter's bounds) and write it to
-           reports/robustness/ (minutes; the report reads it and re-checks its first runs)
+           reports/robustness/ (minutes; the report reads it and re-checks its first runs);
+           with sweep names (`pid_coef_10pct`), only those
   sweep    [SWEEP.toml...] [--out DIR] [--shard i/n]
            run Monte Carlo sweeps (default sweeps/spiral_1000.toml) with a progress bar;
            writes runs.csv and summary.json to DIR (default target/sweeps/<name>; with
@@ -173,16 +175,15 @@ fn report() -> Result<(), CliError> {
 }
 
 fn robustness(args: &[String]) -> Result<(), CliError> {
-    if let Some(a) = args.first() {
+    if let Some(a) = args.iter().find(|a| a.starts_with('-')) {
         return Err(CliError::UnknownOption(a.clone()));
     }
     let start = Instant::now();
     let root = xtask::workspace_root();
     let progress = |s: &str| println!("  [{:6.1} s] {s}", start.elapsed().as_secs_f64());
-    xtask::study::run_study(&root, &progress)?;
+    let ran = xtask::study::run_study(&root, args, &progress)?;
     println!(
-        "xtask robustness: {} sweeps -> {} in {:.1} s",
-        xtask::study::cases().len(),
+        "xtask robustness: {ran} sweeps -> {} in {:.1} s",
         root.join(xtask::study::STUDY_DIR).display(),
         start.elapsed().as_secs_f64()
     );

@@ -215,6 +215,14 @@ pub fn cases() -> Vec<Case> {
 /// Why the study could not be run, read or trusted.
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
+    /// `cargo xtask robustness NAME` with a name that is no sweep of the study.
+    #[error("no sweep `{name}` in the study; its sweeps are {known}")]
+    UnknownSweep {
+        /// As given.
+        name: String,
+        /// The study's sweep names.
+        known: String,
+    },
     /// A sweep file or its scenario was refused.
     #[error(transparent)]
     Scenario(#[from] hmauv_scenarios::ScenarioError),
@@ -420,8 +428,25 @@ fn tornado_csv(t: &Tornado) -> Vec<u8> {
 /// Runs the whole study and writes it to [`STUDY_DIR`]: per sweep
 /// `runs.csv` and `summary.json` (as `hmauv sweep` writes them) and
 /// `tornado.csv`. `progress` gets one line per finished sweep.
-pub fn run_study(root: &Path, progress: &dyn Fn(&str)) -> Result<(), StudyError> {
-    for case in cases() {
+/// `only` names the sweeps to run (every one when empty); each name must
+/// be one of [`cases`]. Returns how many sweeps ran.
+pub fn run_study(
+    root: &Path,
+    only: &[String],
+    progress: &dyn Fn(&str),
+) -> Result<usize, StudyError> {
+    let all = cases();
+    if let Some(unknown) = only.iter().find(|n| !all.iter().any(|c| c.name() == **n)) {
+        return Err(StudyError::UnknownSweep {
+            name: unknown.clone(),
+            known: all.iter().map(Case::name).collect::<Vec<_>>().join(", "),
+        });
+    }
+    let chosen: Vec<Case> = all
+        .into_iter()
+        .filter(|c| only.is_empty() || only.contains(&c.name()))
+        .collect();
+    for case in &chosen {
         let started = std::time::Instant::now();
         let out = root.join(case.dir());
         let done = hmauv_scenarios::run_to_dir(&root.join(case.file()), &out, None, true)?;
@@ -436,7 +461,7 @@ pub fn run_study(root: &Path, progress: &dyn Fn(&str)) -> Result<(), StudyError>
             started.elapsed().as_secs_f64()
         ));
     }
-    Ok(())
+    Ok(chosen.len())
 }
 
 #[cfg(test)]
