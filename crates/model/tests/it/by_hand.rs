@@ -119,7 +119,11 @@ fn val_trig_from_rotation_at_ninety_degrees_pitch() {
 #[test]
 fn val_wrap_angle_edges() {
     for (a, wrapped) in [(-PI, PI), (PI, PI), (3.0 * PI, PI), (-0.5, -0.5)] {
-        assert_eq!(wrap_angle(a).to_bits(), wrapped.to_bits(), "wrap_angle({a})");
+        assert_eq!(
+            wrap_angle(a).to_bits(),
+            wrapped.to_bits(),
+            "wrap_angle({a})"
+        );
     }
 }
 
