@@ -1,12 +1,14 @@
 //! Small types by hand: the DOF indices, names and kinds, the
 //! quaternion's normalising, the frame-typed vector's algebra, the Euler
-//! trigonometry's accessors and edge cases, and angle wrapping, each case
+//! trigonometry's accessors and edge cases, angle wrapping, the input
+//! fields' range checks and the spheroid's mass and inertia, each case
 //! written out so that a changed constant or comparison fails it.
 
 use core::f64::consts::PI;
 use hmauv_model::{AttitudeQuat, Dof, PerDof};
 use hmauv_model::{Body, BodyWrench, Ned, OdeSystem, QuatDynamics, QuatStateVector, Rotation};
 use hmauv_model::{EulerTrig, EulerZyx, NedPose, Vec3, wrap_angle};
+use hmauv_model::{Field, SpheroidSpec, from_spheroid};
 use nalgebra::{Matrix3, Quaternion, Vector3, Vector6};
 
 /// η order x, y, z, φ, θ, ψ: indices 0..6, the names of the files and
@@ -158,4 +160,75 @@ fn val_quat_state_projection_by_hand() {
     inf[4] = 1.0;
     sys.project(&mut inf);
     assert_eq!((inf[3], inf[4]), (f64::INFINITY, 1.0), "left as it is");
+}
+
+/// Each range check of an input field returns the value it passes and
+/// refuses, naming the field, what it must refuse: ±∞ unless allowed, a
+/// negative, a value outside its range, a reversed or non-finite range,
+/// and a NaN element of an array. Catches a check replaced by `Ok` of a
+/// constant, an "and" made "or", a comparison turned round and the name
+/// dropped.
+#[test]
+fn val_field_checks_by_hand() {
+    let f = Field::new("v.toml", "a.b");
+    assert_eq!(f.name(), "a.b");
+    assert_eq!(f.finite(2.5).unwrap().to_bits(), 2.5_f64.to_bits());
+    assert!(f.finite(f64::NAN).is_err() && f.finite(f64::INFINITY).is_err());
+    assert!(
+        f.positive(f64::INFINITY).is_err(),
+        "+∞ only with or_infinite"
+    );
+    assert!(f.clone().or_infinite().positive(f64::INFINITY).is_ok());
+    assert_eq!(f.non_negative(0.5).unwrap().to_bits(), 0.5_f64.to_bits());
+    assert!(f.non_negative(-0.5).is_err() && f.non_negative(f64::NAN).is_err());
+    assert_eq!(
+        f.in_range(0.25, 0.0, 1.0).unwrap().to_bits(),
+        0.25_f64.to_bits()
+    );
+    assert!(f.in_range(5.0, 0.0, 1.0).is_err() && f.in_range(f64::NAN, 0.0, 1.0).is_err());
+    let r = f.finite_range([-1.0, 2.0]).unwrap();
+    assert_eq!(
+        (r[0].to_bits(), r[1].to_bits()),
+        ((-1.0_f64).to_bits(), 2.0_f64.to_bits())
+    );
+    assert!(f.finite_range([1.0, 1.0]).is_ok(), "lo = hi is a range");
+    for bad in [[2.0, -1.0], [f64::NAN, 1.0], [0.0, f64::INFINITY]] {
+        assert!(f.finite_range(bad).is_err(), "{bad:?}");
+    }
+    assert!(f.all_finite(&[1.0, 2.0]).is_ok());
+    let e = f.all_finite(&[1.0, f64::NAN]).unwrap_err().to_string();
+    assert!(e.contains("a.b[1]") && e.starts_with("v.toml"), "{e}");
+}
+
+/// A spheroid of L = 2 m, D = 0.5 m in water of 1000 kg/m³ (so a = 1 m,
+/// b = 0.25 m; the default vehicle's L = 1 m cannot tell 0.5·L from 0.5/L):
+/// m = ρ (4/3)π a b² = 261.8 kg, I_x = (2/5) m b², I_y = (1/5) m (a² + b²);
+/// a density that is negative, zero or NaN is refused. Catches a semi-axis
+/// formed by division and the density test joined by "and".
+#[test]
+fn val_spheroid_by_hand() {
+    let spec = SpheroidSpec {
+        length_m: 2.0,
+        diameter_m: 0.5,
+        rho_kg_m3: 1000.0,
+        ..SpheroidSpec::hm_auv()
+    };
+    let p = from_spheroid(&spec).expect("a valid spheroid");
+    let m = 1000.0 * 4.0 / 3.0 * PI * 1.0 * 0.0625;
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    assert!(
+        rel(p.rigid_body.mass_kg, m) < 1e-14,
+        "mass {}",
+        p.rigid_body.mass_kg
+    );
+    let i = &p.rigid_body.inertia_kg_m2;
+    assert!(rel(i.ixx, 0.4 * m * 0.0625) < 1e-14, "I_x {}", i.ixx);
+    assert!(rel(i.iyy, 0.2 * m * 1.0625) < 1e-14, "I_y {}", i.iyy);
+    for rho in [-1000.0, 0.0, f64::NAN] {
+        let bad = SpheroidSpec {
+            rho_kg_m3: rho,
+            ..spec
+        };
+        assert!(from_spheroid(&bad).is_none(), "ρ = {rho}");
+    }
 }
