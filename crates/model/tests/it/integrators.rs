@@ -194,3 +194,60 @@ fn val_adaptive_reports_failure_with_time() {
         other => panic!("expected a failure, got {other:?}"),
     }
 }
+
+/// On the non-autonomous problem ([`Forced`], x₀ = 0) the adaptive
+/// integrator meets its tolerance
+/// (x(10) within 1e-8 of the exact value, as above) in no more accepted steps than a
+/// fifth-order method needs: 390, against 260 measured with the tableau of
+/// Hairer–Nørsett–Wanner Table 5.2. A wrong stage time or stage weight
+/// drops the order, and the step control then buys the same accuracy with
+/// many more steps (the accuracy test above cannot see it). The bound is 1.5× the measured count: step
+/// counts of a fifth-order method scale as tol^(−1/5), so the margin is
+/// that of a tolerance 7.6× tighter.
+#[test]
+fn val_dormand_prince_order_on_a_time_dependent_problem() {
+    let dp = DormandPrince45 {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    };
+    let (x, stats) = dp
+        .integrate(&Forced, 0.0, 10.0, &SVector::<f64, 1>::new(0.0))
+        .unwrap();
+    let exact = 0.5 * (10.0_f64.sin() - 10.0_f64.cos() + (-10.0_f64).exp());
+    assert!(
+        (x[0] - exact).abs() < 1e-8,
+        "x(10) = {}, exact {exact}",
+        x[0]
+    );
+    assert!(stats.accepted <= 390, "{stats:?}");
+}
+
+/// The attempt limit: 8 attempts of h = 0.125 (exact in binary) reach
+/// t = 1 (ẋ = 0 has zero error, so every attempt is accepted and h stays
+/// at h_max) within max_steps = 8, and max_steps = 7 stops with
+/// TooManySteps. Catches the
+/// count not incremented and the limit test off by one.
+#[test]
+fn val_dormand_prince_attempt_limit() {
+    struct Still;
+    impl OdeSystem<1> for Still {
+        type Error = ();
+        fn derivative(&self, _t: f64, _x: &SVector<f64, 1>) -> Result<SVector<f64, 1>, ()> {
+            Ok(SVector::<f64, 1>::new(0.0))
+        }
+    }
+    let dp = |max_steps| DormandPrince45 {
+        h_init: 0.125,
+        h_max: 0.125,
+        max_steps,
+        ..Default::default()
+    };
+    let x0 = SVector::<f64, 1>::new(1.0);
+    let (_, stats) = dp(8).integrate(&Still, 0.0, 1.0, &x0).unwrap();
+    assert_eq!(stats.accepted, 8);
+    match dp(7).integrate(&Still, 0.0, 1.0, &x0) {
+        Err(AdaptiveError::TooManySteps { max_steps: 7, .. }) => {}
+        other => panic!("expected TooManySteps, got {other:?}"),
+    }
+}
