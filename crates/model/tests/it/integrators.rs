@@ -251,3 +251,51 @@ fn val_dormand_prince_attempt_limit() {
         other => panic!("expected TooManySteps, got {other:?}"),
     }
 }
+
+/// The error is scaled by atol + rtol·|x| (Hairer–Nørsett–Wanner
+/// Eq. II.4.10), relative for large states: on ẋ = x from 1 to e¹⁰ ≈ 22026
+/// the step count stays that of a relative tolerance (at most 400, 1.5×
+/// the 267 measured, as above) and x(10) is within 1e-8 relative; and a
+/// zero error is accepted at any state (x₀ = 0.5 with rtol 0.5,
+/// atol 0.25, where atol − rtol·|x| would be 0 and the error 0/0).
+/// Catches the scale's sum made a difference and its product a quotient.
+#[test]
+fn val_dormand_prince_error_scale() {
+    struct Growth;
+    impl OdeSystem<1> for Growth {
+        type Error = ();
+        fn derivative(&self, _t: f64, x: &SVector<f64, 1>) -> Result<SVector<f64, 1>, ()> {
+            Ok(*x)
+        }
+    }
+    let dp = DormandPrince45 {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..Default::default()
+    };
+    let (x, stats) = dp
+        .integrate(&Growth, 0.0, 10.0, &SVector::<f64, 1>::new(1.0))
+        .unwrap();
+    let exact = 10.0_f64.exp();
+    assert!(((x[0] - exact) / exact).abs() < 1e-8, "x(10) = {}", x[0]);
+    assert!(stats.accepted <= 400, "{stats:?} (267 measured)");
+    struct Still;
+    impl OdeSystem<1> for Still {
+        type Error = ();
+        fn derivative(&self, _t: f64, _x: &SVector<f64, 1>) -> Result<SVector<f64, 1>, ()> {
+            Ok(SVector::<f64, 1>::new(0.0))
+        }
+    }
+    let loose = DormandPrince45 {
+        rtol: 0.5,
+        atol: 0.25,
+        h_init: 0.125,
+        h_max: 0.125,
+        max_steps: 100,
+        ..Default::default()
+    };
+    let (_, stats) = loose
+        .integrate(&Still, 0.0, 1.0, &SVector::<f64, 1>::new(0.5))
+        .unwrap();
+    assert_eq!(stats.accepted, 8);
+}
