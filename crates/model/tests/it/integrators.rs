@@ -201,7 +201,9 @@ fn val_adaptive_reports_failure_with_time() {
 /// fifth-order method needs: 390, against 260 measured with the tableau of
 /// Hairer–Nørsett–Wanner Table 5.2. A wrong stage time or stage weight
 /// drops the order, and the step control then buys the same accuracy with
-/// many more steps (the accuracy test above cannot see it). The bound is 1.5× the measured count: step
+/// many more steps (the accuracy test above cannot see it). Rejected
+/// attempts are counted. Catches a stage coefficient or time changed and
+/// the rejection count not kept. The bound is 1.5× the measured count: step
 /// counts of a fifth-order method scale as tol^(−1/5), so the margin is
 /// that of a tolerance 7.6× tighter.
 #[test]
@@ -221,6 +223,9 @@ fn val_dormand_prince_order_on_a_time_dependent_problem() {
         x[0]
     );
     assert!(stats.accepted <= 390, "{stats:?}");
+    // h_init = 1 ms is too long for this tolerance: the first attempts
+    // are rejected (3 measured), and counted.
+    assert!((1..=10).contains(&stats.rejected), "{stats:?}");
 }
 
 /// The attempt limit: 8 attempts of h = 0.125 (exact in binary) reach
@@ -298,4 +303,27 @@ fn val_dormand_prince_error_scale() {
         .integrate(&Still, 0.0, 1.0, &SVector::<f64, 1>::new(0.5))
         .unwrap();
     assert_eq!(stats.accepted, 8);
+}
+
+/// The error norm is the RMS over the components (Hairer–Nørsett–Wanner
+/// Eq. II.4.11): 64 identical copies of ẋ = −x + sin t take exactly the
+/// steps of one. Catches the mean's division by N made a product or a
+/// remainder (errors N or √N times too large, so more steps).
+#[test]
+fn val_dormand_prince_error_norm_is_rms() {
+    struct Copies;
+    impl OdeSystem<64> for Copies {
+        type Error = ();
+        fn derivative(&self, t: f64, x: &SVector<f64, 64>) -> Result<SVector<f64, 64>, ()> {
+            Ok(x.map(|v| -v + t.sin()))
+        }
+    }
+    let dp = DormandPrince45::default();
+    let (_, one) = dp
+        .integrate(&Forced, 0.0, 10.0, &SVector::<f64, 1>::new(0.0))
+        .unwrap();
+    let (_, many) = dp
+        .integrate(&Copies, 0.0, 10.0, &SVector::<f64, 64>::zeros())
+        .unwrap();
+    assert_eq!(one, many);
 }
