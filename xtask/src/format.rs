@@ -83,12 +83,17 @@ pub fn csv_line(fields: &[String]) -> String {
     l
 }
 
-/// The spiral's ω as the paper writes it (π/10, π/16), else in rad/s.
+/// The spiral's ω as the paper writes it, π/k for a whole k up to 64
+/// (π/10, π/16), else in rad/s.
 pub fn omega_name(w: f64) -> String {
     let pi = std::f64::consts::PI;
-    for d in [10.0, 16.0] {
-        if (w - pi / d).abs() < 1e-12 {
-            return format!("π/{d}");
+    for d in 1..=64 {
+        if (w - pi / f64::from(d)).abs() < 1e-12 {
+            return if d == 1 {
+                "π".into()
+            } else {
+                format!("π/{d}")
+            };
         }
     }
     format!("{} rad/s", sig(w, 4))

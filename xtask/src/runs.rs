@@ -124,7 +124,7 @@ fn sway_first(f: &mut ScenarioFile) {
 
 /// The vehicle of every run, relative to the workspace root.
 pub const VEHICLE: &str = "vehicles/hm_auv.toml";
-/// The primary spiral (ω = π/10).
+/// The primary spiral (the paper's ω = π/10).
 pub const SPIRAL: &str = "scenarios/spiral.toml";
 /// Everything as printed.
 pub const SPIRAL_AS_PUBLISHED: &str = "scenarios/spiral_as_published.toml";
@@ -164,7 +164,7 @@ pub fn ablation_specs() -> Vec<RunSpec> {
             ..s(
                 "baseline",
                 "baseline",
-                "baseline: corrected PID, exact allocation, dynamic actuators, RK4, Euler angles, ω = π/10",
+                "baseline: corrected PID, exact allocation, dynamic actuators, RK4, Euler angles",
                 nothing,
             )
         },

@@ -109,14 +109,7 @@ pub fn section(d: &ReportData) -> Section {
     let tr = sig(d.transient_s(), 3);
     let late = sig(super::metrics::LATE_WINDOW_S, 3);
     let settling = d
-        .grid
-        .iter()
-        .find(|r| {
-            r.config.start == crate::grid::Start::AtRest
-                && r.config.gains == crate::grid::Gains::PolePlacement
-                && r.spiral
-                    .is_some_and(|s| (s.omega_rad_s - std::f64::consts::PI / 10.0).abs() < 1e-12)
-        })
+        .baseline_grid_run()
         .map(|r| {
             r.settling_s.map_or_else(
                 || {
@@ -259,8 +252,9 @@ fn tuning_comparison(d: &ReportData) -> String {
                 .map(|&k| r.metrics.whole[k].nrmse_range),
         )
     };
+    let omega = d.baseline_omega_name();
     let mut md = format!(
-        "Tuned gains on the judged spiral (ω = π/10, from rest), tuned held out (`controller_pid_tuned`: on ω = π/16, r_ψ = 0.15 rad/s; the gains every bundled scenario flies) and in sample (`controller_pid_tuned_in_sample`: on this spiral), both with the constrained allocator they fly with:\n\n\
+        "Tuned gains on the judged spiral (ω = {omega}, from rest), tuned held out (`controller_pid_tuned`: on ω = π/16, r_ψ = 0.15 rad/s; the gains every bundled scenario flies) and in sample (`controller_pid_tuned_in_sample`: on this spiral), both with the constrained allocator they fly with:\n\n\
          | gains | rot NRMSE max, t ≥ {tr} s | rot NRMSE max, whole run | trans RMS max, t ≥ {tr} s (m) |\n|---|---|---|---|\n"
     );
     for (name, r) in [("held out", held), ("in sample", inside)] {

@@ -60,6 +60,31 @@ impl ReportData {
             .chain(&self.steps)
             .find(|r| r.spec.id == id)
     }
+    /// The spiral's ω of the run with this id, rad/s (`None` when it flies
+    /// no spiral).
+    pub fn spiral_omega_rad_s(&self, id: &str) -> Option<f64> {
+        match self.run(id)?.scenario.as_ref()?.trajectory.as_ref()? {
+            hmauv_scenarios::TrajectorySpec::LogSpiral(l) => Some(l.omega_rad_s),
+            _ => None,
+        }
+    }
+    /// The grid run of the baseline's configuration: from rest, pole
+    /// placement, the baseline's ω.
+    pub fn baseline_grid_run(&self) -> Option<&ConfigRun> {
+        let omega = self.spiral_omega_rad_s("baseline")?;
+        self.grid.iter().find(|r| {
+            r.config.start == crate::grid::Start::AtRest
+                && r.config.gains == crate::grid::Gains::PolePlacement
+                && r.spiral
+                    .is_some_and(|s| (s.omega_rad_s - omega).abs() < 1e-12)
+        })
+    }
+    /// The baseline's ω as written in the text (`π/10`), or "?" when the
+    /// baseline flies no spiral.
+    pub fn baseline_omega_name(&self) -> String {
+        self.spiral_omega_rad_s("baseline")
+            .map_or_else(|| "?".into(), crate::format::omega_name)
+    }
     /// The result of the run with this id, if it finished.
     pub fn res(&self, id: &str) -> Option<&RunResult> {
         self.run(id).and_then(RunRecord::result)

@@ -147,8 +147,13 @@ pub fn section(d: &ReportData) -> Section {
         [
             "Eq. 22, ω".into(),
             "\"ω = π/16 π/10\" (garbled)".into(),
-            "one value; both run, π/10 primary".into(),
-            format!("`omega_pi16`: {} vs π/10 {}", run("omega_pi16"), base),
+            format!("one value; both run, {} primary", d.baseline_omega_name()),
+            format!(
+                "`omega_pi16`: {} vs {} {}",
+                run("omega_pi16"),
+                d.baseline_omega_name(),
+                base
+            ),
             "trajectory".into(),
         ],
         ["Eq. 22 (labels)".into(), "x_Describe, y_Describe, …".into(), "x_d, y_d, … (desired)".into(), "—".into(), "notation only".into()],

@@ -158,16 +158,8 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
         }
     };
     let baseline_settling = d
-        .grid
-        .iter()
-        .find(|r| {
-            r.config.start == crate::grid::Start::AtRest
-                && r.config.gains == crate::grid::Gains::PolePlacement
-                && r.spiral.is_some_and(|s| {
-                    d.res("baseline").is_some()
-                        && (s.omega_rad_s - std::f64::consts::PI / 10.0).abs() < 1e-12
-                })
-        })
+        .baseline_grid_run()
+        .filter(|_| d.res("baseline").is_some())
         .map(|r| {
             r.settling_s.map_or("never settles".to_owned(), |t| {
                 format!("settles at {} s", sig(t, 3))
@@ -177,9 +169,10 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
     let _ = writeln!(
         md,
         "\nAlong ω_n the rotational NRMSE is {}, along the thrust limit {}; the crossings above are between these points, not smooth thresholds. \
-         The baseline configuration (ω = π/10, from rest, pole placement) {baseline_settling} (settling band as in the grid subsection of section 1).",
+         The baseline configuration (ω = {}, from rest, pole placement) {baseline_settling} (settling band as in the grid subsection of section 1).",
         shape(SensKind::Bandwidth),
-        shape(SensKind::ThrustLimit)
+        shape(SensKind::ThrustLimit),
+        d.baseline_omega_name()
     );
     md.push_str("\n![sensitivity](figures/sensitivity.png)\n\nValues: `robustness.csv`, `attribution.csv`, `sensitivity.csv`; per run: `robustness/<sweep>/runs.csv`, `tornado.csv`.\n");
     (

@@ -51,7 +51,12 @@
 //!    limits (removing the solver's ~1e-8 tolerance, so no limit is ever
 //!    exceeded), and recompute the produced wrench as B u of those
 //!    commands. [`crate::BindingLimits`] reports thrust at its limit, tilt
-//!    moved the full Δ, tilt at a range end.
+//!    moved the full Δ, tilt at a range end. A tilting thruster the optimum
+//!    leaves at zero thrust turns its servo toward its part of u* instead
+//!    of holding it: at zero thrust the tilt changes no force, and holding
+//!    it can stall the allocator at zero thrust for seconds (neither
+//!    reachable sector holds a useful force, so the next period's optimum
+//!    is zero again).
 //!
 //! If Clarabel stalls with its default step, the QP is solved again with a
 //! step of 0.9 of the way to the cone boundary. If that fails too, u* is
@@ -68,7 +73,9 @@ use clarabel::solver::{
 use hmauv_model::{BodyWrench, PerComponent, PerThruster};
 use nalgebra::{DMatrix, Matrix6, Vector6};
 
-use super::sector::{BIND_TOL, Sector, TiltReach, choose_sector, command_one, exact_one};
+use super::sector::{
+    BIND_TOL, Sector, TiltReach, choose_sector, command_one, exact_one, idle_tilt,
+};
 use super::{
     AllocError, AllocStatus, Allocation, Allocator, BindingLimits, Exact, require_full_rank,
     wrench_of,
@@ -352,10 +359,13 @@ impl Constrained {
         None
     }
 
-    /// Step 3: clamped commands, their components and binding limits.
+    /// Step 5: clamped commands, their components and binding limits; a
+    /// tilting thruster left at zero thrust turns toward its part of u*
+    /// ([`idle_tilt`]).
     fn to_commands(
         &self,
         u: &[f64],
+        u_exact: &[f64],
         pieces: &[Piece],
     ) -> (
         PerThruster<f64>,
@@ -382,6 +392,11 @@ impl Constrained {
                 Piece::Sector(s, r) => {
                     let spec = self.tilt_specs[i].as_ref().expect("a tilting thruster");
                     let (f, a, bind) = command_one(spec, s, r, u[o], u[o + 1], self.dt_s);
+                    let a = if f == 0.0 {
+                        idle_tilt(spec, r, u_exact[o], u_exact[o + 1])
+                    } else {
+                        a
+                    };
                     thrust[i] = f;
                     tilt[i] = a;
                     binding[i] = bind;
@@ -443,7 +458,7 @@ impl Allocator for Constrained {
             Some(u) => (u, AllocStatus::Optimized),
             None => (self.project(&u_exact, &pieces), AllocStatus::SolverFallback),
         };
-        let (thrust_n, tilt_rad, binding, components) = self.to_commands(&u, &pieces);
+        let (thrust_n, tilt_rad, binding, components) = self.to_commands(&u, &u_exact, &pieces);
         Allocation {
             thrust_n,
             tilt_rad,

@@ -260,6 +260,47 @@ pub(crate) fn command_one(
     (thrust, a, binding)
 }
 
+/// The tilt for a thruster the optimum leaves at zero thrust: turned toward
+/// the direction of its part (f_a, f_b) of u* (forward, or reverse where
+/// that reaches it with less servo motion), as far as the servo gets in one
+/// period; the present tilt when u* asks nothing of it.
+///
+/// At zero thrust the tilt changes no force, so this leaves the period's
+/// wrench as it is. Holding the tilt instead can stall the allocator: when
+/// neither of the narrow sectors the servo reaches holds a force that
+/// brings B u closer to τ, the optimum is zero thrust, the tilt stays, and
+/// the next period poses the same problem while τ grows.
+pub(crate) fn idle_tilt(spec: &TiltLimits, reach: &TiltReach, fa: f64, fb: f64) -> f64 {
+    let from = reach.from_rad;
+    if fa == 0.0 && fb == 0.0 {
+        return from;
+    }
+    let dir = fb.atan2(fa);
+    // The wanted tilt for each sign, as the nearest turn to the present one.
+    let toward = |target: f64| from + wrap_angle(target - from);
+    let forward = toward(dir);
+    let target = if spec.reach_n(false) > 0.0 {
+        let reverse = toward(dir + PI);
+        if (reverse - from).abs() < (forward - from).abs() {
+            reverse
+        } else {
+            forward
+        }
+    } else {
+        forward
+    };
+    let a = if reach.full {
+        target
+    } else {
+        target.clamp(reach.lo_rad, reach.hi_rad)
+    };
+    if spec.is_continuous() {
+        wrap_angle(a)
+    } else {
+        a
+    }
+}
+
 /// Servo travel from `from` to `to`: shortest way round for a continuous
 /// servo, straight otherwise.
 #[inline]
@@ -393,5 +434,64 @@ mod tests {
             s.project([5.0, 0.0]).map(f64::to_bits),
             [5.0, 0.0].map(f64::to_bits)
         );
+    }
+}
+
+#[cfg(test)]
+mod idle_tests {
+    use super::*;
+
+    fn limits(thrust_min_n: f64, tilt_range_rad: Option<[f64; 2]>) -> TiltLimits {
+        TiltLimits {
+            thrust_max_n: 10.0,
+            thrust_min_n,
+            tilt_range_rad,
+            tilt_rate_max_rad_s: 1.0,
+        }
+    }
+
+    /// A servo at zero thrust turns toward its part of u*: the full step
+    /// Δ = 0.1 rad (1 rad/s over 0.1 s) when the target is farther, the
+    /// target itself when nearer, the reverse direction when that is the
+    /// shorter turn and reverse thrust exists, never when it does not, and
+    /// not at all for a zero part. Catches the tilt held (the stall), the
+    /// step unclamped, and either sign rule turned round.
+    #[test]
+    fn val_idle_tilt_turns_toward_the_wanted_direction() {
+        let dt = 0.1;
+        let both = limits(-10.0, None);
+        let forward_only = limits(0.0, None);
+        let at = |spec: &TiltLimits, from: f64, f: [f64; 2]| {
+            idle_tilt(spec, &TiltReach::new(spec, from, dt), f[0], f[1])
+        };
+        // Wanted direction +1.0 rad (forward) or 1.0 − π (reverse) from 0.
+        let (s, c) = 1.0_f64.sin_cos();
+        assert!(
+            (at(&both, 0.0, [c, s]) - 0.1).abs() < 1e-15,
+            "full step toward +1"
+        );
+        assert!(
+            (at(&both, 0.95, [c, s]) - 1.0).abs() < 1e-15,
+            "the target when within reach"
+        );
+        // From 3.0 the reverse tilt 1 + π ≡ −2.14 is 0.86 away, the forward
+        // one 2.0: reverse, through +π.
+        let rev = at(&both, 3.0, [c, s]);
+        assert!(
+            (rev - 3.1).abs() < 1e-12,
+            "reverse is the shorter turn: {rev}"
+        );
+        let fwd = at(&forward_only, 3.0, [c, s]);
+        assert!((fwd - 2.9).abs() < 1e-12, "no reverse thrust: {fwd}");
+        assert_eq!(at(&both, 0.7, [0.0, 0.0]).to_bits(), 0.7_f64.to_bits());
+    }
+
+    /// A servo with a range stops at the range's end.
+    #[test]
+    fn val_idle_tilt_stays_in_the_range() {
+        let spec = limits(0.0, Some([-0.5, 0.5]));
+        let reach = TiltReach::new(&spec, 0.45, 0.1);
+        let a = idle_tilt(&spec, &reach, 0.0, 1.0); // wanted: +π/2
+        assert_eq!(a.to_bits(), 0.5_f64.to_bits());
     }
 }

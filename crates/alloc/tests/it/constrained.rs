@@ -389,3 +389,41 @@ fn val_general_qp_meets_its_kkt_conditions() {
     }
     assert!(free.len() >= 5, "the demand left {free:?} free");
 }
+
+/// A state the closed loop met (sliding mode on the spiral, 2.6 s in):
+/// neither sector the servos reach in one 10 ms period holds a force that
+/// brings B u closer to τ, so the optimum is zero thrust on all three. The
+/// servos must then turn toward u* (at zero thrust the tilt changes no
+/// force), and with τ held and the servos following, the allocator must
+/// deliver most of τ within 1 s. Holding the tilts at zero thrust instead
+/// poses the same problem every period: zero thrust for as long as τ
+/// stays (6 s in that run). Catches that stall.
+#[test]
+fn val_constrained_turns_idle_servos_and_recovers() {
+    let dt = 0.01;
+    let mut c = Constrained::new(Layout::hm_auv(), dt).unwrap();
+    let tau = common::wrench([-18.8, 16.8, -37.6, 4.6, 6.4, 3.8]);
+    let mut tilt = [-1.14, 3.10, -1.97];
+    let first = c.allocate(&tau, &tilt).unwrap();
+    assert!(
+        (0..3).all(|i| first.thrust_n[i] == 0.0),
+        "the premise: zero thrust on all three ({:?})",
+        first.thrust_n
+    );
+    let moved: Vec<f64> = (0..3)
+        .map(|i| wrap_angle(first.tilt_rad[i] - tilt[i]).abs())
+        .collect();
+    assert!(
+        moved.iter().all(|&m| m > 0.5 * 2.0 * PI * dt),
+        "servos turn: {moved:?}"
+    );
+    let norm = |v: &[f64; 6]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut residual = f64::INFINITY;
+    for _ in 0..100 {
+        let a = c.allocate(&tau, &tilt).unwrap();
+        tilt = core::array::from_fn(|i| a.tilt_rad[i]);
+        let r: [f64; 6] = core::array::from_fn(|k| a.produced.0[k] - tau.0[k]);
+        residual = norm(&r) / norm(&tau.0.into());
+    }
+    assert!(residual < 0.5, "relative residual after 1 s: {residual}");
+}

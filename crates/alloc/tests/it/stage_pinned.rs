@@ -10,6 +10,10 @@
 //! last one. The sequences saturate the thrusters, move the servos at
 //! their rate limit and land them, and drive the as-published formulas
 //! into NaN (350 of 400 periods, held under `hold_last`).
+//!
+//! The `constrained` pins were recorded again when the allocator began to
+//! turn a servo left at zero thrust toward its part of u* instead of
+//! holding it (the other allocators' pins are the first stage's).
 
 use hmauv_alloc::{ActuatorModel, Actuators, BoxedAllocator, Demand, Layout, NanPolicy};
 
@@ -136,36 +140,36 @@ fn regress_exact_stage_on_three_thrusters() {
 
 const CONSTRAINED_IDEAL: Pinned = Pinned {
     wrench: [
-        1.484491334038939,
-        -15.666582804651819,
-        14.45295008017283,
-        2.5449317442939012,
-        -13.38009003914868,
-        -1.700316207956364,
+        1.2557509648526697,
+        -15.117668816714978,
+        13.94194010974373,
+        3.563755950562443,
+        -12.856708819670528,
+        -1.1873628320580067,
     ],
-    thrust_n: [39.99999999967168, -30.0004939458623, -26.764073737135185],
-    tilt_rad: [0.7261354022634698, -0.32548409150030544, 0.9454739510136072],
+    thrust_n: [-39.999999999598195, -26.58426526622566, -25.746621612689548],
+    tilt_rad: [-2.320683730662407, -0.20886546580526844, 0.9432368800523481],
     nan_periods: 0,
     limited_periods: 400,
     actuator_limited_periods: 0,
-    digest: 0x93f2cf87480785ba,
+    digest: 0xe22ec41017e7ae64,
 };
 
 const CONSTRAINED_DYNAMIC: Pinned = Pinned {
     wrench: [
-        12.567492940726957,
-        2.6576388612139294,
-        14.896587548081543,
-        1.6777165786560966,
-        0.5349292150674263,
-        -3.0947247684334043,
+        12.788977959270616,
+        2.094425860374911,
+        14.589315735694957,
+        1.8556440899430575,
+        0.12916321452380441,
+        -2.3873536731174614,
     ],
-    thrust_n: [16.86807708415339, -0.04806823877880362, 4.5401887147390845],
-    tilt_rad: [0.7261354022634698, -0.32548409150030544, 0.9454739510136072],
+    thrust_n: [-16.4485561935307, 1.613349006214662, 3.567065840800282],
+    tilt_rad: [-2.3206901701939175, -0.2088761088938731, 0.9432547692018654],
     nan_periods: 0,
     limited_periods: 400,
     actuator_limited_periods: 400,
-    digest: 0xa905e2222280bfb9,
+    digest: 0x85ffda51c28908fe,
 };
 
 #[test]
