@@ -83,6 +83,13 @@ pub fn csv_line(fields: &[String]) -> String {
     l
 }
 
+/// An angle given in rad, written in degrees to `n` significant figures
+/// with its unit ("14.8°"): the report gives every angle in degrees, and
+/// angular rates in rad/s.
+pub fn deg(rad: f64, n: usize) -> String {
+    format!("{}°", sig(rad.to_degrees(), n))
+}
+
 /// The spiral's ω as the paper writes it, π/k for a whole k up to 64
 /// (π/10, π/16), else in rad/s.
 pub fn omega_name(w: f64) -> String {

@@ -139,9 +139,9 @@ pub fn section(d: &ReportData) -> Section {
             worst.1
         ),
         metric: format!(
-            "rank and 2-norm condition number of the 6×6 configuration matrix B (τ = B u, u = thrust components); per-DOF smoothed step ({} m / {} rad, {} s rise), max |e| of the stepped DOF for t ≥ {step_tr} s relative to the step",
+            "rank and 2-norm condition number of the 6×6 configuration matrix B (τ = B u, u = thrust components); per-DOF smoothed step ({} m / {}, {} s rise), max |e| of the stepped DOF for t ≥ {step_tr} s relative to the step",
             sig(STEP_AMPLITUDE[Dof::X], 3),
-            sig(STEP_AMPLITUDE[Dof::Roll], 3),
+            crate::format::deg(STEP_AMPLITUDE[Dof::Roll], 3),
             sig(crate::runs::STEP_RISE_S, 3)
         ),
         conditions: format!("vehicles/hm_auv.toml thruster layout; steps with {base_cond}"),
@@ -266,7 +266,7 @@ pub fn section(d: &ReportData) -> Section {
                     pitch_max_n,
                     n_done
                 ),
-                metric: format!("argmax over φ, θ, ψ of the RMS angle error, and of the NRMSE by range of η_d (φ_d spans {} rad, θ_d {} rad over the window), t ≥ {tr} s", sig(a[Dof::Roll].nrmse_range.recip() * a[Dof::Roll].rms, 3), sig(a[Dof::Pitch].nrmse_range.recip() * a[Dof::Pitch].rms, 3)),
+                metric: format!("argmax over φ, θ, ψ of the RMS angle error, and of the NRMSE by range of η_d (φ_d spans {}, θ_d {} over the window), t ≥ {tr} s", crate::format::deg(a[Dof::Roll].nrmse_range.recip() * a[Dof::Roll].rms, 3), crate::format::deg(a[Dof::Pitch].nrmse_range.recip() * a[Dof::Pitch].rms, 3)),
                 conditions: base_cond.clone(),
                 verdict: match (k == Dof::Pitch, kn == Dof::Pitch) {
                     (true, true) => "holds by both metrics".into(),

@@ -6,18 +6,22 @@ use hmauv_model::Dof;
 use hmauv_scenarios::ScenarioFile;
 use hmauv_scenarios::TrajectorySpec;
 
-use crate::format::{omega_name, sig, snake};
+use crate::format::{deg, omega_name, sig, snake};
 
 /// Short conditions of a run: controller, allocation, actuators,
 /// integrator, step, attitude state, ω, current.
 pub fn conditions(s: &ScenarioFile) -> String {
     let omega = match &s.trajectory {
         Some(TrajectorySpec::LogSpiral(l)) => format!("ω = {}", omega_name(l.omega_rad_s)),
-        Some(TrajectorySpec::Step(st)) => format!(
-            "step of {} by {}",
-            Dof::ALL[st.dof.min(5)].name(),
-            sig(st.amplitude, 3)
-        ),
+        Some(TrajectorySpec::Step(st)) => {
+            let dof = Dof::ALL[st.dof.min(5)];
+            let by = if dof.is_rotational() {
+                deg(st.amplitude, 3)
+            } else {
+                format!("{} m", sig(st.amplitude, 3))
+            };
+            format!("step of {} by {by}", dof.name())
+        }
         Some(_) => "other trajectory".into(),
         None => "no trajectory".into(),
     };

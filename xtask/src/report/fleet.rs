@@ -10,7 +10,7 @@ use super::conditions::{conditions, gains_text};
 use super::data::ReportData;
 use super::types::Section;
 use crate::fleet::FleetRun;
-use crate::format::{RMS_COLUMNS, csv_line, sig};
+use crate::format::{RMS_COLUMNS, csv_line, deg, sig};
 
 /// The comparison's table and CSV.
 pub fn section(d: &ReportData) -> Section {
@@ -36,10 +36,20 @@ fn table(runs: &[FleetRun]) -> String {
     }
     let mut md = String::from(
         "Each controller flies the spiral on both vehicles from a pair of files that differ in the vehicle only (the generator checks every other table before comparing; `crate::fleet::run_fleet`); gains and switching gains are designed on each vehicle's own model. `exact` allocation is B⁻¹ on a square B (the HM-AUV's three tilting thrusters) and the weighted minimum-norm B⁺ on any other. RMS errors after the transient; thrust and energy over the whole run at the control instants; energy = ∫ Σ_i |F_i · v_i| dt, v_i = v + ω × r_i the velocity of thruster i's mount (`xtask/src/fleet.rs`).\n\n\
-         | controller | scenario | vehicle | thrusters | RMS x (m) | y (m) | z (m) | φ (rad) | θ (rad) | ψ (rad) | peak \\|f\\| (N) | mean Σ\\|f\\| (N) | energy (J) | actuator-limited periods | DOFs not independently controllable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+         | controller | scenario | vehicle | thrusters | RMS x (m) | y (m) | z (m) | φ | θ | ψ | peak \\|f\\| (N) | mean Σ\\|f\\| (N) | energy (J) | actuator-limited periods | DOFs not independently controllable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in runs {
-        let rms = r.rms.map(|x| sig(x, 3)).join(" | ");
+        // Position in m, attitude in degrees (the columns' headers).
+        let rms: Vec<String> = (0..6)
+            .map(|k| {
+                if k < 3 {
+                    sig(r.rms[k], 3)
+                } else {
+                    deg(r.rms[k], 3)
+                }
+            })
+            .collect();
+        let rms = rms.join(" | ");
         let _ = writeln!(
             md,
             "| {} | `{}` | {} | {} | {rms} | {} | {} | {} | {} of {} | {} |",
@@ -87,13 +97,13 @@ fn ratios(hm: &FleetRun, rov: &FleetRun) -> String {
         }
     };
     format!(
-        "Largest position RMS {} ({} m against {} m), largest attitude RMS {} ({} rad against {} rad), mean total thrust {}, energy {}.",
+        "Largest position RMS {} ({} m against {} m), largest attitude RMS {} ({} against {}), mean total thrust {}, energy {}.",
         ratio(worst(rov, 0..3), worst(hm, 0..3)),
         sig(worst(rov, 0..3), 3),
         sig(worst(hm, 0..3), 3),
         ratio(worst(rov, 3..6), worst(hm, 3..6)),
-        sig(worst(rov, 3..6), 3),
-        sig(worst(hm, 3..6), 3),
+        deg(worst(rov, 3..6), 3),
+        deg(worst(hm, 3..6), 3),
         ratio(rov.mean_total_thrust_n, hm.mean_total_thrust_n),
         ratio(rov.energy_j, hm.energy_j),
     )

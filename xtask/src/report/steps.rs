@@ -7,7 +7,7 @@ use hmauv_model::Dof;
 
 use super::data::ReportData;
 use super::types::Section;
-use crate::format::{csv_line, pct, sig};
+use crate::format::{csv_line, deg, pct, sig};
 use crate::runs::STEP_AMPLITUDE;
 
 /// The steps' table and CSV.
@@ -26,7 +26,14 @@ fn table(d: &ReportData) -> String {
     );
     // The steps run in η order, one per DOF.
     for (&i, r) in Dof::ALL.iter().zip(&d.steps) {
-        let unit = if i.is_rotational() { "rad" } else { "m" };
+        // Lengths in m, angles in degrees.
+        let size = |k: Dof, x: f64| {
+            if k.is_rotational() {
+                deg(x, 3)
+            } else {
+                format!("{} m", sig(x, 3))
+            }
+        };
         match r.result() {
             Some(x) => {
                 let a = &x.metrics.after_transient;
@@ -38,12 +45,11 @@ fn table(d: &ReportData) -> String {
                     .unwrap_or((Dof::X, 0.0));
                 let _ = writeln!(
                     md,
-                    "| {} | {} {unit} | {} | {} {} ({}) | ok |",
+                    "| {} | {} | {} | {} ({}) | ok |",
                     r.spec.label,
-                    sig(a[i].max_abs, 3),
+                    size(i, a[i].max_abs),
                     pct(a[i].max_abs / STEP_AMPLITUDE[i]),
-                    sig(other, 3),
-                    if j.is_rotational() { "rad" } else { "m" },
+                    size(j, other),
                     j.name()
                 );
             }
