@@ -7,7 +7,7 @@
 //! runs fail is one that breaks the claim.
 
 use hmauv_scenarios::Parameter;
-use hmauv_scenarios::{Z95, spearman, spearman_interval};
+use hmauv_scenarios::{Z95, holm, spearman, spearman_interval, spearman_p_value};
 
 use crate::study::{Bar, CaseResult};
 
@@ -43,14 +43,33 @@ pub struct Correlation {
     pub quantity: Quantity,
     /// Spearman's ρ.
     pub rho: f64,
-    /// Its 95 % interval (Fisher transform).
+    /// Its 95 % interval (Fisher transform), for this correlation alone.
     pub ci95: [f64; 2],
+    /// Its two-sided p-value against ρ = 0 (the same transform).
+    pub p_value: f64,
+    /// The p-value after Holm's correction over every correlation of the
+    /// study ([`holm_over_study`]); equal to `p_value` until then.
+    pub p_holm: f64,
 }
 
 impl Correlation {
-    /// The interval excludes 0.
+    /// Significant at the family-wise 5 % level after Holm's correction.
     pub fn significant(&self) -> bool {
-        self.ci95[0] > 0.0 || self.ci95[1] < 0.0
+        self.p_holm < FAMILY_LEVEL
+    }
+}
+
+/// The family-wise error rate the correlations are judged at.
+pub const FAMILY_LEVEL: f64 = 0.05;
+
+/// Holm's correction (Holm 1979) over every correlation of every sweep:
+/// one family, since a reader scans them all for "what drives the error".
+/// Sets each [`Correlation::p_holm`].
+pub fn holm_over_study(per_sweep: &mut [Vec<Correlation>]) {
+    let p: Vec<f64> = per_sweep.iter().flatten().map(|c| c.p_value).collect();
+    let adjusted = holm(&p);
+    for (c, a) in per_sweep.iter_mut().flatten().zip(adjusted) {
+        c.p_holm = a;
     }
 }
 
@@ -111,7 +130,8 @@ impl Columns {
 
 /// Every quantity's rank correlation with the run's rotational error
 /// (failed runs ranked worst), strongest |ρ| first; quantities that are
-/// constant over the sweep have none and are left out.
+/// constant over the sweep have none and are left out. Uncorrected: see
+/// [`holm_over_study`].
 pub fn correlations(c: &CaseResult) -> Vec<Correlation> {
     let err: Vec<f64> = c
         .runs
@@ -130,10 +150,13 @@ pub fn correlations(c: &CaseResult) -> Vec<Correlation> {
                 .collect();
             let rho = spearman(&x, &err)?;
             let ci95 = spearman_interval(rho, n, Z95)?;
+            let p_value = spearman_p_value(rho, n)?;
             Some(Correlation {
                 quantity,
                 rho,
                 ci95,
+                p_value,
+                p_holm: p_value,
             })
         })
         .collect();

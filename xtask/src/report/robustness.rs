@@ -8,15 +8,16 @@ use std::fmt::Write as _;
 
 use hmauv_scenarios::SweepSummary;
 use hmauv_scenarios::max_over;
+use hmauv_scenarios::{Z95, wilson_interval};
 
 use super::data::ReportData;
 use super::types::{Appendix, Section};
-use crate::attribution::{correlations, crossing_bars};
+use crate::attribution::{FAMILY_LEVEL, correlations, crossing_bars, holm_over_study};
 use crate::format::{cell, csv_line, pct, sig};
 use crate::study::{
     CONDITIONS, CONTROLLERS, CaseResult, Condition, Group, SPOT_CHECK_DRAWN, SPOT_CHECK_RUNS,
 };
-use crate::thresholds::CLAIM_THRESHOLD;
+use crate::thresholds::{CLAIM_THRESHOLD, ZERO_DEVIATION_M};
 
 /// Rank correlations shown per sweep (the strongest with an interval
 /// excluding 0).
@@ -200,6 +201,83 @@ fn pass_table(d: &ReportData, md: &mut String, app: &mut String, csv: &mut Strin
     );
     app.push_str(&spread);
     app.push('\n');
+}
+
+/// Claim 2 under the study's perturbations: runs whose largest
+/// translational RMS after the transient is below [`ZERO_DEVIATION_M`]
+/// (`k`), of all runs (`n`; a run that stopped does not pass).
+fn claim2_passes(c: &CaseResult) -> (usize, usize) {
+    let k = c
+        .runs
+        .iter()
+        .filter(|r| r.trans_m.is_some_and(|t| t < ZERO_DEVIATION_M))
+        .count();
+    (k, c.runs.len())
+}
+
+/// "k/n (p) [lo, hi]" of claim 2 in one sweep.
+fn claim2_cell(c: &CaseResult) -> String {
+    let (k, n) = claim2_passes(c);
+    let rate = if n > 0 { k as f64 / n as f64 } else { f64::NAN };
+    let interval = wilson_interval(k, n, Z95).map_or_else(
+        || "—".to_owned(),
+        |[lo, hi]| format!("[{}, {}]", pct(lo), pct(hi)),
+    );
+    format!("{k}/{n} ({}) {interval}", pct(rate))
+}
+
+/// Claim 2's pass rates: one sentence per controller in REPORT.md (its
+/// lowest and highest over the conditions), the whole table in the
+/// appendix.
+fn claim2_table(d: &ReportData, md: &mut String, app: &mut String) {
+    let bound = sig(100.0 * ZERO_DEVIATION_M, 3);
+    let _ = writeln!(
+        app,
+        "Pass rate of claim 2 on the same runs (the largest translational RMS after the transient below {bound} cm; a failed run counts as not passing; k/n, with its 95 % Wilson interval):\n"
+    );
+    app.push_str(&controller_header(""));
+    for k in &CONDITIONS {
+        let mut row = format!("| {} | {} |", k.group.label(), k.label);
+        for ci in 0..CONTROLLERS.len() {
+            match find(d, ci, k) {
+                Some(c) => {
+                    let _ = write!(row, " {} |", claim2_cell(c));
+                }
+                None => row.push_str(" — |"),
+            }
+        }
+        app.push_str(&row);
+        app.push('\n');
+    }
+    app.push('\n');
+    let per_controller: Vec<String> = CONTROLLERS
+        .iter()
+        .filter_map(|ctrl| {
+            let rates: Vec<f64> = d
+                .study
+                .iter()
+                .filter(|c| c.case.controller == *ctrl)
+                .map(|c| {
+                    let (k, n) = claim2_passes(c);
+                    k as f64 / n as f64
+                })
+                .collect();
+            let lo = rates.iter().copied().reduce(f64::min)?;
+            let hi = rates.iter().copied().reduce(f64::max)?;
+            let span = if lo == hi {
+                pct(lo)
+            } else {
+                format!("{} to {}", pct(lo), pct(hi))
+            };
+            Some(format!("{} {span}", ctrl.label))
+        })
+        .collect();
+    let _ = writeln!(
+        md,
+        "Claim 2 on the same runs (largest translational RMS below {bound} cm), pass rate per controller, lowest to highest over its conditions: {} (every sweep in the [appendix]({})).\n",
+        per_controller.join("; "),
+        APPENDIX.path()
+    );
 }
 
 /// The level of the paired comparisons, after Holm's correction over the
@@ -423,25 +501,32 @@ fn failures(d: &ReportData, md: &mut String) {
 }
 
 fn attribution_table(d: &ReportData, md: &mut String, csv: &mut String) {
+    let mut per_sweep: Vec<_> = d.study.iter().map(correlations).collect();
+    holm_over_study(&mut per_sweep);
+    let family: usize = per_sweep.iter().map(Vec::len).sum();
     let _ = write!(
         md,
         "Which parameter drives the error: for every sweep, Spearman's rank correlation ρ of each drawn quantity with the run's rotational NRMSE \
-         (a failed run ranks worst; 95 % interval by the Fisher transform), showing the {SHOWN_CORRELATIONS} strongest whose interval excludes 0; \
+         (a failed run ranks worst; 95 % interval by the Fisher transform, for the correlation alone), showing the {SHOWN_CORRELATIONS} strongest \
+         that are significant after Holm's correction over all {family} correlations of the {} sweeps (family-wise error {}); \
          and the one-at-a-time study (`tornado.csv`): each drawn parameter alone at its bounds, everything else at the sweep's midpoint, \
          naming up to {SHOWN_BARS} parameters (largest effect first) that alone move the error across {} from the midpoint's side.\n\n\
          | sweep | midpoint rot. NRMSE | strongest rank correlations | alone across {} at a bound |\n|---|---|---|---|\n",
+        d.study.len(),
+        pct(FAMILY_LEVEL),
         pct(CLAIM_THRESHOLD),
         pct(CLAIM_THRESHOLD)
     );
-    for c in &d.study {
-        let cors = correlations(c);
-        for k in &cors {
+    for (c, cors) in d.study.iter().zip(&per_sweep) {
+        for k in cors {
             csv.push_str(&csv_line(&[
                 c.case.name(),
                 k.quantity.label(),
                 format!("{:?}", k.rho),
                 format!("{:?}", k.ci95[0]),
                 format!("{:?}", k.ci95[1]),
+                format!("{:?}", k.p_value),
+                format!("{:?}", k.p_holm),
             ]));
         }
         let shown: Vec<String> = cors
@@ -534,12 +619,31 @@ pub fn section(d: &ReportData) -> (Section, Section, Appendix) {
         ]
         .map(String::from),
     );
-    let mut attr_csv =
-        csv_line(&["sweep", "quantity", "spearman_rho", "ci95_lo", "ci95_hi"].map(String::from));
+    let mut attr_csv = csv_line(
+        &[
+            "sweep",
+            "quantity",
+            "spearman_rho",
+            "ci95_lo",
+            "ci95_hi",
+            "p_value",
+            "p_holm",
+        ]
+        .map(String::from),
+    );
     if d.study.is_empty() {
         md.push_str("### Monte Carlo study\n\nNot part of this report: it was generated without the committed robustness study.\n\n");
         let attr_csv = csv_line(
-            &["sweep", "quantity", "spearman_rho", "ci95_lo", "ci95_hi"].map(String::from),
+            &[
+                "sweep",
+                "quantity",
+                "spearman_rho",
+                "ci95_lo",
+                "ci95_hi",
+                "p_value",
+                "p_holm",
+            ]
+            .map(String::from),
         );
         return (
             Section { markdown: md, csv },
@@ -556,6 +660,7 @@ pub fn section(d: &ReportData) -> (Section, Section, Appendix) {
     let mut app = String::new();
     intro(d, &mut md);
     pass_table(d, &mut md, &mut app, &mut csv);
+    claim2_table(d, &mut md, &mut app);
     comparison(d, &mut md);
     let _ = writeln!(
         md,

@@ -83,6 +83,38 @@ pub fn spearman_interval(rho: f64, n: usize, z: f64) -> Option<[f64; 2]> {
     Some([(f - z * se).tanh(), (f + z * se).tanh()])
 }
 
+/// The complementary error function erfc(x) = (2/√π) ∫ₓ^∞ e^(−t²) dt, by
+/// the Chebyshev fit of Press et al., *Numerical Recipes in C* (2nd ed.
+/// 1992, §6.2, `erfcc`): fractional error below 1.2e-7 everywhere, ample
+/// for a p-value compared with 0.05.
+pub fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let ans = t * (-z * z + poly).exp();
+    if x >= 0.0 { ans } else { 2.0 - ans }
+}
+
+/// Two-sided p-value of a Spearman correlation ρ from n pairs against
+/// ρ = 0, by the same Fisher transform as [`spearman_interval`]:
+/// z = atanh ρ / √(1.06/(n − 3)), p = erfc(|z|/√2). So p < 0.05 exactly
+/// when the 95 % interval excludes 0. `None` for n ≤ 3.
+pub fn spearman_p_value(rho: f64, n: usize) -> Option<f64> {
+    if n <= 3 {
+        return None;
+    }
+    let se = (1.06 / (n as f64 - 3.0)).sqrt();
+    let z = rho.clamp(-1.0 + 1e-15, 1.0 - 1e-15).atanh() / se;
+    Some(erfc(z.abs() / std::f64::consts::SQRT_2))
+}
+
 /// McNemar's exact test of paired outcomes (McNemar 1947; the exact form,
 /// e.g. Fagerland et al. 2013): two controllers flown on the same drawn
 /// plants, `b` runs where only the first passes, `c` where only the second
@@ -125,6 +157,48 @@ pub fn holm(p: &[f64]) -> Vec<f64> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// erfc against tabulated values (Abramowitz & Stegun 1964, Table 7.1:
+    /// erfc 0.5 = 0.4795001222, erfc 1 = 0.1572992071, erfc 2 =
+    /// 0.0046777350) within the fit's 1.2e-7 fractional error, and the
+    /// reflection erfc(−x) = 2 − erfc(x). Catches a coefficient or the
+    /// reflection wrong.
+    #[test]
+    fn val_erfc_tabulated() {
+        for (x, want) in [
+            (0.0, 1.0),
+            (0.5, 0.479_500_122_2),
+            (1.0, 0.157_299_207_1),
+            (2.0, 0.004_677_735_0),
+        ] {
+            assert_relative_eq!(erfc(x), want, max_relative = 1.2e-7);
+            assert_relative_eq!(erfc(-x), 2.0 - want, max_relative = 1.2e-7);
+        }
+    }
+
+    /// The p-value and the 95 % interval agree: p < 0.05 exactly when the
+    /// interval excludes 0, on both sides of the boundary (ρ at which
+    /// atanh ρ = z·se, times 0.99 and 1.01), and p = 1 at ρ = 0.
+    #[test]
+    fn val_spearman_p_value_matches_interval() {
+        let n = 200;
+        let edge = (Z95 * (1.06 / (n as f64 - 3.0)).sqrt()).tanh();
+        for rho in [0.99 * edge, 1.01 * edge, -0.99 * edge, -1.01 * edge, 0.5] {
+            let p = spearman_p_value(rho, n).unwrap();
+            let [lo, hi] = spearman_interval(rho, n, Z95).unwrap();
+            assert_eq!(
+                p < 0.05,
+                lo > 0.0 || hi < 0.0,
+                "ρ = {rho}: p = {p}, [{lo}, {hi}]"
+            );
+        }
+        assert_relative_eq!(
+            spearman_p_value(0.0, n).unwrap(),
+            1.0,
+            max_relative = 1.2e-7
+        );
+        assert!(spearman_p_value(0.5, 3).is_none());
+    }
 
     /// Hand values from the formula above (z = 1.959964): 18 of 100 →
     /// [0.117002, 0.266674]; 0 of 50 → [0, z²/(n + z²)] = [0, 0.071348];
