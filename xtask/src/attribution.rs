@@ -249,6 +249,7 @@ mod tests {
                 bars: Vec::new(),
             },
             observer_input: None,
+            attitude: None,
         }
     }
 

@@ -70,8 +70,8 @@ pub use study::compare::{
 pub use study::draw::{Draw, Parameter, Stability, Uncertainty, draw};
 pub use study::merge::{MergeError, merge, merge_to_dir};
 pub use study::stats::{
-    Z95, erfc, holm, mcnemar_exact, pearson, spearman, spearman_interval, spearman_p_value,
-    wilson_interval,
+    Z95, erfc, holm, mcnemar_exact, paired_median_difference, pearson, spearman, spearman_interval,
+    spearman_p_value, wilson_interval,
 };
 pub use study::sweep::{
     RunTally, ShardInfo, ShardSummary, Sweep, SweepError, SweepSummary, inputs_sha256,

@@ -346,6 +346,59 @@ fn paired_comparison(d: &ReportData, a: usize, b: usize) -> [Vec<String>; 4] {
     out
 }
 
+/// The median paired difference of the rotational NRMSE, `a` − `b`, over
+/// the runs of every condition where the two flew the same plants (a
+/// failed run counts as +∞; a run both failed is left out), in points of
+/// NRMSE with its 95 % interval: "−0.412 points [−0.5, −0.3] over 2600
+/// runs".
+fn median_difference(d: &ReportData, a: usize, b: usize) -> String {
+    let (mut xs, mut ys) = (Vec::new(), Vec::new());
+    for k in &CONDITIONS {
+        let (Some(x), Some(y)) = (find(d, a, k), find(d, b, k)) else {
+            continue;
+        };
+        if discordant(x, y).is_none() {
+            continue;
+        }
+        for (rx, ry) in x.runs.iter().zip(&y.runs) {
+            if rx.rot.is_some() || ry.rot.is_some() {
+                xs.push(rx.rot.unwrap_or(f64::INFINITY));
+                ys.push(ry.rot.unwrap_or(f64::INFINITY));
+            }
+        }
+    }
+    let points = |v: f64| {
+        if v.is_finite() {
+            format!("{} points", sig(100.0 * v, 3))
+        } else {
+            format!("{v} (a run failed)")
+        }
+    };
+    match hmauv_scenarios::paired_median_difference(&xs, &ys, hmauv_scenarios::Z95) {
+        Some((m, [lo, hi])) => format!(
+            "median paired difference of the rotational NRMSE (first − second) {} [{}, {}] over {} runs",
+            points(m),
+            points(lo),
+            points(hi),
+            xs.len()
+        ),
+        None => "too few paired runs for a median difference".into(),
+    }
+}
+
+/// The attitude state a controller's sweeps fly (from their scenario, in
+/// the first sweep that has one), for naming it beside each comparison.
+fn attitude_state(d: &ReportData, ci: usize) -> &'static str {
+    d.study
+        .iter()
+        .find(|c| c.case.controller == CONTROLLERS[ci])
+        .and_then(|c| c.attitude)
+        .map_or("state unknown", |a| match a {
+            hmauv_scenarios::AttitudeMode::Euler => "Euler-angle state",
+            hmauv_scenarios::AttitudeMode::Quaternion => "quaternion state",
+        })
+}
+
 /// The controllers compared: each with and without the observer, and the
 /// measured ranking of those swept under every condition.
 fn comparison(d: &ReportData, md: &mut String) {
@@ -374,10 +427,12 @@ fn comparison(d: &ReportData, md: &mut String) {
         let [better, worse, neither, unpaired] = paired_comparison(d, with, ci);
         let _ = writeln!(
             md,
-            "- {} against {}: passes more runs in {} ({}), fewer in {} ({}), no difference \
-             detected in {} ({}){}.",
+            "- {} against {} ({}, {}): passes more runs in {} ({}), fewer in {} ({}), no difference \
+             detected in {} ({}){}; {}.",
             CONTROLLERS[with].label,
             ctl.label,
+            attitude_state(d, with),
+            attitude_state(d, ci),
             better.len(),
             list(&better),
             worse.len(),
@@ -388,7 +443,8 @@ fn comparison(d: &ReportData, md: &mut String) {
                 String::new()
             } else {
                 format!("; not paired in {} ({})", unpaired.len(), list(&unpaired))
-            }
+            },
+            median_difference(d, with, ci)
         );
     }
     // The ranking: controllers swept under every condition, by the mean of
@@ -420,10 +476,12 @@ fn comparison(d: &ReportData, md: &mut String) {
             let [better, worse, neither, unpaired] = paired_comparison(d, w[0].0, w[1].0);
             let _ = writeln!(
                 md,
-                "  - {} against {} on the same plants: more runs pass in {}, fewer in {}, no \
-                 difference detected in {} conditions{}.",
+                "  - {} against {} ({}, {}) on the same plants: more runs pass in {}, fewer in {}, no \
+                 difference detected in {} conditions{}; {}.",
                 CONTROLLERS[w[0].0].label,
                 CONTROLLERS[w[1].0].label,
+                attitude_state(d, w[0].0),
+                attitude_state(d, w[1].0),
                 better.len(),
                 worse.len(),
                 neither.len(),
@@ -431,7 +489,8 @@ fn comparison(d: &ReportData, md: &mut String) {
                     String::new()
                 } else {
                     format!(", not paired in {}", unpaired.len())
-                }
+                },
+                median_difference(d, w[0].0, w[1].0)
             );
         }
     }

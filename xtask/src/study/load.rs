@@ -259,6 +259,7 @@ fn load_case(root: &Path, case: Case) -> Result<CaseResult, StudyError> {
         runs,
         tornado,
         observer_input: sweep.scenario().spec.observer.map(|o| o.wrench_input),
+        attitude: Some(sweep.scenario().spec.simulation.attitude),
     })
 }
 

@@ -330,6 +330,9 @@ pub struct CaseResult {
     /// What the sweep's observer is told the thrusters delivered (`None`:
     /// no observer).
     pub observer_input: Option<hmauv_scenarios::ObserverInput>,
+    /// The attitude state its scenario integrates (`None` where a test
+    /// builds a result by hand).
+    pub attitude: Option<hmauv_scenarios::AttitudeMode>,
 }
 
 impl CaseResult {

@@ -115,6 +115,31 @@ pub fn spearman_p_value(rho: f64, n: usize) -> Option<f64> {
     Some(erfc(z.abs() / std::f64::consts::SQRT_2))
 }
 
+/// The median of the paired differences d_i = x_i − y_i with its
+/// distribution-free confidence interval: the order statistics
+/// [d_(k), d_(n+1−k)], k = ⌊(n − z√n)/2⌋ (the sign test's interval for a
+/// median by the normal approximation to Bin(n, ½); Conover 1999, §3.2).
+/// ±∞ differences are allowed (a run that failed on one side only); a
+/// pair whose difference is NaN is an error of the caller. `None` when
+/// n < 6 (no interval at 95 %) or a difference is NaN.
+pub fn paired_median_difference(x: &[f64], y: &[f64], z: f64) -> Option<(f64, [f64; 2])> {
+    let mut d: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
+    let n = d.len();
+    if n < 6 || d.iter().any(|v| v.is_nan()) {
+        return None;
+    }
+    d.sort_by(f64::total_cmp);
+    let median = if n % 2 == 1 {
+        d[n / 2]
+    } else {
+        let (lo, hi) = (d[n / 2 - 1], d[n / 2]);
+        // Two infinite middle values of opposite sign have no midpoint.
+        if lo == hi { lo } else { 0.5 * (lo + hi) }
+    };
+    let k = ((n as f64 - z * (n as f64).sqrt()) / 2.0).floor().max(1.0) as usize;
+    Some((median, [d[k - 1], d[n - k]]))
+}
+
 /// McNemar's exact test of paired outcomes (McNemar 1947; the exact form,
 /// e.g. Fagerland et al. 2013): two controllers flown on the same drawn
 /// plants, `b` runs where only the first passes, `c` where only the second
@@ -157,6 +182,28 @@ pub fn holm(p: &[f64]) -> Vec<f64> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// The median of 1..=9 minus 0 is 5 with the interval [d_(k), d_(10−k)],
+    /// k = ⌊(9 − 1.96·3)/2⌋ = 1: [1, 9]; for 100 differences 1..=100,
+    /// k = ⌊(100 − 19.6)/2⌋ = 40: median 50.5, [40, 61]; an infinite
+    /// difference sorts last; fewer than 6 pairs or a NaN give none.
+    /// Catches the order statistics off by one and the median of an even
+    /// count taken as one middle value.
+    #[test]
+    fn val_paired_median_difference_by_hand() {
+        let x: Vec<f64> = (1..=9).map(f64::from).collect();
+        let (m, ci) = paired_median_difference(&x, &[0.0; 9], Z95).unwrap();
+        assert_eq!((m, ci), (5.0, [1.0, 9.0]));
+        let x: Vec<f64> = (1..=100).map(f64::from).collect();
+        let (m, ci) = paired_median_difference(&x, &vec![0.0; 100], Z95).unwrap();
+        assert_eq!((m, ci), (50.5, [40.0, 61.0]));
+        let mut x = vec![1.0; 7];
+        x[0] = f64::INFINITY;
+        let (m, ci) = paired_median_difference(&x, &[0.0; 7], Z95).unwrap();
+        assert_eq!((m, ci[1]), (1.0, f64::INFINITY));
+        assert!(paired_median_difference(&[1.0; 5], &[0.0; 5], Z95).is_none());
+        assert!(paired_median_difference(&[f64::NAN; 8], &[0.0; 8], Z95).is_none());
+    }
 
     /// erfc against tabulated values (Abramowitz & Stegun 1964, Table 7.1:
     /// erfc 0.5 = 0.4795001222, erfc 1 = 0.1572992071, erfc 2 =
