@@ -399,8 +399,20 @@ fn attitude_state(d: &ReportData, ci: usize) -> &'static str {
         })
 }
 
-/// The controllers compared: each with and without the observer, and the
-/// measured ranking of those swept under every condition.
+/// Pairs compared beyond each controller with and without its observer:
+/// (first, second, what the pair isolates), by file prefix.
+const FURTHER_PAIRS: [(&str, &str, &str); 2] = [
+    ("pid_quat", "pid", "the attitude state alone"),
+    (
+        "smc",
+        "pid_quat",
+        "the two controllers in one attitude state",
+    ),
+];
+
+/// The controllers compared: each with and without the observer, the
+/// pairs of [`FURTHER_PAIRS`], and the measured ranking of those swept
+/// under every condition (neighbours compared only in one attitude state).
 fn comparison(d: &ReportData, md: &mut String) {
     let list = |v: &[String]| {
         if v.is_empty() {
@@ -420,19 +432,28 @@ fn comparison(d: &ReportData, md: &mut String) {
          level:\n",
         pct(PAIRED_LEVEL)
     );
-    for (ci, ctl) in CONTROLLERS.iter().enumerate() {
-        let Some(with) = index(&format!("{}_dob", ctl.prefix)) else {
-            continue;
-        };
+    let mut pairs: Vec<(usize, usize, Option<&str>)> = CONTROLLERS
+        .iter()
+        .enumerate()
+        .filter_map(|(ci, ctl)| index(&format!("{}_dob", ctl.prefix)).map(|with| (with, ci, None)))
+        .collect();
+    pairs.extend(
+        FURTHER_PAIRS
+            .iter()
+            .filter_map(|&(a, b, why)| Some((index(a)?, index(b)?, Some(why)))),
+    );
+    for (with, ci, why) in pairs {
+        let ctl = &CONTROLLERS[ci];
         let [better, worse, neither, unpaired] = paired_comparison(d, with, ci);
         let _ = writeln!(
             md,
-            "- {} against {} ({}, {}): passes more runs in {} ({}), fewer in {} ({}), no difference \
+            "- {} against {} ({}, {}{}): passes more runs in {} ({}), fewer in {} ({}), no difference \
              detected in {} ({}){}; {}.",
             CONTROLLERS[with].label,
             ctl.label,
             attitude_state(d, with),
             attitude_state(d, ci),
+            why.map(|w| format!("; {w}")).unwrap_or_default(),
             better.len(),
             list(&better),
             worse.len(),
@@ -473,6 +494,15 @@ fn comparison(d: &ReportData, md: &mut String) {
             names.join(", ")
         );
         for w in ranked.windows(2) {
+            let (sa, sb) = (attitude_state(d, w[0].0), attitude_state(d, w[1].0));
+            if sa != sb {
+                let _ = writeln!(
+                    md,
+                    "  - {} against {}: not compared, the first flies the {sa}, the second the {sb}.",
+                    CONTROLLERS[w[0].0].label, CONTROLLERS[w[1].0].label,
+                );
+                continue;
+            }
             let [better, worse, neither, unpaired] = paired_comparison(d, w[0].0, w[1].0);
             let _ = writeln!(
                 md,

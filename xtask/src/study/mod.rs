@@ -1,5 +1,5 @@
 //! The robustness study: the Monte Carlo sweeps of `sweeps/` that the
-//! report reads — two controllers × thirteen conditions, each condition
+//! report reads — the controllers of [`CONTROLLERS`] × thirteen conditions, each condition
 //! moving one group of parameters (coefficients, CG/CB offsets with the
 //! sign of BG fixed, thruster parameters, currents) or a stated
 //! combination — and a one-at-a-time run at each drawn parameter's bounds.
@@ -65,10 +65,13 @@ const fn ctl(prefix: &'static str, label: &'static str) -> Controller {
 }
 
 /// The controllers, in table order: each without and with the disturbance
-/// observer (`_dob`); the NMPC under the combined ±10 % + 5 mm condition
-/// only (its runs cost about 30 times a PID run).
-pub const CONTROLLERS: [Controller; 6] = [
+/// observer (`_dob`); the tuned PID also in the quaternion attitude state
+/// (`pid_quat`), so that it can be compared with the sliding mode in one
+/// state; the NMPC under the combined ±10 % + 5 mm condition only (its
+/// runs cost about 30 times a PID run).
+pub const CONTROLLERS: [Controller; 7] = [
     ctl("pid", "PID (tuned)"),
+    ctl("pid_quat", "PID (tuned), quaternion"),
     ctl("pid_dob", "PID + observer"),
     ctl("smc", "sliding mode (bounded)"),
     ctl("smc_dob", "sliding mode + observer"),
