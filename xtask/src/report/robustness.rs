@@ -264,7 +264,7 @@ fn claim2_table(d: &ReportData, md: &mut String, app: &mut String) {
                 .collect();
             let lo = rates.iter().copied().reduce(f64::min)?;
             let hi = rates.iter().copied().reduce(f64::max)?;
-            let span = if lo == hi {
+            let span = if lo.to_bits() == hi.to_bits() {
                 pct(lo)
             } else {
                 format!("{} to {}", pct(lo), pct(hi))
@@ -349,7 +349,7 @@ fn paired_comparison(d: &ReportData, a: usize, b: usize) -> [Vec<String>; 4] {
 /// The median paired difference of the rotational NRMSE, `a` − `b`, over
 /// the runs of every condition where the two flew the same plants (a
 /// failed run counts as +∞; a run both failed is left out), in points of
-/// NRMSE with its 95 % interval: "−0.412 points [−0.5, −0.3] over 2600
+/// NRMSE with its 95 % interval: "-0.412 [-0.5, -0.3] points over 2600
 /// runs".
 fn median_difference(d: &ReportData, a: usize, b: usize) -> String {
     let (mut xs, mut ys) = (Vec::new(), Vec::new());
@@ -369,14 +369,14 @@ fn median_difference(d: &ReportData, a: usize, b: usize) -> String {
     }
     let points = |v: f64| {
         if v.is_finite() {
-            format!("{} points", sig(100.0 * v, 3))
+            sig(100.0 * v, 3)
         } else {
             format!("{v} (a run failed)")
         }
     };
     match hmauv_scenarios::paired_median_difference(&xs, &ys, hmauv_scenarios::Z95) {
         Some((m, [lo, hi])) => format!(
-            "median paired difference of the rotational NRMSE (first − second) {} [{}, {}] over {} runs",
+            "median paired difference of the rotational NRMSE (first − second) {} [{}, {}] points over {} runs",
             points(m),
             points(lo),
             points(hi),
@@ -410,9 +410,20 @@ const FURTHER_PAIRS: [(&str, &str, &str); 2] = [
     ),
 ];
 
-/// The controllers compared: each with and without the observer, the
-/// pairs of [`FURTHER_PAIRS`], and the measured ranking of those swept
-/// under every condition (neighbours compared only in one attitude state).
+/// "both in the quaternion state", or "quaternion state against
+/// Euler-angle state".
+fn states(d: &ReportData, a: usize, b: usize) -> String {
+    let (sa, sb) = (attitude_state(d, a), attitude_state(d, b));
+    if sa == sb {
+        format!("both in the {sa}")
+    } else {
+        format!("{sa} against {sb}")
+    }
+}
+
+/// The controllers compared: each with and without the observer and the
+/// pairs of [`FURTHER_PAIRS`], each in one attitude state or isolating
+/// it, and the measured ranking of those swept under every condition.
 fn comparison(d: &ReportData, md: &mut String) {
     let list = |v: &[String]| {
         if v.is_empty() {
@@ -447,12 +458,11 @@ fn comparison(d: &ReportData, md: &mut String) {
         let [better, worse, neither, unpaired] = paired_comparison(d, with, ci);
         let _ = writeln!(
             md,
-            "- {} against {} ({}, {}{}): passes more runs in {} ({}), fewer in {} ({}), no difference \
+            "- {} against {} ({}{}): passes more runs in {} ({}), fewer in {} ({}), no difference \
              detected in {} ({}){}; {}.",
             CONTROLLERS[with].label,
             ctl.label,
-            attitude_state(d, with),
-            attitude_state(d, ci),
+            states(d, with, ci),
             why.map(|w| format!("; {w}")).unwrap_or_default(),
             better.len(),
             list(&better),
@@ -489,40 +499,10 @@ fn comparison(d: &ReportData, md: &mut String) {
             .collect();
         let _ = writeln!(
             md,
-            "- Ranked by the mean pass rate over the {} conditions: {}.",
+            "- Ranked by the mean pass rate over the {} conditions: {}. A mean over conditions is no paired test; the pairs above are.",
             CONDITIONS.len(),
             names.join(", ")
         );
-        for w in ranked.windows(2) {
-            let (sa, sb) = (attitude_state(d, w[0].0), attitude_state(d, w[1].0));
-            if sa != sb {
-                let _ = writeln!(
-                    md,
-                    "  - {} against {}: not compared, the first flies the {sa}, the second the {sb}.",
-                    CONTROLLERS[w[0].0].label, CONTROLLERS[w[1].0].label,
-                );
-                continue;
-            }
-            let [better, worse, neither, unpaired] = paired_comparison(d, w[0].0, w[1].0);
-            let _ = writeln!(
-                md,
-                "  - {} against {} ({}, {}) on the same plants: more runs pass in {}, fewer in {}, no \
-                 difference detected in {} conditions{}; {}.",
-                CONTROLLERS[w[0].0].label,
-                CONTROLLERS[w[1].0].label,
-                attitude_state(d, w[0].0),
-                attitude_state(d, w[1].0),
-                better.len(),
-                worse.len(),
-                neither.len(),
-                if unpaired.is_empty() {
-                    String::new()
-                } else {
-                    format!(", not paired in {}", unpaired.len())
-                },
-                median_difference(d, w[0].0, w[1].0)
-            );
-        }
     }
     md.push('\n');
 }
@@ -580,7 +560,12 @@ fn failures(d: &ReportData, md: &mut String) {
     } else {
         let _ = writeln!(
             md,
-            "{total} runs failed (reasons as recorded, at most two per sweep):\n"
+            "{total} {} (reasons as recorded, at most two per sweep):\n",
+            if total == 1 {
+                "run failed"
+            } else {
+                "runs failed"
+            }
         );
         for f in &lines {
             let _ = writeln!(md, "- {}", cell(f));

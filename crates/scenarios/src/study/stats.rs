@@ -121,7 +121,8 @@ pub fn spearman_p_value(rho: f64, n: usize) -> Option<f64> {
 /// median by the normal approximation to Bin(n, ½); Conover 1999, §3.2).
 /// ±∞ differences are allowed (a run that failed on one side only); a
 /// pair whose difference is NaN is an error of the caller. `None` when
-/// n < 6 (no interval at 95 %) or a difference is NaN.
+/// n < 6 (no interval at 95 %) or a difference is NaN; the median is NaN
+/// when the two middle differences are infinities of opposite sign.
 pub fn paired_median_difference(x: &[f64], y: &[f64], z: f64) -> Option<(f64, [f64; 2])> {
     let mut d: Vec<f64> = x.iter().zip(y).map(|(a, b)| a - b).collect();
     let n = d.len();
@@ -133,8 +134,13 @@ pub fn paired_median_difference(x: &[f64], y: &[f64], z: f64) -> Option<(f64, [f
         d[n / 2]
     } else {
         let (lo, hi) = (d[n / 2 - 1], d[n / 2]);
-        // Two infinite middle values of opposite sign have no midpoint.
-        if lo == hi { lo } else { 0.5 * (lo + hi) }
+        // Two equal middle values are the median as they are (two equal
+        // infinities too); an infinity of each sign gives NaN, no median.
+        if lo.to_bits() == hi.to_bits() {
+            lo
+        } else {
+            0.5 * (lo + hi)
+        }
     };
     let k = ((n as f64 - z * (n as f64).sqrt()) / 2.0).floor().max(1.0) as usize;
     Some((median, [d[k - 1], d[n - k]]))
