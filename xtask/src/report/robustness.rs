@@ -707,18 +707,6 @@ pub fn section(d: &ReportData) -> (Section, Section, Appendix) {
     );
     if d.study.is_empty() {
         md.push_str("### Monte Carlo study\n\nNot part of this report: it was generated without the committed robustness study.\n\n");
-        let attr_csv = csv_line(
-            &[
-                "sweep",
-                "quantity",
-                "spearman_rho",
-                "ci95_lo",
-                "ci95_hi",
-                "p_value",
-                "p_holm",
-            ]
-            .map(String::from),
-        );
         return (
             Section { markdown: md, csv },
             Section {
