@@ -2,9 +2,14 @@
 //!
 //! A test binary installs it with
 //!
-//! ```ignore
+//! ```
 //! #[global_allocator]
 //! static GLOBAL: hmauv_testkit::alloc_count::Counting = hmauv_testkit::alloc_count::Counting;
+//! # fn main() {
+//! use hmauv_testkit::alloc_count::allocations_in;
+//! assert_eq!(allocations_in(|| 1 + 1).1, 0);
+//! assert_eq!(allocations_in(|| vec![1_u8; 8]).1, 1);
+//! # }
 //! ```
 //!
 //! and measures a closure with [`allocations_in`]. Only the calling thread's
