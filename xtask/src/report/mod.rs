@@ -18,6 +18,7 @@ mod fleet;
 mod grid;
 mod metrics;
 mod nmpc;
+mod pairs;
 pub mod readme;
 mod robustness;
 mod sensitivity;
