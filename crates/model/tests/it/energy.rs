@@ -135,8 +135,40 @@ proptest! {
         let xs = run(&v, &x0, 0.002, 5.0);
         let drift_j = (total(&v, xs.last().unwrap()) - total(&v, &x0)).abs();
         let scale = xs.iter().map(|x| kinetic(&v, x)).fold(0.0, f64::max) + potential(&v, &x0).abs();
+        // Finite first: a U that is infinite at z = 0 makes both the drift
+        // and the scale infinite, and inf ≤ inf would pass.
+        prop_assert!(drift_j.is_finite() && scale.is_finite(), "drift {drift_j:e} J, scale {scale:e} J");
         prop_assert!(drift_j <= 1e-5 * scale, "drift {drift_j:e} J on a scale of {scale:e} J");
     }
+}
+
+/// g(η) vanishes exactly when W = B and r_g = r_b (the paper's neutral
+/// vehicle), and not when either differs; a check that answered `false`
+/// always, or joined the two conditions with `or`, or compared with `!=`,
+/// fails one of the three cases.
+#[test]
+fn val_restoring_vanishes_only_when_balanced() {
+    let neutral = hmauv_model::from_spheroid(&hmauv_model::SpheroidSpec::hm_auv()).unwrap();
+    let v = Vehicle::new(neutral.clone(), "<spheroid>").unwrap();
+    assert!(v.hydrostatic().vanishes(), "W = B, r_g = r_b");
+    let mut heavy = neutral.clone();
+    heavy.hydrostatics.buoyancy_n = Some(0.9 * heavy.weight_n());
+    assert!(
+        !Vehicle::new(heavy, "<heavy>")
+            .unwrap()
+            .hydrostatic()
+            .vanishes(),
+        "W ≠ B"
+    );
+    let mut offset = neutral;
+    offset.hydrostatics.cb_m = Some([0.0, 0.0, -0.02]);
+    assert!(
+        !Vehicle::new(offset, "<offset>")
+            .unwrap()
+            .hydrostatic()
+            .vanishes(),
+        "r_b ≠ r_g"
+    );
 }
 
 /// The defect of paper Eq. 10, measured: with the printed C_RB the undamped,

@@ -281,3 +281,43 @@ proptest! {
         prop_assert_eq!(step.map(f64::to_bits), classical.map(f64::to_bits));
     }
 }
+
+/// With restoring forces (W ≠ B, r_b ≠ r_g) the three evaluations of the
+/// same equation agree: the fast ν̇, the reference ν̇ (term by term), and
+/// M ν̇ = τ − n(ν, η) with the forcing the model-based controllers use.
+/// A sign slip of g in any one of them moves ν̇ by M⁻¹ 2g, far above the
+/// 1e-12 relative bound (rounding of a 6×6 solve).
+#[test]
+fn val_evaluations_agree_with_restoring() {
+    let mut p = hmauv_model::from_spheroid(&hmauv_model::SpheroidSpec::hm_auv()).unwrap();
+    p.hydrostatics.buoyancy_n = Some(0.9 * p.weight_n());
+    p.hydrostatics.cb_m = Some([0.01, -0.02, -0.03]);
+    let v = Vehicle::new(p, "<heavy>").unwrap();
+    let reference = v.clone().with_evaluation(Evaluation::Reference);
+    assert_eq!(reference.evaluation(), Evaluation::Reference);
+    assert_eq!(v.evaluation(), Evaluation::Fast);
+    let r = hmauv_model::rotation_ned_from_body(&EulerZyx::new(0.4, -0.3, 1.1));
+    let nu = BodyVelocity(Vector6::new(0.5, -0.2, 0.1, 0.3, -0.4, 0.2));
+    let tau = BodyWrench(Vector6::new(5.0, -3.0, 2.0, 0.4, -0.6, 0.3));
+    let fast = v.acceleration(&nu, &r, &tau, None);
+    let slow = v.acceleration_reference(&nu, &r, &tau, None);
+    let scale = fast.norm().max(1.0);
+    assert!((fast - slow).norm() <= 1e-12 * scale, "{fast} vs {slow}");
+    let from_forcing = v.mass_matrix_inverse() * (tau.0 - v.forcing(&nu, &r));
+    assert!(
+        (fast - from_forcing).norm() <= 1e-12 * scale,
+        "{fast} vs {from_forcing}"
+    );
+    let down = Vec3::from_vector(r.matrix().row(2).transpose());
+    let g = v.hydrostatic().g(&down);
+    assert!(g.norm() > 1.0, "the restoring term is large: {g}");
+}
+
+/// The Coriolis model set on a vehicle is the one it reports.
+#[test]
+fn val_coriolis_model_is_reported() {
+    let v = crate::common::hm_auv();
+    assert_eq!(v.coriolis_model(), CoriolisModel::SkewSymmetric);
+    let printed = v.with_coriolis(CoriolisModel::AsPublishedEq10);
+    assert_eq!(printed.coriolis_model(), CoriolisModel::AsPublishedEq10);
+}

@@ -212,3 +212,19 @@ fn val_euler_and_quaternion_states_agree() {
     }
     assert_relative_eq!(se.nu.0, sq.nu.0, epsilon = 1e-8);
 }
+
+/// At the Euler singularity J(η) is refused with the pitch that caused it,
+/// signed: nose up (θ = +90°) reports +π/2 (an error that dropped the
+/// minus of θ = asin(−R₃₁) reports −π/2).
+#[test]
+fn val_jacobian_singularity_reports_the_signed_pitch() {
+    for pitch in [std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2] {
+        let r = hmauv_model::rotation_ned_from_body(&hmauv_model::EulerZyx::new(0.2, pitch, -0.4));
+        let e = hmauv_model::Jacobian::from_rotation(&r).expect_err("singular");
+        assert!(
+            (e.pitch_rad - pitch).abs() < 1e-6,
+            "{} for {pitch}",
+            e.pitch_rad
+        );
+    }
+}

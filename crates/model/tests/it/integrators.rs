@@ -327,3 +327,60 @@ fn val_dormand_prince_error_norm_is_rms() {
         .unwrap();
     assert_eq!(one, many);
 }
+
+/// The step floor is strict and applies only before t₁: h = h_min is
+/// allowed (h_min = h_max fixes the step), a last step shortened to land on
+/// t₁ below h_min is not a failure, and a problem that needs steps below
+/// h_min fails with `StepTooSmall` at its start. A floor of `h <= h_min`
+/// (or `==`) fails the first; a check at t = t₁ (`t <= t₁`) the second; one
+/// never applied (`t > t₁`, `t == t₁`) the third.
+#[test]
+fn val_dormand_prince_step_floor() {
+    let fixed = DormandPrince45 {
+        h_init: 0.3,
+        h_min: 0.3,
+        h_max: 0.3,
+        rtol: 1e-2,
+        atol: 1e-2,
+        ..Default::default()
+    };
+    let x0 = SVector::<f64, 1>::new(0.0);
+    fixed
+        .integrate(&Forced, 0.0, 0.9, &x0)
+        .expect("steps of exactly h_min are allowed");
+    let shortened = DormandPrince45 {
+        h_init: 0.3,
+        h_min: 0.05,
+        h_max: 0.3,
+        rtol: 1e-2,
+        atol: 1e-2,
+        ..Default::default()
+    };
+    // Steps of 0.3 to 0.9, then 0.005 to land on 0.905: the grown step
+    // after it, at most 5 × 0.005, is below h_min, but the run is done.
+    shortened
+        .integrate(&Forced, 0.0, 0.905, &x0)
+        .expect("a shortened last step is no failure");
+    /// ẋ = −10⁶ x: stable steps are below 3e-6 s.
+    struct Stiff;
+    impl OdeSystem<1> for Stiff {
+        type Error = ();
+        fn derivative(&self, _t: f64, x: &SVector<f64, 1>) -> Result<SVector<f64, 1>, ()> {
+            Ok(SVector::<f64, 1>::new(-1e6 * x[0]))
+        }
+    }
+    let floor = DormandPrince45 {
+        h_init: 1e-2,
+        h_min: 1e-3,
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..Default::default()
+    };
+    match floor.integrate(&Stiff, 0.0, 1.0, &SVector::<f64, 1>::new(1.0)) {
+        Err(AdaptiveError::StepTooSmall { t, h }) => {
+            assert_eq!(t.to_bits(), 0.0_f64.to_bits(), "fails before any step");
+            assert!(h < 1e-3, "h = {h}");
+        }
+        other => panic!("expected StepTooSmall, got {other:?}"),
+    }
+}

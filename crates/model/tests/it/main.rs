@@ -12,3 +12,4 @@ mod frames;
 mod integrators;
 mod mass_coriolis;
 mod params;
+mod per_thruster;

@@ -186,3 +186,111 @@ fn regress_toml_round_trip() {
     let again = VehicleParams::from_toml_str(&p.to_toml_string(), "<round-trip>").unwrap();
     assert_eq!(p, again);
 }
+
+/// W = m g with the file's g, or the crate's standard gravity (9.81 m/s²)
+/// when the file states none. A default of 0, ±1,
+/// or W = m + g or m / g fails it.
+#[test]
+fn val_weight_is_mass_times_gravity() {
+    let with_file_g = with(|t| {
+        table(t, "hydrostatics").insert("gravity_m_s2".into(), toml::Value::Float(9.7));
+    })
+    .unwrap();
+    assert_eq!(
+        with_file_g.weight_n().to_bits(),
+        (with_file_g.rigid_body.mass_kg * 9.7).to_bits()
+    );
+    let default_g = with(|t| {
+        table(t, "hydrostatics").remove("gravity_m_s2");
+    })
+    .unwrap();
+    // The crate's stated standard gravity (params.rs), 9.81 m/s².
+    let g = 9.81_f64;
+    assert_eq!(default_g.hydrostatics.gravity_m_s2.to_bits(), g.to_bits());
+    assert_eq!(
+        default_g.weight_n().to_bits(),
+        (default_g.rigid_body.mass_kg * g).to_bits()
+    );
+}
+
+/// `inertia_kg_m2` with principal moments (ixx, iyy, izz) and mass m.
+fn with_inertia(m: f64, i: [f64; 3]) -> Result<VehicleParams, ParamError> {
+    with(|t| {
+        let rb = table(t, "rigid_body");
+        rb.insert("mass_kg".into(), toml::Value::Float(m));
+        let inr = rb.get_mut("inertia_kg_m2").unwrap().as_table_mut().unwrap();
+        for (k, v) in ["ixx", "iyy", "izz"].iter().zip(i) {
+            inr.insert((*k).into(), toml::Value::Float(v));
+        }
+    })
+}
+
+/// The inertia checks at their edges. A zero principal moment is refused
+/// as not positive-definite (a `>=` there lets it through to another
+/// message); a flat plate's λ₁ + λ₂ = λ₃ is physical and accepted (a
+/// tolerance of λ₃ / (1 − ε) or λ₃ (1 + ε) refuses it); a radius of
+/// gyration √(λ/m) = 1 m at m = 10⁴ kg is accepted (√(λ m) or √(λ mod m)
+/// leaves the plausible range).
+#[test]
+fn val_inertia_checks_at_their_edges() {
+    let singular = with(|t| {
+        let rb = table(t, "rigid_body");
+        let inr = rb.get_mut("inertia_kg_m2").unwrap().as_table_mut().unwrap();
+        for (k, v) in [("ixx", 1.0), ("iyy", 1.0), ("izz", 2.0), ("ixy", 1.0)] {
+            inr.insert(k.into(), toml::Value::Float(v));
+        }
+    });
+    expect_err(singular, &["not positive-definite"]);
+    with_inertia(20.0, [0.5, 0.75, 1.25]).expect("a flat plate: λ₁ + λ₂ = λ₃");
+    with_inertia(1e4, [1e4, 1e4, 1e4]).expect("√(λ/m) = 1 m");
+    expect_err(
+        with_inertia(1e4, [1e4, 1e4, 2.5e4]),
+        &["triangle inequality"],
+    );
+}
+
+/// Added mass symmetric to 1e-9 of its largest entry is accepted, at any
+/// scale: a relative asymmetry of 5e-10 with entries of 100 kg (a check
+/// that divided by the scale would demand 1e-11 kg) passes, and one of
+/// 1e-6 fails.
+#[test]
+fn val_added_mass_symmetry_is_relative() {
+    let asym = |eps: f64| {
+        with(move |t| {
+            let d = table(t, "added_mass").get_mut("derivatives").unwrap();
+            let rows = d.as_array_mut().unwrap();
+            let set = |rows: &mut Vec<toml::Value>, i: usize, j: usize, v: f64| {
+                rows[i].as_array_mut().unwrap()[j] = toml::Value::Float(v);
+            };
+            set(rows, 1, 1, -100.0);
+            set(rows, 2, 2, -100.0);
+            set(rows, 1, 2, -1.0);
+            set(rows, 2, 1, -1.0 - eps * 100.0);
+        })
+    };
+    asym(5e-10).expect("within 1e-9 of the largest entry");
+    expect_err(asym(1e-6), &["symmetric"]);
+}
+
+/// `VehicleParams::mass_matrix` is M = M_RB + M_A, the matrix the vehicle
+/// integrates with (M − … or M_RB · M_A fails).
+#[test]
+fn val_params_mass_matrix_is_the_vehicles() {
+    let p = with(|_| {}).unwrap();
+    let v = Vehicle::new(p.clone(), "test.toml").unwrap();
+    assert_eq!(&p.mass_matrix(), v.mass_matrix());
+    assert!(
+        p.mass_matrix()[(1, 1)] > p.rigid_body.mass_kg,
+        "added mass adds"
+    );
+}
+
+/// The vehicle file's `[thrusters]` is an opaque object to this crate's
+/// schema (its own schema comes from the allocation crate); an empty
+/// schema would accept a number there.
+#[test]
+fn val_thrusters_schema_is_an_object() {
+    let schema = schemars::schema_for!(VehicleParams);
+    let v = schema.as_value();
+    assert_eq!(v["properties"]["thrusters"]["type"], "object", "{v:#}");
+}
