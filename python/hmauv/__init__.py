@@ -65,6 +65,7 @@ __all__ = [
     "SweepResult",
     "Vehicle",
     "data_path",
+    "figures",
     "load_scenario",
     "load_sweep",
     "load_vehicle",
@@ -175,6 +176,17 @@ def run(scenario: Union[Scenario, PathLike]) -> RunResult:
     early (the CLI's message: file, time, state)."""
     data, summary = _hmauv.run_scenario(_scenario(scenario))
     return RunResult(data, summary)
+
+
+def figures(scenario: Union[Scenario, PathLike], frame_step_s: float = 0.4) -> Dict[str, bytes]:
+    """Runs a scenario and draws it as ``hmauv plot FILE`` does (GIL
+    released): a dict from file name (``trajectory.png``, ``translation.svg``,
+    ``actuators.png``, ``roll.gif``, ...) to its bytes, drawn by the same
+    code as the report's figures. ``frame_step_s``: simulated seconds
+    between the animation's frames (at most 1000 frames). Raises
+    :class:`InputError`, :class:`RunError`, or ``ValueError`` for a bad
+    frame step."""
+    return dict(_hmauv.scenario_figures(_scenario(scenario), frame_step_s))
 
 
 class SweepResult:

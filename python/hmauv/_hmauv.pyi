@@ -139,6 +139,7 @@ class Sweep:
     @property
     def scenario(self) -> Scenario: ...
 
+def scenario_figures(scenario: Scenario, frame_step_s: float = ...) -> List[Tuple[str, bytes]]: ...
 def run_scenario(scenario: Scenario) -> Tuple[_F64, str]:
     """The time series (40, rows) in CSV_HEADER order (34 + 2m rows for m
     thrusters other than three) and summary.json's text."""

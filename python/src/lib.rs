@@ -47,6 +47,7 @@ fn _hmauv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::BatchSim>()?;
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(run::scenario_figures, m)?)?;
     m.add("CSV_HEADER", hmauv_scenarios::CSV_HEADER.to_vec())?;
     m.add(
         "WORKSPACE_DIR",

@@ -176,6 +176,37 @@ pub(crate) fn run_scenario<'py>(
     Ok((to_array(py, data, &[cols], &[rows])?, summary))
 }
 
+/// Runs a scenario (GIL released) and draws its figures as `hmauv plot`
+/// does: returns a dict from file name (`trajectory.png`, `rotation.svg`,
+/// `roll.gif`, …) to its bytes. `frame_step_s` is the simulated time
+/// between the animation's frames (> 0, at most 1000 frames). Raises
+/// `InputError`, `RunError`, or `ValueError` for a bad frame step.
+#[pyfunction]
+#[pyo3(signature = (scenario, frame_step_s=0.4))]
+pub(crate) fn scenario_figures(
+    py: Python<'_>,
+    scenario: &Scenario,
+    frame_step_s: f64,
+) -> PyResult<Vec<(String, std::borrow::Cow<'static, [u8]>)>> {
+    let sc = &scenario.inner;
+    let files = py.detach(|| {
+        let setup = Setup::from_scenario(sc).map_err(errors::input)?;
+        let mut log = Vec::new();
+        hmauv_scenarios::run(&setup, Some(&mut log))
+            .map_err(|e| errors::run(format!("{}: {e}", sc.file)))?;
+        let settings = hmauv_scenarios::FigureSettings {
+            frame_step_s,
+            ..Default::default()
+        };
+        hmauv_scenarios::run_figures(&setup, &log, &sc.spec.scenario.name, &settings)
+            .map_err(|e| errors::value(format!("{}: {e}", sc.file)))
+    })?;
+    Ok(files
+        .into_iter()
+        .map(|f| (f.name, std::borrow::Cow::Owned(f.bytes)))
+        .collect())
+}
+
 /// A validated sweep file (`sweeps/spiral_1000.toml`): a base scenario, the
 /// number of runs, the seed and the uncertainty ranges. Load with
 /// `Sweep.load(path)`; raises `InputError`.

@@ -114,3 +114,18 @@ def test_sweep_equals_cli_and_shards_concatenate(cli, tmp_path):
 def test_sweep_bad_shard():
     with pytest.raises(ValueError, match="shard 3/3"):
         hmauv.sweep(REPO / "sweeps" / "spiral_1000.toml", shard=(3, 3))
+
+
+def test_figures_equal_the_cli_files(cli, tmp_path, monkeypatch):
+    """hmauv.figures draws the same files as `hmauv plot`, byte for byte
+    (one drawing code for both); a bad frame step raises ValueError."""
+    monkeypatch.chdir(REPO)
+    rel = "scenarios/step_yaw.toml"
+    cli("plot", rel, "--out", tmp_path, "--frame-step-s", "4")
+    files = hmauv.figures(rel, frame_step_s=4.0)
+    assert sorted(files) == sorted(p.name for p in tmp_path.iterdir())
+    for name, data in files.items():
+        assert data == (tmp_path / name).read_bytes(), name
+    assert files["roll.gif"].startswith(b"GIF89a")
+    with pytest.raises(ValueError, match="frame step"):
+        hmauv.figures(rel, frame_step_s=0.0)

@@ -6,31 +6,7 @@
 /// Degrees per radian.
 pub const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
-/// `x` to `n` significant figures, fixed notation for 1e-3 ≤ |x| < 1e5,
-/// else scientific; "NaN", "inf" spelled out.
-pub fn sig(x: f64, n: usize) -> String {
-    debug_assert!(n >= 1);
-    if x.is_nan() {
-        return "NaN".into();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 {
-            "inf".into()
-        } else {
-            "−inf".into()
-        };
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let e = x.abs().log10().floor() as i32;
-    if !(-3..5).contains(&e) {
-        format!("{:.*e}", n.saturating_sub(1), x)
-    } else {
-        let d = (n as i32 - 1 - e).max(0) as usize;
-        format!("{x:.d$}")
-    }
-}
+pub use hmauv_plot::sig;
 
 /// The CSV columns of an RMS error per DOF (x y z in m, φ θ ψ in rad).
 pub const RMS_COLUMNS: [&str; 6] = [

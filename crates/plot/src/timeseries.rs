@@ -1,29 +1,48 @@
 //! Time-series figures: the paper's Fig. 4 (path), 5 and 6 (DOFs desired
 //! against simulated), the actuators, and stacked line panels.
 
+use hmauv_alloc::Layout;
 use hmauv_model::Dof;
 use hmauv_model::wrap_angle;
-use hmauv_scenarios::LogRow;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{
-    DESIRED, FONT, Figure, GRID_3D, Line, PALETTE, R, SIMULATED, decimate, e, legend, line_panel,
-    line_panel_y, range,
-};
-use crate::format::DEG_PER_RAD;
+use crate::figure::{DESIRED, FONT, Figure, GRID_3D, PALETTE, R, SIMULATED, e};
+use crate::format::tick;
+use crate::panel::{Line, Panel, legend, line_panel, range, y_range_from};
+use crate::sample::{Sample, actuator_tracks, decimate, tilt_rate_rad_s};
 
-/// x, y, z or φ, θ, ψ, desired against simulated, three panels.
-pub struct DofFigure<'a> {
+/// Degrees per radian.
+const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
+
+/// What a claim measures of the errors: from when, and the bound it puts
+/// on them, for the error panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ErrorWindow {
+    /// The claim's window starts here, s; the earlier transient is shaded
+    /// and the error axis is scaled to the window.
+    pub start_s: f64,
+    /// Per DOF shown, a bound drawn at ± in the panel's unit (m or deg),
+    /// dashed in the DOF's colour; `None`: no line.
+    pub bands: [Option<f64>; 3],
+    /// The bound lines' legend entry.
+    pub band_label: String,
+}
+
+/// x, y, z or φ, θ, ψ, desired against simulated, three panels, and their
+/// errors in a fourth.
+pub struct DofFigure<'a, S: Sample> {
     /// The run's time series.
-    pub log: &'a [LogRow],
+    pub log: &'a [S],
     /// The three DOFs shown: `Dof::TRANSLATIONAL` (m) or `Dof::ROTATIONAL` (deg).
     pub dofs: [Dof; 3],
     /// Figure title.
     pub title: &'a str,
+    /// The claim's window and bound; `None`: the errors over the whole run.
+    pub window: Option<ErrorWindow>,
 }
 
-impl Figure for DofFigure<'_> {
+impl<S: Sample> Figure for DofFigure<'_, S> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
         let area = area.titled(self.title, (FONT, 24)).map_err(e)?;
         let panels = area.split_evenly((2, 2));
@@ -38,18 +57,15 @@ impl Figure for DofFigure<'_> {
         for (j, name) in names.iter().enumerate() {
             let i = self.dofs[j];
             let des: Vec<_> = decimate(self.log, 5)
-                .map(|r| (r.t_s, k * r.eta_d[i]))
+                .map(|r| (r.t_s(), k * r.eta_d()[i]))
                 .collect();
             // Angles: the simulated one on the desired's 2π branch (the
             // Euler state is not wrapped; the metrics wrap the error).
             let sim: Vec<_> = decimate(self.log, 5)
                 .map(|r| {
-                    let v = if rot {
-                        r.eta_d[i] - wrap_angle(r.eta_d[i] - r.eta[i])
-                    } else {
-                        r.eta[i]
-                    };
-                    (r.t_s, k * v)
+                    let (d, a) = (r.eta_d()[i], r.eta()[i]);
+                    let v = if rot { d - wrap_angle(d - a) } else { a };
+                    (r.t_s(), k * v)
                 })
                 .collect();
             let lines = [
@@ -73,47 +89,94 @@ impl Figure for DofFigure<'_> {
                 &lines,
             )?;
         }
-        // Fourth panel: the errors of the three.
+        // Fourth panel: the errors of the three, and the claim's bounds.
         let mut lines = Vec::new();
         for (j, name) in names.iter().enumerate() {
             let i = self.dofs[j];
             let pts = decimate(self.log, 5)
                 .map(|r| {
-                    let d = r.eta_d[i] - r.eta[i];
+                    let d = r.eta_d()[i] - r.eta()[i];
                     let d = if rot { wrap_angle(d) } else { d };
-                    (r.t_s, k * d)
+                    (r.t_s(), k * d)
                 })
                 .collect();
             lines.push(Line::new(format!("e {name}"), pts, PALETTE[2 + j]).break_over(180.0));
         }
-        line_panel(
-            &panels[3],
-            "tracking error e = η_d − η",
-            "time t, s",
-            &format!("error, {unit}"),
-            &lines,
-        )
+        let (t0, t1) = (
+            self.log.first().map_or(0.0, |r| r.t_s()),
+            self.log.last().map_or(0.0, |r| r.t_s()),
+        );
+        let mut panel_lines = lines;
+        let mut y_range = None;
+        let mut shade = None;
+        if let Some(w) = &self.window {
+            let mut range = y_range_from(&panel_lines, w.start_s);
+            for (j, band) in w.bands.iter().enumerate() {
+                let Some(b) = band.filter(|b| b.is_finite()) else {
+                    continue;
+                };
+                // Dashed in the DOF's colour; one legend entry for all.
+                for (n, sign) in [1.0, -1.0].into_iter().enumerate() {
+                    let first = n == 0 && !panel_lines.iter().any(|l| l.name == w.band_label);
+                    let name = if first {
+                        w.band_label.clone()
+                    } else {
+                        String::new()
+                    };
+                    let pts = dashed(t0.max(w.start_s), t1, sign * b);
+                    panel_lines.push(Line::new(name, pts, PALETTE[2 + j]));
+                }
+                range = (range.0.min(-1.1 * b), range.1.max(1.1 * b));
+            }
+            y_range = Some(range);
+            shade = Some((t0, w.start_s, "transient (not in the claim)"));
+        }
+        let title = if self.window.is_some() {
+            "tracking error e = η_d − η (axis scaled after the transient)"
+        } else {
+            "tracking error e = η_d − η"
+        };
+        let y_desc = format!("error, {unit}");
+        Panel {
+            y_range,
+            shade,
+            ..Panel::new(title, "time t, s", &y_desc, &panel_lines)
+        }
+        .draw(&panels[3])
     }
 }
 
+/// A horizontal dashed line at y from x0 to x1: dashes of 1/80 of the span
+/// separated by NaN points (a [`Line`] breaks at a non-finite point).
+fn dashed(x0: f64, x1: f64, y: f64) -> Vec<(f64, f64)> {
+    const DASHES: usize = 40;
+    let step = (x1 - x0) / (2 * DASHES) as f64;
+    (0..DASHES)
+        .flat_map(|k| {
+            let a = x0 + 2.0 * k as f64 * step;
+            [(a, y), (a + step, y), (a + step, f64::NAN)]
+        })
+        .collect()
+}
+
 /// Fig. 4: the 3D path and two projections, desired against simulated.
-pub struct TrajectoryFigure<'a> {
+pub struct TrajectoryFigure<'a, S: Sample> {
     /// The run's time series.
-    pub log: &'a [LogRow],
+    pub log: &'a [S],
     /// Figure title.
     pub title: &'a str,
 }
 
-impl Figure for TrajectoryFigure<'_> {
+impl<S: Sample> Figure for TrajectoryFigure<'_, S> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
         let area = area.titled(self.title, (FONT, 24)).map_err(e)?;
         let (left, right) = area.split_horizontally(640);
         let right = right.split_evenly((2, 1));
         let des: Vec<[f64; 3]> = decimate(self.log, 5)
-            .map(|r| Dof::TRANSLATIONAL.map(|d| r.eta_d[d]))
+            .map(|r| Dof::TRANSLATIONAL.map(|d| r.eta_d()[d]))
             .collect();
         let sim: Vec<[f64; 3]> = decimate(self.log, 5)
-            .map(|r| Dof::TRANSLATIONAL.map(|d| r.eta[d]))
+            .map(|r| Dof::TRANSLATIONAL.map(|d| r.eta()[d]))
             .collect();
         let both = [Line::new(
             "",
@@ -141,8 +204,12 @@ impl Figure for TrajectoryFigure<'_> {
             p.scale = 0.85;
             p.into_matrix()
         });
+        let tick = |v: &f64| tick(*v);
         chart
             .configure_axes()
+            .x_formatter(&tick)
+            .y_formatter(&tick)
+            .z_formatter(&tick)
             .label_style((FONT, 13))
             .light_grid_style(GRID_3D)
             .max_light_lines(3)
@@ -194,72 +261,150 @@ impl Figure for TrajectoryFigure<'_> {
             "y (east), m",
             &proj(0, 1),
         )?;
-        line_panel_y(
-            &right[1],
-            "side view (x–z), depth down the page",
-            "x (north), m",
-            "z (down), m",
-            &proj(0, 2),
-            true,
-        )
+        let side = proj(0, 2);
+        Panel {
+            invert_y: true,
+            ..Panel::new(
+                "side view (x–z), depth down the page",
+                "x (north), m",
+                "z (down), m",
+                &side,
+            )
+        }
+        .draw(&right[1])
     }
 }
 
-/// Thrusts and tilt angles over time.
-pub struct ActuatorFigure<'a> {
+/// Thrusts, tilt angles and tilt rates over time, against their limits,
+/// in the convention of [`actuator_tracks`] (signed thrust, continuous
+/// tilt).
+pub struct ActuatorFigure<'a, S: Sample> {
     /// The run's time series.
-    pub log: &'a [LogRow],
+    pub log: &'a [S],
+    /// The vehicle's thrusters: names, thrust limits, servo rate limits.
+    pub layout: &'a Layout,
     /// Figure title.
     pub title: &'a str,
-    /// The thrust limit, N, drawn at ± (black).
-    pub thrust_limit_n: f64,
 }
 
-impl Figure for ActuatorFigure<'_> {
+impl<S: Sample> Figure for ActuatorFigure<'_, S> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
         let area = area.titled(self.title, (FONT, 24)).map_err(e)?;
-        let panels = area.split_evenly((2, 1));
-        let names = ["right (1)", "left (2)", "tail (3)"];
-        let mut thrust: Vec<Line> = (0..3)
-            .map(|i| {
-                Line::new(
-                    names[i],
-                    decimate(self.log, 2)
-                        .map(|r| (r.t_s, r.actuators.thrust_n[i]))
-                        .collect(),
-                    PALETTE[i],
-                )
-            })
-            .collect();
+        let panels = area.split_evenly((3, 1));
+        let tracks = actuator_tracks(self.log, self.layout);
+        let thrusters = self.layout.thrusters();
         let (t0, t1) = (
-            self.log.first().map_or(0.0, |r| r.t_s),
-            self.log.last().map_or(0.0, |r| r.t_s),
+            self.log.first().map_or(0.0, |r| r.t_s()),
+            self.log.last().map_or(0.0, |r| r.t_s()),
         );
-        for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
-            let f = sign * self.thrust_limit_n;
-            let name = if k == 0 { "thrust limit" } else { "" };
-            thrust.push(Line::new(name, vec![(t0, f), (t1, f)], BLACK));
+        let every = |v: &[f64], t: &[f64], k: f64| -> Vec<(f64, f64)> {
+            t.iter()
+                .zip(v)
+                .step_by(2)
+                .map(|(&t, &v)| (t, k * v))
+                .collect()
+        };
+        let colour = |i: usize| crate::figure::palette(i);
+        let mut thrust: Vec<Line> = tracks
+            .iter()
+            .zip(thrusters)
+            .enumerate()
+            .map(|(i, (tr, th))| Line::new(th.name(), every(&tr.thrust_n, &tr.t_s, 1.0), colour(i)))
+            .collect();
+        // Each thruster's own limits, dashed in its colour, when they
+        // differ; one black pair when all are the same.
+        let same = thrusters.windows(2).all(|w| {
+            w[0].thrust_max_n().to_bits() == w[1].thrust_max_n().to_bits()
+                && w[0].thrust_min_n().to_bits() == w[1].thrust_min_n().to_bits()
+        });
+        for (i, th) in thrusters.iter().enumerate() {
+            if same && i > 0 {
+                break;
+            }
+            let c = if same { BLACK } else { colour(i) };
+            for (n, f) in [th.thrust_max_n(), th.thrust_min_n()]
+                .into_iter()
+                .enumerate()
+            {
+                let name = if i == 0 && n == 0 {
+                    "thrust limits"
+                } else {
+                    ""
+                };
+                thrust.push(Line::new(name, dashed(t0, t1, f), c));
+            }
         }
-        line_panel(&panels[0], "thrusts", "time t, s", "thrust f_i, N", &thrust)?;
-        let deg = DEG_PER_RAD;
-        let tilt: Vec<Line> = (0..3)
-            .map(|i| {
+        line_panel(
+            &panels[0],
+            "thrusts (signed)",
+            "time t, s",
+            "thrust f_i, N",
+            &thrust,
+        )?;
+        let tilting: Vec<usize> = (0..thrusters.len())
+            .filter(|&i| thrusters[i].is_tilting())
+            .collect();
+        let tilt: Vec<Line> = tilting
+            .iter()
+            .map(|&i| {
+                let tr = &tracks[i];
                 Line::new(
-                    names[i],
-                    decimate(self.log, 2)
-                        .map(|r| (r.t_s, deg * wrap_angle(r.actuators.tilt_rad[i])))
-                        .collect(),
-                    PALETTE[i],
+                    thrusters[i].name(),
+                    every(&tr.tilt_rad, &tr.t_s, DEG_PER_RAD),
+                    colour(i),
                 )
-                .break_over(180.0)
             })
             .collect();
         line_panel(
             &panels[1],
-            "tilt angles (wrapped to ±180°)",
+            "tilt angles (continuous; α and α + 180° with −f are one force)",
             "time t, s",
             "tilt α_i, deg",
             &tilt,
+        )?;
+        let mut rate: Vec<Line> = tilting
+            .iter()
+            .map(|&i| {
+                let tr = &tracks[i];
+                Line::new(
+                    thrusters[i].name(),
+                    every(&tilt_rate_rad_s(tr), &tr.t_s, 1.0),
+                    colour(i),
+                )
+            })
+            .collect();
+        let limits: Vec<f64> = tilting
+            .iter()
+            .filter_map(|&i| thrusters[i].servo())
+            .map(|s| s.tilt_rate_max_rad_s)
+            .filter(|r| r.is_finite())
+            .collect();
+        if let Some(&lim) = limits.first() {
+            let all_same = limits.iter().all(|l| l.to_bits() == lim.to_bits());
+            let name = if all_same {
+                "servo rate limit"
+            } else {
+                "servo rate limit (first servo)"
+            };
+            for (n, sign) in [1.0, -1.0].into_iter().enumerate() {
+                rate.push(Line::new(
+                    if n == 0 { name } else { "" },
+                    dashed(t0, t1, sign * lim),
+                    BLACK,
+                ));
+            }
+        }
+        let rate_title = if limits.is_empty() {
+            "tilt rates (ideal servos: no limit)"
+        } else {
+            "tilt rates against the servo limit"
+        };
+        line_panel(
+            &panels[2],
+            rate_title,
+            "time t, s",
+            "tilt rate α̇_i, rad/s",
+            &rate,
         )
     }
 }
@@ -284,13 +429,13 @@ impl Figure for PanelsFigure {
 }
 
 /// θ error over time of a run, deg (wrapped), every 5th sample.
-pub fn pitch_error_line(name: &str, log: &[LogRow], color_index: usize) -> Line {
+pub fn pitch_error_line<S: Sample>(name: &str, log: &[S], color_index: usize) -> Line {
     let deg = DEG_PER_RAD;
     let pts = decimate(log, 5)
         .map(|r| {
             (
-                r.t_s,
-                deg * wrap_angle(r.eta_d[Dof::Pitch] - r.eta[Dof::Pitch]),
+                r.t_s(),
+                deg * wrap_angle(r.eta_d()[Dof::Pitch] - r.eta()[Dof::Pitch]),
             )
         })
         .collect();

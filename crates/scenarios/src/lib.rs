@@ -31,6 +31,7 @@
 mod cli;
 mod config;
 mod current;
+mod figures;
 mod output;
 mod reference;
 mod sim;
@@ -46,6 +47,7 @@ pub use config::{
     PidLawChoice, Scenario, ScenarioError, ScenarioFile, SimulationSpec, WrenchSegment,
 };
 pub use current::{CurrentProcess, CurrentSpec};
+pub use figures::{FigureFile, FigureSettings, run_figures};
 pub use output::{
     AtomicFile, CSV_HEADER, CsvRows, Summary, csv_header, timeseries_csv, write_atomic,
 };

@@ -4,8 +4,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{DESIRED, FONT, Figure, GRID, R, SIMULATED, e};
 use crate::thresholds::CLAIM_THRESHOLD;
+use hmauv_plot::{DESIRED, FONT, Figure, GRID, R, SIMULATED, e};
 
 /// A bar of the ablation chart.
 pub struct Bar {

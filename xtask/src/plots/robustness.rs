@@ -4,12 +4,12 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{BLUE, FONT, Figure, GREY, GRID, R, RED, e};
 use crate::attribution::bars_by_span;
 use crate::format::sig;
 use crate::sensitivity::{SensKind, SensPoint, crossings};
 use crate::study::CaseResult;
 use crate::thresholds::CLAIM_THRESHOLD;
+use hmauv_plot::{BLUE, FONT, Figure, GREY, GRID, R, RED, e};
 
 /// Histograms of the rotational NRMSE, one panel per sweep, `columns`
 /// panels per row, with the 5 % line.

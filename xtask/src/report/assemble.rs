@@ -84,7 +84,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          - [4. Robustness and sensitivity](#4-robustness-and-sensitivity)\n- [5. Figures](#5-figures)\n\
          - [6. Two vehicles on the spiral, under each controller](#6-two-vehicles-on-the-spiral-under-each-controller)\n{apps}\n\
          ## Reproduce\n\n```sh\n{REPORT_COMMAND}\n```\n\n\
-         (`.cargo/config.toml` aliases `xtask` to `run --package xtask --profile xtask --`, a release build with thin LTO.) Inputs: `vehicles/hm_auv.toml` (its parameters in an appendix) and the bundled `scenarios/*.toml`; outputs: this file, `appendix/*.md`, `figures/*.png|svg`, `*.csv`.\n\n\
+         (`.cargo/config.toml` aliases `xtask` to `run --package xtask --profile xtask --`, a release build with thin LTO.) Inputs: `vehicles/hm_auv.toml` (its parameters in an appendix) and the bundled `scenarios/*.toml`; outputs: this file, `appendix/*.md`, `figures/*.png|svg|gif`, `*.csv`.\n\n\
          **Baseline** (`scenarios/spiral.toml`, {dur} s, metrics after a {tr} s transient): {base}. Gains: {gains}.\n\n\
          ## 1. Claims\n\n{claims}\n{grid}\
          Claim 1's per-DOF steps, each DOF's error and its coupling into the others: [appendix]({steps}).\n\n\
@@ -100,12 +100,12 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          The nonlinear MPC against the targets it was built to: [appendix]({nmpc}).\n\n\
          ## 4. Robustness and sensitivity\n\n{robustness}{sensitivity}\n\
          ## 5. Figures\n\n\
-         Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red):\n\
-         ![trajectory](figures/baseline_trajectory.png) ![translation](figures/baseline_translation.png) ![rotation](figures/baseline_rotation.png) ![actuators](figures/baseline_actuators.png)\n\n\
+         Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red; the error panels scaled to the claims' window, the transient shaded), and the roll through ±180° animated (body axes thick, desired faint, thrust vectors orange):\n\
+         ![trajectory](figures/baseline_trajectory.png) ![translation](figures/baseline_translation.png) ![rotation](figures/baseline_rotation.png) ![actuators](figures/baseline_actuators.png) ![roll](figures/baseline_roll.gif)\n\n\
          Everything as printed (`scenarios/spiral_as_published.toml`), when the run finishes:\n\
          ![trajectory](figures/as_published_trajectory.png) ![translation](figures/as_published_translation.png) ![rotation](figures/as_published_rotation.png) ![actuators](figures/as_published_actuators.png)\n\n\
          The nonlinear MPC (`scenarios/spiral_nmpc.toml`), which plans the thrusts and tilts itself within their limits:\n\
-         ![trajectory](figures/nmpc_trajectory.png) ![translation](figures/nmpc_translation.png) ![rotation](figures/nmpc_rotation.png) ![actuators](figures/nmpc_actuators.png)\n\n\
+         ![trajectory](figures/nmpc_trajectory.png) ![translation](figures/nmpc_translation.png) ![rotation](figures/nmpc_rotation.png) ![actuators](figures/nmpc_actuators.png) ![roll](figures/nmpc_roll.gif)\n\n\
          Claim 5, the pitch error with and without Eq. 18:\n![eq18](figures/eq18_pitch.png)\n\n\
          SVG versions sit next to each PNG.\n\n\
          ## 6. Two vehicles on the spiral, under each controller\n\n{fleet}"

@@ -8,12 +8,13 @@ use super::grid::config_label;
 use super::metrics::{rot_nrmse, trans_rms};
 use super::types::{ReportError, ReportFile};
 use crate::grid::{self, Norm};
-use crate::plots::{
-    self, AblationFigure, ActuatorFigure, Bar, DofFigure, HistogramFigure, PlotError,
-    SensitivityFigure, TornadoFigure, TrajectoryFigure,
-};
+use crate::plots::{AblationFigure, Bar, HistogramFigure, SensitivityFigure, TornadoFigure};
+use crate::runs::RunRecord;
 use crate::study::{CaseResult, Group};
-use crate::thresholds::CLAIM_THRESHOLD;
+use crate::thresholds::{CLAIM_THRESHOLD, ZERO_DEVIATION_M};
+use hmauv_plot::{
+    self as plots, ActuatorFigure, Animation, DofFigure, ErrorWindow, PlotError, TrajectoryFigure,
+};
 
 /// The condition whose one-at-a-time study the figure shows (one panel per
 /// controller); every sweep's is in its `tornado.csv`.
@@ -70,6 +71,77 @@ fn grid_figure(d: &ReportData) -> plots::PanelsFigure {
 }
 use hmauv_model::Dof;
 
+/// The runs animated through the spiral's roll (id, file stem, what).
+const ANIMATED: [(&str, &str, &str); 2] = [
+    (
+        "baseline",
+        "baseline",
+        "baseline (corrected PID, exact allocation)",
+    ),
+    ("controller_nmpc", "nmpc", "nonlinear MPC of the thrusters"),
+];
+/// Simulated time between the animation's frames, s, and each frame's
+/// shown time, ms: one spiral period of 20 s in 5 s of animation.
+const FRAME_STEP_S: f64 = 0.4;
+const FRAME_DELAY_MS: u32 = 100;
+/// The animation's frame size, px.
+const FRAME_PX: (u32, u32) = (480, 480);
+
+/// The claims' bounds for a run's error panels: claim 2's on each
+/// translational RMS, claim 3's (5 % of each angle's range of η_d after
+/// the transient) on each rotational one, from the run's transient on.
+fn error_window(rec: &RunRecord, dofs: [Dof; 3]) -> Option<ErrorWindow> {
+    let start_s = rec.scenario.as_ref()?.scenario.transient_s;
+    if dofs[0].is_rotational() {
+        let bands = dofs.map(|d| {
+            let (lo, hi) = rec
+                .log
+                .iter()
+                .filter(|r| r.t_s >= start_s)
+                .map(|r| r.eta_d[d])
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v), hi.max(v))
+                });
+            (hi > lo).then(|| CLAIM_THRESHOLD * (hi - lo).to_degrees())
+        });
+        Some(ErrorWindow {
+            start_s,
+            bands,
+            band_label: format!(
+                "±{} % of each angle's range (claim 3 bounds the RMS)",
+                plots::tick(100.0 * CLAIM_THRESHOLD)
+            ),
+        })
+    } else {
+        Some(ErrorWindow {
+            start_s,
+            bands: [Some(ZERO_DEVIATION_M); 3],
+            band_label: format!(
+                "±{} cm (claim 2 bounds the RMS)",
+                plots::tick(100.0 * ZERO_DEVIATION_M)
+            ),
+        })
+    }
+}
+
+/// The roll animation of a run: one spiral period from the start.
+fn roll_gif(d: &ReportData, rec: &RunRecord, what: &str) -> Result<Vec<u8>, PlotError> {
+    let omega = d
+        .spiral_omega_rad_s(rec.spec.id)
+        .unwrap_or(std::f64::consts::PI / 10.0);
+    let period_s = std::f64::consts::TAU / omega;
+    let title = format!("The roll through ±180°: {what}");
+    plots::render_gif(&Animation {
+        log: &rec.log,
+        layout: &d.layout,
+        title: &title,
+        span_s: (0.0, period_s),
+        frame_step_s: FRAME_STEP_S,
+        frame_delay_ms: FRAME_DELAY_MS,
+        size_px: FRAME_PX,
+    })
+}
+
 /// Every figure as PNG and SVG files.
 pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
     let mut out = Vec::new();
@@ -115,6 +187,7 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
                 log,
                 dofs: Dof::TRANSLATIONAL,
                 title: &t2,
+                window: error_window(rec, Dof::TRANSLATIONAL),
             }),
         )?;
         let t3 = format!("Fig. 6: roll, pitch, yaw — {what}");
@@ -124,18 +197,20 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
                 log,
                 dofs: Dof::ROTATIONAL,
                 title: &t3,
+                window: error_window(rec, Dof::ROTATIONAL),
             }),
         )?;
-        let t4 = format!("Thrusts and tilt angles — {what}");
+        let t4 = format!("Thrusts, tilt angles and tilt rates — {what}");
         push(
             &format!("{stem}_actuators"),
             plots::render(&ActuatorFigure {
                 log,
+                layout: &d.layout,
                 title: &t4,
-                thrust_limit_n: d.nominal_thrust_limit_n(),
             }),
         )?;
     }
+
     let lines = |pairs: [(&str, &str); 2]| -> Vec<plots::Line> {
         pairs
             .iter()
@@ -212,5 +287,18 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
             nominal_thrust_n: d.nominal_thrust_limit_n(),
         }),
     )?;
+    for (id, stem, what) in ANIMATED {
+        let Some(rec) = d.run(id).filter(|r| !r.log.is_empty()) else {
+            continue;
+        };
+        let gif = roll_gif(d, rec, what).map_err(|source| ReportError::Figure {
+            name: format!("{stem}_roll"),
+            source,
+        })?;
+        out.push(ReportFile {
+            path: format!("figures/{stem}_roll.gif"),
+            bytes: gif,
+        });
+    }
     Ok(out)
 }

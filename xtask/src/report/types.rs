@@ -63,7 +63,7 @@ pub enum ReportError {
         name: String,
         /// What failed.
         #[source]
-        source: crate::plots::PlotError,
+        source: hmauv_plot::PlotError,
     },
 }
 

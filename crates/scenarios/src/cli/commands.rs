@@ -122,6 +122,46 @@ pub(super) fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// `hmauv plot`: runs the scenario with its log kept and writes the run's
+/// figures ([`crate::run_figures`]), each file atomically.
+pub(super) fn cmd_plot(scenario: &Path, out: &Path, frame_step_s: f64) -> Result<(), String> {
+    let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+    let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
+    let frames = setup.duration_s() / frame_step_s + 1.0;
+    if !(frame_step_s > 0.0 && frame_step_s.is_finite()) || frames > hmauv_plot::MAX_FRAMES as f64 {
+        return Err(format!(
+            "--frame-step-s {frame_step_s}: must be > 0 and give at most {} frames over the {} s run",
+            hmauv_plot::MAX_FRAMES,
+            setup.duration_s()
+        ));
+    }
+    let mut log = Vec::new();
+    crate::run(&setup, Some(&mut log)).map_err(|e| format!("{}: {e}", sc.file))?;
+    let settings = crate::FigureSettings {
+        frame_step_s,
+        ..Default::default()
+    };
+    let files = crate::run_figures(&setup, &log, &sc.spec.scenario.name, &settings)
+        .map_err(|e| format!("{}: {e}", sc.file))?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    for f in &files {
+        let p = out.join(&f.name);
+        write_atomic(&p, &f.bytes).map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    say!(
+        "{}: {} files ({}) -> {}",
+        sc.spec.scenario.name,
+        files.len(),
+        files
+            .iter()
+            .map(|f| f.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        out.display()
+    );
+    Ok(())
+}
+
 pub(super) fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
     let v = Vehicle::load(path).map_err(|e| e.to_string())?;
     let file = path.display().to_string();

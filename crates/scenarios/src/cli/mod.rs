@@ -58,6 +58,20 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Run a scenario and draw it: DIR/trajectory, translation, rotation and
+    /// actuators (.png and .svg) and DIR/roll.gif (the body axes and thrust
+    /// vectors animated over the whole run).
+    Plot {
+        /// Scenario TOML file.
+        scenario: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Simulated time between the animation's frames, s (> 0; at most
+        /// 1000 frames).
+        #[arg(long, default_value_t = 0.4, allow_hyphen_values = true)]
+        frame_step_s: f64,
+    },
     /// Vehicle files.
     Vehicle {
         #[command(subcommand)]
@@ -218,6 +232,11 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run { scenario, out } => cmd_run(&scenario, &out),
+        Command::Plot {
+            scenario,
+            out,
+            frame_step_s,
+        } => cmd_plot(&scenario, &out, frame_step_s),
         Command::Vehicle {
             command: VehicleCommand::Show { vehicle, json },
         } => cmd_vehicle_show(&vehicle, json),

@@ -115,6 +115,22 @@ pub struct LogRow {
     pub actuators: ActuatorState,
 }
 
+/// The figures read a log row as one [`hmauv_plot::Sample`].
+impl hmauv_plot::Sample for LogRow {
+    fn t_s(&self) -> f64 {
+        self.t_s
+    }
+    fn eta(&self) -> &NedPose {
+        &self.eta
+    }
+    fn eta_d(&self) -> &NedPose {
+        &self.eta_d
+    }
+    fn actuators(&self) -> &ActuatorState {
+        &self.actuators
+    }
+}
+
 impl LogRow {
     /// The angle errors wrap(η_d − η) of φ, θ, ψ, in (−π, π], rad: the
     /// errors the controllers and the metrics use.

@@ -51,6 +51,48 @@ fn val_run_writes_csv_and_summary() {
     }
 }
 
+/// `hmauv plot` writes each figure as PNG and SVG and the GIF, drawn from
+/// the run; a frame step that is not positive, or that asks for too many
+/// frames, is a one-line error before the run and writes nothing.
+#[test]
+fn val_plot_writes_figures_and_refuses_bad_steps() {
+    let out = tmpdir("plot");
+    let o = hmauv(&[
+        "plot",
+        "scenarios/step_yaw.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--frame-step-s",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for stem in ["trajectory", "translation", "rotation", "actuators"] {
+        let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{stem}");
+        assert!(out.join(format!("{stem}.svg")).is_file(), "{stem}");
+    }
+    let gif = std::fs::read(out.join("roll.gif")).unwrap();
+    assert!(gif.starts_with(b"GIF89a"));
+    for bad in ["0", "-1", "nan", "0.0001"] {
+        let dir = tmpdir(&format!("plot-bad-{}", bad.replace(['.', '-'], "_")));
+        let o = hmauv(&[
+            "plot",
+            "scenarios/step_yaw.toml",
+            "--out",
+            dir.to_str().unwrap(),
+            "--frame-step-s",
+            bad,
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{bad}");
+        assert!(
+            err.contains("--frame-step-s") && err.lines().count() == 1,
+            "{bad}: {err}"
+        );
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "{bad}");
+    }
+}
+
 fn expect_failure(scenario_text: &str, needles: &[&str]) {
     // One folder per call: the tests run in parallel.
     static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
