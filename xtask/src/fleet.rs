@@ -9,7 +9,17 @@
 //! the name) only, checked here before anything is compared: each
 //! controller's settings are the same for both vehicles, and whatever is
 //! designed from a model (gains, switching gains) is designed on each
-//! vehicle's own.
+//! vehicle's own, the same way: by the same rule (pole placement at one
+//! ω_n), or by the same tuner on a pair of tuning files that themselves
+//! differ in the vehicle only. Each BlueROV2 file is flown twice: with the
+//! T200 datasheet's limits (`vehicles/bluerov2_heavy.toml`) and with the
+//! ±30.4 N that von Benzon et al. (2022) model
+//! (`vehicles/bluerov2_heavy_vb2022_limits.toml`).
+//!
+//! Electrical energy comes from the T200's published power against thrust
+//! at 16 V (`vehicles/thrusters/t200_16v_power.csv`); the HM-AUV's
+//! thrusters are unspecified, and are assumed T200-like with the forward
+//! branch's power for either sign.
 
 use hmauv_alloc::Layout;
 use hmauv_model::Dof;
@@ -26,31 +36,159 @@ pub struct Pairing {
     pub hm_auv: &'static str,
     /// The BlueROV2's file, relative to `scenarios/`.
     pub bluerov2: &'static str,
+    /// Gains from files the tuner wrote: the two tuning files (HM-AUV's,
+    /// BlueROV2's), relative to `scenarios/`, which must differ in the
+    /// vehicle only and be named by each gains file's `produced_by`.
+    /// `None`: the controller tables are the same (gains by one rule).
+    pub tuned_on: Option<(&'static str, &'static str)>,
 }
 
+/// The BlueROV2 at the ±30.4 N of von Benzon et al. (2022), relative to
+/// `vehicles/`.
+pub const BLUEROV2_VB2022_LIMITS: &str = "bluerov2_heavy_vb2022_limits.toml";
+/// The T200's power against thrust at 16 V, relative to the workspace.
+pub const T200_POWER_CSV: &str = "vehicles/thrusters/t200_16v_power.csv";
+
 /// The pairings, in report order.
-pub const PAIRINGS: [Pairing; 4] = [
+pub const PAIRINGS: [Pairing; 5] = [
     Pairing {
         controller: "PID (pole placement)",
         hm_auv: "spiral.toml",
         bluerov2: "bluerov2_spiral.toml",
+        tuned_on: None,
+    },
+    Pairing {
+        controller: "PID (tuned on the held-out spiral)",
+        hm_auv: "spiral_tuned.toml",
+        bluerov2: "bluerov2_spiral_tuned.toml",
+        tuned_on: Some((
+            "tuning/spiral_held_out.toml",
+            "tuning/bluerov2_spiral_held_out.toml",
+        )),
     },
     Pairing {
         controller: "PID + feedforward",
         hm_auv: "spiral_feedforward.toml",
         bluerov2: "bluerov2_spiral_feedforward.toml",
+        tuned_on: None,
     },
     Pairing {
         controller: "sliding mode (bounded)",
         hm_auv: "spiral_sliding_mode.toml",
         bluerov2: "bluerov2_spiral_sliding_mode.toml",
+        tuned_on: None,
     },
     Pairing {
         controller: "NMPC",
         hm_auv: "spiral_nmpc.toml",
         bluerov2: "bluerov2_spiral_nmpc.toml",
+        tuned_on: None,
     },
 ];
+
+/// How a vehicle's thrust maps to the power model's table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PowerUse {
+    /// Signed thrust on the table as it is (a T200: forward positive).
+    Signed,
+    /// |f| on the forward branch (an unspecified thruster assumed T200-like
+    /// and symmetric).
+    ForwardBothWays,
+}
+
+/// A thruster's electrical power against its static thrust, from a
+/// published table: linear interpolation between the table's points (equal
+/// thrusts merged by their mean power), the end segments extended beyond
+/// them, never below 0 W.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PowerModel {
+    thrust_n: Vec<f64>,
+    power_w: Vec<f64>,
+}
+
+/// Newtons per kilogram-force.
+const N_PER_KGF: f64 = 9.80665;
+
+impl PowerModel {
+    /// Reads `thrust_kgf,power_w` rows (after `#` comments and the header).
+    pub fn from_csv(text: &str, file: &str) -> Result<Self, FleetError> {
+        let bad = |line: usize, what: &str| FleetError::Power {
+            file: file.to_owned(),
+            msg: format!("line {line}: {what}"),
+        };
+        let mut rows: Vec<(f64, f64)> = Vec::new();
+        let mut header = false;
+        for (k, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            if !header {
+                if line != "thrust_kgf,power_w" {
+                    return Err(bad(k + 1, "the header must be `thrust_kgf,power_w`"));
+                }
+                header = true;
+                continue;
+            }
+            let (t, p) = line
+                .split_once(',')
+                .ok_or_else(|| bad(k + 1, "two numbers expected"))?;
+            let (t, p): (f64, f64) = (
+                t.trim()
+                    .parse()
+                    .map_err(|_| bad(k + 1, "thrust is not a number"))?,
+                p.trim()
+                    .parse()
+                    .map_err(|_| bad(k + 1, "power is not a number"))?,
+            );
+            if !(t.is_finite() && p.is_finite() && p >= 0.0) {
+                return Err(bad(k + 1, "thrust must be finite and power finite and ≥ 0"));
+            }
+            rows.push((t * N_PER_KGF, p));
+        }
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut model = Self {
+            thrust_n: Vec::new(),
+            power_w: Vec::new(),
+        };
+        let mut k = 0;
+        while k < rows.len() {
+            let same = rows[k..]
+                .iter()
+                .take_while(|r| r.0.to_bits() == rows[k].0.to_bits())
+                .count();
+            let mean = rows[k..k + same].iter().map(|r| r.1).sum::<f64>() / same as f64;
+            model.thrust_n.push(rows[k].0);
+            model.power_w.push(mean);
+            k += same;
+        }
+        if model.thrust_n.len() < 2 {
+            return Err(FleetError::Power {
+                file: file.to_owned(),
+                msg: "fewer than two distinct thrusts".into(),
+            });
+        }
+        Ok(model)
+    }
+
+    /// P(f), W, for thrust f, N.
+    pub fn power_w(&self, f_n: f64) -> f64 {
+        let (t, p) = (&self.thrust_n, &self.power_w);
+        let n = t.len();
+        // The segment [t_j, t_{j+1}] holding f, or the end one.
+        let j = t.partition_point(|&x| x <= f_n).clamp(1, n - 1) - 1;
+        let w = (f_n - t[j]) / (t[j + 1] - t[j]);
+        (p[j] + w * (p[j + 1] - p[j])).max(0.0)
+    }
+
+    /// The power of thrust f as `how` reads the table.
+    pub fn power_of(&self, f_n: f64, how: PowerUse) -> f64 {
+        match how {
+            PowerUse::Signed => self.power_w(f_n),
+            PowerUse::ForwardBothWays => self.power_w(f_n.abs()),
+        }
+    }
+}
 
 /// One vehicle's run of the spiral and its numbers.
 #[derive(Debug, Clone)]
@@ -76,10 +214,23 @@ pub struct FleetRun {
     pub rms: [f64; 6],
     /// Largest |f_i| of any thruster at any control instant, N.
     pub peak_thrust_n: f64,
+    /// The largest thrust limit of any thruster, either way, N.
+    pub thrust_limit_n: f64,
     /// Mean over the control instants of Σ_i |f_i|, N.
     pub mean_total_thrust_n: f64,
     /// ∫ Σ_i |F_i · v_i| dt over the run, J.
     pub energy_j: f64,
+    /// ∫ Σ_i P(f_i) dt over the run, J, from the thruster power model.
+    pub electrical_energy_j: f64,
+    /// How the power model was read for this vehicle.
+    pub power_use: PowerUse,
+    /// The `produced_by` of the scenario's gains file (the tuner's
+    /// command), if it reads one.
+    pub gains_produced_by: Option<String>,
+    /// The vehicle file flown, relative to `vehicles/` when it is a
+    /// replacement of the scenario's own ([`BLUEROV2_VB2022_LIMITS`]);
+    /// `None`: the scenario's own vehicle.
+    pub vehicle_override: Option<&'static str>,
 }
 
 /// Why a fleet run failed.
@@ -112,34 +263,127 @@ pub enum FleetError {
         /// The scenario file.
         file: String,
     },
+    /// The thruster power table could not be read.
+    #[error("{file}: {msg}")]
+    Power {
+        /// The table's file.
+        file: String,
+        /// What is wrong, with the line.
+        msg: String,
+    },
+    /// Tuned gains whose provenance does not pair them.
+    #[error("{file}: {msg}")]
+    Tuning {
+        /// The scenario or gains file.
+        file: String,
+        /// What does not match.
+        msg: String,
+    },
 }
 
 /// Runs every file of [`PAIRINGS`] under `root` (the HM-AUV's, then the
 /// BlueROV2's, pairing by pairing) and computes their numbers; refuses a
 /// pairing whose files differ in more than the vehicle
-/// (`same_but_vehicle`).
-pub fn run_fleet(root: &std::path::Path) -> Result<Vec<FleetRun>, FleetError> {
+/// (`same_but_vehicle`), or whose tuned gains were not tuned the same way.
+/// Returns the pairs, and the BlueROV2's files flown again at ±30.4 N.
+pub fn run_fleet(root: &std::path::Path) -> Result<(Vec<FleetRun>, Vec<FleetRun>), FleetError> {
+    let csv = root.join(T200_POWER_CSV);
+    let text = std::fs::read_to_string(&csv).map_err(|e| FleetError::Power {
+        file: T200_POWER_CSV.to_owned(),
+        msg: format!("cannot read {}: {e}", csv.display()),
+    })?;
+    let power = PowerModel::from_csv(&text, T200_POWER_CSV)?;
     let mut runs = Vec::with_capacity(2 * PAIRINGS.len());
+    let mut limited = Vec::with_capacity(PAIRINGS.len());
     for pairing in PAIRINGS {
-        let hm = fly(root, pairing, pairing.hm_auv)?;
-        let rov = fly(root, pairing, pairing.bluerov2)?;
-        same_but_vehicle(&hm.spec, &rov.spec).map_err(|field| FleetError::Differ {
-            file: pairing.bluerov2.to_owned(),
-            first: pairing.hm_auv,
-            field,
-        })?;
+        let hm = fly(root, pairing, pairing.hm_auv, None, &power)?;
+        let rov = fly(root, pairing, pairing.bluerov2, None, &power)?;
+        check_pairing(root, pairing, &hm.spec, &rov.spec)?;
+        limited.push(fly(
+            root,
+            pairing,
+            pairing.bluerov2,
+            Some(BLUEROV2_VB2022_LIMITS),
+            &power,
+        )?);
         runs.extend([hm, rov]);
     }
-    Ok(runs)
+    Ok((runs, limited))
 }
 
-/// One file of a pairing, run and measured.
+/// The pairing's files differ in the vehicle only, except tuned gains,
+/// which must come from tuning files that differ in the vehicle only, by
+/// the same tuner command.
+fn check_pairing(
+    root: &std::path::Path,
+    pairing: Pairing,
+    hm: &ScenarioFile,
+    rov: &ScenarioFile,
+) -> Result<(), FleetError> {
+    let differ = |file: &'static str, first: &'static str, field| FleetError::Differ {
+        file: file.to_owned(),
+        first,
+        field,
+    };
+    let Some((hm_tuning, rov_tuning)) = pairing.tuned_on else {
+        return same_but_vehicle(hm, rov, false)
+            .map_err(|f| differ(pairing.bluerov2, pairing.hm_auv, f));
+    };
+    same_but_vehicle(hm, rov, true).map_err(|f| differ(pairing.bluerov2, pairing.hm_auv, f))?;
+    let load = |name: &str| Scenario::load(&root.join("scenarios").join(name));
+    let (a, b) = (load(hm_tuning)?, load(rov_tuning)?);
+    same_but_vehicle(&a.spec, &b.spec, false).map_err(|f| differ(rov_tuning, hm_tuning, f))?;
+    for (flown, tuning) in [(pairing.hm_auv, hm_tuning), (pairing.bluerov2, rov_tuning)] {
+        let sc = load(flown)?;
+        let produced_by = gains_produced_by(&sc).ok_or_else(|| FleetError::Tuning {
+            file: sc.file.clone(),
+            msg: "its gains file has no `produced_by` line".into(),
+        })?;
+        let expected = format!("hmauv tune scenarios/{tuning} ");
+        if !produced_by.starts_with(&expected) || !produced_by.ends_with("--max-evals 400") {
+            return Err(FleetError::Tuning {
+                file: sc.file.clone(),
+                msg: format!(
+                    "its gains were produced by `{produced_by}`, not by `{expected}… --max-evals 400` as its pair's"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The `produced_by` line of a scenario's gains file, if it names one.
+fn gains_produced_by(sc: &Scenario) -> Option<String> {
+    gains_key(sc, "produced_by")
+}
+
+/// A string key of a scenario's gains file, if it names one.
+fn gains_key(sc: &Scenario, key: &str) -> Option<String> {
+    let hmauv_scenarios::ControllerSpec::Pid {
+        gains: hmauv_scenarios::GainsSpec::File { path },
+        ..
+    } = &sc.spec.controller
+    else {
+        return None;
+    };
+    let text = std::fs::read_to_string(sc.base_dir.join(path)).ok()?;
+    let table: toml::Table = toml::from_str(&text).ok()?;
+    table.get(key)?.as_str().map(str::to_owned)
+}
+
+/// One file of a pairing, run and measured; with `vehicle`, flown on that
+/// vehicle file (relative to `vehicles/`) instead of its own.
 fn fly(
     root: &std::path::Path,
     pairing: Pairing,
     name: &'static str,
+    vehicle: Option<&'static str>,
+    power: &PowerModel,
 ) -> Result<FleetRun, FleetError> {
-    let sc = Scenario::load(&root.join("scenarios").join(name))?;
+    let mut sc = Scenario::load(&root.join("scenarios").join(name))?;
+    if let Some(v) = vehicle {
+        sc.spec.scenario.vehicle = format!("../vehicles/{v}").into();
+    }
     let setup = Setup::from_scenario(&sc)?;
     let mut log = Vec::new();
     let result = run(&setup, Some(&mut log)).map_err(|source| FleetError::Run {
@@ -154,6 +398,11 @@ fn fly(
         })?;
     let period_s = setup.simulation().control_period_s;
     let thrust = thrust_stats(&log);
+    let power_use = if name == pairing.hm_auv {
+        PowerUse::ForwardBothWays
+    } else {
+        PowerUse::Signed
+    };
     Ok(FleetRun {
         scenario: name,
         pairing,
@@ -164,19 +413,38 @@ fn fly(
         full_rank: layout.actuation().is_full(),
         rms: Dof::ALL.map(|d| result.metrics.after_transient[d].rms),
         peak_thrust_n: thrust.0,
+        thrust_limit_n: layout
+            .thrusters()
+            .iter()
+            .map(|t| t.thrust_max_n().max(-t.thrust_min_n()))
+            .fold(0.0, f64::max),
         mean_total_thrust_n: thrust.1,
         energy_j: thruster_energy_j(layout, &log, period_s),
+        electrical_energy_j: electrical_energy_j(&log, period_s, |f| power.power_of(f, power_use)),
+        power_use,
+        gains_produced_by: gains_produced_by(&sc),
+        vehicle_override: vehicle,
         result,
     })
 }
 
 /// Whether two scenario files agree in everything but the vehicle and the
-/// name; `Err` names the first table that differs.
-fn same_but_vehicle(a: &ScenarioFile, b: &ScenarioFile) -> Result<(), &'static str> {
+/// name (and, with `but_gains`, the PID gains' source); `Err` names the
+/// first table that differs.
+fn same_but_vehicle(
+    a: &ScenarioFile,
+    b: &ScenarioFile,
+    but_gains: bool,
+) -> Result<(), &'static str> {
+    let controllers_agree = if but_gains {
+        without_gains(&a.controller) == without_gains(&b.controller)
+    } else {
+        a.controller == b.controller
+    };
     let checks = [
         ("[trajectory]", a.trajectory == b.trajectory),
         ("[simulation]", a.simulation == b.simulation),
-        ("[controller]", a.controller == b.controller),
+        ("[controller]", controllers_agree),
         ("[allocation]", a.allocation == b.allocation),
         ("[current]", a.current == b.current),
         ("[observer]", a.observer == b.observer),
@@ -197,6 +465,34 @@ fn same_but_vehicle(a: &ScenarioFile, b: &ScenarioFile) -> Result<(), &'static s
         Some((field, _)) => Err(field),
         None => Ok(()),
     }
+}
+
+/// A PID controller with its gains' source replaced by a fixed one, for
+/// comparing the rest of the table.
+fn without_gains(c: &hmauv_scenarios::ControllerSpec) -> hmauv_scenarios::ControllerSpec {
+    let mut c = c.clone();
+    if let hmauv_scenarios::ControllerSpec::Pid { gains, .. } = &mut c {
+        *gains = hmauv_scenarios::GainsSpec::File {
+            path: std::path::PathBuf::new(),
+        };
+    }
+    c
+}
+
+/// ∫ Σ_i P(f_i) dt, J, by the rectangle rule at the control instants (the
+/// log's rows, each thrust held over T_c), as [`thruster_energy_j`].
+fn electrical_energy_j(log: &[LogRow], period_s: f64, power_w: impl Fn(f64) -> f64) -> f64 {
+    let sum: f64 = log
+        .iter()
+        .map(|row| {
+            row.actuators
+                .thrust_n
+                .iter()
+                .map(|&f| power_w(f))
+                .sum::<f64>()
+        })
+        .sum();
+    sum * period_s
 }
 
 /// (max_{i,t} |f_i|, mean_t Σ_i |f_i|) over the logged control instants.
@@ -276,7 +572,7 @@ mod tests {
     fn val_pairings_differ_in_the_vehicle_only() {
         for p in PAIRINGS {
             assert_eq!(
-                same_but_vehicle(&spec(p.hm_auv), &spec(p.bluerov2)),
+                same_but_vehicle(&spec(p.hm_auv), &spec(p.bluerov2), p.tuned_on.is_some()),
                 Ok(()),
                 "{}",
                 p.controller
@@ -284,12 +580,27 @@ mod tests {
         }
         let hm = spec("spiral.toml");
         assert_eq!(
-            same_but_vehicle(&hm, &spec("bluerov2_spiral_feedforward.toml")),
+            same_but_vehicle(&hm, &spec("bluerov2_spiral_feedforward.toml"), false),
             Err("[controller]")
         );
         let mut longer = spec("bluerov2_spiral.toml");
         longer.scenario.duration_s += 1.0;
-        assert_eq!(same_but_vehicle(&hm, &longer), Err("scenario.duration_s"));
+        assert_eq!(
+            same_but_vehicle(&hm, &longer, false),
+            Err("scenario.duration_s")
+        );
+        // Tuned gains differ by their file, and only with `but_gains`.
+        let (a, b) = (
+            spec("spiral_tuned.toml"),
+            spec("bluerov2_spiral_tuned.toml"),
+        );
+        assert_eq!(same_but_vehicle(&a, &b, false), Err("[controller]"));
+        assert_eq!(same_but_vehicle(&a, &b, true), Ok(()));
+        // spiral.toml's PID differs from the tuned one in its gains only,
+        // but its allocator is another.
+        assert_eq!(same_but_vehicle(&hm, &b, true), Err("[allocation]"));
+        let ff = spec("bluerov2_spiral_feedforward.toml");
+        assert_eq!(same_but_vehicle(&a, &ff, true), Err("[controller]"));
     }
 
     /// Hand computation on the BlueROV2's first thruster (at r = (0.156,
@@ -320,5 +631,139 @@ mod tests {
         let e = thruster_energy_j(&layout, &log, 0.5);
         assert!((e - by_hand).abs() <= 1e-12 * by_hand, "{e} vs {by_hand}");
         assert_eq!(thrust_stats(&log), (20.0, 30.0));
+    }
+    fn root() -> std::path::PathBuf {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    }
+
+    /// The power table by hand: sorted, equal thrusts merged by their mean
+    /// (the table's block of zeros), linear in between, the end segments
+    /// extended, never below 0 W. Bad files are refused naming the line.
+    #[test]
+    fn val_power_model_by_hand() {
+        let text =
+            "# a comment\nthrust_kgf,power_w\n1.0,10.0\n0.0,0.0\n0.0,2.0\n-1.0,20.0\n2.0,30.0\n";
+        let m = PowerModel::from_csv(text, "p.csv").unwrap();
+        let kgf = N_PER_KGF;
+        let cases = [
+            (0.0, 1.0),
+            (0.5 * kgf, 5.5),
+            (kgf, 10.0),
+            (1.5 * kgf, 20.0),
+            (3.0 * kgf, 50.0),
+            (-0.5 * kgf, 10.5),
+            (-2.0 * kgf, 39.0),
+        ];
+        for (f, p) in cases {
+            assert!(
+                (m.power_w(f) - p).abs() < 1e-9,
+                "P({f}) = {} not {p}",
+                m.power_w(f)
+            );
+        }
+        assert!((m.power_of(-kgf, PowerUse::ForwardBothWays) - 10.0).abs() < 1e-9);
+        assert!((m.power_of(-kgf, PowerUse::Signed) - 20.0).abs() < 1e-9);
+        for (bad, needle) in [
+            ("thrust,power\n1,2\n", "line 1: the header"),
+            ("thrust_kgf,power_w\n1;2\n", "line 2: two numbers"),
+            ("thrust_kgf,power_w\nx,2\n", "line 2: thrust is not"),
+            (
+                "thrust_kgf,power_w\n1,-2\n",
+                "line 2: thrust must be finite",
+            ),
+            ("thrust_kgf,power_w\n1,2\n1,3\n", "fewer than two"),
+        ] {
+            let e = PowerModel::from_csv(bad, "p.csv").unwrap_err().to_string();
+            assert!(
+                e.starts_with("p.csv: ") && e.contains(needle),
+                "{bad:?}: {e}"
+            );
+        }
+    }
+
+    /// The shipped T200 table: no power at zero thrust, 381.3 W at its
+    /// largest forward thrust (5.25 kgf) and 388.8 W at its largest reverse
+    /// (−4.07 kgf), as published; the reverse branch costs more per newton.
+    #[test]
+    fn val_t200_table() {
+        let text = std::fs::read_to_string(root().join(T200_POWER_CSV)).unwrap();
+        let m = PowerModel::from_csv(&text, T200_POWER_CSV).unwrap();
+        assert_eq!(m.power_w(0.0).to_bits(), 0.0_f64.to_bits());
+        assert!((m.power_w(5.25 * N_PER_KGF) - 381.3).abs() < 1e-9);
+        assert!((m.power_w(-4.07 * N_PER_KGF) - 388.8).abs() < 1e-9);
+        assert!(m.power_w(-30.0) > m.power_w(30.0));
+    }
+
+    /// ∫ Σ P(f_i) dt by hand: two rows of T_c = 0.5 s with P(f) = |f|.
+    #[allow(clippy::float_cmp)]
+    #[test]
+    fn val_electrical_energy_by_hand() {
+        let log = [
+            row([0.0; 6], &[1.0, -2.0], &[0.0; 2]),
+            row([0.0; 6], &[3.0, 0.0], &[0.0; 2]),
+        ];
+        assert_eq!(electrical_energy_j(&log, 0.5, f64::abs), 3.0);
+    }
+
+    /// The ±30.4 N vehicle file is the BlueROV2's in everything but the
+    /// thrust limits and the name: a drift of either file fails this.
+    #[test]
+    fn val_vb2022_limits_file_differs_in_the_limits_only() {
+        let load =
+            |f: &str| hmauv_model::VehicleParams::load(&root().join("vehicles").join(f)).unwrap();
+        let (base, lim) = (load("bluerov2_heavy.toml"), load(BLUEROV2_VB2022_LIMITS));
+        assert_eq!(base.rigid_body, lim.rigid_body);
+        assert_eq!(base.hydrostatics, lim.hydrostatics);
+        assert_eq!(base.added_mass, lim.added_mass);
+        assert_eq!(base.damping, lim.damping);
+        let (a, b) = (
+            Layout::from_vehicle(&base, "bluerov2_heavy.toml").unwrap(),
+            Layout::from_vehicle(&lim, BLUEROV2_VB2022_LIMITS).unwrap(),
+        );
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.thrusters().iter().zip(b.thrusters()) {
+            assert_eq!(x.with_thrust_limits(30.4, -30.4).as_ref(), Some(y));
+        }
+    }
+
+    /// The tuned pairing's gains were tuned the same way (the same tuner
+    /// command on tuning files that differ in the vehicle only); naming
+    /// another tuning file for one side is refused.
+    #[test]
+    fn val_tuned_pairing_is_checked() {
+        let p = PAIRINGS
+            .iter()
+            .find(|p| p.tuned_on.is_some())
+            .copied()
+            .unwrap();
+        let (a, b) = (spec(p.hm_auv), spec(p.bluerov2));
+        check_pairing(&root(), p, &a, &b).unwrap();
+        let wrong = Pairing {
+            tuned_on: Some((
+                "tuning/spiral_held_out.toml",
+                "tuning/spiral_in_sample.toml",
+            )),
+            ..p
+        };
+        let e = check_pairing(&root(), wrong, &a, &b)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("spiral_in_sample.toml"), "{e}");
+    }
+    /// The BlueROV2's tuned gains are what today's tuner writes from its
+    /// tuning file (the command in the file's `produced_by`), bit for bit:
+    /// the tuned pair is fair only if the file is current. (About 30 s in
+    /// release: 400 runs of 80 s.)
+    #[test]
+    fn regress_bluerov2_tuned_gains_are_todays_tuners() {
+        let tuning =
+            Scenario::load(&root().join("scenarios/tuning/bluerov2_spiral_held_out.toml")).unwrap();
+        let outcome = hmauv_scenarios::tune(&tuning, 400).unwrap();
+        let file =
+            hmauv_control::GainsFile::load(&root().join("gains/bluerov2_spiral_pid_tuned.toml"))
+                .unwrap();
+        assert_eq!(outcome.result.gains, file.pid);
+        let written = hmauv_scenarios::gains_file(&outcome, file.produced_by.as_deref().unwrap());
+        assert_eq!(written.note, file.note);
     }
 }

@@ -34,10 +34,16 @@ pub fn tick(v: f64) -> String {
         return "0".into();
     }
     let s = sig(v, 4);
-    if s.contains('.') && !s.contains('e') {
-        s.trim_end_matches('0').trim_end_matches('.').to_owned()
-    } else {
-        s
+    let trim = |m: &str| {
+        if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.').to_owned()
+        } else {
+            m.to_owned()
+        }
+    };
+    match s.split_once('e') {
+        Some((mantissa, exponent)) => format!("{}e{exponent}", trim(mantissa)),
+        None => trim(&s),
     }
 }
 
@@ -57,6 +63,8 @@ mod tests {
             (2e-17, "0"),
             (1000.0, "1000"),
             (123456.0, "1.235e5"),
+            (1e-4, "1e-4"),
+            (2.5e6, "2.5e6"),
         ] {
             assert_eq!(tick(v), s, "{v}");
         }

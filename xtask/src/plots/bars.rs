@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::thresholds::CLAIM_THRESHOLD;
+use crate::thresholds::{CLAIM_THRESHOLD, ZERO_DEVIATION_M};
 use hmauv_plot::{DESIRED, FONT, Figure, GRID, R, SIMULATED, e};
 
 /// A bar of the ablation chart.
@@ -17,21 +17,37 @@ pub struct Bar {
     pub trans_m: Option<f64>,
 }
 
-/// Ablation bar chart: two log-scale panels.
+/// A bar chart of errors: rotational NRMSE and translational RMS, two
+/// log-scale panels with the claims' bounds drawn.
 pub struct AblationFigure<'a> {
+    /// The figure's title.
+    pub title: &'a str,
     /// One bar per configuration, top to bottom.
     pub bars: &'a [Bar],
+    /// Bars whose label starts with this are drawn red (the baseline, or
+    /// one of two vehicles), the others blue.
+    pub red_prefix: &'a str,
 }
 
-fn bar_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    x_desc: &str,
-    bars: &[Bar],
+/// One panel of bars: what it shows and how.
+struct BarPanel<'a> {
+    title: &'a str,
+    x_desc: &'a str,
     value: fn(&Bar) -> Option<f64>,
     show_labels: bool,
     limit: Option<f64>,
-) -> R {
+    red_prefix: &'a str,
+}
+
+fn bar_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, bars: &[Bar], p: &BarPanel) -> R {
+    let BarPanel {
+        title,
+        x_desc,
+        value,
+        show_labels,
+        limit,
+        red_prefix,
+    } = *p;
     let n = bars.len();
     let vals: Vec<f64> = bars
         .iter()
@@ -73,7 +89,7 @@ fn bar_panel<DB: DrawingBackend>(
         .x_desc(x_desc)
         .y_labels(n)
         .y_label_formatter(&fmt)
-        .x_label_formatter(&|v| format!("{v:e}"))
+        .x_label_formatter(&|v| hmauv_plot::tick(*v))
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 15))
         .disable_y_mesh()
@@ -84,7 +100,7 @@ fn bar_panel<DB: DrawingBackend>(
         let i = n - 1 - k;
         match value(b) {
             Some(v) if v.is_finite() && v > 0.0 => {
-                let color = if b.label.starts_with("baseline") {
+                let color = if b.label.starts_with(red_prefix) {
                     SIMULATED
                 } else {
                     DESIRED
@@ -123,30 +139,39 @@ fn bar_panel<DB: DrawingBackend>(
 
 impl Figure for AblationFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
-        let area = area
-            .titled(
-                "Spiral ablations: errors after the 10 s transient (log scale; red = baseline)",
-                (FONT, 22),
-            )
-            .map_err(e)?;
+        let area = area.titled(self.title, (FONT, 22)).map_err(e)?;
         let (l, r) = area.split_horizontally(800);
+        let rot_title = format!(
+            "largest rotational NRMSE by range of η_d (line: the paper's {} %)",
+            hmauv_plot::tick(100.0 * CLAIM_THRESHOLD)
+        );
+        let trans_title = format!(
+            "largest translational RMS (line: {} cm)",
+            hmauv_plot::tick(100.0 * ZERO_DEVIATION_M)
+        );
         bar_panel(
             &l,
-            "largest rotational NRMSE by range of η_d (line: the paper's 5 %)",
-            "NRMSE, %",
             self.bars,
-            |b| b.rot_pct,
-            true,
-            Some(100.0 * CLAIM_THRESHOLD),
+            &BarPanel {
+                title: &rot_title,
+                x_desc: "NRMSE, %",
+                value: |b| b.rot_pct,
+                show_labels: true,
+                limit: Some(100.0 * CLAIM_THRESHOLD),
+                red_prefix: self.red_prefix,
+            },
         )?;
         bar_panel(
             &r,
-            "largest translational RMS",
-            "RMS, m",
             self.bars,
-            |b| b.trans_m,
-            false,
-            None,
+            &BarPanel {
+                title: &trans_title,
+                x_desc: "RMS, m",
+                value: |b| b.trans_m,
+                show_labels: false,
+                limit: Some(ZERO_DEVIATION_M),
+                red_prefix: self.red_prefix,
+            },
         )
     }
 }

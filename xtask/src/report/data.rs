@@ -50,6 +50,9 @@ pub struct ReportData {
     pub grid: Vec<ConfigRun>,
     /// The HM-AUV and the BlueROV2 Heavy on the spiral (section 6).
     pub fleet: Vec<crate::fleet::FleetRun>,
+    /// The BlueROV2's fleet files flown again at the ±30.4 N of von Benzon
+    /// et al. (2022), one per pairing.
+    pub fleet_limited: Vec<crate::fleet::FleetRun>,
 }
 
 impl ReportData {
@@ -226,7 +229,7 @@ pub fn collect(
             (sweeps, (sens, grid))
         },
     );
-    let (ablations, steps, energy, swap, alloc, ctrl, fleet) = nominal?;
+    let (ablations, steps, energy, swap, alloc, ctrl, (fleet, fleet_limited)) = nominal?;
     let study = sweeps?;
     Ok(ReportData {
         ablations,
@@ -242,5 +245,6 @@ pub fn collect(
         sens,
         grid,
         fleet,
+        fleet_limited,
     })
 }

@@ -253,7 +253,14 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
             trans_m: r.result().map(trans_rms),
         })
         .collect();
-    push("ablations", plots::render(&AblationFigure { bars: &bars }))?;
+    push(
+        "ablations",
+        plots::render(&AblationFigure {
+            title: "Spiral ablations: errors after the 10 s transient (log scale; red = baseline)",
+            bars: &bars,
+            red_prefix: "baseline",
+        }),
+    )?;
     let shown = |groups: &[Group]| -> Vec<&CaseResult> {
         d.study
             .iter()
@@ -269,6 +276,37 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
         }),
     )?;
     push("grid_claim3", plots::render(&grid_figure(d)))?;
+    let fleet_bars: Vec<Bar> = d
+        .fleet
+        .iter()
+        .chain(&d.fleet_limited)
+        .map(|r| Bar {
+            label: format!(
+                "{}{} · {}",
+                if r.vehicle.starts_with("bluerov2") {
+                    "BlueROV2"
+                } else {
+                    "HM-AUV"
+                },
+                if r.vehicle_override.is_some() {
+                    " ±30.4 N"
+                } else {
+                    ""
+                },
+                r.pairing.controller
+            ),
+            rot_pct: Some(100.0 * r.result.metrics.rotational_nrmse_range_max()),
+            trans_m: Some(r.result.metrics.translational_rms_max_m()),
+        })
+        .collect();
+    push(
+        "fleet",
+        plots::render(&AblationFigure {
+            title: "Two vehicles on the spiral: errors after the transient (log scale; red = BlueROV2 Heavy)",
+            bars: &fleet_bars,
+            red_prefix: "BlueROV2",
+        }),
+    )?;
     push(
         "robustness_tornado",
         plots::render(&TornadoFigure {

@@ -70,7 +70,7 @@ pub fn build_with(
     let allocation = allocation::section(&data);
     let (robustness, attribution, robustness_appendix) = robustness::section(&data);
     let (sensitivity, sensitivity_appendix) = sensitivity::section(&data);
-    let fleet = fleet::section(&data);
+    let (fleet, fleet_appendix) = fleet::section(&data);
     let nmpc = nmpc::section(&data);
     let moved = |file, title, s: &Section| Appendix {
         file,
@@ -88,6 +88,7 @@ pub fn build_with(
         moved("nmpc", "The nonlinear MPC against its targets", &nmpc),
         robustness_appendix,
         sensitivity_appendix,
+        fleet_appendix,
         vehicle::appendix(&data),
     ];
     let link = |file: &str| {
