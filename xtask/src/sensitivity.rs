@@ -1,6 +1,6 @@
 //! The sensitivity runs of the report: the spiral's errors against the PID
-//! bandwidth and against the thrust limit (the Monte Carlo sweeps are the
-//! `study` module's).
+//! bandwidth, the thrust limit and the servos' tilt-rate limit (the Monte
+//! Carlo sweeps are the `study` module's).
 //!
 //! Every number comes from a run; a failed run is counted (and shown) as
 //! failed, never dropped. Runs are independent and collected in a fixed
@@ -11,6 +11,7 @@ use std::path::Path;
 use hmauv_scenarios::{ControllerSpec, GainsSpec};
 use hmauv_scenarios::{
     PerturbError, PlantPerturbation, RunError, Scenario, ScenarioError, Setup, SetupError,
+    ThrusterScales,
 };
 use rayon::prelude::*;
 
@@ -21,8 +22,10 @@ use crate::thresholds::CLAIM_THRESHOLD;
 pub enum SensKind {
     /// Pole-placement ω_n of the PID, rad/s.
     Bandwidth,
-    /// Thrust-limit multiplier of every thruster (nominal ±40 N).
+    /// Thrust-limit multiplier of every thruster (1: the vehicle file's).
     ThrustLimit,
+    /// Tilt-rate-limit multiplier of every servo (1: the vehicle file's).
+    TiltRateLimit,
 }
 
 impl SensKind {
@@ -31,6 +34,7 @@ impl SensKind {
         match self {
             SensKind::Bandwidth => "pid_omega_n_rad_s",
             SensKind::ThrustLimit => "thrust_limit_scale",
+            SensKind::TiltRateLimit => "tilt_rate_limit_scale",
         }
     }
 }
@@ -88,6 +92,9 @@ pub const SENS_INTEGRAL_RATIO: f64 = 5.0;
 pub const BANDWIDTHS: [f64; 10] = [1.1, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0];
 /// Thrust-limit multipliers (1 = the vehicle file's limits).
 pub const THRUST_SCALES: [f64; 9] = [0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0, 1.25, 1.5];
+/// Tilt-rate-limit multipliers (1 = the vehicle file's servo rate): from a
+/// quarter of it to eight times, where the servos no longer bind.
+pub const TILT_RATE_SCALES: [f64; 8] = [0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 4.0, 8.0];
 
 /// The base of the sensitivity runs: the baseline spiral.
 pub const SENS_BASE: &str = crate::runs::SPIRAL;
@@ -108,15 +115,23 @@ fn sens_run(root: &Path, kind: SensKind, x: f64) -> Result<(f64, f64), SensError
     }
     // `from_scenario` checks the changed scenario first.
     let mut setup = Setup::from_scenario(&sc).map_err(SensError::SetUp)?;
-    if kind == SensKind::ThrustLimit {
-        // The plant's thrusters saturate at the scaled limits; the
+    let scaled = match kind {
+        SensKind::Bandwidth => None,
+        SensKind::ThrustLimit => Some(PlantPerturbation::thrust_limits(x)),
+        SensKind::TiltRateLimit => Some(PlantPerturbation {
+            tilt_rate_scale: ThrusterScales::uniform(x),
+            ..PlantPerturbation::NONE
+        }),
+    };
+    if let Some(perturbation) = scaled {
+        // The plant's actuators saturate at the scaled limits; the
         // allocator keeps the nominal layout, as in the sweeps.
         if setup.plant().layout().is_none() {
             return Err(SensError::NoThrusters { file: SENS_BASE });
         }
         let plant = setup
             .plant()
-            .perturbed(&PlantPerturbation::thrust_limits(x))
+            .perturbed(&perturbation)
             .map_err(SensError::Perturb)?;
         setup = setup.with_plant(plant).map_err(SensError::Replace)?;
     }
@@ -133,6 +148,11 @@ pub fn sensitivity(root: &Path) -> Vec<SensPoint> {
         .iter()
         .map(|&x| (SensKind::Bandwidth, x))
         .chain(THRUST_SCALES.iter().map(|&x| (SensKind::ThrustLimit, x)))
+        .chain(
+            TILT_RATE_SCALES
+                .iter()
+                .map(|&x| (SensKind::TiltRateLimit, x)),
+        )
         .collect();
     pts.par_iter()
         .map(|&(kind, x)| SensPoint {

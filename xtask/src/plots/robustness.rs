@@ -219,21 +219,23 @@ impl Figure for TornadoFigure<'_> {
 }
 
 /// Sensitivity: rotational NRMSE and translational RMS against PID
-/// bandwidth and thrust limit; 5 % line and the crossings.
+/// bandwidth, thrust limit and tilt-rate limit; 5 % line and the crossings.
 pub struct SensitivityFigure<'a> {
     /// Points, as [`crate::sensitivity::sensitivity`] gives them.
     pub points: &'a [SensPoint],
     /// The nominal thrust limit (scale 1), N.
     pub nominal_thrust_n: f64,
+    /// The nominal servo rate limit (scale 1), rad/s.
+    pub nominal_tilt_rate_rad_s: f64,
 }
 
 fn sens_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    points: &[SensPoint],
+    fig: &SensitivityFigure,
     kind: SensKind,
     rot: bool,
-    nominal_thrust_n: f64,
 ) -> R {
+    let points = fig.points;
     let p: Vec<&SensPoint> = points.iter().filter(|p| p.kind == kind).collect();
     let val = |q: &SensPoint| {
         q.outcome
@@ -266,8 +268,18 @@ fn sens_panel<DB: DrawingBackend>(
             "against PID bandwidth",
         ),
         SensKind::ThrustLimit => (
-            format!("thrust limit / nominal (±{nominal_thrust_n} N)"),
-            "against thrust limit (baseline PID)",
+            format!(
+                "thrust limit / nominal (±{} N)",
+                sig(fig.nominal_thrust_n, 3)
+            ),
+            "against thrust limit",
+        ),
+        SensKind::TiltRateLimit => (
+            format!(
+                "tilt-rate limit / nominal ({} rad/s)",
+                sig(fig.nominal_tilt_rate_rad_s, 3)
+            ),
+            "against tilt-rate limit",
         ),
     };
     let (yd, what) = if rot {
@@ -276,7 +288,7 @@ fn sens_panel<DB: DrawingBackend>(
         ("trans. RMS max, m", "translational RMS")
     };
     let mut chart = ChartBuilder::on(area)
-        .caption(format!("{what} {title}"), (FONT, 16))
+        .caption(format!("{what} {title}"), (FONT, 14))
         .margin(10)
         .x_label_area_size(40)
         .y_label_area_size(64)
@@ -286,15 +298,26 @@ fn sens_panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(xd.as_str())
         .y_desc(yd)
-        .y_label_formatter(&|v| sig(*v, 2))
+        .y_label_formatter(&|v| hmauv_plot::tick(*v))
         .label_style((FONT, 12))
         .axis_desc_style((FONT, 13))
         .light_line_style(GRID)
         .draw()
         .map_err(e)?;
-    chart
-        .draw_series(LineSeries::new(ok.iter().copied(), BLUE.stroke_width(2)))
-        .map_err(e)?;
+    // The line joins neighbouring runs that finished only: a failed run
+    // between two breaks it (no line drawn across a crash).
+    let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for q in &p {
+        match val(q).filter(|v| v.is_finite() && *v > 0.0) {
+            Some(v) => runs.last_mut().expect("one run at least").push((q.x, v)),
+            None => runs.push(Vec::new()),
+        }
+    }
+    for run in runs.iter().filter(|r| r.len() > 1) {
+        chart
+            .draw_series(LineSeries::new(run.iter().copied(), BLUE.stroke_width(2)))
+            .map_err(e)?;
+    }
     chart
         .draw_series(ok.iter().map(|&(x, y)| {
             let holds = !rot || y < 100.0 * CLAIM_THRESHOLD;
@@ -336,34 +359,15 @@ impl Figure for SensitivityFigure<'_> {
                 (FONT, 18),
             )
             .map_err(e)?;
-        let parts = area.split_evenly((2, 2));
-        sens_panel(
-            &parts[0],
-            self.points,
+        let parts = area.split_evenly((2, 3));
+        let kinds = [
             SensKind::Bandwidth,
-            true,
-            self.nominal_thrust_n,
-        )?;
-        sens_panel(
-            &parts[1],
-            self.points,
             SensKind::ThrustLimit,
-            true,
-            self.nominal_thrust_n,
-        )?;
-        sens_panel(
-            &parts[2],
-            self.points,
-            SensKind::Bandwidth,
-            false,
-            self.nominal_thrust_n,
-        )?;
-        sens_panel(
-            &parts[3],
-            self.points,
-            SensKind::ThrustLimit,
-            false,
-            self.nominal_thrust_n,
-        )
+            SensKind::TiltRateLimit,
+        ];
+        for (k, part) in parts.iter().enumerate() {
+            sens_panel(part, self, kinds[k % 3], k < 3)?;
+        }
+        Ok(())
     }
 }

@@ -21,7 +21,7 @@ use crate::runs;
 /// the transient against the same with one cause removed, and the cause
 /// that removes most. Causes from the ablations (ideal actuators, the
 /// control period, feedforward) and from the sensitivity study (the best
-/// bandwidth and the largest thrust limit tried).
+/// bandwidth, and the largest thrust and tilt-rate limits tried).
 /// Claim 2's causes: (what, the largest translational RMS with it
 /// removed, m).
 pub fn claim2_causes(d: &ReportData) -> Vec<(String, f64)> {
@@ -32,12 +32,15 @@ pub fn claim2_causes(d: &ReportData) -> Vec<(String, f64)> {
             .filter_map(|p| p.outcome.as_ref().ok().map(|o| (p.x, o.1)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
     };
-    let largest_limit = d
-        .sens
-        .iter()
-        .filter(|p| p.kind == crate::sensitivity::SensKind::ThrustLimit)
-        .max_by(|a, b| a.x.total_cmp(&b.x))
-        .and_then(|p| p.outcome.as_ref().ok().map(|o| (p.x, o.1)));
+    let largest = |kind: crate::sensitivity::SensKind| {
+        d.sens
+            .iter()
+            .filter(|p| p.kind == kind)
+            .max_by(|a, b| a.x.total_cmp(&b.x))
+            .and_then(|p| p.outcome.as_ref().ok().map(|o| (p.x, o.1)))
+    };
+    let largest_limit = largest(crate::sensitivity::SensKind::ThrustLimit);
+    let largest_rate = largest(crate::sensitivity::SensKind::TiltRateLimit);
     let mut causes: Vec<(String, f64)> = Vec::new();
     for (id, what) in [
         (
@@ -69,6 +72,12 @@ pub fn claim2_causes(d: &ReportData) -> Vec<(String, f64)> {
             v,
         ));
     }
+    if let Some((x, v)) = largest_rate {
+        causes.push((
+            format!("the tilt-rate limit (× {}, the largest tried)", sig(x, 3)),
+            v,
+        ));
+    }
     causes
 }
 
@@ -96,7 +105,7 @@ fn claim2_budget(d: &ReportData) -> String {
         })
         .collect();
     format!(
-        "**Claim 2's error budget.** The baseline's largest translational RMS after the transient, {} m, with one cause removed at a time: {}. The tilt-rate limit is not varied apart from the other actuator limits. The dominant cause is {top}, which leaves {} m ({} of the baseline's).\n\n",
+        "**Claim 2's error budget.** The baseline's largest translational RMS after the transient, {} m, with one cause removed at a time: {}. The dominant cause is {top}, which leaves {} m ({} of the baseline's).\n\n",
         sig(base, 3),
         items.join("; "),
         sig(top_v, 3),
@@ -126,8 +135,8 @@ pub fn section(d: &ReportData) -> Section {
         })
         .unwrap_or_else(|| "The baseline has no grid run".to_owned());
     let mut md = format!(
-        "RMS error per DOF for t ≥ {tr} s (x, y, z in m; φ, θ, ψ in degrees), the largest rotational NRMSE (by range of η_d), the RMS attitude angle 2·acos|q_d·q|, and the allocator's NaN periods. Each row changes one thing from the baseline unless it says otherwise. {settling}; the last column, over t ≥ {late} s (computed from the time series), compares the configurations later in the run.\n\n\
-         | run | change | x | y | z | φ | θ | ψ | rot NRMSE max | att. angle | NaN periods | t ≥ {late} s: trans RMS max, rot NRMSE max | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "RMS error per DOF for t ≥ {tr} s (x, y, z in m; φ, θ, ψ in degrees), the largest rotational NRMSE (by range of η_d), the RMS attitude angle 2·acos|q_d·q|, the allocator's NaN periods, the control periods in which the actuators limited a step (a thrust clipped, a servo at its rate limit or a tilt at a range end) and the mean wrench residual ‖τ̄_applied − τ_cmd‖/‖τ_cmd‖ over the periods (τ̄_applied the period's mean applied wrench). Each row changes one thing from the baseline unless it says otherwise. {settling}; the last column, over t ≥ {late} s (computed from the time series), compares the configurations later in the run.\n\n\
+         | run | change | x | y | z | φ | θ | ψ | rot NRMSE max | att. angle | NaN periods | actuator-limited periods | wrench residual | t ≥ {late} s: trans RMS max, rot NRMSE max | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let mut header = vec![
         "id".to_owned(),
@@ -164,7 +173,7 @@ pub fn section(d: &ReportData) -> Section {
                 let w20 = late_window(r);
                 let _ = writeln!(
                     md,
-                    "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {}° | {} | {} m, {} | ok |",
+                    "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {}° | {} | {} of {} | {} | {} m, {} | ok |",
                     r.spec.id,
                     cell(r.spec.label),
                     sig(rms_disp(&a[Dof::X], Dof::X), 3),
@@ -176,6 +185,9 @@ pub fn section(d: &ReportData) -> Section {
                     pct(rot_nrmse(x)),
                     sig(x.metrics.attitude_angle_after_transient.rms * DEG, 3),
                     x.alloc_nan_periods,
+                    x.actuator_limited_periods,
+                    x.control_steps,
+                    pct(x.mean_wrench_residual),
                     sig(window_trans_rms(&w20), 3),
                     pct(window_rot_nrmse(&w20))
                 );
@@ -207,7 +219,7 @@ pub fn section(d: &ReportData) -> Section {
             runs::Outcome::Failed(m) => {
                 let _ = writeln!(
                     md,
-                    "| `{}` | {} | — | — | — | — | — | — | — | — | — | — | **failed**: {} |",
+                    "| `{}` | {} | — | — | — | — | — | — | — | — | — | — | — | — | **failed**: {} |",
                     r.spec.id,
                     cell(r.spec.label),
                     cell(&m.to_string())

@@ -116,6 +116,17 @@ impl ReportData {
         self.res("baseline")
             .map_or(f64::NAN, |r| r.metrics.transient_s)
     }
+    /// The nominal servo rate limit, rad/s: the smallest of the vehicle's
+    /// servos (the sensitivity scales them all); NaN without servos.
+    pub fn nominal_tilt_rate_rad_s(&self) -> f64 {
+        self.layout
+            .thrusters()
+            .iter()
+            .filter_map(|t| t.servo())
+            .map(|s| s.tilt_rate_max_rad_s)
+            .fold(f64::NAN, f64::min)
+    }
+
     /// The nominal thrust limit, N: the largest |thrust| any thruster of
     /// the vehicle may give (the sensitivity scales it).
     pub fn nominal_thrust_limit_n(&self) -> f64 {
@@ -205,7 +216,9 @@ pub fn collect(
                 study::cases().len(),
                 study::STUDY_DIR,
                 study::SPOT_CHECK_RUNS,
-                sensitivity::BANDWIDTHS.len() + sensitivity::THRUST_SCALES.len()
+                sensitivity::BANDWIDTHS.len()
+                    + sensitivity::THRUST_SCALES.len()
+                    + sensitivity::TILT_RATE_SCALES.len()
             ));
             let sweeps = match mode {
                 super::StudyMode::Load => study::load_study(root),

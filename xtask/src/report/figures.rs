@@ -323,6 +323,7 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
         plots::render(&SensitivityFigure {
             points: &d.sens,
             nominal_thrust_n: d.nominal_thrust_limit_n(),
+            nominal_tilt_rate_rad_s: d.nominal_tilt_rate_rad_s(),
         }),
     )?;
     for (id, stem, what) in ANIMATED {

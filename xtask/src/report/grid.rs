@@ -7,14 +7,14 @@ use std::fmt::Write as _;
 
 use super::data::ReportData;
 use super::types::{Appendix, Section};
-use crate::format::{cell, csv_line, omega_name, pct, sig};
+use crate::format::{cell, csv_line, deg, omega_name, pct, sig};
 use crate::grid::{
     self, Config, ConfigRun, Factor, Gains, Norm, PAPER_READING, Reading, Start, Tally, Verdict,
     WINDOW_STARTS_S, claim2_metric, claim3_metric, claim4_outcome, claim4_values, configs,
 };
 use crate::thresholds::{CLAIM_THRESHOLD, SETTLING_BAND_M, SETTLING_BAND_RAD, ZERO_DEVIATION_M};
 use hmauv_model::Dof;
-use hmauv_scenarios::RunOutcome;
+use hmauv_scenarios::{RunOutcome, max_over};
 
 /// The window of the per-configuration table besides the whole run (an
 /// index into [`WINDOW_STARTS_S`]: t ≥ 10 s, the scenarios' transient).
@@ -232,6 +232,42 @@ fn windows_label() -> String {
         .join(", ")
 }
 
+/// Where claim 3's metric by range and by amplitude differ: they agree when
+/// a window reaches both peaks of each angle (its range is twice the
+/// amplitude), so one of them is a duplicate there.
+fn range_vs_amplitude(d: &ReportData) -> String {
+    let mut differ = 0;
+    let mut total = 0;
+    let mut omegas: Vec<String> = Vec::new();
+    for r in &d.grid {
+        let (Ok(ws), Some(s)) = (&r.windows, &r.spiral) else {
+            continue;
+        };
+        for w in ws {
+            total += 1;
+            let (a, b) = (
+                claim3_metric(w, s, Norm::Range),
+                claim3_metric(w, s, Norm::Amplitude),
+            );
+            if a.to_bits() != b.to_bits() {
+                differ += 1;
+                let name = omega_name(r.config.omega_rad_s);
+                if !omegas.contains(&name) {
+                    omegas.push(name);
+                }
+            }
+        }
+    }
+    if differ == 0 {
+        format!("by range and by amplitude agree in all {total} configurations and windows")
+    } else {
+        format!(
+            "by range and by amplitude differ in {differ} of {total} configurations and windows, all at ω = {}, and agree in the rest",
+            omegas.join(", ")
+        )
+    }
+}
+
 /// The grid section and grid.csv.
 /// Appendix A: every configuration's numbers.
 pub const APPENDIX: Appendix = Appendix {
@@ -306,10 +342,11 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
     let mut app = String::new();
     let _ = write!(
         app,
-        "Per configuration, whole run and t ≥ {late_s} s: claim 3's metric by range, by amplitude and as attitude angle / π; claim 2's translational RMS; \
+        "Per configuration, whole run and t ≥ {late_s} s: claim 3's metric under every normaliser (by range, by amplitude, by the RMS of η_d, and as attitude angle / π; {}), claim 2's translational RMS, the peaks beside the RMS (the largest |e| of φ, θ, ψ in degrees and of x, y, z in m), \
          and the settling time (the first time after which every position error stays within {} m and the attitude angle within {}° to the end).\n\n\
-         | configuration | rot. by range, whole | t ≥ {late_s} s | by amplitude, whole | t ≥ {late_s} s | angle/π, whole | t ≥ {late_s} s | trans. RMS whole | t ≥ {late_s} s | settling time |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+         | configuration | rot. by range, whole | t ≥ {late_s} s | by amplitude, whole | t ≥ {late_s} s | by RMS of η_d, whole | t ≥ {late_s} s | angle/π, whole | t ≥ {late_s} s | rot. peak, whole | t ≥ {late_s} s | trans. RMS whole | t ≥ {late_s} s | trans. peak, whole | t ≥ {late_s} s | settling time |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        range_vs_amplitude(d),
         sig(SETTLING_BAND_M, 2),
         sig(SETTLING_BAND_RAD.to_degrees(), 2),
         late_s = sig(WINDOW_STARTS_S[SHOWN_WINDOW], 2),
@@ -340,18 +377,30 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
             (Ok(ws), Some(s)) => {
                 let m = |k: usize, n: Norm| pct(claim3_metric(&ws[k], s, n));
                 let tr = |k: usize| format!("{} m", sig(claim2_metric(&ws[k]), 3));
+                let peak = |k: usize, dofs: [Dof; 3]| {
+                    let a = &ws[k].metrics.after_transient;
+                    max_over(dofs.map(|d| a[d].max_abs))
+                };
+                let rot_peak = |k: usize| deg(peak(k, Dof::ROTATIONAL), 3);
+                let trans_peak = |k: usize| format!("{} m", sig(peak(k, Dof::TRANSLATIONAL), 3));
                 let late = SHOWN_WINDOW;
                 let _ = writeln!(
                     app,
-                    "| {label} | {} | {} | {} | {} | {} | {} | {} | {} | {settle} |",
+                    "| {label} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {settle} |",
                     m(0, Norm::Range),
                     m(late, Norm::Range),
                     m(0, Norm::Amplitude),
                     m(late, Norm::Amplitude),
+                    m(0, Norm::ReferenceRms),
+                    m(late, Norm::ReferenceRms),
                     m(0, Norm::AttitudeAngle),
                     m(late, Norm::AttitudeAngle),
+                    rot_peak(0),
+                    rot_peak(late),
                     tr(0),
-                    tr(late)
+                    tr(late),
+                    trans_peak(0),
+                    trans_peak(late),
                 );
                 for w in ws {
                     let mut f = vec![

@@ -1,6 +1,6 @@
 //! Section 4 of the report, second part: the baseline spiral's errors
-//! against the PID bandwidth and the thrust limit, and where claim 3
-//! changes along each.
+//! against the PID bandwidth, the thrust limit and the tilt-rate limit, and
+//! where claim 3 changes along each.
 
 use std::fmt::Write as _;
 
@@ -39,7 +39,8 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
         md,
         "### Sensitivity\n\n\
          The baseline spiral (`{}`, gains {}) with one thing changed: the PID's pole-placement bandwidth ω_n \
-         (ζ = {}, integral pole at −ω_n/{}), or every thruster's thrust limit scaled from the nominal ±{} N \
+         (ζ = {}, integral pole at −ω_n/{}), or every thruster's thrust limit scaled from the nominal ±{} N, \
+         or every servo's tilt-rate limit scaled from the nominal {} rad/s \
          (the plant's actuators saturate at the scaled limit; the allocator keeps the nominal layout, as in the sweeps). Errors after the {} s transient; every value's numbers are in [its appendix]({}).\n\n",
         sensitivity::SENS_BASE,
         d.run("baseline")
@@ -49,6 +50,7 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
         sig(sensitivity::SENS_ZETA, 3),
         sig(sensitivity::SENS_INTEGRAL_RATIO, 3),
         sig(nominal, 3),
+        sig(d.nominal_tilt_rate_rad_s(), 3),
         d.res("baseline").map_or_else(
             || "scenario's".to_owned(),
             |r| sig(r.metrics.transient_s, 3)
@@ -65,6 +67,14 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
             SensKind::ThrustLimit => (
                 "thrust limit",
                 format!("× {} (±{} N)", sig(p.x, 3), sig(nominal * p.x, 3)),
+            ),
+            SensKind::TiltRateLimit => (
+                "tilt-rate limit",
+                format!(
+                    "× {} ({} rad/s)",
+                    sig(p.x, 3),
+                    sig(d.nominal_tilt_rate_rad_s() * p.x, 3)
+                ),
             ),
         };
         match &p.outcome {
@@ -107,6 +117,7 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
     for (kind, what, unit) in [
         (SensKind::Bandwidth, "PID bandwidth ω_n", " rad/s"),
         (SensKind::ThrustLimit, "Thrust-limit scale", ""),
+        (SensKind::TiltRateLimit, "Tilt-rate-limit scale", ""),
     ] {
         let cr = sensitivity::crossings(&d.sens, kind);
         let txt = if cr.is_empty() {
@@ -168,10 +179,11 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
         .unwrap_or_else(|| "has no grid run".to_owned());
     let _ = writeln!(
         md,
-        "\nAlong ω_n the rotational NRMSE is {}, along the thrust limit {}; the crossings above are between these points, not smooth thresholds. \
+        "\nAlong ω_n the rotational NRMSE is {}, along the thrust limit {}, along the tilt-rate limit {}; the crossings above are between these points, not smooth thresholds. \
          The baseline configuration (ω = {}, from rest, pole placement) {baseline_settling} (settling band as in the grid subsection of section 1).",
         shape(SensKind::Bandwidth),
         shape(SensKind::ThrustLimit),
+        shape(SensKind::TiltRateLimit),
         d.baseline_omega_name()
     );
     md.push_str("\n![sensitivity](figures/sensitivity.png)\n\nValues: `robustness.csv`, `attribution.csv`, `sensitivity.csv`; per run: `robustness/<sweep>/runs.csv`, `tornado.csv`.\n");
