@@ -116,6 +116,14 @@ impl ReportData {
         self.res("baseline")
             .map_or(f64::NAN, |r| r.metrics.transient_s)
     }
+    /// The study's sweep of controller `controller` (an index into
+    /// [`study::CONTROLLERS`]) under `condition`.
+    pub fn sweep_of(&self, controller: usize, condition: &study::Condition) -> Option<&CaseResult> {
+        self.study.iter().find(|c| {
+            c.case.controller == study::CONTROLLERS[controller] && c.case.condition == *condition
+        })
+    }
+
     /// The nominal servo rate limit, rad/s: the smallest of the vehicle's
     /// servos (the sensitivity scales them all); NaN without servos.
     pub fn nominal_tilt_rate_rad_s(&self) -> f64 {

@@ -7,7 +7,6 @@
 use std::fmt::Write as _;
 
 use super::data::ReportData;
-use super::robustness::find;
 use crate::format::{pct, sig};
 use crate::study::{CONDITIONS, CONTROLLERS, CaseResult};
 use crate::thresholds::CLAIM_THRESHOLD;
@@ -55,7 +54,7 @@ fn paired_comparison(d: &ReportData, a: usize, b: usize) -> [Vec<String>; 4] {
     let mut tested = Vec::new();
     let mut out: [Vec<String>; 4] = Default::default();
     for k in &CONDITIONS {
-        let (Some(x), Some(y)) = (find(d, a, k), find(d, b, k)) else {
+        let (Some(x), Some(y)) = (d.sweep_of(a, k), d.sweep_of(b, k)) else {
             continue;
         };
         match discordant(x, y) {
@@ -86,7 +85,7 @@ fn paired_comparison(d: &ReportData, a: usize, b: usize) -> [Vec<String>; 4] {
 fn median_difference(d: &ReportData, a: usize, b: usize) -> String {
     let (mut xs, mut ys) = (Vec::new(), Vec::new());
     for k in &CONDITIONS {
-        let (Some(x), Some(y)) = (find(d, a, k), find(d, b, k)) else {
+        let (Some(x), Some(y)) = (d.sweep_of(a, k), d.sweep_of(b, k)) else {
             continue;
         };
         if discordant(x, y).is_none() {
@@ -217,7 +216,7 @@ pub(super) fn comparison(d: &ReportData, md: &mut String) {
         .filter_map(|ci| {
             let rates: Vec<f64> = CONDITIONS
                 .iter()
-                .filter_map(|k| find(d, ci, k).map(|c| c.summary.pass_rate))
+                .filter_map(|k| d.sweep_of(ci, k).map(|c| c.summary.pass_rate))
                 .collect();
             (rates.len() == CONDITIONS.len())
                 .then(|| (ci, rates.iter().sum::<f64>() / rates.len() as f64))

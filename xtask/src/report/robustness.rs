@@ -15,9 +15,7 @@ use super::pairs::comparison;
 use super::types::{Appendix, Section};
 use crate::attribution::{FAMILY_LEVEL, correlations, crossing_bars, holm_over_study};
 use crate::format::{cell, csv_line, pct, sig};
-use crate::study::{
-    CONDITIONS, CONTROLLERS, CaseResult, Condition, Group, SPOT_CHECK_DRAWN, SPOT_CHECK_RUNS,
-};
+use crate::study::{CONDITIONS, CONTROLLERS, CaseResult, Group, SPOT_CHECK_DRAWN, SPOT_CHECK_RUNS};
 use crate::thresholds::{CLAIM_THRESHOLD, ZERO_DEVIATION_M};
 
 /// Rank correlations shown per sweep (the strongest with an interval
@@ -37,17 +35,6 @@ fn interval_cell(m: &SweepSummary) -> String {
         Some([lo, hi]) => format!("[{}, {}]", pct(lo), pct(hi)),
         None => "—".into(),
     }
-}
-
-/// The sweep of `controller` (index into [`CONTROLLERS`]) under `condition`.
-pub(super) fn find<'a>(
-    d: &'a ReportData,
-    controller: usize,
-    condition: &Condition,
-) -> Option<&'a CaseResult> {
-    d.study
-        .iter()
-        .find(|c| c.case.controller == CONTROLLERS[controller] && c.case.condition == *condition)
 }
 
 /// Every controller's sweeps of a condition draw the same plants (same
@@ -152,7 +139,7 @@ fn pass_table(d: &ReportData, md: &mut String, app: &mut String, csv: &mut Strin
         let mut row = format!("| {} | {} |", k.group.label(), k.label);
         let mut row_spread = row.clone();
         for ci in 0..CONTROLLERS.len() {
-            let Some(c) = find(d, ci, k) else {
+            let Some(c) = d.sweep_of(ci, k) else {
                 row.push_str(" — |");
                 row_spread.push_str(" — |");
                 continue;
@@ -244,7 +231,7 @@ fn claim2_table(d: &ReportData, md: &mut String, app: &mut String) {
     for k in &CONDITIONS {
         let mut row = format!("| {} | {} |", k.group.label(), k.label);
         for ci in 0..CONTROLLERS.len() {
-            match find(d, ci, k) {
+            match d.sweep_of(ci, k) {
                 Some(c) => {
                     let _ = write!(row, " {} |", claim2_cell(c));
                 }
@@ -299,7 +286,7 @@ fn lowest_per_group(d: &ReportData, md: &mut String) {
             let worst = CONDITIONS
                 .iter()
                 .filter(|k| k.group == g)
-                .filter_map(|k| find(d, ci, k))
+                .filter_map(|k| d.sweep_of(ci, k))
                 .min_by(|a, b| a.summary.pass_rate.total_cmp(&b.summary.pass_rate));
             if let Some(c) = worst {
                 parts.push(format!(
