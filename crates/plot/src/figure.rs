@@ -38,7 +38,7 @@ pub const PALETTE: [RGBColor; 6] = [
     RGBColor(20, 160, 170),
 ];
 
-/// Black, for reference lines drawn as a [`Line`].
+/// Black, for reference lines drawn as a [`crate::Line`].
 pub const BLACK_LINE: RGBColor = RGBColor(0, 0, 0);
 
 /// The `i`-th colour of the palette (cycling).
