@@ -226,6 +226,12 @@ const MAX_SIGNIFICANT_FIGURES: usize = 6;
 /// file keeps full precision, as any input file does) with more than
 /// [`MAX_SIGNIFICANT_FIGURES`], each with its line.
 fn raw_floats(text: &str) -> Vec<(usize, String)> {
+    floats_over(text, MAX_SIGNIFICANT_FIGURES)
+}
+
+/// The numbers with a decimal point and more than `limit` significant
+/// figures in the prose of `text`, each with its line.
+fn floats_over(text: &str, limit: usize) -> Vec<(usize, String)> {
     let mut found = Vec::new();
     for (i, line) in prose_lines(text) {
         let bytes: Vec<char> = line.chars().collect();
@@ -247,7 +253,7 @@ fn raw_floats(text: &str) -> Vec<(usize, String)> {
                 .replace('.', "")
                 .trim_start_matches('0')
                 .len();
-            if figures > MAX_SIGNIFICANT_FIGURES && number.contains('.') {
+            if figures > limit && number.contains('.') {
                 found.push((i + 1, number));
             }
         }
@@ -268,6 +274,77 @@ fn val_report_prints_no_raw_float() {
             "{path} prints floats raw (line, number): {found:?}"
         );
     }
+}
+
+/// The most significant figures a number in a figure's text may have:
+/// axis ticks print 4 (`hmauv_plot::tick`), titles and captions 3.
+const MAX_FIGURE_FIGURES: usize = 4;
+
+/// The text of an SVG's `<text>` elements, one per line, with the XML
+/// entities plotters writes undone.
+fn svg_texts(svg: &str) -> String {
+    let mut out = String::new();
+    let mut rest = svg;
+    while let Some(open) = rest.find("<text") {
+        let after = &rest[open..];
+        let Some(gt) = after.find('>') else { break };
+        let Some(close) = after.find("</text>") else {
+            break;
+        };
+        let inner = &after[gt + 1..close];
+        out.push_str(
+            &inner
+                .replace("&lt;", "<")
+                .replace("&gt;", ">")
+                .replace("&quot;", "\"")
+                .replace("&#39;", "'")
+                .replace("&amp;", "&"),
+        );
+        out.push('\n');
+        rest = &after[close + "</text>".len()..];
+    }
+    out
+}
+
+/// No figure prints a float raw: every number in the text of every
+/// generated SVG (titles, legends, ticks; the PNGs draw the same text) has
+/// at most [`MAX_FIGURE_FIGURES`] significant figures. Fails on a tick
+/// label such as plotters' own `0.30000000000000004` or a title with
+/// `t = 9.123999999999999 s`.
+#[test]
+fn val_figures_print_no_raw_float() {
+    let dir = workspace_root().join("reports/figures");
+    let mut svgs = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "svg") {
+            svgs += 1;
+            let texts = svg_texts(&std::fs::read_to_string(&path).unwrap());
+            assert!(!texts.is_empty(), "{}: no text read", path.display());
+            let found = floats_over(&texts, MAX_FIGURE_FIGURES);
+            assert!(
+                found.is_empty(),
+                "{} prints floats raw: {found:?}",
+                path.display()
+            );
+        }
+    }
+    assert!(svgs >= 10, "only {svgs} SVGs under {}", dir.display());
+}
+
+/// The SVG text reader and the figure limit by hand.
+#[test]
+fn val_svg_float_detector_by_hand() {
+    let svg = r#"<svg><text x="1" y="2">t = 9.123999999999999 s</text><g><text a="b">0.05 &amp; 40</text></g><text>1.2345</text></svg>"#;
+    let texts = svg_texts(svg);
+    assert_eq!(texts, "t = 9.123999999999999 s\n0.05 & 40\n1.2345\n");
+    assert_eq!(
+        floats_over(&texts, MAX_FIGURE_FIGURES),
+        vec![
+            (1, "9.123999999999999".to_owned()),
+            (3, "1.2345".to_owned())
+        ]
+    );
 }
 
 /// The detector by hand: raw floats found, stated figures, integers, code
