@@ -7,4 +7,4 @@ pub mod bars;
 pub mod robustness;
 
 pub use bars::{AblationFigure, Bar};
-pub use robustness::{HistogramFigure, SensitivityFigure, TornadoFigure};
+pub use robustness::{ForestFigure, HistogramFigure, SensitivityFigure, TornadoFigure};

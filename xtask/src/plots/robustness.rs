@@ -371,3 +371,103 @@ impl Figure for SensitivityFigure<'_> {
         Ok(())
     }
 }
+
+/// A sweep's pass rate and its 95 % interval, as fractions.
+pub type RateWithInterval = (f64, [f64; 2]);
+
+/// Every sweep's claim-3 pass rate with its 95 % Wilson interval: one
+/// panel per controller, one row per condition (a forest plot). A sweep
+/// the study does not run is marked "not run".
+pub struct ForestFigure<'a> {
+    /// Condition labels, top to bottom.
+    pub rows: Vec<&'a str>,
+    /// Controller labels, left to right.
+    pub columns: Vec<&'a str>,
+    /// `cells[column][row]`: (pass rate, [lo, hi]) as fractions, or `None`
+    /// when the sweep is not in the study.
+    pub cells: Vec<Vec<Option<RateWithInterval>>>,
+    /// Runs per sweep, for the title.
+    pub runs: usize,
+}
+
+impl Figure for ForestFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
+        let area = area
+            .titled(
+                &format!(
+                    "Claim 3's pass rate of every sweep, with its 95 % Wilson interval ({} runs each; red: the interval excludes 100 %)",
+                    self.runs
+                ),
+                (FONT, 17),
+            )
+            .map_err(e)?;
+        let n = self.rows.len();
+        let labels_px = 190;
+        let (w, _) = area.dim_in_pixel();
+        let panel_px = (w.saturating_sub(labels_px)) / self.columns.len().max(1) as u32;
+        let mut rest = area;
+        for (c, name) in self.columns.iter().enumerate() {
+            let width = if c == 0 {
+                labels_px + panel_px
+            } else {
+                panel_px
+            };
+            let (panel, right) = rest.split_horizontally(width);
+            rest = right;
+            let rows = self.rows.clone();
+            let fmt = move |v: &SegmentValue<usize>| match v {
+                SegmentValue::CenterOf(i) if c == 0 && *i < rows.len() => {
+                    rows[n - 1 - *i].to_owned()
+                }
+                _ => String::new(),
+            };
+            let mut chart = ChartBuilder::on(&panel)
+                .caption(*name, (FONT, 12))
+                .margin(4)
+                .x_label_area_size(34)
+                .y_label_area_size(if c == 0 { labels_px } else { 4 })
+                .build_cartesian_2d(-3.0..103.0, (0..n).into_segmented())
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc("pass rate, %")
+                .x_labels(3)
+                .y_labels(n)
+                .y_label_formatter(&fmt)
+                .x_label_formatter(&|v| hmauv_plot::tick(*v))
+                .label_style((FONT, 11))
+                .axis_desc_style((FONT, 11))
+                .disable_y_mesh()
+                .light_line_style(GRID)
+                .draw()
+                .map_err(e)?;
+            for (r, cell) in self.cells[c].iter().enumerate() {
+                let y = || SegmentValue::CenterOf(n - 1 - r);
+                match cell {
+                    Some((p, [lo, hi])) => {
+                        let colour = if *hi < 1.0 { RED } else { BLUE };
+                        chart
+                            .draw_series([PathElement::new(
+                                vec![(100.0 * lo, y()), (100.0 * hi, y())],
+                                colour.stroke_width(2),
+                            )])
+                            .map_err(e)?;
+                        chart
+                            .draw_series([Circle::new((100.0 * p, y()), 3, colour.filled())])
+                            .map_err(e)?;
+                    }
+                    None => {
+                        chart
+                            .draw_series([Text::new(
+                                "not run",
+                                (35.0, y()),
+                                (FONT, 10).into_font().color(&GREY),
+                            )])
+                            .map_err(e)?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

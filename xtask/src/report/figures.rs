@@ -8,7 +8,9 @@ use super::grid::config_label;
 use super::metrics::{rot_nrmse, trans_rms};
 use super::types::{ReportError, ReportFile};
 use crate::grid::{self, Norm};
-use crate::plots::{AblationFigure, Bar, HistogramFigure, SensitivityFigure, TornadoFigure};
+use crate::plots::{
+    AblationFigure, Bar, ForestFigure, HistogramFigure, SensitivityFigure, TornadoFigure,
+};
 use crate::runs::RunRecord;
 use crate::study::{CaseResult, Group};
 use crate::thresholds::{CLAIM_THRESHOLD, ZERO_DEVIATION_M};
@@ -276,6 +278,26 @@ pub fn figures(d: &ReportData) -> Result<Vec<ReportFile>, ReportError> {
         }),
     )?;
     push("grid_claim3", plots::render(&grid_figure(d)))?;
+    let forest = ForestFigure {
+        rows: crate::study::CONDITIONS.iter().map(|c| c.label).collect(),
+        columns: crate::study::CONTROLLERS.iter().map(|c| c.label).collect(),
+        cells: (0..crate::study::CONTROLLERS.len())
+            .map(|ci| {
+                crate::study::CONDITIONS
+                    .iter()
+                    .map(|k| {
+                        d.sweep_of(ci, k).and_then(|s| {
+                            s.summary
+                                .pass_rate_ci95
+                                .map(|ci95| (s.summary.pass_rate, ci95))
+                        })
+                    })
+                    .collect()
+            })
+            .collect(),
+        runs: d.study.first().map_or(0, |s| s.summary.runs),
+    };
+    push("robustness_forest", plots::render(&forest))?;
     let fleet_bars: Vec<Bar> = d
         .fleet
         .iter()

@@ -132,7 +132,7 @@ fn controller_header(first: &str) -> String {
 }
 
 fn pass_table(d: &ReportData, md: &mut String, app: &mut String, csv: &mut String) {
-    md.push_str("Pass rate of claim 3 (k/n, with its 95 % interval):\n\n");
+    md.push_str("![forest](figures/robustness_forest.png)\n\nPass rate of claim 3 (k/n, with its 95 % interval; the forest plot above draws the same):\n\n");
     md.push_str(&controller_header(""));
     let mut spread = controller_header("");
     for k in &CONDITIONS {
