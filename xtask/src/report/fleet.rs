@@ -211,7 +211,7 @@ fn table(runs: &[FleetRun], limited: &[FleetRun]) -> String {
         return "No runs.\n".to_owned();
     }
     let mut md = String::from(
-        "`exact` allocation is B⁻¹ on a square B (the HM-AUV's three tilting thrusters) and the weighted minimum-norm B⁺ on any other. RMS errors after the transient; thrust and energy over the whole run at the control instants; mechanical work = ∫ Σ_i |F_i · v_i| dt, v_i = v + ω × r_i the velocity of thruster i's mount; electrical energy = ∫ Σ_i P(f_i) dt (`xtask/src/fleet.rs`).\n\n\
+        "`exact` allocation is B⁻¹ on a square B (the HM-AUV's three tilting thrusters) and the weighted minimum-norm B⁺ on any other. RMS errors after the transient; thrust and energy over the whole run at the control instants; mechanical work = ∫ Σ_i |F_i · v_i| dt, v_i = v + ω × r_i the velocity of thruster i's mount; electrical energy = ∫ Σ_i P(f_i) dt (`xtask/src/fleet/`).\n\n\
          | controller | scenario | vehicle | thrusters | RMS x (m) | y (m) | z (m) | φ | θ | ψ | peak \\|f\\| (N) | mean Σ\\|f\\| (N) | mechanical work (J) | electrical energy (kJ) | power model | actuator-limited periods | DOFs not independently controllable |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let rows = runs.iter().chain(limited);
