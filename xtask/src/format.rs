@@ -18,6 +18,14 @@ pub const RMS_COLUMNS: [&str; 6] = [
     "rms_psi_rad",
 ];
 
+/// `s` with its first letter upper case: a label that starts a sentence.
+pub fn sentence_case(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
 /// A fraction as a percentage to 3 significant figures ("6.32 %").
 pub fn pct(x: f64) -> String {
     format!("{} %", sig(100.0 * x, 3))
@@ -114,6 +122,15 @@ mod tests {
         assert_eq!(sig(0.0, 3), "0");
         assert_eq!(sig(f64::NAN, 3), "NaN");
         assert_eq!(pct(0.0632), "6.32 %");
+    }
+
+    /// The first letter only is raised, a multi-byte one too; the empty
+    /// label stays empty.
+    #[test]
+    fn val_sentence_case() {
+        assert_eq!(sentence_case("tuned PID (Euler)"), "Tuned PID (Euler)");
+        assert_eq!(sentence_case("ω = π/16"), "Ω = π/16");
+        assert_eq!(sentence_case(""), "");
     }
 
     /// Pipes inside a cell would split a Markdown table row.

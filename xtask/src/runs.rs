@@ -430,7 +430,8 @@ pub fn step_specs() -> Vec<RunSpec> {
         base: SPIRAL,
         modify,
         alloc_override: None,
-        keep_log: false,
+        // The step responses are drawn.
+        keep_log: true,
     };
     vec![
         s("step_x", "x step 1 m", |f| step(f, 0)),

@@ -38,6 +38,9 @@ pub const PALETTE: [RGBColor; 6] = [
     RGBColor(20, 160, 170),
 ];
 
+/// The marker of steps whose allocation failed and held the last command.
+pub const HELD: RGBColor = RGBColor(200, 0, 160);
+
 /// Black, for reference lines drawn as a [`crate::Line`].
 pub const BLACK_LINE: RGBColor = RGBColor(0, 0, 0);
 
@@ -124,8 +127,14 @@ pub fn raster<F: Figure>(fig: &F, size: (u32, u32)) -> Result<Vec<u8>, PlotError
 
 /// Renders a figure of [`SIZE`] to (PNG bytes, SVG text).
 pub fn render<F: Figure>(fig: &F) -> Result<(Vec<u8>, Vec<u8>), PlotError> {
-    let (w, h) = SIZE;
-    let rgb = raster(fig, SIZE)?;
+    render_sized(fig, SIZE)
+}
+
+/// Renders a figure of `size` (w, h) px to (PNG bytes, SVG text): for a
+/// figure of many panels that [`SIZE`] would crowd.
+pub fn render_sized<F: Figure>(fig: &F, size: (u32, u32)) -> Result<(Vec<u8>, Vec<u8>), PlotError> {
+    let (w, h) = size;
+    let rgb = raster(fig, size)?;
     let mut png = Vec::new();
     {
         let enc = image::codecs::png::PngEncoder::new(&mut png);
@@ -133,7 +142,7 @@ pub fn render<F: Figure>(fig: &F) -> Result<(Vec<u8>, Vec<u8>), PlotError> {
     }
     let mut svg = String::new();
     {
-        let area = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        let area = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         area.fill(&WHITE).map_err(e)?;
         fig.draw(&area)?;
         area.present().map_err(e)?;

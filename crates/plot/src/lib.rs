@@ -14,7 +14,8 @@
 //! - [`Line`], [`Panel`]: line panels (a line breaks at a non-finite
 //!   point, a jump, or the edge of the y range shown).
 //! - [`DofFigure`], [`TrajectoryFigure`], [`ActuatorFigure`]: the paper's
-//!   Fig. 4–6 and the actuators; [`PanelsFigure`]: stacked line panels.
+//!   Fig. 4–6 and the actuators; [`PanelsFigure`] of [`PanelSpec`]s: line panels
+//!   in rows and columns.
 //! - [`Animation`], [`render_gif`]: body axes and thrust vectors over time.
 
 mod animation;
@@ -26,12 +27,13 @@ mod timeseries;
 
 pub use animation::{Animation, MAX_FRAMES, render_gif};
 pub use figure::{
-    BLACK_LINE, BLUE, DESIRED, FONT, Figure, GREY, GRID, GRID_3D, PALETTE, PlotError, R, RED,
-    SHADE, SIMULATED, SIZE, e, palette, raster, register_fonts, render,
+    BLACK_LINE, BLUE, DESIRED, FONT, Figure, GREY, GRID, GRID_3D, HELD, PALETTE, PlotError, R, RED,
+    SHADE, SIMULATED, SIZE, e, palette, raster, register_fonts, render, render_sized,
 };
 pub use format::{sig, tick};
 pub use panel::{Line, Panel, legend, line_panel, range, y_range_from};
 pub use sample::{ActuatorTrack, Sample, actuator_tracks, tilt_rate_rad_s};
 pub use timeseries::{
-    ActuatorFigure, DofFigure, ErrorWindow, PanelsFigure, TrajectoryFigure, pitch_error_line,
+    ActuatorFigure, DofFigure, ErrorWindow, PanelSpec, PanelsFigure, TrajectoryFigure, held_marker,
+    pitch_error_line,
 };

@@ -2,12 +2,15 @@
 //! legend, and the legend every figure uses.
 
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::figure::{FONT, GRID, R, SHADE, e};
 use crate::format::tick;
 
 /// One line of a panel.
+#[derive(Debug, Clone)]
 pub struct Line {
     /// Legend entry.
     pub name: String,
@@ -140,6 +143,11 @@ pub struct Panel<'a> {
     /// An x interval shaded grey, with its label (the transient a claim
     /// leaves out).
     pub shade: Option<(f64, f64, &'a str)>,
+    /// A log y axis (when the y range is positive).
+    pub log_y: bool,
+    /// The legend's corner (upper right unless set: a step response
+    /// that settles at its top wants it lower down).
+    pub legend_at: SeriesLabelPosition,
 }
 
 impl<'a> Panel<'a> {
@@ -153,6 +161,8 @@ impl<'a> Panel<'a> {
             invert_y: false,
             y_range: None,
             shade: None,
+            log_y: false,
+            legend_at: SeriesLabelPosition::UpperRight,
         }
     }
 
@@ -163,13 +173,39 @@ impl<'a> Panel<'a> {
             .y_range
             .unwrap_or_else(|| range(self.lines, |p| p.1, true));
         let (ya, yb) = if self.invert_y { (y1, y0) } else { (y0, y1) };
-        let mut chart = ChartBuilder::on(area)
-            .caption(self.title, (FONT, 20))
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(64)
-            .build_cartesian_2d(x0..x1, ya..yb)
-            .map_err(e)?;
+        let builder = |area| {
+            let mut b = ChartBuilder::on(area);
+            b.caption(self.title, (FONT, 20))
+                .margin(12)
+                .x_label_area_size(42)
+                .y_label_area_size(64);
+            b
+        };
+        if self.log_y && y0 > 0.0 {
+            let mut chart = builder(area)
+                .build_cartesian_2d(x0..x1, (ya..yb).log_scale())
+                .map_err(e)?;
+            self.fill(&mut chart, (x0, x1), (y0, y1))
+        } else {
+            let mut chart = builder(area)
+                .build_cartesian_2d(x0..x1, ya..yb)
+                .map_err(e)?;
+            self.fill(&mut chart, (x0, x1), (y0, y1))
+        }
+    }
+
+    /// The mesh, the shade and the lines on a built chart of either y
+    /// scale.
+    fn fill<'c, DB, Y>(
+        &self,
+        chart: &mut ChartContext<'c, DB, Cartesian2d<RangedCoordf64, Y>>,
+        (x0, x1): (f64, f64),
+        (y0, y1): (f64, f64),
+    ) -> R
+    where
+        DB: DrawingBackend + 'c,
+        Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
         chart
             .configure_mesh()
             .x_desc(self.x_desc)
@@ -213,7 +249,7 @@ impl<'a> Panel<'a> {
                 }
             }
         }
-        legend(&mut chart)
+        legend_at(chart, self.legend_at.clone())
     }
 }
 
@@ -233,9 +269,17 @@ pub fn line_panel<DB: DrawingBackend>(
 pub fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
 ) -> R {
+    legend_at(chart, SeriesLabelPosition::UpperRight)
+}
+
+/// [`legend`] in another corner.
+pub fn legend_at<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> R {
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .label_font((FONT, 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))

@@ -16,6 +16,11 @@ pub trait Sample {
     fn eta_d(&self) -> &NedPose;
     /// Thrust, N, and tilt, rad, of each thruster in the layout's order.
     fn actuators(&self) -> &ActuatorState;
+    /// Whether this step's allocation failed (NaN) and the thrusters kept
+    /// the last command; a run without that rule never holds.
+    fn allocation_held(&self) -> bool {
+        false
+    }
 }
 
 /// Every `stride`-th sample (the figures need no 100 Hz detail).

@@ -7,7 +7,7 @@ use hmauv_model::wrap_angle;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::figure::{DESIRED, FONT, Figure, GRID_3D, PALETTE, R, SIMULATED, e};
+use crate::figure::{DESIRED, FONT, Figure, GRID_3D, HELD, PALETTE, R, SIMULATED, e};
 use crate::format::tick;
 use crate::panel::{Line, Panel, legend, line_panel, range, y_range_from};
 use crate::sample::{Sample, actuator_tracks, decimate, tilt_rate_rad_s};
@@ -334,6 +334,21 @@ impl<S: Sample> Figure for ActuatorFigure<'_, S> {
                 thrust.push(Line::new(name, dashed(t0, t1, f), c));
             }
         }
+        let floor = thrust
+            .iter()
+            .flat_map(|l| &l.points)
+            .map(|p| p.1)
+            .filter(|v| v.is_finite())
+            .fold(f64::INFINITY, f64::min);
+        let ceiling = thrust
+            .iter()
+            .flat_map(|l| &l.points)
+            .map(|p| p.1)
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+        if floor.is_finite() {
+            thrust.extend(held_marker(self.log, floor - 0.05 * (ceiling - floor)));
+        }
         line_panel(
             &panels[0],
             "thrusts (signed)",
@@ -409,23 +424,121 @@ impl<S: Sample> Figure for ActuatorFigure<'_, S> {
     }
 }
 
-/// Panels of lines stacked vertically (titles, axis descriptions, lines).
+/// One panel of a [`PanelsFigure`], owning its texts and lines; the
+/// settings of [`Panel`] that a figure of several panels sets per panel.
+#[derive(Debug, Clone)]
+pub struct PanelSpec {
+    /// Panel title.
+    pub title: String,
+    /// x axis description (quantity, unit).
+    pub x_desc: String,
+    /// y axis description (quantity, unit).
+    pub y_desc: String,
+    /// The lines, in legend order.
+    pub lines: Vec<Line>,
+    /// The y range shown; `None`: the lines' range, padded.
+    pub y_range: Option<(f64, f64)>,
+    /// An x interval shaded grey, with its label.
+    pub shade: Option<(f64, f64, String)>,
+    /// A log y axis (when the y range is positive).
+    pub log_y: bool,
+    /// The legend in the lower right corner instead of the upper.
+    pub legend_lower: bool,
+}
+
+impl PanelSpec {
+    /// A panel with the lines' own ranges and nothing shaded.
+    pub fn new(
+        title: impl Into<String>,
+        x_desc: impl Into<String>,
+        y_desc: impl Into<String>,
+        lines: Vec<Line>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_desc: x_desc.into(),
+            y_desc: y_desc.into(),
+            lines,
+            y_range: None,
+            shade: None,
+            log_y: false,
+            legend_lower: false,
+        }
+    }
+
+    /// With the legend in the lower right corner.
+    pub fn legend_lower(mut self) -> Self {
+        self.legend_lower = true;
+        self
+    }
+
+    /// With a log y axis (a linear one where the range reaches 0).
+    pub fn log_y(mut self) -> Self {
+        self.log_y = true;
+        self
+    }
+
+    /// Shows y over `range` only (a line breaks where it leaves it).
+    pub fn y_range(mut self, range: (f64, f64)) -> Self {
+        self.y_range = Some(range);
+        self
+    }
+
+    /// Shades x over `[x0, x1]` with the legend entry `label`.
+    pub fn shade(mut self, x0: f64, x1: f64, label: impl Into<String>) -> Self {
+        self.shade = Some((x0, x1, label.into()));
+        self
+    }
+
+    fn panel(&self) -> Panel<'_> {
+        Panel {
+            y_range: self.y_range,
+            shade: self.shade.as_ref().map(|(a, b, l)| (*a, *b, l.as_str())),
+            log_y: self.log_y,
+            legend_at: if self.legend_lower {
+                SeriesLabelPosition::LowerRight
+            } else {
+                SeriesLabelPosition::UpperRight
+            },
+            ..Panel::new(&self.title, &self.x_desc, &self.y_desc, &self.lines)
+        }
+    }
+}
+
+/// Panels of lines, row by row in `columns` columns (1: stacked).
 pub struct PanelsFigure {
     /// Figure title.
     pub title: String,
-    /// (panel title, x description, y description, lines).
-    pub panels: Vec<(String, String, String, Vec<Line>)>,
+    /// The panels, row by row.
+    pub panels: Vec<PanelSpec>,
+    /// Panels per row (0 counts as 1).
+    pub columns: usize,
 }
 
 impl Figure for PanelsFigure {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> R {
         let area = area.titled(&self.title, (FONT, 24)).map_err(e)?;
-        let parts = area.split_evenly((self.panels.len().max(1), 1));
-        for (p, (t, x, y, lines)) in parts.iter().zip(&self.panels) {
-            line_panel(p, t, x, y, lines)?;
+        let columns = self.columns.max(1);
+        let rows = self.panels.len().div_ceil(columns).max(1);
+        let parts = area.split_evenly((rows, columns));
+        for (p, spec) in parts.iter().zip(&self.panels) {
+            spec.panel().draw(p)?;
         }
         Ok(())
     }
+}
+
+/// The steps whose allocation failed and held the last command, as a thick
+/// line at height `y` that is drawn over those steps only; `None` when the
+/// run never held.
+pub fn held_marker<S: Sample>(log: &[S], y: f64) -> Option<Line> {
+    log.iter().any(Sample::allocation_held).then(|| {
+        let pts = log
+            .iter()
+            .map(|r| (r.t_s(), if r.allocation_held() { y } else { f64::NAN }))
+            .collect();
+        Line::new("allocation NaN: last command held", pts, HELD).width(4)
+    })
 }
 
 /// θ error over time of a run, deg (wrapped), every 5th sample.

@@ -455,6 +455,7 @@ mod tests {
                 thrust_n: PerThruster::from_slice(thrust_n).unwrap(),
                 tilt_rad: PerThruster::from_slice(tilt_rad).unwrap(),
             },
+            allocation_held: false,
         }
     }
 

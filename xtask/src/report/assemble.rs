@@ -36,6 +36,10 @@ pub struct Parts<'a> {
     pub fleet: &'a str,
     /// The link to the NMPC against its targets.
     pub nmpc: &'a str,
+    /// The link to every controller's Fig. 4–6.
+    pub gallery: &'a str,
+    /// Section 5: what the controllers' overlay shows.
+    pub overlay: &'a str,
 }
 
 /// REPORT.md: the sections in order, with the text around them.
@@ -53,6 +57,8 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
         sensitivity,
         fleet,
         nmpc,
+        gallery,
+        overlay,
     } = *parts;
     let base = d.baseline_conditions();
     let tr = crate::format::sig(d.transient_s(), 3);
@@ -102,11 +108,10 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          ## 5. Figures\n\n\
          Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red; the error panels scaled to the claims' window, the transient shaded), and the roll through ±180° animated (body axes thick, desired faint, thrust vectors orange):\n\
          ![trajectory](figures/baseline_trajectory.png) ![translation](figures/baseline_translation.png) ![rotation](figures/baseline_rotation.png) ![actuators](figures/baseline_actuators.png) ![roll](figures/baseline_roll.gif)\n\n\
-         Everything as printed (`scenarios/spiral_as_published.toml`), when the run finishes:\n\
-         ![trajectory](figures/as_published_trajectory.png) ![translation](figures/as_published_translation.png) ![rotation](figures/as_published_rotation.png) ![actuators](figures/as_published_actuators.png)\n\n\
-         The nonlinear MPC (`scenarios/spiral_nmpc.toml`), which plans the thrusts and tilts itself within their limits:\n\
-         ![trajectory](figures/nmpc_trajectory.png) ![translation](figures/nmpc_translation.png) ![rotation](figures/nmpc_rotation.png) ![actuators](figures/nmpc_actuators.png) ![roll](figures/nmpc_roll.gif)\n\n\
-         Claim 5, the pitch error with and without Eq. 18:\n![eq18](figures/eq18_pitch.png)\n\n\
+         The controllers' claim metrics as the window after the transient grows (the value at its end is the tables'), the claims' bounds drawn. {overlay}\n\
+         ![controllers](figures/controllers_claims.png)\n\n\
+         The same figures for every other controller, and everything as printed: [appendix]({gallery}).\n\n\
+         Claim 5, the pitch error with and without Eq. 18 (a magenta bar marks the periods whose allocation was NaN and held the last command):\n![eq18](figures/eq18_pitch.png)\n\n\
          SVG versions sit next to each PNG.\n\n\
          ## 6. Two vehicles on the spiral, under each controller\n\n{fleet}"
     );

@@ -110,6 +110,7 @@ mod tests {
             tau_cmd: BodyWrench::zeros(),
             tau_applied: BodyWrench::zeros(),
             actuators: hmauv_alloc::ActuatorState::zeros(3).expect("three fit"),
+            allocation_held: false,
         }
     }
 

@@ -89,6 +89,7 @@ pub fn build_with(
         robustness_appendix,
         sensitivity_appendix,
         fleet_appendix,
+        figures::gallery(&data),
         vehicle::appendix(&data),
     ];
     let link = |file: &str| {
@@ -114,6 +115,8 @@ pub fn build_with(
             sensitivity: &sensitivity.markdown,
             fleet: &fleet.markdown,
             nmpc: &link("nmpc"),
+            gallery: &link("figures"),
+            overlay: &figures::overlay_sentence(&data),
         },
     );
     files.push(ReportFile {

@@ -497,8 +497,8 @@ pub fn section(d: &ReportData) -> (Section, Section, Appendix) {
     lowest_per_group(d, &mut app);
     failures(d, &mut app);
     attribution_table(d, &mut app, &mut attr_csv);
-    app.push_str("![one-at-a-time study](../figures/robustness_tornado.png)\n\n");
-    app.push_str("![robustness histograms](../figures/robustness_histograms.png)\n");
+    app.push_str("Each controller's sweep where one parameter alone, at a bound, moves the error most, as the change from the sweep's midpoint (every sweep's bars: `robustness/<sweep>/tornado.csv`):\n\n![one-at-a-time study](../figures/robustness_tornado.png)\n\n");
+    app.push_str("Every sweep's distribution of each claim's metric, on one axis per claim (failed runs counted as the worst, as the pass rates count them):\n\n![claim 3 distributions](../figures/robustness_rotational.png)\n\n![claim 2 distributions](../figures/robustness_translational.png)\n");
     (
         Section { markdown: md, csv },
         Section {

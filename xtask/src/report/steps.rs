@@ -13,7 +13,10 @@ use crate::runs::STEP_AMPLITUDE;
 /// The steps' table and CSV.
 pub fn section(d: &ReportData) -> Section {
     Section {
-        markdown: table(d),
+        markdown: format!(
+            "{}\nEach stepped DOF against its desired step (the metric's transient shaded):\n\n![step responses](../figures/steps.png)\n",
+            table(d)
+        ),
         csv: csv(d),
     }
 }

@@ -342,7 +342,9 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let angle = attitude_error_angle(&reference.eta_d.attitude(), meas.attitude());
         self.metrics.push(t, &reference.eta_d, meas.eta(), angle);
         let demand = demand(self, t, &reference, &meas)?;
+        let held_before = self.nan_periods();
         let tau_cmd = self.command(&demand, t)?;
+        let allocation_held = self.nan_periods() > held_before;
         let (tau_now, actuators) = self.applied();
         let (tau_mean, predicted_mean) = self.integrate(&reference)?;
         self.delivered = predicted_mean.unwrap_or(tau_mean);
@@ -356,7 +358,17 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             tau_cmd,
             tau_applied: tau_now,
             actuators,
+            allocation_held,
         })
+    }
+
+    /// The periods so far whose allocation was NaN and held the last
+    /// command (0 without thrusters).
+    fn nan_periods(&self) -> u64 {
+        match &self.stage {
+            Stage::Direct(_) => 0,
+            Stage::Thrusters(th) => th.nan_periods(),
+        }
     }
 
     /// Hands the period's demand to the thrusters; returns the wrench asked

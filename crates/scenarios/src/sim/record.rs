@@ -113,6 +113,9 @@ pub struct LogRow {
     /// Actual thrusts (N) and tilts (rad), one per thruster in the
     /// layout's order (three zeros without thrusters).
     pub actuators: ActuatorState,
+    /// The period's allocation was NaN and the thrusters kept the last
+    /// command (`nan_policy = "hold_last"`).
+    pub allocation_held: bool,
 }
 
 /// The figures read a log row as one [`hmauv_plot::Sample`].
@@ -128,6 +131,9 @@ impl hmauv_plot::Sample for LogRow {
     }
     fn actuators(&self) -> &ActuatorState {
         &self.actuators
+    }
+    fn allocation_held(&self) -> bool {
+        self.allocation_held
     }
 }
 

@@ -108,7 +108,10 @@ fn val_divergence_names_time_and_state() {
 }
 
 /// As-published allocation produces NaN; under `fail` the run stops naming
-/// the time, under `hold_last` it completes and counts the periods.
+/// the time, under `hold_last` it completes and counts the periods, and the
+/// log marks exactly those periods (`allocation_held`, which the figures
+/// draw): a flag set a period late, or on every period after the first
+/// hold, fails the count or the first-hold check.
 #[test]
 fn val_as_published_nan_is_counted_or_fatal() {
     let mut sc = scenario("spiral_as_published.toml");
@@ -129,8 +132,23 @@ fn val_as_published_nan_is_counted_or_fatal() {
     );
     sc.spec.allocation.nan_policy = NanPolicyChoice::HoldLast;
     let setup = Setup::from_scenario(&sc).unwrap();
-    let r = run(&setup, None).unwrap();
+    let mut log = Vec::new();
+    let r = run(&setup, Some(&mut log)).unwrap();
     assert!(r.alloc_nan_periods > 0);
+    let held = log.iter().filter(|row| row.allocation_held).count() as u64;
+    assert_eq!(held, r.alloc_nan_periods);
+    assert!(
+        log.iter().any(|row| !row.allocation_held),
+        "every period held"
+    );
+    // The first held period is the one the fatal run stopped at.
+    let first = log.iter().find(|row| row.allocation_held).unwrap();
+    assert!(
+        err.to_string().contains(&format!("{}", first.t_s))
+            || err.to_string().contains(&format!("{:.4}", first.t_s)),
+        "first held at t = {} s, fatal: {err}",
+        first.t_s
+    );
 }
 
 /// The open-loop check scenario against an independent computation: pure
