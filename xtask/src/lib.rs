@@ -27,9 +27,9 @@
 //!   the BlueROV2 on the spiral under each controller), [`sensitivity`]
 //!   (the one-at-a-time sensitivity runs), [`study`] (the Monte Carlo
 //!   robustness study). Only these and `report::data` start simulations.
-//! * [`plots`] — every figure: `mod.rs` (the `Figure` trait, `render`, the
-//!   font, the colours, lines), `timeseries` (Fig. 4–6, actuators),
-//!   `bars` (ablations), `robustness` (sweep histograms, sensitivity).
+//! * [`plots`] — the report's own charts on `hmauv_plot`: `bars`
+//!   (ablations), `study` (the sweeps' forest plot and box plots),
+//!   `tornado` (one parameter at a time), `sensitivity`.
 //! * [`report`] — `data` collects every run and check into a typed
 //!   `ReportData`; one module per section turns it into Markdown and CSV
 //!   (`claims`, `errata`, `ablations`, `steps`, `allocation`,
