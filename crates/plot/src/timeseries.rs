@@ -334,21 +334,9 @@ impl<S: Sample> Figure for ActuatorFigure<'_, S> {
                 thrust.push(Line::new(name, dashed(t0, t1, f), c));
             }
         }
-        let floor = thrust
-            .iter()
-            .flat_map(|l| &l.points)
-            .map(|p| p.1)
-            .filter(|v| v.is_finite())
-            .fold(f64::INFINITY, f64::min);
-        let ceiling = thrust
-            .iter()
-            .flat_map(|l| &l.points)
-            .map(|p| p.1)
-            .filter(|v| v.is_finite())
-            .fold(f64::NEG_INFINITY, f64::max);
-        if floor.is_finite() {
-            thrust.extend(held_marker(self.log, floor - 0.05 * (ceiling - floor)));
-        }
+        // Just under the lines, 6 % of their span below.
+        let (floor, _) = range(&thrust, |p| p.1, true);
+        thrust.extend(held_marker(self.log, floor));
         line_panel(
             &panels[0],
             "thrusts (signed)",

@@ -62,6 +62,49 @@ fn row_label(rows: &[&str], y: f64) -> String {
     }
 }
 
+/// A panel of the grid, captioned with its controller; the first (`first`)
+/// has room for the row labels.
+fn grid_panel<'a, 'b, DB: DrawingBackend>(
+    panel: &'a DrawingArea<DB, Shift>,
+    name: &'b str,
+    first: bool,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = ChartBuilder::on(panel);
+    b.caption(name, (FONT, 12))
+        .margin(4)
+        .x_label_area_size(34)
+        .y_label_area_size(if first { LABELS_PX } else { 4 });
+    b
+}
+
+/// The mesh of a grid panel, with x ticks through `tick`, the condition
+/// labels when `rows` is given (the first panel), no horizontal grid.
+fn grid_mesh<'c, DB, X>(
+    chart: &mut ChartContext<'c, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+    rows: Option<&Vec<&str>>,
+    x_desc: &str,
+) -> R
+where
+    DB: DrawingBackend + 'c,
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let n = rows.map_or(0, |r| r.len());
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .x_labels(3)
+        .y_labels(n.max(1))
+        .y_label_formatter(&|y| rows.map(|r| row_label(r, *y)).unwrap_or_default())
+        .x_label_formatter(&|v| hmauv_plot::tick(*v))
+        .label_style((FONT, 11))
+        .axis_desc_style((FONT, 11))
+        .disable_y_mesh()
+        .light_line_style(GRID)
+        .draw()
+        .map_err(e)?;
+    Ok(())
+}
+
 /// The height at which row `r` of `n` is drawn (row 0 at the top).
 fn row_y(n: usize, r: usize) -> f64 {
     (n - 1 - r) as f64
@@ -84,32 +127,10 @@ impl Figure for ForestFigure<'_> {
             .zip(&self.columns)
             .enumerate()
         {
-            let mut chart = ChartBuilder::on(panel)
-                .caption(*name, (FONT, 12))
-                .margin(4)
-                .x_label_area_size(34)
-                .y_label_area_size(if c == 0 { LABELS_PX } else { 4 })
+            let mut chart = grid_panel(panel, name, c == 0)
                 .build_cartesian_2d(-3.0..103.0, -0.5..(n as f64 - 0.5))
                 .map_err(e)?;
-            chart
-                .configure_mesh()
-                .x_desc("pass rate, %")
-                .x_labels(3)
-                .y_labels(n)
-                .y_label_formatter(&|y| {
-                    if c == 0 {
-                        row_label(&self.rows, *y)
-                    } else {
-                        String::new()
-                    }
-                })
-                .x_label_formatter(&|v| hmauv_plot::tick(*v))
-                .label_style((FONT, 11))
-                .axis_desc_style((FONT, 11))
-                .disable_y_mesh()
-                .light_line_style(GRID)
-                .draw()
-                .map_err(e)?;
+            grid_mesh(&mut chart, (c == 0).then_some(&self.rows), "pass rate, %")?;
             for (r, cell) in self.cells[c].iter().enumerate() {
                 let y = row_y(n, r);
                 match cell {
@@ -256,33 +277,14 @@ impl Figure for DistributionFigure<'_> {
             .zip(&self.columns)
             .enumerate()
         {
-            let mut chart = ChartBuilder::on(panel)
-                .caption(*name, (FONT, 12))
-                .margin(4)
-                .x_label_area_size(34)
-                .y_label_area_size(if c == 0 { LABELS_PX } else { 4 })
+            let mut chart = grid_panel(panel, name, c == 0)
                 .build_cartesian_2d((x0..x1).log_scale(), -0.5..(n as f64 - 0.5))
                 .map_err(e)?;
-            let desc = format!("{unit} (log)");
-            chart
-                .configure_mesh()
-                .x_desc(desc.as_str())
-                .x_labels(3)
-                .y_labels(n)
-                .y_label_formatter(&|y| {
-                    if c == 0 {
-                        row_label(&self.rows, *y)
-                    } else {
-                        String::new()
-                    }
-                })
-                .x_label_formatter(&|v| hmauv_plot::tick(*v))
-                .label_style((FONT, 11))
-                .axis_desc_style((FONT, 11))
-                .disable_y_mesh()
-                .light_line_style(GRID)
-                .draw()
-                .map_err(e)?;
+            grid_mesh(
+                &mut chart,
+                (c == 0).then_some(&self.rows),
+                &format!("{unit} (log)"),
+            )?;
             chart
                 .draw_series([PathElement::new(
                     vec![(self.threshold, -0.5), (self.threshold, n as f64 - 0.5)],

@@ -233,17 +233,10 @@ fn eq18_figure(d: &ReportData) -> PanelsFigure {
             .enumerate()
             .map(|(k, (r, name))| plots::pitch_error_line(name, &r.log, k))
             .collect();
-        let floor = lines
-            .iter()
-            .flat_map(|l| &l.points)
-            .map(|p| p.1)
-            .filter(|v| v.is_finite())
-            .fold(f64::INFINITY, f64::min);
-        if floor.is_finite() {
-            // The first run's held periods, just under its lines.
-            for (r, _) in runs.iter().take(1) {
-                lines.extend(plots::held_marker(&r.log, floor - 5.0));
-            }
+        // The first run's held periods, 6 % of the lines' span under them.
+        let (floor, _) = plots::range(&lines, |p| p.1, true);
+        if let Some((r, _)) = runs.first() {
+            lines.extend(plots::held_marker(&r.log, floor));
         }
         PanelSpec::new(title, "time t, s", "pitch error e_θ, deg", lines)
     };
