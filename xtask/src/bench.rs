@@ -3,7 +3,8 @@
 //! logging; median of repeated runs after a warm-up), the parallel
 //! throughput (rayon over independent runs on all cores), and the numpy
 //! reference (`bench/python/speed.py`) on the same scenario, with the
-//! Rust/numpy speed ratio.
+//! Rust/numpy speed ratio, and the instructions per step under callgrind
+//! (exact, so comparable on a noisy machine).
 //!
 //! This is a wall-clock measurement on a shared machine for the terminal;
 //! the criterion benchmarks of the crates are the reference medians.
@@ -35,6 +36,20 @@ pub enum BenchError {
         /// The last line of its standard error.
         last_line: String,
     },
+    /// `valgrind` could not be started (not installed).
+    #[error("valgrind not runnable: {0}")]
+    ValgrindNotRunnable(#[source] std::io::Error),
+    /// `cargo` could not be started to build `profile_run`.
+    #[error("cargo not runnable: {0}")]
+    CargoNotRunnable(#[source] std::io::Error),
+    /// A callgrind count failed.
+    #[error("callgrind: {what}: {last_line}")]
+    Callgrind {
+        /// What went wrong.
+        what: String,
+        /// The last line valgrind printed.
+        last_line: String,
+    },
     /// The numpy reference printed no JSON line.
     #[error("speed.py output not JSON ({source}): {line}")]
     NotJson {
@@ -44,6 +59,149 @@ pub enum BenchError {
         /// The line it printed last.
         line: String,
     },
+}
+
+/// A configuration whose instructions per integration step `cargo xtask
+/// bench` counts under callgrind (`profile_run`'s arguments).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Counted {
+    /// What it is, for the output.
+    pub label: &'static str,
+    /// Scenario file, relative to the workspace root.
+    pub scenario: &'static str,
+    /// `euler` or `quaternion`.
+    pub attitude: &'static str,
+    /// `profile_run`'s flags.
+    pub flags: &'static [&'static str],
+}
+
+/// The configurations counted: the 1 kHz runner on the spiral from on the
+/// trajectory (control at every integration step), and the 80 s spiral of
+/// the timings at 100 Hz control, each state.
+pub const COUNTED: [Counted; 3] = [
+    Counted {
+        label: "1 kHz runner, spiral from on the trajectory, Euler",
+        scenario: "scenarios/spiral.toml",
+        attitude: "euler",
+        flags: &["--control-at-dt", "--on-trajectory"],
+    },
+    Counted {
+        label: "80 s spiral, 100 Hz control, quaternion",
+        scenario: BENCH_SCENARIO,
+        attitude: "quaternion",
+        flags: &[],
+    },
+    Counted {
+        label: "80 s spiral, 100 Hz control, Euler",
+        scenario: BENCH_SCENARIO,
+        attitude: "euler",
+        flags: &[],
+    },
+];
+
+/// Instructions of one configuration, per integration step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InstructionCount {
+    /// Instructions per integration step, set-up left out.
+    pub per_step: f64,
+    /// Integration steps of one run.
+    pub steps: u64,
+}
+
+/// `valgrind --tool=callgrind` of `profile_run` with `runs` runs: (the
+/// instructions it collected, the integration steps it printed).
+fn callgrind(root: &Path, binary: &Path, c: &Counted, runs: u32) -> Result<(u64, u64), BenchError> {
+    let out_file = std::env::temp_dir().join(format!("hmauv-callgrind-{}.out", std::process::id()));
+    let out = std::process::Command::new("valgrind")
+        .arg("--tool=callgrind")
+        .arg(format!("--callgrind-out-file={}", out_file.display()))
+        .arg(binary)
+        .arg(root.join(c.scenario))
+        .arg(runs.to_string())
+        .arg(c.attitude)
+        .args(c.flags)
+        .output()
+        .map_err(BenchError::ValgrindNotRunnable)?;
+    let _ = std::fs::remove_file(&out_file);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let failed = |what: &str| BenchError::Callgrind {
+        what: what.to_owned(),
+        last_line: stderr.lines().last().unwrap_or("").to_owned(),
+    };
+    if !out.status.success() {
+        return Err(failed("valgrind exited with an error"));
+    }
+    let collected = collected(&stderr).ok_or_else(|| failed("no instruction total"))?;
+    let steps = integration_steps(&stdout).ok_or_else(|| failed("no step count"))?;
+    Ok((collected, steps))
+}
+
+/// The total of callgrind's "==PID== Collected : N" line.
+fn collected(stderr: &str) -> Option<u64> {
+    stderr
+        .lines()
+        .find_map(|l| l.split_once("Collected :"))
+        .and_then(|(_, n)| n.trim().parse().ok())
+}
+
+/// S of `profile_run`'s "R runs: S integration steps, C control steps".
+fn integration_steps(stdout: &str) -> Option<u64> {
+    stdout
+        .lines()
+        .find_map(|l| l.split_once(" runs: "))
+        .and_then(|(_, rest)| rest.split_whitespace().next()?.parse().ok())
+}
+
+/// Builds `profile_run` (profile `xtask`) and returns its path.
+pub fn build_profile_run(root: &Path) -> Result<std::path::PathBuf, BenchError> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = std::process::Command::new(cargo)
+        .current_dir(root)
+        .args([
+            "build",
+            "--quiet",
+            "--profile",
+            "xtask",
+            "-p",
+            "hmauv-scenarios",
+            "--example",
+            "profile_run",
+        ])
+        .status()
+        .map_err(BenchError::CargoNotRunnable)?;
+    if !status.success() {
+        return Err(BenchError::Callgrind {
+            what: "building profile_run failed".into(),
+            last_line: status.to_string(),
+        });
+    }
+    Ok(root.join("target/xtask/examples/profile_run"))
+}
+
+/// Instructions per integration step of `c`: the difference of the counts
+/// of two runs and of one, over the difference of their steps, so that the
+/// process start and the set-up cancel. callgrind counts instructions
+/// exactly, so the figure repeats on a noisy machine.
+pub fn instructions(
+    root: &Path,
+    binary: &Path,
+    c: &Counted,
+) -> Result<InstructionCount, BenchError> {
+    let (i1, s1) = callgrind(root, binary, c, 1)?;
+    let (i2, s2) = callgrind(root, binary, c, 2)?;
+    if s2 <= s1 || i2 <= i1 {
+        return Err(BenchError::Callgrind {
+            what: format!(
+                "two runs counted no more than one ({i1} then {i2} instructions, {s1} then {s2} steps)"
+            ),
+            last_line: String::new(),
+        });
+    }
+    Ok(InstructionCount {
+        per_step: (i2 - i1) as f64 / (s2 - s1) as f64,
+        steps: s2 - s1,
+    })
 }
 
 /// The benchmark scenario (the numpy reference supports it).
@@ -187,4 +345,23 @@ pub fn numpy(root: &Path, repeats: usize) -> Result<serde_json::Value, BenchErro
         source,
         line: line.to_owned(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The counts read from callgrind's and `profile_run`'s real output
+    /// lines (copied from a run), and nothing from lines without them: a
+    /// parser that took the first number of any line (the PID) or the run
+    /// count would fail here.
+    #[test]
+    fn val_callgrind_and_step_lines_parse() {
+        let stderr = "==2217== Callgrind, a call-graph generating cache profiler\n==2217== \n==2217== Events    : Ir\n==2217== Collected : 1234567890\n==2217== \n==2217== I   refs:      1,234,567,890\n";
+        assert_eq!(collected(stderr), Some(1_234_567_890));
+        assert_eq!(collected("==2217== Events    : Ir\n"), None);
+        let stdout = "2 runs: 160000 integration steps, 16000 control steps\n";
+        assert_eq!(integration_steps(stdout), Some(160_000));
+        assert_eq!(integration_steps("usage: profile_run SCENARIO\n"), None);
+    }
 }

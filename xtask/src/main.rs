@@ -12,10 +12,11 @@
 //!   `hmauv_scenarios::run_to_dir` (progress bar with ETA; `runs.csv`
 //!   and `summary.json` in `target/sweeps/<name>` unless `--out`) and prints
 //!   the wall time and runs per second.
-//! * `bench [--repeats N] [--parallel-runs N] [--numpy-repeats N]`: times
-//!   the Rust closed loop (quaternion and Euler attitude), the parallel
-//!   throughput and the numpy reference on the same scenario; prints the
-//!   ratio (see the `bench` module).
+//! * `bench [--repeats N] [--parallel-runs N] [--numpy-repeats N]
+//!   [--no-instructions]`: times the Rust closed loop (quaternion and Euler
+//!   attitude), the parallel throughput and the numpy reference on the
+//!   same scenario; prints the ratio; counts instructions per step under
+//!   callgrind (see the `bench` module).
 //! * `help`: lists the tasks.
 
 use std::path::PathBuf;
@@ -93,11 +94,13 @@ tasks:
            run Monte Carlo sweeps (default sweeps/spiral_1000.toml) with a progress bar;
            writes runs.csv and summary.json to DIR (default target/sweeps/<name>; with
            several sweeps DIR/<name>); prints the wall time and runs/s
-  bench    [--repeats N] [--parallel-runs N] [--numpy-repeats N]
+  bench    [--repeats N] [--parallel-runs N] [--numpy-repeats N] [--no-instructions]
            time the Rust closed loop on bench/python/spiral_check.toml (quaternion and Euler
            attitude, no logging, median of N = 15 runs after a warm-up), the rayon throughput
            over 64 runs, and the numpy reference (python3 bench/python/speed.py); prints
-           ns/step, steps/s, real-time factor and the Rust/numpy ratio
+           ns/step, steps/s, real-time factor and the Rust/numpy ratio; then, unless
+           --no-instructions or without valgrind, the instructions per integration step
+           under callgrind of the 1 kHz runner and the 80 s spiral
   help     this list
 ";
 
@@ -270,6 +273,7 @@ fn bench(args: &[String]) -> Result<(), CliError> {
     let mut repeats = 15;
     let mut par_runs = 64;
     let mut np_repeats = 3;
+    let mut instructions = true;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut num = |option: &'static str| -> Result<usize, CliError> {
@@ -285,6 +289,7 @@ fn bench(args: &[String]) -> Result<(), CliError> {
             "--repeats" => repeats = num("--repeats")?,
             "--parallel-runs" => par_runs = num("--parallel-runs")?,
             "--numpy-repeats" => np_repeats = num("--numpy-repeats")?,
+            "--no-instructions" => instructions = false,
             s => return Err(CliError::UnknownOption(s.to_owned())),
         }
     }
@@ -347,6 +352,23 @@ fn bench(args: &[String]) -> Result<(), CliError> {
             }
         }
         Err(e) => println!("  numpy: skipped ({e})"),
+    }
+    if !instructions {
+        return Ok(());
+    }
+    let binary = bench::build_profile_run(&root)?;
+    for c in &bench::COUNTED {
+        match bench::instructions(&root, &binary, c) {
+            Ok(n) => println!(
+                "  instructions per integration step (callgrind, set-up left out), {}: {:.0} ({} steps counted)",
+                c.label, n.per_step, n.steps
+            ),
+            Err(e @ bench::BenchError::ValgrindNotRunnable(_)) => {
+                println!("  instructions: skipped ({e})");
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        }
     }
     Ok(())
 }
