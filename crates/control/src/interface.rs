@@ -205,7 +205,18 @@ pub(crate) fn check_finite<const N: usize>(
     Ok(())
 }
 
-/// Validates the period and every input of an `update` call.
+/// Whether every value is finite, in one pass without a branch per value:
+/// x · 0 is ±0 for a finite x and NaN for ±∞ or NaN, and a NaN survives
+/// the sum (a sum of the values themselves could overflow to ∞ and read a
+/// finite input as not finite).
+#[inline(always)]
+fn all_finite<'a>(values: impl Iterator<Item = &'a f64>) -> bool {
+    values.fold(0.0_f64, |acc, &x| acc + x * 0.0) == 0.0
+}
+
+/// Validates the period and every input of an `update` call. Every input
+/// is checked at once first; only when one is not finite are they checked
+/// one by one, to name it.
 #[inline]
 pub(crate) fn check_inputs(
     t_s: f64,
@@ -216,12 +227,78 @@ pub(crate) fn check_inputs(
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(ControlError::InvalidPeriod { t_s, dt_s });
     }
+    let q = measured.attitude().quaternion();
+    let quaternion = [q.w, q.i, q.j, q.k];
+    let every = reference
+        .eta_d
+        .0
+        .iter()
+        .chain(reference.eta_d_dot.0.iter())
+        .chain(reference.eta_d_ddot.0.iter())
+        .chain(measured.eta().0.iter())
+        .chain(measured.nu().0.iter())
+        .chain(quaternion.iter());
+    if all_finite(every) {
+        return Ok(());
+    }
     check_finite(t_s, "eta_d", &reference.eta_d.0)?;
     check_finite(t_s, "eta_d_dot", &reference.eta_d_dot.0)?;
     check_finite(t_s, "eta_d_ddot", &reference.eta_d_ddot.0)?;
     check_finite(t_s, "eta", &measured.eta().0)?;
     check_finite(t_s, "nu", &measured.nu().0)?;
-    let q = measured.attitude().quaternion();
-    check_finite(t_s, "attitude", &nalgebra::Vector4::new(q.w, q.i, q.j, q.k))?;
+    check_finite(t_s, "attitude", &nalgebra::Vector4::from(quaternion))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-pass check agrees with the one-by-one check: finite inputs
+    /// pass (values near the largest double too); a NaN, +∞ or −∞ in any
+    /// component is refused and named by its quantity and index. A one-pass
+    /// test that let a non-finite value through (x · 0 replaced by 0, the
+    /// comparison inverted) fails here.
+    #[test]
+    fn val_check_inputs_passes_finite_and_names_the_first_non_finite() {
+        let big = NedPose(nalgebra::Vector6::new(1e308, 1e308, 1e308, 0.1, 0.2, 0.3));
+        let m = Measurement::from_euler(big, BodyVelocity(nalgebra::Vector6::repeat(1e308)));
+        let r = Reference::hold(big);
+        assert_eq!(check_inputs(0.5, 0.01, &r, &m), Ok(()));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for index in 0..6 {
+                let mut nu = BodyVelocity(nalgebra::Vector6::zeros());
+                nu.0[index] = bad;
+                let m = Measurement::from_euler(NedPose(nalgebra::Vector6::zeros()), nu);
+                match check_inputs(
+                    0.5,
+                    0.01,
+                    &Reference::hold(NedPose(nalgebra::Vector6::zeros())),
+                    &m,
+                ) {
+                    Err(ControlError::NonFinite {
+                        quantity, index: i, ..
+                    }) => assert_eq!((quantity, i), ("nu", index)),
+                    other => panic!("ν[{index}] = {bad}: {other:?}"),
+                }
+                let mut dd = NedPoseAccel(nalgebra::Vector6::zeros());
+                dd.0[index] = bad;
+                let r = Reference {
+                    eta_d_ddot: dd,
+                    ..Reference::hold(NedPose(nalgebra::Vector6::zeros()))
+                };
+                let m = Measurement::from_euler(
+                    NedPose(nalgebra::Vector6::zeros()),
+                    BodyVelocity(nalgebra::Vector6::zeros()),
+                );
+                assert!(matches!(
+                    check_inputs(0.5, 0.01, &r, &m),
+                    Err(ControlError::NonFinite {
+                        quantity: "eta_d_ddot",
+                        ..
+                    })
+                ));
+            }
+        }
+    }
 }

@@ -50,6 +50,18 @@ impl<T: Copy + Default, const CAP: usize> FixedVec<T, CAP> {
         Some(v)
     }
 
+    /// Becomes a copy of `other`, copying only its values in use (not the
+    /// whole capacity); the slots it leaves unused go back to
+    /// `T::default()`.
+    #[inline]
+    pub fn assign(&mut self, other: &Self) {
+        self.values[..other.len].copy_from_slice(&other.values[..other.len]);
+        if self.len > other.len {
+            self.values[other.len..self.len].fill(T::default());
+        }
+        self.len = other.len;
+    }
+
     /// The values in use as a slice.
     #[inline]
     pub fn as_slice(&self) -> &[T] {

@@ -101,8 +101,20 @@ impl TiltDirections {
 
     /// The directions of an allocation's commands on `layout`.
     pub fn of(a: &Allocation, layout: &Layout) -> Self {
-        Self(
-            PerThruster::from_fn(layout.len(), |i| {
+        let mut d = Self::none(layout.len());
+        d.set(Some(a), layout);
+        d
+    }
+
+    /// Becomes, in place, the directions of `fresh`'s commands on `layout`
+    /// (each thruster's), or none known without an allocation.
+    pub fn set(&mut self, fresh: Option<&Allocation>, layout: &Layout) {
+        let n = layout.len();
+        if self.0.len() != n {
+            *self = Self::none(n);
+        }
+        for (i, d) in self.0.as_mut_slice().iter_mut().enumerate() {
+            *d = fresh.and_then(|a| {
                 if !layout.thrusters()[i].is_tilting() {
                     return None;
                 }
@@ -110,9 +122,8 @@ impl TiltDirections {
                 let o = layout.offset(i);
                 let (ua, ub) = (a.components[o], a.components[o + 1]);
                 (f != 0.0 && f.is_finite()).then(|| (ua / f, ub / f))
-            })
-            .expect("layout size"),
-        )
+            });
+        }
     }
 }
 

@@ -259,7 +259,7 @@ impl ThrusterStage {
                     .into());
                 }
                 cmd.check_finite()?;
-                self.hold(*cmd, None);
+                self.hold(&cmd.thrust_n, &cmd.tilt_rad, None);
                 command_b_u(self.layout(), self.b6.as_ref(), cmd)
             }
         };
@@ -280,7 +280,7 @@ impl ThrusterStage {
                 NanPolicy::Fail => Err(ThrusterError::AllocationNan),
                 NanPolicy::HoldLast => {
                     self.nan_periods += 1;
-                    self.hold(self.held, None);
+                    self.take_held(None);
                     Ok(())
                 }
             };
@@ -288,34 +288,49 @@ impl ThrusterStage {
         if allocation.binding.iter().any(|b| b.any()) {
             self.limited_periods += 1;
         }
-        self.hold(Command::from(&allocation), Some(&allocation));
+        self.hold(
+            &allocation.thrust_n,
+            &allocation.tilt_rad,
+            Some(&allocation),
+        );
         Ok(())
     }
 
-    /// Holds `cmd` (from `fresh` when it is a new allocation); ideal
-    /// actuators take it at once.
-    fn hold(&mut self, cmd: Command, fresh: Option<&Allocation>) {
-        self.held = cmd;
+    /// Holds the commands `thrust_n`, `tilt_rad` (from `fresh` when they
+    /// are a new allocation), copied into the held ones in place (a
+    /// control period moves no whole command or allocation).
+    fn hold(
+        &mut self,
+        thrust_n: &PerThruster<f64>,
+        tilt_rad: &PerThruster<f64>,
+        fresh: Option<&Allocation>,
+    ) {
+        self.held.thrust_n.assign(thrust_n);
+        self.held.tilt_rad.assign(tilt_rad);
+        self.take_held(fresh);
+    }
+
+    /// Makes the held commands (from `fresh` when they are a new
+    /// allocation) the actuators' target; ideal actuators take them at
+    /// once.
+    fn take_held(&mut self, fresh: Option<&Allocation>) {
         match self.model {
             ActuatorModel::Ideal => {
                 self.wrench = match fresh {
                     Some(a) => a.produced,
-                    None => command_b_u(self.layout(), self.b6.as_ref(), &cmd),
+                    None => command_b_u(self.layout(), self.b6.as_ref(), &self.held),
                 };
                 // The allocation's produced wrench is B u on the nominal
                 // layout already; otherwise B u on the nominal layout.
                 if let Some(p) = &mut self.prediction {
                     p.wrench = match fresh {
                         Some(a) => a.produced,
-                        None => command_b_u(p.actuators.layout(), p.b6.as_ref(), &cmd),
+                        None => command_b_u(p.actuators.layout(), p.b6.as_ref(), &self.held),
                     };
                 }
             }
             ActuatorModel::Dynamic => {
-                let n = self.layout().len();
-                self.held_directions = fresh.map_or(TiltDirections::none(n), |a| {
-                    TiltDirections::of(a, self.actuators.layout())
-                });
+                self.held_directions.set(fresh, self.actuators.layout());
             }
         }
     }

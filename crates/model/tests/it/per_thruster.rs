@@ -38,3 +38,20 @@ fn val_constructors_and_slices() {
     assert!(PerThruster::<f64>::from_slice(&[0.0; MAX_THRUSTERS + 1]).is_none());
     assert!(PerThruster::from_fn(MAX_THRUSTERS + 1, |_| 0.0).is_none());
 }
+
+/// `assign` makes an equal copy, longer or shorter than the list it
+/// replaces: a copy of a shorter list compares equal to that list built
+/// afresh (its unused slots back at the default), and a longer one shows
+/// every value. An `assign` that copied the values but left the old slots
+/// (or the old length) fails the equality.
+#[test]
+fn val_assign_copies_and_resets_the_unused_slots() {
+    let long = PerThruster::from_slice(&[1.0, 2.0, 3.0, 4.0]).expect("four fit");
+    let short = PerThruster::from_slice(&[-5.0, 6.0]).expect("two fit");
+    let mut v = long;
+    v.assign(&short);
+    assert_eq!(v, short);
+    assert_eq!(v.as_slice(), &[-5.0, 6.0]);
+    v.assign(&long);
+    assert_eq!(v, long);
+}
