@@ -594,22 +594,13 @@ pub fn point<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use hmauv_model::{BodyWrench, NedPose};
+    use hmauv_model::NedPose;
 
     fn row(t: f64, x_err: f64, roll_err: f64) -> LogRow {
         let mut eta = NedPose(nalgebra::Vector6::zeros());
         eta.0[0] = x_err;
         eta.0[3] = roll_err;
-        LogRow {
-            t_s: t,
-            eta,
-            eta_d: NedPose(nalgebra::Vector6::zeros()),
-            nu: BodyVelocity::zeros(),
-            tau_cmd: BodyWrench::zeros(),
-            tau_applied: BodyWrench::zeros(),
-            actuators: hmauv_alloc::ActuatorState::zeros(3).expect("three fit"),
-            allocation_held: false,
-        }
+        crate::test_rows::log_row(t, NedPose(nalgebra::Vector6::zeros()), eta)
     }
 
     /// Settling time by hand: out of band at t = 0 and 1, inside from 2 on

@@ -54,6 +54,8 @@ pub mod report;
 mod runs;
 mod sensitivity;
 pub mod study;
+#[cfg(test)]
+mod test_rows;
 mod thresholds;
 
 use std::path::Path;

@@ -100,18 +100,9 @@ mod tests {
     use super::*;
 
     fn row(t: f64, xd: f64, x: f64) -> LogRow {
-        use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
+        use hmauv_model::NedPose;
         let pose = |x| NedPose(nalgebra::Vector6::new(x, 0.0, 0.0, 0.0, 0.0, 0.0));
-        LogRow {
-            t_s: t,
-            eta: pose(x),
-            eta_d: pose(xd),
-            nu: BodyVelocity::zeros(),
-            tau_cmd: BodyWrench::zeros(),
-            tau_applied: BodyWrench::zeros(),
-            actuators: hmauv_alloc::ActuatorState::zeros(3).expect("three fit"),
-            allocation_held: false,
-        }
+        crate::test_rows::log_row(t, pose(xd), pose(x))
     }
 
     /// Window metrics against a hand computation: constant error 0.1 m in

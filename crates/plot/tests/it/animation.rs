@@ -113,3 +113,54 @@ fn val_figures_render_from_a_synthetic_run() {
     let svg = String::from_utf8(svg).unwrap();
     assert!(svg.contains("servo rate limit") && svg.contains("thrust limits"));
 }
+
+/// The held-allocation marker is drawn over the held steps only, at the
+/// height asked, and the actuator figure shows it exactly when a step held:
+/// a marker drawn for every step, at none, or in a run that never held
+/// fails here.
+#[test]
+fn val_held_marker_spans_the_held_steps_only() {
+    let layout = hm_auv();
+    let mut log = roll_log();
+    assert!(hmauv_plot::held_marker(&log, -1.0).is_none());
+    let (_, svg) = render(&ActuatorFigure {
+        log: &log,
+        layout: &layout,
+        title: "actuators",
+    })
+    .unwrap();
+    assert!(
+        !String::from_utf8(svg)
+            .unwrap()
+            .contains("last command held")
+    );
+    for r in &mut log[3..6] {
+        r.held = true;
+    }
+    let line = hmauv_plot::held_marker(&log, -1.0).expect("three steps held");
+    let drawn: Vec<usize> = line
+        .points
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.1.is_finite())
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(drawn, vec![3, 4, 5]);
+    assert!(
+        line.points
+            .iter()
+            .filter(|p| p.1.is_finite())
+            .all(|p| p.1.to_bits() == (-1.0_f64).to_bits())
+    );
+    let (_, svg) = render(&ActuatorFigure {
+        log: &log,
+        layout: &layout,
+        title: "actuators",
+    })
+    .unwrap();
+    assert!(
+        String::from_utf8(svg)
+            .unwrap()
+            .contains("last command held")
+    );
+}

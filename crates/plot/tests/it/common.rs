@@ -11,6 +11,8 @@ pub struct Row {
     pub eta: NedPose,
     pub eta_d: NedPose,
     pub act: ActuatorState,
+    /// The step's allocation failed and the last command was held.
+    pub held: bool,
 }
 
 impl hmauv_plot::Sample for Row {
@@ -25,6 +27,9 @@ impl hmauv_plot::Sample for Row {
     }
     fn actuators(&self) -> &ActuatorState {
         &self.act
+    }
+    fn allocation_held(&self) -> bool {
+        self.held
     }
 }
 
@@ -41,6 +46,7 @@ pub fn row(t_s: f64, roll_rad: f64, thrust_n: &[f64], tilt_rad: &[f64]) -> Row {
             thrust_n: PerThruster::from_slice(thrust_n).expect("few thrusters"),
             tilt_rad: PerThruster::from_slice(tilt_rad).expect("few thrusters"),
         },
+        held: false,
     }
 }
 

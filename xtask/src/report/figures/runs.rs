@@ -272,7 +272,7 @@ fn overlay_figure(d: &ReportData) -> Option<PanelsFigure> {
             Some((r, *what, transient_s(r)?))
         })
         .collect();
-    let (t0, _) = runs.first().map(|(_, _, t)| (*t, ()))?;
+    let t0 = runs.first()?.2;
     let t_end = runs
         .iter()
         .filter_map(|(r, ..)| r.log.last().map(|x| x.t_s))
@@ -459,7 +459,7 @@ pub fn draw(d: &ReportData, out: &mut FigureFiles) -> Result<(), ReportError> {
 mod tests {
     use super::*;
     use crate::report::metrics::{window_metrics, window_rot_nrmse, window_trans_rms};
-    use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
+    use hmauv_model::NedPose;
 
     fn row(t: f64, k: usize) -> LogRow {
         let s = (0.37 * k as f64).sin();
@@ -473,16 +473,7 @@ mod tests {
             c - 0.05 * s,
             0.2 * t + 0.01,
         ));
-        LogRow {
-            t_s: t,
-            eta,
-            eta_d,
-            nu: BodyVelocity::zeros(),
-            tau_cmd: BodyWrench::zeros(),
-            tau_applied: BodyWrench::zeros(),
-            actuators: hmauv_alloc::ActuatorState::zeros(3).expect("three fit"),
-            allocation_held: false,
-        }
+        crate::test_rows::log_row(t, eta_d, eta)
     }
 
     /// The overlay's last points are the window's metrics as the runner's
