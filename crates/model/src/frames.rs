@@ -458,6 +458,68 @@ impl EulerTrig {
 /// The largest angle increment [`EulerTrig::shifted`] accepts, rad (2⁻⁶).
 pub const SHIFT_MAX_RAD: f64 = 0.015625;
 
+/// The largest angle [`sin_cos_series`] evaluates, rad (2⁻²).
+pub const SERIES_MAX_RAD: f64 = 0.25;
+
+/// (sin δ, cos δ) for |δ| ≤ [`SERIES_MAX_RAD`] by the Taylor series to
+/// δ¹¹ and δ¹² (Horner form), with no call to `sin`/`cos`:
+///
+/// ```text
+/// sin δ = Σ_{k=0}^{5} (−1)^k δ^{2k+1}/(2k+1)!,   cos δ = Σ_{k=0}^{6} (−1)^k δ^{2k}/(2k)!,
+/// ```
+///
+/// truncated after |δ|¹³/13! ≤ 2.4e-18 and |δ|¹⁴/14! ≤ 4.3e-20, below
+/// one ulp of the values, so the result is within a few ulps of `sin_cos`
+/// (rounding of the Horner products). `None` beyond the bound or for a
+/// non-finite δ.
+#[inline(always)]
+pub fn sin_cos_series(d: f64) -> Option<(f64, f64)> {
+    if d.is_nan() || d.abs() > SERIES_MAX_RAD {
+        return None;
+    }
+    const S: [f64; 5] = [
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+    ];
+    const C: [f64; 6] = [
+        -0.5,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+    ];
+    let d2 = d * d;
+    let s_tail = S.iter().rev().fold(0.0, |acc, k| k + d2 * acc);
+    let c_tail = C.iter().rev().fold(0.0, |acc, k| k + d2 * acc);
+    Some((d + d * d2 * s_tail, 1.0 + d2 * c_tail))
+}
+
+impl EulerTrig {
+    /// The trigonometry of the angles turned by δ = (δφ, δθ, δψ) of any
+    /// size, by the addition theorems of [`EulerTrig::shifted`], with
+    /// (sin δ, cos δ) from [`sin_cos_series`] where |δ| ≤
+    /// [`SERIES_MAX_RAD`] and from `sin_cos` otherwise. Within a few ulps
+    /// of [`EulerTrig::new`] of the turned angles; repeated, the error
+    /// grows by a few ulps per turn (the NMPC's prediction turns about 20
+    /// times from one fresh evaluation).
+    #[inline]
+    pub fn turned(&self, delta_rad: [f64; 3]) -> Self {
+        let turn = |sa: f64, ca: f64, d: f64| {
+            let (sd, cd) = sin_cos_series(d).unwrap_or_else(|| d.sin_cos());
+            (sa * cd + ca * sd, ca * cd - sa * sd)
+        };
+        Self::from_pairs(
+            turn(self.sphi, self.cphi, delta_rad[0]),
+            turn(self.sth, self.cth, delta_rad[1]),
+            turn(self.spsi, self.cpsi, delta_rad[2]),
+        )
+    }
+}
+
 /// R(Θ) = R_z(ψ) R_y(θ) R_x(φ), body → NED (Fossen 2021 Eq. 2.18; the
 /// paper's Eq. 3–4, which it labels J₂).
 #[inline]

@@ -61,8 +61,9 @@ pub use dynamics::{
 pub use frames::{
     Body, BodyVelocity, BodyWrench, EulerSingularity, EulerTrig, EulerZyx, Ned,
     NedGeneralizedForce, NedPose, NedPoseAccel, NedPoseRate, PITCH_SINGULARITY_MARGIN_RAD,
-    Rotation, SHIFT_MAX_RAD, Vec3, body_rate_from_euler_rate, euler_rate_from_body_rate, matvec6,
-    rotation_from_trig, rotation_ned_from_body, skew, t_from_trig, t_inv_from_trig, wrap_angle,
+    Rotation, SERIES_MAX_RAD, SHIFT_MAX_RAD, Vec3, body_rate_from_euler_rate,
+    euler_rate_from_body_rate, matvec6, rotation_from_trig, rotation_ned_from_body, sin_cos_series,
+    skew, t_from_trig, t_inv_from_trig, wrap_angle,
 };
 pub use hydro::{
     LambFactors, SpheroidSpec, from_spheroid, lamb_factors, quadratic_drag_coefficient,

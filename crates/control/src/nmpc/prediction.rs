@@ -38,8 +38,8 @@
 //! three-thruster layout predicts the same bits as before the layout was
 //! generalised.
 
-use hmauv_model::{BodyVelocity, BodyWrench, Vehicle};
-use hmauv_model::{EulerTrig, EulerZyx, rotation_from_trig, t_from_trig};
+use hmauv_model::{Body, BodyVelocity, BodyWrench, Ned, Rotation, Vehicle};
+use hmauv_model::{EulerTrig, EulerZyx, rotation_from_trig, sin_cos_series, t_from_trig};
 
 use super::{ThrusterKind, ThrusterModel};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -324,17 +324,72 @@ impl Predictor {
     fn local_into(&self, x: &PredState, l: &mut Local) {
         let att = EulerZyx::new(x.eta[3], x.eta[4], x.eta[5]);
         l.trig = EulerTrig::new(&att);
-        l.r = *rotation_from_trig(&l.trig).matrix();
-        l.t = match t_from_trig(&l.trig, att.pitch_rad) {
-            Ok(t) => t,
-            Err(_) => guarded_t(&l.trig),
-        };
+        self.matrices_into(att.pitch_rad, l);
         for (i, d) in l.dir.iter_mut().enumerate().take(self.thrusters) {
             if self.tilt_slot[i].is_some() {
                 let (s, c) = x.tilt_rad[i].sin_cos();
                 *d = (c, s);
             }
         }
+    }
+
+    /// The [`Local`] of `x`, one step after `x_prev` (whose [`Local`] is
+    /// `prev`), into `l`, with almost no trigonometric call: the Euler
+    /// angles' sines and cosines by the addition theorems from the
+    /// previous step's ([`EulerTrig::turned`]), and each tilting
+    /// thruster's (cos α, sin α) turned by the step's (cos hω, sin hω)
+    /// (`turn`, α⁺ = α + hω with ω constant over the stage):
+    /// cos(α + δ) = cos α cos δ − sin α sin δ, sin(α + δ) = sin α cos δ +
+    /// cos α sin δ. Equal to [`Self::local_into`] of `x` to a few ulps per
+    /// step of the horizon (rounding of the products); the step and its
+    /// adjoint read the same values, so the gradient stays exact for the
+    /// prediction it differentiates.
+    fn local_after(
+        &self,
+        prev: &Local,
+        x_prev: &PredState,
+        x: &PredState,
+        turn: &[(f64, f64); MAX_THRUSTERS],
+        l: &mut Local,
+    ) {
+        let delta = [
+            x.eta[3] - x_prev.eta[3],
+            x.eta[4] - x_prev.eta[4],
+            x.eta[5] - x_prev.eta[5],
+        ];
+        l.trig = prev.trig.turned(delta);
+        self.matrices_into(x.eta[4], l);
+        for (i, &(cd, sd)) in turn.iter().enumerate().take(self.thrusters) {
+            if self.tilt_slot[i].is_some() {
+                let (c, s) = prev.dir[i];
+                l.dir[i] = (c * cd - s * sd, s * cd + c * sd);
+            }
+        }
+    }
+
+    /// R(Θ) and T(Θ) of `l.trig` into `l` (`pitch_rad`: θ, for the
+    /// singularity check).
+    #[inline]
+    fn matrices_into(&self, pitch_rad: f64, l: &mut Local) {
+        l.r = *rotation_from_trig(&l.trig).matrix();
+        l.t = match t_from_trig(&l.trig, pitch_rad) {
+            Ok(t) => t,
+            Err(_) => guarded_t(&l.trig),
+        };
+    }
+
+    /// (cos hω, sin hω) of each tilting thruster for one stage's ω
+    /// ((1, 0) for a fixed thruster: never read).
+    fn turns(&self, omega: &[f64; MAX_THRUSTERS]) -> [(f64, f64); MAX_THRUSTERS] {
+        let mut turn = [(1.0, 0.0); MAX_THRUSTERS];
+        for (i, t) in turn.iter_mut().enumerate().take(self.thrusters) {
+            if self.tilt_slot[i].is_some() {
+                let d = self.h_s * omega[i];
+                let (s, c) = sin_cos_series(d).unwrap_or_else(|| d.sin_cos());
+                *t = (c, s);
+            }
+        }
+        turn
     }
 
     /// τ = B u(f, α) (Fossen 2021, Eq. 11.3), summed over B's columns in
@@ -387,27 +442,25 @@ impl Predictor {
         if z >= lo && z <= hi { 1.0 } else { 0.0 }
     }
 
-    /// One integration step (module docs) from `x` into `out`, `f_cmd` and
-    /// `omega` per thruster (a fixed thruster's ω is not read), whose thrusts and tilts
-    /// past the layout's m (zero) are left as they are, and the start
-    /// state's [`Local`] into `l`. In place: the rollout copies no states.
+    /// One integration step (module docs) from `x`, whose [`Local`] is `l`,
+    /// into `out`, `f_cmd` and `omega` per thruster (a fixed thruster's ω
+    /// is not read), whose thrusts and tilts past the layout's m (zero) are
+    /// left as they are. In place: the rollout copies no states.
     fn step_into(
         &self,
         x: &PredState,
         f_cmd: &[f64; MAX_THRUSTERS],
         omega: &[f64; MAX_THRUSTERS],
         out: &mut PredState,
-        l: &mut Local,
+        l: &Local,
     ) {
-        self.local_into(x, l);
-        let l = &*l;
         let h = self.h_s;
         let v = x.nu.fixed_rows::<3>(0);
         let w = x.nu.fixed_rows::<3>(3);
         let pos_dot = l.r * v;
         let att_dot = l.t * w;
         let tau = self.wrench(x, l) + self.disturbance;
-        let rot = rotation_from_trig(&l.trig);
+        let rot = Rotation::<Ned, Body>::from_matrix_unchecked(l.r);
         let nu_dot = self
             .vehicle
             .acceleration(&BodyVelocity(x.nu), &rot, &BodyWrench(tau), None);
@@ -435,18 +488,19 @@ impl Predictor {
         }
         ws.rolled_valid = false;
         ws.xs[0] = ws.x0;
+        self.local_into(&ws.x0, &mut ws.locals[0]);
+        let steps = self.stages * self.substeps;
         for k in 0..self.stages {
             let (f_cmd, omega) = self.inputs(&z[k * self.nu_stage..(k + 1) * self.nu_stage]);
+            let turn = self.turns(&omega);
             for j in 0..self.substeps {
                 let idx = k * self.substeps + j;
                 let (done, next) = ws.xs.split_at_mut(idx + 1);
-                self.step_into(
-                    &done[idx],
-                    &f_cmd,
-                    &omega,
-                    &mut next[0],
-                    &mut ws.locals[idx],
-                );
+                let (here, after) = ws.locals.split_at_mut(idx + 1);
+                self.step_into(&done[idx], &f_cmd, &omega, &mut next[0], &here[idx]);
+                if idx + 1 < steps {
+                    self.local_after(&here[idx], &done[idx], &next[0], &turn, &mut after[0]);
+                }
             }
         }
         ws.rolled.clear();
@@ -501,5 +555,63 @@ impl Predictor {
             }
         }
         j
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmauv_alloc::Layout;
+
+    /// The rollout's incremental trigonometry ([`Predictor::local_after`])
+    /// against fresh `sin_cos` of every predicted state
+    /// ([`Predictor::local_into`]), over a horizon whose angles turn by up
+    /// to 0.02 rad per step and whose tilts turn at up to 0.6 ω_max. Each step
+    /// rounds a few products (≤ 4 ulps of values ≤ 1), so 40 steps stay
+    /// below 40 · 4 · 1.1e-16 ≈ 2e-14; 1e-13 leaves margin, while a wrong
+    /// sign or a turn by the wrong stage's ω shows as ≥ 1e-3.
+    #[test]
+    fn val_incremental_trig_matches_fresh_evaluation() {
+        let vehicle = Vehicle::load(&hmauv_testkit::paths::vehicle("hm_auv.toml")).unwrap();
+        let model = ThrusterModel::from_layout(&Layout::hm_auv()).unwrap();
+        let weights = Weights {
+            eta: Vector6::repeat(1.0),
+            nu: Vector6::repeat(1.0),
+            thrust_rate: 0.0,
+            tilt_rate: 0.0,
+            terminal_factor: 1.0,
+        };
+        let (stages, substeps) = (10, 4);
+        let p = Predictor::new(vehicle, &model, stages, 0.1, substeps, 40.0, weights);
+        let mut ws = Workspace::new(stages, substeps);
+        ws.x0.eta = Vector6::new(0.0, 0.0, 0.0, 0.3, -0.2, 2.9);
+        ws.x0.nu = Vector6::new(0.3, 0.0, 0.1, 0.8, -0.4, 0.6);
+        ws.x0.thrust_n[..3].copy_from_slice(&[10.0, -5.0, 3.0]);
+        ws.x0.tilt_rad[..3].copy_from_slice(&[0.4, -1.0, 3.0]);
+        let z: Vec<f64> = (0..p.n_vars())
+            .map(|j| 0.6 * ((j as f64) * 0.37 + 0.2).sin())
+            .collect();
+        p.rollout(&z, &mut ws).unwrap();
+        let mut worst: f64 = 0.0;
+        let mut fresh = Local::zeros();
+        for (x, l) in ws.xs.iter().zip(&ws.locals) {
+            p.local_into(x, &mut fresh);
+            let pairs = [
+                (l.trig.roll(), fresh.trig.roll()),
+                (l.trig.pitch(), fresh.trig.pitch()),
+                (l.trig.yaw(), fresh.trig.yaw()),
+            ];
+            for ((s, c), (sf, cf)) in pairs {
+                worst = worst.max((s - sf).abs()).max((c - cf).abs());
+            }
+            for i in 0..3 {
+                worst = worst
+                    .max((l.dir[i].0 - fresh.dir[i].0).abs())
+                    .max((l.dir[i].1 - fresh.dir[i].1).abs());
+            }
+        }
+        assert!(worst <= 1e-13, "largest difference {worst:e}");
+        let turned = (ws.xs.last().unwrap().tilt_rad[0] - ws.x0.tilt_rad[0]).abs();
+        assert!(turned > 0.1, "the tilts turn: {turned}");
     }
 }

@@ -3,7 +3,8 @@
 //! problem, their iteration counts, and the cost and gradient at a fixed
 //! plan, bit for bit (printed with `{:?}` by the three-thruster code, which
 //! round-trips every f64). The generalisation keeps every sum in the same
-//! order, so any difference is a change of the three-thruster numbers.
+//! order, so any difference is a change of the three-thruster numbers
+//! (re-recorded once since, for a deliberate change: `COMMANDS`).
 
 use hmauv_control::{Measurement, Nmpc, NmpcConfig, ThrusterKind, ThrusterLimits, ThrusterModel};
 use hmauv_model::{BodyVelocity, NedPose};
@@ -24,61 +25,67 @@ fn tilting(thrust_min_n: f64, thrust_max_n: f64, rate: f64, tc: f64) -> Thruster
     }
 }
 
-/// Recorded from the three-thruster code: (thrust, tilt) commands.
+/// Recorded from the three-thruster code, then again when each
+/// prediction step's sines and cosines came to follow from the previous
+/// step's (addition theorems) instead of fresh `sin_cos` calls: that moved
+/// the cost and gradient at a fresh problem by 3.5e-16 and 5.6e-16
+/// relative, and the first unconverged 30-iteration plan's thrust by
+/// 5.8e-6 N (PANOC's path amplifies the ulps; the later plans start from
+/// there, the fourth 0.4 N away). (thrust, tilt) commands.
 const COMMANDS: [([f64; 3], [f64; 3]); 4] = [
     (
-        [35.725714229515575, -32.411637074862355, -20.0],
-        [0.26, -0.13386788624068702, 0.96],
+        [35.72571998101546, -32.41163947787512, -20.0],
+        [0.26, -0.13386789313643058, 0.96],
     ),
     (
-        [38.07208128376101, -40.0, -20.0],
-        [0.32, -0.183867886240687, 0.9200000104418297],
+        [38.07316487644712, -40.0, -20.0],
+        [0.32, -0.1838678931364306, 0.9200000122856588],
     ),
     (
-        [35.81211077667807, -40.0, -20.0],
-        [0.38, -0.233867886240687, 0.8800000104418296],
+        [35.964952538197274, -40.0, -20.0],
+        [0.38, -0.23386789313643058, 0.8800000122856587],
     ),
     (
-        [39.99659539567155, -40.0, -20.0],
-        [0.44, -0.283867886240687, 0.8400000104418296],
+        [39.59473436795886, -40.0, -20.0],
+        [0.44, -0.28386789313643057, 0.8400000122856587],
     ),
 ];
 
 const ITERATIONS: [u32; 4] = [30, 30, 30, 30];
 
-const COST: f64 = 1427.9362753460068;
+const COST: f64 = 1429.6858279204926;
 
 const GRADIENT: [f64; 30] = [
-    359.0034856359303,
-    3.2662883706910057,
-    110.74052120434392,
-    173.575812153894,
-    -19.06100378042768,
-    -19.805884034971257,
-    234.21753466212618,
-    42.302904049400794,
-    62.42583038158082,
-    55.187738181733174,
-    6.991762112879336,
-    10.453103144235547,
-    110.6109598710853,
-    39.330543791195716,
-    17.27322286135127,
-    -10.447986544376064,
-    31.95975385213317,
-    5.236252381992456,
-    50.48599605257789,
-    -4.007816209344216,
+    361.0129569993177,
+    3.375239110459542,
+    110.67738643959214,
+    175.24960755851745,
+    -19.116849845316352,
+    -19.823692778043966,
+    235.52827255898316,
+    42.611240043366806,
+    62.24650823269216,
+    55.675364190761066,
+    7.055072578091707,
+    10.469660077968905,
+    111.26933837715627,
+    39.62211392237043,
+    17.102484960225507,
+    -10.499814786660137,
+    32.145512150134586,
+    5.245344591694285,
+    50.78035595419911,
+    -3.998411868372278,
     0.018636932495517206,
-    4.131321744132881,
-    -15.024527102809934,
-    -3.9980530443821207,
-    6.454827576347028,
-    0.4968684597649873,
-    1.4951564541771252,
-    0.9314336390981887,
-    -0.8050701280946825,
-    0.10793921477965752,
+    4.157820500237125,
+    -15.104381143197507,
+    -4.001405986207703,
+    6.481208877425795,
+    0.5012143864634594,
+    1.4907023017980947,
+    0.9357568324219878,
+    -0.8083597105342302,
+    0.10815631740463758,
 ];
 
 /// Unequal limits, rates and lags (one lag zero), so that every

@@ -10,7 +10,7 @@ use hmauv_model::{
     AttitudeQuat, BodyVelocity, BodyWrench, CoriolisModel, CurrentSample, EulerDynamics,
     EulerState, EulerZyx, Evaluation, Jacobian, NedPose, OdeSystem, Vec3, Vehicle,
 };
-use hmauv_model::{EulerTrig, SHIFT_MAX_RAD, rotation_from_trig};
+use hmauv_model::{EulerTrig, SERIES_MAX_RAD, SHIFT_MAX_RAD, rotation_from_trig, sin_cos_series};
 use hmauv_model::{c_rb_as_published_eq10, coriolis_matrix};
 use nalgebra::Vector6;
 use proptest::prelude::*;
@@ -45,6 +45,37 @@ proptest! {
         let shifted = EulerTrig::new(&a).shifted(delta).expect("within the bound");
         let direct = EulerTrig::new(&b);
         for (s, t) in trig_values(&shifted).iter().zip(trig_values(&direct)) {
+            prop_assert!((s - t).abs() <= 4.0 * f64::EPSILON, "{s} vs {t}");
+        }
+    }
+
+    /// The series (sin δ, cos δ) for |δ| ≤ 2⁻² equals `sin_cos`: its
+    /// truncation is below 2.4e-18 and its Horner products of values ≤ 1
+    /// round to a few ulps of 1, so 4 ulps (8.9e-16) bound the difference.
+    /// A wrong or missing term through sin's δ¹¹ (≥ 6e-15 at |δ| = 2⁻²)
+    /// fails it; cos's δ¹² term (1.2e-16 there) is below what it resolves.
+    #[test]
+    fn prop_series_sin_cos_matches_direct(d in -SERIES_MAX_RAD..=SERIES_MAX_RAD) {
+        let (s, c) = sin_cos_series(d).expect("within the bound");
+        let (sd, cd) = d.sin_cos();
+        prop_assert!((s - sd).abs() <= 4.0 * f64::EPSILON, "sin {d}: {s} vs {sd}");
+        prop_assert!((c - cd).abs() <= 4.0 * f64::EPSILON, "cos {d}: {c} vs {cd}");
+    }
+
+    /// Turned by any δ (series within 2⁻², `sin_cos` beyond), the
+    /// trigonometry equals the direct evaluation at the turned angle to
+    /// 4 ulps of 1, as for [`EulerTrig::shifted`] (the same two products
+    /// and a sum per value).
+    #[test]
+    fn prop_turned_trig_matches_direct(
+        a in arb_euler(),
+        d in prop::array::uniform3(-1.0..1.0f64),
+    ) {
+        let b = EulerZyx::new(a.roll_rad + d[0], a.pitch_rad + d[1], a.yaw_rad + d[2]);
+        let delta = [b.roll_rad - a.roll_rad, b.pitch_rad - a.pitch_rad, b.yaw_rad - a.yaw_rad];
+        let turned = EulerTrig::new(&a).turned(delta);
+        let direct = EulerTrig::new(&b);
+        for (s, t) in trig_values(&turned).iter().zip(trig_values(&direct)) {
             prop_assert!((s - t).abs() <= 4.0 * f64::EPSILON, "{s} vs {t}");
         }
     }
@@ -166,6 +197,10 @@ fn val_shift_outside_range_refused() {
     assert!(t.shifted([0.0, 2.0 * SHIFT_MAX_RAD, 0.0]).is_none());
     assert!(t.shifted([f64::NAN, 0.0, 0.0]).is_none());
     assert!(t.shifted([SHIFT_MAX_RAD, -SHIFT_MAX_RAD, 0.0]).is_some());
+    assert!(sin_cos_series(SERIES_MAX_RAD).is_some());
+    assert!(sin_cos_series(-SERIES_MAX_RAD).is_some());
+    assert!(sin_cos_series(1.0001 * SERIES_MAX_RAD).is_none());
+    assert!(sin_cos_series(f64::NAN).is_none());
 }
 
 /// J(η) from a quaternion refuses the singularity like J(η) from angles,
