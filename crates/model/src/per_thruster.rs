@@ -62,6 +62,19 @@ impl<T: Copy + Default, const CAP: usize> FixedVec<T, CAP> {
         self.len = other.len;
     }
 
+    /// Becomes `len` copies of `T::default()` in place, as
+    /// [`FixedVec::filled`] would return; `None` (and unchanged) if
+    /// `len > CAP`.
+    #[inline]
+    pub fn refill(&mut self, len: usize) -> Option<()> {
+        if len > CAP {
+            return None;
+        }
+        self.values[..self.len.max(len)].fill(T::default());
+        self.len = len;
+        Some(())
+    }
+
     /// The values in use as a slice.
     #[inline]
     pub fn as_slice(&self) -> &[T] {

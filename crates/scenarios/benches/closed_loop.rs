@@ -6,7 +6,9 @@
 //!   checks (the loop's set-up amortised over 60,000 steps);
 //! * `closed_loop_1000_steps/*`: the runner with control at the integration
 //!   rate (1 kHz) over 1 s from rest, per 1000 steps: the same steps plus
-//!   the run's set-up;
+//!   the run's set-up; `bluerov2_*` the same on the BlueROV2 Heavy's
+//!   eight fixed thrusters (`bluerov2_spiral.toml`: its tuned PID and its
+//!   allocator);
 //! * `spiral_80s/*`: the whole 80 s spiral (100 Hz control, RK4 at 1 kHz)
 //!   without logging.
 
@@ -20,7 +22,15 @@ use hmauv_scenarios::{ClosedLoop, EulerRep, QuatRep, StateRep};
 use hmauv_scenarios::{Scenario, Setup, run};
 
 fn spiral(attitude: AttitudeMode, control_period_s: f64, duration_s: f64) -> Setup {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spiral.toml");
+    spiral_of("spiral.toml", attitude, control_period_s, duration_s)
+}
+
+/// The bundled scenario `file` with the attitude state, control period and
+/// duration given, dynamic actuators.
+fn spiral_of(file: &str, attitude: AttitudeMode, control_period_s: f64, duration_s: f64) -> Setup {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(file);
     let mut sc = Scenario::load(&p).unwrap();
     sc.spec.simulation.attitude = attitude;
     sc.spec.simulation.control_period_s = control_period_s;
@@ -83,6 +93,10 @@ fn bench(c: &mut Criterion) {
     ] {
         let s = spiral(att, 0.001, 1.0);
         c.bench_function(&format!("closed_loop_1000_steps/{name}"), |b| {
+            b.iter(|| black_box(run(&s, None).unwrap()))
+        });
+        let s = spiral_of("bluerov2_spiral.toml", att, 0.001, 1.0);
+        c.bench_function(&format!("closed_loop_1000_steps/bluerov2_{name}"), |b| {
             b.iter(|| black_box(run(&s, None).unwrap()))
         });
     }

@@ -25,7 +25,9 @@
 use hmauv_model::{BodyWrench, PerComponent, PerThruster};
 use nalgebra::{DMatrix, Matrix6};
 
-use super::{AllocError, AllocStatus, Allocation, Allocator, polar, require_full_rank, wrench_of};
+use super::{
+    AllocError, AllocStatus, Allocation, Allocator, polar_into, require_full_rank, wrench_of,
+};
 use crate::layout::{Layout, RANK_TOL};
 
 /// The weighted minimum-norm allocator (module docs): `exact` for any
@@ -131,36 +133,52 @@ impl Exact {
     /// u for τ (module docs), allocation-free.
     #[inline]
     pub fn components(&self, tau: &BodyWrench) -> PerComponent {
-        if let Some((_, inv)) = &self.square {
-            return PerComponent::from_slice((inv * tau.0).as_slice()).expect("6 components");
-        }
+        let mut u = PerComponent::filled(self.layout.components()).expect("layout size");
+        self.components_into(tau, &mut u);
+        u
+    }
+
+    /// [`Exact::components`] into `u` in place.
+    #[inline]
+    fn components_into(&self, tau: &BodyWrench, u: &mut PerComponent) {
         let m = self.layout.components();
-        let mut u = PerComponent::filled(m).expect("layout size");
+        u.refill(m).expect("layout size");
+        if let Some((_, inv)) = &self.square {
+            u.copy_from_slice((inv * tau.0).as_slice());
+            return;
+        }
         for k in 0..6 {
             for (j, uj) in u.iter_mut().enumerate() {
                 *uj += self.p[(j, k)] * tau.0[k];
             }
         }
-        u
     }
 
     /// The allocation for τ without going through the trait.
     #[inline]
     pub fn solve(&self, tau: &BodyWrench) -> Allocation {
-        let components = self.components(tau);
-        let (thrust_n, tilt_rad) = polar(&self.layout, &components);
-        Allocation {
-            thrust_n,
-            tilt_rad,
-            components,
-            produced: wrench_of(
-                &self.layout,
-                self.square.as_ref().map(|s| &s.0),
-                &components,
-            ),
-            binding: PerThruster::filled(self.layout.len()).expect("layout size"),
-            status: AllocStatus::Unconstrained,
-        }
+        let mut out = Allocation::zeros(&self.layout);
+        self.solve_into(tau, &mut out);
+        out
+    }
+
+    /// [`Exact::solve`] into `out` in place.
+    #[inline]
+    fn solve_into(&self, tau: &BodyWrench, out: &mut Allocation) {
+        self.components_into(tau, &mut out.components);
+        polar_into(
+            &self.layout,
+            &out.components,
+            &mut out.thrust_n,
+            &mut out.tilt_rad,
+        );
+        out.produced = wrench_of(
+            &self.layout,
+            self.square.as_ref().map(|s| &s.0),
+            &out.components,
+        );
+        out.binding.refill(self.layout.len()).expect("layout size");
+        out.status = AllocStatus::Unconstrained;
     }
 }
 
@@ -173,5 +191,8 @@ impl Allocator for Exact {
     }
     fn allocate_finite(&mut self, tau: &BodyWrench, _tilt: &[f64]) -> Allocation {
         self.solve(tau)
+    }
+    fn allocate_finite_into(&mut self, tau: &BodyWrench, _tilt: &[f64], out: &mut Allocation) {
+        self.solve_into(tau, out);
     }
 }

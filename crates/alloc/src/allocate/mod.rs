@@ -20,7 +20,7 @@ mod sector;
 use hmauv_model::{BodyWrench, PerComponent, PerThruster};
 
 use crate::layout::Layout;
-pub(crate) use crate::layout::{components_of, polar, wrench_of};
+pub(crate) use crate::layout::{components_of, polar, polar_into, wrench_of};
 
 pub use constrained::{Constrained, REGULARISATION};
 pub use corrected::PaperCorrected;
@@ -92,6 +92,20 @@ pub struct Allocation {
 }
 
 impl Allocation {
+    /// An allocation for `layout` to be written into by
+    /// [`Allocator::allocate_into`]: zero thrusts, tilts and components,
+    /// no binding limit, status [`AllocStatus::Unconstrained`].
+    pub fn zeros(layout: &Layout) -> Self {
+        Self {
+            thrust_n: PerThruster::filled(layout.len()).expect("layout size"),
+            tilt_rad: PerThruster::filled(layout.len()).expect("layout size"),
+            components: PerComponent::filled(layout.components()).expect("layout size"),
+            produced: BodyWrench::zeros(),
+            binding: PerThruster::filled(layout.len()).expect("layout size"),
+            status: AllocStatus::Unconstrained,
+        }
+    }
+
     /// Whether any output is NaN (only the as-published formulas do this).
     pub fn is_nan(&self) -> bool {
         self.status == AllocStatus::NotANumber
@@ -132,6 +146,33 @@ pub trait Allocator: CloneAllocator {
     /// The allocation of τ from inputs [`Allocator::allocate`] has checked
     /// (finite, one tilt per thruster): what each allocator implements.
     fn allocate_finite(&mut self, tau: &BodyWrench, current_tilt_rad: &[f64]) -> Allocation;
+
+    /// [`Allocator::allocate`] written into `out` (whatever it held
+    /// before), for a caller that allocates every control period and keeps
+    /// one [`Allocation`]: the same values, bit for bit, without moving a
+    /// whole allocation (about 600 bytes) out of the call. On error `out`
+    /// is left as it was.
+    fn allocate_into(
+        &mut self,
+        tau: &BodyWrench,
+        current_tilt_rad: &[f64],
+        out: &mut Allocation,
+    ) -> Result<(), AllocError> {
+        check_inputs(tau, current_tilt_rad, self.layout().len())?;
+        self.allocate_finite_into(tau, current_tilt_rad, out);
+        Ok(())
+    }
+
+    /// [`Allocator::allocate_finite`] into `out`; an allocator overrides it
+    /// where it can write in place (the default moves the result in).
+    fn allocate_finite_into(
+        &mut self,
+        tau: &BodyWrench,
+        current_tilt_rad: &[f64],
+        out: &mut Allocation,
+    ) {
+        *out = self.allocate_finite(tau, current_tilt_rad);
+    }
 }
 
 /// An allocator chosen at run time, shareable between the threads of a

@@ -400,6 +400,22 @@ pub(crate) fn polar(layout: &Layout, u: &[f64]) -> (PerThruster<f64>, PerThruste
     let n = layout.len();
     let mut f = PerThruster::filled(n).expect("layout size");
     let mut a = PerThruster::filled(n).expect("layout size");
+    polar_into(layout, u, &mut f, &mut a);
+    (f, a)
+}
+
+/// [`polar`] into `f` and `a` in place (the closed loop's allocation
+/// moves no per-thruster list).
+#[inline]
+pub(crate) fn polar_into(
+    layout: &Layout,
+    u: &[f64],
+    f: &mut PerThruster<f64>,
+    a: &mut PerThruster<f64>,
+) {
+    let n = layout.len();
+    f.refill(n).expect("layout size");
+    a.refill(n).expect("layout size");
     for (i, t) in layout.thrusters().iter().enumerate() {
         let o = layout.offset(i);
         match t.mount() {
@@ -411,7 +427,6 @@ pub(crate) fn polar(layout: &Layout, u: &[f64]) -> (PerThruster<f64>, PerThruste
             }
         }
     }
-    (f, a)
 }
 
 /// B of the module docs: column j = [ê_j; r_i × ê_j].

@@ -75,6 +75,8 @@ pub struct ThrusterStage {
     /// The directions of `held` when it is a fresh allocation: the
     /// actuators reuse them where a servo lands on its tilt.
     held_directions: TiltDirections,
+    /// The last allocation, written in place every period.
+    allocation: Allocation,
     /// The wrench the thrusters produce now.
     wrench: BodyWrench,
     nan_periods: u64,
@@ -116,6 +118,7 @@ impl ThrusterStage {
         }
         let actuators = Actuators::new(plant);
         Some(Self {
+            allocation: Allocation::zeros(allocator.layout()),
             allocator,
             wrench: actuators.produced_wrench(),
             b6: actuators.layout().b6(),
@@ -259,7 +262,7 @@ impl ThrusterStage {
                     .into());
                 }
                 cmd.check_finite()?;
-                self.hold(&cmd.thrust_n, &cmd.tilt_rad, None);
+                self.hold(&cmd.thrust_n, &cmd.tilt_rad);
                 command_b_u(self.layout(), self.b6.as_ref(), cmd)
             }
         };
@@ -274,51 +277,45 @@ impl ThrusterStage {
         tau: &BodyWrench,
         tilt_now: &PerThruster<f64>,
     ) -> Result<(), ThrusterError> {
-        let allocation = self.allocator.allocate(tau, tilt_now)?;
-        if allocation.is_nan() {
+        self.allocator
+            .allocate_into(tau, tilt_now, &mut self.allocation)?;
+        if self.allocation.is_nan() {
             return match self.nan_policy {
                 NanPolicy::Fail => Err(ThrusterError::AllocationNan),
                 NanPolicy::HoldLast => {
                     self.nan_periods += 1;
-                    self.take_held(None);
+                    self.take_held(false);
                     Ok(())
                 }
             };
         }
-        if allocation.binding.iter().any(|b| b.any()) {
+        if self.allocation.binding.iter().any(|b| b.any()) {
             self.limited_periods += 1;
         }
-        self.hold(
-            &allocation.thrust_n,
-            &allocation.tilt_rad,
-            Some(&allocation),
-        );
+        self.held.thrust_n.assign(&self.allocation.thrust_n);
+        self.held.tilt_rad.assign(&self.allocation.tilt_rad);
+        self.take_held(true);
         Ok(())
     }
 
-    /// Holds the commands `thrust_n`, `tilt_rad` (from `fresh` when they
-    /// are a new allocation), copied into the held ones in place (a
-    /// control period moves no whole command or allocation).
-    fn hold(
-        &mut self,
-        thrust_n: &PerThruster<f64>,
-        tilt_rad: &PerThruster<f64>,
-        fresh: Option<&Allocation>,
-    ) {
+    /// Holds the commands `thrust_n`, `tilt_rad` of a demand, copied into
+    /// the held ones in place (a control period moves no whole command or
+    /// allocation).
+    fn hold(&mut self, thrust_n: &PerThruster<f64>, tilt_rad: &PerThruster<f64>) {
         self.held.thrust_n.assign(thrust_n);
         self.held.tilt_rad.assign(tilt_rad);
-        self.take_held(fresh);
+        self.take_held(false);
     }
 
-    /// Makes the held commands (from `fresh` when they are a new
-    /// allocation) the actuators' target; ideal actuators take them at
-    /// once.
-    fn take_held(&mut self, fresh: Option<&Allocation>) {
+    /// Makes the held commands (the last allocation's when `fresh`) the
+    /// actuators' target; ideal actuators take them at once.
+    fn take_held(&mut self, fresh: bool) {
+        let fresh = fresh.then_some(&self.allocation);
         match self.model {
             ActuatorModel::Ideal => {
                 self.wrench = match fresh {
                     Some(a) => a.produced,
-                    None => command_b_u(self.layout(), self.b6.as_ref(), &self.held),
+                    None => command_b_u(self.actuators.layout(), self.b6.as_ref(), &self.held),
                 };
                 // The allocation's produced wrench is B u on the nominal
                 // layout already; otherwise B u on the nominal layout.

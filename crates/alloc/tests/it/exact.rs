@@ -461,3 +461,61 @@ fn val_exact_weights_checked_kept_and_applied() {
         tau.0
     );
 }
+
+/// Invariant: `allocate_into` writes what `allocate` returns, bit for bit
+/// (every field's Debug form, unused slots included), whatever
+/// the buffer held before: here an allocation of another layout (eight
+/// thrusters into three and back), so a length or an unused slot left over
+/// from it would show. Every allocator: `exact` writes in place,
+/// `constrained` (within and beyond its limits) and the paper's two
+/// through the trait's default.
+#[test]
+fn val_allocate_into_equals_allocate() {
+    use hmauv_alloc::{Allocation, AsPublished, PaperCorrected};
+    let three = Layout::hm_auv();
+    let rov = common::bluerov2();
+    let mut allocators: Vec<(Layout, Box<dyn Allocator>)> = vec![
+        (three.clone(), Box::new(Exact::new(three.clone()).unwrap())),
+        (
+            three.clone(),
+            Box::new(Constrained::new(three.clone(), 0.01).unwrap()),
+        ),
+        (three.clone(), Box::new(AsPublished::new(&three).unwrap())),
+        (
+            three.clone(),
+            Box::new(PaperCorrected::new(&three).unwrap()),
+        ),
+        (rov.clone(), Box::new(Exact::new(rov.clone()).unwrap())),
+        (
+            rov.clone(),
+            Box::new(Constrained::new(rov.clone(), 0.01).unwrap()),
+        ),
+    ];
+    let mut other_rov = Exact::new(rov.clone()).unwrap();
+    let mut other_three = Exact::new(three.clone()).unwrap();
+    let mut checked = 0;
+    for (layout, a) in &mut allocators {
+        for scale in [0.3, 3.0, 30.0] {
+            let tau = BodyWrench(Vector6::new(3.0, -2.0, 5.0, 0.4, -0.3, 0.2) * scale);
+            let tilts = vec![0.1; layout.len()];
+            let expected = a.allocate(&tau, &tilts).unwrap();
+            // A buffer last written for the other vehicle.
+            let mut out: Allocation = if layout.len() == 3 {
+                other_rov.allocate(&tau, &[0.0; 8]).unwrap()
+            } else {
+                other_three.allocate(&tau, &[0.0; 3]).unwrap()
+            };
+            a.allocate_into(&tau, &tilts, &mut out).unwrap();
+            // Debug round-trips every f64 and prints a NaN (the
+            // as-published formulas' at large wrenches) as NaN on both sides.
+            assert_eq!(
+                format!("{out:?}"),
+                format!("{expected:?}"),
+                "{} at ×{scale}",
+                a.name()
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 18);
+}
