@@ -47,7 +47,8 @@ fn status_name(s: AllocStatus) -> &'static str {
 ///
 /// * `"exact"`: the minimum-norm u (B⁻¹τ when B is square), then thrust and
 ///   tilt per thruster (no limits).
-/// * `"constrained"`: a Clarabel SOCP within the thrust limits and the tilt
+/// * `"constrained"`: the attainable wrench closest to τ (an exact
+///   active-set QP) within the thrust limits and the tilt
 ///   the servo reaches in `control_period_s` from `current_tilt`; equals
 ///   `exact` inside the limits.
 /// * `"as_published"`: paper Eq. 17–20 as printed (defects and NaN

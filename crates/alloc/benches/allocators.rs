@@ -4,7 +4,9 @@
 //! Each iteration allocates one wrench from a fixed set of 64 drawn from
 //! `WrenchBox::default()` (ChaCha8 stream 0 of seed 1), cycling through the set.
 //! `constrained/inside` uses wrenches scaled to 0.3× (nearly always within
-//! the limits: the exact fast path); `constrained/saturated` 3× (QP).
+//! the limits: the exact fast path); `constrained/saturated` 3× (QP, the
+//! active-set method); `…/saturated/clarabel` the same with Clarabel, the
+//! reference and fallback.
 //! `bluerov2/*`: the same allocators on the BlueROV2 Heavy's eight
 //! fixed thrusters (vehicles/bluerov2_heavy.toml), the same wrenches.
 
@@ -13,7 +15,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use hmauv_alloc::{
     Actuators, Allocator, AsPublished, BoxedAllocator, Command, Constrained, Exact, Layout,
-    PaperCorrected,
+    PaperCorrected, QpSolver,
 };
 use hmauv_model::{BodyWrench, PerThruster};
 use hmauv_random::WrenchBox;
@@ -60,6 +62,14 @@ fn benches(c: &mut Criterion) {
         &mut Constrained::new(l.clone(), 0.01).unwrap(),
         3.0,
     );
+    bench_allocator(
+        c,
+        "constrained/saturated/clarabel",
+        &mut Constrained::new(l.clone(), 0.01)
+            .unwrap()
+            .with_solver(QpSolver::Clarabel),
+        3.0,
+    );
     bench_bluerov2(c);
     let mut act = Actuators::new(l);
     let cmd = Command {
@@ -95,6 +105,15 @@ fn bench_bluerov2(c: &mut Criterion) {
             "bluerov2/constrained/saturated",
             3.0,
             Box::new(Constrained::new(rov.clone(), 0.01).unwrap()),
+        ),
+        (
+            "bluerov2/constrained/saturated/clarabel",
+            3.0,
+            Box::new(
+                Constrained::new(rov.clone(), 0.01)
+                    .unwrap()
+                    .with_solver(QpSolver::Clarabel),
+            ),
         ),
     ] {
         let ws = wrenches(scale);

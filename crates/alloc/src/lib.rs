@@ -17,7 +17,7 @@
 //!   arrangement is a layout value ([`Layout::hm_auv`], [`PaperGeometry`]:
 //!   det B in closed form).
 //! * **Allocators** behind one trait: [`Exact`] (weighted minimum norm;
-//!   B⁻¹τ when B is square), [`Constrained`] (Clarabel SOCP within thrust,
+//!   B⁻¹τ when B is square), [`Constrained`] (an exact active-set QP within thrust,
 //!   tilt-rate and tilt-range limits, equal to `exact` inside them),
 //!   [`AsPublished`] (Eq. 17–20 as printed, defects and NaN included; the
 //!   defect table is there) and [`PaperCorrected`] (the superposition made
@@ -39,7 +39,7 @@ mod stats;
 
 pub use allocate::{
     AllocError, AllocStatus, Allocation, Allocator, AsPublished, BindingLimits, BoxedAllocator,
-    CloneAllocator, Constrained, Exact, PaperCorrected, PaperSymbols, REGULARISATION,
+    CloneAllocator, Constrained, Exact, PaperCorrected, PaperSymbols, QpSolver, REGULARISATION,
     relative_residual,
 };
 pub use layout::{

@@ -31,14 +31,26 @@
 //!    wanted direction as fits: an **inner** approximation, so every point
 //!    of it is attainable (sound), exact whenever Δ ≤ π/2 (the default
 //!    HM-AUV at dt ≤ 0.25 s).
-//! 4. Solve the second-order-cone program with **Clarabel** (interior
-//!    point, pure Rust)
+//! 4. Solve the convex program
 //!
 //!    ```text
 //!    minimise   ‖W^{1/2}(B u − τ)‖₂² + ε‖u‖₂²      W = diag(weights), default I
 //!    subject to f_min,j ≤ u_j ≤ f_max,j             (fixed thrusters)
 //!               (u_a, u_b) ∈ C_i                    (tilting thrusters)
 //!    ```
+//!
+//!    exactly (to rounding) with the dense active-set method of
+//!    `active_set` (½uᵀPu + qᵀu, P = BᵀWB + εI, q = −BᵀWτ): a primal
+//!    active-set method on the bounds and the sectors' half-planes
+//!    (Nocedal & Wright 2006, Alg. 16.3; Härkegård 2002) started from u*
+//!    projected onto each piece, whose subproblems keep the discs
+//!    ‖(u_a, u_b)‖ ≤ R_i and solve them by projected Newton on their
+//!    multipliers (the trust-region secular equation, Moré & Sorensen
+//!    1983, safeguarded by a line search on the dual). No warm start from
+//!    the previous period, so the result is a function of (τ, tilts) alone,
+//!    bit for bit; no heap allocation. A few microseconds, against tens
+//!    for an interior-point solve, and as a continuous function of τ (an
+//!    interior-point answer at 1e-10 tolerances jumps by ~1e-6).
 //!
 //!    The default W = I weighs 1 N of force like 1 N·m of moment. When B
 //!    is square and invertible BᵀWB is positive definite, the minimiser is
@@ -47,9 +59,16 @@
 //!    (BᵀWB)_jj makes it unique and picks the least thrust among the
 //!    wrenches equally close; it moves the optimum's residual by a
 //!    relative amount of order ε/σ_min².
+//!
+//!    Should the active-set method give up (its iteration caps, or a
+//!    matrix not numerically positive definite: none in 2,000 random
+//!    layouts in the tests), the second-order-cone program is handed to
+//!    **Clarabel** (interior point, pure Rust; it allocates), counted by
+//!    [`Constrained::clarabel_solves`]. [`QpSolver::Clarabel`] uses
+//!    Clarabel throughout: the reference the tests compare with.
 //! 5. Convert to (f, α) with the chosen sign, clamp α into I and f into its
-//!    limits (removing the solver's ~1e-8 tolerance, so no limit is ever
-//!    exceeded), and recompute the produced wrench as B u of those
+//!    limits (removing the solver's rounding, or Clarabel's ~1e-8
+//!    tolerance, so no limit is ever exceeded), and recompute the produced wrench as B u of those
 //!    commands. [`crate::BindingLimits`] reports thrust at its limit, tilt
 //!    moved the full Δ, tilt at a range end. A tilting thruster the optimum
 //!    leaves at zero thrust turns its servo toward its part of u* instead
@@ -58,8 +77,8 @@
 //!    reachable sector holds a useful force, so the next period's optimum
 //!    is zero again).
 //!
-//! If Clarabel stalls with its default step, the QP is solved again with a
-//! step of 0.9 of the way to the cone boundary. If that fails too, u* is
+//! If Clarabel (fallback or reference) stalls with its default step, the
+//! QP is solved again with a step of 0.9 of the way to the cone boundary. If that fails too, u* is
 //! projected onto each thruster's piece ([`AllocStatus::SolverFallback`]),
 //! which also respects every limit. A failed thruster (both thrust limits
 //! 0) can only push 0 and the rest share its work as far as their rank and
@@ -70,9 +89,12 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT,
     SolverStatus, SupportedConeT,
 };
+use core::f64::consts::FRAC_PI_2;
+
 use hmauv_model::{BodyWrench, PerComponent, PerThruster};
 use nalgebra::{DMatrix, Matrix6, Vector6};
 
+use super::active_set::{ActiveSet, Constraint, Wedge};
 use super::sector::{
     BIND_TOL, Sector, TiltReach, choose_sector, command_one, exact_one, idle_tilt,
 };
@@ -104,6 +126,25 @@ enum Piece {
     Sector(Sector, TiltReach),
 }
 
+impl Default for Piece {
+    /// A placeholder for the unused slots of a [`PerThruster`].
+    fn default() -> Self {
+        Self::Interval { min: 0.0, max: 0.0 }
+    }
+}
+
+/// Which solver answers step 4 (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QpSolver {
+    /// The active-set method with Newton on the disc multipliers; Clarabel
+    /// only where it gives up ([`Constrained::clarabel_solves`]).
+    #[default]
+    ActiveSet,
+    /// Clarabel for every QP: the reference the active-set method is
+    /// checked against (tens of µs per QP, and it allocates).
+    Clarabel,
+}
+
 /// The constrained allocator for any layout (module docs).
 #[derive(Debug, Clone)]
 pub struct Constrained {
@@ -117,9 +158,16 @@ pub struct Constrained {
     bt_w: Normal,
     /// B when m = 6, for the fixed-size product τ = B u.
     b6: Option<Matrix6<f64>>,
-    /// P = BᵀWB + εI, upper triangle, CSC.
+    /// P = BᵀWB + εI, upper triangle, CSC (Clarabel).
     p: CscMatrix<f64>,
+    /// The same P, dense m × m row-major (the active-set method).
+    p_dense: Vec<f64>,
+    /// The active-set method's workspace, sized at construction so that
+    /// the saturated path allocates nothing.
+    active_set: ActiveSet,
+    solver: QpSolver,
     qp_solves: u64,
+    clarabel_solves: u64,
     last_iterations: u32,
 }
 
@@ -184,12 +232,15 @@ impl Constrained {
             0.0
         };
         let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+        let mut dense = vec![0.0; m * m];
         for j in 0..m {
             for i in 0..=j {
                 let mut v = 0.5 * (p_dense[(i, j)] + p_dense[(j, i)]);
                 if i == j {
                     v += eps;
                 }
+                dense[i * m + j] = v;
+                dense[j * m + i] = v;
                 if v != 0.0 {
                     rowval.push(i);
                     nzval.push(v);
@@ -206,9 +257,24 @@ impl Constrained {
             bt_w,
             b6,
             p: CscMatrix::new(m, m, colptr, rowval, nzval),
+            p_dense: dense,
+            active_set: ActiveSet::new(m),
+            solver: QpSolver::ActiveSet,
             qp_solves: 0,
+            clarabel_solves: 0,
             last_iterations: 0,
         })
+    }
+
+    /// The same allocator with step 4 answered by `solver`.
+    pub fn with_solver(mut self, solver: QpSolver) -> Self {
+        self.solver = solver;
+        self
+    }
+
+    /// The solver of step 4.
+    pub fn solver(&self) -> QpSolver {
+        self.solver
     }
 
     /// The control period dt, s.
@@ -221,12 +287,24 @@ impl Constrained {
         &self.weights
     }
 
-    /// How many QPs have been solved so far.
+    /// How many QPs have been solved so far (allocations that left the
+    /// fast path of step 1), by either solver.
     pub fn qp_solves(&self) -> u64 {
         self.qp_solves
     }
 
-    /// Clarabel iterations of the last QP.
+    /// How many of those QPs Clarabel solved (or attempted): with
+    /// [`QpSolver::ActiveSet`], the times the active-set method gave up
+    /// (its iteration cap, or a matrix not numerically positive definite)
+    /// and fell back to Clarabel; with [`QpSolver::Clarabel`], all.
+    pub fn clarabel_solves(&self) -> u64 {
+        self.clarabel_solves
+    }
+
+    /// Iterations of the last QP: for the active-set method the
+    /// equality-constrained subproblems it solved (one Cholesky
+    /// factorisation each, over all its Newton steps); for Clarabel its
+    /// interior-point iterations.
     pub fn last_iterations(&self) -> u32 {
         self.last_iterations
     }
@@ -259,24 +337,71 @@ impl Constrained {
     }
 
     /// Step 2: each thruster's convex piece.
-    fn pieces(&self, u: &[f64], reach: &[Option<TiltReach>]) -> Vec<Piece> {
-        self.layout
-            .thrusters()
-            .iter()
-            .enumerate()
-            .map(|(i, t)| {
-                let o = self.layout.offset(i);
-                match (&self.tilt_specs[i], &reach[i]) {
-                    (Some(spec), Some(r)) => {
-                        Piece::Sector(choose_sector(spec, r, u[o], u[o + 1]), *r)
-                    }
-                    _ => Piece::Interval {
-                        min: t.thrust_min_n(),
-                        max: t.thrust_max_n(),
-                    },
+    fn pieces(&self, u: &[f64], reach: &[Option<TiltReach>]) -> PerThruster<Piece> {
+        let thrusters = self.layout.thrusters();
+        PerThruster::from_fn(thrusters.len(), |i| {
+            let o = self.layout.offset(i);
+            match (&self.tilt_specs[i], &reach[i]) {
+                (Some(spec), Some(r)) => Piece::Sector(choose_sector(spec, r, u[o], u[o + 1]), *r),
+                _ => Piece::Interval {
+                    min: thrusters[i].thrust_min_n(),
+                    max: thrusters[i].thrust_max_n(),
+                },
+            }
+        })
+        .expect("layout size")
+    }
+
+    /// q = −BᵀWτ, on the stack.
+    fn linear_term(&self, tau: &BodyWrench) -> PerComponent {
+        let m = self.layout.components();
+        let mut q = PerComponent::filled(m).expect("layout size");
+        match &self.bt_w {
+            Normal::Square(bt_w) => {
+                let v = -(**bt_w * tau.0);
+                q.copy_from_slice(v.as_slice());
+            }
+            Normal::General(bt_w) => {
+                for (j, qj) in q.iter_mut().enumerate() {
+                    *qj = -(0..6).map(|k| bt_w[(j, k)] * tau.0[k]).sum::<f64>();
                 }
-            })
-            .collect()
+            }
+        }
+        q
+    }
+
+    /// Step 4 with the active-set method, started from u* (module docs);
+    /// `None` if it gives up.
+    fn solve_active_set(
+        &mut self,
+        tau: &BodyWrench,
+        pieces: &[Piece],
+        u_exact: &PerComponent,
+    ) -> Option<PerComponent> {
+        let q = self.linear_term(tau);
+        let cons = PerThruster::from_fn(pieces.len(), |i| {
+            let index = self.layout.offset(i);
+            match pieces[i] {
+                Piece::Interval { min, max } => Constraint::Interval {
+                    index,
+                    lo: min,
+                    hi: max,
+                },
+                Piece::Sector(s, _) => Constraint::Sector {
+                    index,
+                    radius: s.radius,
+                    wedge: wedge_of(&s),
+                },
+            }
+        })
+        .expect("layout size");
+        let mut u = *u_exact;
+        let solved = self
+            .active_set
+            .solve(&self.p_dense, &q, &cons, &mut u)
+            .ok()?;
+        self.last_iterations = solved.factorisations;
+        Some(u)
     }
 
     /// The SOCP with Clarabel; `None` if the solver fails.
@@ -349,7 +474,6 @@ impl Constrained {
             let settings = builder.build().ok()?;
             let mut solver = DefaultSolver::new(&self.p, &q, &a, &b, &cones, settings).ok()?;
             solver.solve();
-            self.qp_solves += 1;
             self.last_iterations = solver.solution.iterations;
             if let SolverStatus::Solved | SolverStatus::AlmostSolved = solver.solution.status {
                 let x = &solver.solution.x;
@@ -410,8 +534,8 @@ impl Constrained {
     }
 
     /// Where the QP fails: each thruster's part projected onto its piece.
-    fn project(&self, u: &[f64], pieces: &[Piece]) -> Vec<f64> {
-        let mut v = u.to_vec();
+    fn project(&self, u: &PerComponent, pieces: &[Piece]) -> PerComponent {
+        let mut v = *u;
         for (i, piece) in pieces.iter().enumerate() {
             let o = self.layout.offset(i);
             match piece {
@@ -425,6 +549,23 @@ impl Constrained {
         }
         v
     }
+}
+
+/// A sector's half-planes n·v ≥ 0 (inward normals): none for a full disc;
+/// one, (cos mid, sin mid), for an opening of exactly π (its two edges are
+/// one line, and two copies of it would make the working set degenerate);
+/// else cross(d_lo, v) ≥ 0 and cross(v, d_hi) ≥ 0, as Clarabel's rows.
+fn wedge_of(s: &Sector) -> Wedge {
+    if s.full {
+        return Wedge::Disc;
+    }
+    if s.half >= FRAC_PI_2 {
+        let (sm, cm) = s.mid.sin_cos();
+        return Wedge::Half([cm, sm]);
+    }
+    let (slo, clo) = (s.mid - s.half).sin_cos();
+    let (shi, chi) = (s.mid + s.half).sin_cos();
+    Wedge::Cone([[-slo, clo], [shi, -chi]])
 }
 
 impl Allocator for Constrained {
@@ -454,7 +595,18 @@ impl Allocator for Constrained {
             };
         }
         let pieces = self.pieces(&u_exact, &reach);
-        let (u, status) = match self.solve_qp(tau, &pieces) {
+        self.qp_solves += 1;
+        let fast = match self.solver {
+            QpSolver::ActiveSet => self.solve_active_set(tau, &pieces, &u_exact),
+            QpSolver::Clarabel => None,
+        };
+        let solved = fast.or_else(|| {
+            // The reference, and the active-set method's fallback.
+            self.clarabel_solves += 1;
+            let x = self.solve_qp(tau, &pieces)?;
+            PerComponent::from_slice(&x)
+        });
+        let (u, status) = match solved {
             Some(u) => (u, AllocStatus::Optimized),
             None => (self.project(&u_exact, &pieces), AllocStatus::SolverFallback),
         };

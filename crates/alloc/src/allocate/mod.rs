@@ -11,6 +11,7 @@
 //!   superposition made consistent): the paper's arrangement only
 //!   ([`crate::PaperGeometry`]); they refuse any other layout.
 
+mod active_set;
 mod constrained;
 mod corrected;
 mod exact;
@@ -22,7 +23,7 @@ use hmauv_model::{BodyWrench, PerComponent, PerThruster};
 use crate::layout::Layout;
 pub(crate) use crate::layout::{components_of, polar, polar_into, wrench_of};
 
-pub use constrained::{Constrained, REGULARISATION};
+pub use constrained::{Constrained, QpSolver, REGULARISATION};
 pub use corrected::PaperCorrected;
 pub use exact::Exact;
 pub use published::{AsPublished, PaperSymbols};

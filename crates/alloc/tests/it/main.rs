@@ -9,6 +9,7 @@ mod actuators;
 mod bluerov2_steps;
 mod command_check;
 mod constrained;
+mod constrained_qp;
 mod exact;
 mod layout;
 mod no_heap;

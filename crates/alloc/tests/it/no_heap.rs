@@ -35,9 +35,8 @@ fn val_hot_paths_do_not_allocate() {
 }
 
 /// The general layout's `exact` (the BlueROV2's 6×8 B), `constrained`
-/// within the limits (its fast path; the QP allocates, as the
-/// three-thruster one does), its actuators, and the three-thruster
-/// layout's general path allocate nothing either.
+/// within the limits (its fast path), its actuators, and the
+/// three-thruster layout's general path allocate nothing either.
 #[test]
 fn val_hot_paths_do_not_allocate_on_any_layout() {
     use hmauv_alloc::{AllocStatus, Allocator, Constrained, Exact};
@@ -68,4 +67,39 @@ fn val_hot_paths_do_not_allocate_on_any_layout() {
         allocations, 0,
         "general hot paths allocated {allocations} times"
     );
+}
+
+/// `constrained` beyond the limits — the active-set QP — allocates
+/// nothing on either vehicle: the BlueROV2 (box constraints, ε > 0) and
+/// the HM-AUV (sectors, discs active, so Newton on their multipliers
+/// runs), with the QP confirmed to have run and not fallen back to
+/// Clarabel (which allocates). Catches a `Vec` in the saturated path (the
+/// pieces, the linear term, the projection, or the solver's workspace).
+#[test]
+fn val_saturated_constrained_does_not_allocate() {
+    use hmauv_alloc::{AllocStatus, Constrained};
+    let tau = BodyWrench(Vector6::new(300.0, -200.0, 150.0, 20.0, -30.0, 25.0));
+    for (layout, tilts) in [
+        (common::bluerov2(), vec![0.0; 8]),
+        (Layout::hm_auv(), vec![0.3, -0.4, 2.0]),
+    ] {
+        let mut con = Constrained::new(layout, 0.01).unwrap();
+        let (sink, allocations) = hmauv_testkit::alloc_count::allocations_in(|| {
+            let mut sink = 0.0;
+            for k in 0..100 {
+                let t = BodyWrench(tau.0 * (1.0 + 0.01 * f64::from(k)));
+                let c = con.allocate(&t, &tilts).unwrap();
+                assert_eq!(c.status, AllocStatus::Optimized);
+                sink += c.thrust_n[1];
+            }
+            sink
+        });
+        assert!(sink.is_finite());
+        assert_eq!(con.qp_solves(), 100);
+        assert_eq!(con.clarabel_solves(), 0);
+        assert_eq!(
+            allocations, 0,
+            "the saturated path allocated {allocations} times"
+        );
+    }
 }

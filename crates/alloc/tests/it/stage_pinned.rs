@@ -13,9 +13,13 @@
 //!
 //! The `constrained` pins were recorded again when the allocator began to
 //! turn a servo left at zero thrust toward its part of u* instead of
-//! holding it (the other allocators' pins are the first stage's).
+//! holding it (the other allocators' pins are the first stage's); they
+//! stay as `QpSolver::Clarabel`'s, and the active-set method that replaced
+//! Clarabel as the default has its own.
 
-use hmauv_alloc::{ActuatorModel, Actuators, BoxedAllocator, Demand, Layout, NanPolicy};
+use hmauv_alloc::{
+    ActuatorModel, Actuators, BoxedAllocator, Constrained, Demand, Layout, NanPolicy, QpSolver,
+};
 
 use crate::common;
 
@@ -172,15 +176,73 @@ const CONSTRAINED_DYNAMIC: Pinned = Pinned {
     digest: 0x85ffda51c28908fe,
 };
 
+/// `constrained` with Clarabel (its pins) and with the active-set method
+/// (its own).
 #[test]
 fn regress_constrained_stage_on_three_thrusters() {
     check_both(
         "constrained",
-        common::constrained,
+        || {
+            Box::new(
+                Constrained::new(Layout::hm_auv(), 0.01)
+                    .unwrap()
+                    .with_solver(QpSolver::Clarabel),
+            )
+        },
         &CONSTRAINED_IDEAL,
         &CONSTRAINED_DYNAMIC,
     );
+    check_both(
+        "constrained",
+        common::constrained,
+        &ACTIVE_SET_IDEAL,
+        &ACTIVE_SET_DYNAMIC,
+    );
 }
+
+/// `constrained` with its default solver, the active-set method (recorded
+/// when it replaced Clarabel, whose pins above it keeps as
+/// `QpSolver::Clarabel`). Given the same τ and tilts the two agree to
+/// 2e-6·‖τ‖ in every period of this sequence (Clarabel's 1e-10 objective
+/// tolerance), but fed back through the servos over 400 periods the
+/// trajectories part.
+const ACTIVE_SET_IDEAL: Pinned = Pinned {
+    wrench: [
+        1.260794826216923,
+        -13.721811464634163,
+        13.14794050890971,
+        3.236592667850557,
+        -12.48461440405249,
+        -2.3454485249812578,
+    ],
+    thrust_n: [-40.0, -28.398588019340362, -24.509875895027452],
+    tilt_rad: [-2.382966660409473, -0.2107108934717732, 0.9765936628358709],
+    nan_periods: 0,
+    limited_periods: 399,
+    actuator_limited_periods: 0,
+    digest: 0x2dfb8c4a1e180c81,
+};
+
+const ACTIVE_SET_DYNAMIC: Pinned = Pinned {
+    wrench: [
+        11.079470277788444,
+        2.9163359638665227,
+        13.737295337533062,
+        1.472834228036631,
+        1.0002244365231459,
+        -2.695235275634925,
+    ],
+    thrust_n: [-13.984020065379134, 0.951158777453621, 5.2091542524687675],
+    tilt_rad: [
+        -2.3829666604094712,
+        -0.21071089347177308,
+        0.9765936628358709,
+    ],
+    nan_periods: 0,
+    limited_periods: 399,
+    actuator_limited_periods: 400,
+    digest: 0xf6a12e8a987de572,
+};
 
 const AS_PUBLISHED_IDEAL: Pinned = Pinned {
     wrench: [

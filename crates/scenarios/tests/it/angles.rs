@@ -77,8 +77,8 @@ fn euler_against_quaternion(sc: &Scenario) -> (f64, Vec<LogRow>, Vec<LogRow>) {
 /// plans the thrusters itself) stop PANOC at a tolerance or an iteration
 /// limit, so a last-bit difference of the state moves a solve by up to its
 /// tolerance, and the start from rest, where the thrusters are at their
-/// limits, carries that on: measured 3.5e-4 rad (BlueROV2), 1.6e-2 rad
-/// (spiral_nmpc) and 1.9e-2 rad (with the observer), held to 5e-2 rad. A
+/// limits, carries that on: measured 3.0e-4 rad (BlueROV2), 2.8e-2 rad
+/// (spiral_nmpc) and 3.4e-2 rad (with the observer), held to 5e-2 rad. A
 /// 2π offset (a wrapped angle) would be 6.28 rad. Catches an attitude
 /// state that integrates another motion (a sign, a frame, a missing term).
 #[test]
@@ -98,20 +98,19 @@ fn val_euler_and_quaternion_states_agree_with_exact_allocation() {
     assert!(checked >= 8, "only {checked} spirals with `exact`");
 }
 
-/// With the constrained allocator the two states do not agree to rounding:
-/// the SOCP's active set (which limit binds, which tilt sector is chosen)
-/// switches on a last-bit difference of the state, and each switch moves
-/// the commands by a finite step, so the allocator's path is the
-/// amplifier: measured on 80 s, 8.5e-14 rad on the BlueROV2 (whose limits
-/// do not bind), 1.4e-6 rad (sliding mode), 4.0e-6 rad (tuned PID) and
-/// 1.1e-5 rad (sliding mode + observer) and 9.1e-5 rad (tuned PID +
-/// observer) on the HM-AUV, whose limits bind in
-/// half the periods. These are checked for what the angle convention
-/// promises, not for equality: in both states every logged angle stays
-/// within 3 rad of its continuous reference, where a wrapped angle would be
-/// off by 2π − (true error) > 3 rad; it moves by less than 0.1 rad between
-/// rows (10 ms at the reference's largest rate π·π/10 ≈ 1 rad/s: no 2π
-/// jumps); the two states agree to 1e-2 rad (a 2π offset would be 6.28);
+/// With the constrained allocator the two states agree as closely: the
+/// active-set QP returns the optimum to rounding, a continuous function of
+/// the demanded wrench, so a last-bit difference of the state moves the
+/// commands by a last-bit amount (Clarabel's 1e-10 tolerances moved them
+/// by up to 1.7e-6 relative and parted the two logs by up to 9.1e-5 rad). Measured on
+/// 80 s: 8.5e-14 and 1.3e-12 rad on the BlueROV2 (whose limits do not
+/// bind), 1.5e-10 to 4.7e-10 rad for the sliding mode (with and without
+/// the observer) and 6.1e-12 to 6.5e-12 rad for the tuned PID on the
+/// HM-AUV, whose limits bind in half the periods; held to 1e-6 rad. The angle convention is
+/// checked too: in both states every logged angle stays within 3 rad of
+/// its continuous reference, where a wrapped angle would be off by
+/// 2π − (true error) > 3 rad; it moves by less than 0.1 rad between rows
+/// (10 ms at the reference's largest rate π·π/10 ≈ 1 rad/s: no 2π jumps);
 /// and ψ_d = 0.25 t reaches 20 rad, so the logged ψ is unwrapped. The
 /// as-published allocator's spiral (Eq. 17–20 as printed) is not compared:
 /// it tumbles, and its two states part by tens of radians (chaos, not a
@@ -125,7 +124,7 @@ fn val_constrained_spirals_log_continuous_angles_in_both_states() {
         }
         let (worst, euler, quat) = euler_against_quaternion(&sc);
         eprintln!("{name}: Euler against quaternion {worst:.3e} rad");
-        assert!(worst < 1e-2, "{name}: the states differ by {worst} rad");
+        assert!(worst <= 1e-6, "{name}: the states differ by {worst} rad");
         for log in [&quat, &euler] {
             for w in log.windows(2) {
                 for d in Dof::ROTATIONAL {

@@ -1,20 +1,26 @@
 //! The runner's inner loop allocates nothing per step: a counting global
 //! allocator sees the same number of allocations for a 1 s and a 20 s run
-//! (set-up allocations are per run, not per step).
+//! (set-up allocations are per run, not per step); the NMPC's solver
+//! allocates once per solve, inside OpEn.
 
 use crate::kit::load;
 use hmauv_scenarios::run;
 use hmauv_scenarios::{ActuatorChoice, AllocatorChoice, AttitudeMode};
 use hmauv_testkit::alloc_count::{allocations_in, counting_is_installed};
 
-fn allocations_for(duration_s: f64, attitude: AttitudeMode, file: &str) -> usize {
+fn allocations_for(
+    duration_s: f64,
+    attitude: AttitudeMode,
+    file: &str,
+    allocator: Option<AllocatorChoice>,
+) -> usize {
     let mut sc = load::scenario(file);
     sc.spec.scenario.set_duration(duration_s);
     sc.spec.simulation.attitude = attitude;
     sc.spec.allocation.actuators = ActuatorChoice::Dynamic;
-    // Constrained allocation solves QPs when limits bind, and Clarabel
-    // allocates there; the loop itself is checked with exact allocation.
-    sc.spec.allocation.allocator = AllocatorChoice::Exact;
+    if let Some(a) = allocator {
+        sc.spec.allocation.allocator = a;
+    }
     let setup = load::setup(&sc);
     allocations_in(|| run(&setup, None).unwrap()).1
 }
@@ -24,21 +30,65 @@ fn allocations_for(duration_s: f64, attitude: AttitudeMode, file: &str) -> usize
 #[test]
 fn val_inner_loop_does_not_allocate() {
     assert!(counting_is_installed());
-    for file in [
-        "spiral.toml",
-        "spiral_feedforward.toml",
-        "spiral_sliding_mode.toml",
+    // Each file's own allocator: `exact`, or `constrained`, whose limits
+    // bind in many periods of the HM-AUV's spirals from rest (the
+    // active-set QP's path; `limited_periods_bind` checks it does); the
+    // NMPC plans the thrusters itself; the BlueROV2 also with
+    // `constrained` (its saturated path is covered in hmauv-alloc's
+    // `no_heap`).
+    let constrained = Some(AllocatorChoice::Constrained);
+    for (file, allocator) in [
+        ("spiral.toml", None),
+        ("spiral_feedforward.toml", None),
+        ("spiral_sliding_mode.toml", None),
+        ("spiral_tuned.toml", None),
+        ("spiral_tuned_observer.toml", None),
         // Eight fixed thrusters: the general stage and `Exact`.
-        "bluerov2_spiral.toml",
-        "bluerov2_station_keeping_current.toml",
+        ("bluerov2_spiral.toml", None),
+        ("bluerov2_spiral.toml", constrained),
+        ("bluerov2_station_keeping_current.toml", None),
     ] {
         for att in [AttitudeMode::Euler, AttitudeMode::Quaternion] {
-            let short = allocations_for(1.0, att, file);
-            let long = allocations_for(20.0, att, file);
+            let short = allocations_for(1.0, att, file, allocator);
+            if file == "spiral_tuned.toml" {
+                limited_periods_bind(att);
+            }
+            let long = allocations_for(20.0, att, file, allocator);
             assert_eq!(
                 short, long,
-                "{file} {att:?}: {short} allocations in 1 s, {long} in 20 s"
+                "{file} {allocator:?} {att:?}: {short} allocations in 1 s, {long} in 20 s"
             );
         }
     }
+}
+
+/// The NMPC's loop allocates only inside its solver: OpEn's PANOC builds
+/// its Lipschitz estimator, with a workspace of the plan's size, at the
+/// start of every solve (`PANOCEngine::init`), about one allocation per
+/// control period (measured 1910 in the 1900 extra periods of 20 s against
+/// 1 s, 100 Hz). Held to at most 1.05 per period: any allocation in the
+/// runner's, the prediction's or the thruster stage's steps would add ten
+/// per period (ten integration steps) or more.
+#[test]
+fn val_nmpc_loop_allocates_only_in_its_solver() {
+    assert!(counting_is_installed());
+    for att in [AttitudeMode::Euler, AttitudeMode::Quaternion] {
+        let short = allocations_for(1.0, att, "spiral_nmpc.toml", None);
+        let long = allocations_for(20.0, att, "spiral_nmpc.toml", None);
+        let per_period = (long - short) as f64 / 1900.0;
+        assert!(
+            (0.9..=1.05).contains(&per_period),
+            "{att:?}: {short} allocations in 1 s, {long} in 20 s: {per_period} per period"
+        );
+    }
+}
+
+/// The tuned PID's spiral from rest drives the constrained allocator to
+/// its limits in its first second (so the check above covers the QP).
+fn limited_periods_bind(attitude: AttitudeMode) {
+    let mut sc = load::scenario("spiral_tuned.toml");
+    sc.spec.scenario.set_duration(1.0);
+    sc.spec.simulation.attitude = attitude;
+    let r = run(&load::setup(&sc), None).unwrap();
+    assert!(r.alloc_limited_periods > 10, "{}", r.alloc_limited_periods);
 }
