@@ -58,6 +58,17 @@ impl Command {
 
     /// Every thrust and tilt is finite.
     pub fn check_finite(&self) -> Result<(), ActuatorError> {
+        // One pass first: x·0 is 0 for every finite x and NaN otherwise, so
+        // the sum is 0 exactly when all are finite (the common case, once
+        // per integration step); the loop below only names a bad value.
+        let (f, a) = (self.thrust_n.as_slice(), self.tilt_rad.as_slice());
+        let probe = f
+            .iter()
+            .zip(a)
+            .fold(0.0_f64, |acc, (&x, &y)| acc + (x * 0.0 + y * 0.0));
+        if probe == 0.0 && f.len() == a.len() {
+            return Ok(());
+        }
         for i in 0..self.thrust_n.len() {
             for (quantity, value) in [
                 ("thrust_n", self.thrust_n[i]),
@@ -303,19 +314,18 @@ impl Actuators {
             });
         }
         cmd.check_finite()?;
-        let decay = match self.decay {
-            Some((dt, d)) if dt.to_bits() == dt_s.to_bits() => d,
-            _ => {
-                let ts = self.layout.thrusters();
-                let d = PerThruster::from_fn(n, |i| {
-                    let t = ts[i].thrust_time_constant_s();
-                    if t > 0.0 { (-dt_s / t).exp() } else { 0.0 }
-                })
-                .expect("layout size");
-                self.decay = Some((dt_s, d));
-                d
-            }
-        };
+        if !matches!(self.decay, Some((dt, _)) if dt.to_bits() == dt_s.to_bits()) {
+            let ts = self.layout.thrusters();
+            let d = PerThruster::from_fn(n, |i| {
+                let t = ts[i].thrust_time_constant_s();
+                if t > 0.0 { (-dt_s / t).exp() } else { 0.0 }
+            })
+            .expect("layout size");
+            self.decay = Some((dt_s, d));
+        }
+        // Borrowed, not copied: the step reads it beside the states it
+        // writes (disjoint fields).
+        let decay = &self.decay.as_ref().expect("set above").1;
         let mut saturated = false;
         for (i, t) in self.layout.thrusters().iter().enumerate() {
             let f_cmd = cmd.thrust_n[i].clamp(t.thrust_min_n(), t.thrust_max_n());
@@ -387,10 +397,29 @@ impl Actuators {
         u
     }
 
-    /// τ = B u(states): the wrench the thrusters produce now.
+    /// τ = B u(states): the wrench the thrusters produce now. With a 6×6
+    /// B, u is formed on the stack (six values, not a whole
+    /// [`PerComponent`]) and multiplied as [`wrench_of`] does, so the bits
+    /// are the same.
     #[inline]
     pub fn produced_wrench(&self) -> BodyWrench {
-        wrench_of(&self.layout, self.b6.as_ref(), &self.components())
+        let Some(b) = &self.b6 else {
+            return wrench_of(&self.layout, None, &self.components());
+        };
+        let mut u = [0.0; 6];
+        for (i, t) in self.layout.thrusters().iter().enumerate() {
+            let o = self.layout.offset(i);
+            let f = self.state.thrust_n[i];
+            match t.mount() {
+                Mount::Fixed { .. } => u[o] = f,
+                Mount::Tilting { .. } => {
+                    let (c, s) = self.tilt_dir[i];
+                    u[o] = f * c;
+                    u[o + 1] = f * s;
+                }
+            }
+        }
+        BodyWrench(b * nalgebra::Vector6::from_column_slice(&u))
     }
 }
 
