@@ -76,9 +76,11 @@ pub struct Counted {
 }
 
 /// The configurations counted: the 1 kHz runner on the spiral from on the
-/// trajectory (control at every integration step), and the 80 s spiral of
-/// the timings at 100 Hz control, each state.
-pub const COUNTED: [Counted; 3] = [
+/// trajectory (control at every integration step), the 80 s spiral of the
+/// timings at 100 Hz control (ideal actuators, as the numpy twin), each
+/// state, and the bundled spiral with its dynamic actuators (criterion's
+/// `spiral_80s`), where the actuators step at every integration step.
+pub const COUNTED: [Counted; 4] = [
     Counted {
         label: "1 kHz runner, spiral from on the trajectory, Euler",
         scenario: "scenarios/spiral.toml",
@@ -95,6 +97,12 @@ pub const COUNTED: [Counted; 3] = [
         label: "80 s spiral, 100 Hz control, Euler",
         scenario: BENCH_SCENARIO,
         attitude: "euler",
+        flags: &[],
+    },
+    Counted {
+        label: "80 s spiral, 100 Hz control, dynamic actuators, quaternion",
+        scenario: "scenarios/spiral.toml",
+        attitude: "quaternion",
         flags: &[],
     },
 ];
