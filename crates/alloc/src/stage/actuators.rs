@@ -399,7 +399,7 @@ impl Actuators {
 
     /// τ = B u(states): the wrench the thrusters produce now. With a 6×6
     /// B, u is formed on the stack (six values, not a whole
-    /// [`PerComponent`]) and multiplied as [`wrench_of`] does, so the bits
+    /// [`PerComponent`]) and multiplied as `wrench_of` does, so the bits
     /// are the same.
     #[inline]
     pub fn produced_wrench(&self) -> BodyWrench {
