@@ -54,23 +54,91 @@ pub enum InputError {
     },
 }
 
+/// A number for a message: as Rust writes it (the shortest text that
+/// reads back to the same value) when that is short, else in exponent form,
+/// so 1e300 is `1e300` and not 301 digits, and 1.5e-7 is `1.5e-7`.
+pub fn num(x: f64) -> Num {
+    Num(x)
+}
+
+/// A number shown by [`num`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        // Between 1e-4 and 1e15 the plain form has at most ~20 characters.
+        if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 /// Puts a parser message on one line (TOML messages quote the offending
 /// line over several).
 fn one_line(message: &str) -> String {
     message.trim_end().replace('\n', " ")
 }
 
+/// The most bytes an input file may hold, unless the environment variable
+/// [`MAX_INPUT_BYTES_VAR`] says otherwise: 256 MiB, two orders of magnitude
+/// above the largest bundled file and room for a trajectory table of about
+/// 1.8 million rows (≈ 140 bytes a row), whose parsed form stays near 1 GB.
+pub const MAX_INPUT_BYTES: u64 = 256 << 20;
+
+/// The environment variable that raises (or lowers) [`MAX_INPUT_BYTES`], in
+/// bytes.
+pub const MAX_INPUT_BYTES_VAR: &str = "HMAUV_MAX_INPUT_BYTES";
+
+/// The input cap in force: [`MAX_INPUT_BYTES_VAR`] when it holds a whole
+/// number of bytes, else [`MAX_INPUT_BYTES`].
+pub fn max_input_bytes() -> u64 {
+    std::env::var(MAX_INPUT_BYTES_VAR)
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(MAX_INPUT_BYTES)
+}
+
 /// Reads a file to text; `file` is its name in messages (`path` as given).
+/// At most [`max_input_bytes`] are read, so a larger file, a fifo or an
+/// endless stream is refused at the cap instead of filling the memory.
 pub fn read_text(path: &Path) -> Result<(String, String), InputError> {
+    read_text_capped(path, max_input_bytes())
+}
+
+/// [`read_text`] with the cap `cap`, bytes.
+fn read_text_capped(path: &Path, cap: u64) -> Result<(String, String), InputError> {
+    use std::io::Read as _;
     let file = path.display().to_string();
-    match std::fs::read_to_string(path) {
-        Ok(text) => Ok((text, file)),
-        Err(e) => Err(InputError::Io {
+    let io = |e: std::io::Error| InputError::Io {
+        file: file.clone(),
+        kind: e.kind(),
+        message: e.to_string(),
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(cap.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > cap {
+        return Err(InputError::Io {
             file,
-            kind: e.kind(),
-            message: e.to_string(),
-        }),
+            kind: std::io::ErrorKind::FileTooLarge,
+            message: format!(
+                "more than {cap} bytes, the input cap (set {MAX_INPUT_BYTES_VAR} to raise it)"
+            ),
+        });
     }
+    let text = String::from_utf8(bytes).map_err(|e| InputError::Io {
+        file: file.clone(),
+        kind: std::io::ErrorKind::InvalidData,
+        message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+    })?;
+    Ok((text, file))
 }
 
 /// Parses TOML text into `T`; `file` names the source in errors.
@@ -175,8 +243,8 @@ impl<'a> Field<'a> {
     /// `must be {requirement}[ ({note})], got {x}` unless `ok`.
     fn check(&self, ok: bool, requirement: &str, x: f64) -> Result<f64, InputError> {
         self.require(ok, || match self.note {
-            Some(note) => format!("must be {requirement} ({note}), got {x}"),
-            None => format!("must be {requirement}, got {x}"),
+            Some(note) => format!("must be {requirement} ({note}), got {}", num(x)),
+            None => format!("must be {requirement}, got {}", num(x)),
         })?;
         Ok(x)
     }
@@ -251,5 +319,68 @@ impl<'a> Field<'a> {
             note: self.note,
             infinite_ok: self.infinite_ok,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Short numbers as Rust writes them, extreme ones in exponent form: a
+    /// message once printed 1e300 as 301 digits.
+    #[test]
+    fn val_num_is_short() {
+        for (x, text) in [
+            (1e300, "1e300"),
+            (-1e-300, "-1e-300"),
+            (1e15, "1e15"),
+            (123456789012345.0, "123456789012345"),
+            (0.001, "0.001"),
+            (1.5e-7, "1.5e-7"),
+            (0.0, "0"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(num(x).to_string(), text);
+        }
+    }
+
+    /// A file over the cap, and a fifo fed without end, are refused at the
+    /// cap with the variable that raises it; the cap is read from the
+    /// environment in the process, so this uses a small one.
+    #[test]
+    fn val_read_text_stops_at_the_cap() {
+        let dir = std::env::temp_dir().join(format!("hmauv-input-cap-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let big = dir.join("big.toml");
+        std::fs::write(&big, vec![b'#'; 1000]).unwrap();
+        assert!(
+            read_text(&big).is_ok(),
+            "1000 bytes are under the default cap"
+        );
+        let e = read_text_capped(&big, 999).unwrap_err().to_string();
+        assert!(
+            e.contains("more than 999 bytes") && e.contains(MAX_INPUT_BYTES_VAR),
+            "{e}"
+        );
+        let fifo = dir.join("fifo");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let writer = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || {
+                use std::io::Write as _;
+                let mut f = std::fs::OpenOptions::new().write(true).open(fifo).unwrap();
+                // Endless until the reader closes its end.
+                while f.write_all(&[b'#'; 4096]).is_ok() {}
+            })
+        };
+        let e = read_text_capped(&fifo, 1 << 20).unwrap_err().to_string();
+        assert!(e.contains("more than 1048576 bytes"), "{e}");
+        writer.join().unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -16,7 +16,7 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_model::FixedStep;
-use hmauv_model::{Field, InputError, parse_toml, read_toml};
+use hmauv_model::{Field, InputError, num, parse_toml, read_toml};
 use serde::{Deserialize, Serialize};
 
 use crate::current::CurrentSpec;
@@ -346,15 +346,37 @@ pub fn validate_run_settings(
         )
     })?;
     let ratio = sim.control_period_s / sim.dt_s;
-    field("simulation.control_period_s").require(
-        !((ratio - ratio.round()).abs() > 1e-9 * ratio || ratio.round() < 1.0),
-        || {
-            format!(
-                "must be a whole multiple of dt_s = {} s, got {} s",
-                sim.dt_s, sim.control_period_s
-            )
-        },
-    )
+    field("simulation.control_period_s").require(is_whole_multiple(ratio), || {
+        format!(
+            "must be a whole multiple of dt_s = {} s, got {} s",
+            sim.dt_s, sim.control_period_s
+        )
+    })?;
+    // A run is a whole number of control periods; a duration between two
+    // would be rounded to one of them, so the run would not last what the
+    // file says.
+    let period_s = sim.dt_s * ratio.round();
+    let periods = duration_s / period_s;
+    field("scenario.duration_s").require(is_whole_multiple(periods), || {
+        let (below, above) = (period_s * periods.floor(), period_s * periods.ceil());
+        let suggestion = if periods >= 1.0 {
+            format!("{} s or {} s", num(below), num(above))
+        } else {
+            format!("{} s", num(above))
+        };
+        format!(
+            "must be a whole number of control periods (simulation.control_period_s = {} s), \
+             got {} s = {periods:.4} periods; give {suggestion}",
+            num(sim.control_period_s),
+            num(duration_s),
+        )
+    })
+}
+
+/// Whether `ratio` is a whole number ≥ 1, to 1e-9 relative (the rounding
+/// of decimal inputs such as 0.01 / 0.001, far below any real mismatch).
+fn is_whole_multiple(ratio: f64) -> bool {
+    (ratio - ratio.round()).abs() <= 1e-9 * ratio && ratio.round() >= 1.0
 }
 
 /// A parsed scenario with the folder its relative paths start from.

@@ -49,7 +49,8 @@ pub use config::{
 pub use current::{CurrentProcess, CurrentSpec};
 pub use figures::{FigureFile, FigureSettings, run_figures};
 pub use output::{
-    AtomicFile, CSV_HEADER, CsvRows, Summary, csv_header, timeseries_csv, write_atomic,
+    AtomicFile, CSV_HEADER, CsvRows, FolderError, Ours, ResultFolder, Summary, check_replaceable,
+    csv_header, ensure_folder, timeseries_csv, write_atomic, write_replacing,
 };
 pub use reference::{InputKind, reference_markdown, write_schemas};
 pub use sim::authority::{AuthorityWarning, ReferenceRun, axis_authority, reference_authority};

@@ -3,16 +3,16 @@
 use hmauv_alloc::Layout;
 use hmauv_model::Vehicle;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::{AtomicFile, CsvRows, Summary, write_atomic};
+use crate::{CsvRows, Ours, ResultFolder, Summary, check_replaceable, ensure_folder};
 use crate::{InputKind, SpheroidInputs, reference_markdown, write_schemas};
 use crate::{RunError, RunResult, Scenario, Setup};
 use crate::{StreamError, run_streaming};
+use crate::{write_atomic, write_replacing};
 use nalgebra::Matrix6;
 use serde_json::json;
 
-use super::{SweepArgs, SweepCommand, say_line};
+use super::{SweepArgs, SweepCommand, say_line, signals};
 
 fn rows(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
     (0..6)
@@ -20,39 +20,31 @@ fn rows(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Set by SIGINT or SIGTERM during `hmauv run`; the run stops at the next
-/// control period and removes its temporary file.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// The files of a run's result folder.
+pub(super) const RUN_FILES: &[&str] = &["timeseries.csv", "summary.json"];
 
-/// Removes `path` if it is there.
-fn remove_if_present(path: &Path) -> Result<(), String> {
-    match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(format!(
-            "{}: cannot remove the earlier result: {e}",
-            path.display()
-        )),
-        _ => Ok(()),
-    }
-}
-
-/// Streams the run's time series to `csv_path` (atomically: a temporary file
-/// renamed at the end), stopping at an interruption.
+/// Streams the run's time series to `csv_path` (a new file in the staging
+/// folder), stopping at a signal ([`signals`]).
 fn stream_run(setup: &Setup, csv_path: &Path) -> std::io::Result<Result<RunResult, RunError>> {
     // A run without thrusters logs three zeros (the columns as they were).
     let thrusters = setup.plant().layout().map_or(3, hmauv_alloc::Layout::len);
-    let mut rows = CsvRows::with_thrusters(AtomicFile::create(csv_path)?, thrusters)?;
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(csv_path)?;
+    let mut rows = CsvRows::with_thrusters(std::io::BufWriter::new(file), thrusters)?;
     let outcome = run_streaming(setup, &mut |r| {
-        if INTERRUPTED.load(Ordering::Relaxed) {
+        if let Some(sig) = signals::received() {
             return Err(std::io::Error::new(
                 std::io::ErrorKind::Interrupted,
-                "interrupted by a signal",
+                format!("interrupted by {}", signals::name(sig)),
             ));
         }
         rows.push(r)
     });
     match outcome {
         Ok(result) => {
-            rows.into_inner().commit()?;
+            rows.into_inner().into_inner().map_err(|e| e.into_error())?;
             Ok(Ok(result))
         }
         Err(StreamError::Run(e)) => Ok(Err(e)),
@@ -74,34 +66,25 @@ fn warn_named_tables(layout: Option<&Layout>, vehicle: &Path) {
     }
 }
 
+/// `hmauv run`: the result folder keeps the earlier result until the new
+/// one is complete, then holds the new one ([`ResultFolder`]).
 pub(super) fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
     let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
     let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
     warn_named_tables(setup.plant().layout(), &sc.vehicle_path());
-    // The handler only raises the flag; a second signal while the flag is
-    // up still ends the run at its next period.
-    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::Relaxed));
-    let created = !out.exists();
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-    let csv_path = out.join("timeseries.csv");
-    let json_path = out.join("summary.json");
-    // A run that fails must leave no earlier result that looks current: the
-    // earlier files go before the run starts.
-    remove_if_present(&csv_path)?;
-    remove_if_present(&json_path)?;
-    let outcome = match stream_run(&setup, &csv_path) {
-        Ok(Ok(result)) => Ok(result),
-        Ok(Err(e)) => Err(format!("{}: {e}", sc.file)),
-        Err(e) => Err(format!("{}: {e}; no output written", csv_path.display())),
-    };
-    let result = match outcome {
-        Ok(r) => r,
-        Err(msg) => {
-            if created {
-                // Only if empty: never removes anything else.
-                let _ = std::fs::remove_dir(out);
-            }
-            return Err(msg);
+    signals::watch();
+    let folder = ResultFolder::begin(out, RUN_FILES).map_err(|e| e.to_string())?;
+    let csv_path = folder.path("timeseries.csv");
+    let kept = "; the earlier result (if any) is kept";
+    let result = match stream_run(&setup, &csv_path) {
+        Ok(Ok(result)) => result,
+        Ok(Err(e)) => return Err(format!("{}: {e}{kept}", sc.file)),
+        Err(e) => {
+            let at = match signals::received() {
+                Some(_) => out.to_path_buf(),
+                None => out.join("timeseries.csv"),
+            };
+            return Err(format!("{}: {e}{kept}", at.display()));
         }
     };
     let authority = setup.reference_authority();
@@ -109,8 +92,17 @@ pub(super) fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
         eprintln!("hmauv: warning: {}: {w}", sc.file);
     }
     let summary = Summary::new(&sc, &result).with_authority(authority);
-    write_atomic(&json_path, summary.to_json().as_bytes())
-        .map_err(|e| format!("{}: {e}", json_path.display()))?;
+    let json_path = folder.path("summary.json");
+    std::fs::write(&json_path, summary.to_json().as_bytes())
+        .map_err(|e| format!("{}: {e}{kept}", out.join("summary.json").display()))?;
+    if let Some(sig) = signals::received() {
+        return Err(format!(
+            "{}: interrupted by {}{kept}",
+            out.display(),
+            signals::name(sig)
+        ));
+    }
+    folder.commit().map_err(|e| e.to_string())?;
     say!(
         "{}: {} control steps; rotational NRMSE(range) max {:.4}, translational RMS max {:.4} m -> {}",
         sc.spec.scenario.name,
@@ -143,7 +135,7 @@ pub(super) fn cmd_plot(scenario: &Path, out: &Path, frame_step_s: f64) -> Result
     };
     let files = crate::run_figures(&setup, &log, &sc.spec.scenario.name, &settings)
         .map_err(|e| format!("{}: {e}", sc.file))?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    ensure_folder(out).map_err(|e| e.to_string())?;
     for f in &files {
         let p = out.join(&f.name);
         write_atomic(&p, &f.bytes).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -310,7 +302,7 @@ pub(super) fn cmd_vehicle_spheroid(
         hmauv_model::VehicleParams::from_toml_str(&text, &name).map_err(|e| e.to_string())?;
     Layout::from_vehicle(&params, &name).map_err(|e| e.to_string())?;
     let v = Vehicle::new(params, &name).map_err(|e| e.to_string())?;
-    write_atomic(out, text.as_bytes()).map_err(|e| format!("{name}: {e}"))?;
+    write_replacing(out, text.as_bytes(), SPHEROID_FILE).map_err(|e| format!("{name}: {e}"))?;
     say!(
         "{}: m = {:.4} kg, L = {} m, D = {} m -> {name}",
         v.params().vehicle.name,
@@ -321,8 +313,27 @@ pub(super) fn cmd_vehicle_spheroid(
     Ok(())
 }
 
+/// A vehicle file `hmauv vehicle spheroid` wrote (its header says so).
+const SPHEROID_FILE: Ours = Ours::WrittenBy {
+    by: "hmauv vehicle spheroid",
+    test: |head| {
+        head.contains("a prolate-spheroid vehicle, written by\n#   hmauv vehicle spheroid ")
+    },
+};
+
+/// A gains file `hmauv tune` wrote (its `produced_by` says so).
+const TUNED_GAINS_FILE: Ours = Ours::WrittenBy {
+    by: "hmauv tune",
+    test: |head| {
+        head.lines()
+            .any(|l| l.starts_with("produced_by = \"hmauv tune "))
+    },
+};
+
 pub(super) fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<(), String> {
     let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+    // Refused before the tuning's runs, not after them.
+    check_replaceable(out, TUNED_GAINS_FILE).map_err(|e| format!("{}: {e}", out.display()))?;
     let outcome = crate::tune(&sc, max_evals).map_err(|e| e.to_string())?;
     let command = format!(
         "hmauv tune {} --out {} --max-evals {max_evals}",
@@ -331,7 +342,8 @@ pub(super) fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<
     );
     let file = crate::gains_file(&outcome, &command);
     let text = file.to_toml_string().map_err(|e| e.to_string())?;
-    write_atomic(out, text.as_bytes()).map_err(|e| format!("{}: {e}", out.display()))?;
+    write_replacing(out, text.as_bytes(), TUNED_GAINS_FILE)
+        .map_err(|e| format!("{}: {e}", out.display()))?;
     say!(
         "{}: J {:.4e} -> {:.4e} in {} runs -> {}",
         sc.spec.scenario.name,
@@ -436,8 +448,7 @@ pub(super) fn cmd_compare(dirs: &[PathBuf], out: Option<&Path>) -> Result<(), St
     let table = crate::comparison_table(&runs);
     let md = compare_markdown(&table);
     if let Some(out) = out {
-        std::fs::create_dir_all(out)
-            .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+        ensure_folder(out).map_err(|e| e.to_string())?;
         for (name, bytes) in [
             ("compare.csv", compare_csv(&table)),
             ("compare.md", md.clone().into_bytes()),

@@ -35,6 +35,7 @@ macro_rules! say {
 }
 
 mod commands;
+mod signals;
 use commands::*;
 
 #[derive(Parser)]
@@ -288,7 +289,11 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
             eprintln!("hmauv: {msg}");
-            ExitCode::FAILURE
+            // Stopped by a signal: the status a shell gives a process the
+            // signal ended (128 + its number).
+            signals::received().map_or(ExitCode::FAILURE, |s| {
+                ExitCode::from(signals::exit_status(s))
+            })
         }
     }
 }

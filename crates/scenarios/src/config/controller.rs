@@ -1,7 +1,7 @@
 //! `[controller]` and `[observer]` of a scenario file: the controller
 //! specifications, their defaults and the checks the types cannot express.
 
-use hmauv_model::Field;
+use hmauv_model::{Field, num};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -162,10 +162,26 @@ pub enum ControllerSpec {
         /// PANOC tolerance.
         #[serde(default = "default_nmpc_tolerance")]
         tolerance: f64,
-        /// L-BFGS memory.
+        /// L-BFGS memory (at most [`MAX_LBFGS_MEMORY`]).
         #[serde(default = "default_nmpc_lbfgs")]
         lbfgs_memory: usize,
+        /// The most prediction steps (horizon_s / stage_s × substeps) the
+        /// solver may keep: each holds the predicted state and its
+        /// linearisation, about 0.5 kB, so the default 100000 bounds them
+        /// near 50 MB. Raise it for a longer or finer prediction.
+        #[serde(default = "default_max_prediction_steps")]
+        max_prediction_steps: usize,
     },
+}
+
+/// The largest L-BFGS memory an NMPC may ask for: the solver keeps that
+/// many pairs of vectors of every decision variable; PANOC's usual memory
+/// is 5 to 20, so 1000 is no real limit but bounds what a typo can
+/// allocate.
+pub const MAX_LBFGS_MEMORY: usize = 1000;
+
+fn default_max_prediction_steps() -> usize {
+    100_000
 }
 
 fn default_nmpc_horizon() -> f64 {
@@ -336,6 +352,7 @@ impl ControllerSpec {
                 max_iterations,
                 tolerance,
                 lbfgs_memory,
+                ..
             } => Some(hmauv_control::NmpcConfig {
                 horizon_s,
                 stage_s,
@@ -421,8 +438,37 @@ impl Scenario {
             },
         )?;
         field("substeps").require(c.substeps >= 1, || "must be >= 1, got 0".into())?;
+        // Checked before the solver is built: its memory grows with the
+        // prediction steps.
+        let cap = match self.spec.controller {
+            ControllerSpec::Nmpc {
+                max_prediction_steps,
+                ..
+            } => max_prediction_steps,
+            _ => usize::MAX,
+        };
+        let steps = ratio.round() * c.substeps as f64;
+        field("horizon_s").require(steps <= cap as f64, || {
+            format!(
+                "{} s at stage_s = {} s and {} substeps is {} prediction steps, above \
+                 controller.max_prediction_steps = {cap} (the solver keeps every step, about \
+                 0.5 kB each); shorten the horizon, lengthen stage_s, or raise that limit",
+                num(c.horizon_s),
+                num(c.stage_s),
+                c.substeps,
+                num(steps)
+            )
+        })?;
         field("max_iterations").require(c.max_iterations >= 1, || "must be >= 1, got 0".into())?;
-        field("lbfgs_memory").require(c.lbfgs_memory >= 1, || "must be >= 1, got 0".into())?;
+        field("lbfgs_memory").require(
+            (1..=MAX_LBFGS_MEMORY).contains(&c.lbfgs_memory),
+            || {
+                format!(
+                    "must be between 1 and {MAX_LBFGS_MEMORY} (PANOC's usual memory is 5 to 20), got {}",
+                    c.lbfgs_memory
+                )
+            },
+        )?;
         field("tolerance").positive(c.tolerance)?;
         for (name, w) in [("eta_weight", &c.eta_weight), ("nu_weight", &c.nu_weight)] {
             for (i, v) in w.iter().enumerate() {

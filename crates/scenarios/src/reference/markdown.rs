@@ -24,6 +24,18 @@ pub fn reference_markdown() -> String {
          `_rel` a relative (dimensionless) spread. Frames: NED earth frame, \
          body x forward, y starboard, z down; zyx Euler angles.\n",
     );
+    out.push_str(&format!(
+        "\nLimits, checked before anything is allocated, each named in its error \
+         with how to raise it: an input file (any of them, and a trajectory \
+         table) holds at most {} bytes (`{}`, an environment variable, in \
+         bytes), so a fifo or an endless stream is refused at that point; a run \
+         takes at most `simulation.max_integration_steps` integration steps; an \
+         NMPC keeps at most `controller.max_prediction_steps` prediction steps \
+         and an L-BFGS memory of at most {}.\n",
+        hmauv_model::MAX_INPUT_BYTES,
+        hmauv_model::MAX_INPUT_BYTES_VAR,
+        crate::config::MAX_LBFGS_MEMORY,
+    ));
     for kind in InputKind::ALL {
         let schema = kind.schema();
         let defs = schema

@@ -105,7 +105,7 @@ impl InputKind {
 /// user's file, a link, a fifo) is refused, naming it, before anything is
 /// written.
 pub fn write_schemas(dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    crate::output::ensure_folder(dir).map_err(|e| e.to_string())?;
     let paths: Vec<_> = InputKind::ALL
         .iter()
         .map(|k| dir.join(k.file_name()))

@@ -154,6 +154,9 @@ pub enum MergeError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// The output folder cannot be one (a file, a device, a dangling link).
+    #[error(transparent)]
+    Folder(#[from] crate::output::FolderError),
 }
 
 /// What a merge reads of a shard summary (the rest is recomputed).
@@ -555,7 +558,7 @@ pub fn merge_to_dir(
         let path = path.to_path_buf();
         move |source| MergeError::Write { path, source }
     };
-    std::fs::create_dir_all(out).map_err(write(out))?;
+    crate::output::ensure_folder(out)?;
     let csv_path = out.join("runs.csv");
     write_atomic(&csv_path, &merged.runs_csv).map_err(write(&csv_path))?;
     let json_path = out.join("summary.json");

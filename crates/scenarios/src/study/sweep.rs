@@ -408,6 +408,9 @@ pub enum SweepError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// The output folder cannot be one (a file, a device, a dangling link).
+    #[error(transparent)]
+    Folder(#[from] crate::output::FolderError),
 }
 
 /// What [`run_to_dir`] did.
@@ -458,6 +461,8 @@ pub fn run_to_dir(
         .progress_chars("=> "),
     );
     bar.set_message(sweep.spec.sweep.name.clone());
+    // The output folder is checked before the runs, not after them.
+    crate::output::ensure_folder(out)?;
     let started = std::time::Instant::now();
     let rows = run_indices(&sweep, range.clone(), &|| bar.inc(1))?;
     bar.finish_and_clear();
@@ -467,7 +472,6 @@ pub fn run_to_dir(
         let path = path.to_path_buf();
         move |source| SweepError::Write { path, source }
     };
-    std::fs::create_dir_all(out).map_err(io(out))?;
     let summary = summarize(&sweep.spec.sweep.name, &rows, threshold);
     let (csv_name, json_name, text) = if shard.is_some() {
         let info = ShardInfo {

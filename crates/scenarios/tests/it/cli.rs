@@ -149,6 +149,26 @@ fn val_bad_scenarios_fail_cleanly() {
         &base().replace("omega_n_rad_s = 2.0", "omega_n_rad_s = 0.5"),
         &["pole placement"],
     );
+    // A duration between two control instants was rounded to one of them
+    // (5 s at 10 s periods integrated 10 s; 5.5 s at 2 s periods, 6 s).
+    expect_failure(
+        &format!(
+            "{}\n[simulation]\ncontrol_period_s = 10.0\n",
+            base().replace("duration_s = 1.0", "duration_s = 5.0")
+        ),
+        &[
+            "scenario.duration_s",
+            "whole number of control periods",
+            "give 10 s",
+        ],
+    );
+    expect_failure(
+        &format!(
+            "{}\n[simulation]\ncontrol_period_s = 2.0\n",
+            base().replace("duration_s = 1.0", "duration_s = 5.5")
+        ),
+        &["scenario.duration_s", "2.7500 periods", "give 4 s or 6 s"],
+    );
 }
 
 #[test]
@@ -419,8 +439,8 @@ fn val_long_run_memory_is_bounded() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// SIGINT during a run: it ends non-zero, removes its temporary file, and
-/// leaves no (empty) output folder it created.
+/// SIGINT during a run into a new folder: it ends non-zero and leaves
+/// neither the folder nor its staging folder beside it.
 #[test]
 fn val_interrupted_run_leaves_nothing() {
     let dir = tmpdir("interrupt");
@@ -432,9 +452,16 @@ fn val_interrupted_run_leaves_nothing() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Wait until the temporary file exists: the run is under way.
+    // Wait until the staging folder exists beside `out`: the run is under
+    // way.
+    let staged = || {
+        std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().starts_with(".out.tmp-"))
+    };
     let started = std::time::Instant::now();
-    while !out.exists() || std::fs::read_dir(&out).unwrap().count() == 0 {
+    while !staged() {
         assert!(started.elapsed().as_secs() < 30, "the run did not start");
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
@@ -452,12 +479,14 @@ fn val_interrupted_run_leaves_nothing() {
         "output folder left: {:?}",
         std::fs::read_dir(&out).map(|d| d.count())
     );
+    assert!(!staged(), "the staging folder is left");
 }
 
-/// A failed run into a folder holding an earlier result removes that
-/// result first: nothing there looks current afterwards.
+/// A run that fails into a folder holding an earlier result keeps that
+/// result as it was (the folder is replaced only by a complete run), and
+/// says so.
 #[test]
-fn val_failed_run_leaves_no_stale_result() {
+fn val_failed_run_keeps_the_earlier_result() {
     let dir = tmpdir("stale");
     let out = dir.join("out");
     let ok = long_run(&dir, "1.0");
@@ -466,7 +495,8 @@ fn val_failed_run_leaves_no_stale_result() {
             .status
             .success()
     );
-    assert!(out.join("timeseries.csv").exists() && out.join("summary.json").exists());
+    let read = |name: &str| std::fs::read(out.join(name)).unwrap();
+    let earlier = (read("timeseries.csv"), read("summary.json"));
     let bad = dir.join("bad.toml");
     // Fails while running: a 1 m step in x against a 1 cm divergence bound.
     std::fs::write(
@@ -480,10 +510,12 @@ fn val_failed_run_leaves_no_stale_result() {
     let o = hmauv(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && err.contains("max_position_error_m"),
+        !o.status.success()
+            && err.contains("max_position_error_m")
+            && err.contains("the earlier result (if any) is kept"),
         "{err}"
     );
-    assert!(!out.join("timeseries.csv").exists() && !out.join("summary.json").exists());
+    assert!(earlier == (read("timeseries.csv"), read("summary.json")));
 }
 
 #[test]

@@ -145,3 +145,62 @@ fn val_nan_wrench_mid_run_is_caught() {
         other => panic!("expected NonFiniteWrench, got {other:?}"),
     }
 }
+
+/// The NMPC's sizes are refused before its solver is built: a horizon of
+/// 1e6 s once grew the prediction workspace until the OOM killer ended the
+/// process (24 GB, no message), and `substeps = 100000000` aborted on a
+/// 352 GB allocation. Each is now one line naming the field and the limit
+/// that raises it; raising `controller.max_prediction_steps` admits a
+/// longer horizon. Mutation: dropping the prediction-step check makes the
+/// first case load (and the test fail on `unwrap_err`).
+#[test]
+fn val_nmpc_sizes_are_capped_before_allocation() {
+    let dir = root().join("scenarios");
+    let text = std::fs::read_to_string(dir.join("spiral_nmpc.toml")).unwrap();
+    let with = |key: &str, value: &str| {
+        let replaced: Vec<String> = text
+            .lines()
+            .map(|l| {
+                if l.starts_with(&format!("{key} = ")) {
+                    format!("{key} = {value}")
+                } else {
+                    l.to_owned()
+                }
+            })
+            .collect();
+        let mut t = replaced.join("\n");
+        if !text.lines().any(|l| l.starts_with(&format!("{key} = "))) {
+            t = t.replace(
+                "[controller]\n",
+                &format!("[controller]\n{key} = {value}\n"),
+            );
+        }
+        t
+    };
+    for (key, value, words) in [
+        ("horizon_s", "1e6", "controller.horizon_s: 1000000 s"),
+        ("substeps", "100000000", "1000000000 prediction steps"),
+    ] {
+        let e = Scenario::from_toml_str(&with(key, value), "n.toml", &dir)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(words) && e.contains("controller.max_prediction_steps = 100000"),
+            "{e}"
+        );
+    }
+    let e = Scenario::from_toml_str(&with("lbfgs_memory", "1000000000"), "n.toml", &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("controller.lbfgs_memory: must be between 1 and 1000"),
+        "{e}"
+    );
+    // 1e4 s is 200000 steps: refused by default, admitted by a raised limit.
+    assert!(Scenario::from_toml_str(&with("horizon_s", "10000.0"), "n.toml", &dir).is_err());
+    let longer = with("horizon_s", "10000.0").replace(
+        "[controller]\n",
+        "[controller]\nmax_prediction_steps = 300000\n",
+    );
+    Scenario::from_toml_str(&longer, "n.toml", &dir).expect("a raised limit admits it");
+}

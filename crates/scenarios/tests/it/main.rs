@@ -31,6 +31,7 @@ mod step_with;
 mod sweep;
 mod sweep_draws;
 mod trajectories;
+mod writes;
 
 /// Counts heap allocations per thread, for `no_alloc`.
 #[global_allocator]

@@ -1,10 +1,16 @@
-//! Run outputs: `timeseries.csv` and `summary.json`, written atomically
-//! (a temporary file in the same folder, then a rename), so an interrupted
-//! run never leaves a half-written file.
+//! Run outputs: `timeseries.csv` and `summary.json`, and how every output
+//! of the workspace is written (`file`: one file, atomically, only over a
+//! regular file it may replace; `folder`: a run's result folder, replaced
+//! as a whole under a lock).
+
+mod file;
+mod folder;
+
+pub use file::{AtomicFile, Ours, check_replaceable, write_atomic, write_replacing};
+pub use folder::{FolderError, ResultFolder, ensure_folder};
 
 use crate::sim::authority::AuthorityWarning;
 use std::io::Write;
-use std::path::Path;
 
 use serde::Serialize;
 
@@ -84,69 +90,6 @@ pub fn csv_header(thrusters: usize) -> Vec<String> {
                 .map(|c| (*c).to_owned()),
         )
         .collect()
-}
-
-/// Writes `bytes` to `path` atomically: `path.tmp-<pid>` then rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut f = AtomicFile::create(path)?;
-    f.write_all(bytes)?;
-    f.commit()
-}
-
-/// A file written under a temporary name in its own folder and renamed to
-/// its name by [`AtomicFile::commit`]: readers see the old file or the whole
-/// new one, never a part. Dropped without a commit (an error, an
-/// interruption), it removes its temporary file.
-#[derive(Debug)]
-pub struct AtomicFile {
-    path: std::path::PathBuf,
-    tmp: std::path::PathBuf,
-    file: Option<std::io::BufWriter<std::fs::File>>,
-}
-
-impl AtomicFile {
-    /// Creates the temporary file `NAME.EXT.tmp-PID` beside `path`.
-    pub fn create(path: &Path) -> std::io::Result<Self> {
-        let tmp = path.with_extension(format!(
-            "{}tmp-{}",
-            path.extension()
-                .map(|e| format!("{}.", e.to_string_lossy()))
-                .unwrap_or_default(),
-            std::process::id()
-        ));
-        let file = std::fs::File::create(&tmp)?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            tmp,
-            file: Some(std::io::BufWriter::new(file)),
-        })
-    }
-
-    /// Flushes, syncs and renames the file to its name.
-    pub fn commit(mut self) -> std::io::Result<()> {
-        let file = self.file.take().expect("committed once");
-        let file = file.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        std::fs::rename(&self.tmp, &self.path)
-    }
-}
-
-impl Write for AtomicFile {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file.as_mut().expect("open until commit").write(buf)
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.file.as_mut().expect("open until commit").flush()
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
-    }
 }
 
 /// The time series as CSV text (SI units, radians). Floats are written in
