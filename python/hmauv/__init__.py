@@ -73,31 +73,58 @@ __all__ = [
     "sweep",
 ]
 
-PathLike = Union[str, "os.PathLike[str]"]
+#: A path argument: what Python's ``os`` functions take (``str``, ``bytes``
+#: or an ``os.PathLike`` of either), for every function and class here.
+PathLike = Union[str, bytes, "os.PathLike[str]", "os.PathLike[bytes]"]
 
 
 def data_path(*parts: str) -> Path:
     """A path in the workspace the package was built from (its ``scenarios/``,
     ``vehicles/``, ``sweeps/``), e.g. ``data_path("scenarios", "spiral.toml")``.
 
-    The environment variable ``HMAUV_HOME`` overrides the folder.
+    The environment variable ``HMAUV_HOME`` overrides the folder. The
+    package knows its checkout only by the path it was built from: when
+    the file is not there (the checkout moved or was removed since the
+    package was built), :class:`InputError` says so and how to go on.
     """
-    root = os.environ.get("HMAUV_HOME") or _hmauv.WORKSPACE_DIR
-    return Path(root).joinpath(*parts)
+    home = os.environ.get("HMAUV_HOME")
+    root = Path(home or _hmauv.WORKSPACE_DIR)
+    path = root.joinpath(*parts)
+    if path.exists():
+        return path
+    instead = (
+        "pass a file of your own instead (hmauv.load_scenario(\"path/to/spiral.toml\"), "
+        "HmauvEnv(scenario=\"path/to/spiral.toml\")) or set HMAUV_HOME to a checkout of hmauv"
+    )
+    if home:
+        where = f"HMAUV_HOME = {home} has no {Path(*parts)}"
+    elif not root.is_dir():
+        where = (
+            f"this hmauv package was built from the checkout at {root}, which is no longer there"
+        )
+    else:
+        where = (
+            f"the checkout at {root} this hmauv package was built from has no {Path(*parts)} "
+            "(moved or removed since?)"
+        )
+    raise InputError(f"{path}: bundled file not found: {where}; {instead}")
 
 
 def load_vehicle(path: PathLike) -> Vehicle:
-    """Loads and validates a vehicle file; raises :class:`InputError`."""
+    """Loads and validates a vehicle file (a :data:`PathLike`); raises
+    :class:`InputError`, or ``TypeError`` for another type of path."""
     return Vehicle.load(os.fspath(path))
 
 
 def load_scenario(path: PathLike) -> Scenario:
-    """Loads and validates a scenario file; raises :class:`InputError`."""
+    """Loads and validates a scenario file (a :data:`PathLike`); raises
+    :class:`InputError`, or ``TypeError`` for another type of path."""
     return Scenario.load(os.fspath(path))
 
 
 def load_sweep(path: PathLike) -> Sweep:
-    """Loads and validates a sweep file and its scenario; raises :class:`InputError`."""
+    """Loads and validates a sweep file and its scenario (a :data:`PathLike`);
+    raises :class:`InputError`, or ``TypeError`` for another type of path."""
     return Sweep.load(os.fspath(path))
 
 

@@ -11,14 +11,23 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
-_Path = Union[str, PathLike[str]]
+# What Python's `os` functions take; any other type raises their TypeError.
+_Path = Union[str, bytes, PathLike[str], PathLike[bytes]]
 _Arr = npt.ArrayLike
 _F64 = npt.NDArray[np.float64]
 
 CSV_HEADER: List[str]
 """The columns of ``timeseries.csv`` (``hmauv_scenarios::CSV_HEADER``)."""
 WORKSPACE_DIR: str
-"""The workspace the extension was built from."""
+"""The workspace the extension was built from (compiled in: an installed
+package keeps it after the checkout has moved; ``hmauv.data_path`` says so
+when a bundled file is missing there, ``HMAUV_HOME`` overrides it)."""
+OBS_BOUND: float
+"""Bound of every observation component (1e6): the observation space is
+±OBS_BOUND, and ``init_pose`` / ``init_nu`` are held to it."""
+MAX_NUM_ENVS: int
+"""The most vehicles of a ``BatchSim`` / ``HmauvVectorEnv``: 65,536. Each
+takes about 15 kB once reset, so about 1 GB at the cap."""
 OBS_DIM: int
 """Observation length of the environments on the HM-AUV's three tilting
 thrusters (24); an environment's own is its ``obs_dim`` (18 + 2m)."""
@@ -121,7 +130,12 @@ class Scenario:
     def actuators(self) -> str: ...
     def with_settings(
         self, *, duration_s: Optional[float] = None, control_period_s: Optional[float] = None
-    ) -> Scenario: ...
+    ) -> Scenario:
+        """The same scenario with another duration and/or control period (each
+        finite and > 0 s; the period a whole multiple of ``dt_s``, the duration
+        within ``max_integration_steps``). Raises ValueError naming the
+        argument and its value when one is refused, InputError for anything
+        else the file's checks refuse."""
 
 class Sweep:
     """A validated sweep file and its base scenario."""
@@ -148,7 +162,11 @@ def run_sweep(sweep: Sweep, shard: Optional[Tuple[int, int]] = None) -> Tuple[st
     """runs.csv's text, summary.json's text and the wall time, s."""
 
 class Sim:
-    """One vehicle of the environment (see hmauv.gym)."""
+    """One vehicle of the environment (see hmauv.gym). ``wrench_scale``,
+    ``weights``, ``init_pose``, ``init_nu``: six values each, finite and ≥ 0
+    (ValueError naming the entry); ``init_pose`` / ``init_nu`` also held to
+    the observation space, |η_d(0)ᵢ| + init_pose[i] ≤ OBS_BOUND and |ν₀ᵢ| +
+    init_nu[i] ≤ OBS_BOUND (ValueError naming the entry and its bound)."""
 
     def __init__(
         self,
@@ -165,7 +183,9 @@ class Sim:
         allocator: Optional[str] = None,
     ) -> None: ...
     def reset(self, seed: int) -> _F64: ...
-    def step(self, action: _Arr) -> Tuple[_F64, float, bool, bool]: ...
+    def step(self, action: _Arr) -> Tuple[_F64, float, bool, bool]:
+        """One control period; ValueError for a wrong shape or a non-finite
+        entry (naming its index)."""
     @property
     def error(self) -> Optional[str]: ...
     @property
@@ -182,7 +202,9 @@ class Sim:
     def act_dim(self) -> int: ...
 
 class BatchSim:
-    """N vehicles stepped in one call (see hmauv.gym.HmauvVectorEnv)."""
+    """N vehicles stepped in one call (see hmauv.gym.HmauvVectorEnv): 1 ≤ n ≤
+    MAX_NUM_ENVS (ValueError before anything is built); the other arguments
+    as ``Sim``'s."""
 
     def __init__(
         self,
@@ -209,10 +231,15 @@ class BatchSim:
     def obs_dim(self) -> int: ...
     @property
     def act_dim(self) -> int: ...
-    def reset(self, seed: int) -> _F64: ...
+    def reset(self, seed: Union[int, Sequence[int]]) -> _F64:
+        """Vehicle i's first episode from (seed, i), or from (seed[i], i) with
+        a list of n seeds."""
     def step(
         self, actions: _Arr
-    ) -> Tuple[_F64, _F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_], _F64]: ...
+    ) -> Tuple[_F64, _F64, npt.NDArray[np.bool_], npt.NDArray[np.bool_], _F64]:
+        """One control period for each vehicle, ``actions`` (n, act_dim);
+        ValueError for a wrong shape or a non-finite entry (naming the
+        environment and the action component)."""
     def seed_of(self, i: int) -> int: ...
     @property
     def errors(self) -> List[Optional[str]]: ...

@@ -53,12 +53,25 @@ scenario's duration.
 with ``uncertainty=`` a sweep file (or :class:`hmauv.Sweep`), the plant is
 perturbed at every reset by the sweep's draw (added mass, damping, CG/CB,
 actuator time constants, rates and limits, current), as a sweep's run is.
+``init_pose`` and ``init_nu`` are six values each, finite and ≥ 0, and
+held to the observation space: |η_d(0)ᵢ| + ``init_pose[i]`` and |ν₀ᵢ| +
+``init_nu[i]`` at most ``OBS_BOUND`` (else ``ValueError`` at construction,
+naming the entry and its bound). ``reset`` takes no ``options`` (a key is
+refused, not ignored); its ``seed`` is Gymnasium's: None or an int ≥ 0,
+and for :class:`HmauvVectorEnv` also a list of ``num_envs`` ints or Nones,
+one per vehicle.
+
+**Batch size**: :class:`HmauvVectorEnv` holds 1 to ``MAX_NUM_ENVS`` =
+65,536 vehicles (an int; each takes about 15 kB, so about 1 GB at the
+cap), checked before anything is built.
 """
 
 from __future__ import annotations
 
+import numbers
 import os
-from typing import Any, Dict, Optional, Tuple, Union
+from collections.abc import Mapping
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import gymnasium
 import numpy as np
@@ -66,17 +79,56 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from . import Scenario, Sweep, data_path, load_scenario, load_sweep
-from ._hmauv import ACT_DIM, OBS_DIM, BatchSim, Sim
+from . import PathLike, Scenario, Sweep, data_path, load_scenario, load_sweep
+from ._hmauv import ACT_DIM, MAX_NUM_ENVS, OBS_BOUND, OBS_DIM, BatchSim, Sim
 
-__all__ = ["HmauvEnv", "HmauvVectorEnv", "observation_space", "action_space"]
+__all__ = [
+    "HmauvEnv",
+    "HmauvVectorEnv",
+    "MAX_NUM_ENVS",
+    "OBS_BOUND",
+    "RESET_OPTIONS",
+    "observation_space",
+    "action_space",
+]
 
 _SEED_MAX = 2**63
 
+# OBS_BOUND (from the extension, which holds init_pose and init_nu to it):
+# the bound of every observation component, far beyond what a state within
+# a scenario's divergence checks reaches (the checks stop a run first).
+# MAX_NUM_ENVS: the most vehicles of a HmauvVectorEnv (module docs).
 
-#: Bound of every observation component: far beyond what a state within
-#: a scenario's divergence checks reaches (the checks stop a run first).
-OBS_BOUND = 1.0e6
+#: The keys ``reset(options=...)`` accepts: none. Every episode starts as
+#: the constructor's arguments say; a key is refused rather than ignored,
+#: so that a misspelt or unsupported option is not silently without effect.
+RESET_OPTIONS: frozenset = frozenset()
+
+
+def _check_options(options: Optional[Dict[str, Any]], env: str) -> None:
+    """Refuses reset options other than ``RESET_OPTIONS`` (naming the key)."""
+    if options is None:
+        return
+    if not isinstance(options, Mapping):
+        raise TypeError(f"{env}.reset: options must be a dict or None, got {type(options).__name__}")
+    for key in options:
+        if key not in RESET_OPTIONS:
+            accepted = ", ".join(sorted(map(repr, RESET_OPTIONS))) or "none"
+            raise ValueError(f"{env}.reset: unknown option {key!r} (accepted options: {accepted})")
+
+
+def _num_envs(num_envs: Any) -> int:
+    """``num_envs`` as an int in 1..MAX_NUM_ENVS: a float (2.5), a bool or
+    a string is refused, not truncated."""
+    if isinstance(num_envs, bool) or not isinstance(num_envs, numbers.Integral):
+        raise TypeError(f"num_envs must be an int, got {num_envs!r} ({type(num_envs).__name__})")
+    n = int(num_envs)
+    if not 1 <= n <= MAX_NUM_ENVS:
+        raise ValueError(
+            f"num_envs must be 1 to {MAX_NUM_ENVS:,} (MAX_NUM_ENVS: each vehicle takes about "
+            f"15 kB, so about 1 GB at the cap), got {n:,}"
+        )
+    return n
 
 
 def observation_space(dim: int = OBS_DIM) -> spaces.Box:
@@ -93,12 +145,14 @@ def action_space(dim: int = ACT_DIM) -> spaces.Box:
 
 
 def _resolve(
-    scenario: Union[Scenario, str, "os.PathLike[str]", None],
+    scenario: Union[Scenario, PathLike, None],
     control_period_s: Optional[float],
     duration_s: Optional[float],
-    uncertainty: Union[Sweep, str, "os.PathLike[str]", None],
+    uncertainty: Union[Sweep, PathLike, None],
 ) -> Tuple[Scenario, Optional[Sweep]]:
     if scenario is None:
+        # data_path says so when the bundled file is missing (a package
+        # built from a checkout that has moved) and how to pass one.
         scenario = data_path("scenarios", "spiral.toml")
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     if control_period_s is not None or duration_s is not None:
@@ -125,11 +179,11 @@ class HmauvEnv(gymnasium.Env):
 
     def __init__(
         self,
-        scenario: Union[Scenario, str, "os.PathLike[str]", None] = None,
+        scenario: Union[Scenario, PathLike, None] = None,
         *,
         control_period_s: Optional[float] = None,
         duration_s: Optional[float] = None,
-        uncertainty: Union[Sweep, str, "os.PathLike[str]", None] = None,
+        uncertainty: Union[Sweep, PathLike, None] = None,
         render_mode: Optional[str] = None,
         **options: Any,
     ) -> None:
@@ -149,6 +203,7 @@ class HmauvEnv(gymnasium.Env):
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        _check_options(options, "HmauvEnv")
         super().reset(seed=seed)
         s = int(self.np_random.integers(0, _SEED_MAX))
         return self._sim.reset(s), {}
@@ -167,7 +222,11 @@ class HmauvEnv(gymnasium.Env):
 
 class HmauvVectorEnv(VectorEnv):
     """``num_envs`` HM-AUVs stepped in Rust in one call (all cores, GIL
-    released); each is an :class:`HmauvEnv` (same arguments). Autoreset in
+    released); each is an :class:`HmauvEnv` (same arguments). ``num_envs``
+    is an int from 1 to ``MAX_NUM_ENVS`` (65,536; about 15 kB per vehicle).
+    ``reset(seed=...)`` takes None, an int, or a list of ``num_envs`` ints
+    or Nones (vehicle i then starts as vehicle i of a reset with
+    ``seed[i]`` alone; None draws one). Autoreset in
     the same step (``AutoresetMode.SAME_STEP``): a vehicle whose episode
     ends starts its next one at once; its last observation is in
     ``infos["final_obs"]`` (masked by ``infos["_final_obs"]``), the run's
@@ -179,19 +238,22 @@ class HmauvVectorEnv(VectorEnv):
     def __init__(
         self,
         num_envs: int = 1,
-        scenario: Union[Scenario, str, "os.PathLike[str]", None] = None,
+        scenario: Union[Scenario, PathLike, None] = None,
         *,
         control_period_s: Optional[float] = None,
         duration_s: Optional[float] = None,
-        uncertainty: Union[Sweep, str, "os.PathLike[str]", None] = None,
+        uncertainty: Union[Sweep, PathLike, None] = None,
         render_mode: Optional[str] = None,
         **options: Any,
     ) -> None:
+        # First, before the scenario is even read: the cap is there to
+        # refuse a batch before it takes the memory.
+        n = _num_envs(num_envs)
         if render_mode is not None:
             raise ValueError("hmauv environments do not render")
         sc, sw = _resolve(scenario, control_period_s, duration_s, uncertainty)
         self.scenario = sc
-        self.num_envs = int(num_envs)
+        self.num_envs = n
         self._sim = BatchSim(sc, self.num_envs, uncertainty=sw, **options)
         self.obs_dim: int = self._sim.obs_dim
         self.act_dim: int = self._sim.act_dim
@@ -204,12 +266,43 @@ class HmauvVectorEnv(VectorEnv):
         self._np_random = None
 
     def reset(
-        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+        self,
+        *,
+        seed: Union[int, Sequence[Optional[int]], None] = None,
+        options: Optional[Dict[str, Any]] = None,
     ) -> Tuple[np.ndarray, Dict[str, Any]]:
-        if seed is not None or self._np_random is None:
-            self._np_random, _ = gymnasium.utils.seeding.np_random(seed)
-        s = int(self._np_random.integers(0, _SEED_MAX))
-        obs = self._sim.reset(s).reshape(self.num_envs, self.obs_dim)
+        _check_options(options, "HmauvVectorEnv")
+        np_random = gymnasium.utils.seeding.np_random
+        if seed is None or isinstance(seed, int):
+            if seed is not None or self._np_random is None:
+                self._np_random, self._np_random_seed = np_random(seed)
+            batch: Union[int, List[int]] = int(self._np_random.integers(0, _SEED_MAX))
+        elif isinstance(seed, (list, tuple)):
+            # As gymnasium.vector's SyncVectorEnv: one seed (or None) per
+            # vehicle, each checked by Gymnasium's own np_random.
+            if len(seed) != self.num_envs:
+                raise ValueError(
+                    "If seeds are passed as a list the length must match "
+                    f"num_envs={self.num_envs} but got length={len(seed)}."
+                )
+            if self._np_random is None:
+                self._np_random, self._np_random_seed = np_random(None)
+            batch = []
+            for i, k in enumerate(seed):
+                if k is None:
+                    batch.append(int(self._np_random.integers(0, _SEED_MAX)))
+                    continue
+                try:
+                    rng, _ = np_random(k)
+                except gymnasium.error.Error as e:
+                    raise gymnasium.error.Error(f"seed[{i}]: {e}") from None
+                batch.append(int(rng.integers(0, _SEED_MAX)))
+        else:
+            raise TypeError(
+                "seed must be None, an int, or a list of num_envs ints or Nones, "
+                f"got {type(seed).__name__}"
+            )
+        obs = self._sim.reset(batch).reshape(self.num_envs, self.obs_dim)
         return obs, {}
 
     def step(self, actions):

@@ -29,9 +29,36 @@ mod run;
 
 /// The folder of the workspace this module was built from (its
 /// `scenarios/`, `vehicles/`, `sweeps/`), as the `hmauv list` command finds
-/// the bundled scenarios.
+/// the bundled scenarios. The compiled-in path is all an installed wheel
+/// knows of its checkout, which may have moved or gone since: `hmauv`'s
+/// `data_path` says so when a file is missing there, and `HMAUV_HOME`
+/// names another folder.
 fn workspace_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A path argument as Python's `os` functions take one: `str`, `bytes` or
+/// an `os.PathLike` of either (through `os.fsencode`: on Unix the bytes
+/// are the path, not decoded). Anything else raises `os`'s own
+/// `TypeError` ("expected str, bytes or os.PathLike object, not int"), the
+/// message the Python wrappers' `os.fspath` gives too, so that every path
+/// argument accepts, and names as accepted, the same types.
+pub(crate) fn path_arg(obj: &Bound<'_, PyAny>) -> PyResult<std::path::PathBuf> {
+    let os = obj.py().import("os")?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let encoded = os.call_method1("fsencode", (obj,))?;
+        let bytes: std::borrow::Cow<'_, [u8]> = encoded.extract()?;
+        Ok(std::path::PathBuf::from(std::ffi::OsStr::from_bytes(
+            &bytes,
+        )))
+    }
+    #[cfg(not(unix))]
+    {
+        let text: String = os.call_method1("fsdecode", (obj,))?.extract()?;
+        Ok(std::path::PathBuf::from(text))
+    }
 }
 
 /// The extension module.
@@ -59,5 +86,7 @@ fn _hmauv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add("OBS_DIM", env::OBS_DIM)?;
     m.add("ACT_DIM", env::ACT_DIM)?;
+    m.add("OBS_BOUND", env::OBS_BOUND)?;
+    m.add("MAX_NUM_ENVS", env::MAX_ENVS)?;
     Ok(())
 }

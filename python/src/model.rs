@@ -126,7 +126,8 @@ impl Vehicle {
     /// Loads and validates a vehicle TOML file (`vehicles/hm_auv.toml`).
     /// Raises `InputError` naming the file and the field.
     #[staticmethod]
-    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+    fn load(path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let path = crate::path_arg(path)?;
         let inner = hmauv_model::Vehicle::load(&path).map_err(errors::input)?;
         Ok(Self {
             inner,

@@ -32,7 +32,8 @@ impl Scenario {
     /// Reads and validates a scenario file (the vehicle and gains files it
     /// names are read when it is set up: by `run`, or by the environment).
     #[staticmethod]
-    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+    fn load(path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let path = crate::path_arg(path)?;
         let inner = hmauv_scenarios::Scenario::load(&path).map_err(errors::input)?;
         Ok(Self { inner })
     }
@@ -105,21 +106,91 @@ impl Scenario {
 
     /// The same scenario with another simulated time and/or control period
     /// (checked as the file's settings are: a control period must be a
-    /// whole multiple of `dt_s`). Raises `InputError`.
+    /// whole multiple of `dt_s`). Raises `ValueError` naming the argument
+    /// and its value when either is refused (they, not the file, are at
+    /// fault), `InputError` for anything else the file's checks refuse.
     #[pyo3(signature = (*, duration_s=None, control_period_s=None))]
     fn with_settings(
         &self,
         duration_s: Option<f64>,
         control_period_s: Option<f64>,
     ) -> PyResult<Self> {
+        for (name, value) in [
+            ("duration_s", duration_s),
+            ("control_period_s", control_period_s),
+        ] {
+            if let Some(x) = value.filter(|x| !(x.is_finite() && *x > 0.0)) {
+                return Err(errors::value(format!(
+                    "{name} must be finite and > 0 s, got {x:?}"
+                )));
+            }
+        }
         let mut inner = self.inner.clone();
         if let Some(d) = duration_s {
+            // The file's own check, with the value as given (`{:?}`: short
+            // for extreme values, where the file's message prints every
+            // digit of the float).
+            let sim = &inner.spec.simulation;
+            let steps = d / sim.dt_s;
+            if steps > sim.max_integration_steps {
+                return Err(errors::value(format!(
+                    "duration_s = {d:?} s is {steps:.3e} integration steps at {}'s simulation.dt_s = {:?} s, above its simulation.max_integration_steps = {:.3e}",
+                    inner.file, sim.dt_s, sim.max_integration_steps
+                )));
+            }
             inner.spec.scenario.set_duration(d);
         }
         if let Some(c) = control_period_s {
             inner.spec.simulation.control_period_s = c;
         }
-        inner.validate().map_err(errors::input)?;
+        // A period longer than the run gives no whole period to step (and
+        // one of 1e300 s an endless one): the file's checks do not relate
+        // the two, so the arguments that set either are checked here.
+        let (d, c) = (
+            inner.spec.scenario.duration_s,
+            inner.spec.simulation.control_period_s,
+        );
+        if c > d {
+            match (duration_s, control_period_s) {
+                (_, Some(c)) => {
+                    return Err(errors::value(format!(
+                        "control_period_s = {c:?} s is longer than the run's duration, {d:?} s"
+                    )));
+                }
+                (Some(d), None) => {
+                    return Err(errors::value(format!(
+                        "duration_s = {d:?} s is shorter than one control period, {}'s simulation.control_period_s = {c:?} s",
+                        inner.file
+                    )));
+                }
+                // Neither argument given: the file's own settings, not
+                // theirs to judge.
+                (None, None) => {}
+            }
+        }
+        inner.validate().map_err(|e| {
+            // A refused field the arguments set is the arguments' fault:
+            // name the argument first, then the file's check.
+            let argument = match &e {
+                hmauv_scenarios::ScenarioError::Input(hmauv_model::InputError::Invalid {
+                    field,
+                    ..
+                }) => match field.as_str() {
+                    "scenario.duration_s" | "scenario.transient_s" => {
+                        duration_s.map(|d| ("duration_s", d))
+                    }
+                    "simulation.control_period_s" => {
+                        control_period_s.map(|c| ("control_period_s", c))
+                    }
+                    _ => None,
+                },
+                _ => None,
+            };
+            match argument {
+                Some((name, x)) => errors::value(format!("{name} = {x:?} refused: {e}")),
+                None => errors::input(e),
+            }
+        })?;
         Ok(Self { inner })
     }
 
@@ -219,7 +290,8 @@ pub(crate) struct Sweep {
 impl Sweep {
     /// Reads and validates a sweep file and its base scenario.
     #[staticmethod]
-    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+    fn load(path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let path = crate::path_arg(path)?;
         let inner = hmauv_scenarios::Sweep::load(&path).map_err(errors::input)?;
         Ok(Self { inner })
     }

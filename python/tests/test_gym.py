@@ -104,7 +104,7 @@ def test_bad_action_and_arguments():
         env.step(np.zeros(5))
     with pytest.raises(ValueError, match="action must be"):
         hmauv.gym.HmauvEnv(action="torque")
-    with pytest.raises(hmauv.InputError):
+    with pytest.raises(ValueError, match="control_period_s = 0.0015"):
         hmauv.gym.HmauvEnv(control_period_s=0.0015)
     with pytest.raises(ValueError, match="thrusters"):
         hmauv.gym.HmauvEnv(REPO / "scenarios" / "open_loop_model_check.toml")
@@ -227,3 +227,156 @@ def test_bluerov2_vector_env_equals_single_envs():
 def test_bluerov2_refuses_the_papers_allocators():
     with pytest.raises(hmauv.AllocationError):
         hmauv.gym.HmauvEnv(BLUEROV2, action="wrench", allocator="as_published")
+
+
+def test_start_offsets_are_held_to_the_observation_space():
+    """init_pose / init_nu beyond the observation space's ±OBS_BOUND (less
+    the start's own value) are refused at construction, naming the
+    argument, the entry, the value and the bound; within it, reset's
+    observation lies in observation_space. Catches a start that returned
+    an observation outside the space (init_pose=[1e9]*6 did)."""
+    with pytest.raises(ValueError) as e:
+        hmauv.gym.HmauvEnv(init_pose=[1e9] * 6)
+    msg = str(e.value)
+    assert msg.startswith("init_pose[0] = 1000000000.0 is above its bound ") and "±1e6" in msg, msg
+    with pytest.raises(ValueError, match=r"init_nu\[4\] = 2000000.0 is above its bound 1000000.0"):
+        hmauv.gym.HmauvEnv(init_nu=[0, 0, 0, 0, 2e6, 0])
+    with pytest.raises(ValueError, match=r"init_pose\[2\] must be finite and ≥ 0, got NaN"):
+        hmauv.gym.HmauvEnv(init_pose=[0, 0, np.nan, 0, 0, 0])
+    with pytest.raises(ValueError, match=r"init_nu\[0\] must be finite and ≥ 0, got -1.0"):
+        hmauv.gym.HmauvVectorEnv(2, init_nu=[-1, 0, 0, 0, 0, 0])
+    # Large but within the bound: the first observation is in the space.
+    env = hmauv.gym.HmauvEnv(init_pose=[5e5, 5e5, 5e5, 1, 1, 1], init_nu=[9e5] * 6)
+    for seed in range(5):
+        obs, _ = env.reset(seed=seed)
+        assert env.observation_space.contains(obs), obs
+
+
+def test_num_envs_must_be_a_positive_int():
+    """num_envs=2.5 is refused, not truncated to 2; so are a bool, a
+    string and a count below 1. Catches int(num_envs)."""
+    for bad in (2.5, 2.0, True, "2", None):
+        with pytest.raises(TypeError, match="num_envs must be an int"):
+            hmauv.gym.HmauvVectorEnv(bad, duration_s=0.1)
+    for bad in (0, -3):
+        with pytest.raises(ValueError, match=f"num_envs must be 1 to 65,536 .*got {bad}"):
+            hmauv.gym.HmauvVectorEnv(bad, duration_s=0.1)
+    venv = hmauv.gym.HmauvVectorEnv(np.int64(2), duration_s=0.1)
+    assert venv.num_envs == 2 and type(venv.num_envs) is int
+
+
+def test_num_envs_is_capped_before_anything_is_built():
+    """Above MAX_NUM_ENVS (65,536, about 1 GB) the batch is refused with
+    the cap and its reason, before the scenario is read (a missing file is
+    not even reported) and, in the core, before the vehicles are built.
+    Catches an uncapped batch (a million vehicles took 14.6 GB). The count
+    tried is the cap + 1, so a broken cap costs about 1 GB, not 15."""
+    assert hmauv.gym.MAX_NUM_ENVS == 65_536
+    over = hmauv.gym.MAX_NUM_ENVS + 1
+    with pytest.raises(ValueError) as e:
+        hmauv.gym.HmauvVectorEnv(over, "no/such/scenario.toml")
+    msg = str(e.value)
+    assert "65,536" in msg and "1 GB" in msg and "65,537" in msg, msg
+    from hmauv._hmauv import BatchSim
+
+    with pytest.raises(ValueError, match="n must be 1 to 65536 .*got 65537"):
+        BatchSim(hmauv.load_scenario(REPO / "scenarios" / "spiral.toml"), over)
+
+
+def test_reset_refuses_unknown_options():
+    """A reset option is refused naming the key and the accepted ones
+    (none), not ignored; None and {} are no options. Catches options that
+    were silently without effect."""
+    env = hmauv.gym.HmauvEnv(duration_s=0.1)
+    venv = hmauv.gym.HmauvVectorEnv(2, duration_s=0.1)
+    for e, name in ((env, "HmauvEnv"), (venv, "HmauvVectorEnv")):
+        e.reset(seed=0, options=None)
+        e.reset(seed=0, options={})
+        with pytest.raises(ValueError) as err:
+            e.reset(seed=0, options={"init_pose": [0.0] * 6})
+        assert str(err.value) == f"{name}.reset: unknown option 'init_pose' (accepted options: none)"
+        with pytest.raises(TypeError, match="options must be a dict or None"):
+            e.reset(options=["init_pose"])
+
+
+def test_vector_reset_takes_gymnasiums_seed_forms():
+    """HmauvVectorEnv.reset takes every seed form gymnasium.vector's
+    SyncVectorEnv does: None, an int, a list of num_envs ints or Nones
+    (vehicle i then starts as vehicle i of a reset with seed[i] alone);
+    a list of another length or a bad entry is refused as Gymnasium
+    refuses it. Catches a vector env that refused seed=[...]."""
+    n = 3
+    venv = hmauv.gym.HmauvVectorEnv(n, duration_s=0.1)
+    by_int = {k: venv.reset(seed=k)[0] for k in (4, 7, 9)}
+    obs, _ = venv.reset(seed=[4, 7, 9])
+    for i, k in enumerate((4, 7, 9)):
+        assert np.array_equal(obs[i], by_int[k][i]), i
+        assert Sim(venv.scenario).reset(venv._sim.seed_of(i)).tolist() == obs[i].tolist()
+    again, _ = venv.reset(seed=(4, 7, 9))
+    assert np.array_equal(again, obs)
+    mixed, _ = venv.reset(seed=[4, None, 9])
+    assert np.array_equal(mixed[0], obs[0]) and np.array_equal(mixed[2], obs[2])
+    assert venv.reset(seed=None)[0].shape == (n, hmauv.OBS_DIM)
+    # The episodes after an autoreset follow each vehicle's own seed.
+    for _ in range(10):
+        venv.step(np.zeros((n, 6)))
+    with pytest.raises(ValueError, match="length must match num_envs=3 but got length=2"):
+        venv.reset(seed=[1, 2])
+    with pytest.raises(gym.error.Error, match=r"seed\[1\]: Seed must be greater or equal to zero"):
+        venv.reset(seed=[1, -2, 3])
+    with pytest.raises(gym.error.Error, match=r"seed\[2\]: Seed must be a python integer"):
+        venv.reset(seed=[1, 2, 3.5])
+    with pytest.raises(TypeError, match="seed must be None, an int, or a list"):
+        venv.reset(seed="123")
+    # The same forms as Gymnasium's own vector env over the single one.
+    sync = gym.make_vec("hmauv/Spiral-v0", num_envs=n, vectorization_mode="sync", duration_s=0.1)
+    for seed in (None, 5, [1, None, 3]):
+        assert sync.reset(seed=seed)[0].shape == venv.reset(seed=seed)[0].shape
+
+
+def test_batch_nan_names_the_environment_and_component():
+    """A non-finite action in one row of a batch names the environment
+    (the row) and the action component; the single environment names the
+    component. Catches a batch error that left the user to search the
+    rows."""
+    venv = hmauv.gym.HmauvVectorEnv(4, duration_s=0.1)
+    venv.reset(seed=0)
+    acts = np.zeros((4, 6))
+    acts[2, 4] = np.nan
+    with pytest.raises(ValueError) as e:
+        venv.step(acts)
+    assert str(e.value) == "actions[2, 4] (environment 2, action component 4) must be finite, got NaN"
+    acts[2, 4] = 0.0
+    acts[3, 0] = -np.inf
+    with pytest.raises(ValueError, match=r"actions\[3, 0\] \(environment 3, action component 0\) .* got -inf"):
+        venv.step(acts)
+    env = hmauv.gym.HmauvEnv(duration_s=0.1)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"^action\[5\] must be finite, got inf$"):
+        env.step(np.array([0, 0, 0, 0, 0, np.inf]))
+
+
+def test_setting_arguments_are_named_in_their_errors():
+    """duration_s / control_period_s refused: a ValueError naming the
+    argument and its value, not the bundled file's field alone (duration_s
+    = -1 blamed spiral.toml); an extreme value prints short, not as a
+    300-digit decimal. Catches the file's check speaking for the
+    argument."""
+    with pytest.raises(ValueError) as e:
+        hmauv.gym.HmauvEnv(duration_s=-1)
+    assert str(e.value) == "duration_s must be finite and > 0 s, got -1.0"
+    with pytest.raises(ValueError, match=r"^control_period_s must be finite and > 0 s, got NaN$"):
+        hmauv.gym.HmauvEnv(control_period_s=float("nan"))
+    with pytest.raises(ValueError) as e:
+        hmauv.gym.HmauvVectorEnv(2, duration_s=1e300)
+    msg = str(e.value)
+    assert msg.startswith("duration_s = 1e300 s is 1.000e303 integration steps") and len(msg) < 250, msg
+    with pytest.raises(ValueError) as e:
+        hmauv.gym.HmauvEnv(control_period_s=0.0015)
+    msg = str(e.value)
+    assert msg.startswith("control_period_s = 0.0015 refused: ") and "whole multiple" in msg, msg
+    # A period longer than the run (1e300 s stepped for ever).
+    with pytest.raises(ValueError, match=r"^control_period_s = 1e300 s is longer than the run's duration, 80.0 s$"):
+        hmauv.gym.HmauvEnv(control_period_s=1e300)
+    with pytest.raises(ValueError, match=r"^duration_s = 0.001 s is shorter than one control period, .*spiral.toml's"):
+        hmauv.gym.HmauvEnv(duration_s=0.001)

@@ -161,14 +161,30 @@ fn integration_steps(stdout: &str) -> Option<u64> {
         .and_then(|(_, rest)| rest.split_whitespace().next()?.parse().ok())
 }
 
-/// Builds `profile_run` (profile `xtask`) and returns its path.
+/// The executable cargo built for the target `name`, from the JSON lines of
+/// `cargo build --message-format=json…` (its `compiler-artifact` message).
+fn artifact_executable(stdout: &str, name: &str) -> Option<std::path::PathBuf> {
+    stdout.lines().find_map(|line| {
+        let v: serde_json::Value = serde_json::from_str(line).ok()?;
+        if v["reason"] != "compiler-artifact" || v["target"]["name"] != name {
+            return None;
+        }
+        v["executable"].as_str().map(std::path::PathBuf::from)
+    })
+}
+
+/// Builds `profile_run` (profile `xtask`) and returns its path, as cargo
+/// reports it: the target folder is not always `root/target`
+/// (`CARGO_TARGET_DIR`, or a folder shared by several clones), and a
+/// binary left there by another build would be counted instead.
 pub fn build_profile_run(root: &Path) -> Result<std::path::PathBuf, BenchError> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = std::process::Command::new(cargo)
+    let out = std::process::Command::new(cargo)
         .current_dir(root)
         .args([
             "build",
             "--quiet",
+            "--message-format=json-render-diagnostics",
             "--profile",
             "xtask",
             "-p",
@@ -176,15 +192,20 @@ pub fn build_profile_run(root: &Path) -> Result<std::path::PathBuf, BenchError> 
             "--example",
             "profile_run",
         ])
-        .status()
+        .stderr(std::process::Stdio::inherit())
+        .output()
         .map_err(BenchError::CargoNotRunnable)?;
-    if !status.success() {
+    if !out.status.success() {
         return Err(BenchError::Callgrind {
             what: "building profile_run failed".into(),
-            last_line: status.to_string(),
+            last_line: out.status.to_string(),
         });
     }
-    Ok(root.join("target/xtask/examples/profile_run"))
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    artifact_executable(&stdout, "profile_run").ok_or_else(|| BenchError::Callgrind {
+        what: "cargo named no executable for profile_run".into(),
+        last_line: stdout.lines().last().unwrap_or_default().to_owned(),
+    })
 }
 
 /// Instructions per integration step of `c`: the difference of the counts
@@ -358,6 +379,33 @@ pub fn numpy(root: &Path, repeats: usize) -> Result<serde_json::Value, BenchErro
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The executable is read from cargo's `compiler-artifact` line of the
+    /// target asked for (lines in the shape cargo prints): not from another
+    /// target's line, not from a line without an executable (a library),
+    /// and none when no line names it. Catches a path taken from the wrong
+    /// line, or assumed to be under `root/target`.
+    #[test]
+    fn val_profile_run_path_is_read_from_cargo() {
+        let lines = concat!(
+            r#"{"reason":"compiler-artifact","package_id":"path+file:///w/crates/model#0.1.0","target":{"kind":["lib"],"name":"hmauv_model"},"filenames":["/t/xtask/deps/libhmauv_model.rlib"],"executable":null,"fresh":true}"#,
+            "\n",
+            r#"{"reason":"compiler-artifact","package_id":"path+file:///w/crates/scenarios#0.1.0","target":{"kind":["bin"],"name":"hmauv"},"filenames":["/t/xtask/hmauv"],"executable":"/t/xtask/hmauv","fresh":true}"#,
+            "\n",
+            r#"{"reason":"compiler-artifact","package_id":"path+file:///w/crates/scenarios#0.1.0","target":{"kind":["example"],"name":"profile_run"},"filenames":["/shared/target/xtask/examples/profile_run"],"executable":"/shared/target/xtask/examples/profile_run","fresh":false}"#,
+            "\n",
+            r#"{"reason":"build-finished","success":true}"#,
+            "\n"
+        );
+        assert_eq!(
+            artifact_executable(lines, "profile_run"),
+            Some(std::path::PathBuf::from(
+                "/shared/target/xtask/examples/profile_run"
+            ))
+        );
+        assert_eq!(artifact_executable(lines, "hmauv_model"), None);
+        assert_eq!(artifact_executable("not json\n{}\n", "profile_run"), None);
+    }
 
     /// The counts read from callgrind's and `profile_run`'s real output
     /// lines (copied from a run), and nothing from lines without them: a

@@ -38,14 +38,17 @@
 //!   one-line conditions); `figures` draws the figures, `assemble` writes
 //!   REPORT.md, `snapshot` the regression snapshot, `types` holds the
 //!   output and error types.
-//! * `bench` — `cargo xtask bench`; the binary (`main.rs`) parses the
-//!   command line and writes the files.
+//! * `bench` — `cargo xtask bench`; [`cli`] — the command line's tasks
+//!   and arguments (clap); `workspace` — which checkout to work on
+//!   ([`workspace_root`]); the binary (`main.rs`) parses the command line,
+//!   locates the workspace, dispatches and writes the files.
 
 #![allow(rustdoc::private_intra_doc_links)]
 
 mod attribution;
 pub mod bench;
 mod checks;
+pub mod cli;
 mod fleet;
 mod format;
 mod grid;
@@ -57,11 +60,13 @@ pub mod study;
 #[cfg(test)]
 mod test_rows;
 mod thresholds;
+mod workspace;
 
 use std::path::Path;
 
 pub use format::snap;
 use report::{Report, ReportError};
+pub use workspace::{WorkspaceError, locate_workspace};
 
 /// Generates every report file from the workspace at `root`. `progress`
 /// receives a line per stage.
@@ -78,10 +83,15 @@ pub fn generate_with(
     report::build_with(root, progress, study)
 }
 
-/// Workspace root (the parent of this crate's manifest folder).
-pub fn workspace_root() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
+/// The workspace to work on: found from the current folder
+/// ([`locate_workspace`]), and refused unless it is the one this binary
+/// was built from (a stale build from another clone would run on that
+/// clone's files). The one place the compiled-in path is read.
+pub fn workspace_root() -> Result<std::path::PathBuf, WorkspaceError> {
+    let built = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .map(Path::to_path_buf)
-        .unwrap_or_default()
+        .unwrap_or_default();
+    let start = std::env::current_dir().map_err(WorkspaceError::CurrentDir)?;
+    locate_workspace(&built, &start)
 }

@@ -1,5 +1,8 @@
 //! Workspace automation: `cargo xtask <task>`.
 //!
+//! The tasks and their arguments are `xtask::cli` (clap; `cargo xtask
+//! --help`, `cargo xtask TASK --help`):
+//!
 //! * `report`: regenerates `reports/` (REPORT.md, figures, CSV) — see the
 //!   library docs. Every file is written atomically (temporary file in the
 //!   same folder, then rename); files of an older report that this one no
@@ -18,33 +21,24 @@
 //!   same scenario; prints the ratio; counts instructions per step under
 //!   callgrind (see the `bench` module).
 //! * `help`: lists the tasks.
+//!
+//! The command line is parsed in full before anything else: `--help`
+//! prints and exits 0, a refused argument exits 2 (clap's message), and
+//! only then is the workspace located (`xtask::workspace_root`, which
+//! refuses a binary built from another checkout) and the task run.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
+
+use xtask::cli::Task;
 
 /// Why a task failed.
 #[derive(Debug, thiserror::Error)]
 enum CliError {
-    /// An option the task does not know.
-    #[error("unknown option `{0}`")]
-    UnknownOption(String),
-    /// An option given without its value, or with one that does not parse.
-    #[error("{option} needs {what}")]
-    MissingValue {
-        /// The option.
-        option: &'static str,
-        /// What it needs.
-        what: &'static str,
-    },
-    /// `--shard i/n` that is not two numbers with 0 <= i < n.
-    #[error("--shard {arg}: {why}")]
-    Shard {
-        /// As given.
-        arg: String,
-        /// What is wrong.
-        why: &'static str,
-    },
+    /// The workspace could not be located, or is another checkout's.
+    #[error(transparent)]
+    Workspace(#[from] xtask::WorkspaceError),
     /// The report could not be generated.
     #[error(transparent)]
     Report(#[from] xtask::report::ReportError),
@@ -80,37 +74,12 @@ enum CliError {
     Study(#[from] xtask::study::StudyError),
 }
 
-const USAGE: &str = "usage: cargo xtask <task> [options]
-
-tasks:
-  report   regenerate reports/ (REPORT.md, figures/*.png|svg, *.csv) from the paper's claims,
-           errata, ablations, robustness sweeps and sensitivity
-  robustness [SWEEP...]
-           run the report's robustness study (every sweep of xtask::study, 200+ runs each,
-           and a one-at-a-time run at each drawn parameter's bounds) and write it to
-           reports/robustness/ (minutes; the report reads it and re-checks its first runs);
-           with sweep names (`pid_coef_10pct`), only those
-  sweep    [SWEEP.toml...] [--out DIR] [--shard i/n]
-           run Monte Carlo sweeps (default sweeps/spiral_1000.toml) with a progress bar;
-           writes runs.csv and summary.json to DIR (default target/sweeps/<name>; with
-           several sweeps DIR/<name>); prints the wall time and runs/s
-  bench    [--repeats N] [--parallel-runs N] [--numpy-repeats N] [--no-instructions]
-           time the Rust closed loop on bench/python/spiral_check.toml (quaternion and Euler
-           attitude, no logging, median of N = 15 runs after a warm-up), the rayon throughput
-           over 64 runs, and the numpy reference (python3 bench/python/speed.py); prints
-           ns/step, steps/s, real-time factor and the Rust/numpy ratio; then, unless
-           --no-instructions or without valgrind, the instructions per integration step
-           under callgrind of the 1 kHz runner and the 80 s spiral
-  help     this list
-";
-
-fn report() -> Result<(), CliError> {
+fn report(root: &Path) -> Result<(), CliError> {
     let start = Instant::now();
-    let root = xtask::workspace_root();
     let out = root.join("reports");
     println!("xtask report: workspace {}", root.display());
     let progress = |s: &str| println!("  [{:5.1} s] {s}", start.elapsed().as_secs_f64());
-    let report = xtask::generate(&root, &progress)?;
+    let report = xtask::generate(root, &progress)?;
     for sub in ["figures", "appendix"] {
         std::fs::create_dir_all(out.join(sub)).map_err(|source| CliError::Write {
             path: out.join(sub),
@@ -177,14 +146,10 @@ fn report() -> Result<(), CliError> {
     Ok(())
 }
 
-fn robustness(args: &[String]) -> Result<(), CliError> {
-    if let Some(a) = args.iter().find(|a| a.starts_with('-')) {
-        return Err(CliError::UnknownOption(a.clone()));
-    }
+fn robustness(root: &Path, sweeps: &[String]) -> Result<(), CliError> {
     let start = Instant::now();
-    let root = xtask::workspace_root();
     let progress = |s: &str| println!("  [{:6.1} s] {s}", start.elapsed().as_secs_f64());
-    let ran = xtask::study::run_study(&root, args, &progress)?;
+    let ran = xtask::study::run_study(root, sweeps, &progress)?;
     println!(
         "xtask robustness: {ran} sweeps -> {} in {:.1} s",
         root.join(xtask::study::STUDY_DIR).display(),
@@ -193,45 +158,12 @@ fn robustness(args: &[String]) -> Result<(), CliError> {
     Ok(())
 }
 
-fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
-    let bad = |why| CliError::Shard {
-        arg: s.to_owned(),
-        why,
-    };
-    let (i, n) = s.split_once('/').ok_or_else(|| bad("expected i/n"))?;
-    let i = i.parse().map_err(|_| bad("i is not a number"))?;
-    let n = n.parse().map_err(|_| bad("n is not a number"))?;
-    if n == 0 || i >= n {
-        return Err(bad("need 0 <= i < n"));
-    }
-    Ok((i, n))
-}
-
-fn sweep(args: &[String]) -> Result<(), CliError> {
-    let root = xtask::workspace_root();
-    let mut files = Vec::new();
-    let mut out = None;
-    let mut shard = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--out" => {
-                out = Some(PathBuf::from(it.next().ok_or(CliError::MissingValue {
-                    option: "--out",
-                    what: "a directory",
-                })?))
-            }
-            "--shard" => {
-                let arg = it.next().ok_or(CliError::MissingValue {
-                    option: "--shard",
-                    what: "i/n",
-                })?;
-                shard = Some(parse_shard(arg)?);
-            }
-            s if s.starts_with("--") => return Err(CliError::UnknownOption(s.to_owned())),
-            f => files.push(PathBuf::from(f)),
-        }
-    }
+fn sweep(
+    root: &Path,
+    mut files: Vec<PathBuf>,
+    out: Option<PathBuf>,
+    shard: Option<(usize, usize)>,
+) -> Result<(), CliError> {
     if files.is_empty() {
         files.push(root.join("sweeps/spiral_1000.toml"));
     }
@@ -267,33 +199,23 @@ fn sweep(args: &[String]) -> Result<(), CliError> {
     Ok(())
 }
 
-fn bench(args: &[String]) -> Result<(), CliError> {
+/// `cargo xtask bench`'s settings (`xtask::cli::Task::Bench`).
+struct BenchArgs {
+    repeats: usize,
+    par_runs: usize,
+    np_repeats: usize,
+    instructions: bool,
+}
+
+fn bench(root: &Path, args: BenchArgs) -> Result<(), CliError> {
     use hmauv_scenarios::AttitudeMode;
     use xtask::bench;
-    let mut repeats = 15;
-    let mut par_runs = 64;
-    let mut np_repeats = 3;
-    let mut instructions = true;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut num = |option: &'static str| -> Result<usize, CliError> {
-            it.next()
-                .and_then(|v| v.parse().ok())
-                .filter(|v: &usize| *v >= 1)
-                .ok_or(CliError::MissingValue {
-                    option,
-                    what: "a whole number >= 1",
-                })
-        };
-        match a.as_str() {
-            "--repeats" => repeats = num("--repeats")?,
-            "--parallel-runs" => par_runs = num("--parallel-runs")?,
-            "--numpy-repeats" => np_repeats = num("--numpy-repeats")?,
-            "--no-instructions" => instructions = false,
-            s => return Err(CliError::UnknownOption(s.to_owned())),
-        }
-    }
-    let root = xtask::workspace_root();
+    let BenchArgs {
+        repeats,
+        par_runs,
+        np_repeats,
+        instructions,
+    } = args;
     println!(
         "xtask bench: {} (80 s spiral, RK4 h = 1 ms, 100 Hz control, no logging)",
         bench::BENCH_SCENARIO
@@ -303,7 +225,7 @@ fn bench(args: &[String]) -> Result<(), CliError> {
         ("quaternion", AttitudeMode::Quaternion),
         ("euler", AttitudeMode::Euler),
     ] {
-        let t = bench::time_loop(&root, mode, repeats)?;
+        let t = bench::time_loop(root, mode, repeats)?;
         println!(
             "  rust serial, {name:<10}: {:.1} ns/step, {:.3e} steps/s, real-time factor {:.0} ({} steps; run median {:.2} ms, min {:.2} ms, {repeats} runs after a warm-up)",
             t.ns_per_step(),
@@ -317,22 +239,22 @@ fn bench(args: &[String]) -> Result<(), CliError> {
             euler = Some(t);
         }
     }
-    let logged = bench::time_logged_loop(&root, AttitudeMode::Quaternion, repeats)?;
-    let unlogged = bench::time_loop(&root, AttitudeMode::Quaternion, repeats)?;
+    let logged = bench::time_logged_loop(root, AttitudeMode::Quaternion, repeats)?;
+    let unlogged = bench::time_loop(root, AttitudeMode::Quaternion, repeats)?;
     println!(
         "  rust serial, quaternion, with the CSV log (in memory): run median {:.2} ms, {:.2}x the same run without logging ({:.2} ms, measured alongside)",
         1e3 * logged.median_s,
         logged.median_s / unlogged.median_s,
         1e3 * unlogged.median_s
     );
-    let (steps, wall) = bench::throughput(&root, AttitudeMode::Quaternion, par_runs)?;
+    let (steps, wall) = bench::throughput(root, AttitudeMode::Quaternion, par_runs)?;
     println!(
         "  rust parallel, quaternion: {par_runs} runs on {} threads in {:.3} s: {:.3e} closed-loop RK4 steps/s",
         rayon::current_num_threads(),
         wall,
         steps as f64 / wall
     );
-    match bench::numpy(&root, np_repeats) {
+    match bench::numpy(root, np_repeats) {
         Ok(v) => {
             let ns = v["ns_per_step"].as_f64().unwrap_or(f64::NAN);
             println!(
@@ -356,9 +278,9 @@ fn bench(args: &[String]) -> Result<(), CliError> {
     if !instructions {
         return Ok(());
     }
-    let binary = bench::build_profile_run(&root)?;
+    let binary = bench::build_profile_run(root)?;
     for c in &bench::COUNTED {
-        match bench::instructions(&root, &binary, c) {
+        match bench::instructions(root, &binary, c) {
             Ok(n) => println!(
                 "  instructions per integration step (callgrind, set-up left out), {}: {:.0} ({} steps counted)",
                 c.label, n.per_step, n.steps
@@ -373,38 +295,49 @@ fn bench(args: &[String]) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Runs `task` on the workspace at `root`.
+fn run(task: Task, root: &Path) -> Result<(), CliError> {
+    match task {
+        Task::Report => report(root),
+        Task::Robustness { sweeps } => robustness(root, &sweeps),
+        Task::Sweep { files, out, shard } => sweep(root, files, out, shard),
+        Task::Bench {
+            repeats,
+            parallel_runs,
+            numpy_repeats,
+            no_instructions,
+        } => bench(
+            root,
+            BenchArgs {
+                repeats,
+                par_runs: parallel_runs,
+                np_repeats: numpy_repeats,
+                instructions: !no_instructions,
+            },
+        ),
+    }
+}
+
 fn main() -> ExitCode {
-    let task = std::env::args().nth(1);
-    match task.as_deref() {
-        None | Some("help") | Some("--help") | Some("-h") => {
-            print!("{USAGE}");
-            ExitCode::SUCCESS
-        }
-        Some("report") => match report() {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("xtask report: error: {e}");
-                ExitCode::FAILURE
-            }
-        },
-        Some(t @ ("sweep" | "bench" | "robustness")) => {
-            let rest: Vec<String> = std::env::args().skip(2).collect();
-            let r = match t {
-                "sweep" => sweep(&rest),
-                "bench" => bench(&rest),
-                _ => robustness(&rest),
-            };
-            match r {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("xtask {t}: error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
-        }
-        Some(other) => {
-            eprint!("xtask: unknown task `{other}`\n\n{USAGE}");
-            ExitCode::from(2)
+    // Parse everything first: `--help` and a refused argument end here
+    // (clap prints; exit 0 or 2), before the workspace is touched.
+    let cli = match xtask::cli::parse(std::env::args_os()) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
+    let Some(task) = cli.task else {
+        print!("{}", xtask::cli::help());
+        return ExitCode::SUCCESS;
+    };
+    let name = task.name();
+    match xtask::workspace_root()
+        .map_err(CliError::from)
+        .and_then(|root| run(task, &root))
+    {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask {name}: error: {e}");
+            ExitCode::FAILURE
         }
     }
 }

@@ -77,7 +77,9 @@ pub struct NelderMead {
     pub x_tol: f64,
     /// Iteration limit.
     pub max_iterations: usize,
-    /// Objective-evaluation limit.
+    /// Objective-evaluation limit: `f` is called at most this many times
+    /// (the search stops at the call that would exceed it, mid-iteration
+    /// if need be, keeping only evaluated vertices).
     pub max_evaluations: usize,
 }
 
@@ -199,16 +201,23 @@ impl NelderMead {
 
         let mut evaluations = 0_usize;
         let mut xbuf = vec![0.0; n];
-        let mut eval = |y: &[f64], evaluations: &mut usize| -> f64 {
+        let budget = self.max_evaluations;
+        // `None` once the budget is spent: `f` is never called more than
+        // `max_evaluations` times.
+        let mut eval = |y: &[f64], evaluations: &mut usize| -> Option<f64> {
+            if *evaluations >= budget {
+                return None;
+            }
             for i in 0..n {
                 xbuf[i] = bounds[i].to_x(y[i]);
             }
             *evaluations += 1;
             let v = f(&xbuf);
-            if v.is_finite() { v } else { f64::INFINITY }
+            Some(if v.is_finite() { v } else { f64::INFINITY })
         };
 
-        // Simplex: vertices and values.
+        // Simplex: vertices and values. A vertex the budget leaves
+        // unevaluated counts as +∞ (it is never the best).
         let mut verts: Vec<Vec<f64>> = Vec::with_capacity(n + 1);
         verts.push(y0.clone());
         for i in 0..n {
@@ -216,7 +225,10 @@ impl NelderMead {
             v[i] += self.initial_step;
             verts.push(v);
         }
-        let mut vals: Vec<f64> = verts.iter().map(|v| eval(v, &mut evaluations)).collect();
+        let mut vals: Vec<f64> = verts
+            .iter()
+            .map(|v| eval(v, &mut evaluations).unwrap_or(f64::INFINITY))
+            .collect();
         let mut order: Vec<usize> = (0..=n).collect();
         let mut centroid = vec![0.0; n];
         let mut yr = vec![0.0; n];
@@ -225,7 +237,7 @@ impl NelderMead {
         let mut iterations = 0_usize;
         let mut converged = false;
 
-        loop {
+        'search: loop {
             order.sort_by(|&a, &b| vals[a].total_cmp(&vals[b]).then(a.cmp(&b)));
             let best = order[0];
             let worst = order[n];
@@ -255,12 +267,19 @@ impl NelderMead {
             for i in 0..n {
                 yr[i] = centroid[i] + (centroid[i] - verts[worst][i]);
             }
-            let fr = eval(&yr, &mut evaluations);
+            let Some(fr) = eval(&yr, &mut evaluations) else {
+                break;
+            };
             if fr < vals[best] {
                 for i in 0..n {
                     ye[i] = centroid[i] + 2.0 * (yr[i] - centroid[i]);
                 }
-                let fe = eval(&ye, &mut evaluations);
+                let Some(fe) = eval(&ye, &mut evaluations) else {
+                    // The reflection is evaluated and better: keep it.
+                    verts[worst].copy_from_slice(&yr);
+                    vals[worst] = fr;
+                    break;
+                };
                 if fe < fr {
                     verts[worst].copy_from_slice(&ye);
                     vals[worst] = fe;
@@ -280,14 +299,18 @@ impl NelderMead {
                 for i in 0..n {
                     yc[i] = centroid[i] + 0.5 * (yr[i] - centroid[i]);
                 }
-                let fc = eval(&yc, &mut evaluations);
+                let Some(fc) = eval(&yc, &mut evaluations) else {
+                    break;
+                };
                 (fc <= fr).then_some(fc)
             } else {
                 // Inside contraction.
                 for i in 0..n {
                     yc[i] = centroid[i] - 0.5 * (centroid[i] - verts[worst][i]);
                 }
-                let fc = eval(&yc, &mut evaluations);
+                let Some(fc) = eval(&yc, &mut evaluations) else {
+                    break;
+                };
                 (fc < vals[worst]).then_some(fc)
             };
             if let Some(fc) = accepted {
@@ -298,10 +321,17 @@ impl NelderMead {
             // Shrink towards the best vertex.
             let vb = verts[best].clone();
             for &k in &order[1..] {
+                let mut shrunk = verts[k].clone();
                 for i in 0..n {
-                    verts[k][i] = vb[i] + 0.5 * (verts[k][i] - vb[i]);
+                    shrunk[i] = vb[i] + 0.5 * (verts[k][i] - vb[i]);
                 }
-                vals[k] = eval(&verts[k], &mut evaluations);
+                // A vertex is moved only with its value: one the budget
+                // leaves unevaluated stays where it was.
+                let Some(v) = eval(&shrunk, &mut evaluations) else {
+                    break 'search;
+                };
+                verts[k] = shrunk;
+                vals[k] = v;
             }
         }
 
@@ -457,6 +487,51 @@ mod tests {
             .unwrap();
         assert_relative_eq!(r.x[0], 2.0, epsilon = 1e-4);
         assert!(r.value.is_finite());
+    }
+
+    /// The objective is called exactly `max_evaluations` times when the
+    /// search does not converge first, for budgets that end inside the
+    /// first simplex, inside a shrink and anywhere else; the best value is
+    /// one that was evaluated, never above the start's. `hmauv tune
+    /// --max-evals 3` once made 19 runs: the budget was checked only between
+    /// iterations.
+    #[test]
+    fn prop_evaluation_budget_is_exact() {
+        // Rosenbrock in 5-D from far away: no convergence within 300 calls.
+        let rosen = |x: &[f64]| {
+            x.windows(2)
+                .map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2))
+                .sum::<f64>()
+        };
+        let x0 = [-1.2, 1.0, -1.2, 1.0, -1.2];
+        let bounds = [Bound::Free; 5];
+        for budget in 1..=300 {
+            let mut calls = 0;
+            let mut seen = Vec::new();
+            let r = NelderMead {
+                max_evaluations: budget,
+                ..NelderMead::default()
+            }
+            .minimize(
+                |x| {
+                    calls += 1;
+                    let v = rosen(x);
+                    seen.push(v);
+                    v
+                },
+                &x0,
+                &bounds,
+            )
+            .unwrap();
+            assert_eq!(calls, budget, "budget {budget}");
+            assert_eq!(r.evaluations, budget);
+            assert!(
+                seen.contains(&r.value),
+                "budget {budget}: best {} never evaluated",
+                r.value
+            );
+            assert!(r.value <= rosen(&x0));
+        }
     }
 
     #[test]

@@ -327,7 +327,9 @@ pub fn validate_run_settings(
     field("scenario.transient_s").non_negative(transient_s)?;
     field("scenario.transient_s").require(transient_s < duration_s, || {
         format!(
-            "must be below scenario.duration_s = {duration_s} s (the metrics are taken after it), got {transient_s} s"
+            "must be below scenario.duration_s = {} s (the metrics are taken after it), got {} s",
+            num(duration_s),
+            num(transient_s)
         )
     })?;
     field("simulation.dt_s").positive(sim.dt_s)?;
@@ -341,15 +343,18 @@ pub fn validate_run_settings(
     let steps = duration_s / sim.dt_s;
     field("scenario.duration_s").require(steps <= sim.max_integration_steps, || {
         format!(
-            "{duration_s} s at dt_s = {} s is {steps:.3e} integration steps, above simulation.max_integration_steps = {:.3e}; raise that limit to run it",
-            sim.dt_s, sim.max_integration_steps
+            "{} s at dt_s = {} s is {steps:.3e} integration steps, above simulation.max_integration_steps = {:.3e}; raise that limit to run it",
+            num(duration_s),
+            num(sim.dt_s),
+            sim.max_integration_steps
         )
     })?;
     let ratio = sim.control_period_s / sim.dt_s;
     field("simulation.control_period_s").require(is_whole_multiple(ratio), || {
         format!(
             "must be a whole multiple of dt_s = {} s, got {} s",
-            sim.dt_s, sim.control_period_s
+            num(sim.dt_s),
+            num(sim.control_period_s)
         )
     })?;
     // A run is a whole number of control periods; a duration between two

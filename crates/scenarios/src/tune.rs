@@ -93,7 +93,11 @@ fn gains_of(setup: &Setup) -> Option<PidGains> {
 }
 
 /// Tunes the scenario's PID (or the PID of its PID + feedforward) from its
-/// configured gains, with at most `max_evaluations` closed-loop runs.
+/// configured gains: the optimiser makes at most `max_evaluations`
+/// closed-loop runs (exactly that many unless it converges first), after
+/// one run that scores the starting gains. Refused when not one run
+/// finished ([`ScenarioError::NoFiniteTuning`]): no gains are better than
+/// none.
 pub fn tune(sc: &Scenario, max_evaluations: usize) -> Result<TuneOutcome, ScenarioError> {
     let mut setup = Setup::from_scenario(sc)?;
     let initial = gains_of(&setup).ok_or_else(|| {
@@ -118,6 +122,12 @@ pub fn tune(sc: &Scenario, max_evaluations: usize) -> Result<TuneOutcome, Scenar
         file: sc.file.clone(),
         source,
     })?;
+    if !initial_cost.is_finite() && !result.optim.value.is_finite() {
+        return Err(ScenarioError::NoFiniteTuning {
+            file: sc.file.clone(),
+            runs: result.optim.evaluations + 1,
+        });
+    }
     Ok(TuneOutcome {
         initial_cost,
         result,

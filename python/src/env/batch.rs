@@ -24,6 +24,22 @@ fn slot_seed(seed: u64, i: usize, episode: u64) -> u64 {
     Stream::new(seed, id).next_u64()
 }
 
+/// The most vehicles a batch holds (`hmauv.MAX_NUM_ENVS`). Each takes
+/// about 15 kB once reset (its closed loop, buffers and results; 14.6 GB
+/// for a million), so the cap is about 1 GB: beyond it a batch stops being
+/// a fast environment on one machine and becomes a way to exhaust its
+/// memory by a typo. (The seeds would allow 2³² vehicles.)
+pub(crate) const MAX_ENVS: usize = 65_536;
+
+/// The batch seed of `BatchSim.reset`: one for every vehicle, or one each.
+#[derive(FromPyObject)]
+pub(crate) enum Seeds {
+    /// Every vehicle from the same seed (and its index).
+    One(u64),
+    /// Vehicle i from `seeds[i]` (and its index).
+    Each(Vec<u64>),
+}
+
 /// N vehicles stepped in one call (rayon over the cores, GIL released): the
 /// core of `hmauv.gym.HmauvVectorEnv`. Each vehicle is `Sim`'s episode;
 /// a vehicle whose episode ends is reset at once (its next episode's seed
@@ -33,7 +49,8 @@ fn slot_seed(seed: u64, i: usize, episode: u64) -> u64 {
 pub(crate) struct BatchSim {
     core: Core,
     slots: Vec<Slot>,
-    seed: u64,
+    /// Each vehicle's batch seed (all equal after a reset with one seed).
+    seeds: Vec<u64>,
 }
 
 #[pymethods]
@@ -55,8 +72,12 @@ impl BatchSim {
         uncertainty: Option<PyRef<'_, Sweep>>,
         allocator: Option<&str>,
     ) -> PyResult<Self> {
-        if n == 0 {
-            return Err(errors::value("n must be ≥ 1"));
+        // Before anything is built: the cap is there to refuse the batch
+        // before it takes the memory.
+        if n == 0 || n > MAX_ENVS {
+            return Err(errors::value(format!(
+                "n must be 1 to {MAX_ENVS} (MAX_NUM_ENVS: about 15 kB per vehicle, 1 GB at the cap), got {n}"
+            )));
         }
         let core = Core::new(
             scenario,
@@ -89,7 +110,7 @@ impl BatchSim {
         Ok(Self {
             core,
             slots,
-            seed: 0,
+            seeds: vec![0; n],
         })
     }
 
@@ -123,17 +144,30 @@ impl BatchSim {
         self.core.cfg.act_dim
     }
 
-    /// Resets every vehicle (vehicle i's first episode from
-    /// (seed, i)); returns the observations (n·obs_dim,), flat.
-    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.seed = seed;
+    /// Resets every vehicle (vehicle i's first episode from (seed, i), or
+    /// with a list of n seeds from (seeds[i], i): the vehicle i of a reset
+    /// with seeds[i] alone); returns the observations (n·obs_dim,), flat.
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Seeds) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.slots.len();
+        self.seeds = match seed {
+            Seeds::One(s) => vec![s; n],
+            Seeds::Each(seeds) if seeds.len() == n => seeds,
+            Seeds::Each(seeds) => {
+                return Err(errors::value(format!(
+                    "seed: a list of {n} seeds (one per vehicle), got {}",
+                    seeds.len()
+                )));
+            }
+        };
         let core = &self.core;
         let slots = &mut self.slots;
+        let seeds = &self.seeds;
         py.detach(|| {
             slots.par_iter_mut().enumerate().try_for_each(|(i, s)| {
                 s.episode = 0;
                 s.error = None;
-                s.cell = Some(core.cell(slot_seed(seed, i, 0), &mut s.obs[..core.cfg.obs_dim])?);
+                s.cell =
+                    Some(core.cell(slot_seed(seeds[i], i, 0), &mut s.obs[..core.cfg.obs_dim])?);
                 Ok::<_, PyErr>(())
             })
         })?;
@@ -185,8 +219,8 @@ impl BatchSim {
                 act
             })
             .collect();
-        for x in &acts {
-            finite_action(&x[..n_a])?;
+        for (i, x) in acts.iter().enumerate() {
+            finite_action(&x[..n_a], Some(i))?;
         }
         if self.slots.iter().any(|s| s.cell.is_none()) {
             return Err(pyo3::exceptions::PyRuntimeError::new_err(
@@ -194,7 +228,7 @@ impl BatchSim {
             ));
         }
         let core = &self.core;
-        let seed = self.seed;
+        let seeds = &self.seeds;
         let slots = &mut self.slots;
         py.detach(|| {
             slots
@@ -209,7 +243,8 @@ impl BatchSim {
                     if s.out.terminated || s.out.truncated {
                         s.final_obs = s.obs;
                         s.episode += 1;
-                        s.cell = Some(core.cell(slot_seed(seed, i, s.episode), &mut s.obs[..n_o])?);
+                        s.cell =
+                            Some(core.cell(slot_seed(seeds[i], i, s.episode), &mut s.obs[..n_o])?);
                     }
                     Ok::<_, PyErr>(())
                 })
@@ -249,7 +284,7 @@ impl BatchSim {
             .slots
             .get(i)
             .ok_or_else(|| errors::value(format!("vehicle {i} of {}", self.slots.len())))?;
-        Ok(slot_seed(self.seed, i, s.episode))
+        Ok(slot_seed(self.seeds[i], i, s.episode))
     }
 
     /// The errors of the vehicles whose episode terminated in the last step

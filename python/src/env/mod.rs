@@ -55,10 +55,14 @@ use crate::errors;
 use crate::run::{Scenario, Sweep};
 
 mod batch;
-pub(crate) use batch::BatchSim;
+pub(crate) use batch::{BatchSim, MAX_ENVS};
 
 /// Observation length on the HM-AUV's three tilting thrusters (18 + 2·3).
 pub(crate) const OBS_DIM: usize = 24;
+/// Bound of every observation component (`hmauv.gym.OBS_BOUND`, the
+/// observation space's ±): far beyond what a state within a scenario's
+/// divergence checks reaches. The start offsets are held to it.
+pub(crate) const OBS_BOUND: f64 = 1.0e6;
 /// Action length on the HM-AUV's three tilting thrusters (3 + 3).
 pub(crate) const ACT_DIM: usize = 6;
 /// Room for the longest observation (18 + 2·[`MAX_THRUSTERS`]): the
@@ -361,6 +365,40 @@ struct Options<'a> {
     allocator: Option<&'a str>,
 }
 
+/// Refuses start offsets that could put an episode's first observation
+/// outside the observation space: η(0)ᵢ ± init_poseᵢ and ν(0)ᵢ ± init_nuᵢ
+/// (the loop's own start, before the offsets) must stay within
+/// ±[`OBS_BOUND`], so that `reset` never returns a value the space does
+/// not hold. (The start depends on the trajectory only, not on a perturbed
+/// plant: the nominal set-up's holds for every episode.)
+fn check_start_bounds(setup: &Setup, init_pose: &[f64; 6], init_nu: &[f64; 6]) -> PyResult<()> {
+    let m = match setup.simulation().attitude {
+        AttitudeMode::Euler => EulerLoop::new(setup).map(|cl| cl.measurement()),
+        AttitudeMode::Quaternion => QuatLoop::new(setup).map(|cl| cl.measurement()),
+    }
+    .map_err(errors::run)?;
+    const POSE: [&str; 6] = ["x", "y", "z", "φ", "θ", "ψ"];
+    const NU: [&str; 6] = ["u", "v", "w", "p", "q", "r"];
+    for (name, symbols, start, offset) in [
+        ("init_pose", POSE, &m.eta().0, init_pose),
+        ("init_nu", NU, &m.nu().0, init_nu),
+    ] {
+        for i in 0..6 {
+            let bound = OBS_BOUND - start[i].abs();
+            if offset[i] > bound {
+                return Err(errors::value(format!(
+                    "{name}[{i}] = {:?} is above its bound {:?}: the start {}(0) = {:?} ± {name}[{i}] must stay within the observation space's ±{OBS_BOUND:e}",
+                    offset[i],
+                    bound.max(0.0),
+                    symbols[i],
+                    start[i]
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl Core {
     fn new(scenario: &Scenario, options: Options<'_>) -> PyResult<Self> {
         let Options {
@@ -414,9 +452,13 @@ impl Core {
             ("init_pose", &init_pose),
             ("init_nu", &init_nu),
         ] {
-            if v.iter().any(|x| !x.is_finite() || *x < 0.0) {
+            if let Some((i, x)) = v
+                .iter()
+                .enumerate()
+                .find(|(_, x)| !x.is_finite() || **x < 0.0)
+            {
                 return Err(errors::value(format!(
-                    "{name} must be finite and ≥ 0, got {v:?}"
+                    "{name}[{i}] must be finite and ≥ 0, got {x:?}"
                 )));
             }
         }
@@ -426,10 +468,11 @@ impl Core {
         ] {
             if !v.is_finite() || v < 0.0 {
                 return Err(errors::value(format!(
-                    "{name} must be finite and ≥ 0, got {v}"
+                    "{name} must be finite and ≥ 0, got {v:?}"
                 )));
             }
         }
+        check_start_bounds(&nominal, &init_pose, &init_nu)?;
         Ok(Self {
             nominal,
             uncertainty: uncertainty.map(|s| s.inner.spec().uncertainty),
@@ -481,11 +524,20 @@ impl Core {
     }
 }
 
-fn finite_action(a: &[f64]) -> PyResult<()> {
-    if a.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(errors::value(format!("action must be finite, got {a:?}")))
+/// Refuses a non-finite action, naming the first bad component (and, in
+/// a batch, the environment: `env` is its index). NaN is refused rather
+/// than clipped: it says the agent has failed, and a clipped NaN is no
+/// command.
+fn finite_action(a: &[f64], env: Option<usize>) -> PyResult<()> {
+    match a.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(j) => Err(errors::value(match env {
+            None => format!("action[{j}] must be finite, got {:?}", a[j]),
+            Some(i) => format!(
+                "actions[{i}, {j}] (environment {i}, action component {j}) must be finite, got {:?}",
+                a[j]
+            ),
+        })),
     }
 }
 
@@ -577,7 +629,7 @@ impl Sim {
             *x = *v;
         }
         let a = &act[..n_a];
-        finite_action(a)?;
+        finite_action(a, None)?;
         if self.finished {
             return Err(pyo3::exceptions::PyRuntimeError::new_err(
                 "the episode has ended: call reset()",

@@ -460,7 +460,7 @@ mod tests {
     }
 
     fn spec(file: &str) -> ScenarioFile {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let root = crate::workspace_root().expect("the workspace");
         Scenario::load(&root.join("scenarios").join(file))
             .unwrap()
             .spec
@@ -515,8 +515,9 @@ mod tests {
     #[test]
     fn val_thruster_energy_by_hand() {
         let text = std::fs::read_to_string(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../vehicles/bluerov2_heavy.toml"),
+            crate::workspace_root()
+                .expect("the workspace")
+                .join("vehicles/bluerov2_heavy.toml"),
         )
         .unwrap();
         let layout = Layout::from_toml_str(&text, "bluerov2_heavy.toml").unwrap();
@@ -533,7 +534,7 @@ mod tests {
         assert_eq!(thrust_stats(&log), (20.0, 30.0));
     }
     fn root() -> std::path::PathBuf {
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+        crate::workspace_root().expect("the workspace")
     }
 
     /// ∫ Σ P(f_i) dt by hand: two rows of T_c = 0.5 s with P(f) = |f|.

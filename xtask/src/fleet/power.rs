@@ -163,8 +163,8 @@ mod tests {
     #[test]
     fn val_t200_table() {
         let text = std::fs::read_to_string(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("..")
+            crate::workspace_root()
+                .expect("the workspace")
                 .join(T200_POWER_CSV),
         )
         .unwrap();

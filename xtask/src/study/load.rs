@@ -281,7 +281,7 @@ mod tests {
     /// or a drawn one's — or a row is missing.
     #[test]
     fn val_spot_check_detects_stale_rows() {
-        let root = crate::workspace_root();
+        let root = crate::workspace_root().expect("the workspace");
         let case = cases()[0];
         let file = root.join(case.file());
         let sweep = Sweep::load(&file).unwrap();
@@ -339,7 +339,7 @@ mod tests {
     /// are refused naming the command.
     #[test]
     fn val_summary_is_recomputed_from_the_rows() {
-        let root = crate::workspace_root();
+        let root = crate::workspace_root().expect("the workspace");
         let case = cases()[0];
         let sweep = Sweep::load(&root.join(case.file())).unwrap();
         let dir = root.join(case.dir());

@@ -479,7 +479,7 @@ mod tests {
     /// Wilson half-width of at most 7 points).
     #[test]
     fn val_cases_are_the_study_sweeps() {
-        let root = crate::workspace_root();
+        let root = crate::workspace_root().expect("the workspace");
         let c = cases();
         let expected: usize = CONTROLLERS
             .iter()

@@ -12,7 +12,8 @@ use xtask::workspace_root;
 
 /// README.md's text outside its results block.
 fn readme_prose() -> String {
-    let text = std::fs::read_to_string(workspace_root().join("README.md")).unwrap();
+    let text = std::fs::read_to_string(workspace_root().expect("the workspace").join("README.md"))
+        .unwrap();
     let begin = text
         .find(xtask::report::readme::BEGIN)
         .expect("README.md has its results block");
@@ -23,7 +24,12 @@ fn readme_prose() -> String {
 /// docs/guide.md split into the text outside its Timings and
 /// Reproducibility sections, and those sections.
 fn guide_parts() -> (String, String) {
-    let text = std::fs::read_to_string(workspace_root().join("docs/guide.md")).unwrap();
+    let text = std::fs::read_to_string(
+        workspace_root()
+            .expect("the workspace")
+            .join("docs/guide.md"),
+    )
+    .unwrap();
     let t0 = text
         .find("\n## Timings\n")
         .expect("the guide has a Timings section");
@@ -146,7 +152,7 @@ fn toml_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 /// file: …" blocks that went stale when the code moved.
 #[test]
 fn val_toml_comments_state_no_measured_figures() {
-    let root = workspace_root();
+    let root = workspace_root().expect("the workspace");
     let mut files = Vec::new();
     for d in [
         "scenarios",
@@ -184,7 +190,7 @@ fn val_toml_comments_state_no_measured_figures() {
 /// as (path under the workspace, text); at least REPORT.md and one
 /// appendix, so that a moved folder fails rather than checks nothing.
 fn report_pages() -> Vec<(String, String)> {
-    let root = workspace_root();
+    let root = workspace_root().expect("the workspace");
     let mut pages = vec!["reports/REPORT.md".to_owned()];
     let mut appendices: Vec<String> = std::fs::read_dir(root.join("reports/appendix"))
         .expect("reports/appendix/")
@@ -313,7 +319,9 @@ fn svg_texts(svg: &str) -> String {
 /// `t = 9.123999999999999 s`.
 #[test]
 fn val_figures_print_no_raw_float() {
-    let dir = workspace_root().join("reports/figures");
+    let dir = workspace_root()
+        .expect("the workspace")
+        .join("reports/figures");
     let mut svgs = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
@@ -445,7 +453,7 @@ fn val_grammar_detector_by_hand() {
 /// table put back into REPORT.md.
 #[test]
 fn val_report_answers_first_and_shows_every_figure() {
-    let root = workspace_root();
+    let root = workspace_root().expect("the workspace");
     let pages = report_pages();
     let report = &pages[0].1;
     let lines = report.lines().count();

@@ -14,7 +14,9 @@ use xtask::{generate, workspace_root};
 
 fn report() -> &'static Report {
     static R: OnceLock<Report> = OnceLock::new();
-    R.get_or_init(|| generate(&workspace_root(), &|_| {}).expect("report generation"))
+    R.get_or_init(|| {
+        generate(&workspace_root().expect("the workspace"), &|_| {}).expect("report generation")
+    })
 }
 
 /// The metric tables (3 significant figures) against
@@ -38,7 +40,7 @@ fn regress_metric_tables() {
     ignore = "runs 25 closed loops: ~4.5 min unoptimised; use cargo test -p xtask --release"
 )]
 fn regress_committed_report_is_current() {
-    let dir = workspace_root().join("reports");
+    let dir = workspace_root().expect("the workspace").join("reports");
     let mut stale = Vec::new();
     for f in &report().files {
         let path = dir.join(&f.path);
@@ -49,7 +51,9 @@ fn regress_committed_report_is_current() {
         }
     }
     // README.md's results block is generated from the same data.
-    let readme = std::fs::read_to_string(workspace_root().join("README.md")).unwrap();
+    let readme =
+        std::fs::read_to_string(workspace_root().expect("the workspace").join("README.md"))
+            .unwrap();
     match xtask::report::readme::replace_block(&readme, &report().readme_block) {
         Some(new) if new == readme => {}
         Some(_) => stale.push("  differs: README.md's results block".to_owned()),

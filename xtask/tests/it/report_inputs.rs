@@ -36,7 +36,7 @@ fn copy_dir(from: &Path, to: &Path) {
 /// from a copy of the workspace's inputs changed by `change` (which gets
 /// the copy's root), concatenated.
 fn report_of_changed_inputs(tag: &str, change: impl FnOnce(&Path)) -> String {
-    let root = workspace_root();
+    let root = workspace_root().expect("the workspace");
     let tmp = std::env::temp_dir().join(format!("hmauv-report-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     for dir in ["vehicles", "scenarios", "gains", "sweeps"] {
@@ -60,7 +60,7 @@ fn report_of_changed_inputs(tag: &str, change: impl FnOnce(&Path)) -> String {
 
 /// The committed report's Markdown pages, concatenated.
 fn committed_pages() -> String {
-    let dir = workspace_root().join("reports");
+    let dir = workspace_root().expect("the workspace").join("reports");
     let mut text = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     for e in std::fs::read_dir(dir.join("appendix")).unwrap() {
         text += &std::fs::read_to_string(e.unwrap().path()).unwrap();

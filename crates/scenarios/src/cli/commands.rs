@@ -345,7 +345,7 @@ pub(super) fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<
     write_replacing(out, text.as_bytes(), TUNED_GAINS_FILE)
         .map_err(|e| format!("{}: {e}", out.display()))?;
     say!(
-        "{}: J {:.4e} -> {:.4e} in {} runs -> {}",
+        "{}: J {:.4e} -> {:.4e} in {} optimiser runs (of --max-evals {max_evals}) and 1 at the starting gains -> {}",
         sc.spec.scenario.name,
         outcome.initial_cost,
         outcome.result.optim.value,
@@ -461,8 +461,39 @@ pub(super) fn cmd_compare(dirs: &[PathBuf], out: Option<&Path>) -> Result<(), St
     Ok(())
 }
 
+/// The bundled `scenarios/` folder: that of the workspace holding the
+/// current folder (a checkout's own files, even when this binary was built
+/// in another), else that of the checkout the binary was built from, if it
+/// is still there.
+fn bundled_scenarios_dir() -> Result<PathBuf, String> {
+    let is_workspace = |d: &Path| {
+        std::fs::read_to_string(d.join("Cargo.toml"))
+            .is_ok_and(|t| t.lines().any(|l| l.trim() == "[workspace]"))
+            && d.join("scenarios").is_dir()
+    };
+    let here = std::env::current_dir().ok();
+    if let Some(root) = here
+        .as_deref()
+        .and_then(|h| h.ancestors().find(|d| is_workspace(d)))
+    {
+        return Ok(root.join("scenarios"));
+    }
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    if built.is_dir() {
+        return Ok(built);
+    }
+    Err(format!(
+        "list: the bundled scenarios were in {} (the checkout hmauv was built from), which is \
+         no longer there, and no workspace holds the current folder; give --dir DIR",
+        built.display()
+    ))
+}
+
 pub(super) fn cmd_list(dir: Option<PathBuf>) -> Result<(), String> {
-    let dir = dir.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios"));
+    let dir = match dir {
+        Some(d) => d,
+        None => bundled_scenarios_dir()?,
+    };
     let mut entries: Vec<PathBuf> = std::fs::read_dir(&dir)
         .map_err(|e| format!("{}: cannot list: {e}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))

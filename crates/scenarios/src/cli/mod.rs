@@ -86,9 +86,10 @@ enum Command {
         /// Gains file to write.
         #[arg(long)]
         out: PathBuf,
-        /// Closed-loop runs allowed.
-        #[arg(long, default_value_t = 400)]
-        max_evals: usize,
+        /// Closed-loop runs the optimiser may make (≥ 1; one more run scores
+        /// the starting gains).
+        #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..))]
+        max_evals: u32,
     },
     /// Run a Monte Carlo sweep (`hmauv sweep FILE --out DIR [--shard i/n]`),
     /// or merge its shards (`hmauv sweep merge DIR... --out DIR`).
@@ -275,7 +276,7 @@ pub fn main() -> ExitCode {
             scenario,
             out,
             max_evals,
-        } => cmd_tune(&scenario, &out, max_evals),
+        } => cmd_tune(&scenario, &out, max_evals as usize),
         Command::Sweep(args) => cmd_sweep_args(args),
         Command::Compare { dirs, out } => cmd_compare(&dirs, out.as_deref()),
         Command::List { dir } => cmd_list(dir),

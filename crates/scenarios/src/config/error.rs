@@ -76,6 +76,18 @@ pub enum ScenarioError {
         /// Why.
         source: hmauv_control::NelderMeadError,
     },
+    /// Every tuning run failed (diverged, or hit a limit): there are no
+    /// gains to write.
+    #[error(
+        "{file}: tuning: none of the {runs} runs finished (each diverged or hit a limit), \
+         so there are no tuned gains; start from gains that fly the scenario"
+    )]
+    NoFiniteTuning {
+        /// The scenario file.
+        file: String,
+        /// Closed-loop runs made (the starting gains' included).
+        runs: usize,
+    },
 }
 
 /// A set-up that cannot run: a plant and an autopilot that do not fit

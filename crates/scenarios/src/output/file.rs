@@ -259,3 +259,44 @@ impl Drop for AtomicFile {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A temporary left by a dead process of this host is removed by the
+    /// next write of the same file; one of a live process (pid 1), one of
+    /// another host and another file's are kept. A full disk once left
+    /// `runs.csv.tmp-PID` that no later sweep removed.
+    #[test]
+    fn val_stale_temporaries_of_dead_processes_are_removed() {
+        let dir = std::env::temp_dir().join(format!("hmauv-stale-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        // A pid that has ended: a child waited for.
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let names = [
+            format!("runs.csv.tmp-{}-{dead}", host()),
+            format!("runs.csv.tmp-{dead}"),
+            format!("runs.csv.tmp-{}-1", host()),
+            format!("runs.csv.tmp-elsewhere.example-{dead}"),
+            format!("other.csv.tmp-{}-{dead}", host()),
+        ];
+        for n in &names {
+            std::fs::write(dir.join(n), b"partial").unwrap();
+        }
+        write_atomic(&dir.join("runs.csv"), b"whole").unwrap();
+        let left = |n: &str| dir.join(n).exists();
+        assert!(
+            !left(&names[0]) && !left(&names[1]),
+            "the dead process's temporaries stay"
+        );
+        assert!(left(&names[2]), "a live process's temporary was removed");
+        assert!(left(&names[3]), "another host's temporary was removed");
+        assert!(left(&names[4]), "another file's temporary was removed");
+        assert_eq!(std::fs::read(dir.join("runs.csv")).unwrap(), b"whole");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

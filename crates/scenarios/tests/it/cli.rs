@@ -630,3 +630,52 @@ fn val_vehicle_migrate() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("already a [[thrusters.thruster]] list"));
 }
+
+/// `tune --max-evals N` makes exactly N optimiser runs (3 once made 19, a
+/// whole first simplex), 0 is refused by the parser, and a scenario where
+/// every run diverges fails without writing a gains file (it once wrote one
+/// noting "inf -> inf" and exited 0).
+#[test]
+fn val_tune_honours_its_budget_and_fails_when_nothing_flies() {
+    let dir = tmpdir("tune-budget");
+    let f = long_run(&dir, "1.0");
+    let gains = dir.join("g.toml");
+    let g = gains.to_str().unwrap();
+    let o = hmauv(&["tune", f.to_str().unwrap(), "--out", g, "--max-evals", "3"]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        said.contains("in 3 optimiser runs (of --max-evals 3)"),
+        "{said}"
+    );
+    let o = hmauv(&["tune", f.to_str().unwrap(), "--out", g, "--max-evals", "0"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // Diverges at once: a 1 m step against a 1 mm position bound.
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        base().replace(
+            "kind = \"station_keeping\"\npose = [0,0,0,0,0,0]",
+            "kind = \"step\"\ndof = 0\namplitude = 1.0\nstart_s = 0.0\nrise_s = 0.01",
+        ) + "\n[allocation]\nallocator = \"exact\"\n\n[simulation]\nmax_position_error_m = 0.001\n",
+    )
+    .unwrap();
+    let none = dir.join("none.toml");
+    let o = hmauv(&[
+        "tune",
+        bad.to_str().unwrap(),
+        "--out",
+        none.to_str().unwrap(),
+        "--max-evals",
+        "5",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("none of the 6 runs finished"), "{err}");
+    assert!(!none.exists(), "a gains file was written");
+}

@@ -181,7 +181,9 @@ fn val_tuner_reduces_cost() {
         out.result.optim.value,
         out.initial_cost
     );
-    assert!(out.result.optim.evaluations <= 40 + 19);
+    // Exactly the budget: the optimiser once overshot it by a whole
+    // simplex (19 runs for the 18 gains).
+    assert_eq!(out.result.optim.evaluations, 40);
     let f = hmauv_scenarios::gains_file(&out, "hmauv tune …");
     assert!(f.produced_by.is_some());
 }
