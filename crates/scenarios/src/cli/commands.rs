@@ -283,6 +283,19 @@ pub(super) fn cmd_vehicle_spheroid(
     if let Some(d) = &inputs.description {
         command.push_str(&format!(" --description {}", shell_word(d)));
     }
+    // Each goes into a comment line of the file: a newline would end the
+    // comment and break the TOML (reported as a parse error of a file that
+    // was never written).
+    for (flag, text) in [
+        ("--name", Some(&inputs.name)),
+        ("--description", inputs.description.as_ref()),
+    ] {
+        if text.is_some_and(|t| t.chars().any(char::is_control)) {
+            return Err(format!(
+                "vehicle spheroid: {flag}: must be one line of text (no newline or other control character)"
+            ));
+        }
+    }
     if let Some(s) = schema {
         if s.is_empty() || s.contains(['\n', '\r']) {
             return Err("vehicle spheroid: --schema: must be one non-empty line".into());

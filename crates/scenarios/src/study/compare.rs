@@ -79,6 +79,8 @@ struct SummaryFields {
     // Absent from summaries written before it was counted.
     #[serde(default)]
     actuator_limited_periods: Option<u64>,
+    // One row of the time series per control period.
+    control_steps: u64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -145,8 +147,20 @@ pub fn read_run(dir: &Path) -> Result<RunDigest, CompareError> {
             file: summary_path.clone(),
             source,
         })?;
-    let (actuator_work_j, thrust_impulse_n_s) =
-        effort(&dir.join("timeseries.csv"), s.control_period_s)?;
+    let csv_path = dir.join("timeseries.csv");
+    let (actuator_work_j, thrust_impulse_n_s, rows) = effort(&csv_path, s.control_period_s)?;
+    // The pair must be of one run: a time series of another run (or only
+    // a header) would give another run's effort, or none, silently.
+    if rows != s.control_steps {
+        return Err(CompareError::Table {
+            file: csv_path,
+            message: format!(
+                "holds {rows} rows, but summary.json has control_steps = {} (one row per \
+                 control period): the two files are not of one run",
+                s.control_steps
+            ),
+        });
+    }
     let nan = |x: Option<f64>| x.unwrap_or(f64::NAN);
     Ok(RunDigest {
         dir: dir.display().to_string(),
@@ -170,8 +184,8 @@ pub fn read_run(dir: &Path) -> Result<RunDigest, CompareError> {
 }
 
 /// W and I of the module docs from a time series, read row by row (memory
-/// does not grow with the run).
-fn effort(path: &Path, period_s: f64) -> Result<(f64, f64), CompareError> {
+/// does not grow with the run), and the rows read.
+fn effort(path: &Path, period_s: f64) -> Result<(f64, f64, u64), CompareError> {
     let file = std::fs::File::open(path).map_err(|source| CompareError::Io {
         file: path.to_owned(),
         source,
@@ -223,7 +237,7 @@ fn effort(path: &Path, period_s: f64) -> Result<(f64, f64), CompareError> {
             thrust_sum += value(j)?.abs();
         }
     }
-    Ok((power_sum * period_s, thrust_sum * period_s))
+    Ok((power_sum * period_s, thrust_sum * period_s, line - 1))
 }
 
 /// A comparison table: column names and one row of cells per run (text or

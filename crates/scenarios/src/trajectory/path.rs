@@ -27,7 +27,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use hmauv_control::Reference;
-use hmauv_model::{Field, InputError, read_text};
+use hmauv_model::{Field, InputError, num, read_text};
 use hmauv_model::{NedPose, NedPoseAccel, NedPoseRate};
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
@@ -49,6 +49,9 @@ pub struct Knots {
     last: [f64; 6],
 }
 
+/// The largest waypoint coordinate, m: 1e7 m, about the Earth's radius.
+pub const MAX_WAYPOINT_M: f64 = 1e7;
+
 /// Why knots were refused (the caller names the file and field).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KnotError {
@@ -56,10 +59,14 @@ pub enum KnotError {
     #[error("needs at least two poses, got {0}")]
     TooFew(usize),
     /// A time or value is not finite.
-    #[error("knot {index}: a value is not finite")]
+    #[error("knot {index}: {what} = {value} is not finite")]
     NonFinite {
         /// The knot.
         index: usize,
+        /// Which value: `t` or a pose component (`x` … `psi`).
+        what: &'static str,
+        /// The value.
+        value: f64,
     },
     /// Time does not strictly increase.
     #[error("time must increase strictly: t[{index}] = {t_s} s after t[{}] = {prev_s} s", index - 1)]
@@ -113,9 +120,15 @@ impl Knots {
         if n < 2 {
             return Err(KnotError::TooFew(n));
         }
+        const NAMES: [&str; 7] = ["t", "x", "y", "z", "phi", "theta", "psi"];
         for i in 0..n {
-            if !t[i].is_finite() || p[i].iter().any(|x| !x.is_finite()) {
-                return Err(KnotError::NonFinite { index: i });
+            let values = std::iter::once(t[i]).chain(p[i]);
+            if let Some((k, value)) = values.enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(KnotError::NonFinite {
+                    index: i,
+                    what: NAMES[k],
+                    value,
+                });
             }
             if i > 0 && t[i] <= t[i - 1] {
                 return Err(KnotError::NotIncreasing {
@@ -259,6 +272,23 @@ impl Waypoints {
         field("waypoints".into()).require(wp.len() >= 2, || {
             format!("needs at least two waypoints, got {}", wp.len())
         })?;
+        // Positions first, each by its own index: a NaN once read as a leg
+        // of length 0, and 1e300 overflowed the leg length to ∞.
+        for (i, w) in wp.iter().enumerate() {
+            for (j, &x) in w.position_m.iter().enumerate() {
+                field(format!("waypoints[{i}].position_m[{j}]")).require(
+                    x.is_finite() && x.abs() <= MAX_WAYPOINT_M,
+                    || {
+                        format!(
+                            "must be finite and within ±{} m (beyond any mission, and far from \
+                             overflowing a leg's length), got {}",
+                            num(MAX_WAYPOINT_M),
+                            num(x)
+                        )
+                    },
+                )?;
+            }
+        }
         let timed = wp.iter().filter(|w| w.t_s.is_some()).count();
         let times: Vec<f64> = match (self.speed_m_s, timed) {
             (Some(speed), 0) => {
@@ -380,6 +410,27 @@ impl CsvPath {
     }
 }
 
+/// A CSV reader's error at one line, named once: the `csv` crate's own
+/// message repeats its position (and counts records, not lines).
+fn csv_record_error(file: &str, e: &csv::Error) -> InputError {
+    let line = e.position().map_or(0, csv::Position::line);
+    let field = Field::new(file, format!("line {line}"));
+    match e.kind() {
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => field.invalid(format!(
+            "has {len} field{}, the header {expected_len}{}",
+            if *len == 1 { "" } else { "s" },
+            if *len == 1 {
+                " (a blank or whitespace-only line?)"
+            } else {
+                ""
+            }
+        )),
+        _ => field.invalid(e.to_string()),
+    }
+}
+
 /// The interpolant of a trajectory CSV text; `file` names it in errors.
 pub fn parse_path_csv(text: &str, file: &str) -> Result<Knots, InputError> {
     let mut rd = csv::ReaderBuilder::new()
@@ -420,11 +471,11 @@ pub fn parse_path_csv(text: &str, file: &str) -> Result<Knots, InputError> {
     }
     let mut t = Vec::new();
     let mut poses = Vec::new();
-    for (r, rec) in rd.records().enumerate() {
-        // Row numbers as an editor shows them: the header is line 1.
-        let line = r + 2;
-        let rec =
-            rec.map_err(|e| Field::new(file, format!("line {line}")).invalid(e.to_string()))?;
+    for rec in rd.records() {
+        // Line numbers as an editor shows them (the header is line 1),
+        // from the reader's own count: blank lines count too.
+        let rec = rec.map_err(|e| csv_record_error(file, &e))?;
+        let line = rec.position().map_or(0, csv::Position::line);
         let mut v = [0.0; 7];
         for (k, c) in CSV_COLUMNS.iter().enumerate() {
             let cell = rec.get(index[k]).unwrap_or("");

@@ -679,3 +679,35 @@ fn val_tune_honours_its_budget_and_fails_when_nothing_flies() {
     assert!(err.contains("none of the 6 runs finished"), "{err}");
     assert!(!none.exists(), "a gains file was written");
 }
+
+/// A newline in `vehicle spheroid --name` or `--description` is refused as
+/// that flag's error, and nothing is written; it once came back as a TOML
+/// parse error of a file that was never written.
+#[test]
+fn val_spheroid_text_flags_are_one_line() {
+    let dir = tmpdir("spheroid-newline");
+    let out = dir.join("v.toml");
+    for flag in ["--name", "--description"] {
+        let o = hmauv(&[
+            "vehicle",
+            "spheroid",
+            "--length-m",
+            "1",
+            "--diameter-m",
+            "0.2",
+            flag,
+            "two\nlines",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{err}");
+        assert!(
+            err.contains(&format!(
+                "vehicle spheroid: {flag}: must be one line of text"
+            )),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+}

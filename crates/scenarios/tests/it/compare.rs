@@ -139,3 +139,37 @@ fn val_compare_command() {
         "{err}"
     );
 }
+
+/// A folder whose time series is not its summary's run is refused, naming
+/// the file and both counts: a header-only time series once gave
+/// `actuator_work_j 0.0`, and a folder left by two runs paired one run's
+/// summary with the other's time series.
+#[test]
+fn val_mismatched_pair_is_refused() {
+    let dir = tmpdir("mismatch");
+    run_into("spiral.toml", &dir);
+    let csv = dir.join("timeseries.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap().to_owned();
+    for (what, body) in [
+        ("only the header", format!("{header}\n")),
+        (
+            "one row short",
+            text.lines()
+                .take(text.lines().count() - 1)
+                .collect::<Vec<_>>()
+                .join("\n")
+                + "\n",
+        ),
+    ] {
+        std::fs::write(&csv, &body).unwrap();
+        let e = read_run(&dir).unwrap_err().to_string();
+        assert!(
+            e.contains("timeseries.csv")
+                && e.contains("but summary.json has control_steps = 1200")
+                && e.contains("not of one run"),
+            "{what}: {e}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

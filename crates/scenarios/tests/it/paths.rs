@@ -298,6 +298,40 @@ fn val_bad_paths_are_clear_errors() {
     );
 }
 
+/// A bad waypoint coordinate is named by its own waypoint and component,
+/// with its value (a NaN once read as "equals waypoint 0's: a leg of length
+/// 0", and 1e300 as "knot 1: a value is not finite", the wrong index for a
+/// finite value); a whitespace-only line of a table is named by one line
+/// number (the `csv` crate's message added a second, its record count).
+#[test]
+fn val_bad_waypoint_and_table_values_are_named() {
+    for (value, shown) in [
+        ("nan", "got NaN"),
+        ("inf", "got inf"),
+        ("1e300", "got 1e300"),
+    ] {
+        let e = from_toml(&with_trajectory(&format!(
+            "kind = \"waypoints\"\nspeed_m_s = 1.0\nwaypoints = [{{ position_m = [0.0, 0.0, 0.0] }}, {{ position_m = [0.0, 0.0, {value}] }}]",
+        )))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("trajectory.waypoints[1].position_m[2]") && e.contains(shown),
+            "{value}: {e}"
+        );
+    }
+    let e = parse_path_csv(
+        "t,x,y,z,phi,theta,psi\n0,0,0,0,0,0,0\n   \n1,1,0,0,0,0,0\n",
+        "p.csv",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("p.csv: line 3: has 1 field, the header 7 (a blank or whitespace-only line?)"),
+        "{e}"
+    );
+}
+
 /// The level survey flown by the PID: roll and pitch references are
 /// constant (0), so before they were NaN and dropped out of the pass check;
 /// now they are normalised by the fixed 1 rad (declared), and the largest
