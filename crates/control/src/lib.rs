@@ -40,6 +40,7 @@ pub use gains::{DesignError, GainsError, GainsFile, PidGains, PoleDesign};
 pub use interface::{ControlError, Controller, Measurement, Reference};
 pub use model_terms::reference_body_motion;
 pub use nelder_mead::{Bound, NelderMead, NelderMeadError, OptimResult, TuneResult, tune_pid};
+pub use nmpc::prediction::BYTES_PER_PREDICTION_STEP;
 pub use nmpc::{
     Nmpc, NmpcConfig, NmpcError, ReferencePreview, SolveLog, ThrusterKind, ThrusterLimits,
     ThrusterModel,

@@ -78,8 +78,8 @@ pub use study::stats::{
 };
 pub use study::sweep::{
     RunTally, ShardInfo, ShardSummary, Sweep, SweepError, SweepSummary, inputs_sha256,
-    pass_rate_text, rows_csv, run_draw, run_indices, run_to_dir, shard_range, summarize,
-    summarize_tallies, summary_json,
+    pass_rate_text, rows_csv, run_draw, run_indices, run_indices_until, run_to_dir,
+    run_to_dir_until, shard_range, summarize, summarize_tallies, summary_json,
 };
 pub use trajectory::path::{CsvPath, Waypoints, parse_path_csv};
 pub use trajectory::{

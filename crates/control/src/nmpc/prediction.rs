@@ -163,6 +163,12 @@ pub struct Workspace {
     rolled_valid: bool,
 }
 
+/// The memory one prediction step holds in the NMPC's workspace (its predicted
+/// state and its linearisation), bytes: the NMPC's memory grows with
+/// stages × substeps times this.
+pub const BYTES_PER_PREDICTION_STEP: usize =
+    std::mem::size_of::<PredState>() + std::mem::size_of::<Local>();
+
 impl Workspace {
     /// Storage for `stages` × `substeps` steps.
     pub fn new(stages: usize, substeps: usize) -> Self {

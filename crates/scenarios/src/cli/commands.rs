@@ -391,8 +391,16 @@ pub(super) fn cmd_sweep(
         Some(s) => parse_shard(s)?,
         None => (0, 1),
     };
-    let done =
-        crate::run_to_dir(path, out, shard.map(|_| (i, n)), !quiet).map_err(|e| e.to_string())?;
+    signals::watch();
+    let stop = || signals::received().is_some();
+    let done = crate::run_to_dir_until(path, out, shard.map(|_| (i, n)), !quiet, &stop).map_err(
+        |e| match (e, signals::received()) {
+            (e @ crate::SweepError::Stopped { .. }, Some(sig)) => {
+                format!("{e} (by {})", signals::name(sig))
+            }
+            (e, _) => e.to_string(),
+        },
+    )?;
     say!("{}", done.line);
     Ok(())
 }

@@ -162,13 +162,13 @@ pub enum ControllerSpec {
         /// PANOC tolerance.
         #[serde(default = "default_nmpc_tolerance")]
         tolerance: f64,
-        /// L-BFGS memory (at most [`MAX_LBFGS_MEMORY`]).
+        /// L-BFGS memory (bounded by the loader: see the limits above).
         #[serde(default = "default_nmpc_lbfgs")]
         lbfgs_memory: usize,
         /// The most prediction steps (horizon_s / stage_s × substeps) the
         /// solver may keep: each holds the predicted state and its
-        /// linearisation, about 0.5 kB, so the default 100000 bounds them
-        /// near 50 MB. Raise it for a longer or finer prediction.
+        /// linearisation, and the loader's error says how much memory that
+        /// is. Raise it for a longer or finer prediction.
         #[serde(default = "default_max_prediction_steps")]
         max_prediction_steps: usize,
     },
@@ -451,12 +451,15 @@ impl Scenario {
         field("horizon_s").require(steps <= cap as f64, || {
             format!(
                 "{} s at stage_s = {} s and {} substeps is {} prediction steps, above \
-                 controller.max_prediction_steps = {cap} (the solver keeps every step, about \
-                 0.5 kB each); shorten the horizon, lengthen stage_s, or raise that limit",
+                 controller.max_prediction_steps = {cap} (the solver keeps every step, {} \
+                 bytes each: {} GB here); shorten the horizon, lengthen stage_s, or raise that \
+                 limit",
                 num(c.horizon_s),
                 num(c.stage_s),
                 c.substeps,
-                num(steps)
+                num(steps),
+                hmauv_control::BYTES_PER_PREDICTION_STEP,
+                num(steps * hmauv_control::BYTES_PER_PREDICTION_STEP as f64 / 1e9)
             )
         })?;
         field("max_iterations").require(c.max_iterations >= 1, || "must be >= 1, got 0".into())?;

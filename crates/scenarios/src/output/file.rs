@@ -28,7 +28,7 @@ pub enum Ours {
     /// `--in-place`).
     AnyFile,
     /// A regular file that `test` recognises, from its first
-    /// [`OURS_HEAD_BYTES`] as text, as written by the command `by`.
+    /// `OURS_HEAD_BYTES` as text, as written by the command `by`.
     WrittenBy {
         /// The command that writes such files, for the message.
         by: &'static str,

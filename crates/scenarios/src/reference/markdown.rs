@@ -31,9 +31,11 @@ pub fn reference_markdown() -> String {
          bytes), so a fifo or an endless stream is refused at that point; a run \
          takes at most `simulation.max_integration_steps` integration steps; an \
          NMPC keeps at most `controller.max_prediction_steps` prediction steps \
-         and an L-BFGS memory of at most {}.\n",
+         ({} bytes each). An NMPC's L-BFGS memory is at most {}, a fixed bound \
+         (the solver's usual memory is 5 to 20).\n",
         hmauv_model::MAX_INPUT_BYTES,
         hmauv_model::MAX_INPUT_BYTES_VAR,
+        hmauv_control::BYTES_PER_PREDICTION_STEP,
         crate::config::MAX_LBFGS_MEMORY,
     ));
     for kind in InputKind::ALL {

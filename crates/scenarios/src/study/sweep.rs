@@ -268,6 +268,18 @@ pub fn run_indices(
     runs: std::ops::Range<usize>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<SweepRow>, ScenarioError> {
+    Ok(run_indices_until(sweep, runs, progress, &|| false)?.expect("never stopped"))
+}
+
+/// [`run_indices`], stopping early when `stop` returns true (checked before
+/// each run starts, from worker threads): then `None`, and the runs done
+/// are dropped (a sweep's rows are written whole or not at all).
+pub fn run_indices_until(
+    sweep: &Sweep,
+    runs: std::ops::Range<usize>,
+    progress: &(dyn Fn() + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<Option<Vec<SweepRow>>, ScenarioError> {
     // The files are read once; every run perturbs a copy of the nominal
     // plant.
     let nominal = Setup::from_scenario(&sweep.scenario)?;
@@ -277,10 +289,13 @@ pub fn run_indices(
     Ok(runs
         .into_par_iter()
         .map(|i| {
+            if stop() {
+                return None;
+            }
             let d = draw(&u, seed, i, thrusters);
             let outcome = run_draw(&nominal, &d);
             progress();
-            SweepRow { draw: d, outcome }
+            Some(SweepRow { draw: d, outcome })
         })
         .collect())
 }
@@ -408,6 +423,19 @@ pub enum SweepError {
         /// The OS error.
         source: std::io::Error,
     },
+    /// Stopped before its runs were done (a signal): nothing is written.
+    #[error(
+        "sweep {name}: stopped after {done} of {runs} runs; nothing written (a sweep's \
+         results are written whole, so rerun it to have them)"
+    )]
+    Stopped {
+        /// The sweep's name.
+        name: String,
+        /// Runs completed when it stopped.
+        done: usize,
+        /// Runs it had to make.
+        runs: usize,
+    },
     /// The output folder cannot be one (a file, a device, a dangling link).
     #[error(transparent)]
     Folder(#[from] crate::output::FolderError),
@@ -438,6 +466,18 @@ pub fn run_to_dir(
     shard: Option<(usize, usize)>,
     progress: bool,
 ) -> Result<SweepDone, SweepError> {
+    run_to_dir_until(path, out, shard, progress, &|| false)
+}
+
+/// [`run_to_dir`], stopping when `stop` returns true (a signal): then
+/// [`SweepError::Stopped`] with the runs completed, and nothing written.
+pub fn run_to_dir_until(
+    path: &Path,
+    out: &Path,
+    shard: Option<(usize, usize)>,
+    progress: bool,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> Result<SweepDone, SweepError> {
     let sweep = Sweep::load(path)?;
     let total = sweep.spec.sweep.runs;
     let (i, n) = shard.unwrap_or((0, 1));
@@ -464,7 +504,22 @@ pub fn run_to_dir(
     // The output folder is checked before the runs, not after them.
     crate::output::ensure_folder(out)?;
     let started = std::time::Instant::now();
-    let rows = run_indices(&sweep, range.clone(), &|| bar.inc(1))?;
+    let finished = std::sync::atomic::AtomicUsize::new(0);
+    let tick = || {
+        finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        bar.inc(1);
+    };
+    let rows = match run_indices_until(&sweep, range.clone(), &tick, stop)? {
+        Some(rows) => rows,
+        None => {
+            bar.abandon();
+            return Err(SweepError::Stopped {
+                name: sweep.spec.sweep.name.clone(),
+                done: finished.into_inner(),
+                runs: range.len(),
+            });
+        }
+    };
     bar.finish_and_clear();
     let elapsed_s = started.elapsed().as_secs_f64();
     let threshold = sweep.spec.sweep.claim_threshold;

@@ -492,3 +492,63 @@ fn val_ignored_sighup_stays_ignored() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A sweep stopped by SIGINT or SIGTERM says how far it got and that it
+/// wrote nothing, and exits with 130 or 143; it once printed nothing.
+#[test]
+fn val_stopped_sweep_says_what_it_kept() {
+    let dir = tmpdir("sweep-signal");
+    let text = std::fs::read_to_string(root().join("sweeps/pid_coef_10pct.toml"))
+        .unwrap()
+        .replace(
+            "scenario = \"../scenarios/spiral_tuned.toml\"",
+            &format!(
+                "scenario = \"{}\"",
+                root().join("scenarios/spiral_tuned.toml").display()
+            ),
+        )
+        .replace("runs = 200", "runs = 100000");
+    let file = dir.join("long_sweep.toml");
+    std::fs::write(&file, text).unwrap();
+    for (sig, name, code) in [("-INT", "SIGINT", 130), ("-TERM", "SIGTERM", 143)] {
+        let out = dir.join(format!("out{code}"));
+        let child = Command::new(env!("CARGO_BIN_EXE_hmauv"))
+            .args([
+                "sweep",
+                file.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // The output folder is made before the first run.
+        let started = Instant::now();
+        while !out.exists() {
+            assert!(
+                started.elapsed() < Duration::from_secs(60),
+                "the sweep did not start"
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        std::thread::sleep(Duration::from_millis(300));
+        signal(&child, sig);
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(code), "{sig}: {err}");
+        assert!(
+            err.contains("sweep pid_coef_10pct: stopped after ")
+                && err.contains(" of 100000 runs; nothing written")
+                && err.contains(&format!("(by {name})")),
+            "{sig}: {err}"
+        );
+        assert_eq!(
+            std::fs::read_dir(&out).unwrap().count(),
+            0,
+            "{sig}: something written"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
