@@ -3,15 +3,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+use crate::kit::cli::hmauv;
 use hmauv_testkit::paths::workspace_root as root;
-
-fn hmauv(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hmauv"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
 
 fn tmpdir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hmauv-cli-{}-{name}", std::process::id()));

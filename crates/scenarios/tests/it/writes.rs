@@ -10,21 +10,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use crate::kit::cli::{hmauv, spawn_hmauv};
+use crate::kit::sweep::fresh_dir;
 use hmauv_testkit::paths::workspace_root as root;
 
-fn hmauv(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hmauv"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
-
+/// A fresh folder for one test's files.
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hmauv-writes-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    fresh_dir(&format!("writes-{name}"))
 }
 
 /// A station-keeping scenario of `duration_s` (quick per second: nothing
@@ -274,18 +266,12 @@ fn val_run_folder_must_be_a_result_folder() {
 
 /// Starts `hmauv run SCENARIO --out OUT` in the background.
 fn spawn_run(scenario: &Path, out: &Path) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_hmauv"))
-        .args([
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .current_dir(root())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
+    spawn_hmauv(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
 }
 
 /// Waits until the run staging into `out` has written `bytes` of its time
@@ -512,18 +498,13 @@ fn val_stopped_sweep_says_what_it_kept() {
     std::fs::write(&file, text).unwrap();
     for (sig, name, code) in [("-INT", "SIGINT", 130), ("-TERM", "SIGTERM", 143)] {
         let out = dir.join(format!("out{code}"));
-        let child = Command::new(env!("CARGO_BIN_EXE_hmauv"))
-            .args([
-                "sweep",
-                file.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "--quiet",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let child = spawn_hmauv(&[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
         // The output folder is made before the first run.
         let started = Instant::now();
         while !out.exists() {
