@@ -92,7 +92,9 @@ impl ResultFolder {
             .file_name()
             .ok_or_else(|| FolderError::NotAFolder {
                 path: out.clone(),
-                what: "names no folder to write (a root, or ending in `..`)".into(),
+                what:
+                    "names no folder of its own (`.`, `..` or a root): give the folder by its name"
+                        .into(),
             })?
             .to_string_lossy()
             .into_owned();
