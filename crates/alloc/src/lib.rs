@@ -26,7 +26,9 @@
 //!   commands) in, the applied wrench out — the allocator, the
 //!   [`Actuators`] (first-order thrust lag, rate-limited servo, saturation),
 //!   the [`NanPolicy`], the held command, and the count of commands beyond
-//!   the limits ([`count_beyond`]).
+//!   the limits ([`count_beyond`]), and thruster and servo faults
+//!   ([`Fault`], [`FaultSet`]: what a failed thruster delivers, and the
+//!   layout an allocator told of it allocates on).
 //! * [`residual_stats`]: ‖B u − τ‖/‖τ‖ and NaN rate over the caller's
 //!   wrenches (this crate draws no random numbers).
 //!
@@ -48,6 +50,7 @@ pub use layout::{
 };
 pub use stage::{
     ActuatorError, ActuatorModel, ActuatorState, Actuators, Command, CommandLimitCounts, Demand,
-    LIMIT_SLACK, NanPolicy, ThrusterError, ThrusterStage, TiltDirections, count_beyond,
+    Fault, FaultError, FaultKind, FaultSet, LIMIT_SLACK, NanPolicy, ThrusterError, ThrusterStage,
+    TiltDirections, count_beyond,
 };
 pub use stats::{ResidualStats, residual_stats};

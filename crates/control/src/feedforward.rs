@@ -39,6 +39,11 @@ pub struct PidFeedforward {
 }
 
 impl PidFeedforward {
+    /// [`Pid::set_lost_directions`] of its PID.
+    pub fn set_lost_directions(&mut self, directions: &[[f64; 6]]) {
+        self.pid.set_lost_directions(directions);
+    }
+
     /// From a PID (its integral is reset) and the controller's vehicle model.
     pub fn new(mut pid: Pid, model: Vehicle) -> Self {
         pid.reset();

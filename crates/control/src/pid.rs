@@ -89,6 +89,10 @@ pub struct Pid {
     config: PidConfig,
     integral: Vector6<f64>,
     name: &'static str,
+    /// Body wrench directions the thrusters can no longer produce (a
+    /// reported fault), orthonormal: the integral does not advance along
+    /// them ([`Pid::set_lost_directions`]).
+    lost: Option<Box<[[f64; 6]]>>,
 }
 
 /// The parts of one PID evaluation, for the controllers that build on it.
@@ -115,7 +119,18 @@ impl Pid {
             config,
             integral: Vector6::zeros(),
             name,
+            lost: None,
         })
+    }
+
+    /// The body wrench directions (X Y Z K M N, orthonormal) the thrusters
+    /// can no longer produce, after a reported fault
+    /// ([`hmauv_alloc::Actuation::unreachable`]): from the next period the
+    /// integral's step is projected so that its body wrench J(η)ᵀ K_i ΔI
+    /// has no component along them (error the vehicle cannot act on is not
+    /// stored). An empty list restores the plain integral.
+    pub fn set_lost_directions(&mut self, directions: &[[f64; 6]]) {
+        self.lost = (!directions.is_empty()).then(|| directions.into());
     }
 
     /// The configuration.
@@ -171,15 +186,46 @@ impl Pid {
         };
         let tau = jacobian.body_wrench(&NedGeneralizedForce(tau_eta));
         check_finite(t_s, "tau", &tau.0)?;
-        self.integral = self.config.anti_windup.next_integral(
+        let next = self.config.anti_windup.next_integral(
             &self.integral,
             &e,
             &tau_eta,
             &self.config.gains.ki,
             dt_s,
         );
+        self.integral = match &self.lost {
+            None => next,
+            Some(lost) => {
+                self.integral + project_step(&jacobian, lost, &ki, &(next - self.integral))
+            }
+        };
         Ok(PidEval { jacobian, tau })
     }
+}
+
+/// The integral step ΔI (η coordinates) without the part whose body wrench
+/// lies along `lost` (orthonormal body directions): with v = K_i ΔI and
+/// b = J(η)ᵀ v, b' = b − Σ d dᵀ b, v' = J(η)⁻ᵀ b' (J⁻ᵀ = diag(R, T⁻ᵀ):
+/// Fossen 2021 Eq. 2.40–2.42), ΔI' = v' / K_i; a DOF without integral gain
+/// keeps its step (it adds no wrench).
+fn project_step(
+    jacobian: &hmauv_model::Jacobian,
+    lost: &[[f64; 6]],
+    ki: &Vector6<f64>,
+    step: &Vector6<f64>,
+) -> Vector6<f64> {
+    let v = ki.component_mul(step);
+    let mut b = jacobian.body_wrench(&NedGeneralizedForce(v)).0;
+    for d in lost {
+        let d = Vector6::from_column_slice(d);
+        b -= d * d.dot(&b);
+    }
+    let f = jacobian.ned_from_body().matrix() * b.fixed_rows::<3>(0);
+    let m = jacobian.body_rate_from_euler_rate().transpose() * b.fixed_rows::<3>(3);
+    Vector6::from_fn(|k, _| {
+        let vk = if k < 3 { f[k] } else { m[k - 3] };
+        if ki[k] > 0.0 { vk / ki[k] } else { step[k] }
+    })
 }
 
 impl Controller for Pid {

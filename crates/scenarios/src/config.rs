@@ -11,6 +11,8 @@
 //! [open_loop]   # schedule = [{ start_s, tau }] (with controller.kind = "none")
 //! [navigation]  # mode = "truth" | "estimated", seed, seabed_depth_m, initial deviations
 //! [sensors]     # imu, dvl, depth, heading, usbl (absent: every sensor at its datasheet defaults)
+//! [[faults]]    # thruster, kind = "lost" | "stuck" | "degraded" | "servo_stuck" | "servo_slowed", t_s, reported, …
+//! [monitor]     # the loss-of-control monitor's bounds (every key has a default)
 //! ```
 //!
 //! Errors name the file and the field.
@@ -25,9 +27,13 @@ use crate::current::CurrentSpec;
 
 mod controller;
 pub(crate) mod error;
+mod faults;
+mod monitor;
 mod navigation;
 use crate::trajectory::TrajectorySpec;
 pub use controller::*;
+pub use faults::{FaultKindChoice, FaultSpec, ScheduledFault};
+pub use monitor::MonitorSpec;
 pub use navigation::{NavigationMode, NavigationSpec};
 
 pub use crate::config::error::ScenarioError;
@@ -208,6 +214,19 @@ pub enum AllocatorChoice {
     Constrained,
 }
 
+impl AllocatorChoice {
+    /// The file's spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            AllocatorChoice::None => "none",
+            AllocatorChoice::AsPublished => "as_published",
+            AllocatorChoice::PaperCorrected => "paper_corrected",
+            AllocatorChoice::Exact => "exact",
+            AllocatorChoice::Constrained => "constrained",
+        }
+    }
+}
+
 /// Actuator model.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
@@ -318,6 +337,18 @@ pub struct ScenarioFile {
     /// sensors it lists (the IMU always).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensors: Option<hmauv_nav::SensorsSpec>,
+    /// `[[faults]]`: thrusters and servos that fail during the run
+    /// (none when absent).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<FaultSpec>,
+    /// `[monitor]`: the loss-of-control monitor (on, with its defaults,
+    /// when absent).
+    #[serde(default, skip_serializing_if = "is_default_monitor")]
+    pub monitor: MonitorSpec,
+}
+
+fn is_default_monitor(m: &MonitorSpec) -> bool {
+    *m == MonitorSpec::default()
 }
 
 fn is_default_navigation(n: &NavigationSpec) -> bool {
@@ -462,6 +493,33 @@ impl Scenario {
         }
     }
 
+    /// The `[[faults]]` checks that need no vehicle
+    /// ([`FaultSpec::validate`]), and the allocation they need: thrusters
+    /// to fail, and, for a reported fault, an allocator that can take a
+    /// thruster out (`exact` or `constrained`).
+    fn validate_faults(&self) -> Result<(), ScenarioError> {
+        let alloc = self.spec.allocation.allocator;
+        for (i, f) in self.spec.faults.iter().enumerate() {
+            f.validate(&self.file, i, self.spec.scenario.duration_s)?;
+            let field = |key: &str| Field::new(&self.file, format!("faults[{i}].{key}"));
+            field("thruster").require(alloc != AllocatorChoice::None, || {
+                "a fault needs thrusters (allocation.allocator is \"none\")".into()
+            })?;
+            field("reported").require(
+                !f.reported
+                    || matches!(alloc, AllocatorChoice::Exact | AllocatorChoice::Constrained),
+                || {
+                    format!(
+                        "a reported fault reconfigures the allocator, and \"{}\" cannot take a \
+                         thruster out: use allocation.allocator = \"constrained\" or \"exact\"",
+                        alloc.name()
+                    )
+                },
+            )?;
+        }
+        Ok(())
+    }
+
     /// Range checks that the types cannot express.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let field = |name: &str| Field::new(&self.file, name);
@@ -521,6 +579,8 @@ impl Scenario {
             _ => {}
         }
         self.validate_controller()?;
+        self.spec.monitor.validate(&self.file)?;
+        self.validate_faults()?;
         if let Some(o) = &self.spec.observer {
             for (i, &v) in o.bandwidth_rad_s.iter().enumerate() {
                 field(&format!("observer.bandwidth_rad_s[{i}]")).positive(v)?;

@@ -43,9 +43,9 @@ mod vehicle;
 pub use cli::main as cli_main;
 pub use config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
-    DerivativeChoice, GainsSpec, InitialCondition, NanPolicyChoice, NavigationMode, NavigationSpec,
-    ObserverInput, OpenLoopSpec, PidLawChoice, Scenario, ScenarioError, ScenarioFile,
-    SimulationSpec, WrenchSegment,
+    DerivativeChoice, FaultKindChoice, FaultSpec, GainsSpec, InitialCondition, MonitorSpec,
+    NanPolicyChoice, NavigationMode, NavigationSpec, ObserverInput, OpenLoopSpec, PidLawChoice,
+    Scenario, ScenarioError, ScenarioFile, ScheduledFault, SimulationSpec, WrenchSegment,
 };
 pub use current::{CurrentProcess, CurrentSpec};
 pub use figures::{FigureFile, FigureSettings, run_figures};
@@ -61,10 +61,12 @@ pub use sim::authority::{
 pub use sim::autopilot::{Autopilot, ControllerBox, PeriodInput};
 pub use sim::build::make_allocator;
 pub use sim::closed_loop::{ClosedLoop, EulerLoop, EulerRep, QuatLoop, QuatRep, StateRep};
+pub use sim::faults::FaultRecord;
 pub use sim::metrics::{
     DofMetrics, Metrics, MetricsAccumulator, Normaliser, attitude_error_angle, max_over,
     rotational_nrmse_range_max, translational_rms_max_m,
 };
+pub use sim::monitor::{LossCause, LossOfControl};
 pub use sim::navigation::{EstimateRow, NavigationSetup, NavigationStats};
 pub use sim::outcome::RunOutcome;
 pub use sim::plant::{PerturbError, Plant, PlantPerturbation, ThrusterScales, rigid_body_change};

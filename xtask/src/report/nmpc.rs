@@ -285,6 +285,8 @@ mod tests {
             control_steps,
             integration_steps: 10 * control_steps,
             navigation: None,
+            faults: Vec::new(),
+            loss_of_control: None,
             final_eta: NedPose(nalgebra::Vector6::zeros()),
             final_nu: BodyVelocity::zeros(),
             solver: None,

@@ -575,6 +575,16 @@ impl Allocator for Constrained {
     fn layout(&self) -> &Layout {
         &self.layout
     }
+    fn reconfigured(&self, layout: Layout) -> Result<super::BoxedAllocator, AllocError> {
+        if !layout.same_geometry(&self.layout) {
+            return Err(AllocError::OtherGeometry {
+                allocator: "constrained",
+            });
+        }
+        Ok(Box::new(
+            Self::least_squares(layout, self.dt_s, self.weights)?.with_solver(self.solver),
+        ))
+    }
     fn allocate_finite(&mut self, tau: &BodyWrench, current_tilt_rad: &[f64]) -> Allocation {
         let u_exact = self.exact.components(tau);
         // Per thruster, on the stack: the fast path allocates nothing.

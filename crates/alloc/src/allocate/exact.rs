@@ -21,12 +21,18 @@
 //! the directions); [`Exact::least_squares`] accepts it and returns
 //! the least-squares wrench, whose error B u − τ lies in those directions
 //! only (W_τ = I).
+//!
+//! A failed thruster (both thrust limits zero, [`Layout::is_failed`]) is
+//! the one limit `exact` respects: its columns of B are taken as zero, so
+//! it is never commanded and the others cover what they can
+//! ([`Layout::working_actuation`]).
 
 use hmauv_model::{BodyWrench, PerComponent, PerThruster};
 use nalgebra::{DMatrix, Matrix6};
 
 use super::{
-    AllocError, AllocStatus, Allocation, Allocator, polar_into, require_full_rank, wrench_of,
+    AllocError, AllocStatus, Allocation, Allocator, BoxedAllocator, polar_into, require_full_rank,
+    wrench_of,
 };
 use crate::layout::{Layout, RANK_TOL};
 
@@ -87,9 +93,12 @@ impl Exact {
             }
         }
         let m = layout.components();
+        // A failed thruster (both limits zero) is not used: its columns
+        // are zero in the B inverted here, so B is square and invertible
+        // only without one.
         let square = layout
             .b6()
-            .filter(|_| layout.actuation().is_full())
+            .filter(|_| layout.actuation().is_full() && !layout.has_failed())
             .and_then(|b| b.lu().try_inverse().map(|inv| (b, inv)));
         // Per-component weights: thruster i's weight on each of its components.
         let mut wu = vec![0.0; m];
@@ -99,7 +108,7 @@ impl Exact {
                 *w = thrust_weights[i];
             }
         }
-        let b = layout.b();
+        let b = layout.working_b();
         let scaled = DMatrix::from_fn(6, m, |k, j| {
             wrench_weights[k].sqrt() * b[(k, j)] / wu[j].sqrt()
         });
@@ -191,6 +200,16 @@ impl Allocator for Exact {
     }
     fn allocate_finite(&mut self, tau: &BodyWrench, _tilt: &[f64]) -> Allocation {
         self.solve(tau)
+    }
+    fn reconfigured(&self, layout: Layout) -> Result<BoxedAllocator, AllocError> {
+        if !layout.same_geometry(&self.layout) {
+            return Err(AllocError::OtherGeometry { allocator: "exact" });
+        }
+        Ok(Box::new(Self::least_squares(
+            layout,
+            &self.thrust_weights,
+            self.wrench_weights,
+        )?))
     }
     fn allocate_finite_into(&mut self, tau: &BodyWrench, _tilt: &[f64], out: &mut Allocation) {
         self.solve_into(tau, out);

@@ -164,6 +164,18 @@ pub trait Allocator: CloneAllocator {
         Ok(())
     }
 
+    /// The same allocator, its settings kept, on `layout`: the geometry it
+    /// was built for with other limits (an autopilot told of a fault:
+    /// [`crate::FaultSet::allocator_layout`]). Any rank: where the layout
+    /// no longer produces every direction, the least-squares variant. The
+    /// paper's allocators cannot ([`AllocError::NotReconfigurable`]).
+    fn reconfigured(&self, layout: Layout) -> Result<BoxedAllocator, AllocError> {
+        let _ = layout;
+        Err(AllocError::NotReconfigurable {
+            allocator: self.name(),
+        })
+    }
+
     /// [`Allocator::allocate_finite`] into `out`; an allocator overrides it
     /// where it can write in place (the default moves the result in).
     fn allocate_finite_into(
@@ -261,6 +273,22 @@ pub enum AllocError {
         expected: usize,
         /// Weights given.
         got: usize,
+    },
+    /// The allocator cannot be rebuilt on another layout
+    /// ([`Allocator::reconfigured`]).
+    #[error(
+        "{allocator} cannot take a thruster out (it exists for the paper's three thrusters only); use allocation.allocator = \"constrained\" or \"exact\""
+    )]
+    NotReconfigurable {
+        /// Allocator name.
+        allocator: &'static str,
+    },
+    /// The layout given to [`Allocator::reconfigured`] has another
+    /// geometry than the allocator's.
+    #[error("{allocator}: a reconfigured layout must keep the thrusters' geometry")]
+    OtherGeometry {
+        /// Allocator name.
+        allocator: &'static str,
     },
     /// A moment arm or other parameter is zero, negative or not finite.
     #[error("{allocator}: {name} must be finite and positive, got {value}")]

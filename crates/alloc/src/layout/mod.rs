@@ -292,14 +292,32 @@ impl Layout {
     /// whose thrust limits are both zero (failed) set to zero. Equal to
     /// [`Layout::actuation`] when no thruster has failed.
     pub fn working_actuation(&self) -> Actuation {
+        Actuation::of(&self.working_b())
+    }
+
+    /// Whether thruster `i` has failed: both its thrust limits are zero,
+    /// so it pushes nothing.
+    pub fn is_failed(&self, i: usize) -> bool {
+        let t = &self.thrusters[i];
+        t.reach_n(true) == 0.0 && t.reach_n(false) == 0.0
+    }
+
+    /// Whether any thruster has failed ([`Layout::is_failed`]).
+    pub fn has_failed(&self) -> bool {
+        (0..self.len()).any(|i| self.is_failed(i))
+    }
+
+    /// B with the columns of every failed thruster ([`Layout::is_failed`])
+    /// set to zero: what the thrusters that can push produce.
+    pub fn working_b(&self) -> DMatrix<f64> {
         let mut b = self.b.clone();
         for (i, t) in self.thrusters.iter().enumerate() {
-            if t.reach_n(true) == 0.0 && t.reach_n(false) == 0.0 {
+            if self.is_failed(i) {
                 let o = self.offsets[i];
                 b.columns_mut(o, t.mount().components()).fill(0.0);
             }
         }
-        Actuation::of(&b)
+        b
     }
 
     /// The paper's three tilting thrusters, if this layout is in their

@@ -267,6 +267,18 @@ impl Actuators {
         })
     }
 
+    /// Takes `layout`'s thrust limits, time constants and servo rates (a
+    /// fault's: [`crate::FaultSet::plant_layout`]), keeping the states.
+    /// The geometry must be this layout's (B is kept).
+    pub(crate) fn set_dynamics(&mut self, layout: Layout) {
+        assert!(
+            layout.same_geometry(&self.layout),
+            "set_dynamics keeps the geometry"
+        );
+        self.layout = layout;
+        self.decay = None;
+    }
+
     /// Whether the last step was limited by the actuators themselves: a
     /// thrust command beyond its limits (clipped), a servo moving at its
     /// rate limit, or a tilt command beyond its range. `false` before the

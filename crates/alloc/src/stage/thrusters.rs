@@ -20,7 +20,12 @@
 //!   prediction** of the wrench its commands deliver: the same commands
 //!   driving actuators of the allocator's nominal layout (its limits, time
 //!   constants and servo rates, not the plant's), for a disturbance
-//!   observer on a vehicle without thrust sensing.
+//!   observer on a vehicle without thrust sensing,
+//! * the **faults** struck ([`ThrusterStage::strike`]: the plant's
+//!   thrusters act on the commands as their faults say,
+//!   [`crate::FaultSet`]) and those the autopilot was told of
+//!   ([`ThrusterStage::report`]: the allocator is rebuilt on the layout
+//!   without them, and the prediction knows them).
 //!
 //! A demand is either a body wrench ([`Demand::Wrench`], allocated
 //! here) or thrust and tilt commands ([`Demand::Commands`], for a
@@ -44,6 +49,7 @@ use hmauv_model::PerThruster;
 
 use super::actuators::{ActuatorError, ActuatorState, Actuators, Command, TiltDirections};
 use super::command_check::{CommandLimitCounts, count_beyond};
+use super::faults::{Fault, FaultError, FaultKind, FaultSet};
 use crate::allocate::{AllocError, Allocation, BoxedAllocator, components_of, wrench_of};
 use crate::layout::Layout;
 
@@ -91,6 +97,31 @@ pub struct ThrusterStage {
     check: Option<(f64, CommandLimitCounts)>,
     /// The autopilot's prediction ([`ThrusterStage::with_prediction`]).
     prediction: Option<Box<Prediction>>,
+    /// The faults struck and reported (`None`: none struck, and the
+    /// commands drive the thrusters as they are).
+    faults: Option<Box<Faults>>,
+}
+
+/// The faults of a stage: what the plant's thrusters do, what the
+/// autopilot knows, and the commands each acts on.
+#[derive(Debug, Clone)]
+struct Faults {
+    /// The plant's thrusters' faults.
+    plant: FaultSet,
+    /// The faults the autopilot was told of.
+    known: FaultSet,
+    /// Whether it was told of any.
+    any_known: bool,
+    /// The commands the plant's thrusters act on: `plant` applied to the
+    /// held ones.
+    delivered: Command,
+    /// The commands the prediction acts on: `known` applied to the held
+    /// ones.
+    predicted: Command,
+    /// The plant's layout before any fault.
+    plant_nominal: Layout,
+    /// The allocator's layout before any fault.
+    allocator_nominal: Layout,
 }
 
 /// The wrench the held commands deliver by the autopilot's own model: the
@@ -133,7 +164,61 @@ impl ThrusterStage {
             period_saturated: false,
             check: None,
             prediction: None,
+            faults: None,
         })
+    }
+
+    /// The plant's thrusters suffer `fault` from now on ([`crate::FaultSet`]):
+    /// they act on the commands as it says (a slowed servo moves slower).
+    /// The autopilot does not know of it until [`ThrusterStage::report`].
+    pub fn strike(&mut self, fault: &Fault) -> Result<(), FaultError> {
+        let state = self.state();
+        let n = self.layout().len();
+        let plant_layout = self.actuators.layout().clone();
+        let f = self.faults.get_or_insert_with(|| {
+            Box::new(Faults {
+                plant: FaultSet::none(n),
+                known: FaultSet::none(n),
+                any_known: false,
+                delivered: self.held,
+                predicted: self.held,
+                plant_nominal: plant_layout,
+                allocator_nominal: self.allocator.layout().clone(),
+            })
+        });
+        f.plant.strike(fault, &f.plant_nominal, &state)?;
+        if matches!(fault.kind, FaultKind::ServoSlowed { .. }) {
+            self.actuators
+                .set_dynamics(f.plant.plant_layout(&f.plant_nominal));
+        }
+        self.take_held(false);
+        Ok(())
+    }
+
+    /// The autopilot is told of the fault struck on thruster
+    /// `thruster` ([`ThrusterStage::strike`] first): the allocator is
+    /// rebuilt on the layout without it ([`crate::FaultSet::allocator_layout`];
+    /// a stuck thrust's wrench is taken off each demand, a degraded
+    /// thruster's command divided by its efficiency), and the prediction
+    /// knows it. Returns the rebuilt allocator's layout (what it can still
+    /// produce: [`Layout::working_actuation`]).
+    pub fn report(&mut self, thruster: usize) -> Result<Layout, ThrusterError> {
+        let Some(f) = self.faults.as_mut() else {
+            return Err(ThrusterError::NotStruck { thruster });
+        };
+        if thruster >= f.plant_nominal.len() {
+            return Err(ThrusterError::NotStruck { thruster });
+        }
+        f.known.adopt(&f.plant, thruster);
+        f.any_known = true;
+        let layout = f.known.allocator_layout(&f.allocator_nominal);
+        self.allocator = self.allocator.reconfigured(layout.clone())?;
+        if let Some(p) = &mut self.prediction {
+            p.actuators
+                .set_dynamics(f.known.plant_layout(&f.allocator_nominal));
+        }
+        self.take_held(false);
+        Ok(layout)
     }
 
     /// The same stage counting, at every [`ThrusterStage::command`], the
@@ -169,6 +254,43 @@ impl ThrusterStage {
     #[inline]
     pub fn predicted_wrench(&self) -> Option<BodyWrench> {
         self.prediction.as_ref().map(|p| p.wrench)
+    }
+
+    /// The allocator's name (`exact`, `constrained`, …).
+    pub fn allocator_name(&self) -> &'static str {
+        self.allocator.name()
+    }
+
+    /// The servo farthest from the command it acts on, and how far, rad
+    /// (the error the servo turns through: wrapped to (−π, π] for a
+    /// continuous servo, to the clamped command for a limited one).
+    /// `None` without servos or with ideal actuators (which reach every
+    /// command at once).
+    pub fn servo_lag(&self) -> Option<(usize, f64)> {
+        if self.model == ActuatorModel::Ideal {
+            return None;
+        }
+        let target = self.delivered();
+        let state = self.actuators.state();
+        let mut worst: Option<(usize, f64)> = None;
+        for (i, t) in self.actuators.layout().thrusters().iter().enumerate() {
+            let Some(servo) = t.servo() else { continue };
+            let lag = match servo.tilt_range_rad {
+                None => hmauv_model::wrap_angle(target.tilt_rad[i] - state.tilt_rad[i]).abs(),
+                Some([lo, hi]) => (target.tilt_rad[i].clamp(lo, hi) - state.tilt_rad[i]).abs(),
+            };
+            if worst.is_none_or(|(_, w)| lag > w) {
+                worst = Some((i, lag));
+            }
+        }
+        worst
+    }
+
+    /// Periods so far limited by the allocation or the actuators (the
+    /// one under way included): grows in a period exactly when one of
+    /// them limited it.
+    pub fn any_limited_periods(&self) -> u64 {
+        self.limited_periods + self.actuator_limited_periods()
     }
 
     /// The plant's layout.
@@ -215,11 +337,24 @@ impl ThrusterStage {
     /// when ideal.
     pub fn state(&self) -> ActuatorState {
         match self.model {
-            ActuatorModel::Ideal => ActuatorState {
-                thrust_n: self.held.thrust_n,
-                tilt_rad: self.held.tilt_rad,
-            },
+            ActuatorModel::Ideal => {
+                let c = self.delivered();
+                ActuatorState {
+                    thrust_n: c.thrust_n,
+                    tilt_rad: c.tilt_rad,
+                }
+            }
             ActuatorModel::Dynamic => *self.actuators.state(),
+        }
+    }
+
+    /// The commands the plant's thrusters act on: the held ones, or what
+    /// their faults make of them.
+    #[inline]
+    fn delivered(&self) -> &Command {
+        match &self.faults {
+            Some(f) => &f.delivered,
+            None => &self.held,
         }
     }
 
@@ -227,7 +362,7 @@ impl ThrusterStage {
     /// actuator states, or the last command when ideal.
     fn tilt_now(&self) -> PerThruster<f64> {
         match self.model {
-            ActuatorModel::Ideal => self.held.tilt_rad,
+            ActuatorModel::Ideal => self.delivered().tilt_rad,
             ActuatorModel::Dynamic => self.actuators.state().tilt_rad,
         }
     }
@@ -277,8 +412,16 @@ impl ThrusterStage {
         tau: &BodyWrench,
         tilt_now: &PerThruster<f64>,
     ) -> Result<(), ThrusterError> {
+        // A thrust the autopilot knows is stuck is not asked of the others.
+        let asked = match &self.faults {
+            Some(f) if f.any_known && f.known.has_stuck_thrust() => {
+                let u = f.known.stuck_components(&f.allocator_nominal, tilt_now);
+                BodyWrench(tau.0 - wrench_of(&f.allocator_nominal, None, &u).0)
+            }
+            _ => *tau,
+        };
         self.allocator
-            .allocate_into(tau, tilt_now, &mut self.allocation)?;
+            .allocate_into(&asked, tilt_now, &mut self.allocation)?;
         if self.allocation.is_nan() {
             return match self.nan_policy {
                 NanPolicy::Fail => Err(ThrusterError::AllocationNan),
@@ -289,11 +432,33 @@ impl ThrusterStage {
                 }
             };
         }
-        if self.allocation.binding.iter().any(|b| b.any()) {
+        // A failed thruster (both limits zero, after a reported fault) sits
+        // at its limits by construction: that is not a limit binding.
+        let layout = self.allocator.layout();
+        if self
+            .allocation
+            .binding
+            .iter()
+            .enumerate()
+            .any(|(i, b)| b.any() && !layout.is_failed(i))
+        {
             self.limited_periods += 1;
         }
         self.held.thrust_n.assign(&self.allocation.thrust_n);
         self.held.tilt_rad.assign(&self.allocation.tilt_rad);
+        if let Some(f) = &self.faults
+            && f.any_known
+        {
+            // A known degraded thruster is commanded what gives the
+            // allocated thrust (a thruster at efficiency 0 is lost).
+            for i in 0..self.held.thrust_n.len() {
+                let k = f.known.efficiency(i);
+                if k != 1.0 {
+                    let a = self.allocation.thrust_n[i];
+                    self.held.thrust_n[i] = if k > 0.0 { a / k } else { 0.0 };
+                }
+            }
+        }
         self.take_held(true);
         Ok(())
     }
@@ -310,6 +475,10 @@ impl ThrusterStage {
     /// Makes the held commands (the last allocation's when `fresh`) the
     /// actuators' target; ideal actuators take them at once.
     fn take_held(&mut self, fresh: bool) {
+        if self.faults.is_some() {
+            self.take_held_faulted();
+            return;
+        }
         let fresh = fresh.then_some(&self.allocation);
         match self.model {
             ActuatorModel::Ideal => {
@@ -332,18 +501,46 @@ impl ThrusterStage {
         }
     }
 
+    /// [`ThrusterStage::take_held`] with faults struck: the plant's
+    /// thrusters act on the delivered commands and the prediction on the
+    /// known faults' (always evaluated: no allocation's shortcut, whose
+    /// tilts and thrusts the faults may have replaced).
+    fn take_held_faulted(&mut self) {
+        let f = self.faults.as_mut().expect("faults struck");
+        f.plant
+            .deliver(&f.plant_nominal, &self.held, &mut f.delivered);
+        f.known
+            .deliver(&f.allocator_nominal, &self.held, &mut f.predicted);
+        match self.model {
+            ActuatorModel::Ideal => {
+                self.wrench = command_b_u(self.actuators.layout(), self.b6.as_ref(), &f.delivered);
+                if let Some(p) = &mut self.prediction {
+                    p.wrench = command_b_u(p.actuators.layout(), p.b6.as_ref(), &f.predicted);
+                }
+            }
+            ActuatorModel::Dynamic => {
+                self.held_directions.set(None, self.actuators.layout());
+            }
+        }
+    }
+
     /// Moves the actuators on by `dt_s` under the held commands (a no-op
-    /// for ideal actuators) and updates [`ThrusterStage::wrench`].
+    /// for ideal actuators; with faults, the commands they deliver) and
+    /// updates [`ThrusterStage::wrench`].
     #[inline]
     pub fn advance(&mut self, dt_s: f64) -> Result<(), ThrusterError> {
         if self.model == ActuatorModel::Dynamic {
+            let (target, predicted) = match &self.faults {
+                Some(f) => (&f.delivered, &f.predicted),
+                None => (&self.held, &self.held),
+            };
             self.actuators
-                .step_toward(&self.held, &self.held_directions, dt_s)?;
+                .step_toward(target, &self.held_directions, dt_s)?;
             self.period_saturated |= self.actuators.saturated();
             self.wrench = self.actuators.produced_wrench();
             if let Some(p) = &mut self.prediction {
                 p.actuators
-                    .step_toward(&self.held, &self.held_directions, dt_s)?;
+                    .step_toward(predicted, &self.held_directions, dt_s)?;
                 p.wrench = p.actuators.produced_wrench();
             }
         }
@@ -399,4 +596,10 @@ pub enum ThrusterError {
     /// The actuators refused a command or the period.
     #[error("actuators: {0}")]
     Actuator(#[from] ActuatorError),
+    /// A fault reported that was not struck.
+    #[error("thruster {thruster}: a fault reported before it was struck")]
+    NotStruck {
+        /// The thruster.
+        thruster: usize,
+    },
 }

@@ -258,6 +258,48 @@ impl Nmpc {
         Ok(())
     }
 
+    /// Takes the limits of `layout`, the thrusters this NMPC was built on
+    /// with a reported fault's limits
+    /// ([`hmauv_alloc::FaultSet::allocator_layout`]): each thruster's
+    /// thrust bounds, in the plan and in its commands (0 and 0: lost), and
+    /// each servo's rate bound, as a share of the rate the prediction was
+    /// built with (a stuck servo's ≈ 0). The thrust scale and the
+    /// prediction's lags are kept, and the plan is started afresh within
+    /// the new bounds. Refuses a layout of another thruster count.
+    pub fn reconfigure(&mut self, layout: &hmauv_alloc::Layout) -> Result<(), NmpcError> {
+        let p = &self.predictor;
+        if layout.len() != p.thrusters {
+            return Err(NmpcError::Unsupported(
+                "a reconfigured layout must keep the thrusters",
+            ));
+        }
+        let nu = p.nu_stage;
+        let stages = p.stages;
+        for (i, t) in layout.thrusters().iter().enumerate() {
+            let lim = &mut self.model.thrusters[i];
+            lim.thrust_min_n = t.thrust_min_n();
+            lim.thrust_max_n = t.thrust_max_n();
+            let share = match (t.servo(), p.tilt_slot[i]) {
+                (Some(servo), Some(_)) if p.rate_scale_rad_s[i] > 0.0 => {
+                    (servo.tilt_rate_max_rad_s / p.rate_scale_rad_s[i]).min(1.0)
+                }
+                _ => 1.0,
+            };
+            for k in 0..stages {
+                self.lower[k * nu + i] = t.thrust_min_n() / p.thrust_scale_n;
+                self.upper[k * nu + i] = t.thrust_max_n() / p.thrust_scale_n;
+                if let Some(s) = p.tilt_slot[i] {
+                    self.lower[k * nu + s] = -share;
+                    self.upper[k * nu + s] = share;
+                }
+            }
+        }
+        for (z, (lo, hi)) in self.z.iter_mut().zip(self.lower.iter().zip(&self.upper)) {
+            *z = z.clamp(*lo, *hi);
+        }
+        Ok(())
+    }
+
     /// Forgets the plan, the last command and the statistics.
     pub fn reset(&mut self) {
         self.predictor.disturbance = Vector6::zeros();

@@ -95,6 +95,9 @@ pub(super) fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
     if let Some(w) = &authority {
         eprintln!("hmauv: warning: {}: {w}", sc.file);
     }
+    if let Some(l) = &result.loss_of_control {
+        eprintln!("hmauv: warning: {}: {l}", sc.file);
+    }
     let summary = Summary::new(&sc, &result).with_authority(authority);
     let json_path = folder.path("summary.json");
     std::fs::write(&json_path, summary.to_json().as_bytes())

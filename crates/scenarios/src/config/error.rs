@@ -114,4 +114,13 @@ pub enum SetupError {
     /// about other axes than the plant's.
     #[error("the allocator's thruster geometry (positions, tilt axes) differs from the plant's")]
     GeometryMismatch,
+    /// A fault on a vehicle without thrusters, or one its thrusters cannot
+    /// suffer.
+    #[error("fault {index}: {why}")]
+    Fault {
+        /// The fault's index in the set-up's list.
+        index: usize,
+        /// Why it is refused.
+        why: String,
+    },
 }

@@ -310,6 +310,13 @@ pub struct Summary {
     /// saw the truth. The metrics above are on the true state.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navigation: Option<NavigationSummary>,
+    /// What each of the run's faults did (`[[faults]]`); absent without.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<crate::FaultRecord>,
+    /// The first loss of control the loss-of-control monitor flagged:
+    /// when, the cause, what it saw and the likely remedy; `null` when it
+    /// flagged none (or `monitor.enabled = false`).
+    pub loss_of_control: Option<crate::LossOfControl>,
 }
 
 /// `summary.json`'s `navigation`.
@@ -397,6 +404,8 @@ impl Summary {
                 sensors: s.sensors(),
                 error,
             }),
+            faults: r.faults.clone(),
+            loss_of_control: r.loss_of_control.clone(),
         }
     }
 

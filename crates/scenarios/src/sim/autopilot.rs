@@ -94,6 +94,27 @@ impl ControllerBox {
         }
     }
 
+    /// Takes a reported fault: the PID (alone or with feedforward) stops
+    /// integrating error along the wrench directions `lost`
+    /// ([`Pid::set_lost_directions`]), the NMPC takes `layout`'s limits
+    /// ([`Nmpc::reconfigure`]); the sliding mode (no integral), an open
+    /// loop and a user's controller are unchanged.
+    pub fn reconfigure(
+        &mut self,
+        layout: &hmauv_alloc::Layout,
+        lost: &[[f64; 6]],
+    ) -> Result<(), hmauv_control::NmpcError> {
+        match self {
+            ControllerBox::Pid(c) => c.set_lost_directions(lost),
+            ControllerBox::PidFeedforward(c) => c.set_lost_directions(lost),
+            ControllerBox::Nmpc(c) => c.reconfigure(layout)?,
+            ControllerBox::SlidingMode(_)
+            | ControllerBox::OpenLoop(_)
+            | ControllerBox::Custom(_) => {}
+        }
+        Ok(())
+    }
+
     /// The solver's statistics, for a controller that solves an
     /// optimisation problem each period (the NMPC).
     pub fn solve_log(&self) -> Option<&SolveLog> {

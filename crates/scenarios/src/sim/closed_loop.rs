@@ -22,6 +22,12 @@
 //! log's η and ν stay on the true state, and the log adds the estimate.
 //! Truth mode runs the same code with the estimate taken as the truth.
 //!
+//! Faults and the monitor. A run's faults strike the plant's thrusters at
+//! their integration steps, and a reported one reconfigures the autopilot
+//! ([`crate::sim::faults`]); the loss-of-control monitor watches every
+//! control period after the transient ([`crate::sim::monitor`]). Neither
+//! changes a run that has no fault and whose monitor stays quiet.
+//!
 //! [`ClosedLoop::step`] is the only place the sequence is written: the
 //! runner, the logged run, the sweeps and the benchmarks all drive it;
 //! [`ClosedLoop::step_with`] (an outside agent's demand instead of the
@@ -31,16 +37,18 @@ use hmauv_alloc::{ActuatorModel, ActuatorState, CommandLimitCounts, Demand, Thru
 use hmauv_control::{Measurement, Reference};
 use hmauv_model::step_time;
 use hmauv_model::{
-    BodyVelocity, BodyWrench, CurrentSample, EulerDynamics, EulerState, Jacobian, NedPose,
-    OdeSystem, QuatDynamics, QuatState, Vehicle,
+    AttitudeQuat, BodyVelocity, BodyWrench, CurrentSample, EulerDynamics, EulerState, Jacobian,
+    NedPose, OdeSystem, QuatDynamics, QuatState, Vehicle,
 };
 use hmauv_model::{DynamicsError, EulerStateVector, QuatStateVector};
 use nalgebra::SVector;
 
-use crate::config::{InitialCondition, ObserverInput, SimulationSpec};
+use crate::config::{InitialCondition, ObserverInput, ScheduledFault, SimulationSpec};
 use crate::current::CurrentProcess;
 use crate::sim::autopilot::{ControllerBox, Observer, PeriodInput};
-use crate::sim::metrics::{MetricsAccumulator, attitude_error_angle};
+use crate::sim::faults::{FaultClock, FaultEvent, FaultRecord};
+use crate::sim::metrics::{MetricsAccumulator, angle_between, attitude_error_angle};
+use crate::sim::monitor::{LossCause, LossOfControl, Monitor, PeriodWatch, tilt_error_angle};
 use crate::sim::navigation::{NavigationSetup, Navigator, truth_of};
 use crate::sim::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTimes, SolverStats};
 use crate::sim::schedule::Schedule;
@@ -184,6 +192,16 @@ pub struct ClosedLoop<'a, const N: usize, R: StateRep<N>> {
     /// filter in progress (`None`: the autopilot sees the truth).
     navigation: Option<&'a NavigationSetup>,
     nav: Option<Box<Navigator>>,
+    /// The run's faults, when they strike and are reported, and what each
+    /// did.
+    faults: &'a [ScheduledFault],
+    fault_clock: FaultClock,
+    /// The step of the clock's next event (`u64::MAX`: none left), read
+    /// at every integration step.
+    next_fault_step: u64,
+    fault_records: Vec<FaultRecord>,
+    /// The loss-of-control monitor (`None`: disabled).
+    monitor: Option<Box<Monitor>>,
     _rep: std::marker::PhantomData<R>,
 }
 
@@ -233,6 +251,11 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
                 .map_err(|source| RunError::Singularity { t_s: 0.0, source })?
                 .body_velocity(&r0.eta_d_dot),
         };
+        let fault_clock = FaultClock::new(setup.faults(), h_s);
+        let names = plant.layout().map_or_else(Vec::new, |l| {
+            l.thrusters().iter().map(|t| t.name().to_owned()).collect()
+        });
+        let monitor = Monitor::new(setup.monitor(), setup.transient_s(), period_s, names);
         let mut cl = Self {
             vehicle: plant.vehicle(),
             trajectory,
@@ -254,6 +277,11 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             tally: Tally::default(),
             navigation: setup.navigation(),
             nav: None,
+            faults: setup.faults(),
+            next_fault_step: fault_clock.next_step(),
+            fault_clock,
+            fault_records: setup.faults().iter().map(FaultRecord::pending).collect(),
+            monitor: monitor.map(Box::new),
             _rep: std::marker::PhantomData,
         };
         cl.start_navigation()?;
@@ -394,14 +422,34 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             Some(n) => n.estimate(),
             None => truth,
         };
-        let angle = attitude_error_angle(&reference.eta_d.attitude(), truth.attitude());
+        // The desired attitude once, for the metrics and the monitor.
+        let q_d = AttitudeQuat::from_euler(&reference.eta_d.attitude());
+        let angle = angle_between(&q_d, truth.attitude());
         self.metrics.push(t, &reference.eta_d, truth.eta(), angle);
         let demand = demand(self, t, &reference, &meas)?;
         let held_before = self.nan_periods();
+        let limited_before = self.monitor.is_some().then(|| self.limited_periods());
         let tau_cmd = self.command(&demand, t)?;
         let allocation_held = self.nan_periods() > held_before;
         let (tau_now, actuators) = self.applied();
         let (tau_mean, predicted_mean) = self.integrate(&reference)?;
+        if let Some(before) = limited_before {
+            let watch = PeriodWatch {
+                t_s: t,
+                tilt_error_rad: tilt_error_angle(&q_d, truth.attitude()),
+                position_error_m: (reference.eta_d.0.fixed_rows::<3>(0)
+                    - truth.eta().0.fixed_rows::<3>(0))
+                .norm(),
+                limited: self.limited_periods() > before,
+                servo_lag: match &self.stage {
+                    Stage::Thrusters(th) => th.servo_lag(),
+                    Stage::Direct(_) => None,
+                },
+            };
+            if let Some(m) = &mut self.monitor {
+                m.watch(&watch);
+            }
+        }
         self.delivered = predicted_mean.unwrap_or(tau_mean);
         self.tally_residual(&tau_cmd, &tau_mean);
         self.k += 1;
@@ -418,6 +466,61 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             actuators,
             allocation_held,
         })
+    }
+
+    /// The periods so far limited by the allocation or the actuators (0
+    /// without thrusters): the monitor's saturation count.
+    fn limited_periods(&self) -> u64 {
+        match &self.stage {
+            Stage::Direct(_) => 0,
+            Stage::Thrusters(th) => th.any_limited_periods(),
+        }
+    }
+
+    /// The events of the fault clock due at the present integration step
+    /// (module docs): a strike changes the plant's thrusters, a report
+    /// reconfigures the allocator, the controller's integral (the
+    /// directions lost) and the NMPC's bounds.
+    #[cold]
+    fn fire_faults(&mut self) -> Result<(), RunError> {
+        let t_s = step_time(0.0, self.h_s, self.k_int);
+        while let Some(event) = self.fault_clock.due(self.k_int) {
+            let Stage::Thrusters(th) = &mut self.stage else {
+                return Err(RunError::NoThrusters { t_s });
+            };
+            match event {
+                FaultEvent::Strike(i) => {
+                    th.strike(&self.faults[i].fault)
+                        .map_err(|e| RunError::Fault {
+                            t_s,
+                            thruster: self.faults[i].thruster.clone(),
+                            why: e.to_string(),
+                        })?;
+                    self.fault_records[i].struck_s = Some(t_s);
+                }
+                FaultEvent::Report(i) => {
+                    let fault = &self.faults[i];
+                    let fail = |why: String| RunError::Fault {
+                        t_s,
+                        thruster: fault.thruster.clone(),
+                        why,
+                    };
+                    let layout = th
+                        .report(fault.fault.thruster)
+                        .map_err(|e| fail(e.to_string()))?;
+                    let actuation = layout.working_actuation();
+                    self.controller
+                        .reconfigure(&layout, actuation.unreachable())
+                        .map_err(|e| fail(e.to_string()))?;
+                    let r = &mut self.fault_records[i];
+                    r.reported_s = Some(t_s);
+                    r.rank_after_report = Some(actuation.rank());
+                    r.lost_directions = actuation.unreachable().to_vec();
+                }
+            }
+        }
+        self.next_fault_step = self.fault_clock.next_step();
+        Ok(())
     }
 
     /// The periods so far whose allocation was NaN and held the last
@@ -499,6 +602,9 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let mut sum = BodyWrench::zeros();
         let mut predicted_sum = BodyWrench::zeros();
         for _ in 0..self.substeps {
+            if self.k_int >= self.next_fault_step {
+                self.fire_faults()?;
+            }
             let ti = step_time(0.0, h, self.k_int);
             let tau = self.wrench_now();
             check_wrench(&tau, ti)?;
@@ -599,6 +705,18 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             ),
         };
         let t = self.tally;
+        let allocator = match &self.stage {
+            Stage::Thrusters(th) => Some(th.allocator_name()),
+            Stage::Direct(_) => None,
+        };
+        let loss_of_control = self
+            .monitor
+            .as_mut()
+            .and_then(|m| m.take_event())
+            .map(|mut e| {
+                e.remedy = remedy(&e, allocator, &self.fault_records);
+                e
+            });
         let (solver, solve_time) = match self.controller.solve_log() {
             Some(log) => (
                 Some(SolverStats::from_log(log)),
@@ -622,9 +740,52 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             control_steps: self.k,
             integration_steps: self.k_int,
             navigation: self.nav.as_ref().map(|n| n.stats()),
+            faults: self.fault_records,
+            loss_of_control,
             final_eta: self.angles.follow(m_end.eta()),
             final_nu: *m_end.nu(),
         }
+    }
+}
+
+/// The likely remedy of a loss of control, from what the run knows: an
+/// unreported fault first, then the exact allocator's blindness to the
+/// servos' rate limits, then the reference's demand.
+fn remedy(e: &LossOfControl, allocator: Option<&str>, faults: &[FaultRecord]) -> String {
+    if let Some(f) = faults
+        .iter()
+        .find(|f| f.struck_s.is_some_and(|s| s <= e.flagged_s) && f.reported_s.is_none())
+    {
+        return format!(
+            "thruster \"{}\" is {} since t = {} s and the autopilot was not told: \
+             report it (reported = true) so that the allocator stops using it",
+            f.thruster,
+            f.kind,
+            f.struck_s.unwrap_or_default()
+        );
+    }
+    if let Some(f) = faults.iter().find(|f| !f.lost_directions.is_empty()) {
+        return format!(
+            "thruster \"{}\" is {} and the others cannot produce {} wrench direction(s) \
+             (summary.json's faults): no controller follows a reference that needs them; \
+             fly one within the directions left, or give the vehicle a spare thruster",
+            f.thruster,
+            f.kind,
+            f.lost_directions.len()
+        );
+    }
+    if allocator == Some("exact") && e.cause != LossCause::Position {
+        return "the exact allocator ignores the servos' rate limits and turns a tilt by 180° \
+                when the force it wants reverses: try allocation.allocator = \"constrained\""
+            .to_owned();
+    }
+    match e.cause {
+        LossCause::Saturation => "the reference asks more than the thrusters have (see the \
+             reference-authority warning): slow the trajectory, or raise the thrust limits"
+            .to_owned(),
+        _ => "check the controller's gains against the vehicle (a pole-placement design on \
+              its own model), and the reference-authority warning"
+            .to_owned(),
     }
 }
 

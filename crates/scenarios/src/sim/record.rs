@@ -60,6 +60,17 @@ pub enum RunError {
         /// Details, naming the file and the key.
         source: hmauv_model::InputError,
     },
+    /// A fault could not strike, or its report could not reconfigure the
+    /// autopilot.
+    #[error("t = {t_s} s: fault of thruster \"{thruster}\": {why}")]
+    Fault {
+        /// When, s.
+        t_s: f64,
+        /// The thruster's name.
+        thruster: String,
+        /// Why.
+        why: String,
+    },
     /// The allocator's layout and the plant's have different numbers of
     /// thrusters or force components (a set-up built by hand past
     /// [`crate::Setup::new`]'s check cannot get here).
@@ -220,6 +231,11 @@ pub struct RunResult {
     /// The estimation error of an estimated-state run (`None`: the
     /// autopilot saw the truth).
     pub navigation: Option<crate::sim::navigation::NavigationStats>,
+    /// What each of the run's faults did (empty without faults).
+    pub faults: Vec<crate::sim::faults::FaultRecord>,
+    /// The first loss of control the monitor flagged (`None`: none, or
+    /// the monitor disabled).
+    pub loss_of_control: Option<crate::sim::monitor::LossOfControl>,
     /// Final η (continuous angles, as the log's).
     pub final_eta: NedPose,
     /// Final ν.

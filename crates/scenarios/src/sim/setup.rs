@@ -6,8 +6,8 @@ use hmauv_model::{CoriolisModel, Vehicle};
 
 pub use crate::config::error::SetupError;
 use crate::config::{
-    ActuatorChoice, AllocatorChoice, CoriolisChoice, Scenario, ScenarioError, SimulationSpec,
-    validate_run_settings,
+    ActuatorChoice, AllocatorChoice, CoriolisChoice, MonitorSpec, Scenario, ScenarioError,
+    ScheduledFault, SimulationSpec, validate_run_settings,
 };
 use crate::sim::autopilot::{Autopilot, ControllerBox};
 use crate::sim::build;
@@ -28,6 +28,8 @@ pub struct Setup {
     duration_s: f64,
     transient_s: f64,
     navigation: Option<NavigationSetup>,
+    faults: Vec<ScheduledFault>,
+    monitor: MonitorSpec,
 }
 
 /// The plant has thrusters exactly when the autopilot has an allocator, and
@@ -80,7 +82,58 @@ impl Setup {
             duration_s,
             transient_s,
             navigation: None,
+            faults: Vec::new(),
+            monitor: MonitorSpec::default(),
         })
+    }
+
+    /// The faults of the run, in the order given.
+    pub fn faults(&self) -> &[ScheduledFault] {
+        &self.faults
+    }
+
+    /// The same set-up with the plant's thrusters suffering `faults`
+    /// (replacing any before). Refuses a fault on a plant without
+    /// thrusters, one its thrusters cannot suffer
+    /// ([`hmauv_alloc::Fault::check`]), a time outside the run, and a
+    /// reported fault the allocator cannot take out.
+    pub fn with_faults(mut self, faults: Vec<ScheduledFault>) -> Result<Self, SetupError> {
+        for (index, f) in faults.iter().enumerate() {
+            let why = |why: String| SetupError::Fault { index, why };
+            let Some(layout) = self.plant.layout() else {
+                return Err(why("the plant has no thrusters to fail".into()));
+            };
+            f.fault.check(layout).map_err(|e| why(e.to_string()))?;
+            if !(f.t_s >= 0.0 && f.t_s < self.duration_s) {
+                return Err(why(format!(
+                    "t_s = {} is outside the run [0, {}) s",
+                    f.t_s, self.duration_s
+                )));
+            }
+            if let Some(r) = f.reported_s {
+                if !(r >= f.t_s && r.is_finite()) {
+                    return Err(why(format!("reported at {r} s, before it struck")));
+                }
+                if let Some(a) = self.autopilot.allocator()
+                    && let Err(e) = a.reconfigured(a.layout().clone())
+                {
+                    return Err(why(e.to_string()));
+                }
+            }
+        }
+        self.faults = faults;
+        Ok(self)
+    }
+
+    /// The loss-of-control monitor's settings.
+    pub fn monitor(&self) -> &MonitorSpec {
+        &self.monitor
+    }
+
+    /// The same set-up with the monitor's settings `monitor`.
+    pub fn with_monitor(mut self, monitor: MonitorSpec) -> Self {
+        self.monitor = monitor;
+        self
     }
 
     /// The navigation of an estimated-state run (`None`: the autopilot sees
@@ -231,6 +284,17 @@ impl Setup {
             &sc.file,
             sc.spec.simulation.dt_s,
         )?;
+        // `validate` made sure that a scenario with faults has thrusters.
+        let faults = match plant.layout() {
+            Some(layout) => sc
+                .spec
+                .faults
+                .iter()
+                .enumerate()
+                .map(|(i, f)| f.schedule(&sc.file, i, layout))
+                .collect::<Result<Vec<_>, _>>()?,
+            None => Vec::new(),
+        };
         Self::new(
             plant,
             autopilot,
@@ -240,6 +304,8 @@ impl Setup {
             sc.spec.scenario.transient_s,
         )
         .and_then(|s| s.with_navigation(navigation))
+        .and_then(|s| s.with_faults(faults))
+        .map(|s| s.with_monitor(sc.spec.monitor))
         .map_err(|source| ScenarioError::Setup {
             file: sc.file.clone(),
             source,
