@@ -194,11 +194,11 @@ pub fn crossing_bars(c: &CaseResult, threshold: f64) -> Vec<&Bar> {
 mod tests {
     use super::*;
     use crate::study::{Case, SweepRun, Tornado, cases};
-    use hmauv_scenarios::{SweepSummary, Uncertainty};
+    use hmauv_scenarios::Uncertainty;
 
     fn case(errors: &[Option<f64>], cg_z: &[f64]) -> CaseResult {
         let n = Parameter::all().len();
-        let runs = errors
+        let runs: Vec<SweepRun> = errors
             .iter()
             .zip(cg_z)
             .enumerate()
@@ -217,6 +217,7 @@ mod tests {
                         Some(v) => hmauv_scenarios::RunTally::Completed {
                             rotational_nrmse_range_max: v,
                             translational_rms_max_m: v,
+                            lost: None,
                         },
                         None => hmauv_scenarios::RunTally::Failed("failed".into()),
                     },
@@ -231,19 +232,11 @@ mod tests {
                 cg_offset_m: 0.01,
                 ..Uncertainty::default()
             },
-            summary: SweepSummary {
-                format_version: hmauv_scenarios::SWEEP_FORMAT_VERSION,
-                name: String::new(),
-                runs: errors.len(),
-                completed: errors.len(),
-                failures: Vec::new(),
-                claim_threshold: 0.05,
-                passes: 0,
-                pass_rate: 0.0,
-                pass_rate_ci95: None,
-                rotational_nrmse_percentiles: [0.0; 4],
-                translational_rms_percentiles_m: [0.0; 4],
-            },
+            summary: hmauv_scenarios::summarize_tallies(
+                "",
+                runs.iter().map(|r: &SweepRun| (r.run, r.tally.clone())),
+                0.05,
+            ),
             runs,
             tornado: Tornado {
                 mid: None,

@@ -205,6 +205,8 @@ pub struct ConfigRun {
     /// stays within [`SETTLING_BAND_M`] and the attitude angle within
     /// [`SETTLING_BAND_RAD`] to the end; `None` when it never settles.
     pub settling_s: Option<f64>,
+    /// The loss-of-control monitor's line, when it flagged the run.
+    pub lost: Option<String>,
 }
 
 fn spiral_scenario(c: &Config, root: &Path) -> Result<(Scenario, LogSpiral), GridError> {
@@ -261,11 +263,13 @@ pub fn settling_time(log: &[LogRow]) -> Option<f64> {
 fn run_config(root: &Path, c: Config) -> ConfigRun {
     let mut spiral = None;
     let mut settling_s = None;
+    let mut lost = None;
     let windows = spiral_scenario(&c, root).and_then(|(sc, s)| {
         spiral = Some(s);
         let setup = Setup::from_scenario(&sc)?;
         let mut log = Vec::new();
-        hmauv_scenarios::run(&setup, Some(&mut log))?;
+        let result = hmauv_scenarios::run(&setup, Some(&mut log))?;
+        lost = result.loss_of_control.as_ref().map(|l| l.line());
         settling_s = settling_time(&log);
         Ok(windows(&log, sc.spec.simulation.control_period_s))
     });
@@ -274,6 +278,7 @@ fn run_config(root: &Path, c: Config) -> ConfigRun {
         spiral,
         windows,
         settling_s,
+        lost,
     }
 }
 
@@ -353,6 +358,11 @@ pub struct Tally {
     /// The configurations with a point not measured, with the reason (one
     /// entry per configuration, grid order).
     pub not_measured_configs: Vec<(Config, String)>,
+    /// Grid points of runs that lost control (the loss-of-control
+    /// monitor flagged them): neither holding nor failing.
+    pub lost_control: usize,
+    /// Those configurations, with the monitor's line.
+    pub lost_control_configs: Vec<(Config, String)>,
 }
 
 /// The verdict rule (module docs).
@@ -376,7 +386,7 @@ impl Tally {
 
     /// Every grid point, measured or not.
     pub fn points(&self) -> usize {
-        self.measured() + self.not_measured
+        self.measured() + self.not_measured + self.lost_control
     }
 
     /// The verdict of the whole grid (over its measured points).
@@ -408,19 +418,26 @@ pub fn tally<V: Copy>(
         fails: 0,
         not_measured: 0,
         not_measured_configs: Vec::new(),
+        lost_control: 0,
+        lost_control_configs: Vec::new(),
     };
     for r in runs {
-        let mut why = None;
+        let (mut why, mut lost) = (None, None);
         for k in 0..WINDOW_STARTS_S.len() {
             for &v in variants {
-                let outcome = match (&r.windows, &r.spiral) {
-                    (Ok(ws), Some(s)) => judge(&ws[k], s, v),
-                    (Err(e), _) => RunOutcome::NotMeasured(e.to_string()),
-                    (Ok(_), None) => RunOutcome::NotMeasured("no spiral".to_owned()),
+                let outcome = match (&r.windows, &r.spiral, &r.lost) {
+                    (Ok(_), Some(_), Some(line)) => RunOutcome::LostControl(line.clone()),
+                    (Ok(ws), Some(s), None) => judge(&ws[k], s, v),
+                    (Err(e), _, _) => RunOutcome::NotMeasured(e.to_string()),
+                    (Ok(_), None, _) => RunOutcome::NotMeasured("no spiral".to_owned()),
                 };
                 match outcome {
                     RunOutcome::Holds => t.holds += 1,
                     RunOutcome::Fails => t.fails += 1,
+                    RunOutcome::LostControl(line) => {
+                        t.lost_control += 1;
+                        lost.get_or_insert(line);
+                    }
                     RunOutcome::NotMeasured(reason) => {
                         t.not_measured += 1;
                         why.get_or_insert(reason);
@@ -430,6 +447,9 @@ pub fn tally<V: Copy>(
         }
         if let Some(reason) = why {
             t.not_measured_configs.push((r.config, reason));
+        }
+        if let Some(line) = lost {
+            t.lost_control_configs.push((r.config, line));
         }
     }
     t
@@ -645,6 +665,8 @@ mod tests {
             fails,
             not_measured,
             not_measured_configs: Vec::new(),
+            lost_control: 0,
+            lost_control_configs: Vec::new(),
         };
         assert_eq!(t(4, 0, 0).verdict(), Verdict::Holds);
         assert_eq!(t(4, 0, 3).verdict(), Verdict::Holds);
@@ -665,6 +687,7 @@ mod tests {
             spiral: Some(LogSpiral::paper(OMEGAS_RAD_S[0])),
             windows: Err(GridError::NotSpiral("x.toml")),
             settling_s: None,
+            lost: None,
         };
         let t = claim3(&[stopped]);
         assert_eq!((t.holds, t.fails), (0, 0));

@@ -326,6 +326,52 @@ mod tests {
         (r, t)
     }
 
+    /// With body sway (Y) lost, the integral's body wrench
+    /// Jᵀ(K_i ∘ I) has no Y component after any step, at an attitude
+    /// where Y mixes every earth axis (R and T by hand, Fossen Eq. 2.18 and
+    /// 2.41); its other components are those of the plain integral's step
+    /// less their Y part. Without lost directions the integral is the
+    /// plain one. Would catch a projection in earth coordinates (the Y
+    /// component would survive), a missing T⁻ᵀ (the moments would move), or
+    /// a projection that leaves the step unscaled by K_i.
+    #[test]
+    fn val_lost_direction_is_not_integrated() {
+        let (phi, th, psi) = (0.3, -0.2, 1.1);
+        let r = reference([1.0, -2.0, 0.5, 0.2, 0.1, -0.3], [0.0; 6]);
+        let m = measurement([0.0, 0.0, 0.0, phi, th, psi], [0.0; 6]);
+        let mut plain = pid(
+            PidLaw::Corrected,
+            DerivativeForm::Tracking,
+            AntiWindup::None,
+        );
+        let mut lost = plain.clone();
+        lost.set_lost_directions(&[[0.0, 1.0, 0.0, 0.0, 0.0, 0.0]]);
+        for _ in 0..3 {
+            plain.update(0.0, 0.1, &r, &m).unwrap();
+            lost.update(0.0, 0.1, &r, &m).unwrap();
+        }
+        let (rot, t) = hand_r_t(phi, th, psi);
+        let ki = Vector6::from_column_slice(&gains().ki);
+        let body = |i: &Vector6<f64>| {
+            let v = ki.component_mul(i);
+            let f = rot.transpose() * v.fixed_rows::<3>(0);
+            let mm = t.transpose() * v.fixed_rows::<3>(3);
+            [f[0], f[1], f[2], mm[0], mm[1], mm[2]]
+        };
+        let (bp, bl) = (body(&plain.integral().0), body(&lost.integral().0));
+        assert!(bp[1].abs() > 0.1, "the plain integral pushes sway: {bp:?}");
+        assert!(bl[1].abs() < 1e-12, "sway integrated: {bl:?}");
+        for k in [0, 2, 3, 4, 5] {
+            assert_relative_eq!(bl[k], bp[k], max_relative = 1e-12, epsilon = 1e-12);
+        }
+        lost.set_lost_directions(&[]);
+        lost.reset();
+        plain.reset();
+        lost.update(0.0, 0.1, &r, &m).unwrap();
+        plain.update(0.0, 0.1, &r, &m).unwrap();
+        assert_eq!(lost.integral(), plain.integral());
+    }
+
     #[test]
     fn val_zero_error_gives_zero_output() {
         // η = η_d at a non-trivial attitude, and ν = J⁻¹η̇_d so that

@@ -500,7 +500,11 @@ impl Scenario {
     fn validate_faults(&self) -> Result<(), ScenarioError> {
         let alloc = self.spec.allocation.allocator;
         for (i, f) in self.spec.faults.iter().enumerate() {
-            f.validate(&self.file, i, self.spec.scenario.duration_s)?;
+            f.validate(
+                &self.file,
+                &format!("faults[{i}]"),
+                self.spec.scenario.duration_s,
+            )?;
             let field = |key: &str| Field::new(&self.file, format!("faults[{i}].{key}"));
             field("thruster").require(alloc != AllocatorChoice::None, || {
                 "a fault needs thrusters (allocation.allocator is \"none\")".into()

@@ -66,7 +66,7 @@ pub use sim::metrics::{
     DofMetrics, Metrics, MetricsAccumulator, Normaliser, attitude_error_angle, max_over,
     rotational_nrmse_range_max, translational_rms_max_m,
 };
-pub use sim::monitor::{LossCause, LossOfControl};
+pub use sim::monitor::{LossCause, LossOfControl, MonitorPeaks, tilt_error_angle};
 pub use sim::navigation::{EstimateRow, NavigationSetup, NavigationStats};
 pub use sim::outcome::RunOutcome;
 pub use sim::plant::{PerturbError, Plant, PlantPerturbation, ThrusterScales, rigid_body_change};
@@ -77,17 +77,18 @@ pub use sim::setup::{Setup, SetupError};
 pub use study::compare::{
     compare_csv, compare_markdown, comparison_table, dof_triple, read_run, read_runs,
 };
-pub use study::draw::{Draw, Parameter, Stability, Uncertainty, draw};
+pub use study::draw::{Draw, FaultDraw, Parameter, Stability, Uncertainty, draw};
 pub use study::merge::{MergeError, merge, merge_to_dir};
 pub use study::stats::{
     Z95, erfc, holm, mcnemar_exact, paired_median_difference, pearson, spearman, spearman_interval,
     spearman_p_value, wilson_interval,
 };
 pub use study::sweep::{
-    BUILD, JournalError, RowFault, RunTally, SWEEP_FORMAT_VERSION, ShardInfo, ShardSummary, Sweep,
-    SweepError, SweepOptions, SweepSummary, VERSION, check_record, inputs_sha256, pass_rate_text,
-    rows_csv, run_draw, run_indices, run_indices_until, run_to_dir, run_to_dir_until, shard_range,
-    summarize, summarize_tallies, summary_json, sweep_files_sha256,
+    BUILD, FAULT_STREAM_BASE, JournalError, RowFault, RunTally, SWEEP_FORMAT_VERSION, ShardInfo,
+    ShardSummary, Sweep, SweepError, SweepFault, SweepFaultSpec, SweepOptions, SweepSummary,
+    VERSION, check_record, inputs_sha256, pass_rate_text, rows_csv, run_draw, run_indices,
+    run_indices_until, run_to_dir, run_to_dir_until, shard_range, summarize, summarize_tallies,
+    summary_json, sweep_files_sha256, with_drawn_fault,
 };
 pub use trajectory::path::{
     CsvPath, MAX_TABLE_ROWS, MAX_TABLE_ROWS_VAR, Waypoints, max_table_rows, parse_path_csv,

@@ -48,6 +48,19 @@ pub fn verdict_text(t: &Tally) -> String {
             names.join("; ")
         );
     }
+    if t.lost_control > 0 {
+        let names: Vec<String> = t
+            .lost_control_configs
+            .iter()
+            .map(|(c, why)| format!("{} ({why})", config_text(c)))
+            .collect();
+        let _ = write!(
+            text,
+            "; {} points of runs that lost control: {}",
+            t.lost_control,
+            names.join("; ")
+        );
+    }
     text
 }
 
@@ -113,7 +126,7 @@ pub fn reading_value(d: &ReportData, claim: u8, r: &Reading) -> (String, Option<
     let outcome = |o: RunOutcome| match o {
         RunOutcome::Holds => Some(true),
         RunOutcome::Fails => Some(false),
-        RunOutcome::NotMeasured(_) => None,
+        RunOutcome::LostControl(_) | RunOutcome::NotMeasured(_) => None,
     };
     match claim {
         2 => {

@@ -287,6 +287,7 @@ mod tests {
             navigation: None,
             faults: Vec::new(),
             loss_of_control: None,
+            monitor: None,
             final_eta: NedPose(nalgebra::Vector6::zeros()),
             final_nu: BodyVelocity::zeros(),
             solver: None,

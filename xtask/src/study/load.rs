@@ -66,7 +66,7 @@ fn read_runs(path: &Path, text: &str) -> Result<Vec<SweepRun>, StudyError> {
             .get(run_i)
             .and_then(|v| v.parse::<usize>().ok())
             .ok_or_else(|| malformed(path, format!("row {}: bad run index", line + 2)))?;
-        let ok = rec.get(status_i) == Some("ok");
+        let ok = matches!(rec.get(status_i), Some("ok" | "lost"));
         let field = |i: usize| rec.get(i).unwrap_or("");
         let tally = RunTally::from_fields(
             field(status_i),

@@ -11,6 +11,7 @@ mod command_check;
 mod constrained;
 mod constrained_qp;
 mod exact;
+mod faults;
 mod layout;
 mod no_heap;
 mod paper_allocators;

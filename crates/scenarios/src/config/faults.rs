@@ -64,7 +64,7 @@ impl FaultKindChoice {
     }
 }
 
-/// One `[[faults]]` entry (module docs).
+/// One `[[faults]]` entry: a thruster or servo that fails during the run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FaultSpec {
@@ -113,12 +113,12 @@ pub struct ScheduledFault {
 }
 
 impl FaultSpec {
-    /// The checks of entry `index` that need no vehicle: `t_s` finite in
-    /// [0, `duration_s`), the delay finite and ≥ 0, the kind's value key
-    /// given (and no other kind's), an efficiency in [0, 1], a rate scale
-    /// in (0, 1], the values finite.
-    pub fn validate(&self, file: &str, index: usize, duration_s: f64) -> Result<(), InputError> {
-        let field = |key: &str| Field::new(file, format!("faults[{index}].{key}"));
+    /// The checks that need no vehicle, naming `file` and `PREFIX.KEY`
+    /// (`faults[2].t_s`): `t_s` finite in [0, `duration_s`), the delay
+    /// finite and ≥ 0, the kind's value key given (and no other kind's),
+    /// an efficiency in [0, 1], a rate scale in (0, 1], the values finite.
+    pub fn validate(&self, file: &str, prefix: &str, duration_s: f64) -> Result<(), InputError> {
+        let field = |key: &str| Field::new(file, format!("{prefix}.{key}"));
         let t = field("t_s").finite(self.t_s)?;
         field("t_s").require(t >= 0.0 && t < duration_s, || {
             format!("= {t} is outside the run [0, {duration_s}) s")
@@ -165,21 +165,23 @@ impl FaultSpec {
     /// file): refuses a thruster the layout does not have (naming those it
     /// has), a stuck thrust outside its limits, a servo fault on a fixed
     /// thruster and a stuck angle outside the servo's range, naming `file`
-    /// and `faults[index].key`.
+    /// and `PREFIX.KEY` (the thruster's key is `thruster_key`:
+    /// `thruster`, or a sweep's `thrusters[1]`).
     pub fn schedule(
         &self,
         file: &str,
-        index: usize,
+        prefix: &str,
+        thruster_key: &str,
         layout: &Layout,
     ) -> Result<ScheduledFault, InputError> {
-        let field = |key: &str| Field::new(file, format!("faults[{index}].{key}"));
+        let field = |key: &str| Field::new(file, format!("{prefix}.{key}"));
         let Some(i) = layout
             .thrusters()
             .iter()
             .position(|t| t.name() == self.thruster)
         else {
             let names: Vec<&str> = layout.thrusters().iter().map(|t| t.name()).collect();
-            return Err(field("thruster").invalid(format!(
+            return Err(field(thruster_key).invalid(format!(
                 "= \"{}\" is not a thruster of the vehicle (it has {})",
                 self.thruster,
                 names.join(", ")
@@ -213,7 +215,7 @@ impl FaultSpec {
                 self.kind.name(),
                 self.thruster
             )),
-            FaultError::NoThruster { .. } => field("thruster").invalid(e.to_string()),
+            FaultError::NoThruster { .. } => field(thruster_key).invalid(e.to_string()),
         })?;
         Ok(ScheduledFault {
             fault,

@@ -18,7 +18,10 @@
 use hmauv_model::{Field, InputError};
 use serde::{Deserialize, Serialize};
 
-/// `[monitor]` (module docs).
+/// `[monitor]`: the loss-of-control monitor's bounds. The numbers quoted
+/// for the bundled scenarios are their peaks after the transient
+/// (`summary.json`'s `monitor`), checked by a test over every bundled
+/// scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MonitorSpec {
@@ -39,16 +42,17 @@ pub struct MonitorSpec {
     /// The tilt error, degrees, beyond which the attitude is lost at once
     /// (a vehicle rolling or pitching through a turn the reference does not
     /// make passes it). Default 70°, between what the bundled scenarios
-    /// that pass claim 3 reach after their transient (at most 59°: the
-    /// spiral from rest, as its transient ends) and what a vehicle that
-    /// has lost its roll reaches (the 1.6 m spheroid whose exact
-    /// allocation reverses a tail servo on a lawnmower survey: 75.5°).
+    /// reach after their transient (at most 29.2° for those that pass
+    /// claim 3, the spiral from rest; 60.0° for those that fail it, the
+    /// BlueROV2's untuned spiral) and what a vehicle that has lost its
+    /// roll reaches (the 1.6 m spheroid whose exact allocation reverses a
+    /// tail servo on a lawnmower survey: 82.5° at its worst).
     #[serde(default = "default_tilt_error_limit_deg")]
     pub tilt_error_limit_deg: f64,
     /// The position error norm, m, beyond which the position is lost once
-    /// it lasts `persist_s`. Default 2 m: more than ten times the largest
-    /// after-transient position RMS of the bundled scenarios that pass
-    /// claim 3.
+    /// it lasts `persist_s`. Default 2 m: ten times the largest position
+    /// error of the bundled scenarios that pass claim 3 (0.197 m, the
+    /// tuned BlueROV2's spiral).
     #[serde(default = "default_position_error_m")]
     pub position_error_m: f64,
     /// How long an attitude or position error must stay beyond its bound,
@@ -60,20 +64,22 @@ pub struct MonitorSpec {
     /// limit binding in the allocation) at which the vehicle is out of
     /// authority. Default 1: every period of the window. Limits bind often
     /// in a vehicle that tracks well (the bundled figure eight, which
-    /// passes claim 3, is limited in every period for 16.9 s on end, the
-    /// spiral in 83 % of a 10 s window), so saturation alone says little.
+    /// passes claim 3, is limited in 69 % of the periods of its busiest
+    /// 30 s window), so saturation alone says little.
     #[serde(default = "default_saturated_share")]
     pub saturated_share: f64,
-    /// The window of that share, s. Default 30 s (beyond the figure
-    /// eight's 16.9 s).
+    /// The window of that share, s. Default 30 s.
     #[serde(default = "default_saturation_window_s")]
     pub saturation_window_s: f64,
     /// A servo farther than this from its command, degrees, is turning
     /// against it (the exact allocator flips a tilt by 180° when the force
-    /// it wants reverses). Default 90°.
+    /// it wants reverses, and its thruster pushes the wrong way until the
+    /// servo gets there). Default 90°.
     #[serde(default = "default_servo_reversal_deg")]
     pub servo_reversal_deg: f64,
-    /// … for longer than this, s. Default 1 s.
+    /// … for longer than this, s. Default 1 s (a 2π rad/s servo turns
+    /// 90° in 0.25 s; the longest of the bundled scenarios that pass
+    /// claim 3 is 0.76 s, the figure eight's).
     #[serde(default = "default_servo_reversal_s")]
     pub servo_reversal_s: f64,
 }

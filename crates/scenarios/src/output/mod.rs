@@ -317,6 +317,10 @@ pub struct Summary {
     /// when, the cause, what it saw and the likely remedy; `null` when it
     /// flagged none (or `monitor.enabled = false`).
     pub loss_of_control: Option<crate::LossOfControl>,
+    /// The largest values the monitor saw after the transient, how far
+    /// the run was from each bound; absent with `monitor.enabled = false`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub monitor: Option<crate::MonitorPeaks>,
 }
 
 /// `summary.json`'s `navigation`.
@@ -406,6 +410,7 @@ impl Summary {
             }),
             faults: r.faults.clone(),
             loss_of_control: r.loss_of_control.clone(),
+            monitor: r.monitor,
         }
     }
 

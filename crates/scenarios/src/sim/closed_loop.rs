@@ -742,6 +742,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             navigation: self.nav.as_ref().map(|n| n.stats()),
             faults: self.fault_records,
             loss_of_control,
+            monitor: self.monitor.as_ref().map(|m| m.peaks()),
             final_eta: self.angles.follow(m_end.eta()),
             final_nu: *m_end.nu(),
         }

@@ -112,6 +112,19 @@ impl std::fmt::Display for LossOfControl {
     }
 }
 
+impl LossOfControl {
+    /// `loss of control at t = 62.55 s (attitude): …`: when and what,
+    /// without the remedy (a sweep's CSV `error` column).
+    pub fn line(&self) -> String {
+        format!(
+            "loss of control at t = {:.2} s ({}): {}",
+            self.t_s,
+            self.cause.name(),
+            self.detail
+        )
+    }
+}
+
 /// What the monitor is shown of one control period.
 #[derive(Debug, Clone, Copy)]
 pub struct PeriodWatch {
@@ -151,6 +164,24 @@ pub struct Monitor {
     filled: usize,
     limited: usize,
     event: Option<LossOfControl>,
+    peaks: MonitorPeaks,
+}
+
+/// The largest values the monitor saw after the transient (to the end of
+/// the run, a flag or not): how far a run was from each bound.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct MonitorPeaks {
+    /// The largest tilt error, degrees.
+    pub tilt_error_max_deg: f64,
+    /// The largest position error norm, m.
+    pub position_error_max_m: f64,
+    /// The largest share of a full window's control periods with the
+    /// actuators limited (0 when the run is shorter than a window after
+    /// its transient).
+    pub limited_share_max: f64,
+    /// The longest a servo stayed farther than the reversal bound from its
+    /// command, s.
+    pub servo_reversal_longest_s: f64,
 }
 
 impl Monitor {
@@ -186,7 +217,13 @@ impl Monitor {
             filled: 0,
             limited: 0,
             event: None,
+            peaks: MonitorPeaks::default(),
         })
+    }
+
+    /// The largest values seen so far ([`MonitorPeaks`]).
+    pub fn peaks(&self) -> MonitorPeaks {
+        self.peaks
     }
 
     /// Takes the first loss of control out (its remedy still empty: the
@@ -199,11 +236,19 @@ impl Monitor {
     /// transient's end and after the first flag.
     #[inline]
     pub fn watch(&mut self, w: &PeriodWatch) {
-        if self.event.is_some() || w.t_s < self.start_s {
+        if w.t_s < self.start_s {
             return;
         }
         let t = w.t_s;
         let tilt = w.tilt_error_rad;
+        let p = &mut self.peaks;
+        p.tilt_error_max_deg = p.tilt_error_max_deg.max(tilt.to_degrees());
+        p.position_error_max_m = p.position_error_max_m.max(w.position_error_m);
+        let share = self.push_window(w.limited);
+        let reversal = self.follow_reversal(w.servo_lag, t);
+        if self.event.is_some() {
+            return;
+        }
         if tilt > self.tilt_limit_rad {
             let since = self.attitude_since.unwrap_or(t);
             return self.flag(since, t, LossCause::Attitude, format!(
@@ -240,36 +285,33 @@ impl Monitor {
                 ),
             );
         }
-        if let Some(flag) = self.watch_window(w.limited, t) {
-            return flag;
+        if let Some(share) = share
+            && share >= self.share
+        {
+            return self.flag(t, t, LossCause::Saturation, format!(
+                "the actuators were limited in {:.1} % of the control periods of the last {} s (bound {:.0} %)",
+                100.0 * share,
+                self.window_s,
+                100.0 * self.share
+            ));
         }
-        match (w.servo_lag, self.reversal_since) {
-            (Some((i, lag)), since) if lag > self.reversal_rad => {
-                let since = match since {
-                    Some((j, s)) if j == i => s,
-                    _ => {
-                        self.reversal_since = Some((i, t));
-                        t
-                    }
-                };
-                if t - since > self.reversal_s {
-                    let name = self.names.get(i).map_or("?", String::as_str);
-                    self.flag(since, t, LossCause::ServoReversal, format!(
-                        "the servo of thruster \"{name}\" stayed more than {:.0}° from its command for {:.2} s (now {:.0}°)",
-                        self.reversal_rad.to_degrees(),
-                        t - since,
-                        lag.to_degrees()
-                    ));
-                }
-            }
-            _ => self.reversal_since = None,
+        if let Some((i, since, lag)) = reversal
+            && t - since > self.reversal_s
+        {
+            let name = self.names.get(i).map_or("?", String::as_str);
+            self.flag(since, t, LossCause::ServoReversal, format!(
+                "the servo of thruster \"{name}\" stayed more than {:.0}° from its command for {:.2} s (now {:.0}°)",
+                self.reversal_rad.to_degrees(),
+                t - since,
+                lag.to_degrees()
+            ));
         }
     }
 
-    /// Pushes one period's flag into the window; flags saturation when the
-    /// window is full and its limited share is beyond the bound.
+    /// Pushes one period's flag into the window; the window's limited
+    /// share once it is full (`None` before).
     #[inline]
-    fn watch_window(&mut self, limited: bool, t: f64) -> Option<()> {
+    fn push_window(&mut self, limited: bool) -> Option<f64> {
         let n = self.window.len();
         if self.filled == n {
             self.limited -= usize::from(self.window[self.head]);
@@ -279,18 +321,35 @@ impl Monitor {
         self.window[self.head] = limited;
         self.limited += usize::from(limited);
         self.head = (self.head + 1) % n;
-        let share = self.limited as f64 / n as f64;
+        (self.filled == n).then(|| {
+            let share = self.limited as f64 / n as f64;
+            self.peaks.limited_share_max = self.peaks.limited_share_max.max(share);
+            share
+        })
+    }
 
-        if self.filled == n && share >= self.share {
-            self.flag(t, t, LossCause::Saturation, format!(
-                "the actuators were limited in {:.1} % of the control periods of the last {} s (bound {:.0} %)",
-                100.0 * share,
-                self.window_s,
-                100.0 * self.share
-            ));
-            return Some(());
+    /// Follows the servo farthest from its command: while one stays beyond
+    /// the reversal bound, (its index, since when, how far).
+    #[inline]
+    fn follow_reversal(&mut self, lag: Option<(usize, f64)>, t: f64) -> Option<(usize, f64, f64)> {
+        match (lag, self.reversal_since) {
+            (Some((i, lag)), since) if lag > self.reversal_rad => {
+                let since = match since {
+                    Some((j, s)) if j == i => s,
+                    _ => {
+                        self.reversal_since = Some((i, t));
+                        t
+                    }
+                };
+                let p = &mut self.peaks;
+                p.servo_reversal_longest_s = p.servo_reversal_longest_s.max(t - since);
+                Some((i, since, lag))
+            }
+            _ => {
+                self.reversal_since = None;
+                None
+            }
         }
-        None
     }
 
     fn flag(&mut self, since: f64, t: f64, cause: LossCause, detail: String) {

@@ -3,13 +3,15 @@
 //! verdicts.
 //!
 //! A criterion *holds* or *fails* on a number the run measured; a run that
-//! stopped before the end (diverged, hit the Euler singularity, an error)
-//! or gave no number (NaN) has *not measured* it, with the reason. Each
-//! user states how it counts a run that was not measured: a sweep's pass
-//! rate counts it as not passing (a vehicle lost is not a vehicle that
-//! tracked; `SweepSummary::passes`), the report's grid
-//! counts it apart and names it (a stopped run is no evidence about the
-//! claim either way).
+//! ran to its end but whose loss-of-control monitor flagged it
+//! ([`crate::LossOfControl`]) has *lost control*, whatever its number; a
+//! run that stopped before the end (diverged, hit the Euler singularity, an
+//! error) or gave no number (NaN) has *not measured* it, with the reason.
+//! Each user states how it counts the last two: a sweep's pass rate counts
+//! them as not passing (a vehicle lost is not a vehicle that tracked;
+//! `SweepSummary::passes`) and gives each outcome its own count and
+//! interval, the report's grid counts them apart and names them (a
+//! stopped run is no evidence about the claim either way).
 
 /// The outcome of one run against one criterion (module docs).
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +20,9 @@ pub enum RunOutcome {
     Holds,
     /// The criterion fails on the run's number.
     Fails,
+    /// The run ran to its end, but the loss-of-control monitor flagged it:
+    /// what it saw (one line).
+    LostControl(String),
     /// The run gave no number: why (the run's error, or "NaN").
     NotMeasured(String),
 }
@@ -39,9 +44,25 @@ impl RunOutcome {
         *self == RunOutcome::Holds
     }
 
-    /// Whether the run measured the criterion (it holds or fails).
+    /// Whether the run measured the criterion (it holds or fails; a run
+    /// that lost control has not: its number is not the tracking the
+    /// criterion asks about).
     pub fn measured(&self) -> bool {
-        !matches!(self, RunOutcome::NotMeasured(_))
+        matches!(self, RunOutcome::Holds | RunOutcome::Fails)
+    }
+
+    /// [`RunOutcome::judge`] of a run that may have lost control
+    /// (`lost`: the monitor's line): a lost run is
+    /// [`RunOutcome::LostControl`] whatever its number.
+    pub fn judge_run(
+        metric: Result<f64, String>,
+        lost: Option<&str>,
+        holds: impl FnOnce(f64) -> bool,
+    ) -> Self {
+        match (metric, lost) {
+            (Ok(_), Some(why)) => RunOutcome::LostControl(why.to_owned()),
+            (metric, _) => RunOutcome::judge(metric, holds),
+        }
     }
 }
 
@@ -62,5 +83,20 @@ mod tests {
             RunOutcome::NotMeasured("diverged at t = 3 s".into())
         );
         assert!(RunOutcome::Holds.holds() && !RunOutcome::Fails.holds());
+    }
+
+    /// A run that lost control is its own outcome, whatever its number;
+    /// one that stopped is not measured either way.
+    #[test]
+    fn val_lost_control_by_hand() {
+        let below = |v: f64| v < 0.05;
+        let lost = RunOutcome::judge_run(Ok(0.01), Some("tilt"), below);
+        assert_eq!(lost, RunOutcome::LostControl("tilt".into()));
+        assert!(!lost.holds() && !lost.measured());
+        assert_eq!(
+            RunOutcome::judge_run(Ok(0.01), None, below),
+            RunOutcome::Holds
+        );
+        assert!(!RunOutcome::judge_run(Err("stopped".into()), Some("tilt"), below).measured());
     }
 }

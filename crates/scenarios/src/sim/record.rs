@@ -236,6 +236,9 @@ pub struct RunResult {
     /// The first loss of control the monitor flagged (`None`: none, or
     /// the monitor disabled).
     pub loss_of_control: Option<crate::sim::monitor::LossOfControl>,
+    /// The largest values the monitor saw after the transient (`None`:
+    /// the monitor disabled).
+    pub monitor: Option<crate::sim::monitor::MonitorPeaks>,
     /// Final η (continuous angles, as the log's).
     pub final_eta: NedPose,
     /// Final ν.

@@ -291,7 +291,7 @@ impl Setup {
                 .faults
                 .iter()
                 .enumerate()
-                .map(|(i, f)| f.schedule(&sc.file, i, layout))
+                .map(|(i, f)| f.schedule(&sc.file, &format!("faults[{i}]"), "thruster", layout))
                 .collect::<Result<Vec<_>, _>>()?,
             None => Vec::new(),
         };

@@ -154,6 +154,19 @@ pub struct Draw {
     pub sensor_noise_scale: f64,
     /// Factor on the sensors' biases (1: the file's sensors).
     pub sensor_bias_scale: f64,
+    /// The run's drawn fault (a sweep with a `[fault]` table), on top of
+    /// the base scenario's own.
+    pub fault: Option<FaultDraw>,
+}
+
+/// The fault a sweep run drew: which thruster (its index in the layout)
+/// and when ([`crate::study::sweep::SweepFault::draw`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FaultDraw {
+    /// The thruster's index in the layout.
+    pub thruster: usize,
+    /// When it strikes, s.
+    pub t_s: f64,
 }
 
 /// Draws run `run`'s parameters from stream `run` of `seed`
@@ -266,6 +279,7 @@ impl Draw {
             current_direction_rad: direction_rad,
             sensor_noise_scale: 1.0,
             sensor_bias_scale: 1.0,
+            fault: None,
         }
     }
 
@@ -340,6 +354,10 @@ pub enum Parameter {
     SensorNoise,
     /// Factor on the sensors' biases.
     SensorBias,
+    /// The drawn fault's thruster (layout index).
+    FaultThruster,
+    /// The drawn fault's time, s.
+    FaultTime,
 }
 
 impl Parameter {
@@ -388,11 +406,18 @@ impl Parameter {
         vec![Parameter::SensorNoise, Parameter::SensorBias]
     }
 
+    /// The drawn fault's thruster and time, in CSV column order: last,
+    /// only in a sweep with a `[fault]` table ([`Parameter::columns`]).
+    pub fn fault() -> Vec<Parameter> {
+        vec![Parameter::FaultThruster, Parameter::FaultTime]
+    }
+
     /// The parameters of a sweep's CSV under `u` on a layout of
     /// `thrusters` thrusters: [`Parameter::all`], the per-thruster ones of
-    /// thrusters 3..m ([`Parameter::beyond_three_thrusters`]), then the
-    /// rigid-body parameters that `u` draws.
-    pub fn columns(u: &Uncertainty, thrusters: usize) -> Vec<Parameter> {
+    /// thrusters 3..m ([`Parameter::beyond_three_thrusters`]), the
+    /// rigid-body and sensor parameters that `u` draws, then, with `fault`
+    /// (a `[fault]` table), the drawn fault's ([`Parameter::fault`]).
+    pub fn columns(u: &Uncertainty, thrusters: usize, fault: bool) -> Vec<Parameter> {
         let mut v = Parameter::all();
         v.extend(Parameter::beyond_three_thrusters(thrusters));
         v.extend(
@@ -401,6 +426,9 @@ impl Parameter {
                 .chain(Parameter::sensors())
                 .filter(|p| p.support(u).is_some()),
         );
+        if fault {
+            v.extend(Parameter::fault());
+        }
         v
     }
 
@@ -418,6 +446,7 @@ impl Parameter {
             .into_iter()
             .chain(Parameter::rigid_body())
             .chain(Parameter::sensors())
+            .chain(Parameter::fault())
             .find(|p| p.name() == name)
     }
 
@@ -439,6 +468,8 @@ impl Parameter {
             Parameter::PayloadPosition(k) => format!("payload_position_m_{k}"),
             Parameter::SensorNoise => "sensor_noise_scale".into(),
             Parameter::SensorBias => "sensor_bias_scale".into(),
+            Parameter::FaultThruster => "fault_thruster".into(),
+            Parameter::FaultTime => "fault_t_s".into(),
         }
     }
 
@@ -467,6 +498,8 @@ impl Parameter {
             Parameter::PayloadPosition(k) => format!("payload {}", AXES[k]),
             Parameter::SensorNoise => "sensor noise".into(),
             Parameter::SensorBias => "sensor bias".into(),
+            Parameter::FaultThruster => "failed thruster".into(),
+            Parameter::FaultTime => "fault time".into(),
         }
     }
 
@@ -489,6 +522,10 @@ impl Parameter {
             Parameter::PayloadPosition(k) => p.payload_position_m[k],
             Parameter::SensorNoise => d.sensor_noise_scale,
             Parameter::SensorBias => d.sensor_bias_scale,
+            // NaN without a drawn fault: the column is written only with
+            // one.
+            Parameter::FaultThruster => d.fault.map_or(f64::NAN, |f| f.thruster as f64),
+            Parameter::FaultTime => d.fault.map_or(f64::NAN, |f| f.t_s),
         }
     }
 
@@ -498,6 +535,7 @@ impl Parameter {
         let mut p = d.plant;
         let (mut speed, mut direction) = (d.current_speed_m_s, d.current_direction_rad);
         let (mut noise, mut bias) = (d.sensor_noise_scale, d.sensor_bias_scale);
+        let mut fault = d.fault;
         match self {
             Parameter::AddedMass(k) => p.added_mass_scale[k] = x,
             Parameter::Damping(k) => p.damping_scale[k] = x,
@@ -514,10 +552,21 @@ impl Parameter {
             Parameter::PayloadPosition(k) => p.payload_position_m[k] = x,
             Parameter::SensorNoise => noise = x,
             Parameter::SensorBias => bias = x,
+            Parameter::FaultThruster => {
+                if let Some(f) = &mut fault {
+                    f.thruster = x as usize;
+                }
+            }
+            Parameter::FaultTime => {
+                if let Some(f) = &mut fault {
+                    f.t_s = x;
+                }
+            }
         }
         Draw {
             sensor_noise_scale: noise,
             sensor_bias_scale: bias,
+            fault,
             ..Draw::new(d.run, p, speed, direction)
         }
     }
@@ -544,6 +593,10 @@ impl Parameter {
             Parameter::PayloadPosition(_) => off(u.payload_offset_m),
             Parameter::SensorNoise => range(u.sensor_noise_scale),
             Parameter::SensorBias => range(u.sensor_bias_scale),
+            // Drawn from the sweep's `[fault]`, not from `u`: no range
+            // for the one-at-a-time studies (a thruster index is not a
+            // scale).
+            Parameter::FaultThruster | Parameter::FaultTime => None,
         }
     }
 

@@ -55,9 +55,11 @@ use crate::config::{
 };
 pub use crate::study::draw::{Parameter, Stability, Uncertainty};
 
+mod fault;
 mod journal;
 mod results;
 mod runs;
+pub use fault::{FAULT_STREAM_BASE, SweepFault, SweepFaultSpec};
 pub use journal::JournalError;
 use journal::{Expect, Journal, KeptRun, journal_head, record_tally};
 pub use results::{
@@ -65,7 +67,7 @@ pub use results::{
     pass_rate_text, rows_csv, summarize, summarize_tallies, summary_json,
 };
 use runs::run_each;
-pub use runs::{SweepRow, run_draw, run_indices, run_indices_until};
+pub use runs::{SweepRow, run_draw, run_indices, run_indices_until, with_drawn_fault};
 
 /// The workspace's version (`Cargo.toml`), part of a sweep's inputs hash.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -119,6 +121,10 @@ pub struct SweepFile {
     /// `[uncertainty]`.
     #[serde(default)]
     pub uncertainty: Uncertainty,
+    /// `[fault]`: one fault per run, its thruster and time drawn (none
+    /// when absent; [`SweepFaultSpec`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fault: Option<SweepFaultSpec>,
 }
 
 /// A loaded sweep. Its contents were validated when it was read, so they
@@ -131,12 +137,20 @@ pub struct Sweep {
     file: String,
     /// Thrusters of the base scenario's plant as loaded (0: none).
     thrusters: usize,
+    /// The `[fault]` table checked against the plant's thrusters.
+    fault: Option<SweepFault>,
 }
 
 impl Sweep {
     /// The parameters of its CSV ([`Parameter::columns`]).
     pub fn columns(&self) -> Vec<Parameter> {
-        Parameter::columns(&self.spec.uncertainty, self.thrusters)
+        Parameter::columns(&self.spec.uncertainty, self.thrusters, self.fault.is_some())
+    }
+
+    /// The `[fault]` table, checked against the base scenario's thrusters
+    /// (`None` without one).
+    pub fn fault(&self) -> Option<&SweepFault> {
+        self.fault.as_ref()
     }
 
     /// The number of thrusters of the base scenario's plant, as loaded (0:
@@ -239,26 +253,51 @@ impl Sweep {
             scenario.spec.navigation.mode = mode;
             scenario.validate()?;
         }
-        let thrusters = thruster_count(&scenario)?;
+        let layout = plant_layout(&scenario)?;
+        let fault = match &spec.fault {
+            None => None,
+            Some(f) => {
+                Some(f.resolve(&file, layout.as_ref(), scenario.spec.scenario.duration_s)?)
+            }
+        };
+        if let Some(f) = &spec.fault {
+            field("fault.reported").require(
+                !f.reported
+                    || matches!(
+                        scenario.spec.allocation.allocator,
+                        AllocatorChoice::Exact | AllocatorChoice::Constrained
+                    ),
+                || {
+                    format!(
+                        "a reported fault reconfigures the allocator, and the scenario's \"{}\" cannot take a thruster out",
+                        scenario.spec.allocation.allocator.name()
+                    )
+                },
+            )?;
+        }
         Ok(Self {
             spec,
             scenario,
             file,
-            thrusters,
+            thrusters: layout.map_or(0, |l| l.len()),
+            fault,
         })
     }
 }
 
-/// The number of thrusters the scenario's plant has (0 without an
-/// allocator: the wrench is applied as commanded), read as
-/// [`Setup::from_scenario`] reads it.
-fn thruster_count(sc: &Scenario) -> Result<usize, ScenarioError> {
+/// The thrusters of the scenario's plant (`None` without an allocator: the
+/// wrench is applied as commanded), read as [`Setup::from_scenario`] reads
+/// them.
+fn plant_layout(sc: &Scenario) -> Result<Option<Layout>, ScenarioError> {
     if sc.spec.allocation.allocator == AllocatorChoice::None {
-        return Ok(0);
+        return Ok(None);
     }
     let path = sc.vehicle_path();
     let vehicle = Vehicle::load(&path)?;
-    Ok(Layout::from_vehicle(vehicle.params(), &path.display().to_string())?.len())
+    Ok(Some(Layout::from_vehicle(
+        vehicle.params(),
+        &path.display().to_string(),
+    )?))
 }
 
 /// The shard `i` of `n` (0-based): runs ⌊i·N/n⌋ .. ⌊(i+1)·N/n⌋.

@@ -119,7 +119,12 @@ fn val_euler_and_quaternion_states_agree_with_exact_allocation() {
 fn val_constrained_spirals_log_continuous_angles_in_both_states() {
     let mut checked = 0;
     for (name, sc) in bundled_spirals() {
-        if sc.spec.allocation.allocator != AllocatorChoice::Constrained {
+        // A fault scenario is left out: losing a thruster makes the HM-AUV
+        // tumble, and a tumble parts the two states (chaos, not a
+        // convention, as the as-published spiral below).
+        if sc.spec.allocation.allocator != AllocatorChoice::Constrained
+            || !sc.spec.faults.is_empty()
+        {
             continue;
         }
         let (worst, euler, quat) = euler_against_quaternion(&sc);

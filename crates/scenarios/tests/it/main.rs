@@ -15,6 +15,7 @@ mod compare;
 mod current;
 mod example;
 mod fast_path;
+mod faults;
 mod hardening;
 mod memory;
 mod merge;

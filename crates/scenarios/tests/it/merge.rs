@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use hmauv_scenarios::{MergeError, merge, merge_to_dir};
 use hmauv_scenarios::{
-    Sweep, inputs_sha256, rows_csv, run_indices, run_to_dir, shard_range, summarize,
+    SWEEP_FORMAT_VERSION, Sweep, inputs_sha256, rows_csv, run_indices, run_to_dir, shard_range,
+    summarize,
 };
 use hmauv_testkit::paths::workspace_root;
 
@@ -430,6 +431,7 @@ fn val_merge_rederives_every_row() {
     } else {
         "true"
     };
+    let other_format = format!("not this format ({SWEEP_FORMAT_VERSION})");
     for (name, bad, why) in [
         (
             "rotational_nrmse_range_max",
@@ -444,7 +446,7 @@ fn val_merge_rederives_every_row() {
         ("rms_x", "NaN".to_owned(), "NaN (not measured)"),
         ("nrmse_range_psi", "inf".to_owned(), "finite"),
         ("rms_y", "-1.0".to_owned(), "not negative"),
-        ("format_version", "1".to_owned(), "not this format (2)"),
+        ("format_version", "1".to_owned(), other_format.as_str()),
         (
             "rms_z",
             format!("{}0", value("rms_z")),
@@ -463,6 +465,14 @@ fn val_merge_rederives_every_row() {
             "{name}: {msg}"
         );
     }
+    // A run marked as having lost control without the monitor's line.
+    std::fs::write(&csv1, edited("status", "lost")).unwrap();
+    let e = merge(&dirs, false).unwrap_err();
+    let msg = assert_one_line(&e);
+    assert!(
+        msg.contains("column `error`") && msg.contains("monitor's line"),
+        "{msg}"
+    );
     // Self-consistent, so only the content hash sees it.
     let param = header[3];
     std::fs::write(&csv1, edited(param, "0.5")).unwrap();
@@ -488,7 +498,14 @@ fn val_merge_rederives_every_row() {
         msg.contains("build 0123abc") && msg.contains("different builds"),
         "{msg}"
     );
-    std::fs::write(&summary1, json.replace("  \"format_version\": 2,\n", "")).unwrap();
+    std::fs::write(
+        &summary1,
+        json.replace(
+            &format!("  \"format_version\": {SWEEP_FORMAT_VERSION},\n"),
+            "",
+        ),
+    )
+    .unwrap();
     let e = merge(&dirs, false).unwrap_err();
     let msg = assert_one_line(&e);
     assert!(matches!(e, MergeError::Format { found: None, .. }), "{e:?}");

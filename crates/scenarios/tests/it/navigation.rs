@@ -19,6 +19,8 @@ fn estimated(name: &str, duration_s: f64) -> Scenario {
     let mut sc = scenario(name);
     sc.spec.navigation.mode = NavigationMode::Estimated;
     sc.spec.scenario.set_duration(duration_s);
+    // A fault scenario's faults come after the shortened run.
+    sc.spec.faults.retain(|f| f.t_s < duration_s);
     sc.spec.scenario.transient_s = 0.5 * duration_s;
     sc.validate()
         .unwrap_or_else(|e| panic!("{name} on the estimate: {e}"));

@@ -16,6 +16,16 @@ fn allocations_for(
 ) -> usize {
     let mut sc = load::scenario(file);
     sc.spec.scenario.set_duration(duration_s);
+    // The loss-of-control monitor watches every period, with bounds it
+    // never reaches: a flag allocates its message once, which is not the
+    // per-step loop counted here (and the shortened run's transient
+    // would flag the spiral's start from rest).
+    let m = &mut sc.spec.monitor;
+    m.tilt_error_deg = 180.0;
+    m.tilt_error_limit_deg = 180.0;
+    m.position_error_m = 1e9;
+    m.saturation_window_s = 1e9;
+    m.servo_reversal_deg = 180.0;
     sc.spec.simulation.attitude = attitude;
     sc.spec.allocation.actuators = ActuatorChoice::Dynamic;
     if let Some(a) = allocator {

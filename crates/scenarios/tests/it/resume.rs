@@ -145,7 +145,8 @@ fn val_partial_results_are_checked() {
     std::fs::remove_file(&shard_partial).unwrap();
     // An edited entry: the first entry's format version (its last field).
     let text = String::from_utf8(kept.clone()).unwrap();
-    let edited = text.replacen(",2\n", ",3\n", 1);
+    let v = hmauv_scenarios::SWEEP_FORMAT_VERSION;
+    let edited = text.replacen(&format!(",{v}\n"), &format!(",{}\n", v - 1), 1);
     assert_ne!(edited, text);
     std::fs::write(&partial, &edited).unwrap();
     let (e, msg) = one_line(run_to_dir(&sweep, &out, &options(None, true)).unwrap_err());

@@ -127,6 +127,6 @@ fn val_rigid_body_sweep_runs_and_merges() {
     assert!(row1[k].parse::<f64>().unwrap() != 1.0);
     assert_shards_merge_to_whole(&path, &whole, &root, 3);
     // A sweep without rigid-body spreads keeps the columns it always had.
-    let plain = Parameter::columns(&Default::default(), 3);
+    let plain = Parameter::columns(&Default::default(), 3, false);
     assert_eq!(plain, Parameter::all());
 }

@@ -16,9 +16,11 @@ use crate::study::stats::{Z95, wilson_interval};
 /// The format of a sweep's `runs.csv` (its last column, `format_version`)
 /// and `summary.json` (its `format_version`), shards' included. Format 2
 /// added the version itself and, in a shard's summary, the build and the
-/// content hash of its CSV; files of another format are refused by a merge
-/// and a resume, never read as this one.
-pub const SWEEP_FORMAT_VERSION: u32 = 2;
+/// content hash of its CSV; format 3 the status `lost` (a run the
+/// loss-of-control monitor flagged) and the summary's four outcomes. Files
+/// of another format are refused by a merge and a resume, never read as
+/// this one.
+pub const SWEEP_FORMAT_VERSION: u32 = 3;
 
 /// Metric columns of a row, after the parameters: six RMS, six
 /// NRMSE(range), the two maxima, the attitude RMS and `pass`.
@@ -52,17 +54,23 @@ pub fn csv_header(params: &[Parameter]) -> Vec<String> {
 /// after the transient (η order), the largest rotational NRMSE(range) and
 /// translational RMS ([`max_over`]: NaN when a DOF is), the attitude-angle
 /// RMS, and whether the claim holds (the rotational maximum below
-/// `threshold`; [`RunOutcome::judge`]). The sweep writes its rows with it
-/// and [`check_record`] re-derives rows with it, so both agree by
-/// construction.
-fn metric_fields(rms: &[f64; 6], nrmse: &[f64; 6], attitude: f64, threshold: f64) -> Vec<String> {
+/// `threshold`, and control not lost; [`RunOutcome::judge_run`]). The
+/// sweep writes its rows with it and [`check_record`] re-derives rows with
+/// it, so both agree by construction.
+fn metric_fields(
+    rms: &[f64; 6],
+    nrmse: &[f64; 6],
+    attitude: f64,
+    threshold: f64,
+    lost: Option<&str>,
+) -> Vec<String> {
     let rot = max_over(Dof::ROTATIONAL.map(|d| nrmse[d.index()]));
     let trans = max_over(Dof::TRANSLATIONAL.map(|d| rms[d.index()]));
     let mut rec: Vec<String> = rms.iter().chain(nrmse).map(|&x| fmt(x)).collect();
     rec.push(fmt(rot));
     rec.push(fmt(trans));
     rec.push(fmt(attitude));
-    let passes = RunOutcome::judge(Ok(rot), |v| v < threshold).holds();
+    let passes = RunOutcome::judge_run(Ok(rot), lost, |v| v < threshold).holds();
     rec.push(passes.to_string());
     rec
 }
@@ -87,12 +95,22 @@ pub fn rows_csv(rows: &[SweepRow], params: &[Parameter], threshold: f64, header:
     for r in rows {
         let d = &r.draw;
         let mut rec: Vec<String> = vec![d.run.to_string()];
-        match &r.outcome {
-            Ok(_) => {
+        let lost = r
+            .outcome
+            .as_ref()
+            .ok()
+            .and_then(|res| res.loss_of_control.as_ref())
+            .map(crate::LossOfControl::line);
+        match (&r.outcome, &lost) {
+            (Ok(_), None) => {
                 rec.push("ok".into());
                 rec.push(String::new());
             }
-            Err(e) => {
+            (Ok(_), Some(line)) => {
+                rec.push("lost".into());
+                rec.push(line.clone());
+            }
+            (Err(e), _) => {
                 rec.push("failed".into());
                 rec.push(e.to_string());
             }
@@ -106,6 +124,7 @@ pub fn rows_csv(rows: &[SweepRow], params: &[Parameter], threshold: f64, header:
                     &Dof::ALL.map(|d| w[d].nrmse_range),
                     res.metrics.attitude_angle_after_transient.rms,
                     threshold,
+                    lost.as_deref(),
                 ));
             }
             Err(_) => rec.extend(failed_fields()),
@@ -193,9 +212,16 @@ pub fn check_record(
     }
     let m0 = 3 + params;
     let expected = match &record[1] {
-        "ok" => {
-            if !record[2].is_empty() {
+        status @ ("ok" | "lost") => {
+            let lost = status == "lost";
+            if !lost && !record[2].is_empty() {
                 return Err(fault(2, "a completed run with an error message".into()));
+            }
+            if lost && record[2].is_empty() {
+                return Err(fault(
+                    2,
+                    "a run that lost control without the monitor's line".into(),
+                ));
             }
             let mut measured = [0.0; 13];
             let columns = (m0..m0 + 12).chain([m0 + 14]);
@@ -221,7 +247,13 @@ pub fn check_record(
             }
             let rms: [f64; 6] = std::array::from_fn(|k| measured[k]);
             let nrmse: [f64; 6] = std::array::from_fn(|k| measured[6 + k]);
-            metric_fields(&rms, &nrmse, measured[12], threshold)
+            metric_fields(
+                &rms,
+                &nrmse,
+                measured[12],
+                threshold,
+                lost.then_some(&record[2]),
+            )
         }
         "failed" => {
             if record[2].is_empty() {
@@ -232,7 +264,7 @@ pub fn check_record(
         other => {
             return Err(fault(
                 1,
-                format!("status `{other}`, expected `ok` or `failed`"),
+                format!("status `{other}`, expected `ok`, `lost` or `failed`"),
             ));
         }
     };
@@ -259,8 +291,12 @@ pub struct SweepSummary {
     pub runs: usize,
     /// Runs that completed.
     pub completed: usize,
-    /// Runs that failed, with their reasons (run index, message).
+    /// Runs that failed (stopped before the end: aborted), with their
+    /// reasons (run index, message).
     pub failures: Vec<(usize, String)>,
+    /// Runs that ran to the end but lost control (the loss-of-control
+    /// monitor), with its line (run index, line).
+    pub loss_of_control: Vec<(usize, String)>,
     /// The threshold of the claim.
     pub claim_threshold: f64,
     /// Runs (of all, failures count as fails) with rotational NRMSE(range)
@@ -271,10 +307,55 @@ pub struct SweepSummary {
     /// The 95 % Wilson score interval of the pass rate
     /// ([`crate::study::stats::wilson_interval`]); `null` without runs.
     pub pass_rate_ci95: Option<[f64; 2]>,
-    /// Percentiles 5, 50, 95 and the max of the rotational NRMSE(range).
+    /// Every run's outcome, one of four: pass (the claim holds), fail (it
+    /// does not), loss of control, aborted; each with its share and 95 %
+    /// Wilson interval.
+    pub outcomes: Outcomes,
+    /// Percentiles 5, 50, 95 and the max of the rotational NRMSE(range)
+    /// of the runs that completed (lost control or not).
     pub rotational_nrmse_percentiles: [f64; 4],
     /// Percentiles 5, 50, 95 and the max of the translational RMS, m.
     pub translational_rms_percentiles_m: [f64; 4],
+}
+
+/// The four outcomes of a sweep's runs ([`SweepSummary::outcomes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Outcomes {
+    /// The claim holds.
+    pub pass: Share,
+    /// The claim does not hold (or the run's metric is NaN: a window
+    /// without samples, neither passing nor stopped).
+    pub fail: Share,
+    /// The run lost control.
+    pub loss_of_control: Share,
+    /// The run stopped before its end.
+    pub aborted: Share,
+}
+
+/// A count of runs out of a sweep's, with its share and 95 % Wilson
+/// interval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Share {
+    /// Runs.
+    pub count: usize,
+    /// count / runs (NaN without runs).
+    pub rate: f64,
+    /// The 95 % Wilson interval of the rate; `null` without runs.
+    pub ci95: Option<[f64; 2]>,
+}
+
+impl Share {
+    fn of(count: usize, runs: usize) -> Self {
+        Self {
+            count,
+            rate: if runs == 0 {
+                f64::NAN
+            } else {
+                count as f64 / runs as f64
+            },
+            ci95: wilson_interval(count, runs, Z95),
+        }
+    }
 }
 
 /// Nearest-rank percentile of sorted data.
@@ -286,9 +367,10 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[k.min(sorted.len()) - 1]
 }
 
-/// One run as a summary counts it: completed with its two errors, or
-/// failed with the reason. The sweep's rows and a merge's parsed CSV rows
-/// both reduce to this, so both summarise through [`summarize_tallies`].
+/// One run as a summary counts it: completed with its two errors (and,
+/// when the monitor flagged it, its line), or failed with the reason. The
+/// sweep's rows and a merge's parsed CSV rows both reduce to this, so both
+/// summarise through [`summarize_tallies`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunTally {
     /// The run completed.
@@ -297,6 +379,8 @@ pub enum RunTally {
         rotational_nrmse_range_max: f64,
         /// The largest translational RMS after the transient, m.
         translational_rms_max_m: f64,
+        /// The loss-of-control monitor's line (`None`: it stayed quiet).
+        lost: Option<String>,
     },
     /// The run failed; the message is the one the CSV's `error` column holds.
     Failed(String),
@@ -309,6 +393,7 @@ impl RunTally {
             Ok(res) => RunTally::Completed {
                 rotational_nrmse_range_max: res.metrics.rotational_nrmse_range_max(),
                 translational_rms_max_m: res.metrics.translational_rms_max_m(),
+                lost: res.loss_of_control.as_ref().map(crate::LossOfControl::line),
             },
             Err(e) => RunTally::Failed(e.to_string()),
         }
@@ -323,26 +408,31 @@ impl RunTally {
                 .map_err(|_| format!("{name} = `{v}` is not a number"))
         };
         match status {
-            "ok" => Ok(RunTally::Completed {
+            "ok" | "lost" => Ok(RunTally::Completed {
                 rotational_nrmse_range_max: number("rotational_nrmse_range_max", rot)?,
                 translational_rms_max_m: number("translational_rms_max_m", trans)?,
+                lost: (status == "lost").then(|| error.to_owned()),
             }),
             "failed" => Ok(RunTally::Failed(error.to_owned())),
-            other => Err(format!("status `{other}`, expected `ok` or `failed`")),
+            other => Err(format!(
+                "status `{other}`, expected `ok`, `lost` or `failed`"
+            )),
         }
     }
 
     /// The claim's outcome: its rotational NRMSE(range) below `threshold`
-    /// holds; a failed run has not measured it.
+    /// holds; a run that lost control is that outcome; a failed run has not
+    /// measured it.
     pub fn outcome(&self, threshold: f64) -> RunOutcome {
-        let metric = match self {
+        let (metric, lost) = match self {
             RunTally::Completed {
                 rotational_nrmse_range_max,
+                lost,
                 ..
-            } => Ok(*rotational_nrmse_range_max),
-            RunTally::Failed(message) => Err(message.clone()),
+            } => (Ok(*rotational_nrmse_range_max), lost.as_deref()),
+            RunTally::Failed(message) => (Err(message.clone()), None),
         };
-        RunOutcome::judge(metric, |v| v < threshold)
+        RunOutcome::judge_run(metric, lost, |v| v < threshold)
     }
 }
 
@@ -364,26 +454,38 @@ pub fn summarize_tallies(
     let mut rot = Vec::new();
     let mut tr = Vec::new();
     let mut failures = Vec::new();
+    let mut lost_runs = Vec::new();
     let mut pass = 0;
+    let mut fail = 0;
     let mut runs = 0;
     for (run, tally) in tallies {
         runs += 1;
-        // A run that did not measure the claim (stopped, or NaN) does not
-        // pass it (`RunOutcome`'s module docs).
-        if tally.outcome(threshold).holds() {
-            pass += 1;
+        // A run that did not measure the claim (stopped, NaN, or lost
+        // control) does not pass it (`RunOutcome`'s module docs).
+        match tally.outcome(threshold) {
+            RunOutcome::Holds => pass += 1,
+            RunOutcome::Fails => fail += 1,
+            RunOutcome::LostControl(_) | RunOutcome::NotMeasured(_) => {}
         }
         match tally {
             RunTally::Completed {
                 rotational_nrmse_range_max: v,
                 translational_rms_max_m,
+                lost,
             } => {
                 rot.push(v);
                 tr.push(translational_rms_max_m);
+                if let Some(line) = lost {
+                    lost_runs.push((run, line));
+                }
             }
             RunTally::Failed(message) => failures.push((run, message)),
         }
     }
+    // A completed run whose metric is NaN is neither pass nor fail: it
+    // counts as a fail here (it did not pass, and it did not stop).
+    let nan = runs - failures.len() - lost_runs.len() - pass - fail;
+    fail += nan;
     rot.sort_by(f64::total_cmp);
     tr.sort_by(f64::total_cmp);
     let pct = |v: &[f64]| {
@@ -399,7 +501,14 @@ pub fn summarize_tallies(
         name: name.to_owned(),
         runs,
         completed: runs - failures.len(),
+        outcomes: Outcomes {
+            pass: Share::of(pass, runs),
+            fail: Share::of(fail, runs),
+            loss_of_control: Share::of(lost_runs.len(), runs),
+            aborted: Share::of(failures.len(), runs),
+        },
         failures,
+        loss_of_control: lost_runs,
         claim_threshold: threshold,
         passes: pass,
         pass_rate: if runs == 0 {
@@ -419,11 +528,17 @@ pub fn summary_json(summary: &SweepSummary) -> String {
     serde_json::to_string_pretty(summary).expect("serialisable")
 }
 
-/// "k/n = p [lo, hi] (95 % Wilson)" for the terminal.
+/// "k/n = p [lo, hi] (95 % Wilson)" for the terminal, then the other
+/// outcomes' counts.
 pub fn pass_rate_text(s: &SweepSummary) -> String {
+    let o = &s.outcomes;
+    let rest = format!(
+        "; fail {}, loss of control {}, aborted {}",
+        o.fail.count, o.loss_of_control.count, o.aborted.count
+    );
     match s.pass_rate_ci95 {
         Some([lo, hi]) => format!(
-            "{}/{} = {:.3} [{lo:.3}, {hi:.3}] (95 % Wilson interval)",
+            "{}/{} = {:.3} [{lo:.3}, {hi:.3}] (95 % Wilson interval){rest}",
             s.passes, s.runs, s.pass_rate
         ),
         None => format!("{}/{} (no runs, no rate)", s.passes, s.runs),

@@ -45,6 +45,23 @@ pub fn run_draw(nominal: &Setup, d: &Draw) -> Result<RunResult, SweepRunError> {
     Ok(run(&setup, None)?)
 }
 
+/// The nominal set-up with the draw's fault (a sweep's `[fault]`) added
+/// to the base scenario's own; the nominal itself without one.
+pub fn with_drawn_fault<'a>(
+    nominal: &'a Setup,
+    sweep: &Sweep,
+    d: &Draw,
+) -> Result<std::borrow::Cow<'a, Setup>, SetupError> {
+    let (Some(f), Some(fd)) = (sweep.fault.as_ref(), d.fault.as_ref()) else {
+        return Ok(std::borrow::Cow::Borrowed(nominal));
+    };
+    let mut faults = nominal.faults().to_vec();
+    faults.extend(f.scheduled(fd));
+    Ok(std::borrow::Cow::Owned(
+        nominal.clone().with_faults(faults)?,
+    ))
+}
+
 /// One run's outcome.
 #[derive(Debug, Clone)]
 pub struct SweepRow {
@@ -106,8 +123,11 @@ pub(super) fn run_each<T: Send>(
             if stop() {
                 return None;
             }
-            let d = draw(&u, seed, i, thrusters);
-            let outcome = run_draw(&nominal, &d);
+            let mut d = draw(&u, seed, i, thrusters);
+            d.fault = sweep.fault.as_ref().map(|f| f.draw(seed, i));
+            let outcome = with_drawn_fault(&nominal, sweep, &d)
+                .map_err(SweepRunError::from)
+                .and_then(|setup| run_draw(&setup, &d));
             Some(each(SweepRow { draw: d, outcome }))
         })
         .collect())
