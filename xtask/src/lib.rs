@@ -49,6 +49,7 @@ mod attribution;
 pub mod bench;
 mod checks;
 pub mod cli;
+mod faults;
 mod fleet;
 mod format;
 mod grid;

@@ -84,11 +84,11 @@ pub use study::stats::{
     spearman_p_value, wilson_interval,
 };
 pub use study::sweep::{
-    BUILD, FAULT_STREAM_BASE, JournalError, RowFault, RunTally, SWEEP_FORMAT_VERSION, ShardInfo,
-    ShardSummary, Sweep, SweepError, SweepFault, SweepFaultSpec, SweepOptions, SweepSummary,
-    VERSION, check_record, inputs_sha256, pass_rate_text, rows_csv, run_draw, run_indices,
-    run_indices_until, run_to_dir, run_to_dir_until, shard_range, summarize, summarize_tallies,
-    summary_json, sweep_files_sha256, with_drawn_fault,
+    BUILD, FAULT_STREAM_BASE, JournalError, Outcomes, RowFault, RunTally, SWEEP_FORMAT_VERSION,
+    ShardInfo, ShardSummary, Share, Sweep, SweepError, SweepFault, SweepFaultSpec, SweepOptions,
+    SweepSummary, VERSION, check_record, inputs_sha256, pass_rate_text, rows_csv, run_draw,
+    run_indices, run_indices_until, run_to_dir, run_to_dir_until, shard_range, summarize,
+    summarize_tallies, summary_json, sweep_files_sha256, with_drawn_fault,
 };
 pub use trajectory::path::{
     CsvPath, MAX_TABLE_ROWS, MAX_TABLE_ROWS_VAR, Waypoints, max_table_rows, parse_path_csv,
@@ -98,5 +98,8 @@ pub use trajectory::{
     TrajectorySpec,
 };
 pub use tune::{gains_file, tune};
+pub use vehicle::faults::{
+    FailedPart, SingleFailure, intact, single_failure_table, single_failures,
+};
 pub use vehicle::file::spheroid_toml;
 pub use vehicle::spheroid::{SpheroidInputs, design_spheroid};

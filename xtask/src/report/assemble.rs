@@ -36,6 +36,8 @@ pub struct Parts<'a> {
     pub fleet: &'a str,
     /// Section 7: on what the vehicle knows.
     pub knows: &'a str,
+    /// Section 8: when a thruster fails.
+    pub faults: &'a str,
     /// The link to the NMPC against its targets.
     pub nmpc: &'a str,
     /// The link to every controller's Fig. 4–6.
@@ -59,6 +61,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
         sensitivity,
         fleet,
         knows,
+        faults,
         nmpc,
         gallery,
         overlay,
@@ -105,19 +108,19 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          a change of the code that alters results only in the last bit of rounding (such as the hot-path optimisation) changes their figures at the percent level or more, \
          and can move a run across the divergence limits. Read them as qualitative (does not track, or fails), not as precise values. \
          The configurations that track forget rounding: they are checked against the unoptimised evaluation to 1e-12 relative, or to ten times their measured sensitivity to a one-ulp change of a parameter where that is larger \
-         (`crates/scenarios/tests/it/fast_path.rs`).\n\n\
+         (`crates/scenarios/tests/it/fast_path.rs`). \
          The nonlinear MPC against the targets it was built to: [appendix]({nmpc}).\n\n\
          ## 4. Robustness and sensitivity\n\n{robustness}{sensitivity}\n\
          ## 5. Figures\n\n\
          Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red; the error panels scaled to the claims' window, the transient shaded), and the roll through ±180° animated (body axes thick, desired faint, thrust vectors orange):\n\
          ![trajectory](figures/baseline_trajectory.png) ![translation](figures/baseline_translation.png) ![rotation](figures/baseline_rotation.png) ![actuators](figures/baseline_actuators.png) ![roll](figures/baseline_roll.gif)\n\n\
          The controllers' claim metrics as the window after the transient grows (the value at its end is the tables'), the claims' bounds drawn. {overlay}\n\
-         ![controllers](figures/controllers_claims.png)\n\n\
+         ![controllers](figures/controllers_claims.png) \
          The same figures for every other controller, and everything as printed: [appendix]({gallery}).\n\n\
-         Claim 5, the pitch error with and without Eq. 18 (a magenta bar marks the periods whose allocation was NaN and held the last command):\n![eq18](figures/eq18_pitch.png)\n\n\
-         SVG versions sit next to each PNG.\n\n\
+         Claim 5, the pitch error with and without Eq. 18 (a magenta bar marks the periods whose allocation was NaN and held the last command; SVG versions sit next to each PNG):\n![eq18](figures/eq18_pitch.png)\n\n\
          ## 6. Two vehicles on the spiral, under each controller\n\n{fleet}\n\
-         ## 7. On what the vehicle knows\n\n{knows}"
+         ## 7. On what the vehicle knows\n\n{knows}\n\
+         ## 8. When a thruster fails\n\n{faults}"
     );
     md
 }

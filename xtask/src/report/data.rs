@@ -56,6 +56,9 @@ pub struct ReportData {
     /// Every controller on the truth and on the navigation filter's
     /// estimate (section "On what the vehicle knows").
     pub knows: crate::navigation::Knows,
+    /// Each vehicle with one thruster lost at a time (section "When a
+    /// thruster fails").
+    pub faults: Vec<crate::faults::VehicleFaults>,
 }
 
 impl ReportData {
@@ -224,7 +227,20 @@ pub fn collect(
                 crate::navigation::files().len()
             ));
             let knows = crate::navigation::run_knows(root)?;
-            Ok((ablations, steps, energy, swap, alloc, ctrl, fleet, knows))
+            progress(
+                "when a thruster fails: each thruster of each vehicle lost in turn, and the fault sweeps",
+            );
+            let faults = crate::faults::run_faults(root).map_err(ReportError::Faults)?;
+            Ok((
+                ablations,
+                steps,
+                energy,
+                swap,
+                alloc,
+                ctrl,
+                fleet,
+                (knows, faults),
+            ))
         },
         || {
             progress(&format!(
@@ -258,7 +274,8 @@ pub fn collect(
             (sweeps, (sens, grid))
         },
     );
-    let (ablations, steps, energy, swap, alloc, ctrl, (fleet, fleet_limited), knows) = nominal?;
+    let (ablations, steps, energy, swap, alloc, ctrl, (fleet, fleet_limited), (knows, faults)) =
+        nominal?;
     let study = sweeps?;
     Ok(ReportData {
         ablations,
@@ -276,5 +293,6 @@ pub fn collect(
         fleet,
         fleet_limited,
         knows,
+        faults,
     })
 }

@@ -13,6 +13,7 @@ mod claims;
 mod conditions;
 mod data;
 mod errata;
+mod faults;
 mod figures;
 mod fleet;
 mod grid;
@@ -74,6 +75,7 @@ pub fn build_with(
     let (fleet, fleet_appendix) = fleet::section(&data);
     let nmpc = nmpc::section(&data);
     let (knows, knows_appendix) = navigation::section(&data);
+    let (faults, faults_appendix) = faults::section(&data);
     let moved = |file, title, s: &Section| Appendix {
         file,
         title,
@@ -92,6 +94,7 @@ pub fn build_with(
         sensitivity_appendix,
         fleet_appendix,
         knows_appendix,
+        faults_appendix,
         figures::gallery(&data),
         vehicle::appendix(&data),
     ];
@@ -118,6 +121,7 @@ pub fn build_with(
             sensitivity: &sensitivity.markdown,
             fleet: &fleet.markdown,
             knows: &knows.markdown,
+            faults: &faults.markdown,
             nmpc: &link("nmpc"),
             gallery: &link("figures"),
             overlay: &figures::overlay_sentence(&data),
@@ -141,6 +145,7 @@ pub fn build_with(
         ("fleet", fleet),
         ("nmpc", nmpc),
         ("knows", knows),
+        ("faults", faults),
     ] {
         files.push(ReportFile {
             path: format!("{name}.csv"),

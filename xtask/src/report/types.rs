@@ -56,6 +56,9 @@ pub enum ReportError {
     /// A scenario of the runs on what the vehicle knows was refused.
     #[error("on what the vehicle knows: {0}")]
     Knows(#[from] hmauv_scenarios::ScenarioError),
+    /// A scenario or sweep of the fault section was refused.
+    #[error("when a thruster fails: {0}")]
+    Faults(hmauv_scenarios::ScenarioError),
     /// The baseline run has no spiral to check the J labels on.
     #[error("input: baseline scenario has no trajectory")]
     NoBaselineTrajectory,

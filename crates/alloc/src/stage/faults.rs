@@ -258,7 +258,7 @@ impl FaultSet {
         let mut l = plant.clone();
         for (i, t) in plant.thrusters().iter().enumerate() {
             if let (Some(servo), k) = (t.servo(), self.rate_scale[i])
-                && k != 1.0
+                && k.to_bits() != 1.0_f64.to_bits()
             {
                 l = l
                     .with_dynamics(i, t.thrust_time_constant_s(), servo.tilt_rate_max_rad_s * k)

@@ -453,7 +453,7 @@ impl ThrusterStage {
             // allocated thrust (a thruster at efficiency 0 is lost).
             for i in 0..self.held.thrust_n.len() {
                 let k = f.known.efficiency(i);
-                if k != 1.0 {
+                if k.to_bits() != 1.0_f64.to_bits() {
                     let a = self.allocation.thrust_n[i];
                     self.held.thrust_n[i] = if k > 0.0 { a / k } else { 0.0 };
                 }

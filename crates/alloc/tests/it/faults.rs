@@ -2,6 +2,11 @@
 //! delivers of its commands (by hand), and what an allocator told of it
 //! does (the others cover the wrench, the lost directions named).
 
+// The zeros compared are exact by construction: a lost thruster is
+// commanded 0, a stuck servo holds its own angle, the canonical basis
+// rounds below 1e-12 to 0.
+#![allow(clippy::float_cmp)]
+
 use approx::assert_relative_eq;
 use hmauv_alloc::{
     ActuatorModel, Allocator, Constrained, Demand, Exact, Fault, FaultError, FaultKind, Layout,

@@ -161,6 +161,37 @@ pub(super) fn cmd_plot(scenario: &Path, out: &Path, frame_step_s: f64) -> Result
     Ok(())
 }
 
+/// `hmauv vehicle faults`: the single-failure analysis
+/// ([`crate::single_failures`]) as a Markdown table, or JSON.
+pub(super) fn cmd_vehicle_faults(path: &Path, as_json: bool) -> Result<(), String> {
+    let v = Vehicle::load(path).map_err(|e| e.to_string())?;
+    let file = path.display().to_string();
+    if v.params().thrusters.is_none() {
+        return Err(format!(
+            "{file}: thrusters: the vehicle has no [thrusters] table to fail"
+        ));
+    }
+    let layout = Layout::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?;
+    warn_named_tables(Some(&layout), path);
+    if as_json {
+        let doc = json!({
+            "file": file,
+            "intact": crate::intact(&layout),
+            "single_failures": crate::single_failures(&layout),
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).expect("serialisable")
+        );
+    } else {
+        println!(
+            "{file}: what the thrusters keep when one fails (authority along each body axis alone, by the minimum-norm allocation; — where a lost direction has a part along the axis)\n"
+        );
+        print!("{}", crate::single_failure_table(&layout));
+    }
+    Ok(())
+}
+
 pub(super) fn cmd_vehicle_show(path: &Path, as_json: bool) -> Result<(), String> {
     let v = Vehicle::load(path).map_err(|e| e.to_string())?;
     let file = path.display().to_string();

@@ -219,6 +219,16 @@ enum VehicleCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The single-failure analysis of the vehicle's thrusters: for each
+    /// thruster lost (and each servo stuck at its zero angle), rank B, the
+    /// wrench directions lost and the authority left along each body axis.
+    Faults {
+        /// Vehicle TOML file.
+        vehicle: PathBuf,
+        /// As JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Rewrite a vehicle file's three named thruster tables
     /// (`[thrusters.right]`, `.left`, `.tail`) as the `[[thrusters.thruster]]`
     /// list, every other line as it was; checked to give the same thrusters
@@ -249,6 +259,9 @@ pub fn main() -> ExitCode {
         Command::Vehicle {
             command: VehicleCommand::Show { vehicle, json },
         } => cmd_vehicle_show(&vehicle, json),
+        Command::Vehicle {
+            command: VehicleCommand::Faults { vehicle, json },
+        } => cmd_vehicle_faults(&vehicle, json),
         Command::Vehicle {
             command:
                 VehicleCommand::Migrate {

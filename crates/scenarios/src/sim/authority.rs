@@ -68,15 +68,17 @@ enum AllocationMatrix {
 
 impl AllocationMatrix {
     fn of(layout: &Layout) -> Self {
+        // A failed thruster (both limits zero) is left out, as `exact`
+        // leaves it out: its columns of B are zero.
         let square = layout
             .b6()
-            .filter(|_| layout.actuation().is_full())
+            .filter(|_| layout.actuation().is_full() && !layout.has_failed())
             .and_then(|b| b.lu().try_inverse());
         if let Some(inv) = square {
             return Self::Square(Box::new(inv));
         }
-        let b = layout.b();
-        let largest = layout.actuation().singular_values()[0];
+        let b = layout.working_b();
+        let largest = layout.working_actuation().singular_values()[0];
         Self::General(
             b.clone()
                 .pseudo_inverse(hmauv_alloc::RANK_TOL * largest)
@@ -117,7 +119,9 @@ impl AllocationMatrix {
 /// invertible that allocation is the only one. With redundant thrusters
 /// other allocations of a·e_i exist, so this is the authority of the
 /// minimum-norm allocation, a lower bound of what the thrusters could do.
-/// On a rank-deficient B (which `exact` and `constrained` refuse anyway),
+/// A failed thruster (both thrust limits zero) is left out, as the
+/// allocators leave it out. On a rank-deficient B (which `exact` and
+/// `constrained` refuse anyway, but fly after a reported fault),
 /// B⁺e_i allocates only the part of e_i that B can produce, so a_i is that
 /// part's authority, and +∞ for an axis B cannot produce at all (no
 /// thruster is asked for anything).
@@ -129,6 +133,7 @@ pub fn axis_authority(layout: &Layout) -> [f64; 6] {
             .thrusters()
             .iter()
             .enumerate()
+            .filter(|&(j, _)| !layout.is_failed(j))
             .map(|(j, t)| reach_n(t) / share_n(layout, j, &col))
             .fold(f64::INFINITY, f64::min)
     })

@@ -63,8 +63,8 @@ pub use fault::{FAULT_STREAM_BASE, SweepFault, SweepFaultSpec};
 pub use journal::JournalError;
 use journal::{Expect, Journal, KeptRun, journal_head, record_tally};
 pub use results::{
-    RowFault, RunTally, SWEEP_FORMAT_VERSION, SweepSummary, check_record, csv_header,
-    pass_rate_text, rows_csv, summarize, summarize_tallies, summary_json,
+    Outcomes, RowFault, RunTally, SWEEP_FORMAT_VERSION, Share, SweepSummary, check_record,
+    csv_header, pass_rate_text, rows_csv, summarize, summarize_tallies, summary_json,
 };
 use runs::run_each;
 pub use runs::{SweepRow, run_draw, run_indices, run_indices_until, with_drawn_fault};

@@ -169,7 +169,7 @@ fn val_no_bundled_scenario_that_passes_claim3_loses_control() {
         }
         if let Some(l) = &r.loss_of_control {
             assert!(
-                !(rot < CLAIM3),
+                rot >= CLAIM3 || rot.is_nan(),
                 "{name} passes claim 3 ({rot}) and loses control: {l}"
             );
             flagged.push(name);
@@ -408,4 +408,30 @@ fn val_fault_sweep_counts_four_outcomes() {
         }
     }
     crate::kit::sweep::assert_shards_merge_to_whole(&with, &out, &dir.join("shards"), 3);
+}
+
+/// README.md's paragraph on the monitor states its defaults: the tilt
+/// error's two bounds, the position bound and the saturation window, as
+/// `MonitorSpec::default()` has them. Would catch a default changed
+/// without the README (or the reverse).
+#[test]
+fn val_readme_states_the_monitors_defaults() {
+    let text = std::fs::read_to_string(paths::workspace_root().join("README.md")).unwrap();
+    let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    let m = hmauv_scenarios::MonitorSpec::default();
+    for fragment in [
+        format!(
+            "stays beyond {}° or passes {}°",
+            m.tilt_error_deg, m.tilt_error_limit_deg
+        ),
+        format!("stays beyond {} m", m.position_error_m),
+        format!("every period of a {} s window", m.saturation_window_s),
+    ] {
+        assert!(flat.contains(&fragment), "README.md: `{fragment}`");
+    }
+    assert_eq!(
+        m.saturated_share.to_bits(),
+        1.0_f64.to_bits(),
+        "README.md says every period"
+    );
 }
