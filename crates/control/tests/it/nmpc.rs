@@ -380,3 +380,57 @@ fn val_wrong_thruster_count_is_refused() {
         .to_string();
     assert!(e.contains("2 entries") && e.contains("3 thrusters"), "{e}");
 }
+
+/// A reported fault's limits (`Nmpc::reconfigure`): with the tail
+/// thruster's thrust bounded to 0 and its servo stuck (rate share ≈ 0),
+/// every command of the far reference above gives the tail zero thrust
+/// and leaves its tilt where it stands, while the other two keep their
+/// limits. Would catch bounds set on the wrong stage or slot, or commands
+/// clamped to the old limits.
+#[test]
+fn val_reconfigured_bounds_hold_in_every_command() {
+    let mut nmpc = Nmpc::new(vehicle(), model(), NmpcConfig::default()).expect("nmpc");
+    let layout = hmauv_alloc::Layout::hm_auv()
+        .with_thrust_limits(2, 0.0, 0.0)
+        .unwrap()
+        .with_dynamics(2, 0.1, f64::MIN_POSITIVE)
+        .unwrap();
+    nmpc.reconfigure(&layout).unwrap();
+    // The plan's own bounds, every stage: the tail's thrust slot (2) at 0,
+    // the side thrusters' at their limits.
+    let (lo, hi) = nmpc.bounds();
+    for k in 0..nmpc.stages() {
+        let j = k * nmpc.vars_per_stage();
+        assert!(
+            lo[j + 2].abs() < f64::MIN_POSITIVE && hi[j + 2].abs() < f64::MIN_POSITIVE,
+            "stage {k}: [{}, {}]",
+            lo[j + 2],
+            hi[j + 2]
+        );
+        assert!(hi[j] > 0.0 && lo[j] < 0.0, "stage {k}");
+    }
+    let dt = 0.01;
+    let far = Hold(Vector6::new(30.0, -20.0, 10.0, 2.5, 1.0, -3.0));
+    let meas = Measurement::from_euler(NedPose(Vector6::zeros()), BodyVelocity::zeros());
+    let (mut thrust, mut tilt) = (vec![0.0; 3], vec![0.0, 0.0, 0.3]);
+    let mut side = 0.0_f64;
+    for k in 0..30 {
+        let thr = common::state(&thrust, &tilt);
+        let cmd = nmpc
+            .plan(k as f64 * dt, dt, &far, &meas, &thr)
+            .expect("plan");
+        assert_eq!(cmd.thrust_n[2].to_bits(), 0.0_f64.to_bits(), "call {k}");
+        assert!(
+            (cmd.tilt_rad[2] - 0.3).abs() < 1e-12,
+            "call {k}: {}",
+            cmd.tilt_rad[2]
+        );
+        side = side.max(cmd.thrust_n[0].abs());
+        thrust.copy_from_slice(&cmd.thrust_n);
+        tilt.copy_from_slice(&cmd.tilt_rad);
+    }
+    assert!(side > 1.0, "the side thrusters still push ({side} N)");
+    let three = hmauv_alloc::Layout::hm_auv();
+    let two = hmauv_alloc::Layout::new(three.thrusters()[..2].to_vec(), "<two>").unwrap();
+    assert!(nmpc.reconfigure(&two).is_err(), "another thruster count");
+}

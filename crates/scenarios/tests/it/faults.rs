@@ -308,9 +308,9 @@ fn val_bad_faults_are_refused_by_name() {
     }
 }
 
-/// A servo fault on a fixed thruster (the BlueROV2's) is refused naming
-/// the key. (A stuck angle outside a limited servo's range is refused by
-/// `hmauv_alloc::Fault::check`, tested there.)
+/// A servo fault on a fixed thruster (the BlueROV2's), and a stuck angle
+/// outside a limited servo's range, are refused naming the file and the
+/// key.
 #[test]
 fn val_servo_faults_are_checked_against_the_vehicle() {
     let base = std::fs::read_to_string(paths::scenario("bluerov2_thruster_loss.toml")).unwrap();
@@ -325,6 +325,37 @@ fn val_servo_faults_are_checked_against_the_vehicle() {
         e.contains("faults[0].kind") && e.contains("no servo"),
         "{e}"
     );
+    // A limited servo (the HM-AUV's tail given a range of ±1 rad) refuses
+    // a stuck angle beyond it, naming the key.
+    let dir = fresh_dir("limited-servo");
+    let vehicle =
+        std::fs::read_to_string(paths::workspace_root().join("vehicles/hm_auv.toml")).unwrap();
+    let tail = vehicle.rfind("[[thrusters.thruster]]").unwrap();
+    let marker = "[[thrusters.thruster]]";
+    let limited = format!(
+        "{}{marker}\ntilt_range_rad = [-1.0, 1.0]{}",
+        &vehicle[..tail],
+        &vehicle[tail + marker.len()..]
+    );
+    std::fs::write(dir.join("limited.toml"), limited).unwrap();
+    let base = std::fs::read_to_string(paths::scenario("hm_auv_tail_loss.toml")).unwrap();
+    let (head, _) = base.split_once("[[faults]]").unwrap();
+    let gains = format!("{}/gains/", paths::workspace_root().display());
+    let text = format!(
+        "{}[[faults]]\nthruster = \"tail\"\nkind = \"servo_stuck\"\nt_s = 40.0\ntilt_rad = 1.5\n",
+        head.replace("../vehicles/hm_auv.toml", "limited.toml")
+            .replace("../gains/", &gains)
+    );
+    let e = Scenario::from_toml_str(&text, "limited_scenario.toml", &dir)
+        .and_then(|sc| Setup::from_scenario(&sc).map(|_| ()))
+        .expect_err("beyond the range")
+        .to_string();
+    assert!(
+        e.starts_with("limited_scenario.toml")
+            && e.contains("faults[0].tilt_rad")
+            && e.contains("range"),
+        "{e}"
+    );
 }
 
 /// A sweep that draws the failed thruster and its time: every run's
@@ -332,9 +363,9 @@ fn val_servo_faults_are_checked_against_the_vehicle() {
 /// add up to the runs and each has its Wilson interval; the CSV names the
 /// drawn thruster and time; the plants are those of the same sweep without
 /// the fault (the fault's own stream); and shards merge to the whole.
-/// Would catch a fault drawn from the plant's stream (the parameter
-/// columns would move), an outcome counted twice or not at all, or a
-/// `lost` row the merge refuses.
+/// Would catch the fault drawn inside the plant's draw (every parameter
+/// drawn after it would move), an outcome counted twice or not at all, or
+/// a `lost` row the merge refuses.
 #[test]
 fn val_fault_sweep_counts_four_outcomes() {
     let dir = fresh_dir("fault-sweep");
@@ -434,4 +465,64 @@ fn val_readme_states_the_monitors_defaults() {
         1.0_f64.to_bits(),
         "README.md says every period"
     );
+}
+
+/// The single-failure analysis by hand: the HM-AUV without its tail keeps
+/// its side thrusters' four components (rank 4, sway Y lost along with a
+/// heave–pitch mix), with a stuck tail servo five (only the mix lost),
+/// and the BlueROV2 Heavy keeps rank 6 whichever thruster it loses; an
+/// axis a lost direction touches has no authority, the others keep theirs
+/// (the intact vehicle's are `axis_authority`'s). `hmauv vehicle faults`
+/// prints the same table, and refuses a vehicle without thrusters. Would
+/// catch a failed thruster left in B (rank 6 for the tail), a stuck servo
+/// treated as lost, or an authority claimed along a lost axis.
+#[test]
+fn val_single_failures_by_hand() {
+    use hmauv_scenarios::{
+        FailedPart, axis_authority, intact, single_failure_table, single_failures,
+    };
+    let layout = |file: &str| {
+        let path = paths::workspace_root().join("vehicles").join(file);
+        let v = hmauv_model::Vehicle::load(&path).unwrap();
+        hmauv_alloc::Layout::from_vehicle(v.params(), file).unwrap()
+    };
+    let hm = layout("hm_auv.toml");
+    let rows = single_failures(&hm);
+    assert_eq!(rows.len(), 6, "three thrusters and three servos");
+    let tail = rows
+        .iter()
+        .find(|r| r.thruster == "tail" && r.part == FailedPart::Thruster)
+        .unwrap();
+    assert_eq!(tail.rank, 4);
+    assert_eq!(tail.lost_directions[0], [0.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(tail.authority[1].is_none() && tail.authority[0].is_some());
+    let servo = rows
+        .iter()
+        .find(|r| r.thruster == "tail" && r.part == FailedPart::Servo)
+        .unwrap();
+    assert_eq!(servo.rank, 5);
+    assert_eq!(intact(&hm).authority, axis_authority(&hm).map(Some));
+    let rov = layout("bluerov2_heavy.toml");
+    let rows = single_failures(&rov);
+    assert_eq!(rows.len(), 8, "eight fixed thrusters, no servo");
+    assert!(
+        rows.iter()
+            .all(|r| r.rank == 6 && r.lost_directions.is_empty())
+    );
+    let out = crate::kit::cli::hmauv(&["vehicle", "faults", "vehicles/hm_auv.toml"]);
+    assert!(out.status.success(), "{out:?}");
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains(&single_failure_table(&hm)), "{text}");
+    let bare = fresh_dir("no-thrusters").join("bare.toml");
+    let original =
+        std::fs::read_to_string(paths::workspace_root().join("vehicles/hm_auv.toml")).unwrap();
+    let cut = original.find("\n[[thrusters.thruster]]").unwrap();
+    std::fs::write(&bare, &original[..cut]).unwrap();
+    let out = crate::kit::cli::hmauv(&["vehicle", "faults", bare.to_str().unwrap()]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        !out.status.success() && err.contains("no [thrusters]"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
 }
