@@ -117,7 +117,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          The controllers' claim metrics as the window after the transient grows (the value at its end is the tables'), the claims' bounds drawn. {overlay}\n\
          ![controllers](figures/controllers_claims.png) \
          The same figures for every other controller, and everything as printed: [appendix]({gallery}).\n\n\
-         Claim 5, the pitch error with and without Eq. 18 (a magenta bar marks the periods whose allocation was NaN and held the last command; SVG versions sit next to each PNG):\n![eq18](figures/eq18_pitch.png)\n\n\
+         Claim 5, the pitch error with and without Eq. 18 (a magenta bar marks the periods whose allocation was NaN and held the last command; SVG versions sit next to each PNG): ![eq18](figures/eq18_pitch.png)\n\n\
          ## 6. Two vehicles on the spiral, under each controller\n\n{fleet}\n\
          ## 7. On what the vehicle knows\n\n{knows}\n\
          ## 8. When a thruster fails\n\n{faults}"

@@ -132,16 +132,11 @@ pub fn section(d: &ReportData) -> (Section, Appendix) {
             format!("{} (`{}`): {}", v.vehicle, v.sweep.0, outcomes_text(s))
         })
         .collect();
-    let _ = writeln!(
-        md,
-        "A thruster lost at random, which and when drawn, under ±10 % coefficients (Wilson 95 % intervals): {}.",
-        sweeps.join("; ")
-    );
-    md.push('\n');
     let appendix = appendix(d);
     let _ = writeln!(
         md,
-        "The single-failure tables (rank B, the directions lost, the authority left per axis: `hmauv vehicle faults FILE`), every run and the bundled fault scenarios: [appendix]({}).",
+        "A thruster lost at random, which and when drawn, under ±10 % coefficients (Wilson 95 % intervals): {}. The single-failure tables (rank B, the directions lost, the authority left per axis: `hmauv vehicle faults FILE`), every run and the bundled fault scenarios: [appendix]({}).",
+        sweeps.join("; "),
         appendix.path()
     );
     let mut csv = String::from(
