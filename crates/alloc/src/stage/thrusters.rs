@@ -266,6 +266,7 @@ impl ThrusterStage {
     /// continuous servo, to the clamped command for a limited one).
     /// `None` without servos or with ideal actuators (which reach every
     /// command at once).
+    #[inline]
     pub fn servo_lag(&self) -> Option<(usize, f64)> {
         if self.model == ActuatorModel::Ideal {
             return None;
@@ -273,11 +274,20 @@ impl ThrusterStage {
         let target = self.delivered();
         let state = self.actuators.state();
         let mut worst: Option<(usize, f64)> = None;
-        for (i, t) in self.actuators.layout().thrusters().iter().enumerate() {
-            let Some(servo) = t.servo() else { continue };
-            let lag = match servo.tilt_range_rad {
-                None => hmauv_model::wrap_angle(target.tilt_rad[i] - state.tilt_rad[i]).abs(),
-                Some([lo, hi]) => (target.tilt_rad[i].clamp(lo, hi) - state.tilt_rad[i]).abs(),
+        let servos = self
+            .actuators
+            .layout()
+            .thrusters()
+            .iter()
+            .zip(target.tilt_rad.iter().zip(state.tilt_rad.iter()))
+            .enumerate();
+        for (i, (t, (&cmd, &now))) in servos {
+            let crate::layout::Mount::Tilting { tilt_range_rad, .. } = t.mount() else {
+                continue;
+            };
+            let lag = match tilt_range_rad {
+                None => hmauv_model::wrap_angle(cmd - now).abs(),
+                Some([lo, hi]) => (cmd.clamp(*lo, *hi) - now).abs(),
             };
             if worst.is_none_or(|(_, w)| lag > w) {
                 worst = Some((i, lag));
@@ -433,16 +443,24 @@ impl ThrusterStage {
             };
         }
         // A failed thruster (both limits zero, after a reported fault) sits
-        // at its limits by construction: that is not a limit binding.
-        let layout = self.allocator.layout();
-        if self
-            .allocation
-            .binding
-            .iter()
-            .enumerate()
-            .any(|(i, b)| b.any() && !layout.is_failed(i))
-        {
-            self.limited_periods += 1;
+        // at its limits by construction: that is not a limit binding. (Only
+        // a stage with faults can have one: the allocator's layout is the
+        // nominal one until a report.)
+        if self.allocation.binding.iter().any(|b| b.any()) {
+            let binds = match &self.faults {
+                None => true,
+                Some(_) => {
+                    let layout = self.allocator.layout();
+                    self.allocation
+                        .binding
+                        .iter()
+                        .enumerate()
+                        .any(|(i, b)| b.any() && !layout.is_failed(i))
+                }
+            };
+            if binds {
+                self.limited_periods += 1;
+            }
         }
         self.held.thrust_n.assign(&self.allocation.thrust_n);
         self.held.tilt_rad.assign(&self.allocation.tilt_rad);

@@ -48,7 +48,7 @@ use crate::current::CurrentProcess;
 use crate::sim::autopilot::{ControllerBox, Observer, PeriodInput};
 use crate::sim::faults::{FaultClock, FaultEvent, FaultRecord};
 use crate::sim::metrics::{MetricsAccumulator, angle_between, attitude_error_angle};
-use crate::sim::monitor::{LossCause, LossOfControl, Monitor, PeriodWatch, tilt_error_angle};
+use crate::sim::monitor::{LossCause, LossOfControl, Monitor, PeriodWatch, tilt_error_cos};
 use crate::sim::navigation::{NavigationSetup, Navigator, truth_of};
 use crate::sim::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTimes, SolverStats};
 use crate::sim::schedule::Schedule;
@@ -428,7 +428,11 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         self.metrics.push(t, &reference.eta_d, truth.eta(), angle);
         let demand = demand(self, t, &reference, &meas)?;
         let held_before = self.nan_periods();
-        let limited_before = self.monitor.is_some().then(|| self.limited_periods());
+        let limited_before = self
+            .monitor
+            .as_ref()
+            .is_some_and(|m| m.watching(t))
+            .then(|| self.limited_periods());
         let tau_cmd = self.command(&demand, t)?;
         let allocation_held = self.nan_periods() > held_before;
         let (tau_now, actuators) = self.applied();
@@ -436,10 +440,10 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         if let Some(before) = limited_before {
             let watch = PeriodWatch {
                 t_s: t,
-                tilt_error_rad: tilt_error_angle(&q_d, truth.attitude()),
-                position_error_m: (reference.eta_d.0.fixed_rows::<3>(0)
+                tilt_error_cos: tilt_error_cos(&q_d, truth.attitude()),
+                position_error_sq_m2: (reference.eta_d.0.fixed_rows::<3>(0)
                     - truth.eta().0.fixed_rows::<3>(0))
-                .norm(),
+                .norm_squared(),
                 limited: self.limited_periods() > before,
                 servo_lag: match &self.stage {
                     Stage::Thrusters(th) => th.servo_lag(),

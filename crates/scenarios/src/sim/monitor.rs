@@ -35,10 +35,16 @@ use crate::config::MonitorSpec;
 /// unlike Euler-angle errors it has no singularity at θ = ±90°.
 #[inline]
 pub fn tilt_error_angle(desired: &AttitudeQuat, actual: &AttitudeQuat) -> f64 {
+    tilt_error_cos(desired, actual).acos()
+}
+
+/// cos of [`tilt_error_angle`], r₃,d · r₃ ∈ [−1, 1]: what the monitor
+/// compares with the cosines of its bounds (the angle is monotone in it),
+/// so that a period costs no arc cosine.
+#[inline]
+pub fn tilt_error_cos(desired: &AttitudeQuat, actual: &AttitudeQuat) -> f64 {
     let (a, b) = (down_in_body(desired), down_in_body(actual));
-    (a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
-        .clamp(-1.0, 1.0)
-        .acos()
+    (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0)
 }
 
 /// Rᵀ e_z, the third row of the rotation of a unit quaternion
@@ -130,10 +136,10 @@ impl LossOfControl {
 pub struct PeriodWatch {
     /// The period's start, s.
     pub t_s: f64,
-    /// The tilt error at its start, rad ([`tilt_error_angle`]).
-    pub tilt_error_rad: f64,
-    /// The position error norm at its start, m.
-    pub position_error_m: f64,
+    /// cos of the tilt error at its start ([`tilt_error_cos`]).
+    pub tilt_error_cos: f64,
+    /// The squared position error norm at its start, m².
+    pub position_error_sq_m2: f64,
     /// Whether the actuators or the allocation were limited in it.
     pub limited: bool,
     /// The servo farthest from its command at its end, and how far, rad
@@ -147,6 +153,9 @@ pub struct Monitor {
     start_s: f64,
     tilt_rad: f64,
     tilt_limit_rad: f64,
+    /// cos of the two tilt bounds (the period compares cosines).
+    tilt_cos: f64,
+    tilt_limit_cos: f64,
     position_m: f64,
     persist_s: f64,
     share: f64,
@@ -165,6 +174,10 @@ pub struct Monitor {
     limited: usize,
     event: Option<LossOfControl>,
     peaks: MonitorPeaks,
+    /// The smallest tilt cosine and the largest squared position error so
+    /// far (the peaks' angle and norm are taken from them when read).
+    tilt_cos_min: f64,
+    position_sq_max: f64,
 }
 
 /// The largest values the monitor saw after the transient (to the end of
@@ -202,6 +215,8 @@ impl Monitor {
             start_s,
             tilt_rad: spec.tilt_error_deg.to_radians(),
             tilt_limit_rad: spec.tilt_error_limit_deg.to_radians(),
+            tilt_cos: spec.tilt_error_deg.to_radians().cos(),
+            tilt_limit_cos: spec.tilt_error_limit_deg.to_radians().cos(),
             position_m: spec.position_error_m,
             persist_s: spec.persist_s,
             share: spec.saturated_share,
@@ -218,12 +233,25 @@ impl Monitor {
             limited: 0,
             event: None,
             peaks: MonitorPeaks::default(),
+            tilt_cos_min: 1.0,
+            position_sq_max: 0.0,
         })
     }
 
     /// The largest values seen so far ([`MonitorPeaks`]).
     pub fn peaks(&self) -> MonitorPeaks {
-        self.peaks
+        MonitorPeaks {
+            tilt_error_max_deg: self.tilt_cos_min.acos().to_degrees(),
+            position_error_max_m: self.position_sq_max.sqrt(),
+            ..self.peaks
+        }
+    }
+
+    /// Whether the monitor watches a period that starts at `t_s` (after
+    /// the transient): the closed loop gathers a [`PeriodWatch`] only then.
+    #[inline]
+    pub fn watching(&self, t_s: f64) -> bool {
+        t_s >= self.start_s
     }
 
     /// Takes the first loss of control out (its remedy still empty: the
@@ -240,36 +268,36 @@ impl Monitor {
             return;
         }
         let t = w.t_s;
-        let tilt = w.tilt_error_rad;
-        let p = &mut self.peaks;
-        p.tilt_error_max_deg = p.tilt_error_max_deg.max(tilt.to_degrees());
-        p.position_error_max_m = p.position_error_max_m.max(w.position_error_m);
+        let c = w.tilt_error_cos;
+        self.tilt_cos_min = self.tilt_cos_min.min(c);
+        self.position_sq_max = self.position_sq_max.max(w.position_error_sq_m2);
         let share = self.push_window(w.limited);
         let reversal = self.follow_reversal(w.servo_lag, t);
         if self.event.is_some() {
             return;
         }
-        if tilt > self.tilt_limit_rad {
+        // Angles in [0, π] are in the reverse order of their cosines.
+        if c < self.tilt_limit_cos {
             let since = self.attitude_since.unwrap_or(t);
             return self.flag(since, t, LossCause::Attitude, format!(
                 "the tilt error (roll and pitch against the reference) reached {:.1}°, beyond {:.0}°",
-                tilt.to_degrees(),
+                c.acos().to_degrees(),
                 self.tilt_limit_rad.to_degrees()
             ));
         }
-        if let Some(since) = persist(&mut self.attitude_since, tilt > self.tilt_rad, t)
+        if let Some(since) = persist(&mut self.attitude_since, c < self.tilt_cos, t)
             && t - since > self.persist_s
         {
             return self.flag(since, t, LossCause::Attitude, format!(
                 "the tilt error (roll and pitch against the reference) stayed above {:.0}° for {:.2} s (now {:.1}°)",
                 self.tilt_rad.to_degrees(),
                 t - since,
-                tilt.to_degrees()
+                c.acos().to_degrees()
             ));
         }
         if let Some(since) = persist(
             &mut self.position_since,
-            w.position_error_m > self.position_m,
+            w.position_error_sq_m2 > self.position_m * self.position_m,
             t,
         ) && t - since > self.persist_s
         {
@@ -281,7 +309,7 @@ impl Monitor {
                     "the position error stayed above {} m for {:.2} s (now {:.2} m)",
                     self.position_m,
                     t - since,
-                    w.position_error_m
+                    w.position_error_sq_m2.sqrt()
                 ),
             );
         }
@@ -320,7 +348,10 @@ impl Monitor {
         }
         self.window[self.head] = limited;
         self.limited += usize::from(limited);
-        self.head = (self.head + 1) % n;
+        self.head += 1;
+        if self.head == n {
+            self.head = 0;
+        }
         (self.filled == n).then(|| {
             let share = self.limited as f64 / n as f64;
             self.peaks.limited_share_max = self.peaks.limited_share_max.max(share);
@@ -352,6 +383,7 @@ impl Monitor {
         }
     }
 
+    #[cold]
     fn flag(&mut self, since: f64, t: f64, cause: LossCause, detail: String) {
         self.event = Some(LossOfControl {
             t_s: since,
