@@ -60,7 +60,7 @@ pub use sim::authority::{
 };
 pub use sim::autopilot::{Autopilot, ControllerBox, PeriodInput};
 pub use sim::build::make_allocator;
-pub use sim::closed_loop::{ClosedLoop, EulerLoop, EulerRep, QuatLoop, QuatRep, StateRep};
+pub use sim::closed_loop::{ClosedLoop, EulerLoop, QuatLoop};
 pub use sim::faults::FaultRecord;
 pub use sim::metrics::{
     DofMetrics, Metrics, MetricsAccumulator, Normaliser, attitude_error_angle, max_over,
@@ -74,6 +74,7 @@ pub use sim::record::{ContinuousAngles, LogRow, RunError, RunResult};
 pub use sim::runner::{StreamError, run, run_streaming};
 pub use sim::schedule::Schedule;
 pub use sim::setup::{Setup, SetupError};
+pub use sim::state_rep::{EulerRep, QuatRep, StateRep};
 pub use study::compare::{
     compare_csv, compare_markdown, comparison_table, dof_triple, read_run, read_runs,
 };

@@ -35,31 +35,27 @@ pub fn verdict_text(t: &Tally) -> String {
         t.measured(),
         pct(t.fraction())
     );
-    if t.not_measured > 0 {
-        let names: Vec<String> = t
-            .not_measured_configs
-            .iter()
-            .map(|(c, why)| format!("{} ({why})", config_text(c)))
-            .collect();
-        let _ = write!(
-            text,
-            "; {} points not measured, their runs stopped: {}",
+    // The points no verdict counts, with their configurations and why.
+    let apart = [
+        (
             t.not_measured,
-            names.join("; ")
-        );
-    }
-    if t.lost_control > 0 {
-        let names: Vec<String> = t
-            .lost_control_configs
-            .iter()
-            .map(|(c, why)| format!("{} ({why})", config_text(c)))
-            .collect();
-        let _ = write!(
-            text,
-            "; {} points of runs that lost control: {}",
+            "not measured, their runs stopped",
+            &t.not_measured_configs,
+        ),
+        (
             t.lost_control,
-            names.join("; ")
-        );
+            "of runs that lost control",
+            &t.lost_control_configs,
+        ),
+    ];
+    for (points, what, configs) in apart {
+        if points > 0 {
+            let names: Vec<String> = configs
+                .iter()
+                .map(|(c, why)| format!("{} ({why})", config_text(c)))
+                .collect();
+            let _ = write!(text, "; {points} points {what}: {}", names.join("; "));
+        }
     }
     text
 }

@@ -36,105 +36,21 @@
 use hmauv_alloc::{ActuatorModel, ActuatorState, CommandLimitCounts, Demand, ThrusterStage};
 use hmauv_control::{Measurement, Reference};
 use hmauv_model::step_time;
-use hmauv_model::{
-    AttitudeQuat, BodyVelocity, BodyWrench, CurrentSample, EulerDynamics, EulerState, Jacobian,
-    NedPose, OdeSystem, QuatDynamics, QuatState, Vehicle,
-};
-use hmauv_model::{DynamicsError, EulerStateVector, QuatStateVector};
+use hmauv_model::{AttitudeQuat, BodyVelocity, BodyWrench, Jacobian, NedPose, OdeSystem, Vehicle};
 use nalgebra::SVector;
 
-use crate::config::{InitialCondition, ObserverInput, ScheduledFault, SimulationSpec};
+use crate::config::{InitialCondition, ObserverInput, SimulationSpec};
 use crate::current::CurrentProcess;
 use crate::sim::autopilot::{ControllerBox, Observer, PeriodInput};
-use crate::sim::faults::{FaultClock, FaultEvent, FaultRecord};
+use crate::sim::faults::FaultSchedule;
 use crate::sim::metrics::{MetricsAccumulator, angle_between, attitude_error_angle};
-use crate::sim::monitor::{LossCause, LossOfControl, Monitor, PeriodWatch, tilt_error_cos};
+use crate::sim::monitor::{Monitor, PeriodWatch, remedy, tilt_error_cos};
 use crate::sim::navigation::{NavigationSetup, Navigator, truth_of};
 use crate::sim::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTimes, SolverStats};
 use crate::sim::schedule::Schedule;
 use crate::sim::setup::Setup;
+use crate::sim::state_rep::{EulerRep, QuatRep, StateRep};
 use crate::trajectory::{Entry, Trajectory};
-
-/// How the integrator's state vector maps to what the controller sees, and
-/// which ODE system integrates it.
-pub trait StateRep<const N: usize> {
-    /// The dynamics under a held wrench and current.
-    type Sys<'a>: OdeSystem<N, Error = DynamicsError>;
-    /// The state vector of η and ν.
-    fn initial(eta: &NedPose, nu: &BodyVelocity) -> SVector<f64, N>;
-    /// What the controller measures of the state.
-    fn measure(x: &SVector<f64, N>) -> Measurement;
-    /// The dynamics with τ and the current held.
-    fn system(vehicle: &Vehicle, tau: BodyWrench, current: Option<CurrentSample>) -> Self::Sys<'_>;
-    /// The name of state component `i` for messages.
-    fn state_name(i: usize) -> &'static str;
-}
-
-/// Zyx Euler angles in the state (12 states; singular at θ = ±90°).
-#[derive(Debug, Clone, Copy)]
-pub struct EulerRep;
-
-impl StateRep<12> for EulerRep {
-    type Sys<'a> = EulerDynamics<'a>;
-    fn initial(eta: &NedPose, nu: &BodyVelocity) -> EulerStateVector {
-        EulerState { eta: *eta, nu: *nu }.to_vector()
-    }
-    #[inline]
-    fn measure(x: &EulerStateVector) -> Measurement {
-        let s = EulerState::from_vector(x);
-        Measurement::from_euler(s.eta, s.nu)
-    }
-    #[inline]
-    fn system(
-        vehicle: &Vehicle,
-        tau: BodyWrench,
-        current: Option<CurrentSample>,
-    ) -> EulerDynamics<'_> {
-        EulerDynamics {
-            vehicle,
-            tau,
-            current,
-        }
-    }
-    fn state_name(i: usize) -> &'static str {
-        [
-            "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
-        ][i.min(11)]
-    }
-}
-
-/// A unit quaternion in the state (13 states; no singularity).
-#[derive(Debug, Clone, Copy)]
-pub struct QuatRep;
-
-impl StateRep<13> for QuatRep {
-    type Sys<'a> = QuatDynamics<'a>;
-    fn initial(eta: &NedPose, nu: &BodyVelocity) -> QuatStateVector {
-        QuatState::from_euler(&EulerState { eta: *eta, nu: *nu }).to_vector()
-    }
-    #[inline]
-    fn measure(x: &QuatStateVector) -> Measurement {
-        let s = QuatState::from_vector(x);
-        Measurement::from_quaternion(s.position_ned_m, s.attitude, s.nu)
-    }
-    #[inline]
-    fn system(
-        vehicle: &Vehicle,
-        tau: BodyWrench,
-        current: Option<CurrentSample>,
-    ) -> QuatDynamics<'_> {
-        QuatDynamics {
-            vehicle,
-            tau,
-            current,
-        }
-    }
-    fn state_name(i: usize) -> &'static str {
-        [
-            "x", "y", "z", "q_w", "q_x", "q_y", "q_z", "u", "v", "w", "p", "q", "r",
-        ][i.min(12)]
-    }
-}
 
 /// The closed loop with the Euler-angle state.
 pub type EulerLoop<'a> = ClosedLoop<'a, 12, EulerRep>;
@@ -194,12 +110,10 @@ pub struct ClosedLoop<'a, const N: usize, R: StateRep<N>> {
     nav: Option<Box<Navigator>>,
     /// The run's faults, when they strike and are reported, and what each
     /// did.
-    faults: &'a [ScheduledFault],
-    fault_clock: FaultClock,
-    /// The step of the clock's next event (`u64::MAX`: none left), read
-    /// at every integration step.
+    faults: FaultSchedule<'a>,
+    /// The step of the next fault event (`u64::MAX`: none left), read at
+    /// every integration step.
     next_fault_step: u64,
-    fault_records: Vec<FaultRecord>,
     /// The loss-of-control monitor (`None`: disabled).
     monitor: Option<Box<Monitor>>,
     _rep: std::marker::PhantomData<R>,
@@ -251,7 +165,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
                 .map_err(|source| RunError::Singularity { t_s: 0.0, source })?
                 .body_velocity(&r0.eta_d_dot),
         };
-        let fault_clock = FaultClock::new(setup.faults(), h_s);
+        let faults = FaultSchedule::new(setup.faults(), h_s);
         let names = plant.layout().map_or_else(Vec::new, |l| {
             l.thrusters().iter().map(|t| t.name().to_owned()).collect()
         });
@@ -277,10 +191,8 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             tally: Tally::default(),
             navigation: setup.navigation(),
             nav: None,
-            faults: setup.faults(),
-            next_fault_step: fault_clock.next_step(),
-            fault_clock,
-            fault_records: setup.faults().iter().map(FaultRecord::pending).collect(),
+            next_fault_step: faults.next_step(),
+            faults,
             monitor: monitor.map(Box::new),
             _rep: std::marker::PhantomData,
         };
@@ -481,49 +393,18 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         }
     }
 
-    /// The events of the fault clock due at the present integration step
-    /// (module docs): a strike changes the plant's thrusters, a report
-    /// reconfigures the allocator, the controller's integral (the
-    /// directions lost) and the NMPC's bounds.
+    /// The fault events due at the present integration step
+    /// ([`FaultSchedule::fire`]).
     #[cold]
     fn fire_faults(&mut self) -> Result<(), RunError> {
         let t_s = step_time(0.0, self.h_s, self.k_int);
-        while let Some(event) = self.fault_clock.due(self.k_int) {
-            let Stage::Thrusters(th) = &mut self.stage else {
-                return Err(RunError::NoThrusters { t_s });
-            };
-            match event {
-                FaultEvent::Strike(i) => {
-                    th.strike(&self.faults[i].fault)
-                        .map_err(|e| RunError::Fault {
-                            t_s,
-                            thruster: self.faults[i].thruster.clone(),
-                            why: e.to_string(),
-                        })?;
-                    self.fault_records[i].struck_s = Some(t_s);
-                }
-                FaultEvent::Report(i) => {
-                    let fault = &self.faults[i];
-                    let fail = |why: String| RunError::Fault {
-                        t_s,
-                        thruster: fault.thruster.clone(),
-                        why,
-                    };
-                    let layout = th
-                        .report(fault.fault.thruster)
-                        .map_err(|e| fail(e.to_string()))?;
-                    let actuation = layout.working_actuation();
-                    self.controller
-                        .reconfigure(&layout, actuation.unreachable())
-                        .map_err(|e| fail(e.to_string()))?;
-                    let r = &mut self.fault_records[i];
-                    r.reported_s = Some(t_s);
-                    r.rank_after_report = Some(actuation.rank());
-                    r.lost_directions = actuation.unreachable().to_vec();
-                }
-            }
-        }
-        self.next_fault_step = self.fault_clock.next_step();
+        let stage = match &mut self.stage {
+            Stage::Thrusters(th) => Some(th.as_mut()),
+            Stage::Direct(_) => None,
+        };
+        self.next_fault_step = self
+            .faults
+            .fire(self.k_int, t_s, stage, &mut self.controller)?;
         Ok(())
     }
 
@@ -718,7 +599,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             .as_mut()
             .and_then(|m| m.take_event())
             .map(|mut e| {
-                e.remedy = remedy(&e, allocator, &self.fault_records);
+                e.remedy = remedy(&e, allocator, self.faults.records());
                 e
             });
         let (solver, solve_time) = match self.controller.solve_log() {
@@ -744,53 +625,12 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             control_steps: self.k,
             integration_steps: self.k_int,
             navigation: self.nav.as_ref().map(|n| n.stats()),
-            faults: self.fault_records,
+            faults: self.faults.into_records(),
             loss_of_control,
             monitor: self.monitor.as_ref().map(|m| m.peaks()),
             final_eta: self.angles.follow(m_end.eta()),
             final_nu: *m_end.nu(),
         }
-    }
-}
-
-/// The likely remedy of a loss of control, from what the run knows: an
-/// unreported fault first, then the exact allocator's blindness to the
-/// servos' rate limits, then the reference's demand.
-fn remedy(e: &LossOfControl, allocator: Option<&str>, faults: &[FaultRecord]) -> String {
-    if let Some(f) = faults
-        .iter()
-        .find(|f| f.struck_s.is_some_and(|s| s <= e.flagged_s) && f.reported_s.is_none())
-    {
-        return format!(
-            "thruster \"{}\" is {} since t = {} s and the autopilot was not told: \
-             report it (reported = true) so that the allocator stops using it",
-            f.thruster,
-            f.kind,
-            f.struck_s.unwrap_or_default()
-        );
-    }
-    if let Some(f) = faults.iter().find(|f| !f.lost_directions.is_empty()) {
-        return format!(
-            "thruster \"{}\" is {} and the others cannot produce {} wrench direction(s) \
-             (summary.json's faults): no controller follows a reference that needs them; \
-             fly one within the directions left, or give the vehicle a spare thruster",
-            f.thruster,
-            f.kind,
-            f.lost_directions.len()
-        );
-    }
-    if allocator == Some("exact") && e.cause != LossCause::Position {
-        return "the exact allocator ignores the servos' rate limits and turns a tilt by 180° \
-                when the force it wants reverses: try allocation.allocator = \"constrained\""
-            .to_owned();
-    }
-    match e.cause {
-        LossCause::Saturation => "the reference asks more than the thrusters have (see the \
-             reference-authority warning): slow the trajectory, or raise the thrust limits"
-            .to_owned(),
-        _ => "check the controller's gains against the vehicle (a pole-placement design on \
-              its own model), and the reference-authority warning"
-            .to_owned(),
     }
 }
 

@@ -8,9 +8,12 @@
 //! autopilot from that step, so the next control period allocates without
 //! the thruster ([`hmauv_alloc::ThrusterStage::report`]).
 
+use hmauv_alloc::ThrusterStage;
 use serde::Serialize;
 
 use crate::config::ScheduledFault;
+use crate::sim::autopilot::ControllerBox;
+use crate::sim::record::RunError;
 
 /// One event of the clock.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,6 +73,86 @@ impl FaultClock {
             self.next += 1;
             event
         })
+    }
+}
+
+/// A run's faults in progress: the clock of their events and what each
+/// did so far.
+#[derive(Debug, Clone)]
+pub(crate) struct FaultSchedule<'a> {
+    faults: &'a [ScheduledFault],
+    clock: FaultClock,
+    records: Vec<FaultRecord>,
+}
+
+impl<'a> FaultSchedule<'a> {
+    /// The schedule of `faults` with integration steps of `h_s`.
+    pub(crate) fn new(faults: &'a [ScheduledFault], h_s: f64) -> Self {
+        Self {
+            faults,
+            clock: FaultClock::new(faults, h_s),
+            records: faults.iter().map(FaultRecord::pending).collect(),
+        }
+    }
+
+    /// The step of the next event (`u64::MAX` when none is left).
+    pub(crate) fn next_step(&self) -> u64 {
+        self.clock.next_step()
+    }
+
+    /// What each fault did so far.
+    pub(crate) fn records(&self) -> &[FaultRecord] {
+        &self.records
+    }
+
+    /// What each fault did, for the run's result.
+    pub(crate) fn into_records(self) -> Vec<FaultRecord> {
+        self.records
+    }
+
+    /// The events due at integration step `k` (time `t_s`): a strike
+    /// changes the plant's thrusters (`stage`), a report reconfigures the
+    /// allocator, the controller's integral (the directions lost) and the
+    /// NMPC's bounds. Returns the step of the next event.
+    pub(crate) fn fire(
+        &mut self,
+        k: u64,
+        t_s: f64,
+        mut stage: Option<&mut ThrusterStage>,
+        controller: &mut ControllerBox,
+    ) -> Result<u64, RunError> {
+        while let Some(event) = self.clock.due(k) {
+            let Some(th) = stage.as_deref_mut() else {
+                return Err(RunError::NoThrusters { t_s });
+            };
+            let (FaultEvent::Strike(i) | FaultEvent::Report(i)) = event;
+            let fault = &self.faults[i];
+            let fail = |why: String| RunError::Fault {
+                t_s,
+                thruster: fault.thruster.clone(),
+                why,
+            };
+            match event {
+                FaultEvent::Strike(_) => {
+                    th.strike(&fault.fault).map_err(|e| fail(e.to_string()))?;
+                    self.records[i].struck_s = Some(t_s);
+                }
+                FaultEvent::Report(_) => {
+                    let layout = th
+                        .report(fault.fault.thruster)
+                        .map_err(|e| fail(e.to_string()))?;
+                    let actuation = layout.working_actuation();
+                    controller
+                        .reconfigure(&layout, actuation.unreachable())
+                        .map_err(|e| fail(e.to_string()))?;
+                    let r = &mut self.records[i];
+                    r.reported_s = Some(t_s);
+                    r.rank_after_report = Some(actuation.rank());
+                    r.lost_directions = actuation.unreachable().to_vec();
+                }
+            }
+        }
+        Ok(self.clock.next_step())
     }
 }
 

@@ -15,3 +15,4 @@ pub(crate) mod record;
 pub(crate) mod runner;
 pub(crate) mod schedule;
 pub(crate) mod setup;
+pub(crate) mod state_rep;

@@ -26,6 +26,7 @@ use hmauv_model::AttitudeQuat;
 use serde::{Deserialize, Serialize};
 
 use crate::config::MonitorSpec;
+use crate::sim::faults::FaultRecord;
 
 /// The tilt error: the angle between the directions of gravity in the
 /// body frames of the desired and the actual attitude, acos(r₃,d · r₃) ∈
@@ -403,5 +404,46 @@ fn persist(since: &mut Option<f64>, holds: bool, t: f64) -> Option<f64> {
     } else {
         *since = None;
         None
+    }
+}
+
+/// The likely remedy of a loss of control, from what the run knows: an
+/// unreported fault first, then the exact allocator's blindness to the
+/// servos' rate limits, then the reference's demand.
+pub(crate) fn remedy(e: &LossOfControl, allocator: Option<&str>, faults: &[FaultRecord]) -> String {
+    if let Some(f) = faults
+        .iter()
+        .find(|f| f.struck_s.is_some_and(|s| s <= e.flagged_s) && f.reported_s.is_none())
+    {
+        return format!(
+            "thruster \"{}\" is {} since t = {} s and the autopilot was not told: \
+             report it (reported = true) so that the allocator stops using it",
+            f.thruster,
+            f.kind,
+            f.struck_s.unwrap_or_default()
+        );
+    }
+    if let Some(f) = faults.iter().find(|f| !f.lost_directions.is_empty()) {
+        return format!(
+            "thruster \"{}\" is {} and the others cannot produce {} wrench direction(s) \
+             (summary.json's faults): no controller follows a reference that needs them; \
+             fly one within the directions left, or give the vehicle a spare thruster",
+            f.thruster,
+            f.kind,
+            f.lost_directions.len()
+        );
+    }
+    if allocator == Some("exact") && e.cause != LossCause::Position {
+        return "the exact allocator ignores the servos' rate limits and turns a tilt by 180° \
+                when the force it wants reverses: try allocation.allocator = \"constrained\""
+            .to_owned();
+    }
+    match e.cause {
+        LossCause::Saturation => "the reference asks more than the thrusters have (see the \
+             reference-authority warning): slow the trajectory, or raise the thrust limits"
+            .to_owned(),
+        _ => "check the controller's gains against the vehicle (a pole-placement design on \
+              its own model), and the reference-authority warning"
+            .to_owned(),
     }
 }

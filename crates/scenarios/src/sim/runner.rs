@@ -3,9 +3,10 @@
 //! without the time-series log.
 
 use crate::config::AttitudeMode;
-use crate::sim::closed_loop::{ClosedLoop, EulerLoop, QuatLoop, StateRep};
+use crate::sim::closed_loop::{ClosedLoop, EulerLoop, QuatLoop};
 use crate::sim::record::{LogRow, RunError, RunResult};
 use crate::sim::setup::Setup;
+use crate::sim::state_rep::StateRep;
 
 /// Runs the set-up from t = 0 to its duration. `log` receives one row per
 /// control period when given.

@@ -47,11 +47,8 @@ use std::path::{Path, PathBuf};
 use hmauv_model::{Field, parse_toml, read_text, read_toml};
 use serde::{Deserialize, Serialize};
 
-use hmauv_alloc::Layout;
-use hmauv_model::Vehicle;
-
 use crate::config::{
-    AllocatorChoice, ControllerSpec, GainsSpec, NavigationMode, Scenario, ScenarioError, folder_of,
+    ControllerSpec, GainsSpec, NavigationMode, Scenario, ScenarioError, folder_of,
 };
 pub use crate::study::draw::{Parameter, Stability, Uncertainty};
 
@@ -253,28 +250,7 @@ impl Sweep {
             scenario.spec.navigation.mode = mode;
             scenario.validate()?;
         }
-        let layout = plant_layout(&scenario)?;
-        let fault = match &spec.fault {
-            None => None,
-            Some(f) => {
-                Some(f.resolve(&file, layout.as_ref(), scenario.spec.scenario.duration_s)?)
-            }
-        };
-        if let Some(f) = &spec.fault {
-            field("fault.reported").require(
-                !f.reported
-                    || matches!(
-                        scenario.spec.allocation.allocator,
-                        AllocatorChoice::Exact | AllocatorChoice::Constrained
-                    ),
-                || {
-                    format!(
-                        "a reported fault reconfigures the allocator, and the scenario's \"{}\" cannot take a thruster out",
-                        scenario.spec.allocation.allocator.name()
-                    )
-                },
-            )?;
-        }
+        let (layout, fault) = fault::resolve(spec.fault.as_ref(), &file, &scenario)?;
         Ok(Self {
             spec,
             scenario,
@@ -283,21 +259,6 @@ impl Sweep {
             fault,
         })
     }
-}
-
-/// The thrusters of the scenario's plant (`None` without an allocator: the
-/// wrench is applied as commanded), read as [`Setup::from_scenario`] reads
-/// them.
-fn plant_layout(sc: &Scenario) -> Result<Option<Layout>, ScenarioError> {
-    if sc.spec.allocation.allocator == AllocatorChoice::None {
-        return Ok(None);
-    }
-    let path = sc.vehicle_path();
-    let vehicle = Vehicle::load(&path)?;
-    Ok(Some(Layout::from_vehicle(
-        vehicle.params(),
-        &path.display().to_string(),
-    )?))
 }
 
 /// The shard `i` of `n` (0-based): runs ⌊i·N/n⌋ .. ⌊(i+1)·N/n⌋.

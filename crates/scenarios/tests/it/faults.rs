@@ -494,7 +494,11 @@ fn val_single_failures_by_hand() {
         .find(|r| r.thruster == "tail" && r.part == FailedPart::Thruster)
         .unwrap();
     assert_eq!(tail.rank, 4);
-    assert_eq!(tail.lost_directions[0], [0.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    // Exact: the canonical basis sets rounding below 1e-12 to 0.
+    assert_eq!(
+        tail.lost_directions[0].map(f64::to_bits),
+        [0.0, 1.0, 0.0, 0.0, 0.0, 0.0].map(f64::to_bits)
+    );
     assert!(tail.authority[1].is_none() && tail.authority[0].is_some());
     let servo = rows
         .iter()

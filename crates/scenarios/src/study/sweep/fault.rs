@@ -19,11 +19,13 @@
 //! scenario's own `[[faults]]`.
 
 use hmauv_alloc::Layout;
-use hmauv_model::{Field, InputError};
+use hmauv_model::{Field, InputError, Vehicle};
 use hmauv_random::Stream;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{FaultKindChoice, FaultSpec, ScheduledFault};
+use crate::config::{
+    AllocatorChoice, FaultKindChoice, FaultSpec, Scenario, ScenarioError, ScheduledFault,
+};
 use crate::study::draw::FaultDraw;
 
 /// The streams of the runs' faults: run i draws from stream
@@ -172,4 +174,44 @@ impl SweepFault {
     pub fn thrusters(&self) -> Vec<usize> {
         self.candidates.iter().map(|c| c.fault.thruster).collect()
     }
+}
+
+/// The base scenario's plant thrusters and the sweep's `[fault]` checked
+/// against them (each `None` without one), naming `file` and the key.
+pub(super) fn resolve(
+    spec: Option<&SweepFaultSpec>,
+    file: &str,
+    scenario: &Scenario,
+) -> Result<(Option<Layout>, Option<SweepFault>), ScenarioError> {
+    let layout = plant_layout(scenario)?;
+    let Some(f) = spec else {
+        return Ok((layout, None));
+    };
+    let resolved = f.resolve(file, layout.as_ref(), scenario.spec.scenario.duration_s)?;
+    let alloc = scenario.spec.allocation.allocator;
+    Field::new(file, "fault.reported").require(
+        !f.reported || matches!(alloc, AllocatorChoice::Exact | AllocatorChoice::Constrained),
+        || {
+            format!(
+                "a reported fault reconfigures the allocator, and the scenario's \"{}\" cannot take a thruster out",
+                alloc.name()
+            )
+        },
+    )?;
+    Ok((layout, Some(resolved)))
+}
+
+/// The thrusters of the scenario's plant (`None` without an allocator: the
+/// wrench is applied as commanded), read as [`Setup::from_scenario`] reads
+/// them.
+fn plant_layout(sc: &Scenario) -> Result<Option<Layout>, ScenarioError> {
+    if sc.spec.allocation.allocator == AllocatorChoice::None {
+        return Ok(None);
+    }
+    let path = sc.vehicle_path();
+    let vehicle = Vehicle::load(&path)?;
+    Ok(Some(Layout::from_vehicle(
+        vehicle.params(),
+        &path.display().to_string(),
+    )?))
 }
