@@ -68,7 +68,8 @@ pub struct MonitorSpec {
     /// 30 s window), so saturation alone says little.
     #[serde(default = "default_saturated_share")]
     pub saturated_share: f64,
-    /// The window of that share, s. Default 30 s.
+    /// The window of that share, s. Default 30 s. A window longer than the
+    /// run never fills, and saturation is then not watched.
     #[serde(default = "default_saturation_window_s")]
     pub saturation_window_s: f64,
     /// A servo farther than this from its command, degrees, is turning

@@ -169,7 +169,13 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let names = plant.layout().map_or_else(Vec::new, |l| {
             l.thrusters().iter().map(|t| t.name().to_owned()).collect()
         });
-        let monitor = Monitor::new(setup.monitor(), setup.transient_s(), period_s, names);
+        let monitor = Monitor::new(
+            setup.monitor(),
+            setup.transient_s(),
+            period_s,
+            control_steps,
+            names,
+        );
         let mut cl = Self {
             vehicle: plant.vehicle(),
             trajectory,

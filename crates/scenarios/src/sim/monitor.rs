@@ -200,18 +200,26 @@ pub struct MonitorPeaks {
 
 impl Monitor {
     /// A monitor watching from `start_s` (the transient's end) with control
-    /// period `period_s`, the thrusters named `names` (layout order);
-    /// `None` when `spec` disables it.
+    /// period `period_s` over a run of `periods` control periods, the
+    /// thrusters named `names` (layout order); `None` when `spec` disables
+    /// it. A saturation window longer than the run is never full: it is
+    /// not kept (no memory beyond the run's own length is allocated).
     pub fn new(
         spec: &MonitorSpec,
         start_s: f64,
         period_s: f64,
+        periods: u64,
         names: Vec<String>,
     ) -> Option<Self> {
         if !spec.enabled {
             return None;
         }
-        let n = ((spec.saturation_window_s / period_s).round() as usize).max(1);
+        let want = (spec.saturation_window_s / period_s).round().max(1.0);
+        let n = if want <= periods as f64 {
+            want as usize
+        } else {
+            0
+        };
         Some(Self {
             start_s,
             tilt_rad: spec.tilt_error_deg.to_radians(),
@@ -342,6 +350,9 @@ impl Monitor {
     #[inline]
     fn push_window(&mut self, limited: bool) -> Option<f64> {
         let n = self.window.len();
+        if n == 0 {
+            return None;
+        }
         if self.filled == n {
             self.limited -= usize::from(self.window[self.head]);
         } else {
