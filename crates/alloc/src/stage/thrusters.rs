@@ -91,6 +91,8 @@ pub struct ThrusterStage {
     actuator_limited_periods: u64,
     /// Whether they did so in the period under way.
     period_saturated: bool,
+    /// Whether the period under way's allocation had a binding limit.
+    allocation_limited: bool,
     b6: Option<nalgebra::Matrix6<f64>>,
     /// The control period the commands are checked for, and the counts of
     /// commands beyond the nominal limits ([`ThrusterStage::checking_commands`]).
@@ -162,6 +164,7 @@ impl ThrusterStage {
             limited_periods: 0,
             actuator_limited_periods: 0,
             period_saturated: false,
+            allocation_limited: false,
             check: None,
             prediction: None,
             faults: None,
@@ -264,11 +267,14 @@ impl ThrusterStage {
     /// The servo farthest from the command it acts on, and how far, rad
     /// (the error the servo turns through: wrapped to (−π, π] for a
     /// continuous servo, to the clamped command for a limited one).
-    /// `None` without servos or with ideal actuators (which reach every
-    /// command at once).
+    /// `None` without servos, with ideal actuators (which reach every
+    /// command at once), and after a step in which no actuator was limited
+    /// (every servo then stands on its command).
     #[inline]
     pub fn servo_lag(&self) -> Option<(usize, f64)> {
-        if self.model == ActuatorModel::Ideal {
+        // A last step without saturation landed every servo on its
+        // (unclamped) command: no lag to look for.
+        if self.model == ActuatorModel::Ideal || !self.actuators.saturated() {
             return None;
         }
         let target = self.delivered();
@@ -296,11 +302,12 @@ impl ThrusterStage {
         worst
     }
 
-    /// Periods so far limited by the allocation or the actuators (the
-    /// one under way included): grows in a period exactly when one of
-    /// them limited it.
-    pub fn any_limited_periods(&self) -> u64 {
-        self.limited_periods + self.actuator_limited_periods()
+    /// Whether the allocation or the actuators limited the period under
+    /// way (its allocation had a binding limit, or a step of it was
+    /// limited by the actuators so far).
+    #[inline]
+    pub fn period_limited(&self) -> bool {
+        self.allocation_limited || self.period_saturated
     }
 
     /// The plant's layout.
@@ -391,6 +398,7 @@ impl ThrusterStage {
             self.actuator_limited_periods += 1;
             self.period_saturated = false;
         }
+        self.allocation_limited = false;
         let tilt_now = self.tilt_now();
         let asked = match demand {
             Demand::Wrench(tau) => {
@@ -460,6 +468,7 @@ impl ThrusterStage {
             };
             if binds {
                 self.limited_periods += 1;
+                self.allocation_limited = true;
             }
         }
         self.held.thrust_n.assign(&self.allocation.thrust_n);

@@ -346,23 +346,22 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         self.metrics.push(t, &reference.eta_d, truth.eta(), angle);
         let demand = demand(self, t, &reference, &meas)?;
         let held_before = self.nan_periods();
-        let limited_before = self
-            .monitor
-            .as_ref()
-            .is_some_and(|m| m.watching(t))
-            .then(|| self.limited_periods());
+        let watching = self.monitor.as_ref().is_some_and(|m| m.watching(t));
         let tau_cmd = self.command(&demand, t)?;
         let allocation_held = self.nan_periods() > held_before;
         let (tau_now, actuators) = self.applied();
         let (tau_mean, predicted_mean) = self.integrate(&reference)?;
-        if let Some(before) = limited_before {
+        if watching {
             let watch = PeriodWatch {
                 t_s: t,
                 tilt_error_cos: tilt_error_cos(&q_d, truth.attitude()),
                 position_error_sq_m2: (reference.eta_d.0.fixed_rows::<3>(0)
                     - truth.eta().0.fixed_rows::<3>(0))
                 .norm_squared(),
-                limited: self.limited_periods() > before,
+                limited: match &self.stage {
+                    Stage::Thrusters(th) => th.period_limited(),
+                    Stage::Direct(_) => false,
+                },
                 servo_lag: match &self.stage {
                     Stage::Thrusters(th) => th.servo_lag(),
                     Stage::Direct(_) => None,
@@ -388,15 +387,6 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             actuators,
             allocation_held,
         })
-    }
-
-    /// The periods so far limited by the allocation or the actuators (0
-    /// without thrusters): the monitor's saturation count.
-    fn limited_periods(&self) -> u64 {
-        match &self.stage {
-            Stage::Direct(_) => 0,
-            Stage::Thrusters(th) => th.any_limited_periods(),
-        }
     }
 
     /// The fault events due at the present integration step
