@@ -375,15 +375,17 @@ pub(crate) fn run_sweep(
             hmauv_scenarios::run_indices(s, hmauv_scenarios::shard_range(total, i, n), &|| {})
                 .map_err(errors::input)?;
         let elapsed = started.elapsed().as_secs_f64();
-        let threshold = s.spec().sweep.claim_threshold;
+        let judge = s.judge();
         let csv = String::from_utf8(hmauv_scenarios::rows_csv(
             &rows,
             &s.columns(),
-            threshold,
+            &judge,
             i == 0,
         ))
         .map_err(|e| errors::value(e.to_string()))?;
-        let summary = hmauv_scenarios::summarize(&s.spec().sweep.name, &rows, threshold);
+        let mut summary = hmauv_scenarios::summarize(&s.spec().sweep.name, &rows, &judge);
+        let overrides = &s.scenario().overrides;
+        summary.overrides = (!overrides.is_empty()).then(|| overrides.command_text());
         let json = serde_json::to_string_pretty(&summary).map_err(errors::value_of)?;
         Ok((csv, json, elapsed))
     })

@@ -218,6 +218,7 @@ mod tests {
                             rotational_nrmse_range_max: v,
                             translational_rms_max_m: v,
                             lost: None,
+                            criteria: Vec::new(),
                         },
                         None => hmauv_scenarios::RunTally::Failed("failed".into()),
                     },
@@ -235,7 +236,7 @@ mod tests {
             summary: hmauv_scenarios::summarize_tallies(
                 "",
                 runs.iter().map(|r: &SweepRun| (r.run, r.tally.clone())),
-                0.05,
+                &hmauv_scenarios::Judge::claim(0.05),
             ),
             runs,
             tornado: Tornado {

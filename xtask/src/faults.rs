@@ -179,7 +179,14 @@ pub fn run_faults(root: &Path) -> Result<Vec<VehicleFaults>, ScenarioError> {
                 layout,
                 runs,
                 bundled: (v.bundled, fly(&bundled)?),
-                sweep: (v.sweep, summarize(&s.name, &rows, s.claim_threshold)),
+                sweep: (
+                    v.sweep,
+                    summarize(
+                        &s.name,
+                        &rows,
+                        &hmauv_scenarios::Judge::claim(s.claim_threshold),
+                    ),
+                ),
             })
         })
         .collect()

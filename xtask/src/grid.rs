@@ -20,7 +20,7 @@
 
 use std::path::Path;
 
-use hmauv_control::Measurement;
+use hmauv_control::{Measurement, Reference};
 use hmauv_model::{BodyVelocity, Dof, PerDof};
 use hmauv_scenarios::InitialCondition;
 use hmauv_scenarios::max_over;
@@ -235,7 +235,7 @@ fn windows(log: &[LogRow], period_s: f64) -> Vec<Window> {
         .map(|&start_s| {
             let mut acc = MetricsAccumulator::new(period_s, start_s);
             for r in log {
-                acc.push(r.t_s, &r.eta_d, &r.eta, row_angle(r));
+                acc.push(r.t_s, &Reference::hold(r.eta_d), &r.eta, row_angle(r));
             }
             Window {
                 start_s,

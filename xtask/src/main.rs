@@ -312,6 +312,7 @@ fn run(task: Task, root: &Path) -> Result<(), CliError> {
                 shard,
                 progress: true,
                 resume,
+                ..Default::default()
             },
         ),
         Task::Bench {

@@ -34,7 +34,7 @@
 use std::path::Path;
 
 use hmauv_model::Vehicle;
-use hmauv_model::{Field, InputError, parse_toml, read_toml};
+use hmauv_model::{Field, InputError, parse_toml};
 use serde::{Deserialize, Serialize};
 
 /// Diagonal PID gains, one triple per DOF in η order (x, y, z, φ, θ, ψ).
@@ -274,7 +274,13 @@ impl GainsFile {
 
     /// Reads, parses and validates a gains file.
     pub fn load(path: &Path) -> Result<Self, GainsError> {
-        let (parsed, file): (Self, _) = read_toml(path)?;
+        Self::load_from(&hmauv_model::Files::disk(), path)
+    }
+
+    /// [`GainsFile::load`] through `files` (a gains file held in memory is
+    /// read from there).
+    pub fn load_from(files: &hmauv_model::Files, path: &Path) -> Result<Self, GainsError> {
+        let (parsed, file): (Self, _) = files.read_toml(path)?;
         parsed.pid.validate(&file)?;
         Ok(parsed)
     }

@@ -396,3 +396,75 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// Where input files are read from: the disk, with texts held in memory
+/// in front of it (a notebook's vehicle, scenario and tables, built
+/// without writing a file). A path held here is read from here; any other
+/// from the disk by [`read_text`], so a scenario built in memory and the
+/// same files on disk go through the same parsing and checks.
+///
+/// Paths are compared after dropping `.` components (`./a/b.toml` is
+/// `a/b.toml`); nothing else is normalised, so a scenario's relative path
+/// joined to its folder names the file it was registered under.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Files {
+    held: std::sync::Arc<std::collections::BTreeMap<std::path::PathBuf, String>>,
+}
+
+impl Files {
+    /// No file held: every path is read from the disk.
+    pub fn disk() -> Self {
+        Self::default()
+    }
+
+    fn key(path: &Path) -> std::path::PathBuf {
+        path.components()
+            .filter(|c| !matches!(c, std::path::Component::CurDir))
+            .collect()
+    }
+
+    /// Holds `text` as the file at `path` (replacing one held there).
+    pub fn insert(&mut self, path: &Path, text: String) {
+        std::sync::Arc::make_mut(&mut self.held).insert(Self::key(path), text);
+    }
+
+    /// The text held at `path`, if any.
+    pub fn get(&self, path: &Path) -> Option<&str> {
+        self.held.get(&Self::key(path)).map(String::as_str)
+    }
+
+    /// Every file held, by path.
+    pub fn iter(&self) -> impl Iterator<Item = (&Path, &str)> {
+        self.held.iter().map(|(p, t)| (p.as_path(), t.as_str()))
+    }
+
+    /// Whether no file is held.
+    pub fn is_empty(&self) -> bool {
+        self.held.is_empty()
+    }
+
+    /// [`read_text`], from memory when the path is held. A held text obeys
+    /// the same cap as a file.
+    pub fn read_text(&self, path: &Path) -> Result<(String, String), InputError> {
+        let file = path.display().to_string();
+        match self.get(path) {
+            Some(text) if text.len() as u64 > max_input_bytes() => Err(InputError::Io {
+                file,
+                kind: std::io::ErrorKind::FileTooLarge,
+                message: format!(
+                    "more than {} bytes, the input cap (set {MAX_INPUT_BYTES_VAR} to raise it)",
+                    max_input_bytes()
+                ),
+            }),
+            Some(text) => Ok((text.to_owned(), file)),
+            None => read_text(path),
+        }
+    }
+
+    /// [`read_toml`], from memory when the path is held.
+    pub fn read_toml<T: DeserializeOwned>(&self, path: &Path) -> Result<(T, String), InputError> {
+        let (text, file) = self.read_text(path)?;
+        let value = parse_toml(&text, &file)?;
+        Ok((value, file))
+    }
+}

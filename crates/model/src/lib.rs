@@ -69,8 +69,8 @@ pub use hydro::{
     LambFactors, SpheroidSpec, from_spheroid, lamb_factors, quadratic_drag_coefficient,
 };
 pub use input::{
-    Field, InputError, MAX_INPUT_BYTES, MAX_INPUT_BYTES_VAR, Num, max_input_bytes, num, parse_toml,
-    parse_value, read_bytes, read_text, read_toml,
+    Field, Files, InputError, MAX_INPUT_BYTES, MAX_INPUT_BYTES_VAR, Num, max_input_bytes, num,
+    parse_toml, parse_value, read_bytes, read_text, read_toml,
 };
 pub use integrate::{
     AdaptiveError, DormandPrince45, FixedStep, OdeSystem, rk4_step_classical, step_time,

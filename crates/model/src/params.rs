@@ -18,7 +18,7 @@ use std::path::Path;
 use nalgebra::{Matrix3, Matrix6, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
-use crate::input::{Field, InputError, parse_toml, read_toml};
+use crate::input::{Field, InputError, parse_toml};
 
 /// Standard gravity, m/s² (used when a file gives none).
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.81;
@@ -193,7 +193,13 @@ impl VehicleParams {
 
     /// Reads, parses and validates a vehicle file.
     pub fn load(path: &Path) -> Result<Self, ParamError> {
-        let (params, file): (Self, _) = read_toml(path)?;
+        Self::load_from(&crate::Files::disk(), path)
+    }
+
+    /// [`VehicleParams::load`] through `files` (a vehicle held in memory is
+    /// read from there).
+    pub fn load_from(files: &crate::Files, path: &Path) -> Result<Self, ParamError> {
+        let (params, file): (Self, _) = files.read_toml(path)?;
         params.validate(&file)?;
         Ok(params)
     }

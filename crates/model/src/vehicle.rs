@@ -109,7 +109,13 @@ impl Vehicle {
 
     /// Loads and validates a vehicle file.
     pub fn load(path: &std::path::Path) -> Result<Self, ParamError> {
-        let params = VehicleParams::load(path)?;
+        Self::load_from(&crate::Files::disk(), path)
+    }
+
+    /// [`Vehicle::load`] through `files` (a vehicle held in memory is read
+    /// from there).
+    pub fn load_from(files: &crate::Files, path: &std::path::Path) -> Result<Self, ParamError> {
+        let params = VehicleParams::load_from(files, path)?;
         Self::new(params, &path.display().to_string())
     }
 

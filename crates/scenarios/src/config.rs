@@ -20,7 +20,7 @@
 use std::path::{Path, PathBuf};
 
 use hmauv_model::FixedStep;
-use hmauv_model::{Field, InputError, num, parse_toml, read_toml};
+use hmauv_model::{Field, Files, InputError, num};
 use serde::{Deserialize, Serialize};
 
 use crate::current::CurrentSpec;
@@ -30,11 +30,14 @@ pub(crate) mod error;
 mod faults;
 mod monitor;
 mod navigation;
+mod overrides;
 use crate::trajectory::TrajectorySpec;
 pub use controller::*;
 pub use faults::{FaultKindChoice, FaultSpec, ScheduledFault};
 pub use monitor::MonitorSpec;
 pub use navigation::{NavigationMode, NavigationSpec};
+pub(crate) use overrides::parse_with;
+pub use overrides::{Overrides, Setting};
 
 pub use crate::config::error::ScenarioError;
 
@@ -450,30 +453,67 @@ pub struct Scenario {
     pub file: String,
     /// Folder of the file (relative paths resolve against it).
     pub base_dir: PathBuf,
+    /// Where the files it names are read from: the disk, and any held in
+    /// memory (a scenario built in Python).
+    pub files: Files,
+    /// The changes made to the file where it was run (`--vehicle`,
+    /// `--set`), recorded in `summary.json`.
+    pub overrides: Overrides,
 }
 
 impl Scenario {
     /// Parses and validates TOML text from `file`, resolving paths against
     /// `base_dir`.
     pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
-        Self::from_spec(parse_toml(text, file)?, file.to_owned(), base_dir)
+        Self::from_toml_str_in(text, file, base_dir, &Files::disk())
+    }
+
+    /// [`Scenario::from_toml_str`], the files it names (vehicle, gains,
+    /// tables) read through `files`.
+    pub fn from_toml_str_in(
+        text: &str,
+        file: &str,
+        base_dir: &Path,
+        files: &Files,
+    ) -> Result<Self, ScenarioError> {
+        let spec = parse_with(text, file, &Overrides::default())?;
+        Self::from_spec(spec, file.to_owned(), base_dir, files, Overrides::default())
     }
 
     /// Reads a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let (spec, file) = read_toml(path)?;
-        Self::from_spec(spec, file, &folder_of(path))
+        Self::load_with(path, &Files::disk(), &Overrides::default())
+    }
+
+    /// Reads a scenario file through `files` and applies `overrides` to it
+    /// before it is parsed and checked.
+    pub fn load_with(
+        path: &Path,
+        files: &Files,
+        overrides: &Overrides,
+    ) -> Result<Self, ScenarioError> {
+        let (text, file) = files.read_text(path)?;
+        let spec = parse_with(&text, &file, overrides)?;
+        Self::from_spec(spec, file, &folder_of(path), files, overrides.clone())
     }
 
     /// Validates a parsed file.
-    fn from_spec(spec: ScenarioFile, file: String, base_dir: &Path) -> Result<Self, ScenarioError> {
+    fn from_spec(
+        spec: ScenarioFile,
+        file: String,
+        base_dir: &Path,
+        files: &Files,
+        overrides: Overrides,
+    ) -> Result<Self, ScenarioError> {
         let mut s = Self {
             spec,
             file,
             base_dir: base_dir.to_owned(),
+            files: files.clone(),
+            overrides,
         };
         if let Some(t) = &mut s.spec.trajectory {
-            t.resolve(&s.file, &s.base_dir)?;
+            t.resolve(&s.file, &s.base_dir, &s.files)?;
         }
         s.validate()?;
         Ok(s)

@@ -44,8 +44,9 @@ pub use cli::main as cli_main;
 pub use config::{
     ActuatorChoice, AllocatorChoice, AttitudeMode, ControllerSpec, CoriolisChoice,
     DerivativeChoice, FaultKindChoice, FaultSpec, GainsSpec, InitialCondition, MonitorSpec,
-    NanPolicyChoice, NavigationMode, NavigationSpec, ObserverInput, OpenLoopSpec, PidLawChoice,
-    Scenario, ScenarioError, ScenarioFile, ScheduledFault, SimulationSpec, WrenchSegment,
+    NanPolicyChoice, NavigationMode, NavigationSpec, ObserverInput, OpenLoopSpec, Overrides,
+    PidLawChoice, Scenario, ScenarioError, ScenarioFile, ScheduledFault, Setting, SimulationSpec,
+    WrenchSegment,
 };
 pub use current::{CurrentProcess, CurrentSpec};
 pub use figures::{FigureFile, FigureSettings, run_figures};
@@ -63,7 +64,8 @@ pub use sim::build::make_allocator;
 pub use sim::closed_loop::{ClosedLoop, EulerLoop, QuatLoop};
 pub use sim::faults::FaultRecord;
 pub use sim::metrics::{
-    DofMetrics, Metrics, MetricsAccumulator, Normaliser, attitude_error_angle, max_over,
+    CROSS_TRACK_MIN_SPEED_M_S, DofMetrics, Metrics, MetricsAccumulator, Normaliser,
+    SETTLE_ANGLE_RAD, SETTLE_POSITION_M, attitude_error_angle, max_over,
     rotational_nrmse_range_max, translational_rms_max_m,
 };
 pub use sim::monitor::{LossCause, LossOfControl, MonitorPeaks, tilt_error_angle};
@@ -85,11 +87,12 @@ pub use study::stats::{
     spearman_p_value, wilson_interval,
 };
 pub use study::sweep::{
-    BUILD, FAULT_STREAM_BASE, JournalError, Outcomes, RowFault, RunTally, SWEEP_FORMAT_VERSION,
-    ShardInfo, ShardSummary, Share, Sweep, SweepError, SweepFault, SweepFaultSpec, SweepOptions,
-    SweepSummary, VERSION, check_record, inputs_sha256, pass_rate_text, rows_csv, run_draw,
-    run_indices, run_indices_until, run_to_dir, run_to_dir_until, shard_range, summarize,
-    summarize_tallies, summary_json, sweep_files_sha256, with_drawn_fault,
+    BUILD, Combine, Criterion, CriterionMetric, CriterionShare, FAULT_STREAM_BASE, JournalError,
+    Judge, MAX_CRITERIA, Outcomes, RowFault, RunTally, SWEEP_FORMAT_VERSION, ShardInfo,
+    ShardSummary, Share, Sweep, SweepError, SweepFault, SweepFaultSpec, SweepOptions, SweepSummary,
+    VERSION, check_record, inputs_sha256, pass_rate_text, rows_csv, run_draw, run_indices,
+    run_indices_until, run_to_dir, run_to_dir_until, shard_range, summarize, summarize_tallies,
+    summary_json, sweep_files_sha256, with_drawn_fault,
 };
 pub use trajectory::path::{
     CsvPath, MAX_TABLE_ROWS, MAX_TABLE_ROWS_VAR, Waypoints, max_table_rows, parse_path_csv,

@@ -2,6 +2,7 @@
 //! the report's summary figures of a [`RunResult`], and per-DOF metrics
 //! over a later window than the runner's, computed from the time series.
 
+use hmauv_control::Reference;
 use hmauv_model::{Dof, PerDof};
 use hmauv_scenarios::MetricsAccumulator;
 use hmauv_scenarios::{DofMetrics, LogRow, RunResult};
@@ -74,7 +75,7 @@ pub fn window_metrics(log: &[LogRow], control_period_s: f64, t0_s: f64) -> PerDo
     let mut acc = MetricsAccumulator::new(control_period_s, t0_s);
     for r in log {
         // The attitude-angle metrics are not read from this window.
-        acc.push(r.t_s, &r.eta_d, &r.eta, 0.0);
+        acc.push(r.t_s, &Reference::hold(r.eta_d), &r.eta, 0.0);
     }
     acc.finish()
         .after_transient

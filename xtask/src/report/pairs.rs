@@ -27,7 +27,8 @@ pub(super) fn discordant(x: &CaseResult, y: &CaseResult) -> Option<(usize, usize
     }
     let passes = |r: &crate::study::SweepRun| {
         matches!(
-            r.tally.outcome(CLAIM_THRESHOLD),
+            r.tally
+                .outcome(&hmauv_scenarios::Judge::claim(CLAIM_THRESHOLD)),
             hmauv_scenarios::RunOutcome::Holds
         )
     };

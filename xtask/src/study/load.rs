@@ -73,6 +73,7 @@ fn read_runs(path: &Path, text: &str) -> Result<Vec<SweepRun>, StudyError> {
             field(error_i),
             field(rot_i),
             field(trans_i),
+            &[],
         )
         .map_err(|why| malformed(path, format!("row {}: {why}", line + 2)))?;
         out.push(SweepRun {
@@ -193,12 +194,7 @@ fn spot_check(
     }
     for &i in runs {
         let rows = run_indices(sweep, i..i + 1, &|| {})?;
-        let fresh = rows_csv(
-            &rows,
-            &sweep.columns(),
-            sweep.spec().sweep.claim_threshold,
-            false,
-        );
+        let fresh = rows_csv(&rows, &sweep.columns(), &sweep.judge(), false);
         let fresh = String::from_utf8(fresh).expect("the CSV writer writes UTF-8");
         if lines.get(i + 1) != Some(&fresh.as_str()) {
             return Err(StudyError::Stale {
@@ -222,7 +218,7 @@ fn check_summary(
     let recomputed = summarize_tallies(
         &s.name,
         runs.iter().map(|r| (r.run, r.tally.clone())),
-        s.claim_threshold,
+        &sweep.judge(),
     );
     if summary_json(&recomputed) != committed {
         return Err(StudyError::Stale {

@@ -480,6 +480,7 @@ pub fn run_study(
             shard: None,
             progress: true,
             resume: true,
+            ..Default::default()
         };
         let done = hmauv_scenarios::run_to_dir(&root.join(case.file()), &out, &options)?;
         let sweep = Sweep::load(&root.join(case.file()))?;

@@ -72,8 +72,13 @@ fn warn_named_tables(layout: Option<&Layout>, vehicle: &Path) {
 
 /// `hmauv run`: the result folder keeps the earlier result until the new
 /// one is complete, then holds the new one ([`ResultFolder`]).
-pub(super) fn cmd_run(scenario: &Path, out: &Path) -> Result<(), String> {
-    let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+pub(super) fn cmd_run(
+    scenario: &Path,
+    out: &Path,
+    overrides: &crate::Overrides,
+) -> Result<(), String> {
+    let sc = Scenario::load_with(scenario, &hmauv_model::Files::disk(), overrides)
+        .map_err(|e| e.to_string())?;
     let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
     warn_named_tables(setup.plant().layout(), &sc.vehicle_path());
     signals::watch();
@@ -381,16 +386,26 @@ const TUNED_GAINS_FILE: Ours = Ours::WrittenBy {
     },
 };
 
-pub(super) fn cmd_tune(scenario: &Path, out: &Path, max_evals: usize) -> Result<(), String> {
-    let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+pub(super) fn cmd_tune(
+    scenario: &Path,
+    out: &Path,
+    max_evals: usize,
+    overrides: &crate::Overrides,
+) -> Result<(), String> {
+    let sc = Scenario::load_with(scenario, &hmauv_model::Files::disk(), overrides)
+        .map_err(|e| e.to_string())?;
     // Refused before the tuning's runs, not after them.
     check_replaceable(out, TUNED_GAINS_FILE).map_err(|e| format!("{}: {e}", out.display()))?;
     let outcome = crate::tune(&sc, max_evals).map_err(|e| e.to_string())?;
-    let command = format!(
+    let mut command = format!(
         "hmauv tune {} --out {} --max-evals {max_evals}",
         scenario.display(),
         out.display()
     );
+    if !overrides.is_empty() {
+        command.push(' ');
+        command.push_str(&overrides.command_text());
+    }
     let file = crate::gains_file(&outcome, &command);
     let text = file.to_toml_string().map_err(|e| e.to_string())?;
     write_replacing(out, text.as_bytes(), TUNED_GAINS_FILE)
@@ -493,6 +508,7 @@ pub(super) fn cmd_sweep_args(args: SweepArgs) -> Result<(), String> {
                 shard: args.shard.as_deref().map(parse_shard).transpose()?,
                 progress: !args.quiet,
                 resume: args.resume,
+                overrides: args.changes.overrides()?,
             };
             cmd_sweep(&sweep, &out, &options)
         }

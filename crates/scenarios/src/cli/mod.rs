@@ -58,6 +58,8 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
+        #[command(flatten)]
+        changes: Changes,
     },
     /// Run a scenario and draw it: DIR/trajectory, translation, rotation and
     /// actuators (.png and .svg) and DIR/roll.gif (the body axes and thrust
@@ -90,6 +92,8 @@ enum Command {
         /// the starting gains).
         #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(1..))]
         max_evals: u32,
+        #[command(flatten)]
+        changes: Changes,
     },
     /// Run a Monte Carlo sweep (`hmauv sweep FILE --out DIR [--shard i/n]`),
     /// or merge its shards (`hmauv sweep merge DIR... --out DIR`).
@@ -159,6 +163,31 @@ struct SweepArgs {
     /// refuses a folder holding such partial results.
     #[arg(long)]
     resume: bool,
+    #[command(flatten)]
+    changes: Changes,
+}
+
+/// Changes to a scenario where it is run, recorded in `summary.json`.
+#[derive(Args, Clone, Default)]
+struct Changes {
+    /// Fly this vehicle file in place of the scenario's `scenario.vehicle`
+    /// (a path from the current folder; the gains and allocation stay the
+    /// scenario's). For a sweep, the base scenario's.
+    #[arg(long)]
+    vehicle: Option<PathBuf>,
+    /// Change one key of the scenario file before it is checked, as
+    /// `table.key=value` with a TOML value (`simulation.dt_s=0.002`,
+    /// `controller.kind=sliding_mode`, `trajectory.omega_rad_s=0.19635`;
+    /// text needs no quotes); repeat for more. For a sweep, keys of its
+    /// base scenario.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl Changes {
+    fn overrides(&self) -> Result<crate::Overrides, String> {
+        crate::Overrides::parse(self.vehicle.clone(), &self.set)
+    }
 }
 
 #[derive(Subcommand)]
@@ -250,7 +279,13 @@ enum VehicleCommand {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scenario, out } => cmd_run(&scenario, &out),
+        Command::Run {
+            scenario,
+            out,
+            changes,
+        } => changes
+            .overrides()
+            .and_then(|o| cmd_run(&scenario, &out, &o)),
         Command::Plot {
             scenario,
             out,
@@ -296,7 +331,10 @@ pub fn main() -> ExitCode {
             scenario,
             out,
             max_evals,
-        } => cmd_tune(&scenario, &out, max_evals as usize),
+            changes,
+        } => changes
+            .overrides()
+            .and_then(|o| cmd_tune(&scenario, &out, max_evals as usize, &o)),
         Command::Sweep(args) => cmd_sweep_args(args),
         Command::Compare { dirs, out } => cmd_compare(&dirs, out.as_deref()),
         Command::List { dir } => cmd_list(dir),

@@ -321,6 +321,10 @@ pub struct Summary {
     /// the run was from each bound; absent with `monitor.enabled = false`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub monitor: Option<crate::MonitorPeaks>,
+    /// What the command line changed in the scenario file (`--vehicle`,
+    /// `--set key=value`, as typed); absent when nothing.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub overrides: Option<crate::Overrides>,
 }
 
 /// `summary.json`'s `navigation`.
@@ -411,6 +415,7 @@ impl Summary {
             faults: r.faults.clone(),
             loss_of_control: r.loss_of_control.clone(),
             monitor: r.monitor,
+            overrides: (!sc.overrides.is_empty()).then(|| sc.overrides.clone()),
         }
     }
 

@@ -146,7 +146,9 @@ fn gains(sc: &Scenario, spec: &GainsSpec, vehicle: &Vehicle) -> Result<PidGains,
             g.validate(&sc.file)?;
             Ok(g)
         }
-        GainsSpec::File { path } => Ok(GainsFile::load(&sc.base_dir.join(path))?.pid),
+        GainsSpec::File { path } => {
+            Ok(GainsFile::load_from(&sc.files, &sc.base_dir.join(path))?.pid)
+        }
         GainsSpec::PolePlacement {
             omega_n_rad_s,
             zeta,

@@ -343,7 +343,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         // The desired attitude once, for the metrics and the monitor.
         let q_d = AttitudeQuat::from_euler(&reference.eta_d.attitude());
         let angle = angle_between(&q_d, truth.attitude());
-        self.metrics.push(t, &reference.eta_d, truth.eta(), angle);
+        self.metrics.push(t, &reference, truth.eta(), angle);
         let demand = demand(self, t, &reference, &meas)?;
         let held_before = self.nan_periods();
         let watching = self.monitor.as_ref().is_some_and(|m| m.watching(t));
@@ -575,7 +575,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let r_end = self.trajectory.reference(t_end);
         let m_end = R::measure(&self.x);
         let angle = attitude_error_angle(&r_end.eta_d.attitude(), m_end.attitude());
-        self.metrics.push(t_end, &r_end.eta_d, m_end.eta(), angle);
+        self.metrics.push(t_end, &r_end, m_end.eta(), angle);
         let (nan, limited, actuator_limited, beyond) = match &self.stage {
             Stage::Direct(_) => (0, 0, 0, CommandLimitCounts::default()),
             Stage::Thrusters(th) => (

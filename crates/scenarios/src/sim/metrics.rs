@@ -25,6 +25,7 @@
 
 use core::f64::consts::PI;
 
+use hmauv_control::Reference;
 use hmauv_model::wrap_angle;
 use hmauv_model::{AttitudeQuat, Dof, EulerZyx, NedPose, PerDof};
 use serde::{Deserialize, Serialize};
@@ -155,6 +156,11 @@ pub struct DofMetrics {
 impl DofMetrics {
     /// The metrics of a window without samples: NaN (a zero would read as
     /// perfect tracking).
+    fn empty() -> DofMetrics {
+        Self::EMPTY
+    }
+
+    /// No samples: every statistic NaN.
     pub const EMPTY: DofMetrics = DofMetrics {
         rms: f64::NAN,
         max_abs: f64::NAN,
@@ -183,7 +189,42 @@ pub struct Metrics {
     pub attitude_angle: DofMetrics,
     /// The same, t ≥ `transient_s`.
     pub attitude_angle_after_transient: DofMetrics,
+    /// The position error as one distance ‖p_d − p‖, m, t ≥ `transient_s`
+    /// (its NRMSE fields by the 1 m scale).
+    #[serde(default = "DofMetrics::empty")]
+    pub position_error_after_transient: DofMetrics,
+    /// The cross-track error, m, t ≥ `transient_s`: the part of the
+    /// position error e = p_d − p across the reference's direction of
+    /// motion t̂ = ṗ_d/‖ṗ_d‖, ‖e − (e·t̂) t̂‖ (Fossen 2021, §12.4's
+    /// path-tangential frame), at the instants the reference moves faster
+    /// than [`CROSS_TRACK_MIN_SPEED_M_S`]; every field NaN (not measured)
+    /// when it never does, as for station keeping.
+    #[serde(default = "DofMetrics::empty")]
+    pub cross_track_after_transient: DofMetrics,
+    /// Settling time, s: the earliest sample time from which the position
+    /// error stays within [`SETTLE_POSITION_M`] and the attitude angle
+    /// within [`SETTLE_ANGLE_RAD`] to the end of the run; NaN when the run
+    /// ends outside them (it never settled).
+    #[serde(default = "nan")]
+    pub settling_time_s: f64,
 }
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+/// The reference speed below which the cross-track error is not taken: a
+/// reference at rest has no direction of motion (1 mm/s, far below any
+/// mission's speed and far above the rounding of a held pose's ṗ_d).
+pub const CROSS_TRACK_MIN_SPEED_M_S: f64 = 1e-3;
+
+/// The position band of [`Metrics::settling_time_s`], m (5 cm: a tenth of
+/// the smallest vehicle's length, the BlueROV2's 0.46 m, rounded down).
+pub const SETTLE_POSITION_M: f64 = 0.05;
+
+/// The attitude band of [`Metrics::settling_time_s`], rad (0.05 rad ≈ 2.9°,
+/// the paper's 5 % of a 1 rad attitude scale).
+pub const SETTLE_ANGLE_RAD: f64 = 0.05;
 
 impl Metrics {
     /// The largest NRMSE_range over the three rotational DOFs, after the
@@ -236,6 +277,42 @@ pub struct MetricsAccumulator {
     after: [Acc; 6],
     angle: Acc,
     angle_after: Acc,
+    position_after: Acc,
+    cross_track_after: Acc,
+    settle: Settle,
+}
+
+/// When the errors last left the settling bands ([`Metrics::settling_time_s`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct Settle {
+    /// The first sample's time (the run's start: settled from it when never outside).
+    first_s: Option<f64>,
+    /// The last sample outside the bands, and whether the latest sample is.
+    last_outside_s: Option<f64>,
+    outside_now: bool,
+    /// The sample after the last one outside.
+    settled_from_s: Option<f64>,
+}
+
+impl Settle {
+    fn push(&mut self, t_s: f64, inside: bool) {
+        self.first_s.get_or_insert(t_s);
+        if self.outside_now && inside {
+            self.settled_from_s = Some(t_s);
+        }
+        if !inside {
+            self.last_outside_s = Some(t_s);
+        }
+        self.outside_now = !inside;
+    }
+
+    fn finish(&self) -> f64 {
+        match (self.first_s, self.last_outside_s, self.outside_now) {
+            (None, ..) | (_, _, true) => f64::NAN,
+            (Some(first), None, false) => first,
+            (Some(_), Some(_), false) => self.settled_from_s.unwrap_or(f64::NAN),
+        }
+    }
 }
 
 impl MetricsAccumulator {
@@ -248,6 +325,9 @@ impl MetricsAccumulator {
             after: [Acc::default(); 6],
             angle: Acc::default(),
             angle_after: Acc::default(),
+            position_after: Acc::default(),
+            cross_track_after: Acc::default(),
+            settle: Settle::default(),
         }
     }
 
@@ -260,10 +340,12 @@ impl MetricsAccumulator {
         }))
     }
 
-    /// Adds the sample at time t: desired and actual η, and the attitude
-    /// error angle (rad, see [`attitude_error_angle`]).
+    /// Adds the sample at time t: the reference (η_d, and η̇_d for the
+    /// cross-track error), the actual η, and the attitude error angle (rad,
+    /// see [`attitude_error_angle`]).
     #[inline]
-    pub fn push(&mut self, t_s: f64, eta_d: &NedPose, eta: &NedPose, angle_rad: f64) {
+    pub fn push(&mut self, t_s: f64, reference: &Reference, eta: &NedPose, angle_rad: f64) {
+        let eta_d = &reference.eta_d;
         let e = Self::pose_error(eta_d, eta);
         let after = t_s >= self.transient_s;
         for d in Dof::ALL {
@@ -274,8 +356,23 @@ impl MetricsAccumulator {
             }
         }
         self.angle.push(angle_rad, 0.0);
+        let e_p = nalgebra::Vector3::new(e[Dof::X], e[Dof::Y], e[Dof::Z]);
+        let distance = e_p.norm();
+        self.settle.push(
+            t_s,
+            distance <= SETTLE_POSITION_M && angle_rad <= SETTLE_ANGLE_RAD,
+        );
         if after {
             self.angle_after.push(angle_rad, 0.0);
+            self.position_after.push(distance, 0.0);
+            let v = &reference.eta_d_dot.0;
+            let v_p = nalgebra::Vector3::new(v[0], v[1], v[2]);
+            let speed = v_p.norm();
+            if speed > CROSS_TRACK_MIN_SPEED_M_S {
+                let t_hat = v_p / speed;
+                let across = e_p - t_hat * e_p.dot(&t_hat);
+                self.cross_track_after.push(across.norm(), 0.0);
+            }
         }
     }
 
@@ -293,6 +390,9 @@ impl MetricsAccumulator {
             attitude_angle_after_transient: self
                 .angle_after
                 .finish(self.dt_s, ATTITUDE_ANGLE_SCALE_RAD),
+            position_error_after_transient: self.position_after.finish(self.dt_s, POSITION_SCALE_M),
+            cross_track_after_transient: self.cross_track_after.finish(self.dt_s, POSITION_SCALE_M),
+            settling_time_s: self.settle.finish(),
         }
     }
 }
@@ -342,7 +442,7 @@ mod tests {
             let psi_d = f64::from(k);
             let eta_d = pose([0.0, 0.0, 0.0, 0.0, 0.0, psi_d]);
             let eta = pose([0.0, 0.0, 0.0, -0.3, 0.0, psi_d - 0.01]);
-            acc.push(f64::from(k), &eta_d, &eta, 0.0);
+            acc.push(f64::from(k), &Reference::hold(eta_d), &eta, 0.0);
         }
         let w = acc.finish().after_transient;
         approx::assert_relative_eq!(w[Dof::Roll].rms, 0.3, max_relative = 1e-12);
@@ -381,7 +481,7 @@ mod tests {
     #[test]
     fn val_empty_window_is_nan() {
         let mut acc = MetricsAccumulator::new(0.1, 5.0);
-        acc.push(0.0, &pose([0.0; 6]), &pose([1.0; 6]), 0.0);
+        acc.push(0.0, &Reference::hold(pose([0.0; 6])), &pose([1.0; 6]), 0.0);
         let w = acc.finish().after_transient;
         assert!(
             w.iter()
@@ -400,7 +500,7 @@ mod tests {
             let d = 1e-12 * f64::from(k);
             acc.push(
                 f64::from(k),
-                &pose([0.0, 0.0, 0.0, d, 0.0, 0.0]),
+                &Reference::hold(pose([0.0, 0.0, 0.0, d, 0.0, 0.0])),
                 &pose([0.0, 0.0, 0.0, 0.1, 0.0, 0.0]),
                 0.0,
             );
@@ -408,5 +508,58 @@ mod tests {
         let w = acc.finish().whole;
         assert_eq!(w[Dof::Roll].nrmse_range_by, Normaliser::FixedScale);
         approx::assert_relative_eq!(w[Dof::Roll].nrmse_range, 0.1, max_relative = 1e-9);
+    }
+
+    /// The cross-track error is the part of the position error across the
+    /// reference's motion (a 3-4-5 triangle: 0.3 m along a reference moving
+    /// along x, 0.4 m across it), the position error its length, and a
+    /// reference at rest has no cross-track sample. Would catch the
+    /// along-track part kept, or the velocity's angular rows taken.
+    #[test]
+    fn val_cross_track_is_the_error_across_the_motion() {
+        let mut acc = MetricsAccumulator::new(1.0, 0.0);
+        for k in 0..3 {
+            let t = f64::from(k);
+            let mut r = Reference::hold(pose([t, 0.0, 0.0, 0.0, 0.0, 0.0]));
+            r.eta_d_dot.0 = Vector6::from_column_slice(&[1.0, 0.0, 0.0, 0.0, 0.0, 5.0]);
+            acc.push(t, &r, &pose([t - 0.3, 0.0, 0.4, 0.0, 0.0, 0.0]), 0.0);
+        }
+        let m = acc.finish();
+        approx::assert_relative_eq!(m.cross_track_after_transient.rms, 0.4, max_relative = 1e-12);
+        approx::assert_relative_eq!(
+            m.position_error_after_transient.max_abs,
+            0.5,
+            max_relative = 1e-12
+        );
+        let mut still = MetricsAccumulator::new(1.0, 0.0);
+        still.push(0.0, &Reference::hold(pose([0.0; 6])), &pose([0.1; 6]), 0.0);
+        let m = still.finish();
+        assert_eq!(m.cross_track_after_transient.samples, 0);
+        assert!(m.cross_track_after_transient.rms.is_nan());
+    }
+
+    /// Settling time: the sample after the last one outside the bands; the
+    /// first sample when never outside; NaN when the run ends outside.
+    /// Would catch the first entry into the band taken for settling (a
+    /// later excursion ignored).
+    #[test]
+    fn val_settling_time_is_after_the_last_excursion() {
+        let run = |errors_m: &[f64], angle_rad: f64| {
+            let mut acc = MetricsAccumulator::new(1.0, 0.0);
+            for (k, &e) in errors_m.iter().enumerate() {
+                let t = k as f64;
+                acc.push(
+                    t,
+                    &Reference::hold(pose([0.0; 6])),
+                    &pose([e, 0.0, 0.0, 0.0, 0.0, 0.0]),
+                    angle_rad,
+                );
+            }
+            acc.finish().settling_time_s
+        };
+        assert_eq!(run(&[0.5, 0.01, 0.2, 0.01, 0.0], 0.0), 3.0);
+        assert_eq!(run(&[0.0, 0.01, 0.0], 0.0), 0.0);
+        assert!(run(&[0.0, 0.01, 0.2], 0.0).is_nan());
+        assert!(run(&[0.0, 0.0], 2.0 * SETTLE_ANGLE_RAD).is_nan());
     }
 }

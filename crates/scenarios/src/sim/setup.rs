@@ -239,11 +239,13 @@ impl Setup {
             CoriolisChoice::SkewSymmetric => CoriolisModel::SkewSymmetric,
             CoriolisChoice::AsPublishedEq10 => CoriolisModel::AsPublishedEq10,
         };
-        let vehicle = Vehicle::load(&sc.vehicle_path())?.with_coriolis(coriolis);
+        let vehicle = Vehicle::load_from(&sc.files, &sc.vehicle_path())?.with_coriolis(coriolis);
         // The vehicle the autopilot believes: the plant's, or `model_vehicle`.
         let model = match &sc.spec.scenario.model_vehicle {
             None => vehicle.clone(),
-            Some(_) => Vehicle::load(&sc.model_vehicle_path())?.with_coriolis(coriolis),
+            Some(_) => {
+                Vehicle::load_from(&sc.files, &sc.model_vehicle_path())?.with_coriolis(coriolis)
+            }
         };
         let alloc_choice = sc.spec.allocation.allocator;
         let layouts = if alloc_choice == AllocatorChoice::None {

@@ -30,8 +30,8 @@ use serde::{Deserialize, Serialize};
 use crate::output::write_atomic;
 use crate::study::draw::Parameter;
 use crate::study::sweep::{
-    RunTally, SWEEP_FORMAT_VERSION, ShardInfo, SweepSummary, check_record, csv_header, sha256_hex,
-    shard_csv_name, shard_range, shard_summary_name, summarize_tallies, summary_json,
+    Judge, RunTally, SWEEP_FORMAT_VERSION, ShardInfo, SweepSummary, check_record, csv_header,
+    sha256_hex, shard_csv_name, shard_range, shard_summary_name, summarize_tallies, summary_json,
 };
 
 /// Why a merge wrote nothing. Each message is one line naming the shard
@@ -228,6 +228,19 @@ struct ShardHead {
     name: String,
     claim_threshold: f64,
     shard: ShardInfo,
+    #[serde(default)]
+    overrides: Option<String>,
+}
+
+impl ShardHead {
+    /// How the sweep judged its rows: the claim and its criteria.
+    fn judge(&self) -> Judge {
+        Judge {
+            claim_threshold: self.claim_threshold,
+            criteria: self.shard.criteria.clone(),
+            combine: self.shard.combine,
+        }
+    }
 }
 
 /// One shard found: its files and what its summary says.
@@ -521,7 +534,7 @@ fn read_rows(shard: &Shard) -> Result<Vec<Row>, MergeError> {
                 &record[0], info.index, info.count, info.runs[0], info.runs[1]
             )));
         }
-        let tally = check_record(&record, &header, shard.head.claim_threshold)
+        let tally = check_record(&record, &header, &shard.head.judge())
             .map_err(|fault| rows_error(format!("line {line}, run {expected}: {fault}")))?;
         rows.push((expected, record, tally));
         expected += 1;
@@ -558,7 +571,7 @@ fn shard_header(shard: &Shard) -> Result<Vec<String>, MergeError> {
             })?,
         );
     }
-    Ok(csv_header(&params))
+    Ok(csv_header(&params, &shard.head.judge()))
 }
 
 /// The merged `runs.csv`: the header, then every row in run order, through
@@ -598,11 +611,12 @@ pub fn merge(dirs: &[PathBuf], allow_partial: bool) -> Result<Merged, MergeError
         &shard_header(&shards[0])?,
         rows.iter().map(|(_, record, _)| record),
     );
-    let summary = summarize_tallies(
+    let mut summary = summarize_tallies(
         &head.name,
         rows.into_iter().map(|(run, _, tally)| (run, tally)),
-        head.claim_threshold,
+        &head.judge(),
     );
+    summary.overrides = head.overrides.clone();
     let summary_json = if missing.is_empty() {
         summary_json(&summary)
     } else {

@@ -44,24 +44,27 @@
 
 use std::path::{Path, PathBuf};
 
-use hmauv_model::{Field, parse_toml, read_text, read_toml};
+use hmauv_model::{Field, Files};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{
-    ControllerSpec, GainsSpec, NavigationMode, Scenario, ScenarioError, folder_of,
+    ControllerSpec, GainsSpec, NavigationMode, Overrides, Scenario, ScenarioError, folder_of,
+    parse_with,
 };
 pub use crate::study::draw::{Parameter, Stability, Uncertainty};
 
+mod criteria;
 mod fault;
 mod journal;
 mod results;
 mod runs;
+pub use criteria::{Combine, Criterion, CriterionMetric, Judge, MAX_CRITERIA};
 pub use fault::{FAULT_STREAM_BASE, SweepFault, SweepFaultSpec};
 pub use journal::JournalError;
 use journal::{Expect, Journal, KeptRun, journal_head, record_tally};
 pub use results::{
-    Outcomes, RowFault, RunTally, SWEEP_FORMAT_VERSION, Share, SweepSummary, check_record,
-    csv_header, pass_rate_text, rows_csv, summarize, summarize_tallies, summary_json,
+    CriterionShare, Outcomes, RowFault, RunTally, SWEEP_FORMAT_VERSION, Share, SweepSummary,
+    check_record, csv_header, pass_rate_text, rows_csv, summarize, summarize_tallies, summary_json,
 };
 use runs::run_each;
 pub use runs::{SweepRow, run_draw, run_indices, run_indices_until, with_drawn_fault};
@@ -103,6 +106,14 @@ pub struct SweepInfo {
     /// the same plants, run by run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub navigation: Option<NavigationMode>,
+    /// How `[[criteria]]` combine into a run's pass: `all` (the default) or
+    /// `any`. Without criteria a run passes by the claim.
+    #[serde(default, skip_serializing_if = "is_all")]
+    pub combine: Combine,
+}
+
+fn is_all(c: &Combine) -> bool {
+    *c == Combine::All
 }
 
 fn default_threshold() -> f64 {
@@ -122,6 +133,11 @@ pub struct SweepFile {
     /// when absent; [`SweepFaultSpec`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fault: Option<SweepFaultSpec>,
+    /// `[[criteria]]`: what a run must meet to pass, in place of the claim
+    /// (absent: the claim, rotational NRMSE(range) below
+    /// `sweep.claim_threshold`); each is reported with its own pass rate.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub criteria: Vec<Criterion>,
 }
 
 /// A loaded sweep. Its contents were validated when it was read, so they
@@ -159,6 +175,15 @@ impl Sweep {
         self.thrusters
     }
 
+    /// How its runs are judged: the claim, or its `[[criteria]]`.
+    pub fn judge(&self) -> Judge {
+        Judge {
+            claim_threshold: self.spec.sweep.claim_threshold,
+            criteria: self.spec.criteria.clone(),
+            combine: self.spec.sweep.combine,
+        }
+    }
+
     /// The sweep file's contents.
     pub fn spec(&self) -> &SweepFile {
         &self.spec
@@ -181,17 +206,48 @@ impl Sweep {
 
     /// Parses and validates; `base_dir` resolves the scenario path.
     pub fn from_toml_str(text: &str, file: &str, base_dir: &Path) -> Result<Self, ScenarioError> {
-        Self::from_spec(parse_toml(text, file)?, file.to_owned(), base_dir)
+        Self::from_toml_str_in(text, file, base_dir, &Files::disk(), &Overrides::default())
+    }
+
+    /// [`Sweep::from_toml_str`], its files (the base scenario and what it
+    /// names) read through `files`, and `overrides` applied to the base
+    /// scenario.
+    pub fn from_toml_str_in(
+        text: &str,
+        file: &str,
+        base_dir: &Path,
+        files: &Files,
+        overrides: &Overrides,
+    ) -> Result<Self, ScenarioError> {
+        let spec = parse_with(text, file, &Overrides::default())?;
+        Self::from_spec(spec, file.to_owned(), base_dir, files, overrides)
     }
 
     /// Reads a sweep file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let (spec, file) = read_toml(path)?;
-        Self::from_spec(spec, file, &folder_of(path))
+        Self::load_with(path, &Files::disk(), &Overrides::default())
+    }
+
+    /// Reads a sweep file through `files`, `overrides` applied to its base
+    /// scenario (`hmauv sweep --vehicle --set`).
+    pub fn load_with(
+        path: &Path,
+        files: &Files,
+        overrides: &Overrides,
+    ) -> Result<Self, ScenarioError> {
+        let (text, file) = files.read_text(path)?;
+        let spec = parse_with(&text, &file, &Overrides::default())?;
+        Self::from_spec(spec, file, &folder_of(path), files, overrides)
     }
 
     /// Validates a parsed file and loads its base scenario.
-    fn from_spec(spec: SweepFile, file: String, base_dir: &Path) -> Result<Self, ScenarioError> {
+    fn from_spec(
+        spec: SweepFile,
+        file: String,
+        base_dir: &Path,
+        files: &Files,
+        overrides: &Overrides,
+    ) -> Result<Self, ScenarioError> {
         let field = |name: &str| Field::new(&file, name);
         field("sweep.runs").require(spec.sweep.runs >= 1, || "must be ≥ 1".into())?;
         field("sweep.runs").require(spec.sweep.runs <= MAX_RUNS, || {
@@ -201,6 +257,12 @@ impl Sweep {
             )
         })?;
         field("sweep.claim_threshold").positive(spec.sweep.claim_threshold)?;
+        Judge {
+            claim_threshold: spec.sweep.claim_threshold,
+            criteria: spec.criteria.clone(),
+            combine: spec.sweep.combine,
+        }
+        .validate(&file)?;
         let u = &spec.uncertainty;
         for (name, v, max) in [
             ("added_mass_rel", u.added_mass_rel, 0.9),
@@ -245,7 +307,8 @@ impl Sweep {
         field("uncertainty.payload_mass_kg").finite_range(u.payload_mass_kg)?;
         field("uncertainty.payload_mass_kg")
             .require(u.payload_mass_kg[0] >= 0.0, || "masses must be ≥ 0".into())?;
-        let mut scenario = Scenario::load(&base_dir.join(&spec.sweep.scenario))?;
+        let mut scenario =
+            Scenario::load_with(&base_dir.join(&spec.sweep.scenario), files, overrides)?;
         if let Some(mode) = spec.sweep.navigation {
             scenario.spec.navigation.mode = mode;
             scenario.validate()?;
@@ -269,7 +332,7 @@ pub fn shard_range(total: usize, shard: usize, shards: usize) -> std::ops::Range
 /// Where a shard's summary comes from: which part of which sweep. A merge
 /// refuses shards whose `inputs_sha256` differ (they are not parts of one
 /// sweep) and checks that the shards cover every run exactly once.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShardInfo {
     /// i of `--shard i/n`.
@@ -296,6 +359,13 @@ pub struct ShardInfo {
     /// name is the one earlier shard summaries were written with.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub rigid_body_columns: Vec<String>,
+    /// The sweep's `[[criteria]]` (absent without: the claim judges), so
+    /// that a merge re-derives each row's verdicts.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub criteria: Vec<Criterion>,
+    /// How they combine (absent: `all`).
+    #[serde(default, skip_serializing_if = "is_all")]
+    pub combine: Combine,
 }
 
 /// `summary-IIII-of-NNNN.json`: the shard's own summary and where it comes
@@ -376,10 +446,15 @@ fn sha256_of_inputs(path: &Path, sweep: &Sweep, build: bool) -> Result<String, S
         hash.update(bytes);
     };
     for (label, file) in &files {
-        let (text, _) = read_text(file)?;
+        let (text, _) = scenario.files.read_text(file)?;
         part(label, text.as_bytes());
     }
     part("seed", &sweep.spec.sweep.seed.to_le_bytes());
+    // Only when there are some, so that every sweep run as its files say
+    // hashes as it always did.
+    if !scenario.overrides.is_empty() {
+        part("overrides", scenario.overrides.hash_text().as_bytes());
+    }
     if build {
         part("version", VERSION.as_bytes());
         part("build", BUILD.as_bytes());
@@ -458,7 +533,7 @@ pub enum SweepError {
 }
 
 /// How [`run_to_dir`] runs a sweep.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct SweepOptions {
     /// Shard (i, n) of the sweep, or all of it.
     pub shard: Option<(usize, usize)>,
@@ -468,6 +543,9 @@ pub struct SweepOptions {
     /// and shard, and make only the others (`journal` module); without it
     /// such partial results are refused, never silently dropped.
     pub resume: bool,
+    /// Changes to the base scenario (`--vehicle`, `--set`), part of the
+    /// inputs hash and recorded in the summary.
+    pub overrides: Overrides,
 }
 
 /// What [`run_to_dir`] did.
@@ -509,7 +587,7 @@ pub fn run_to_dir_until(
     options: &SweepOptions,
     stop: &(dyn Fn() -> bool + Sync),
 ) -> Result<SweepDone, SweepError> {
-    let sweep = Sweep::load(path)?;
+    let sweep = Sweep::load_with(path, &Files::disk(), &options.overrides)?;
     let total = sweep.spec.sweep.runs;
     let (i, n) = options.shard.unwrap_or((0, 1));
     if n == 0 || i >= n {
@@ -519,9 +597,9 @@ pub fn run_to_dir_until(
         });
     }
     let range = shard_range(total, i, n);
-    let threshold = sweep.spec.sweep.claim_threshold;
+    let judge = sweep.judge();
     let columns = sweep.columns();
-    let header = csv_header(&columns);
+    let header = csv_header(&columns, &judge);
     let (csv_name, json_name) = match options.shard {
         Some(_) => (shard_csv_name(i, n), shard_summary_name(i, n)),
         None => ("runs.csv".to_owned(), "summary.json".to_owned()),
@@ -533,7 +611,7 @@ pub fn run_to_dir_until(
     let expect = Expect {
         head: &head,
         header: &header,
-        threshold,
+        judge: &judge,
         runs: &range,
     };
     let journal_path = out.join(format!("{csv_name}.partial"));
@@ -573,7 +651,7 @@ pub fn run_to_dir_until(
     let failed: std::sync::Mutex<Option<JournalError>> = std::sync::Mutex::new(None);
     let each = |row: SweepRow| {
         let run = row.draw.run;
-        let record = rows_csv(std::slice::from_ref(&row), &columns, threshold, false);
+        let record = rows_csv(std::slice::from_ref(&row), &columns, &judge, false);
         if let Err(e) = journal.append(run, &record) {
             failed
                 .lock()
@@ -614,18 +692,20 @@ pub fn run_to_dir_until(
     }
     rows.sort_by_key(|(run, ..)| *run);
     let mut csv_bytes = if i == 0 {
-        rows_csv(&[], &columns, threshold, true)
+        rows_csv(&[], &columns, &judge, true)
     } else {
         Vec::new()
     };
     for (_, record, _) in &rows {
         csv_bytes.extend_from_slice(record);
     }
-    let summary = summarize_tallies(
+    let mut summary = summarize_tallies(
         &sweep.spec.sweep.name,
         rows.into_iter().map(|(run, _, tally)| (run, tally)),
-        threshold,
+        &judge,
     );
+    let overrides = &sweep.scenario.overrides;
+    summary.overrides = (!overrides.is_empty()).then(|| overrides.command_text());
     let text = match options.shard {
         Some(_) => {
             let doc = ShardSummary {
@@ -644,6 +724,8 @@ pub fn run_to_dir_until(
                         .skip(Parameter::all().len())
                         .map(|p| p.name())
                         .collect(),
+                    criteria: judge.criteria.clone(),
+                    combine: judge.combine,
                 },
             };
             serde_json::to_string_pretty(&doc).expect("serialisable")
@@ -672,12 +754,13 @@ pub fn run_to_dir_until(
         String::new()
     };
     let line = format!(
-        "{}: runs {}..{} of {total}{empty}{resumed_text}: {} completed, pass rate {} (rotational NRMSE < {threshold}), {:.1} s -> {}",
+        "{}: runs {}..{} of {total}{empty}{resumed_text}: {} completed, pass rate {} (pass: {}), {:.1} s -> {}",
         sweep.spec.sweep.name,
         range.start,
         range.end,
         summary.completed,
         pass_rate_text(&summary),
+        judge.describe(),
         elapsed_s,
         out.display()
     );

@@ -524,10 +524,15 @@ impl TrajectorySpec {
     /// the CSV file's (read relative to `base_dir`), a chain's segments and
     /// offsets. `file` names the scenario file in errors. The analytic
     /// kinds need nothing.
-    pub fn resolve(&mut self, file: &str, base_dir: &Path) -> Result<(), InputError> {
+    pub fn resolve(
+        &mut self,
+        file: &str,
+        base_dir: &Path,
+        files: &hmauv_model::Files,
+    ) -> Result<(), InputError> {
         match self {
             TrajectorySpec::Waypoints(w) => w.build(file),
-            TrajectorySpec::Csv(c) => c.load(base_dir),
+            TrajectorySpec::Csv(c) => c.load(base_dir, files),
             TrajectorySpec::Chain(c) => {
                 let field = Field::new(file, "trajectory.switch_s");
                 field.require(!c.segments.is_empty(), || "a chain needs segments".into())?;
@@ -560,7 +565,7 @@ impl TrajectorySpec {
                     }
                 }
                 for seg in &mut c.segments {
-                    seg.resolve(file, base_dir)?;
+                    seg.resolve(file, base_dir, files)?;
                 }
                 c.compute_offsets();
                 Ok(())

@@ -35,7 +35,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use hmauv_control::Reference;
-use hmauv_model::{Field, InputError, num, read_text};
+use hmauv_model::{Field, InputError, num};
 use hmauv_model::{NedPose, NedPoseAccel, NedPoseRate};
 use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
@@ -533,9 +533,9 @@ pub struct CsvPath {
 impl CsvPath {
     /// Reads the file (relative to `base_dir`) and builds the interpolant.
     /// Errors name the CSV file and the row or column.
-    pub fn load(&mut self, base_dir: &Path) -> Result<(), InputError> {
+    pub fn load(&mut self, base_dir: &Path, files: &hmauv_model::Files) -> Result<(), InputError> {
         let path = base_dir.join(&self.file);
-        let (text, name) = read_text(&path)?;
+        let (text, name) = files.read_text(&path)?;
         self.knots = Some(Arc::new(parse_path_csv(&text, &name)?));
         Ok(())
     }

@@ -12,6 +12,7 @@ mod any_layout_sweep;
 mod bluerov2;
 mod cli;
 mod compare;
+mod criteria;
 mod current;
 mod example;
 mod fast_path;

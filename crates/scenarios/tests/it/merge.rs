@@ -319,9 +319,18 @@ fn val_partial_merge_records_missing_runs() {
     let thr = sweep.spec().sweep.claim_threshold;
     let mut rows = run_indices(&sweep, shard_range(9, 0, 3), &|| ()).unwrap();
     rows.extend(run_indices(&sweep, shard_range(9, 2, 3), &|| ()).unwrap());
-    assert!(read(&out.join("runs.csv")) == rows_csv(&rows, &sweep.columns(), thr, true));
+    assert!(
+        read(&out.join("runs.csv"))
+            == rows_csv(
+                &rows,
+                &sweep.columns(),
+                &hmauv_scenarios::Judge::claim(thr),
+                true
+            )
+    );
     let json: serde_json::Value = serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
-    let expected = serde_json::to_value(summarize("yaw", &rows, thr)).unwrap();
+    let expected =
+        serde_json::to_value(summarize("yaw", &rows, &hmauv_scenarios::Judge::claim(thr))).unwrap();
     for (key, value) in expected.as_object().unwrap() {
         assert_eq!(&json[key], value, "{key}");
     }

@@ -34,6 +34,7 @@ fn options(shard: Option<(usize, usize)>, resume: bool) -> SweepOptions {
         shard,
         progress: false,
         resume,
+        ..Default::default()
     }
 }
 

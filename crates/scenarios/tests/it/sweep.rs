@@ -22,7 +22,7 @@ fn regress_shards_concatenate_to_whole_sweep() {
     let whole = rows_csv(
         &run_indices(&s, 0..7, &|| ()).unwrap(),
         &s.columns(),
-        thr,
+        &hmauv_scenarios::Judge::claim(thr),
         true,
     );
     for n in [2, 3, 7, 9] {
@@ -32,7 +32,7 @@ fn regress_shards_concatenate_to_whole_sweep() {
             cat.extend(rows_csv(
                 &run_indices(&s, r, &|| ()).unwrap(),
                 &s.columns(),
-                thr,
+                &hmauv_scenarios::Judge::claim(thr),
                 i == 0,
             ));
         }
@@ -49,7 +49,7 @@ fn val_failures_are_recorded_not_fatal() {
     let mut s = sweep(4);
     s.scenario_mut().spec.simulation.max_speed = 0.3; // the yaw step exceeds this
     let rows = run_indices(&s, 0..4, &|| ()).unwrap();
-    let summary = summarize("t", &rows, 0.05);
+    let summary = summarize("t", &rows, &hmauv_scenarios::Judge::claim(0.05));
     assert_eq!(summary.runs, 4);
     assert_eq!(summary.failures.len(), 4);
     // Failures count as fails: 0 of 4, Wilson [0, z²/(4 + z²)].
@@ -63,7 +63,13 @@ fn val_failures_are_recorded_not_fatal() {
         "{:?}",
         summary.failures[0]
     );
-    let csv = String::from_utf8(rows_csv(&rows, &s.columns(), 0.05, true)).unwrap();
+    let csv = String::from_utf8(rows_csv(
+        &rows,
+        &s.columns(),
+        &hmauv_scenarios::Judge::claim(0.05),
+        true,
+    ))
+    .unwrap();
     assert_eq!(csv.lines().count(), 5);
     assert!(csv.lines().nth(1).unwrap().contains(",failed,"));
 }

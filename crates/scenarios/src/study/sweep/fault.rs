@@ -209,7 +209,7 @@ fn plant_layout(sc: &Scenario) -> Result<Option<Layout>, ScenarioError> {
         return Ok(None);
     }
     let path = sc.vehicle_path();
-    let vehicle = Vehicle::load(&path)?;
+    let vehicle = Vehicle::load_from(&sc.files, &path)?;
     Ok(Some(Layout::from_vehicle(
         vehicle.params(),
         &path.display().to_string(),

@@ -133,8 +133,8 @@ pub struct Expect<'a> {
     pub head: &'a str,
     /// The runs CSV header.
     pub header: &'a [String],
-    /// The claim threshold.
-    pub threshold: f64,
+    /// How the rows are judged.
+    pub judge: &'a super::Judge,
     /// The shard's runs.
     pub runs: &'a Range<usize>,
 }
@@ -352,6 +352,6 @@ pub fn record_tally(record: &[u8], run: usize, expect: &Expect<'_>) -> Result<Ru
     if parsed.get(0) != Some(run.to_string().as_str()) {
         return Err(format!("an entry of run {run} holds another run's record"));
     }
-    check_record(&parsed, expect.header, expect.threshold)
+    check_record(&parsed, expect.header, expect.judge)
         .map_err(|fault| format!("run {run}: {fault}"))
 }

@@ -8,7 +8,7 @@
 use hmauv_model::Dof;
 use serde::{Deserialize, Serialize};
 
-use super::{Parameter, SweepRow};
+use super::{Judge, Parameter, SweepRow};
 use crate::sim::metrics::max_over;
 use crate::sim::outcome::RunOutcome;
 use crate::study::stats::{Z95, wilson_interval};
@@ -23,8 +23,14 @@ use crate::study::stats::{Z95, wilson_interval};
 pub const SWEEP_FORMAT_VERSION: u32 = 3;
 
 /// Metric columns of a row, after the parameters: six RMS, six
-/// NRMSE(range), the two maxima, the attitude RMS and `pass`.
+/// NRMSE(range), the two maxima, the attitude RMS and `pass`; with
+/// criteria, two more per criterion before `pass` ([`Judge::columns`]).
 const METRIC_COLUMNS: usize = 16;
+
+/// The metric columns of a sweep judged by `judge`.
+fn metric_columns(judge: &Judge) -> usize {
+    METRIC_COLUMNS + 2 * judge.criteria.len()
+}
 
 fn fmt(x: f64) -> String {
     // Shortest round-trip form: deterministic and lossless.
@@ -32,8 +38,8 @@ fn fmt(x: f64) -> String {
 }
 
 /// The CSV header of a sweep whose columns are `params`
-/// ([`Parameter::columns`]).
-pub fn csv_header(params: &[Parameter]) -> Vec<String> {
+/// ([`Parameter::columns`]), judged by `judge` (its criteria's columns).
+pub fn csv_header(params: &[Parameter], judge: &Judge) -> Vec<String> {
     let mut h: Vec<String> = vec!["run".into(), "status".into(), "error".into()];
     h.extend(params.iter().map(|p| p.name()));
     for d in Dof::ALL {
@@ -45,40 +51,54 @@ pub fn csv_header(params: &[Parameter]) -> Vec<String> {
     h.push("rotational_nrmse_range_max".into());
     h.push("translational_rms_max_m".into());
     h.push("attitude_angle_rms_rad".into());
+    h.extend(judge.columns());
     h.push("pass".into());
     h.push("format_version".into());
     h
 }
 
+/// What a completed run's metric columns are computed from.
+struct Measured<'a> {
+    rms: [f64; 6],
+    nrmse: [f64; 6],
+    attitude_rms: f64,
+    /// The criteria's values, in the judge's order.
+    criteria: &'a [f64],
+    /// The loss-of-control monitor's line.
+    lost: Option<&'a str>,
+}
+
 /// A completed run's metric columns: the RMS and NRMSE(range) of each DOF
 /// after the transient (η order), the largest rotational NRMSE(range) and
 /// translational RMS ([`max_over`]: NaN when a DOF is), the attitude-angle
-/// RMS, and whether the claim holds (the rotational maximum below
-/// `threshold`, and control not lost; [`RunOutcome::judge_run`]). The
-/// sweep writes its rows with it and [`check_record`] re-derives rows with
-/// it, so both agree by construction.
-fn metric_fields(
-    rms: &[f64; 6],
-    nrmse: &[f64; 6],
-    attitude: f64,
-    threshold: f64,
-    lost: Option<&str>,
-) -> Vec<String> {
-    let rot = max_over(Dof::ROTATIONAL.map(|d| nrmse[d.index()]));
-    let trans = max_over(Dof::TRANSLATIONAL.map(|d| rms[d.index()]));
-    let mut rec: Vec<String> = rms.iter().chain(nrmse).map(|&x| fmt(x)).collect();
+/// RMS, each criterion's value and verdict, and whether the run passes
+/// ([`Judge::outcome`]: by the claim, or by the criteria combined; never
+/// when control was lost). The sweep writes its rows with it and
+/// [`check_record`] re-derives rows with it, so both agree by construction.
+fn metric_fields(m: &Measured<'_>, judge: &Judge) -> Vec<String> {
+    let rot = max_over(Dof::ROTATIONAL.map(|d| m.nrmse[d.index()]));
+    let trans = max_over(Dof::TRANSLATIONAL.map(|d| m.rms[d.index()]));
+    let mut rec: Vec<String> = m.rms.iter().chain(&m.nrmse).map(|&x| fmt(x)).collect();
     rec.push(fmt(rot));
     rec.push(fmt(trans));
-    rec.push(fmt(attitude));
-    let passes = RunOutcome::judge_run(Ok(rot), lost, |v| v < threshold).holds();
+    rec.push(fmt(m.attitude_rms));
+    for (k, &v) in m.criteria.iter().enumerate() {
+        rec.push(fmt(v));
+        rec.push(judge.holds(k, v, m.lost).to_string());
+    }
+    let passes = judge.outcome(rot, m.criteria, m.lost).holds();
     rec.push(passes.to_string());
     rec
 }
 
 /// The fields a failed run leaves in the metric columns: none measured,
-/// not passing (`RunOutcome`).
-fn failed_fields() -> Vec<String> {
+/// no criterion met, not passing (`RunOutcome`).
+fn failed_fields(judge: &Judge) -> Vec<String> {
     let mut rec = vec![String::new(); METRIC_COLUMNS - 1];
+    for _ in &judge.criteria {
+        rec.push(String::new());
+        rec.push("false".into());
+    }
     rec.push("false".into());
     rec
 }
@@ -87,10 +107,11 @@ fn failed_fields() -> Vec<String> {
 /// ([`super::Sweep::columns`]); with `header` the header line first.
 /// Concatenating the shard outputs (header only in shard 0) gives the
 /// whole sweep's CSV.
-pub fn rows_csv(rows: &[SweepRow], params: &[Parameter], threshold: f64, header: bool) -> Vec<u8> {
+pub fn rows_csv(rows: &[SweepRow], params: &[Parameter], judge: &Judge, header: bool) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
     if header {
-        w.write_record(csv_header(params)).expect("in-memory");
+        w.write_record(csv_header(params, judge))
+            .expect("in-memory");
     }
     for r in rows {
         let d = &r.draw;
@@ -119,15 +140,17 @@ pub fn rows_csv(rows: &[SweepRow], params: &[Parameter], threshold: f64, header:
         match &r.outcome {
             Ok(res) => {
                 let w = &res.metrics.after_transient;
-                rec.extend(metric_fields(
-                    &Dof::ALL.map(|d| w[d].rms),
-                    &Dof::ALL.map(|d| w[d].nrmse_range),
-                    res.metrics.attitude_angle_after_transient.rms,
-                    threshold,
-                    lost.as_deref(),
-                ));
+                let values = judge.values(&res.metrics);
+                let m = Measured {
+                    rms: Dof::ALL.map(|d| w[d].rms),
+                    nrmse: Dof::ALL.map(|d| w[d].nrmse_range),
+                    attitude_rms: res.metrics.attitude_angle_after_transient.rms,
+                    criteria: &values,
+                    lost: lost.as_deref(),
+                };
+                rec.extend(metric_fields(&m, judge));
             }
-            Err(_) => rec.extend(failed_fields()),
+            Err(_) => rec.extend(failed_fields(judge)),
         }
         rec.push(SWEEP_FORMAT_VERSION.to_string());
         w.write_record(&rec).expect("in-memory");
@@ -155,18 +178,20 @@ impl std::fmt::Display for RowFault {
 }
 
 /// Checks that `record` is a row [`rows_csv`] could have written under
-/// `header` (the sweep's runs-CSV header) with the claim `threshold`, and
-/// gives its tally. The derived columns (the two maxima and `pass`) must
+/// `header` (the sweep's runs-CSV header) judged by `judge`, and gives its
+/// tally. The derived columns (the two maxima and `pass`) must
 /// be what the row's own metrics give (by the writer's own
 /// formula), every number must be in the writer's shortest round-trip
 /// form, the parameters finite, and the measured metrics (RMS,
 /// NRMSE(range), attitude) either all finite and non-negative or all NaN
-/// (a window without samples: the sweep's "not measured"); a failed run
-/// has its reason and no metrics. The run index is the caller's to check.
+/// (a window without samples: the sweep's "not measured"), each criterion's
+/// value finite and non-negative or NaN (a criterion's metric may be
+/// unmeasured alone: a cross-track error without motion); a failed run has
+/// its reason and no metrics. The run index is the caller's to check.
 pub fn check_record(
     record: &csv::StringRecord,
     header: &[String],
-    threshold: f64,
+    judge: &Judge,
 ) -> Result<RunTally, RowFault> {
     let whole = |why: String| RowFault { column: None, why };
     if record.len() != header.len() {
@@ -176,7 +201,7 @@ pub fn check_record(
             header.len()
         )));
     }
-    let Some(params) = header.len().checked_sub(4 + METRIC_COLUMNS) else {
+    let Some(params) = header.len().checked_sub(4 + metric_columns(judge)) else {
         return Err(whole(format!("a header of {} columns", header.len())));
     };
     let fault = |i: usize, why: String| RowFault {
@@ -245,21 +270,34 @@ pub fn check_record(
                     "NaN (not measured) while the run's other metrics are measured".into(),
                 ));
             }
-            let rms: [f64; 6] = std::array::from_fn(|k| measured[k]);
-            let nrmse: [f64; 6] = std::array::from_fn(|k| measured[6 + k]);
+            let mut values = Vec::with_capacity(judge.criteria.len());
+            for k in 0..judge.criteria.len() {
+                let i = m0 + 15 + 2 * k;
+                let v = number(i)?;
+                if v.is_infinite() || v < 0.0 {
+                    return Err(fault(
+                        i,
+                        format!("`{}`: a metric is finite and not negative", &record[i]),
+                    ));
+                }
+                values.push(v);
+            }
             metric_fields(
-                &rms,
-                &nrmse,
-                measured[12],
-                threshold,
-                lost.then_some(&record[2]),
+                &Measured {
+                    rms: std::array::from_fn(|k| measured[k]),
+                    nrmse: std::array::from_fn(|k| measured[6 + k]),
+                    attitude_rms: measured[12],
+                    criteria: &values,
+                    lost: lost.then_some(&record[2]),
+                },
+                judge,
             )
         }
         "failed" => {
             if record[2].is_empty() {
                 return Err(fault(2, "a failed run without its reason".into()));
             }
-            failed_fields()
+            failed_fields(judge)
         }
         other => {
             return Err(fault(
@@ -277,7 +315,17 @@ pub fn check_record(
             ));
         }
     }
-    RunTally::from_fields(&record[1], &record[2], &record[m0 + 12], &record[m0 + 13]).map_err(whole)
+    let criteria: Vec<&str> = (0..judge.criteria.len())
+        .map(|k| &record[m0 + 15 + 2 * k])
+        .collect();
+    RunTally::from_fields(
+        &record[1],
+        &record[2],
+        &record[m0 + 12],
+        &record[m0 + 13],
+        &criteria,
+    )
+    .map_err(whole)
 }
 
 /// Sweep summary: pass rate of the claim and percentiles.
@@ -316,6 +364,32 @@ pub struct SweepSummary {
     pub rotational_nrmse_percentiles: [f64; 4],
     /// Percentiles 5, 50, 95 and the max of the translational RMS, m.
     pub translational_rms_percentiles_m: [f64; 4],
+    /// The sweep's `[[criteria]]`, each with the runs that met it (its
+    /// share and Wilson interval); absent without criteria, when a run
+    /// passes by the claim. With them, `passes`, `pass_rate` and
+    /// `outcomes.pass` are the runs that met them combined by `combine`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub criteria: Vec<CriterionShare>,
+    /// How the criteria combine; absent without criteria.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub combine: Option<super::Combine>,
+    /// What the command line changed in the base scenario (`--vehicle`,
+    /// `--set`, as typed); absent when nothing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overrides: Option<String>,
+}
+
+/// One criterion of a sweep and the runs that met it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CriterionShare {
+    /// The criterion.
+    #[serde(flatten)]
+    pub criterion: super::Criterion,
+    /// The runs that met it (of all: a failed or lost run meets none).
+    pub pass: Share,
+    /// Percentiles 5, 50, 95 and the max of its metric over the runs that
+    /// completed and measured it (NaN values left out).
+    pub percentiles: [f64; 4],
 }
 
 /// The four outcomes of a sweep's runs ([`SweepSummary::outcomes`]).
@@ -381,28 +455,39 @@ pub enum RunTally {
         translational_rms_max_m: f64,
         /// The loss-of-control monitor's line (`None`: it stayed quiet).
         lost: Option<String>,
+        /// The criteria's values, in the judge's order (empty without
+        /// criteria).
+        criteria: Vec<f64>,
     },
     /// The run failed; the message is the one the CSV's `error` column holds.
     Failed(String),
 }
 
 impl RunTally {
-    /// The tally of one sweep row.
-    pub fn of_row(row: &SweepRow) -> Self {
+    /// The tally of one sweep row judged by `judge`.
+    pub fn of_row(row: &SweepRow, judge: &Judge) -> Self {
         match &row.outcome {
             Ok(res) => RunTally::Completed {
                 rotational_nrmse_range_max: res.metrics.rotational_nrmse_range_max(),
                 translational_rms_max_m: res.metrics.translational_rms_max_m(),
                 lost: res.loss_of_control.as_ref().map(crate::LossOfControl::line),
+                criteria: judge.values(&res.metrics),
             },
             Err(e) => RunTally::Failed(e.to_string()),
         }
     }
 
     /// The tally of a runs CSV row from its `status`, `error`,
-    /// `rotational_nrmse_range_max` and `translational_rms_max_m` fields,
-    /// as [`rows_csv`] writes them; `Err` says which field is wrong.
-    pub fn from_fields(status: &str, error: &str, rot: &str, trans: &str) -> Result<Self, String> {
+    /// `rotational_nrmse_range_max`, `translational_rms_max_m` and
+    /// `value_NAME` fields (one per criterion), as [`rows_csv`] writes them;
+    /// `Err` says which field is wrong.
+    pub fn from_fields(
+        status: &str,
+        error: &str,
+        rot: &str,
+        trans: &str,
+        criteria: &[&str],
+    ) -> Result<Self, String> {
         let number = |name: &str, v: &str| {
             v.parse::<f64>()
                 .map_err(|_| format!("{name} = `{v}` is not a number"))
@@ -412,6 +497,10 @@ impl RunTally {
                 rotational_nrmse_range_max: number("rotational_nrmse_range_max", rot)?,
                 translational_rms_max_m: number("translational_rms_max_m", trans)?,
                 lost: (status == "lost").then(|| error.to_owned()),
+                criteria: criteria
+                    .iter()
+                    .map(|v| number("a criterion's value", v))
+                    .collect::<Result<_, _>>()?,
             }),
             "failed" => Ok(RunTally::Failed(error.to_owned())),
             other => Err(format!(
@@ -420,28 +509,30 @@ impl RunTally {
         }
     }
 
-    /// The claim's outcome: its rotational NRMSE(range) below `threshold`
-    /// holds; a run that lost control is that outcome; a failed run has not
-    /// measured it.
-    pub fn outcome(&self, threshold: f64) -> RunOutcome {
-        let (metric, lost) = match self {
+    /// The run's outcome by `judge` ([`Judge::outcome`]): the claim's
+    /// rotational NRMSE(range) below its threshold, or the criteria
+    /// combined; a run that lost control is that outcome; a failed run has
+    /// not measured it.
+    pub fn outcome(&self, judge: &Judge) -> RunOutcome {
+        match self {
             RunTally::Completed {
                 rotational_nrmse_range_max,
                 lost,
+                criteria,
                 ..
-            } => (Ok(*rotational_nrmse_range_max), lost.as_deref()),
-            RunTally::Failed(message) => (Err(message.clone()), None),
-        };
-        RunOutcome::judge_run(metric, lost, |v| v < threshold)
+            } => judge.outcome(*rotational_nrmse_range_max, criteria, lost.as_deref()),
+            RunTally::Failed(message) => RunOutcome::NotMeasured(message.clone()),
+        }
     }
 }
 
 /// Summarises rows.
-pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary {
+pub fn summarize(name: &str, rows: &[SweepRow], judge: &Judge) -> SweepSummary {
     summarize_tallies(
         name,
-        rows.iter().map(|r| (r.draw.run, RunTally::of_row(r))),
-        threshold,
+        rows.iter()
+            .map(|r| (r.draw.run, RunTally::of_row(r, judge))),
+        judge,
     )
 }
 
@@ -449,8 +540,11 @@ pub fn summarize(name: &str, rows: &[SweepRow], threshold: f64) -> SweepSummary 
 pub fn summarize_tallies(
     name: &str,
     tallies: impl IntoIterator<Item = (usize, RunTally)>,
-    threshold: f64,
+    judge: &Judge,
 ) -> SweepSummary {
+    let threshold = judge.claim_threshold;
+    let mut criterion_passes = vec![0_usize; judge.criteria.len()];
+    let mut criterion_values: Vec<Vec<f64>> = vec![Vec::new(); judge.criteria.len()];
     let mut rot = Vec::new();
     let mut tr = Vec::new();
     let mut failures = Vec::new();
@@ -462,7 +556,7 @@ pub fn summarize_tallies(
         runs += 1;
         // A run that did not measure the claim (stopped, NaN, or lost
         // control) does not pass it (`RunOutcome`'s module docs).
-        match tally.outcome(threshold) {
+        match tally.outcome(judge) {
             RunOutcome::Holds => pass += 1,
             RunOutcome::Fails => fail += 1,
             RunOutcome::LostControl(_) | RunOutcome::NotMeasured(_) => {}
@@ -472,7 +566,16 @@ pub fn summarize_tallies(
                 rotational_nrmse_range_max: v,
                 translational_rms_max_m,
                 lost,
+                criteria,
             } => {
+                for (k, &value) in criteria.iter().enumerate() {
+                    if judge.holds(k, value, lost.as_deref()) {
+                        criterion_passes[k] += 1;
+                    }
+                    if !value.is_nan() {
+                        criterion_values[k].push(value);
+                    }
+                }
                 rot.push(v);
                 tr.push(translational_rms_max_m);
                 if let Some(line) = lost {
@@ -496,7 +599,24 @@ pub fn summarize_tallies(
             percentile(v, 100.0),
         ]
     };
+    let criteria = judge
+        .criteria
+        .iter()
+        .zip(criterion_passes)
+        .zip(criterion_values.iter_mut())
+        .map(|((c, passes), values)| {
+            values.sort_by(f64::total_cmp);
+            CriterionShare {
+                criterion: c.clone(),
+                pass: Share::of(passes, runs),
+                percentiles: pct(values),
+            }
+        })
+        .collect();
     SweepSummary {
+        criteria,
+        combine: (!judge.criteria.is_empty()).then_some(judge.combine),
+        overrides: None,
         format_version: SWEEP_FORMAT_VERSION,
         name: name.to_owned(),
         runs,
@@ -528,19 +648,28 @@ pub fn summary_json(summary: &SweepSummary) -> String {
     serde_json::to_string_pretty(summary).expect("serialisable")
 }
 
-/// "k/n = p [lo, hi] (95 % Wilson)" for the terminal, then the other
-/// outcomes' counts.
+/// "k/n = p [lo, hi] (95 % Wilson)" for the terminal, then each
+/// criterion's, then the other outcomes' counts.
 pub fn pass_rate_text(s: &SweepSummary) -> String {
     let o = &s.outcomes;
     let rest = format!(
         "; fail {}, loss of control {}, aborted {}",
         o.fail.count, o.loss_of_control.count, o.aborted.count
     );
-    match s.pass_rate_ci95 {
+    let share = |sh: &Share| match sh.ci95 {
         Some([lo, hi]) => format!(
-            "{}/{} = {:.3} [{lo:.3}, {hi:.3}] (95 % Wilson interval){rest}",
-            s.passes, s.runs, s.pass_rate
+            "{}/{} = {:.3} [{lo:.3}, {hi:.3}]",
+            sh.count, s.runs, sh.rate
         ),
+        None => format!("{}/{}", sh.count, s.runs),
+    };
+    let each: String = s
+        .criteria
+        .iter()
+        .map(|c| format!("; {} {}", c.criterion.name, share(&c.pass)))
+        .collect();
+    match s.pass_rate_ci95 {
+        Some(_) => format!("{} (95 % Wilson interval){each}{rest}", share(&o.pass)),
         None => format!("{}/{} (no runs, no rate)", s.passes, s.runs),
     }
 }

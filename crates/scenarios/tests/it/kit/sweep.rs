@@ -37,6 +37,7 @@ pub fn quietly(shard: Option<(usize, usize)>) -> SweepOptions {
         shard,
         progress: false,
         resume: false,
+        ..Default::default()
     }
 }
 
