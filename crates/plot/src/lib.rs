@@ -34,6 +34,6 @@ pub use format::{sig, tick};
 pub use panel::{Line, Panel, legend, line_panel, range, y_range_from};
 pub use sample::{ActuatorTrack, Sample, actuator_tracks, tilt_rate_rad_s};
 pub use timeseries::{
-    ActuatorFigure, DofFigure, ErrorWindow, PanelSpec, PanelsFigure, TrajectoryFigure, held_marker,
-    pitch_error_line,
+    ActuatorFigure, ClaimBands, DofFigure, ErrorWindow, PanelSpec, PanelsFigure, TrajectoryFigure,
+    held_marker, pitch_error_line, reference_ranges,
 };

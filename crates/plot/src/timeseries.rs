@@ -15,6 +15,63 @@ use crate::sample::{Sample, actuator_tracks, decimate, tilt_rate_rad_s};
 /// Degrees per radian.
 const DEG_PER_RAD: f64 = 180.0 / std::f64::consts::PI;
 
+/// The range of η_d of each of `dofs` over t ≥ `t0_s` (claim 3's
+/// normaliser), in the DOF's unit: m or rad.
+pub fn reference_ranges<S: Sample>(log: &[S], dofs: [Dof; 3], t0_s: f64) -> [f64; 3] {
+    dofs.map(|d| {
+        let (lo, hi) = log
+            .iter()
+            .filter(|r| r.t_s() >= t0_s)
+            .map(|r| r.eta_d()[d])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            });
+        hi - lo
+    })
+}
+
+/// The paper's claims as bounds drawn on a run's error panels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClaimBands {
+    /// Claim 3: the rotational RMS below this fraction of each angle's
+    /// range of η_d (0.05).
+    pub rotational_fraction: f64,
+    /// Claim 2, "zero translational deviation", read as an RMS below this,
+    /// m.
+    pub translational_m: f64,
+}
+
+impl ClaimBands {
+    /// The error window of a run's panels of `dofs` from `start_s` (the
+    /// metrics window): claim 2's bound on each translational DOF, claim
+    /// 3's (the fraction of each angle's range of η_d over t ≥ `start_s`,
+    /// drawn in degrees) on each rotational one; no line for an angle whose
+    /// reference is constant there.
+    pub fn window<S: Sample>(&self, log: &[S], dofs: [Dof; 3], start_s: f64) -> ErrorWindow {
+        if dofs[0].is_rotational() {
+            let ranges = reference_ranges(log, dofs, start_s);
+            ErrorWindow {
+                start_s,
+                bands: ranges
+                    .map(|r| (r > 0.0).then_some(self.rotational_fraction * r * DEG_PER_RAD)),
+                band_label: format!(
+                    "±{} % of each angle's range (claim 3 bounds the RMS)",
+                    tick(100.0 * self.rotational_fraction)
+                ),
+            }
+        } else {
+            ErrorWindow {
+                start_s,
+                bands: [Some(self.translational_m); 3],
+                band_label: format!(
+                    "±{} cm (claim 2 bounds the RMS)",
+                    tick(100.0 * self.translational_m)
+                ),
+            }
+        }
+    }
+}
+
 /// What a claim measures of the errors: from when, and the bound it puts
 /// on them, for the error panel.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,14 +2,23 @@
 //! package returns them: the paper's Fig. 4–6 analogues, the actuators and
 //! the attitude manoeuvre animated, drawn by `hmauv_plot`.
 
+use hmauv_alloc::Layout;
 use hmauv_model::Dof;
 use hmauv_plot::{
-    ActuatorFigure, Animation, DofFigure, ErrorWindow, PlotError, TrajectoryFigure, render,
+    ActuatorFigure, Animation, ClaimBands, DofFigure, PlotError, Sample, TrajectoryFigure, render,
     render_gif,
 };
 
 use crate::sim::record::LogRow;
 use crate::sim::setup::Setup;
+
+/// The claims' bounds on a run's error panels: claim 3's 5 % of each
+/// angle's range (the paper's number) and claim 2's "zero translational
+/// deviation" read as 1 cm, as the report draws them.
+pub const CLAIM_BANDS: ClaimBands = ClaimBands {
+    rotational_fraction: 0.05,
+    translational_m: 0.01,
+};
 
 /// How the run's figures are drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,12 +56,33 @@ pub struct FigureFile {
 
 /// The run's figures: `trajectory`, `translation`, `rotation` (error
 /// panels scaled to the window after the scenario's transient, the
-/// transient shaded) and, for a vehicle with thrusters, `actuators`, each
-/// as PNG and SVG, and `roll.gif`. `log` is the run's time series (in time
-/// order), `name` goes into the titles.
+/// transient shaded, the claims' bounds drawn: [`CLAIM_BANDS`]) and, for a
+/// vehicle with thrusters, `actuators`, each as PNG and SVG, and
+/// `roll.gif`. `log` is the run's time series (in time order), `name` goes
+/// into the titles.
 pub fn run_figures(
     setup: &Setup,
     log: &[LogRow],
+    name: &str,
+    settings: &FigureSettings,
+) -> Result<Vec<FigureFile>, PlotError> {
+    figures_of(
+        log,
+        setup.plant().layout(),
+        setup.transient_s(),
+        name,
+        settings,
+    )
+}
+
+/// [`run_figures`] of any run's samples (a run in memory, or one read back
+/// from its folder, [`crate::RunLog`]): `layout` the plant's thrusters
+/// (`None`: no actuator figure or animation), `transient_s` the start of
+/// its metrics window.
+pub fn figures_of<S: Sample>(
+    log: &[S],
+    layout: Option<&Layout>,
+    transient_s: f64,
     name: &str,
     settings: &FigureSettings,
 ) -> Result<Vec<FigureFile>, PlotError> {
@@ -67,11 +97,6 @@ pub fn run_figures(
             bytes: svg,
         });
     };
-    let window = Some(ErrorWindow {
-        start_s: setup.transient_s(),
-        bands: [None; 3],
-        band_label: String::new(),
-    });
     let title = format!("Path, desired vs simulated — {name}");
     push(
         "trajectory",
@@ -84,7 +109,7 @@ pub fn run_figures(
             log,
             dofs: Dof::TRANSLATIONAL,
             title: &title,
-            window: window.clone(),
+            window: Some(CLAIM_BANDS.window(log, Dof::TRANSLATIONAL, transient_s)),
         })?,
     );
     let title = format!("Roll, pitch, yaw — {name}");
@@ -94,10 +119,10 @@ pub fn run_figures(
             log,
             dofs: Dof::ROTATIONAL,
             title: &title,
-            window,
+            window: Some(CLAIM_BANDS.window(log, Dof::ROTATIONAL, transient_s)),
         })?,
     );
-    if let Some(layout) = setup.plant().layout() {
+    if let Some(layout) = layout {
         let title = format!("Thrusts, tilt angles and tilt rates — {name}");
         push(
             "actuators",
@@ -107,13 +132,13 @@ pub fn run_figures(
                 title: &title,
             })?,
         );
-        let last_s = log.last().map_or(0.0, |r| r.t_s);
+        let last_s = log.last().map_or(0.0, Sample::t_s);
         let title = format!("Body axes and thrusts — {name}");
         let gif = render_gif(&Animation {
             log,
             layout,
             title: &title,
-            span_s: (log.first().map_or(0.0, |r| r.t_s), last_s),
+            span_s: (log.first().map_or(0.0, Sample::t_s), last_s),
             frame_step_s: settings.frame_step_s,
             frame_delay_ms: settings.frame_delay_ms,
             size_px: settings.frame_px,
@@ -124,4 +149,82 @@ pub fn run_figures(
         });
     }
     Ok(out)
+}
+
+/// The errors of several runs overlaid (`hmauv compare --plot`): the
+/// position error ‖p_d − p‖, m, and the attitude error angle
+/// 2·acos|q_d·q| ([`crate::attitude_error_angle`]), deg, over time, one
+/// line per run in the order given (each `(label, samples)`); the first
+/// run's metrics window starts at `transient_s` (the earlier part shaded).
+/// PNG and SVG, as `compare_errors.png` and `.svg`.
+pub fn compare_figure<S: Sample>(
+    runs: &[(String, &[S])],
+    transient_s: f64,
+) -> Result<Vec<FigureFile>, PlotError> {
+    use hmauv_model::AttitudeQuat;
+    use hmauv_plot::{Line, PanelSpec, PanelsFigure};
+    let line = |k: usize, name: &str, points: Vec<(f64, f64)>| {
+        let mut l = Line::new(name, points, hmauv_plot::palette(k));
+        l.width = 2;
+        l
+    };
+    let position: Vec<Line> = runs
+        .iter()
+        .enumerate()
+        .map(|(k, (name, log))| {
+            let points = log
+                .iter()
+                .map(|r| {
+                    let (d, a) = (r.eta_d(), r.eta());
+                    let e = nalgebra::Vector3::new(
+                        d[Dof::X] - a[Dof::X],
+                        d[Dof::Y] - a[Dof::Y],
+                        d[Dof::Z] - a[Dof::Z],
+                    );
+                    (r.t_s(), e.norm())
+                })
+                .collect();
+            line(k, name, points)
+        })
+        .collect();
+    let attitude: Vec<Line> = runs
+        .iter()
+        .enumerate()
+        .map(|(k, (name, log))| {
+            let points = log
+                .iter()
+                .map(|r| {
+                    let q = AttitudeQuat::from_euler(&r.eta().attitude());
+                    let angle = crate::attitude_error_angle(&r.eta_d().attitude(), &q);
+                    (r.t_s(), angle.to_degrees())
+                })
+                .collect();
+            line(k, name, points)
+        })
+        .collect();
+    let shade = Some((0.0, transient_s, "transient".to_owned()));
+    let mut p = PanelSpec::new("Position error", "t (s)", "‖p_d − p‖ (m)", position);
+    p.shade = shade.clone();
+    let mut a = PanelSpec::new(
+        "Attitude error",
+        "t (s)",
+        "attitude error angle (deg)",
+        attitude,
+    );
+    a.shade = shade;
+    let (png, svg) = render(&PanelsFigure {
+        title: "Errors of the runs compared".into(),
+        panels: vec![p, a],
+        columns: 1,
+    })?;
+    Ok(vec![
+        FigureFile {
+            name: "compare_errors.png".into(),
+            bytes: png,
+        },
+        FigureFile {
+            name: "compare_errors.svg".into(),
+            bytes: svg,
+        },
+    ])
 }

@@ -49,7 +49,9 @@ pub use config::{
     WrenchSegment,
 };
 pub use current::{CurrentProcess, CurrentSpec};
-pub use figures::{FigureFile, FigureSettings, run_figures};
+pub use figures::{
+    CLAIM_BANDS, FigureFile, FigureSettings, compare_figure, figures_of, run_figures,
+};
 pub use output::{
     AtomicFile, CSV_HEADER, CsvRows, ESTIMATE_COLUMNS, FolderError, Ours, ResultFolder, Summary,
     check_replaceable, csv_header, csv_header_with, ensure_folder, timeseries_csv, write_atomic,
@@ -78,10 +80,12 @@ pub use sim::schedule::Schedule;
 pub use sim::setup::{Setup, SetupError};
 pub use sim::state_rep::{EulerRep, QuatRep, StateRep};
 pub use study::compare::{
-    compare_csv, compare_markdown, comparison_table, dof_triple, read_run, read_runs,
+    CompareSettings, DEFAULT_COLUMNS, PassColumn, RunDigest, Table, compare_csv, compare_markdown,
+    comparison_table, comparison_table_with, dof_triple, read_run, read_runs,
 };
 pub use study::draw::{Draw, FaultDraw, Parameter, Stability, Uncertainty, draw};
 pub use study::merge::{MergeError, merge, merge_to_dir};
+pub use study::run_log::{LoggedSample, RunLog};
 pub use study::stats::{
     Z95, erfc, holm, mcnemar_exact, paired_median_difference, pearson, spearman, spearman_interval,
     spearman_p_value, wilson_interval,

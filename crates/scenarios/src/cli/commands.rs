@@ -20,8 +20,22 @@ fn rows(m: &Matrix6<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The files of a run's result folder.
-pub(super) const RUN_FILES: &[&str] = &["timeseries.csv", "summary.json"];
+/// The files of a run's result folder: the run's two, and the figures
+/// `hmauv plot RUN_DIR` draws into it ([`crate::run_figures`]), which a
+/// new run into the folder removes (they were of the earlier run).
+pub(super) const RUN_FILES: &[&str] = &[
+    "timeseries.csv",
+    "summary.json",
+    "trajectory.png",
+    "trajectory.svg",
+    "translation.png",
+    "translation.svg",
+    "rotation.png",
+    "rotation.svg",
+    "actuators.png",
+    "actuators.svg",
+    "roll.gif",
+];
 
 /// Streams the run's time series to `csv_path` (a new file in the staging
 /// folder), stopping at a signal ([`signals`]).
@@ -81,6 +95,9 @@ pub(super) fn cmd_run(
         .map_err(|e| e.to_string())?;
     let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
     warn_named_tables(setup.plant().layout(), &sc.vehicle_path());
+    for w in sc.unit_warnings() {
+        eprintln!("hmauv: warning: {w}");
+    }
     signals::watch();
     let folder = ResultFolder::begin(out, RUN_FILES).map_err(|e| e.to_string())?;
     let csv_path = folder.path("timeseries.csv");
@@ -126,41 +143,133 @@ pub(super) fn cmd_run(
     Ok(())
 }
 
-/// `hmauv plot`: runs the scenario with its log kept and writes the run's
-/// figures ([`crate::run_figures`]), each file atomically.
-pub(super) fn cmd_plot(scenario: &Path, out: &Path, frame_step_s: f64) -> Result<(), String> {
-    let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
-    let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
-    let frames = setup.duration_s() / frame_step_s + 1.0;
+/// Refuses a frame step that is not positive or gives more than
+/// [`hmauv_plot::MAX_FRAMES`] frames over a run of `duration_s`.
+fn check_frame_step(frame_step_s: f64, duration_s: f64) -> Result<(), String> {
+    let frames = duration_s / frame_step_s + 1.0;
     if !(frame_step_s > 0.0 && frame_step_s.is_finite()) || frames > hmauv_plot::MAX_FRAMES as f64 {
         return Err(format!(
             "--frame-step-s {frame_step_s}: must be > 0 and give at most {} frames over the {} s run",
             hmauv_plot::MAX_FRAMES,
-            setup.duration_s()
+            duration_s
         ));
     }
-    let mut log = Vec::new();
-    crate::run(&setup, Some(&mut log)).map_err(|e| format!("{}: {e}", sc.file))?;
+    Ok(())
+}
+
+/// The span of a read-back run, s.
+fn logged_span_s(run: &crate::RunLog) -> f64 {
+    match (run.samples.first(), run.samples.last()) {
+        (Some(a), Some(b)) => b.t_s - a.t_s,
+        _ => 0.0,
+    }
+}
+
+/// `hmauv plot`: a scenario file is run with its log kept; a run folder is
+/// read back ([`crate::RunLog`]). The run's figures ([`crate::figures_of`])
+/// are written each atomically.
+pub(super) fn cmd_plot(
+    scenario: &Path,
+    out: Option<&Path>,
+    frame_step_s: f64,
+) -> Result<(), String> {
     let settings = crate::FigureSettings {
         frame_step_s,
         ..Default::default()
     };
-    let files = crate::run_figures(&setup, &log, &sc.spec.scenario.name, &settings)
-        .map_err(|e| format!("{}: {e}", sc.file))?;
+    let (name, files, out) = if scenario.is_dir() {
+        let run = crate::RunLog::read(scenario).map_err(|e| e.to_string())?;
+        check_frame_step(frame_step_s, logged_span_s(&run))?;
+        let layout = run.layout().map_err(|e| e.to_string())?;
+        let files = crate::figures_of(
+            &run.samples,
+            layout.as_ref(),
+            run.transient_s,
+            &run.name,
+            &settings,
+        )
+        .map_err(|e| format!("{}: {e}", scenario.display()))?;
+        (run.name, files, out.unwrap_or(scenario).to_path_buf())
+    } else {
+        let out = out.ok_or_else(|| {
+            format!(
+                "plot {}: a scenario file needs --out DIR (a run folder is drawn into itself)",
+                scenario.display()
+            )
+        })?;
+        let sc = Scenario::load(scenario).map_err(|e| e.to_string())?;
+        let setup = Setup::from_scenario(&sc).map_err(|e| e.to_string())?;
+        check_frame_step(frame_step_s, setup.duration_s())?;
+        let mut log = Vec::new();
+        crate::run(&setup, Some(&mut log)).map_err(|e| format!("{}: {e}", sc.file))?;
+        let files = crate::run_figures(&setup, &log, &sc.spec.scenario.name, &settings)
+            .map_err(|e| format!("{}: {e}", sc.file))?;
+        (sc.spec.scenario.name.clone(), files, out.to_path_buf())
+    };
+    let out = out.as_path();
     ensure_folder(out).map_err(|e| e.to_string())?;
+    debug_assert!(files.iter().all(|f| RUN_FILES.contains(&f.name.as_str())));
     for f in &files {
         let p = out.join(&f.name);
         write_atomic(&p, &f.bytes).map_err(|e| format!("{}: {e}", p.display()))?;
     }
     say!(
         "{}: {} files ({}) -> {}",
-        sc.spec.scenario.name,
+        name,
         files.len(),
         files
             .iter()
             .map(|f| f.name.as_str())
             .collect::<Vec<_>>()
             .join(", "),
+        out.display()
+    );
+    Ok(())
+}
+
+/// A GIF `hmauv animate` may replace: a GIF file (its signature).
+const GIF_FILE: Ours = Ours::WrittenBy {
+    by: "hmauv animate (a GIF file)",
+    test: |head| head.starts_with("GIF89a") || head.starts_with("GIF87a"),
+};
+
+/// `hmauv animate`: a finished run's body axes and thrust vectors, read
+/// back from its folder, as one GIF.
+pub(super) fn cmd_animate(
+    run_dir: &Path,
+    out: &Path,
+    frame_step_s: f64,
+    size_px: u32,
+) -> Result<(), String> {
+    check_replaceable(out, GIF_FILE).map_err(|e| format!("{}: {e}", out.display()))?;
+    let run = crate::RunLog::read(run_dir).map_err(|e| e.to_string())?;
+    check_frame_step(frame_step_s, logged_span_s(&run))?;
+    let layout = run.layout().map_err(|e| e.to_string())?.ok_or_else(|| {
+        format!(
+            "{}: the run's vehicle has no thrusters to draw",
+            run_dir.display()
+        )
+    })?;
+    let (first, last) = match (run.samples.first(), run.samples.last()) {
+        (Some(a), Some(b)) => (a.t_s, b.t_s),
+        _ => return Err(format!("{}: the run has no sample", run_dir.display())),
+    };
+    let title = format!("Body axes and thrusts — {}", run.name);
+    let gif = hmauv_plot::render_gif(&hmauv_plot::Animation {
+        log: &run.samples,
+        layout: &layout,
+        title: &title,
+        span_s: (first, last),
+        frame_step_s,
+        frame_delay_ms: crate::FigureSettings::default().frame_delay_ms,
+        size_px: (size_px, size_px),
+    })
+    .map_err(|e| format!("{}: {e}", run_dir.display()))?;
+    write_replacing(out, &gif, GIF_FILE).map_err(|e| format!("{}: {e}", out.display()))?;
+    say!(
+        "{}: {} s animated, a frame every {frame_step_s} s -> {}",
+        run.name,
+        last - first,
         out.display()
     );
     Ok(())
@@ -517,17 +626,75 @@ pub(super) fn cmd_sweep_args(args: SweepArgs) -> Result<(), String> {
     }
 }
 
-pub(super) fn cmd_compare(dirs: &[PathBuf], out: Option<&Path>) -> Result<(), String> {
+/// What `hmauv compare` is asked to show.
+pub(super) struct CompareArgs {
+    pub(super) labels: Vec<String>,
+    pub(super) passes: Vec<String>,
+    pub(super) columns: Vec<String>,
+    pub(super) plot: bool,
+}
+
+pub(super) fn cmd_compare(
+    dirs: &[PathBuf],
+    out: Option<&Path>,
+    args: &CompareArgs,
+) -> Result<(), String> {
     use crate::{compare_csv, compare_markdown};
+    let passes = if args.passes.is_empty() {
+        vec![crate::PassColumn::CLAIM]
+    } else {
+        args.passes
+            .iter()
+            .map(|p| crate::PassColumn::parse(p))
+            .collect::<Result<_, _>>()?
+    };
+    let settings = crate::CompareSettings {
+        labels: args.labels.clone(),
+        passes,
+    };
     let runs = crate::read_runs(dirs).map_err(|e| e.to_string())?;
-    let table = crate::comparison_table(&runs);
-    let md = compare_markdown(&table);
+    let table = crate::comparison_table_with(&runs, &settings)?;
+    let shown = match args.columns.as_slice() {
+        [all] if all == "all" => table.clone(),
+        [] => table.select(
+            &crate::DEFAULT_COLUMNS
+                .iter()
+                .map(|c| (*c).to_owned())
+                .collect::<Vec<_>>(),
+        )?,
+        chosen => table.select(chosen)?,
+    };
+    let md = compare_markdown(&shown);
+    let mut figures = Vec::new();
+    if args.plot {
+        let logs = dirs
+            .iter()
+            .map(|d| crate::RunLog::read(d).map_err(|e| e.to_string()))
+            .collect::<Result<Vec<_>, _>>()?;
+        let named: Vec<(String, &[crate::LoggedSample])> = logs
+            .iter()
+            .enumerate()
+            .map(|(k, l)| {
+                let label = settings
+                    .labels
+                    .get(k)
+                    .cloned()
+                    .unwrap_or_else(|| l.dir.display().to_string());
+                (label, l.samples.as_slice())
+            })
+            .collect();
+        let transient_s = logs.first().map_or(0.0, |l| l.transient_s);
+        figures = crate::compare_figure(&named, transient_s)
+            .map_err(|e| format!("compare --plot: {e}"))?;
+    }
     if let Some(out) = out {
         ensure_folder(out).map_err(|e| e.to_string())?;
-        for (name, bytes) in [
-            ("compare.csv", compare_csv(&table)),
-            ("compare.md", md.clone().into_bytes()),
-        ] {
+        let mut files = vec![
+            ("compare.csv".to_owned(), compare_csv(&table)),
+            ("compare.md".to_owned(), md.clone().into_bytes()),
+        ];
+        files.extend(figures.into_iter().map(|f| (f.name, f.bytes)));
+        for (name, bytes) in files {
             let p = out.join(name);
             write_atomic(&p, &bytes).map_err(|e| format!("{}: {e}", p.display()))?;
         }

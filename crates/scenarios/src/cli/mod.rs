@@ -61,19 +61,39 @@ enum Command {
         #[command(flatten)]
         changes: Changes,
     },
-    /// Run a scenario and draw it: DIR/trajectory, translation, rotation and
-    /// actuators (.png and .svg) and DIR/roll.gif (the body axes and thrust
-    /// vectors animated over the whole run).
+    /// Draw a run: DIR/trajectory, translation, rotation (the errors with
+    /// the claims' bounds) and actuators (.png and .svg) and DIR/roll.gif
+    /// (the body axes and thrust vectors animated over the whole run). The
+    /// run is a scenario file (run first) or an `hmauv run` output folder
+    /// (read back).
     Plot {
-        /// Scenario TOML file.
+        /// Scenario TOML file, or an `hmauv run` output folder.
         scenario: PathBuf,
-        /// Output folder (created if missing).
+        /// Output folder (created if missing); default: the run folder
+        /// itself (a scenario file needs --out).
         #[arg(long)]
-        out: PathBuf,
+        out: Option<PathBuf>,
         /// Simulated time between the animation's frames, s (> 0; at most
         /// 1000 frames).
         #[arg(long, default_value_t = 0.4, allow_hyphen_values = true)]
         frame_step_s: f64,
+    },
+    /// Animate a finished run: its body axes and thrust vectors over time,
+    /// as a GIF (the drawing of `hmauv plot`'s roll.gif and the report's
+    /// animations).
+    Animate {
+        /// An `hmauv run` output folder (summary.json, timeseries.csv; the
+        /// vehicle file its summary names must be there).
+        run_dir: PathBuf,
+        /// The GIF file to write (replaces only a GIF file).
+        #[arg(long)]
+        out: PathBuf,
+        /// Simulated time between frames, s (> 0; at most 1000 frames).
+        #[arg(long, default_value_t = 0.4, allow_hyphen_values = true)]
+        frame_step_s: f64,
+        /// Frame size, px (square; 64 to 2048).
+        #[arg(long, default_value_t = 480, value_parser = clap::value_parser!(u32).range(64..=2048))]
+        size_px: u32,
     },
     /// Vehicle files.
     Vehicle {
@@ -106,9 +126,29 @@ enum Command {
         /// `hmauv run` output folders (summary.json, timeseries.csv).
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
-        /// Folder for compare.csv and compare.md (created if missing).
+        /// Folder for compare.csv (every column), compare.md (the columns
+        /// printed) and, with --plot, compare_errors.png and .svg (created
+        /// if missing).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// A label per run folder, in order (repeat; default: the folders).
+        #[arg(long = "label")]
+        labels: Vec<String>,
+        /// A pass column: METRIC<BOUND, e.g. translational_rms_max_m<0.005
+        /// (repeat; default: the paper's claim 3,
+        /// rotational_nrmse_range_max<0.05).
+        #[arg(long = "pass", value_name = "METRIC<BOUND")]
+        passes: Vec<String>,
+        /// The columns printed, comma-separated, or `all` (default: run,
+        /// controller, the claims' metrics, the largest position and
+        /// attitude errors, the settling time and the actuator work; the
+        /// pass columns always follow `run`).
+        #[arg(long, value_delimiter = ',')]
+        columns: Vec<String>,
+        /// Overlay the runs' position and attitude errors over time in
+        /// OUT/compare_errors.png and .svg (needs --out).
+        #[arg(long, requires = "out")]
+        plot: bool,
     },
     /// Print the JSON Schema of an input file (vehicle, scenario, sweep,
     /// gains), for editors and validators; with --out DIR, write all four
@@ -290,7 +330,13 @@ pub fn main() -> ExitCode {
             scenario,
             out,
             frame_step_s,
-        } => cmd_plot(&scenario, &out, frame_step_s),
+        } => cmd_plot(&scenario, out.as_deref(), frame_step_s),
+        Command::Animate {
+            run_dir,
+            out,
+            frame_step_s,
+            size_px,
+        } => cmd_animate(&run_dir, &out, frame_step_s, size_px),
         Command::Vehicle {
             command: VehicleCommand::Show { vehicle, json },
         } => cmd_vehicle_show(&vehicle, json),
@@ -336,7 +382,23 @@ pub fn main() -> ExitCode {
             .overrides()
             .and_then(|o| cmd_tune(&scenario, &out, max_evals as usize, &o)),
         Command::Sweep(args) => cmd_sweep_args(args),
-        Command::Compare { dirs, out } => cmd_compare(&dirs, out.as_deref()),
+        Command::Compare {
+            dirs,
+            out,
+            labels,
+            passes,
+            columns,
+            plot,
+        } => cmd_compare(
+            &dirs,
+            out.as_deref(),
+            &CompareArgs {
+                labels,
+                passes,
+                columns,
+                plot,
+            },
+        ),
         Command::List { dir } => cmd_list(dir),
         Command::Schema {
             kind,

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use hmauv_model::InputError;
 use serde::Serialize;
 
-/// One `--set table.key=value`.
+/// One `--set table.key=value` (or `--set table={…}`, a whole table).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Setting {
     /// The dotted key, `controller.kind`.
@@ -115,9 +115,17 @@ impl Setting {
             .ok_or_else(|| bad("expected table.key=value"))?;
         let key = key.trim();
         let parts: Vec<&str> = key.split('.').collect();
-        if parts.len() < 2 || parts.iter().any(|p| p.trim().is_empty()) {
+        let value = value.trim();
+        let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(value.to_owned()));
+        // A whole table may be given at once: `controller={kind="pid", …}`.
+        let whole_table = parts.len() == 1 && parsed.is_table();
+        if (parts.len() < 2 && !whole_table) || parts.iter().any(|p| p.trim().is_empty()) {
             return Err(bad(
-                "the key is table.key (a dotted path, such as simulation.dt_s)",
+                "the key is table.key (a dotted path, such as simulation.dt_s), or a table \
+                 given whole as an inline table (controller={kind=\"pid\", …})",
             ));
         }
         if parts.len() > MAX_KEY_DEPTH {
@@ -125,11 +133,6 @@ impl Setting {
                 "a key of at most {MAX_KEY_DEPTH} parts (no input file nests deeper)"
             )));
         }
-        let value = value.trim();
-        let parsed = toml::from_str::<toml::Table>(&format!("v = {value}"))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(value.to_owned()));
         Ok(Self {
             key: key.to_owned(),
             value: value.to_owned(),
@@ -139,7 +142,7 @@ impl Setting {
 
     fn apply(&self, doc: &mut toml::Table, file: &str) -> Result<(), InputError> {
         let parts: Vec<&str> = self.key.split('.').map(str::trim).collect();
-        let (last, tables) = parts.split_last().expect("a key of two parts or more");
+        let (last, tables) = parts.split_last().expect("a key of one part or more");
         let mut table = doc;
         for (depth, part) in tables.iter().enumerate() {
             let entry = table

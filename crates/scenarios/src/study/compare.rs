@@ -21,6 +21,7 @@ use hmauv_model::Dof;
 use serde::Deserialize;
 
 use crate::sim::metrics::DofMetrics;
+use crate::study::sweep::CriterionMetric;
 
 /// Why a run folder could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -133,6 +134,9 @@ pub struct RunDigest {
     pub actuator_work_j: f64,
     /// Thrust impulse I, N·s (module docs).
     pub thrust_impulse_n_s: f64,
+    /// The run's `summary.json`, for the metrics a pass column or a chosen
+    /// column reads ([`CriterionMetric::summary_pointer`]).
+    pub summary: serde_json::Value,
 }
 
 /// A summary's text, read under the input cap
@@ -145,11 +149,13 @@ fn read(path: &Path) -> Result<String, CompareError> {
 /// Reads one run folder.
 pub fn read_run(dir: &Path) -> Result<RunDigest, CompareError> {
     let summary_path = dir.join("summary.json");
-    let s: SummaryFields =
-        serde_json::from_str(&read(&summary_path)?).map_err(|source| CompareError::Json {
-            file: summary_path.clone(),
-            source,
-        })?;
+    let text = read(&summary_path)?;
+    let json = |source| CompareError::Json {
+        file: summary_path.clone(),
+        source,
+    };
+    let s: SummaryFields = serde_json::from_str(&text).map_err(json)?;
+    let summary: serde_json::Value = serde_json::from_str(&text).map_err(json)?;
     let csv_path = dir.join("timeseries.csv");
     let (actuator_work_j, thrust_impulse_n_s, rows) = effort(&csv_path, s.control_period_s)?;
     // The pair must be of one run: a time series of another run (or only
@@ -183,6 +189,7 @@ pub fn read_run(dir: &Path) -> Result<RunDigest, CompareError> {
         alloc_nan_periods: s.alloc_nan_periods,
         actuator_work_j,
         thrust_impulse_n_s,
+        summary,
     })
 }
 
@@ -264,10 +271,204 @@ pub enum Cell {
     Count(u64),
 }
 
+/// A pass column of a comparison: the run's `metric` below `below`
+/// (`hmauv compare --pass METRIC<BOUND`); a run that lost control passes
+/// none, and a NaN metric is "not measured".
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassColumn {
+    /// The metric.
+    pub metric: CriterionMetric,
+    /// The bound, in the metric's unit.
+    pub below: f64,
+}
+
+impl PassColumn {
+    /// The paper's claim 3: rotational NRMSE(range) below 5 %.
+    pub const CLAIM: PassColumn = PassColumn {
+        metric: CriterionMetric::RotationalNrmseRangeMax,
+        below: 0.05,
+    };
+
+    /// Parses `METRIC<BOUND`, e.g. `translational_rms_max_m<0.005`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let bad = |why: String| format!("--pass {text}: {why}");
+        let (metric, bound) = text.split_once('<').ok_or_else(|| {
+            bad("expected METRIC<BOUND, e.g. translational_rms_max_m<0.005".into())
+        })?;
+        let metric: CriterionMetric = serde_json::from_value(serde_json::Value::String(
+            metric.trim().to_owned(),
+        ))
+        .map_err(|_| {
+            bad(format!(
+                "unknown metric `{}`; one of {}",
+                metric.trim(),
+                CriterionMetric::ALL.map(CriterionMetric::name).join(", ")
+            ))
+        })?;
+        let below: f64 = bound
+            .trim()
+            .parse()
+            .ok()
+            .filter(|b: &f64| b.is_finite())
+            .ok_or_else(|| {
+                bad(format!(
+                    "the bound `{}` is not a finite number",
+                    bound.trim()
+                ))
+            })?;
+        Ok(Self { metric, below })
+    }
+
+    /// The column's name: `pass: METRIC < BOUND`.
+    pub fn name(&self) -> String {
+        format!("pass: {} < {}", self.metric.name(), self.below)
+    }
+
+    /// The verdict for one run: `yes`, `no`, `lost control` or `not
+    /// measured` (NaN).
+    pub fn verdict(&self, run: &RunDigest) -> &'static str {
+        if run.summary["loss_of_control"].is_object() {
+            return "lost control";
+        }
+        let v = metric_value(run, self.metric);
+        if v.is_nan() {
+            "not measured"
+        } else if v < self.below {
+            "yes"
+        } else {
+            "no"
+        }
+    }
+}
+
+/// A metric of a run's summary (NaN where it is null or absent).
+fn metric_value(run: &RunDigest, metric: CriterionMetric) -> f64 {
+    run.summary
+        .pointer(metric.summary_pointer())
+        .and_then(serde_json::Value::as_f64)
+        .unwrap_or(f64::NAN)
+}
+
+/// What a comparison shows.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CompareSettings {
+    /// A label per run, in order, for the `run` column (empty: the
+    /// folders).
+    pub labels: Vec<String>,
+    /// The pass columns, after `run` (empty: none).
+    pub passes: Vec<PassColumn>,
+}
+
+/// The columns `hmauv compare` prints unless told otherwise: who ran, the
+/// claims' metrics, the other metrics a criterion may bound, effort.
+pub const DEFAULT_COLUMNS: &[&str] = &[
+    "run",
+    "controller",
+    "rotational_nrmse_range_max",
+    "translational_rms_max_m",
+    "position_error_max_m",
+    "attitude_angle_max_rad",
+    "settling_time_s",
+    "actuator_work_j",
+];
+
+impl Table {
+    /// The table with only `names` (and every pass column, after `run`),
+    /// in that order; an unknown name is refused listing the known ones.
+    pub fn select(&self, names: &[String]) -> Result<Table, String> {
+        let mut keep: Vec<usize> = Vec::new();
+        for name in names {
+            let i = self.columns.iter().position(|c| c == name).ok_or_else(|| {
+                format!(
+                    "--columns: no column `{name}`; the columns are {}",
+                    self.columns
+                        .iter()
+                        .filter(|c| !c.starts_with("pass: "))
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })?;
+            keep.push(i);
+            if name == "run" {
+                keep.extend(
+                    (0..self.columns.len()).filter(|&j| self.columns[j].starts_with("pass: ")),
+                );
+            }
+        }
+        Ok(Table {
+            columns: keep.iter().map(|&i| self.columns[i].clone()).collect(),
+            rows: self
+                .rows
+                .iter()
+                .map(|r| keep.iter().map(|&i| r[i].clone()).collect())
+                .collect(),
+        })
+    }
+}
+
 /// The comparison of the runs, in the order given: identity, the claim
 /// metrics, saturation counts, effort, then per DOF (after the transient)
 /// RMS, max |e| and NRMSE by range.
 pub fn comparison_table(runs: &[RunDigest]) -> Table {
+    comparison_table_with(runs, &CompareSettings::default())
+        .expect("no labels to count, no pass column")
+}
+
+/// [`comparison_table`] with `settings`: each run's label in the `run`
+/// column (the folder beside it, as `dir`), a pass column per
+/// [`PassColumn`] after it, and the further metrics a criterion may bound
+/// after the claims'. The labels must be one per run.
+pub fn comparison_table_with(
+    runs: &[RunDigest],
+    settings: &CompareSettings,
+) -> Result<Table, String> {
+    if !settings.labels.is_empty() && settings.labels.len() != runs.len() {
+        return Err(format!(
+            "--label: {} labels for {} runs (give one per run folder, in order)",
+            settings.labels.len(),
+            runs.len()
+        ));
+    }
+    let mut table = base_table(runs);
+    let extra = [
+        CriterionMetric::PositionErrorRmsM,
+        CriterionMetric::PositionErrorMaxM,
+        CriterionMetric::AttitudeAngleRmsRad,
+        CriterionMetric::AttitudeAngleMaxRad,
+        CriterionMetric::SettlingTimeS,
+        CriterionMetric::CrossTrackRmsM,
+        CriterionMetric::CrossTrackMaxM,
+    ];
+    // After the claims' two metrics (run, scenario, controller, allocator,
+    // attitude, rotational, translational).
+    let at = 7;
+    for (k, m) in extra.iter().enumerate() {
+        table.columns.insert(at + k, m.name());
+        for (row, run) in table.rows.iter_mut().zip(runs) {
+            row.insert(at + k, Cell::Number(metric_value(run, *m)));
+        }
+    }
+    for (k, p) in settings.passes.iter().enumerate() {
+        table.columns.insert(1 + k, p.name());
+        for (row, run) in table.rows.iter_mut().zip(runs) {
+            row.insert(1 + k, Cell::Text(p.verdict(run).to_owned()));
+        }
+    }
+    if !settings.labels.is_empty() {
+        table
+            .columns
+            .insert(1 + settings.passes.len(), "dir".into());
+        for (row, label) in table.rows.iter_mut().zip(&settings.labels) {
+            let dir = std::mem::replace(&mut row[0], Cell::Text(label.clone()));
+            row.insert(1 + settings.passes.len(), dir);
+        }
+    }
+    Ok(table)
+}
+
+/// The columns every comparison has.
+fn base_table(runs: &[RunDigest]) -> Table {
     let mut columns: Vec<String> = [
         "run",
         "scenario",

@@ -4,5 +4,6 @@
 pub(crate) mod compare;
 pub(crate) mod draw;
 pub(crate) mod merge;
+pub(crate) mod run_log;
 pub(crate) mod stats;
 pub(crate) mod sweep;

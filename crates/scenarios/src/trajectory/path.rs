@@ -55,6 +55,8 @@ pub struct Knots {
     segments: Vec<Segment>,
     first: [f64; 6],
     last: [f64; 6],
+    /// The largest |φ|, |θ|, |ψ| of the knots, rad (the units guard).
+    angle_max_abs_rad: f64,
 }
 
 /// The largest waypoint coordinate, m: 1e7 m, about the Earth's radius.
@@ -174,6 +176,11 @@ fn unit_roots(a: f64, b: f64, c: f64) -> [Option<f64>; 2] {
 }
 
 impl Knots {
+    /// The largest |φ|, |θ| or |ψ| of the knots' poses, rad.
+    pub fn angle_max_abs_rad(&self) -> f64 {
+        self.angle_max_abs_rad
+    }
+
     /// The interpolant through poses `p` at times `t` (module docs).
     pub fn new(t: &[f64], p: &[[f64; 6]]) -> Result<Self, KnotError> {
         let n = t.len().min(p.len());
@@ -230,10 +237,15 @@ impl Knots {
                 });
             }
         }
+        let angle_max_abs_rad = p[..n]
+            .iter()
+            .flat_map(|q| q[3..].iter().map(|a| a.abs()))
+            .fold(0.0, f64::max);
         Ok(Self {
             segments,
             first: p[0],
             last: p[n - 1],
+            angle_max_abs_rad,
         })
     }
 

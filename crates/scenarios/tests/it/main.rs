@@ -33,9 +33,11 @@ mod runner;
 mod setup;
 mod spheroid;
 mod step_with;
+mod study_tools;
 mod sweep;
 mod sweep_draws;
 mod trajectories;
+mod units_guard;
 mod writes;
 
 /// Counts heap allocations per thread, for `no_alloc`.

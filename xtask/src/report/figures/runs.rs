@@ -77,46 +77,15 @@ fn transient_s(rec: &RunRecord) -> Option<f64> {
     Some(rec.scenario.as_ref()?.scenario.transient_s)
 }
 
-/// The range of η_d of each rotational DOF over t ≥ `t0_s`, rad: claim
-/// 3's normaliser.
-fn angle_ranges(log: &[LogRow], t0_s: f64) -> [f64; 3] {
-    Dof::ROTATIONAL.map(|d| {
-        let (lo, hi) = log
-            .iter()
-            .filter(|r| r.t_s >= t0_s)
-            .map(|r| r.eta_d[d])
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            });
-        hi - lo
-    })
-}
-
 /// The claims' bounds for a run's error panels: claim 2's on each
 /// translational RMS, claim 3's (5 % of each angle's range of η_d after
 /// the transient) on each rotational one, from the run's transient on.
 fn error_window(rec: &RunRecord, dofs: [Dof; 3]) -> Option<ErrorWindow> {
-    let start_s = transient_s(rec)?;
-    if dofs[0].is_rotational() {
-        let ranges = angle_ranges(&rec.log, start_s);
-        Some(ErrorWindow {
-            start_s,
-            bands: ranges.map(|r| (r > 0.0).then_some(CLAIM_THRESHOLD * r * DEG_PER_RAD)),
-            band_label: format!(
-                "±{} % of each angle's range (claim 3 bounds the RMS)",
-                plots::tick(100.0 * CLAIM_THRESHOLD)
-            ),
-        })
-    } else {
-        Some(ErrorWindow {
-            start_s,
-            bands: [Some(ZERO_DEVIATION_M); 3],
-            band_label: format!(
-                "±{} cm (claim 2 bounds the RMS)",
-                plots::tick(100.0 * ZERO_DEVIATION_M)
-            ),
-        })
-    }
+    let bands = hmauv_plot::ClaimBands {
+        rotational_fraction: CLAIM_THRESHOLD,
+        translational_m: ZERO_DEVIATION_M,
+    };
+    Some(bands.window(&rec.log, dofs, transient_s(rec)?))
 }
 
 /// Points (t, value) of a line.
@@ -129,7 +98,7 @@ type Points = Vec<(f64, f64)>;
 /// runner's accumulator weighs each by the control period), so the last
 /// point is the window's metric.
 pub fn running_claims(log: &[LogRow], t0_s: f64) -> (Points, Points) {
-    let ranges = angle_ranges(log, t0_s);
+    let ranges = hmauv_plot::reference_ranges(log, Dof::ROTATIONAL, t0_s);
     let mut sums = [0.0_f64; 6];
     let (mut trans, mut rot) = (Vec::new(), Vec::new());
     let rows: Vec<&LogRow> = log.iter().filter(|r| r.t_s >= t0_s).collect();

@@ -54,6 +54,36 @@ pub enum CriterionMetric {
 }
 
 impl CriterionMetric {
+    /// Every metric, in the order of the docs.
+    pub const ALL: [CriterionMetric; 9] = [
+        CriterionMetric::RotationalNrmseRangeMax,
+        CriterionMetric::TranslationalRmsMaxM,
+        CriterionMetric::PositionErrorRmsM,
+        CriterionMetric::PositionErrorMaxM,
+        CriterionMetric::AttitudeAngleRmsRad,
+        CriterionMetric::AttitudeAngleMaxRad,
+        CriterionMetric::SettlingTimeS,
+        CriterionMetric::CrossTrackRmsM,
+        CriterionMetric::CrossTrackMaxM,
+    ];
+
+    /// Where a run's `summary.json` holds the metric (a JSON pointer).
+    pub fn summary_pointer(self) -> &'static str {
+        match self {
+            CriterionMetric::RotationalNrmseRangeMax => "/rotational_nrmse_range_max",
+            CriterionMetric::TranslationalRmsMaxM => "/translational_rms_max_m",
+            CriterionMetric::PositionErrorRmsM => "/metrics/position_error_after_transient/rms",
+            CriterionMetric::PositionErrorMaxM => "/metrics/position_error_after_transient/max_abs",
+            CriterionMetric::AttitudeAngleRmsRad => "/metrics/attitude_angle_after_transient/rms",
+            CriterionMetric::AttitudeAngleMaxRad => {
+                "/metrics/attitude_angle_after_transient/max_abs"
+            }
+            CriterionMetric::SettlingTimeS => "/metrics/settling_time_s",
+            CriterionMetric::CrossTrackRmsM => "/metrics/cross_track_after_transient/rms",
+            CriterionMetric::CrossTrackMaxM => "/metrics/cross_track_after_transient/max_abs",
+        }
+    }
+
     /// The metric's value in a run's metrics.
     pub fn value(self, m: &Metrics) -> f64 {
         match self {
