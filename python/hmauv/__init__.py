@@ -15,6 +15,11 @@ calls the Rust code the ``hmauv`` command runs; nothing is re-implemented.
   dict, a pandas DataFrame when pandas is installed.
 * :func:`load_sweep`, :func:`sweep`: a seeded Monte Carlo sweep (or a shard
   of it) exactly as ``hmauv sweep`` runs it.
+* :meth:`Vehicle.from_dict`, :meth:`Scenario.from_dict`,
+  :meth:`Sweep.from_dict`: a study built in memory from dicts (the files'
+  tables and keys, checked by the files' code), run by :func:`run` and
+  :func:`sweep` and the environments as files are; ``to_toml()`` gives the
+  text, ``save(dir)`` writes it and every file it holds for the CLI.
 * :mod:`hmauv.gym`: Gymnasium environments (``hmauv/Spiral-v0``).
 
 Errors are :class:`HmauvError` subclasses carrying the CLI's one-line
@@ -48,6 +53,7 @@ from ._hmauv import (
     SetupError,
     Sweep,
     Vehicle,
+    dict_to_toml,
 )
 
 __all__ = [
@@ -67,6 +73,7 @@ __all__ = [
     "SweepResult",
     "Vehicle",
     "data_path",
+    "dict_to_toml",
     "figures",
     "load_scenario",
     "load_sweep",

@@ -6,7 +6,7 @@ accept any leading (batch) axes and broadcast a single row.
 """
 
 from os import PathLike
-from typing import Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -58,6 +58,12 @@ class Vehicle:
     @staticmethod
     def load(path: _Path) -> Vehicle:
         """Loads and validates a vehicle TOML file; raises InputError."""
+    @staticmethod
+    def from_dict(d: Optional[Dict[str, Any]] = None, *, name: Optional[str] = None, **tables: Any) -> Vehicle:
+        """A vehicle from a dict of the vehicle file's tables (or keyword
+        tables), checked as the file ``<name>.toml``; InputError naming the
+        key, TypeError for a value with no TOML form."""
+    def to_toml(self) -> str: ...
     @property
     def name(self) -> str: ...
     @property
@@ -108,6 +114,22 @@ class Scenario:
 
     @staticmethod
     def load(path: _Path) -> Scenario: ...
+    @staticmethod
+    def from_dict(
+        d: Dict[str, Any],
+        files: Optional[Dict[str, Union[str, Vehicle]]] = None,
+        base_dir: Optional[_Path] = None,
+    ) -> Scenario:
+        """A scenario from a dict of the scenario file's tables; the vehicle a
+        path or a Vehicle (held as ``<vehicle name>.toml``); checked as the
+        file ``<scenario name>.toml`` in ``base_dir``."""
+    def to_toml(self) -> str: ...
+    def save(self, dir: _Path, overwrite: bool = False) -> str:
+        """Writes the scenario file and every file it holds; returns its path."""
+    @property
+    def held_files(self) -> List[Tuple[str, str]]: ...
+    @property
+    def base_dir(self) -> str: ...
     @property
     def name(self) -> str: ...
     @property
@@ -144,6 +166,18 @@ class Sweep:
 
     @staticmethod
     def load(path: _Path) -> Sweep: ...
+    @staticmethod
+    def from_dict(
+        d: Dict[str, Any],
+        scenario: Union[Scenario, _Path, None] = None,
+        files: Optional[Dict[str, Union[str, Vehicle]]] = None,
+        base_dir: Optional[_Path] = None,
+    ) -> Sweep:
+        """A sweep from a dict of the sweep file's tables; its scenario a
+        Scenario (held as ``<scenario name>.toml``) or a path."""
+    def to_toml(self) -> str: ...
+    def save(self, dir: _Path, overwrite: bool = False) -> str:
+        """Writes the sweep file and every file its scenario holds; returns its path."""
     @property
     def name(self) -> str: ...
     @property
@@ -154,6 +188,10 @@ class Sweep:
     def seed(self) -> int: ...
     @property
     def scenario(self) -> Scenario: ...
+
+def dict_to_toml(d: Dict[str, Any]) -> str:
+    """The TOML text a dict of tables stands for (TypeError naming the key path
+    of a value with no TOML form)."""
 
 def scenario_figures(scenario: Scenario, frame_step_s: float = ...) -> List[Tuple[str, bytes]]: ...
 def run_scenario(scenario: Scenario) -> Tuple[_F64, List[str], str]:
@@ -204,6 +242,10 @@ class Sim:
     def obs_dim(self) -> int: ...
     @property
     def act_dim(self) -> int: ...
+    def sample_actions(self, n: int, seed: int) -> npt.NDArray[np.float32]:
+        """(n, act_dim) float32 uniform in [−1, 1), ChaCha8 stream 2⁶³ of seed."""
+    def render(self, width: int = 480, height: int = 480) -> npt.NDArray[np.uint8]:
+        """The present state as a frame of roll.gif, (height, width, 3) uint8."""
 
 class BatchSim:
     """N vehicles stepped in one call (see hmauv.gym.HmauvVectorEnv): 1 ≤ n ≤
@@ -246,5 +288,9 @@ class BatchSim:
         ValueError for a wrong shape or a non-finite entry (naming the
         environment and the action component)."""
     def seed_of(self, i: int) -> int: ...
+    def sample_actions(self, n: int, seed: int) -> npt.NDArray[np.float32]:
+        """(n, num_envs, act_dim) float32 uniform in [−1, 1)."""
+    def render(self, i: int, width: int = 480, height: int = 480) -> npt.NDArray[np.uint8]:
+        """Vehicle i's present state as a frame of roll.gif, (height, width, 3) uint8."""
     @property
     def errors(self) -> List[Optional[str]]: ...

@@ -26,6 +26,7 @@ mod env;
 mod errors;
 mod model;
 mod run;
+mod toml_value;
 
 /// The folder of the workspace this module was built from (its
 /// `scenarios/`, `vehicles/`, `sweeps/`), as the `hmauv list` command finds
@@ -75,6 +76,7 @@ fn _hmauv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(run::scenario_figures, m)?)?;
+    m.add_function(wrap_pyfunction!(toml_value::dict_to_toml, m)?)?;
     m.add("CSV_HEADER", hmauv_scenarios::CSV_HEADER.to_vec())?;
     m.add(
         "ESTIMATE_COLUMNS",

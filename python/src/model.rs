@@ -119,6 +119,35 @@ fn ned_from_body(eta: &[f64]) -> Rotation<Ned, Body> {
 pub(crate) struct Vehicle {
     pub(crate) inner: hmauv_model::Vehicle,
     pub(crate) file: String,
+    /// The vehicle file's text (as read, or as built by `from_dict`).
+    pub(crate) text: String,
+}
+
+impl Vehicle {
+    /// Parses and validates vehicle TOML as a file's (`file` names it in
+    /// errors): the parameters, then the `[thrusters]` table when there is
+    /// one (`hmauv-alloc`'s layout checks, which a scenario's set-up runs
+    /// on the file).
+    pub(crate) fn from_text(text: String, file: &str) -> PyResult<Self> {
+        let params =
+            hmauv_model::VehicleParams::from_toml_str(&text, file).map_err(errors::input)?;
+        let has_thrusters = params.thrusters.is_some();
+        let inner = hmauv_model::Vehicle::new(params, file).map_err(errors::input)?;
+        if has_thrusters {
+            hmauv_alloc::Layout::from_toml_str(&text, file).map_err(errors::input)?;
+        }
+        Ok(Self {
+            inner,
+            file: file.to_owned(),
+            text,
+        })
+    }
+
+    /// The relative path a scenario built with this vehicle holds it
+    /// under: `<name>.toml` (the `[vehicle] name`).
+    pub(crate) fn held_name(&self) -> String {
+        format!("{}.toml", self.inner.params().vehicle.name)
+    }
 }
 
 #[pymethods]
@@ -129,10 +158,71 @@ impl Vehicle {
     fn load(path: &Bound<'_, PyAny>) -> PyResult<Self> {
         let path = crate::path_arg(path)?;
         let inner = hmauv_model::Vehicle::load(&path).map_err(errors::input)?;
+        let (text, _) = hmauv_model::read_text(&path).map_err(errors::input)?;
         Ok(Self {
             inner,
             file: path.display().to_string(),
+            text,
         })
+    }
+
+    /// A vehicle built in memory from a dict of the vehicle file's tables
+    /// (`vehicle`, `rigid_body`, `hydrostatics`, `added_mass`, `damping`,
+    /// `thrusters`: the keys and units of `vehicles/hm_auv.toml`, SI, body
+    /// frame x forward / y starboard / z down), or from those tables as
+    /// keyword arguments, or both (a keyword replaces the dict's table).
+    /// `name`, when given, sets `[vehicle] name`. The dict becomes TOML
+    /// text (`to_toml()`), checked by the same code as a file named
+    /// `<name>.toml`: a refused value raises `InputError` with the file's
+    /// one-line message naming the key; a value with no TOML form (None,
+    /// an object) raises `TypeError` naming its key path.
+    #[staticmethod]
+    #[pyo3(signature = (d=None, *, name=None, **tables))]
+    fn from_dict(
+        py: Python<'_>,
+        d: Option<&Bound<'_, PyAny>>,
+        name: Option<&str>,
+        tables: Option<&Bound<'_, pyo3::types::PyDict>>,
+    ) -> PyResult<Self> {
+        use pyo3::types::{PyDict, PyDictMethods};
+        // A shallow copy: the caller's dict is not changed.
+        let merged = PyDict::new(py);
+        if let Some(d) = d {
+            let Ok(d) = d.cast::<PyDict>() else {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "Vehicle.from_dict: d must be a dict of the vehicle file's tables, got {}",
+                    d.get_type().name()?
+                )));
+            };
+            merged.update(d.as_mapping())?;
+        }
+        if let Some(t) = tables {
+            merged.update(t.as_mapping())?;
+        }
+        if let Some(name) = name {
+            let info = PyDict::new(py);
+            if let Some(v) = merged.get_item("vehicle")?
+                && let Ok(v) = v.cast::<PyDict>()
+            {
+                info.update(v.as_mapping())?;
+            }
+            info.set_item("name", name)?;
+            merged.set_item("vehicle", info)?;
+        }
+        let text =
+            crate::toml_value::dict_text(merged.as_any(), &mut crate::toml_value::none_held)?;
+        // The name the file would have: `<[vehicle] name>.toml`.
+        let stem = merged
+            .get_item("vehicle")?
+            .and_then(|v| v.get_item("name").ok())
+            .and_then(|n| n.extract::<String>().ok())
+            .unwrap_or_else(|| "vehicle".into());
+        Self::from_text(text, &format!("{stem}.toml"))
+    }
+
+    /// The vehicle file's TOML text (as read, or as `from_dict` wrote it).
+    fn to_toml(&self) -> String {
+        self.text.clone()
     }
 
     /// The vehicle's name (`[vehicle] name`).
