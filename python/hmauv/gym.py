@@ -181,7 +181,9 @@ class HmauvEnv(gymnasium.Env):
     (``"truth"`` or ``"estimate"``).
     """
 
-    metadata = {"render_modes": []}
+    #: ``render_fps`` is the simulated rate, 1/T_c (100 on the spiral); an
+    #: instance's ``metadata`` says its own scenario's.
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
 
     def __init__(
         self,
@@ -191,13 +193,15 @@ class HmauvEnv(gymnasium.Env):
         duration_s: Optional[float] = None,
         uncertainty: Union[Sweep, PathLike, None] = None,
         render_mode: Optional[str] = None,
+        render_size: Tuple[int, int] = (480, 480),
         **options: Any,
     ) -> None:
-        if render_mode is not None:
-            raise ValueError("hmauv environments do not render")
+        self.render_mode = _render_mode(render_mode)
+        self.render_size = render_size
         sc, sw = _resolve(scenario, control_period_s, duration_s, uncertainty)
         self.scenario = sc
         self._sim = Sim(sc, uncertainty=sw, **options)
+        self.metadata = dict(type(self).metadata, render_fps=1.0 / self._sim.control_period_s)
         self.obs_dim: int = self._sim.obs_dim
         self.act_dim: int = self._sim.act_dim
         self.observation_space = observation_space(self.obs_dim)
@@ -220,6 +224,33 @@ class HmauvEnv(gymnasium.Env):
             return obs, reward, terminated, truncated, {"error": self._sim.error}
         return obs, reward, terminated, truncated, {}
 
+    def render(self) -> Optional[np.ndarray]:
+        """With ``render_mode="rgb_array"``: the present state as a (H, W, 3)
+        uint8 RGB array (``render_size`` = (W, H) px, default 480 × 480), a
+        frame of ``hmauv plot``'s ``roll.gif`` drawn by the same code: the
+        body axes x_b (red), y_b (green), z_b (blue) of the true attitude
+        and, faint, the desired one, each thruster's force vector (orange,
+        length ∝ thrust) at its mount, in a fixed view of the NED frame
+        (north, east, up axes in m); caption t (s) and φ, θ, ψ (degrees).
+        None without a render mode. About 10 ms a frame: render every k-th
+        step for video."""
+        if self.render_mode is None:
+            return None
+        w, h = self.render_size
+        return self._sim.render(w, h)
+
+    def sample_actions(self, n: int, seed: Optional[int] = None) -> np.ndarray:
+        """``n`` random actions, (n, ``act_dim``) float32 uniform in [−1, 1)
+        (each in ``action_space``), drawn in Rust (ChaCha8) in one call: the
+        fast path for random-action loops, which ``action_space.sample()``
+        (microseconds a call) would cap near 15,000 steps/s. The same
+        ``seed`` gives the same array; None draws the seed from the
+        environment's ``np_random`` (seeded by ``reset(seed=...)``).
+        Use ``for a in env.sample_actions(n, seed): env.step(a)``."""
+        if seed is None:
+            seed = int(self.np_random.integers(0, _SEED_MAX))
+        return self._sim.sample_actions(n, seed)
+
     @property
     def time_s(self) -> float:
         """The time of the next control instant, s."""
@@ -239,7 +270,11 @@ class HmauvVectorEnv(VectorEnv):
     error in ``infos["error"]``.
     """
 
-    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.SAME_STEP}
+    metadata = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 100,
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+    }
 
     def __init__(
         self,
@@ -250,17 +285,19 @@ class HmauvVectorEnv(VectorEnv):
         duration_s: Optional[float] = None,
         uncertainty: Union[Sweep, PathLike, None] = None,
         render_mode: Optional[str] = None,
+        render_size: Tuple[int, int] = (480, 480),
         **options: Any,
     ) -> None:
         # First, before the scenario is even read: the cap is there to
         # refuse a batch before it takes the memory.
         n = _num_envs(num_envs)
-        if render_mode is not None:
-            raise ValueError("hmauv environments do not render")
+        self.render_mode = _render_mode(render_mode)
+        self.render_size = render_size
         sc, sw = _resolve(scenario, control_period_s, duration_s, uncertainty)
         self.scenario = sc
         self.num_envs = n
         self._sim = BatchSim(sc, self.num_envs, uncertainty=sw, **options)
+        self.metadata = dict(type(self).metadata, render_fps=1.0 / self._sim.control_period_s)
         self.obs_dim: int = self._sim.obs_dim
         self.act_dim: int = self._sim.act_dim
         self.single_observation_space = observation_space(self.obs_dim)
@@ -328,6 +365,43 @@ class HmauvVectorEnv(VectorEnv):
                 infos["error"] = np.array(self._sim.errors, dtype=object)
                 infos["_error"] = term
         return obs, rew, term, trunc, infos
+
+
+    def render(self) -> Optional[Tuple[np.ndarray, ...]]:
+        """With ``render_mode="rgb_array"``: each vehicle's frame as
+        :meth:`HmauvEnv.render` draws it, a tuple of ``num_envs`` (H, W, 3)
+        uint8 arrays (about 10 ms each); None without a render mode.
+        ``render_vehicle(i)`` draws one."""
+        if self.render_mode is None:
+            return None
+        return tuple(self.render_vehicle(i) for i in range(self.num_envs))
+
+    def render_vehicle(self, i: int) -> np.ndarray:
+        """Vehicle ``i``'s frame (:meth:`HmauvEnv.render`), whatever the
+        render mode."""
+        w, h = self.render_size
+        return self._sim.render(i, w, h)
+
+    def sample_actions(self, n: int, seed: Optional[int] = None) -> np.ndarray:
+        """``n`` steps of random actions for the whole batch, (n,
+        ``num_envs``, ``act_dim``) float32 uniform in [−1, 1), drawn in Rust
+        in one call (``actions[t]`` is in ``action_space``): the fast path
+        for random-action loops. The same ``seed`` gives the same array;
+        None draws it from the environment's generator (seeded by
+        ``reset(seed=...)``)."""
+        if seed is None:
+            if self._np_random is None:
+                self._np_random, self._np_random_seed = gymnasium.utils.seeding.np_random(None)
+            seed = int(self._np_random.integers(0, _SEED_MAX))
+        return self._sim.sample_actions(n, seed)
+
+
+def _render_mode(mode: Optional[str]) -> Optional[str]:
+    """``render_mode``: None or ``"rgb_array"`` (another is refused, naming
+    the accepted ones)."""
+    if mode is not None and mode != "rgb_array":
+        raise ValueError(f"render_mode must be None or 'rgb_array', got {mode!r}")
+    return mode
 
 
 def _register() -> None:

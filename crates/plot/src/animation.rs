@@ -267,26 +267,7 @@ fn frame_samples<'a, S: Sample>(
 /// frame, the same bytes for the same run).
 pub fn render_gif<S: Sample>(a: &Animation<'_, S>) -> Result<Vec<u8>, PlotError> {
     let samples = frame_samples(a.log, a)?;
-    let reach = a
-        .layout
-        .thrusters()
-        .iter()
-        .map(|t| t.thrust_max_n().max(-t.thrust_min_n()))
-        .fold(0.0, f64::max);
-    let span = a
-        .layout
-        .thrusters()
-        .iter()
-        .map(|t| t.position().norm())
-        .fold(0.0, f64::max);
-    // The cube holds the body axes (0.8 of the half side) and a full-thrust
-    // arrow from the farthest thruster.
-    let half_m = (1.6 * span).max(0.5);
-    let m_per_n = if reach > 0.0 {
-        0.9 * half_m / reach
-    } else {
-        0.0
-    };
+    let (half_m, m_per_n) = frame_scale(a.layout);
     let (w, h) = a.size_px;
     let (gw, gh) = (
         u16::try_from(w).map_err(|_| too_large(w))?,
@@ -318,6 +299,50 @@ pub fn render_gif<S: Sample>(a: &Animation<'_, S>) -> Result<Vec<u8>, PlotError>
         }
     }
     Ok(bytes)
+}
+
+/// (half the side of the drawn cube, m; metres of arrow per newton) for a
+/// layout: the cube holds the body axes (0.8 of the half side) and a
+/// full-thrust arrow from the farthest thruster.
+fn frame_scale(layout: &Layout) -> (f64, f64) {
+    let reach = layout
+        .thrusters()
+        .iter()
+        .map(|t| t.thrust_max_n().max(-t.thrust_min_n()))
+        .fold(0.0, f64::max);
+    let span = layout
+        .thrusters()
+        .iter()
+        .map(|t| t.position().norm())
+        .fold(0.0, f64::max);
+    let half_m = (1.6 * span).max(0.5);
+    let m_per_n = if reach > 0.0 {
+        0.9 * half_m / reach
+    } else {
+        0.0
+    };
+    (half_m, m_per_n)
+}
+
+/// One frame of the animation for `sample` alone, as [`render_gif`] draws
+/// it (the same cube, arrows and caption): RGB, 8 bits per channel, row
+/// major, `size_px` = (w, h), so `w · h · 3` bytes before quantisation to
+/// the GIF's palette.
+pub fn render_frame_rgb<S: Sample>(
+    sample: &S,
+    layout: &Layout,
+    title: &str,
+    size_px: (u32, u32),
+) -> Result<Vec<u8>, PlotError> {
+    let (half_m, m_per_n) = frame_scale(layout);
+    let frame = RollFrame {
+        sample,
+        layout,
+        title,
+        half_m,
+        m_per_n,
+    };
+    raster(&frame, size_px)
 }
 
 fn too_large(px: u32) -> PlotError {

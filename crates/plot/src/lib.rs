@@ -25,7 +25,7 @@ mod panel;
 mod sample;
 mod timeseries;
 
-pub use animation::{Animation, MAX_FRAMES, render_gif};
+pub use animation::{Animation, MAX_FRAMES, render_frame_rgb, render_gif};
 pub use figure::{
     BLACK_LINE, BLUE, DESIRED, FONT, Figure, GREY, GRID, GRID_3D, HELD, PALETTE, PlotError, R, RED,
     SHADE, SIMULATED, SIZE, e, palette, raster, register_fonts, render, render_sized,

@@ -289,6 +289,42 @@ impl BatchSim {
         Ok(slot_seed(self.seeds[i], i, s.episode))
     }
 
+    /// `n` random steps' actions for the whole batch, shape (n, num_envs,
+    /// act_dim) float32, each entry uniform in [−1, 1), drawn in Rust from
+    /// ChaCha8 stream 2⁶³ of `seed` (`Sim.sample_actions` of n·num_envs
+    /// rows, reshaped). `actions[t]` is step t's argument to `step`.
+    fn sample_actions<'py>(
+        &self,
+        py: Python<'py>,
+        n: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<f32>>> {
+        use numpy::PyArrayMethods;
+        let (m, k) = (self.slots.len(), self.core.cfg.act_dim);
+        let rows = n
+            .checked_mul(m)
+            .ok_or_else(|| errors::value(format!("n = {n} steps of {m} vehicles overflows")))?;
+        let v = sample_actions(seed, rows, k)?;
+        PyArray1::from_vec(py, v).reshape([n, m, k])
+    }
+
+    /// Vehicle `i`'s state now drawn as `Sim.render` draws it: (height,
+    /// width, 3) uint8 RGB.
+    #[pyo3(signature = (i, width=480, height=480))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        let s = self
+            .slots
+            .get(i)
+            .ok_or_else(|| errors::value(format!("vehicle {i} of {}", self.slots.len())))?;
+        render_cell(py, s.cell.as_ref(), &self.core.title, width, height)
+    }
+
     /// The errors of the vehicles whose episode terminated in the last step
     /// (None elsewhere).
     #[getter]

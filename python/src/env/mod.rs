@@ -353,6 +353,119 @@ impl Cell {
             Cell::Quat(c) => c.borrow_dependent().time_s(),
         }
     }
+
+    /// The episode's state now as the animation draws it, and its set-up
+    /// (the episode's own plant: its thrusters' limits scale the arrows).
+    fn frame(&self) -> (FrameSample, &Setup) {
+        match self {
+            Cell::Euler(c) => (
+                frame_of(c.borrow_dependent(), c.borrow_owner()),
+                c.borrow_owner(),
+            ),
+            Cell::Quat(c) => (
+                frame_of(c.borrow_dependent(), c.borrow_owner()),
+                c.borrow_owner(),
+            ),
+        }
+    }
+}
+
+/// One state for `hmauv_plot`'s animation frame: time, true η, η_d and the
+/// thrusters' state.
+struct FrameSample {
+    t_s: f64,
+    eta: NedPose,
+    eta_d: NedPose,
+    actuators: hmauv_alloc::ActuatorState,
+}
+
+impl hmauv_plot::Sample for FrameSample {
+    fn t_s(&self) -> f64 {
+        self.t_s
+    }
+    fn eta(&self) -> &NedPose {
+        &self.eta
+    }
+    fn eta_d(&self) -> &NedPose {
+        &self.eta_d
+    }
+    fn actuators(&self) -> &hmauv_alloc::ActuatorState {
+        &self.actuators
+    }
+}
+
+fn frame_of<const N: usize, R: StateRep<N>>(
+    cl: &ClosedLoop<'_, N, R>,
+    setup: &Setup,
+) -> FrameSample {
+    let t_s = cl.time_s();
+    FrameSample {
+        t_s,
+        eta: *cl.measurement().eta(),
+        eta_d: setup.trajectory().reference(t_s).eta_d,
+        actuators: cl.actuator_state(),
+    }
+}
+
+/// The sides a rendered frame may have, px: below, the caption and axes
+/// do not fit; above, a frame is a typo (4096² · 3 bytes = 50 MB).
+const RENDER_PX: [u32; 2] = [100, 4096];
+
+/// The episode's state drawn as a frame of `hmauv plot`'s `roll.gif`
+/// (`hmauv_plot::render_frame_rgb`: body axes x_b, y_b, z_b of the true
+/// attitude, the desired attitude's faint, each thruster's force vector,
+/// in a fixed NED view), (height, width, 3) uint8 RGB.
+fn render_cell<'py>(
+    py: Python<'py>,
+    cell: Option<&Cell>,
+    title: &str,
+    width: u32,
+    height: u32,
+) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+    use numpy::PyArrayMethods;
+    for (name, v) in [("width", width), ("height", height)] {
+        if !(RENDER_PX[0]..=RENDER_PX[1]).contains(&v) {
+            return Err(errors::value(format!(
+                "{name} must be {} to {} px, got {v}",
+                RENDER_PX[0], RENDER_PX[1]
+            )));
+        }
+    }
+    let Some(cell) = cell else {
+        return Err(pyo3::exceptions::PyRuntimeError::new_err(
+            "call reset() first",
+        ));
+    };
+    let (sample, setup) = cell.frame();
+    let Some(layout) = setup.plant().layout() else {
+        return Err(errors::value("the vehicle has no thrusters to draw"));
+    };
+    let rgb = py
+        .detach(|| hmauv_plot::render_frame_rgb(&sample, layout, title, (width, height)))
+        .map_err(errors::value_of)?;
+    PyArray1::from_vec(py, rgb).reshape([height as usize, width as usize, 3])
+}
+
+/// The ChaCha8 stream of a seed that `sample_actions` draws from (the
+/// episodes use streams 0 and 1, a batch's vehicles e·2³² + i for
+/// episodes e < 2³¹).
+const ACTION_STREAM: u64 = 1 << 63;
+
+/// The most numbers one `sample_actions` call returns (2²⁸ float32: 1 GB).
+const MAX_SAMPLES: usize = 1 << 28;
+
+/// `rows` actions of `act_dim` entries, uniform in [−1, 1) (float32, so
+/// that each is in the action space), from stream [`ACTION_STREAM`] of
+/// `seed`.
+fn sample_actions(seed: u64, rows: usize, act_dim: usize) -> PyResult<Vec<f32>> {
+    let total = rows.checked_mul(act_dim).filter(|t| *t <= MAX_SAMPLES);
+    let Some(total) = total else {
+        return Err(errors::value(format!(
+            "n = {rows} actions of {act_dim} entries is more than {MAX_SAMPLES} numbers (1 GB): draw them in chunks"
+        )));
+    };
+    let mut rng = Stream::new(seed, ACTION_STREAM);
+    Ok((0..total).map(|_| rng.symmetric(1.0) as f32).collect())
 }
 
 /// How an action maps onto each thruster of a layout: thrust entries
@@ -386,6 +499,8 @@ struct Core {
     nominal: Arc<Setup>,
     uncertainty: Option<Uncertainty>,
     cfg: Config,
+    /// The caption of `render`'s frames (the animation's).
+    title: String,
 }
 
 /// The keyword arguments both environments take (their Python docs).
@@ -525,6 +640,11 @@ impl Core {
         }
         check_start_bounds(&nominal, &init_pose, &init_nu)?;
         Ok(Self {
+            // `hmauv plot`'s caption of `roll.gif`.
+            title: format!(
+                "Body axes and thrusts — {}",
+                scenario.inner.spec.scenario.name
+            ),
             nominal,
             uncertainty: uncertainty.map(|s| s.inner.spec().uncertainty),
             cfg: Config {
@@ -746,5 +866,39 @@ impl Sim {
     #[getter]
     fn act_dim(&self) -> usize {
         self.core.cfg.act_dim
+    }
+
+    /// `n` random actions, shape (n, act_dim) float32, each entry uniform
+    /// in [−1, 1) (dimensionless: the action's scale, module docs), drawn
+    /// in Rust from ChaCha8 stream 2⁶³ of `seed`: the same seed, the same
+    /// array. One call for a whole loop's actions costs about a
+    /// nanosecond per number, where `action_space.sample()` costs
+    /// microseconds per step. Raises `ValueError` past 2²⁸ numbers.
+    fn sample_actions<'py>(
+        &self,
+        py: Python<'py>,
+        n: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, numpy::PyArray2<f32>>> {
+        use numpy::PyArrayMethods;
+        let k = self.core.cfg.act_dim;
+        let v = sample_actions(seed, n, k)?;
+        PyArray1::from_vec(py, v).reshape([n, k])
+    }
+
+    /// The episode's state now drawn as a frame of `hmauv plot`'s
+    /// `roll.gif` (the same drawing: body axes of the true and, faint, the
+    /// desired attitude, each thruster's force vector scaled by its
+    /// thrust limit, fixed NED view; caption t, φ, θ, ψ): a (height,
+    /// width, 3) uint8 RGB array, sides 100 to 4096 px. Raises
+    /// `RuntimeError` before `reset`, `ValueError` for a bad size.
+    #[pyo3(signature = (width=480, height=480))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
+        render_cell(py, self.cell.as_ref(), &self.core.title, width, height)
     }
 }
