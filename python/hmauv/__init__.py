@@ -215,7 +215,7 @@ class SweepResult:
     * ``csv``: the text of ``runs.csv`` (of ``runs-IIII-of-NNNN.csv`` for a
       shard: the header only in shard 0), byte for byte the CLI's.
     * ``columns``: that table by column (``run`` int, ``status`` and
-      ``error`` str arrays, ``pass`` bool, the rest float64 with NaN where
+      ``error`` str arrays, ``pass`` and each criterion's ``pass_NAME`` bool, the rest float64 with NaN where
       empty); empty for a shard other than 0 (no header), see ``rows``.
     * ``rows``: the CSV's records as lists of strings (no header).
     * ``summary``: ``summary.json`` as a dict; ``elapsed_s``: wall time.
@@ -247,7 +247,8 @@ def _sweep_columns(header: List[str], rows: List[List[str]]) -> Dict[str, np.nda
             cols[name] = np.array([int(v) for v in vals], dtype=np.int64)
         elif name in ("status", "error"):
             cols[name] = np.array(vals, dtype=object)
-        elif name == "pass":
+        elif name == "pass" or name.startswith("pass_"):
+            # The joint verdict and each criterion's (`pass_NAME`).
             cols[name] = np.array([v == "true" for v in vals], dtype=bool)
         else:
             cols[name] = np.array([float(v) if v else np.nan for v in vals])

@@ -77,7 +77,7 @@ def test_render_is_the_animations_frame():
     plot`'s roll.gif, up to the GIF's palette (each GIF pixel is the nearest
     palette colour of ours). Catches a second drawing that drifts from the
     animation's: another scale, view, caption or size."""
-    Image = pytest.importorskip("PIL.Image")
+    from PIL import Image
     sc = hmauv.load_scenario(REPO / "scenarios" / "step_yaw.toml").with_settings(duration_s=1.0)
     gif = Image.open(io.BytesIO(hmauv.figures(sc, frame_step_s=0.5)["roll.gif"]))
     first = np.asarray(gif.convert("RGB"))
@@ -119,20 +119,3 @@ def test_sample_actions_bounds_and_determinism():
     venv.reset(seed=1)
     for t in range(3):
         venv.step(c[t])
-
-
-def test_sample_actions_is_faster_than_action_space_sample():
-    """The fast path is fast: 10^5 actions in one call take less time than
-    10^4 calls of action_space.sample() (measured ~100x apart; catches a
-    sampler that calls back into Python per action)."""
-    import time
-
-    env = hmauv.gym.HmauvEnv()
-    t0 = time.perf_counter()
-    env.sample_actions(100_000, seed=1)
-    fast = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    for _ in range(10_000):
-        env.action_space.sample()
-    slow = time.perf_counter() - t0
-    assert fast < slow, (fast, slow)

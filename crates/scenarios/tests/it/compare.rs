@@ -86,8 +86,9 @@ fn val_digest_matches_the_run() {
 }
 
 /// The command on two runs prints a markdown row per run and writes
-/// compare.csv (header and two rows, the run folders first) and
-/// compare.md; a folder without a run is one line naming its file.
+/// compare.csv (header and two rows, the run folders first, then claim 3's
+/// verdict, then every column) and compare.md; a folder without a run is
+/// one line naming its file.
 #[test]
 fn val_compare_command() {
     let (a, b) = (tmpdir("a"), tmpdir("b"));
@@ -107,16 +108,20 @@ fn val_compare_command() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8(o.stdout).unwrap();
-    assert!(
-        stdout.contains("| spiral |") && stdout.contains("| spiral_sliding_mode |"),
-        "{stdout}"
-    );
+    // The default columns: the run, claim 3's verdict, the controller.
+    for (dir, controller) in [(&a, "pid"), (&b, "sliding_mode")] {
+        assert!(
+            stdout.contains(&format!("| {} | ", dir.display()))
+                && stdout.contains(&format!(" | {controller} | ")),
+            "{stdout}"
+        );
+    }
     let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 3);
     assert!(
         lines[0]
-            .starts_with("run,scenario,controller,allocator,attitude,rotational_nrmse_range_max")
+            .starts_with("run,pass: rotational_nrmse_range_max < 0.05,scenario,controller,allocator,attitude,rotational_nrmse_range_max")
     );
     assert!(lines[0].ends_with("psi_rms,psi_max,psi_nrmse"));
     assert!(lines[1].starts_with(a.to_str().unwrap()));
