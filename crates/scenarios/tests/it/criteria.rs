@@ -195,3 +195,33 @@ fn val_bad_criteria_are_refused_naming_the_key() {
         );
     }
 }
+
+/// The bundled survey sweep says in its comments what its keys are: the
+/// spreads (10 %, 2 mm), the criteria (claim 3's 5 %, 5 mm), and an
+/// observer variant whose `--set` loads. Would catch a comment left behind
+/// by an edit of the keys.
+#[test]
+fn regress_survey_sweep_says_what_it_does() {
+    let path = bundled("sweeps/criteria/survey_pid.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let sweep = Sweep::load(&path).unwrap();
+    let u = &sweep.spec().uncertainty;
+    assert_eq!((u.added_mass_rel, u.damping_rel), (0.1, 0.1));
+    assert_eq!((u.cg_offset_m, u.cb_offset_m), (0.002, 0.002));
+    assert!(text.contains("off by up to 10 %") && text.contains("each up to 2 mm off"));
+    let c = &sweep.spec().criteria;
+    assert_eq!(
+        c[0].metric,
+        hmauv_scenarios::CriterionMetric::RotationalNrmseRangeMax
+    );
+    assert_eq!((c[0].below, c[1].below), (0.05, 0.005));
+    assert!(text.contains("track within 5 mm"));
+    let set = text
+        .lines()
+        .find_map(|l| l.split("--set '").nth(1))
+        .and_then(|rest| rest.split('\'').next())
+        .unwrap();
+    let observer = Overrides::parse(None, &[set.to_owned()]).unwrap();
+    let with = Sweep::load_with(&path, &hmauv_model::Files::disk(), &observer).unwrap();
+    assert!(with.scenario().spec.observer.is_some());
+}
