@@ -239,6 +239,46 @@ fn val_set_and_vehicle_change_the_run_and_are_recorded() {
         })
     );
     assert!(e.get("overrides").is_none());
+    // `tune` writes the changes into its gains file's command, and a
+    // sweep's summary records them.
+    let gains = root.join("gains.toml");
+    ok(&hmauv(&[
+        "tune",
+        "scenarios/step_yaw.toml",
+        "--out",
+        s(&gains),
+        "--max-evals",
+        "1",
+        "--set",
+        "scenario.duration_s=8.0",
+    ]));
+    let text = std::fs::read_to_string(&gains).unwrap();
+    assert!(
+        text.contains("--max-evals 1 --set scenario.duration_s=8.0"),
+        "{text}"
+    );
+    let sweep_file = crate::kit::sweep::write_sweep_file(
+        &root,
+        "tiny",
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/step_yaw.toml"),
+        2,
+        3,
+        "added_mass_rel = 0.1\n",
+    );
+    let sweep_out = root.join("sweep");
+    ok(&hmauv(&[
+        "sweep",
+        s(&sweep_file),
+        "--out",
+        s(&sweep_out),
+        "--quiet",
+        "--set",
+        "scenario.duration_s=8.0",
+    ]));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(sweep_out.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["overrides"], "--set scenario.duration_s=8.0");
     for (set, says) in [
         ("duration_s", "table.key=value"),
         ("scenario.duraton_s=6", "unknown field `duraton_s`"),
