@@ -356,22 +356,26 @@ impl MetricsAccumulator {
             }
         }
         self.angle.push(angle_rad, 0.0);
+        // Squared lengths, one square root per metric pushed: this runs
+        // every control period.
         let e_p = nalgebra::Vector3::new(e[Dof::X], e[Dof::Y], e[Dof::Z]);
-        let distance = e_p.norm();
+        let d2 = e_p.norm_squared();
         self.settle.push(
             t_s,
-            distance <= SETTLE_POSITION_M && angle_rad <= SETTLE_ANGLE_RAD,
+            d2 <= SETTLE_POSITION_M * SETTLE_POSITION_M && angle_rad <= SETTLE_ANGLE_RAD,
         );
         if after {
             self.angle_after.push(angle_rad, 0.0);
-            self.position_after.push(distance, 0.0);
+            self.position_after.push(d2.sqrt(), 0.0);
             let v = &reference.eta_d_dot.0;
             let v_p = nalgebra::Vector3::new(v[0], v[1], v[2]);
-            let speed = v_p.norm();
-            if speed > CROSS_TRACK_MIN_SPEED_M_S {
-                let t_hat = v_p / speed;
-                let across = e_p - t_hat * e_p.dot(&t_hat);
-                self.cross_track_after.push(across.norm(), 0.0);
+            let v2 = v_p.norm_squared();
+            if v2 > CROSS_TRACK_MIN_SPEED_M_S * CROSS_TRACK_MIN_SPEED_M_S {
+                // ‖e − (e·t̂)t̂‖² = ‖e‖² − (e·v)²/‖v‖², held at ≥ 0 against
+                // rounding when e is along the motion.
+                let along = e_p.dot(&v_p);
+                let across2 = (d2 - along * along / v2).max(0.0);
+                self.cross_track_after.push(across2.sqrt(), 0.0);
             }
         }
     }
