@@ -44,12 +44,27 @@ fn type_error(path: &str, obj: &Bound<'_, PyAny>, what: &str) -> PyErr {
 
 const KINDS: &str = "a TOML value must be a dict, list, tuple, str, bool, int or float";
 
-/// `obj` as a TOML value; `path` names it in errors.
-pub(crate) fn to_value(
+/// The deepest nesting of dicts and lists taken: far deeper than any input
+/// file's (five levels at most), so a deeper value is a mistake, or a dict
+/// that holds itself, which would otherwise recurse until the stack
+/// overflows.
+const MAX_DEPTH: usize = 64;
+
+/// `obj` as a TOML value; `path` names it in errors, `depth` counts the
+/// dicts and lists around it.
+fn to_value(
     obj: &Bound<'_, PyAny>,
     path: &str,
     held: &mut Held<'_>,
+    depth: usize,
 ) -> PyResult<toml::Value> {
+    if depth > MAX_DEPTH {
+        return Err(type_error(
+            path,
+            obj,
+            &format!("nested deeper than {MAX_DEPTH} dicts and lists (a dict that holds itself?)"),
+        ));
+    }
     if let Some(p) = held(obj, path)? {
         return Ok(toml::Value::String(p));
     }
@@ -77,12 +92,12 @@ pub(crate) fn to_value(
         return Ok(toml::Value::String(s.to_str()?.to_owned()));
     }
     if let Ok(d) = obj.cast::<PyDict>() {
-        return Ok(toml::Value::Table(to_table(d, path, held)?));
+        return Ok(toml::Value::Table(to_table(d, path, held, depth + 1)?));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
         let mut out = Vec::new();
         for (i, item) in obj.try_iter()?.enumerate() {
-            out.push(to_value(&item?, &format!("{path}[{i}]"), held)?);
+            out.push(to_value(&item?, &format!("{path}[{i}]"), held, depth + 1)?);
         }
         return Ok(toml::Value::Array(out));
     }
@@ -98,22 +113,23 @@ pub(crate) fn to_value(
                 "a numpy array must be of bools, ints or floats",
             ));
         }
-        return to_value(&obj.call_method0("tolist")?, path, held);
+        return to_value(&obj.call_method0("tolist")?, path, held, depth);
     }
     if obj.is_instance(&numpy.getattr("generic")?)? {
         let kind: String = obj.getattr("dtype")?.getattr("kind")?.extract()?;
         if matches!(kind.as_str(), "b" | "i" | "u" | "f") {
-            return to_value(&obj.call_method0("item")?, path, held);
+            return to_value(&obj.call_method0("item")?, path, held, depth);
         }
     }
     Err(type_error(path, obj, KINDS))
 }
 
-/// A dict as a TOML table (its keys must be strings).
-pub(crate) fn to_table(
+/// A dict as a TOML table (its keys must be strings), at `depth`.
+fn to_table(
     d: &Bound<'_, PyDict>,
     path: &str,
     held: &mut Held<'_>,
+    depth: usize,
 ) -> PyResult<toml::Table> {
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
@@ -121,7 +137,7 @@ pub(crate) fn to_table(
             return Err(type_error(path, &k, "a table's keys must be str"));
         };
         let key = key.to_str()?.to_owned();
-        let value = to_value(&v, &join(path, &key), held)?;
+        let value = to_value(&v, &join(path, &key), held, depth)?;
         t.insert(key, value);
     }
     Ok(t)
@@ -132,7 +148,7 @@ pub(crate) fn dict_text(d: &Bound<'_, PyAny>, held: &mut Held<'_>) -> PyResult<S
     let Ok(d) = d.cast::<PyDict>() else {
         return Err(type_error("", d, "expected a dict of tables"));
     };
-    let table = to_table(d, "", held)?;
+    let table = to_table(d, "", held, 0)?;
     toml::to_string(&table)
         .map_err(|e| PyTypeError::new_err(format!("the dict has no TOML form: {e}")))
 }

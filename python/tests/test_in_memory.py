@@ -203,3 +203,20 @@ def test_bad_key_gives_the_files_message(tmp_path, monkeypatch):
     d["simulation"]["dt_s"] = 2**64
     with pytest.raises(TypeError, match=r"^simulation.dt_s: .* \(64-bit"):
         hmauv.Scenario.from_dict(d)
+
+
+def test_a_dict_that_holds_itself_is_refused():
+    """A dict that holds itself (or nests deeper than any file) raises
+    TypeError naming the key path, instead of recursing until the stack
+    overflows and the interpreter aborts."""
+    d = {"scenario": {"name": "loop"}}
+    d["scenario"]["again"] = d
+    with pytest.raises(TypeError, match="nested deeper than 64"):
+        hmauv.dict_to_toml(d)
+    deep = {"a": []}
+    inner = deep["a"]
+    for _ in range(100):
+        inner.append([])
+        inner = inner[0]
+    with pytest.raises(TypeError, match=r"a\[0\]\[0\]"):
+        hmauv.Scenario.from_dict(deep)

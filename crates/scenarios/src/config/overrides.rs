@@ -109,7 +109,7 @@ impl Overrides {
 
 impl Setting {
     fn parse(text: &str) -> Result<Self, String> {
-        let bad = |why: &str| format!("--set {text}: {why}");
+        let bad = |why: &str| format!("--set {}: {why}", shortened(text));
         let (key, value) = text
             .split_once('=')
             .ok_or_else(|| bad("expected table.key=value"))?;
@@ -191,4 +191,12 @@ pub(crate) fn parse_with<T: serde::de::DeserializeOwned>(
                 overrides.command_text()
             ),
         })
+}
+
+/// `text` for a message: at most 80 characters, with `…` where cut.
+fn shortened(text: &str) -> String {
+    match text.char_indices().nth(80) {
+        Some((at, _)) => format!("{}…", &text[..at]),
+        None => text.to_owned(),
+    }
 }
