@@ -35,8 +35,10 @@ macro_rules! say {
 }
 
 mod commands;
+mod drawing;
 mod signals;
 use commands::*;
+use drawing::{cmd_animate, cmd_plot};
 
 #[derive(Parser)]
 #[command(
