@@ -243,12 +243,13 @@ class HmauvEnv(gymnasium.Env):
         """``n`` random actions, (n, ``act_dim``) float32 uniform in [−1, 1)
         (each in ``action_space``), drawn in Rust (ChaCha8) in one call: the
         fast path for random-action loops, which ``action_space.sample()``
-        (microseconds a call) would cap near 15,000 steps/s. The same
+        (a Python call per action) would slow. The same
         ``seed`` gives the same array; None draws the seed from the
         environment's ``np_random`` (seeded by ``reset(seed=...)``).
         Use ``for a in env.sample_actions(n, seed): env.step(a)``."""
         if seed is None:
             seed = int(self.np_random.integers(0, _SEED_MAX))
+        n, seed = _sample_args(n, seed)
         return self._sim.sample_actions(n, seed)
 
     @property
@@ -393,7 +394,24 @@ class HmauvVectorEnv(VectorEnv):
             if self._np_random is None:
                 self._np_random, self._np_random_seed = gymnasium.utils.seeding.np_random(None)
             seed = int(self._np_random.integers(0, _SEED_MAX))
+        n, seed = _sample_args(n, seed)
         return self._sim.sample_actions(n, seed)
+
+
+def _sample_args(n, seed):
+    """``sample_actions``' arguments checked: ``n`` an int ≥ 0, ``seed`` an
+    int in [0, 2**64) (a ValueError or TypeError naming the argument, not
+    an OverflowError of the conversion)."""
+    import numbers
+
+    for name, value in (("n", n), ("seed", seed)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise TypeError(f"sample_actions: {name} must be an int, got {type(value).__name__}")
+    if n < 0:
+        raise ValueError(f"sample_actions: n must be >= 0, got {n}")
+    if not 0 <= seed < 2**64:
+        raise ValueError(f"sample_actions: seed must be in [0, 2**64), got {seed}")
+    return int(n), int(seed)
 
 
 def _render_mode(mode: Optional[str]) -> Optional[str]:

@@ -154,9 +154,17 @@ fn write_all(out: &[(PathBuf, String)], overwrite: bool) -> PyResult<()> {
             pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", p.display()))
         };
         if let Some(parent) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if parent.exists() && !parent.is_dir() {
+                return Err(pyo3::exceptions::PyNotADirectoryError::new_err(format!(
+                    "{}: not a folder (save(dir) writes the files into a folder)",
+                    parent.display()
+                )));
+            }
             std::fs::create_dir_all(parent).map_err(io)?;
         }
-        std::fs::write(p, text).map_err(io)?;
+        // Atomically, and only over a regular file: a link is not followed,
+        // a fifo or a device is refused (the command line's rule).
+        hmauv_scenarios::write_atomic(p, text.as_bytes()).map_err(io)?;
     }
     Ok(())
 }

@@ -119,3 +119,18 @@ def test_sample_actions_bounds_and_determinism():
     venv.reset(seed=1)
     for t in range(3):
         venv.step(c[t])
+
+
+def test_sample_actions_arguments_are_checked():
+    """A negative n, a seed outside [0, 2**64) or a float is refused naming
+    the argument, not an OverflowError of the conversion."""
+    env = hmauv.gym.HmauvEnv()
+    for n, seed, err, says in [
+        (-1, 0, ValueError, "n must be"),
+        (3, -1, ValueError, "seed must be"),
+        (3, 2**64, ValueError, "seed must be"),
+        (3.5, 0, TypeError, "n must be an int"),
+    ]:
+        with pytest.raises(err, match=says):
+            env.sample_actions(n, seed=seed)
+    assert env.sample_actions(2, seed=2**64 - 1).shape[0] == 2

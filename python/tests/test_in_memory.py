@@ -220,3 +220,35 @@ def test_a_dict_that_holds_itself_is_refused():
         inner = inner[0]
     with pytest.raises(TypeError, match=r"a\[0\]\[0\]"):
         hmauv.Scenario.from_dict(deep)
+
+
+def test_save_writes_only_regular_files(tmp_path):
+    """save(dir, overwrite=True) replaces a regular file but never writes
+    through a link (the file it points to keeps its text) nor into a fifo
+    (which would block); a dir that is a file is refused as not a folder."""
+    import os
+
+    sc = hmauv.load_scenario(REPO / "scenarios" / "step_yaw.toml")
+    name = "step_yaw.toml"
+    target = tmp_path / "precious.txt"
+    target.write_text("precious")
+    linked = tmp_path / "linked"
+    linked.mkdir()
+    os.symlink(target, linked / name)
+    with pytest.raises(OSError, match="link"):
+        sc.save(linked, overwrite=True)
+    assert target.read_text() == "precious"
+    fifo_dir = tmp_path / "fifo"
+    fifo_dir.mkdir()
+    os.mkfifo(fifo_dir / name)
+    with pytest.raises(OSError, match="fifo"):
+        sc.save(fifo_dir, overwrite=True)
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    (plain / name).write_text("old")
+    sc.save(plain, overwrite=True)
+    assert (plain / name).read_text() == sc.to_toml()
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    with pytest.raises(NotADirectoryError, match="not a folder"):
+        sc.save(a_file)

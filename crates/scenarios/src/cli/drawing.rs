@@ -15,9 +15,10 @@ fn check_frame_step(frame_step_s: f64, duration_s: f64) -> Result<(), String> {
     let frames = duration_s / frame_step_s + 1.0;
     if !(frame_step_s > 0.0 && frame_step_s.is_finite()) || frames > hmauv_plot::MAX_FRAMES as f64 {
         return Err(format!(
-            "--frame-step-s {frame_step_s}: must be > 0 and give at most {} frames over the {} s run",
+            "--frame-step-s {}: must be > 0 and give at most {} frames over the {} s run",
+            hmauv_model::num(frame_step_s),
             hmauv_plot::MAX_FRAMES,
-            duration_s
+            hmauv_model::sig6(&duration_s)
         ));
     }
     Ok(())
@@ -133,9 +134,10 @@ pub(super) fn cmd_animate(
     .map_err(|e| format!("{}: {e}", run_dir.display()))?;
     write_replacing(out, &gif, GIF_FILE).map_err(|e| format!("{}: {e}", out.display()))?;
     say!(
-        "{}: {} s animated, a frame every {frame_step_s} s -> {}",
+        "{}: {} s animated, a frame every {} s -> {}",
         run.name,
-        last - first,
+        hmauv_model::sig6(&(last - first)),
+        hmauv_model::num(frame_step_s),
         out.display()
     );
     Ok(())

@@ -430,6 +430,18 @@ pub fn comparison_table_with(
             runs.len()
         ));
     }
+    for (k, label) in settings.labels.iter().enumerate() {
+        if label.is_empty() || label.chars().any(char::is_control) {
+            return Err(format!(
+                "--label {label:?}: a label is one line of text (not empty, no newline or other control character)"
+            ));
+        }
+        if settings.labels[..k].contains(label) {
+            return Err(format!(
+                "--label {label:?}: given twice (each run needs its own label)"
+            ));
+        }
+    }
     let mut table = base_table(runs);
     let extra = [
         CriterionMetric::PositionErrorRmsM,

@@ -194,6 +194,18 @@ fn val_bad_criteria_are_refused_naming_the_key() {
             "{err}"
         );
     }
+    // `combine` without criteria would be ignored: refused instead.
+    let path = dir.join("bad.toml");
+    std::fs::write(
+        &path,
+        head.replace("runs = 2\n", "runs = 2\ncombine = \"any\"\n"),
+    )
+    .unwrap();
+    let err = Sweep::load(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("sweep.combine") && err.contains("has none"),
+        "{err}"
+    );
 }
 
 /// The bundled survey sweep says in its comments what its keys are: the

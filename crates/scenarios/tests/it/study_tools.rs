@@ -179,6 +179,8 @@ fn val_compare_reads_like_a_comparison() {
     );
     for (args, says) in [
         (vec!["--label", "only-one"], "--label"),
+        (vec!["--label", "a\nb", "--label", "c"], "one line of text"),
+        (vec!["--label", "x", "--label", "x"], "given twice"),
         (vec!["--columns", "run,bogus"], "bogus"),
         (vec!["--pass", "rms<0.1"], "unknown metric"),
         (vec!["--pass", "settling_time_s"], "METRIC<BOUND"),

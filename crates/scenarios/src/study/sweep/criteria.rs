@@ -225,6 +225,10 @@ impl Judge {
     /// The checks of a sweep file's `[[criteria]]`: names that make CSV
     /// columns, unique; finite bounds.
     pub(crate) fn validate(&self, file: &str) -> Result<(), InputError> {
+        Field::new(file, "sweep.combine").require(
+            self.combine == Combine::All || !self.criteria.is_empty(),
+            || "combines [[criteria]], and the file has none (a run passes by the claim)".into(),
+        )?;
         Field::new(file, "criteria").require(self.criteria.len() <= MAX_CRITERIA, || {
             format!(
                 "at most {MAX_CRITERIA} criteria, got {}",
@@ -240,9 +244,10 @@ impl Judge {
                         .chars()
                         .all(|ch| ch.is_ascii_lowercase() || ch.is_ascii_digit() || ch == '_'),
                 || {
+                    let shown: String = c.name.chars().take(64).collect();
+                    let cut = if c.name.chars().count() > 64 { "…" } else { "" };
                     format!(
-                        "`{}`: 1 to 64 lowercase letters, digits and `_` (it names CSV columns)",
-                        c.name
+                        "`{shown}{cut}`: 1 to 64 lowercase letters, digits and `_` (it names CSV columns)"
                     )
                 },
             )?;
