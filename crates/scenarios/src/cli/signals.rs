@@ -6,10 +6,15 @@
 //!
 //! A signal that was ignored when the process started stays ignored: under
 //! `nohup` (or `trap '' HUP`) a hang-up must not stop a run.
+//!
+//! A second signal ends the process at once, with the same status: the
+//! first may not be seen by a command blocked outside its checks (opening
+//! a fifo nobody writes to). What it was writing is then left as SIGKILL
+//! leaves it, for the next run to remove (`output::folder`).
 
 use std::sync::Arc;
 use std::sync::OnceLock;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 
@@ -21,6 +26,7 @@ static RECEIVED: OnceLock<Arc<AtomicUsize>> = OnceLock::new();
 pub(super) fn watch() {
     RECEIVED.get_or_init(|| {
         let flag = Arc::new(AtomicUsize::new(0));
+        let seen = Arc::new(AtomicBool::new(false));
         let ignored = ignored_at_start();
         for sig in [SIGINT, SIGTERM, SIGHUP] {
             if ignored.contains(&sig) {
@@ -29,6 +35,14 @@ pub(super) fn watch() {
             let number = usize::try_from(sig).expect("signal numbers are positive");
             // Failing to register leaves the default action (the process
             // ends without cleaning up): no worse than before, so not fatal.
+            // The actions run in the order registered: the exit checks the
+            // flag before this signal sets it, so only a second one exits.
+            let _ = signal_hook::flag::register_conditional_shutdown(
+                sig,
+                i32::from(exit_status(sig)),
+                Arc::clone(&seen),
+            );
+            let _ = signal_hook::flag::register(sig, Arc::clone(&seen));
             let _ = signal_hook::flag::register_usize(sig, Arc::clone(&flag), number);
         }
         flag

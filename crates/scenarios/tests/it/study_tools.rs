@@ -298,3 +298,64 @@ fn val_set_and_vehicle_change_the_run_and_are_recorded() {
         assert!(err.contains(says), "{set}: {err}");
     }
 }
+
+/// A command blocked outside its checks (a sweep opening a fifo nobody
+/// writes to, as its `--vehicle`) records the first SIGTERM and is ended
+/// by the second, with 143; before, only SIGKILL stopped it. Would catch
+/// the second signal recorded like the first.
+#[test]
+fn val_a_second_signal_ends_a_blocked_command() {
+    use std::os::unix::process::ExitStatusExt as _;
+    let root = fresh_dir("second-signal");
+    let fifo = root.join("vehicle.toml");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let sweep = crate::kit::sweep::write_sweep_file(
+        &root,
+        "blocked",
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/step_yaw.toml"),
+        2,
+        1,
+        "",
+    );
+    let mut child = crate::kit::cli::spawn_hmauv(&[
+        "sweep",
+        s(&sweep),
+        "--out",
+        s(&root.join("out")),
+        "--quiet",
+        "--vehicle",
+        s(&fifo),
+    ]);
+    let term = |pid: u32| {
+        std::process::Command::new("kill")
+            .args(["-TERM", &pid.to_string()])
+            .status()
+            .unwrap()
+    };
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    term(child.id());
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the first signal is only recorded"
+    );
+    term(child.id());
+    let started = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > std::time::Duration::from_secs(20) {
+            let _ = child.kill();
+            panic!("still blocked 20 s after the second SIGTERM");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    assert_eq!((status.code(), status.signal()), (Some(143), None));
+}
