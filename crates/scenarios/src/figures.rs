@@ -163,45 +163,31 @@ pub fn compare_figure<S: Sample>(
 ) -> Result<Vec<FigureFile>, PlotError> {
     use hmauv_model::AttitudeQuat;
     use hmauv_plot::{Line, PanelSpec, PanelsFigure};
-    let line = |k: usize, name: &str, points: Vec<(f64, f64)>| {
-        let mut l = Line::new(name, points, hmauv_plot::palette(k));
-        l.width = 2;
-        l
+    // One line per run of `value` over time, in the run's colour.
+    let lines = |value: &dyn Fn(&S) -> f64| -> Vec<Line> {
+        runs.iter()
+            .enumerate()
+            .map(|(k, (name, log))| {
+                let points = log.iter().map(|r| (r.t_s(), value(r))).collect();
+                let mut l = Line::new(name, points, hmauv_plot::palette(k));
+                l.width = 2;
+                l
+            })
+            .collect()
     };
-    let position: Vec<Line> = runs
-        .iter()
-        .enumerate()
-        .map(|(k, (name, log))| {
-            let points = log
-                .iter()
-                .map(|r| {
-                    let (d, a) = (r.eta_d(), r.eta());
-                    let e = nalgebra::Vector3::new(
-                        d[Dof::X] - a[Dof::X],
-                        d[Dof::Y] - a[Dof::Y],
-                        d[Dof::Z] - a[Dof::Z],
-                    );
-                    (r.t_s(), e.norm())
-                })
-                .collect();
-            line(k, name, points)
-        })
-        .collect();
-    let attitude: Vec<Line> = runs
-        .iter()
-        .enumerate()
-        .map(|(k, (name, log))| {
-            let points = log
-                .iter()
-                .map(|r| {
-                    let q = AttitudeQuat::from_euler(&r.eta().attitude());
-                    let angle = crate::attitude_error_angle(&r.eta_d().attitude(), &q);
-                    (r.t_s(), angle.to_degrees())
-                })
-                .collect();
-            line(k, name, points)
-        })
-        .collect();
+    let position = lines(&|r| {
+        let (d, a) = (r.eta_d(), r.eta());
+        nalgebra::Vector3::new(
+            d[Dof::X] - a[Dof::X],
+            d[Dof::Y] - a[Dof::Y],
+            d[Dof::Z] - a[Dof::Z],
+        )
+        .norm()
+    });
+    let attitude = lines(&|r| {
+        let q = AttitudeQuat::from_euler(&r.eta().attitude());
+        crate::attitude_error_angle(&r.eta_d().attitude(), &q).to_degrees()
+    });
     let shade = Some((0.0, transient_s, "transient".to_owned()));
     let mut p = PanelSpec::new("Position error", "t (s)", "‖p_d − p‖ (m)", position);
     p.shade = shade.clone();

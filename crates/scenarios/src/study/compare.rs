@@ -443,15 +443,9 @@ pub fn comparison_table_with(
         }
     }
     let mut table = base_table(runs);
-    let extra = [
-        CriterionMetric::PositionErrorRmsM,
-        CriterionMetric::PositionErrorMaxM,
-        CriterionMetric::AttitudeAngleRmsRad,
-        CriterionMetric::AttitudeAngleMaxRad,
-        CriterionMetric::SettlingTimeS,
-        CriterionMetric::CrossTrackRmsM,
-        CriterionMetric::CrossTrackMaxM,
-    ];
+    // Every metric a criterion may bound but the claims' two, which the
+    // base table has.
+    let extra = &CriterionMetric::ALL[2..];
     // After the claims' two metrics (run, scenario, controller, allocator,
     // attitude, rotational, translational).
     let at = 7;
