@@ -29,6 +29,11 @@
 //!   the limits ([`count_beyond`]), and thruster and servo faults
 //!   ([`Fault`], [`FaultSet`]: what a failed thruster delivers, and the
 //!   layout an allocator told of it allocates on).
+//! * **Control surfaces and propellers** ([`Surfaces`], [`Fin`],
+//!   [`Propeller`], [`SurfaceStage`]): a torpedo AUV's fins and propeller
+//!   from a vehicle file's `[control_surfaces]`, commanded directly (angles
+//!   and rpm, [`SurfaceCommand`]), their lift, drag, thrust and torque from
+//!   the flow; a fin's force vanishes at rest.
 //! * [`residual_stats`]: ‖B u − τ‖/‖τ‖ and NaN rate over the caller's
 //!   wrenches (this crate draws no random numbers).
 //!
@@ -38,6 +43,7 @@ mod allocate;
 mod layout;
 mod stage;
 mod stats;
+mod surfaces;
 
 pub use allocate::{
     AllocError, AllocStatus, Allocation, Allocator, AsPublished, BindingLimits, BoxedAllocator,
@@ -54,3 +60,7 @@ pub use stage::{
     TiltDirections, count_beyond,
 };
 pub use stats::{ResidualStats, residual_stats};
+pub use surfaces::{
+    AdvanceSpeed, Direction, Fin, Propeller, SurfaceCommand, SurfaceError, SurfaceStage,
+    SurfaceState, Surfaces, fin_force, open_water, surfaces_schema,
+};

@@ -166,6 +166,8 @@ pub fn from_spheroid(spec: &SpheroidSpec) -> Option<VehicleParams> {
             linear: spec.linear_damping,
             quadratic: [x_uu, y_vv, y_vv, spec.roll_quadratic, m_qq, m_qq],
         },
+        hull: None,
         thrusters: None,
+        control_surfaces: None,
     })
 }

@@ -21,6 +21,8 @@
 //! * `params`: vehicle TOML files and their validation.
 //! * `hydro`: Lamb's k-factors, Eq. 11 drag, the spheroid default vehicle.
 //! * `mass`, `coriolis`, `damping`, `restoring`: the terms of Eq. 7.
+//! * `hull`: a streamlined hull's lift, cross-flow drag and speed-dependent
+//!   damping (`[hull]`, the REMUS 100's terms; Fossen 2021 §6.7, §8.4.2).
 //! * `structured`: 6×6 products specialised to diagonal matrices.
 //! * `vehicle`: a validated vehicle with M⁻¹ precomputed; ν̇.
 //! * `dynamics`: the Euler-angle and quaternion ODE systems.
@@ -36,6 +38,7 @@ mod damping;
 mod dof;
 mod dynamics;
 mod frames;
+mod hull;
 mod hydro;
 mod input;
 mod integrate;
@@ -64,6 +67,10 @@ pub use frames::{
     Rotation, SERIES_MAX_RAD, SHIFT_MAX_RAD, Vec3, body_rate_from_euler_rate,
     euler_rate_from_body_rate, matvec6, rotation_from_trig, rotation_ned_from_body, sin_cos_series,
     skew, t_from_trig, t_inv_from_trig, wrap_angle,
+};
+pub use hull::{
+    AddedMassCoriolis, BodyLift, CrossFlow, HullSpec, MAX_CROSS_FLOW_STRIPS, body_lift_drag,
+    cross_flow_drag,
 };
 pub use hydro::{
     LambFactors, SpheroidSpec, from_spheroid, lamb_factors, quadratic_drag_coefficient,

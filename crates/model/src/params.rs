@@ -8,7 +8,9 @@
 //! [hydrostatics]   # gravity_m_s2, buoyancy_n (default: neutral, B = m g), cb_m = r_b
 //! [added_mass]     # derivatives: 6×6, rows X Y Z K M N, columns u̇ v̇ ẇ ṗ q̇ ṙ; M_A = −derivatives
 //! [damping]        # linear = [X_u Y_v Z_w K_p M_q N_r], quadratic = [X_u|u| … N_r|r|], all ≤ 0
+//! [hull]           # optional: lift, cross-flow drag of a streamlined hull (`hull.rs`)
 //! [thrusters]      # opaque to this crate; parsed by `hmauv-alloc`
+//! [control_surfaces] # fins and propellers; opaque, parsed by `hmauv-alloc`
 //! ```
 //!
 //! Every loader error names the file and the field (`rigid_body.mass_kg`).
@@ -156,11 +158,20 @@ pub struct VehicleParams {
     pub added_mass: AddedMass,
     /// `[damping]`
     pub damping: Damping,
+    /// `[hull]`: the lift, cross-flow drag and speed-dependent damping of a
+    /// streamlined hull (a torpedo AUV); absent for a hovering vehicle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hull: Option<crate::hull::HullSpec>,
     /// `[thrusters]`, kept as raw TOML: this crate knows nothing of
     /// actuators; `hmauv-alloc` parses and validates it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(schema_with = "opaque_table")]
     pub thrusters: Option<toml::Table>,
+    /// `[control_surfaces]` (fins and propellers), kept as raw TOML for
+    /// `hmauv-alloc`, as `[thrusters]` is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(schema_with = "opaque_table")]
+    pub control_surfaces: Option<toml::Table>,
 }
 
 /// The schema of a table this crate does not read (the vehicle file's
@@ -321,6 +332,9 @@ impl VehicleParams {
                     .note("a hydrodynamic damping derivative: D(ν) ≥ 0, Eq. 12")
                     .non_positive(*x)?;
             }
+        }
+        if let Some(h) = &self.hull {
+            h.validate(file)?;
         }
         let m = self.m_rb() + self.m_a();
         if m.cholesky().is_none() {

@@ -8,6 +8,7 @@ use crate::coriolis::{
 };
 use crate::damping::DampingCoefficients;
 use crate::frames::{Body, BodyVelocity, BodyWrench, Ned, Rotation, Vec3, stack};
+use crate::hull::HullSpec;
 use crate::params::{ParamError, VehicleParams};
 use crate::restoring::Hydrostatic;
 use crate::structured::Matrix6Product;
@@ -66,6 +67,9 @@ pub struct Vehicle {
     g_vanishes: bool,
     coriolis: CoriolisModel,
     evaluation: Evaluation,
+    /// The streamlined hull's extra forces (`[hull]`); `None`: the
+    /// hovering vehicle's equations, unchanged.
+    hull: Option<HullSpec>,
 }
 
 impl Vehicle {
@@ -94,7 +98,6 @@ impl Vehicle {
             &params.damping.quadratic,
         );
         Ok(Self {
-            params,
             m_rb: Matrix6Product::new(m_rb),
             m_a: Matrix6Product::new(m_a),
             m: Matrix6Product::new(m),
@@ -104,6 +107,8 @@ impl Vehicle {
             hydrostatic,
             coriolis: CoriolisModel::SkewSymmetric,
             evaluation: Evaluation::Fast,
+            hull: params.hull,
+            params,
         })
     }
 
@@ -212,6 +217,9 @@ impl Vehicle {
     /// re-deriving the model.
     #[inline]
     pub fn forcing(&self, nu: &BodyVelocity, ned_from_body: &Rotation<Ned, Body>) -> Vector6<f64> {
+        if let Some(hull) = &self.hull {
+            return -self.hull_rhs(hull, &nu.0, ned_from_body, &BodyWrench::zeros(), None);
+        }
         let mut n = self.coriolis_damping(&nu.0);
         if let Some(g) = self.restoring(ned_from_body) {
             n += g;
@@ -272,6 +280,9 @@ impl Vehicle {
         tau: &BodyWrench,
         current: Option<&CurrentSample>,
     ) -> Vector6<f64> {
+        if let Some(hull) = &self.hull {
+            return self.acceleration_with_hull(hull, nu, ned_from_body, tau, current);
+        }
         let mut rhs = match (current, self.evaluation) {
             (_, Evaluation::Reference) => {
                 return self.acceleration_reference(nu, ned_from_body, tau, current);
@@ -285,6 +296,62 @@ impl Vehicle {
             rhs -= g;
         }
         self.m_inv.mul(&rhs)
+    }
+
+    /// The streamlined hull's hull ([`HullSpec`]), if the file has one.
+    pub fn hull(&self) -> Option<&HullSpec> {
+        self.hull.as_ref()
+    }
+
+    /// ν̇ of a vehicle with a `[hull]` (both evaluations): the equation of
+    /// [`Vehicle::acceleration`] with the hull's terms,
+    ///
+    /// ```text
+    /// M ν̇ = τ + τ_hull(ν_r) − C_RB(ν)ν − C_A′(ν_r)ν_r − D′(ν_r)ν_r − g(η) + M_A ν̇_c
+    /// ```
+    ///
+    /// τ_hull the body lift and the cross-flow drag, C_A′ the added-mass
+    /// Coriolis terms the hull keeps, D′ the linear damping times
+    /// e^(−k U_r) plus the quadratic (module [`crate::hull`]). Out of line:
+    /// the hovering vehicles never come here.
+    #[inline(never)]
+    fn acceleration_with_hull(
+        &self,
+        hull: &HullSpec,
+        nu: &BodyVelocity,
+        ned_from_body: &Rotation<Ned, Body>,
+        tau: &BodyWrench,
+        current: Option<&CurrentSample>,
+    ) -> Vector6<f64> {
+        self.m_inv
+            .mul(&self.hull_rhs(hull, &nu.0, ned_from_body, tau, current))
+    }
+
+    /// The right-hand side M ν̇ of [`Vehicle::acceleration_with_hull`].
+    fn hull_rhs(
+        &self,
+        hull: &HullSpec,
+        nu: &Vector6<f64>,
+        ned_from_body: &Rotation<Ned, Body>,
+        tau: &BodyWrench,
+        current: Option<&CurrentSample>,
+    ) -> Vector6<f64> {
+        let (nu_c, nu_c_dot) = current_in_body(nu, ned_from_body, current);
+        let nu_r = nu - nu_c;
+        let c_rb_nu = match self.coriolis {
+            CoriolisModel::SkewSymmetric => coriolis_times_momentum(&self.m_rb.mul(nu), nu),
+            CoriolisModel::AsPublishedEq10 => c_rb_as_published_eq10(&self.params, nu) * nu,
+        };
+        let c_a = hull.added_mass_coriolis(coriolis_matrix(self.m_a.matrix(), &nu_r));
+        let decay = hull.linear_decay(&nu_r);
+        let d = &self.damping;
+        let damping = Vector6::from_fn(|i, _| {
+            (d.linear[i] * decay[i] + d.quadratic[i] * nu_r[i].abs()) * nu_r[i]
+        });
+        let down = Vec3::<Body>::from_vector(ned_from_body.matrix().row(2).transpose());
+        let g = self.hydrostatic.g(&down);
+        tau.0 + hull.forces(&nu_r) - c_rb_nu - c_a * nu_r - damping - g
+            + self.m_a.mul(&nu_c_dot)
     }
 
     /// ν̇ evaluated the textbook way ([`Evaluation::Reference`]), the same
@@ -306,20 +373,7 @@ impl Vehicle {
         current: Option<&CurrentSample>,
     ) -> Vector6<f64> {
         let nu = &nu.0;
-        let body_from_ned = ned_from_body.inverse();
-        let (nu_c, nu_c_dot) = match current {
-            None => (Vector6::zeros(), Vector6::zeros()),
-            Some(cur) => {
-                let vc_body = (body_from_ned * cur.velocity_ned_m_s).xyz;
-                let omega = Vector3::new(nu[3], nu[4], nu[5]);
-                let vc_dot =
-                    -omega.cross(&vc_body) + (body_from_ned * cur.acceleration_ned_m_s2).xyz;
-                (
-                    stack(&vc_body, &Vector3::zeros()),
-                    stack(&vc_dot, &Vector3::zeros()),
-                )
-            }
-        };
+        let (nu_c, nu_c_dot) = current_in_body(nu, ned_from_body, current);
         let nu_r = nu - nu_c;
         let (c_rb, c_a) = match self.coriolis {
             CoriolisModel::SkewSymmetric => (
@@ -336,5 +390,27 @@ impl Vehicle {
         let g = self.hydrostatic.g(&down);
         let rhs = tau.0 - c_rb * nu - c_a * nu_r - d * nu_r - g + self.m_a.matrix() * nu_c_dot;
         self.m_inv.matrix() * rhs
+    }
+}
+
+/// ν_c = [Rᵀ V_c; 0] and ν̇_c = [−ω × Rᵀ V_c + Rᵀ V̇_c; 0] (Fossen 2021
+/// §10.3), zero without a current.
+fn current_in_body(
+    nu: &Vector6<f64>,
+    ned_from_body: &Rotation<Ned, Body>,
+    current: Option<&CurrentSample>,
+) -> (Vector6<f64>, Vector6<f64>) {
+    match current {
+        None => (Vector6::zeros(), Vector6::zeros()),
+        Some(cur) => {
+            let body_from_ned = ned_from_body.inverse();
+            let vc_body = (body_from_ned * cur.velocity_ned_m_s).xyz;
+            let omega = Vector3::new(nu[3], nu[4], nu[5]);
+            let vc_dot = -omega.cross(&vc_body) + (body_from_ned * cur.acceleration_ned_m_s2).xyz;
+            (
+                stack(&vc_body, &Vector3::zeros()),
+                stack(&vc_dot, &Vector3::zeros()),
+            )
+        }
     }
 }

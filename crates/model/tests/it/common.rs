@@ -101,7 +101,9 @@ pub fn arb_params() -> impl Strategy<Value = VehicleParams> {
                     linear: std::array::from_fn(|i| lin[i] * (ma[(i, i)] + mrb_diag[i])),
                     quadratic: std::array::from_fn(|i| quad[i] * (ma[(i, i)] + mrb_diag[i])),
                 },
+                hull: None,
                 thrusters: None,
+                control_surfaces: None,
             }
         })
 }
