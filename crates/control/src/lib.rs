@@ -22,6 +22,10 @@
 //! * `nmpc`: [`Nmpc`], the nonlinear model-predictive controller that
 //!   plans thruster commands (not a wrench) over a horizon, with
 //!   [`ReferencePreview`] for the reference ahead.
+//! * `torpedo`: [`TorpedoAutopilot`], the depth (through pitch) and heading
+//!   autopilots of a finned vehicle, PID or sliding mode, at a commanded
+//!   propeller speed, and [`Ilos`], integral line-of-sight guidance along
+//!   [`Legs`]; it commands fin angles and rpm, not a wrench.
 
 mod anti_windup;
 mod feedforward;
@@ -33,6 +37,7 @@ mod nmpc;
 mod observer;
 mod pid;
 mod sliding;
+mod torpedo;
 
 pub use anti_windup::AntiWindup;
 pub use feedforward::PidFeedforward;
@@ -48,3 +53,7 @@ pub use nmpc::{
 pub use observer::{DisturbanceObserver, ObserverError};
 pub use pid::{DerivativeForm, Pid, PidConfig, PidLaw, PoseErrorIntegral};
 pub use sliding::{DisturbanceBound, SlidingMode, SlidingModeGains};
+pub use torpedo::{
+    DepthLoop, GuidanceSpec, HeadingLaw, HeadingReference, Ilos, IlosSettings, LegPosition, Legs,
+    LegsError, PitchLaw, TorpedoAutopilot, TorpedoError, TorpedoSpec,
+};

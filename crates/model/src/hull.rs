@@ -34,7 +34,9 @@ use crate::input::{Field, InputError};
 pub const MAX_CROSS_FLOW_STRIPS: u32 = 1000;
 
 /// Which added-mass Coriolis terms the dynamics keep.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum AddedMassCoriolis {
     /// Every term of C_A(ν_r) (Fossen 2021 Eq. 6.43).
@@ -131,10 +133,10 @@ impl HullSpec {
             field("cross_flow.length_m").positive(c.length_m)?;
             field("cross_flow.draft_m").positive(c.draft_m)?;
             field("cross_flow.drag_coefficient_2d").non_negative(c.drag_coefficient_2d)?;
-            field("cross_flow.strips").require(
-                (1..=MAX_CROSS_FLOW_STRIPS).contains(&c.strips),
-                || format!("{} must be in 1..={MAX_CROSS_FLOW_STRIPS}", c.strips),
-            )?;
+            field("cross_flow.strips")
+                .require((1..=MAX_CROSS_FLOW_STRIPS).contains(&c.strips), || {
+                    format!("{} must be in 1..={MAX_CROSS_FLOW_STRIPS}", c.strips)
+                })?;
         }
         Ok(())
     }

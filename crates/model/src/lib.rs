@@ -91,4 +91,4 @@ pub use per_thruster::{FixedVec, MAX_COMPONENTS, MAX_THRUSTERS, PerComponent, Pe
 pub use restoring::Hydrostatic;
 pub use sig::{Sig, sig6};
 pub use structured::Matrix6Product;
-pub use vehicle::{CoriolisModel, CurrentSample, Evaluation, Vehicle};
+pub use vehicle::{CoriolisModel, CurrentSample, Evaluation, Vehicle, current_in_body};

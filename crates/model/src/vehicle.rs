@@ -298,7 +298,7 @@ impl Vehicle {
         self.m_inv.mul(&rhs)
     }
 
-    /// The streamlined hull's hull ([`HullSpec`]), if the file has one.
+    /// The `[hull]` terms ([`HullSpec`]), if the file has them.
     pub fn hull(&self) -> Option<&HullSpec> {
         self.hull.as_ref()
     }
@@ -350,8 +350,7 @@ impl Vehicle {
         });
         let down = Vec3::<Body>::from_vector(ned_from_body.matrix().row(2).transpose());
         let g = self.hydrostatic.g(&down);
-        tau.0 + hull.forces(&nu_r) - c_rb_nu - c_a * nu_r - damping - g
-            + self.m_a.mul(&nu_c_dot)
+        tau.0 + hull.forces(&nu_r) - c_rb_nu - c_a * nu_r - damping - g + self.m_a.mul(&nu_c_dot)
     }
 
     /// ν̇ evaluated the textbook way ([`Evaluation::Reference`]), the same
@@ -395,7 +394,7 @@ impl Vehicle {
 
 /// ν_c = [Rᵀ V_c; 0] and ν̇_c = [−ω × Rᵀ V_c + Rᵀ V̇_c; 0] (Fossen 2021
 /// §10.3), zero without a current.
-fn current_in_body(
+pub fn current_in_body(
     nu: &Vector6<f64>,
     ned_from_body: &Rotation<Ned, Body>,
     current: Option<&CurrentSample>,

@@ -79,6 +79,7 @@ pub use sim::runner::{StreamError, run, run_streaming};
 pub use sim::schedule::Schedule;
 pub use sim::setup::{Setup, SetupError};
 pub use sim::state_rep::{EulerRep, QuatRep, StateRep};
+pub use sim::torpedo_metrics::{FinActivity, LegSettling, PathMetrics, TorpedoMetrics};
 pub use study::compare::{
     CompareSettings, DEFAULT_COLUMNS, PassColumn, RunDigest, Table, compare_csv, compare_markdown,
     comparison_table, comparison_table_with, dof_triple, read_run, read_runs,

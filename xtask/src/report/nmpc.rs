@@ -276,6 +276,7 @@ mod tests {
     /// limit (its metrics are those of no samples; the row reads none).
     fn run_result(control_steps: u64) -> RunResult {
         RunResult {
+            torpedo: None,
             metrics: MetricsAccumulator::new(0.01, 0.0).finish(),
             alloc_nan_periods: 0,
             alloc_limited_periods: 0,

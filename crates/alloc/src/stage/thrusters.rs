@@ -65,6 +65,9 @@ pub enum Demand {
     Wrench(BodyWrench),
     /// Thrust and tilt commands, applied without allocation.
     Commands(Command),
+    /// Fin angles and propeller revolutions, for a vehicle with control
+    /// surfaces ([`crate::SurfaceStage`]); a thruster stage refuses it.
+    Surfaces(crate::SurfaceCommand),
 }
 
 /// The thruster stage (module docs).
@@ -418,6 +421,7 @@ impl ThrusterStage {
                 self.hold(&cmd.thrust_n, &cmd.tilt_rad);
                 command_b_u(self.layout(), self.b6.as_ref(), cmd)
             }
+            Demand::Surfaces(_) => return Err(ThrusterError::SurfaceDemand),
         };
         if let Some((period_s, counts)) = &mut self.check {
             *counts += count_beyond(self.allocator.layout(), *period_s, &tilt_now, &self.held);
@@ -623,6 +627,9 @@ pub enum ThrusterError {
     /// The actuators refused a command or the period.
     #[error("actuators: {0}")]
     Actuator(#[from] ActuatorError),
+    /// Fin and propeller commands given to thrusters.
+    #[error("fin and propeller commands given to a vehicle with thrusters")]
+    SurfaceDemand,
     /// A fault reported that was not struck.
     #[error("thruster {thruster}: a fault reported before it was struck")]
     NotStruck {

@@ -56,7 +56,19 @@ pub use propeller::{AdvanceSpeed, Propeller, open_water};
 pub use stage::{SurfaceCommand, SurfaceError, SurfaceStage, SurfaceState};
 
 /// A direction of the body the autopilot steers, by the names a file uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Direction {
     /// Force along body x.

@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 use super::unit;
 
 /// The speed a propeller's advance ratio is taken from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum AdvanceSpeed {
     /// U = ‖ν_r,1‖, the speed through the water (the physical one).

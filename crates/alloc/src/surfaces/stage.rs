@@ -137,7 +137,11 @@ impl SurfaceStage {
             if !x.is_finite() {
                 return Err(SurfaceError::NonFinite {
                     actuator: names[k].clone(),
-                    quantity: if k < s.fins().len() { "angle_rad" } else { "rpm" },
+                    quantity: if k < s.fins().len() {
+                        "angle_rad"
+                    } else {
+                        "rpm"
+                    },
                     value: x,
                 });
             }
@@ -207,12 +211,23 @@ impl SurfaceStage {
     /// vehicle moving at ν (over ground) and ν_r (through the water):
     /// Σ [`fin_force`] + Σ [`super::Propeller::wrench`].
     pub fn wrench(&self, nu: &Vector6<f64>, nu_r: &Vector6<f64>) -> BodyWrench {
+        self.wrench_of(&self.state, nu, nu_r)
+    }
+
+    /// The wrench the fins and propellers would make at `state` (e.g. the
+    /// command held, for the wrench asked for).
+    pub fn wrench_of(
+        &self,
+        state: &SurfaceState,
+        nu: &Vector6<f64>,
+        nu_r: &Vector6<f64>,
+    ) -> BodyWrench {
         let rho = self.surfaces.water_density_kg_m3();
         let mut tau = Vector6::zeros();
-        for (f, &a) in self.surfaces.fins().iter().zip(self.state.angle_rad.iter()) {
+        for (f, &a) in self.surfaces.fins().iter().zip(state.angle_rad.iter()) {
             tau += fin_force(f, a, rho, nu_r);
         }
-        for (p, &n) in self.surfaces.propellers().iter().zip(self.state.rpm.iter()) {
+        for (p, &n) in self.surfaces.propellers().iter().zip(state.rpm.iter()) {
             tau += p.wrench(n, advance_speed(p.advance_speed, nu, nu_r), rho);
         }
         BodyWrench(tau)

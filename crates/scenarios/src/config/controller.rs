@@ -172,6 +172,12 @@ pub enum ControllerSpec {
         #[serde(default = "default_max_prediction_steps")]
         max_prediction_steps: usize,
     },
+    /// The depth and heading autopilot of a vehicle steered by fins and a
+    /// propeller (`hmauv_control::TorpedoAutopilot`): commands the fins'
+    /// angles and the propeller's rpm, not a wrench (needs
+    /// `[control_surfaces]` in the vehicle file and `allocation.allocator =
+    /// "none"`).
+    Torpedo(hmauv_control::TorpedoSpec),
 }
 
 /// The largest L-BFGS memory an NMPC may ask for: the solver keeps that
@@ -334,6 +340,7 @@ impl ControllerSpec {
             ControllerSpec::PidFeedforward { .. } => "pid_feedforward",
             ControllerSpec::SlidingMode { .. } => "sliding_mode",
             ControllerSpec::Nmpc { .. } => "nmpc",
+            ControllerSpec::Torpedo(_) => "torpedo",
         }
     }
 
@@ -416,6 +423,18 @@ impl Scenario {
                         )
                     })?;
                 }
+            }
+            ControllerSpec::Torpedo(_) => {
+                Field::new(&self.file, "allocation.allocator").require(!has_thrusters, || {
+                    "controller.kind = \"torpedo\" commands fins and propellers, which are not \
+                     allocated: set it to \"none\""
+                        .into()
+                })?;
+                Field::new(&self.file, "observer").require(self.spec.observer.is_none(), || {
+                    "controller.kind = \"torpedo\" commands fin angles, not a wrench: it has no \
+                     disturbance compensation"
+                        .into()
+                })?;
             }
             _ => {}
         }

@@ -110,6 +110,18 @@ pub enum SetupError {
         /// "has" or "has no".
         autopilot: &'static str,
     },
+    /// Fins and propellers with an allocator, or a torpedo autopilot
+    /// without them (or the reverse).
+    #[error(
+        "the plant {plant} fins and propellers but the autopilot {autopilot} (a vehicle with \
+         [control_surfaces] is flown by controller.kind = \"torpedo\" without an allocator)"
+    )]
+    SurfacesMismatch {
+        /// "has" or "has no".
+        plant: &'static str,
+        /// What the autopilot is.
+        autopilot: &'static str,
+    },
     /// The allocator was designed for thrusters in other places or tilting
     /// about other axes than the plant's.
     #[error("the allocator's thruster geometry (positions, tilt axes) differs from the plant's")]

@@ -321,6 +321,11 @@ pub struct Summary {
     /// the run was from each bound; absent with `monitor.enabled = false`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub monitor: Option<crate::MonitorPeaks>,
+    /// A vehicle steered by fins and propellers: the DOFs its autopilot
+    /// controls and does not, its depth, heading and path errors, and
+    /// each fin's activity; absent for thrusters.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub torpedo: Option<crate::TorpedoMetrics>,
     /// What the command line changed in the scenario file (`--vehicle`,
     /// `--set key=value`, as typed); absent when nothing.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -415,6 +420,7 @@ impl Summary {
             faults: r.faults.clone(),
             loss_of_control: r.loss_of_control.clone(),
             monitor: r.monitor,
+            torpedo: r.torpedo.clone(),
             overrides: (!sc.overrides.is_empty()).then(|| sc.overrides.clone()),
         }
     }

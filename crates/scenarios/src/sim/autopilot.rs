@@ -5,7 +5,7 @@
 use hmauv_alloc::{ActuatorState, Allocator, BoxedAllocator, Demand, NanPolicy};
 use hmauv_control::{
     ControlError, Controller, DisturbanceObserver, Measurement, Nmpc, ObserverError, Pid,
-    PidFeedforward, Reference, ReferencePreview, SlidingMode, SolveLog,
+    PidFeedforward, Reference, ReferencePreview, SlidingMode, SolveLog, TorpedoAutopilot,
 };
 use hmauv_model::{BodyWrench, Vehicle};
 use nalgebra::Vector6;
@@ -44,6 +44,8 @@ pub enum ControllerBox {
     SlidingMode(SlidingMode),
     /// Nonlinear MPC: commands the thrusters directly.
     Nmpc(Box<Nmpc>),
+    /// Depth and heading autopilot: commands fins and propellers.
+    Torpedo(Box<TorpedoAutopilot>),
     /// Any [`Controller`] of a library user ([`ControllerBox::custom`]).
     Custom(CustomController),
 }
@@ -90,6 +92,7 @@ impl ControllerBox {
             ControllerBox::PidFeedforward(c) => c.reset(),
             ControllerBox::SlidingMode(c) => c.reset(),
             ControllerBox::Nmpc(c) => c.reset(),
+            ControllerBox::Torpedo(c) => c.reset(),
             ControllerBox::Custom(c) => c.0.reset(),
         }
     }
@@ -110,6 +113,7 @@ impl ControllerBox {
             ControllerBox::Nmpc(c) => c.reconfigure(layout)?,
             ControllerBox::SlidingMode(_)
             | ControllerBox::OpenLoop(_)
+            | ControllerBox::Torpedo(_)
             | ControllerBox::Custom(_) => {}
         }
         Ok(())
@@ -149,6 +153,11 @@ impl ControllerBox {
                 // a mismatch is refused by `Nmpc::plan`).
                 let cmd = c.plan(t_s, dt_s, preview, measured, thrusters)?;
                 return Ok(Demand::Commands(cmd));
+            }
+            ControllerBox::Torpedo(c) => {
+                // No wrench, so no disturbance compensation (an observer
+                // with this controller is refused by the scenario's checks).
+                return Ok(Demand::Surfaces(c.update(t_s, dt_s, reference, measured)?));
             }
             ControllerBox::OpenLoop(ol) => {
                 BodyWrench(Vector6::from_column_slice(&ol.wrench_at(t_s)))

@@ -7,11 +7,12 @@
 
 use hmauv_alloc::{
     AllocError, AsPublished, BoxedAllocator, Constrained, Exact, Layout, NanPolicy, PaperCorrected,
+    Surfaces,
 };
 use hmauv_control::{
     AntiWindup, DerivativeForm, DisturbanceBound, DisturbanceObserver, GainsFile, Nmpc, Pid,
     PidConfig, PidFeedforward, PidGains, PidLaw, PoleDesign, Reference, SlidingMode,
-    SlidingModeGains, ThrusterModel,
+    SlidingModeGains, ThrusterModel, TorpedoAutopilot, TorpedoError, TorpedoSpec,
 };
 use hmauv_model::{Field, PerDof, Vehicle};
 
@@ -25,15 +26,25 @@ use crate::sim::autopilot::{Autopilot, ControllerBox, Observer};
 use crate::sim::schedule::Schedule;
 use crate::trajectory::{Entry, Trajectory, TrajectorySpec};
 
+/// What the autopilot believes it flies: its vehicle model, and the
+/// thrusters or the fins and propellers of that model's file.
+pub(crate) struct ModelActuators<'a> {
+    /// The thrusters (with an allocator).
+    pub layout: Option<&'a Layout>,
+    /// The fins and propellers.
+    pub surfaces: Option<&'a Surfaces>,
+}
+
 /// The autopilot a scenario names, designed on `vehicle` (the autopilot's
-/// model) with its thrusters `layout`, for `trajectory`.
+/// model) with its actuators, for `trajectory`.
 pub(crate) fn autopilot(
     sc: &Scenario,
     vehicle: Vehicle,
-    layout: Option<&Layout>,
+    actuators: &ModelActuators<'_>,
     trajectory: &TrajectorySpec,
 ) -> Result<Autopilot, ScenarioError> {
-    let controller = build_controller(sc, &vehicle, layout, trajectory)?;
+    let layout = actuators.layout;
+    let controller = build_controller(sc, &vehicle, actuators, trajectory)?;
     let allocator = match layout {
         None => None,
         Some(l) => make_allocator(
@@ -212,14 +223,94 @@ fn sliding_gains(
     ))
 }
 
+/// The torpedo autopilot of `spec` for the model's fins and propellers, with
+/// the trajectory's waypoints as its legs for ILOS; every refusal names the
+/// scenario's key (or the vehicle file's `control_surfaces.controls`).
+fn torpedo(
+    sc: &Scenario,
+    spec: &TorpedoSpec,
+    vehicle: &Vehicle,
+    surfaces: Option<&Surfaces>,
+    trajectory: &TrajectorySpec,
+) -> Result<ControllerBox, ScenarioError> {
+    let Some(surfaces) = surfaces else {
+        return Err(Field::new(&sc.file, "controller.kind")
+            .invalid(format!(
+                "\"torpedo\" steers fins and propellers, and {} has no [control_surfaces]",
+                sc.model_vehicle_path().display()
+            ))
+            .into());
+    };
+    let legs = guidance_legs(sc, trajectory)?;
+    let vehicle_file = sc.model_vehicle_path().display().to_string();
+    TorpedoAutopilot::new(spec.clone(), surfaces, vehicle, legs)
+        .map(|a| ControllerBox::Torpedo(Box::new(a)))
+        .map_err(|e| {
+            let (file, key) = match &e {
+                TorpedoError::NoSuchFin { field, .. } => {
+                    (sc.file.as_str(), format!("controller.{field}"))
+                }
+                TorpedoError::SameFin(_) => (sc.file.as_str(), "controller.stern_planes".into()),
+                TorpedoError::NotControlled(_) => {
+                    (vehicle_file.as_str(), "control_surfaces.controls".into())
+                }
+                TorpedoError::Setting { field, .. } => {
+                    (sc.file.as_str(), format!("controller.{field}"))
+                }
+                TorpedoError::NoLegs => (sc.file.as_str(), "controller.guidance.kind".into()),
+            };
+            let why = match e {
+                TorpedoError::Setting { why, .. } => why,
+                other => other.to_string(),
+            };
+            Field::new(file, key).invalid(why).into()
+        })
+}
+
+/// The straight legs of a waypoint trajectory, for a torpedo autopilot with
+/// ILOS guidance (`None` for any other guidance); a leg of zero
+/// horizontal length is refused naming its second waypoint.
+pub(crate) fn guidance_legs(
+    sc: &Scenario,
+    trajectory: &TrajectorySpec,
+) -> Result<Option<hmauv_control::Legs>, ScenarioError> {
+    let ControllerSpec::Torpedo(spec) = &sc.spec.controller else {
+        return Ok(None);
+    };
+    if spec.guidance == hmauv_control::GuidanceSpec::Reference {
+        return Ok(None);
+    }
+    let TrajectorySpec::Waypoints(w) = trajectory else {
+        return Err(Field::new(&sc.file, "controller.guidance.kind")
+            .invalid("\"ilos\" follows the legs between waypoints: needs trajectory.kind = \"waypoints\"")
+            .into());
+    };
+    let points: Vec<[f64; 3]> = w.waypoints.iter().map(|p| p.position_m).collect();
+    hmauv_control::Legs::new(points).map(Some).map_err(|e| {
+        let key = match e {
+            hmauv_control::LegsError::ZeroLength { index } => {
+                format!("trajectory.waypoints[{}].position_m", index + 1)
+            }
+            hmauv_control::LegsError::NonFinite { index, .. } => {
+                format!("trajectory.waypoints[{index}].position_m")
+            }
+            hmauv_control::LegsError::TooFew(_) => "trajectory.waypoints".into(),
+        };
+        Field::new(&sc.file, key)
+            .invalid(format!("{e}: ILOS needs every leg to have a direction"))
+            .into()
+    })
+}
+
 /// The controller a scenario's `[controller]` names, designed on `vehicle`
 /// (the autopilot's model) with its thrusters `layout`, for `trajectory`.
 fn build_controller(
     sc: &Scenario,
     vehicle: &Vehicle,
-    layout: Option<&Layout>,
+    actuators: &ModelActuators<'_>,
     trajectory: &TrajectorySpec,
 ) -> Result<ControllerBox, ScenarioError> {
+    let layout = actuators.layout;
     let refused = |source| ScenarioError::Controller {
         file: sc.file.clone(),
         source,
@@ -308,6 +399,9 @@ fn build_controller(
             ControllerBox::Nmpc(Box::new(
                 Nmpc::new(vehicle.clone(), model, config).map_err(nmpc_err)?,
             ))
+        }
+        ControllerSpec::Torpedo(spec) => {
+            torpedo(sc, spec, vehicle, actuators.surfaces, trajectory)?
         }
     })
 }

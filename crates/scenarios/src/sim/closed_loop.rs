@@ -33,10 +33,15 @@
 //! [`ClosedLoop::step_with`] (an outside agent's demand instead of the
 //! controller's, for the Python environment) shares its body.
 
-use hmauv_alloc::{ActuatorModel, ActuatorState, CommandLimitCounts, Demand, ThrusterStage};
+use hmauv_alloc::{
+    ActuatorModel, ActuatorState, CommandLimitCounts, Demand, SurfaceStage, ThrusterStage,
+};
 use hmauv_control::{Measurement, Reference};
 use hmauv_model::step_time;
-use hmauv_model::{AttitudeQuat, BodyVelocity, BodyWrench, Jacobian, NedPose, OdeSystem, Vehicle};
+use hmauv_model::{
+    AttitudeQuat, BodyVelocity, BodyWrench, CurrentSample, Jacobian, NedPose, OdeSystem, Vehicle,
+    current_in_body,
+};
 use nalgebra::SVector;
 
 use crate::config::{InitialCondition, ObserverInput, SimulationSpec};
@@ -50,6 +55,7 @@ use crate::sim::record::{ContinuousAngles, LogRow, RunError, RunResult, SolveTim
 use crate::sim::schedule::Schedule;
 use crate::sim::setup::Setup;
 use crate::sim::state_rep::{EulerRep, QuatRep, StateRep};
+use crate::sim::torpedo_metrics::TorpedoAccumulator;
 use crate::trajectory::{Entry, Trajectory};
 
 /// The closed loop with the Euler-angle state.
@@ -64,6 +70,9 @@ enum Stage {
     Direct(BodyWrench),
     /// The thruster stage (any layout).
     Thrusters(Box<ThrusterStage>),
+    /// Fins and propellers: their wrench follows the flow, so it is taken
+    /// at every integration step from the state at its start.
+    Surfaces(Box<SurfaceStage>),
 }
 
 /// Counts of one run that the result reports.
@@ -89,6 +98,9 @@ pub struct ClosedLoop<'a, const N: usize, R: StateRep<N>> {
     delivered: BodyWrench,
     stage: Stage,
     current: CurrentProcess,
+    /// The current of the period under way (`None` in still water), for
+    /// the flow the fins and propellers see.
+    current_now: Option<CurrentSample>,
     metrics: MetricsAccumulator,
     /// The logged angles, continuous in time in every attitude state.
     angles: ContinuousAngles,
@@ -116,6 +128,8 @@ pub struct ClosedLoop<'a, const N: usize, R: StateRep<N>> {
     next_fault_step: u64,
     /// The loss-of-control monitor (`None`: disabled).
     monitor: Option<Box<Monitor>>,
+    /// The metrics of a vehicle steered by fins (`None`: thrusters).
+    torpedo: Option<Box<TorpedoAccumulator>>,
     _rep: std::marker::PhantomData<R>,
 }
 
@@ -155,7 +169,10 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
                 .checking_commands(period_s);
                 Stage::Thrusters(Box::new(if predict { th.with_prediction() } else { th }))
             }
-            _ => Stage::Direct(BodyWrench::zeros()),
+            _ => match plant.surfaces() {
+                Some(s) => Stage::Surfaces(Box::new(SurfaceStage::new(s.clone()))),
+                None => Stage::Direct(BodyWrench::zeros()),
+            },
         };
         let trajectory = Entry::new(setup.trajectory(), sim.entry_s);
         let r0 = trajectory.reference(0.0);
@@ -169,13 +186,29 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let names = plant.layout().map_or_else(Vec::new, |l| {
             l.thrusters().iter().map(|t| t.name().to_owned()).collect()
         });
+        // The monitor judges a vehicle that holds its whole pose; a vehicle
+        // steered by fins holds only what its layout controls (its
+        // metrics say which), so it is not watched.
         let monitor = Monitor::new(
             setup.monitor(),
             setup.transient_s(),
             period_s,
             control_steps,
             names,
-        );
+        )
+        .filter(|_| plant.surfaces().is_none());
+        let torpedo = plant.surfaces().map(|s| {
+            let legs = match &controller {
+                ControllerBox::Torpedo(c) => c.ilos().map(|g| g.legs().clone()),
+                _ => None,
+            };
+            Box::new(TorpedoAccumulator::new(
+                s,
+                legs,
+                setup.transient_s(),
+                period_s,
+            ))
+        });
         let mut cl = Self {
             vehicle: plant.vehicle(),
             trajectory,
@@ -185,6 +218,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             delivered: BodyWrench::zeros(),
             stage,
             current: CurrentProcess::new(*plant.current()),
+            current_now: None,
             metrics: MetricsAccumulator::new(period_s, setup.transient_s()),
             angles: ContinuousAngles::new(&r0.eta_d),
             h_s,
@@ -200,6 +234,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             next_fault_step: faults.next_step(),
             faults,
             monitor: monitor.map(Box::new),
+            torpedo,
             _rep: std::marker::PhantomData,
         };
         cl.start_navigation()?;
@@ -334,6 +369,10 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         demand: impl FnOnce(&mut Self, f64, &Reference, &Measurement) -> Result<Demand, RunError>,
     ) -> Result<LogRow, RunError> {
         let t = self.time_s();
+        // The period's current, drawn first: the fins' flow of the log row
+        // and of the command is the period's (the draws are the same ones
+        // in the same order whatever the stage).
+        self.current_now = self.current.next(self.period_s);
         let reference = self.trajectory.reference(t);
         let truth = R::measure(&self.x);
         let meas = match &self.nav {
@@ -344,6 +383,9 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let q_d = AttitudeQuat::from_euler(&reference.eta_d.attitude());
         let angle = angle_between(&q_d, truth.attitude());
         self.metrics.push(t, &reference, truth.eta(), angle);
+        if let (Some(acc), Stage::Surfaces(s)) = (&mut self.torpedo, &self.stage) {
+            acc.push(t, &reference, truth.eta(), s.state().angle_rad.as_slice());
+        }
         let demand = demand(self, t, &reference, &meas)?;
         let held_before = self.nan_periods();
         let watching = self.monitor.as_ref().is_some_and(|m| m.watching(t));
@@ -360,11 +402,11 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
                 .norm_squared(),
                 limited: match &self.stage {
                     Stage::Thrusters(th) => th.period_limited(),
-                    Stage::Direct(_) => false,
+                    Stage::Direct(_) | Stage::Surfaces(_) => false,
                 },
                 servo_lag: match &self.stage {
                     Stage::Thrusters(th) => th.servo_lag(),
-                    Stage::Direct(_) => None,
+                    Stage::Direct(_) | Stage::Surfaces(_) => None,
                 },
             };
             if let Some(m) = &mut self.monitor {
@@ -396,7 +438,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let t_s = step_time(0.0, self.h_s, self.k_int);
         let stage = match &mut self.stage {
             Stage::Thrusters(th) => Some(th.as_mut()),
-            Stage::Direct(_) => None,
+            Stage::Direct(_) | Stage::Surfaces(_) => None,
         };
         self.next_fault_step = self
             .faults
@@ -408,7 +450,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// command (0 without thrusters).
     fn nan_periods(&self) -> u64 {
         match &self.stage {
-            Stage::Direct(_) => 0,
+            Stage::Direct(_) | Stage::Surfaces(_) => 0,
             Stage::Thrusters(th) => th.nan_periods(),
         }
     }
@@ -422,19 +464,33 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
                 *held = *tau;
                 Ok(*tau)
             }
-            (Stage::Direct(_), Demand::Commands(_)) => Err(RunError::NoThrusters { t_s }),
+            (Stage::Direct(_), Demand::Commands(_) | Demand::Surfaces(_)) => {
+                Err(RunError::NoThrusters { t_s })
+            }
+            (Stage::Surfaces(s), Demand::Surfaces(cmd)) => {
+                s.command(cmd)
+                    .map_err(|source| RunError::Surfaces { t_s, source })?;
+                let (nu, nu_r) = flow_of::<N, R>(&self.x, self.current_now.as_ref());
+                Ok(s.wrench_of(s.command_held(), &nu, &nu_r))
+            }
+            (Stage::Surfaces(_), _) => Err(RunError::SurfacesNeedCommands { t_s }),
             (Stage::Thrusters(th), demand) => th
                 .command(demand)
                 .map_err(|source| RunError::Thrusters { t_s, source }),
         }
     }
 
-    /// The wrench applied now.
+    /// The wrench applied now (of the fins and propellers: at the flow of
+    /// the state now and the period's current).
     #[inline(always)]
     fn wrench_now(&self) -> BodyWrench {
         match &self.stage {
             Stage::Direct(tau) => *tau,
             Stage::Thrusters(th) => th.wrench(),
+            Stage::Surfaces(s) => {
+                let (nu, nu_r) = flow_of::<N, R>(&self.x, self.current_now.as_ref());
+                s.wrench(&nu, &nu_r)
+            }
         }
     }
 
@@ -445,6 +501,10 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let state = match &self.stage {
             Stage::Direct(_) => ActuatorState::zeros(3).expect("three fit"),
             Stage::Thrusters(th) => th.state(),
+            Stage::Surfaces(s) => {
+                let (nu, nu_r) = flow_of::<N, R>(&self.x, self.current_now.as_ref());
+                s.log_state(&nu, &nu_r)
+            }
         };
         (self.wrench_now(), state)
     }
@@ -471,14 +531,14 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         &mut self,
         reference: &Reference,
     ) -> Result<(BodyWrench, Option<BodyWrench>), RunError> {
-        let cur = self.current.next(self.period_s);
+        let cur = self.current_now;
         let h = self.h_s;
         let (held, predicted_held) = match &self.stage {
             Stage::Direct(tau) => (Some(*tau), None),
             Stage::Thrusters(th) if th.model() == ActuatorModel::Ideal => {
                 (Some(th.wrench()), th.predicted_wrench())
             }
-            Stage::Thrusters(_) => (None, None),
+            Stage::Thrusters(_) | Stage::Surfaces(_) => (None, None),
         };
         let mut sum = BodyWrench::zeros();
         let mut predicted_sum = BodyWrench::zeros();
@@ -497,9 +557,12 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             }
             let sys = R::system(self.vehicle, tau, cur);
             self.x = self.simulation.integrator.step(&sys, ti, h, &self.x)?;
-            if let Stage::Thrusters(th) = &mut self.stage {
-                th.advance(h)
-                    .map_err(|source| RunError::Thrusters { t_s: ti, source })?;
+            match &mut self.stage {
+                Stage::Thrusters(th) => th
+                    .advance(h)
+                    .map_err(|source| RunError::Thrusters { t_s: ti, source })?,
+                Stage::Surfaces(s) => s.advance(h),
+                Stage::Direct(_) => {}
             }
             self.k_int += 1;
             let t_next = step_time(0.0, h, self.k_int);
@@ -576,8 +639,11 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let m_end = R::measure(&self.x);
         let angle = attitude_error_angle(&r_end.eta_d.attitude(), m_end.attitude());
         self.metrics.push(t_end, &r_end, m_end.eta(), angle);
+        if let (Some(acc), Stage::Surfaces(s)) = (&mut self.torpedo, &self.stage) {
+            acc.push(t_end, &r_end, m_end.eta(), s.state().angle_rad.as_slice());
+        }
         let (nan, limited, actuator_limited, beyond) = match &self.stage {
-            Stage::Direct(_) => (0, 0, 0, CommandLimitCounts::default()),
+            Stage::Direct(_) | Stage::Surfaces(_) => (0, 0, 0, CommandLimitCounts::default()),
             Stage::Thrusters(th) => (
                 th.nan_periods(),
                 th.limited_periods(),
@@ -588,7 +654,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let t = self.tally;
         let allocator = match &self.stage {
             Stage::Thrusters(th) => Some(th.allocator_name()),
-            Stage::Direct(_) => None,
+            Stage::Direct(_) | Stage::Surfaces(_) => None,
         };
         let loss_of_control = self
             .monitor
@@ -606,6 +672,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             None => (None, None),
         };
         RunResult {
+            torpedo: self.torpedo.map(|a| a.finish()),
             solver,
             solve_time,
             metrics: self.metrics.finish(),
@@ -642,6 +709,24 @@ fn nu_dot<const N: usize, R: StateRep<N>>(
     match sys.derivative(t_s, x) {
         Ok(d) => std::array::from_fn(|i| d[N - 6 + i]),
         Err(_) => [f64::NAN; 6],
+    }
+}
+
+/// ν and ν_r = ν − ν_c of the state `x` in the current `current`
+/// ([`current_in_body`]).
+#[inline]
+fn flow_of<const N: usize, R: StateRep<N>>(
+    x: &SVector<f64, N>,
+    current: Option<&CurrentSample>,
+) -> (nalgebra::Vector6<f64>, nalgebra::Vector6<f64>) {
+    let m = R::measure(x);
+    let nu = m.nu().0;
+    match current {
+        None => (nu, nu),
+        Some(_) => {
+            let r = m.attitude().rotation_ned_from_body();
+            (nu, nu - current_in_body(&nu, &r, current).0)
+        }
     }
 }
 

@@ -16,3 +16,4 @@ pub(crate) mod runner;
 pub(crate) mod schedule;
 pub(crate) mod setup;
 pub(crate) mod state_rep;
+pub(crate) mod torpedo_metrics;

@@ -14,7 +14,7 @@
 //! `with_thrust_limits`): the geometry, hence B, keeps its bits, so the
 //! nominal autopilot accepts the perturbed plant.
 
-use hmauv_alloc::{ActuatorModel, Layout, LayoutError, Mount};
+use hmauv_alloc::{ActuatorModel, Layout, LayoutError, Mount, Surfaces};
 use hmauv_model::MAX_THRUSTERS;
 use hmauv_model::{ParamError, Vehicle};
 
@@ -32,6 +32,8 @@ pub struct Plant {
     thrusters: Option<Layout>,
     actuators: ActuatorModel,
     current: CurrentSpec,
+    /// Fins and propellers (a torpedo AUV), if any.
+    surfaces: Option<Surfaces>,
 }
 
 /// A change of the plant away from its nominal parameters (multipliers are 1
@@ -260,7 +262,19 @@ impl Plant {
             thrusters,
             actuators,
             current,
+            surfaces: None,
         }
+    }
+
+    /// The same plant steered by fins and propellers (`None`: none).
+    pub fn with_surfaces(mut self, surfaces: Option<Surfaces>) -> Self {
+        self.surfaces = surfaces;
+        self
+    }
+
+    /// The fins and propellers, if any.
+    pub fn surfaces(&self) -> Option<&Surfaces> {
+        self.surfaces.as_ref()
     }
 
     /// The vehicle.
@@ -338,6 +352,7 @@ impl Plant {
             thrusters,
             actuators: self.actuators,
             current,
+            surfaces: self.surfaces.clone(),
         })
     }
 }

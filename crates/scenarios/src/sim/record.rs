@@ -82,6 +82,24 @@ pub enum RunError {
         /// Time, s.
         t_s: f64,
     },
+    /// The fins and propellers refused the controller's command.
+    #[error("at t = {} s: control surfaces: {source}", hmauv_model::sig6(.t_s))]
+    Surfaces {
+        /// Time, s.
+        t_s: f64,
+        /// Why.
+        source: hmauv_alloc::SurfaceError,
+    },
+    /// The controller asked a vehicle steered by fins and propellers for a
+    /// wrench or for thruster commands.
+    #[error(
+        "at t = {} s: the vehicle steers with fins and propellers: its controller must command their angles and revolutions (controller.type = \"torpedo\")",
+        hmauv_model::sig6(.t_s)
+    )]
+    SurfacesNeedCommands {
+        /// Time, s.
+        t_s: f64,
+    },
     /// The wrench to be applied is not finite.
     #[error("at t = {} s: applied wrench component {index} is {value}", hmauv_model::sig6(.t_s))]
     NonFiniteWrench {
@@ -246,6 +264,9 @@ pub struct RunResult {
     /// The solver's iterations, for a controller that solves a problem
     /// each period (the NMPC); deterministic.
     pub solver: Option<SolverStats>,
+    /// The metrics of a vehicle steered by fins and propellers (`None`:
+    /// thrusters).
+    pub torpedo: Option<crate::sim::torpedo_metrics::TorpedoMetrics>,
     /// The solver's wall-clock solve times (the NMPC). **Not
     /// deterministic**: kept apart from everything that a rerun must
     /// reproduce bit for bit.

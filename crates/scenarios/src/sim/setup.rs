@@ -1,8 +1,8 @@
 //! A run's set-up: the plant, the autopilot, the reference trajectory and
 //! the simulation settings, built from a scenario file (or by hand).
 
-use hmauv_alloc::{ActuatorModel, BoxedAllocator, Layout};
-use hmauv_model::{CoriolisModel, Vehicle};
+use hmauv_alloc::{ActuatorModel, BoxedAllocator, Layout, Surfaces};
+use hmauv_model::{CoriolisModel, Field, ParamError, Vehicle};
 
 pub use crate::config::error::SetupError;
 use crate::config::{
@@ -38,6 +38,34 @@ pub struct Setup {
 /// studies perturb), so that B u means the same wrench on both sides.
 fn check_thrusters(plant: &Plant, autopilot: &Autopilot) -> Result<(), SetupError> {
     let has = |b: bool| if b { "has" } else { "has no" };
+    let torpedo = matches!(autopilot.controller(), ControllerBox::Torpedo(_));
+    let agree = match (
+        plant.surfaces().is_some(),
+        torpedo,
+        autopilot.allocator().is_some(),
+    ) {
+        (true, true, false) | (false, false, _) => true,
+        // A user's controller or an open loop may command the fins through
+        // `ClosedLoop::step_with`; an allocator never can.
+        (true, false, false) => !matches!(
+            autopilot.controller(),
+            ControllerBox::Pid(_)
+                | ControllerBox::PidFeedforward(_)
+                | ControllerBox::SlidingMode(_)
+                | ControllerBox::Nmpc(_)
+        ),
+        _ => false,
+    };
+    if !agree {
+        return Err(SetupError::SurfacesMismatch {
+            plant: has(plant.surfaces().is_some()),
+            autopilot: match (torpedo, autopilot.allocator().is_some()) {
+                (true, _) => "is a torpedo autopilot",
+                (false, true) => "has an allocator",
+                (false, false) => "commands a wrench",
+            },
+        });
+    }
     match (plant.layout(), autopilot.allocator()) {
         (None, None) => Ok(()),
         (Some(p), Some(a)) => {
@@ -270,7 +298,35 @@ impl Setup {
             .unwrap_or(TrajectorySpec::StationKeeping(StationKeeping {
                 pose: [0.0; 6],
             }));
-        let autopilot = build::autopilot(sc, model, model_layout.as_ref(), &trajectory)?;
+        let surfaces_of = |v: &Vehicle, path: std::path::PathBuf| {
+            Surfaces::from_vehicle(v.params(), &path.display().to_string())
+                .map_err(ParamError::from)
+        };
+        let surfaces = surfaces_of(&vehicle, sc.vehicle_path())?;
+        let model_surfaces = surfaces_of(&model, sc.model_vehicle_path())?;
+        if surfaces.is_some() || model_surfaces.is_some() {
+            Field::new(&sc.file, "allocation.allocator").require(
+                alloc_choice == AllocatorChoice::None,
+                || {
+                    "the vehicle steers with fins and propellers ([control_surfaces]): nothing \
+                     is allocated, set it to \"none\""
+                        .into()
+                },
+            )?;
+            Field::new(&sc.file, "scenario.model_vehicle")
+                .require(surfaces.is_some() == model_surfaces.is_some(), || {
+                    "the plant and the model must both have [control_surfaces], or neither".into()
+                })?;
+        }
+        let autopilot = build::autopilot(
+            sc,
+            model,
+            &build::ModelActuators {
+                layout: model_layout.as_ref(),
+                surfaces: model_surfaces.as_ref(),
+            },
+            &trajectory,
+        )?;
         let plant = Plant::new(
             vehicle,
             layout,
@@ -279,7 +335,8 @@ impl Setup {
                 ActuatorChoice::Dynamic => ActuatorModel::Dynamic,
             },
             sc.spec.current,
-        );
+        )
+        .with_surfaces(surfaces);
         let navigation = NavigationSetup::new(
             sc.spec.navigation,
             sc.spec.sensors(),
