@@ -34,7 +34,10 @@ Function API (pure; params is the dict from `make_params`):
                   forward Euler from (eta_k, nu_k), then
                   eta_{k+1} = eta_k + h J(eta_k) nu_{k+1} (semi-implicit);
         "euler":  plain forward Euler on the whole state;
-        "rk4":    classical Runge-Kutta 4 on the whole state.
+        "rk4":    classical Runge-Kutta 4 on the whole state;
+        "held":   the actuators' wrench held over the step, RK4 on eta
+                  and nu, the actuators' exact first-order step
+                  (`step_held`).
     steady_cruise(rpm, params) -> x at the straight-and-level equilibrium
     simulate(case, ...) -> (t, X, U)
 
@@ -352,31 +355,44 @@ def _limit(x, p):
             min(max(x[14], -nm), nm))
 
 
+def actuator_wrench(x, p):
+    """The fins' and the propeller's wrench at the state x (actuator states
+    clipped to their limits), on the relative velocity of x."""
+    x = np.asarray(x, float)
+    eta, nu = x[0:6], x[6:12]
+    dr, ds, n = _limit(x, p)
+    nu_c, _ = current_body(eta, nu, p)
+    nu_r = nu - nu_c
+    U = math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2)
+    T, Q = propeller(n, U, p)
+    tau = fins(dr, ds, nu_r, p)
+    tau[0] += (1.0 - p["t_prop"]) * T
+    tau[3] += p["K_prop_scale"] * Q
+    return tau
+
+
+def body_acceleration(eta, nu, tau, p):
+    """nu_dot under the actuator wrench tau: the hull's forces, Coriolis,
+    damping and restoring terms at (eta, nu)."""
+    nu_c, dnu_c = current_body(eta, nu, p)
+    nu_r = nu - nu_c
+    U_r = math.sqrt(nu_r[0] ** 2 + nu_r[1] ** 2 + nu_r[2] ** 2)
+    D = p["D_lin"].copy()
+    decay = math.exp(-p["lin_decay"] * U_r)
+    D[0] *= decay
+    D[1] *= decay
+    rhs = (tau + hull_lift_drag(nu_r, p) + cross_flow(nu_r, p)
+           - coriolis_rb(nu_r, p) - coriolis_added(nu_r, p) - D * nu_r
+           - restoring(eta, p))
+    return dnu_c + p["Minv"] @ rhs
+
+
 def derivative(x, u, p):
     """xdot = f(x, u): the 15-state REMUS 100 ODE."""
     x = np.asarray(x, float)
     eta, nu = x[0:6], x[6:12]
     dr, ds, n = _limit(x, p)
-
-    nu_c, dnu_c = current_body(eta, nu, p)
-    nu_r = nu - nu_c
-    U = math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2)
-    U_r = math.sqrt(nu_r[0] ** 2 + nu_r[1] ** 2 + nu_r[2] ** 2)
-
-    T, Q = propeller(n, U, p)
-    tau = fins(dr, ds, nu_r, p)
-    tau[0] += (1.0 - p["t_prop"]) * T
-    tau[3] += p["K_prop_scale"] * Q
-
-    D = p["D_lin"].copy()
-    decay = math.exp(-p["lin_decay"] * U_r)
-    D[0] *= decay
-    D[1] *= decay
-
-    rhs = (tau + hull_lift_drag(nu_r, p) + cross_flow(nu_r, p)
-           - coriolis_rb(nu_r, p) - coriolis_added(nu_r, p) - D * nu_r
-           - restoring(eta, p))
-    nu_dot = dnu_c + p["Minv"] @ rhs
+    nu_dot = body_acceleration(eta, nu, actuator_wrench(x, p), p)
 
     rate = p["delta_rate_max"]
     dr_dot = min(max((u[0] - dr) / p["T_delta"], -rate), rate)
@@ -387,6 +403,34 @@ def derivative(x, u, p):
     out[0:6] = kinematics(eta, nu)
     out[6:12] = nu_dot
     out[12], out[13], out[14] = dr_dot, ds_dot, n_dot
+    return out
+
+
+def step_held(x, u, h, p):
+    """One step of length h of a second scheme: the actuators' wrench taken
+    at the step's start and held over it, RK4 on eta and nu under it (the
+    hull's terms evaluated in every stage), then each actuator's exact
+    first-order step toward its command clipped to its limit,
+    x_c + (x - x_c) exp(-h / T) (no rate limit: the source has none)."""
+    x = _project(x, p)
+    tau = actuator_wrench(x, p)
+
+    def f(y):
+        return np.concatenate([kinematics(y[0:6], y[6:12]),
+                               body_acceleration(y[0:6], y[6:12], tau, p)])
+
+    y0 = x[0:12]
+    k1 = f(y0)
+    k2 = f(y0 + 0.5 * h * k1)
+    k3 = f(y0 + 0.5 * h * k2)
+    k4 = f(y0 + h * k3)
+    out = np.empty(15)
+    out[0:12] = y0 + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    dm, nm = p["delta_max"], p["n_max"]
+    targets = (min(max(u[0], -dm), dm), min(max(u[1], -dm), dm),
+               min(max(u[2], -nm), nm))
+    for i, (tgt, T) in enumerate(zip(targets, (p["T_delta"], p["T_delta"], p["T_n"]))):
+        out[12 + i] = tgt + (x[12 + i] - tgt) * math.exp(-h / T) if T > 0 else tgt
     return out
 
 
@@ -409,6 +453,8 @@ def step(x, u, h, p, method="source"):
         return y
     if method == "euler":
         return x + h * derivative(x, u, p)
+    if method == "held":
+        return step_held(x, u, h, p)
     if method == "rk4":
         k1 = derivative(x, u, p)
         k2 = derivative(x + 0.5 * h * k1, u, p)
@@ -527,7 +573,7 @@ def main(argv=None):
     ap.add_argument("--out", required=True, help="CSV file to write")
     ap.add_argument("--h", type=float, default=0.02, help="step, s (0.02 as main.py)")
     ap.add_argument("--dt-out", type=float, default=0.1, help="output interval, s")
-    ap.add_argument("--method", default="source", choices=("source", "euler", "rk4"))
+    ap.add_argument("--method", default="source", choices=("source", "euler", "rk4", "held"))
     ap.add_argument("--rpm", type=float, default=None)
     ap.add_argument("--deg", type=float, default=None, help="fin step, deg")
     ap.add_argument("--t-step", type=float, default=5.0, help="fin step time, s")

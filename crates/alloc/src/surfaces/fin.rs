@@ -31,9 +31,10 @@ pub struct Fin {
     pub drag_coefficient_per_rad2: f64,
     /// δ_max, rad: the angle stays in [−δ_max, δ_max] (0 < δ_max ≤ π/2).
     pub angle_max_rad: f64,
-    /// The slew-rate limit, rad/s (> 0; `inf`: none).
+    /// The slew-rate limit, rad/s (> 0; absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(extend("exclusiveMinimum" = 0.0))]
-    pub rate_max_rad_s: f64,
+    pub rate_max_rad_s: Option<f64>,
     /// The first-order time constant of the angle, s (≥ 0; 0: ideal).
     #[schemars(range(min = 0.0))]
     pub time_constant_s: f64,
@@ -61,9 +62,9 @@ impl Fin {
             self.angle_max_rad > 0.0 && self.angle_max_rad <= std::f64::consts::FRAC_PI_2,
             || format!("must be in (0, π/2], got {}", self.angle_max_rad),
         )?;
-        field("rate_max_rad_s")
-            .or_infinite()
-            .positive(self.rate_max_rad_s)?;
+        if let Some(r) = self.rate_max_rad_s {
+            field("rate_max_rad_s").or_infinite().positive(r)?;
+        }
         field("time_constant_s").non_negative(self.time_constant_s)?;
         Ok(self)
     }

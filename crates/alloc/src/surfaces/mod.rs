@@ -14,7 +14,7 @@
 //! lift_slope_per_rad = 0.5           # C_Lδ > 0
 //! drag_coefficient_per_rad2 = 0.5    # C_Dδ ≥ 0: drag C_Dδ δ²
 //! angle_max_rad = 0.2618             # |δ| ≤ δ_max
-//! rate_max_rad_s = inf               # |δ̇| ≤ this (inf: no rate limit)
+//! rate_max_rad_s = 1.0               # optional: |δ̇| ≤ this (absent: no limit)
 //! time_constant_s = 0.1              # first-order response, ≥ 0
 //!
 //! [[control_surfaces.propeller]]
@@ -131,7 +131,9 @@ struct SurfacesFile {
     propeller: Vec<toml::Value>,
 }
 
-/// The JSON Schema of a vehicle file's `[control_surfaces]`.
+/// `[control_surfaces]`: the fins and propellers of a torpedo AUV,
+/// commanded directly (angles and rpm, nothing allocated). A fin's force
+/// grows with the square of the speed and vanishes at rest.
 #[derive(schemars::JsonSchema)]
 #[allow(dead_code)]
 struct SurfacesSchema {

@@ -193,7 +193,7 @@ impl SurfaceStage {
             .zip(self.surfaces.fins())
         {
             let step = lag(*x, *c, f.time_constant_s) - *x;
-            let max = f.rate_max_rad_s * dt_s;
+            let max = f.rate_max_rad_s.unwrap_or(f64::INFINITY) * dt_s;
             *x += step.clamp(-max, max);
         }
         for ((x, c), p) in self

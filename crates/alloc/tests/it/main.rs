@@ -19,6 +19,7 @@ mod paper_geometry;
 mod residual_stats;
 mod stage;
 mod stage_pinned;
+mod surfaces;
 mod thruster_checks;
 
 /// Counts heap allocations per thread, for `no_heap`.

@@ -9,6 +9,7 @@ mod by_hand;
 mod energy;
 mod fast_path;
 mod frames;
+mod hull;
 mod integrators;
 mod mass_coriolis;
 mod params;

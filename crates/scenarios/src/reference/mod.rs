@@ -68,9 +68,11 @@ impl InputKind {
                 // The vehicle crate keeps `[thrusters]` opaque; the
                 // allocation crate knows its form.
                 let thrusters = hmauv_alloc::thrusters_schema(&mut generator);
+                let surfaces = hmauv_alloc::surfaces_schema(&mut generator);
                 let mut root = generator.into_root_schema_for::<VehicleParams>();
                 if let Some(props) = root.get_mut("properties").and_then(|p| p.as_object_mut()) {
                     props.insert("thrusters".into(), thrusters.to_value());
+                    props.insert("control_surfaces".into(), surfaces.to_value());
                 }
                 root
             }

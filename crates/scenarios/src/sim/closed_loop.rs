@@ -355,6 +355,15 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         self.observer.as_ref().map(|o| o.observer().estimate())
     }
 
+    /// The fins' angles and the propellers' revolutions now (`None`: the
+    /// vehicle has no control surfaces).
+    pub fn surface_state(&self) -> Option<hmauv_alloc::SurfaceState> {
+        match &self.stage {
+            Stage::Surfaces(s) => Some(*s.state()),
+            _ => None,
+        }
+    }
+
     /// The thrusters' state now (three zeros without thrusters).
     pub fn actuator_state(&self) -> ActuatorState {
         self.applied().1

@@ -155,7 +155,12 @@ fn val_no_bundled_scenario_that_passes_claim3_loses_control() {
         let sc = Scenario::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
         let r = run_ok(&sc);
         let rot = r.metrics.rotational_nrmse_range_max();
-        let p = r.monitor.expect("the monitor is on by default");
+        // A vehicle steered by fins holds only what its layout controls:
+        // the monitor does not watch it (its torpedo metrics do).
+        let Some(p) = r.monitor else {
+            assert!(r.torpedo.is_some(), "{name}: the monitor is on by default");
+            continue;
+        };
         if rot < CLAIM3 {
             // The margins `MonitorSpec`'s docs state for the scenarios
             // that pass claim 3.

@@ -36,6 +36,7 @@ mod step_with;
 mod study_tools;
 mod sweep;
 mod sweep_draws;
+mod torpedo;
 mod trajectories;
 mod units_guard;
 mod writes;
