@@ -289,6 +289,49 @@ fn timed_run(sc: &Scenario, csv_log: bool) -> Result<(f64, u64), BenchError> {
     Ok((t.elapsed().as_secs_f64(), r.integration_steps))
 }
 
+/// The REMUS 100 benchmark scenario: the depth and heading steps as the
+/// bundled file flies them (a 0.02 s control period, PythonVehicleSimulator's
+/// sample time, of two RK4 steps of 0.01 s), for [`time_remus100`] and
+/// criterion's `remus100_step`.
+pub const REMUS100_SCENARIO: &str = "scenarios/remus100_depth_heading.toml";
+
+/// The REMUS 100 closed loop's serial timing (median of `repeats` runs of
+/// [`REMUS100_SCENARIO`] after a warm-up run, without logging). A control
+/// period of 0.02 s is an autopilot update (depth and heading laws, their
+/// reference models), and two integration steps, each the fins' and
+/// propeller's wrench from the flow and one RK4 step with the hull's
+/// terms, with the metrics and checks.
+pub fn time_remus100(root: &Path, repeats: usize) -> Result<LoopTiming, BenchError> {
+    let sc = Scenario::load(&root.join(REMUS100_SCENARIO))?;
+    let (_, steps) = timed_run(&sc, false)?;
+    let mut walls = Vec::with_capacity(repeats.max(1));
+    for _ in 0..repeats.max(1) {
+        walls.push(timed_run(&sc, false)?.0);
+    }
+    walls.sort_by(f64::total_cmp);
+    Ok(LoopTiming {
+        median_s: walls[walls.len() / 2],
+        min_s: walls[0],
+        steps,
+        simulated_s: sc.spec.scenario.duration_s,
+    })
+}
+
+/// PythonVehicleSimulator's REMUS 100 closed-loop step timed by
+/// `bench/python/remus100_speed.py` (its JSON line), or why it was skipped.
+pub fn pvs_remus100(root: &Path, repeats: usize) -> Result<serde_json::Value, BenchError> {
+    python_json(
+        root,
+        &[
+            root.join("bench/python/remus100_speed.py")
+                .display()
+                .to_string(),
+            "--repeats".into(),
+            repeats.max(1).to_string(),
+        ],
+    )
+}
+
 /// Median of `repeats` serial runs after one warm-up run, without logging.
 pub fn time_loop(
     root: &Path,
@@ -353,11 +396,22 @@ pub fn throughput(
 
 /// The numpy reference's JSON line, or why it was skipped.
 pub fn numpy(root: &Path, repeats: usize) -> Result<serde_json::Value, BenchError> {
+    python_json(
+        root,
+        &[
+            root.join("bench/python/speed.py").display().to_string(),
+            root.join(BENCH_SCENARIO).display().to_string(),
+            "--repeats".into(),
+            repeats.max(1).to_string(),
+        ],
+    )
+}
+
+/// `python3 ARGS`' last line of output as JSON.
+fn python_json(root: &Path, args: &[String]) -> Result<serde_json::Value, BenchError> {
     let out = std::process::Command::new("python3")
-        .arg(root.join("bench/python/speed.py"))
-        .arg(root.join(BENCH_SCENARIO))
-        .arg("--repeats")
-        .arg(repeats.max(1).to_string())
+        .args(args)
+        .current_dir(root)
         .output()
         .map_err(BenchError::PythonNotRunnable)?;
     if !out.status.success() {

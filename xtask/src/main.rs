@@ -274,6 +274,27 @@ fn bench(root: &Path, args: BenchArgs) -> Result<(), CliError> {
         }
         Err(e) => println!("  numpy: skipped ({e})"),
     }
+    let remus = bench::time_remus100(root, repeats)?;
+    // Per 0.02 s of simulated time: the source's sample, our control period.
+    let rust_ns = 1e9 * remus.median_s / (remus.simulated_s / 0.02);
+    println!(
+        "  rust REMUS 100 closed loop ({}): {rust_ns:.0} ns per 0.02 s control period (autopilot + 2 RK4 steps of 0.01 s), real-time factor {:.0} (run median {:.2} ms)",
+        bench::REMUS100_SCENARIO,
+        remus.real_time_factor(),
+        1e3 * remus.median_s
+    );
+    match bench::pvs_remus100(root, np_repeats) {
+        Ok(v) => {
+            let ns = v["ns_per_step"].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "  PythonVehicleSimulator remus100 closed loop (python {}, numpy {}): {ns:.0} ns per 0.02 s step (autopilot + dynamics + one Euler step; fastest of {np_repeats}); ratio python/rust per 0.02 s: {:.0}x",
+                v["python"].as_str().unwrap_or("?"),
+                v["numpy"].as_str().unwrap_or("?"),
+                ns / rust_ns
+            );
+        }
+        Err(e) => println!("  PythonVehicleSimulator remus100: skipped ({e})"),
+    }
     if !instructions {
         return Ok(());
     }

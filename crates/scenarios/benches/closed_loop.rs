@@ -12,7 +12,13 @@
 //! * `spiral_80s/*`: the whole 80 s spiral (100 Hz control, RK4 at 1 kHz)
 //!   without logging; `spiral_80s/estimated` the same seeing the
 //!   navigation filter's estimate (`spiral_estimated.toml`: IMU at 100 Hz,
-//!   every other sensor at its datasheet rate). 1,000× real time is 80 ms.
+//!   every other sensor at its datasheet rate). 1,000× real time is 80 ms;
+//! * `remus100_step/control_period`: one `ClosedLoop::step` of the REMUS
+//!   100 as `remus100_depth_heading.toml` flies it: the depth and heading
+//!   autopilot, then two RK4 steps of 0.01 s, each with the fins' and
+//!   propeller's wrench from the flow and the hull's terms (0.02 s
+//!   simulated: PythonVehicleSimulator's sample time, which `cargo xtask
+//!   bench` times beside it).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -118,5 +124,15 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, step, bench);
+/// One closed-loop step of the REMUS 100 (module docs).
+fn remus100(c: &mut Criterion) {
+    let mut g = c.benchmark_group("remus100_step");
+    let p =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/remus100_depth_heading.toml");
+    let s = Setup::from_scenario(&Scenario::load(&p).unwrap()).unwrap();
+    steps::<12, EulerRep>(&mut g, "control_period", &s);
+    g.finish();
+}
+
+criterion_group!(benches, step, bench, remus100);
 criterion_main!(benches);
