@@ -62,6 +62,7 @@ pub mod study;
 #[cfg(test)]
 mod test_rows;
 mod thresholds;
+mod torpedo;
 mod workspace;
 
 use std::path::Path;

@@ -38,6 +38,8 @@ pub struct Parts<'a> {
     pub knows: &'a str,
     /// Section 8: when a thruster fails.
     pub faults: &'a str,
+    /// Section 9: a torpedo AUV.
+    pub torpedo: &'a str,
     /// The link to the NMPC against its targets.
     pub nmpc: &'a str,
     /// The link to every controller's Fig. 4–6.
@@ -62,6 +64,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
         fleet,
         knows,
         faults,
+        torpedo,
         nmpc,
         gallery,
         overlay,
@@ -103,7 +106,7 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          ## 2. Errata\n\n{errata}\n\
          The allocators' residuals over random wrenches (Eq. 17–20, the evidence of E13 and E14): [appendix]({alloc}).\n\n\
          ## 3. Ablations of the spiral\n\n{abl}\n\
-         ![ablations](figures/ablations.png)\n\n\
+         ![ablations](figures/ablations.png) \
          **How precise these figures are.** The configurations that do not track are chaotic: \
          a change of the code that alters results only in the last bit of rounding (such as the hot-path optimisation) changes their figures at the percent level or more, \
          and can move a run across the divergence limits. Read them as qualitative (does not track, or fails), not as precise values. \
@@ -112,15 +115,16 @@ pub fn report_md(d: &ReportData, parts: &Parts<'_>) -> String {
          The nonlinear MPC against the targets it was built to: [appendix]({nmpc}).\n\n\
          ## 4. Robustness and sensitivity\n\n{robustness}{sensitivity}\n\
          ## 5. Figures\n\n\
-         Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red; the error panels scaled to the claims' window, the transient shaded), and the roll through ±180° animated (body axes thick, desired faint, thrust vectors orange):\n\
+         Baseline, in the manner of the paper's Fig. 4–6 (desired blue, simulated red; the error panels scaled to the claims' window, the transient shaded), and the roll through ±180° animated (body axes thick, desired faint, thrust vectors orange): \
          ![trajectory](figures/baseline_trajectory.png) ![translation](figures/baseline_translation.png) ![rotation](figures/baseline_rotation.png) ![actuators](figures/baseline_actuators.png) ![roll](figures/baseline_roll.gif)\n\n\
-         The controllers' claim metrics as the window after the transient grows (the value at its end is the tables'), the claims' bounds drawn. {overlay}\n\
+         The controllers' claim metrics as the window after the transient grows (the value at its end is the tables'), the claims' bounds drawn. {overlay} \
          ![controllers](figures/controllers_claims.png) \
-         The same figures for every other controller, and everything as printed: [appendix]({gallery}).\n\n\
+         The same figures for every other controller, and everything as printed: [appendix]({gallery}). \
          Claim 5, the pitch error with and without Eq. 18 (a magenta bar marks the periods whose allocation was NaN and held the last command; SVG versions sit next to each PNG): ![eq18](figures/eq18_pitch.png)\n\n\
          ## 6. Two vehicles on the spiral, under each controller\n\n{fleet}\n\
          ## 7. On what the vehicle knows\n\n{knows}\n\
-         ## 8. When a thruster fails\n\n{faults}"
+         ## 8. When a thruster fails\n\n{faults}\n\
+         ## 9. A torpedo AUV\n\n{torpedo}"
     );
     md
 }

@@ -59,6 +59,8 @@ pub struct ReportData {
     /// Each vehicle with one thruster lost at a time (section "When a
     /// thruster fails").
     pub faults: Vec<crate::faults::VehicleFaults>,
+    /// The REMUS 100's runs and sweeps (`crate::torpedo`).
+    pub torpedo: crate::torpedo::Torpedo,
 }
 
 impl ReportData {
@@ -231,6 +233,10 @@ pub fn collect(
                 "when a thruster fails: each thruster of each vehicle lost in turn, and the fault sweeps",
             );
             let faults = crate::faults::run_faults(root).map_err(ReportError::Faults)?;
+            progress(
+                "a torpedo AUV: the REMUS 100's scenarios under each pairing of the laws, and its sweep under both heading laws",
+            );
+            let torpedo = crate::torpedo::run_torpedo(root).map_err(ReportError::Torpedo)?;
             Ok((
                 ablations,
                 steps,
@@ -239,7 +245,7 @@ pub fn collect(
                 alloc,
                 ctrl,
                 fleet,
-                (knows, faults),
+                (knows, faults, torpedo),
             ))
         },
         || {
@@ -274,8 +280,16 @@ pub fn collect(
             (sweeps, (sens, grid))
         },
     );
-    let (ablations, steps, energy, swap, alloc, ctrl, (fleet, fleet_limited), (knows, faults)) =
-        nominal?;
+    let (
+        ablations,
+        steps,
+        energy,
+        swap,
+        alloc,
+        ctrl,
+        (fleet, fleet_limited),
+        (knows, faults, torpedo),
+    ) = nominal?;
     let study = sweeps?;
     Ok(ReportData {
         ablations,
@@ -294,5 +308,6 @@ pub fn collect(
         fleet_limited,
         knows,
         faults,
+        torpedo,
     })
 }

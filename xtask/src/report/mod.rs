@@ -27,6 +27,7 @@ mod sensitivity;
 mod snapshot;
 mod steps;
 mod summary;
+mod torpedo;
 mod types;
 mod vehicle;
 
@@ -76,6 +77,7 @@ pub fn build_with(
     let nmpc = nmpc::section(&data);
     let (knows, knows_appendix) = navigation::section(&data);
     let (faults, faults_appendix) = faults::section(&data);
+    let (torpedo, torpedo_appendix) = torpedo::section(&data);
     let moved = |file, title, s: &Section| Appendix {
         file,
         title,
@@ -95,6 +97,7 @@ pub fn build_with(
         fleet_appendix,
         knows_appendix,
         faults_appendix,
+        torpedo_appendix,
         figures::gallery(&data),
         vehicle::appendix(&data),
     ];
@@ -122,6 +125,7 @@ pub fn build_with(
             fleet: &fleet.markdown,
             knows: &knows.markdown,
             faults: &faults.markdown,
+            torpedo: &torpedo.markdown,
             nmpc: &link("nmpc"),
             gallery: &link("figures"),
             overlay: &figures::overlay_sentence(&data),
@@ -146,6 +150,7 @@ pub fn build_with(
         ("nmpc", nmpc),
         ("knows", knows),
         ("faults", faults),
+        ("torpedo", torpedo),
     ] {
         files.push(ReportFile {
             path: format!("{name}.csv"),

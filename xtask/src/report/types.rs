@@ -59,6 +59,9 @@ pub enum ReportError {
     /// A scenario or sweep of the fault section was refused.
     #[error("when a thruster fails: {0}")]
     Faults(hmauv_scenarios::ScenarioError),
+    /// A scenario or sweep of the torpedo section was refused.
+    #[error("a torpedo AUV: {0}")]
+    Torpedo(hmauv_scenarios::ScenarioError),
     /// The baseline run has no spiral to check the J labels on.
     #[error("input: baseline scenario has no trajectory")]
     NoBaselineTrajectory,

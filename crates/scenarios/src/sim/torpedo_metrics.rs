@@ -50,6 +50,9 @@ pub struct PathMetrics {
     pub progress_m: f64,
     /// The legs' total horizontal length, m.
     pub path_length_m: f64,
+    /// The largest of the legs' settled cross-track errors, m (NaN when a
+    /// leg's third quarter was not flown).
+    pub settled_cross_track_max_m: f64,
     /// Each leg's settled cross-track error ([`LegSettling`]).
     pub legs: Vec<LegSettling>,
 }
@@ -211,6 +214,11 @@ impl TorpedoAccumulator {
             cross_track_max_m: after(self.cross_max),
             progress_m: self.progress_m,
             path_length_m: (0..legs.len()).map(|k| legs.length_m(k)).sum(),
+            settled_cross_track_max_m: if self.settled.iter().any(|x| x.is_nan()) {
+                f64::NAN
+            } else {
+                self.settled.iter().fold(0.0, |a: f64, &b| a.max(b))
+            },
             legs: self
                 .settled
                 .iter()

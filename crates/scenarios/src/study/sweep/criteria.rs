@@ -25,8 +25,8 @@
 use hmauv_model::{Field, InputError};
 use serde::{Deserialize, Serialize};
 
-use crate::sim::metrics::Metrics;
 use crate::sim::outcome::RunOutcome;
+use crate::sim::record::RunResult;
 
 /// A run's metric a criterion bounds, all after the transient but the
 /// settling time ([`Metrics`] documents each).
@@ -51,10 +51,31 @@ pub enum CriterionMetric {
     CrossTrackRmsM,
     /// The largest cross-track error, m (NaN without motion).
     CrossTrackMaxM,
+    /// A finned vehicle's largest depth error after the transient, m
+    /// (summary.json's `torpedo`; NaN for thrusters).
+    DepthErrorMaxM,
+    /// A finned vehicle's RMS heading error after the transient, rad.
+    HeadingErrorRmsRad,
+    /// Along legs (ILOS): the RMS cross-track error after the transient, m
+    /// (NaN without legs).
+    PathCrossTrackRmsM,
+    /// Along legs: the largest of the legs' settled cross-track errors
+    /// (each leg's third quarter), m; NaN when a leg was not flown.
+    PathSettledCrossTrackMaxM,
 }
 
 impl CriterionMetric {
-    /// Every metric, in the order of the docs.
+    /// The metrics of a finned vehicle's autopilot (summary.json's
+    /// `torpedo`), NaN for a vehicle with thrusters.
+    pub const TORPEDO: [CriterionMetric; 4] = [
+        CriterionMetric::DepthErrorMaxM,
+        CriterionMetric::HeadingErrorRmsRad,
+        CriterionMetric::PathCrossTrackRmsM,
+        CriterionMetric::PathSettledCrossTrackMaxM,
+    ];
+
+    /// Every metric of every run, in the order of the docs (the
+    /// [`CriterionMetric::TORPEDO`] ones follow).
     pub const ALL: [CriterionMetric; 9] = [
         CriterionMetric::RotationalNrmseRangeMax,
         CriterionMetric::TranslationalRmsMaxM,
@@ -81,11 +102,18 @@ impl CriterionMetric {
             CriterionMetric::SettlingTimeS => "/metrics/settling_time_s",
             CriterionMetric::CrossTrackRmsM => "/metrics/cross_track_after_transient/rms",
             CriterionMetric::CrossTrackMaxM => "/metrics/cross_track_after_transient/max_abs",
+            CriterionMetric::DepthErrorMaxM => "/torpedo/depth_error_max_m",
+            CriterionMetric::HeadingErrorRmsRad => "/torpedo/heading_error_rms_rad",
+            CriterionMetric::PathCrossTrackRmsM => "/torpedo/path/cross_track_rms_m",
+            CriterionMetric::PathSettledCrossTrackMaxM => "/torpedo/path/settled_cross_track_max_m",
         }
     }
 
-    /// The metric's value in a run's metrics.
-    pub fn value(self, m: &Metrics) -> f64 {
+    /// The metric's value in a run's result.
+    pub fn value(self, r: &RunResult) -> f64 {
+        let m = &r.metrics;
+        let torpedo = r.torpedo.as_ref();
+        let path = torpedo.and_then(|t| t.path.as_ref());
         match self {
             CriterionMetric::RotationalNrmseRangeMax => m.rotational_nrmse_range_max(),
             CriterionMetric::TranslationalRmsMaxM => m.translational_rms_max_m(),
@@ -96,6 +124,14 @@ impl CriterionMetric {
             CriterionMetric::SettlingTimeS => m.settling_time_s,
             CriterionMetric::CrossTrackRmsM => m.cross_track_after_transient.rms,
             CriterionMetric::CrossTrackMaxM => m.cross_track_after_transient.max_abs,
+            CriterionMetric::DepthErrorMaxM => torpedo.map_or(f64::NAN, |t| t.depth_error_max_m),
+            CriterionMetric::HeadingErrorRmsRad => {
+                torpedo.map_or(f64::NAN, |t| t.heading_error_rms_rad)
+            }
+            CriterionMetric::PathCrossTrackRmsM => path.map_or(f64::NAN, |p| p.cross_track_rms_m),
+            CriterionMetric::PathSettledCrossTrackMaxM => {
+                path.map_or(f64::NAN, |p| p.settled_cross_track_max_m)
+            }
         }
     }
 
@@ -166,9 +202,9 @@ impl Judge {
         }
     }
 
-    /// The criteria's values in a run's metrics, in file order.
-    pub fn values(&self, m: &Metrics) -> Vec<f64> {
-        self.criteria.iter().map(|c| c.metric.value(m)).collect()
+    /// The criteria's values in a run's result, in file order.
+    pub fn values(&self, r: &RunResult) -> Vec<f64> {
+        self.criteria.iter().map(|c| c.metric.value(r)).collect()
     }
 
     /// Whether criterion `k` holds at `value` (NaN does not; a lost run

@@ -140,7 +140,7 @@ pub fn rows_csv(rows: &[SweepRow], params: &[Parameter], judge: &Judge, header: 
         match &r.outcome {
             Ok(res) => {
                 let w = &res.metrics.after_transient;
-                let values = judge.values(&res.metrics);
+                let values = judge.values(res);
                 let m = Measured {
                     rms: Dof::ALL.map(|d| w[d].rms),
                     nrmse: Dof::ALL.map(|d| w[d].nrmse_range),
@@ -471,7 +471,7 @@ impl RunTally {
                 rotational_nrmse_range_max: res.metrics.rotational_nrmse_range_max(),
                 translational_rms_max_m: res.metrics.translational_rms_max_m(),
                 lost: res.loss_of_control.as_ref().map(crate::LossOfControl::line),
-                criteria: judge.values(&res.metrics),
+                criteria: judge.values(res),
             },
             Err(e) => RunTally::Failed(e.to_string()),
         }
