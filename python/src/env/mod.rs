@@ -20,7 +20,12 @@
 //!   `tilt_range_rad`; or, with `action = "wrench"` (6 floats), τ = a ⊙
 //!   `wrench_scale` through the scenario's allocator (or `allocator`:
 //!   `exact`, `constrained`, and on the paper's layout `as_published`,
-//!   `paper_corrected`).
+//!   `paper_corrected`); or, for a vehicle with fins and propellers
+//!   (`[control_surfaces]`, e.g. the REMUS 100), `action = "surfaces"`
+//!   (n_f + n_p floats): each fin's angle a·angle_max_rad, then each
+//!   propeller's revolutions a·rpm_max (its observation: the fins' lift and
+//!   the propellers' thrust, N, then the fins' angles, rad, and 0 per
+//!   propeller, in place of the thrusts and tilts).
 //! * `observe = "estimate"`: the observation's e, η and ν are those of the
 //!   navigation filter's estimate (`navigation.mode = "estimated"`: the
 //!   scenario's `[sensors]`, or every sensor at its datasheet defaults),
@@ -42,7 +47,7 @@
 //!   `observe = "estimate"`, stream 1 of `seed` draws the seed of the
 //!   episode's sensors.
 
-use hmauv_alloc::{Command, Demand, Mount};
+use hmauv_alloc::{Command, Demand, Mount, SurfaceCommand};
 use hmauv_model::{BodyVelocity, BodyWrench, NedPose};
 use hmauv_model::{MAX_COMPONENTS, MAX_THRUSTERS, PerThruster};
 use hmauv_random::Stream;
@@ -133,12 +138,23 @@ struct Config {
     init_nu: [f64; 6],
     /// Per thruster, how an action entry maps to its commands.
     thrusters: Vec<ThrusterAction>,
+    /// For `action = "surfaces"`: each fin's angle limit (rad) and each
+    /// propeller's rpm limit, the scale of its action entry.
+    surfaces: Option<SurfaceAction>,
     /// Observation length, 18 + 2m.
     obs_dim: usize,
     /// Action length: 6 for a wrench, m + t for thruster commands.
     act_dim: usize,
     /// The observation is the navigation filter's estimate.
     estimate: bool,
+}
+
+/// How the action drives the fins and propellers: entry k scales the
+/// k-th limit.
+#[derive(Clone)]
+struct SurfaceAction {
+    angle_max_rad: Vec<f64>,
+    rpm_max: Vec<f64>,
 }
 
 /// How the action drives one thruster.
@@ -155,6 +171,15 @@ impl Config {
     /// The demand an action stands for (clipped to [−1, 1]).
     fn demand(&self, action: &[f64]) -> Demand {
         let a = |i: usize| action[i].clamp(-1.0, 1.0);
+        if let Some(s) = &self.surfaces {
+            let f = s.angle_max_rad.len();
+            return Demand::Surfaces(SurfaceCommand {
+                angle_rad: PerThruster::from_fn(f, |i| a(i) * s.angle_max_rad[i])
+                    .expect("the layout's size fits"),
+                rpm: PerThruster::from_fn(s.rpm_max.len(), |i| a(f + i) * s.rpm_max[i])
+                    .expect("the layout's size fits"),
+            });
+        }
         if self.wrench {
             return Demand::Wrench(BodyWrench(Vector6::from_fn(|i, _| {
                 a(i) * self.wrench_scale[i]
@@ -579,6 +604,12 @@ impl Core {
             sc.spec.navigation.mode = hmauv_scenarios::NavigationMode::Estimated;
         }
         let mut nominal = Setup::from_scenario(&sc).map_err(errors::input)?;
+        if allocator.is_some() && nominal.plant().surfaces().is_some() {
+            return Err(errors::value(format!(
+                "{}: allocator= has nothing to allocate: the vehicle steers with fins and propellers",
+                scenario.inner.file
+            )));
+        }
         if let (Some(kind), Some(layout)) = (allocator, nominal.plant().layout()) {
             let a = make_allocator(
                 crate::alloc::choice(kind)?,
@@ -590,27 +621,55 @@ impl Core {
             nominal = nominal.with_allocator(a).map_err(errors::setup)?;
         }
         let nominal = Arc::new(nominal);
-        let wrench = match action {
-            "thrusters" => false,
-            "wrench" => true,
+        let (wrench, surfaces) = match action {
+            "thrusters" => (false, false),
+            "wrench" => (true, false),
+            "surfaces" => (false, true),
             other => {
                 return Err(errors::value(format!(
-                    "action must be \"thrusters\" or \"wrench\", got {other:?}"
+                    "action must be \"thrusters\", \"wrench\" or \"surfaces\", got {other:?}"
                 )));
             }
         };
-        let Some(layout) = nominal.plant().layout() else {
-            return Err(errors::value(format!(
-                "{}: the environment needs a vehicle with thrusters and an allocator (allocation.allocator != \"none\")",
-                scenario.inner.file
-            )));
-        };
-        let thrusters = thruster_actions(layout.thrusters());
-        let m = thrusters.len();
-        let act_dim = if wrench {
-            6
-        } else {
-            m + thrusters.iter().filter(|t| t.tilt.is_some()).count()
+        let (thrusters, surface_action, m, act_dim) = match (nominal.plant().surfaces(), surfaces)
+        {
+            (Some(s), true) => (
+                Vec::new(),
+                Some(SurfaceAction {
+                    angle_max_rad: s.fins().iter().map(|f| f.angle_max_rad).collect(),
+                    rpm_max: s.propellers().iter().map(|p| p.rpm_max).collect(),
+                }),
+                s.len(),
+                s.len(),
+            ),
+            (Some(_), false) => {
+                return Err(errors::value(format!(
+                    "{}: the vehicle steers with fins and propellers ([control_surfaces]): use action=\"surfaces\"",
+                    scenario.inner.file
+                )));
+            }
+            (None, true) => {
+                return Err(errors::value(format!(
+                    "{}: action=\"surfaces\" needs a vehicle with fins and propellers ([control_surfaces])",
+                    scenario.inner.file
+                )));
+            }
+            (None, false) => {
+                let Some(layout) = nominal.plant().layout() else {
+                    return Err(errors::value(format!(
+                        "{}: the environment needs a vehicle with thrusters and an allocator (allocation.allocator != \"none\"), or fins and propellers",
+                        scenario.inner.file
+                    )));
+                };
+                let thrusters = thruster_actions(layout.thrusters());
+                let m = thrusters.len();
+                let act_dim = if wrench {
+                    6
+                } else {
+                    m + thrusters.iter().filter(|t| t.tilt.is_some()).count()
+                };
+                (thrusters, None, m, act_dim)
+            }
         };
         for (name, v) in [
             ("wrench_scale", &wrench_scale),
@@ -656,6 +715,7 @@ impl Core {
                 init_pose,
                 init_nu,
                 thrusters,
+                surfaces: surface_action,
                 obs_dim: 18 + 2 * m,
                 act_dim,
                 estimate,

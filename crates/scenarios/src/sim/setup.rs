@@ -299,8 +299,18 @@ impl Setup {
                 pose: [0.0; 6],
             }));
         let surfaces_of = |v: &Vehicle, path: std::path::PathBuf| {
-            Surfaces::from_vehicle(v.params(), &path.display().to_string())
-                .map_err(ParamError::from)
+            let file = path.display().to_string();
+            let s = Surfaces::from_vehicle(v.params(), &file)?;
+            // One kind of actuator per vehicle: fins and thrusters together
+            // would need an allocator that knows the fins' speed.
+            Field::new(&file, "control_surfaces").require(
+                s.is_none() || v.params().thrusters.is_none(),
+                || {
+                    "a vehicle with both [thrusters] and [control_surfaces] is not supported: give one of them"
+                        .into()
+                },
+            )?;
+            Ok::<_, ParamError>(s)
         };
         let surfaces = surfaces_of(&vehicle, sc.vehicle_path())?;
         let model_surfaces = surfaces_of(&model, sc.model_vehicle_path())?;

@@ -371,3 +371,38 @@ fn val_zero_length_leg_names_the_waypoint() {
         "{err}"
     );
 }
+
+/// The facts the torpedo files' comments and descriptions state hold for
+/// their own values: the lawnmower's three 200 m lanes 100 m apart at 10 m
+/// depth, its 0.3 m/s current setting east and 1525 rpm; the steps' start
+/// at 5 m, the depth step to 15 m at 20 s, the heading steps to 45° at 100 s
+/// and −30° at 200 s. Would catch a file edited away from its comment.
+#[test]
+fn val_torpedo_files_state_their_own_numbers() {
+    use hmauv_scenarios::{CurrentSpec, Trajectory, TrajectorySpec};
+    let sc = scenario("remus100_lawnmower_ilos.toml");
+    let Some(TrajectorySpec::Waypoints(w)) = &sc.spec.trajectory else {
+        panic!("the lawnmower is a waypoint trajectory");
+    };
+    let p: Vec<[f64; 3]> = w.waypoints.iter().map(|x| x.position_m).collect();
+    let legs = hmauv_control::Legs::new(p.clone()).expect("legs");
+    let lengths: Vec<f64> = (0..legs.len()).map(|k| legs.length_m(k)).collect();
+    assert_eq!(lengths, [200.0, 100.0, 200.0, 100.0, 200.0]);
+    assert!(p.iter().all(|x| x[2].to_bits() == 10f64.to_bits()));
+    assert_eq!(
+        sc.spec.current,
+        CurrentSpec::Constant {
+            velocity_ned_m_s: [0.0, 0.3, 0.0]
+        }
+    );
+    let hmauv_scenarios::ControllerSpec::Torpedo(t) = &sc.spec.controller else {
+        panic!("a torpedo autopilot");
+    };
+    assert_eq!(t.rpm.to_bits(), 1525f64.to_bits());
+    let s = setup(&scenario("remus100_depth_heading.toml"));
+    let r = |t: f64| s.trajectory().reference(t).eta_d.0;
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    assert!(close(r(19.9)[2], 5.0) && close(r(21.0)[2], 15.0));
+    assert!(close(r(99.9)[5], 0.0) && close(r(101.0)[5], 45f64.to_radians()));
+    assert!(close(r(199.9)[5], 45f64.to_radians()) && close(r(201.0)[5], -30f64.to_radians()));
+}
