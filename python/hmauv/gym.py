@@ -43,6 +43,12 @@ onto its tilt range). ``action="wrench"`` (6 entries): τ = a ⊙
 through the scenario's allocator, or ``allocator=`` ``"exact"``,
 ``"constrained"``, and on the paper's layout ``"as_published"`` (Eq. 17-20
 as printed), ``"paper_corrected"``.
+``action="surfaces"`` flies a vehicle steered by fins and propellers
+(``[control_surfaces]``, e.g. ``scenarios/remus100_depth_heading.toml``;
+such a vehicle takes no other action): one entry per fin, its angle
+a·``angle_max_rad``, then one per propeller, its revolutions a·``rpm_max``;
+the observation's actuator part is then each fin's lift and each
+propeller's thrust (N), then each fin's angle (rad; 0 for a propeller).
 
 **Reward** r = −Σᵢ wᵢ eᵢ² − λ · Σⱼ aⱼ² / n_a, n_a the action's length, e the true error after the step (with ``observe="estimate"`` too)
 (``weights`` w, default all 1, m² and rad²; ``effort_weight`` λ, default
@@ -174,8 +180,8 @@ class HmauvEnv(gymnasium.Env):
 
     Arguments: ``scenario`` (a :class:`hmauv.Scenario` or a path; default
     the bundled ``scenarios/spiral.toml``), ``control_period_s`` and
-    ``duration_s`` (override the file's), ``action`` (``"thrusters"`` or
-    ``"wrench"``), ``wrench_scale``, ``weights``, ``effort_weight``,
+    ``duration_s`` (override the file's), ``action`` (``"thrusters"``,
+    ``"wrench"``, or ``"surfaces"`` for fins and propellers), ``wrench_scale``, ``weights``, ``effort_weight``,
     ``divergence_penalty``, ``init_pose``, ``init_nu``, ``uncertainty``
     (a sweep file), ``allocator`` (for ``action="wrench"``), ``observe``
     (``"truth"`` or ``"estimate"``).

@@ -3,6 +3,7 @@ the Gymnasium environment with its fin-and-propeller action space."""
 
 import warnings
 
+import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -27,11 +28,12 @@ def test_run_reports_the_torpedo_metrics():
 
 
 def test_surfaces_action_space_matches_the_layout():
-    env = hmauv.gym.HmauvEnv(STEPS, action="surfaces", duration_s=20.0)
+    env = gym.make("hmauv/Spiral-v0", scenario=STEPS, action="surfaces", duration_s=20.0).unwrapped
     # Two fins and one propeller: three entries; the observation adds the
     # three actuators' force and angle to the 18 of the state.
     assert env.act_dim == 3
     assert env.obs_dim == 18 + 2 * 3
+    assert env.action_space.shape == (3,)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env)
@@ -59,3 +61,17 @@ def test_wrong_action_for_the_vehicle_is_refused():
         hmauv.gym.HmauvEnv(action="surfaces")
     with pytest.raises(ValueError, match="nothing to allocate"):
         hmauv.gym.HmauvEnv(STEPS, action="surfaces", allocator="exact")
+
+
+def test_render_draws_a_finned_vehicle():
+    # The frame draws the fins' lift and the propeller's thrust as arrows
+    # (a stand-in layout); the same state gives the same bytes.
+    env = hmauv.gym.HmauvEnv(STEPS, action="surfaces", duration_s=10.0, render_mode="rgb_array")
+    env.reset(seed=3)
+    for _ in range(100):
+        env.step(np.array([0.5, -0.5, 1.0], dtype=np.float32))
+    a = env.render()
+    b = env.render()
+    assert a.shape == (480, 480, 3) and a.dtype == np.uint8
+    assert np.array_equal(a, b)
+    assert a.std() > 0  # something is drawn

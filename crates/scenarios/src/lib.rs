@@ -108,7 +108,8 @@ pub use trajectory::{
 };
 pub use tune::{gains_file, tune};
 pub use vehicle::faults::{
-    FailedPart, SingleFailure, intact, single_failure_table, single_failures,
+    FailedPart, SingleFailure, SurfaceFailure, intact, single_failure_table, single_failures,
+    surface_failure_table, surface_failures,
 };
 pub use vehicle::file::spheroid_toml;
 pub use vehicle::spheroid::{SpheroidInputs, design_spheroid};

@@ -462,11 +462,15 @@ fn render_cell<'py>(
         ));
     };
     let (sample, setup) = cell.frame();
-    let Some(layout) = setup.plant().layout() else {
-        return Err(errors::value("the vehicle has no thrusters to draw"));
+    // A finned vehicle draws its fins' lift and its propeller's thrust as
+    // the arrows (`Surfaces::drawing_layout`).
+    let layout = match (setup.plant().layout(), setup.plant().surfaces()) {
+        (Some(l), _) => std::borrow::Cow::Borrowed(l),
+        (None, Some(s)) => std::borrow::Cow::Owned(s.drawing_layout()),
+        (None, None) => return Err(errors::value("the vehicle has no thrusters to draw")),
     };
     let rgb = py
-        .detach(|| hmauv_plot::render_frame_rgb(&sample, layout, title, (width, height)))
+        .detach(|| hmauv_plot::render_frame_rgb(&sample, &layout, title, (width, height)))
         .map_err(errors::value_of)?;
     PyArray1::from_vec(py, rgb).reshape([height as usize, width as usize, 3])
 }
@@ -631,8 +635,7 @@ impl Core {
                 )));
             }
         };
-        let (thrusters, surface_action, m, act_dim) = match (nominal.plant().surfaces(), surfaces)
-        {
+        let (thrusters, surface_action, m, act_dim) = match (nominal.plant().surfaces(), surfaces) {
             (Some(s), true) => (
                 Vec::new(),
                 Some(SurfaceAction {

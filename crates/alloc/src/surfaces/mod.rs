@@ -265,6 +265,95 @@ impl Surfaces {
             .collect()
     }
 
+    /// Each actuator's wrench per unit command straight ahead at
+    /// `speed_m_s` (fins, then propellers): a fin's ∂τ/∂δ (the central
+    /// difference of [`fin_force`] at ±1 rad, exact: the lift is linear and
+    /// the drag even in δ), a propeller's wrench at its full rpm. The
+    /// columns of a finned vehicle's effective B at that speed.
+    pub fn columns(&self, speed_m_s: f64) -> Vec<[f64; 6]> {
+        let rho = self.water_density_kg_m3;
+        let flow = nalgebra::Vector6::new(speed_m_s, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let fins = self.fins.iter().map(|f| {
+            let d = 0.5 * (fin_force(f, 1.0, rho, &flow) - fin_force(f, -1.0, rho, &flow));
+            std::array::from_fn(|i| d[i])
+        });
+        let props = self.propellers.iter().map(|p| {
+            let w = p.wrench(p.rpm_max, speed_m_s, rho);
+            std::array::from_fn(|i| w[i])
+        });
+        fins.chain(props).collect()
+    }
+
+    /// The directions the layout steers ([`Surfaces::controls`]) that no
+    /// actuator but `lost` acts on, at `speed_m_s` straight ahead: what the
+    /// vehicle can no longer steer when that fin or propeller fails. A
+    /// direction is acted on where a column's entry exceeds 1e-9 of the
+    /// largest entry of all columns (rounding is far below; any physical
+    /// coupling far above).
+    pub fn lost_on_failure(&self, lost: usize, speed_m_s: f64) -> Vec<Direction> {
+        let cols = self.columns(speed_m_s);
+        let scale = cols
+            .iter()
+            .flatten()
+            .fold(0.0_f64, |a, x| a.max(x.abs()))
+            .max(f64::MIN_POSITIVE);
+        self.controls
+            .iter()
+            .copied()
+            .filter(|d| {
+                !cols
+                    .iter()
+                    .enumerate()
+                    .any(|(k, c)| k != lost && c[d.index()].abs() > 1e-9 * scale)
+            })
+            .collect()
+    }
+
+    /// A stand-in layout for drawing only (`hmauv_plot`'s animation frame):
+    /// a fixed "thruster" per fin at its position along its lift direction,
+    /// and per propeller along its thrust, all with the propellers'
+    /// bollard thrust at full rpm as their limit (the arrows' scale), so the
+    /// log's actuator columns (a fin's lift, a propeller's thrust) draw as
+    /// force vectors. Never flown.
+    pub fn drawing_layout(&self) -> crate::Layout {
+        let rho = self.water_density_kg_m3;
+        let reach = self
+            .propellers
+            .iter()
+            .map(|p| open_water(p, p.rpm_max, 0.0, rho).0)
+            .fold(0.0, f64::max);
+        let limits = crate::ThrustLimits {
+            thrust_max_n: if reach > 0.0 { reach } else { 1.0 },
+            thrust_min_n: -(if reach > 0.0 { reach } else { 1.0 }),
+            thrust_time_constant_s: 0.0,
+        };
+        let stand_in = |name: &str, position_m: [f64; 3], direction: [f64; 3]| {
+            crate::Thruster::fixed(
+                name,
+                &crate::FixedSpec {
+                    position_m,
+                    direction,
+                    limits,
+                },
+                "<drawing>",
+                "control_surfaces",
+            )
+            .expect("a validated fin or propeller has a finite position and a unit direction")
+        };
+        let thrusters = self
+            .fins
+            .iter()
+            .map(|f| stand_in(&f.name, f.position_m, f.lift_direction))
+            .chain(
+                self.propellers
+                    .iter()
+                    .map(|p| stand_in(&p.name, p.position_m, p.direction)),
+            )
+            .collect();
+        crate::Layout::new(thrusters, "<drawing>")
+            .expect("unique names, one or more actuators: a validated layout")
+    }
+
     /// The index of the fin named `name`.
     pub fn fin_index(&self, name: &str) -> Option<usize> {
         self.fins.iter().position(|f| f.name == name)

@@ -143,11 +143,52 @@ pub(super) fn cmd_run(
     Ok(())
 }
 
+/// The speed a finned vehicle's single failures are judged at, m/s: any
+/// speed ahead gives the same directions (a fin's force scales with the
+/// square of the speed, its directions do not), 1 m/s keeps the numbers
+/// plain.
+const SURFACE_FAULT_SPEED_M_S: f64 = 1.0;
+
+/// `hmauv vehicle faults` for fins and propellers: what each one's loss
+/// takes of the directions the layout steers.
+fn surface_faults(file: &str, s: &hmauv_alloc::Surfaces, as_json: bool) -> Result<(), String> {
+    let speed = SURFACE_FAULT_SPEED_M_S;
+    if as_json {
+        let doc = json!({
+            "file": file,
+            "controls": s.controls().iter().map(|d| d.name()).collect::<Vec<_>>(),
+            "speed_m_s": speed,
+            "single_failures": crate::surface_failures(s, speed),
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&doc).expect("serialisable")
+        );
+    } else {
+        println!(
+            "{file}: what the fins and propellers keep of the directions they steer ({}) when one fails, moving ahead (a fin steers only through the flow)\n",
+            s.controls()
+                .iter()
+                .map(|d| d.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        print!("{}", crate::surface_failure_table(s, speed));
+    }
+    Ok(())
+}
+
 /// `hmauv vehicle faults`: the single-failure analysis
-/// ([`crate::single_failures`]) as a Markdown table, or JSON.
+/// ([`crate::single_failures`]) as a Markdown table, or JSON; for fins and
+/// propellers, [`crate::surface_failures`].
 pub(super) fn cmd_vehicle_faults(path: &Path, as_json: bool) -> Result<(), String> {
     let v = Vehicle::load(path).map_err(|e| e.to_string())?;
     let file = path.display().to_string();
+    if let Some(s) =
+        hmauv_alloc::Surfaces::from_vehicle(v.params(), &file).map_err(|e| e.to_string())?
+    {
+        return surface_faults(&file, &s, as_json);
+    }
     if v.params().thrusters.is_none() {
         return Err(format!(
             "{file}: thrusters: the vehicle has no [thrusters] table to fail"

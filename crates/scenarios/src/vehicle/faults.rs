@@ -10,7 +10,7 @@
 //! thruster a fixed one pushing along ê_a (the force direction at α = 0),
 //! with the same position and limits.
 
-use hmauv_alloc::{FixedSpec, Layout, Mount, Thruster};
+use hmauv_alloc::{FixedSpec, Layout, Mount, Surfaces, Thruster};
 use serde::Serialize;
 
 use crate::sim::authority::axis_authority;
@@ -170,4 +170,61 @@ pub fn single_failure_table(layout: &Layout) -> String {
         row(&mut s, &label, &f);
     }
     s
+}
+
+/// One fin or propeller lost: the directions its layout steers
+/// (`control_surfaces.controls`) that nothing else acts on any more
+/// ([`Surfaces::lost_on_failure`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SurfaceFailure {
+    /// The fin's or propeller's name.
+    pub actuator: String,
+    /// The steered directions lost (names as the file's `controls`).
+    pub lost: Vec<&'static str>,
+    /// The steered directions kept.
+    pub kept: Vec<&'static str>,
+}
+
+/// The single failures of a finned vehicle's actuators, straight ahead
+/// at `speed_m_s` (a fin acts only through the flow: at rest it steers
+/// nothing, so the speed is part of the question).
+pub fn surface_failures(s: &Surfaces, speed_m_s: f64) -> Vec<SurfaceFailure> {
+    s.names()
+        .into_iter()
+        .enumerate()
+        .map(|(k, actuator)| {
+            let lost = s.lost_on_failure(k, speed_m_s);
+            SurfaceFailure {
+                actuator,
+                kept: s
+                    .controls()
+                    .iter()
+                    .filter(|d| !lost.contains(d))
+                    .map(|d| d.name())
+                    .collect(),
+                lost: lost.iter().map(|d| d.name()).collect(),
+            }
+        })
+        .collect()
+}
+
+/// [`surface_failures`] as a Markdown table.
+pub fn surface_failure_table(s: &Surfaces, speed_m_s: f64) -> String {
+    let mut out = String::from("| failed | steered directions lost | kept |\n|---|---|---|\n");
+    let list = |v: &[&str]| {
+        if v.is_empty() {
+            "none".to_owned()
+        } else {
+            v.join(", ")
+        }
+    };
+    for f in surface_failures(s, speed_m_s) {
+        out.push_str(&format!(
+            "| {} | {} | {} |\n",
+            f.actuator,
+            list(&f.lost),
+            list(&f.kept)
+        ));
+    }
+    out
 }

@@ -406,3 +406,53 @@ fn val_torpedo_files_state_their_own_numbers() {
     assert!(close(r(99.9)[5], 0.0) && close(r(101.0)[5], 45f64.to_radians()));
     assert!(close(r(199.9)[5], 45f64.to_radians()) && close(r(201.0)[5], -30f64.to_radians()));
 }
+
+/// `hmauv vehicle faults` on the REMUS 100: losing the rudder loses yaw,
+/// the stern planes pitch, the propeller surge, each keeping the other two
+/// of the directions the layout steers (by hand: each steered direction
+/// has exactly one actuator). Would catch a column of the wrong fin or a
+/// lost direction judged on the uncontrolled rows.
+#[test]
+fn val_remus100_single_failures() {
+    let out = crate::kit::cli::hmauv(&[
+        "vehicle",
+        "faults",
+        paths::vehicle("remus100.toml").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let rows: Vec<(String, String, String)> = doc["single_failures"]
+        .as_array()
+        .expect("rows")
+        .iter()
+        .map(|r| {
+            let list = |k: &str| {
+                r[k].as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_str().unwrap().to_owned())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            };
+            (
+                r["actuator"].as_str().unwrap().to_owned(),
+                list("lost"),
+                list("kept"),
+            )
+        })
+        .collect();
+    let want = [
+        ("rudder", "yaw", "surge,pitch"),
+        ("stern_planes", "pitch", "surge,yaw"),
+        ("propeller", "surge", "pitch,yaw"),
+    ];
+    assert_eq!(rows.len(), 3);
+    for ((a, l, k), (wa, wl, wk)) in rows.iter().zip(want) {
+        assert_eq!((a.as_str(), l.as_str(), k.as_str()), (wa, wl, wk));
+    }
+}
