@@ -75,3 +75,13 @@ def test_render_draws_a_finned_vehicle():
     assert a.shape == (480, 480, 3) and a.dtype == np.uint8
     assert np.array_equal(a, b)
     assert a.std() > 0  # something is drawn
+
+
+def test_vector_env_flies_finned_vehicles():
+    # The batch shares the single environment's action map: two vehicles,
+    # one step, the shapes of the surfaces action and observation.
+    env = hmauv.gym.HmauvVectorEnv(2, scenario=STEPS, action="surfaces", duration_s=5.0)
+    obs, _ = env.reset(seed=[1, 2])
+    assert obs.shape == (2, 24)
+    obs, r, term, trunc, _ = env.step(np.zeros((2, 3), dtype=np.float32))
+    assert obs.shape == (2, 24) and not term.any()

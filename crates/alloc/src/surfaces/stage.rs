@@ -132,11 +132,12 @@ impl SurfaceStage {
                 got_propellers: cmd.rpm.len(),
             });
         }
-        let names = s.names();
         for (k, &x) in cmd.angle_rad.iter().chain(cmd.rpm.iter()).enumerate() {
             if !x.is_finite() {
+                // The names only for the message: a finite command (every
+                // period) allocates nothing.
                 return Err(SurfaceError::NonFinite {
-                    actuator: names[k].clone(),
+                    actuator: s.names().swap_remove(k),
                     quantity: if k < s.fins().len() {
                         "angle_rad"
                     } else {

@@ -681,7 +681,12 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
             None => (None, None),
         };
         RunResult {
-            torpedo: self.torpedo.map(|a| a.finish()),
+            torpedo: self.torpedo.map(|a| {
+                a.finish(match &self.stage {
+                    Stage::Surfaces(s) => s.commands_beyond_limits(),
+                    _ => 0,
+                })
+            }),
             solver,
             solve_time,
             metrics: self.metrics.finish(),

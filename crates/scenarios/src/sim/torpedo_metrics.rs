@@ -78,6 +78,9 @@ pub struct TorpedoMetrics {
     pub path: Option<PathMetrics>,
     /// Each fin, in the layout's order.
     pub fins: Vec<FinActivity>,
+    /// Fin and propeller commands beyond an angle or rpm limit, each
+    /// clipped (one per actuator and control period).
+    pub commands_clipped: u64,
 }
 
 /// Sums toward [`TorpedoMetrics`], one push per control instant.
@@ -101,7 +104,9 @@ pub(crate) struct TorpedoAccumulator {
     angle_max: Vec<f64>,
     rate_sum: Vec<f64>,
     saturated: Vec<u64>,
-    last_angle: Option<Vec<f64>>,
+    /// The fins' angles at the last push (valid once `n` > 0); kept in
+    /// place, so a push allocates nothing.
+    last_angle: Vec<f64>,
 }
 
 impl TorpedoAccumulator {
@@ -131,7 +136,7 @@ impl TorpedoAccumulator {
             angle_max: vec![0.0; f],
             rate_sum: vec![0.0; f],
             saturated: vec![0; f],
-            last_angle: None,
+            last_angle: vec![0.0; f],
         }
     }
 
@@ -174,15 +179,15 @@ impl TorpedoAccumulator {
             if a.abs() >= 0.999 * fin.angle_max_rad {
                 self.saturated[k] += 1;
             }
-            if let Some(last) = &self.last_angle {
-                self.rate_sum[k] += (a - last[k]).abs() / self.period_s;
+            if self.n > 0 {
+                self.rate_sum[k] += (a - self.last_angle[k]).abs() / self.period_s;
             }
+            self.last_angle[k] = a;
         }
-        self.last_angle = Some(fins.to_vec());
         self.n += 1;
     }
 
-    pub(crate) fn finish(self) -> TorpedoMetrics {
+    pub(crate) fn finish(self, commands_clipped: u64) -> TorpedoMetrics {
         let rms = |sq: f64, n: u64| {
             if n > 0 {
                 (sq / n as f64).sqrt()
@@ -243,6 +248,7 @@ impl TorpedoAccumulator {
             heading_error_max_rad: after(self.heading_max),
             path,
             fins,
+            commands_clipped,
         }
     }
 }

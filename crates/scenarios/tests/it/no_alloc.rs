@@ -61,6 +61,11 @@ fn val_inner_loop_does_not_allocate() {
         // filter, every step.
         ("spiral_estimated.toml", None),
         ("station_keeping_estimated.toml", None),
+        // Fins and a propeller: the torpedo autopilot (and ILOS), the
+        // fins' wrench from the flow, the hull's terms, the torpedo
+        // metrics.
+        ("remus100_depth_heading.toml", None),
+        ("remus100_lawnmower_ilos.toml", None),
     ] {
         for att in [AttitudeMode::Euler, AttitudeMode::Quaternion] {
             let short = allocations_for(1.0, att, file, allocator);
