@@ -30,7 +30,8 @@ pub enum Evaluation {
     /// The optimised hot path: C(ν)ν without forming C, element-wise
     /// products for diagonal matrices, out-of-line rare cases, and in the
     /// Euler-angle RK4 step sin/cos once per step (the stages shift them by
-    /// the addition theorems, [`crate::frames::EulerTrig::shifted`]).
+    /// the addition theorems, [`crate::frames::EulerTrig::shifted`]). A
+    /// vehicle with a `[hull]` never takes it.
     #[default]
     Fast,
     /// The textbook evaluation, term by term: C_RB(ν), C_A(ν_r) and D(ν_r)
@@ -106,7 +107,13 @@ impl Vehicle {
             g_vanishes: hydrostatic.vanishes(),
             hydrostatic,
             coriolis: CoriolisModel::SkewSymmetric,
-            evaluation: Evaluation::Fast,
+            // A hull's terms are evaluated term by term (the reference
+            // path); the fast path stays the hovering vehicles' alone.
+            evaluation: if params.hull.is_some() {
+                Evaluation::Reference
+            } else {
+                Evaluation::Fast
+            },
             hull: params.hull,
             params,
         })
@@ -130,9 +137,15 @@ impl Vehicle {
         self
     }
 
-    /// The same vehicle evaluated another way (see [`Evaluation`]).
+    /// The same vehicle evaluated another way (see [`Evaluation`]). A
+    /// vehicle with a `[hull]` has one evaluation, term by term
+    /// ([`Evaluation::Reference`]), whatever is asked.
     pub fn with_evaluation(mut self, evaluation: Evaluation) -> Self {
-        self.evaluation = evaluation;
+        self.evaluation = if self.hull.is_some() {
+            Evaluation::Reference
+        } else {
+            evaluation
+        };
         self
     }
 
@@ -280,9 +293,6 @@ impl Vehicle {
         tau: &BodyWrench,
         current: Option<&CurrentSample>,
     ) -> Vector6<f64> {
-        if let Some(hull) = &self.hull {
-            return self.acceleration_with_hull(hull, nu, ned_from_body, tau, current);
-        }
         let mut rhs = match (current, self.evaluation) {
             (_, Evaluation::Reference) => {
                 return self.acceleration_reference(nu, ned_from_body, tau, current);
@@ -303,7 +313,8 @@ impl Vehicle {
         self.hull.as_ref()
     }
 
-    /// ν̇ of a vehicle with a `[hull]` (both evaluations): the equation of
+    /// ν̇ of a vehicle with a `[hull]` (its evaluation is
+    /// [`Evaluation::Reference`]): the equation of
     /// [`Vehicle::acceleration`] with the hull's terms,
     ///
     /// ```text
@@ -312,9 +323,8 @@ impl Vehicle {
     ///
     /// τ_hull the body lift and the cross-flow drag, C_A′ the added-mass
     /// Coriolis terms the hull keeps, D′ the linear damping times
-    /// e^(−k U_r) plus the quadratic (module [`crate::hull`]). Out of line:
-    /// the hovering vehicles never come here.
-    #[inline(never)]
+    /// e^(−k U_r) plus the quadratic (module [`crate::hull`]). The hovering
+    /// vehicles never come here.
     fn acceleration_with_hull(
         &self,
         hull: &HullSpec,
@@ -371,6 +381,11 @@ impl Vehicle {
         tau: &BodyWrench,
         current: Option<&CurrentSample>,
     ) -> Vector6<f64> {
+        // A `[hull]` vehicle always comes here (its evaluation is the
+        // reference one): its own terms.
+        if let Some(hull) = &self.hull {
+            return self.acceleration_with_hull(hull, nu, ned_from_body, tau, current);
+        }
         let nu = &nu.0;
         let (nu_c, nu_c_dot) = current_in_body(nu, ned_from_body, current);
         let nu_r = nu - nu_c;

@@ -281,12 +281,14 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// One control period (module docs): returns the state at its start,
     /// the reference, the demand, and the wrench and actuator state at its
     /// start.
-    #[inline]
+    // Always inlined: the runner's loop then writes the row in place (a
+    // call would copy it out through memcpy every period).
+    #[inline(always)]
     pub fn step(&mut self) -> Result<LogRow, RunError> {
         self.period(|cl, t, reference, meas| {
             // The thrusters' state at the period's start, for a controller
             // that plans them (the NMPC's rate limits start from it).
-            let (_, thrusters_now) = cl.applied();
+            let thrusters_now = cl.actuators_now();
             let disturbance = cl.observe(t, meas)?;
             Ok(cl.controller.update(&PeriodInput {
                 t_s: t,
@@ -392,8 +394,8 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let q_d = AttitudeQuat::from_euler(&reference.eta_d.attitude());
         let angle = angle_between(&q_d, truth.attitude());
         self.metrics.push(t, &reference, truth.eta(), angle);
-        if let (Some(acc), Stage::Surfaces(s)) = (&mut self.torpedo, &self.stage) {
-            acc.push(t, &reference, truth.eta(), s.state().angle_rad.as_slice());
+        if self.torpedo.is_some() {
+            self.push_torpedo(t, &reference, truth.eta());
         }
         let demand = demand(self, t, &reference, &meas)?;
         let held_before = self.nan_periods();
@@ -440,6 +442,15 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         })
     }
 
+    /// One control instant of a finned vehicle's metrics (out of line: the
+    /// thruster vehicles' period keeps its size).
+    #[inline(never)]
+    fn push_torpedo(&mut self, t_s: f64, reference: &Reference, eta: &NedPose) {
+        if let (Some(acc), Stage::Surfaces(s)) = (&mut self.torpedo, &self.stage) {
+            acc.push(t_s, reference, eta, s.state().angle_rad.as_slice());
+        }
+    }
+
     /// The fault events due at the present integration step
     /// ([`FaultSchedule::fire`]).
     #[cold]
@@ -477,10 +488,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
                 Err(RunError::NoThrusters { t_s })
             }
             (Stage::Surfaces(s), Demand::Surfaces(cmd)) => {
-                s.command(cmd)
-                    .map_err(|source| RunError::Surfaces { t_s, source })?;
-                let (nu, nu_r) = flow_of::<N, R>(&self.x, self.current_now.as_ref());
-                Ok(s.wrench_of(s.command_held(), &nu, &nu_r))
+                command_surfaces::<N, R>(s, cmd, &self.x, self.current_now.as_ref(), t_s)
             }
             (Stage::Surfaces(_), _) => Err(RunError::SurfacesNeedCommands { t_s }),
             (Stage::Thrusters(th), demand) => th
@@ -496,10 +504,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         match &self.stage {
             Stage::Direct(tau) => *tau,
             Stage::Thrusters(th) => th.wrench(),
-            Stage::Surfaces(s) => {
-                let (nu, nu_r) = flow_of::<N, R>(&self.x, self.current_now.as_ref());
-                s.wrench(&nu, &nu_r)
-            }
+            Stage::Surfaces(s) => surfaces_wrench::<N, R>(s, &self.x, self.current_now.as_ref()),
         }
     }
 
@@ -507,15 +512,18 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
     /// thrusters three zeros, the log's columns as they always were).
     #[inline]
     fn applied(&self) -> (BodyWrench, ActuatorState) {
-        let state = match &self.stage {
+        (self.wrench_now(), self.actuators_now())
+    }
+
+    /// The actuators' state now: the thrusters', three zeros without
+    /// thrusters, or the fins' and propellers' log columns.
+    #[inline(always)]
+    fn actuators_now(&self) -> ActuatorState {
+        match &self.stage {
             Stage::Direct(_) => ActuatorState::zeros(3).expect("three fit"),
             Stage::Thrusters(th) => th.state(),
-            Stage::Surfaces(s) => {
-                let (nu, nu_r) = flow_of::<N, R>(&self.x, self.current_now.as_ref());
-                s.log_state(&nu, &nu_r)
-            }
-        };
-        (self.wrench_now(), state)
+            Stage::Surfaces(s) => surfaces_state::<N, R>(s, &self.x, self.current_now.as_ref()),
+        }
     }
 
     /// Adds ‖τ̄_applied − τ_cmd‖/‖τ_cmd‖ to the mean (τ_cmd ≠ 0 only).
@@ -648,9 +656,7 @@ impl<'a, const N: usize, R: StateRep<N>> ClosedLoop<'a, N, R> {
         let m_end = R::measure(&self.x);
         let angle = attitude_error_angle(&r_end.eta_d.attitude(), m_end.attitude());
         self.metrics.push(t_end, &r_end, m_end.eta(), angle);
-        if let (Some(acc), Stage::Surfaces(s)) = (&mut self.torpedo, &self.stage) {
-            acc.push(t_end, &r_end, m_end.eta(), s.state().angle_rad.as_slice());
-        }
+        self.push_torpedo(t_end, &r_end, m_end.eta());
         let (nan, limited, actuator_limited, beyond) = match &self.stage {
             Stage::Direct(_) | Stage::Surfaces(_) => (0, 0, 0, CommandLimitCounts::default()),
             Stage::Thrusters(th) => (
@@ -724,6 +730,47 @@ fn nu_dot<const N: usize, R: StateRep<N>>(
         Ok(d) => std::array::from_fn(|i| d[N - 6 + i]),
         Err(_) => [f64::NAN; 6],
     }
+}
+
+/// The fins' and propellers' parts of the loop, each out of line: the
+/// thruster vehicles' hot path keeps its size (and its inlining).
+///
+/// The wrench of the fins and propellers at the flow of `x` in `current`.
+#[inline(never)]
+fn surfaces_wrench<const N: usize, R: StateRep<N>>(
+    s: &SurfaceStage,
+    x: &SVector<f64, N>,
+    current: Option<&CurrentSample>,
+) -> BodyWrench {
+    let (nu, nu_r) = flow_of::<N, R>(x, current);
+    s.wrench(&nu, &nu_r)
+}
+
+/// The fins' and propellers' log columns at the flow of `x`.
+#[inline(never)]
+fn surfaces_state<const N: usize, R: StateRep<N>>(
+    s: &SurfaceStage,
+    x: &SVector<f64, N>,
+    current: Option<&CurrentSample>,
+) -> ActuatorState {
+    let (nu, nu_r) = flow_of::<N, R>(x, current);
+    s.log_state(&nu, &nu_r)
+}
+
+/// Takes the period's fin and propeller command; returns the wrench it
+/// asks for at the flow of `x` (the commanded angles and rpm).
+#[inline(never)]
+fn command_surfaces<const N: usize, R: StateRep<N>>(
+    s: &mut SurfaceStage,
+    cmd: &hmauv_alloc::SurfaceCommand,
+    x: &SVector<f64, N>,
+    current: Option<&CurrentSample>,
+    t_s: f64,
+) -> Result<BodyWrench, RunError> {
+    s.command(cmd)
+        .map_err(|source| RunError::Surfaces { t_s, source })?;
+    let (nu, nu_r) = flow_of::<N, R>(x, current);
+    Ok(s.wrench_of(s.command_held(), &nu, &nu_r))
 }
 
 /// ν and ν_r = ν − ν_c of the state `x` in the current `current`
