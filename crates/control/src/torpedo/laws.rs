@@ -3,7 +3,7 @@
 //!
 //! Defaults are the REMUS 100 autopilot of PythonVehicleSimulator
 //! (`remus100.py`, `depthHeadingAutopilot` and its constructor; Fossen
-//! 2021 Ch. 15–16), cited as "R:<line>" of the copy vendored under
+//! 2021 Ch. 15–16), cited as `R:<line>` of the copy vendored under
 //! `bench/PythonVehicleSimulator/`; where the source has no such law (the
 //! pitch sliding mode, the heading PID) the defaults are this crate's own
 //! and say so.

@@ -29,7 +29,7 @@ use crate::sim::outcome::RunOutcome;
 use crate::sim::record::RunResult;
 
 /// A run's metric a criterion bounds, all after the transient but the
-/// settling time ([`Metrics`] documents each).
+/// settling time (`Metrics` and `TorpedoMetrics` document each).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum CriterionMetric {
