@@ -302,19 +302,11 @@ pub const REMUS100_SCENARIO: &str = "scenarios/remus100_depth_heading.toml";
 /// propeller's wrench from the flow and one RK4 step with the hull's
 /// terms, with the metrics and checks.
 pub fn time_remus100(root: &Path, repeats: usize) -> Result<LoopTiming, BenchError> {
-    let sc = Scenario::load(&root.join(REMUS100_SCENARIO))?;
-    let (_, steps) = timed_run(&sc, false)?;
-    let mut walls = Vec::with_capacity(repeats.max(1));
-    for _ in 0..repeats.max(1) {
-        walls.push(timed_run(&sc, false)?.0);
-    }
-    walls.sort_by(f64::total_cmp);
-    Ok(LoopTiming {
-        median_s: walls[walls.len() / 2],
-        min_s: walls[0],
-        steps,
-        simulated_s: sc.spec.scenario.duration_s,
-    })
+    time_scenario(
+        &Scenario::load(&root.join(REMUS100_SCENARIO))?,
+        repeats,
+        false,
+    )
 }
 
 /// PythonVehicleSimulator's REMUS 100 closed-loop step timed by
@@ -356,11 +348,16 @@ fn time_runs(
     repeats: usize,
     csv_log: bool,
 ) -> Result<LoopTiming, BenchError> {
-    let sc = load(root, attitude)?;
-    let (_, steps) = timed_run(&sc, csv_log)?;
+    time_scenario(&load(root, attitude)?, repeats, csv_log)
+}
+
+/// Median and fastest of `repeats` serial runs of `sc` after one warm-up
+/// run ([`timed_run`]).
+fn time_scenario(sc: &Scenario, repeats: usize, csv_log: bool) -> Result<LoopTiming, BenchError> {
+    let (_, steps) = timed_run(sc, csv_log)?;
     let mut walls = Vec::with_capacity(repeats.max(1));
     for _ in 0..repeats.max(1) {
-        walls.push(timed_run(&sc, csv_log)?.0);
+        walls.push(timed_run(sc, csv_log)?.0);
     }
     walls.sort_by(f64::total_cmp);
     Ok(LoopTiming {

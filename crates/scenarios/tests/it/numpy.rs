@@ -17,15 +17,9 @@ fn val_numpy_reference_agrees() {
     }
 }
 
-/// Where the check cannot run: a failure when it is required, else a
-/// printed skip.
+/// The skip rule of the numpy checks, under this check's name.
 fn skip(why: &str) {
-    let required = std::env::var("HMAUV_REQUIRE_NUMPY").is_ok_and(|v| v == "1");
-    assert!(
-        !required,
-        "HMAUV_REQUIRE_NUMPY=1 but the numpy cross-check cannot run: {why}"
-    );
-    println!("SKIPPED: numpy cross-check: {why}");
+    crate::kit::numpy::skip("numpy cross-check", why);
 }
 
 fn cross_check(scenario: &str) {

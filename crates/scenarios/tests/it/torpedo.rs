@@ -91,15 +91,9 @@ fn fly_open_loop(case: &Case) -> String {
     out
 }
 
-/// Where the numpy check cannot run: a failure when it is required, else a
-/// printed skip.
+/// The skip rule of the numpy checks, under this check's name.
 fn skip(why: &str) {
-    let required = std::env::var("HMAUV_REQUIRE_NUMPY").is_ok_and(|v| v == "1");
-    assert!(
-        !required,
-        "HMAUV_REQUIRE_NUMPY=1 but the REMUS 100 numpy check cannot run: {why}"
-    );
-    println!("SKIPPED: REMUS 100 numpy check: {why}");
+    crate::kit::numpy::skip("REMUS 100 numpy check", why);
 }
 
 /// Runs remus100_check.py with `args`; `None` when it was skipped.

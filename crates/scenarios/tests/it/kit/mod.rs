@@ -3,6 +3,7 @@
 //!
 //! * [`cli`]: the `hmauv` binary, waited for or in the background.
 //! * [`load`]: loaders for the bundled vehicle and scenario files.
+//! * [`numpy`]: the numpy checks' skip rule (`HMAUV_REQUIRE_NUMPY`).
 //! * [`harness`]: run a scenario and hold its result to an
 //!   [`harness::Expectation`] (the test states the bound and why).
 //! * [`sweep`]: an uncertainty with every spread drawn, a fresh folder for
@@ -12,4 +13,5 @@
 pub mod cli;
 pub mod harness;
 pub mod load;
+pub mod numpy;
 pub mod sweep;
